@@ -1,0 +1,35 @@
+// Every fixed capacity of the realtime core, in one place.
+// Changing a number here resizes the static workspaces that use it; nothing else grows at run time.
+#pragma once
+
+#include <cstddef>
+
+namespace arkin::limits {
+
+// Camera frames (pixels). The detector workspace is sized for the largest frame.
+inline constexpr int kMaxFrameWidth = 1280;
+inline constexpr int kMaxFrameHeight = 720;
+inline constexpr std::size_t kMaxFramePixels = std::size_t{kMaxFrameWidth} * kMaxFrameHeight;
+
+// Vision, per frame.
+inline constexpr std::size_t kMaxComponents = 16384;  // connected components kept by segmentation
+inline constexpr std::size_t kMaxQuads = 512;         // candidate quadrilaterals
+inline constexpr std::size_t kMaxMarkers = 64;        // decoded markers reported
+
+// Kinematics.
+inline constexpr std::size_t kMaxJoints = 8;  // actuated degrees of freedom in one chain
+inline constexpr std::size_t kMaxBodies = 16;
+inline constexpr std::size_t kMaxIkBranches = 8;  // closed-form solutions enumerated
+
+// Rendering.
+inline constexpr std::size_t kMaxMeshVertices = 131072;
+inline constexpr std::size_t kMaxMeshTriangles = 131072;
+
+// CAN.
+inline constexpr std::size_t kMaxCanNodes = 8;
+inline constexpr std::size_t kCanRxQueue = 256;  // frames buffered between drains
+
+// Threads hand-over.
+inline constexpr std::size_t kTelemetryRing = 1024;
+
+}  // namespace arkin::limits

@@ -1,0 +1,30 @@
+# The arkin program: a host build with CLI11. Cross builds of the core leave it out.
+if(NOT ARKIN_WITH_OPENCV)
+  return()
+endif()
+
+find_package(CLI11 REQUIRED)
+
+execute_process(COMMAND git describe --tags --always --dirty
+                WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE ARKIN_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT ARKIN_GIT_DESCRIBE)
+  set(ARKIN_GIT_DESCRIBE "${PROJECT_VERSION}-unknown")
+endif()
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware_like/version.hpp @ONLY)
+
+arkin_module(firmware SOURCES command_registry.cpp DEPS arkin::base)
+target_include_directories(arkin_firmware PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+# Subcommands are compiled into the executable itself so their static registrations are kept.
+file(GLOB ARKIN_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+add_executable(arkin main.cpp ${ARKIN_COMMAND_SOURCES})
+# The heap guard lets the realtime loop prove, at run time, that nothing allocates after freeze.
+target_link_libraries(arkin PRIVATE arkin::firmware arkin::heap_guard CLI11::CLI11 arkin_project_options)
+# Libraries the subcommands use: each module adds itself to this list when it is present.
+foreach(lib arkin_config arkin_vision arkin_kinematics arkin_render arkin_hal arkin_hal_opencv)
+  if(TARGET ${lib})
+    target_link_libraries(arkin PRIVATE ${lib})
+  endif()
+endforeach()
+set_target_properties(arkin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,0 +1,28 @@
+// `arkin version`: the version and what this build contains, for bug reports.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "firmware_like/command_registry.hpp"
+#include "firmware_like/version.hpp"
+
+namespace {
+
+arkin::cli::Action setup(CLI::App& /*app*/) {
+  return [] {
+    std::printf("arkin %s\n", arkin::kVersion);
+#if defined(__aarch64__)
+    std::printf("target: aarch64\n");
+#elif defined(__arm__)
+    std::printf("target: armhf\n");
+#else
+    std::printf("target: x86_64\n");
+#endif
+    std::printf("compiler: %s\n", __VERSION__);
+    return 0;
+  };
+}
+
+const bool registered = arkin::cli::register_command({"version", "print the version and build details", setup});
+
+}  // namespace

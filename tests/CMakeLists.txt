@@ -1,0 +1,6 @@
+# Tests sit in tests/<module>/, one folder per module, included as the module arrives.
+foreach(module base vision kinematics render hal firmware_like integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

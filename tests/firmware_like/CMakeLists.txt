@@ -1,0 +1,8 @@
+if(TARGET arkin)
+  add_test(NAME arkin_cli_help COMMAND arkin --help)
+  set_tests_properties(arkin_cli_help PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "Subcommands:.*version")
+  add_test(NAME arkin_cli_version COMMAND arkin --version)
+  set_tests_properties(arkin_cli_version PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "^arkin [0-9a-g]")
+  add_test(NAME arkin_cli_unknown_subcommand COMMAND arkin no-such-command)
+  set_tests_properties(arkin_cli_unknown_subcommand PROPERTIES LABELS "unit;cli" WILL_FAIL TRUE)
+endif()
