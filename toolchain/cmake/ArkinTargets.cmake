@@ -4,6 +4,11 @@ set(ARKIN_SANITIZE "" CACHE STRING "Sanitizers for project code: empty, address,
 
 add_library(arkin_project_options INTERFACE)
 target_compile_options(arkin_project_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# GCC 12 reports impossible memcpy overlaps inside libstdc++'s std::string operator+ at -O2/-O3
+# (GCC bug 105329); it is a false positive in the standard library, not in our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(arkin_project_options INTERFACE -Wno-restrict)
+endif()
 if(ARKIN_SANITIZE STREQUAL "address")
   target_compile_options(arkin_project_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                          -fno-sanitize-recover=undefined)

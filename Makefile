@@ -1,0 +1,77 @@
+# arkin: the user's entry points. Every target bootstraps the Debian packages it needs first.
+#   make test        everything CI runs: unit + integration (release), sanitizers, vcan sandbox, aarch64 under qemu
+#   make bench       side-by-side benchmarks against the reference libraries
+#   make cross-test  the realtime core for aarch64 and armhf, unit tests under qemu-user
+#   make format      clang-format the sources in place
+#   make lint        clang-tidy + cppcheck on project code
+SHELL := /bin/bash
+.SHELLFLAGS := -o pipefail -c
+JOBS ?= $(shell nproc)
+CTEST_SHELL := /bin/bash
+.SHELLFLAGS := -o pipefail -c
+JOBS ?= $(shell nproc)
+SOURCES = $(shell git ls-files '*.cpp' '*.hpp' 2>/dev/null)
+
+.PHONY: all bootstrap build test test-release test-asan test-tsan cross-test test-aarch64 test-armhf bench format lint clean
+
+all: build
+
+bootstrap:
+	@toolchain/bootstrap
+
+build/release/build.ninja: CMakeLists.txt CMakePresets.json | bootstrap
+	cmake --preset release
+
+build: bootstrap build/release/build.ninja
+	cmake --build --preset release -j $(JOBS)
+
+test: bootstrap
+	@$(MAKE) --no-print-directory test-release
+	@$(MAKE) --no-print-directory test-asan
+	@$(MAKE) --no-print-directory test-aarch64
+	@echo "make test: all suites passed"
+
+# Unit, CLI, integration and vcan-sandbox tests on the host build.
+test-release: build
+	ctest --preset release -j $(CTEST_JOBS)
+
+# The unit tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+test-asan: bootstrap
+	cmake --preset asan
+	cmake --build --preset asan -j $(JOBS)
+	ctest --preset asan -j $(CTEST_JOBS) -L unit
+
+test-tsan: bootstrap
+	cmake --preset tsan
+	cmake --build --preset tsan -j $(JOBS)
+	ctest --preset tsan -j $(CTEST_JOBS) -L unit
+
+# The realtime core cross-built for a board; its unit tests run under qemu-user (CMAKE_CROSSCOMPILING_EMULATOR).
+test-aarch64: bootstrap
+	cmake --preset aarch64
+	cmake --build --preset aarch64 -j $(JOBS)
+	@echo "running the core tests under: $$(grep CMAKE_CROSSCOMPILING_EMULATOR build/aarch64/CMakeCache.txt | cut -d= -f2)"
+	ctest --preset aarch64 -j $(CTEST_JOBS) -L core -V 2>&1 | tee build/aarch64/ctest.log \
+	  | grep -E "Test command:|PASSED|FAILED|tests passed|Test +#"
+
+test-armhf: bootstrap
+	cmake --preset armhf
+	cmake --build --preset armhf -j $(JOBS)
+	ctest --preset armhf -j $(CTEST_JOBS) -L core
+
+cross-test: test-aarch64 test-armhf
+
+bench: build
+	@if [ -x build/release/bench/run-all ]; then build/release/bench/run-all; else \
+	  for b in build/release/bench/*/bench_*; do [ -x "$$b" ] && echo "== $$b" && "$$b"; done; fi
+
+format:
+	clang-format -i $(SOURCES)
+
+lint: build
+	clang-tidy -p build/release --quiet $(filter %.cpp,$(SOURCES))
+	cppcheck --enable=warning,performance,portability --inline-suppr --error-exitcode=1 --quiet \
+	  --std=c++20 -I . $(filter-out tests/% bench/%,$(filter %.cpp,$(SOURCES)))
+
+clean:
+	rm -rf build
