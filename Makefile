@@ -69,7 +69,7 @@ format:
 	clang-format -i $(SOURCES)
 
 lint: build
-	clang-tidy -p build/release --quiet $(filter %.cpp,$(SOURCES))
+	clang-tidy -p build/release --quiet --extra-arg=-Wno-unknown-warning-option $(filter %.cpp,$(SOURCES))
 	cppcheck --enable=warning,performance,portability --inline-suppr --error-exitcode=1 --quiet \
 	  --std=c++20 -I . $(filter-out tests/% bench/%,$(filter %.cpp,$(SOURCES)))
 

@@ -8,7 +8,9 @@
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/version.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"arkin: augmented-reality multibody animation for a robot arm"};
   app.set_version_flag("--version", std::string("arkin ") + arkin::kVersion);
   app.require_subcommand(1);
@@ -36,4 +38,15 @@ int main(int argc, char** argv) {
     }
   }
   return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // start-up failures: one clear line, never an abort
+    std::fprintf(stderr, "arkin: %s\n", e.what());
+    return 1;
+  }
 }

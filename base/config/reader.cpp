@@ -42,7 +42,7 @@ std::string describe(const toml::node& node) {
   return "a date/time";
 }
 
-Reader::Reader(std::shared_ptr<const toml::table> root, std::string file, std::shared_ptr<Errors> errors)
+Reader::Reader(const std::shared_ptr<const toml::table>& root, std::string file, std::shared_ptr<Errors> errors)
     : Reader(root, root.get(), std::move(file), "", std::move(errors)) {}
 
 Reader::Reader(std::shared_ptr<const toml::table> root, const toml::table* table, std::string file,
@@ -278,11 +278,11 @@ std::int64_t Reader::integer_in_or(std::string_view key, std::int64_t min, std::
 }
 bool Reader::boolean_or(std::string_view key, bool fallback) const { return has(key) ? boolean(key) : fallback; }
 std::string Reader::string_or(std::string_view key, std::string fallback) const {
-  return has(key) ? string(key) : fallback;
+  return has(key) ? string(key) : std::move(fallback);
 }
 std::string Reader::one_of_or(std::string_view key, std::initializer_list<std::string_view> choices,
                               std::string fallback) const {
-  return has(key) ? one_of(key, choices) : fallback;
+  return has(key) ? one_of(key, choices) : std::move(fallback);
 }
 
 Reader Reader::table(std::string_view key) const {

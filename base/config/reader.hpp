@@ -35,7 +35,7 @@ class Errors {
 // A view of one TOML table inside a loaded document, with the key path that leads to it.
 class Reader {
  public:
-  Reader(std::shared_ptr<const toml::table> root, std::string file, std::shared_ptr<Errors> errors);
+  Reader(const std::shared_ptr<const toml::table>& root, std::string file, std::shared_ptr<Errors> errors);
 
   [[nodiscard]] const std::string& file() const { return file_; }
   [[nodiscard]] bool ok() const { return errors_->empty(); }
