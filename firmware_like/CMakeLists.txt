@@ -4,6 +4,8 @@ if(NOT ARKIN_WITH_OPENCV)
 endif()
 
 find_package(CLI11 REQUIRED)
+# Subcommands read and write images and video at the edges (PNG out, image files in).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui)
 
 execute_process(COMMAND git describe --tags --always --dirty
                 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -20,7 +22,7 @@ target_include_directories(arkin_firmware PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen
 file(GLOB ARKIN_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 add_executable(arkin main.cpp ${ARKIN_COMMAND_SOURCES})
 # The heap guard lets the realtime loop prove, at run time, that nothing allocates after freeze.
-target_link_libraries(arkin PRIVATE arkin::firmware arkin::heap_guard CLI11::CLI11 arkin_project_options)
+target_link_libraries(arkin PRIVATE arkin::firmware arkin::heap_guard CLI11::CLI11 ${OpenCV_LIBS} arkin_project_options)
 # Libraries the subcommands use: each module adds itself to this list when it is present.
 foreach(lib arkin_config arkin_vision arkin_kinematics arkin_render arkin_hal arkin_hal_opencv)
   if(TARGET ${lib})
