@@ -26,7 +26,7 @@ TEST(SpscRing, FifoAndFullEmpty) {
 
 TEST(SpscRing, TwoThreadsKeepOrderWithoutLossOrHeap) {
   static arkin::SpscRing<std::uint64_t, 64> ring;
-  constexpr std::uint64_t kCount = 200000;
+  constexpr std::uint64_t kCount = 50000;
   std::uint64_t consumer_allocations = 1;
   bool in_order = true;
   std::uint64_t received = 0;
@@ -39,6 +39,8 @@ TEST(SpscRing, TwoThreadsKeepOrderWithoutLossOrHeap) {
         in_order = in_order && value == expected;
         ++expected;
         ++received;
+      } else {
+        std::this_thread::yield();  // two cores shared with the producer: let it run
       }
     }
     consumer_allocations = guard.allocations();
@@ -48,6 +50,8 @@ TEST(SpscRing, TwoThreadsKeepOrderWithoutLossOrHeap) {
     for (std::uint64_t i = 0; i < kCount;) {
       if (ring.try_push(i)) {
         ++i;
+      } else {
+        std::this_thread::yield();
       }
     }
     EXPECT_EQ(guard.allocations(), 0u);

@@ -38,7 +38,9 @@ TEST(TripleBuffer, ConcurrentReadsAreNeverTornAndNeverGoBack) {
   std::uint64_t acquired = 0;
   std::thread reader([&] {
     std::uint64_t last = 0;
-    while (!done.load(std::memory_order_acquire) || buffer.acquire()) {
+    for (;;) {
+      // Read `done` before trying: a failed acquire after the writer finished means nothing is left.
+      const bool finished = done.load(std::memory_order_acquire);
       if (buffer.acquire()) {
         const Frame& f = buffer.read_slot();
         for (std::uint64_t word : f.payload) {
@@ -47,6 +49,10 @@ TEST(TripleBuffer, ConcurrentReadsAreNeverTornAndNeverGoBack) {
         monotonic = monotonic && f.sequence > last;
         last = f.sequence;
         ++acquired;
+      } else if (finished) {
+        break;
+      } else {
+        std::this_thread::yield();
       }
     }
   });
