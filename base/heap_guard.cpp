@@ -10,7 +10,10 @@
 #include <new>
 
 #if defined(ARKIN_SANITIZER)
-#include <sanitizer/allocator_interface.h>
+// Part of every sanitizer runtime's public interface (clang's <sanitizer/allocator_interface.h>); GCC's
+// runtime exports it too but ships no header for it, so it is declared here.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(  // NOLINT(bugprone-reserved-identifier)
+    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
 #endif
 
 namespace arkin::heap_guard {
