@@ -17,6 +17,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
 
+# ccache makes rebuilds (and CI on a machine that built before) cheap; the Makefile sets its base dir so
+# clones in other folders share hits.
+find_program(ARKIN_CCACHE ccache)
+if(ARKIN_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${ARKIN_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${ARKIN_CCACHE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/toolchain/cmake)
 include(ArkinTargets)
 
