@@ -14,7 +14,7 @@ CTEST_SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 SOURCES = $(shell git ls-files '*.cpp' '*.hpp' 2>/dev/null)
 
-.PHONY: all bootstrap build test test-release test-asan test-tsan cross-test test-aarch64 test-armhf bench format lint clean
+.PHONY: all bootstrap build test test-release test-asan test-fuzz test-tsan cross-test test-aarch64 test-armhf bench format lint clean
 
 all: build
 
@@ -31,6 +31,7 @@ test: bootstrap
 	@$(MAKE) --no-print-directory test-release
 	@$(MAKE) --no-print-directory test-asan
 	@$(MAKE) --no-print-directory test-aarch64
+	@$(MAKE) --no-print-directory test-fuzz
 	@echo "make test: all suites passed"
 
 # Unit, CLI, integration and vcan-sandbox tests on the host build.
@@ -42,6 +43,14 @@ test-asan: bootstrap
 	cmake --preset asan
 	cmake --build --preset asan -j $(JOBS)
 	ctest --preset asan -j $(CTEST_JOBS) -L unit
+
+# libFuzzer on the file parsers, a bounded time per target, leak detection on.
+test-fuzz: bootstrap
+	cmake --preset fuzz
+	@targets=$$(cmake --build --preset fuzz --target help | sed -n 's/^\([a-z_]*_fuzz\):.*/\1/p' | tr '\n' ' '); \
+	  if [ -z "$$targets" ]; then echo "no fuzz targets"; exit 0; fi; \
+	  cmake --build --preset fuzz -j $(JOBS) --target $$targets
+	ctest --preset fuzz -j $(CTEST_JOBS)
 
 test-tsan: bootstrap
 	cmake --preset tsan
