@@ -1,4 +1,7 @@
-# The arkin program: a host build with CLI11. Cross builds of the core leave it out.
+# arkin::firmware: the realtime loop's start-up side (scene loading) — core, builds for boards too.
+arkin_module(firmware SOURCES scene.cpp DEPS arkin::config)
+
+# The arkin program: a host build with CLI11 and OpenCV image I/O. Cross builds of the core leave it out.
 if(NOT ARKIN_WITH_OPENCV)
   return()
 endif()
@@ -15,12 +18,10 @@ if(NOT ARKIN_GIT_DESCRIBE)
 endif()
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware_like/version.hpp @ONLY)
 
-arkin_module(firmware SOURCES command_registry.cpp DEPS arkin::base)
-target_include_directories(arkin_firmware PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
-
 # Subcommands are compiled into the executable itself so their static registrations are kept.
 file(GLOB ARKIN_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
-add_executable(arkin main.cpp ${ARKIN_COMMAND_SOURCES})
+add_executable(arkin main.cpp command_registry.cpp ${ARKIN_COMMAND_SOURCES})
+target_include_directories(arkin PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # The heap guard lets the realtime loop prove, at run time, that nothing allocates after freeze.
 target_link_libraries(arkin PRIVATE arkin::firmware arkin::heap_guard CLI11::CLI11 ${OpenCV_LIBS} arkin_project_options)
 # Libraries the subcommands use: each module adds itself to this list when it is present.

@@ -265,6 +265,29 @@ std::vector<double> Reader::numbers(std::string_view key, std::size_t count) con
   return out;
 }
 
+std::vector<std::string> Reader::strings(std::string_view key) const {
+  std::vector<std::string> out;
+  const toml::node* node = find(key);
+  if (node == nullptr) {
+    missing(key, "an array of strings");
+    return out;
+  }
+  const auto* array = node->as_array();
+  if (array == nullptr) {
+    type_error(key, "an array of strings", *node);
+    return out;
+  }
+  for (std::size_t i = 0; i < array->size(); ++i) {
+    const auto* value = array->get(i)->as_string();
+    if (value == nullptr) {
+      error(key, "expected an array of strings, element " + std::to_string(i) + " is " + describe(*array->get(i)));
+      return {};
+    }
+    out.push_back(value->get());
+  }
+  return out;
+}
+
 double Reader::number_or(std::string_view key, double fallback) const { return has(key) ? number(key) : fallback; }
 double Reader::number_in_or(std::string_view key, double min, double max, double fallback) const {
   return has(key) ? number_in(key, min, max) : fallback;

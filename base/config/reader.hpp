@@ -57,6 +57,8 @@ class Reader {
   [[nodiscard]] std::string one_of(std::string_view key, std::initializer_list<std::string_view> choices) const;
   // An array of exactly `count` numbers (count 0: any length).
   [[nodiscard]] std::vector<double> numbers(std::string_view key, std::size_t count) const;
+  // An array of strings (any length).
+  [[nodiscard]] std::vector<std::string> strings(std::string_view key) const;
 
   // Optional values: the fallback when the key is absent, validated as above when present.
   [[nodiscard]] double number_or(std::string_view key, double fallback) const;

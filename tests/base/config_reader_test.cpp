@@ -76,6 +76,17 @@ TEST(ConfigReader, RangesChoicesArraysAndUnknownKeys) {
             "scene.toml:6: can.bitrat: unknown key (expected one of \"node\", \"mode\", \"k\", \"j\" or \"bitrate\")");
 }
 
+TEST(ConfigReader, ArraysOfStrings) {
+  auto r = load("a = [\"x\", \"y\"]\nb = [\"x\", 3]\nc = 4\n");
+  EXPECT_EQ(r.strings("a"), (std::vector<std::string>{"x", "y"}));
+  EXPECT_TRUE(r.strings("b").empty());
+  EXPECT_TRUE(r.strings("c").empty());
+  const auto& m = r.errors().messages();
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[0], "scene.toml:2: b: expected an array of strings, element 1 is 3");
+  EXPECT_EQ(m[1], "scene.toml:3: c: expected an array of strings, got 4");
+}
+
 TEST(ConfigReader, ArraysOfTablesCarryIndexInPath) {
   auto r = load("[[markers]]\nid = 0\n[[markers]]\nid = -1\n");
   auto markers = r.tables("markers");

@@ -1,3 +1,5 @@
+arkin_test(scene_test SOURCES scene_test.cpp DEPS arkin::firmware LABELS core)
+
 if(TARGET arkin)
   add_test(NAME arkin_cli_help COMMAND arkin --help)
   set_tests_properties(arkin_cli_help PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "Subcommands:.*version")

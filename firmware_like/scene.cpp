@@ -1,0 +1,266 @@
+#include "firmware_like/scene.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <set>
+
+#include "base/config/reader.hpp"
+
+namespace arkin::scene {
+namespace {
+
+using config::Reader;
+
+std::string resolve(const std::string& base_folder, const std::string& path) {
+  if (path.empty() || std::filesystem::path(path).is_absolute()) {
+    return path;
+  }
+  return (std::filesystem::path(base_folder) / path).lexically_normal().string();
+}
+
+// { translation = [x, y, z], rpy_deg = [roll, pitch, yaw] } or { translation, quaternion = [w, x, y, z] }.
+Pose3 read_pose(const Reader& table) {
+  table.reject_unknown_keys({"translation", "rpy_deg", "quaternion"});
+  const std::vector<double> t = table.has("translation") ? table.numbers("translation", 3) : std::vector<double>{0, 0, 0};
+  Pose3 pose = Pose3::translation(Eigen::Vector3d(t[0], t[1], t[2]));
+  if (table.has("rpy_deg") && table.has("quaternion")) {
+    table.error("quaternion", "give either rpy_deg or quaternion, not both");
+    return pose;
+  }
+  if (table.has("quaternion")) {
+    const std::vector<double> q = table.numbers("quaternion", 4);
+    const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (std::abs(norm - 1.0) > 1e-3) {
+      table.error("quaternion", "expected a unit quaternion [w, x, y, z], got norm " + std::to_string(norm));
+      return pose;
+    }
+    pose.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  } else if (table.has("rpy_deg")) {
+    const std::vector<double> rpy = table.numbers("rpy_deg", 3);
+    const double k = std::numbers::pi / 180.0;
+    pose.R = (Eigen::AngleAxisd(rpy[2] * k, Eigen::Vector3d::UnitZ()) *
+              Eigen::AngleAxisd(rpy[1] * k, Eigen::Vector3d::UnitY()) *
+              Eigen::AngleAxisd(rpy[0] * k, Eigen::Vector3d::UnitX()))
+                 .toRotationMatrix();
+  }
+  return pose;
+}
+
+std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+std::int64_t micros_to_ns(double us) { return static_cast<std::int64_t>(std::llround(us * 1e3)); }
+
+Scene read_scene(const Reader& root, const std::string& base_folder) {
+  Scene scene;
+  scene.file = root.file();
+  root.reject_unknown_keys(
+      {"mode", "camera", "markers", "frames", "robot", "replay", "obstacles", "tracking", "can", "budgets", "outputs"});
+  scene.mode = root.one_of_or("mode", {"interactive", "replay"}, "interactive") == "replay" ? Mode::kReplay
+                                                                                               : Mode::kInteractive;
+
+  if (auto camera = root.optional_table("camera")) {
+    camera->reject_unknown_keys({"source", "calibration", "width", "height", "fps", "horizontal_fov_deg"});
+    scene.camera.source = camera->string_or("source", "synthetic");
+    scene.camera.calibration = resolve(base_folder, camera->string_or("calibration", ""));
+    scene.camera.width = static_cast<int>(camera->integer_in_or("width", 16, 1280, 640));
+    scene.camera.height = static_cast<int>(camera->integer_in_or("height", 16, 720, 480));
+    scene.camera.fps = camera->number_in_or("fps", 1.0, 240.0, 60.0);
+    scene.camera.horizontal_fov_deg = camera->number_in_or("horizontal_fov_deg", 10.0, 170.0, 60.0);
+    if (scene.camera.source != "synthetic" && scene.camera.source.rfind("/dev/", 0) != 0) {
+      scene.camera.source = resolve(base_folder, scene.camera.source);
+    }
+  }
+
+  std::set<int> marker_ids;
+  const std::vector<Reader> markers = root.tables("markers");
+  if (markers.empty()) {
+    root.error("markers", "expected at least one [[markers]] entry");
+  }
+  for (const Reader& m : markers) {
+    m.reject_unknown_keys({"family", "id", "size_m", "role", "pattern_file"});
+    Marker marker;
+    marker.family = m.one_of("family", {"tag36h11", "tag25h9", "aruco_4x4_50", "aruco_5x5_100", "aruco_6x6_250",
+                                        "aruco_mip_36h12", "pattern"});
+    marker.id = static_cast<int>(m.integer_in("id", 0, 4095));
+    marker.size_m = m.number_in("size_m", 0.005, 2.0);
+    const std::string role = m.one_of_or("role", {"base", "sensor", "world", "other"}, "other");
+    marker.role = role == "base"     ? MarkerRole::kBase
+                  : role == "sensor" ? MarkerRole::kSensor
+                  : role == "world"  ? MarkerRole::kWorld
+                                     : MarkerRole::kOther;
+    if (marker.family == "pattern") {
+      marker.pattern_file = resolve(base_folder, m.string("pattern_file"));
+    }
+    if (!marker_ids.insert(marker.id).second) {
+      m.error("id", "marker id " + std::to_string(marker.id) + " is declared twice");
+    }
+    scene.markers.push_back(marker);
+  }
+  for (MarkerRole role : {MarkerRole::kBase, MarkerRole::kSensor}) {
+    int count = 0;
+    for (const Marker& marker : scene.markers) {
+      count += marker.role == role ? 1 : 0;
+    }
+    if (count > 1) {
+      root.error("markers", std::string("more than one marker has role \"") + to_string(role) + "\"");
+    }
+  }
+  if (scene.mode == Mode::kInteractive && !scene.markers.empty() &&
+      (scene.marker_with_role(MarkerRole::kBase) == nullptr || scene.marker_with_role(MarkerRole::kSensor) == nullptr)) {
+    root.error("markers", "interactive mode needs one marker with role \"base\" and one with role \"sensor\"");
+  }
+
+  for (const Reader& f : root.tables("frames")) {
+    f.reject_unknown_keys({"name", "marker", "pose"});
+    CommunicationFrame frame;
+    frame.name = f.string("name");
+    frame.marker_id = static_cast<int>(f.integer_in("marker", 0, 4095));
+    if (!marker_ids.count(frame.marker_id) && f.has("marker")) {
+      f.error("marker", "no [[markers]] entry has id " + std::to_string(frame.marker_id));
+    }
+    frame.T_marker_frame = f.has("pose") ? read_pose(f.table("pose")) : Pose3::identity();
+    if (scene.frame_named(frame.name) != nullptr) {
+      f.error("name", "frame \"" + frame.name + "\" is declared twice");
+    }
+    scene.frames.push_back(frame);
+  }
+
+  const Reader robot = root.table("robot");
+  robot.reject_unknown_keys({"model"});
+  scene.robot_model = resolve(base_folder, robot.string("model"));
+
+  if (auto replay = root.optional_table("replay")) {
+    replay->reject_unknown_keys({"trajectory"});
+    scene.trajectory = resolve(base_folder, replay->string("trajectory"));
+  }
+  if (scene.mode == Mode::kReplay && scene.trajectory.empty()) {
+    root.error("replay", "replay mode needs [replay] trajectory = \"...csv\"");
+  }
+
+  for (const Reader& o : root.tables("obstacles")) {
+    o.reject_unknown_keys({"name", "shape", "pose", "size", "radius", "height"});
+    Obstacle obstacle;
+    obstacle.name = o.string_or("name", "obstacle");
+    obstacle.shape = o.one_of("shape", {"box", "cylinder"}) == "cylinder" ? ObstacleShape::kCylinder
+                                                                           : ObstacleShape::kBox;
+    obstacle.T_base_obstacle = o.has("pose") ? read_pose(o.table("pose")) : Pose3::identity();
+    if (obstacle.shape == ObstacleShape::kBox) {
+      const std::vector<double> size = o.numbers("size", 3);
+      obstacle.size = Eigen::Vector3d(size[0], size[1], size[2]);
+      if (obstacle.size.minCoeff() <= 0.0) {
+        o.error("size", "expected three positive extents in metres");
+      }
+    } else {
+      const double radius = o.positive_number("radius");
+      obstacle.size = Eigen::Vector3d(radius, radius, o.positive_number("height"));
+    }
+    scene.obstacles.push_back(obstacle);
+  }
+
+  if (auto tracking = root.optional_table("tracking")) {
+    tracking->reject_unknown_keys({"max_hand_speed_mps", "max_hand_rate_dps", "base_hold_s"});
+    scene.tracking.max_hand_speed_mps = tracking->number_in_or("max_hand_speed_mps", 0.01, 50.0, 2.0);
+    scene.tracking.max_hand_rate_dps = tracking->number_in_or("max_hand_rate_dps", 1.0, 10000.0, 720.0);
+    scene.tracking.base_hold_s = tracking->number_in_or("base_hold_s", 0.0, 60.0, 1.0);
+  }
+
+  if (auto can = root.optional_table("can")) {
+    can->reject_unknown_keys({"enabled", "interface", "nodes", "period_ms"});
+    scene.can.enabled = can->boolean_or("enabled", true);
+    scene.can.interface = can->string_or("interface", "loopback");
+    if (can->has("nodes")) {
+      for (double node : can->numbers("nodes", 0)) {
+        if (node < 1 || node > 127 || node != std::floor(node)) {
+          can->error("nodes", "expected node ids 1..127, got " + std::to_string(node));
+          break;
+        }
+        scene.can.nodes.push_back(static_cast<int>(node));
+      }
+    }
+    scene.can.period_ns = seconds_to_ns(can->number_in_or("period_ms", 0.5, 100.0, 4.0) / 1000.0);
+  }
+
+  if (auto budgets = root.optional_table("budgets")) {
+    budgets->reject_unknown_keys({"detect_us", "ik_us", "render_us", "frame_us", "can_cycle_us"});
+    scene.budgets.detect_ns = micros_to_ns(budgets->number_in_or("detect_us", 1.0, 1e6, 1000.0));
+    scene.budgets.ik_ns = micros_to_ns(budgets->number_in_or("ik_us", 1.0, 1e6, 50.0));
+    scene.budgets.render_ns = micros_to_ns(budgets->number_in_or("render_us", 1.0, 1e6, 1000.0));
+    scene.budgets.frame_ns = micros_to_ns(budgets->number_in_or("frame_us", 1.0, 1e6, 2500.0));
+    scene.budgets.can_cycle_ns = micros_to_ns(budgets->number_in_or("can_cycle_us", 1.0, 1e6, 50.0));
+  }
+
+  if (auto outputs = root.optional_table("outputs")) {
+    outputs->reject_unknown_keys({"sinks", "summary", "frames_jsonl", "latency_png"});
+    if (outputs->has("sinks")) {
+      scene.outputs.sinks.clear();
+      for (const std::string& sink : outputs->strings("sinks")) {
+        scene.outputs.sinks.push_back(sink.rfind("mp4:", 0) == 0 || sink.rfind("png:", 0) == 0
+                                          ? sink.substr(0, 4) + resolve(base_folder, sink.substr(4))
+                                          : sink);
+      }
+    }
+    scene.outputs.summary = resolve(base_folder, outputs->string_or("summary", "out/summary.json"));
+    scene.outputs.frames_jsonl = resolve(base_folder, outputs->string_or("frames_jsonl", ""));
+    scene.outputs.latency_png = resolve(base_folder, outputs->string_or("latency_png", "out/latency.png"));
+  }
+  return scene;
+}
+
+}  // namespace
+
+const Marker* Scene::marker_with_role(MarkerRole role) const {
+  for (const Marker& marker : markers) {
+    if (marker.role == role) {
+      return &marker;
+    }
+  }
+  return nullptr;
+}
+
+const CommunicationFrame* Scene::frame_named(const std::string& name) const {
+  for (const CommunicationFrame& frame : frames) {
+    if (frame.name == name) {
+      return &frame;
+    }
+  }
+  return nullptr;
+}
+
+const char* to_string(Mode mode) noexcept { return mode == Mode::kReplay ? "replay" : "interactive"; }
+const char* to_string(MarkerRole role) noexcept {
+  switch (role) {
+    case MarkerRole::kBase: return "base";
+    case MarkerRole::kSensor: return "sensor";
+    case MarkerRole::kWorld: return "world";
+    case MarkerRole::kOther: return "other";
+  }
+  return "other";
+}
+
+LoadResult load_scene_from_string(const std::string& text, const std::string& display_name,
+                                  const std::string& base_folder) {
+  config::Loaded loaded = config::load_string(text, display_name);
+  if (!loaded.reader) {
+    return {std::nullopt, loaded.error};
+  }
+  Scene scene = read_scene(*loaded.reader, base_folder);
+  if (!loaded.reader->ok()) {
+    return {std::nullopt, loaded.reader->errors().text()};
+  }
+  return {std::move(scene), ""};
+}
+
+LoadResult load_scene(const std::string& path) {
+  config::Loaded loaded = config::load_file(path);
+  if (!loaded.reader) {
+    return {std::nullopt, loaded.error};
+  }
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  Scene scene = read_scene(*loaded.reader, folder.empty() ? "." : folder);
+  if (!loaded.reader->ok()) {
+    return {std::nullopt, loaded.reader->errors().text()};
+  }
+  return {std::move(scene), ""};
+}
+
+}  // namespace arkin::scene

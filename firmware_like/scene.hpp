@@ -1,0 +1,110 @@
+// The scene file (scenes/*.toml): everything the realtime loop needs to know about the world, read and
+// validated once at start-up. Units: metres, radians (angles in the file are degrees where the key says
+// `_deg`), seconds in the file, nanoseconds inside. See docs/SCENE.md for every key.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "base/pose.hpp"
+
+namespace arkin::scene {
+
+enum class Mode { kInteractive, kReplay };
+enum class MarkerRole { kBase, kSensor, kWorld, kOther };
+enum class ObstacleShape { kBox, kCylinder };
+
+struct Camera {
+  std::string source = "synthetic";  // "synthetic", a video/image pattern, or /dev/videoN
+  std::string calibration;           // OpenCV FileStorage / ROS camera_info YAML; empty: from width/height/fov
+  int width = 640;
+  int height = 480;
+  double fps = 60.0;
+  double horizontal_fov_deg = 60.0;  // used only without a calibration file
+};
+
+struct Marker {
+  std::string family;  // tag36h11, tag25h9, aruco_4x4_50, aruco_5x5_100, aruco_6x6_250, aruco_mip_36h12, pattern
+  int id = 0;
+  double size_m = 0.05;  // side of the black square
+  MarkerRole role = MarkerRole::kOther;
+  std::string pattern_file;  // pattern markers only
+};
+
+// A named frame fixed to a marker: T_marker_frame maps frame coordinates into the marker's.
+struct CommunicationFrame {
+  std::string name;
+  int marker_id = 0;
+  Pose3 T_marker_frame;
+};
+
+struct Obstacle {
+  std::string name;
+  ObstacleShape shape = ObstacleShape::kBox;
+  Pose3 T_base_obstacle;            // relative to the robot base (marker 0's communication frame)
+  Eigen::Vector3d size{0, 0, 0};    // box: full extents x, y, z; cylinder: radius, radius, height (along z)
+};
+
+struct Tracking {
+  double max_hand_speed_mps = 2.0;       // marker 1 moving faster than this is a jump: rejected
+  double max_hand_rate_dps = 720.0;      // ... or turning faster than this
+  double base_hold_s = 1.0;              // marker 0 lost: keep its last pose this long, then invalid
+};
+
+struct Can {
+  bool enabled = true;
+  std::string interface = "loopback";  // "loopback" (in-process virtual arm), "vcan0", "can0"
+  std::vector<int> nodes;              // one CiA 402 node id per joint, in joint order
+  std::int64_t period_ns = 4'000'000;  // SYNC period
+};
+
+struct Budgets {  // per stage, nanoseconds
+  std::int64_t detect_ns = 1'000'000;
+  std::int64_t ik_ns = 50'000;
+  std::int64_t render_ns = 1'000'000;
+  std::int64_t frame_ns = 2'500'000;
+  std::int64_t can_cycle_ns = 50'000;
+};
+
+struct Outputs {
+  std::vector<std::string> sinks{"mp4:out/demo.mp4"};  // see hal/sink/frame_sink.hpp for the forms
+  std::string summary = "out/summary.json";
+  std::string frames_jsonl;  // empty: no per-frame lines
+  std::string latency_png = "out/latency.png";
+};
+
+struct Scene {
+  std::string file;
+  Mode mode = Mode::kInteractive;
+  Camera camera;
+  std::vector<Marker> markers;
+  std::vector<CommunicationFrame> frames;
+  std::string robot_model;  // path, relative paths resolved against the scene file's folder
+  std::string trajectory;   // replay mode: CSV from `arkin simulate`
+  std::vector<Obstacle> obstacles;
+  Tracking tracking;
+  Can can;
+  Budgets budgets;
+  Outputs outputs;
+
+  [[nodiscard]] const Marker* marker_with_role(MarkerRole role) const;
+  [[nodiscard]] const CommunicationFrame* frame_named(const std::string& name) const;
+};
+
+struct LoadResult {
+  std::optional<Scene> scene;
+  std::string errors;  // one line per problem, each "file:line: key: problem"
+};
+
+LoadResult load_scene(const std::string& path);
+LoadResult load_scene_from_string(const std::string& text, const std::string& display_name,
+                                  const std::string& base_folder = ".");
+
+const char* to_string(Mode mode) noexcept;
+const char* to_string(MarkerRole role) noexcept;
+
+}  // namespace arkin::scene

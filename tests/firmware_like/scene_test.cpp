@@ -1,0 +1,114 @@
+#include "firmware_like/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace {
+
+using arkin::scene::load_scene_from_string;
+
+const char* kMinimal = R"(
+[[markers]]
+family = "tag36h11"
+id = 0
+size_m = 0.08
+role = "base"
+
+[[markers]]
+family = "aruco_4x4_50"
+id = 7
+size_m = 0.05
+role = "sensor"
+
+[robot]
+model = "arm.toml"
+)";
+
+TEST(Scene, ShippedDemoSceneLoads) {
+  const auto loaded = arkin::scene::load_scene("scenes/demo.toml");
+  ASSERT_TRUE(loaded.scene) << loaded.errors;
+  const auto& scene = *loaded.scene;
+  EXPECT_EQ(scene.mode, arkin::scene::Mode::kInteractive);
+  EXPECT_EQ(scene.camera.source, "synthetic");
+  ASSERT_NE(scene.marker_with_role(arkin::scene::MarkerRole::kBase), nullptr);
+  EXPECT_EQ(scene.marker_with_role(arkin::scene::MarkerRole::kSensor)->id, 1);
+  EXPECT_EQ(scene.robot_model, "models/seed_arm.toml");
+  EXPECT_EQ(scene.can.nodes.size(), 6u);
+  EXPECT_EQ(scene.can.period_ns, 4'000'000);
+  EXPECT_EQ(scene.budgets.frame_ns, 2'500'000);
+  ASSERT_EQ(scene.obstacles.size(), 1u);
+  EXPECT_EQ(scene.obstacles[0].shape, arkin::scene::ObstacleShape::kCylinder);
+  EXPECT_DOUBLE_EQ(scene.obstacles[0].size.z(), 0.10);
+  EXPECT_EQ(scene.outputs.sinks.at(0), "mp4:out/demo.mp4");
+  const auto* target = scene.frame_named("ee_target");
+  ASSERT_NE(target, nullptr);
+  // rpy (180, 0, 0): z of the tool points into marker 1.
+  EXPECT_NEAR(target->T_marker_frame.R(2, 2), -1.0, 1e-12);
+  EXPECT_NEAR(target->T_marker_frame.t.z(), 0.02, 1e-12);
+}
+
+TEST(Scene, DefaultsAndRelativePaths) {
+  const auto loaded = load_scene_from_string(kMinimal, "mini.toml", "scenes");
+  ASSERT_TRUE(loaded.scene) << loaded.errors;
+  EXPECT_EQ(loaded.scene->robot_model, "scenes/arm.toml");
+  EXPECT_EQ(loaded.scene->camera.width, 640);
+  EXPECT_DOUBLE_EQ(loaded.scene->tracking.max_hand_speed_mps, 2.0);
+  EXPECT_EQ(loaded.scene->can.interface, "loopback");
+}
+
+TEST(Scene, QuaternionPoses) {
+  std::string text = std::string(kMinimal) +
+                     "[[frames]]\nname = \"base\"\nmarker = 0\npose = { translation = [0.1, 0, 0], quaternion = "
+                     "[0.7071067811865476, 0, 0, 0.7071067811865476] }\n";
+  const auto loaded = load_scene_from_string(text, "q.toml");
+  ASSERT_TRUE(loaded.scene) << loaded.errors;
+  const auto& pose = loaded.scene->frames.at(0).T_marker_frame;
+  EXPECT_NEAR(pose.R(1, 0), 1.0, 1e-12);  // 90 degrees about z
+  EXPECT_NEAR(pose.t.x(), 0.1, 1e-12);
+}
+
+void expect_error(const std::string& text, const std::string& expected) {
+  const auto loaded = load_scene_from_string(text, "scene.toml");
+  EXPECT_FALSE(loaded.scene);
+  EXPECT_NE(loaded.errors.find(expected), std::string::npos) << "errors were:\n" << loaded.errors;
+}
+
+TEST(Scene, BadInputGivesClearErrors) {
+  expect_error("[robot]\nmodel = \"a\"\n", "scene.toml: markers: expected at least one [[markers]] entry");
+  expect_error(std::string(kMinimal) + "[camera]\nwidth = \"wide\"\n",
+               "scene.toml:17: camera.width: expected an integer in [16, 1280], got \"wide\"");
+  expect_error(std::string(kMinimal) + "[camera]\nwidth = 4000\n",
+               "camera.width: expected an integer in [16, 1280], got 4000");
+  expect_error(std::string(kMinimal) + "[can]\nnodes = [1, 200]\n", "can.nodes: expected node ids 1..127, got 200");
+  expect_error(std::string(kMinimal) + "[can]\nperiod_ms = -1\n",
+               "can.period_ms: expected a number in [0.5, 100], got -1");
+  expect_error(std::string(kMinimal) + "[budgets]\ndetect_us = \"fast\"\n",
+               "budgets.detect_us: expected a number in [1, 1e+06], got \"fast\"");
+  expect_error(std::string(kMinimal) + "colour = 3\n", "colour: unknown key");
+  expect_error("mode = \"live\"\n", "mode: expected one of \"interactive\" or \"replay\", got \"live\"");
+  expect_error("[[markers]]\nfamily = \"qr\"\nid = 0\nsize_m = 0.05\nrole = \"base\"\n[robot]\nmodel = \"a\"\n",
+               "scene.toml:2: markers[0].family: expected one of \"tag36h11\"");
+  expect_error("[[markers]]\nfamily = \"tag36h11\"\nid = 0\nsize_m = 0\n[robot]\nmodel = \"a\"\n",
+               "markers[0].size_m: expected a number in [0.005, 2], got 0");
+  expect_error(std::string(kMinimal) + "[[markers]]\nfamily = \"tag36h11\"\nid = 0\nsize_m = 0.05\n",
+               "markers[2].id: marker id 0 is declared twice");
+  expect_error(std::string(kMinimal) + "[[frames]]\nname = \"x\"\nmarker = 9\n",
+               "frames[0].marker: no [[markers]] entry has id 9");
+  expect_error(std::string(kMinimal) + "[[frames]]\nname = \"x\"\nmarker = 0\npose = { quaternion = [1, 1, 0, 0] }\n",
+               "frames[0].pose.quaternion: expected a unit quaternion");
+  expect_error(std::string(kMinimal) + "[[obstacles]]\nshape = \"box\"\nsize = [0.1, -0.1, 0.1]\n",
+               "obstacles[0].size: expected three positive extents in metres");
+  expect_error("mode = \"replay\"\n" + std::string(kMinimal), "replay mode needs [replay] trajectory");
+  expect_error("[[markers]]\nfamily = \"tag36h11\"\nid = 0\nsize_m = 0.05\n[robot]\nmodel = \"a\"\n",
+               "interactive mode needs one marker with role \"base\" and one with role \"sensor\"");
+  expect_error("[robot\n", "scene.toml:1:");
+}
+
+TEST(Scene, MissingFile) {
+  const auto loaded = arkin::scene::load_scene("/nonexistent/scene.toml");
+  EXPECT_FALSE(loaded.scene);
+  EXPECT_EQ(loaded.errors, "/nonexistent/scene.toml: cannot open file");
+}
+
+}  // namespace
