@@ -1,4 +1,4 @@
-arkin_test(scene_test SOURCES scene_test.cpp DEPS arkin::firmware LABELS core)
+arkin_test(firmware_core_test SOURCES scene_test.cpp telemetry_test.cpp DEPS arkin::firmware LABELS core)
 
 if(TARGET arkin)
   add_test(NAME arkin_cli_help COMMAND arkin --help)
