@@ -9,6 +9,7 @@ endif()
 find_package(CLI11 REQUIRED)
 # Subcommands read and write images and video at the edges (PNG out, image files in).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui)
+arkin_module(firmware_host SOURCES latency_plot.cpp DEPS arkin::firmware ${OpenCV_LIBS})
 
 execute_process(COMMAND git describe --tags --always --dirty
                 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -23,7 +24,7 @@ file(GLOB ARKIN_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/co
 add_executable(arkin main.cpp command_registry.cpp ${ARKIN_COMMAND_SOURCES})
 target_include_directories(arkin PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # The heap guard lets the realtime loop prove, at run time, that nothing allocates after freeze.
-target_link_libraries(arkin PRIVATE arkin::firmware arkin::heap_guard CLI11::CLI11 ${OpenCV_LIBS} arkin_project_options)
+target_link_libraries(arkin PRIVATE arkin::firmware arkin::firmware_host arkin::heap_guard CLI11::CLI11 ${OpenCV_LIBS} arkin_project_options)
 # Libraries the subcommands use: each module adds itself to this list when it is present.
 foreach(lib arkin_config arkin_vision arkin_kinematics arkin_render arkin_hal arkin_hal_opencv)
   if(TARGET ${lib})

@@ -1,5 +1,9 @@
 arkin_test(firmware_core_test SOURCES scene_test.cpp telemetry_test.cpp DEPS arkin::firmware LABELS core)
 
+if(TARGET arkin_firmware_host)
+  arkin_test(firmware_host_test SOURCES latency_plot_test.cpp DEPS arkin::firmware_host)
+endif()
+
 if(TARGET arkin)
   add_test(NAME arkin_cli_help COMMAND arkin --help)
   set_tests_properties(arkin_cli_help PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "Subcommands:.*version")
