@@ -1,5 +1,5 @@
 # arkin::firmware: the realtime loop's start-up side (scene loading) — core, builds for boards too.
-arkin_module(firmware SOURCES scene.cpp telemetry.cpp marker_tracking.cpp DEPS arkin::config)
+arkin_module(firmware SOURCES scene.cpp telemetry.cpp marker_tracking.cpp demo_script.cpp DEPS arkin::config)
 
 # The arkin program: a host build with CLI11 and OpenCV image I/O. Cross builds of the core leave it out.
 if(NOT ARKIN_WITH_OPENCV)

@@ -1,4 +1,5 @@
-arkin_test(firmware_core_test SOURCES scene_test.cpp telemetry_test.cpp marker_tracking_test.cpp DEPS arkin::firmware LABELS core)
+arkin_test(firmware_core_test SOURCES scene_test.cpp telemetry_test.cpp marker_tracking_test.cpp
+           demo_script_test.cpp DEPS arkin::firmware LABELS core)
 
 if(TARGET arkin_firmware_host)
   arkin_test(firmware_host_test SOURCES latency_plot_test.cpp DEPS arkin::firmware_host)
