@@ -73,8 +73,7 @@ test-armhf: bootstrap
 cross-test: test-aarch64 test-armhf
 
 bench: build
-	@if [ -x build/release/bench/run-all ]; then build/release/bench/run-all; else \
-	  for b in build/release/bench/*/bench_*; do [ -x "$$b" ] && echo "== $$b" && "$$b"; done; fi
+	bench/run-all.sh build/release
 
 format:
 	clang-format -i $(SOURCES)

@@ -1,0 +1,14 @@
+# Kinematics and dynamics side by side with KDL and MuJoCo (one program, one core; see
+# docs/benchmarks/kinematics.md for the protocol and the numbers).
+find_package(orocos_kdl QUIET)
+find_library(ARKIN_MUJOCO_LIBRARY mujoco)
+find_path(ARKIN_MUJOCO_INCLUDE mujoco/mujoco.h)
+if(NOT orocos_kdl_FOUND OR NOT ARKIN_MUJOCO_LIBRARY OR NOT ARKIN_MUJOCO_INCLUDE)
+  message(STATUS "bench/kinematics: KDL or MuJoCo missing, benchmark not built")
+  return()
+endif()
+add_executable(kinematics_bench kinematics_bench.cpp)
+target_link_libraries(kinematics_bench PRIVATE arkin::kinematics ${orocos_kdl_LIBRARIES} ${ARKIN_MUJOCO_LIBRARY}
+                                               arkin_project_options)
+target_include_directories(kinematics_bench SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${ARKIN_MUJOCO_INCLUDE})
+target_include_directories(kinematics_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,423 @@
+// Renderer benchmark: ours vs Mesa through OSMesa (GL 1.x vertex arrays, fixed-function Lambert), the same
+// triangles, light, camera and per-frame poses. 640x480, one process per backend: the Gallium driver is
+// chosen when OSMesa loads (GALLIUM_DRIVER=llvmpipe|softpipe, LP_NUM_THREADS), see run_render_bench.sh.
+//
+//   render_bench <arkin|osmesa> [--frames N] [--scene seed_arm|seed_arm_overlays|ur5|dense|all]
+//
+// Prints one line per scene: backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms
+// allocations_per_frame. Wall time (steady_clock) and process CPU time (all threads, CLOCK_PROCESS_CPUTIME_ID:
+// robust to preemption on a shared machine, and it counts llvmpipe's worker threads too).
+// Ours: copy of the camera background into the frame + draw (+ overlays). OSMesa: glClear + draw + glFinish
+// (no read-back, which a real overlay would also need: this favours Mesa).
+#include <GL/gl.h>
+#include <GL/osmesa.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <string>
+#include <vector>
+
+#include "base/heap_guard.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/model_toml.hpp"
+#include "render/overlays.hpp"
+#include "render/rasterizer.hpp"
+#include "render/vrml_loader.hpp"
+
+namespace {
+
+using namespace arkin;
+using namespace arkin::render;
+
+constexpr int kWidth = 640, kHeight = 480;
+
+struct Scene {
+  std::string name;
+  MeshSet meshes;
+  std::vector<std::vector<Pose3>> T_cam_body;  // per frame, per body
+  bool overlays = false;
+};
+
+Pose3 look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
+  // Camera frame: z forward, x right, y down. Returns T_cam_world.
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(up).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Pose3 T_world_cam;
+  T_world_cam.R.col(0) = x;
+  T_world_cam.R.col(1) = y;
+  T_world_cam.R.col(2) = z;
+  T_world_cam.t = eye;
+  return T_world_cam.inverse();
+}
+
+bool robot_scene(const std::string& model_path, bool standin_geometry, const Pose3& T_cam_world, int frames,
+                 Scene& scene) {
+  const kinematics::BuiltModel built = kinematics::load_model(model_path);
+  if (!built.model) {
+    std::fprintf(stderr, "%s\n", built.error_text().c_str());
+    return false;
+  }
+  const kinematics::RobotModel& model = *built.model;
+  kinematics::KinData data;
+  if (!kinematics::forward_kinematics(model, data, model.zero()).is_ok()) {
+    return false;
+  }
+  MeshSetBuilder builder;
+  for (std::size_t b = 0; b < model.bodies.size(); ++b) {
+    const kinematics::Body& body = model.bodies[b];
+    if (!standin_geometry) {
+      if (body.visual_file.empty()) {
+        continue;
+      }
+      const LoadReport r = load_vrml_file(body.visual_file, builder, static_cast<std::uint16_t>(b), body.T_body_visual);
+      if (!r.ok) {
+        std::fprintf(stderr, "%s\n", r.error.c_str());
+        return false;
+      }
+      continue;
+    }
+    // No published visuals in the model: a tube from this body's origin to the next body's, and a joint housing.
+    const Pose3 T_world_body = kinematics::body_pose(model, data, static_cast<int>(b));
+    std::string text =
+        "#VRML V2.0 utf8\nShape { appearance Appearance { material Material { diffuseColor 0.3 0.5 0.8 } }"
+        " geometry Cylinder { radius 0.06 height 0.13 } }\n";
+    if (b + 1 < model.bodies.size()) {
+      const Eigen::Vector3d d = T_world_body.inverse() * kinematics::body_pose(model, data, static_cast<int>(b + 1)).t;
+      const double length = d.norm();
+      if (length > 1e-3) {
+        const Eigen::Vector3d y = Eigen::Vector3d::UnitY(), u = d / length;
+        Eigen::Vector3d axis = y.cross(u);
+        const double angle = std::acos(std::clamp(y.dot(u), -1.0, 1.0));
+        if (axis.norm() < 1e-9) {
+          axis = Eigen::Vector3d::UnitX();
+        }
+        axis.normalize();
+        char buffer[512];
+        std::snprintf(buffer, sizeof buffer,
+                      "Transform { translation %g %g %g rotation %g %g %g %g children Shape { appearance Appearance "
+                      "{ material Material { diffuseColor 0.8 0.8 0.82 } } geometry Cylinder { radius 0.045 height "
+                      "%g } } }\n",
+                      d.x() / 2, d.y() / 2, d.z() / 2, axis.x(), axis.y(), axis.z(), angle, length);
+        text += buffer;
+      }
+    }
+    const LoadReport r = load_vrml_string(text, body.name, "", builder, static_cast<std::uint16_t>(b));
+    if (!r.ok) {
+      std::fprintf(stderr, "%s\n", r.error.c_str());
+      return false;
+    }
+  }
+  scene.meshes = builder.build();
+  const kinematics::JointVector mid = model.mid_limits();
+  for (int f = 0; f < frames; ++f) {
+    kinematics::JointVector q = mid;
+    for (int i = 0; i < model.dof; ++i) {
+      q[i] += 0.6 * std::sin(0.05 * f + 0.7 * i);
+    }
+    if (!kinematics::forward_kinematics(model, data, q).is_ok()) {
+      return false;
+    }
+    std::vector<Pose3> poses(model.bodies.size());
+    for (std::size_t b = 0; b < model.bodies.size(); ++b) {
+      poses[b] = T_cam_world * kinematics::body_pose(model, data, static_cast<int>(b));
+    }
+    scene.T_cam_body.push_back(poses);
+  }
+  return true;
+}
+
+void dense_scene(int frames, Scene& scene) {
+  // A bumpy sphere of exactly 40000 triangles, radius 0.3 m at 1 m: about a third of the VGA frame.
+  constexpr int kSegments = 200, kStacks = 101;
+  std::vector<MeshVertex> vertices;
+  std::vector<MeshTriangle> triangles;
+  for (int s = 0; s <= kStacks; ++s) {
+    const double phi = M_PI * s / kStacks;
+    for (int i = 0; i <= kSegments; ++i) {
+      const double theta = 2 * M_PI * i / kSegments;
+      const Eigen::Vector3d n(std::sin(phi) * std::cos(theta), std::cos(phi), std::sin(phi) * std::sin(theta));
+      const double r = 0.3 * (1.0 + 0.04 * std::sin(7 * theta) * std::sin(5 * phi));
+      MeshVertex v;
+      for (int k = 0; k < 3; ++k) {
+        v.position[k] = static_cast<float>(r * n[k]);
+        v.normal[k] = static_cast<float>(n[k]);
+      }
+      v.color[0] = 0.9f;
+      v.color[1] = 0.6f;
+      v.color[2] = 0.2f;
+      vertices.push_back(v);
+    }
+  }
+  for (int s = 0; s < kStacks; ++s) {
+    for (int i = 0; i < kSegments; ++i) {
+      const std::uint32_t a = static_cast<std::uint32_t>(s * (kSegments + 1) + i), b = a + 1, c = a + kSegments + 1,
+                          d = c + 1;
+      // Counter-clockwise seen from outside (normal = n): a, b, d / a, d, c with theta growing towards +z.
+      if (s != kStacks - 1) {
+        triangles.push_back({{a, d, c}});
+      }
+      if (s != 0) {
+        triangles.push_back({{a, b, d}});
+      }
+    }
+  }
+  MeshSetBuilder builder;
+  builder.add_mesh(Mesh{}, vertices, triangles);
+  scene.meshes = builder.build();
+  for (int f = 0; f < frames; ++f) {
+    scene.T_cam_body.push_back({Pose3::from_axis_angle({0.2, 1, 0.1}, 0.02 * f, {0, 0, 1.0})});
+  }
+}
+
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+void draw_overlays(ImageView<Rgb8> frame, const RenderCamera& camera, const Scene& scene, int f) {
+  const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(f)];
+  draw_axes(frame, camera, poses.front(), 0.1, 2.0f, "base");
+  draw_axes(frame, camera, poses.back(), 0.06, 2.0f, "tool");
+  ArrowStyle velocity;
+  velocity.name = "v";
+  velocity.unit = "m/s";
+  velocity.metres_per_unit = 0.3;
+  draw_arrow(frame, camera, poses.back().t, poses.back().R.col(0) * 0.4, velocity);
+  ArrowStyle force;
+  force.color = {255, 80, 80};
+  force.name = "F";
+  force.unit = "N";
+  force.metres_per_unit = 0.01;
+  draw_arrow(frame, camera, poses.back().t, {0, 6.0, 2.0}, force);
+  char text[64];
+  for (int j = 0; j < 6; ++j) {
+    std::snprintf(text, sizeof text, "q%d", j + 1);
+    draw_bar(frame, 8, 380 + 14 * j, 120, 9, std::sin(0.05 * f + j), -3.14, 3.14, text);
+  }
+  std::snprintf(text, sizeof text, "frame %d  status OK", f);
+  draw_text(frame, 8, 8, text);
+}
+
+int run_arkin(std::vector<Scene>& scenes) {
+  CameraIntrinsics intrinsics;
+  const RenderCamera camera = make_render_camera(intrinsics, 0.05, 20.0).value();
+  RasterTarget target(kWidth, kHeight);
+  std::vector<Rgb8> background(kWidth * kHeight), pixels(kWidth * kHeight);
+  for (int i = 0; i < kWidth * kHeight; ++i) {
+    background[static_cast<std::size_t>(i)] = {static_cast<std::uint8_t>(i % 251), 90, 120};
+  }
+  ImageView<Rgb8> frame(pixels.data(), kWidth, kHeight);
+  for (Scene& scene : scenes) {
+    std::vector<double> ms, cpu;
+    const int frames = static_cast<int>(scene.T_cam_body.size());
+    std::uint64_t allocations = 0;
+    for (int f = -30; f < frames; ++f) {
+      const int k = std::max(f, 0);
+      const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(k)];
+      heap_guard::Scope guard;
+      const double c0 = cpu_ms();
+      const auto t0 = std::chrono::steady_clock::now();
+      std::memcpy(pixels.data(), background.data(), pixels.size() * sizeof(Rgb8));
+      if (!target.begin_frame(kWidth, kHeight, camera.far_m).is_ok() ||
+          !draw_meshes(scene.meshes, poses, camera, DrawOptions{}, target, frame).is_ok()) {
+        std::fprintf(stderr, "draw failed\n");
+        return 1;
+      }
+      if (scene.overlays) {
+        draw_overlays(frame, camera, scene, k);
+      }
+      const auto t1 = std::chrono::steady_clock::now();
+      const double c1 = cpu_ms();
+      if (f >= 0) {
+        allocations += guard.allocations();
+        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        cpu.push_back(c1 - c0);
+      }
+    }
+    std::printf("arkin %s %zu %.3f %.3f %.3f %.3f %.2f\n", scene.name.c_str(), scene.meshes.triangles().size(),
+                median(ms), *std::max_element(ms.begin(), ms.end()), median(cpu),
+                *std::max_element(cpu.begin(), cpu.end()), static_cast<double>(allocations) / frames);
+  }
+  return 0;
+}
+
+int run_osmesa(std::vector<Scene>& scenes) {
+  OSMesaContext context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+  if (context == nullptr) {
+    std::fprintf(stderr, "OSMesaCreateContextExt failed\n");
+    return 1;
+  }
+  std::vector<std::uint8_t> buffer(kWidth * kHeight * 4);
+  if (!OSMesaMakeCurrent(context, buffer.data(), GL_UNSIGNED_BYTE, kWidth, kHeight)) {
+    std::fprintf(stderr, "OSMesaMakeCurrent failed\n");
+    return 1;
+  }
+  const CameraIntrinsics c;
+  const double n = 0.05, far = 20.0;
+  // OpenCV intrinsics -> GL projection (eye = camera with y and z flipped, window y up).
+  const double P[16] = {2 * c.fx / kWidth,
+                        0,
+                        0,
+                        0,
+                        0,
+                        2 * c.fy / kHeight,
+                        0,
+                        0,
+                        1 - 2 * (c.cx + 0.5) / kWidth,
+                        2 * (c.cy + 0.5) / kHeight - 1,
+                        -(far + n) / (far - n),
+                        -1,
+                        0,
+                        0,
+                        -2 * far * n / (far - n),
+                        0};
+  glViewport(0, 0, kWidth, kHeight);
+  glMatrixMode(GL_PROJECTION);
+  glLoadMatrixd(P);
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+  const DirectionalLight light;
+  const GLfloat direction[4] = {light.towards_light_cam.x(), -light.towards_light_cam.y(), -light.towards_light_cam.z(),
+                                0.0f};
+  const GLfloat diffuse[4] = {light.diffuse, light.diffuse, light.diffuse, 1};
+  const GLfloat ambient[4] = {light.ambient, light.ambient, light.ambient, 1};
+  const GLfloat zero[4] = {0, 0, 0, 1};
+  glLightfv(GL_LIGHT0, GL_POSITION, direction);
+  glLightfv(GL_LIGHT0, GL_DIFFUSE, diffuse);
+  glLightfv(GL_LIGHT0, GL_AMBIENT, zero);
+  glLightfv(GL_LIGHT0, GL_SPECULAR, zero);
+  glLightModelfv(GL_LIGHT_MODEL_AMBIENT, ambient);
+  glEnable(GL_LIGHTING);
+  glEnable(GL_LIGHT0);
+  glEnable(GL_COLOR_MATERIAL);
+  glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
+  glShadeModel(GL_SMOOTH);
+  glEnable(GL_DEPTH_TEST);
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glClearColor(0.3f, 0.35f, 0.45f, 1);
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_NORMAL_ARRAY);
+  glEnableClientState(GL_COLOR_ARRAY);
+  for (Scene& scene : scenes) {
+    const MeshVertex* vertices = scene.meshes.vertices().data();
+    glVertexPointer(3, GL_FLOAT, sizeof(MeshVertex), vertices->position);
+    glNormalPointer(GL_FLOAT, sizeof(MeshVertex), vertices->normal);
+    glColorPointer(3, GL_FLOAT, sizeof(MeshVertex), vertices->color);
+    const GLuint* indices = &scene.meshes.triangles().data()->v[0];
+    std::vector<double> ms, cpu;
+    const int frames = static_cast<int>(scene.T_cam_body.size());
+    for (int f = -30; f < frames; ++f) {
+      const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(std::max(f, 0))];
+      const double c0 = cpu_ms();
+      const auto t0 = std::chrono::steady_clock::now();
+      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      for (const Mesh& mesh : scene.meshes.meshes()) {
+        const Pose3& T = poses[mesh.body];
+        // Eye = diag(1, -1, -1) * camera; column-major.
+        double M[16];
+        for (int col = 0; col < 3; ++col) {
+          M[col * 4 + 0] = T.R(0, col);
+          M[col * 4 + 1] = -T.R(1, col);
+          M[col * 4 + 2] = -T.R(2, col);
+          M[col * 4 + 3] = 0;
+        }
+        M[12] = T.t.x();
+        M[13] = -T.t.y();
+        M[14] = -T.t.z();
+        M[15] = 1;
+        glLoadMatrixd(M);
+        if (mesh.solid) {
+          glEnable(GL_CULL_FACE);
+        } else {
+          glDisable(GL_CULL_FACE);
+        }
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangle_count * 3), GL_UNSIGNED_INT,
+                       indices + std::size_t{mesh.first_triangle} * 3);
+      }
+      glFinish();
+      const auto t1 = std::chrono::steady_clock::now();
+      const double c1 = cpu_ms();
+      if (f >= 0) {
+        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        cpu.push_back(c1 - c0);
+      }
+    }
+    std::printf("osmesa %s %zu %.3f %.3f %.3f %.3f -\n", scene.name.c_str(), scene.meshes.triangles().size(),
+                median(ms), *std::max_element(ms.begin(), ms.end()), median(cpu),
+                *std::max_element(cpu.begin(), cpu.end()));
+  }
+  OSMesaDestroyContext(context);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: render_bench <arkin|osmesa> [--frames N] [--scene NAME|all]\n");
+    return 2;
+  }
+  const std::string backend = argv[1];
+  int frames = 300;
+  std::string which = "all";
+  for (int i = 2; i + 1 < argc; i += 2) {
+    if (std::strcmp(argv[i], "--frames") == 0) {
+      frames = std::max(1, std::atoi(argv[i + 1]));
+    } else if (std::strcmp(argv[i], "--scene") == 0) {
+      which = argv[i + 1];
+    }
+  }
+  const std::string models = std::string(ARKIN_SOURCE_DIR) + "/models/";
+  std::vector<Scene> scenes;
+  auto wanted = [&](const char* name) { return which == "all" || which == name; };
+  const Pose3 T_cam_seed = look_at({0.55, -0.55, 0.45}, {0, 0, 0.22}, {0, 0, 1});
+  const Pose3 T_cam_ur5 = look_at({1.1, -1.1, 0.8}, {0, 0, 0.35}, {0, 0, 1});
+  for (const char* name : {"seed_arm", "seed_arm_overlays"}) {
+    if (wanted(name)) {
+      Scene s;
+      s.name = name;
+      s.overlays = std::strcmp(name, "seed_arm_overlays") == 0;
+      if (backend == "osmesa" && s.overlays) {
+        continue;  // overlays are ours only
+      }
+      if (!robot_scene(models + "seed_arm.toml", false, T_cam_seed, frames, s)) {
+        return 1;
+      }
+      scenes.push_back(std::move(s));
+    }
+  }
+  if (wanted("ur5")) {
+    Scene s;
+    s.name = "ur5";
+    if (!robot_scene(models + "ur5.toml", true, T_cam_ur5, frames, s)) {
+      return 1;
+    }
+    scenes.push_back(std::move(s));
+  }
+  if (wanted("dense")) {
+    Scene s;
+    s.name = "dense";
+    dense_scene(frames, s);
+    scenes.push_back(std::move(s));
+  }
+  if (backend == "arkin") {
+    return run_arkin(scenes);
+  }
+  if (backend == "osmesa") {
+    return run_osmesa(scenes);
+  }
+  std::fprintf(stderr, "unknown backend '%s'\n", backend.c_str());
+  return 2;
+}

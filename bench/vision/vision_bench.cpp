@@ -1,0 +1,271 @@
+// vision_bench: our detector vs OpenCV 4.6 cv::aruco (DICT_APRILTAG_36h11, default and CORNER_REFINE_SUBPIX) vs
+// libapriltag 3 (nthreads 1, quad_decimate 1 and 2), one core, the same synthetic 640x480 frames for all.
+//
+// Sets (vision/synthetic.hpp make_scene): easy, hard (250 frames each), empty (1000 frames), pose (250 frames,
+// one 50 mm tag at 0.5 m). Prints one markdown table row per detector and set: median / p99 / max ms, recall,
+// false positives, corner RMS (px) against ground truth, median pose error (rotation deg, translation mm; pose
+// from each detector's corners through our IPPE so only corner quality differs).
+//
+// Times are thread CPU time per frame (see thread_cpu_ms).
+// Usage: vision_bench [--frames N] [--empty N] [--only ours] [--apriltag-shift PX (default 0.5)]
+//        [--repeat N: time = min over N runs of each frame, same for every detector]
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <opencv2/aruco.hpp>
+#include <opencv2/core/utility.hpp>
+#include <string>
+#include <vector>
+
+#include "vision/detector.hpp"
+#include "vision/pose_ippe.hpp"
+#include "vision/synthetic.hpp"
+
+namespace {
+
+using arkin::vision::SceneSet;
+
+struct Frame {
+  std::vector<std::uint8_t> pixels;
+  arkin::vision::SyntheticTruth truth;
+};
+
+struct Found {
+  int id;
+  std::array<Eigen::Vector2d, 4> corners;
+};
+
+struct Stats {
+  std::vector<double> ms;
+  int truths = 0, matched = 0, false_positives = 0;
+  double corner_sq = 0.0;
+  int corner_n = 0;
+  Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();  // mean (detected - truth): convention check
+  std::vector<double> rot_deg, trans_mm;
+};
+
+int g_repeat = 1;
+
+// CPU time of this thread: the machine is shared, so wall time would count other processes' slices. Every
+// detector runs on this thread only (OpenCV with setNumThreads(1), libapriltag with nthreads = 1).
+double thread_cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+// Matches detections to truth (same id, centre within half a side). Corners of reference detectors are compared
+// under the cyclic order that fits best (conventions differ); ours must match in the documented order.
+void score(const Frame& frame, const std::vector<Found>& found, bool any_order, const arkin::CameraIntrinsics& cam,
+           Stats* s) {
+  std::vector<bool> used(found.size(), false);
+  for (const arkin::vision::MarkerTruth& t : frame.truth) {
+    if (!t.in_frame) continue;
+    ++s->truths;
+    const Eigen::Vector2d tc = 0.25 * (t.corners[0] + t.corners[1] + t.corners[2] + t.corners[3]);
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      if (used[i] || found[i].id != t.id) continue;
+      const Eigen::Vector2d fc =
+          0.25 * (found[i].corners[0] + found[i].corners[1] + found[i].corners[2] + found[i].corners[3]);
+      if ((fc - tc).norm() > 0.5 * t.side_px) continue;
+      double best = 1e18;
+      std::array<Eigen::Vector2d, 4> best_corners{};
+      Eigen::Vector2d best_offset = Eigen::Vector2d::Zero();
+      for (int reversed = 0; reversed < (any_order ? 2 : 1); ++reversed) {
+        for (int shift = 0; shift < (any_order ? 4 : 1); ++shift) {
+          std::array<Eigen::Vector2d, 4> c;
+          double e = 0.0;
+          for (int j = 0; j < 4; ++j) {
+            const int k = reversed ? (shift - j + 8) % 4 : (shift + j) % 4;
+            c[j] = found[i].corners[k];
+            e += (c[j] - t.corners[j]).squaredNorm();
+          }
+          if (e < best) {
+            best_offset = Eigen::Vector2d::Zero();
+            for (int j = 0; j < 4; ++j) best_offset += c[j] - t.corners[j];
+          }
+          if (e < best) best = e, best_corners = c;
+        }
+      }
+      if (best > 4.0 * (0.25 * t.side_px) * (0.25 * t.side_px)) continue;  // wrong order: not this marker
+      used[i] = true;
+      ++s->matched;
+      s->corner_sq += best;
+      s->corner_n += 4;
+      s->offset_sum += best_offset;
+      arkin::vision::SquarePoseSolutions pose;
+      if (arkin::vision::solve_square_pose(cam, best_corners, 0.05, &pose).is_ok()) {
+        const arkin::Pose3& p = pose.best();
+        s->rot_deg.push_back(arkin::rotation_angle_between(p.R, t.T_cam_marker.R) * 180.0 / M_PI);
+        s->trans_mm.push_back((p.t - t.T_cam_marker.t).norm() * 1000.0);
+      }
+      break;
+    }
+  }
+  for (std::size_t i = 0; i < found.size(); ++i) s->false_positives += used[i] ? 0 : 1;
+}
+
+void print_row(const char* detector, const char* set, const Stats& s) {
+  const double recall = s.truths > 0 ? 100.0 * s.matched / s.truths : 0.0;
+  const double rms = s.corner_n > 0 ? std::sqrt(s.corner_sq / s.corner_n) : 0.0;
+  const Eigen::Vector2d offset = s.corner_n > 0 ? Eigen::Vector2d(s.offset_sum / s.corner_n) : Eigen::Vector2d::Zero();
+  std::printf(
+      "| %-28s | %-5s | %7.3f | %7.3f | %7.3f | %6.1f %% (%d/%d) | %4d | %6.3f | %+.2f, %+.2f | %6.3f | %6.2f |\n",
+      detector, set, percentile(s.ms, 0.5), percentile(s.ms, 0.99), percentile(s.ms, 1.0), recall, s.matched, s.truths,
+      s.false_positives, rms, offset.x(), offset.y(), percentile(s.rot_deg, 0.5), percentile(s.trans_mm, 0.5));
+  std::fflush(stdout);
+}
+
+template <typename Fn>
+Stats run(const std::vector<Frame>& frames, bool any_order, const arkin::CameraIntrinsics& cam, Fn&& detect_fn) {
+  Stats s;
+  std::vector<Found> found;
+  for (const Frame& f : frames) {
+    found.clear();
+    double best = 1e300;
+    for (int r = 0; r < g_repeat; ++r) {  // min over repeats filters other processes' cache / SMT interference
+      found.clear();
+      const double t0 = thread_cpu_ms();
+      detect_fn(f, found);
+      best = std::min(best, thread_cpu_ms() - t0);
+    }
+    s.ms.push_back(best);
+    score(f, found, any_order, cam, &s);
+  }
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int n_frames = 250, n_empty = 1000;
+  bool only_ours = false;
+  double apriltag_shift = 0.5;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      n_frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--empty") && i + 1 < argc)
+      n_empty = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
+      only_ours = !std::strcmp(argv[++i], "ours");
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
+      g_repeat = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--apriltag-shift") && i + 1 < argc)
+      apriltag_shift = std::atof(argv[++i]);
+  }
+  const arkin::vision::MarkerFamily& family = *arkin::vision::find_family("tag36h11");
+  auto synth = std::make_unique<arkin::vision::SyntheticWorkspace>();
+  arkin::CameraIntrinsics cam;
+
+  struct Set {
+    const char* name;
+    std::vector<Frame> frames;
+  } sets[4] = {{"easy", {}}, {"hard", {}}, {"empty", {}}, {"pose", {}}};
+  for (int si = 0; si < 4; ++si) {
+    const int count = si == 2 ? n_empty : n_frames;
+    for (int i = 0; i < count; ++i) {
+      arkin::vision::SyntheticScene scene;
+      if (si < 3) {
+        arkin::vision::make_scene(si == 0   ? SceneSet::kEasy
+                                  : si == 1 ? SceneSet::kHard
+                                            : SceneSet::kEmpty,
+                                  family, 1000 + i, &scene);
+      } else {
+        // One 50 mm tag at 0.5 m (60 px), tilt up to 40 deg, mild blur and noise.
+        arkin::vision::make_scene(SceneSet::kEasy, family, 5000 + i, &scene);
+        scene.markers.clear();
+        arkin::vision::SyntheticMarker m;
+        m.id = (i * 37) % family.code_count;
+        m.side_m = 0.05;
+        const double u = 200.0 + (i * 7919 % 240), v = 150.0 + (i * 104729 % 180);
+        m.T_cam_marker =
+            arkin::vision::marker_pose_for_pixel(cam, u, v, 60.0, 0.05, i * 0.7, (i % 9) * 5.0 * M_PI / 180.0, i * 1.3);
+        (void)scene.markers.push_back(m);
+      }
+      Frame f;
+      f.pixels.resize(static_cast<std::size_t>(cam.width) * cam.height);
+      arkin::ImageView<arkin::Gray8> view(f.pixels.data(), cam.width, cam.height);
+      if (!arkin::vision::render_synthetic(scene, *synth, view, &f.truth).is_ok()) return 1;
+      sets[si].frames.push_back(std::move(f));
+    }
+  }
+  std::printf(
+      "| detector | set | median ms | p99 ms | max ms | recall | false pos | corner RMS px | mean corner offset px (x, "
+      "y) | rot err deg (median) | trans err mm (median) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+
+  auto detector = std::make_unique<arkin::vision::Detector>();
+  if (!arkin::vision::make_detector(family, arkin::vision::DetectorParams{}, detector.get()).is_ok()) return 1;
+  auto ws = std::make_unique<arkin::vision::DetectorWorkspace>();
+  for (auto& set : sets) {
+    const Stats s = run(set.frames, false, cam, [&](const Frame& f, std::vector<Found>& out) {
+      const arkin::vision::Detections& d = arkin::vision::detect(
+          *detector, *ws, arkin::ImageView<const arkin::Gray8>(f.pixels.data(), cam.width, cam.height));
+      for (const auto& m : d.markers) out.push_back({m.id, m.corners});
+    });
+    print_row("arkin (ours)", set.name, s);
+  }
+  if (only_ours) return 0;
+
+  cv::setNumThreads(1);
+  const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+  for (int refine = 0; refine < 2; ++refine) {
+    cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
+    if (refine) params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+    for (auto& set : sets) {
+      const Stats s = run(set.frames, false, cam, [&](const Frame& f, std::vector<Found>& out) {
+        const cv::Mat image(cam.height, cam.width, CV_8UC1, const_cast<std::uint8_t*>(f.pixels.data()));
+        std::vector<std::vector<cv::Point2f>> corners;
+        std::vector<int> ids;
+        cv::aruco::detectMarkers(image, dict, corners, ids, params);
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+          Found x{ids[i], {}};
+          for (int j = 0; j < 4; ++j) x.corners[j] = {corners[i][j].x, corners[i][j].y};
+          out.push_back(x);
+        }
+      });
+      print_row(refine ? "OpenCV aruco CORNER_REFINE_SUBPIX" : "OpenCV aruco default", set.name, s);
+    }
+  }
+  for (int decimate = 2; decimate >= 1; --decimate) {
+    apriltag_family_t* tf = tag36h11_create();
+    apriltag_detector_t* td = apriltag_detector_create();
+    apriltag_detector_add_family(td, tf);
+    td->nthreads = 1;
+    td->quad_decimate = static_cast<float>(decimate);
+    for (auto& set : sets) {
+      const Stats s = run(set.frames, true, cam, [&](const Frame& f, std::vector<Found>& out) {
+        image_u8_t im{cam.width, cam.height, cam.width, const_cast<std::uint8_t*>(f.pixels.data())};
+        zarray_t* dets = apriltag_detector_detect(td, &im);
+        for (int i = 0; i < zarray_size(dets); ++i) {
+          apriltag_detection_t* det;
+          zarray_get(dets, i, &det);
+          // libapriltag reports corners 0.5 px larger than OpenCV's pixel-centre convention (measured here: the
+          // mean offset column is ~+0.5 without this shift); shift into the ground truth's convention.
+          Found x{det->id, {}};
+          for (int j = 0; j < 4; ++j) x.corners[j] = {det->p[j][0] - apriltag_shift, det->p[j][1] - apriltag_shift};
+          out.push_back(x);
+        }
+        apriltag_detections_destroy(dets);
+      });
+      print_row(decimate == 2 ? "AprilTag 3 quad_decimate 2" : "AprilTag 3 quad_decimate 1", set.name, s);
+    }
+    apriltag_detector_destroy(td);
+    tag36h11_destroy(tf);
+  }
+  return 0;
+}

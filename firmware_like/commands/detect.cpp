@@ -1,0 +1,178 @@
+// `arkin detect --family F [--calib cam.yaml --marker-size M] [--json] IMAGE...`: markers in image files.
+// One line per image; with --json the schema of issue 4:
+//   {"image":..., "width":..., "height":..., "ms":..., "markers":[{"id":..., "family":..., "hamming":...,
+//    "corners":[[x,y],...x4], "pose":{"t":[x,y,z], "q":[w,x,y,z], "reproj_err_px":..., "ambiguity":...}}]}
+// Corners: pixel centres at integer coordinates, TL, TR, BR, BL of the marker. "pose" only with --calib and
+// --marker-size (metres, the black square's side); t in metres, q = T_cam_marker's rotation.
+// "ms" is detection + pose time for that image. Images are read with OpenCV (host edge), converted to grey.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "firmware_like/command_registry.hpp"
+#include "vision/calibration_file.hpp"
+#include "vision/detector.hpp"
+#include "vision/pose_ippe.hpp"
+
+namespace {
+
+struct Options {
+  std::string family = "tag36h11";
+  std::string calib;
+  double marker_size_m = 0.0;
+  bool json = false;
+  int max_correction_bits = 2;
+  std::vector<std::string> images;
+};
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+int run(const Options& o) {
+  const arkin::vision::MarkerFamily* family = arkin::vision::find_family(o.family);
+  if (family == nullptr) {
+    std::fprintf(stderr, "arkin detect: unknown family '%s' (known:", o.family.c_str());
+    for (int i = 0; i < arkin::vision::kGeneratedFamilyCount; ++i) {
+      std::fprintf(stderr, " %s", arkin::vision::kGeneratedFamilies[i].name);
+    }
+    std::fprintf(stderr, ")\n");
+    return 2;
+  }
+  const bool with_pose = !o.calib.empty();
+  arkin::CameraIntrinsics camera;
+  if (with_pose) {
+    if (!(o.marker_size_m > 0.0)) {
+      std::fprintf(stderr, "arkin detect: --calib needs --marker-size (metres, > 0)\n");
+      return 2;
+    }
+    const arkin::vision::CalibrationLoad load = arkin::vision::load_calibration_file(o.calib);
+    if (!load.ok) {
+      std::fprintf(stderr, "arkin detect: %s\n", load.error.c_str());
+      return 2;
+    }
+    camera = load.camera;
+  }
+  arkin::vision::DetectorParams params;
+  params.max_correction_bits = o.max_correction_bits;
+  auto detector = std::make_unique<arkin::vision::Detector>();
+  if (const arkin::Status s = arkin::vision::make_detector(*family, params, detector.get()); !s.is_ok()) {
+    std::fprintf(stderr, "arkin detect: %s\n", s.message());
+    return 2;
+  }
+  auto workspace = std::make_unique<arkin::vision::DetectorWorkspace>();
+  int failures = 0;
+  for (const std::string& path : o.images) {
+    const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    if (image.empty()) {
+      std::fprintf(stderr, "arkin detect: %s: cannot read image\n", path.c_str());
+      ++failures;
+      continue;
+    }
+    if (with_pose && (image.cols != camera.width || image.rows != camera.height)) {
+      std::fprintf(stderr, "arkin detect: %s: image is %dx%d but %s calibrates %dx%d\n", path.c_str(), image.cols,
+                   image.rows, o.calib.c_str(), camera.width, camera.height);
+      ++failures;
+      continue;
+    }
+    const arkin::ImageView<const arkin::Gray8> view(image.ptr<arkin::Gray8>(0), image.cols, image.rows,
+                                                    static_cast<int>(image.step[0]));
+    const auto t0 = std::chrono::steady_clock::now();
+    const arkin::vision::Detections& d = arkin::vision::detect(*detector, *workspace, view);
+    struct PoseOut {
+      arkin::vision::SquarePoseSolutions solutions;
+      bool ok = false;
+    };
+    std::vector<PoseOut> poses(d.markers.size());
+    if (with_pose) {
+      for (std::size_t i = 0; i < d.markers.size(); ++i) {
+        poses[i].ok =
+            arkin::vision::solve_square_pose(camera, d.markers[i].corners, o.marker_size_m, &poses[i].solutions)
+                .is_ok();
+        if (poses[i].ok) {
+          arkin::Pose3& best = poses[i].solutions.T_cam_marker[0];
+          best = arkin::vision::refine_square_pose(camera, d.markers[i].corners, o.marker_size_m, best);
+          poses[i].solutions.reproj_err_px[0] =
+              arkin::vision::square_reprojection_error(camera, d.markers[i].corners, o.marker_size_m, best);
+        }
+      }
+    }
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (d.status.code() == arkin::StatusCode::kInvalidArgument) {
+      std::fprintf(stderr, "arkin detect: %s: %s\n", path.c_str(), d.status.message());
+      ++failures;
+      continue;
+    }
+    if (!o.json) {
+      std::printf("%s: %dx%d, %.3f ms, %zu marker(s)%s%s\n", path.c_str(), image.cols, image.rows, ms, d.markers.size(),
+                  d.status.is_ok() ? "" : ", ", d.status.is_ok() ? "" : d.status.message());
+    } else {
+      std::printf("{\"image\":\"%s\",\"width\":%d,\"height\":%d,\"ms\":%.3f,\"markers\":[", json_escape(path).c_str(),
+                  image.cols, image.rows, ms);
+    }
+    for (std::size_t i = 0; i < d.markers.size(); ++i) {
+      const arkin::vision::Detection& m = d.markers[i];
+      if (!o.json) {
+        std::printf("  id %d (%s, %d bit(s) corrected) corners", m.id, family->name, m.hamming);
+        for (const auto& c : m.corners) std::printf(" (%.2f, %.2f)", c.x(), c.y());
+        if (with_pose && poses[i].ok) {
+          const arkin::Pose3& p = poses[i].solutions.best();
+          std::printf(" t = (%.4f, %.4f, %.4f) m, reprojection %.3f px, ambiguity %.3f", p.t.x(), p.t.y(), p.t.z(),
+                      poses[i].solutions.reproj_err_px[0], poses[i].solutions.ambiguity);
+        }
+        std::printf("\n");
+        continue;
+      }
+      std::printf("%s{\"id\":%d,\"family\":\"%s\",\"hamming\":%d,\"corners\":[", i ? "," : "", m.id, family->name,
+                  m.hamming);
+      for (int j = 0; j < 4; ++j) std::printf("%s[%.3f,%.3f]", j ? "," : "", m.corners[j].x(), m.corners[j].y());
+      std::printf("]");
+      if (with_pose && poses[i].ok) {
+        const arkin::Pose3& p = poses[i].solutions.best();
+        const Eigen::Quaterniond q = p.quaternion();
+        std::printf(
+            ",\"pose\":{\"t\":[%.6f,%.6f,%.6f],\"q\":[%.6f,%.6f,%.6f,%.6f],\"reproj_err_px\":%.4f,"
+            "\"ambiguity\":%.4f}",
+            p.t.x(), p.t.y(), p.t.z(), q.w(), q.x(), q.y(), q.z(), poses[i].solutions.reproj_err_px[0],
+            poses[i].solutions.ambiguity);
+      }
+      std::printf("}");
+    }
+    if (o.json) std::printf("]}\n");
+  }
+  return failures == 0 ? 0 : 1;
+}
+
+arkin::cli::Action setup(CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  app.add_option("--family", o->family, "marker family: tag36h11, tag25h9, aruco_4x4_50, aruco_5x5_100, aruco_6x6_250")
+      ->capture_default_str();
+  app.add_option("--calib", o->calib, "camera calibration (OpenCV FileStorage or ROS camera_info YAML)");
+  app.add_option("--marker-size", o->marker_size_m, "black square side in metres (with --calib)");
+  app.add_option("--max-correction", o->max_correction_bits, "bit errors corrected (capped by the family)")
+      ->capture_default_str();
+  app.add_flag("--json", o->json, "one JSON object per image");
+  app.add_option("images", o->images, "image files")->required();
+  return [o] { return run(*o); };
+}
+
+const bool registered = arkin::cli::register_command({"detect", "detect markers (and poses) in image files", setup});
+
+}  // namespace

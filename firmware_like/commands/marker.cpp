@@ -1,0 +1,204 @@
+// `arkin marker`: printable markers.
+//   arkin marker --family tag36h11 --id 3 --size-mm 50 --out m3.png          one marker with its quiet zone
+//   arkin marker --family tag36h11 --ids 0-11 --size-mm 50 --sheet sheet.svg  an A4 sheet (.svg or .png)
+// --size-mm is the black square's side (what --marker-size / side_m means elsewhere). Every marker gets a
+// one-cell white quiet zone; sheets add the id under each marker and a 100 mm scale line to check the print.
+// PNGs are written at --dpi (default 300) through OpenCV imgcodecs (host edge).
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "firmware_like/command_registry.hpp"
+#include "vision/families.hpp"
+
+namespace {
+
+struct Options {
+  std::string family = "tag36h11";
+  int id = -1;
+  std::string ids;
+  double size_mm = 50.0;
+  double dpi = 300.0;
+  std::string out;
+  std::string sheet;
+};
+
+// Cell (r, c) of the (n+2) black square plus quiet zone, r, c in [-1, n+2): white?
+bool white_at(const arkin::vision::MarkerFamily& f, int id, int r, int c) {
+  const int cells = f.cells_per_side();
+  if (r < 0 || c < 0 || r >= cells || c >= cells) return true;
+  if (r == 0 || c == 0 || r == cells - 1 || c == cells - 1) return false;
+  return f.white_cell(id, r - 1, c - 1);
+}
+
+// Draws marker `id` with its quiet zone into `img` at (x0, y0), `cell_px` per cell.
+void draw_marker(cv::Mat& img, const arkin::vision::MarkerFamily& f, int id, double x0, double y0, double cell_px) {
+  const int cells = f.cells_per_side();
+  for (int r = -1; r <= cells; ++r) {
+    for (int c = -1; c <= cells; ++c) {
+      const int ax = static_cast<int>(std::lround(x0 + (c + 1) * cell_px));
+      const int bx = static_cast<int>(std::lround(x0 + (c + 2) * cell_px));
+      const int ay = static_cast<int>(std::lround(y0 + (r + 1) * cell_px));
+      const int by = static_cast<int>(std::lround(y0 + (r + 2) * cell_px));
+      cv::rectangle(img, cv::Rect(ax, ay, bx - ax, by - ay), cv::Scalar(white_at(f, id, r, c) ? 255 : 0), cv::FILLED);
+    }
+  }
+}
+
+bool parse_ids(const std::string& text, int count, std::vector<int>* out, std::string* error) {
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t comma = text.find(',', pos);
+    if (comma == std::string::npos) comma = text.size();
+    const std::string item = text.substr(pos, comma - pos);
+    int a = -1, b = -1;
+    char dash = 0;
+    const int n = std::sscanf(item.c_str(), "%d%c%d", &a, &dash, &b);
+    if (n == 1) b = a;
+    if (!(n == 1 || (n == 3 && dash == '-')) || a < 0 || b < a || b >= count) {
+      *error =
+          "--ids: expected ids or ranges like 0-11,20 within 0.." + std::to_string(count - 1) + ", got '" + item + "'";
+      return false;
+    }
+    for (int i = a; i <= b; ++i) out->push_back(i);
+    pos = comma + 1;
+  }
+  return !out->empty();
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+int write_sheet_svg(const Options& o, const arkin::vision::MarkerFamily& f, const std::vector<int>& ids) {
+  std::ofstream svg(o.sheet);
+  const double page_w = 210.0, page_h = 297.0, margin = 15.0;
+  const int cells = f.cells_per_side();
+  const double cell = o.size_mm / cells, block = o.size_mm + 2.0 * cell, pitch_x = block + 8.0, pitch_y = block + 12.0;
+  const int per_row = std::max(1, static_cast<int>((page_w - 2 * margin + 8.0) / pitch_x));
+  svg << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"210mm\" "
+         "height=\"297mm\" viewBox=\"0 0 210 297\">\n<rect width=\"210\" height=\"297\" fill=\"white\"/>\n";
+  int placed = 0;
+  for (int id : ids) {
+    const double x0 = margin + (placed % per_row) * pitch_x, y0 = margin + (placed / per_row) * pitch_y;
+    if (y0 + pitch_y > page_h - 30.0) break;  // one page: what does not fit is reported below
+    for (int r = 0; r < cells; ++r) {
+      for (int c = 0; c < cells; ++c) {
+        if (!white_at(f, id, r, c)) {
+          svg << "<rect x=\"" << x0 + (c + 1) * cell << "\" y=\"" << y0 + (r + 1) * cell << "\" width=\"" << cell
+              << "\" height=\"" << cell << "\" fill=\"black\" shape-rendering=\"crispEdges\"/>\n";
+        }
+      }
+    }
+    svg << "<text x=\"" << x0 + cell << "\" y=\"" << y0 + block + 5.0
+        << "\" font-family=\"sans-serif\" font-size=\"4\">" << f.name << " id " << id << " (" << o.size_mm
+        << " mm)</text>\n";
+    ++placed;
+  }
+  const double ly = page_h - 20.0;
+  svg << "<line x1=\"" << margin << "\" y1=\"" << ly << "\" x2=\"" << margin + 100.0 << "\" y2=\"" << ly
+      << "\" stroke=\"black\" stroke-width=\"0.5\"/>\n<text x=\"" << margin << "\" y=\"" << ly + 6.0
+      << "\" font-family=\"sans-serif\" font-size=\"4\">scale: this line is 100 mm</text>\n</svg>\n";
+  if (!svg) {
+    std::fprintf(stderr, "arkin marker: cannot write %s\n", o.sheet.c_str());
+    return 1;
+  }
+  if (placed < static_cast<int>(ids.size())) {
+    std::fprintf(stderr, "arkin marker: %d of %zu markers fit on the page\n", placed, ids.size());
+  }
+  return 0;
+}
+
+int write_sheet_png(const Options& o, const arkin::vision::MarkerFamily& f, const std::vector<int>& ids) {
+  const double px_per_mm = o.dpi / 25.4;
+  const int w = static_cast<int>(std::lround(210.0 * px_per_mm)), h = static_cast<int>(std::lround(297.0 * px_per_mm));
+  cv::Mat page(h, w, CV_8UC1, cv::Scalar(255));
+  const int cells = f.cells_per_side();
+  const double cell_mm = o.size_mm / cells, block = o.size_mm + 2.0 * cell_mm;
+  const double pitch_x = block + 8.0, pitch_y = block + 12.0, margin = 15.0;
+  const int per_row = std::max(1, static_cast<int>((210.0 - 2 * margin + 8.0) / pitch_x));
+  int placed = 0;
+  for (int id : ids) {
+    const double x0 = margin + (placed % per_row) * pitch_x, y0 = margin + (placed / per_row) * pitch_y;
+    if (y0 + pitch_y > 297.0 - 30.0) break;
+    draw_marker(page, f, id, x0 * px_per_mm, y0 * px_per_mm, cell_mm * px_per_mm);
+    const std::string label = std::string(f.name) + " id " + std::to_string(id);
+    cv::putText(
+        page, label,
+        cv::Point(static_cast<int>((x0 + cell_mm) * px_per_mm), static_cast<int>((y0 + block + 5.0) * px_per_mm)),
+        cv::FONT_HERSHEY_SIMPLEX, 0.012 * o.dpi / 10.0, cv::Scalar(0), std::max(1, static_cast<int>(o.dpi / 150)));
+    ++placed;
+  }
+  const int ly = static_cast<int>(std::lround((297.0 - 20.0) * px_per_mm));
+  cv::line(page, cv::Point(static_cast<int>(margin * px_per_mm), ly),
+           cv::Point(static_cast<int>((margin + 100.0) * px_per_mm), ly), cv::Scalar(0),
+           std::max(1, static_cast<int>(o.dpi / 100)));
+  cv::putText(page, "scale: this line is 100 mm",
+              cv::Point(static_cast<int>(margin * px_per_mm), ly + static_cast<int>(6 * px_per_mm)),
+              cv::FONT_HERSHEY_SIMPLEX, 0.012 * o.dpi / 10.0, cv::Scalar(0),
+              std::max(1, static_cast<int>(o.dpi / 150)));
+  if (!cv::imwrite(o.sheet, page)) {
+    std::fprintf(stderr, "arkin marker: cannot write %s\n", o.sheet.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+int run(const Options& o) {
+  const arkin::vision::MarkerFamily* f = arkin::vision::find_family(o.family);
+  if (f == nullptr) {
+    std::fprintf(stderr, "arkin marker: unknown family '%s'\n", o.family.c_str());
+    return 2;
+  }
+  if (!(o.size_mm > 0.0) || !(o.dpi >= 50.0 && o.dpi <= 2400.0)) {
+    std::fprintf(stderr, "arkin marker: --size-mm must be > 0 and --dpi within 50..2400\n");
+    return 2;
+  }
+  if (!o.sheet.empty()) {
+    std::vector<int> ids;
+    std::string error;
+    if (!parse_ids(o.ids.empty() ? "0-11" : o.ids, f->code_count, &ids, &error)) {
+      std::fprintf(stderr, "arkin marker: %s\n", error.c_str());
+      return 2;
+    }
+    if (ends_with(o.sheet, ".svg")) return write_sheet_svg(o, *f, ids);
+    if (ends_with(o.sheet, ".png")) return write_sheet_png(o, *f, ids);
+    std::fprintf(stderr, "arkin marker: --sheet must end in .svg or .png\n");
+    return 2;
+  }
+  if (o.id < 0 || o.id >= f->code_count || o.out.empty()) {
+    std::fprintf(stderr, "arkin marker: --id 0..%d and --out FILE.png are required (or --sheet)\n", f->code_count - 1);
+    return 2;
+  }
+  const double cell_px = o.size_mm / f->cells_per_side() * o.dpi / 25.4;
+  const int side = static_cast<int>(std::lround(cell_px * (f->cells_per_side() + 2)));
+  cv::Mat img(side, side, CV_8UC1, cv::Scalar(255));
+  draw_marker(img, *f, o.id, 0.0, 0.0, cell_px);
+  if (!cv::imwrite(o.out, img)) {
+    std::fprintf(stderr, "arkin marker: cannot write %s\n", o.out.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+arkin::cli::Action setup(CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  app.add_option("--family", o->family, "marker family")->capture_default_str();
+  app.add_option("--id", o->id, "marker id (single marker)");
+  app.add_option("--ids", o->ids, "ids for --sheet, e.g. 0-11,20");
+  app.add_option("--size-mm", o->size_mm, "black square side, mm")->capture_default_str();
+  app.add_option("--dpi", o->dpi, "PNG resolution")->capture_default_str();
+  app.add_option("--out", o->out, "output PNG (single marker)");
+  app.add_option("--sheet", o->sheet, "printable A4 sheet, .svg or .png");
+  return [o] { return run(*o); };
+}
+
+const bool registered = arkin::cli::register_command({"marker", "write printable marker images and sheets", setup});
+
+}  // namespace

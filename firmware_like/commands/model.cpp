@@ -1,0 +1,57 @@
+// `arkin model info M`: bodies, joints, DOF, Grübler–Kutzbach mobility and the closed-form IK structure.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "firmware_like/command_registry.hpp"
+#include "kinematics/model_toml.hpp"
+
+namespace {
+
+int info(const std::string& path) {
+  using namespace arkin::kinematics;
+  const BuiltModel built = load_model(path);
+  if (!built.model) {
+    std::fprintf(stderr, "%s", built.error_text().c_str());
+    return 1;
+  }
+  const RobotModel& m = *built.model;
+  std::printf("model %s (%s)\n", m.name.c_str(), m.source.c_str());
+  std::printf("bodies %zu\n", m.bodies.size());
+  for (const Body& b : m.bodies) {
+    std::printf("  %-16s mass %.4g kg  com [%.4g %.4g %.4g] m  visual %s\n", b.name.c_str(), b.inertia.mass,
+                b.inertia.com.x(), b.inertia.com.y(), b.inertia.com.z(),
+                b.visual_file.empty() ? "-" : b.visual_file.c_str());
+  }
+  std::printf("joints %zu\n", m.joints.size());
+  for (const Joint& j : m.joints) {
+    const std::string parent = j.parent_body < 0 ? "world" : m.bodies[static_cast<std::size_t>(j.parent_body)].name;
+    std::printf("  %-16s %-9s %s -> %s  dof %d%s%s\n", j.name.c_str(), to_string(j.type), parent.c_str(),
+                m.bodies[static_cast<std::size_t>(j.child_body)].name.c_str(), j.dof_count,
+                j.euler_sequence.empty() ? "" : "  euler ", j.euler_sequence.c_str());
+    for (int k = j.first_dof; k < j.first_dof + j.dof_count; ++k) {
+      const DofLimits& l = m.dof_limits[static_cast<std::size_t>(k)];
+      std::printf("    q%d %-12s [%.4f, %.4f]  vel %.3g  acc %.3g  effort %.3g\n", k + 1, m.dof_name(k).c_str(),
+                  l.lower, l.upper, l.velocity, l.acceleration, l.effort);
+    }
+  }
+  std::printf("dof %d\n", m.dof);
+  std::printf("mobility %d (Gruebler-Kutzbach: 6 (N - 1 - J) + sum f, N = %zu links with the world, J = %zu)\n",
+              mobility(m), m.bodies.size() + 1, m.joints.size());
+  std::printf("tool body %s\n", m.bodies[static_cast<std::size_t>(m.tool_body)].name.c_str());
+  std::printf("closed-form ik %s\n", to_string(m.closed_form));
+  return 0;
+}
+
+arkin::cli::Action setup(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand("info", "print bodies, joints, DOF and mobility of a model");
+  sub->add_option("model", *path, "robot model (.toml)")->required()->check(CLI::ExistingFile);
+  app.require_subcommand(1);
+  return [path, sub] { return sub->parsed() ? info(*path) : 2; };
+}
+
+const bool registered = arkin::cli::register_command({"model", "inspect robot models", setup});
+
+}  // namespace

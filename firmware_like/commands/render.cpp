@@ -1,0 +1,215 @@
+// `arkin render`: one frame of the robot (or a VRML/STL file) rendered into a camera image, to PNG.
+//
+//   arkin render --model models/seed_arm.toml --q 0 0.5 -0.8 0 0.6 0 --calib cam.yaml
+//                --pose x y z qw qx qy qz [--background img.png] [--wireframe] [--alpha A] --out out.png
+//   arkin render --mesh part.wrl|part.stl ...            (no robot model: one body at the pose)
+//
+// --pose is T_cam_base (metres, unit quaternion). Without --calib the camera is 640x480, f = 600 px.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "firmware_like/command_registry.hpp"
+#include "render/overlays.hpp"
+#include "render/rasterizer.hpp"
+#include "render/stl_loader.hpp"
+#include "render/vrml_loader.hpp"
+
+#if __has_include("kinematics/forward_kinematics.hpp")
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/model_toml.hpp"
+#define ARKIN_RENDER_HAS_KINEMATICS 1
+#endif
+#if __has_include("vision/calibration_file.hpp")
+#include "vision/calibration_file.hpp"
+#define ARKIN_RENDER_HAS_CALIBRATION 1
+#endif
+
+namespace {
+
+using namespace arkin;
+using namespace arkin::render;
+
+struct Options {
+  std::string model;
+  std::vector<double> q;
+  std::string mesh;
+  std::string calib;
+  std::vector<double> pose;
+  std::string background;
+  bool wireframe = false;
+  double alpha = 1.0;
+  bool flat = false;
+  std::string out;
+};
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "arkin render: %s\n", message.c_str());
+  return 1;
+}
+
+int run(const Options& o) {
+  CameraIntrinsics intrinsics;
+  if (!o.calib.empty()) {
+#ifdef ARKIN_RENDER_HAS_CALIBRATION
+    const vision::CalibrationLoad load = vision::load_calibration_file(o.calib);
+    if (!load.ok) {
+      return fail(load.error);
+    }
+    intrinsics = load.camera;
+#else
+    return fail("--calib needs the vision module (calibration file reader) in this build");
+#endif
+  }
+  const Expected<RenderCamera> camera = make_render_camera(intrinsics, 0.02, 50.0);
+  if (!camera) {
+    return fail(camera.status().message());
+  }
+  if (o.pose.size() != 7) {
+    return fail("--pose needs 7 numbers: x y z qw qx qy qz");
+  }
+  const Eigen::Quaterniond quaternion(o.pose[3], o.pose[4], o.pose[5], o.pose[6]);
+  if (!(quaternion.norm() > 1e-9)) {
+    return fail("--pose quaternion must not be zero");
+  }
+  const Pose3 T_cam_base = Pose3::from_quaternion({o.pose[0], o.pose[1], o.pose[2]}, quaternion);
+
+  MeshSetBuilder builder;
+  std::vector<Pose3> T_cam_body;
+  std::vector<std::pair<std::string, Pose3>> frames_to_mark = {{"base", T_cam_base}};
+  std::string status_line;
+  if (!o.model.empty()) {
+#ifdef ARKIN_RENDER_HAS_KINEMATICS
+    const kinematics::BuiltModel built = kinematics::load_model(o.model);
+    if (!built.model) {
+      return fail(built.error_text());
+    }
+    const kinematics::RobotModel& model = *built.model;
+    if (static_cast<int>(o.q.size()) != model.dof) {
+      return fail("--q needs " + std::to_string(model.dof) + " joint values for " + model.name + ", got " +
+                  std::to_string(o.q.size()));
+    }
+    kinematics::JointVector q = model.zero();
+    for (int i = 0; i < model.dof; ++i) {
+      q[i] = o.q[static_cast<std::size_t>(i)];
+    }
+    kinematics::KinData data;
+    const Status fk = kinematics::forward_kinematics(model, data, q);
+    if (!fk) {
+      return fail(std::string("forward kinematics: ") + fk.message());
+    }
+    for (std::size_t b = 0; b < model.bodies.size(); ++b) {
+      const kinematics::Body& body = model.bodies[b];
+      T_cam_body.push_back(T_cam_base * kinematics::body_pose(model, data, static_cast<int>(b)));
+      if (body.visual_file.empty()) {
+        continue;
+      }
+      LoadReport r;
+      if (ends_with(body.visual_file, ".stl") || ends_with(body.visual_file, ".STL")) {
+        StlOptions stl;
+        stl.body = static_cast<std::uint16_t>(b);
+        stl.T_body_file = body.T_body_visual;
+        r = load_stl_file(body.visual_file, builder, stl);
+      } else {
+        r = load_vrml_file(body.visual_file, builder, static_cast<std::uint16_t>(b), body.T_body_visual);
+      }
+      for (const std::string& w : r.warnings) {
+        std::fprintf(stderr, "warning: %s\n", w.c_str());
+      }
+      if (!r.ok) {
+        return fail(r.error);
+      }
+    }
+    frames_to_mark.emplace_back("tool", T_cam_base * data.T_world_tool);
+    char line[160];
+    int n = std::snprintf(line, sizeof line, "%s q:", model.name.c_str());
+    for (int i = 0; i < model.dof && n > 0 && n < static_cast<int>(sizeof line) - 8; ++i) {
+      n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), " %.2f", q[i]);
+    }
+    status_line = line;
+#else
+    return fail("--model needs the kinematics module in this build; use --mesh file.wrl");
+#endif
+  } else if (!o.mesh.empty()) {
+    LoadReport r = ends_with(o.mesh, ".stl") || ends_with(o.mesh, ".STL") ? load_stl_file(o.mesh, builder)
+                                                                          : load_vrml_file(o.mesh, builder);
+    for (const std::string& w : r.warnings) {
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
+    }
+    if (!r.ok) {
+      return fail(r.error);
+    }
+    T_cam_body.push_back(T_cam_base);
+    status_line = o.mesh;
+  } else {
+    return fail("give --model M (with --q) or --mesh file.wrl|file.stl");
+  }
+  const MeshSet meshes = builder.build();
+
+  const int width = intrinsics.width, height = intrinsics.height;
+  cv::Mat rgb(height, width, CV_8UC3, cv::Scalar(70, 80, 96));
+  if (!o.background.empty()) {
+    const cv::Mat bgr = cv::imread(o.background, cv::IMREAD_COLOR);
+    if (bgr.empty()) {
+      return fail("cannot read background image " + o.background);
+    }
+    if (bgr.cols != width || bgr.rows != height) {
+      return fail("background is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + " but the camera is " +
+                  std::to_string(width) + "x" + std::to_string(height));
+    }
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  }
+  ImageView<Rgb8> frame(reinterpret_cast<Rgb8*>(rgb.data), width, height, static_cast<int>(rgb.step / sizeof(Rgb8)));
+  RasterTarget target(width, height, std::max<std::size_t>(meshes.vertices().size(), 1));
+  if (const Status s = target.begin_frame(width, height, camera->far_m); !s) {
+    return fail(s.message());
+  }
+  DrawOptions options;
+  options.wireframe = o.wireframe;
+  options.alpha = static_cast<float>(o.alpha);
+  options.shading = o.flat ? Shading::kFlat : Shading::kGouraud;
+  RenderStats stats;
+  if (const Status s = draw_meshes(meshes, T_cam_body, *camera, options, target, frame, &stats); !s) {
+    return fail(s.message());
+  }
+  for (const auto& [name, pose] : frames_to_mark) {
+    draw_axes(frame, *camera, pose, 0.08, 2.0f, name);
+  }
+  draw_text(frame, 6, 6, status_line);
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  if (!cv::imwrite(o.out, bgr)) {
+    return fail("cannot write " + o.out);
+  }
+  std::printf("wrote %s: %dx%d, %zu triangles, %u drawn, %llu pixels\n", o.out.c_str(), width, height,
+              meshes.triangles().size(), stats.triangles_drawn, static_cast<unsigned long long>(stats.pixels_written));
+  return 0;
+}
+
+arkin::cli::Action setup(CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  app.add_option("--model", o->model, "robot model (TOML); bodies' visual files are drawn");
+  app.add_option("--q", o->q, "joint values (rad | m), model DOF order")->expected(1, 32);
+  app.add_option("--mesh", o->mesh, "a single VRML97 or STL file instead of a model");
+  app.add_option("--calib", o->calib, "camera calibration YAML (OpenCV or ROS camera_info)");
+  app.add_option("--pose", o->pose, "T_cam_base: x y z qw qx qy qz (m, unit quaternion)")->expected(7)->required();
+  app.add_option("--background", o->background, "camera image to draw into (size of the calibration)");
+  app.add_flag("--wireframe", o->wireframe, "edges only");
+  app.add_flag("--flat", o->flat, "flat shading (default Gouraud)");
+  app.add_option("--alpha", o->alpha, "opacity 0..1 (ghost robot below 1)")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--out", o->out, "output PNG")->required();
+  return [o] { return run(*o); };
+}
+
+const bool registered =
+    arkin::cli::register_command({"render", "render the robot (or a mesh) into a camera image, to PNG", setup});
+
+}  // namespace

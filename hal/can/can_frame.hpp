@@ -1,0 +1,58 @@
+// One CAN frame as the HAL passes it around: classic (0..8 bytes) or CAN FD (0..64 bytes).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <initializer_list>
+
+namespace arkin::hal {
+
+struct CanFrame {
+  enum Flags : std::uint8_t {
+    kExtended = 1u << 0,  // 29-bit identifier
+    kRemote = 1u << 1,    // remote transmission request (classic only)
+    kError = 1u << 2,     // error frame: id holds the CAN_ERR_* class bits, data the details (linux/can/error.h)
+    kFd = 1u << 3,        // CAN FD frame
+    kBitRateSwitch = 1u << 4,
+  };
+  std::uint32_t id = 0;   // 11- or 29-bit identifier, no flag bits
+  std::uint8_t len = 0;   // payload bytes
+  std::uint8_t flags = 0;
+  std::array<std::uint8_t, 64> data{};
+  std::int64_t timestamp_ns = 0;  // receive time from the kernel (CLOCK_REALTIME ns); 0 when unknown
+};
+
+// A frame from id and bytes (classic data frame).
+inline CanFrame make_frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) noexcept {
+  CanFrame frame;
+  frame.id = id;
+  for (std::uint8_t b : bytes) {
+    if (frame.len < 8) frame.data[frame.len++] = b;
+  }
+  return frame;
+}
+
+// Little-endian payload access (CANopen is little-endian).
+inline void put_u16(CanFrame& f, int at, std::uint16_t v) noexcept {
+  f.data[at] = static_cast<std::uint8_t>(v);
+  f.data[at + 1] = static_cast<std::uint8_t>(v >> 8);
+}
+inline void put_u32(CanFrame& f, int at, std::uint32_t v) noexcept {
+  for (int i = 0; i < 4; ++i) f.data[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+inline std::uint16_t get_u16(const CanFrame& f, int at) noexcept {
+  return static_cast<std::uint16_t>(f.data[at] | (f.data[at + 1] << 8));
+}
+inline std::uint32_t get_u32(const CanFrame& f, int at) noexcept {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= std::uint32_t{f.data[at + i]} << (8 * i);
+  return v;
+}
+
+// An acceptance filter: a frame passes when (id & mask) == (filter.id & mask), as CAN_RAW_FILTER does.
+struct CanFilter {
+  std::uint32_t id = 0;
+  std::uint32_t mask = 0x7FF;
+};
+
+}  // namespace arkin::hal

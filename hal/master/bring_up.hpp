@@ -1,0 +1,91 @@
+// Start-up of the bus, before the first cycle (may allocate; every failure names the node and object):
+//   NMT reset communication -> wait for every boot-up -> identity (0x1000, 0x1018) -> heartbeat producer
+//   (0x1017) and consumer of the master (0x1016) -> PDO mapping by SDO (RPDO1 = 0x6040 + 0x607A,
+//   TPDO1 = 0x6041 + 0x6064, synchronous) -> 0x60C2 interpolation period -> 0x6060 = 8, checked in 0x6061
+//   -> NMT start -> CiA 402: fault reset if needed, 0x607A = 0x6064, shutdown 0x06 -> switch on 0x07 ->
+//   enable operation 0x0F, reading 0x6041 back after each step -> gate initialised at the positions.
+//
+// Recovery after a safe stop (heartbeat lost, EMCY, bus-off) is this same sequence: run bring_up() again.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hal/can/can_transport.hpp"
+#include "hal/master/can_cycle.hpp"
+
+namespace arkin::hal {
+
+// How start-up code waits for replies: real time on a socket, or simulated time with the in-process arm
+// stepped while "waiting".
+class StartupWaiter {
+ public:
+  virtual ~StartupWaiter() = default;
+  virtual std::int64_t now_ns() = 0;
+  // Returns after at most max_ns, earlier when frames may be pending.
+  virtual void wait(std::int64_t max_ns) = 0;
+};
+
+// Real time (CLOCK_MONOTONIC) on a transport that can block (SocketCAN).
+class TransportWaiter final : public StartupWaiter {
+ public:
+  explicit TransportWaiter(CanTransport& bus) : bus_(bus) {}
+  std::int64_t now_ns() override;
+  void wait(std::int64_t max_ns) override { bus_.wait_readable(max_ns); }
+
+ private:
+  CanTransport& bus_;
+};
+
+// Simulated time: each wait advances the clock by `step_ns` and calls `peer` (e.g. VirtualArm::step).
+class SteppedWaiter final : public StartupWaiter {
+ public:
+  SteppedWaiter(std::int64_t start_ns, std::int64_t step_ns, std::function<void(std::int64_t)> peer)
+      : now_(start_ns), step_(step_ns), peer_(std::move(peer)) {}
+  std::int64_t now_ns() override { return now_; }
+  void wait(std::int64_t /*max_ns*/) override {
+    now_ += step_;
+    if (peer_) peer_(now_);
+  }
+
+ private:
+  std::int64_t now_;
+  std::int64_t step_;
+  std::function<void(std::int64_t)> peer_;
+};
+
+struct BringUpResult {
+  bool ok = false;
+  std::string error;             // what failed, naming the node and the object
+  std::vector<std::string> log;  // one line per step (for --verbose and the tests)
+};
+
+BringUpResult bring_up(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus, StartupWaiter& waiter);
+
+// Expedited SDO client used by bring_up (start-up only). Frames that are not the awaited reply are routed
+// through master_handle_frame so heartbeats and EMCY are not lost meanwhile.
+class SdoClient {
+ public:
+  SdoClient(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus, StartupWaiter& waiter)
+      : config_(config), ws_(ws), bus_(bus), waiter_(waiter) {}
+  // Empty string on success; else "node 3: SDO write 0x1600:01 = 0x60400010: aborted 0x06040041 (...)".
+  std::string download(int node, canopen::SdoAddress at, std::uint32_t value, int size);
+  std::string upload(int node, canopen::SdoAddress at, std::uint32_t& value);
+  std::uint32_t last_abort() const { return last_abort_; }
+
+ private:
+  std::string transfer(int node, const CanFrame& request, canopen::SdoAddress at, bool upload,
+                       std::uint32_t& value, const std::string& what);
+  const CanBusConfig& config_;
+  MasterWorkspace& ws_;
+  CanTransport& bus_;
+  StartupWaiter& waiter_;
+  std::uint32_t last_abort_ = 0;
+};
+
+// Sends an NMT command (node 0 = all). Start-up and shutdown.
+Status send_nmt(CanTransport& bus, canopen::NmtCommand command, int node) noexcept;
+
+}  // namespace arkin::hal

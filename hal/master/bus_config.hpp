@@ -1,0 +1,49 @@
+// CanBusConfig: the immutable description of one CANopen bus as the master drives it — which node is which
+// joint, its scaling, the joint limits of the command gate, the SYNC period and the watchdog times.
+// Built at start-up (default_bus_config or a loader); never changes while streaming.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "base/static_vector.hpp"
+#include "hal/can/can_frame.hpp"
+#include "hal/cia402/joint_scaling.hpp"
+#include "hal/limits.hpp"
+#include "hal/safety/command_gate.hpp"
+
+namespace arkin::hal {
+
+struct DriveConfig {
+  int node_id = 1;  // 1..127
+  cia402::JointScaling scaling;
+};
+
+struct CanBusConfig {
+  std::size_t nodes = 0;  // joints; drives[0..nodes) and gate.joints == nodes
+  std::array<DriveConfig, limits::kMaxNodes> drives{};
+  GateModel gate;                              // joint limits, the SYNC period (gate.period_ns)
+  int master_node_id = 0x7F;                   // the master's heartbeat goes out on 0x700 + this
+  std::uint16_t master_heartbeat_ms = 100;     // master heartbeat period
+  std::uint16_t drive_heartbeat_ms = 50;       // written to each drive's 0x1017
+  std::int64_t heartbeat_timeout_ns = 250'000'000;  // a drive silent this long is lost -> quick stop
+  std::uint16_t drive_master_timeout_ms = 500; // written to each drive's 0x1016:01 (drive consumes master)
+  std::uint8_t sync_overflow = 240;            // SYNC counter runs 1..sync_overflow
+  std::int64_t sdo_timeout_ns = 200'000'000;
+  std::int64_t boot_timeout_ns = 3'000'000'000;
+};
+
+// The seed 6-joint arm (or `count` joints) on nodes first_node.. with the given SYNC period: 100000
+// counts/rad, joint 2 mounted reversed (sign -1), joint 3 with a 5000-count encoder offset, |q| <= 2.9 rad,
+// 1.5 rad/s, 8 rad/s^2. The virtual arm's default model (virtual_arm/arm_model.hpp) accepts this envelope.
+CanBusConfig default_bus_config(int first_node, std::size_t count, std::int64_t period_ns);
+
+// Empty when the configuration is usable; else what is wrong, naming the field.
+std::string validate(const CanBusConfig& config);
+
+// The identifiers the master receives (EMCY, TPDO1, SDO response, heartbeat of each node): exactly these
+// go into CAN_RAW_FILTER.
+StaticVector<CanFilter, limits::kMaxFilters> master_filters(const CanBusConfig& config);
+
+}  // namespace arkin::hal

@@ -1,0 +1,174 @@
+// The OpenCV-backed sinks (video file, PNG sequence, window) and the sink factory.
+#include <opencv2/highgui.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "hal/sink/frame_sink.hpp"
+#include "hal/sink/framebuffer_sink.hpp"
+
+namespace arkin::hal {
+
+Status NullSink::write(ImageView<const Rgb8> /*frame*/, std::uint64_t /*sequence*/) {
+  ++frames_written_;
+  return Status::ok();
+}
+
+namespace {
+
+cv::Mat as_bgr(ImageView<const Rgb8> frame, cv::Mat& scratch) {
+  const cv::Mat rgb(frame.height(), frame.width(), CV_8UC3, const_cast<Rgb8*>(frame.data()),
+                    static_cast<std::size_t>(frame.stride()) * 3);
+  cv::cvtColor(rgb, scratch, cv::COLOR_RGB2BGR);
+  return scratch;
+}
+
+void make_parent_folder(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) {
+    std::error_code ignored;
+    std::filesystem::create_directories(parent, ignored);
+  }
+}
+
+class VideoFileSink final : public FrameSink {
+ public:
+  VideoFileSink(std::string path, cv::VideoWriter writer, cv::Size size)
+      : path_(std::move(path)), writer_(std::move(writer)), size_(size) {}
+  ~VideoFileSink() override { VideoFileSink::close(); }
+  Status write(ImageView<const Rgb8> frame, std::uint64_t /*sequence*/) override {
+    if (frame.width() != size_.width || frame.height() != size_.height) {
+      return {StatusCode::kInvalidArgument, "frame size differs from the video's"};
+    }
+    writer_.write(as_bgr(frame, scratch_));
+    ++frames_written_;
+    return Status::ok();
+  }
+  void close() override { writer_.release(); }
+  [[nodiscard]] std::string describe() const override { return "mp4:" + path_; }
+
+ private:
+  std::string path_;
+  cv::VideoWriter writer_;
+  cv::Size size_;
+  cv::Mat scratch_;
+};
+
+class PngSequenceSink final : public FrameSink {
+ public:
+  PngSequenceSink(std::string pattern, std::uint64_t every) : pattern_(std::move(pattern)), every_(every) {}
+  Status write(ImageView<const Rgb8> frame, std::uint64_t sequence) override {
+    if ((sequence - 1) % every_ != 0) {
+      return Status::ok();
+    }
+    char name[4096];
+    std::snprintf(name, sizeof(name), pattern_.c_str(), static_cast<unsigned long long>(sequence));
+    if (!cv::imwrite(name, as_bgr(frame, scratch_))) {
+      return {StatusCode::kIoError, "PNG not written"};
+    }
+    ++frames_written_;
+    return Status::ok();
+  }
+  [[nodiscard]] std::string describe() const override {
+    return "png:" + pattern_ + " every " + std::to_string(every_);
+  }
+
+ private:
+  std::string pattern_;
+  std::uint64_t every_;
+  cv::Mat scratch_;
+};
+
+class WindowSink final : public FrameSink {
+ public:
+  explicit WindowSink(std::string title) : title_(std::move(title)) { cv::namedWindow(title_, cv::WINDOW_AUTOSIZE); }
+  ~WindowSink() override { WindowSink::close(); }
+  Status write(ImageView<const Rgb8> frame, std::uint64_t /*sequence*/) override {
+    cv::imshow(title_, as_bgr(frame, scratch_));
+    cv::waitKey(1);
+    ++frames_written_;
+    return Status::ok();
+  }
+  void close() override {
+    if (!closed_) {
+      cv::destroyWindow(title_);
+      closed_ = true;
+    }
+  }
+  [[nodiscard]] std::string describe() const override { return "window:" + title_; }
+
+ private:
+  std::string title_;
+  cv::Mat scratch_;
+  bool closed_ = false;
+};
+
+// "kind:rest" -> {kind, rest}; rest's last ":N" is an optional number.
+bool split_number_suffix(const std::string& rest, std::string& head, double& number) {
+  const std::size_t colon = rest.rfind(':');
+  if (colon == std::string::npos) {
+    head = rest;
+    return false;
+  }
+  char* end = nullptr;
+  const std::string tail = rest.substr(colon + 1);
+  const double value = std::strtod(tail.c_str(), &end);
+  if (tail.empty() || end == nullptr || *end != '\0') {
+    head = rest;
+    return false;
+  }
+  head = rest.substr(0, colon);
+  number = value;
+  return true;
+}
+
+}  // namespace
+
+SinkOpenResult open_sink(const std::string& description, int width, int height) {
+  const std::size_t colon = description.find(':');
+  const std::string kind = description.substr(0, colon);
+  const std::string rest = colon == std::string::npos ? "" : description.substr(colon + 1);
+  if (kind == "none") {
+    return {std::make_unique<NullSink>(), ""};
+  }
+  if (kind == "mp4") {
+    std::string path;
+    double fps = 30.0;
+    split_number_suffix(rest, path, fps);
+    if (path.empty() || fps <= 0.0 || fps > 1000.0) {
+      return {nullptr, "sink \"" + description + "\": expected mp4:PATH[:FPS] with 0 < FPS <= 1000"};
+    }
+    make_parent_folder(path);
+    cv::VideoWriter writer(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, cv::Size(width, height), true);
+    if (!writer.isOpened()) {
+      return {nullptr, path + ": cannot open for video writing"};
+    }
+    return {std::make_unique<VideoFileSink>(path, std::move(writer), cv::Size(width, height)), ""};
+  }
+  if (kind == "png") {
+    std::string pattern;
+    double every = 1.0;
+    split_number_suffix(rest, pattern, every);
+    if (pattern.find('%') == std::string::npos || every < 1.0) {
+      return {nullptr, "sink \"" + description + "\": expected png:PATTERN[:EVERY], PATTERN with a %d-style field"};
+    }
+    make_parent_folder(pattern);
+    return {std::make_unique<PngSequenceSink>(pattern, static_cast<std::uint64_t>(every)), ""};
+  }
+  if (kind == "window") {
+    if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
+      return {nullptr, "sink \"window\": no display (DISPLAY is not set); use mp4:, png:, fb: or none"};
+    }
+    return {std::make_unique<WindowSink>(rest.empty() ? "arkin" : rest), ""};
+  }
+  if (kind == "fb") {
+    return FramebufferSink::open_device(rest.empty() ? "/dev/fb0" : rest);
+  }
+  return {nullptr, "sink \"" + description + "\": unknown kind \"" + kind + "\" (expected none, mp4, png, window or fb)"};
+}
+
+}  // namespace arkin::hal

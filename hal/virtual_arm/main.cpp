@@ -1,0 +1,128 @@
+// arkin-arm --can IF --nodes 1-6 [--model default|sluggish] [--log FILE] [--master-id N] [--seconds S]
+// A virtual CiA 402 arm on a SocketCAN interface: one drive node per id. Prints one status line per second;
+// --log writes every frame received and sent as `candump -L` lines. Stops on SIGINT/SIGTERM (or after S s).
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "hal/can/candump_line.hpp"
+#include "hal/can/socketcan_transport.hpp"
+#include "hal/canopen/cob_id.hpp"
+#include "hal/realtime/realtime_thread.hpp"
+#include "hal/virtual_arm/node_list.hpp"
+#include "hal/virtual_arm/virtual_arm.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+int usage(const char* why) {
+  std::fprintf(stderr,
+               "arkin-arm: %s\nusage: arkin-arm --can IF --nodes 1-6 [--model default|sluggish] [--log FILE] "
+               "[--master-id 127] [--seconds S]\n",
+               why);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string iface, nodes_text = "1-6", model_name = "default", log_path;
+  int master_id = 0x7F;
+  double seconds = 0.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    const char* v = nullptr;
+    if (a == "--help" || a == "-h") {
+      usage("a virtual CiA 402 arm on SocketCAN");
+      return 0;
+    }
+    if (a != "--can" && a != "--nodes" && a != "--model" && a != "--log" && a != "--master-id" && a != "--seconds") {
+      return usage(("unknown option " + a).c_str());
+    }
+    if (!(v = value())) return usage((a + " needs a value").c_str());
+    if (a == "--can") iface = v;
+    if (a == "--nodes") nodes_text = v;
+    if (a == "--model") model_name = v;
+    if (a == "--log") log_path = v;
+    if (a == "--master-id") master_id = std::atoi(v);
+    if (a == "--seconds") seconds = std::atof(v);
+  }
+  if (iface.empty()) return usage("--can IF is required");
+  std::vector<int> ids;
+  if (std::string e = arkin::hal::parse_node_list(nodes_text, arkin::hal::limits::kMaxNodes, ids); !e.empty()) {
+    return usage(e.c_str());
+  }
+  arkin::hal::ArmModel model;
+  if (std::string e = arkin::hal::arm_model_by_name(model_name, ids.front(), ids.size(), model); !e.empty()) {
+    return usage(e.c_str());
+  }
+  for (std::size_t j = 0; j < ids.size(); ++j) model.node_ids[j] = ids[j];
+
+  FILE* log = nullptr;
+  if (!log_path.empty() && !(log = std::fopen(log_path.c_str(), "w"))) {
+    std::fprintf(stderr, "arkin-arm: --log %s: %s\n", log_path.c_str(), std::strerror(errno));
+    return 1;
+  }
+
+  arkin::hal::SocketCanOptions options;
+  options.interface_name = iface;
+  options.receive_buffer_bytes = 4 << 20;  // a stalled arm must not lose frames
+  std::string error;
+  // Exactly what the drives listen to (VirtualArm::filters lists the same set).
+  for (std::size_t j = 0; j < ids.size(); ++j) {
+    (void)options.filters.push_back({arkin::hal::canopen::rpdo1_id(ids[j]), 0x7FF});
+    (void)options.filters.push_back({arkin::hal::canopen::sdo_rx_id(ids[j]), 0x7FF});
+  }
+  (void)options.filters.push_back({arkin::hal::canopen::kNmt, 0x7FF});
+  (void)options.filters.push_back({arkin::hal::canopen::kSync, 0x7FF});
+  (void)options.filters.push_back({arkin::hal::canopen::heartbeat_id(master_id), 0x7FF});
+  auto bus = arkin::hal::SocketCanTransport::open(options, error);
+  if (!bus) {
+    std::fprintf(stderr, "arkin-arm: %s\n", error.c_str());
+    return 1;
+  }
+  arkin::hal::VirtualArm arm(model, *bus);
+  if (log) {
+    arm.set_frame_observer([&](const arkin::hal::CanFrame& f, bool sent) {
+      char line[arkin::hal::kCandumpLineMax];
+      const std::int64_t t = sent || f.timestamp_ns == 0 ? arkin::hal::realtime_now_ns() : f.timestamp_ns;
+      const std::size_t n = arkin::hal::format_candump_line(f, t, iface, line, sizeof(line));
+      std::fwrite(line, 1, n, log);
+    });
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const arkin::hal::RealtimeResult rt = arkin::hal::make_thread_realtime({80, -1, true});
+  std::printf("arkin-arm: %zu nodes on %s (model %s); %s\n", ids.size(), iface.c_str(), model_name.c_str(),
+              rt.message.c_str());
+  std::fflush(stdout);
+
+  const std::int64_t start = arkin::hal::monotonic_now_ns();
+  std::int64_t next_status = start + 1'000'000'000;
+  while (!g_stop) {
+    bus->wait_readable(1'000'000);
+    const std::int64_t now = arkin::hal::monotonic_now_ns();
+    arm.step(now);
+    if (now >= next_status) {
+      char line[2048];
+      arm.format_status(line, sizeof(line));
+      std::printf("%s\n", line);
+      std::fflush(stdout);
+      if (log) std::fflush(log);
+      next_status += 1'000'000'000;
+    }
+    if (seconds > 0.0 && static_cast<double>(now - start) * 1e-9 >= seconds) break;
+  }
+  char line[2048];
+  arm.format_status(line, sizeof(line));
+  std::printf("%s\narkin-arm: stopped\n", line);
+  if (log) std::fclose(log);
+  return 0;
+}

@@ -1,0 +1,17 @@
+# Kinematics and multibody dynamics: Eigen + base (+ the TOML reader in start-up loaders) only, so it
+# builds for the board too. The URDF importer needs urdfdom and is host-only (arkin::kinematics_urdf).
+arkin_module(kinematics
+  SOURCES robot_model.cpp model_toml.cpp forward_kinematics.cpp jacobian.cpp ik_closed_form.cpp ik_numerical.cpp
+          dynamics.cpp simulation.cpp trajectory_csv.cpp
+  DEPS arkin::base arkin::config)
+
+if(ARKIN_WITH_OPENCV)
+  find_package(urdfdom QUIET)
+  find_path(ARKIN_URDF_INCLUDE urdf_parser/urdf_parser.h PATH_SUFFIXES urdfdom)
+  find_library(ARKIN_URDFDOM_MODEL urdfdom_model)
+  if(ARKIN_URDF_INCLUDE AND ARKIN_URDFDOM_MODEL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf_import.cpp)
+    arkin_module(kinematics_urdf SOURCES urdf_import.cpp DEPS arkin::kinematics)
+    target_include_directories(arkin_kinematics_urdf SYSTEM PUBLIC ${ARKIN_URDF_INCLUDE})
+    target_link_libraries(arkin_kinematics_urdf PUBLIC ${ARKIN_URDFDOM_MODEL})
+  endif()
+endif()

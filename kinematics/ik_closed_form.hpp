@@ -1,0 +1,40 @@
+// Closed-form inverse kinematics for 6-DOF arms of two structures, every branch enumerated:
+//  - spherical wrist (seed arm, PUMA 560): axis 1 perpendicular to axis 2, axes 2 and 3 parallel, axes
+//    4, 5, 6 through one point. Solved in product-of-exponentials form from the model's zero pose, so
+//    any such geometry (offsets included) works, not only DH tables.
+//  - UR type (UR3/5/10): standard DH with alpha [pi/2, 0, 0, pi/2, -pi/2, 0], axes 2, 3, 4 parallel.
+// The structure is detected and verified (FK round trips) when the model is built: model.closed_form.
+//
+// Branch labels: bit 0 shoulder (the two solutions for q1), bit 1 elbow (q3 sign), bit 2 wrist (q5 sign),
+// so labels 0..7; branch_name() spells them. Targets: T_world_tool, world frame, m.
+#pragma once
+
+#include "kinematics/ik_result.hpp"
+#include "kinematics/ik_workspace.hpp"
+#include "kinematics/robot_model.hpp"
+
+namespace arkin::kinematics {
+
+// Every branch (<= 8) for the target, raw (not yet wrapped): ws.branches. `q_prev` supplies the values
+// kept where the solution is a continuum (wrist / shoulder singularities). Returns false when the position
+// or orientation is out of reach; branches then reach the nearest reachable pose. `singularity` gets
+// IkSingularity bits. Requires model.closed_form != kNone.
+bool closed_form_branches(const RobotModel& model, IkWorkspace& ws, const Pose3& T_world_tool,
+                          const JointVector& q_prev, std::uint8_t& singularity) noexcept;
+
+// The branch nearest to q_prev (cost sum_i w_i (q_i - q_prev_i)^2, w = `weights`, or all 1 when it is
+// empty), after wrapping every revolute DOF by 2 pi into its limits; branches outside the limits are
+// filtered out. ws.branches keeps all branches with their wrapped values and within_limits flags.
+IkResult solve_closed_form(const RobotModel& model, IkWorkspace& ws, const Pose3& T_world_tool,
+                           const JointVector& q_prev, const JointVector& weights = JointVector()) noexcept;
+
+// "shoulder+ elbow+ wrist+" style name of a label (static string).
+const char* branch_name(std::uint8_t label) noexcept;
+
+// Wraps q by multiples of 2 pi into [lower, upper], nearest to `near`; false when no multiple fits.
+bool wrap_into_limits(double& q, double lower, double upper, double near) noexcept;
+
+// Build time: sets model.closed_form and its geometry when the structure is present and verified.
+void detect_closed_form(RobotModel& model);
+
+}  // namespace arkin::kinematics

@@ -1,0 +1,146 @@
+#include "kinematics/ik_numerical.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/jacobian.hpp"
+
+namespace arkin::kinematics {
+
+namespace {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+// Position and rotation (axis * angle, world frame) that take the current tool pose to the target.
+Vector6d pose_error(const Pose3& current, const Pose3& target) noexcept {
+  Vector6d e;
+  e.head<3>() = target.t - current.t;
+  const Eigen::AngleAxisd aa(Eigen::Matrix3d(target.R * current.R.transpose()));
+  e.tail<3>() = aa.axis() * aa.angle();
+  return e;
+}
+
+double radical_inverse(int index, int base) noexcept {
+  double result = 0.0;
+  double f = 1.0 / base;
+  for (int i = index; i > 0; i /= base) {
+    result += f * (i % base);
+    f /= base;
+  }
+  return result;
+}
+
+bool converged(const Vector6d& e, const NumericalIkOptions& o) noexcept {
+  return e.head<3>().norm() < o.tolerance_m && e.tail<3>().norm() < o.tolerance_rad;
+}
+
+}  // namespace
+
+JointVector restart_point(const RobotModel& model, int k) noexcept {
+  static constexpr int kPrimes[8] = {2, 3, 5, 7, 11, 13, 17, 19};
+  JointVector q(model.dof);
+  for (int i = 0; i < model.dof; ++i) {
+    const DofLimits& l = model.dof_limits[static_cast<std::size_t>(i)];
+    q[i] = l.lower + (l.upper - l.lower) * radical_inverse(k, kPrimes[i]);
+  }
+  return q;
+}
+
+IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& T_world_tool, const JointVector& seed,
+                         const NumericalIkOptions& options) noexcept {
+  IkResult result;
+  const int n = model.dof;
+  const JointVector lower = model.lower();
+  const JointVector upper = model.upper();
+  if (seed.size() != n || !seed.allFinite() || !T_world_tool.is_finite() ||
+      std::abs(T_world_tool.R.determinant() - 1.0) > 1e-6) {
+    result.q = model.mid_limits();
+    result.status = IkStatus::kInvalidTarget;
+    return result;
+  }
+  const Pose3 target = orthonormalized(T_world_tool);
+  KinData& kin = ws.kin;
+  double best_cost = INFINITY;
+  JointVector best = seed.cwiseMax(lower).cwiseMin(upper);
+  Vector6d best_error = Vector6d::Zero();
+  result.status = IkStatus::kNotConverged;
+
+  for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
+    ++result.attempts;
+    JointVector q = attempt == 0 ? best : restart_point(model, attempt);
+    (void)forward_kinematics(model, kin, q);
+    Vector6d e = pose_error(kin.T_world_tool, target);
+    double cost = 0.5 * e.squaredNorm();
+    double lambda = -1.0;
+    double nu = 2.0;
+    for (int it = 0; it < options.iterations_per_attempt; ++it) {
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = q;
+        best_error = e;
+      }
+      if (converged(e, options)) break;
+      tool_jacobian(model, kin);
+      // Active set: a DOF at a limit whose gradient step pushes outwards is held.
+      Jacobian J = kin.J;
+      JointVector g = J.transpose() * e;
+      for (int i = 0; i < n; ++i) {
+        if ((q[i] <= lower[i] && g[i] < 0.0) || (q[i] >= upper[i] && g[i] > 0.0)) {
+          J.col(i).setZero();
+          g[i] = 0.0;
+        }
+      }
+      JointMatrix A = J.transpose() * J;
+      if (lambda < 0.0) lambda = 1e-3 * std::max(1e-12, A.diagonal().maxCoeff());
+      bool accepted = false;
+      // Inner loop: raise the damping until a step lowers the error (bounded: each failure counts).
+      while (!accepted && it < options.iterations_per_attempt) {
+        JointMatrix damped = A;
+        damped.diagonal().array() += lambda;
+        const JointVector dq = damped.ldlt().solve(g);
+        JointVector q_new = (q + dq).cwiseMax(lower).cwiseMin(upper);
+        ++result.iterations;  // one trial step = one pose evaluation
+        (void)forward_kinematics(model, kin, q_new);
+        const Vector6d e_new = pose_error(kin.T_world_tool, target);
+        const double cost_new = 0.5 * e_new.squaredNorm();
+        const double predicted = 0.5 * dq.dot(lambda * dq + g);
+        const double rho = predicted > 0.0 ? (cost - cost_new) / predicted : -1.0;
+        if (cost_new < cost && rho > 0.0) {
+          q = q_new;
+          e = e_new;
+          cost = cost_new;
+          const double r = 2.0 * rho - 1.0;
+          lambda *= std::max(1.0 / 3.0, 1.0 - r * r * r);
+          nu = 2.0;
+          accepted = true;
+        } else {
+          lambda *= nu;
+          nu *= 2.0;
+          ++it;
+          if (lambda > 1e12 || dq.norm() < 1e-14) break;
+        }
+      }
+      if (!accepted) {
+        (void)forward_kinematics(model, kin, q);  // restore the kinematics of the kept iterate
+        break;
+      }
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = q;
+      best_error = e;
+    }
+    if (converged(best_error, options)) {
+      result.status = IkStatus::kOk;
+      break;
+    }
+  }
+  result.q = best;
+  result.position_error_m = best_error.head<3>().norm();
+  result.rotation_error_rad = best_error.tail<3>().norm();
+  return result;
+}
+
+}  // namespace arkin::kinematics

@@ -1,0 +1,30 @@
+// Numerical inverse kinematics for any chain of <= limits::kMaxJoints DOFs: Levenberg-Marquardt on the
+// 6D pose error (position m, rotation rad, world frame) with Nielsen's adaptive damping, joint limits
+// kept by construction (projection onto the limit box plus an active set: a DOF pressed against its limit
+// leaves the step, so the others still move and the limit never stalls the solve), a fixed iteration cap
+// per attempt and a fixed restart schedule (Halton points of the limit box) inside a fixed total budget.
+// No randomness: the same call gives bit-identical results. No allocation.
+#pragma once
+
+#include "kinematics/ik_result.hpp"
+#include "kinematics/ik_workspace.hpp"
+#include "kinematics/robot_model.hpp"
+
+namespace arkin::kinematics {
+
+struct NumericalIkOptions {
+  double tolerance_m = 1e-5;        // position error bound of success
+  double tolerance_rad = 1e-5;      // rotation error bound of success
+  int iterations_per_attempt = 20;  // LM trial steps before restarting
+  int max_attempts = 9;             // 1 from the seed + restarts; total budget = attempts x iterations
+};
+
+// Solves T_world_tool from `seed` (clamped into the limits). Status kOk, or kNotConverged with the best
+// iterate, or kInvalidTarget (non-finite target / seed: q = mid-limits). iterations counts all attempts.
+IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& T_world_tool, const JointVector& seed,
+                         const NumericalIkOptions& options = {}) noexcept;
+
+// Restart point k (k >= 1) of the fixed schedule: the k-th Halton point scaled into the limit box.
+JointVector restart_point(const RobotModel& model, int k) noexcept;
+
+}  // namespace arkin::kinematics

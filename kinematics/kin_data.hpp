@@ -1,0 +1,40 @@
+// KinData: the per-robot workspace of every per-call kinematics and dynamics function.
+// Allocated once (it is a plain fixed-size struct); the algorithms only write into it.
+// Poses are world-frame; spatial quantities are in each segment's child frame (Featherstone, [angular; linear]).
+#pragma once
+
+#include <array>
+
+#include "base/pose.hpp"
+#include "kinematics/joint_vector.hpp"
+
+namespace arkin::kinematics {
+
+struct KinData {
+  // forward_kinematics()
+  std::array<Pose3, kMaxSegments> T_parent_child{};  // segment child frame in its parent's child frame, at q
+  std::array<Pose3, kMaxSegments> T_world_joint{};   // joint frame after motion (the axis lives here)
+  std::array<Pose3, kMaxSegments> T_world_child{};   // segment child frame = body frame for body segments
+  Pose3 T_world_tool;
+
+  // tool_jacobian()
+  Jacobian J;
+
+  // Dynamics scratch, per segment.
+  std::array<Vector6, kMaxSegments> S{};   // motion subspace (child frame), zero for fixed segments
+  std::array<Vector6, kMaxSegments> v{};   // spatial velocity
+  std::array<Vector6, kMaxSegments> a{};   // spatial acceleration (gravity as base acceleration)
+  std::array<Vector6, kMaxSegments> c{};   // velocity-product acceleration
+  std::array<Vector6, kMaxSegments> f{};   // RNEA: force transmitted from the parent into the segment
+  std::array<Matrix6, kMaxSegments> IA{};  // ABA articulated inertia / CRBA composite inertia
+  std::array<Vector6, kMaxSegments> pA{};  // ABA bias force
+  std::array<Vector6, kMaxSegments> U{};
+  std::array<double, kMaxSegments> D{};
+  std::array<double, kMaxSegments> u{};
+
+  JointVector tau;  // rnea() output, N m | N
+  JointVector qdd;  // aba() output
+  JointMatrix M;    // crba() output
+};
+
+}  // namespace arkin::kinematics

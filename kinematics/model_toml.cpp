@@ -1,0 +1,171 @@
+#include "kinematics/model_toml.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+
+#include "base/config/reader.hpp"
+
+namespace arkin::kinematics {
+
+namespace {
+
+Eigen::Vector3d vec3_or(const config::Reader& r, std::string_view key, const Eigen::Vector3d& fallback) {
+  if (!r.has(key)) return fallback;
+  const std::vector<double> v = r.numbers(key, 3);
+  if (v.size() != 3) return fallback;
+  return {v[0], v[1], v[2]};
+}
+
+// URDF convention: roll about x, pitch about y, yaw about z, fixed axes: R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d rpy_matrix(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+Pose3 origin_of(const config::Reader& r) {
+  return {rpy_matrix(vec3_or(r, "rpy", Eigen::Vector3d::Zero())), vec3_or(r, "xyz", Eigen::Vector3d::Zero())};
+}
+
+DofLimits read_limits(const config::Reader& t, int index, bool revolute) {
+  DofLimits l;
+  auto get = [&](std::string_view key, double fallback) {
+    if (!t.has(key)) return fallback;
+    if (index < 0) return t.number(key);
+    const std::vector<double> v = t.numbers(key, 3);
+    return v.size() == 3 ? v[static_cast<std::size_t>(index)] : fallback;
+  };
+  const double big = 1e9;
+  const double default_span = revolute ? 3.141592653589793 : 1.0;
+  l.lower = get("lower", -default_span);
+  l.upper = get("upper", default_span);
+  l.velocity = get("velocity", big);
+  l.acceleration = get("acceleration", big);
+  l.effort = get("effort", big);
+  return l;
+}
+
+ModelDescription read_description(const config::Reader& root, const std::string& folder) {
+  ModelDescription d;
+  d.source = root.file();
+  root.reject_unknown_keys({"robot", "body", "joint", "tool"});
+  if (auto robot = root.optional_table("robot")) {
+    robot->reject_unknown_keys({"name", "gravity", "description"});
+    d.name = robot->string_or("name", "");
+    d.gravity = vec3_or(*robot, "gravity", d.gravity);
+  }
+  for (const config::Reader& b : root.tables("body")) {
+    b.reject_unknown_keys({"name", "mass", "com", "inertia", "visual"});
+    BodyDescription body;
+    body.where = b.location_of("name") + ": " + b.path_of("").substr(0, b.path_of("").size() - 1);
+    body.name = b.string("name");
+    body.inertia.mass = b.positive_number("mass");
+    body.inertia.com = vec3_or(b, "com", Eigen::Vector3d::Zero());
+    const std::vector<double> I = b.numbers("inertia", 6);  // ixx iyy izz ixy ixz iyz about the com
+    if (I.size() == 6) {
+      body.inertia.inertia << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
+    }
+    if (auto visual = b.optional_table("visual")) {
+      visual->reject_unknown_keys({"file", "xyz", "rpy"});
+      const std::string file = visual->string("file");
+      body.visual_file = file.empty() || folder.empty() ? file : (std::filesystem::path(folder) / file).string();
+      body.T_body_visual = origin_of(*visual);
+    }
+    d.bodies.push_back(body);
+  }
+  for (const config::Reader& j : root.tables("joint")) {
+    j.reject_unknown_keys(
+        {"name", "type", "parent", "child", "xyz", "rpy", "dh", "axis", "euler", "limits", "damping", "armature"});
+    JointDescription joint;
+    joint.where = j.location_of("name") + ": " + j.path_of("").substr(0, j.path_of("").size() - 1);
+    joint.name = j.string("name");
+    const std::string type = j.one_of("type", {"revolute", "prismatic", "spherical", "fixed"});
+    joint.type = type == "prismatic"   ? JointType::kPrismatic
+                 : type == "spherical" ? JointType::kSpherical
+                 : type == "fixed"     ? JointType::kFixed
+                                       : JointType::kRevolute;
+    joint.parent = j.string("parent");
+    joint.child = j.string("child");
+    joint.T_parent_joint = origin_of(j);
+    if (auto dh = j.optional_table("dh")) {
+      dh->reject_unknown_keys({"a", "alpha", "d", "theta"});
+      if (j.has("xyz") || j.has("rpy") || j.has("axis")) {
+        j.error("dh", "a DH joint takes no xyz, rpy or axis (its axis is z, its frame the DH frame)");
+      }
+      if (joint.type != JointType::kRevolute && joint.type != JointType::kPrismatic) {
+        j.error("dh", "DH form is for revolute and prismatic joints");
+      }
+      const double a = dh->number("a"), alpha = dh->number("alpha"), dd = dh->number("d");
+      const double theta = dh->number_or("theta", 0.0);
+      // KDL Frame::DH(a, alpha, d, theta) = Rz(theta) Tz(d) Tx(a) Rx(alpha).
+      Pose3 T;
+      T.R = (Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX()))
+                .toRotationMatrix();
+      T.t << a * std::cos(theta), a * std::sin(theta), dd;
+      joint.T_joint_child = T;
+      joint.axis = Eigen::Vector3d::UnitZ();
+    } else if (joint.type == JointType::kRevolute || joint.type == JointType::kPrismatic) {
+      const std::vector<double> axis = j.numbers("axis", 3);
+      if (axis.size() == 3) joint.axis = {axis[0], axis[1], axis[2]};
+      if (axis.size() == 3 && std::abs(joint.axis.norm() - 1.0) > 1e-6) {
+        j.error("axis", "expected a unit vector, got norm " + std::to_string(joint.axis.norm()));
+      }
+    }
+    if (joint.type == JointType::kSpherical) joint.euler_sequence = j.string("euler");
+    const int n = dof_count(joint.type);
+    if (n > 0) {
+      const config::Reader limits = j.table("limits");
+      limits.reject_unknown_keys({"lower", "upper", "velocity", "acceleration", "effort"});
+      for (int i = 0; i < n; ++i) {
+        joint.limits.push_back(read_limits(limits, n == 1 ? -1 : i, joint.type != JointType::kPrismatic));
+      }
+    } else if (j.has("limits")) {
+      j.error("limits", "a fixed joint has no limits");
+    }
+    joint.damping = n > 0 && j.has("damping") ? j.non_negative_number("damping") : 0.0;
+    joint.armature = n > 0 && j.has("armature") ? j.non_negative_number("armature") : 0.0;
+    d.joints.push_back(joint);
+  }
+  if (auto tool = root.optional_table("tool")) {
+    tool->reject_unknown_keys({"body", "xyz", "rpy"});
+    d.tool_body = tool->string("body");
+    d.T_body_tool = origin_of(*tool);
+  }
+  return d;
+}
+
+}  // namespace
+
+BuiltModel load_model_string(std::string_view text, const std::string& display_name, const std::string& folder) {
+  BuiltModel out;
+  config::Loaded loaded = config::load_string(text, display_name);
+  if (!loaded.reader) {
+    out.errors.push_back(loaded.error);
+    return out;
+  }
+  const ModelDescription d = read_description(*loaded.reader, folder);
+  if (!loaded.reader->ok()) {
+    out.errors = loaded.reader->errors().messages();
+    return out;
+  }
+  return build_model(d);
+}
+
+BuiltModel load_model(const std::string& path) {
+  config::Loaded loaded = config::load_file(path);
+  BuiltModel out;
+  if (!loaded.reader) {
+    out.errors.push_back(loaded.error);
+    return out;
+  }
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  const ModelDescription d = read_description(*loaded.reader, folder);
+  if (!loaded.reader->ok()) {
+    out.errors = loaded.reader->errors().messages();
+    return out;
+  }
+  return build_model(d);
+}
+
+}  // namespace arkin::kinematics

@@ -1,0 +1,198 @@
+// RobotModel: the immutable description of a robot, built once at start-up.
+//
+// Frames: "world" is the ground. Every body has a frame; inertia, centre of mass and visual geometry are
+// expressed in it. A joint connects a parent body (or the world) to a child body:
+//   T_parent_child(q) = T_parent_joint * motion(axis, q) * T_joint_child
+// where T_parent_joint is the joint's origin, motion is a rotation about (revolute) or a translation along
+// (prismatic) the unit axis given in the joint frame, and T_joint_child is identity unless the joint was
+// given in Denavit-Hartenberg form (then T_joint_child = KDL Frame::DH(a, alpha, d, theta) =
+// Rz(theta) Tz(d) Tx(a) Rx(alpha) and the axis is z). A spherical joint is three revolute DOFs about the
+// joint frame's axes in its Euler sequence (e.g. "ZYZ"), all through the joint origin.
+//
+// Algorithms do not walk joints but *segments*: one per DOF or fixed joint, in topological order
+// (parent before child), each with at most one DOF. Spherical joints expand to three segments whose
+// first two carry no mass. Units: m, rad, kg, kg m^2, N, N m.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "base/pose.hpp"
+#include "base/static_vector.hpp"
+#include "kinematics/joint_vector.hpp"
+
+namespace arkin::kinematics {
+
+enum class JointType : std::uint8_t { kRevolute, kPrismatic, kSpherical, kFixed };
+const char* to_string(JointType type) noexcept;
+// Degrees of freedom of a joint type (spherical 3, fixed 0).
+int dof_count(JointType type) noexcept;
+
+// Limits of one DOF: position rad|m, velocity rad/s|m/s, acceleration rad/s^2|m/s^2, effort N m|N.
+struct DofLimits {
+  double lower = -3.141592653589793;
+  double upper = 3.141592653589793;
+  double velocity = 1e9;
+  double acceleration = 1e9;
+  double effort = 1e9;
+};
+
+// Rigid-body inertia in the body frame: mass (kg), centre of mass (m), inertia tensor about the centre
+// of mass (kg m^2).
+struct BodyInertia {
+  double mass = 0.0;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+};
+
+// ---- Start-up description: what loaders fill in, what build_model() checks. ----
+struct BodyDescription {
+  std::string name;
+  BodyInertia inertia;
+  std::string visual_file;  // empty: no geometry. Resolved against the model file's folder by loaders.
+  Pose3 T_body_visual;      // geometry placement in the body frame
+  std::string where;        // "file:line" for error messages
+};
+
+struct JointDescription {
+  std::string name;
+  JointType type = JointType::kRevolute;
+  std::string parent;  // body name or "world"
+  std::string child;   // body name
+  Pose3 T_parent_joint;
+  Pose3 T_joint_child;                              // identity unless DH
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // revolute / prismatic, joint frame, unit
+  std::string euler_sequence;                       // spherical: three letters of XYZ, no two equal in a row
+  std::vector<DofLimits> limits;                    // one per DOF
+  double damping = 0.0;                             // viscous friction per DOF, N m s/rad | N s/m
+  // Reflected rotor inertia per DOF (kg m^2 | kg), added to the mass matrix diagonal. Required > 0 for a
+  // spherical joint: its Euler axes 1 and 3 align at the middle angle 0, where without rotor inertia the
+  // split between them moves no mass and the mass matrix is singular.
+  double armature = 0.0;
+  std::string where;
+};
+
+struct ModelDescription {
+  std::string name;
+  std::string source;                        // file it came from
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};  // m/s^2 in world
+  std::vector<BodyDescription> bodies;
+  std::vector<JointDescription> joints;
+  std::string tool_body;  // empty: the last body of the longest chain
+  Pose3 T_body_tool;
+};
+
+// ---- The built model. ----
+enum class SegmentMotion : std::uint8_t { kRevolute, kPrismatic, kFixed };
+
+struct Segment {
+  int parent = -1;  // segment index, -1 = world
+  SegmentMotion motion = SegmentMotion::kFixed;
+  int dof = -1;  // DOF index, -1 when fixed
+  Pose3 T_parent_joint;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // joint frame, unit
+  Pose3 T_joint_child;
+  int body = -1;   // body whose frame is this segment's child frame; -1 for a spherical joint's inner frames
+  int joint = -1;  // declared joint it belongs to
+  // Inertia about the child frame origin, child frame: mass, first moment h = m c, rotational I_o.
+  double mass = 0.0;
+  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inertia_origin = Eigen::Matrix3d::Zero();
+  // Motion subspace in the child frame ([axis; joint point x axis] revolute, [0; axis] prismatic, 0 fixed).
+  Vector6 S = Vector6::Zero();
+  bool identity_origin = false;  // T_parent_joint == identity (DH joints): its product is skipped
+  bool identity_tip = false;     // T_joint_child == identity (non-DH joints)
+};
+
+struct Body {
+  std::string name;
+  BodyInertia inertia;
+  std::string visual_file;
+  Pose3 T_body_visual;
+  int segment = -1;
+};
+
+struct Joint {
+  std::string name;
+  JointType type = JointType::kRevolute;
+  int parent_body = -1;  // -1 = world
+  int child_body = -1;
+  int first_dof = 0;
+  int dof_count = 0;
+  int first_segment = 0;
+  int last_segment = 0;  // its child frame is the child body's frame
+  std::string euler_sequence;
+};
+
+// What closed-form IK this model admits (detected and verified at build time).
+enum class ClosedFormKind : std::uint8_t { kNone, kSphericalWrist, kUrType };
+const char* to_string(ClosedFormKind kind) noexcept;
+
+// Geometry for the spherical-wrist solver, product-of-exponentials form at q = 0, world frame.
+struct SphericalWristGeometry {
+  std::array<Eigen::Vector3d, 6> axis;   // unit joint axes
+  std::array<Eigen::Vector3d, 3> point;  // a point on axes 1..3
+  Eigen::Vector3d wrist_centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d wrist_centre_in_tool = Eigen::Vector3d::Zero();  // constant for all q
+  Eigen::Matrix3d R_world_tool0 = Eigen::Matrix3d::Identity();     // tool orientation at q = 0
+};
+
+// Geometry for the UR-type solver: standard DH d1, a2, a3, d4, d5, d6 and theta offsets.
+struct UrGeometry {
+  double d1 = 0, a2 = 0, a3 = 0, d4 = 0, d5 = 0, d6 = 0;
+  std::array<double, 6> theta_offset{};
+  Pose3 T_world_base;   // frame of joint 1 before its motion
+  Pose3 T_flange_tool;  // body 6 frame -> tool
+};
+
+struct RobotModel {
+  std::string name;
+  std::string source;
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};
+  StaticVector<Segment, kMaxSegments> segments;
+  std::vector<Body> bodies;  // start-up containers, only read after build
+  std::vector<Joint> joints;
+  int dof = 0;
+  std::array<DofLimits, limits::kMaxJoints> dof_limits{};
+  std::array<double, limits::kMaxJoints> damping{};
+  std::array<double, limits::kMaxJoints> armature{};
+  std::array<int, limits::kMaxJoints> dof_segment{};
+  std::array<int, limits::kMaxJoints> dof_joint{};
+  int tool_segment = 0;
+  Pose3 T_body_tool;  // tool frame in the tool body's frame
+  int tool_body = 0;
+  std::array<bool, limits::kMaxJoints> dof_moves_tool{};  // DOF lies on the path world -> tool
+  ClosedFormKind closed_form = ClosedFormKind::kNone;
+  SphericalWristGeometry wrist;
+  UrGeometry ur;
+
+  [[nodiscard]] JointVector lower() const;
+  [[nodiscard]] JointVector upper() const;
+  [[nodiscard]] JointVector mid_limits() const;
+  [[nodiscard]] JointVector zero() const { return JointVector::Zero(dof); }
+  // -1 when absent.
+  [[nodiscard]] int body_index(const std::string& body_name) const;
+  [[nodiscard]] int joint_index(const std::string& joint_name) const;
+  // "shoulder" for a 1-DOF joint, "wrist.2" for the second DOF of a spherical joint (1-based).
+  [[nodiscard]] std::string dof_name(int dof_index) const;
+};
+
+// Grübler–Kutzbach mobility of the declared mechanism: 6 (N - 1 - J) + sum f_i, N counting the world.
+int mobility(const ModelDescription& description) noexcept;
+int mobility(const RobotModel& model) noexcept;
+
+struct BuiltModel {
+  std::optional<RobotModel> model;
+  std::vector<std::string> errors;  // each "file:line: key: problem"; non-empty when model is empty
+  [[nodiscard]] std::string error_text() const;
+};
+
+// Checks the description (tree shape, names, masses, inertia validity, unit axes, limits, capacities),
+// orders the segments, detects and verifies a closed-form IK structure.
+BuiltModel build_model(const ModelDescription& description);
+
+}  // namespace arkin::kinematics

@@ -1,0 +1,32 @@
+// Fixed capacities of the renderer. The mesh caps come from base/limits.hpp; the rest is local.
+#pragma once
+
+#include <cstddef>
+
+#include "base/limits.hpp"
+
+namespace arkin::render::limits {
+
+// Whole mesh set (all bodies, all shapes), enforced at load: "model too large: N triangles, capacity M".
+inline constexpr std::size_t kMaxVertices = arkin::limits::kMaxMeshVertices;
+inline constexpr std::size_t kMaxTriangles = arkin::limits::kMaxMeshTriangles;
+inline constexpr std::size_t kMaxMeshes = 1024;  // shapes
+inline constexpr std::size_t kMaxBodies = arkin::limits::kMaxBodies;
+
+// VRML parsing (start-up): nesting of nodes and brackets, Inline recursion, polygon size.
+inline constexpr int kMaxVrmlNesting = 64;
+inline constexpr int kMaxInlineDepth = 8;
+inline constexpr std::size_t kMaxPolygonVertices = 4096;
+
+// Primitive tessellation (segments around the axis, sphere stacks).
+inline constexpr int kPrimitiveSegments = 24;
+inline constexpr int kSphereStacks = 12;
+
+// Frame size the raster workspace may be built for.
+inline constexpr int kMaxFrameWidth = arkin::limits::kMaxFrameWidth;
+inline constexpr int kMaxFrameHeight = arkin::limits::kMaxFrameHeight;
+
+// A triangle clipped by the near plane and the four guard-band planes has at most 3 + 5 vertices.
+inline constexpr int kMaxClippedVertices = 8;
+
+}  // namespace arkin::render::limits

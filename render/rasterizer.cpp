@@ -1,0 +1,478 @@
+#include "render/rasterizer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "render/line_drawing.hpp"
+
+namespace arkin::render {
+namespace {
+
+constexpr int kSubPixelBits = 8;
+constexpr std::int64_t kSubPixel = std::int64_t{1} << kSubPixelBits;
+// Projected coordinates are clamped here before snapping, so edge products stay far inside int64.
+constexpr float kMaxPixelCoordinate = 32768.0f;
+
+enum ClipBit : std::uint32_t { kNear = 1, kLeft = 2, kRight = 4, kTop = 8, kBottom = 16, kFar = 32 };
+constexpr int kClipPlanes = 5;  // the far plane is left to the depth test
+
+inline std::uint32_t outcode(const RenderCamera& c, float x, float y, float z) noexcept {
+  std::uint32_t o = 0;
+  o |= z < c.near_m ? kNear : 0u;
+  o |= z > c.far_m ? kFar : 0u;
+  o |= x < c.clip_x_min * z ? kLeft : 0u;
+  o |= x > c.clip_x_max * z ? kRight : 0u;
+  o |= y < c.clip_y_min * z ? kTop : 0u;
+  o |= y > c.clip_y_max * z ? kBottom : 0u;
+  return o;
+}
+
+struct ClipVertex {
+  float x, y, z;
+  float lit[3];
+};
+
+inline float plane_distance(int plane, const ClipVertex& v, const RenderCamera& c) noexcept {
+  switch (plane) {
+    case 0: return v.z - c.near_m;
+    case 1: return v.x - c.clip_x_min * v.z;
+    case 2: return c.clip_x_max * v.z - v.x;
+    case 3: return v.y - c.clip_y_min * v.z;
+    default: return c.clip_y_max * v.z - v.y;
+  }
+}
+
+// Sutherland-Hodgman against one plane; returns the new vertex count (<= n + 1).
+int clip_against(int plane, const ClipVertex* in, int n, ClipVertex* out, const RenderCamera& c) noexcept {
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    const ClipVertex& a = in[i];
+    const ClipVertex& b = in[(i + 1) % n];
+    const float da = plane_distance(plane, a, c), db = plane_distance(plane, b, c);
+    if (da >= 0) {
+      out[m++] = a;
+    }
+    if ((da >= 0) != (db >= 0)) {
+      const float t = da / (da - db);
+      ClipVertex v;
+      v.x = a.x + t * (b.x - a.x);
+      v.y = a.y + t * (b.y - a.y);
+      v.z = a.z + t * (b.z - a.z);
+      for (int k = 0; k < 3; ++k) {
+        v.lit[k] = a.lit[k] + t * (b.lit[k] - a.lit[k]);
+      }
+      if (plane == 0) {
+        v.z = std::max(v.z, c.near_m);  // rounding must not put it behind the plane
+      }
+      out[m++] = v;
+    }
+  }
+  return m;
+}
+
+// Round to nearest sub-pixel (half away from zero); NaN lands on 0. No libm call on the hot path.
+inline std::int64_t snap(float v) noexcept {
+  const float clamped = std::clamp(v, -kMaxPixelCoordinate, kMaxPixelCoordinate) * static_cast<float>(kSubPixel);
+  return static_cast<std::int64_t>(clamped >= 0.0f ? clamped + 0.5f : clamped - 0.5f);
+}
+inline std::int64_t floor_sub(std::int64_t v) noexcept {
+  return v >> kSubPixelBits;
+}
+inline std::int64_t ceil_sub(std::int64_t v) noexcept {
+  return -((-v) >> kSubPixelBits);
+}
+
+// Narrows [lo, hi] (pixel offsets along the row) to the k with e + k*s >= 0 (exact integer test; the
+// double estimate only picks the starting point, off by at most one or two).
+inline void constrain(std::int64_t e, std::int64_t s, double inv_s, std::int64_t& lo, std::int64_t& hi) noexcept {
+  if (s == 0) {
+    if (e < 0) {
+      lo = 1;
+      hi = 0;
+    }
+    return;
+  }
+  // Truncation instead of ceil/floor (libm calls without SSE4.1): the exact loops absorb the difference.
+  const std::int64_t estimate = static_cast<std::int64_t>(-static_cast<double>(e) * inv_s);
+  if (s > 0) {
+    std::int64_t k = estimate;
+    while (e + (k - 1) * s >= 0) {
+      --k;
+    }
+    while (e + k * s < 0) {
+      ++k;
+    }
+    lo = std::max(lo, k);
+  } else {
+    std::int64_t k = estimate;
+    while (e + (k + 1) * s >= 0) {
+      ++k;
+    }
+    while (e + k * s < 0) {
+      --k;
+    }
+    hi = std::min(hi, k);
+  }
+}
+
+inline std::uint8_t to_u8(float v) noexcept {
+  return static_cast<std::uint8_t>(std::clamp(v, 0.0f, 255.0f) + 0.5f);
+}
+
+// After a depth-only pass the frontmost surface is the one within this relative distance of the stored 1/z.
+constexpr float kFrontmostTolerance = 1.0f / (1 << 20);
+
+}  // namespace
+
+std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, const RasterVertex& c, RasterMode mode,
+                                 float opacity, RasterTarget& target, ImageView<Rgb8> frame) noexcept {
+  const RasterVertex* v[3] = {&a, &b, &c};
+  std::int64_t X[3], Y[3];
+  for (int i = 0; i < 3; ++i) {
+    X[i] = snap(v[i]->px);
+    Y[i] = snap(v[i]->py);
+  }
+  std::int64_t area = (X[1] - X[0]) * (Y[2] - Y[0]) - (X[2] - X[0]) * (Y[1] - Y[0]);
+  if (area == 0) {
+    return 0;
+  }
+  if (area < 0) {  // make every edge function positive inside
+    std::swap(v[1], v[2]);
+    std::swap(X[1], X[2]);
+    std::swap(Y[1], Y[2]);
+    area = -area;
+  }
+  const int width = std::min(target.width(), frame.width());
+  const int height = std::min(target.height(), frame.height());
+  const std::int64_t min_x = std::max<std::int64_t>(ceil_sub(std::min({X[0], X[1], X[2]})), 0);
+  const std::int64_t max_x = std::min<std::int64_t>(floor_sub(std::max({X[0], X[1], X[2]})), width - 1);
+  const std::int64_t min_y = std::max<std::int64_t>(ceil_sub(std::min({Y[0], Y[1], Y[2]})), 0);
+  const std::int64_t max_y = std::min<std::int64_t>(floor_sub(std::max({Y[0], Y[1], Y[2]})), height - 1);
+  if (min_x > max_x || min_y > max_y) {
+    return 0;  // bounding box outside the frame
+  }
+  // Edge i runs v[i] -> v[i+1]. E(p) = dx * (p.y - a.y) - dy * (p.x - a.x), positive inside. Top-left
+  // rule (y down, this winding): an edge going up (dy < 0) is a left edge, a horizontal edge going right a
+  // top edge; pixels exactly on other edges belong to the neighbour, so shared edges are filled once.
+  std::int64_t e_row[3], step_x[3], step_y[3];
+  double inv_step_x[3];
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    const std::int64_t dx = X[j] - X[i], dy = Y[j] - Y[i];
+    const std::int64_t bias = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : -1;
+    e_row[i] = dx * (min_y * kSubPixel - Y[i]) - dy * (min_x * kSubPixel - X[i]) + bias;
+    step_x[i] = -dy * kSubPixel;
+    step_y[i] = dx * kSubPixel;
+    inv_step_x[i] = 0.0;
+  }
+  if (max_x - min_x >= 8) {
+    for (int i = 0; i < 3; ++i) {
+      inv_step_x[i] = step_x[i] != 0 ? 1.0 / static_cast<double>(step_x[i]) : 0.0;
+    }
+  }
+  // Attribute planes over the snapped vertices, in pixel units: value(x, y) = c0 + ddx * x + ddy * y.
+  const float x0 = static_cast<float>(X[0]) / kSubPixel, y0 = static_cast<float>(Y[0]) / kSubPixel;
+  const float e1x = static_cast<float>(X[1] - X[0]) / kSubPixel, e1y = static_cast<float>(Y[1] - Y[0]) / kSubPixel;
+  const float e2x = static_cast<float>(X[2] - X[0]) / kSubPixel, e2y = static_cast<float>(Y[2] - Y[0]) / kSubPixel;
+  const float inv_d = 1.0f / (e1x * e2y - e2x * e1y);
+  auto plane = [&](float a0, float a1, float a2, float& ddx, float& ddy, float& c0) {
+    const float d1 = a1 - a0, d2 = a2 - a0;
+    ddx = (d1 * e2y - d2 * e1y) * inv_d;
+    ddy = (d2 * e1x - d1 * e2x) * inv_d;
+    c0 = a0 - ddx * x0 - ddy * y0;
+  };
+  float w_dx, w_dy, w_c;
+  plane(v[0]->inv_z, v[1]->inv_z, v[2]->inv_z, w_dx, w_dy, w_c);
+  float col_dx[3], col_dy[3], col_c[3];
+  for (int k = 0; k < 3; ++k) {
+    plane(v[0]->color[k], v[1]->color[k], v[2]->color[k], col_dx[k], col_dy[k], col_c[k]);
+  }
+  const bool writes_depth = mode == RasterMode::kOpaque || mode == RasterMode::kDepthOnly;
+  if (writes_depth) {
+    target.mark_dirty(static_cast<int>(min_x), static_cast<int>(min_y), static_cast<int>(max_x),
+                      static_cast<int>(max_y));
+  }
+  const float keep = 1.0f - opacity;
+  std::uint64_t written = 0;
+  const std::int64_t span_max = max_x - min_x;
+  // Narrow boxes: a few exact edge tests per row are cheaper than solving for the span.
+  const bool narrow = span_max < 8;
+  for (std::int64_t y = min_y; y <= max_y; ++y) {
+    std::int64_t lo = 0, hi = span_max;
+    if (narrow) {
+      lo = span_max + 1;
+      hi = -1;
+      std::int64_t e0 = e_row[0], e1 = e_row[1], e2 = e_row[2];
+      for (std::int64_t k = 0; k <= span_max; ++k) {
+        if ((e0 | e1 | e2) >= 0) {
+          lo = std::min(lo, k);
+          hi = k;
+        }
+        e0 += step_x[0];
+        e1 += step_x[1];
+        e2 += step_x[2];
+      }
+    } else {
+      for (int i = 0; i < 3 && lo <= hi; ++i) {
+        constrain(e_row[i], step_x[i], inv_step_x[i], lo, hi);
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      e_row[i] += step_y[i];
+    }
+    if (lo > hi) {
+      continue;
+    }
+    const float fy = static_cast<float>(y);
+    const float w_y = w_c + w_dy * fy;
+    const float r_y = col_c[0] + col_dy[0] * fy, g_y = col_c[1] + col_dy[1] * fy, b_y = col_c[2] + col_dy[2] * fy;
+    float* depth = target.depth_row(static_cast<int>(y));
+    Rgb8* pixels = frame.row(static_cast<int>(y));
+    const int x_begin = static_cast<int>(min_x + lo), x_end = static_cast<int>(min_x + hi);
+    switch (mode) {
+      case RasterMode::kOpaque:
+        for (int x = x_begin; x <= x_end; ++x) {
+          const float fx = static_cast<float>(x);
+          const float w = w_y + w_dx * fx;
+          if (w > depth[x]) {
+            depth[x] = w;
+            pixels[x] = {to_u8(r_y + col_dx[0] * fx), to_u8(g_y + col_dx[1] * fx), to_u8(b_y + col_dx[2] * fx)};
+            ++written;
+          }
+        }
+        break;
+      case RasterMode::kDepthOnly:
+        for (int x = x_begin; x <= x_end; ++x) {
+          const float w = w_y + w_dx * static_cast<float>(x);
+          if (w > depth[x]) {
+            depth[x] = w;
+          }
+        }
+        break;
+      case RasterMode::kBlendEqual:
+      case RasterMode::kBlendTest:
+        for (int x = x_begin; x <= x_end; ++x) {
+          const float fx = static_cast<float>(x);
+          const float w = w_y + w_dx * fx;
+          const bool pass =
+              mode == RasterMode::kBlendTest ? w > depth[x] : w >= depth[x] - depth[x] * kFrontmostTolerance;
+          if (pass) {
+            Rgb8& p = pixels[x];
+            p = {to_u8(static_cast<float>(p.r) * keep + (r_y + col_dx[0] * fx) * opacity),
+                 to_u8(static_cast<float>(p.g) * keep + (g_y + col_dx[1] * fx) * opacity),
+                 to_u8(static_cast<float>(p.b) * keep + (b_y + col_dx[2] * fx) * opacity)};
+            ++written;
+          }
+        }
+        break;
+    }
+  }
+  return written;
+}
+
+namespace {
+
+struct MeshPlan {
+  bool draw = false;
+  bool translucent = false;
+  float opacity = 1.0f;
+};
+
+void draw_polygon_edges(const RasterVertex* poly, int n, const DrawOptions& options, float opacity,
+                        ImageView<Rgb8> frame) noexcept {
+  for (int i = 0; i < n; ++i) {
+    const RasterVertex& a = poly[i];
+    const RasterVertex& b = poly[(i + 1) % n];
+    draw_line_aa(frame, {a.px, a.py}, {b.px, b.py}, options.wireframe_color, opacity);
+  }
+}
+
+}  // namespace
+
+Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, const RenderCamera& camera,
+                   const DrawOptions& options, RasterTarget& target, ImageView<Rgb8> frame,
+                   RenderStats* stats) noexcept {
+  RenderStats local;
+  RenderStats& st = stats != nullptr ? *stats : local;
+  if (frame.empty() || frame.width() != target.width() || frame.height() != target.height() ||
+      frame.width() != camera.intrinsics.width || frame.height() != camera.intrinsics.height) {
+    return {StatusCode::kInvalidArgument, "render: frame, camera and raster target sizes differ (begin_frame?)"};
+  }
+  if (T_cam_body.size() < static_cast<std::size_t>(meshes.body_count())) {
+    return {StatusCode::kInvalidArgument, "render: fewer body poses than bodies in the mesh set"};
+  }
+  if (meshes.vertices().size() > target.max_vertices()) {
+    return {StatusCode::kCapacityExceeded, "render: mesh set has more vertices than the raster target holds"};
+  }
+  if (meshes.meshes().size() > limits::kMaxMeshes) {
+    return {StatusCode::kCapacityExceeded, "render: more meshes than limits::kMaxMeshes"};
+  }
+  const std::span<const MeshVertex> mesh_vertices = meshes.vertices();
+  const std::span<const MeshTriangle> mesh_triangles = meshes.triangles();
+  ScreenVertex* screen = target.vertices();
+  const Eigen::Vector3f light = options.light.towards_light_cam;
+  std::array<MeshPlan, limits::kMaxMeshes> plans;
+  bool any_translucent = false;
+
+  // Stage 1: per mesh, reject or transform, light and project its vertices.
+  for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
+    const Mesh& mesh = meshes.meshes()[m];
+    const BodyStyle* style = mesh.body < options.body_styles.size() ? &options.body_styles[mesh.body] : nullptr;
+    float opacity = (1.0f - mesh.transparency) * options.alpha * (style != nullptr ? style->alpha : 1.0f);
+    if ((style != nullptr && !style->visible) || !(opacity > 1.0f / 512.0f)) {
+      continue;
+    }
+    opacity = std::min(opacity, 1.0f);
+    const Pose3& pose = T_cam_body[mesh.body];
+    const Eigen::Matrix3f R = pose.R.cast<float>();
+    const Eigen::Vector3f t = pose.t.cast<float>();
+    if (!R.allFinite() || !t.allFinite()) {
+      return {StatusCode::kInvalidArgument, "render: non-finite body pose"};
+    }
+    std::uint32_t all = ~0u;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3f p(corner & 1 ? mesh.bounds_max[0] : mesh.bounds_min[0],
+                              corner & 2 ? mesh.bounds_max[1] : mesh.bounds_min[1],
+                              corner & 4 ? mesh.bounds_max[2] : mesh.bounds_min[2]);
+      const Eigen::Vector3f q = R * p + t;
+      all &= outcode(camera, q.x(), q.y(), q.z());
+    }
+    if (all != 0) {
+      ++st.meshes_rejected;
+      continue;
+    }
+    plans[m] = {true, opacity < 0.998f, opacity};
+    any_translucent = any_translucent || plans[m].translucent;
+    const bool two_sided = !mesh.solid;
+    for (std::uint32_t i = mesh.first_vertex; i < mesh.first_vertex + mesh.vertex_count; ++i) {
+      const MeshVertex& mv = mesh_vertices[i];
+      ScreenVertex& sv = screen[i];
+      const Eigen::Vector3f p = R * Eigen::Vector3f(mv.position[0], mv.position[1], mv.position[2]) + t;
+      sv.x = p.x();
+      sv.y = p.y();
+      sv.z = p.z();
+      sv.outcode = outcode(camera, p.x(), p.y(), p.z());
+      if ((sv.outcode & kNear) == 0) {
+        const Eigen::Vector2f px = project_vertex(camera, p.x(), p.y(), p.z());
+        sv.px = px.x();
+        sv.py = px.y();
+        sv.inv_z = 1.0f / p.z();
+      }
+      if (options.shading == Shading::kGouraud) {
+        const Eigen::Vector3f n = R * Eigen::Vector3f(mv.normal[0], mv.normal[1], mv.normal[2]);
+        const float d = n.dot(light);
+        const float intensity =
+            options.light.ambient + options.light.diffuse * (two_sided ? std::abs(d) : std::max(d, 0.0f));
+        for (int k = 0; k < 3; ++k) {
+          const float base = style != nullptr && style->override_color
+                                 ? static_cast<float>((&style->color.r)[k]) / 255.0f
+                                 : mv.color[k];
+          sv.lit[k] = std::min(255.0f * (mesh.emissive[k] + base * intensity), 255.0f);
+        }
+      }
+    }
+  }
+
+  // Stage 2: triangles, in passes: opaque; translucent depth pre-pass; translucent blend.
+  for (int pass = 0; pass < 3; ++pass) {
+    if (pass > 0 && !any_translucent) {
+      break;
+    }
+    if (pass == 1 && (!options.blend_frontmost_only || options.wireframe)) {
+      continue;
+    }
+    for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
+      const MeshPlan& plan = plans[m];
+      if (!plan.draw || plan.translucent != (pass > 0)) {
+        continue;
+      }
+      const Mesh& mesh = meshes.meshes()[m];
+      const BodyStyle* style = mesh.body < options.body_styles.size() ? &options.body_styles[mesh.body] : nullptr;
+      const RasterMode mode = pass == 0 ? RasterMode::kOpaque
+                              : pass == 1
+                                  ? RasterMode::kDepthOnly
+                                  : (options.blend_frontmost_only ? RasterMode::kBlendEqual : RasterMode::kBlendTest);
+      const bool cull = mesh.solid && options.cull_back_faces;
+      if (pass == 0 || pass == 2 || !options.blend_frontmost_only) {
+        st.triangles_in += mesh.triangle_count;
+      }
+      for (std::uint32_t ti = mesh.first_triangle; ti < mesh.first_triangle + mesh.triangle_count; ++ti) {
+        const MeshTriangle& tri = mesh_triangles[ti];
+        const ScreenVertex* sv[3] = {&screen[tri.v[0]], &screen[tri.v[1]], &screen[tri.v[2]]};
+        if ((sv[0]->outcode & sv[1]->outcode & sv[2]->outcode) != 0) {
+          continue;  // wholly outside one clip plane (or beyond far)
+        }
+        const Eigen::Vector3f p0(sv[0]->x, sv[0]->y, sv[0]->z);
+        const Eigen::Vector3f face = (Eigen::Vector3f(sv[1]->x, sv[1]->y, sv[1]->z) - p0)
+                                         .cross(Eigen::Vector3f(sv[2]->x, sv[2]->y, sv[2]->z) - p0);
+        const bool back = face.dot(p0) >= 0.0f;  // the camera sits at the origin
+        if (cull && back) {
+          ++st.triangles_culled;
+          continue;
+        }
+        ClipVertex poly[limits::kMaxClippedVertices];
+        for (int k = 0; k < 3; ++k) {
+          poly[k] = {sv[k]->x, sv[k]->y, sv[k]->z, {sv[k]->lit[0], sv[k]->lit[1], sv[k]->lit[2]}};
+        }
+        if (options.shading == Shading::kFlat) {
+          const float len = face.norm();
+          const float d = len > 0 ? face.dot(light) / len : 0.0f;
+          const float intensity =
+              options.light.ambient + options.light.diffuse * (back ? std::max(-d, 0.0f) : std::max(d, 0.0f));
+          for (int k = 0; k < 3; ++k) {
+            float base;
+            if (style != nullptr && style->override_color) {
+              base = static_cast<float>((&style->color.r)[k]) / 255.0f;
+            } else {
+              base = (mesh_vertices[tri.v[0]].color[k] + mesh_vertices[tri.v[1]].color[k] +
+                      mesh_vertices[tri.v[2]].color[k]) /
+                     3.0f;
+            }
+            const float lit = std::min(255.0f * (mesh.emissive[k] + base * intensity), 255.0f);
+            poly[0].lit[k] = poly[1].lit[k] = poly[2].lit[k] = lit;
+          }
+        }
+        int n = 3;
+        const std::uint32_t crossing = (sv[0]->outcode | sv[1]->outcode | sv[2]->outcode) & ~std::uint32_t{kFar};
+        RasterVertex rv[limits::kMaxClippedVertices];
+        if (crossing == 0) {
+          for (int k = 0; k < 3; ++k) {
+            rv[k] = {sv[k]->px, sv[k]->py, sv[k]->inv_z, {poly[k].lit[0], poly[k].lit[1], poly[k].lit[2]}};
+          }
+        } else {
+          ++st.triangles_clipped;
+          ClipVertex scratch[limits::kMaxClippedVertices];
+          ClipVertex* in = poly;
+          ClipVertex* out = scratch;
+          for (int plane = 0; plane < kClipPlanes && n >= 3; ++plane) {
+            if ((crossing & (1u << plane)) != 0) {
+              n = clip_against(plane, in, n, out, camera);
+              std::swap(in, out);
+            }
+          }
+          if (n < 3) {
+            continue;
+          }
+          for (int k = 0; k < n; ++k) {
+            const ClipVertex& c = in[k];
+            const float z = std::max(c.z, camera.near_m);
+            const Eigen::Vector2f px = project_vertex(camera, c.x, c.y, z);
+            rv[k] = {px.x(), px.y(), 1.0f / z, {c.lit[0], c.lit[1], c.lit[2]}};
+          }
+        }
+        if (options.wireframe) {
+          draw_polygon_edges(rv, n, options, plan.opacity, frame);
+          continue;
+        }
+        for (int k = 1; k + 1 < n; ++k) {
+          st.triangles_drawn += mode != RasterMode::kDepthOnly ? 1 : 0;
+          st.pixels_written += rasterize_triangle(rv[0], rv[k], rv[k + 1], mode, plan.opacity, target, frame);
+        }
+      }
+    }
+  }
+  return Status::ok();
+}
+
+}  // namespace arkin::render

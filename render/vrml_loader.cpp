@@ -1,0 +1,1105 @@
+#include "render/vrml_loader.hpp"
+
+#include <Eigen/Geometry>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include "render/polygon_triangulation.hpp"
+#include "render/primitives.hpp"
+
+namespace arkin::render {
+namespace {
+
+// ---------------------------------------------------------------------------------------------- lexing
+
+struct SourcePos {
+  int line = 1;
+  int column = 1;
+};
+
+enum class TokenKind { kEnd, kLBrace, kRBrace, kLBracket, kRBracket, kString, kNumber, kWord };
+
+struct Token {
+  TokenKind kind = TokenKind::kEnd;
+  std::string_view text;  // word or raw number text (strings: unescaped copy in `value`)
+  std::string value;
+  double number = 0.0;
+  SourcePos pos;
+};
+
+// Absurd magnitudes are refused while lexing so later float arithmetic stays finite.
+constexpr double kMaxAbsNumber = 1e12;
+
+class Lexer {
+ public:
+  explicit Lexer(std::string_view text) : text_(text) {}
+
+  // On a lexical error returns false and sets `error` ("line:column: problem").
+  bool next(Token& token, std::string& error) {
+    skip_space_and_comments();
+    token = Token{};
+    token.pos = pos_;
+    if (at_ >= text_.size()) {
+      token.kind = TokenKind::kEnd;
+      return true;
+    }
+    const char c = text_[at_];
+    switch (c) {
+      case '{':
+        token.kind = TokenKind::kLBrace;
+        advance();
+        return true;
+      case '}':
+        token.kind = TokenKind::kRBrace;
+        advance();
+        return true;
+      case '[':
+        token.kind = TokenKind::kLBracket;
+        advance();
+        return true;
+      case ']':
+        token.kind = TokenKind::kRBracket;
+        advance();
+        return true;
+      case '"': return lex_string(token, error);
+      default: break;
+    }
+    const std::size_t start = at_;
+    while (at_ < text_.size() && !is_separator(text_[at_])) {
+      advance();
+    }
+    token.text = text_.substr(start, at_ - start);
+    const bool numeric = std::isdigit(static_cast<unsigned char>(c)) || c == '+' || c == '-' || c == '.';
+    if (!numeric) {
+      token.kind = TokenKind::kWord;
+      return true;
+    }
+    char buffer[64];
+    if (token.text.size() >= sizeof(buffer)) {
+      error = where(token.pos) + "number too long: '" + std::string(token.text.substr(0, 32)) + "...'";
+      return false;
+    }
+    std::memcpy(buffer, token.text.data(), token.text.size());
+    buffer[token.text.size()] = '\0';
+    char* end = nullptr;
+    const double value = std::strtod(buffer, &end);
+    if (end != buffer + token.text.size()) {
+      error = where(token.pos) + "malformed number '" + std::string(token.text) + "'";
+      return false;
+    }
+    if (!std::isfinite(value) || std::abs(value) > kMaxAbsNumber) {
+      error = where(token.pos) + "number out of range: " + std::string(token.text);
+      return false;
+    }
+    token.kind = TokenKind::kNumber;
+    token.number = value;
+    return true;
+  }
+
+  static std::string where(SourcePos p) { return std::to_string(p.line) + ":" + std::to_string(p.column) + ": "; }
+  [[nodiscard]] SourcePos pos() const { return pos_; }
+
+ private:
+  static bool is_separator(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == ',' || c == '{' || c == '}' || c == '[' ||
+           c == ']' || c == '"' || c == '#';
+  }
+  void advance() {
+    if (text_[at_] == '\n') {
+      ++pos_.line;
+      pos_.column = 1;
+    } else {
+      ++pos_.column;
+    }
+    ++at_;
+  }
+  void skip_space_and_comments() {
+    while (at_ < text_.size()) {
+      const char c = text_[at_];
+      if (c == '#') {
+        while (at_ < text_.size() && text_[at_] != '\n') {
+          advance();
+        }
+      } else if (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == ',') {
+        advance();
+      } else {
+        return;
+      }
+    }
+  }
+  bool lex_string(Token& token, std::string& error) {
+    advance();  // opening quote
+    while (at_ < text_.size() && text_[at_] != '"') {
+      if (text_[at_] == '\\' && at_ + 1 < text_.size()) {
+        advance();
+      }
+      token.value.push_back(text_[at_]);
+      advance();
+    }
+    if (at_ >= text_.size()) {
+      error = where(token.pos) + "unterminated string (unexpected end of file)";
+      return false;
+    }
+    advance();  // closing quote
+    token.kind = TokenKind::kString;
+    return true;
+  }
+
+  std::string_view text_;
+  std::size_t at_ = 0;
+  SourcePos pos_;
+};
+
+// ---------------------------------------------------------------------------------------------- syntax tree
+
+struct Node;
+using NodePtr = std::shared_ptr<const Node>;
+
+struct FieldValue {
+  std::vector<double> numbers;
+  std::vector<std::string> strings;
+  std::vector<NodePtr> nodes;  // a null entry is NULL or a USE of a skipped node
+  bool has_boolean = false;
+  bool boolean = false;
+  SourcePos pos;
+};
+
+struct Node {
+  std::string type;
+  SourcePos pos;
+  std::map<std::string, FieldValue, std::less<>> fields;
+
+  [[nodiscard]] const FieldValue* field(std::string_view name) const {
+    auto it = fields.find(name);
+    return it == fields.end() ? nullptr : &it->second;
+  }
+};
+
+// Nodes whose fields we read; everything else is skipped by brace matching.
+const std::set<std::string, std::less<>>& parsed_node_types() {
+  static const std::set<std::string, std::less<>> types = {
+      "Transform", "Group", "Shape", "Appearance", "Material", "IndexedFaceSet", "Coordinate",
+      "Normal",    "Color", "Box",   "Cylinder",   "Cone",     "Sphere",         "Inline"};
+  return types;
+}
+
+class Parser {
+ public:
+  Parser(std::string_view text, std::string display_name, std::vector<std::string>& warnings)
+      : lexer_(text), text_(text), file_(std::move(display_name)), warnings_(warnings) {}
+
+  // Parses the whole file into root nodes; false with error_ set on failure.
+  bool parse(std::vector<NodePtr>& roots) {
+    if (!check_header()) {
+      return false;
+    }
+    if (!advance()) {
+      return false;
+    }
+    while (token_.kind != TokenKind::kEnd) {
+      if (token_.kind == TokenKind::kWord && token_.text == "ROUTE") {
+        // ROUTE a.b TO c.d
+        for (int i = 0; i < 3; ++i) {
+          if (!advance()) {
+            return false;
+          }
+          if (token_.kind != TokenKind::kWord) {
+            return fail(token_.pos, "malformed ROUTE statement");
+          }
+        }
+        if (!advance()) {
+          return false;
+        }
+        continue;
+      }
+      if (token_.kind == TokenKind::kWord && (token_.text == "PROTO" || token_.text == "EXTERNPROTO")) {
+        if (!skip_proto()) {
+          return false;
+        }
+        continue;
+      }
+      NodePtr node;
+      if (!parse_node(node, 0)) {
+        return false;
+      }
+      if (node) {
+        roots.push_back(node);
+      }
+    }
+    return true;
+  }
+
+  [[nodiscard]] const std::string& error() const { return error_; }
+
+ private:
+  bool check_header() {
+    const std::size_t eol = text_.find('\n');
+    std::string_view line = text_.substr(0, eol == std::string_view::npos ? text_.size() : eol);
+    if (line.substr(0, 5) != "#VRML") {
+      return fail({1, 1}, "missing header '#VRML V2.0 utf8'");
+    }
+    std::size_t i = 5;
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) {
+      ++i;
+    }
+    const std::string_view version = line.substr(i, 4);
+    if (version == "V1.0") {
+      return fail({1, static_cast<int>(i) + 1}, "VRML 1.0 is not supported; export VRML97 ('#VRML V2.0 utf8')");
+    }
+    if (version != "V2.0") {
+      return fail({1, static_cast<int>(i) + 1},
+                  "unsupported VRML version '" + std::string(line.substr(i, 8)) + "', expected '#VRML V2.0 utf8'");
+    }
+    return true;
+  }
+
+  bool advance() {
+    std::string message;
+    if (!lexer_.next(token_, message)) {
+      error_ = file_ + ":" + message;
+      return false;
+    }
+    return true;
+  }
+
+  bool fail(SourcePos pos, const std::string& problem) {
+    error_ = file_ + ":" + Lexer::where(pos) + problem;
+    return false;
+  }
+
+  bool fail_truncated(SourcePos opened, std::string_view what) {
+    return fail(token_.pos, "unexpected end of file (truncated?) inside " + std::string(what) + " opened at " +
+                                std::to_string(opened.line) + ":" + std::to_string(opened.column));
+  }
+
+  void warn_once(const std::string& type, SourcePos pos) {
+    if (warned_.insert(type).second) {
+      warnings_.push_back(file_ + ":" + Lexer::where(pos) + "skipped unsupported node " + type +
+                          " (warned once per file)");
+    }
+  }
+
+  // Skips a balanced {...} or [...] starting at the current opening token.
+  bool skip_balanced(int depth) {
+    const SourcePos opened = token_.pos;
+    int level = 0;
+    do {
+      if (token_.kind == TokenKind::kLBrace || token_.kind == TokenKind::kLBracket) {
+        ++level;
+        if (depth + level > limits::kMaxVrmlNesting) {
+          return fail(token_.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+        }
+      } else if (token_.kind == TokenKind::kRBrace || token_.kind == TokenKind::kRBracket) {
+        --level;
+      } else if (token_.kind == TokenKind::kEnd) {
+        return fail_truncated(opened, "a skipped block");
+      }
+      if (!advance()) {
+        return false;
+      }
+    } while (level > 0);
+    return true;
+  }
+
+  bool skip_proto() {
+    const SourcePos pos = token_.pos;
+    const bool external = token_.text == "EXTERNPROTO";
+    warn_once(external ? "EXTERNPROTO" : "PROTO", pos);
+    if (!advance()) {
+      return false;
+    }
+    if (token_.kind != TokenKind::kWord) {
+      return fail(token_.pos, "expected a PROTO name");
+    }
+    if (!advance()) {
+      return false;
+    }
+    if (token_.kind != TokenKind::kLBracket) {
+      return fail(token_.pos, "expected '[' (PROTO interface)");
+    }
+    if (!skip_balanced(0)) {
+      return false;
+    }
+    if (external) {
+      if (token_.kind == TokenKind::kString) {
+        return advance();
+      }
+      if (token_.kind == TokenKind::kLBracket) {
+        return skip_balanced(0);
+      }
+      return fail(token_.pos, "expected the EXTERNPROTO url");
+    }
+    if (token_.kind != TokenKind::kLBrace) {
+      return fail(token_.pos, "expected '{' (PROTO body)");
+    }
+    return skip_balanced(0);
+  }
+
+  // node := [DEF name] Type { fields } | USE name | NULL. `out` is null for NULL and skipped nodes.
+  bool parse_node(NodePtr& out, int depth) {
+    if (depth > limits::kMaxVrmlNesting) {
+      return fail(token_.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+    }
+    out.reset();
+    if (token_.kind == TokenKind::kEnd) {
+      return fail(token_.pos, "unexpected end of file (truncated?), expected a node");
+    }
+    if (token_.kind != TokenKind::kWord) {
+      return fail(token_.pos, "expected a node type");
+    }
+    if (token_.text == "NULL") {
+      return advance();
+    }
+    if (token_.text == "USE") {
+      if (!advance()) {
+        return false;
+      }
+      if (token_.kind != TokenKind::kWord) {
+        return fail(token_.pos, "expected a name after USE");
+      }
+      auto it = defs_.find(std::string(token_.text));
+      if (it == defs_.end()) {
+        return fail(token_.pos, "USE of undefined name '" + std::string(token_.text) + "'");
+      }
+      out = it->second;
+      return advance();
+    }
+    std::string def_name;
+    if (token_.text == "DEF") {
+      if (!advance()) {
+        return false;
+      }
+      if (token_.kind != TokenKind::kWord) {
+        return fail(token_.pos, "expected a name after DEF");
+      }
+      def_name = std::string(token_.text);
+      if (!advance()) {
+        return false;
+      }
+      if (token_.kind != TokenKind::kWord) {
+        return fail(token_.pos, "expected a node type after DEF " + def_name);
+      }
+    }
+    const std::string type(token_.text);
+    const SourcePos type_pos = token_.pos;
+    if (!advance()) {
+      return false;
+    }
+    if (token_.kind != TokenKind::kLBrace) {
+      if (token_.kind == TokenKind::kEnd) {
+        return fail_truncated(type_pos, type);
+      }
+      return fail(token_.pos, "expected '{' after node type " + type);
+    }
+    if (parsed_node_types().count(type) == 0) {
+      warn_once(type, type_pos);
+      if (!skip_balanced(depth)) {
+        return false;
+      }
+      if (!def_name.empty()) {
+        defs_[def_name] = nullptr;
+      }
+      return true;
+    }
+    auto node = std::make_shared<Node>();
+    node->type = type;
+    node->pos = type_pos;
+    if (!advance()) {
+      return false;
+    }
+    while (token_.kind != TokenKind::kRBrace) {
+      if (token_.kind == TokenKind::kEnd) {
+        return fail_truncated(type_pos, type);
+      }
+      if (token_.kind != TokenKind::kWord) {
+        return fail(token_.pos, "expected a field name in " + type);
+      }
+      if (token_.text == "ROUTE") {
+        for (int i = 0; i < 3; ++i) {
+          if (!advance()) {
+            return false;
+          }
+        }
+        if (!advance()) {
+          return false;
+        }
+        continue;
+      }
+      const std::string name(token_.text);
+      FieldValue value;
+      value.pos = token_.pos;
+      if (!advance()) {
+        return false;
+      }
+      if (!parse_value(value, depth + 1, type, name)) {
+        return false;
+      }
+      node->fields[name] = std::move(value);
+    }
+    if (!advance()) {  // closing brace
+      return false;
+    }
+    out = node;
+    if (!def_name.empty()) {
+      defs_[def_name] = out;
+    }
+    return true;
+  }
+
+  static bool starts_node(const Token& t) { return t.kind == TokenKind::kWord; }
+
+  bool parse_value(FieldValue& value, int depth, const std::string& type, const std::string& name) {
+    switch (token_.kind) {
+      case TokenKind::kEnd: return fail_truncated(value.pos, type + "." + name);
+      case TokenKind::kNumber:
+        while (token_.kind == TokenKind::kNumber) {
+          value.numbers.push_back(token_.number);
+          if (!advance()) {
+            return false;
+          }
+        }
+        return true;
+      case TokenKind::kString: value.strings.push_back(token_.value); return advance();
+      case TokenKind::kLBracket: {
+        if (depth + 1 > limits::kMaxVrmlNesting) {
+          return fail(token_.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+        }
+        const SourcePos opened = token_.pos;
+        if (!advance()) {
+          return false;
+        }
+        while (token_.kind != TokenKind::kRBracket) {
+          if (token_.kind == TokenKind::kEnd) {
+            return fail_truncated(opened, type + "." + name + " [");
+          }
+          if (token_.kind == TokenKind::kNumber) {
+            value.numbers.push_back(token_.number);
+            if (!advance()) {
+              return false;
+            }
+          } else if (token_.kind == TokenKind::kString) {
+            value.strings.push_back(token_.value);
+            if (!advance()) {
+              return false;
+            }
+          } else if (token_.kind == TokenKind::kWord && (token_.text == "TRUE" || token_.text == "FALSE")) {
+            value.numbers.push_back(token_.text == "TRUE" ? 1.0 : 0.0);
+            if (!advance()) {
+              return false;
+            }
+          } else if (starts_node(token_)) {
+            NodePtr child;
+            if (!parse_node(child, depth + 1)) {
+              return false;
+            }
+            value.nodes.push_back(child);
+          } else {
+            return fail(token_.pos, "unexpected token in " + type + "." + name);
+          }
+        }
+        return advance();
+      }
+      case TokenKind::kWord:
+        if (token_.text == "TRUE" || token_.text == "FALSE") {
+          value.has_boolean = true;
+          value.boolean = token_.text == "TRUE";
+          return advance();
+        }
+        {
+          NodePtr child;
+          if (!parse_node(child, depth + 1)) {
+            return false;
+          }
+          value.nodes.push_back(child);
+          return true;
+        }
+      default: return fail(token_.pos, "expected a value for " + type + "." + name);
+    }
+  }
+
+  Lexer lexer_;
+  std::string_view text_;
+  std::string file_;
+  std::vector<std::string>& warnings_;
+  Token token_;
+  std::string error_;
+  std::map<std::string, NodePtr> defs_;
+  std::set<std::string> warned_;
+};
+
+// ---------------------------------------------------------------------------------------------- geometry
+
+struct Context {
+  std::string file;
+  std::string base_directory;
+  int inline_depth = 0;
+  std::uint16_t body = 0;
+  MeshSetBuilder* builder = nullptr;
+  std::vector<std::string>* warnings = nullptr;
+  std::string error;
+  // Shared by Inline children: DEF/USE can expand a small file exponentially, so expansion is budgeted.
+  std::shared_ptr<std::size_t> nodes_built = std::make_shared<std::size_t>(0);
+};
+
+constexpr std::size_t kMaxExpandedNodes = 1000000;
+
+bool fail_at(Context& ctx, SourcePos pos, const std::string& problem) {
+  ctx.error = ctx.file + ":" + Lexer::where(pos) + problem;
+  return false;
+}
+
+// Reads an SF/MF vector field of `count` numbers (or keeps the default when absent).
+bool read_numbers(Context& ctx, const Node& node, std::string_view name, int count, double* out) {
+  const FieldValue* f = node.field(name);
+  if (f == nullptr) {
+    return true;
+  }
+  if (static_cast<int>(f->numbers.size()) != count) {
+    return fail_at(ctx, f->pos,
+                   node.type + "." + std::string(name) + ": expected " + std::to_string(count) + " numbers, got " +
+                       std::to_string(f->numbers.size()));
+  }
+  for (int i = 0; i < count; ++i) {
+    out[i] = f->numbers[static_cast<std::size_t>(i)];
+  }
+  return true;
+}
+
+bool read_bool(Context& ctx, const Node& node, std::string_view name, bool& out) {
+  const FieldValue* f = node.field(name);
+  if (f == nullptr) {
+    return true;
+  }
+  if (!f->has_boolean) {
+    return fail_at(ctx, f->pos, node.type + "." + std::string(name) + ": expected TRUE or FALSE");
+  }
+  out = f->boolean;
+  return true;
+}
+
+const Node* child_node(const Node& node, std::string_view name) {
+  const FieldValue* f = node.field(name);
+  if (f == nullptr || f->nodes.empty()) {
+    return nullptr;
+  }
+  return f->nodes.front().get();
+}
+
+bool read_triples(Context& ctx, const Node* node, std::string_view field, std::vector<Eigen::Vector3d>& out) {
+  out.clear();
+  if (node == nullptr) {
+    return true;
+  }
+  const FieldValue* f = node->field(field);
+  if (f == nullptr) {
+    return true;
+  }
+  if (f->numbers.size() % 3 != 0) {
+    return fail_at(ctx, f->pos,
+                   node->type + "." + std::string(field) + ": " + std::to_string(f->numbers.size()) +
+                       " numbers, expected a multiple of 3");
+  }
+  out.reserve(f->numbers.size() / 3);
+  for (std::size_t i = 0; i + 2 < f->numbers.size(); i += 3) {
+    out.emplace_back(f->numbers[i], f->numbers[i + 1], f->numbers[i + 2]);
+  }
+  return true;
+}
+
+bool read_indices(Context& ctx, const Node& node, std::string_view field, std::vector<int>& out) {
+  out.clear();
+  const FieldValue* f = node.field(field);
+  if (f == nullptr) {
+    return true;
+  }
+  out.reserve(f->numbers.size());
+  for (double d : f->numbers) {
+    if (d != std::floor(d) || d < -1.0 || d > 2147483647.0) {
+      return fail_at(ctx, f->pos,
+                     node.type + "." + std::string(field) + ": index " + std::to_string(d) +
+                         " is not -1 or a non-negative integer");
+    }
+    out.push_back(static_cast<int>(d));
+  }
+  return true;
+}
+
+struct ShapeStyle {
+  Eigen::Vector3f diffuse{0.8f, 0.8f, 0.8f};
+  Eigen::Vector3f emissive{0, 0, 0};
+  float transparency = 0.0f;
+};
+
+bool read_style(Context& ctx, const Node* appearance, ShapeStyle& style) {
+  if (appearance == nullptr) {
+    style.diffuse = Eigen::Vector3f(1, 1, 1);  // VRML97: no Material means unlit white; we keep it lit
+    return true;
+  }
+  const Node* material = child_node(*appearance, "material");
+  if (material == nullptr) {
+    style.diffuse = Eigen::Vector3f(1, 1, 1);
+    return true;
+  }
+  double d[3] = {0.8, 0.8, 0.8}, e[3] = {0, 0, 0}, t = 0;
+  if (!read_numbers(ctx, *material, "diffuseColor", 3, d) || !read_numbers(ctx, *material, "emissiveColor", 3, e) ||
+      !read_numbers(ctx, *material, "transparency", 1, &t)) {
+    return false;
+  }
+  auto clamp01 = [](double v) { return static_cast<float>(v < 0 ? 0 : (v > 1 ? 1 : v)); };
+  style.diffuse = Eigen::Vector3f(clamp01(d[0]), clamp01(d[1]), clamp01(d[2]));
+  style.emissive = Eigen::Vector3f(clamp01(e[0]), clamp01(e[1]), clamp01(e[2]));
+  style.transparency = clamp01(t);
+  return true;
+}
+
+// Emits soup (in shape-local coordinates) through `T_root_shape` into the builder.
+bool emit(Context& ctx, SourcePos pos, const Eigen::Affine3d& T_root_shape, const ShapeStyle& style, bool solid,
+          TriangleSoup& soup, bool keep_vertex_colors) {
+  const Eigen::Matrix3d linear = T_root_shape.linear();
+  const Eigen::Matrix3d normal_matrix = linear.inverse().transpose();
+  const bool mirrored = linear.determinant() < 0;
+  for (MeshVertex& v : soup.vertices) {
+    const Eigen::Vector3d p = T_root_shape * Eigen::Vector3d(v.position[0], v.position[1], v.position[2]);
+    Eigen::Vector3d n = normal_matrix * Eigen::Vector3d(v.normal[0], v.normal[1], v.normal[2]);
+    const double len = n.norm();
+    n = len > 0 && std::isfinite(len) ? Eigen::Vector3d(n / len) : Eigen::Vector3d(0, 0, 1);
+    for (int a = 0; a < 3; ++a) {
+      v.position[a] = static_cast<float>(p[a]);
+      v.normal[a] = static_cast<float>(n[a]);
+      if (!keep_vertex_colors) {
+        v.color[a] = style.diffuse[a];
+      }
+    }
+    if (!std::isfinite(v.position[0]) || !std::isfinite(v.position[1]) || !std::isfinite(v.position[2]) ||
+        std::abs(v.position[0]) > 1e9f || std::abs(v.position[1]) > 1e9f || std::abs(v.position[2]) > 1e9f) {
+      return fail_at(ctx, pos, "vertex out of range after transforms (absurd scale or translation)");
+    }
+  }
+  if (mirrored) {
+    for (MeshTriangle& t : soup.triangles) {
+      std::swap(t.v[1], t.v[2]);
+    }
+  }
+  Mesh mesh;
+  mesh.body = ctx.body;
+  mesh.solid = solid;
+  mesh.transparency = style.transparency;
+  for (int a = 0; a < 3; ++a) {
+    mesh.emissive[a] = style.emissive[a];
+  }
+  if (!ctx.builder->add_mesh(mesh, soup.vertices, soup.triangles)) {
+    return fail_at(ctx, pos, ctx.builder->error());
+  }
+  return true;
+}
+
+struct VertexKey {
+  int coord;
+  float n[3];
+  float c[3];
+  bool operator==(const VertexKey& o) const {
+    return coord == o.coord && std::memcmp(n, o.n, sizeof n) == 0 && std::memcmp(c, o.c, sizeof c) == 0;
+  }
+};
+struct VertexKeyHash {
+  std::size_t operator()(const VertexKey& k) const {
+    std::size_t h = std::hash<int>()(k.coord);
+    for (float f : k.n) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &f, 4);
+      h = h * 1000003u ^ bits;
+    }
+    for (float f : k.c) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &f, 4);
+      h = h * 1000003u ^ bits;
+    }
+    return h;
+  }
+};
+
+bool build_indexed_face_set(Context& ctx, const Node& ifs, const Eigen::Affine3d& T, const ShapeStyle& style) {
+  bool ccw = true, solid = true, convex = true, normal_per_vertex = true, color_per_vertex = true;
+  double crease = 0.0;
+  if (!read_bool(ctx, ifs, "ccw", ccw) || !read_bool(ctx, ifs, "solid", solid) ||
+      !read_bool(ctx, ifs, "convex", convex) || !read_bool(ctx, ifs, "normalPerVertex", normal_per_vertex) ||
+      !read_bool(ctx, ifs, "colorPerVertex", color_per_vertex) || !read_numbers(ctx, ifs, "creaseAngle", 1, &crease)) {
+    return false;
+  }
+  (void)convex;  // every polygon is ear-clipped: exporters mark non-convex faces convex too often to trust it
+  std::vector<Eigen::Vector3d> points, normals, colors;
+  if (!read_triples(ctx, child_node(ifs, "coord"), "point", points) ||
+      !read_triples(ctx, child_node(ifs, "normal"), "vector", normals) ||
+      !read_triples(ctx, child_node(ifs, "color"), "color", colors)) {
+    return false;
+  }
+  std::vector<int> coord_index, normal_index, color_index;
+  if (!read_indices(ctx, ifs, "coordIndex", coord_index) || !read_indices(ctx, ifs, "normalIndex", normal_index) ||
+      !read_indices(ctx, ifs, "colorIndex", color_index)) {
+    return false;
+  }
+  const FieldValue* coord_field = ifs.field("coordIndex");
+  const SourcePos where = coord_field ? coord_field->pos : ifs.pos;
+  // Split into polygons: corner ranges [begin, end) into coord_index.
+  struct Polygon {
+    std::size_t begin, end;
+  };
+  std::vector<Polygon> polygons;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= coord_index.size(); ++i) {
+    if (i == coord_index.size() || coord_index[i] < 0) {
+      if (i > start) {
+        if (i - start > limits::kMaxPolygonVertices) {
+          return fail_at(ctx, where,
+                         "polygon with " + std::to_string(i - start) + " vertices, capacity " +
+                             std::to_string(limits::kMaxPolygonVertices));
+        }
+        polygons.push_back({start, i});
+      }
+      start = i + 1;
+    } else if (static_cast<std::size_t>(coord_index[i]) >= points.size()) {
+      return fail_at(ctx, where,
+                     "coordIndex " + std::to_string(coord_index[i]) + " out of range (" +
+                         std::to_string(points.size()) + " points)");
+    }
+  }
+  auto check_index = [&](int index, std::size_t count, const char* what) {
+    if (index < 0 || static_cast<std::size_t>(index) >= count) {
+      return fail_at(ctx, where,
+                     std::string(what) + " index " + std::to_string(index) + " out of range (" + std::to_string(count) +
+                         " entries)");
+    }
+    return true;
+  };
+  // Face normals (local frame) from Newell's method, for creaseAngle smoothing and flat faces.
+  std::vector<Eigen::Vector3d> face_normals(polygons.size());
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    const Polygon& poly = polygons[f];
+    for (std::size_t i = poly.begin; i < poly.end; ++i) {
+      const Eigen::Vector3d& a = points[static_cast<std::size_t>(coord_index[i])];
+      const Eigen::Vector3d& b = points[static_cast<std::size_t>(coord_index[i + 1 < poly.end ? i + 1 : poly.begin])];
+      n += Eigen::Vector3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
+                           (a.x() - b.x()) * (a.y() + b.y()));
+    }
+    const double len = n.norm();
+    face_normals[f] = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d(0, 0, 1);
+    if (!ccw) {
+      face_normals[f] = -face_normals[f];
+    }
+  }
+  std::vector<std::vector<int>> faces_of_point;
+  const bool smooth = normals.empty() && crease > 0.0;
+  if (smooth) {
+    faces_of_point.resize(points.size());
+    for (std::size_t f = 0; f < polygons.size(); ++f) {
+      for (std::size_t i = polygons[f].begin; i < polygons[f].end; ++i) {
+        faces_of_point[static_cast<std::size_t>(coord_index[i])].push_back(static_cast<int>(f));
+      }
+    }
+  }
+  const double cos_crease = std::cos(std::min(crease, 3.14159265358979));
+
+  TriangleSoup soup;
+  std::unordered_map<VertexKey, std::uint32_t, VertexKeyHash> vertex_of;
+  std::vector<std::uint32_t> corner_vertex;
+  std::vector<Eigen::Vector3f> corner_position;
+  std::vector<std::array<int, 3>> triangles;
+  const bool has_colors = !colors.empty();
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    const Polygon& poly = polygons[f];
+    corner_vertex.clear();
+    corner_position.clear();
+    for (std::size_t i = poly.begin; i < poly.end; ++i) {
+      const int point = coord_index[i];
+      Eigen::Vector3d n = face_normals[f];
+      if (!normals.empty()) {
+        int ni;
+        if (normal_per_vertex) {
+          ni = normal_index.empty() ? point : (i < normal_index.size() ? normal_index[i] : -2);
+        } else {
+          ni = normal_index.empty() ? static_cast<int>(f) : (f < normal_index.size() ? normal_index[f] : -2);
+        }
+        if (!check_index(ni, normals.size(), "normal")) {
+          return false;
+        }
+        n = normals[static_cast<std::size_t>(ni)];
+      } else if (smooth) {
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (int g : faces_of_point[static_cast<std::size_t>(point)]) {
+          if (face_normals[static_cast<std::size_t>(g)].dot(face_normals[f]) >= cos_crease - 1e-9) {
+            sum += face_normals[static_cast<std::size_t>(g)];
+          }
+        }
+        n = sum.norm() > 0 ? Eigen::Vector3d(sum.normalized()) : face_normals[f];
+      }
+      Eigen::Vector3d c(style.diffuse.cast<double>());
+      if (has_colors) {
+        int ci;
+        if (color_per_vertex) {
+          ci = color_index.empty() ? point : (i < color_index.size() ? color_index[i] : -2);
+        } else {
+          ci = color_index.empty() ? static_cast<int>(f) : (f < color_index.size() ? color_index[f] : -2);
+        }
+        if (!check_index(ci, colors.size(), "color")) {
+          return false;
+        }
+        c = colors[static_cast<std::size_t>(ci)].cwiseMax(0.0).cwiseMin(1.0);
+      }
+      VertexKey key{point,
+                    {static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z())},
+                    {static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())}};
+      auto [it, inserted] = vertex_of.try_emplace(key, static_cast<std::uint32_t>(soup.vertices.size()));
+      if (inserted) {
+        MeshVertex v;
+        const Eigen::Vector3d& p = points[static_cast<std::size_t>(point)];
+        for (int a = 0; a < 3; ++a) {
+          v.position[a] = static_cast<float>(p[a]);
+          v.normal[a] = key.n[a];
+          v.color[a] = key.c[a];
+        }
+        soup.vertices.push_back(v);
+      }
+      corner_vertex.push_back(it->second);
+      corner_position.push_back(points[static_cast<std::size_t>(point)].cast<float>());
+    }
+    triangles.clear();
+    triangulate_polygon(corner_position, triangles);
+    for (const auto& t : triangles) {
+      MeshTriangle tri{{corner_vertex[static_cast<std::size_t>(t[0])], corner_vertex[static_cast<std::size_t>(t[1])],
+                        corner_vertex[static_cast<std::size_t>(t[2])]}};
+      if (!ccw) {
+        std::swap(tri.v[1], tri.v[2]);  // stored counter-clockwise from the front
+      }
+      soup.triangles.push_back(tri);
+    }
+    if (soup.triangles.size() + ctx.builder->triangle_count() > ctx.builder->capacity().max_triangles) {
+      return fail_at(ctx, where,
+                     "model too large: " + std::to_string(soup.triangles.size() + ctx.builder->triangle_count()) +
+                         "+ triangles, capacity " + std::to_string(ctx.builder->capacity().max_triangles));
+    }
+  }
+  return emit(ctx, ifs.pos, T, style, solid, soup, true);
+}
+
+bool build_primitive(Context& ctx, const Node& g, const Eigen::Affine3d& T, const ShapeStyle& style) {
+  TriangleSoup soup;
+  constexpr double kMaxSize = 1e6;  // metres: beyond this a primitive is a unit mistake, not geometry
+  auto check = [&](double v, const char* what) {
+    if (!(v >= 0.0) || v > kMaxSize) {
+      return fail_at(ctx, g.pos, g.type + "." + what + " = " + std::to_string(v) + " outside [0, 1e6]");
+    }
+    return true;
+  };
+  const int seg = limits::kPrimitiveSegments;
+  if (g.type == "Box") {
+    double size[3] = {2, 2, 2};
+    if (!read_numbers(ctx, g, "size", 3, size) || !check(size[0], "size") || !check(size[1], "size") ||
+        !check(size[2], "size")) {
+      return false;
+    }
+    tessellate_box(static_cast<float>(size[0]), static_cast<float>(size[1]), static_cast<float>(size[2]), soup);
+  } else if (g.type == "Cylinder") {
+    double radius = 1, height = 2;
+    bool bottom = true, side = true, top = true;
+    if (!read_numbers(ctx, g, "radius", 1, &radius) || !read_numbers(ctx, g, "height", 1, &height) ||
+        !read_bool(ctx, g, "bottom", bottom) || !read_bool(ctx, g, "side", side) || !read_bool(ctx, g, "top", top) ||
+        !check(radius, "radius") || !check(height, "height")) {
+      return false;
+    }
+    tessellate_cylinder(static_cast<float>(radius), static_cast<float>(height), bottom, side, top, seg, soup);
+  } else if (g.type == "Cone") {
+    double radius = 1, height = 2;
+    bool bottom = true, side = true;
+    if (!read_numbers(ctx, g, "bottomRadius", 1, &radius) || !read_numbers(ctx, g, "height", 1, &height) ||
+        !read_bool(ctx, g, "bottom", bottom) || !read_bool(ctx, g, "side", side) || !check(radius, "bottomRadius") ||
+        !check(height, "height")) {
+      return false;
+    }
+    tessellate_cone(static_cast<float>(radius), static_cast<float>(height), bottom, side, seg, soup);
+  } else {  // Sphere
+    double radius = 1;
+    if (!read_numbers(ctx, g, "radius", 1, &radius) || !check(radius, "radius")) {
+      return false;
+    }
+    tessellate_sphere(static_cast<float>(radius), seg, limits::kSphereStacks, soup);
+  }
+  return emit(ctx, g.pos, T, style, true, soup, false);
+}
+
+bool build_nodes(Context& ctx, const std::vector<NodePtr>& nodes, const Eigen::Affine3d& T, int depth);
+bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T);
+
+bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth) {
+  if (depth > limits::kMaxVrmlNesting) {
+    return fail_at(ctx, node.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+  }
+  if (++*ctx.nodes_built > kMaxExpandedNodes) {
+    return fail_at(ctx, node.pos,
+                   "scene expands to more than " + std::to_string(kMaxExpandedNodes) + " nodes through DEF/USE");
+  }
+  if (node.type == "Transform") {
+    double t[3] = {0, 0, 0}, r[4] = {0, 0, 1, 0}, s[3] = {1, 1, 1}, c[3] = {0, 0, 0}, so[4] = {0, 0, 1, 0};
+    if (!read_numbers(ctx, node, "translation", 3, t) || !read_numbers(ctx, node, "rotation", 4, r) ||
+        !read_numbers(ctx, node, "scale", 3, s) || !read_numbers(ctx, node, "center", 3, c) ||
+        !read_numbers(ctx, node, "scaleOrientation", 4, so)) {
+      return false;
+    }
+    auto rotation = [](const double* q) -> Eigen::Matrix3d {
+      const Eigen::Vector3d axis(q[0], q[1], q[2]);
+      if (axis.norm() == 0.0) {
+        return Eigen::Matrix3d::Identity();
+      }
+      return Eigen::AngleAxisd(q[3], axis.normalized()).toRotationMatrix();
+    };
+    // VRML97: P' = T * C * R * SR * S * -SR * -C * P
+    const Eigen::Vector3d center(c[0], c[1], c[2]);
+    const Eigen::Matrix3d SR = rotation(so);
+    Eigen::Affine3d local = Eigen::Affine3d::Identity();
+    local.translate(Eigen::Vector3d(t[0], t[1], t[2]) + center);
+    local.rotate(rotation(r) * SR);
+    local.scale(Eigen::Vector3d(s[0], s[1], s[2]));
+    local.rotate(SR.transpose());
+    local.translate(-center);
+    const FieldValue* children = node.field("children");
+    return children == nullptr || build_nodes(ctx, children->nodes, T * local, depth + 1);
+  }
+  if (node.type == "Group") {
+    const FieldValue* children = node.field("children");
+    return children == nullptr || build_nodes(ctx, children->nodes, T, depth + 1);
+  }
+  if (node.type == "Shape") {
+    ShapeStyle style;
+    if (!read_style(ctx, child_node(node, "appearance"), style)) {
+      return false;
+    }
+    const Node* geometry = child_node(node, "geometry");
+    if (geometry == nullptr) {
+      return true;
+    }
+    if (geometry->type == "IndexedFaceSet") {
+      return build_indexed_face_set(ctx, *geometry, T, style);
+    }
+    if (geometry->type == "Box" || geometry->type == "Cylinder" || geometry->type == "Cone" ||
+        geometry->type == "Sphere") {
+      return build_primitive(ctx, *geometry, T, style);
+    }
+    return fail_at(ctx, geometry->pos, geometry->type + " is not a geometry node");
+  }
+  if (node.type == "Inline") {
+    return load_inline(ctx, node, T);
+  }
+  // Appearance, Material, Coordinate ... outside their parent: nothing to draw.
+  return true;
+}
+
+bool build_nodes(Context& ctx, const std::vector<NodePtr>& nodes, const Eigen::Affine3d& T, int depth) {
+  for (const NodePtr& n : nodes) {
+    if (n && !build_node(ctx, *n, T, depth)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool read_whole_file(const std::string& path, std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return false;
+  }
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  text = buffer.str();
+  return true;
+}
+
+std::string directory_of(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+bool load_text(Context& ctx, std::string_view text, const Eigen::Affine3d& T) {
+  std::vector<NodePtr> roots;
+  Parser parser(text, ctx.file, *ctx.warnings);
+  if (!parser.parse(roots)) {
+    ctx.error = parser.error();
+    return false;
+  }
+  return build_nodes(ctx, roots, T, 0);
+}
+
+bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T) {
+  const FieldValue* url = node.field("url");
+  if (url == nullptr || url->strings.empty()) {
+    return fail_at(ctx, node.pos, "Inline without url");
+  }
+  if (ctx.base_directory.empty()) {
+    return fail_at(ctx, node.pos, "Inline is not allowed here (no base directory)");
+  }
+  if (ctx.inline_depth + 1 > limits::kMaxInlineDepth) {
+    return fail_at(ctx, node.pos,
+                   "Inline nested deeper than " + std::to_string(limits::kMaxInlineDepth) + " files (a cycle?)");
+  }
+  for (const std::string& u : url->strings) {
+    if (u.find("://") != std::string::npos) {
+      continue;  // network urls are not fetched
+    }
+    const std::string path = !u.empty() && u[0] == '/' ? u : ctx.base_directory + "/" + u;
+    std::string text;
+    if (!read_whole_file(path, text)) {
+      continue;
+    }
+    Context child = ctx;
+    child.file = path;
+    child.base_directory = directory_of(path);
+    child.inline_depth = ctx.inline_depth + 1;
+    child.error.clear();
+    if (!load_text(child, text, T)) {
+      ctx.error = child.error;
+      return false;
+    }
+    return true;
+  }
+  return fail_at(ctx, url->pos,
+                 "Inline url '" + url->strings.front() + "' not found (relative to " + ctx.base_directory + ")");
+}
+
+}  // namespace
+
+LoadReport load_vrml_string(std::string_view text, const std::string& display_name, const std::string& base_directory,
+                            MeshSetBuilder& builder, std::uint16_t body, const Pose3& T_body_file) {
+  LoadReport report;
+  Context ctx;
+  ctx.file = display_name;
+  ctx.base_directory = base_directory;
+  ctx.body = body;
+  ctx.builder = &builder;
+  ctx.warnings = &report.warnings;
+  Eigen::Affine3d root = Eigen::Affine3d::Identity();
+  root.linear() = T_body_file.R;
+  root.translation() = T_body_file.t;
+  report.ok = load_text(ctx, text, root);
+  report.error = ctx.error;
+  return report;
+}
+
+LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std::uint16_t body,
+                          const Pose3& T_body_file) {
+  std::string text;
+  if (!read_whole_file(path, text)) {
+    LoadReport report;
+    report.error = path + ": cannot open file";
+    return report;
+  }
+  return load_vrml_string(text, path, directory_of(path), builder, body, T_body_file);
+}
+
+}  // namespace arkin::render

@@ -1,0 +1,42 @@
+#include "hal/stream/target_csv.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using namespace arkin::hal;
+
+TEST(TargetCsv, ReadsSimulateOutputIgnoringExtraColumns) {
+  TargetTrajectory tr;
+  const std::string e = parse_target_csv(
+      "t,q1,q2,qd1,qd2,tau1,tau2\n0,0.1,0.2,0,0,1,1\n0.5,0.3,-0.2,0,0,1,1\n1.0,0.5,-0.6,0,0,2,2\n", "traj.csv", 2, tr);
+  ASSERT_EQ(e, "");
+  ASSERT_EQ(tr.t_s.size(), 3u);
+  EXPECT_DOUBLE_EQ(tr.q[2][1], -0.6);
+  JointArray q{};
+  TrajectoryCursor cursor;
+  sample_trajectory(tr, cursor, 0.25, q);
+  EXPECT_DOUBLE_EQ(q[0], 0.2);
+  EXPECT_DOUBLE_EQ(q[1], 0.0);
+  sample_trajectory(tr, cursor, 0.75, q);
+  EXPECT_DOUBLE_EQ(q[0], 0.4);
+  sample_trajectory(tr, cursor, 7.0, q);  // clamped to the last row
+  EXPECT_DOUBLE_EQ(q[1], -0.6);
+  sample_trajectory(tr, cursor, -1.0, q);
+  EXPECT_DOUBLE_EQ(q[0], 0.1);
+}
+
+TEST(TargetCsv, ErrorsNameFileLineAndProblem) {
+  TargetTrajectory tr;
+  EXPECT_EQ(parse_target_csv("time,q1\n0,1\n", "a.csv", 1, tr), "a.csv:1: expected a header row starting with t,q1,...");
+  EXPECT_EQ(parse_target_csv("t,q1\n0,1\n", "a.csv", 2, tr),
+            "a.csv:1: expected column 3 to be q2 (header t,q1..q2)");
+  EXPECT_EQ(parse_target_csv("t,q1\n0,1\n0.1,abc\n", "a.csv", 1, tr),
+            "a.csv:3: column 2: expected a finite number, got \"abc\"");
+  EXPECT_EQ(parse_target_csv("t,q1\n0,1\n0,2\n", "a.csv", 1, tr), "a.csv:3: t must increase from row to row");
+  EXPECT_EQ(parse_target_csv("t,q1\n0,nan\n", "a.csv", 1, tr), "a.csv:2: column 2: expected a finite number, got \"nan\"");
+  EXPECT_EQ(parse_target_csv("t,q1\n", "a.csv", 1, tr), "a.csv: no data rows after the header");
+  EXPECT_NE(load_target_csv("/nonexistent/x.csv", 1, tr).find("/nonexistent/x.csv: cannot open"), std::string::npos);
+}
+
+}  // namespace

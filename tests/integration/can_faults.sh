@@ -1,0 +1,74 @@
+#!/bin/bash
+# Inside the vcan sandbox: fault handling of arkin can-stream against arkin-arm on vcan0.
+# usage: can_faults.sh ARKIN ARKIN_ARM WORKDIR
+set -u
+arkin=$1 arm=$2 work=$3
+here=$(cd "$(dirname "$0")" && pwd)
+observer="/usr/bin/python3 $here/can_observer.py"
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; pids=(); }
+trap cleanup EXIT
+failures=0
+check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; failures=$((failures + 1)); fi; }
+start_arm() { "$arm" --can vcan0 --nodes 1-6 > "arm_$1.out" 2>&1 & arm_pid=$!; pids+=($arm_pid); sleep 0.7; }
+
+# 1. Kill the arm mid-stream: heartbeat timeout -> quick stop, the node is reported, exit 3.
+start_arm kill
+( sleep 2; kill -9 $arm_pid ) &
+"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 4000 --period-us 2000 --report kill.json > kill.out 2>&1
+rc=$?
+cat kill.out | tail -n 4
+check "killed arm -> exit 3" "[ $rc -eq 3 ]"
+check "killed arm -> heartbeat lost reported with its node" "grep -q 'SAFE STOP: heartbeat lost, node [1-6]' kill.out"
+check "killed arm -> stopped long before the 4000 cycles" "$observer report kill.json cycles '<' 3000 > /dev/null"
+wait
+
+# 2. Documented recovery: restart the arm, run can-stream again (NMT reset + CiA 402 bring-up).
+cleanup
+start_arm recover
+"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 300 --period-us 2000 --report recover.json > recover.out 2>&1
+check "restart + new bring-up -> streams again" "[ $? -eq 0 ]"
+
+# 3. Garbage frames on used and unused COB-IDs and an error frame: filters hold, errors counted, no stop.
+candump -r 8000000 -L vcan0 > garbage.log & pids+=($!)
+( sleep 1.5
+  cansend vcan0 181#DEAD          # TPDO of node 1 with the wrong length
+  cansend vcan0 703#55            # heartbeat with no valid NMT state
+  cansend vcan0 123#112233        # unused identifier
+  cansend vcan0 7E5#00            # LSS, unused
+  cansend vcan0 601#4000100000000000  # an SDO request aimed at a drive (the drive answers; the master ignores it)
+  $observer send-error-frame vcan0 ) &
+"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 --report garbage.json > garbage.out 2>&1
+rc=$?
+tail -n 6 garbage.out
+check "garbage -> stream completes (exit 0)" "[ $rc -eq 0 ]"
+check "garbage -> 2 malformed counted, unused ids filtered" "$observer report garbage.json malformed == 2 tpdo_lost == 0"
+check "error frame counted" "$observer report garbage.json error_frames '>=' 1"
+wait
+
+# 4. An EMCY from a drive stops the stream.
+( sleep 1.5; cansend vcan0 083#1032010000000000 ) &
+"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 > emcy.out 2>&1
+rc=$?
+check "EMCY -> exit 3" "[ $rc -eq 3 ]"
+check "EMCY -> reported with node and code" "grep -q 'SAFE STOP: emergency (EMCY), node 3, code 0x3210' emcy.out"
+wait
+
+# 5. A trajectory outside the joint limits never reaches the bus.
+cleanup
+start_arm limit
+candump -r 8000000 -L vcan0 > limit.log & pids+=($!)
+/usr/bin/python3 -c "
+print('t,q1,q2,q3,q4,q5,q6')
+for i in range(101): print('%.2f,%.3f,-9.0,0,0,0,0' % (i * 0.01, 10.0 * i / 100))" > far.csv
+"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --trajectory far.csv --settle 1200 --period-us 2000 --report limit.json > limit.out 2>&1
+rc=$?
+sleep 0.2
+cleanup
+check "out-of-limit trajectory -> streams, clamped (exit 0)" "[ $rc -eq 0 ] && $observer report limit.json gate_clamped '>' 0 > /dev/null"
+check "no RPDO beyond 2.9 rad (290000 + 5000 counts), no EMCY 0x8612" "$observer check-limit limit.log 295000"
+check "joint 1 stands at its limit" "grep -q 'final positions (rad): 2.9' limit.out"
+
+echo "fault checks failed: $failures"
+[ $failures -eq 0 ]

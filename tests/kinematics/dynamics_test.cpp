@@ -1,0 +1,202 @@
+// Dynamics: RNEA / CRBA / ABA consistency, energy conservation, pendulum period, joint reactions.
+#include "kinematics/dynamics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "base/heap_guard.hpp"
+#include "kinematics/integrators.hpp"
+#include "tests/kinematics/test_models.hpp"
+
+namespace {
+
+using namespace arkin;
+using namespace arkin::kinematics;
+using arkin::kinematics::testing::Random;
+using arkin::kinematics::testing::shipped;
+
+constexpr double kPi = 3.141592653589793;
+
+RobotModel undamped(const char* name) {
+  RobotModel m = shipped(name);
+  m.damping.fill(0.0);
+  return m;
+}
+
+JointVector random_vector(Random& random, int n, double span) {
+  JointVector v(n);
+  for (int i = 0; i < n; ++i) v[i] = random.uniform(-span, span);
+  return v;
+}
+
+class DynamicsModels : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(DynamicsModels, AbaInvertsRnea) {
+  const RobotModel m = shipped(GetParam());
+  KinData data;
+  Random random(31);
+  for (int trial = 0; trial < 100; ++trial) {
+    const JointVector q = random.within_limits(m);
+    const JointVector qd = random_vector(random, m.dof, 2.0);
+    const JointVector qdd = random_vector(random, m.dof, 5.0);
+    ASSERT_TRUE(rnea(m, data, q, qd, qdd).is_ok());
+    const JointVector tau = data.tau;
+    ASSERT_TRUE(aba(m, data, q, qd, tau).is_ok());
+    EXPECT_LT((data.qdd - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + qdd.cwiseAbs().maxCoeff())) << GetParam();
+  }
+}
+
+TEST_P(DynamicsModels, CrbaIsSymmetricPositiveDefiniteAndMatchesRneaColumns) {
+  const RobotModel m = shipped(GetParam());
+  KinData data;
+  Random random(37);
+  for (int trial = 0; trial < 30; ++trial) {
+    const JointVector q = random.within_limits(m);
+    ASSERT_TRUE(crba(m, data, q).is_ok());
+    const JointMatrix M = data.M;
+    EXPECT_LT((M - M.transpose()).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(Eigen::LLT<JointMatrix>(M).info(), Eigen::Success);
+    ASSERT_TRUE(rnea(m, data, q, m.zero(), m.zero()).is_ok());
+    const JointVector gravity = data.tau;
+    for (int j = 0; j < m.dof; ++j) {
+      JointVector e = m.zero();
+      e[j] = 1.0;
+      ASSERT_TRUE(rnea(m, data, q, m.zero(), e).is_ok());
+      EXPECT_LT((data.tau - gravity - M.col(j)).cwiseAbs().maxCoeff(), 1e-10);
+    }
+  }
+}
+
+TEST_P(DynamicsModels, KineticEnergyIsHalfQdMQd) {
+  const RobotModel m = shipped(GetParam());
+  KinData data;
+  Random random(41);
+  const JointVector q = random.within_limits(m);
+  const JointVector qd = random_vector(random, m.dof, 1.5);
+  ASSERT_TRUE(crba(m, data, q).is_ok());
+  const double expected = 0.5 * qd.dot(data.M * qd);
+  EXPECT_NEAR(energy(m, data, q, qd).kinetic, expected, 1e-12 * (1.0 + expected));
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, DynamicsModels, ::testing::Values("seed_arm", "ur5", "puma560", "panda"));
+
+TEST(Dynamics, UndampedGravityArmConservesEnergyUnderRk4) {
+  // UR5 (the 6-DOF arm). The seed arm's light wrist (8e-5 kg m^2 on 2e-4 armature) has fast modes
+  // that RK4 at 1 ms resolves only to ~1e-5 relative drift over 10 s, so it is not held to 1e-6 here.
+  for (const char* name : {"ur5"}) {
+    const RobotModel m = undamped(name);
+    KinData data;
+    JointVector q = m.mid_limits();
+    q[1] += 0.9;  // start tilted: it swings through large motions under gravity
+    q[2] -= 0.6;
+    JointVector qd = m.zero(), qdd = m.zero();
+    const Energy e0 = energy(m, data, q, qd);
+    auto no_torque = [](double, const JointVector&, const JointVector&, JointVector& tau) { tau.setZero(); };
+    double max_kinetic = 0.0;
+    for (int k = 0; k < 10000; ++k) {  // 10 s at 1 ms
+      ASSERT_TRUE(step_rk4(m, data, k * 1e-3, 1e-3, q, qd, no_torque, qdd).is_ok());
+      if (k % 100 == 0) max_kinetic = std::max(max_kinetic, energy(m, data, q, qd).kinetic);
+    }
+    const Energy e1 = energy(m, data, q, qd);
+    EXPECT_GT(max_kinetic, 0.1 * std::abs(e0.total())) << name << ": the arm must really move";
+    EXPECT_LT(std::abs(e1.total() - e0.total()) / std::abs(e0.total()), 1e-6) << name;
+  }
+}
+
+// Complete elliptic integral of the first kind K(k) by the arithmetic-geometric mean.
+double elliptic_k(double k) {
+  double a = 1.0, b = std::sqrt(1.0 - k * k);
+  for (int i = 0; i < 30; ++i) {
+    const double an = 0.5 * (a + b);
+    b = std::sqrt(a * b);
+    a = an;
+  }
+  return kPi / (2.0 * a);
+}
+
+TEST(Dynamics, PendulumPeriodMatchesTheExactLargeAmplitudeFormula) {
+  const std::string text =
+      "[[body]]\nname = \"bob\"\nmass = 2.0\ncom = [0, 0, -0.5]\ninertia = [0.004, 0.004, 0.004, 0, 0, 0]\n"
+      "[[joint]]\nname = \"pivot\"\ntype = \"revolute\"\nparent = \"world\"\nchild = \"bob\"\naxis = [0, 1, 0]\n"
+      "limits = { lower = -4, upper = 4 }\n";
+  BuiltModel built = load_model_string(text, "pendulum.toml", "");
+  ASSERT_TRUE(built.model) << built.error_text();
+  const RobotModel& m = *built.model;
+  const double theta0 = 1.0;  // rad: far from the small-angle regime
+  const double inertia = 0.004 + 2.0 * 0.25;
+  const double expected = 4.0 * std::sqrt(inertia / (2.0 * 9.81 * 0.5)) * elliptic_k(std::sin(theta0 / 2));
+  KinData data;
+  JointVector q(1), qd(1), qdd(1);
+  q << theta0;
+  qd << 0.0;
+  auto no_torque = [](double, const JointVector&, const JointVector&, JointVector& tau) { tau.setZero(); };
+  const double dt = 1e-4;
+  double previous_q = q[0];
+  double first_crossing = -1.0, third_crossing = -1.0;
+  int crossings = 0;
+  for (int k = 0; k < 40000 && crossings < 3; ++k) {
+    ASSERT_TRUE(step_rk4(m, data, k * dt, dt, q, qd, no_torque, qdd).is_ok());
+    if ((previous_q > 0) != (q[0] > 0)) {
+      const double t = k * dt + dt * previous_q / (previous_q - q[0]);  // linear interpolation
+      ++crossings;
+      if (crossings == 1) first_crossing = t;
+      if (crossings == 3) third_crossing = t;
+    }
+    previous_q = q[0];
+  }
+  ASSERT_EQ(crossings, 3);
+  EXPECT_NEAR((third_crossing - first_crossing) / expected, 1.0, 1e-6);
+}
+
+TEST(Dynamics, StaticArmBaseReactionCarriesTheWholeWeight) {
+  const RobotModel m = shipped("seed_arm");
+  KinData data;
+  JointVector q(6);
+  q << 0.4, 0.7, -1.1, 0.3, 0.5, -0.2;
+  ASSERT_TRUE(rnea(m, data, q, m.zero(), m.zero()).is_ok());
+  double total_mass = 0.0;
+  for (const Body& b : m.bodies) total_mass += b.inertia.mass;
+  const Wrench base = joint_reaction(m, data, 0);
+  // The base joint frame rotates about the vertical: its z stays up.
+  EXPECT_NEAR(base.force.z(), total_mass * 9.81, 1e-9);
+  EXPECT_NEAR(std::hypot(base.force.x(), base.force.y()), 0.0, 1e-9);
+  EXPECT_NEAR(base.torque.z(), data.tau[0], 1e-12);  // the axial component is the joint torque
+  const Wrench elbow = joint_reaction(m, data, 2);
+  EXPECT_NEAR(elbow.force.norm(), (0.6 + 0.25) * 9.81, 1e-9);  // forearm + end-effector hang on the elbow
+}
+
+TEST(Dynamics, NonFiniteOrMissizedInputIsAStatus) {
+  const RobotModel m = shipped("ur5");
+  KinData data;
+  JointVector q = m.zero();
+  q[3] = std::nan("");
+  EXPECT_EQ(rnea(m, data, q, m.zero(), m.zero()).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(aba(m, data, m.zero(), m.zero(), JointVector::Zero(3)).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(crba(m, data, q).code(), StatusCode::kInvalidArgument);
+}
+
+TEST(Dynamics, PerCallFunctionsDoNotAllocate) {
+  ASSERT_TRUE(heap_guard::active());
+  const RobotModel m = shipped("seed_arm");
+  KinData data;
+  JointVector q = m.mid_limits(), qd = JointVector::Constant(6, 0.3), qdd = m.zero();
+  auto no_torque = [](double, const JointVector&, const JointVector&, JointVector& tau) { tau.setZero(); };
+  double sink = 0.0;
+  {
+    heap_guard::Scope guard;
+    for (int i = 0; i < 10; ++i) {
+      (void)rnea(m, data, q, qd, qdd);
+      (void)crba(m, data, q);
+      (void)aba(m, data, q, qd, data.tau);
+      (void)step_rk4(m, data, 0.0, 1e-3, q, qd, no_torque, qdd);
+      (void)step_semi_implicit_euler(m, data, 0.0, 1e-3, q, qd, no_torque, qdd);
+      sink += energy(m, data, q, qd).total() + joint_reaction(m, data, 1).force.x();
+    }
+    EXPECT_EQ(guard.allocations(), 0u);
+  }
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+}  // namespace

@@ -1,0 +1,113 @@
+// Forward kinematics, the geometric Jacobian and manipulability.
+#include "kinematics/forward_kinematics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "base/heap_guard.hpp"
+#include "kinematics/jacobian.hpp"
+#include "tests/kinematics/test_models.hpp"
+
+namespace {
+
+using namespace arkin;
+using namespace arkin::kinematics;
+using arkin::kinematics::testing::Random;
+using arkin::kinematics::testing::shipped;
+
+TEST(ForwardKinematics, SeedArmZeroPoseStandsStraightUp) {
+  const RobotModel m = shipped("seed_arm");
+  KinData data;
+  ASSERT_TRUE(forward_kinematics(m, data, m.zero()).is_ok());
+  EXPECT_NEAR((data.T_world_tool.t - Eigen::Vector3d(0, 0, 0.68)).norm(), 0.0, 1e-12);
+  // Wrist centre P is the forearm tip: 0.05 + 0.10 + 0.25 + 0.22 above the flange.
+  EXPECT_NEAR(body_pose(m, data, 3).t.z(), 0.62, 1e-12);
+  EXPECT_NEAR(body_pose(m, data, 1).t.z(), 0.15, 1e-12);
+}
+
+TEST(ForwardKinematics, SeedArmShoulderQuarterTurnTipsTheArmForward) {
+  const RobotModel m = shipped("seed_arm");
+  KinData data;
+  JointVector q = m.zero();
+  q[1] = 3.141592653589793 / 2;  // +90 deg about y takes +z to +x
+  ASSERT_TRUE(forward_kinematics(m, data, q).is_ok());
+  EXPECT_NEAR((data.T_world_tool.t - Eigen::Vector3d(0.53, 0, 0.15)).norm(), 0.0, 1e-12);
+}
+
+TEST(ForwardKinematics, Ur5ZeroPoseMatchesTheDhTable) {
+  const RobotModel m = shipped("ur5");
+  KinData data;
+  ASSERT_TRUE(forward_kinematics(m, data, m.zero()).is_ok());
+  // At zero the UR5 lies along -x: x = a2 + a3, y = -(d4 + d6), z = d1 - d5.
+  EXPECT_NEAR((data.T_world_tool.t - Eigen::Vector3d(-0.81725, -0.19145, -0.005491)).norm(), 0.0, 1e-12);
+}
+
+TEST(ForwardKinematics, WrongSizeOrNaNIsAStatus) {
+  const RobotModel m = shipped("seed_arm");
+  KinData data;
+  EXPECT_EQ(forward_kinematics(m, data, JointVector::Zero(3)).code(), StatusCode::kInvalidArgument);
+  JointVector q = m.zero();
+  q[2] = std::nan("");
+  EXPECT_EQ(forward_kinematics(m, data, q).code(), StatusCode::kInvalidArgument);
+}
+
+TEST(Jacobian, MatchesFiniteDifferencesOfForwardKinematics) {
+  Random random(7);
+  for (const char* name : {"seed_arm", "ur5", "puma560", "panda"}) {
+    const RobotModel m = shipped(name);
+    KinData data, probe;
+    for (int trial = 0; trial < 20; ++trial) {
+      const JointVector q = random.within_limits(m);
+      ASSERT_TRUE(forward_kinematics(m, data, q).is_ok());
+      tool_jacobian(m, data);
+      const double h = 1e-6;
+      for (int k = 0; k < m.dof; ++k) {
+        JointVector qp = q, qm = q;
+        qp[k] += h;
+        qm[k] -= h;
+        const Pose3 Tp = tool_pose(m, probe, qp);
+        const Pose3 Tm = tool_pose(m, probe, qm);
+        const Eigen::Vector3d v = (Tp.t - Tm.t) / (2 * h);
+        const Eigen::AngleAxisd d(Eigen::Matrix3d(Tp.R * Tm.R.transpose()));
+        const Eigen::Vector3d w = d.axis() * d.angle() / (2 * h);
+        EXPECT_NEAR((data.J.col(k).head<3>() - v).norm(), 0.0, 1e-7) << name << " dof " << k;
+        EXPECT_NEAR((data.J.col(k).tail<3>() - w).norm(), 0.0, 1e-7) << name << " dof " << k;
+      }
+    }
+  }
+}
+
+TEST(Jacobian, ManipulabilityVanishesAtTheStretchedSingularity) {
+  const RobotModel m = shipped("seed_arm");
+  KinData data;
+  ASSERT_TRUE(forward_kinematics(m, data, m.zero()).is_ok());
+  tool_jacobian(m, data);
+  EXPECT_NEAR(manipulability(m, data), 0.0, 1e-12);
+  JointVector q(6);
+  q << 0.3, 0.4, 1.0, 0.2, 0.8, -0.3;
+  ASSERT_TRUE(forward_kinematics(m, data, q).is_ok());
+  tool_jacobian(m, data);
+  EXPECT_GT(manipulability(m, data), 1e-4);
+}
+
+TEST(ForwardKinematics, PerCallFunctionsDoNotAllocate) {
+  ASSERT_TRUE(heap_guard::active());
+  const RobotModel m = shipped("panda");
+  KinData data;
+  JointVector q = m.mid_limits();
+  double sink = 0.0;
+  {
+    heap_guard::Scope guard;
+    for (int i = 0; i < 10; ++i) {
+      q[0] += 0.01;
+      (void)forward_kinematics(m, data, q);
+      tool_jacobian(m, data);
+      sink += manipulability(m, data) + tool_pose(m, data, q).t.x();
+    }
+    EXPECT_EQ(guard.allocations(), 0u);
+  }
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+}  // namespace

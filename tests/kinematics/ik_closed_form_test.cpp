@@ -1,0 +1,261 @@
+// Closed-form IK: every branch reproduces its target, wrapping/limits/nearest choice, singularities,
+// unreachable and invalid targets.
+#include "kinematics/ik_closed_form.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "base/heap_guard.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "tests/kinematics/test_models.hpp"
+
+namespace {
+
+using namespace arkin;
+using namespace arkin::kinematics;
+using arkin::kinematics::testing::Random;
+using arkin::kinematics::testing::shipped;
+
+constexpr double kPi = 3.141592653589793;
+
+double joint_distance_mod_2pi(const JointVector& a, const JointVector& b) {
+  double worst = 0.0;
+  for (int i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(std::remainder(a[i] - b[i], 2 * kPi)));
+  return worst;
+}
+
+class ClosedFormAllBranches : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ClosedFormAllBranches, EveryExactBranchReproducesItsTargetAndOneIsTheOriginal) {
+  const RobotModel m = shipped(GetParam());
+  ASSERT_NE(m.closed_form, ClosedFormKind::kNone);
+  IkWorkspace ws;
+  KinData check;
+  Random random(11);
+  int exact_branches = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const JointVector q = random.within_limits(m);
+    const Pose3 target = tool_pose(m, check, q);
+    std::uint8_t singular = 0;
+    ASSERT_TRUE(closed_form_branches(m, ws, target, q, singular));
+    EXPECT_EQ(ws.branches.size(), 8u);
+    bool original_found = false;
+    std::uint8_t labels_seen = 0;
+    for (const IkBranch& b : ws.branches) {
+      labels_seen = static_cast<std::uint8_t>(labels_seen | (1u << b.label));
+      if (!b.exact) continue;
+      ++exact_branches;
+      const Pose3 reached = tool_pose(m, check, b.q);
+      EXPECT_LT(translation_distance(reached, target), 1e-9) << branch_name(b.label);
+      EXPECT_LT(rotation_error_rad(reached.R, target.R), 1e-9) << branch_name(b.label);
+      original_found = original_found || joint_distance_mod_2pi(b.q, q) < 1e-7;
+    }
+    EXPECT_EQ(labels_seen, 0xFF);  // eight distinct labels
+    EXPECT_TRUE(original_found) << "trial " << trial;
+    // The solver picks the original when it is the previous solution.
+    const IkResult r = solve_closed_form(m, ws, target, q);
+    ASSERT_EQ(r.status, IkStatus::kOk);
+    EXPECT_LT((r.q - q).cwiseAbs().maxCoeff(), 1e-7);
+  }
+  EXPECT_GT(exact_branches, 300 * 4);
+}
+
+INSTANTIATE_TEST_SUITE_P(Arms, ClosedFormAllBranches, ::testing::Values("seed_arm", "puma560", "ur5"));
+
+TEST(ClosedForm, WrapsByTwoPiIntoTheLimitsNearestThePrevious) {
+  const RobotModel m = shipped("ur5");  // limits +-2 pi: two representatives of every angle
+  IkWorkspace ws;
+  KinData check;
+  JointVector q(6);
+  q << 0.5, -1.0, 1.2, -0.4, 0.8, 0.3;
+  const Pose3 target = tool_pose(m, check, q);
+  JointVector prev = q;
+  prev[0] -= 2 * kPi;  // the same pose, other turn
+  prev[5] -= 2 * kPi;
+  const IkResult r = solve_closed_form(m, ws, target, prev);
+  ASSERT_EQ(r.status, IkStatus::kOk);
+  EXPECT_LT((r.q - prev).cwiseAbs().maxCoeff(), 1e-7);
+  double wrapped = 7.0;
+  EXPECT_FALSE(wrap_into_limits(wrapped, -0.5, 0.5, 0.0));  // 7 - 2 pi = 0.717 is outside too
+  wrapped = 7.0;
+  EXPECT_TRUE(wrap_into_limits(wrapped, -1.0, 1.0, 0.0));
+  EXPECT_NEAR(wrapped, 7.0 - 2 * kPi, 1e-12);
+}
+
+TEST(ClosedForm, WeightsDecideBetweenBranches) {
+  const RobotModel m = shipped("seed_arm");
+  IkWorkspace ws;
+  KinData check;
+  JointVector q(6);
+  q << 0.2, 0.5, 0.9, 0.6, 0.7, -0.4;
+  const Pose3 target = tool_pose(m, check, q);
+  // The wrist-flipped twin of q: q4 + pi, -q5, q6 + pi (ZYZ). A previous solution between them whose
+  // wrist is nearer the twin but whose q5 sign follows q: the weights pick.
+  JointVector prev = q;
+  prev[3] = q[3] + 2.2;
+  prev[5] = q[5] + 2.2;
+  JointVector wrist_heavy = JointVector::Ones(6), q5_heavy = JointVector::Ones(6);
+  wrist_heavy[3] = wrist_heavy[5] = 100.0;
+  q5_heavy[4] = 100.0;
+  const IkResult a = solve_closed_form(m, ws, target, prev, wrist_heavy);
+  const IkResult b = solve_closed_form(m, ws, target, prev, q5_heavy);
+  ASSERT_EQ(a.status, IkStatus::kOk);
+  ASSERT_EQ(b.status, IkStatus::kOk);
+  EXPECT_NE(a.branch & 4, b.branch & 4);
+  EXPECT_NEAR(b.q[4], q[4], 1e-7);
+  EXPECT_NEAR(a.q[4], -q[4], 1e-7);
+}
+
+TEST(ClosedForm, BranchesOutsideTheLimitsAreFilteredAndAllOutsideIsAStatus) {
+  BuiltModel built = load_model("models/seed_arm.toml");
+  ASSERT_TRUE(built.model);
+  RobotModel m = *built.model;
+  IkWorkspace ws;
+  KinData check;
+  JointVector q(6);
+  q << 0.2, 0.5, 0.9, 0.6, 0.7, -0.4;
+  const Pose3 target = tool_pose(m, check, q);
+  m.dof_limits[2] = {0.0, 2.5, 1, 1, 1};  // elbow only positive: the elbow- branches go
+  IkResult r = solve_closed_form(m, ws, target, m.zero());
+  ASSERT_EQ(r.status, IkStatus::kOk);
+  EXPECT_GE(r.q[2], 0.0);
+  for (const IkBranch& b : ws.branches) {
+    if (b.within_limits) {
+      EXPECT_GE(b.q[2], 0.0);
+    }
+  }
+  m.dof_limits[2] = {1.5, 2.5, 1, 1, 1};  // no branch has the elbow there
+  const JointVector prev = JointVector::Constant(6, 0.1);
+  r = solve_closed_form(m, ws, target, prev);
+  EXPECT_EQ(r.status, IkStatus::kAllOutsideLimits);
+  EXPECT_EQ(r.branches_valid, 0);
+  EXPECT_EQ(r.q, prev);
+}
+
+TEST(ClosedForm, UnreachableTargetGivesNearestReachablePoseFlagged) {
+  for (const char* name : {"seed_arm", "ur5", "puma560"}) {
+    const RobotModel m = shipped(name);
+    IkWorkspace ws;
+    KinData check;
+    const Pose3 target = Pose3::translation(Eigen::Vector3d(3.0, 1.0, 0.5));
+    const IkResult r = solve_closed_form(m, ws, target, m.zero());
+    ASSERT_EQ(r.status, IkStatus::kOutOfReach) << name;
+    EXPECT_TRUE(r.q.allFinite());
+    EXPECT_GT(r.position_error_m, 1.0);
+    // Nearest: the arm stretches towards the target, so it gets nearer than from its zero pose.
+    const double from_zero = translation_distance(tool_pose(m, check, m.zero()), target);
+    EXPECT_LT(r.position_error_m, from_zero) << name;
+  }
+}
+
+TEST(ClosedForm, NaNAndNonRotationTargetsAreInvalidAndKeepThePrevious) {
+  const RobotModel m = shipped("puma560");
+  IkWorkspace ws;
+  const JointVector prev = JointVector::Constant(6, 0.2);
+  Pose3 target = Pose3::translation(Eigen::Vector3d(0.5, 0.1, 0.2));
+  target.t.y() = std::nan("");
+  IkResult r = solve_closed_form(m, ws, target, prev);
+  EXPECT_EQ(r.status, IkStatus::kInvalidTarget);
+  EXPECT_EQ(r.q, prev);
+  target = Pose3::translation(Eigen::Vector3d(0.5, 0.1, 0.2));
+  target.R(0, 0) = 2.0;
+  r = solve_closed_form(m, ws, target, prev);
+  EXPECT_EQ(r.status, IkStatus::kInvalidTarget);
+  EXPECT_TRUE(r.q.allFinite());
+  r = solve_closed_form(m, ws, Pose3::translation(Eigen::Vector3d(0.5, 0.1, 0.2)), JointVector::Zero(2));
+  EXPECT_EQ(r.status, IkStatus::kInvalidTarget);
+  EXPECT_TRUE(r.q.allFinite());
+  const RobotModel panda = shipped("panda");
+  r = solve_closed_form(panda, ws, Pose3::identity(), panda.zero());
+  EXPECT_EQ(r.status, IkStatus::kNoSolver);
+}
+
+TEST(ClosedForm, WristSingularityKeepsThePreviousSplit) {
+  for (const char* name : {"seed_arm", "ur5"}) {
+    const RobotModel m = shipped(name);
+    IkWorkspace ws;
+    KinData check;
+    JointVector q(6);
+    q << 0.3, -0.6, 0.9, 0.4, 0.0, 0.5;  // q5 = 0: axes 4 and 6 aligned, only q4 + q6 is determined
+    const Pose3 target = tool_pose(m, check, q);
+    // The spherical-wrist solver keeps q4, the UR solver q6 (its wrist 1 is part of the planar chain).
+    const int kept = m.closed_form == ClosedFormKind::kUrType ? 5 : 3;
+    JointVector prev = q;
+    prev[kept] = 0.7;  // the previous split differs from q's
+    const IkResult r = solve_closed_form(m, ws, target, prev);
+    ASSERT_EQ(r.status, IkStatus::kOk) << name;
+    EXPECT_TRUE(r.singularity & kSingularWrist) << name;
+    EXPECT_NEAR(r.q[kept], 0.7, 1e-9) << name;
+    EXPECT_LT(r.position_error_m, 1e-9);
+    EXPECT_LT(r.rotation_error_rad, 1e-9);
+  }
+}
+
+TEST(ClosedForm, ShoulderSingularityKeepsThePreviousBaseAngle) {
+  const RobotModel m = shipped("seed_arm");
+  IkWorkspace ws;
+  KinData check;
+  // Wrist centre on the base axis: any q1 works; the previous one is kept.
+  JointVector q(6);
+  q << 0.0, 0.6, -1.2, 0.3, 0.9, 0.2;
+  // shoulder 0.6, elbow -1.2 and the forearm (0.22) vs upper arm (0.25) are not symmetric: search q2 so P
+  // is on the axis: x_P = 0.25 sin(q2) + 0.22 sin(q2 + q3) = 0.
+  q[1] = std::atan2(0.22 * std::sin(1.2), 0.25 + 0.22 * std::cos(1.2));
+  const Pose3 target = tool_pose(m, check, q);
+  JointVector prev = q;
+  prev[0] = 0.4;
+  const IkResult r = solve_closed_form(m, ws, target, prev);
+  ASSERT_EQ(r.status, IkStatus::kOk);
+  EXPECT_TRUE(r.singularity & kSingularShoulder);
+  EXPECT_NEAR(r.q[0], 0.4, 1e-9);
+}
+
+TEST(ClosedForm, DensePathNearTheWristSingularityNeverFlipsOrJumps) {
+  for (const char* name : {"seed_arm", "puma560", "ur5"}) {
+    const RobotModel m = shipped(name);
+    IkWorkspace ws;
+    KinData check;
+    JointVector a(6), b(6);
+    a << 0.3, 0.6, -0.8, 0.5, 0.4, -0.2;
+    b << 0.6, 0.5, -0.9, -0.3, 0.4, 0.4;  // the wrist centre stays on one side of axis 1
+    JointVector prev = a;
+    const int steps = 2000;
+    std::uint8_t first_label = 0;
+    double max_jump = 0.0;
+    for (int k = 0; k <= steps; ++k) {
+      const double s = static_cast<double>(k) / steps;
+      JointVector q = a + s * (b - a);
+      q[4] = 0.4 - 0.399 * std::sin(kPi * s);  // q5 dips to 1e-3 rad from the singularity mid-path
+      const Pose3 target = tool_pose(m, check, q);
+      const IkResult r = solve_closed_form(m, ws, target, prev);
+      ASSERT_EQ(r.status, IkStatus::kOk) << name << " step " << k;
+      if (k == 0) first_label = r.branch;
+      EXPECT_EQ(r.branch, first_label) << name << " step " << k;
+      max_jump = std::max(max_jump, (r.q - prev).cwiseAbs().maxCoeff());
+      EXPECT_LT((r.q - q).cwiseAbs().maxCoeff(), 1e-6) << name << " step " << k;
+      prev = r.q;
+    }
+    // Nominal joint step is < 2e-3 rad; near the singularity q4 and q6 speed up (1/sin q5) but stay bounded.
+    EXPECT_LT(max_jump, 0.05) << name;
+  }
+}
+
+TEST(ClosedForm, SolveDoesNotAllocate) {
+  ASSERT_TRUE(heap_guard::active());
+  const RobotModel m = shipped("puma560");
+  IkWorkspace ws;
+  KinData check;
+  JointVector q(6);
+  q << 0.1, 0.2, -0.3, 0.4, 0.5, 0.6;
+  const Pose3 target = tool_pose(m, check, q);
+  int ok = 0;
+  {
+    heap_guard::Scope guard;
+    for (int i = 0; i < 20; ++i) ok += solve_closed_form(m, ws, target, q).ok() ? 1 : 0;
+    EXPECT_EQ(guard.allocations(), 0u);
+  }
+  EXPECT_EQ(ok, 20);
+}
+
+}  // namespace

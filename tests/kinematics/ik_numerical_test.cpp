@@ -1,0 +1,123 @@
+// Numerical IK: solves reachable targets inside its fixed budget, respects limits, deterministic.
+#include "kinematics/ik_numerical.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "base/heap_guard.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "tests/kinematics/test_models.hpp"
+
+namespace {
+
+using namespace arkin;
+using namespace arkin::kinematics;
+using arkin::kinematics::testing::Random;
+using arkin::kinematics::testing::shipped;
+
+bool within(const RobotModel& m, const JointVector& q) {
+  for (int i = 0; i < m.dof; ++i) {
+    const DofLimits& l = m.dof_limits[static_cast<std::size_t>(i)];
+    if (!(q[i] >= l.lower && q[i] <= l.upper)) return false;
+  }
+  return true;
+}
+
+TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
+  for (const char* name : {"panda", "ur5", "seed_arm"}) {
+    const RobotModel m = shipped(name);
+    IkWorkspace ws;
+    KinData check;
+    Random random(3);
+    const NumericalIkOptions options;
+    const int trials = 200;
+    int solved = 0;
+    for (int t = 0; t < trials; ++t) {
+      const Pose3 target = tool_pose(m, check, random.within_limits(m));
+      const IkResult r = solve_numerical(m, ws, target, m.mid_limits(), options);
+      EXPECT_TRUE(within(m, r.q)) << name;
+      EXPECT_LE(r.iterations, options.max_attempts * options.iterations_per_attempt);
+      if (r.ok()) {
+        ++solved;
+        const Pose3 reached = tool_pose(m, check, r.q);
+        EXPECT_LT(translation_distance(reached, target), 1e-5);
+        EXPECT_LT(rotation_error_rad(reached.R, target.R), 1e-5);
+      }
+    }
+    EXPECT_GE(solved, trials * 93 / 100) << name;  // measured 95-98 % (docs/benchmarks/kinematics.md)
+  }
+}
+
+TEST(NumericalIk, BitIdenticalRunToRun) {
+  const RobotModel m = shipped("panda");
+  IkWorkspace ws1, ws2;
+  KinData check;
+  Random random(5);
+  for (int t = 0; t < 30; ++t) {
+    const Pose3 target = tool_pose(m, check, random.within_limits(m));
+    const IkResult a = solve_numerical(m, ws1, target, m.mid_limits());
+    const IkResult b = solve_numerical(m, ws2, target, m.mid_limits());
+    EXPECT_EQ(std::memcmp(a.q.data(), b.q.data(), sizeof(double) * 7), 0);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.status, b.status);
+  }
+}
+
+TEST(NumericalIk, UnreachableTargetRunsOutOfBudgetWithFiniteJointsInLimits) {
+  const RobotModel m = shipped("panda");
+  IkWorkspace ws;
+  const NumericalIkOptions options;
+  const IkResult r =
+      solve_numerical(m, ws, Pose3::translation(Eigen::Vector3d(2.0, 0.0, 0.5)), m.mid_limits(), options);
+  EXPECT_EQ(r.status, IkStatus::kNotConverged);
+  EXPECT_TRUE(r.q.allFinite());
+  EXPECT_TRUE(within(m, r.q));
+  EXPECT_EQ(r.attempts, options.max_attempts);
+  EXPECT_LE(r.iterations, options.max_attempts * options.iterations_per_attempt);
+  EXPECT_GT(r.position_error_m, 1.0);
+}
+
+TEST(NumericalIk, NaNTargetOrSeedIsInvalid) {
+  const RobotModel m = shipped("panda");
+  IkWorkspace ws;
+  Pose3 target = Pose3::translation(Eigen::Vector3d(0.4, 0.0, 0.5));
+  target.t.x() = std::nan("");
+  IkResult r = solve_numerical(m, ws, target, m.mid_limits());
+  EXPECT_EQ(r.status, IkStatus::kInvalidTarget);
+  EXPECT_TRUE(r.q.allFinite());
+  JointVector seed = m.mid_limits();
+  seed[3] = INFINITY;
+  r = solve_numerical(m, ws, Pose3::translation(Eigen::Vector3d(0.4, 0.0, 0.5)), seed);
+  EXPECT_EQ(r.status, IkStatus::kInvalidTarget);
+  EXPECT_TRUE(r.q.allFinite());
+}
+
+TEST(NumericalIk, RestartScheduleIsFixedAndInsideTheLimits) {
+  const RobotModel m = shipped("panda");
+  for (int k = 1; k < 20; ++k) {
+    const JointVector a = restart_point(m, k);
+    EXPECT_TRUE(within(m, a));
+    EXPECT_EQ(a, restart_point(m, k));
+    EXPECT_NE(a, restart_point(m, k + 1));
+  }
+}
+
+TEST(NumericalIk, SolveDoesNotAllocate) {
+  ASSERT_TRUE(heap_guard::active());
+  const RobotModel m = shipped("panda");
+  IkWorkspace ws;
+  KinData check;
+  Random random(9);
+  const Pose3 target = tool_pose(m, check, random.within_limits(m));
+  int iterations = 0;
+  {
+    heap_guard::Scope guard;
+    for (int i = 0; i < 5; ++i) iterations += solve_numerical(m, ws, target, m.mid_limits()).iterations;
+    EXPECT_EQ(guard.allocations(), 0u);
+  }
+  EXPECT_GT(iterations, 0);
+}
+
+}  // namespace

@@ -1,0 +1,379 @@
+#include "render/rasterizer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "base/heap_guard.hpp"
+#include "render/overlays.hpp"
+#include "render/vrml_loader.hpp"
+#include "tests/render/render_test_scenes.hpp"
+
+namespace {
+
+using namespace arkin::render;
+using arkin::Pose3;
+using arkin::Rgb8;
+using test::Frame;
+
+constexpr float kWhite[3] = {1, 1, 1};
+constexpr float kBlack[3] = {0, 0, 0};
+
+// Pixels written by one triangle into a fresh target and black frame.
+std::vector<int> coverage(const RasterVertex& a, const RasterVertex& b, const RasterVertex& c, int w = 64, int h = 64) {
+  RasterTarget target(w, h, 16);
+  EXPECT_TRUE(target.begin_frame(w, h, 100.0f).is_ok());
+  Frame frame(w, h);
+  rasterize_triangle(a, b, c, RasterMode::kOpaque, 1.0f, target, frame.view());
+  std::vector<int> covered;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (frame.at(x, y).r != 0) {
+        covered.push_back(y * w + x);
+      }
+    }
+  }
+  return covered;
+}
+
+RasterVertex rv(float x, float y) {
+  return {x, y, 1.0f, {255, 255, 255}};
+}
+
+TEST(TopLeftRule, SquareOnPixelCentresFillsLeftAndTopEdgesOnly) {
+  // Square with corners on pixel centres (10,10)-(20,20), split along the diagonal.
+  const auto t1 = coverage(rv(10, 10), rv(20, 10), rv(20, 20));
+  const auto t2 = coverage(rv(10, 10), rv(20, 20), rv(10, 20));
+  std::vector<int> all(t1);
+  all.insert(all.end(), t2.begin(), t2.end());
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(std::adjacent_find(all.begin(), all.end()), all.end()) << "a pixel on the diagonal was filled twice";
+  ASSERT_EQ(all.size(), 100u);
+  for (int y = 10; y < 20; ++y) {
+    for (int x = 10; x < 20; ++x) {
+      EXPECT_TRUE(std::binary_search(all.begin(), all.end(), y * 64 + x)) << x << "," << y;
+    }
+  }
+}
+
+TEST(TopLeftRule, EitherWindingGivesTheSamePixels) {
+  EXPECT_EQ(coverage(rv(3.3f, 4.1f), rv(40.7f, 9.9f), rv(12.2f, 50.5f)),
+            coverage(rv(3.3f, 4.1f), rv(12.2f, 50.5f), rv(40.7f, 9.9f)));
+}
+
+TEST(TopLeftRule, FanAroundAPixelCentreCoversItExactlyOnce) {
+  // Eight triangles meeting at the pixel centre (30, 30): that pixel must belong to exactly one.
+  const float cx = 30, cy = 30;
+  int owners = 0;
+  std::size_t total = 0;
+  for (int i = 0; i < 8; ++i) {
+    const float a0 = static_cast<float>(i) * 0.785398f, a1 = static_cast<float>(i + 1) * 0.785398f;
+    const auto cov = coverage(rv(cx, cy), rv(cx + 20 * std::cos(a0), cy + 20 * std::sin(a0)),
+                              rv(cx + 20 * std::cos(a1), cy + 20 * std::sin(a1)));
+    owners += std::binary_search(cov.begin(), cov.end(), 30 * 64 + 30) ? 1 : 0;
+    total += cov.size();
+  }
+  EXPECT_EQ(owners, 1);
+  // The octagon's area is 8 * 0.5 * 400 * sin(45 deg) = 1131 px; the pixel count tracks it.
+  EXPECT_NEAR(static_cast<double>(total), 1131.4, 40.0);
+}
+
+TEST(TopLeftRule, SubPixelShiftsMoveEdgesAtEighthBitResolution) {
+  // A left edge at x = 10 includes column 10; shifted right by 1/256 px it no longer does.
+  const auto on = coverage(rv(10, 5), rv(10, 30), rv(30, 5));
+  const auto off = coverage(rv(10 + 1.0f / 256, 5), rv(10 + 1.0f / 256, 30), rv(30, 5));
+  EXPECT_TRUE(std::binary_search(on.begin(), on.end(), 10 * 64 + 10));
+  EXPECT_FALSE(std::binary_search(off.begin(), off.end(), 10 * 64 + 10));
+  // Below 1/512 px the shift is snapped away: same pixels.
+  EXPECT_EQ(on, coverage(rv(10 + 1.0f / 1024, 5), rv(10 + 1.0f / 1024, 30), rv(30, 5)));
+}
+
+TEST(Rasterizer, TessellatedAlphaGridHasNoCracksAndNoDoubleBlends) {
+  MeshSetBuilder builder;
+  // A 0.8 m x 0.6 m plane 2 m in front, 40 x 30 jittered cells: ~2400 triangles, edges at arbitrary
+  // sub-pixel positions. Emissive white, no diffuse: every covered pixel gets exactly the same colour.
+  test::add_grid(builder, {-0.4f, -0.3f, 2.0f}, {0.4f, -0.3f, 2.0f}, {-0.4f, 0.3f, 2.0f}, 40, 30, 0.6f, kBlack, kWhite,
+                 false);
+  const MeshSet set = builder.build();
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480);
+  const Pose3 pose = Pose3::identity();
+  for (bool frontmost : {false, true}) {
+    Frame frame(640, 480);
+    ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    DrawOptions options;
+    options.alpha = 0.5f;
+    options.blend_frontmost_only = frontmost;
+    RenderStats stats;
+    ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, options, target, frame.view(), &stats).is_ok());
+    EXPECT_EQ(stats.triangles_drawn, 2400u);
+    // Projected plane spans x 319.5 +- 120, y 239.5 +- 90. Every pixel strictly inside: exactly one blend
+    // of white over black at 0.5 -> 128 (a crack leaves 0, a double blend gives 191).
+    int cracks = 0, doubles = 0;
+    for (int y = 151; y <= 328; ++y) {
+      for (int x = 201; x <= 438; ++x) {
+        const int v = frame.at(x, y).r;
+        cracks += v == 0;
+        doubles += v > 130;
+        EXPECT_EQ(v, 128) << x << "," << y;
+        if (v != 128) {
+          break;
+        }
+      }
+    }
+    EXPECT_EQ(cracks, 0);
+    EXPECT_EQ(doubles, 0);
+    EXPECT_EQ(stats.pixels_written, 240u * 180u) << "each pixel centre of the plane written exactly once";
+  }
+}
+
+TEST(Rasterizer, NearPlaneCrossingFloorMatchesTheAnalyticFootprint) {
+  // A floor 0.5 m below the camera (y down), x in [-1, 1], z from -1 (behind the camera) to 5.
+  MeshSetBuilder builder;
+  test::add_grid(builder, {-1, 0.5f, -1}, {-1, 0.5f, 5}, {1, 0.5f, -1}, 4, 6, 0.0f, kBlack, kWhite, false);
+  const MeshSet set = builder.build();
+  const RenderCamera camera = test::vga_camera(0.1, 50.0);
+  RasterTarget target(640, 480);
+  Frame frame(640, 480);
+  ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  const Pose3 pose = Pose3::identity();
+  RenderStats stats;
+  ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+  EXPECT_GT(stats.triangles_clipped, 0u);
+  int checked = 0;
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; u += 3) {
+      const bool filled = frame.at(u, v).r != 0;
+      const double dy = (v - 239.5) / 600.0;
+      if (dy <= 0.0) {
+        EXPECT_FALSE(filled) << "above the horizon " << u << "," << v;
+        continue;
+      }
+      const double z = 0.5 / dy, x = (u - 319.5) / 600.0 * z;
+      const bool inside = z > 0.1 * 1.02 && z < 5.0 * 0.98 && std::abs(x) < 0.98;
+      const bool outside = z > 5.0 * 1.02 || std::abs(x) > 1.02;
+      if (inside) {
+        EXPECT_TRUE(filled) << u << "," << v;
+        ++checked;
+      } else if (outside) {
+        EXPECT_FALSE(filled) << u << "," << v;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 50000);
+}
+
+TEST(Rasterizer, InterpenetratingPlanesShowTheNearerSurfaceEitherOrder) {
+  // Red plane z = 2 + 0.5 x and green plane z = 2 - 0.5 x cross at x = 0: left half red, right half green.
+  const float red[3] = {1, 0, 0}, green[3] = {0, 1, 0};
+  for (int order = 0; order < 2; ++order) {
+    MeshSetBuilder builder;
+    const Eigen::Vector3f r00(-0.5f, -0.4f, 1.75f), r10(0.5f, -0.4f, 2.25f), r01(-0.5f, 0.4f, 1.75f);
+    const Eigen::Vector3f g00(-0.5f, -0.4f, 2.25f), g10(0.5f, -0.4f, 1.75f), g01(-0.5f, 0.4f, 2.25f);
+    if (order == 0) {
+      test::add_grid(builder, r00, r10, r01, 7, 5, 0.3f, kBlack, red, false);
+      test::add_grid(builder, g00, g10, g01, 7, 5, 0.3f, kBlack, green, false);
+    } else {
+      test::add_grid(builder, g00, g10, g01, 7, 5, 0.3f, kBlack, green, false);
+      test::add_grid(builder, r00, r10, r01, 7, 5, 0.3f, kBlack, red, false);
+    }
+    const MeshSet set = builder.build();
+    const RenderCamera camera = test::vga_camera();
+    RasterTarget target(640, 480);
+    Frame frame(640, 480);
+    ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    const Pose3 pose = Pose3::identity();
+    ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, DrawOptions{}, target, frame.view()).is_ok());
+    int wrong = 0;
+    for (int y = 200; y < 280; ++y) {
+      for (int x = 200; x < 440; ++x) {
+        if (std::abs(x - 319.5) < 2) {
+          continue;  // the intersection line itself
+        }
+        const Rgb8 p = frame.at(x, y);
+        wrong += x < 319.5 ? !(p.r == 255 && p.g == 0) : !(p.g == 255 && p.r == 0);
+      }
+    }
+    EXPECT_EQ(wrong, 0) << "order " << order;
+  }
+}
+
+MeshSet load_box(float size) {
+  MeshSetBuilder builder;
+  const std::string text =
+      "#VRML V2.0 utf8\nShape { appearance Appearance { material Material { diffuseColor 1 1 1 } }"
+      " geometry Box { size " +
+      std::to_string(size) + " " + std::to_string(size) + " " + std::to_string(size) + " } }";
+  const LoadReport r = load_vrml_string(text, "box.wrl", "", builder);
+  EXPECT_TRUE(r.ok) << r.error;
+  return builder.build();
+}
+
+TEST(Rasterizer, BackFacesOfSolidMeshesAreCulled) {
+  const MeshSet box = load_box(0.4f);
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480);
+  const Pose3 outside = Pose3::from_axis_angle({1, 1, 0}, 0.6, {0, 0, 2});
+  Frame frame(640, 480);
+  ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  RenderStats stats;
+  ASSERT_TRUE(draw_meshes(box, {&outside, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+  EXPECT_EQ(stats.triangles_in, 12u);
+  EXPECT_EQ(stats.triangles_culled, 6u);  // a convex solid shows at most half its faces
+  // From inside a solid box nothing is front-facing.
+  const Pose3 inside = Pose3::identity();
+  Frame frame2(640, 480);
+  ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  RenderStats stats2;
+  ASSERT_TRUE(draw_meshes(box, {&inside, 1}, camera, DrawOptions{}, target, frame2.view(), &stats2).is_ok());
+  EXPECT_EQ(stats2.pixels_written, 0u);
+}
+
+TEST(Rasterizer, FrontmostGhostBlendsOncePerPixelAllLayersOtherwise) {
+  const MeshSet box = load_box(0.4f);
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480);
+  const Pose3 pose = Pose3::from_axis_angle({1, 1, 0}, 0.6, {0, 0, 2});
+  DrawOptions options;
+  options.alpha = 0.5f;
+  options.cull_back_faces = false;  // back faces overlap the front ones: two layers per pixel
+  std::uint64_t written[2];
+  for (int frontmost = 0; frontmost < 2; ++frontmost) {
+    options.blend_frontmost_only = frontmost == 1;
+    Frame frame(640, 480);
+    ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    RenderStats stats;
+    ASSERT_TRUE(draw_meshes(box, {&pose, 1}, camera, options, target, frame.view(), &stats).is_ok());
+    written[frontmost] = stats.pixels_written;
+  }
+  EXPECT_GT(written[1], 1000u);
+  // Without the pre-pass, back faces behind front faces blend too: about twice the writes.
+  EXPECT_NEAR(static_cast<double>(written[0]) / static_cast<double>(written[1]), 2.0, 0.05);
+}
+
+TEST(Rasterizer, DirtyRectangleClearLeavesNoStaleDepth) {
+  const MeshSet box = load_box(0.3f);
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480);
+  const Pose3 near_pose = Pose3::translation({0.1, 0, 0.8});
+  const Pose3 far_pose = Pose3::from_axis_angle({0, 1, 0}, 0.4, {0.05, 0.02, 3.0});
+  Frame first(640, 480), second(640, 480), fresh(640, 480);
+  ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  ASSERT_TRUE(draw_meshes(box, {&near_pose, 1}, camera, DrawOptions{}, target, first.view()).is_ok());
+  ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  ASSERT_TRUE(draw_meshes(box, {&far_pose, 1}, camera, DrawOptions{}, target, second.view()).is_ok());
+  RasterTarget other(640, 480);
+  ASSERT_TRUE(other.begin_frame(640, 480, camera.far_m).is_ok());
+  ASSERT_TRUE(draw_meshes(box, {&far_pose, 1}, camera, DrawOptions{}, other, fresh.view()).is_ok());
+  EXPECT_EQ(second.pixels, fresh.pixels);
+  int lit = 0;
+  for (const Rgb8& p : second.pixels) {
+    lit += p.r != 0;
+  }
+  EXPECT_GT(lit, 1000);
+}
+
+TEST(Rasterizer, WireframeAndShadingModesDrawDifferently) {
+  const MeshSet box = load_box(0.4f);
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480);
+  const Pose3 pose = Pose3::from_axis_angle({1, 1, 0}, 0.6, {0, 0, 2});
+  auto count = [&](const DrawOptions& options, std::vector<Rgb8>* out) {
+    Frame frame(640, 480);
+    EXPECT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    EXPECT_TRUE(draw_meshes(box, {&pose, 1}, camera, options, target, frame.view()).is_ok());
+    int n = 0;
+    for (const Rgb8& p : frame.pixels) {
+      n += p != Rgb8{0, 0, 0};
+    }
+    if (out != nullptr) {
+      *out = frame.pixels;
+    }
+    return n;
+  };
+  DrawOptions fill, wire, flat;
+  wire.wireframe = true;
+  flat.shading = Shading::kFlat;
+  std::vector<Rgb8> gouraud_pixels, flat_pixels;
+  const int filled = count(fill, &gouraud_pixels);
+  const int lines = count(wire, nullptr);
+  EXPECT_EQ(count(flat, &flat_pixels), filled);  // same footprint
+  EXPECT_GT(lines, 200);
+  EXPECT_LT(lines, filled / 3);
+  // Flat: every face has one colour. Box vertex normals are per face too, so Gouraud equals flat here up
+  // to rounding of the interpolated colour.
+  int differ = 0;
+  for (std::size_t i = 0; i < flat_pixels.size(); ++i) {
+    differ += std::abs(flat_pixels[i].r - gouraud_pixels[i].r) > 1;
+  }
+  EXPECT_EQ(differ, 0);
+}
+
+TEST(Rasterizer, ProjectionMatchesTheSharedCameraModel) {
+  arkin::CameraIntrinsics intrinsics;
+  intrinsics.distortion = {-0.28, 0.07, 0.001, -0.0005, 0.01};
+  const RenderCamera camera = make_render_camera(intrinsics, 0.05, 20).value();
+  double worst = 0;
+  for (double x = -0.4; x <= 0.4; x += 0.05) {
+    for (double y = -0.3; y <= 0.3; y += 0.05) {
+      const Eigen::Vector3d p(x, y, 1.3);
+      const Eigen::Vector2d expected = arkin::project(intrinsics, p);
+      const Eigen::Vector2f got = project_vertex(camera, static_cast<float>(x), static_cast<float>(y), 1.3f);
+      worst = std::max(worst, (got.cast<double>() - expected).norm());
+    }
+  }
+  EXPECT_LT(worst, 1e-3);
+}
+
+TEST(Rasterizer, InvalidInputsAreStatusesNotCrashes) {
+  const MeshSet box = load_box(0.4f);
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(320, 240);
+  Frame frame(640, 480);
+  const Pose3 pose = Pose3::translation({0, 0, 2});
+  EXPECT_EQ(target.begin_frame(640, 480, camera.far_m).code(), arkin::StatusCode::kCapacityExceeded);
+  EXPECT_FALSE(draw_meshes(box, {&pose, 1}, camera, DrawOptions{}, target, frame.view()).is_ok());
+  RasterTarget good(640, 480);
+  ASSERT_TRUE(good.begin_frame(640, 480, camera.far_m).is_ok());
+  EXPECT_EQ(draw_meshes(box, {}, camera, DrawOptions{}, good, frame.view()).code(),
+            arkin::StatusCode::kInvalidArgument);
+  Pose3 bad = pose;
+  bad.t.x() = std::nan("");
+  EXPECT_EQ(draw_meshes(box, {&bad, 1}, camera, DrawOptions{}, good, frame.view()).code(),
+            arkin::StatusCode::kInvalidArgument);
+  RasterTarget few(640, 480, 4);
+  ASSERT_TRUE(few.begin_frame(640, 480, camera.far_m).is_ok());
+  EXPECT_EQ(draw_meshes(box, {&pose, 1}, camera, DrawOptions{}, few, frame.view()).code(),
+            arkin::StatusCode::kCapacityExceeded);
+  EXPECT_FALSE(make_render_camera(arkin::CameraIntrinsics{}, 0.0, 1.0).has_value());
+}
+
+TEST(Rasterizer, DrawingAndOverlaysDoNotAllocate) {
+  ASSERT_TRUE(arkin::heap_guard::active());
+  const MeshSet box = load_box(0.4f);
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480);
+  Frame frame(640, 480);
+  const Pose3 pose = Pose3::from_axis_angle({1, 1, 0}, 0.6, {0, 0, 0.3});  // crosses the near plane too
+  std::array<BodyStyle, 1> styles{};
+  styles[0].override_color = true;
+  styles[0].color = {255, 0, 0};
+  DrawOptions options;
+  options.body_styles = styles;
+  arkin::heap_guard::Scope guard;
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    ASSERT_TRUE(draw_meshes(box, {&pose, 1}, camera, options, target, frame.view()).is_ok());
+    DrawOptions ghost = options;
+    ghost.alpha = 0.4f;
+    ASSERT_TRUE(draw_meshes(box, {&pose, 1}, camera, ghost, target, frame.view()).is_ok());
+    draw_axes(frame.view(), camera, Pose3::translation({0, 0, 1}), 0.1, 2.0f, "base");
+    draw_arrow(frame.view(), camera, {0, 0, 1}, {3, -2, 0.5}, ArrowStyle{});
+    draw_text(frame.view(), 10, 10, "q1 = 0.52 rad", TextStyle{});
+    draw_bar(frame.view(), 10, 30, 100, 8, 0.3, -1.0, 1.0, "q1");
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+}
+
+}  // namespace

@@ -1,0 +1,298 @@
+// The VRML97 corpus in tests/render/data: each file gives the expected meshes or a clear error.
+#include "render/vrml_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace {
+
+using arkin::render::load_vrml_file;
+using arkin::render::load_vrml_string;
+using arkin::render::LoadReport;
+using arkin::render::MeshSet;
+using arkin::render::MeshSetBuilder;
+
+std::string data(const std::string& name) {
+  return std::string(ARKIN_RENDER_TEST_DATA) + "/" + name;
+}
+
+struct Loaded {
+  LoadReport report;
+  MeshSet set;
+};
+
+Loaded load(const std::string& name) {
+  MeshSetBuilder builder;
+  Loaded out;
+  out.report = load_vrml_file(data(name), builder);
+  out.set = builder.build();
+  return out;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+TEST(VrmlLoader, EveryPrimitiveTessellatesClosedAndOutward) {
+  const Loaded l = load("primitives.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 4u);
+  EXPECT_EQ(l.set.meshes()[0].triangle_count, 12u);  // box
+  // Box material colour reaches the vertices; the others have no Material (white).
+  EXPECT_FLOAT_EQ(l.set.vertices()[l.set.meshes()[0].first_vertex].color[0], 1.0f);
+  EXPECT_FLOAT_EQ(l.set.vertices()[l.set.meshes()[0].first_vertex].color[1], 0.0f);
+  // Box bounds: size 0.2 0.4 0.6 around x = -1.
+  EXPECT_NEAR(l.set.meshes()[0].bounds_min[0], -1.1f, 1e-6);
+  EXPECT_NEAR(l.set.meshes()[0].bounds_max[2], 0.3f, 1e-6);
+  // Every triangle of every closed primitive faces away from the primitive's centre (counter-clockwise).
+  const float centres[4] = {-1, 0, 1, 2};
+  for (std::size_t m = 0; m < 4; ++m) {
+    const auto& mesh = l.set.meshes()[m];
+    EXPECT_TRUE(mesh.solid);
+    int inward = 0;
+    for (std::uint32_t t = mesh.first_triangle; t < mesh.first_triangle + mesh.triangle_count; ++t) {
+      const auto& tri = l.set.triangles()[t];
+      const float* a = l.set.vertices()[tri.v[0]].position;
+      const float* b = l.set.vertices()[tri.v[1]].position;
+      const float* c = l.set.vertices()[tri.v[2]].position;
+      const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+      const float centroid[3] = {(a[0] + b[0] + c[0]) / 3 - centres[m], (a[1] + b[1] + c[1]) / 3,
+                                 (a[2] + b[2] + c[2]) / 3};
+      if (n[0] * centroid[0] + n[1] * centroid[1] + n[2] * centroid[2] <= 0) {
+        ++inward;
+      }
+    }
+    EXPECT_EQ(inward, 0) << "mesh " << m;
+  }
+}
+
+TEST(VrmlLoader, DefUseSharesNodesAndHeaderSpacingIsTolerated) {
+  const Loaded l = load("def_use.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  // Cube, USE Cube at x=3, USE Link (the cube) at y=3, and a sphere with the reused Red material.
+  ASSERT_EQ(l.set.meshes().size(), 4u);
+  EXPECT_NEAR(l.set.meshes()[1].bounds_min[0], 2.5f, 1e-6);
+  EXPECT_NEAR(l.set.meshes()[2].bounds_min[1], 2.5f, 1e-6);
+  const auto& sphere = l.set.meshes()[3];
+  EXPECT_FLOAT_EQ(l.set.vertices()[sphere.first_vertex].color[0], 1.0f);
+  EXPECT_FLOAT_EQ(l.set.vertices()[sphere.first_vertex].color[2], 0.0f);
+}
+
+TEST(VrmlLoader, CommentsAndCommasAreWhitespace) {
+  const Loaded l = load("comments_commas.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 1u);
+  EXPECT_EQ(l.set.meshes()[0].triangle_count, 2u);
+  EXPECT_FALSE(l.set.meshes()[0].solid);
+  EXPECT_TRUE(l.report.warnings.empty());
+}
+
+// Sum of triangle areas (z = 0 plane) of one mesh.
+double area_of(const MeshSet& set, std::size_t mesh_index) {
+  const auto& mesh = set.meshes()[mesh_index];
+  double area = 0;
+  for (std::uint32_t t = mesh.first_triangle; t < mesh.first_triangle + mesh.triangle_count; ++t) {
+    const auto& tri = set.triangles()[t];
+    const float* a = set.vertices()[tri.v[0]].position;
+    const float* b = set.vertices()[tri.v[1]].position;
+    const float* c = set.vertices()[tri.v[2]].position;
+    const double cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    EXPECT_GT(cross, 0.0) << "triangle " << t << " flipped or degenerate";
+    area += 0.5 * cross;
+  }
+  return area;
+}
+
+TEST(VrmlLoader, NonConvexFacesAreEarClippedWithoutSpill) {
+  const Loaded l = load("nonconvex.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 1u);
+  EXPECT_EQ(l.set.meshes()[0].triangle_count, 4u + 8u);  // n - 2 per polygon
+  // L-shape area 3; star (outer radius 1, inner 0.382): 10 * 0.5 * 1 * 0.382 * sin(36 deg) = 1.1226.
+  // A fan from corner 0 would cover area outside the polygons and overlap, so the sum would differ.
+  const double expected = 3.0 + 10 * 0.5 * 1.0 * 0.381966 * std::sin(36.0 * 3.14159265358979 / 180.0);
+  EXPECT_NEAR(area_of(l.set, 0), expected, 1e-3);
+}
+
+TEST(VrmlLoader, IndexedFaceSetColoursNormalsCreaseAndCcw) {
+  const Loaded l = load("ifs_attributes.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 2u);
+  const auto& smooth = l.set.meshes()[0];
+  EXPECT_EQ(smooth.triangle_count, 12u);
+  EXPECT_NEAR(smooth.transparency, 0.25f, 1e-6);
+  EXPECT_NEAR(smooth.emissive[0], 0.1f, 1e-6);
+  // creaseAngle 3.0 > 90 deg: the three faces at a corner are averaged, so normals are diagonal; with
+  // per-face colours, vertices split by colour only (2 faces of each colour => 8 + ... distinct).
+  bool diagonal = false;
+  for (std::uint32_t i = smooth.first_vertex; i < smooth.first_vertex + smooth.vertex_count; ++i) {
+    const float* n = l.set.vertices()[i].normal;
+    if (std::abs(std::abs(n[0]) - std::abs(n[1])) < 1e-3 && std::abs(n[0]) > 0.3f) {
+      diagonal = true;
+    }
+  }
+  EXPECT_TRUE(diagonal);
+  int red = 0, green = 0, blue = 0;
+  for (std::uint32_t i = smooth.first_vertex; i < smooth.first_vertex + smooth.vertex_count; ++i) {
+    const float* c = l.set.vertices()[i].color;
+    red += c[0] == 1.0f;
+    green += c[1] == 1.0f;
+    blue += c[2] == 1.0f;
+  }
+  EXPECT_GT(red, 0);
+  EXPECT_GT(green, 0);
+  EXPECT_GT(blue, 0);
+  // Second cube: ccw FALSE with explicit per-face normals. Stored triangles must be counter-clockwise
+  // around the given outward normal.
+  const auto& flat = l.set.meshes()[1];
+  EXPECT_EQ(flat.triangle_count, 12u);
+  for (std::uint32_t t = flat.first_triangle; t < flat.first_triangle + flat.triangle_count; ++t) {
+    const auto& tri = l.set.triangles()[t];
+    const float* a = l.set.vertices()[tri.v[0]].position;
+    const float* b = l.set.vertices()[tri.v[1]].position;
+    const float* c = l.set.vertices()[tri.v[2]].position;
+    const float* n = l.set.vertices()[tri.v[0]].normal;
+    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const float g[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    EXPECT_GT(g[0] * n[0] + g[1] * n[1] + g[2] * n[2], 0.0f) << "triangle " << t;
+  }
+}
+
+TEST(VrmlLoader, TransformAppliesCenterScaleOrientationAndNesting) {
+  const Loaded l = load("transform_hierarchy.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.vertices().size(), 3u);
+  // Worked by hand from P' = T C R SR S -SR -C P (VRML97 6.52), plus the outer translation.
+  const float* p0 = l.set.vertices()[0].position;
+  const float* p1 = l.set.vertices()[1].position;
+  EXPECT_NEAR(p0[0], 2.0f, 1e-5);
+  EXPECT_NEAR(p0[1], 2.0f, 1e-5);
+  EXPECT_NEAR(p0[2], 4.0f, 1e-5);
+  EXPECT_NEAR(p1[0], 1.5f, 1e-5);
+  EXPECT_NEAR(p1[1], 3.5f, 1e-5);
+  EXPECT_NEAR(p1[2], 4.0f, 1e-5);
+}
+
+TEST(VrmlLoader, InlineResolvesRelativeUrlsTryingEachInTurn) {
+  const Loaded l = load("inline_parent.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 1u);
+  EXPECT_NEAR(l.set.meshes()[0].bounds_min[2], 4.5f, 1e-6);  // the parent's Transform applies
+}
+
+TEST(VrmlLoader, UnknownNodesAreSkippedWithOneWarningEach) {
+  const Loaded l = load("unknown_nodes.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 1u);  // only the top-level Box
+  int switches = 0;
+  for (const std::string& w : l.report.warnings) {
+    switches += contains(w, "Switch");
+  }
+  EXPECT_EQ(switches, 1);  // two Switch nodes, one warning
+  for (const char* type : {"PROTO", "EXTERNPROTO", "WorldInfo", "Viewpoint", "Script", "Anchor"}) {
+    bool found = false;
+    for (const std::string& w : l.report.warnings) {
+      found = found || contains(w, std::string("node ") + type + " ");
+    }
+    EXPECT_TRUE(found) << type;
+  }
+  EXPECT_EQ(l.report.warnings.size(), 7u);
+  EXPECT_TRUE(contains(l.report.warnings.front(), "unknown_nodes.wrl:2:1: skipped unsupported node PROTO"))
+      << l.report.warnings.front();
+}
+
+TEST(VrmlLoader, Vrml1IsRefusedWithPosition) {
+  const Loaded l = load("vrml1.wrl");
+  EXPECT_FALSE(l.report.ok);
+  EXPECT_TRUE(contains(l.report.error, "vrml1.wrl:1:7: VRML 1.0 is not supported")) << l.report.error;
+}
+
+TEST(VrmlLoader, TruncatedFileNamesWhereAndWhatWasOpen) {
+  const Loaded l = load("truncated.wrl");
+  EXPECT_FALSE(l.report.ok);
+  EXPECT_TRUE(contains(l.report.error, "truncated.wrl:8:1: unexpected end of file")) << l.report.error;
+  EXPECT_TRUE(contains(l.report.error, "opened at 7:34")) << l.report.error;
+}
+
+TEST(VrmlLoader, AbsurdNumbersAndBadIndicesAreErrors) {
+  const Loaded absurd = load("absurd_number.wrl");
+  EXPECT_FALSE(absurd.report.ok);
+  EXPECT_TRUE(contains(absurd.report.error, "absurd_number.wrl:3:19: number out of range: 1e400"))
+      << absurd.report.error;
+  const Loaded index = load("bad_index.wrl");
+  EXPECT_FALSE(index.report.ok);
+  EXPECT_TRUE(contains(index.report.error, "bad_index.wrl:3:3: coordIndex 7 out of range (3 points)"))
+      << index.report.error;
+  MeshSetBuilder builder;
+  const LoadReport huge = load_vrml_string(
+      "#VRML V2.0 utf8\nTransform { scale 1e12 1e12 1e12 children "
+      "Transform { scale 1e12 1 1 children Shape { geometry Box {} } } }",
+      "huge.wrl", "", builder);
+  EXPECT_FALSE(huge.ok);
+  EXPECT_TRUE(contains(huge.error, "vertex out of range")) << huge.error;
+}
+
+TEST(VrmlLoader, NestingDeeperThanTheCapIsAnError) {
+  std::string text = "#VRML V2.0 utf8\n";
+  const int depth = arkin::render::limits::kMaxVrmlNesting + 5;
+  for (int i = 0; i < depth; ++i) {
+    text += "Group { children [\n";
+  }
+  for (int i = 0; i < depth; ++i) {
+    text += "] }\n";
+  }
+  MeshSetBuilder builder;
+  const LoadReport r = load_vrml_string(text, "deep.wrl", "", builder);
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.error, "deep.wrl:") && contains(r.error, "nesting deeper than 64")) << r.error;
+  // Just under the cap loads.
+  std::string ok_text = "#VRML V2.0 utf8\n";
+  for (int i = 0; i < 20; ++i) {
+    ok_text += "Group { children [\n";
+  }
+  ok_text += "Shape { geometry Box {} }\n";
+  for (int i = 0; i < 20; ++i) {
+    ok_text += "] }\n";
+  }
+  MeshSetBuilder b2;
+  const LoadReport r2 = load_vrml_string(ok_text, "ok.wrl", "", b2);
+  EXPECT_TRUE(r2.ok) << r2.error;
+}
+
+TEST(VrmlLoader, DefUseExpansionAndCapacityAreBounded) {
+  // Each level uses the previous one twice: 2^40 boxes if expanded naively.
+  std::string text = "#VRML V2.0 utf8\nDEF L0 Shape { geometry Box {} }\n";
+  for (int i = 1; i <= 40; ++i) {
+    text += "DEF L" + std::to_string(i) + " Group { children [ USE L" + std::to_string(i - 1) + " USE L" +
+            std::to_string(i - 1) + " ] }\n";
+  }
+  MeshSetBuilder builder;
+  const LoadReport r = load_vrml_string(text, "bomb.wrl", "", builder);
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.error, "model too large")) << r.error;
+  // The message states the need and the capacity.
+  arkin::render::MeshCapacity small;
+  small.max_triangles = 20;
+  MeshSetBuilder tiny(small);
+  const LoadReport t = load_vrml_string("#VRML V2.0 utf8\nShape { geometry Box {} }\nShape { geometry Box {} }",
+                                        "two_boxes.wrl", "", tiny);
+  EXPECT_FALSE(t.ok);
+  EXPECT_TRUE(contains(t.error, "model too large: 24 triangles, capacity 20")) << t.error;
+}
+
+TEST(VrmlLoader, SyntaxErrorsAreClear) {
+  MeshSetBuilder builder;
+  const LoadReport missing_header = load_vrml_string("Shape {}", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(missing_header.error, "x.wrl:1:1: missing header")) << missing_header.error;
+  const LoadReport use = load_vrml_string("#VRML V2.0 utf8\nUSE Nothing", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(use.error, "x.wrl:2:5: USE of undefined name 'Nothing'")) << use.error;
+  const LoadReport field = load_vrml_string("#VRML V2.0 utf8\nTransform { translation 1 2 }", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(field.error, "x.wrl:2:13: Transform.translation: expected 3 numbers, got 2")) << field.error;
+  const LoadReport inline_refused = load_vrml_string("#VRML V2.0 utf8\nInline { url \"a.wrl\" }", "x.wrl", "", builder);
+  EXPECT_FALSE(inline_refused.ok);
+}
+
+}  // namespace

@@ -1,0 +1,360 @@
+// Detector behaviour on synthetic frames with ground truth, adversarial frames, caps, errors, determinism, and
+// the no-heap guarantee.
+#include "vision/detector.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "base/heap_guard.hpp"
+#include "vision/synthetic.hpp"
+
+namespace arkin::vision {
+namespace {
+
+class DetectorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    family = find_family("tag36h11");
+    ASSERT_NE(family, nullptr);
+    ASSERT_TRUE(make_detector(*family, DetectorParams{}, detector.get()).is_ok());
+  }
+  ImageView<Gray8> frame() { return {pixels.data(), 640, 480}; }
+  void render(const SyntheticScene& scene) { ASSERT_TRUE(render_synthetic(scene, *synth, frame(), &truth).is_ok()); }
+
+  const MarkerFamily* family = nullptr;
+  std::unique_ptr<Detector> detector = std::make_unique<Detector>();
+  std::unique_ptr<DetectorWorkspace> ws = std::make_unique<DetectorWorkspace>();
+  std::unique_ptr<SyntheticWorkspace> synth = std::make_unique<SyntheticWorkspace>();
+  std::vector<Gray8> pixels = std::vector<Gray8>(640 * 480);
+  SyntheticTruth truth;
+};
+
+struct Score {
+  int truths = 0, matched = 0, false_positives = 0;
+  double corner_sq = 0.0;
+  int corners = 0;
+  [[nodiscard]] double rms() const { return corners > 0 ? std::sqrt(corner_sq / corners) : 0.0; }
+};
+
+void score(const SyntheticTruth& truth, const Detections& d, Score* s) {
+  std::vector<bool> used(d.markers.size(), false);
+  for (const MarkerTruth& t : truth) {
+    if (!t.in_frame) continue;
+    ++s->truths;
+    for (std::size_t i = 0; i < d.markers.size(); ++i) {
+      if (used[i] || d.markers[i].id != t.id) continue;
+      double e = 0.0;
+      for (int j = 0; j < 4; ++j) e += (d.markers[i].corners[j] - t.corners[j]).squaredNorm();
+      if (e > 4.0 * 4.0) continue;  // > ~2 px per corner: not this marker
+      used[i] = true;
+      ++s->matched;
+      s->corner_sq += e;
+      s->corners += 4;
+      break;
+    }
+  }
+  for (bool u : used) s->false_positives += u ? 0 : 1;
+}
+
+TEST_F(DetectorTest, EasySetFindsEveryMarkerWithSubpixelCorners) {
+  Score s;
+  for (int i = 0; i < 40; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kEasy, *family, 7000 + i, &scene);
+    render(scene);
+    const Detections& d = detect(*detector, *ws, frame());
+    EXPECT_TRUE(d.status.is_ok()) << d.status.message();
+    score(truth, d, &s);
+  }
+  EXPECT_GT(s.truths, 60);
+  EXPECT_EQ(s.matched, s.truths);
+  EXPECT_EQ(s.false_positives, 0);
+  EXPECT_LT(s.rms(), 0.08);  // issue 4 target for the easy set
+}
+
+TEST_F(DetectorTest, HardSetKeepsMostMarkersAndNoFalseIds) {
+  Score s;
+  for (int i = 0; i < 40; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kHard, *family, 8000 + i, &scene);
+    render(scene);
+    score(truth, detect(*detector, *ws, frame()), &s);
+  }
+  EXPECT_GT(s.truths, 60);
+  // Measured ~88 % recall and 0.29 px here (bench/vision reports the 250-frame figures); floors catch regressions.
+  EXPECT_GE(s.matched, s.truths * 70 / 100);
+  EXPECT_EQ(s.false_positives, 0);
+  EXPECT_LT(s.rms(), 0.35);
+}
+
+TEST_F(DetectorTest, EmptyClutterGivesNoDetections) {
+  int detections = 0;
+  for (int i = 0; i < 150; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kEmpty, *family, 9000 + i, &scene);
+    render(scene);
+    detections += static_cast<int>(detect(*detector, *ws, frame()).markers.size());
+  }
+  EXPECT_EQ(detections, 0);
+}
+
+TEST_F(DetectorTest, MotionBlurredAndDistortedMarkersAreFound) {
+  SyntheticScene scene;
+  scene.family = family;
+  scene.camera.distortion = {-0.12, 0.03, 0.001, -0.001, 0.0};
+  scene.motion_blur_px = 3.0;
+  scene.motion_angle_rad = 0.4;
+  scene.noise_sigma = 2.0;
+  for (int k = 0; k < 4; ++k) {
+    SyntheticMarker m;
+    m.id = 11 * k + 3;
+    m.T_cam_marker = marker_pose_for_pixel(scene.camera, 140.0 + 360.0 * (k % 2), 120.0 + 240.0 * (k / 2), 90.0, 0.05,
+                                           0.7 * k, 0.4, 0.5 * k);
+    ASSERT_TRUE(scene.markers.push_back(m));
+  }
+  render(scene);
+  Score s;
+  score(truth, detect(*detector, *ws, frame()), &s);
+  EXPECT_EQ(s.matched, 4);
+  EXPECT_LT(s.rms(), 0.5);  // distortion bends the edges: a straight-line fit is a little off
+}
+
+TEST_F(DetectorTest, OccludedMarkerIsNeverReportedWithAWrongId) {
+  for (int i = 0; i < 20; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kEasy, *family, 7500 + i, &scene);
+    scene.occlusion = 0.15 + 0.015 * i;
+    render(scene);
+    const Detections& d = detect(*detector, *ws, frame());
+    for (const Detection& m : d.markers) {
+      bool known = false;
+      for (const MarkerTruth& t : truth) known = known || t.id == m.id;
+      EXPECT_TRUE(known) << "frame " << i << " id " << m.id;
+    }
+  }
+}
+
+TEST_F(DetectorTest, SameFrameGivesBitIdenticalResults) {
+  SyntheticScene scene;
+  make_scene(SceneSet::kHard, *family, 8123, &scene);
+  scene.markers.clear();
+  SyntheticScene easy;
+  make_scene(SceneSet::kEasy, *family, 7001, &easy);
+  scene.markers = easy.markers;  // hard optics, markers that are found
+  render(scene);
+  const Detections first = detect(*detector, *ws, frame());
+  auto other = std::make_unique<DetectorWorkspace>();
+  const Detections& second = detect(*detector, *other, frame());
+  ASSERT_EQ(first.markers.size(), second.markers.size());
+  ASSERT_GT(first.markers.size(), 0U);
+  for (std::size_t i = 0; i < first.markers.size(); ++i) {
+    EXPECT_EQ(first.markers[i].id, second.markers[i].id);
+    EXPECT_EQ(std::memcmp(first.markers[i].corners.data(), second.markers[i].corners.data(),
+                          sizeof(first.markers[i].corners)),
+              0);
+  }
+  EXPECT_EQ(std::memcmp(&first.work, &second.work, sizeof(WorkCounter)), 0);
+}
+
+void expect_within(const WorkCounter& w, const WorkCounter& b) {
+  EXPECT_LE(w.pixels_visited, b.pixels_visited);
+  EXPECT_LE(w.runs, b.runs);
+  EXPECT_LE(w.components, b.components);
+  EXPECT_LE(w.candidates, b.candidates);
+  EXPECT_LE(w.contour_points, b.contour_points);
+  EXPECT_LE(w.quads, b.quads);
+  EXPECT_LE(w.decode_attempts, b.decode_attempts);
+}
+
+// Adversarial frames: each ends with a status inside the caps, with no heap use and bounded work.
+TEST_F(DetectorTest, AdversarialFramesStayWithinCapsWithoutHeap) {
+  ASSERT_TRUE(heap_guard::active());
+  const WorkCounter bound = work_bound(detector->params, 640, 480);
+  ImageView<Gray8> f = frame();
+  std::uint32_t lcg = 1;
+  auto fill = [&](int kind) {
+    for (int y = 0; y < 480; ++y) {
+      for (int x = 0; x < 640; ++x) {
+        Gray8 v = 0;
+        switch (kind) {
+          case 0: v = 0; break;    // all black
+          case 1: v = 255; break;  // all white
+          case 2:
+            lcg = lcg * 1664525U + 1013904223U;
+            v = static_cast<Gray8>(lcg >> 24);
+            break;                                                  // noise
+          case 3: v = (x & 1) ? 255 : 0; break;                     // 1-px vertical stripes
+          case 4: v = (y & 1) ? 255 : 0; break;                     // 1-px horizontal stripes
+          case 5: v = ((x ^ y) & 1) ? 255 : 0; break;               // 1-px checkerboard
+          case 6: v = (x % 10 < 7 && y % 10 < 7) ? 0 : 255; break;  // 64 x 48 grid of tiny squares
+          default: break;
+        }
+        f.at(x, y) = v;
+      }
+    }
+  };
+  for (int kind = 0; kind <= 7; ++kind) {
+    if (kind < 7) {
+      fill(kind);
+    } else {
+      SyntheticScene scene;  // maximum clutter
+      scene.family = family;
+      scene.clutter_shapes = static_cast<int>(limits::kMaxClutterShapes);
+      scene.noise_sigma = 6.0;
+      render(scene);
+    }
+    heap_guard::Scope guard;
+    const Detections& d = detect(*detector, *ws, f);
+    EXPECT_EQ(guard.allocations(), 0U) << "kind " << kind;
+    EXPECT_TRUE(d.status.is_ok() || d.status.code() == StatusCode::kCapacityExceeded) << kind;
+    EXPECT_EQ(d.markers.size(), 0U) << "kind " << kind;
+    expect_within(d.work, bound);
+    EXPECT_EQ(d.work.pixels_visited, 2 * 640 * 480);
+  }
+}
+
+TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {
+  // 8 px squares on a 10 px pitch are all quad candidates once the size filter admits them: 3072 > kMaxQuads.
+  DetectorParams params;
+  params.min_marker_side_px = 8;
+  auto small = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, params, small.get()).is_ok());
+  ImageView<Gray8> f = frame();
+  for (int y = 0; y < 480; ++y) {
+    for (int x = 0; x < 640; ++x) f.at(x, y) = (x % 10 >= 1 && x % 10 <= 8 && y % 10 >= 1 && y % 10 <= 8) ? 20 : 230;
+  }
+  heap_guard::Scope guard;
+  const Detections& d = detect(*small, *ws, f);
+  EXPECT_EQ(guard.allocations(), 0U);
+  EXPECT_EQ(d.status.code(), StatusCode::kCapacityExceeded) << d.status.message();
+  EXPECT_EQ(d.work.quads, static_cast<std::int64_t>(limits::kMaxQuads));
+  expect_within(d.work, work_bound(params, 640, 480));
+}
+
+TEST_F(DetectorTest, ContourBudgetKeepsResultsFoundSoFar) {
+  SyntheticScene scene;
+  scene.family = family;
+  scene.clutter_shapes = 0;
+  SyntheticMarker m;
+  m.id = 42;
+  m.T_cam_marker = marker_pose_for_pixel(scene.camera, 100.0, 100.0, 80.0, 0.05, 0.2, 0.1, 0.0);
+  ASSERT_TRUE(scene.markers.push_back(m));
+  render(scene);
+  // Clutter after the marker in raster order exhausts a small budget; the marker (traced first) is kept.
+  ImageView<Gray8> f = frame();
+  for (int y = 300; y < 480; ++y) {
+    for (int x = 0; x < 640; ++x) f.at(x, y) = ((x / 14 + y / 14) & 1) ? 30 : 220;
+  }
+  const std::int64_t full = detect(*detector, *ws, f).work.contour_points;
+  bool kept = false;
+  for (std::int64_t budget = 500; budget < full && !kept; budget += 250) {
+    DetectorParams params;
+    params.max_contour_points_per_frame = budget;
+    auto budgeted = std::make_unique<Detector>();
+    ASSERT_TRUE(make_detector(*family, params, budgeted.get()).is_ok());
+    heap_guard::Scope guard;
+    const Detections& d = detect(*budgeted, *ws, f);
+    EXPECT_EQ(guard.allocations(), 0U);
+    ASSERT_EQ(d.status.code(), StatusCode::kCapacityExceeded) << budget;
+    EXPECT_LE(d.work.contour_points, work_bound(params, 640, 480).contour_points);
+    kept = d.markers.size() == 1 && d.markers[0].id == 42;
+  }
+  EXPECT_TRUE(kept);
+}
+
+TEST_F(DetectorTest, EasyFramesDetectWithoutHeap) {
+  ASSERT_TRUE(heap_guard::active());
+  for (int i = 0; i < 5; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kEasy, *family, 7100 + i, &scene);
+    render(scene);
+    heap_guard::Scope guard;
+    const Detections& d = detect(*detector, *ws, frame());
+    EXPECT_EQ(guard.allocations(), 0U);
+    EXPECT_GT(d.markers.size(), 0U);
+  }
+}
+
+TEST_F(DetectorTest, FrameSizesOutsideTheCapacityAreClearErrors) {
+  std::vector<Gray8> big(1281 * 721, 128);
+  const Detections& too_wide = detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1281, 720));
+  EXPECT_EQ(too_wide.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(std::strstr(too_wide.status.message(), "1280x720"), nullptr) << too_wide.status.message();
+  EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1280, 721)).status.code(),
+            StatusCode::kInvalidArgument);
+  const Detections& tiny = detect(*detector, *ws, ImageView<const Gray8>(big.data(), 15, 15));
+  EXPECT_EQ(tiny.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(std::strstr(tiny.status.message(), "smaller"), nullptr);
+  EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>()).status.code(), StatusCode::kInvalidArgument);
+  EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1280, 720)).status.is_ok());
+  EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 16, 16)).status.is_ok());
+}
+
+TEST_F(DetectorTest, LargestFrameWithMarkersWorks) {
+  SyntheticScene scene;
+  scene.family = family;
+  scene.camera.width = 1280;
+  scene.camera.height = 720;
+  scene.camera.cx = 639.5;
+  scene.camera.cy = 359.5;
+  for (int k = 0; k < 3; ++k) {
+    SyntheticMarker m;
+    m.id = 500 + k;
+    m.T_cam_marker = marker_pose_for_pixel(scene.camera, 250.0 + 400.0 * k, 360.0, 150.0, 0.05, 0.3 * k, 0.3, 1.0);
+    ASSERT_TRUE(scene.markers.push_back(m));
+  }
+  std::vector<Gray8> big(1280 * 720);
+  ImageView<Gray8> f(big.data(), 1280, 720);
+  ASSERT_TRUE(render_synthetic(scene, *synth, f, &truth).is_ok());
+  Score s;
+  score(truth, detect(*detector, *ws, f), &s);
+  EXPECT_EQ(s.matched, 3);
+}
+
+TEST(DetectorParamsTest, InvalidParametersAreRejectedByName) {
+  const MarkerFamily& f = *find_family("tag36h11");
+  auto d = std::make_unique<Detector>();
+  DetectorParams p;
+  p.tile_size_px = 2;
+  Status s = make_detector(f, p, d.get());
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(std::strstr(s.message(), "tile_size_px"), nullptr);
+  p = DetectorParams{};
+  p.min_marker_side_px = 4;
+  s = make_detector(f, p, d.get());
+  EXPECT_NE(std::strstr(s.message(), "min_marker_side_px"), nullptr);
+}
+
+TEST(SyntheticTest, RenderingIsDeterministicAndChecksTheFrame) {
+  const MarkerFamily& f = *find_family("tag25h9");
+  auto synth = std::make_unique<SyntheticWorkspace>();
+  SyntheticScene scene;
+  make_scene(SceneSet::kHard, f, 5, &scene);
+  std::vector<Gray8> a(640 * 480), b(640 * 480);
+  SyntheticTruth ta, tb;
+  {
+    heap_guard::Scope guard;
+    ASSERT_TRUE(render_synthetic(scene, *synth, ImageView<Gray8>(a.data(), 640, 480), &ta).is_ok());
+    EXPECT_EQ(guard.allocations(), 0U);
+  }
+  ASSERT_TRUE(render_synthetic(scene, *synth, ImageView<Gray8>(b.data(), 640, 480), &tb).is_ok());
+  EXPECT_EQ(a, b);
+  ASSERT_EQ(ta.size(), scene.markers.size());
+  for (std::size_t i = 0; i < ta.size(); ++i) {
+    // Corners are the exact projections of the black square.
+    const double h = 0.5 * scene.markers[i].side_m;
+    const Eigen::Vector2d tl = project(scene.camera, scene.markers[i].T_cam_marker * Eigen::Vector3d(-h, h, 0.0));
+    EXPECT_LT((ta[i].corners[0] - tl).norm(), 1e-12);
+    EXPECT_GT(ta[i].side_px, 17.0);
+    EXPECT_LT(ta[i].side_px, 61.0);
+  }
+  EXPECT_EQ(render_synthetic(scene, *synth, ImageView<Gray8>(a.data(), 320, 240), nullptr).code(),
+            StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace arkin::vision

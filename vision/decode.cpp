@@ -1,0 +1,130 @@
+#include "vision/decode.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
+#include "vision/homography.hpp"
+#include "vision/image_sampling.hpp"
+
+namespace arkin::vision {
+namespace {
+
+float median(float* v, int n) noexcept {
+  std::sort(v, v + n);
+  return (n & 1) ? v[n / 2] : 0.5f * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+void nearest_code(const Detector& detector, std::uint64_t bits, int* id, int* rotation, int* distance) noexcept {
+  const int count = 4 * detector.family->code_count;
+  int best = 65, best_index = -1, ties = 0;
+  for (int i = 0; i < count; ++i) {
+    const int dist = std::popcount(bits ^ detector.rotated_codes[static_cast<std::size_t>(i)]);
+    if (dist < best) {
+      best = dist, best_index = i, ties = 0;
+    } else if (dist == best && (i >> 2) != (best_index >> 2)) {
+      ++ties;
+    }
+  }
+  *id = ties == 0 ? (best_index >> 2) : -1;
+  *rotation = best_index & 3;
+  *distance = best;
+}
+
+bool decode_bits(const Detector& detector, std::uint64_t bits, int* id, int* rotation, int* hamming) noexcept {
+  nearest_code(detector, bits, id, rotation, hamming);
+  return *id >= 0 && *hamming <= detector.correction_bits;
+}
+
+bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const QuadCandidate& quad,
+                 DecodeResult* result) noexcept {
+  const MarkerFamily& family = *detector.family;
+  const int n = family.bits_per_side, cells = n + 2;
+  SquareHomography H;
+  if (!square_to_quad(quad.corners, &H)) return false;
+  const double cell_px = quad.side_px / cells;
+  // Larger cells: average 5 samples (centre and 4 at +-0.2 cell) against noise.
+  const bool five = cell_px >= 4.0;
+  auto cell_value = [&](int r, int c) noexcept {
+    const double u = (c + 0.5) / cells, v = (r + 0.5) / cells;
+    const Eigen::Vector2d p = H.map(u, v);
+    float value = sample_bilinear(frame, p.x(), p.y());
+    if (five) {
+      constexpr double o = 0.2;
+      const double du = o / cells;
+      const Eigen::Vector2d p1 = H.map(u - du, v - du), p2 = H.map(u + du, v - du);
+      const Eigen::Vector2d p3 = H.map(u + du, v + du), p4 = H.map(u - du, v + du);
+      value = (value + sample_bilinear(frame, p1.x(), p1.y()) + sample_bilinear(frame, p2.x(), p2.y()) +
+               sample_bilinear(frame, p3.x(), p3.y()) + sample_bilinear(frame, p4.x(), p4.y())) *
+              0.2f;
+    }
+    return value;
+  };
+
+  float border[4 * 9], quiet[4 * 10], payload[8 * 8];
+  int nb = 0, nq = 0;
+  for (int i = 0; i < cells; ++i) {
+    // Border ring (r or c in {0, cells-1}), clockwise; quiet ring (r or c in {-1, cells}).
+    border[nb++] = cell_value(0, i);
+    border[nb++] = cell_value(cells - 1, i);
+    if (i > 0 && i < cells - 1) {
+      border[nb++] = cell_value(i, 0);
+      border[nb++] = cell_value(i, cells - 1);
+    }
+  }
+  for (int i = -1; i <= cells; ++i) {
+    quiet[nq++] = cell_value(-1, i);
+    quiet[nq++] = cell_value(cells, i);
+    if (i > -1 && i < cells) {
+      quiet[nq++] = cell_value(i, -1);
+      quiet[nq++] = cell_value(i, cells);
+    }
+  }
+  // Payload cells and their ring of neighbours, for the sharpening below.
+  float grid[8][8];
+  for (int r = 0; r < cells; ++r) {
+    for (int c = 0; c < cells; ++c) {
+      const bool edge = r == 0 || c == 0 || r == cells - 1 || c == cells - 1;
+      if (!edge || detector.params.decode_sharpening > 0.0) grid[r][c] = cell_value(r, c);
+    }
+  }
+  // Blur spreads each cell into its neighbours; subtracting a share of the Laplacian (as AprilTag's
+  // decode_sharpening) restores isolated bits on small, soft markers.
+  const float k = static_cast<float>(detector.params.decode_sharpening);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      const float v = grid[r + 1][c + 1];
+      payload[r * n + c] =
+          k > 0.0f ? v + k * (4.0f * v - grid[r][c + 1] - grid[r + 2][c + 1] - grid[r + 1][c] - grid[r + 1][c + 2]) : v;
+    }
+  }
+  float border_sorted[4 * 9], quiet_sorted[4 * 10];
+  std::copy(border, border + nb, border_sorted);
+  std::copy(quiet, quiet + nq, quiet_sorted);
+  const float black = median(border_sorted, nb), white = median(quiet_sorted, nq);
+  const float contrast = white - black;
+  if (contrast < static_cast<float>(detector.params.min_decode_contrast)) return false;
+  const float threshold = 0.5f * (black + white);
+  int border_errors = 0;
+  for (int i = 0; i < nb; ++i) border_errors += border[i] > threshold ? 1 : 0;
+  if (border_errors > static_cast<int>(detector.params.max_border_error_fraction * nb)) return false;
+
+  std::uint64_t bits = 0;
+  double margin = 0.0;
+  for (int i = 0; i < n * n; ++i) {
+    bits = (bits << 1) | (payload[i] > threshold ? 1U : 0U);
+    margin += std::abs(payload[i] - threshold);
+  }
+  int id, rotation, distance;
+  if (!decode_bits(detector, bits, &id, &rotation, &distance)) return false;
+  result->id = id;
+  result->hamming = distance;
+  result->rotation = rotation;
+  result->contrast = contrast;
+  result->decision_margin = margin / (n * n) / contrast;
+  return true;
+}
+
+}  // namespace arkin::vision

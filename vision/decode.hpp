@@ -1,0 +1,31 @@
+// Stage 5: decoding. Samples every cell of the (n + 2)-cell black square and the one-cell quiet zone around it
+// through the quad's homography, takes black and white levels from the border ring and the quiet-zone ring
+// (medians), checks the border reads black, thresholds the payload at the mid-level, and matches the bits against
+// every code at 4 rotations by popcount (the nearest code within detector.correction_bits wins; a tie between
+// two different ids is rejected).
+#pragma once
+
+#include "vision/detector.hpp"
+
+namespace arkin::vision {
+
+struct DecodeResult {
+  int id = -1;
+  int hamming = 0;
+  int rotation = 0;              // quarter turns clockwise of the upright marker in the image
+  double decision_margin = 0.0;  // mean |cell - threshold| / contrast
+  double contrast = 0.0;
+};
+
+// False when the quad is not a marker of the family (contrast, border or distance check failed).
+bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const QuadCandidate& quad,
+                 DecodeResult* result) noexcept;
+
+// The payload bits -> id, rotation and corrected bit errors, as decode_quad decides: false when no code lies within
+// detector.correction_bits or two ids tie.
+bool decode_bits(const Detector& detector, std::uint64_t bits, int* id, int* rotation, int* hamming) noexcept;
+
+// Nearest code to `bits` (payload grid, families.hpp layout): id, rotation and distance; id -1 on a tie.
+void nearest_code(const Detector& detector, std::uint64_t bits, int* id, int* rotation, int* distance) noexcept;
+
+}  // namespace arkin::vision

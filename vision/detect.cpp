@@ -1,0 +1,130 @@
+// The detector's driver: validates the frame, runs the stages in order, keeps the caps, de-duplicates.
+#include <algorithm>
+#include <cmath>
+
+#include "vision/decode.hpp"
+#include "vision/detector.hpp"
+#include "vision/quads.hpp"
+#include "vision/refine.hpp"
+#include "vision/segmentation.hpp"
+#include "vision/threshold.hpp"
+
+namespace arkin::vision {
+
+Status make_detector(const MarkerFamily& family, const DetectorParams& params, Detector* out) noexcept {
+  if (family.bits_per_side < 3 || family.bits_per_side > 6 || family.codes == nullptr) {
+    return {StatusCode::kInvalidArgument, "make_detector: family must have 3..6 bits per side"};
+  }
+  if (family.code_count <= 0 || static_cast<std::size_t>(family.code_count) > limits::kMaxFamilyCodes) {
+    return {StatusCode::kInvalidArgument, "make_detector: family code count outside 1..kMaxFamilyCodes"};
+  }
+  if (params.tile_size_px < limits::kMinTileSize || params.tile_size_px > 32) {
+    return {StatusCode::kInvalidArgument, "make_detector: params.tile_size_px must be 4..32"};
+  }
+  if (params.min_contrast < 1 || params.min_contrast > 255) {
+    return {StatusCode::kInvalidArgument, "make_detector: params.min_contrast must be 1..255"};
+  }
+  if (params.min_marker_side_px < 8) {
+    return {StatusCode::kInvalidArgument, "make_detector: params.min_marker_side_px must be >= 8"};
+  }
+  if (params.max_marker_side_px != 0 && params.max_marker_side_px < params.min_marker_side_px) {
+    return {StatusCode::kInvalidArgument, "make_detector: params.max_marker_side_px below min_marker_side_px"};
+  }
+  if (params.border_margin_px < 0 || params.max_aspect < 1.0 || params.max_correction_bits < 0 ||
+      params.min_decode_contrast < 1 || params.max_border_error_fraction < 0.0 ||
+      params.max_border_error_fraction > 0.5 || params.max_contour_points_per_frame < 0 ||
+      params.decode_sharpening < 0.0 || params.decode_sharpening > 2.0) {
+    return {StatusCode::kInvalidArgument,
+            "make_detector: border_margin_px >= 0, max_aspect >= 1, max_correction_bits >= 0, "
+            "min_decode_contrast >= 1, max_border_error_fraction in [0, 0.5], max_contour_points_per_frame >= 0, "
+            "decode_sharpening in [0, 2]"};
+  }
+  out->family = &family;
+  out->params = params;
+  out->correction_bits = std::min(params.max_correction_bits, family.guaranteed_correction());
+  out->rotated_codes.fill(0);
+  for (int id = 0; id < family.code_count; ++id) {
+    std::uint64_t code = family.codes[id];
+    for (int k = 0; k < 4; ++k) {
+      out->rotated_codes[static_cast<std::size_t>(4 * id + k)] = code;
+      code = rotate_code_clockwise(code, family.bits_per_side);
+    }
+  }
+  return Status::ok();
+}
+
+WorkCounter work_bound(const DetectorParams& params, int width, int height) noexcept {
+  WorkCounter bound;
+  const std::int64_t pixels = static_cast<std::int64_t>(width) * height;
+  bound.pixels_visited = 2 * pixels;
+  bound.runs = static_cast<std::int64_t>(height) * ((width + 1) / 2);
+  bound.components = bound.runs;
+  bound.candidates = static_cast<std::int64_t>(limits::kMaxComponents);
+  // The budget may be overshot by the one contour in progress when it runs out.
+  bound.contour_points = (params.max_contour_points_per_frame > 0 ? params.max_contour_points_per_frame : 4 * pixels) +
+                         static_cast<std::int64_t>(limits::kMaxContourPoints);
+  bound.quads = static_cast<std::int64_t>(limits::kMaxQuads);
+  bound.decode_attempts = static_cast<std::int64_t>(limits::kMaxQuads);
+  return bound;
+}
+
+const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageView<const Gray8> frame) noexcept {
+  Detections& out = ws.result;
+  out.markers.clear();
+  out.work = WorkCounter{};
+  out.status = Status::ok();
+  if (detector.family == nullptr) {
+    out.status = Status(StatusCode::kInvalidArgument, "detect: detector not built (make_detector)");
+    return out;
+  }
+  if (frame.data() == nullptr || frame.width() < limits::kMinFrameSide || frame.height() < limits::kMinFrameSide) {
+    out.status = Status(StatusCode::kInvalidArgument, "detect: frame empty or smaller than 16x16");
+    return out;
+  }
+  if (frame.width() > limits::kMaxFrameWidth || frame.height() > limits::kMaxFrameHeight) {
+    out.status = Status(StatusCode::kInvalidArgument, "detect: frame larger than the workspace capacity 1280x720");
+    return out;
+  }
+  const int w = frame.width(), h = frame.height();
+  WorkCounter& work = out.work;
+  adaptive_threshold(detector.params, ws, frame, work);
+  Status status = segment_components(detector.params, ws, w, h, work);
+  const Status quads_status = fit_quads(detector.params, ws, w, h, work);
+  if (status.is_ok()) status = quads_status;
+
+  const int cells = detector.family->cells_per_side();
+  for (QuadCandidate& quad : ws.quads) {
+    if (detector.params.refine_corners && !refine_quad(frame, cells, quad)) continue;
+    ++work.decode_attempts;
+    DecodeResult decoded;
+    if (!decode_quad(detector, frame, quad, &decoded)) continue;
+    Detection detection;
+    detection.id = decoded.id;
+    detection.hamming = decoded.hamming;
+    detection.decision_margin = decoded.decision_margin;
+    detection.contrast = decoded.contrast;
+    for (int j = 0; j < 4; ++j) detection.corners[j] = quad.corners[(j + decoded.rotation) & 3];
+    // The same marker found twice (e.g. through a dark payload blob): keep the better read.
+    const Eigen::Vector2d centre =
+        0.25 * (detection.corners[0] + detection.corners[1] + detection.corners[2] + detection.corners[3]);
+    bool duplicate = false;
+    for (Detection& other : out.markers) {
+      const Eigen::Vector2d oc = 0.25 * (other.corners[0] + other.corners[1] + other.corners[2] + other.corners[3]);
+      if ((oc - centre).norm() < 0.5 * quad.side_px) {
+        duplicate = true;
+        if (detection.hamming < other.hamming) other = detection;
+        break;
+      }
+    }
+    if (duplicate) continue;
+    if (out.markers.full()) {
+      if (status.is_ok()) status = Status(StatusCode::kCapacityExceeded, "detect: more markers than kMaxMarkers");
+      break;
+    }
+    (void)out.markers.push_back(detection);
+  }
+  out.status = status;
+  return out;
+}
+
+}  // namespace arkin::vision

@@ -1,0 +1,136 @@
+// Square fiducial marker detector (AprilTag / ArUco families) with static memory and a bounded worst case.
+//
+// Pipeline, one file per stage:
+//   threshold.cpp     tiled min/max adaptive threshold -> binary "dark" mask (integer arithmetic)
+//   segmentation.cpp  run-length encoding + union-find -> components, size / border filters
+//   quads.cpp         outer-contour trace of each candidate component -> quad fit, convexity / shape filters
+//   refine.cpp        sub-pixel edge points across each side (mid-level crossing) -> line fits -> corners
+//   decode.cpp        homography, cell sampling, border check, Hamming-distance decode against the family
+//   detect.cpp        drives the stages, caps, work counters, de-duplication
+//
+// Model / workspace split: `Detector` (family + parameters + rotated code table) is built once at start-up;
+// `DetectorWorkspace` holds every per-frame buffer, sized at build time for 1280x720 (base/limits.hpp). Allocate
+// the workspace once (it is ~13 MB: static storage or one make_unique at start-up). detect() never allocates,
+// never throws and returns a Status when a cap is hit (the results found so far are kept).
+//
+// Output convention (as OpenCV): pixel centres at integer coordinates; corners ordered TL, TR, BR, BL of the
+// upright marker.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+
+#include "base/image_view.hpp"
+#include "base/static_vector.hpp"
+#include "base/status.hpp"
+#include "vision/families.hpp"
+#include "vision/limits.hpp"
+
+namespace arkin::vision {
+
+struct DetectorParams {
+  // Adaptive threshold: a pixel is dark when below the mid-level of the min/max over the 3x3 tiles around it.
+  int tile_size_px = 4;                 // tile side, 4..32
+  int min_contrast = 20;                // grey levels; neighbourhoods with max - min below are not segmented
+  bool smooth_before_threshold = true;  // [1 2 1]^2 / 16 low-pass first: sensor noise then makes no speckle
+  // Candidate filters.
+  int min_marker_side_px = 12;  // smallest black-square side considered (bounding box), pixels
+  int max_marker_side_px = 0;   // largest; 0 = the frame's smaller dimension
+  int border_margin_px = 1;     // components touching this margin of the frame are skipped
+  double max_aspect = 4.0;      // longest / shortest quad side
+  // Decoding.
+  int max_correction_bits = 2;              // bit errors corrected; clamped to the family's guaranteed correction
+  double decode_sharpening = 0.25;          // Laplacian share added to each payload cell before thresholding (0 = off)
+  int min_decode_contrast = 8;              // grey levels between the border (black) and quiet zone (white) samples
+  double max_border_error_fraction = 0.25;  // black-border cells allowed to read white
+  // Bounded work: traced contour points per frame (0 = 4 x frame pixels). Exhausting it returns kCapacityExceeded.
+  std::int64_t max_contour_points_per_frame = 0;
+  bool refine_corners = true;  // sub-pixel edge refinement (off: corners from the traced contour)
+};
+
+// The immutable detector model. Build with make_detector (start-up).
+struct Detector {
+  const MarkerFamily* family = nullptr;
+  DetectorParams params;
+  int correction_bits = 0;  // effective max_correction_bits
+  // rotated_codes[4 * id + k]: code `id` turned k quarter turns clockwise.
+  std::array<std::uint64_t, 4 * limits::kMaxFamilyCodes> rotated_codes{};
+};
+
+// Checks the parameters (clear message naming the field) and precomputes the rotated codes.
+Status make_detector(const MarkerFamily& family, const DetectorParams& params, Detector* out) noexcept;
+
+// Per-frame work, for the documented bound (see work_bound()).
+struct WorkCounter {
+  std::int64_t pixels_visited = 0;   // threshold + run extraction passes
+  std::int64_t runs = 0;             // dark runs
+  std::int64_t components = 0;       // connected components (union-find roots)
+  std::int64_t candidates = 0;       // components passing the size / border filter (<= kMaxComponents)
+  std::int64_t contour_points = 0;   // boundary points traced (<= max_contour_points_per_frame)
+  std::int64_t quads = 0;            // quads fitted (<= kMaxQuads)
+  std::int64_t decode_attempts = 0;  // quads sampled and matched (<= kMaxQuads)
+};
+
+// Upper bounds every WorkCounter field obeys for a w x h frame with these parameters.
+WorkCounter work_bound(const DetectorParams& params, int width, int height) noexcept;
+
+struct Detection {
+  int id = -1;
+  int hamming = 0;                           // bit errors corrected
+  std::array<Eigen::Vector2d, 4> corners{};  // TL, TR, BR, BL, pixels
+  double decision_margin = 0.0;              // mean |cell - threshold| / (white - black), 0..0.5
+  double contrast = 0.0;                     // white - black, grey levels
+};
+
+struct Detections {
+  StaticVector<Detection, limits::kMaxMarkers> markers;
+  Status status;  // ok, kCapacityExceeded (a cap was hit; markers so far kept) or kInvalidArgument (frame)
+  WorkCounter work;
+};
+
+// Stage buffers, in the workspace.
+struct QuadCandidate {
+  std::array<Eigen::Vector2d, 4> corners{};  // clockwise on screen (positive area with y down)
+  double side_px = 0.0;                      // mean side
+};
+
+struct DetectorWorkspace {
+  // threshold
+  std::uint8_t tile_min[limits::kMaxTiles];
+  std::uint8_t tile_max[limits::kMaxTiles];
+  std::uint8_t tile_threshold[limits::kMaxTiles];
+  std::uint8_t scratch_min[limits::kMaxTiles];
+  std::uint8_t scratch_max[limits::kMaxTiles];
+  std::uint8_t row_threshold[limits::kMaxFrameWidth];
+  std::uint16_t smooth_rows[limits::kMaxFramePixels];  // horizontal [1 2 1] pass
+  std::uint8_t smoothed[limits::kMaxFramePixels];      // the low-passed frame the threshold reads
+  // binary dark mask with a one-pixel clear frame: (w + 2) x (h + 2), row stride w + 2
+  std::uint8_t dark[(limits::kMaxFrameWidth + 2) * (limits::kMaxFrameHeight + 2)];
+  // segmentation: runs in raster order; parent[i] <= i (the root is a component's first run)
+  std::uint16_t run_x0[limits::kMaxRuns];
+  std::uint16_t run_x1[limits::kMaxRuns];  // inclusive
+  std::uint16_t run_y[limits::kMaxRuns];
+  std::int32_t parent[limits::kMaxRuns];
+  std::uint16_t box_x0[limits::kMaxRuns];
+  std::uint16_t box_x1[limits::kMaxRuns];
+  std::uint16_t box_y0[limits::kMaxRuns];
+  std::uint16_t box_y1[limits::kMaxRuns];
+  std::uint32_t area[limits::kMaxRuns];
+  std::int32_t row_first_run[limits::kMaxFrameHeight + 1];
+  std::int32_t run_count = 0;
+  std::int32_t candidates[limits::kMaxComponents];
+  std::int32_t candidate_count = 0;
+  // quads
+  std::int16_t contour_x[limits::kMaxContourPoints];
+  std::int16_t contour_y[limits::kMaxContourPoints];
+  StaticVector<QuadCandidate, limits::kMaxQuads> quads;
+  // output
+  Detections result;
+};
+
+// Detects markers of detector.family in `frame` (kMinFrameSide .. 1280x720). The returned reference points into
+// `workspace` and stays valid until the next call with it. Same frame + same detector -> bit-identical output.
+const Detections& detect(const Detector& detector, DetectorWorkspace& workspace, ImageView<const Gray8> frame) noexcept;
+
+}  // namespace arkin::vision

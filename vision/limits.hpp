@@ -1,0 +1,35 @@
+// Fixed capacities of the vision module, beyond the frame and per-frame caps in base/limits.hpp.
+// Changing a number here resizes DetectorWorkspace / SyntheticWorkspace; nothing grows at run time.
+#pragma once
+
+#include <cstddef>
+
+#include "base/limits.hpp"
+
+namespace arkin::vision::limits {
+
+using arkin::limits::kMaxComponents;  // components passing the size filter, traced as quad candidates
+using arkin::limits::kMaxFrameHeight;
+using arkin::limits::kMaxFramePixels;
+using arkin::limits::kMaxFrameWidth;
+using arkin::limits::kMaxMarkers;  // decoded markers reported per frame
+using arkin::limits::kMaxQuads;    // quads that reach refinement + decoding per frame
+
+// Black runs per frame: a row of width w holds at most ceil(w / 2) runs, so this never overflows.
+inline constexpr std::size_t kMaxRuns = std::size_t{kMaxFrameHeight} * (kMaxFrameWidth / 2 + 1);
+// Adaptive-threshold tiles (tile side 4 px, the smallest the detector accepts).
+inline constexpr int kMinTileSize = 4;
+inline constexpr std::size_t kMaxTiles = std::size_t{(kMaxFrameWidth + kMinTileSize - 1) / kMinTileSize} *
+                                         ((kMaxFrameHeight + kMinTileSize - 1) / kMinTileSize);
+// Boundary points kept for one traced contour; a longer contour is not a marker candidate.
+inline constexpr std::size_t kMaxContourPoints = 8192;
+// Codes per family times 4 rotations (tag36h11 has the most: 587).
+inline constexpr std::size_t kMaxFamilyCodes = 1024;
+// Smallest frame the detector accepts (pixels per side).
+inline constexpr int kMinFrameSide = 16;
+// Markers one synthetic scene can hold.
+inline constexpr std::size_t kMaxSyntheticMarkers = 48;
+// Clutter shapes one synthetic scene can hold.
+inline constexpr std::size_t kMaxClutterShapes = 256;
+
+}  // namespace arkin::vision::limits

@@ -1,0 +1,175 @@
+#include "vision/quads.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace arkin::vision {
+namespace {
+
+// Clockwise on screen (y down): E, SE, S, SW, W, NW, N, NE.
+constexpr int kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
+constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+
+// Traces the outer boundary from (x, y), the component's top-left pixel. Returns the point count, or -1 when
+// the boundary is longer than `cap` points.
+int trace_contour(const std::uint8_t* dark, int stride, int sx, int sy, int cap, std::int16_t* out_x,
+                  std::int16_t* out_y, std::int64_t& steps) noexcept {
+  const int offsets[8] = {1, stride + 1, stride, stride - 1, -1, -stride - 1, -stride, -stride + 1};
+  const std::uint8_t* start = dark + static_cast<std::ptrdiff_t>(sy + 1) * stride + (sx + 1);
+  const std::uint8_t* p = start;
+  int x = sx, y = sy;
+  int count = 0;
+  out_x[count] = static_cast<std::int16_t>(x);
+  out_y[count] = static_cast<std::int16_t>(y);
+  ++count;
+  // The pixel to the west is clear (first pixel of the run): search clockwise from north-west.
+  int search = 5;
+  int first_dir = -1;
+  for (;;) {
+    int d = -1;
+    for (int k = 0; k < 8; ++k) {
+      const int dir = (search + k) & 7;
+      if (p[offsets[dir]] != 0) {
+        d = dir;
+        break;
+      }
+    }
+    ++steps;
+    if (d < 0) return count;  // isolated pixel
+    if (p == start) {
+      if (first_dir < 0) {
+        first_dir = d;
+      } else if (d == first_dir) {
+        return count;  // back at the start, leaving the same way: closed
+      }
+    }
+    p += offsets[d];
+    x += kDx[d];
+    y += kDy[d];
+    if (p == start && first_dir >= 0) {
+      // Do not store the start twice; the loop decides at the next step whether the contour is closed.
+    } else {
+      if (count >= cap) return -1;
+      out_x[count] = static_cast<std::int16_t>(x);
+      out_y[count] = static_cast<std::int16_t>(y);
+      ++count;
+    }
+    // Next search starts just after the clear pixel we came from (the backtrack), clockwise.
+    search = (d & 1) ? (d + 6) & 7 : (d + 7) & 7;
+  }
+}
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) noexcept {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+// Farthest-point corners of a closed contour; false when it is not a plausible quad.
+bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, const std::int16_t* ys, int m,
+                       QuadCandidate* quad) noexcept {
+  if (m < 8) return false;
+  double mx = 0.0, my = 0.0;
+  for (int i = 0; i < m; ++i) {
+    mx += xs[i];
+    my += ys[i];
+  }
+  mx /= m;
+  my /= m;
+  int i0 = 0;
+  double best = -1.0;
+  for (int i = 0; i < m; ++i) {
+    const double d = (xs[i] - mx) * (xs[i] - mx) + (ys[i] - my) * (ys[i] - my);
+    if (d > best) best = d, i0 = i;
+  }
+  int i2 = 0;
+  best = -1.0;
+  for (int i = 0; i < m; ++i) {
+    const double d = (xs[i] - xs[i0]) * (xs[i] - xs[i0]) + (ys[i] - ys[i0]) * (ys[i] - ys[i0]);
+    if (d > best) best = d, i2 = i;
+  }
+  const double ax = xs[i0], ay = ys[i0], bx = xs[i2] - ax, by = ys[i2] - ay;
+  int i1 = -1, i3 = -1;
+  double dmax = 0.0, dmin = 0.0;
+  for (int i = 0; i < m; ++i) {
+    const double s = bx * (ys[i] - ay) - by * (xs[i] - ax);
+    if (s > dmax) dmax = s, i1 = i;
+    if (s < dmin) dmin = s, i3 = i;
+  }
+  if (i1 < 0 || i3 < 0) return false;
+  int idx[4] = {i0, i1, i2, i3};
+  std::sort(idx, idx + 4);
+  if (idx[0] == idx[1] || idx[1] == idx[2] || idx[2] == idx[3]) return false;
+
+  // Every boundary point must lie near the chord of its side.
+  double side_sum = 0.0, side_min = 1e9, side_max = 0.0;
+  for (int s = 0; s < 4; ++s) {
+    const int a = idx[s], b = idx[(s + 1) & 3];
+    const Eigen::Vector2d pa(xs[a], ys[a]), pb(xs[b], ys[b]);
+    const Eigen::Vector2d dir = pb - pa;
+    const double len = dir.norm();
+    if (len < 2.0) return false;
+    side_sum += len;
+    side_min = std::min(side_min, len);
+    side_max = std::max(side_max, len);
+    const double tol = (2.0 + 0.06 * len) * len;  // distance * len, compared without a division
+    for (int i = a; i != b; i = (i + 1 == m) ? 0 : i + 1) {
+      if (std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y()))) > tol) return false;
+    }
+  }
+  if (side_max > params.max_aspect * side_min || side_sum * 0.25 < params.min_marker_side_px * 0.7) return false;
+
+  Eigen::Vector2d c[4];
+  for (int s = 0; s < 4; ++s) c[s] = Eigen::Vector2d(xs[idx[s]], ys[idx[s]]);
+  double area = 0.0;
+  for (int s = 0; s < 4; ++s) area += cross(c[s], c[(s + 1) & 3]);
+  if (area < 0.0) std::swap(c[1], c[3]);
+  // Convex, no angle sharper than ~20 degrees (sin > 0.34).
+  for (int s = 0; s < 4; ++s) {
+    const Eigen::Vector2d e0 = c[(s + 1) & 3] - c[s], e1 = c[(s + 2) & 3] - c[(s + 1) & 3];
+    if (cross(e0, e1) <= 0.34 * e0.norm() * e1.norm()) return false;
+  }
+  // Boundary pixel centres sit half a pixel inside the dark/clear edge: move each corner outward.
+  const Eigen::Vector2d centre = 0.25 * (c[0] + c[1] + c[2] + c[3]);
+  for (int s = 0; s < 4; ++s) {
+    const Eigen::Vector2d out = c[s] - centre;
+    c[s] += out * (0.7071 / std::max(1.0, out.norm()));
+  }
+  for (int s = 0; s < 4; ++s) quad->corners[s] = c[s];
+  quad->side_px = side_sum * 0.25;
+  return true;
+}
+
+}  // namespace
+
+Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width, int height,
+                 WorkCounter& work) noexcept {
+  const int stride = width + 2;
+  const std::int64_t budget = params.max_contour_points_per_frame > 0 ? params.max_contour_points_per_frame
+                                                                      : 4 * static_cast<std::int64_t>(width) * height;
+  ws.quads.clear();
+  for (std::int32_t k = 0; k < ws.candidate_count; ++k) {
+    const std::int32_t r = ws.candidates[k];
+    const int bw = ws.box_x1[r] - ws.box_x0[r] + 1, bh = ws.box_y1[r] - ws.box_y0[r] + 1;
+    // A quad's boundary is about its box perimeter; ragged blobs are longer and are dropped early.
+    const std::int64_t left = budget - work.contour_points;
+    if (left <= 0) {
+      return {StatusCode::kCapacityExceeded, "detect: per-frame contour budget exhausted"};
+    }
+    const int cap = static_cast<int>(
+        std::min<std::int64_t>({static_cast<std::int64_t>(limits::kMaxContourPoints), 3 * (bw + bh) + 16, left}));
+    std::int64_t steps = 0;
+    const int m = trace_contour(ws.dark, stride, ws.run_x0[r], ws.run_y[r], cap, ws.contour_x, ws.contour_y, steps);
+    work.contour_points += steps;
+    if (m < 0) continue;
+    QuadCandidate quad;
+    if (!quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad)) continue;
+    if (ws.quads.full()) {
+      return {StatusCode::kCapacityExceeded, "detect: more quads than kMaxQuads"};
+    }
+    (void)ws.quads.push_back(quad);
+    ++work.quads;
+  }
+  (void)height;
+  return Status::ok();
+}
+
+}  // namespace arkin::vision

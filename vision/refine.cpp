@@ -1,0 +1,121 @@
+#include "vision/refine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vision/image_sampling.hpp"
+
+namespace arkin::vision {
+namespace {
+
+struct Line {
+  Eigen::Vector2d point;
+  Eigen::Vector2d direction;  // unit
+};
+
+bool intersect(const Line& a, const Line& b, Eigen::Vector2d* out) noexcept {
+  const double den = a.direction.x() * b.direction.y() - a.direction.y() * b.direction.x();
+  if (std::abs(den) < 1e-6) return false;
+  const Eigen::Vector2d d = b.point - a.point;
+  const double s = (d.x() * b.direction.y() - d.y() * b.direction.x()) / den;
+  *out = a.point + s * a.direction;
+  return true;
+}
+
+// Edge points along side a -> b (outward normal on the left of a clockwise-on-screen quad), fitted to a line.
+bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double cell_px,
+              bool fine, Line* line) noexcept {
+  const Eigen::Vector2d d = b - a;
+  const double len = d.norm();
+  if (len < 3.0) return false;
+  const Eigen::Vector2d u = d / len;
+  const Eigen::Vector2d n(u.y(), -u.x());  // outward
+  const int samples = std::clamp(static_cast<int>(len / 1.5), 4, 48);
+  // Search half-width: up to half a cell each way (the next edges are a cell away), 0.75..4 px; the second
+  // (fine) pass starts from refined lines and needs less reach but finer steps.
+  const double reach = fine ? std::clamp(0.5 * cell_px, 0.75, 1.5) : std::clamp(0.5 * cell_px, 0.75, 4.0);
+  const double kStep = fine ? 0.25 : 0.5;
+  const int steps = static_cast<int>(2.0 * reach / kStep) + 1;
+
+  // Levels for the whole side: black half a cell inside, white half a cell outside.
+  double black = 0.0, white = 0.0;
+  const double level_offset = std::clamp(0.5 * cell_px, 0.7, 6.0);
+  for (int k = 0; k < samples; ++k) {
+    const double t = 0.1 + 0.8 * (k + 0.5) / samples;
+    const Eigen::Vector2d p = a + d * t;
+    black += sample_bilinear(frame, p.x() - n.x() * level_offset, p.y() - n.y() * level_offset);
+    white += sample_bilinear(frame, p.x() + n.x() * level_offset, p.y() + n.y() * level_offset);
+  }
+  black /= samples;
+  white /= samples;
+  if (white - black < 4.0) return false;
+  const float mid = static_cast<float>(0.5 * (black + white));
+
+  double sw = 0.0, sx = 0.0, sy = 0.0;
+  double px[48], py[48];
+  int found = 0;
+  for (int k = 0; k < samples; ++k) {
+    const double t = 0.1 + 0.8 * (k + 0.5) / samples;
+    const Eigen::Vector2d p = a + d * t;
+    // Crossing nearest to the current edge estimate (s = 0), scanning outward from the middle both ways.
+    float values[64];
+    const int count = std::min(steps, 64);
+    for (int j = 0; j < count; ++j) {
+      const double s = -reach + j * kStep;
+      values[j] = sample_bilinear(frame, p.x() + n.x() * s, p.y() + n.y() * s);
+    }
+    double best_s = 0.0, best_abs = 1e9;
+    for (int j = 0; j + 1 < count; ++j) {
+      if (values[j] < mid && values[j + 1] >= mid) {
+        const double s = -reach + (j + (mid - values[j]) / (values[j + 1] - values[j])) * kStep;
+        if (std::abs(s) < best_abs) best_abs = std::abs(s), best_s = s;
+      }
+    }
+    if (best_abs > reach) continue;
+    px[found] = p.x() + n.x() * best_s;
+    py[found] = p.y() + n.y() * best_s;
+    sx += px[found];
+    sy += py[found];
+    sw += 1.0;
+    ++found;
+  }
+  if (found < std::max(3, samples / 3)) return false;
+  const double cx = sx / sw, cy = sy / sw;
+  double sxx = 0.0, sxy = 0.0, syy = 0.0;
+  for (int i = 0; i < found; ++i) {
+    const double dx = px[i] - cx, dy = py[i] - cy;
+    sxx += dx * dx;
+    sxy += dx * dy;
+    syy += dy * dy;
+  }
+  // Principal direction of the 2x2 scatter.
+  const double angle = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  Eigen::Vector2d dir(std::cos(angle), std::sin(angle));
+  if (dir.dot(u) < 0.0) dir = -dir;
+  if (dir.dot(u) < 0.9) return false;  // the fitted line turned away from the side
+  line->point = {cx, cy};
+  line->direction = dir;
+  return true;
+}
+
+}  // namespace
+
+bool refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad) noexcept {
+  for (int pass = 0; pass < 2; ++pass) {
+    const double cell_px = quad.side_px / cells;
+    Line lines[4];
+    for (int s = 0; s < 4; ++s) {
+      if (!fit_side(frame, quad.corners[s], quad.corners[(s + 1) & 3], cell_px, pass == 1, &lines[s])) return false;
+    }
+    std::array<Eigen::Vector2d, 4> refined;
+    for (int s = 0; s < 4; ++s) {
+      // Corner s is where side s-1 (ending at it) meets side s (starting at it).
+      if (!intersect(lines[(s + 3) & 3], lines[s], &refined[s])) return false;
+      if ((refined[s] - quad.corners[s]).norm() > std::max(2.0, 0.6 * cell_px)) return false;
+    }
+    quad.corners = refined;
+  }
+  return true;
+}
+
+}  // namespace arkin::vision

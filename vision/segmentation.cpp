@@ -1,0 +1,143 @@
+#include "vision/segmentation.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+
+namespace arkin::vision {
+namespace {
+
+std::uint64_t load8(const std::uint8_t* p) noexcept {
+  std::uint64_t v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+std::int32_t find_root(std::int32_t* parent, std::int32_t i) noexcept {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];  // path halving
+    i = parent[i];
+  }
+  return i;
+}
+
+void unite(std::int32_t* parent, std::int32_t a, std::int32_t b) noexcept {
+  a = find_root(parent, a);
+  b = find_root(parent, b);
+  if (a < b) {
+    parent[b] = a;
+  } else if (b < a) {
+    parent[a] = b;
+  }
+}
+
+}  // namespace
+
+Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, int w, int h,
+                          WorkCounter& work) noexcept {
+  const int stride = w + 2;
+  std::int32_t n = 0;
+  std::uint64_t bits[limits::kMaxFrameWidth / 64 + 2];
+  const int words = (w + 63) / 64;
+  for (int y = 0; y < h; ++y) {
+    ws.row_first_run[y] = n;
+    const std::uint8_t* row = ws.dark + static_cast<std::ptrdiff_t>(y + 1) * stride + 1;
+    // Pack the 0/1 bytes into bits (bit i of word k = pixel 64k + i): the multiply gathers the low bit of each
+    // byte into the top byte.
+    for (int k = 0; k < words; ++k) {
+      std::uint64_t word = 0;
+      const int x_end = std::min(w, 64 * k + 64);
+      int x = 64 * k;
+      for (int part = 0; x + 8 <= x_end; x += 8, ++part) {
+        const std::uint64_t v = load8(row + x);
+        word |= ((v * 0x0102040810204080ULL) >> 56) << (8 * part);
+      }
+      for (; x < x_end; ++x) word |= static_cast<std::uint64_t>(row[x] & 1U) << (x - 64 * k);
+      bits[k] = word;
+    }
+    bits[words] = 0;
+    // Runs from bit transitions: ctz of the word (or its complement) jumps a whole run at a time.
+    int x = 0;
+    while (x < w) {
+      int k = x >> 6;
+      std::uint64_t word = bits[k] & (~0ULL << (x & 63));
+      while (word == 0 && ++k < words) word = bits[k];
+      if (word == 0) break;
+      const int x0 = 64 * k + std::countr_zero(word);
+      if (x0 >= w) break;
+      k = x0 >> 6;
+      std::uint64_t inverse = ~bits[k] & (~0ULL << (x0 & 63));
+      while (inverse == 0) inverse = ~bits[++k];  // bits[words] == 0 ends every run
+      const int x1 = std::min(w, 64 * k + std::countr_zero(inverse));
+      // A row holds at most ceil(w / 2) runs, so n stays below kMaxRuns.
+      ws.run_x0[n] = static_cast<std::uint16_t>(x0);
+      ws.run_x1[n] = static_cast<std::uint16_t>(x1 - 1);
+      ws.run_y[n] = static_cast<std::uint16_t>(y);
+      ws.parent[n] = n;
+      ++n;
+      x = x1;
+    }
+  }
+  ws.row_first_run[h] = n;
+  ws.run_count = n;
+  work.pixels_visited += static_cast<std::int64_t>(w) * h;
+  work.runs += n;
+
+  // 8-connected runs of consecutive rows belong together.
+  for (int y = 1; y < h; ++y) {
+    std::int32_t j = ws.row_first_run[y - 1];
+    const std::int32_t j_end = ws.row_first_run[y];
+    for (std::int32_t i = ws.row_first_run[y]; i < ws.row_first_run[y + 1]; ++i) {
+      const int x0 = ws.run_x0[i], x1 = ws.run_x1[i];
+      while (j < j_end && ws.run_x1[j] + 1 < x0) ++j;
+      for (std::int32_t k = j; k < j_end && ws.run_x0[k] <= x1 + 1; ++k) unite(ws.parent, i, k);
+    }
+  }
+  // Per-component box and area, accumulated at the root (the root index is below every member's).
+  std::int64_t roots = 0;
+  for (std::int32_t i = 0; i < n; ++i) {
+    const std::int32_t r = find_root(ws.parent, i);
+    ws.parent[i] = r;
+    if (r == i) {
+      ++roots;
+      ws.box_x0[i] = ws.run_x0[i];
+      ws.box_x1[i] = ws.run_x1[i];
+      ws.box_y0[i] = ws.run_y[i];
+      ws.box_y1[i] = ws.run_y[i];
+      ws.area[i] = static_cast<std::uint32_t>(ws.run_x1[i] - ws.run_x0[i] + 1);
+    } else {
+      ws.box_x0[r] = std::min(ws.box_x0[r], ws.run_x0[i]);
+      ws.box_x1[r] = std::max(ws.box_x1[r], ws.run_x1[i]);
+      ws.box_y1[r] = ws.run_y[i];  // raster order: the last run is the lowest
+      ws.area[r] += static_cast<std::uint32_t>(ws.run_x1[i] - ws.run_x0[i] + 1);
+    }
+  }
+  work.components += roots;
+
+  const int min_side = params.min_marker_side_px;
+  const int max_side = params.max_marker_side_px > 0 ? params.max_marker_side_px : std::min(w, h);
+  const int margin = params.border_margin_px;
+  std::int32_t count = 0;
+  Status status = Status::ok();
+  for (std::int32_t i = 0; i < n; ++i) {
+    if (ws.parent[i] != i) continue;
+    const int bw = ws.box_x1[i] - ws.box_x0[i] + 1, bh = ws.box_y1[i] - ws.box_y0[i] + 1;
+    const int big = std::max(bw, bh), small = std::min(bw, bh);
+    if (big < min_side || big > max_side || small * params.max_aspect < big) continue;
+    if (ws.box_x0[i] < margin || ws.box_y0[i] < margin || ws.box_x1[i] >= w - margin || ws.box_y1[i] >= h - margin) {
+      continue;
+    }
+    // A square ring of the black border covers at least about its perimeter in pixels.
+    if (static_cast<int>(ws.area[i]) < bw + bh) continue;
+    if (count == static_cast<std::int32_t>(limits::kMaxComponents)) {
+      status = Status(StatusCode::kCapacityExceeded, "detect: more candidate components than kMaxComponents");
+      break;
+    }
+    ws.candidates[count++] = i;
+  }
+  ws.candidate_count = count;
+  work.candidates += count;
+  return status;
+}
+
+}  // namespace arkin::vision

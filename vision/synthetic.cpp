@@ -1,0 +1,514 @@
+#include "vision/synthetic.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+namespace arkin::vision {
+namespace {
+
+// SplitMix64: tiny, fast, the same sequence everywhere.
+struct Rng {
+  std::uint64_t state;
+  std::uint64_t next() noexcept {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+  double uniform() noexcept { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+  double uniform(double lo, double hi) noexcept { return lo + (hi - lo) * uniform(); }
+  int integer(int lo, int hi) noexcept {  // inclusive
+    return lo + static_cast<int>(next() % static_cast<std::uint64_t>(hi - lo + 1));
+  }
+};
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kInkBlack = 16;  // printed black / white before the contrast gain
+constexpr int kInkWhite = 240;
+
+// Quantiles of the standard normal at (i + 0.5) / 4096, by the Acklam rational approximation (|error| < 1.2e-9).
+double normal_quantile(double p) noexcept {
+  static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                                 1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                                 6.680131188771972e+01, -1.328068155288572e+01};
+  static constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                                 -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                                 3.754408661907416e+00};
+  if (p < 0.02425) {
+    const double q = std::sqrt(-2.0 * std::log(p));
+    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  }
+  if (p > 1.0 - 0.02425) {
+    return -normal_quantile(1.0 - p);
+  }
+  const double q = p - 0.5, r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+}
+
+struct NormalTable {
+  float values[4096];
+  NormalTable() noexcept {
+    for (int i = 0; i < 4096; ++i) {
+      values[i] = static_cast<float>(normal_quantile((i + 0.5) / 4096.0));
+    }
+  }
+};
+const NormalTable& normal_table() noexcept {
+  static const NormalTable table;  // built on first use, no heap
+  return table;
+}
+
+std::uint8_t clamp_u8(double v) noexcept {
+  return static_cast<std::uint8_t>(v < 0.0 ? 0.0 : (v > 255.0 ? 255.0 : v + 0.5));
+}
+
+// ---- clutter -------------------------------------------------------------------------------------------------
+
+void draw_texture(ImageView<Gray8> frame, Rng& rng) noexcept {
+  // Two octaves of value noise: a 64 px lattice (broad shading) and a 16 px one (texture).
+  constexpr int kCoarse = 64, kFine = 16;
+  std::uint8_t coarse[(1280 / kCoarse + 2) * (720 / kCoarse + 2)];
+  std::uint8_t fine[(1280 / kFine + 2) * (720 / kFine + 2)];
+  const int cw = frame.width() / kCoarse + 2, ch = frame.height() / kCoarse + 2;
+  const int fw = frame.width() / kFine + 2, fh = frame.height() / kFine + 2;
+  const int base = rng.integer(60, 200);
+  for (int i = 0; i < cw * ch; ++i) coarse[i] = static_cast<std::uint8_t>(rng.integer(0, 80));
+  for (int i = 0; i < fw * fh; ++i) fine[i] = static_cast<std::uint8_t>(rng.integer(0, 40));
+  for (int y = 0; y < frame.height(); ++y) {
+    const int cy = y / kCoarse, fy = y / kFine;
+    const int wy_c = y % kCoarse, wy_f = y % kFine;
+    Gray8* row = frame.row(y);
+    for (int x = 0; x < frame.width(); ++x) {
+      const int cx = x / kCoarse, fx = x / kFine;
+      const int wx_c = x % kCoarse, wx_f = x % kFine;
+      const std::uint8_t* c0 = coarse + cy * cw + cx;
+      const std::uint8_t* f0 = fine + fy * fw + fx;
+      const int vc = ((c0[0] * (kCoarse - wx_c) + c0[1] * wx_c) * (kCoarse - wy_c) +
+                      (c0[cw] * (kCoarse - wx_c) + c0[cw + 1] * wx_c) * wy_c) /
+                     (kCoarse * kCoarse);
+      const int vf = ((f0[0] * (kFine - wx_f) + f0[1] * wx_f) * (kFine - wy_f) +
+                      (f0[fw] * (kFine - wx_f) + f0[fw + 1] * wx_f) * wy_f) /
+                     (kFine * kFine);
+      row[x] = static_cast<Gray8>(std::clamp(base + vc - 40 + vf - 20, 0, 255));
+    }
+  }
+}
+
+// Fills the convex quad (any winding) with `value`, or a checker of 2 levels when `checker` > 0 (cell in px).
+void fill_quad(ImageView<Gray8> frame, const Eigen::Vector2d (&q)[4], int value, int value2, int checker) noexcept {
+  double x0 = q[0].x(), x1 = q[0].x(), y0 = q[0].y(), y1 = q[0].y();
+  for (const auto& p : q) {
+    x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
+  }
+  const int ix0 = std::max(0, static_cast<int>(std::floor(x0))),
+            ix1 = std::min(frame.width() - 1, static_cast<int>(std::ceil(x1)));
+  const int iy0 = std::max(0, static_cast<int>(std::floor(y0))),
+            iy1 = std::min(frame.height() - 1, static_cast<int>(std::ceil(y1)));
+  double area = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const auto& a = q[i];
+    const auto& b = q[(i + 1) % 4];
+    area += a.x() * b.y() - b.x() * a.y();
+  }
+  const double sign = area >= 0.0 ? 1.0 : -1.0;
+  for (int y = iy0; y <= iy1; ++y) {
+    for (int x = ix0; x <= ix1; ++x) {
+      bool inside = true;
+      for (int i = 0; i < 4 && inside; ++i) {
+        const auto& a = q[i];
+        const auto& b = q[(i + 1) % 4];
+        inside = sign * ((b.x() - a.x()) * (y - a.y()) - (b.y() - a.y()) * (x - a.x())) >= 0.0;
+      }
+      if (inside) {
+        const bool alt = checker > 0 && (((x - ix0) / checker + (y - iy0) / checker) & 1) != 0;
+        frame.at(x, y) = static_cast<Gray8>(alt ? value2 : value);
+      }
+    }
+  }
+}
+
+void draw_clutter(ImageView<Gray8> frame, int count, Rng& rng) noexcept {
+  const int w = frame.width(), h = frame.height();
+  for (int s = 0; s < count; ++s) {
+    const int kind = rng.integer(0, 4);
+    const double cx = rng.uniform(-20.0, w + 20.0), cy = rng.uniform(-20.0, h + 20.0);
+    const double size = rng.uniform(8.0, 120.0);
+    const int value = rng.integer(0, 255), value2 = rng.integer(0, 255);
+    if (kind == 0 || kind == 1 || kind == 4) {
+      // Rectangle (kind 0 axis-aligned, 1 rotated + skewed quad, 4 rotated checker patch).
+      const double a = kind == 0 ? 0.0 : rng.uniform(0.0, kPi);
+      const double hw = size * 0.5, hh = size * rng.uniform(0.2, 0.8);
+      const double ca = std::cos(a), sa = std::sin(a);
+      Eigen::Vector2d q[4];
+      const double sx[4] = {-hw, hw, hw, -hw}, sy[4] = {-hh, -hh, hh, hh};
+      for (int i = 0; i < 4; ++i) {
+        const double jitter = kind == 1 ? rng.uniform(-0.2, 0.2) * size : 0.0;
+        q[i] = {cx + ca * sx[i] - sa * sy[i] + jitter, cy + sa * sx[i] + ca * sy[i] - jitter};
+      }
+      fill_quad(frame, q, value, value2, kind == 4 ? rng.integer(3, 12) : 0);
+    } else if (kind == 2) {
+      // Disc or ring.
+      const double r = size * 0.5, r_in = rng.uniform() < 0.5 ? r * rng.uniform(0.3, 0.8) : 0.0;
+      const int x0 = std::max(0, static_cast<int>(cx - r)), x1 = std::min(w - 1, static_cast<int>(cx + r));
+      const int y0 = std::max(0, static_cast<int>(cy - r)), y1 = std::min(h - 1, static_cast<int>(cy + r));
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) {
+          const double d2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
+          if (d2 <= r * r && d2 >= r_in * r_in) frame.at(x, y) = static_cast<Gray8>(value);
+        }
+      }
+    } else {
+      // Thick bar (a long thin quad): lines, cables, table edges.
+      const double a = rng.uniform(0.0, kPi), len = size * 2.0, half = rng.uniform(0.5, 4.0);
+      const double ca = std::cos(a), sa = std::sin(a);
+      const Eigen::Vector2d q[4] = {{cx - ca * len - sa * half, cy - sa * len + ca * half},
+                                    {cx + ca * len - sa * half, cy + sa * len + ca * half},
+                                    {cx + ca * len + sa * half, cy + sa * len - ca * half},
+                                    {cx - ca * len + sa * half, cy - sa * len - ca * half}};
+      fill_quad(frame, q, value, value2, 0);
+    }
+  }
+}
+
+// ---- markers -------------------------------------------------------------------------------------------------
+
+struct MarkerRaster {
+  Eigen::Matrix3d plane_from_normalized;  // homogeneous normalized image point -> (X, Y, 1) on the marker plane
+  double side_m = 0.0;
+  int cells = 0;  // black square cells per side (n + 2)
+  int id = 0;
+  std::uint64_t flipped = 0;
+  double supersample_margin = 0.0;  // in cells: closer than this to a cell edge -> 4x4 samples
+};
+
+// Grey level of the printed marker at marker-plane cell coordinates (cu right, cv down from the black square's
+// top-left), or -1 outside the quiet zone.
+int marker_ink(const MarkerFamily& family, const MarkerRaster& m, double cu, double cv) noexcept {
+  const int n = m.cells;
+  const int c = static_cast<int>(std::floor(cu)), r = static_cast<int>(std::floor(cv));
+  if (c < -1 || r < -1 || c > n || r > n) return -1;
+  if (c == -1 || r == -1 || c == n || r == n) return kInkWhite;
+  if (c == 0 || r == 0 || c == n - 1 || r == n - 1) return kInkBlack;
+  const int nb = family.bits_per_side;
+  const bool flip = ((m.flipped >> (nb * nb - 1 - ((r - 1) * nb + (c - 1)))) & 1U) != 0U;
+  return family.white_cell(m.id, r - 1, c - 1) != flip ? kInkWhite : kInkBlack;
+}
+
+Eigen::Vector2d pixel_to_normalized(const CameraIntrinsics& cam, double px, double py) noexcept {
+  if (cam.has_distortion()) return undistort_to_normalized(cam, Eigen::Vector2d(px, py), 8);
+  return {(px - cam.cx) / cam.fx, (py - cam.cy) / cam.fy};
+}
+
+bool cell_coords(const MarkerRaster& m, const Eigen::Vector2d& xn, double* cu, double* cv) noexcept {
+  const Eigen::Vector3d p = m.plane_from_normalized * Eigen::Vector3d(xn.x(), xn.y(), 1.0);
+  if (std::abs(p.z()) < 1e-12) return false;
+  const double cell = m.side_m / m.cells;
+  *cu = (p.x() / p.z() + 0.5 * m.side_m) / cell;
+  *cv = (0.5 * m.side_m - p.y() / p.z()) / cell;
+  return true;
+}
+
+void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, ImageView<Gray8> frame,
+                 MarkerTruth* truth) noexcept {
+  const CameraIntrinsics& cam = scene.camera;
+  const MarkerFamily& family = *scene.family;
+  MarkerRaster m;
+  m.side_m = marker.side_m;
+  m.cells = family.cells_per_side();
+  m.id = marker.id;
+  m.flipped = marker.flipped_bits;
+  Eigen::Matrix3d H;
+  H.col(0) = marker.T_cam_marker.R.col(0);
+  H.col(1) = marker.T_cam_marker.R.col(1);
+  H.col(2) = marker.T_cam_marker.t;
+  m.plane_from_normalized = H.inverse();
+
+  // Ground truth: the black square's corners TL, TR, BR, BL (x right, y up in the marker frame).
+  const double h = 0.5 * marker.side_m, q = h + marker.side_m / m.cells;  // q: quiet-zone half side
+  const double sx[4] = {-1, 1, 1, -1}, sy[4] = {1, 1, -1, -1};
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  bool visible = true;
+  truth->id = marker.id;
+  truth->T_cam_marker = marker.T_cam_marker;
+  truth->side_px = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d pc = marker.T_cam_marker * Eigen::Vector3d(sx[i] * h, sy[i] * h, 0.0);
+    const Eigen::Vector3d pq = marker.T_cam_marker * Eigen::Vector3d(sx[i] * q, sy[i] * q, 0.0);
+    if (pc.z() <= 1e-6 || pq.z() <= 1e-6) visible = false;
+    truth->corners[i] = project(cam, pc);
+    const Eigen::Vector2d pix_q = project(cam, pq);
+    x0 = std::min(x0, pix_q.x()), x1 = std::max(x1, pix_q.x()), y0 = std::min(y0, pix_q.y()),
+    y1 = std::max(y1, pix_q.y());
+  }
+  for (int i = 0; i < 4; ++i) truth->side_px += 0.25 * (truth->corners[(i + 1) % 4] - truth->corners[i]).norm();
+  truth->in_frame = visible && x0 >= 0.0 && y0 >= 0.0 && x1 <= frame.width() - 1.0 && y1 <= frame.height() - 1.0;
+  // Facing away or behind the camera: nothing drawn.
+  if (!visible || marker.T_cam_marker.R.col(2).dot(marker.T_cam_marker.t) >= 0.0) {
+    truth->in_frame = false;
+    return;
+  }
+  // Distortion bends straight edges outward; pad the box so the bent quiet zone is covered.
+  const double pad = cam.has_distortion() ? 0.1 * (x1 - x0 + y1 - y0) + 2.0 : 2.0;
+  const int ix0 = std::max(0, static_cast<int>(std::floor(x0 - pad)));
+  const int ix1 = std::min(frame.width() - 1, static_cast<int>(std::ceil(x1 + pad)));
+  const int iy0 = std::max(0, static_cast<int>(std::floor(y0 - pad)));
+  const int iy1 = std::min(frame.height() - 1, static_cast<int>(std::ceil(y1 + pad)));
+  // Cells per pixel, worst case over the quiet-zone corners (perspective makes the far side denser).
+  double cells_per_px = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d pq = marker.T_cam_marker * Eigen::Vector3d(sx[i] * q, sy[i] * q, 0.0);
+    const Eigen::Vector2d p = project(cam, pq);
+    double u0, v0, u1, v1, u2, v2;
+    cell_coords(m, pixel_to_normalized(cam, p.x(), p.y()), &u0, &v0);
+    cell_coords(m, pixel_to_normalized(cam, p.x() + 1.0, p.y()), &u1, &v1);
+    cell_coords(m, pixel_to_normalized(cam, p.x(), p.y() + 1.0), &u2, &v2);
+    cells_per_px =
+        std::max(cells_per_px, std::abs(u1 - u0) + std::abs(u2 - u0) + std::abs(v1 - v0) + std::abs(v2 - v0));
+  }
+  m.supersample_margin = 0.75 * cells_per_px + 1e-6;
+
+  // Pixel -> homogeneous cell coordinates in one matrix when there is no distortion (stepped along each row).
+  const double cell = m.side_m / m.cells;
+  Eigen::Matrix3d to_cells;
+  to_cells << 1.0 / cell, 0.0, 0.5 * m.side_m / cell, 0.0, -1.0 / cell, 0.5 * m.side_m / cell, 0.0, 0.0, 1.0;
+  Eigen::Matrix3d K_inv;
+  K_inv << 1.0 / cam.fx, 0.0, -cam.cx / cam.fx, 0.0, 1.0 / cam.fy, -cam.cy / cam.fy, 0.0, 0.0, 1.0;
+  const Eigen::Matrix3d C = to_cells * m.plane_from_normalized * K_inv;
+  const bool linear = !cam.has_distortion();
+  const double margin = m.supersample_margin;
+  for (int y = iy0; y <= iy1; ++y) {
+    Eigen::Vector3d hc = C * Eigen::Vector3d(ix0, y, 1.0);
+    const Eigen::Vector3d step = C.col(0);
+    for (int x = ix0; x <= ix1; ++x, hc += step) {
+      double cu, cv;
+      if (linear) {
+        if (std::abs(hc.z()) < 1e-12) continue;
+        cu = hc.x() / hc.z();
+        cv = hc.y() / hc.z();
+      } else if (!cell_coords(m, pixel_to_normalized(cam, x, y), &cu, &cv)) {
+        continue;
+      }
+      if (cu < -1.0 - margin || cv < -1.0 - margin || cu > m.cells + 1.0 + margin || cv > m.cells + 1.0 + margin) {
+        continue;
+      }
+      const double du = cu - std::floor(cu), dv = cv - std::floor(cv);
+      const double edge = std::min(std::min(du, 1.0 - du), std::min(dv, 1.0 - dv));
+      const int background = frame.at(x, y);
+      if (edge > margin) {
+        const int ink = marker_ink(family, m, cu, cv);
+        if (ink >= 0) frame.at(x, y) = static_cast<Gray8>(ink);
+        continue;
+      }
+      // Near a cell edge: average 4 x 4 samples over the pixel's square footprint.
+      int sum = 0;
+      for (int sy_i = 0; sy_i < 4; ++sy_i) {
+        for (int sx_i = 0; sx_i < 4; ++sx_i) {
+          const double px = x - 0.375 + 0.25 * sx_i, py = y - 0.375 + 0.25 * sy_i;
+          double su, sv;
+          int ink = -1;
+          bool ok;
+          if (linear) {
+            const Eigen::Vector3d hs = C * Eigen::Vector3d(px, py, 1.0);
+            ok = std::abs(hs.z()) > 1e-12;
+            su = ok ? hs.x() / hs.z() : 0.0;
+            sv = ok ? hs.y() / hs.z() : 0.0;
+          } else {
+            ok = cell_coords(m, pixel_to_normalized(cam, px, py), &su, &sv);
+          }
+          if (ok) ink = marker_ink(family, m, su, sv);
+          sum += ink >= 0 ? ink : background;
+        }
+      }
+      frame.at(x, y) = static_cast<Gray8>((sum + 8) / 16);
+    }
+  }
+}
+
+// ---- optics and sensor ---------------------------------------------------------------------------------------
+
+void gaussian_blur(ImageView<Gray8> frame, std::uint16_t* scratch, double sigma) noexcept {
+  const int radius = std::min(15, static_cast<int>(std::ceil(3.0 * sigma)));
+  int weights[31];
+  double total = 0.0;
+  double raw[31];
+  for (int k = -radius; k <= radius; ++k) total += raw[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
+  int sum = 0;
+  for (int k = 0; k < 2 * radius + 1; ++k) sum += weights[k] = static_cast<int>(std::lround(raw[k] / total * 4096.0));
+  weights[radius] += 4096 - sum;  // exact unit gain
+  const int w = frame.width(), h = frame.height();
+  // Horizontal: u8 -> u16 (scaled by 16 to keep 4 fractional bits). Tap-major loops vectorise.
+  std::int32_t acc[limits::kMaxFrameWidth + 32];
+  std::int32_t padded[limits::kMaxFrameWidth + 32];
+  for (int y = 0; y < h; ++y) {
+    const Gray8* in = frame.row(y);
+    for (int x = -radius; x < w + radius; ++x) padded[x + radius] = in[std::clamp(x, 0, w - 1)];
+    std::fill(acc, acc + w, 0);
+    for (int k = 0; k <= 2 * radius; ++k) {
+      const int wk = weights[k];
+      const std::int32_t* src = padded + k;
+      for (int x = 0; x < w; ++x) acc[x] += wk * src[x];
+    }
+    std::uint16_t* out = scratch + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) out[x] = static_cast<std::uint16_t>((acc[x] + 128) >> 8);
+  }
+  // Vertical: u16 -> u8.
+  for (int y = 0; y < h; ++y) {
+    std::fill(acc, acc + w, 0);
+    for (int k = -radius; k <= radius; ++k) {
+      const int wk = weights[k + radius];
+      const std::uint16_t* src = scratch + static_cast<std::ptrdiff_t>(std::clamp(y + k, 0, h - 1)) * w;
+      for (int x = 0; x < w; ++x) acc[x] += wk * src[x];
+    }
+    Gray8* out = frame.row(y);
+    for (int x = 0; x < w; ++x) out[x] = static_cast<Gray8>(std::min(255, (acc[x] + 32768) >> 16));
+  }
+}
+
+void motion_blur(ImageView<Gray8> frame, std::uint8_t* copy, double length, double angle) noexcept {
+  const int w = frame.width(), h = frame.height();
+  for (int y = 0; y < h; ++y) std::copy(frame.row(y), frame.row(y) + w, copy + static_cast<std::ptrdiff_t>(y) * w);
+  const int taps = std::max(2, static_cast<int>(std::lround(length)) + 1);
+  int dx[64], dy[64];
+  const int n = std::min(taps, 64);
+  for (int k = 0; k < n; ++k) {
+    const double s = (k / (n - 1.0) - 0.5) * length;
+    dx[k] = static_cast<int>(std::lround(s * std::cos(angle)));
+    dy[k] = static_cast<int>(std::lround(s * std::sin(angle)));
+  }
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      int acc = 0;
+      for (int k = 0; k < n; ++k) {
+        acc += copy[static_cast<std::ptrdiff_t>(std::clamp(y + dy[k], 0, h - 1)) * w + std::clamp(x + dx[k], 0, w - 1)];
+      }
+      frame.at(x, y) = static_cast<Gray8>((acc + n / 2) / n);
+    }
+  }
+}
+
+void gain_and_noise(ImageView<Gray8> frame, double gain, double sigma, Rng& rng) noexcept {
+  const NormalTable& table = normal_table();
+  std::uint8_t lut[256];
+  for (int v = 0; v < 256; ++v) lut[v] = clamp_u8(128.0 + gain * (v - 128.0));
+  const float s = static_cast<float>(sigma);
+  for (int y = 0; y < frame.height(); ++y) {
+    Gray8* row = frame.row(y);
+    int x = 0;
+    if (sigma <= 0.0) {
+      for (; x < frame.width(); ++x) row[x] = lut[row[x]];
+      continue;
+    }
+    while (x < frame.width()) {
+      std::uint64_t bits = rng.next();
+      for (int k = 0; k < 5 && x < frame.width(); ++k, ++x, bits >>= 12) {
+        const float v = static_cast<float>(lut[row[x]]) + s * table.values[bits & 4095U];
+        row[x] = static_cast<Gray8>(v < 0.0f ? 0 : (v > 255.0f ? 255 : static_cast<int>(v + 0.5f)));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspace, ImageView<Gray8> frame,
+                        SyntheticTruth* truth) noexcept {
+  if (frame.empty() || frame.width() != scene.camera.width || frame.height() != scene.camera.height) {
+    return {StatusCode::kInvalidArgument, "render_synthetic: frame size differs from the scene camera"};
+  }
+  if (frame.width() > limits::kMaxFrameWidth || frame.height() > limits::kMaxFrameHeight) {
+    return {StatusCode::kInvalidArgument, "render_synthetic: frame larger than the 1280x720 capacity"};
+  }
+  if (!scene.markers.empty() && scene.family == nullptr) {
+    return {StatusCode::kInvalidArgument, "render_synthetic: markers without a family"};
+  }
+  Rng rng{scene.seed * 0x2545F4914F6CDD1DULL + 17};
+  draw_texture(frame, rng);
+  draw_clutter(frame, std::clamp(scene.clutter_shapes, 0, static_cast<int>(limits::kMaxClutterShapes)), rng);
+  SyntheticTruth local;
+  SyntheticTruth& out = truth != nullptr ? *truth : local;
+  out.clear();
+  for (const SyntheticMarker& marker : scene.markers) {
+    MarkerTruth t;
+    if (marker.id >= 0 && marker.id < scene.family->code_count) draw_marker(scene, marker, frame, &t);
+    (void)out.push_back(t);
+  }
+  if (scene.occlusion > 0.0 && !out.empty() && out[0].in_frame) {
+    // An occluding bar over one side of the first marker, covering `occlusion` of its square.
+    MarkerTruth& t = out[0];
+    const double f = std::min(0.5, scene.occlusion);
+    const int side = rng.integer(0, 3);
+    const Eigen::Vector2d a = t.corners[side], b = t.corners[(side + 1) % 4];
+    const Eigen::Vector2d d = t.corners[(side + 3) % 4], c = t.corners[(side + 2) % 4];
+    const Eigen::Vector2d q[4] = {a + (a - d) * 0.3, b + (b - c) * 0.3, b + (c - b) * f, a + (d - a) * f};
+    fill_quad(frame, q, rng.integer(60, 200), 0, 0);
+    t.occluded = true;
+  }
+  if (scene.motion_blur_px > 0.5) motion_blur(frame, workspace.copy, scene.motion_blur_px, scene.motion_angle_rad);
+  if (scene.blur_sigma_px > 0.05) gaussian_blur(frame, workspace.scratch, scene.blur_sigma_px);
+  gain_and_noise(frame, scene.contrast_gain, scene.noise_sigma, rng);
+  return Status::ok();
+}
+
+Pose3 marker_pose_for_pixel(const CameraIntrinsics& camera, double u, double v, double side_px, double side_m,
+                            double roll, double tilt, double tilt_axis) noexcept {
+  const double z = camera.fx * side_m / side_px;
+  const Eigen::Vector3d t(z * (u - camera.cx) / camera.fx, z * (v - camera.cy) / camera.fy, z);
+  // Upright and facing the camera: marker x = camera x, marker y = camera -y, marker z = camera -z.
+  Eigen::Matrix3d facing;
+  facing << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  const Eigen::Matrix3d R_roll = Eigen::AngleAxisd(-roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d R_tilt =
+      Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(tilt_axis), std::sin(tilt_axis), 0.0)).toRotationMatrix();
+  return {R_tilt * facing * R_roll, t};
+}
+
+void make_scene(SceneSet set, const MarkerFamily& family, std::uint64_t seed, SyntheticScene* scene) noexcept {
+  Rng rng{seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(set) * 7919 + 1};
+  *scene = SyntheticScene{};
+  scene->family = &family;
+  scene->seed = rng.next();
+  const bool hard = set == SceneSet::kHard;
+  if (set == SceneSet::kEmpty) {
+    scene->clutter_shapes = 80;
+    scene->contrast_gain = rng.uniform(0.4, 1.0);
+    scene->blur_sigma_px = rng.uniform(0.0, 1.5);
+    scene->noise_sigma = rng.uniform(0.0, 8.0);
+    return;
+  }
+  scene->clutter_shapes = 40;
+  scene->contrast_gain = hard ? rng.uniform(0.25, 0.55) : 1.0;
+  scene->blur_sigma_px = hard ? rng.uniform(0.8, 2.0) : 0.5;
+  scene->noise_sigma = hard ? 8.0 : 2.0;
+  const int count = rng.integer(1, 4);
+  double placed[4][3];  // u, v, radius
+  int n_placed = 0;
+  for (int attempt = 0; attempt < 64 && n_placed < count; ++attempt) {
+    const double side_px = hard ? rng.uniform(18.0, 58.0) : rng.uniform(50.0, 200.0);
+    const double radius = side_px * 0.5 * 1.25 * 1.5;  // quiet zone + tilt/rotation slack
+    const double u = rng.uniform(radius + 4.0, scene->camera.width - radius - 4.0);
+    const double v = rng.uniform(radius + 4.0, scene->camera.height - radius - 4.0);
+    if (u <= radius || v <= radius) continue;
+    bool overlap = false;
+    for (int i = 0; i < n_placed; ++i) {
+      const double du = u - placed[i][0], dv = v - placed[i][1];
+      overlap = overlap || std::sqrt(du * du + dv * dv) < radius + placed[i][2];
+    }
+    if (overlap) continue;
+    placed[n_placed][0] = u, placed[n_placed][1] = v, placed[n_placed][2] = radius;
+    ++n_placed;
+    SyntheticMarker marker;
+    marker.id = rng.integer(0, family.code_count - 1);
+    marker.side_m = 0.05;
+    marker.T_cam_marker =
+        marker_pose_for_pixel(scene->camera, u, v, side_px, marker.side_m, rng.uniform(0.0, 2.0 * kPi),
+                              rng.uniform(0.0, 40.0 * kPi / 180.0), rng.uniform(0.0, 2.0 * kPi));
+    (void)scene->markers.push_back(marker);
+  }
+}
+
+}  // namespace arkin::vision

@@ -1,0 +1,81 @@
+// Synthetic camera frames with exact ground truth: markers at known 6-DOF poses seen through a pinhole camera
+// (base/camera.hpp, with its distortion when set) over textured clutter, then contrast gain, Gaussian blur,
+// optional motion blur, sensor noise and partial occlusion. Deterministic: the same scene and seed give the same
+// pixels on every platform (own integer RNG, no libm randomness).
+//
+// Marker frame (as cv::aruco / OpenCV IPPE_SQUARE): origin at the centre of the black square, x right, y up,
+// z out of the printed face toward the viewer; `side_m` is the black square's side. The printed marker has a
+// one-cell white quiet zone around the black square. Corners are the black square's, in pixels with pixel
+// centres at integer coordinates, ordered TL, TR, BR, BL of the upright marker.
+//
+// Real-time safe: render_synthetic never allocates (the workspace holds the scratch image).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "base/camera.hpp"
+#include "base/image_view.hpp"
+#include "base/pose.hpp"
+#include "base/static_vector.hpp"
+#include "base/status.hpp"
+#include "vision/families.hpp"
+#include "vision/limits.hpp"
+
+namespace arkin::vision {
+
+struct SyntheticMarker {
+  int id = 0;
+  double side_m = 0.05;
+  Pose3 T_cam_marker;
+  std::uint64_t flipped_bits = 0;  // payload cells printed inverted (families.hpp bit layout): bit-error tests
+};
+
+struct SyntheticScene {
+  CameraIntrinsics camera;  // the frame is camera.width x camera.height
+  const MarkerFamily* family = nullptr;
+  StaticVector<SyntheticMarker, limits::kMaxSyntheticMarkers> markers;
+  int clutter_shapes = 40;        // random rectangles, quads, discs, bars and checker patches behind the markers
+  double contrast_gain = 1.0;     // scales every grey level about 128 (1 = full contrast, 0.25 = dim)
+  double blur_sigma_px = 0.0;     // Gaussian optical blur, pixels (0 = none)
+  double motion_blur_px = 0.0;    // length of a linear motion blur, pixels (0 = none)
+  double motion_angle_rad = 0.0;  // direction of the motion blur in the image
+  double noise_sigma = 0.0;       // additive Gaussian sensor noise, grey levels
+  double occlusion = 0.0;         // fraction (0..0.5) of the first marker's square hidden by an occluder bar
+  std::uint64_t seed = 1;         // clutter, noise and occluder are drawn from this seed
+};
+
+struct MarkerTruth {
+  int id = 0;
+  std::array<Eigen::Vector2d, 4> corners{};  // TL, TR, BR, BL, pixels (with the camera's distortion)
+  Pose3 T_cam_marker;
+  double side_px = 0.0;   // mean projected side of the black square, pixels
+  bool in_frame = false;  // the whole quiet zone lies inside the frame
+  bool occluded = false;
+};
+
+using SyntheticTruth = StaticVector<MarkerTruth, limits::kMaxSyntheticMarkers>;
+
+struct SyntheticWorkspace {
+  std::uint16_t scratch[limits::kMaxFramePixels];  // blur intermediate
+  std::uint8_t copy[limits::kMaxFramePixels];      // motion blur source
+};
+
+// Renders `scene` into `frame` (must be camera.width x camera.height, at most the frame capacity).
+// `truth` (optional) receives one entry per scene marker.
+Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspace, ImageView<Gray8> frame,
+                        SyntheticTruth* truth) noexcept;
+
+// The benchmark / test sets of issue 4 (640 x 480, fx = fy = 600):
+//   kEasy:  1-4 markers, black-square side 50-200 px, tilt <= 40 deg, full contrast, blur sigma 0.5, noise 2.
+//   kHard:  1-4 markers, side 18-58 px, tilt <= 40 deg, gain 0.25-0.55, blur sigma 0.8-2.0, noise sigma 8.
+//   kEmpty: clutter only (80 shapes), gain 0.4-1.0, blur 0-1.5, noise 0-8.
+enum class SceneSet { kEasy, kHard, kEmpty };
+void make_scene(SceneSet set, const MarkerFamily& family, std::uint64_t seed, SyntheticScene* scene) noexcept;
+
+// Pose of a marker whose centre appears at pixel (u, v), with in-plane rotation `roll` (rad, clockwise in the image)
+// and `tilt` (rad) about the image-plane axis at angle `tilt_axis`, at the depth that makes the side ~side_px.
+Pose3 marker_pose_for_pixel(const CameraIntrinsics& camera, double u, double v, double side_px, double side_m,
+                            double roll, double tilt, double tilt_axis) noexcept;
+
+}  // namespace arkin::vision

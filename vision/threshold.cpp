@@ -1,0 +1,131 @@
+#include "vision/threshold.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace arkin::vision {
+namespace {
+
+// [1 2 1] x [1 2 1] / 16 with clamped borders. Pointers are restrict so GCC vectorises the row loops.
+void smooth_121(ImageView<const Gray8> frame, std::uint16_t* __restrict rows, std::uint8_t* __restrict out) noexcept {
+  const int w = frame.width(), h = frame.height();
+  for (int y = 0; y < h; ++y) {
+    const Gray8* __restrict in = frame.row(y);
+    std::uint16_t* __restrict r = rows + static_cast<std::ptrdiff_t>(y) * w;
+    r[0] = static_cast<std::uint16_t>(3 * in[0] + in[1]);
+    for (int x = 1; x < w - 1; ++x) r[x] = static_cast<std::uint16_t>(in[x - 1] + 2 * in[x] + in[x + 1]);
+    r[w - 1] = static_cast<std::uint16_t>(in[w - 2] + 3 * in[w - 1]);
+  }
+  for (int y = 0; y < h; ++y) {
+    const std::uint16_t* __restrict a = rows + static_cast<std::ptrdiff_t>(y > 0 ? y - 1 : 0) * w;
+    const std::uint16_t* __restrict b = rows + static_cast<std::ptrdiff_t>(y) * w;
+    const std::uint16_t* __restrict c = rows + static_cast<std::ptrdiff_t>(y < h - 1 ? y + 1 : h - 1) * w;
+    std::uint8_t* __restrict o = out + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint8_t>((a[x] + 2 * b[x] + c[x] + 8) >> 4);
+  }
+}
+
+void column_extremes(const std::uint8_t* __restrict row, std::uint8_t* __restrict mn, std::uint8_t* __restrict mx,
+                     int w) noexcept {
+  for (int x = 0; x < w; ++x) {
+    mn[x] = std::min(mn[x], row[x]);
+    mx[x] = std::max(mx[x], row[x]);
+  }
+}
+
+void binarize_row(const std::uint8_t* __restrict in, const std::uint8_t* __restrict thr, std::uint8_t* __restrict out,
+                  int w) noexcept {
+  for (int x = 0; x < w; ++x) out[x] = static_cast<std::uint8_t>(in[x] < thr[x]);
+}
+
+}  // namespace
+
+void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, ImageView<const Gray8> frame,
+                        WorkCounter& work) noexcept {
+  const int w = frame.width(), h = frame.height(), t = params.tile_size_px;
+  const int tw = (w + t - 1) / t, th = (h + t - 1) / t;
+  ImageView<const Gray8> src = frame;
+  if (params.smooth_before_threshold) {
+    smooth_121(frame, ws.smooth_rows, ws.smoothed);
+    src = ImageView<const Gray8>(ws.smoothed, w, h, w);
+  }
+
+  // Per-tile extremes: rows folded into per-column min/max, then columns into tiles.
+  for (int ty = 0; ty < th; ++ty) {
+    const int y0 = ty * t, y1 = std::min(h, y0 + t);
+    std::uint8_t col_min[limits::kMaxFrameWidth], col_max[limits::kMaxFrameWidth];
+    std::memcpy(col_min, src.row(y0), static_cast<std::size_t>(w));
+    std::memcpy(col_max, src.row(y0), static_cast<std::size_t>(w));
+    for (int y = y0 + 1; y < y1; ++y) column_extremes(src.row(y), col_min, col_max, w);
+    std::uint8_t* __restrict tmin = ws.tile_min + ty * tw;
+    std::uint8_t* __restrict tmax = ws.tile_max + ty * tw;
+    int tx = 0;
+    if (t == 4) {
+      // Fixed trip count: GCC unrolls this and keeps it in registers.
+      for (; tx < w / 4; ++tx) {
+        const std::uint8_t* a = col_min + 4 * tx;
+        const std::uint8_t* b = col_max + 4 * tx;
+        tmin[tx] = std::min(std::min(a[0], a[1]), std::min(a[2], a[3]));
+        tmax[tx] = std::max(std::max(b[0], b[1]), std::max(b[2], b[3]));
+      }
+    }
+    for (; tx < tw; ++tx) {
+      const int x0 = tx * t, x1 = std::min(w, x0 + t);
+      std::uint8_t mn = col_min[x0], mx = col_max[x0];
+      for (int x = x0 + 1; x < x1; ++x) {
+        mn = std::min(mn, col_min[x]);
+        mx = std::max(mx, col_max[x]);
+      }
+      tmin[tx] = mn;
+      tmax[tx] = mx;
+    }
+  }
+  // 3x3 dilation of the extremes (separable): a dark square's border tile then sees the white around it.
+  for (int ty = 0; ty < th; ++ty) {
+    const std::uint8_t* tmin = ws.tile_min + ty * tw;
+    const std::uint8_t* tmax = ws.tile_max + ty * tw;
+    std::uint8_t* smin = ws.scratch_min + ty * tw;
+    std::uint8_t* smax = ws.scratch_max + ty * tw;
+    for (int tx = 0; tx < tw; ++tx) {
+      const int a = tx > 0 ? tx - 1 : 0, b = tx < tw - 1 ? tx + 1 : tw - 1;
+      smin[tx] = std::min(std::min(tmin[a], tmin[tx]), tmin[b]);
+      smax[tx] = std::max(std::max(tmax[a], tmax[tx]), tmax[b]);
+    }
+  }
+  const int min_contrast = params.min_contrast;
+  for (int ty = 0; ty < th; ++ty) {
+    const std::uint8_t* r0 = ws.scratch_min + (ty > 0 ? ty - 1 : 0) * tw;
+    const std::uint8_t* r1 = ws.scratch_min + ty * tw;
+    const std::uint8_t* r2 = ws.scratch_min + (ty < th - 1 ? ty + 1 : th - 1) * tw;
+    const std::uint8_t* q0 = ws.scratch_max + (ty > 0 ? ty - 1 : 0) * tw;
+    const std::uint8_t* q1 = ws.scratch_max + ty * tw;
+    const std::uint8_t* q2 = ws.scratch_max + (ty < th - 1 ? ty + 1 : th - 1) * tw;
+    std::uint8_t* out = ws.tile_threshold + ty * tw;
+    for (int tx = 0; tx < tw; ++tx) {
+      const int mn = std::min(std::min(r0[tx], r1[tx]), r2[tx]);
+      const int mx = std::max(std::max(q0[tx], q1[tx]), q2[tx]);
+      // Threshold 0 makes nothing dark: "pixel < 0" never holds.
+      out[tx] = mx - mn < min_contrast ? 0 : static_cast<std::uint8_t>((mn + mx + 1) / 2);
+    }
+  }
+  // Binarise. The clear frame around the mask lets contour tracing skip bounds checks.
+  const int stride = w + 2;
+  std::memset(ws.dark, 0, static_cast<std::size_t>(stride));
+  std::memset(ws.dark + static_cast<std::ptrdiff_t>(h + 1) * stride, 0, static_cast<std::size_t>(stride));
+  for (int y = 0; y < h; ++y) {
+    if (y % t == 0) {
+      const std::uint8_t* thr = ws.tile_threshold + (y / t) * tw;
+      for (int tx = 0; tx < tw; ++tx) {
+        const int x0 = tx * t, x1 = std::min(w, x0 + t);
+        std::memset(ws.row_threshold + x0, thr[tx], static_cast<std::size_t>(x1 - x0));
+      }
+    }
+    std::uint8_t* out = ws.dark + static_cast<std::ptrdiff_t>(y + 1) * stride;
+    out[0] = 0;
+    out[w + 1] = 0;
+    binarize_row(src.row(y), ws.row_threshold, out + 1, w);
+  }
+  work.pixels_visited += static_cast<std::int64_t>(w) * h;
+}
+
+}  // namespace arkin::vision
