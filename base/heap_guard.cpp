@@ -43,10 +43,18 @@ void arm() noexcept {
   tls_state.count = 0;
   tls_state.armed = true;
 }
-void disarm() noexcept { tls_state.armed = false; }
-bool armed() noexcept { return tls_state.armed; }
-std::uint64_t thread_allocations() noexcept { return tls_state.count; }
-std::uint64_t total_allocations() noexcept { return g_total.load(std::memory_order_relaxed); }
+void disarm() noexcept {
+  tls_state.armed = false;
+}
+bool armed() noexcept {
+  return tls_state.armed;
+}
+std::uint64_t thread_allocations() noexcept {
+  return tls_state.count;
+}
+std::uint64_t total_allocations() noexcept {
+  return g_total.load(std::memory_order_relaxed);
+}
 
 bool active() noexcept {
   const std::uint64_t before = g_seen.load(std::memory_order_relaxed);
@@ -96,7 +104,9 @@ void* realloc(void* ptr, std::size_t size) {
   arkin::heap_guard::on_allocation();
   return __libc_realloc(ptr, size);
 }
-void free(void* ptr) { __libc_free(ptr); }
+void free(void* ptr) {
+  __libc_free(ptr);
+}
 void* memalign(std::size_t alignment, std::size_t size) {
   arkin::heap_guard::on_allocation();
   return __libc_memalign(alignment, size);
@@ -143,8 +153,8 @@ void* allocate_or_throw(std::size_t size) {
 }
 void* allocate_aligned_or_throw(std::size_t size, std::align_val_t alignment) {
   void* ptr = nullptr;
-  const std::size_t align = static_cast<std::size_t>(alignment) < sizeof(void*) ? sizeof(void*)
-                                                                                : static_cast<std::size_t>(alignment);
+  const std::size_t align =
+      static_cast<std::size_t>(alignment) < sizeof(void*) ? sizeof(void*) : static_cast<std::size_t>(alignment);
   if (posix_memalign(&ptr, align, size == 0 ? 1 : size) != 0) {
     throw std::bad_alloc();
   }
@@ -152,21 +162,47 @@ void* allocate_aligned_or_throw(std::size_t size, std::align_val_t alignment) {
 }
 }  // namespace
 
-void* operator new(std::size_t size) { return allocate_or_throw(size); }
-void* operator new[](std::size_t size) { return allocate_or_throw(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept { return malloc(size == 0 ? 1 : size); }
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept { return malloc(size == 0 ? 1 : size); }
-void* operator new(std::size_t size, std::align_val_t alignment) { return allocate_aligned_or_throw(size, alignment); }
+void* operator new(std::size_t size) {
+  return allocate_or_throw(size);
+}
+void* operator new[](std::size_t size) {
+  return allocate_or_throw(size);
+}
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  return malloc(size == 0 ? 1 : size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  return malloc(size == 0 ? 1 : size);
+}
+void* operator new(std::size_t size, std::align_val_t alignment) {
+  return allocate_aligned_or_throw(size, alignment);
+}
 void* operator new[](std::size_t size, std::align_val_t alignment) {
   return allocate_aligned_or_throw(size, alignment);
 }
-void operator delete(void* ptr) noexcept { free(ptr); }
-void operator delete[](void* ptr) noexcept { free(ptr); }
-void operator delete(void* ptr, std::size_t) noexcept { free(ptr); }
-void operator delete[](void* ptr, std::size_t) noexcept { free(ptr); }
-void operator delete(void* ptr, std::align_val_t) noexcept { free(ptr); }
-void operator delete[](void* ptr, std::align_val_t) noexcept { free(ptr); }
-void operator delete(void* ptr, std::size_t, std::align_val_t) noexcept { free(ptr); }
-void operator delete[](void* ptr, std::size_t, std::align_val_t) noexcept { free(ptr); }
+void operator delete(void* ptr) noexcept {
+  free(ptr);
+}
+void operator delete[](void* ptr) noexcept {
+  free(ptr);
+}
+void operator delete(void* ptr, std::size_t) noexcept {
+  free(ptr);
+}
+void operator delete[](void* ptr, std::size_t) noexcept {
+  free(ptr);
+}
+void operator delete(void* ptr, std::align_val_t) noexcept {
+  free(ptr);
+}
+void operator delete[](void* ptr, std::align_val_t) noexcept {
+  free(ptr);
+}
+void operator delete(void* ptr, std::size_t, std::align_val_t) noexcept {
+  free(ptr);
+}
+void operator delete[](void* ptr, std::size_t, std::align_val_t) noexcept {
+  free(ptr);
+}
 
 #endif

@@ -38,9 +38,7 @@ class ImageView {
   [[nodiscard]] Pixel* data() const noexcept { return data_; }
   [[nodiscard]] Pixel* row(int y) const noexcept { return data_ + static_cast<std::ptrdiff_t>(y) * stride_; }
   [[nodiscard]] Pixel& at(int x, int y) const noexcept { return row(y)[x]; }
-  [[nodiscard]] bool contains(int x, int y) const noexcept {
-    return x >= 0 && y >= 0 && x < width_ && y < height_;
-  }
+  [[nodiscard]] bool contains(int x, int y) const noexcept { return x >= 0 && y >= 0 && x < width_ && y < height_; }
 
   // A rectangular window of this view (the caller keeps it inside the image).
   [[nodiscard]] ImageView sub(int x, int y, int width, int height) const noexcept {

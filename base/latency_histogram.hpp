@@ -13,10 +13,10 @@ namespace arkin {
 
 class LatencyHistogram {
  public:
-  static constexpr int kLinearBits = 6;   // 0..63 ns exact
-  static constexpr int kSubBinBits = 5;   // 32 bins per octave
+  static constexpr int kLinearBits = 6;  // 0..63 ns exact
+  static constexpr int kSubBinBits = 5;  // 32 bins per octave
   static constexpr int kSubBins = 1 << kSubBinBits;
-  static constexpr int kMaxBits = 40;     // 2^40 ns = 18 min; beyond: the last bin
+  static constexpr int kMaxBits = 40;  // 2^40 ns = 18 min; beyond: the last bin
   static constexpr int kBins = (1 << kLinearBits) + (kMaxBits - kLinearBits) * kSubBins;
 
   void record(std::int64_t ns) noexcept {

@@ -43,7 +43,9 @@ inline double rotation_angle_between(const Eigen::Matrix3d& a, const Eigen::Matr
 }
 
 // Distance (m) between the origins of two poses.
-inline double translation_distance(const Pose3& a, const Pose3& b) noexcept { return (a.t - b.t).norm(); }
+inline double translation_distance(const Pose3& a, const Pose3& b) noexcept {
+  return (a.t - b.t).norm();
+}
 
 // Re-orthonormalises R (after many compositions) through the quaternion.
 inline Pose3 orthonormalized(const Pose3& pose) noexcept {

@@ -10,15 +10,15 @@ namespace arkin {
 
 enum class StatusCode : std::uint8_t {
   kOk = 0,
-  kInvalidArgument,    // input outside the documented domain (NaN, wrong size, bad value)
-  kCapacityExceeded,   // a fixed cap was hit; results so far are kept
-  kNotFound,           // nothing to report (no marker, no solution)
-  kOutOfRange,         // target outside the reachable / allowed set
-  kTimeout,            // a deadline or watchdog expired
-  kIoError,            // the OS said no (socket, file, device)
-  kParseError,         // malformed input file
-  kFault,              // a device or peer reported a fault
-  kUnavailable,        // resource not present here (no CAN support, no display)
+  kInvalidArgument,   // input outside the documented domain (NaN, wrong size, bad value)
+  kCapacityExceeded,  // a fixed cap was hit; results so far are kept
+  kNotFound,          // nothing to report (no marker, no solution)
+  kOutOfRange,        // target outside the reachable / allowed set
+  kTimeout,           // a deadline or watchdog expired
+  kIoError,           // the OS said no (socket, file, device)
+  kParseError,        // malformed input file
+  kFault,             // a device or peer reported a fault
+  kUnavailable,       // resource not present here (no CAN support, no display)
 };
 
 const char* to_string(StatusCode code) noexcept;
@@ -50,8 +50,8 @@ class [[nodiscard]] Expected {
     ::new (static_cast<void*>(&storage_.value)) T(std::move(value));
   }
   Expected(Status status) noexcept : has_value_(false) {  // NOLINT(google-explicit-constructor)
-    storage_.status = status.is_ok() ? Status(StatusCode::kInvalidArgument, "Expected built from an ok Status")
-                                     : status;
+    storage_.status =
+        status.is_ok() ? Status(StatusCode::kInvalidArgument, "Expected built from an ok Status") : status;
   }
   Expected(const Expected& other) noexcept(std::is_nothrow_copy_constructible_v<T>) : has_value_(other.has_value_) {
     if (has_value_) {

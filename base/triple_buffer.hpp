@@ -16,8 +16,8 @@ class TripleBuffer {
 
   // Writer side: makes write_slot() the latest value and takes a fresh slot to fill.
   void publish() noexcept {
-    const std::uint8_t previous = middle_.exchange(static_cast<std::uint8_t>(write_ | kFreshBit),
-                                                   std::memory_order_acq_rel);
+    const std::uint8_t previous =
+        middle_.exchange(static_cast<std::uint8_t>(write_ | kFreshBit), std::memory_order_acq_rel);
     write_ = previous & kIndexMask;
   }
 
@@ -39,8 +39,8 @@ class TripleBuffer {
   static constexpr std::uint8_t kFreshBit = 0x4;
 
   T slots_[3]{};
-  std::uint8_t write_ = 0;             // owned by the writer
-  std::uint8_t read_ = 1;              // owned by the reader
+  std::uint8_t write_ = 0;               // owned by the writer
+  std::uint8_t read_ = 1;                // owned by the reader
   std::atomic<std::uint8_t> middle_{2};  // the slot in between, plus "fresh" flag
 };
 

@@ -27,9 +27,9 @@ Pose3 demo_camera_from_table() noexcept {
   const double elevation = 50.0 * kPi / 180.0;
   const Eigen::Vector3d look_at(0.15, 0.0, 0.15);
   const Eigen::Vector3d eye = look_at + Eigen::Vector3d(-std::cos(elevation), -0.25, std::sin(elevation)).normalized();
-  const Eigen::Vector3d forward = (look_at - eye).normalized();        // camera z
+  const Eigen::Vector3d forward = (look_at - eye).normalized();                        // camera z
   const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();  // camera x
-  const Eigen::Vector3d down = forward.cross(right);                  // camera y
+  const Eigen::Vector3d down = forward.cross(right);                                   // camera y
   Pose3 T_table_cam;
   T_table_cam.R.col(0) = right;
   T_table_cam.R.col(1) = down;
@@ -52,7 +52,8 @@ ScriptedFrame demo_script(double t_seconds, double reach_m) noexcept {
   if (t < 6.0 || t >= 19.0) {
     const double a = 2.0 * kPi * t / 6.0;
     frame.phase = "circle";
-    p = Eigen::Vector3d(r * std::cos(a) * 0.6 + 0.3 * reach_m, r * std::sin(a) * 0.6, h + 0.1 * reach_m * std::sin(2 * a));
+    p = Eigen::Vector3d(r * std::cos(a) * 0.6 + 0.3 * reach_m, r * std::sin(a) * 0.6,
+                        h + 0.1 * reach_m * std::sin(2 * a));
   } else if (t < 9.0) {
     const double a = 2.0 * kPi * (t - 6.0) / 3.0;
     frame.phase = "figure-eight";

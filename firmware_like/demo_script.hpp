@@ -18,9 +18,9 @@
 namespace arkin::demo {
 
 struct ScriptedFrame {
-  Pose3 T_cam_marker0;   // the robot base marker on the table
-  Pose3 T_cam_marker1;   // the hand-held target marker
-  Pose3 T_base_target;   // ground truth: the commanded tool pose in the base frame
+  Pose3 T_cam_marker0;  // the robot base marker on the table
+  Pose3 T_cam_marker1;  // the hand-held target marker
+  Pose3 T_base_target;  // ground truth: the commanded tool pose in the base frame
   bool marker0_visible = true;
   bool marker1_visible = true;
   bool target_reachable = true;  // by construction of the script (reach given below)

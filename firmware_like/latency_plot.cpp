@@ -1,11 +1,10 @@
 #include "firmware_like/latency_plot.hpp"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace arkin::telemetry {
 namespace {
@@ -79,8 +78,7 @@ bool write_latency_plot(const std::string& path, const std::vector<const StageCo
     }
     const std::string marks = "p50 " + format_us(static_cast<double>(h.percentile(0.5))) + "   p99 " +
                               format_us(static_cast<double>(h.percentile(0.99))) + "   max " +
-                              format_us(static_cast<double>(h.max())) + "   overruns " +
-                              std::to_string(stage.overruns);
+                              format_us(static_cast<double>(h.max())) + "   overruns " + std::to_string(stage.overruns);
     cv::putText(image, marks, {kLeft, base + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, text, 1, cv::LINE_AA);
   }
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();

@@ -1,7 +1,6 @@
 // arkin: the augmented-reality multibody animation loop and its tools. Subcommands register themselves
 // (firmware_like/commands/); this file only builds the command line and dispatches.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <memory>
 

@@ -22,7 +22,8 @@ std::string resolve(const std::string& base_folder, const std::string& path) {
 // { translation = [x, y, z], rpy_deg = [roll, pitch, yaw] } or { translation, quaternion = [w, x, y, z] }.
 Pose3 read_pose(const Reader& table) {
   table.reject_unknown_keys({"translation", "rpy_deg", "quaternion"});
-  const std::vector<double> t = table.has("translation") ? table.numbers("translation", 3) : std::vector<double>{0, 0, 0};
+  const std::vector<double> t =
+      table.has("translation") ? table.numbers("translation", 3) : std::vector<double>{0, 0, 0};
   Pose3 pose = Pose3::translation(Eigen::Vector3d(t[0], t[1], t[2]));
   if (table.has("rpy_deg") && table.has("quaternion")) {
     table.error("quaternion", "give either rpy_deg or quaternion, not both");
@@ -47,16 +48,20 @@ Pose3 read_pose(const Reader& table) {
   return pose;
 }
 
-std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
-std::int64_t micros_to_ns(double us) { return static_cast<std::int64_t>(std::llround(us * 1e3)); }
+std::int64_t seconds_to_ns(double s) {
+  return static_cast<std::int64_t>(std::llround(s * 1e9));
+}
+std::int64_t micros_to_ns(double us) {
+  return static_cast<std::int64_t>(std::llround(us * 1e3));
+}
 
 Scene read_scene(const Reader& root, const std::string& base_folder) {
   Scene scene;
   scene.file = root.file();
   root.reject_unknown_keys(
       {"mode", "camera", "markers", "frames", "robot", "replay", "obstacles", "tracking", "can", "budgets", "outputs"});
-  scene.mode = root.one_of_or("mode", {"interactive", "replay"}, "interactive") == "replay" ? Mode::kReplay
-                                                                                               : Mode::kInteractive;
+  scene.mode =
+      root.one_of_or("mode", {"interactive", "replay"}, "interactive") == "replay" ? Mode::kReplay : Mode::kInteractive;
 
   if (auto camera = root.optional_table("camera")) {
     camera->reject_unknown_keys({"source", "calibration", "width", "height", "fps", "horizontal_fov_deg"});
@@ -106,7 +111,8 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
     }
   }
   if (scene.mode == Mode::kInteractive && !scene.markers.empty() &&
-      (scene.marker_with_role(MarkerRole::kBase) == nullptr || scene.marker_with_role(MarkerRole::kSensor) == nullptr)) {
+      (scene.marker_with_role(MarkerRole::kBase) == nullptr ||
+       scene.marker_with_role(MarkerRole::kSensor) == nullptr)) {
     root.error("markers", "interactive mode needs one marker with role \"base\" and one with role \"sensor\"");
   }
 
@@ -141,8 +147,8 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
     o.reject_unknown_keys({"name", "shape", "pose", "size", "radius", "height"});
     Obstacle obstacle;
     obstacle.name = o.string_or("name", "obstacle");
-    obstacle.shape = o.one_of("shape", {"box", "cylinder"}) == "cylinder" ? ObstacleShape::kCylinder
-                                                                           : ObstacleShape::kBox;
+    obstacle.shape =
+        o.one_of("shape", {"box", "cylinder"}) == "cylinder" ? ObstacleShape::kCylinder : ObstacleShape::kBox;
     obstacle.T_base_obstacle = o.has("pose") ? read_pose(o.table("pose")) : Pose3::identity();
     if (obstacle.shape == ObstacleShape::kBox) {
       const std::vector<double> size = o.numbers("size", 3);
@@ -226,7 +232,9 @@ const CommunicationFrame* Scene::frame_named(const std::string& name) const {
   return nullptr;
 }
 
-const char* to_string(Mode mode) noexcept { return mode == Mode::kReplay ? "replay" : "interactive"; }
+const char* to_string(Mode mode) noexcept {
+  return mode == Mode::kReplay ? "replay" : "interactive";
+}
 const char* to_string(MarkerRole role) noexcept {
   switch (role) {
     case MarkerRole::kBase: return "base";

@@ -45,14 +45,14 @@ struct CommunicationFrame {
 struct Obstacle {
   std::string name;
   ObstacleShape shape = ObstacleShape::kBox;
-  Pose3 T_base_obstacle;            // relative to the robot base (marker 0's communication frame)
-  Eigen::Vector3d size{0, 0, 0};    // box: full extents x, y, z; cylinder: radius, radius, height (along z)
+  Pose3 T_base_obstacle;          // relative to the robot base (marker 0's communication frame)
+  Eigen::Vector3d size{0, 0, 0};  // box: full extents x, y, z; cylinder: radius, radius, height (along z)
 };
 
 struct Tracking {
-  double max_hand_speed_mps = 2.0;       // marker 1 moving faster than this is a jump: rejected
-  double max_hand_rate_dps = 720.0;      // ... or turning faster than this
-  double base_hold_s = 1.0;              // marker 0 lost: keep its last pose this long, then invalid
+  double max_hand_speed_mps = 2.0;   // marker 1 moving faster than this is a jump: rejected
+  double max_hand_rate_dps = 720.0;  // ... or turning faster than this
+  double base_hold_s = 1.0;          // marker 0 lost: keep its last pose this long, then invalid
 };
 
 struct Can {

@@ -9,10 +9,10 @@
 namespace arkin::hal::limits {
 
 inline constexpr std::size_t kMaxNodes = arkin::limits::kMaxCanNodes;  // drives on one bus (one per joint)
-inline constexpr std::size_t kRxQueue = arkin::limits::kCanRxQueue;     // frames buffered per receiver
-inline constexpr std::size_t kMaxFilters = 64;                          // CAN_RAW_FILTER entries
-inline constexpr std::size_t kMaxLoopbackEndpoints = 4;                 // transports on one in-process bus
-inline constexpr int kSendRetries = 4;        // immediate re-tries of a send the kernel refused (no sleeps)
+inline constexpr std::size_t kRxQueue = arkin::limits::kCanRxQueue;    // frames buffered per receiver
+inline constexpr std::size_t kMaxFilters = 64;                         // CAN_RAW_FILTER entries
+inline constexpr std::size_t kMaxLoopbackEndpoints = 4;                // transports on one in-process bus
+inline constexpr int kSendRetries = 4;              // immediate re-tries of a send the kernel refused (no sleeps)
 inline constexpr std::size_t kDrainPerCycle = 256;  // frames a cycle reads at most (bounded drain)
 inline constexpr std::size_t kMaxOdEntries = 64;    // object dictionary entries of one virtual drive
 

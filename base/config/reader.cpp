@@ -45,9 +45,12 @@ std::string describe(const toml::node& node) {
 Reader::Reader(const std::shared_ptr<const toml::table>& root, std::string file, std::shared_ptr<Errors> errors)
     : Reader(root, root.get(), std::move(file), "", std::move(errors)) {}
 
-Reader::Reader(std::shared_ptr<const toml::table> root, const toml::table* table, std::string file,
-               std::string prefix, std::shared_ptr<Errors> errors)
-    : root_(std::move(root)), table_(table), file_(std::move(file)), prefix_(std::move(prefix)),
+Reader::Reader(std::shared_ptr<const toml::table> root, const toml::table* table, std::string file, std::string prefix,
+               std::shared_ptr<Errors> errors)
+    : root_(std::move(root)),
+      table_(table),
+      file_(std::move(file)),
+      prefix_(std::move(prefix)),
       errors_(std::move(errors)) {}
 
 std::string Reader::path_of(std::string_view key) const {
@@ -78,7 +81,9 @@ const toml::node* Reader::find(std::string_view key) const {
   return table_ == nullptr ? nullptr : table_->get(key);
 }
 
-bool Reader::has(std::string_view key) const { return find(key) != nullptr; }
+bool Reader::has(std::string_view key) const {
+  return find(key) != nullptr;
+}
 
 void Reader::type_error(std::string_view key, std::string_view expected, const toml::node& got) const {
   error(key, "expected " + std::string(expected) + ", got " + describe(got));
@@ -236,8 +241,8 @@ std::string Reader::one_of(std::string_view key, std::initializer_list<std::stri
 }
 
 std::vector<double> Reader::numbers(std::string_view key, std::size_t count) const {
-  const std::string expected = count == 0 ? std::string("an array of numbers")
-                                          : "an array of " + std::to_string(count) + " numbers";
+  const std::string expected =
+      count == 0 ? std::string("an array of numbers") : "an array of " + std::to_string(count) + " numbers";
   const toml::node* node = find(key);
   if (node == nullptr) {
     missing(key, expected);
@@ -288,7 +293,9 @@ std::vector<std::string> Reader::strings(std::string_view key) const {
   return out;
 }
 
-double Reader::number_or(std::string_view key, double fallback) const { return has(key) ? number(key) : fallback; }
+double Reader::number_or(std::string_view key, double fallback) const {
+  return has(key) ? number(key) : fallback;
+}
 double Reader::number_in_or(std::string_view key, double min, double max, double fallback) const {
   return has(key) ? number_in(key, min, max) : fallback;
 }
@@ -299,7 +306,9 @@ std::int64_t Reader::integer_in_or(std::string_view key, std::int64_t min, std::
                                    std::int64_t fallback) const {
   return has(key) ? integer_in(key, min, max) : fallback;
 }
-bool Reader::boolean_or(std::string_view key, bool fallback) const { return has(key) ? boolean(key) : fallback; }
+bool Reader::boolean_or(std::string_view key, bool fallback) const {
+  return has(key) ? boolean(key) : fallback;
+}
 std::string Reader::string_or(std::string_view key, std::string fallback) const {
   return has(key) ? string(key) : std::move(fallback);
 }
@@ -340,8 +349,8 @@ std::vector<Reader> Reader::tables(std::string_view key) const {
     return out;
   }
   for (std::size_t i = 0; i < array->size(); ++i) {
-    out.push_back(Reader(root_, array->get(i)->as_table(), file_,
-                         path_of(key) + "[" + std::to_string(i) + "]", errors_));
+    out.push_back(
+        Reader(root_, array->get(i)->as_table(), file_, path_of(key) + "[" + std::to_string(i) + "]", errors_));
   }
   return out;
 }

@@ -6,9 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <ctime>
 #include <memory>
+#include <vector>
 
 #include "hal/can/loopback_bus.hpp"
 #include "hal/master/bring_up.hpp"

@@ -3,7 +3,6 @@
 // then report frames, SYNC period statistics, lost TPDOs, ENOBUFS and the final tracking error.
 // `--can loopback` runs against an in-process virtual arm (no SocketCAN needed).
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -146,7 +145,8 @@ arkin::cli::Action setup(CLI::App& app) {
   app.add_option("--period-us", o->period_us, "SYNC period in microseconds")->check(CLI::Range(250, 100000));
   app.add_option("--report", o->report, "write the report as JSON to this file");
   app.add_option("--model", o->model, "virtual arm model with --can loopback: default or sluggish");
-  app.add_option("--rt-priority", o->priority, "SCHED_FIFO priority of the cycle thread (0: no SCHED_FIFO, no mlockall)")
+  app.add_option("--rt-priority", o->priority,
+                 "SCHED_FIFO priority of the cycle thread (0: no SCHED_FIFO, no mlockall)")
       ->check(CLI::Range(0, 99));
   app.add_option("--cpu", o->cpu, "pin the cycle thread to this CPU");
   app.add_option("--heartbeat-timeout-ms", o->heartbeat_timeout_ms,
@@ -156,7 +156,7 @@ arkin::cli::Action setup(CLI::App& app) {
   return [o] { return run(*o); };
 }
 
-const bool registered = arkin::cli::register_command(
-    {"can-stream", "bring up CiA 402 drives and stream joint targets over CAN", setup});
+const bool registered =
+    arkin::cli::register_command({"can-stream", "bring up CiA 402 drives and stream joint targets over CAN", setup});
 
 }  // namespace

@@ -1,10 +1,10 @@
 // `arkin version`: the version and what this build contains, for bug reports.
-#include <CLI/CLI.hpp>
+#include "firmware_like/version.hpp"
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 
 #include "firmware_like/command_registry.hpp"
-#include "firmware_like/version.hpp"
 
 namespace {
 

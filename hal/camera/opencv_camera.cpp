@@ -1,11 +1,10 @@
 #include "hal/camera/opencv_camera.hpp"
 
+#include <cstring>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-
-#include <cstring>
-#include <filesystem>
 
 #include "base/clock.hpp"
 

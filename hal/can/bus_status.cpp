@@ -1,7 +1,7 @@
+#include "hal/can/bus_status.hpp"
+
 #include <linux/can.h>
 #include <linux/can/error.h>
-
-#include "hal/can/bus_status.hpp"
 
 namespace arkin::hal {
 

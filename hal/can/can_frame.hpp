@@ -15,8 +15,8 @@ struct CanFrame {
     kFd = 1u << 3,        // CAN FD frame
     kBitRateSwitch = 1u << 4,
   };
-  std::uint32_t id = 0;   // 11- or 29-bit identifier, no flag bits
-  std::uint8_t len = 0;   // payload bytes
+  std::uint32_t id = 0;  // 11- or 29-bit identifier, no flag bits
+  std::uint8_t len = 0;  // payload bytes
   std::uint8_t flags = 0;
   std::array<std::uint8_t, 64> data{};
   std::int64_t timestamp_ns = 0;  // receive time from the kernel (CLOCK_REALTIME ns); 0 when unknown

@@ -22,8 +22,8 @@ std::size_t format_candump_line(const CanFrame& frame, std::int64_t time_ns, std
   if (capacity < kCandumpLineMax || iface.size() > 15) return 0;
   const long long sec = time_ns / 1'000'000'000;
   const long long usec = (time_ns % 1'000'000'000) / 1000;
-  int n = std::snprintf(out, capacity, "(%010lld.%06lld) %.*s ", sec, usec, static_cast<int>(iface.size()),
-                        iface.data());
+  int n =
+      std::snprintf(out, capacity, "(%010lld.%06lld) %.*s ", sec, usec, static_cast<int>(iface.size()), iface.data());
   if (n < 0) return 0;
   std::size_t at = static_cast<std::size_t>(n);
   // Error frames are written with the CAN_ERR_FLAG bit in an 8-digit id, as candump does.

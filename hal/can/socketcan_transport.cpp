@@ -78,7 +78,9 @@ std::unique_ptr<SocketCanTransport> SocketCanTransport::open(const SocketCanOpti
   return std::unique_ptr<SocketCanTransport>(new SocketCanTransport(s, fd));
 }
 
-SocketCanTransport::~SocketCanTransport() { ::close(socket_); }
+SocketCanTransport::~SocketCanTransport() {
+  ::close(socket_);
+}
 
 namespace {
 
@@ -197,9 +199,9 @@ bool SocketCanTransport::refill() noexcept {
       apply_error_frame(out, status_);
       continue;
     }
-    out.flags = static_cast<std::uint8_t>(((f.can_id & CAN_EFF_FLAG) ? CanFrame::kExtended : 0) |
-                                          ((f.can_id & CAN_RTR_FLAG) ? CanFrame::kRemote : 0) |
-                                          (fd ? CanFrame::kFd : 0));
+    out.flags =
+        static_cast<std::uint8_t>(((f.can_id & CAN_EFF_FLAG) ? CanFrame::kExtended : 0) |
+                                  ((f.can_id & CAN_RTR_FLAG) ? CanFrame::kRemote : 0) | (fd ? CanFrame::kFd : 0));
     out.id = f.can_id & ((f.can_id & CAN_EFF_FLAG) ? CAN_EFF_MASK : CAN_SFF_MASK);
     rx_[rx_count_++] = out;
   }

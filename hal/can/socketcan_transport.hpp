@@ -18,10 +18,10 @@
 namespace arkin::hal {
 
 struct SocketCanOptions {
-  std::string interface_name;              // "vcan0", "can0"
+  std::string interface_name;                            // "vcan0", "can0"
   StaticVector<CanFilter, limits::kMaxFilters> filters;  // empty: receive everything
-  bool want_fd = false;                    // use CAN FD if the MTU allows
-  int receive_buffer_bytes = 0;            // SO_RCVBUF (0: kernel default)
+  bool want_fd = false;                                  // use CAN FD if the MTU allows
+  int receive_buffer_bytes = 0;                          // SO_RCVBUF (0: kernel default)
 };
 
 class SocketCanTransport final : public CanTransport {

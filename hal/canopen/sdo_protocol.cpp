@@ -22,7 +22,9 @@ std::uint32_t masked(std::uint32_t value, int size) noexcept {
 }
 
 // Expedited with size indicated: e = 1, s = 1, n = 4 - size in bits 3..2.
-std::uint8_t expedited_bits(int size) noexcept { return static_cast<std::uint8_t>(0x03 | ((4 - size) << 2)); }
+std::uint8_t expedited_bits(int size) noexcept {
+  return static_cast<std::uint8_t>(0x03 | ((4 - size) << 2));
+}
 
 }  // namespace
 
@@ -60,8 +62,12 @@ CanFrame sdo_download_request(int node, SdoAddress at, std::uint32_t value, int 
   size = size < 1 ? 1 : (size > 4 ? 4 : size);
   return sdo_frame(sdo_rx_id(node), static_cast<std::uint8_t>(0x20 | expedited_bits(size)), at, masked(value, size));
 }
-CanFrame sdo_upload_request(int node, SdoAddress at) noexcept { return sdo_frame(sdo_rx_id(node), 0x40, at, 0); }
-CanFrame sdo_download_response(int node, SdoAddress at) noexcept { return sdo_frame(sdo_tx_id(node), 0x60, at, 0); }
+CanFrame sdo_upload_request(int node, SdoAddress at) noexcept {
+  return sdo_frame(sdo_rx_id(node), 0x40, at, 0);
+}
+CanFrame sdo_download_response(int node, SdoAddress at) noexcept {
+  return sdo_frame(sdo_tx_id(node), 0x60, at, 0);
+}
 CanFrame sdo_upload_response(int node, SdoAddress at, std::uint32_t value, int size) noexcept {
   size = size < 1 ? 1 : (size > 4 ? 4 : size);
   return sdo_frame(sdo_tx_id(node), static_cast<std::uint8_t>(0x40 | expedited_bits(size)), at, masked(value, size));
@@ -97,7 +103,8 @@ SdoMessage decode_sdo(const CanFrame& frame, bool from_client) noexcept {
     } else if (ccs == 2) {  // initiate upload
       m.kind = SdoMessage::Kind::kUploadRequest;
     } else {
-      m.kind = (ccs == 0 || ccs == 3 || ccs == 5 || ccs == 6) ? SdoMessage::Kind::kSegmented : SdoMessage::Kind::kInvalid;
+      m.kind =
+          (ccs == 0 || ccs == 3 || ccs == 5 || ccs == 6) ? SdoMessage::Kind::kSegmented : SdoMessage::Kind::kInvalid;
     }
     return m;
   }

@@ -12,18 +12,18 @@ namespace arkin::hal::canopen {
 enum SdoAbort : std::uint32_t {
   kAbortNone = 0,
   kAbortTimeout = 0x05040000,
-  kAbortCommand = 0x05040001,          // client/server command specifier not valid
+  kAbortCommand = 0x05040001,  // client/server command specifier not valid
   kAbortUnsupportedAccess = 0x06010000,
   kAbortWriteOnly = 0x06010001,
   kAbortReadOnly = 0x06010002,
   kAbortNoObject = 0x06020000,
   kAbortNotMappable = 0x06040041,
-  kAbortPdoLength = 0x06040042,        // mapped objects exceed the PDO length
-  kAbortLength = 0x06070010,           // data type length does not match
+  kAbortPdoLength = 0x06040042,  // mapped objects exceed the PDO length
+  kAbortLength = 0x06070010,     // data type length does not match
   kAbortNoSubIndex = 0x06090011,
   kAbortValueRange = 0x06090030,
   kAbortGeneral = 0x08000000,
-  kAbortDeviceState = 0x08000022,      // not in the present device state
+  kAbortDeviceState = 0x08000022,  // not in the present device state
 };
 
 const char* describe_sdo_abort(std::uint32_t code) noexcept;

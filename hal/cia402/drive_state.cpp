@@ -60,14 +60,13 @@ std::uint16_t next_command_to_enable(DriveState state) noexcept {
 DriveState apply_controlword(DriveState state, std::uint16_t cw, bool fault_reset_edge) noexcept {
   if (state == DriveState::kFault) return fault_reset_edge ? DriveState::kSwitchOnDisabled : state;
   if (state == DriveState::kFaultReactionActive || state == DriveState::kNotReadyToSwitchOn) return state;
-  const bool disable_voltage = (cw & 0x02) == 0;           // xxxx xx0x
-  const bool quick_stop = (cw & 0x06) == 0x02;             // xxxx x01x
-  const bool shutdown = (cw & 0x07) == 0x06;               // xxxx x110
-  const bool switch_on = (cw & 0x0F) == 0x07;              // xxxx 0111
-  const bool enable = (cw & 0x0F) == 0x0F;                 // xxxx 1111
+  const bool disable_voltage = (cw & 0x02) == 0;  // xxxx xx0x
+  const bool quick_stop = (cw & 0x06) == 0x02;    // xxxx x01x
+  const bool shutdown = (cw & 0x07) == 0x06;      // xxxx x110
+  const bool switch_on = (cw & 0x0F) == 0x07;     // xxxx 0111
+  const bool enable = (cw & 0x0F) == 0x0F;        // xxxx 1111
   switch (state) {
-    case DriveState::kSwitchOnDisabled:
-      return shutdown ? DriveState::kReadyToSwitchOn : state;
+    case DriveState::kSwitchOnDisabled: return shutdown ? DriveState::kReadyToSwitchOn : state;
     case DriveState::kReadyToSwitchOn:
       if (disable_voltage || quick_stop) return DriveState::kSwitchOnDisabled;
       if (switch_on) return DriveState::kSwitchedOn;

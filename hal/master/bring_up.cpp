@@ -17,7 +17,9 @@ std::string hex(std::uint32_t v, int digits) {
   std::snprintf(buf, sizeof(buf), "0x%0*X", digits, v);
   return buf;
 }
-std::string where(SdoAddress at) { return hex(at.index, 4) + ":" + hex(at.sub, 2).substr(2); }
+std::string where(SdoAddress at) {
+  return hex(at.index, 4) + ":" + hex(at.sub, 2).substr(2);
+}
 
 // The interpolation period 0x60C2 as (value, 10^index s): ms when it fits, else 100 us units.
 void interpolation_period(std::int64_t period_ns, std::uint8_t& value, std::int8_t& index) {
@@ -69,7 +71,8 @@ std::string SdoClient::transfer(int node, const CanFrame& request, SdoAddress at
   ws_.sdo_reply_ready = false;
   const Status sent = bus_.send(request);
   if (!sent) return "node " + std::to_string(node) + ": " + what + ": send failed: " + sent.message();
-  const bool replied = pump_until(config_, ws_, bus_, waiter_, config_.sdo_timeout_ns, [&] { return ws_.sdo_reply_ready; });
+  const bool replied =
+      pump_until(config_, ws_, bus_, waiter_, config_.sdo_timeout_ns, [&] { return ws_.sdo_reply_ready; });
   ws_.sdo_node = 0;
   if (!replied) {
     last_abort_ = canopen::kAbortTimeout;

@@ -76,8 +76,8 @@ class SdoClient {
   std::uint32_t last_abort() const { return last_abort_; }
 
  private:
-  std::string transfer(int node, const CanFrame& request, canopen::SdoAddress at, bool upload,
-                       std::uint32_t& value, const std::string& what);
+  std::string transfer(int node, const CanFrame& request, canopen::SdoAddress at, bool upload, std::uint32_t& value,
+                       const std::string& what);
   const CanBusConfig& config_;
   MasterWorkspace& ws_;
   CanTransport& bus_;

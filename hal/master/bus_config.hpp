@@ -23,13 +23,13 @@ struct DriveConfig {
 struct CanBusConfig {
   std::size_t nodes = 0;  // joints; drives[0..nodes) and gate.joints == nodes
   std::array<DriveConfig, limits::kMaxNodes> drives{};
-  GateModel gate;                              // joint limits, the SYNC period (gate.period_ns)
-  int master_node_id = 0x7F;                   // the master's heartbeat goes out on 0x700 + this
-  std::uint16_t master_heartbeat_ms = 100;     // master heartbeat period
-  std::uint16_t drive_heartbeat_ms = 50;       // written to each drive's 0x1017
+  GateModel gate;                                   // joint limits, the SYNC period (gate.period_ns)
+  int master_node_id = 0x7F;                        // the master's heartbeat goes out on 0x700 + this
+  std::uint16_t master_heartbeat_ms = 100;          // master heartbeat period
+  std::uint16_t drive_heartbeat_ms = 50;            // written to each drive's 0x1017
   std::int64_t heartbeat_timeout_ns = 250'000'000;  // a drive silent this long is lost -> quick stop
-  std::uint16_t drive_master_timeout_ms = 500; // written to each drive's 0x1016:01 (drive consumes master)
-  std::uint8_t sync_overflow = 240;            // SYNC counter runs 1..sync_overflow
+  std::uint16_t drive_master_timeout_ms = 500;      // written to each drive's 0x1016:01 (drive consumes master)
+  std::uint8_t sync_overflow = 240;                 // SYNC counter runs 1..sync_overflow
   std::int64_t sdo_timeout_ns = 200'000'000;
   std::int64_t boot_timeout_ns = 3'000'000'000;
 };

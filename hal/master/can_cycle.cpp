@@ -135,8 +135,8 @@ void master_handle_frame(const CanBusConfig& config, MasterWorkspace& ws, const 
   }
 }
 
-CycleResult run_can_cycle(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus,
-                          const JointArray& request, std::int64_t request_stamp_ns, std::int64_t now_ns) noexcept {
+CycleResult run_can_cycle(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus, const JointArray& request,
+                          std::int64_t request_stamp_ns, std::int64_t now_ns) noexcept {
   CycleResult result;
   ++ws.counters.cycles;
 

@@ -33,7 +33,7 @@ const char* to_string(SafeStopReason reason) noexcept;
 struct NodeRuntime {
   int id = 0;
   canopen::NmtState nmt = canopen::NmtState::kBootUp;
-  bool booted = false;           // boot-up message seen since the last NMT reset
+  bool booted = false;  // boot-up message seen since the last NMT reset
   bool heartbeat_seen = false;
   bool heartbeat_lost = false;
   std::int64_t last_heartbeat_ns = 0;
@@ -50,23 +50,23 @@ struct MasterCounters {
   std::uint64_t cycles = 0;
   std::uint64_t frames_sent = 0, frames_received = 0;
   std::uint64_t sync_sent = 0, rpdo_sent = 0, heartbeats_sent = 0, send_failures = 0;
-  std::uint64_t malformed = 0;   // a used COB-ID with the wrong length/flags
-  std::uint64_t unexpected = 0;  // an identifier the master does not use (the filter should make this 0)
-  std::uint64_t tpdo_late = 0;  // a drive's TPDO had not arrived when the next cycle began (per drive, per cycle)
+  std::uint64_t malformed = 0;     // a used COB-ID with the wrong length/flags
+  std::uint64_t unexpected = 0;    // an identifier the master does not use (the filter should make this 0)
+  std::uint64_t tpdo_late = 0;     // a drive's TPDO had not arrived when the next cycle began (per drive, per cycle)
   std::uint64_t drain_capped = 0;  // cycles that hit limits::kDrainPerCycle
 };
 
 struct MasterWorkspace {
   std::array<NodeRuntime, limits::kMaxNodes> nodes{};
   GateState gate;
-  JointArray gated{};          // last targets sent, rad
+  JointArray gated{};  // last targets sent, rad
   std::uint32_t last_gate_flags = 0;
   std::uint8_t sync_counter = 0;
   bool sync_outstanding = false;  // a SYNC went out and its TPDOs are due by the next cycle
   std::int64_t next_heartbeat_ns = 0;
-  bool streaming = false;         // bring-up done: TPDO/heartbeat watchdogs armed
+  bool streaming = false;  // bring-up done: TPDO/heartbeat watchdogs armed
   SafeStopReason safe_stop = SafeStopReason::kNone;
-  int safe_stop_node = 0;         // node id that caused it (0: bus)
+  int safe_stop_node = 0;            // node id that caused it (0: bus)
   std::uint16_t safe_stop_code = 0;  // EMCY code / statusword
   MasterCounters counters;
   // The start-up SDO client's one outstanding transfer.
@@ -94,8 +94,8 @@ struct CycleResult {
 };
 
 // One SYNC period. `request` holds config.nodes joint targets (rad) produced at `request_stamp_ns`.
-CycleResult run_can_cycle(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus,
-                          const JointArray& request, std::int64_t request_stamp_ns, std::int64_t now_ns) noexcept;
+CycleResult run_can_cycle(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus, const JointArray& request,
+                          std::int64_t request_stamp_ns, std::int64_t now_ns) noexcept;
 
 // TPDOs that never arrived: per drive, SYNCs sent since bring-up minus TPDOs received (call after a final
 // drain). A late TPDO (see MasterCounters::tpdo_late) is not lost.

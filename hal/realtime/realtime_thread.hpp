@@ -9,9 +9,9 @@
 namespace arkin::hal {
 
 struct RealtimeRequest {
-  int priority = 90;         // SCHED_FIFO priority (1..99); 0 = leave the scheduler alone
-  int cpu = -1;              // pin to this CPU; -1 = no pinning
-  bool lock_memory = true;   // mlockall(MCL_CURRENT | MCL_FUTURE): no page faults in the loop
+  int priority = 90;        // SCHED_FIFO priority (1..99); 0 = leave the scheduler alone
+  int cpu = -1;             // pin to this CPU; -1 = no pinning
+  bool lock_memory = true;  // mlockall(MCL_CURRENT | MCL_FUTURE): no page faults in the loop
 };
 
 struct RealtimeResult {

@@ -49,7 +49,8 @@ void gate_reset(const GateModel& model, GateState& state, const JointArray& meas
   state = GateState{};
   for (std::size_t j = 0; j < model.joints; ++j) {
     const JointLimits& lim = model.limits[j];
-    const double q = std::isfinite(measured[j]) ? std::clamp(measured[j], lim.q_min, lim.q_max) : 0.5 * (lim.q_min + lim.q_max);
+    const double q =
+        std::isfinite(measured[j]) ? std::clamp(measured[j], lim.q_min, lim.q_max) : 0.5 * (lim.q_min + lim.q_max);
     state.position[j] = q;
     state.last_request[j] = q;
   }

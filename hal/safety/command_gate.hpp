@@ -27,19 +27,19 @@ struct JointLimits {
 struct GateModel {
   std::size_t joints = 0;
   std::array<JointLimits, limits::kMaxNodes> limits{};
-  std::int64_t period_ns = 4'000'000;       // the CAN cycle period
-  std::int64_t stale_hold_ns = 50'000'000;  // request older than this: hold the last valid request
-  std::int64_t stale_stop_ns = 200'000'000; // older than this: decelerate to a stop
+  std::int64_t period_ns = 4'000'000;        // the CAN cycle period
+  std::int64_t stale_hold_ns = 50'000'000;   // request older than this: hold the last valid request
+  std::int64_t stale_stop_ns = 200'000'000;  // older than this: decelerate to a stop
 };
 
 enum GateFlag : std::uint32_t {
-  kGateNonFinite = 1u << 0,      // a NaN/inf request was replaced by the last valid one
+  kGateNonFinite = 1u << 0,  // a NaN/inf request was replaced by the last valid one
   kGateClampedToLimits = 1u << 1,
   kGateVelocityLimited = 1u << 2,
   kGateAccelerationLimited = 1u << 3,
   kGateStaleHold = 1u << 4,
   kGateStaleStop = 1u << 5,
-  kGateStopping = 1u << 6,       // gate_stop(): decelerating on command (safe state)
+  kGateStopping = 1u << 6,  // gate_stop(): decelerating on command (safe state)
 };
 
 struct GateState {

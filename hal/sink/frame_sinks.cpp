@@ -1,12 +1,11 @@
 // The OpenCV-backed sinks (video file, PNG sequence, window) and the sink factory.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 
 #include "hal/sink/frame_sink.hpp"
 #include "hal/sink/framebuffer_sink.hpp"
@@ -73,9 +72,7 @@ class PngSequenceSink final : public FrameSink {
     ++frames_written_;
     return Status::ok();
   }
-  [[nodiscard]] std::string describe() const override {
-    return "png:" + pattern_ + " every " + std::to_string(every_);
-  }
+  [[nodiscard]] std::string describe() const override { return "png:" + pattern_ + " every " + std::to_string(every_); }
 
  private:
   std::string pattern_;
@@ -168,7 +165,8 @@ SinkOpenResult open_sink(const std::string& description, int width, int height) 
   if (kind == "fb") {
     return FramebufferSink::open_device(rest.empty() ? "/dev/fb0" : rest);
   }
-  return {nullptr, "sink \"" + description + "\": unknown kind \"" + kind + "\" (expected none, mp4, png, window or fb)"};
+  return {nullptr,
+          "sink \"" + description + "\": unknown kind \"" + kind + "\" (expected none, mp4, png, window or fb)"};
 }
 
 }  // namespace arkin::hal

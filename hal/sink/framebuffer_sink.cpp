@@ -15,7 +15,9 @@ FramebufferSink::FramebufferSink(std::string path, int fd, FramebufferGeometry g
                                  std::size_t size)
     : path_(std::move(path)), fd_(fd), geometry_(geometry), memory_(memory), size_(size) {}
 
-FramebufferSink::~FramebufferSink() { FramebufferSink::close(); }
+FramebufferSink::~FramebufferSink() {
+  FramebufferSink::close();
+}
 
 SinkOpenResult FramebufferSink::map(const std::string& path, int fd, const FramebufferGeometry& geometry) {
   SinkOpenResult result;
@@ -111,14 +113,14 @@ Status FramebufferSink::write(ImageView<const Rgb8> frame, std::uint64_t /*seque
   const int bytes = g.bits_per_pixel / 8;
   for (int y = 0; y < out_h; ++y) {
     const Rgb8* in = frame.row(y * shrink);
-    std::uint8_t* out = memory_ + static_cast<std::size_t>(y0 + y) * g.line_bytes + static_cast<std::size_t>(x0) * bytes;
+    std::uint8_t* out =
+        memory_ + static_cast<std::size_t>(y0 + y) * g.line_bytes + static_cast<std::size_t>(x0) * bytes;
     for (int x = 0; x < out_w; ++x, out += bytes) {
       const Rgb8 p = in[x * shrink];
       if (bytes == 2) {
         // RGB565 with the offsets the driver reports (normally r 11, g 5, b 0).
-        const std::uint16_t v = static_cast<std::uint16_t>(((p.r >> 3) << g.red_offset) |
-                                                           ((p.g >> 2) << g.green_offset) |
-                                                           ((p.b >> 3) << g.blue_offset));
+        const std::uint16_t v = static_cast<std::uint16_t>(
+            ((p.r >> 3) << g.red_offset) | ((p.g >> 2) << g.green_offset) | ((p.b >> 3) << g.blue_offset));
         std::memcpy(out, &v, 2);
       } else {
         const std::uint32_t v = (std::uint32_t{p.r} << g.red_offset) | (std::uint32_t{p.g} << g.green_offset) |

@@ -14,8 +14,8 @@ struct FramebufferGeometry {
   int width = 0;
   int height = 0;
   int bits_per_pixel = 32;
-  int line_bytes = 0;       // stride
-  int red_offset = 16;      // bit offsets of the channels within a pixel
+  int line_bytes = 0;   // stride
+  int red_offset = 16;  // bit offsets of the channels within a pixel
   int green_offset = 8;
   int blue_offset = 0;
 };

@@ -132,8 +132,8 @@ StreamReport run_stream(const CanBusConfig& config, CanTransport& bus, const Tar
     if (!report.brought_up) return report;
     if (trajectory && trajectory->joints != config.nodes) {
       report.brought_up = false;
-      report.bring_up.error = "trajectory has " + std::to_string(trajectory->joints) + " joints, the bus " +
-                              std::to_string(config.nodes);
+      report.bring_up.error =
+          "trajectory has " + std::to_string(trajectory->joints) + " joints, the bus " + std::to_string(config.nodes);
       return report;
     }
     Loop loop{config, ws, bus, trajectory, options, peer, report};
@@ -170,35 +170,34 @@ std::string format_report(const StreamReport& r) {
   char buf[512];
   std::string s;
   if (!r.brought_up) return "bring-up failed: " + r.bring_up.error + "\n";
-  std::snprintf(buf, sizeof(buf),
-                "cycles %llu  frames sent %llu received %llu  SYNC %llu  RPDO %llu\n"
-                "SYNC period min/mean/max %.3f / %.3f / %.3f ms  timer overruns %llu  cycle work max %.1f us\n"
-                "lost TPDOs %llu (late %llu)  malformed %llu  unexpected %llu  ENOBUFS %llu  EAGAIN %llu  send failures %llu\n"
-                "error frames %llu  bus-off %s  error-passive %s  gate clamped %llu non-finite %llu\n"
-                "bus load per cycle %u bits: %.1f%% at 1 Mbit/s, %.1f%% at 500 kbit/s\n"
-                "final tracking error %.6f rad\n",
-                static_cast<unsigned long long>(r.cycles), static_cast<unsigned long long>(r.master.frames_sent),
-                static_cast<unsigned long long>(r.master.frames_received),
-                static_cast<unsigned long long>(r.master.sync_sent), static_cast<unsigned long long>(r.master.rpdo_sent),
-                static_cast<double>(r.period_min_ns) * 1e-6, r.period_mean_ns * 1e-6,
-                static_cast<double>(r.period_max_ns) * 1e-6, static_cast<unsigned long long>(r.timer_overruns),
-                static_cast<double>(r.cycle_work_max_ns) * 1e-3, static_cast<unsigned long long>(r.tpdo_lost),
-                static_cast<unsigned long long>(r.master.tpdo_late),
-                static_cast<unsigned long long>(r.master.malformed),
-                static_cast<unsigned long long>(r.master.unexpected),
-                static_cast<unsigned long long>(r.transport.enobufs),
-                static_cast<unsigned long long>(r.transport.eagain),
-                static_cast<unsigned long long>(r.transport.send_failures),
-                static_cast<unsigned long long>(r.transport.error_frames), r.bus.bus_off ? "yes" : "no",
-                r.bus.error_passive ? "yes" : "no", static_cast<unsigned long long>(r.gate_clamped),
-                static_cast<unsigned long long>(r.gate_non_finite), r.bits_per_cycle,
-                r.period_mean_ns > 0 ? 100.0 * r.bits_per_cycle / (r.period_mean_ns * 1e-9 * 1e6) : 0.0,
-                r.period_mean_ns > 0 ? 100.0 * r.bits_per_cycle / (r.period_mean_ns * 1e-9 * 5e5) : 0.0,
-                r.final_tracking_error_rad);
+  std::snprintf(
+      buf, sizeof(buf),
+      "cycles %llu  frames sent %llu received %llu  SYNC %llu  RPDO %llu\n"
+      "SYNC period min/mean/max %.3f / %.3f / %.3f ms  timer overruns %llu  cycle work max %.1f us\n"
+      "lost TPDOs %llu (late %llu)  malformed %llu  unexpected %llu  ENOBUFS %llu  EAGAIN %llu  send failures %llu\n"
+      "error frames %llu  bus-off %s  error-passive %s  gate clamped %llu non-finite %llu\n"
+      "bus load per cycle %u bits: %.1f%% at 1 Mbit/s, %.1f%% at 500 kbit/s\n"
+      "final tracking error %.6f rad\n",
+      static_cast<unsigned long long>(r.cycles), static_cast<unsigned long long>(r.master.frames_sent),
+      static_cast<unsigned long long>(r.master.frames_received), static_cast<unsigned long long>(r.master.sync_sent),
+      static_cast<unsigned long long>(r.master.rpdo_sent), static_cast<double>(r.period_min_ns) * 1e-6,
+      r.period_mean_ns * 1e-6, static_cast<double>(r.period_max_ns) * 1e-6,
+      static_cast<unsigned long long>(r.timer_overruns), static_cast<double>(r.cycle_work_max_ns) * 1e-3,
+      static_cast<unsigned long long>(r.tpdo_lost), static_cast<unsigned long long>(r.master.tpdo_late),
+      static_cast<unsigned long long>(r.master.malformed), static_cast<unsigned long long>(r.master.unexpected),
+      static_cast<unsigned long long>(r.transport.enobufs), static_cast<unsigned long long>(r.transport.eagain),
+      static_cast<unsigned long long>(r.transport.send_failures),
+      static_cast<unsigned long long>(r.transport.error_frames), r.bus.bus_off ? "yes" : "no",
+      r.bus.error_passive ? "yes" : "no", static_cast<unsigned long long>(r.gate_clamped),
+      static_cast<unsigned long long>(r.gate_non_finite), r.bits_per_cycle,
+      r.period_mean_ns > 0 ? 100.0 * r.bits_per_cycle / (r.period_mean_ns * 1e-9 * 1e6) : 0.0,
+      r.period_mean_ns > 0 ? 100.0 * r.bits_per_cycle / (r.period_mean_ns * 1e-9 * 5e5) : 0.0,
+      r.final_tracking_error_rad);
   s += buf;
   if (!r.realtime_message.empty()) s += r.realtime_message + "\n";
   if (r.safe_stop != SafeStopReason::kNone) {
-    std::snprintf(buf, sizeof(buf), "SAFE STOP: %s, node %d, code 0x%04X (recover: restart the drive, then run "
+    std::snprintf(buf, sizeof(buf),
+                  "SAFE STOP: %s, node %d, code 0x%04X (recover: restart the drive, then run "
                   "can-stream again: NMT reset + CiA 402 bring-up)\n",
                   to_string(r.safe_stop), r.safe_stop_node, r.safe_stop_code);
     s += buf;
@@ -208,27 +207,23 @@ std::string format_report(const StreamReport& r) {
 
 std::string report_json(const StreamReport& r) {
   char buf[1024];
-  std::snprintf(buf, sizeof(buf),
-                "{\"brought_up\": %s, \"cycles\": %llu, \"frames_sent\": %llu, \"frames_received\": %llu, "
-                "\"sync_sent\": %llu, \"tpdo_lost\": %llu, \"tpdo_late\": %llu, \"malformed\": %llu, \"unexpected\": %llu, "
-                "\"enobufs\": %llu, \"eagain\": %llu, \"send_failures\": %llu, \"error_frames\": %llu, "
-                "\"period_min_ns\": %lld, \"period_mean_ns\": %.0f, \"period_max_ns\": %lld, "
-                "\"final_tracking_error_rad\": %.9f, \"safe_stop\": \"%s\", \"safe_stop_node\": %d, "
-                "\"safe_stop_code\": %u, \"gate_clamped\": %llu, \"bits_per_cycle\": %u, \"final_positions\": [",
-                r.brought_up ? "true" : "false", static_cast<unsigned long long>(r.cycles),
-                static_cast<unsigned long long>(r.master.frames_sent),
-                static_cast<unsigned long long>(r.master.frames_received),
-                static_cast<unsigned long long>(r.master.sync_sent), static_cast<unsigned long long>(r.tpdo_lost),
-                static_cast<unsigned long long>(r.master.tpdo_late),
-                static_cast<unsigned long long>(r.master.malformed),
-                static_cast<unsigned long long>(r.master.unexpected),
-                static_cast<unsigned long long>(r.transport.enobufs),
-                static_cast<unsigned long long>(r.transport.eagain),
-                static_cast<unsigned long long>(r.transport.send_failures),
-                static_cast<unsigned long long>(r.transport.error_frames), static_cast<long long>(r.period_min_ns),
-                r.period_mean_ns, static_cast<long long>(r.period_max_ns), r.final_tracking_error_rad,
-                to_string(r.safe_stop), r.safe_stop_node, r.safe_stop_code,
-                static_cast<unsigned long long>(r.gate_clamped), r.bits_per_cycle);
+  std::snprintf(
+      buf, sizeof(buf),
+      "{\"brought_up\": %s, \"cycles\": %llu, \"frames_sent\": %llu, \"frames_received\": %llu, "
+      "\"sync_sent\": %llu, \"tpdo_lost\": %llu, \"tpdo_late\": %llu, \"malformed\": %llu, \"unexpected\": %llu, "
+      "\"enobufs\": %llu, \"eagain\": %llu, \"send_failures\": %llu, \"error_frames\": %llu, "
+      "\"period_min_ns\": %lld, \"period_mean_ns\": %.0f, \"period_max_ns\": %lld, "
+      "\"final_tracking_error_rad\": %.9f, \"safe_stop\": \"%s\", \"safe_stop_node\": %d, "
+      "\"safe_stop_code\": %u, \"gate_clamped\": %llu, \"bits_per_cycle\": %u, \"final_positions\": [",
+      r.brought_up ? "true" : "false", static_cast<unsigned long long>(r.cycles),
+      static_cast<unsigned long long>(r.master.frames_sent), static_cast<unsigned long long>(r.master.frames_received),
+      static_cast<unsigned long long>(r.master.sync_sent), static_cast<unsigned long long>(r.tpdo_lost),
+      static_cast<unsigned long long>(r.master.tpdo_late), static_cast<unsigned long long>(r.master.malformed),
+      static_cast<unsigned long long>(r.master.unexpected), static_cast<unsigned long long>(r.transport.enobufs),
+      static_cast<unsigned long long>(r.transport.eagain), static_cast<unsigned long long>(r.transport.send_failures),
+      static_cast<unsigned long long>(r.transport.error_frames), static_cast<long long>(r.period_min_ns),
+      r.period_mean_ns, static_cast<long long>(r.period_max_ns), r.final_tracking_error_rad, to_string(r.safe_stop),
+      r.safe_stop_node, r.safe_stop_code, static_cast<unsigned long long>(r.gate_clamped), r.bits_per_cycle);
   std::string s = buf;
   for (std::size_t j = 0; j < r.joints; ++j) {
     std::snprintf(buf, sizeof(buf), "%s%.9f", j ? ", " : "", r.final_positions[j]);

@@ -18,10 +18,10 @@
 namespace arkin::hal {
 
 struct StreamOptions {
-  std::int64_t hold_cycles = 0;          // no trajectory: hold the present position this many cycles
-  std::int64_t settle_cycles = 100;      // after the trajectory: keep its last target this many cycles
+  std::int64_t hold_cycles = 0;            // no trajectory: hold the present position this many cycles
+  std::int64_t settle_cycles = 100;        // after the trajectory: keep its last target this many cycles
   std::int64_t lead_in_max_cycles = 5000;  // move (gated) to the trajectory's first row before its clock starts
-  std::int64_t stop_cycles = 25;         // after a safe stop: quick-stop cycles sent before giving up
+  std::int64_t stop_cycles = 25;           // after a safe stop: quick-stop cycles sent before giving up
   bool simulated_time = false;
   RealtimeRequest realtime;
   // Called on the cycle thread right before the first cycle / after the last (e.g. heap guard arm/read).

@@ -32,7 +32,8 @@ std::string parse_target_csv(std::string_view text, const std::string& name, std
                              TargetTrajectory& out) {
   out = TargetTrajectory{};
   out.joints = joints;
-  if (joints == 0 || joints > limits::kMaxNodes) return name + ": joints must be 1.." + std::to_string(limits::kMaxNodes);
+  if (joints == 0 || joints > limits::kMaxNodes)
+    return name + ": joints must be 1.." + std::to_string(limits::kMaxNodes);
   std::size_t at = 0;
   int line_no = 0;
   bool header = false;

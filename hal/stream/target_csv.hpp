@@ -13,14 +13,13 @@ namespace arkin::hal {
 
 struct TargetTrajectory {
   std::size_t joints = 0;
-  std::vector<double> t_s;      // strictly increasing
-  std::vector<JointArray> q;    // q[i][j], rad
+  std::vector<double> t_s;    // strictly increasing
+  std::vector<JointArray> q;  // q[i][j], rad
 };
 
 // Empty string on success; else "file:line: problem". `joints`: the q columns required (q1..q_joints).
 std::string load_target_csv(const std::string& path, std::size_t joints, TargetTrajectory& out);
-std::string parse_target_csv(std::string_view text, const std::string& name, std::size_t joints,
-                             TargetTrajectory& out);
+std::string parse_target_csv(std::string_view text, const std::string& name, std::size_t joints, TargetTrajectory& out);
 
 // Linear interpolation at t_s (clamped to the first/last row). The cursor makes a forward-moving sample O(1).
 struct TrajectoryCursor {

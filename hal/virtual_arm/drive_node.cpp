@@ -94,8 +94,12 @@ std::uint16_t DriveNode::statusword() const noexcept {
   return sw;
 }
 
-bool DriveNode::rpdo_enabled() noexcept { return !(od_.get(0x1400, 1) & kPdoDisabled); }
-bool DriveNode::tpdo_enabled() noexcept { return !(od_.get(0x1800, 1) & kPdoDisabled); }
+bool DriveNode::rpdo_enabled() noexcept {
+  return !(od_.get(0x1400, 1) & kPdoDisabled);
+}
+bool DriveNode::tpdo_enabled() noexcept {
+  return !(od_.get(0x1800, 1) & kPdoDisabled);
+}
 
 void DriveNode::emergency(std::uint16_t code, std::uint8_t error_register, Outbox& out) noexcept {
   od_.set(0x1001, 0, error_register);
@@ -325,9 +329,9 @@ void DriveNode::move_motor(double dt) noexcept {
   noise_state_ ^= noise_state_ >> 17;
   noise_state_ ^= noise_state_ << 5;
   const int span = 2 * model_.noise_counts + 1;
-  noise_ = model_.noise_counts > 0 ? static_cast<std::int32_t>(noise_state_ % static_cast<std::uint32_t>(span)) -
-                                         model_.noise_counts
-                                   : 0;
+  noise_ = model_.noise_counts > 0
+               ? static_cast<std::int32_t>(noise_state_ % static_cast<std::uint32_t>(span)) - model_.noise_counts
+               : 0;
 }
 
 void DriveNode::on_sync(std::int64_t now_ns, Outbox& out) noexcept {

@@ -1,6 +1,6 @@
-#include "base/config/reader.hpp"
-
 #include <gtest/gtest.h>
+
+#include "base/config/reader.hpp"
 
 namespace {
 
@@ -13,8 +13,9 @@ arkin::config::Reader load(const char* text) {
 }
 
 TEST(ConfigReader, ReadsValidValues) {
-  auto r = load("[camera]\nfx = 600\nfy = 600.5\nname = \"front\"\nfps = 30\nmode = \"v4l2\"\nlive = true\n"
-                "k = [0.1, -0.2, 0, 0, 0]\n");
+  auto r = load(
+      "[camera]\nfx = 600\nfy = 600.5\nname = \"front\"\nfps = 30\nmode = \"v4l2\"\nlive = true\n"
+      "k = [0.1, -0.2, 0, 0, 0]\n");
   auto camera = r.table("camera");
   EXPECT_DOUBLE_EQ(camera.positive_number("fx"), 600.0);
   EXPECT_DOUBLE_EQ(camera.positive_number("fy"), 600.5);

@@ -18,7 +18,9 @@ T* escape(T* p) {
   return p;
 }
 
-TEST(HeapGuard, InterposerIsLive) { ASSERT_TRUE(arkin::heap_guard::active()); }
+TEST(HeapGuard, InterposerIsLive) {
+  ASSERT_TRUE(arkin::heap_guard::active());
+}
 
 TEST(HeapGuard, CountsVectorGrowth) {
   std::vector<int> values;

@@ -8,8 +8,8 @@ namespace {
 
 TEST(Pose3, ComposeInvertTransform) {
   using arkin::Pose3;
-  const Pose3 T_cam_marker = Pose3::from_axis_angle(Eigen::Vector3d(0, 0, 1), std::numbers::pi / 2,
-                                                    Eigen::Vector3d(0.1, 0.2, 0.5));
+  const Pose3 T_cam_marker =
+      Pose3::from_axis_angle(Eigen::Vector3d(0, 0, 1), std::numbers::pi / 2, Eigen::Vector3d(0.1, 0.2, 0.5));
   const Pose3 T_marker_base = Pose3::translation(Eigen::Vector3d(0.05, 0, 0));
   const Pose3 T_cam_base = T_cam_marker * T_marker_base;
   // The base origin: 5 cm along marker x, which the camera sees along its y.

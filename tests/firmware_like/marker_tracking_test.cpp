@@ -12,7 +12,9 @@ using arkin::tracking::SensorState;
 
 constexpr std::int64_t kFrame = 16'666'667;  // 60 fps
 
-Pose3 at(double x) { return Pose3::translation(Eigen::Vector3d(x, 0.0, 0.5)); }
+Pose3 at(double x) {
+  return Pose3::translation(Eigen::Vector3d(x, 0.0, 0.5));
+}
 
 TEST(BaseTracker, HoldsThenLoses) {
   arkin::tracking::BaseTracker base(1'000'000'000);

@@ -34,7 +34,8 @@ TEST(Telemetry, SummaryHasTheDocumentedFields) {
   EXPECT_NE(json.find("\"max_us\": 2000, "), std::string::npos) << json;
   EXPECT_NE(json.find("\"budget_us\": 1000, \"overruns\": 1, \"count\": 1001}"), std::string::npos) << json;
   EXPECT_NE(json.find("\"render\": {\"p50_us\": 500, \"p99_us\": 500, \"p999_us\": 500, \"max_us\": 500"),
-            std::string::npos) << json;
+            std::string::npos)
+      << json;
   EXPECT_NE(json.find("\"markers_seen\": 2002"), std::string::npos);
   EXPECT_NE(json.find("\"recall\": 0.995"), std::string::npos);
   EXPECT_NE(json.find("\"state\": \"operational \\\"all\\\"\""), std::string::npos) << json;

@@ -49,7 +49,7 @@ TEST(CandumpLine, ParsesWhatItFormatsIncludingFd) {
 TEST(CandumpLine, RejectsMalformedLines) {
   CanFrame f;
   EXPECT_FALSE(arkin::hal::parse_candump_line("", f));
-  EXPECT_FALSE(arkin::hal::parse_candump_line("(1.0) vcan0 18#00", f));         // 2-digit id
+  EXPECT_FALSE(arkin::hal::parse_candump_line("(1.0) vcan0 18#00", f));                   // 2-digit id
   EXPECT_FALSE(arkin::hal::parse_candump_line("(1.0) vcan0 181#001122334455667788", f));  // 9 bytes classic
   EXPECT_FALSE(arkin::hal::parse_candump_line("(x) vcan0 181#00", f));
   EXPECT_TRUE(arkin::hal::parse_candump_line("(1.5) can0 7FF#R", f));

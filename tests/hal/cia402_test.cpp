@@ -43,7 +43,8 @@ TEST(Cia402, QuickStopAndIllegalTransitions) {
   EXPECT_EQ(apply_controlword(DriveState::kQuickStopActive, kCmdEnableOperation, false), DriveState::kQuickStopActive);
   EXPECT_EQ(apply_controlword(DriveState::kQuickStopActive, kCmdDisableVoltage, false), DriveState::kSwitchOnDisabled);
   // Enable operation straight from switch-on disabled is not a transition.
-  EXPECT_EQ(apply_controlword(DriveState::kSwitchOnDisabled, kCmdEnableOperation, false), DriveState::kSwitchOnDisabled);
+  EXPECT_EQ(apply_controlword(DriveState::kSwitchOnDisabled, kCmdEnableOperation, false),
+            DriveState::kSwitchOnDisabled);
   // Fault reset needs the rising edge.
   EXPECT_EQ(apply_controlword(DriveState::kFault, kCmdFaultReset, false), DriveState::kFault);
 }

@@ -10,7 +10,9 @@ namespace {
 using namespace arkin::hal;
 using arkin::hal::testing::LoopbackRig;
 
-JointArray hold_at(const LoopbackRig& rig) { return rig.ws.gated; }
+JointArray hold_at(const LoopbackRig& rig) {
+  return rig.ws.gated;
+}
 
 TEST(MasterFaults, LostHeartbeatQuickStopsAndNamesTheNodeThenBringUpRecovers) {
   LoopbackRig rig;
@@ -71,15 +73,15 @@ TEST(MasterFaults, GarbageFramesAreCountedFilteredAndHarmless) {
   ASSERT_TRUE(rig.up().ok);
   const JointArray request = hold_at(rig);
   rig.cycle(request);
-  ASSERT_TRUE(rig.spy().send(make_frame(canopen::tpdo1_id(2), {0xDE, 0xAD})).is_ok());         // wrong length
-  ASSERT_TRUE(rig.spy().send(make_frame(canopen::heartbeat_id(4), {0x55})).is_ok());           // no NMT state
+  ASSERT_TRUE(rig.spy().send(make_frame(canopen::tpdo1_id(2), {0xDE, 0xAD})).is_ok());  // wrong length
+  ASSERT_TRUE(rig.spy().send(make_frame(canopen::heartbeat_id(4), {0x55})).is_ok());    // no NMT state
   ASSERT_TRUE(rig.spy().send(make_frame(canopen::sdo_tx_id(5), {0x43, 0, 0x10, 0, 1, 2, 3, 4})).is_ok());  // unasked
-  ASSERT_TRUE(rig.spy().send(make_frame(0x123, {1, 2, 3})).is_ok());                           // unused id
-  ASSERT_TRUE(rig.spy().send(make_frame(0x7E5, {0})).is_ok());                                 // LSS, unused
+  ASSERT_TRUE(rig.spy().send(make_frame(0x123, {1, 2, 3})).is_ok());                                       // unused id
+  ASSERT_TRUE(rig.spy().send(make_frame(0x7E5, {0})).is_ok());  // LSS, unused
   for (int k = 0; k < 20; ++k) ASSERT_FALSE(rig.cycle(request).safe_stop);
   EXPECT_EQ(rig.ws.counters.malformed, 2u);
   EXPECT_EQ(rig.ws.counters.unexpected, 1u);  // the unasked SDO reply passes the filter and is counted
-  EXPECT_EQ(rig.master().filtered(), 2u);  // the unused ids never reached the master
+  EXPECT_EQ(rig.master().filtered(), 2u);     // the unused ids never reached the master
   EXPECT_EQ(rig.ws.counters.tpdo_late, 0u);
   rig.drain();
   EXPECT_EQ(tpdo_lost(rig.config, rig.ws), 0u);
@@ -109,8 +111,8 @@ TEST(MasterFaults, OutOfLimitTargetNeverReachesTheBus) {
   ASSERT_TRUE(rig.up().ok);
   rig.seen.clear();
   JointArray request = hold_at(rig);
-  request[0] = 40.0;    // far beyond q_max = 2.9
-  request[1] = -40.0;   // joint 2 is reversed: beyond q_min
+  request[0] = 40.0;   // far beyond q_max = 2.9
+  request[1] = -40.0;  // joint 2 is reversed: beyond q_min
   for (int k = 0; k < 1500; ++k) ASSERT_FALSE(rig.cycle(request).safe_stop);
   const std::int32_t max0 = cia402::to_counts(rig.config.drives[0].scaling, 2.9);
   const std::int32_t max1 = cia402::to_counts(rig.config.drives[1].scaling, -2.9);

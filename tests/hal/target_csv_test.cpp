@@ -28,13 +28,14 @@ TEST(TargetCsv, ReadsSimulateOutputIgnoringExtraColumns) {
 
 TEST(TargetCsv, ErrorsNameFileLineAndProblem) {
   TargetTrajectory tr;
-  EXPECT_EQ(parse_target_csv("time,q1\n0,1\n", "a.csv", 1, tr), "a.csv:1: expected a header row starting with t,q1,...");
-  EXPECT_EQ(parse_target_csv("t,q1\n0,1\n", "a.csv", 2, tr),
-            "a.csv:1: expected column 3 to be q2 (header t,q1..q2)");
+  EXPECT_EQ(parse_target_csv("time,q1\n0,1\n", "a.csv", 1, tr),
+            "a.csv:1: expected a header row starting with t,q1,...");
+  EXPECT_EQ(parse_target_csv("t,q1\n0,1\n", "a.csv", 2, tr), "a.csv:1: expected column 3 to be q2 (header t,q1..q2)");
   EXPECT_EQ(parse_target_csv("t,q1\n0,1\n0.1,abc\n", "a.csv", 1, tr),
             "a.csv:3: column 2: expected a finite number, got \"abc\"");
   EXPECT_EQ(parse_target_csv("t,q1\n0,1\n0,2\n", "a.csv", 1, tr), "a.csv:3: t must increase from row to row");
-  EXPECT_EQ(parse_target_csv("t,q1\n0,nan\n", "a.csv", 1, tr), "a.csv:2: column 2: expected a finite number, got \"nan\"");
+  EXPECT_EQ(parse_target_csv("t,q1\n0,nan\n", "a.csv", 1, tr),
+            "a.csv:2: column 2: expected a finite number, got \"nan\"");
   EXPECT_EQ(parse_target_csv("t,q1\n", "a.csv", 1, tr), "a.csv: no data rows after the header");
   EXPECT_NE(load_target_csv("/nonexistent/x.csv", 1, tr).find("/nonexistent/x.csv: cannot open"), std::string::npos);
 }

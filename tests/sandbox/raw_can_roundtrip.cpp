@@ -74,13 +74,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "read: %s\n", std::strerror(errno));
     return 1;
   }
-  if (received.can_id != sent.can_id || received.len != sent.len ||
-      std::memcmp(received.data, sent.data, 8) != 0) {
+  if (received.can_id != sent.can_id || received.len != sent.len || std::memcmp(received.data, sent.data, 8) != 0) {
     std::fprintf(stderr, "received frame differs: id %x len %d\n", received.can_id, received.len);
     return 1;
   }
-  std::printf("raw AF_CAN round trip on %s: ok (id 0x%03X, 8 bytes, filter held 0x7FF back)\n", iface,
-              received.can_id);
+  std::printf("raw AF_CAN round trip on %s: ok (id 0x%03X, 8 bytes, filter held 0x7FF back)\n", iface, received.can_id);
   close(tx);
   close(rx);
   return 0;
