@@ -66,7 +66,7 @@ struct SyntheticWorkspace {
 Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspace, ImageView<Gray8> frame,
                         SyntheticTruth* truth) noexcept;
 
-// The benchmark / test sets of issue 4 (640 x 480, fx = fy = 600):
+// The benchmark / test sets (640 x 480, fx = fy = 600):
 //   kEasy:  1-4 markers, black-square side 50-200 px, tilt <= 40 deg, full contrast, blur sigma 0.5, noise 2.
 //   kHard:  1-4 markers, side 18-58 px, tilt <= 40 deg, gain 0.25-0.55, blur sigma 0.8-2.0, noise sigma 8.
 //   kEmpty: clutter only (80 shapes), gain 0.4-1.0, blur 0-1.5, noise 0-8.

@@ -1,5 +1,5 @@
 // `arkin detect --family F [--calib cam.yaml --marker-size M] [--json] IMAGE...`: markers in image files.
-// One line per image; with --json the schema of issue 4:
+// One line per image; with --json this schema:
 //   {"image":..., "width":..., "height":..., "ms":..., "markers":[{"id":..., "family":..., "hamming":...,
 //    "corners":[[x,y],...x4], "pose":{"t":[x,y,z], "q":[w,x,y,z], "reproj_err_px":..., "ambiguity":...}}]}
 // Corners: pixel centres at integer coordinates, TL, TR, BR, BL of the marker. "pose" only with --calib and

@@ -83,7 +83,7 @@ TEST_P(DynamicsModels, KineticEnergyIsHalfQdMQd) {
 INSTANTIATE_TEST_SUITE_P(Models, DynamicsModels, ::testing::Values("seed_arm", "ur5", "puma560", "panda"));
 
 TEST(Dynamics, UndampedGravityArmConservesEnergyUnderRk4) {
-  // UR5 (the 6-DOF arm). The seed arm's light wrist (8e-5 kg m^2 on 2e-4 armature) has fast modes
+  // UR5 (the benchmark's 6-DOF arm). The seed arm's light wrist (8e-5 kg m^2 on 2e-4 armature) has fast modes
   // that RK4 at 1 ms resolves only to ~1e-5 relative drift over 10 s, so it is not held to 1e-6 here.
   for (const char* name : {"ur5"}) {
     const RobotModel m = undamped(name);

@@ -73,7 +73,7 @@ TEST_F(DetectorTest, EasySetFindsEveryMarkerWithSubpixelCorners) {
   EXPECT_GT(s.truths, 60);
   EXPECT_EQ(s.matched, s.truths);
   EXPECT_EQ(s.false_positives, 0);
-  EXPECT_LT(s.rms(), 0.08);  // issue 4 target for the easy set
+  EXPECT_LT(s.rms(), 0.08);  // target for the easy set
 }
 
 TEST_F(DetectorTest, HardSetKeepsMostMarkersAndNoFalseIds) {

@@ -164,7 +164,7 @@ TEST(VisionPose, FiftyMillimetreTagAtHalfAMetreThroughTheDetector) {
   }
   std::sort(rot.begin(), rot.end());
   std::sort(trans.begin(), trans.end());
-  EXPECT_LT(rot[rot.size() / 2], 0.5);      // issue 4: median rotation error <= 0.5 deg
+  EXPECT_LT(rot[rot.size() / 2], 0.5);      // target: median rotation error <= 0.5 deg
   EXPECT_LT(trans[trans.size() / 2], 2.0);  // and translation <= 2 mm
 }
 
