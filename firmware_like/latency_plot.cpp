@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "base/output_path.hpp"
 
 namespace arkin::telemetry {
 namespace {
@@ -81,11 +82,7 @@ bool write_latency_plot(const std::string& path, const std::vector<const StageCo
                               format_us(static_cast<double>(h.max())) + "   overruns " + std::to_string(stage.overruns);
     cv::putText(image, marks, {kLeft, base + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, text, 1, cv::LINE_AA);
   }
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  std::error_code ignored;
-  if (!parent.empty()) {
-    std::filesystem::create_directories(parent, ignored);
-  }
+  create_parent_folders(path);
   if (!cv::imwrite(path, image)) {
     error = path + ": cannot write the latency plot";
     return false;

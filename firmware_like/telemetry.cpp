@@ -2,8 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
+
+#include "base/output_path.hpp"
 
 namespace arkin::telemetry {
 
@@ -79,11 +80,7 @@ std::string to_json(const Summary& summary) {
 }
 
 bool write_summary(const std::string& path, const Summary& summary, std::string& error) {
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  std::error_code ignored;
-  if (!parent.empty()) {
-    std::filesystem::create_directories(parent, ignored);
-  }
+  create_parent_folders(path);
   std::ofstream out(path, std::ios::trunc);
   if (!out) {
     error = path + ": cannot write the telemetry summary";

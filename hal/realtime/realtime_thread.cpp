@@ -8,6 +8,8 @@
 #include <cstring>
 #include <ctime>
 
+#include "base/clock.hpp"
+
 namespace arkin::hal {
 
 RealtimeResult make_thread_realtime(const RealtimeRequest& request) {
@@ -59,9 +61,7 @@ RealtimeResult make_thread_realtime(const RealtimeRequest& request) {
 }
 
 std::int64_t monotonic_now_ns() noexcept {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
+  return arkin::monotonic_ns();
 }
 
 std::int64_t realtime_now_ns() noexcept {

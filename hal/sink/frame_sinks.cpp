@@ -1,12 +1,12 @@
 // The OpenCV-backed sinks (video file, PNG sequence, window) and the sink factory.
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "base/output_path.hpp"
 #include "hal/sink/frame_sink.hpp"
 #include "hal/sink/framebuffer_sink.hpp"
 
@@ -24,14 +24,6 @@ cv::Mat as_bgr(ImageView<const Rgb8> frame, cv::Mat& scratch) {
                     static_cast<std::size_t>(frame.stride()) * 3);
   cv::cvtColor(rgb, scratch, cv::COLOR_RGB2BGR);
   return scratch;
-}
-
-void make_parent_folder(const std::string& path) {
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) {
-    std::error_code ignored;
-    std::filesystem::create_directories(parent, ignored);
-  }
 }
 
 class VideoFileSink final : public FrameSink {
@@ -139,7 +131,7 @@ SinkOpenResult open_sink(const std::string& description, int width, int height) 
     if (path.empty() || fps <= 0.0 || fps > 1000.0) {
       return {nullptr, "sink \"" + description + "\": expected mp4:PATH[:FPS] with 0 < FPS <= 1000"};
     }
-    make_parent_folder(path);
+    create_parent_folders(path);
     cv::VideoWriter writer(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, cv::Size(width, height), true);
     if (!writer.isOpened()) {
       return {nullptr, path + ": cannot open for video writing"};
@@ -153,7 +145,7 @@ SinkOpenResult open_sink(const std::string& description, int width, int height) 
     if (pattern.find('%') == std::string::npos || every < 1.0) {
       return {nullptr, "sink \"" + description + "\": expected png:PATTERN[:EVERY], PATTERN with a %d-style field"};
     }
-    make_parent_folder(pattern);
+    create_parent_folders(pattern);
     return {std::make_unique<PngSequenceSink>(pattern, static_cast<std::uint64_t>(every)), ""};
   }
   if (kind == "window") {
