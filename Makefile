@@ -1,4 +1,5 @@
 # arkin: the user's entry points. Every target bootstraps the Debian packages it needs first.
+#   make demo        the realtime loop on the demo scene: out/demo.mp4, out/summary.json, out/latency.png
 #   make test        everything CI runs: unit + integration (release), sanitizers, vcan sandbox, aarch64 under qemu
 #   make bench       side-by-side benchmarks against the reference libraries
 #   make cross-test  the realtime core for aarch64 and armhf, unit tests under qemu-user
@@ -9,12 +10,10 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 export CCACHE_BASEDIR := $(CURDIR)
 export CCACHE_NOHASHDIR := 1
-CTEST_SHELL := /bin/bash
-.SHELLFLAGS := -o pipefail -c
-JOBS ?= $(shell nproc)
+CTEST_JOBS ?= $(JOBS)
 SOURCES = $(shell git ls-files '*.cpp' '*.hpp' 2>/dev/null)
 
-.PHONY: all bootstrap build test test-release test-asan test-fuzz test-tsan cross-test test-aarch64 test-armhf bench format lint clean
+.PHONY: all bootstrap build demo test test-release test-asan test-fuzz test-tsan cross-test test-aarch64 test-armhf bench format lint clean
 
 all: build
 
@@ -26,6 +25,10 @@ build/release/build.ninja: CMakeLists.txt CMakePresets.json | bootstrap
 
 build: bootstrap build/release/build.ninja
 	cmake --build --preset release -j $(JOBS)
+
+# The synthetic camera, the seed arm following marker 1, the in-process virtual arm on the loopback bus.
+demo: build
+	build/release/bin/arkin demo
 
 test: bootstrap
 	@$(MAKE) --no-print-directory test-release

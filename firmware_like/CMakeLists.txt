@@ -1,5 +1,10 @@
-# arkin::firmware: the realtime loop's start-up side (scene loading) — core, builds for boards too.
-arkin_module(firmware SOURCES scene.cpp telemetry.cpp marker_tracking.cpp demo_script.cpp DEPS arkin::config)
+# arkin::firmware: the realtime loop — scene loading and start-up, the frame pipeline, the CAN link, the
+# synthetic camera. Core: Eigen + libc + the other core modules; builds for boards too.
+arkin_module(firmware
+  SOURCES scene.cpp telemetry.cpp marker_tracking.cpp demo_script.cpp robot_meshes.cpp synthetic_camera.cpp
+          can_link.cpp frame_pipeline.cpp frame_overlays.cpp loop_setup.cpp
+  DEPS arkin::config arkin::vision arkin::kinematics arkin::render arkin::hal arkin::virtual_arm
+       arkin::hal_camera_frame)
 
 # The arkin program: a host build with CLI11 and OpenCV image I/O. Cross builds of the core leave it out.
 if(NOT ARKIN_WITH_OPENCV)
@@ -9,7 +14,7 @@ endif()
 find_package(CLI11 REQUIRED)
 # Subcommands read and write images and video at the edges (PNG out, image files in).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui)
-arkin_module(firmware_host SOURCES latency_plot.cpp DEPS arkin::firmware ${OpenCV_LIBS})
+arkin_module(firmware_host SOURCES latency_plot.cpp loop_runner.cpp DEPS arkin::firmware arkin::hal_opencv ${OpenCV_LIBS})
 
 execute_process(COMMAND git describe --tags --always --dirty
                 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -23,6 +28,8 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware_lik
 file(GLOB ARKIN_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 add_executable(arkin main.cpp command_registry.cpp ${ARKIN_COMMAND_SOURCES})
 target_include_directories(arkin PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# `arkin demo` finds scenes/demo.toml in the source tree when it is not run from the repository root.
+target_compile_definitions(arkin PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The heap guard lets the realtime loop prove, at run time, that nothing allocates after freeze.
 target_link_libraries(arkin PRIVATE arkin::firmware arkin::firmware_host arkin::heap_guard CLI11::CLI11 ${OpenCV_LIBS} arkin_project_options)
 # Libraries the subcommands use: each module adds itself to this list when it is present.

@@ -9,9 +9,11 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 Eigen::Matrix3d tool_down(double tilt_x, double tilt_y) {
-  // Tool z pointing down (into the table), tilted about the base x and y axes.
+  // Tool z pointing down (into the table), tool x towards the base (a natural grip for the seed arm: its
+  // wrist roll stays near zero instead of near +-pi, well inside the drives' range), tilted about the base
+  // x and y axes.
   return (Eigen::AngleAxisd(tilt_y, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(tilt_x, Eigen::Vector3d::UnitX()) *
-          Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()))
+          Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ()))
       .toRotationMatrix();
 }
 
@@ -45,39 +47,44 @@ ScriptedFrame demo_script(double t_seconds, double reach_m) noexcept {
   // Marker 0 at the table origin: the base. The base frame is the marker frame (z up).
   frame.T_cam_marker0 = T_cam_table;
 
-  const double r = 0.55 * reach_m;
   const double h = 0.35 * reach_m;
-  Eigen::Vector3d p(r, 0.0, h);
+  // Every phase starts where the previous one ended (the home point), so the only jump is the scripted one.
+  const Eigen::Vector3d home(0.5 * reach_m, 0.0, h);
+  Eigen::Vector3d p = home;
   Eigen::Matrix3d R = tool_down(0.0, 0.0);
   if (t < 6.0 || t >= 19.0) {
-    const double a = 2.0 * kPi * t / 6.0;
+    // A circle through the home point, clear of the base axis (q1 stays within about +-40 degrees).
+    const double a = t < 6.0 ? 2.0 * kPi * t / 6.0 : 2.0 * kPi * (t - 19.0) / 5.0;
     frame.phase = "circle";
-    p = Eigen::Vector3d(r * std::cos(a) * 0.6 + 0.3 * reach_m, r * std::sin(a) * 0.6,
-                        h + 0.1 * reach_m * std::sin(2 * a));
+    p = Eigen::Vector3d(0.3 * reach_m + 0.2 * reach_m * std::cos(a), 0.2 * reach_m * std::sin(a),
+                        h + 0.08 * reach_m * std::sin(2 * a));
   } else if (t < 9.0) {
     const double a = 2.0 * kPi * (t - 6.0) / 3.0;
     frame.phase = "figure-eight";
-    p = Eigen::Vector3d(0.5 * reach_m + 0.15 * reach_m * std::sin(2 * a), 0.3 * reach_m * std::sin(a), h);
-    R = tool_down(0.35 * std::sin(a), 0.35 * std::cos(a));
+    p = home + Eigen::Vector3d(0.15 * reach_m * std::sin(2 * a), 0.3 * reach_m * std::sin(a), 0.0);
+    R = tool_down(0.35 * std::sin(2 * a), 0.35 * std::sin(a));
   } else if (t < 12.0) {
-    // Out to 1.6x the reach and back: smooth in, hold, smooth out.
+    // Out of reach away from the camera and slightly up, and back: smooth in, hold, smooth out. The far
+    // point is chosen to stay in the picture (sideways the marker leaves the view before the reach).
     const double out = smoothstep(9.0, 10.2, t) * (1.0 - smoothstep(10.8, 12.0, t));
     frame.phase = "unreachable excursion";
-    p = Eigen::Vector3d(0.5 * reach_m + out * 1.1 * reach_m, 0.1 * reach_m, h);
+    const Eigen::Vector3d far(1.03 * reach_m, 0.0, 0.5 * reach_m);
+    p = home + out * (far - home);
     frame.target_reachable = p.norm() < 0.95 * reach_m;
   } else if (t < 16.0) {
     frame.phase = t < 14.0 ? "marker 1 occluded" : (t < 14.1 ? "jump" : "tracking");
-    p = Eigen::Vector3d(0.5 * reach_m, 0.1 * reach_m, h);
     frame.marker1_visible = t >= 14.0;
   } else if (t < 17.0) {
     frame.phase = "marker 0 occluded";
-    p = Eigen::Vector3d(0.5 * reach_m, 0.1 * reach_m - 0.2 * reach_m * (t - 16.0), h);
+    p = home + Eigen::Vector3d(0.0, -0.2 * reach_m * smoothstep(16.0, 17.0, t), 0.0);
     frame.marker0_visible = false;
   } else {
-    // Straight over the base: the wrist centre crosses the base axis (shoulder singularity).
-    const double s = (t - 17.0) / 2.0;
+    // Over the top of the base and back home: the wrist centre passes close to axis 1 (the shoulder
+    // singularity), where q1 must turn fast.
+    const double s = smoothstep(17.0, 19.0, t);
     frame.phase = "through the singular pose";
-    p = Eigen::Vector3d(0.3 * reach_m * (1.0 - 2.0 * s), 0.02 * reach_m, 0.6 * reach_m);
+    const double over = std::sin(kPi * s);
+    p = home + Eigen::Vector3d(-0.5 * reach_m * over, -0.2 * reach_m * (1.0 - s), 0.25 * reach_m * over);
   }
   frame.T_base_target = Pose3{R, p};
   // Marker 1 faces up to the camera with the tool point 2 cm above its face (the scene's ee_target frame

@@ -3,7 +3,7 @@
 //
 //   0 – 6 s   circle in the arm's reach, tool pointing down          (tracking)
 //   6 – 9 s   figure-eight with a tilting tool                       (tracking, orientation)
-//   9 – 12 s  excursion to 1.6× the reach and back                   (unreachable -> nearest pose, flagged)
+//   9 – 12 s  out of reach (1.15x, away from the camera) and back    (unreachable -> nearest pose, flagged)
 //  12 – 14 s  marker 1 covered by the hand                           (sensor lost -> hold)
 //  14 – 14.1 s marker 1 appears 35 cm away for a few frames          (a jump -> rejected)
 //  16 – 17 s  marker 0 covered                                       (base holds its last pose, then lost)

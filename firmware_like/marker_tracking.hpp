@@ -47,7 +47,8 @@ struct SensorLimits {
 
 class SensorTracker {
  public:
-  static constexpr int kReacquireFrames = 5;
+  // 10 frames (1/6 s at 60 fps): longer than a burst of mis-detections, short for a hand that really moved.
+  static constexpr int kReacquireFrames = 10;
 
   explicit SensorTracker(const SensorLimits& limits) noexcept : limits_(limits) {}
   // `measured`: the target pose this frame (any fixed frame, e.g. base), or nullopt when not detected.

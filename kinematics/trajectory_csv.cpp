@@ -71,7 +71,12 @@ Trajectory load_trajectory_csv(const std::string& path, int dof) {
   }
   bool has_qd = true;
   for (int i = 1; i <= dof; ++i) has_qd = has_qd && expect(static_cast<std::size_t>(dof + i), "qd" + std::to_string(i));
-  const std::size_t needed = has_qd ? static_cast<std::size_t>(2 * dof + 1) : static_cast<std::size_t>(dof + 1);
+  bool has_tau = has_qd;
+  for (int i = 1; i <= dof; ++i) {
+    has_tau = has_tau && expect(static_cast<std::size_t>(2 * dof + i), "qdd" + std::to_string(i)) &&
+              expect(static_cast<std::size_t>(3 * dof + i), "tau" + std::to_string(i));
+  }
+  const std::size_t needed = static_cast<std::size_t>((has_tau ? 4 : has_qd ? 2 : 1) * dof + 1);
   int line_number = 1;
   while (std::getline(in, line)) {
     ++line_number;
@@ -103,6 +108,11 @@ Trajectory load_trajectory_csv(const std::string& path, int dof) {
     if (has_qd) {
       for (int i = 0; i < dof; ++i) qd[i] = values[static_cast<std::size_t>(1 + dof + i)];
       out.qd.push_back(qd);
+    }
+    if (has_tau) {
+      JointVector tau(dof);
+      for (int i = 0; i < dof; ++i) tau[i] = values[static_cast<std::size_t>(1 + 3 * dof + i)];
+      out.tau.push_back(tau);
     }
   }
   if (out.t.empty()) out.errors.push_back(path + ": no samples");

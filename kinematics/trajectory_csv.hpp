@@ -22,6 +22,7 @@ struct Trajectory {
   std::vector<double> t;            // s, strictly increasing
   std::vector<JointVector> q;       // rad | m
   std::vector<JointVector> qd;      // empty when the file has no qd columns
+  std::vector<JointVector> tau;     // empty when the file has no qdd + tau columns (as `arkin simulate` writes)
   std::vector<std::string> errors;  // "file:line: problem"
 };
 Trajectory load_trajectory_csv(const std::string& path, int dof);

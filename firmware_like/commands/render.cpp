@@ -20,6 +20,7 @@
 #include "render/vrml_loader.hpp"
 
 #if __has_include("kinematics/forward_kinematics.hpp")
+#include "firmware_like/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/model_toml.hpp"
 #define ARKIN_RENDER_HAS_KINEMATICS 1
@@ -107,26 +108,14 @@ int run(const Options& o) {
       return fail(std::string("forward kinematics: ") + fk.message());
     }
     for (std::size_t b = 0; b < model.bodies.size(); ++b) {
-      const kinematics::Body& body = model.bodies[b];
       T_cam_body.push_back(T_cam_base * kinematics::body_pose(model, data, static_cast<int>(b)));
-      if (body.visual_file.empty()) {
-        continue;
-      }
-      LoadReport r;
-      if (ends_with(body.visual_file, ".stl") || ends_with(body.visual_file, ".STL")) {
-        StlOptions stl;
-        stl.body = static_cast<std::uint16_t>(b);
-        stl.T_body_file = body.T_body_visual;
-        r = load_stl_file(body.visual_file, builder, stl);
-      } else {
-        r = load_vrml_file(body.visual_file, builder, static_cast<std::uint16_t>(b), body.T_body_visual);
-      }
-      for (const std::string& w : r.warnings) {
-        std::fprintf(stderr, "warning: %s\n", w.c_str());
-      }
-      if (!r.ok) {
-        return fail(r.error);
-      }
+    }
+    const robot_meshes::LoadResult loaded = robot_meshes::load(model, builder);
+    for (const std::string& w : loaded.warnings) {
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
+    }
+    if (!loaded.ok) {
+      return fail(loaded.error);
     }
     frames_to_mark.emplace_back("tool", T_cam_base * data.T_world_tool);
     char line[160];

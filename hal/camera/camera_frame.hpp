@@ -10,8 +10,8 @@
 namespace arkin::hal {
 
 struct CameraFrame {
-  StaticImage<Rgb8, limits::kMaxFrameWidth, limits::kMaxFrameHeight> rgb;
-  StaticImage<Gray8, limits::kMaxFrameWidth, limits::kMaxFrameHeight> gray;
+  StaticImage<Rgb8, arkin::limits::kMaxFrameWidth, arkin::limits::kMaxFrameHeight> rgb;
+  StaticImage<Gray8, arkin::limits::kMaxFrameWidth, arkin::limits::kMaxFrameHeight> gray;
   std::int64_t capture_ns = 0;  // monotonic clock, when the frame was taken
   std::uint64_t sequence = 0;   // 1, 2, 3 ... per source; 0 = no frame yet
 };

@@ -49,6 +49,19 @@ bool pump_until(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& b
 
 }  // namespace
 
+std::int64_t PeerStepWaiter::now_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
+}
+
+void PeerStepWaiter::wait(std::int64_t max_ns) {
+  // The peer answers only when stepped: step it every 200 us of the wait.
+  const timespec ts{0, max_ns < 200'000 ? static_cast<long>(max_ns > 0 ? max_ns : 0) : 200'000L};
+  nanosleep(&ts, nullptr);
+  if (peer_) peer_(now_ns());
+}
+
 std::int64_t TransportWaiter::now_ns() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);

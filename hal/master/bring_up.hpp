@@ -56,6 +56,17 @@ class SteppedWaiter final : public StartupWaiter {
   std::function<void(std::int64_t)> peer_;
 };
 
+// Real time, with an in-process peer (the loopback virtual arm) stepped while waiting.
+class PeerStepWaiter final : public StartupWaiter {
+ public:
+  explicit PeerStepWaiter(std::function<void(std::int64_t)> peer) : peer_(std::move(peer)) {}
+  std::int64_t now_ns() override;
+  void wait(std::int64_t max_ns) override;
+
+ private:
+  std::function<void(std::int64_t)> peer_;
+};
+
 struct BringUpResult {
   bool ok = false;
   std::string error;             // what failed, naming the node and the object

@@ -29,6 +29,7 @@ const char* to_string(SafeStopReason reason) noexcept {
     case SafeStopReason::kDriveFault: return "drive left operation enabled";
     case SafeStopReason::kBusOff: return "bus-off";
     case SafeStopReason::kSendFailed: return "transmit failed";
+    case SafeStopReason::kOperatorStop: return "stop requested";
   }
   return "unknown";
 }

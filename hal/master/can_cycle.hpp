@@ -27,6 +27,7 @@ enum class SafeStopReason : std::uint8_t {
   kDriveFault,     // a TPDO statusword left "operation enabled"
   kBusOff,         // the controller reported bus-off
   kSendFailed,     // the transport refused RPDO/SYNC after its retries
+  kOperatorStop,   // the program was asked to stop (SIGINT / SIGTERM): quick stop, then exit
 };
 const char* to_string(SafeStopReason reason) noexcept;
 

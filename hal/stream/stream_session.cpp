@@ -8,21 +8,6 @@ namespace arkin::hal {
 
 namespace {
 
-// Real time, with the in-process peer stepped while waiting (loopback without simulated time).
-class PeerWaiter final : public StartupWaiter {
- public:
-  explicit PeerWaiter(const std::function<void(std::int64_t)>& peer) : peer_(peer) {}
-  std::int64_t now_ns() override { return monotonic_now_ns(); }
-  void wait(std::int64_t /*max_ns*/) override {
-    timespec ts{0, 200'000};
-    nanosleep(&ts, nullptr);
-    peer_(monotonic_now_ns());
-  }
-
- private:
-  const std::function<void(std::int64_t)>& peer_;
-};
-
 struct Loop {
   const CanBusConfig& config;
   MasterWorkspace& ws;
@@ -122,7 +107,7 @@ StreamReport run_stream(const CanBusConfig& config, CanTransport& bus, const Tar
       report.bring_up = bring_up(config, ws, bus, waiter);
       sim_start = waiter.now_ns();
     } else if (peer) {
-      PeerWaiter waiter(peer);
+      PeerStepWaiter waiter(peer);
       report.bring_up = bring_up(config, ws, bus, waiter);
     } else {
       TransportWaiter waiter(bus);

@@ -13,3 +13,11 @@ if(TARGET arkin)
   add_test(NAME arkin_cli_unknown_subcommand COMMAND arkin no-such-command)
   set_tests_properties(arkin_cli_unknown_subcommand PROPERTIES LABELS "unit;cli" WILL_FAIL TRUE)
 endif()
+
+# One file per topic (loop, interference, calibration, pen ...) registers its own tests.
+# Files ending in _check.cmake are `cmake -P` scripts the tests run, not registrations.
+file(GLOB ARKIN_FIRMWARE_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+list(FILTER ARKIN_FIRMWARE_TEST_FILES EXCLUDE REGEX "_check\\.cmake$")
+foreach(test_file ${ARKIN_FIRMWARE_TEST_FILES})
+  include(${test_file})
+endforeach()

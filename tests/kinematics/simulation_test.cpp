@@ -93,6 +93,10 @@ TEST(Simulation, TrajectoryCsvHasTheDocumentedColumnsAndRoundTrips) {
   ASSERT_EQ(t.q.size(), written.size());
   EXPECT_EQ(t.q.back(), written.back());  // 17 significant digits: exact
   EXPECT_EQ(t.qd.size(), written.size());
+  // The torques come back too (replay draws them).
+  ASSERT_EQ(t.tau.size(), written.size());
+  EXPECT_TRUE(t.tau.back().allFinite());
+  EXPECT_GT(t.tau.back().norm(), 0.0);
   EXPECT_DOUBLE_EQ(t.t[1], 0.01);
   std::remove(path.c_str());
   const Trajectory bad = load_trajectory_csv(path, 6);

@@ -1,0 +1,206 @@
+#include "firmware_like/can_link.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "base/clock.hpp"
+#include "hal/can/loopback_bus.hpp"
+#include "hal/can/socketcan_transport.hpp"
+#include "hal/cia402/drive_state.hpp"
+#include "hal/master/bring_up.hpp"
+#include "hal/virtual_arm/arm_model.hpp"
+#include "hal/virtual_arm/virtual_arm.hpp"
+
+namespace arkin::loop {
+
+namespace {
+
+// A stop runs at most this many SYNC periods (2 s at 4 ms) before the link reports stopped anyway.
+constexpr int kMaxStopCycles = 500;
+
+}  // namespace
+
+CanLink::~CanLink() = default;
+
+std::unique_ptr<CanLink> CanLink::open(const CanLinkConfig& config, std::string& error) {
+  if (config.node_ids.empty() || config.node_ids.size() > hal::limits::kMaxNodes) {
+    error = "can.nodes: expected 1.." + std::to_string(hal::limits::kMaxNodes) + " node ids, got " +
+            std::to_string(config.node_ids.size());
+    return nullptr;
+  }
+  if (config.joint_limits.size() != config.node_ids.size()) {
+    error = "can.nodes: " + std::to_string(config.node_ids.size()) + " nodes for " +
+            std::to_string(config.joint_limits.size()) + " joints (one node per joint)";
+    return nullptr;
+  }
+  std::unique_ptr<CanLink> link(new CanLink());
+  link->config_ = config;
+  hal::CanBusConfig& bus = link->bus_config_;
+  bus = hal::default_bus_config(config.node_ids.front(), config.node_ids.size(), config.period_ns);
+  for (std::size_t j = 0; j < bus.nodes; ++j) {
+    bus.drives[j].node_id = config.node_ids[j];
+    // The model's limits, inside what the drives accept (the default envelope).
+    hal::JointLimits& l = bus.gate.limits[j];
+    const hal::JointLimits& m = config.joint_limits[j];
+    l.q_min = std::max(l.q_min, m.q_min);
+    l.q_max = std::min(l.q_max, m.q_max);
+    l.v_max = std::min(l.v_max, m.v_max);
+    l.a_max = std::min(l.a_max, m.a_max);
+    if (!(l.q_min < l.q_max)) {
+      error = "joint " + std::to_string(j + 1) + ": its limits leave no range inside the drives' envelope";
+      return nullptr;
+    }
+  }
+  if (std::string e = hal::validate(bus); !e.empty()) {
+    error = "can: " + e;
+    return nullptr;
+  }
+  link->master_ = std::make_unique<hal::MasterWorkspace>();
+  const auto filters = hal::master_filters(bus);
+  if (config.interface == "loopback") {
+    link->loopback_ = std::make_unique<hal::LoopbackBus>(2);
+    (void)link->loopback_->endpoint(0).set_filters(filters.data(), filters.size());
+    hal::ArmModel arm = hal::default_arm_model(config.node_ids.front(), config.node_ids.size());
+    for (std::size_t j = 0; j < bus.nodes; ++j) arm.node_ids[j] = config.node_ids[j];
+    link->arm_ = std::make_unique<hal::VirtualArm>(arm, link->loopback_->endpoint(1));
+    link->bus_ = &link->loopback_->endpoint(0);
+  } else {
+    hal::SocketCanOptions options;
+    options.interface_name = config.interface;
+    options.filters = filters;
+    options.receive_buffer_bytes = 1 << 20;
+    std::unique_ptr<hal::SocketCanTransport> socket = hal::SocketCanTransport::open(options, error);
+    if (!socket) {
+      return nullptr;
+    }
+    link->socket_ = std::move(socket);
+    link->bus_ = link->socket_.get();
+  }
+  return link;
+}
+
+bool CanLink::bring_up(std::int64_t simulated_start_ns, std::int64_t& end_ns, std::string& error) {
+  hal::VirtualArm* arm = arm_.get();
+  auto peer = [arm](std::int64_t t) {
+    if (arm != nullptr) arm->step(t);
+  };
+  hal::BringUpResult result;
+  if (simulated_start_ns >= 0) {
+    if (arm == nullptr) {
+      error = "lockstep (simulated time) needs the in-process arm: use can.interface = \"loopback\"";
+      return false;
+    }
+    hal::SteppedWaiter waiter(simulated_start_ns, 1'000'000, peer);
+    result = hal::bring_up(bus_config_, *master_, *bus_, waiter);
+    end_ns = waiter.now_ns();
+  } else if (arm != nullptr) {
+    hal::PeerStepWaiter waiter(peer);
+    result = hal::bring_up(bus_config_, *master_, *bus_, waiter);
+    end_ns = waiter.now_ns();
+  } else {
+    hal::TransportWaiter waiter(*bus_);
+    result = hal::bring_up(bus_config_, *master_, *bus_, waiter);
+    end_ns = waiter.now_ns();
+  }
+  if (!result.ok) {
+    error = "CAN bring-up on " + config_.interface + ": " + result.error;
+    return false;
+  }
+  for (std::size_t j = 0; j < bus_config_.nodes; ++j) {
+    from_[j] = to_[j] = request_[j] = master_->gated[j];
+  }
+  next_cycle_ns_ = end_ns + bus_config_.gate.period_ns;
+  publish_snapshot(end_ns);
+  return true;
+}
+
+void CanLink::interpolate(std::int64_t now_ns) noexcept {
+  const std::size_t n = bus_config_.nodes;
+  if (targets_.acquire()) {
+    const JointTargets& t = targets_.read_slot();
+    if (t.valid) {
+      // Start the new ramp where the last one is now, so the request never jumps.
+      for (std::size_t j = 0; j < n; ++j) from_[j] = request_[j];
+      from_ns_ = now_ns;
+      const std::int64_t gap = have_target_ ? t.stamp_ns - last_target_stamp_ns_ : config_.frame_period_ns;
+      span_ns_ = std::clamp<std::int64_t>(gap, bus_config_.gate.period_ns, 100'000'000);
+      to_ = t.q;
+      last_target_stamp_ns_ = t.stamp_ns;
+      request_stamp_ns_ = t.stamp_ns;
+      have_target_ = true;
+    } else {
+      // No target (base lost, nothing solved yet): hold where the arm is commanded now.
+      for (std::size_t j = 0; j < n; ++j) from_[j] = to_[j] = request_[j] = master_->gated[j];
+      from_ns_ = now_ns;
+      request_stamp_ns_ = t.stamp_ns;
+      have_target_ = false;
+    }
+  }
+  if (!have_target_) {
+    // Holding: a fresh stamp keeps the gate from treating the hold as a stale stream.
+    request_stamp_ns_ = now_ns;
+    return;
+  }
+  const double alpha = std::clamp(static_cast<double>(now_ns - from_ns_) / static_cast<double>(span_ns_), 0.0, 1.0);
+  for (std::size_t j = 0; j < n; ++j) request_[j] = from_[j] + alpha * (to_[j] - from_[j]);
+}
+
+void CanLink::cycle(std::int64_t now_ns, bool stop_requested) noexcept {
+  const std::int64_t start = monotonic_ns();
+  if (stop_requested) {
+    hal::master_safe_stop(*master_, hal::SafeStopReason::kOperatorStop, 0, 0);
+  }
+  interpolate(now_ns);
+  (void)hal::run_can_cycle(bus_config_, *master_, *bus_, request_, request_stamp_ns_, now_ns);
+  if (arm_) arm_->step(now_ns);
+  if (master_->safe_stop != hal::SafeStopReason::kNone && !stopped_) {
+    bool at_rest = true;
+    for (std::size_t j = 0; j < bus_config_.nodes; ++j) at_rest = at_rest && master_->gate.velocity[j] == 0.0;
+    ++stop_cycles_;
+    // A few more cycles at rest so the drives see the quick stop before the program goes.
+    stopped_ = stop_requested && ((at_rest && stop_cycles_ > 10) || stop_cycles_ >= kMaxStopCycles);
+  }
+  publish_snapshot(now_ns);
+  cycle_work_.record(monotonic_ns() - start);
+}
+
+void CanLink::advance_to(std::int64_t now_ns, bool stop_requested) noexcept {
+  // Bounded: at most one frame period's worth of cycles (plus one) per call.
+  for (int k = 0; k < 1000 && next_cycle_ns_ <= now_ns; ++k) {
+    cycle(next_cycle_ns_, stop_requested);
+    next_cycle_ns_ += bus_config_.gate.period_ns;
+  }
+}
+
+void CanLink::drain(std::int64_t now_ns) noexcept {
+  if (arm_) arm_->step(now_ns);
+  hal::CanFrame frame;
+  for (std::size_t k = 0; k < hal::limits::kDrainPerCycle && bus_->receive(frame); ++k) {
+    hal::master_handle_frame(bus_config_, *master_, frame, now_ns);
+  }
+}
+
+void CanLink::publish_snapshot(std::int64_t now_ns) noexcept {
+  CanSnapshot& s = snapshots_.write_slot();
+  const hal::MasterWorkspace& ws = *master_;
+  s.nodes = bus_config_.nodes;
+  s.measured_valid = true;
+  for (std::size_t j = 0; j < bus_config_.nodes; ++j) {
+    const hal::NodeRuntime& n = ws.nodes[j];
+    s.node[j].id = n.id;
+    s.node[j].drive_state = static_cast<std::uint8_t>(hal::cia402::decode_statusword(n.statusword));
+    s.node[j].heartbeat_lost = n.heartbeat_lost;
+    s.node[j].position_valid = n.position_valid;
+    s.measured[j] = hal::measured_position(bus_config_, ws, j);
+    s.commanded[j] = ws.gated[j];
+    s.measured_valid = s.measured_valid && n.position_valid;
+  }
+  s.streaming = ws.streaming;
+  s.safe_stop = ws.safe_stop;
+  s.gate_flags = ws.last_gate_flags;
+  s.cycles = ws.counters.cycles;
+  s.stamp_ns = now_ns;
+  snapshots_.publish();
+}
+
+}  // namespace arkin::loop

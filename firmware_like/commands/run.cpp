@@ -1,0 +1,78 @@
+// `arkin run --scene S`: the realtime loop on a scene (firmware_like/loop_runner.hpp).
+// `arkin demo`: the same on scenes/demo.toml for one cycle of the scripted hand (24 s of frames).
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "firmware_like/command_registry.hpp"
+#include "firmware_like/demo_script.hpp"
+#include "firmware_like/loop_runner.hpp"
+
+namespace {
+
+using arkin::loop::RunOptions;
+
+void add_common(CLI::App& app, RunOptions& o) {
+  app.add_option("--frames", o.frames, "stop after N frames")->check(CLI::NonNegativeNumber);
+  app.add_option("--seconds", o.seconds, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+  app.add_flag("--lockstep", o.lockstep,
+               "process every frame in order on simulated time (deterministic; loopback CAN only)");
+  app.add_option("--camera", o.camera, "camera source: synthetic, /dev/videoN, a video file or an image pattern");
+  app.add_option("--can", o.can, "CAN interface: loopback (in-process arm), vcan0, can0, or off");
+  app.add_option("--sink", o.sinks, "frame sink(s): none, mp4:PATH[:FPS], png:PATTERN[:EVERY], window, fb:/dev/fbN")
+      ->expected(1, 8);
+  app.add_option("--summary", o.summary, "telemetry summary JSON");
+  app.add_option("--latency-png", o.latency_png, "latency histogram PNG");
+  app.add_option("--frames-jsonl", o.frames_jsonl, "one JSON line per frame");
+  app.add_flag("--quiet", o.quiet, "no live status line");
+  app.add_option("--rt-priority", o.frame_realtime.priority,
+                 "SCHED_FIFO priority of the frame thread (CAN gets +10; 0: no realtime setup)")
+      ->check(CLI::Range(0, 89));
+  app.add_option("--can-cpu", o.can_realtime.cpu, "pin the CAN cycle thread to this CPU");
+  app.add_option("--frame-cpu", o.frame_realtime.cpu, "pin the frame thread to this CPU");
+}
+
+void finish(RunOptions& o) {
+  if (o.frame_realtime.priority == 0) {
+    o.can_realtime.priority = 0;
+    o.frame_realtime.lock_memory = o.can_realtime.lock_memory = false;
+  } else {
+    o.can_realtime.priority = o.frame_realtime.priority + 10;
+  }
+}
+
+arkin::cli::Action setup_run(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  app.add_option("--scene", o->scene, "scene file (scenes/*.toml, docs/SCENE.md)")->required();
+  add_common(app, *o);
+  return [o] {
+    finish(*o);
+    return arkin::loop::run_loop(*o);
+  };
+}
+
+// The demo scene: ./scenes/demo.toml from the repository root, else the one in the source tree.
+std::string demo_scene() {
+  if (std::filesystem::exists("scenes/demo.toml")) return "scenes/demo.toml";
+  return std::string(ARKIN_SOURCE_DIR) + "/scenes/demo.toml";
+}
+
+arkin::cli::Action setup_demo(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  o->scene = demo_scene();
+  app.add_option("--scene", o->scene, "scene file")->capture_default_str();
+  add_common(app, *o);
+  return [o] {
+    finish(*o);
+    if (o->frames == 0 && o->seconds == 0.0) o->frames = static_cast<std::int64_t>(arkin::demo::kCycleSeconds * 60);
+    return arkin::loop::run_loop(*o);
+  };
+}
+
+const bool registered_run = arkin::cli::register_command({"run", "run the realtime AR loop on a scene", setup_run});
+const bool registered_demo = arkin::cli::register_command(
+    {"demo", "the realtime loop on the demo scene: synthetic camera, in-process virtual arm", setup_demo});
+
+}  // namespace

@@ -1,0 +1,285 @@
+#include "firmware_like/frame_pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "base/clock.hpp"
+#include "firmware_like/frame_overlays.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/ik_closed_form.hpp"
+#include "kinematics/ik_numerical.hpp"
+#include "kinematics/jacobian.hpp"
+
+namespace arkin::loop {
+
+namespace {
+
+bool finite_pose(const Pose3& p) noexcept {
+  return p.R.allFinite() && p.t.allFinite();
+}
+
+// Replay: the trajectory sample at `t` (looped), linearly interpolated. O(log n), no heap.
+void sample_replay(const ReplayTrajectory& trajectory, double t, kinematics::JointVector& q,
+                   kinematics::JointVector& qd, kinematics::JointVector& tau) noexcept {
+  const std::vector<double>& ts = trajectory.t;
+  const double duration = trajectory.duration();
+  double local = duration > 0.0 ? std::fmod(t, duration) : 0.0;
+  local = (local < 0.0 ? local + duration : local) + ts.front();
+  const auto upper = std::upper_bound(ts.begin(), ts.end(), local);
+  const std::size_t i1 = std::min<std::size_t>(static_cast<std::size_t>(upper - ts.begin()), ts.size() - 1);
+  const std::size_t i0 = i1 == 0 ? 0 : i1 - 1;
+  const double span = ts[i1] - ts[i0];
+  const double a = span > 0.0 ? std::clamp((local - ts[i0]) / span, 0.0, 1.0) : 0.0;
+  q = trajectory.q[i0] + a * (trajectory.q[i1] - trajectory.q[i0]);
+  if (!trajectory.qd.empty()) qd = trajectory.qd[i0] + a * (trajectory.qd[i1] - trajectory.qd[i0]);
+  if (!trajectory.tau.empty()) tau = trajectory.tau[i0] + a * (trajectory.tau[i1] - trajectory.tau[i0]);
+}
+
+void count_ik(PipelineStats& stats, const kinematics::IkResult& r) noexcept {
+  ++stats.ik_solves;
+  switch (r.status) {
+    case kinematics::IkStatus::kOk: ++stats.ik_ok; break;
+    case kinematics::IkStatus::kOutOfReach: ++stats.ik_out_of_reach; break;
+    case kinematics::IkStatus::kAllOutsideLimits: ++stats.ik_outside_limits; break;
+    case kinematics::IkStatus::kInvalidTarget:
+    case kinematics::IkStatus::kNoSolver: ++stats.ik_invalid; break;
+    case kinematics::IkStatus::kNotConverged: ++stats.ik_not_converged; break;
+  }
+  if (r.singularity != 0) ++stats.ik_singular;
+  stats.ik_iterations_max = std::max<std::uint64_t>(stats.ik_iterations_max, static_cast<std::uint64_t>(r.iterations));
+}
+
+// Detect every family and estimate the pose of each declared marker found.
+void detect_and_pose(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input, FrameReport& report,
+                     std::int64_t& pose_ns) noexcept {
+  ws.marker_poses.clear();
+  pose_ns = 0;
+  for (std::size_t d = 0; d < model.detectors.size(); ++d) {
+    const vision::Detections& found = vision::detect(model.detectors[d], ws.detector, input.gray);
+    if (!found.status) {
+      report.detect_status = found.status;
+    }
+    report.markers_detected += static_cast<int>(found.markers.size());
+    const std::int64_t pose_start = monotonic_ns();
+    for (const vision::Detection& detection : found.markers) {
+      for (std::size_t m = 0; m < model.markers.size(); ++m) {
+        const MarkerSpec& spec = model.markers[m];
+        if (spec.detector != static_cast<int>(d) || spec.id != detection.id) continue;
+        bool already = false;
+        for (const auto& seen : ws.marker_poses) already = already || seen.first == static_cast<int>(m);
+        vision::SquarePoseSolutions solutions;
+        if (already || !vision::solve_square_pose(model.camera, detection.corners, spec.side_m, &solutions)) break;
+        const int key = static_cast<int>(d) * 4096 + spec.id;
+        const Pose3& chosen = ws.pose_history.select(key, solutions);
+        const Pose3 refined = vision::refine_square_pose(model.camera, detection.corners, spec.side_m, chosen);
+        if (finite_pose(refined)) (void)ws.marker_poses.push_back({static_cast<int>(m), refined});
+        break;
+      }
+    }
+    pose_ns += monotonic_ns() - pose_start;
+  }
+}
+
+const Pose3* pose_of(const PipelineWorkspace& ws, int marker) noexcept {
+  for (const auto& entry : ws.marker_poses) {
+    if (entry.first == marker) return &entry.second;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+const char* stage_name(Stage stage) noexcept {
+  switch (stage) {
+    case kStageDetect: return "detect";
+    case kStagePose: return "pose";
+    case kStageIk: return "ik";
+    case kStageFk: return "fk";
+    case kStageRender: return "render";
+    case kStageOverlay: return "overlay";
+    case kStageFrame: return "frame";
+  }
+  return "?";
+}
+
+std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model) {
+  auto ws = std::make_unique<PipelineWorkspace>();
+  ws->base = tracking::BaseTracker(model.base_hold_ns);
+  ws->sensor = tracking::SensorTracker(model.sensor_limits);
+  const std::size_t vertices = model.meshes != nullptr ? std::max<std::size_t>(model.meshes->vertices().size(), 1) : 1;
+  ws->raster = std::make_unique<render::RasterTarget>(model.camera.width, model.camera.height, vertices);
+  for (std::size_t s = 0; s < kStageCount; ++s) {
+    ws->stats.stages[s].name = stage_name(static_cast<Stage>(s));
+    ws->stats.stages[s].budget_ns = model.budget_ns[s];
+  }
+  const int dof = model.robot != nullptr ? model.robot->dof : 0;
+  ws->q_target = model.robot != nullptr ? model.robot->mid_limits() : kinematics::JointVector();
+  for (int i = 0; i < dof; ++i) {
+    // Start from zero where the limits allow it (a natural home), else mid-limits.
+    const kinematics::DofLimits& l = model.robot->dof_limits[static_cast<std::size_t>(i)];
+    if (l.lower <= 0.0 && 0.0 <= l.upper) ws->q_target[i] = 0.0;
+  }
+  ws->report.q_target = ws->q_target;
+  ws->report.q_shown = ws->q_target;
+  return ws;
+}
+
+const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input,
+                                 ImageView<Rgb8> out, JointTargets& targets) noexcept {
+  const std::int64_t frame_start = monotonic_ns();
+  FrameReport& r = ws.report;
+  const std::array<std::int64_t, kStageCount> previous_stage_ns = r.stage_ns;
+  const kinematics::RobotModel& robot = *model.robot;
+  r.sequence = input.sequence;
+  r.capture_ns = input.capture_ns;
+  r.markers_detected = 0;
+  r.detect_status = Status();
+  r.render_status = Status();
+  r.ik_ran = false;
+  r.stage_ns = {};
+  if (ws.first_frame_ns < 0) ws.first_frame_ns = input.capture_ns;
+
+  // 1-2. Detection and marker poses.
+  std::int64_t pose_ns = 0;
+  detect_and_pose(model, ws, input, r, pose_ns);
+  const std::int64_t after_detect = monotonic_ns();
+  r.stage_ns[kStagePose] = pose_ns;
+  r.stage_ns[kStageDetect] = after_detect - frame_start - pose_ns;
+
+  // 3. Communication frames and the plausibility filters.
+  const Pose3* seen_base = pose_of(ws, model.base_marker);
+  const Pose3* seen_sensor = model.sensor_marker >= 0 ? pose_of(ws, model.sensor_marker) : nullptr;
+  r.base_seen = seen_base != nullptr;
+  r.sensor_seen = seen_sensor != nullptr;
+  r.base_state = ws.base.update(seen_base ? std::optional<Pose3>(*seen_base) : std::nullopt, input.capture_ns);
+  const bool base_usable = ws.base.usable();
+  if (base_usable) r.T_cam_base = ws.base.pose() * model.T_marker0_base;
+  std::optional<Pose3> measured_target;
+  if (base_usable && seen_sensor != nullptr) {
+    measured_target = r.T_cam_base.inverse() * (*seen_sensor) * model.T_marker1_ee;
+  }
+  if (!model.replay) {
+    r.sensor_state = ws.sensor.update(measured_target, input.capture_ns);
+    if (ws.sensor.has_pose()) r.T_base_target = ws.sensor.pose();
+  }
+  const std::int64_t after_pose = monotonic_ns();
+  r.stage_ns[kStagePose] += after_pose - after_detect;
+
+  // 4. Targets: IK on the sensor (interactive) or the simulation's sample (replay).
+  if (model.replay) {
+    r.replay_t_s = static_cast<double>(input.capture_ns - ws.first_frame_ns) * 1e-9;
+    r.replay_qd.setZero(robot.dof);
+    r.replay_tau.setZero(robot.dof);
+    sample_replay(*model.trajectory, r.replay_t_s, ws.q_target, r.replay_qd, r.replay_tau);
+    ws.q_target_valid = true;
+  } else if (base_usable && r.sensor_state == tracking::SensorState::kTracking) {
+    r.ik = robot.closed_form != kinematics::ClosedFormKind::kNone
+               ? kinematics::solve_closed_form(robot, ws.ik, r.T_base_target, ws.q_target)
+               : kinematics::solve_numerical(robot, ws.ik, r.T_base_target, ws.q_target);
+    r.ik_ran = true;
+    count_ik(ws.stats, r.ik);
+    // The nearest reachable pose is still a safe, useful command; anything else keeps the last one.
+    if ((r.ik.status == kinematics::IkStatus::kOk || r.ik.status == kinematics::IkStatus::kOutOfReach) &&
+        r.ik.q.allFinite()) {
+      ws.q_target = r.ik.q;
+      ws.q_target_valid = true;
+    }
+  }
+  r.targets_valid = base_usable && ws.q_target_valid;
+  r.q_target = ws.q_target;
+  targets.valid = r.targets_valid;
+  targets.stamp_ns = input.capture_ns;
+  targets.sequence = input.sequence;
+  for (int i = 0; i < robot.dof; ++i) targets.q[static_cast<std::size_t>(i)] = ws.q_target[i];
+  const std::int64_t after_ik = monotonic_ns();
+  r.stage_ns[kStageIk] = after_ik - after_pose;
+
+  // 5. FK of what is drawn: the arm as measured when streaming, else the target itself.
+  r.q_shown = ws.q_target;
+  if (input.can != nullptr && input.can->measured_valid && input.can->nodes == static_cast<std::size_t>(robot.dof)) {
+    for (int i = 0; i < robot.dof; ++i) r.q_shown[i] = input.can->measured[static_cast<std::size_t>(i)];
+  }
+  (void)kinematics::forward_kinematics(robot, ws.kin_shown, r.q_shown);
+  (void)kinematics::forward_kinematics(robot, ws.kin_target, r.q_target);
+  r.T_base_tool = ws.kin_shown.T_world_tool;
+  kinematics::tool_jacobian(robot, ws.kin_target);
+  r.manipulability = kinematics::manipulability(robot, ws.kin_target);
+  r.near_singular = r.manipulability < model.near_singular_manipulability;
+  if (r.ik_ran && r.near_singular) ++ws.stats.ik_near_singular;
+  if (ws.have_last_tool && input.capture_ns > ws.last_tool_ns) {
+    const double dt = static_cast<double>(input.capture_ns - ws.last_tool_ns) * 1e-9;
+    const Eigen::Vector3d v = (r.T_base_tool.t - ws.last_tool.t) / dt;
+    // A light low-pass: the measured arm moves in SYNC-sized steps between frames.
+    r.tool_velocity_mps = 0.5 * r.tool_velocity_mps + 0.5 * v;
+  }
+  ws.last_tool = r.T_base_tool;
+  ws.last_tool_ns = input.capture_ns;
+  ws.have_last_tool = true;
+  const std::int64_t after_fk = monotonic_ns();
+  r.stage_ns[kStageFk] = after_fk - after_ik;
+
+  // 6. Render: the camera picture, the robot at the base, a ghost at the target.
+  const int w = input.colour.width(), h = input.colour.height();
+  for (int y = 0; y < h; ++y) std::memcpy(out.row(y), input.colour.row(y), static_cast<std::size_t>(w) * sizeof(Rgb8));
+  if (base_usable && model.meshes != nullptr) {
+    if (const Status s = ws.raster->begin_frame(w, h, model.render_camera.far_m); !s) {
+      r.render_status = s;
+    }
+    const std::size_t bodies = std::min<std::size_t>(robot.bodies.size(), limits::kMaxBodies);
+    for (std::size_t b = 0; b < bodies; ++b) {
+      ws.T_cam_body[b] = r.T_cam_base * kinematics::body_pose(robot, ws.kin_shown, static_cast<int>(b));
+    }
+    render::DrawOptions solid;
+    if (r.render_status) {
+      r.render_status = render::draw_meshes(*model.meshes, std::span<const Pose3>(ws.T_cam_body.data(), bodies),
+                                            model.render_camera, solid, *ws.raster, out);
+    }
+    double apart = 0.0;
+    for (int i = 0; i < robot.dof; ++i) apart = std::max(apart, std::fabs(r.q_target[i] - r.q_shown[i]));
+    if (apart > 0.01 && r.render_status) {
+      for (std::size_t b = 0; b < bodies; ++b) {
+        ws.T_cam_body[b] = r.T_cam_base * kinematics::body_pose(robot, ws.kin_target, static_cast<int>(b));
+        ws.body_styles[b].override_color = true;
+        ws.body_styles[b].color =
+            r.ik_ran && r.ik.status == kinematics::IkStatus::kOutOfReach ? Rgb8{255, 150, 40} : Rgb8{90, 230, 120};
+        ws.body_styles[b].alpha = 0.35f;
+      }
+      render::DrawOptions ghost;
+      ghost.body_styles = std::span<const render::BodyStyle>(ws.body_styles.data(), bodies);
+      r.render_status = render::draw_meshes(*model.meshes, std::span<const Pose3>(ws.T_cam_body.data(), bodies),
+                                            model.render_camera, ghost, *ws.raster, out);
+    }
+  }
+  if (!r.render_status) ++ws.stats.render_errors;
+  const std::int64_t after_render = monotonic_ns();
+  r.stage_ns[kStageRender] = after_render - after_fk;
+
+  // 7. On-frame information (the timing bar shows the previous frame's stages).
+  if (model.draw_overlays) {
+    draw_frame_overlays(model, ws, input.can, previous_stage_ns, out);
+  }
+  const std::int64_t frame_end = monotonic_ns();
+  r.stage_ns[kStageOverlay] = frame_end - after_render;
+  r.stage_ns[kStageFrame] = frame_end - frame_start;
+
+  PipelineStats& st = ws.stats;
+  for (std::size_t s = 0; s < kStageCount; ++s) {
+    if (s == kStageIk && !r.ik_ran && !model.replay) continue;  // IK timing only for frames that solved
+    st.stages[s].record(r.stage_ns[s]);
+  }
+  ++st.frames;
+  r.deadline_missed = model.budget_ns[kStageFrame] > 0 && r.stage_ns[kStageFrame] > model.budget_ns[kStageFrame];
+  st.deadline_misses += r.deadline_missed ? 1 : 0;
+  st.base_seen += r.base_seen ? 1 : 0;
+  st.sensor_seen += r.sensor_seen ? 1 : 0;
+  st.markers_detected += static_cast<std::uint64_t>(r.markers_detected);
+  st.detect_capped += r.detect_status.code() == StatusCode::kCapacityExceeded ? 1 : 0;
+  st.base_lost_frames += r.base_state == tracking::BaseState::kLost ? 1 : 0;
+  st.sensor_held_frames +=
+      !model.replay && r.sensor_state != tracking::SensorState::kTracking && ws.sensor.has_pose() ? 1 : 0;
+  st.jumps_rejected = ws.sensor.jumps_rejected();
+  return r;
+}
+
+}  // namespace arkin::loop

@@ -1,0 +1,158 @@
+// One camera frame through the loop (docs/ARCHITECTURE.md §4): detect -> pose -> communication frames
+// and tracking -> IK (interactive) or trajectory sample (replay) -> FK -> render -> overlays, producing
+// the rendered frame and the joint targets for the CAN cycle.
+//
+// Model + Workspace + free function: PipelineModel is built once at start-up (firmware_like/loop_setup.hpp)
+// and read-only afterwards; PipelineWorkspace holds every per-frame buffer and the state carried from frame
+// to frame (trackers, previous solution). process_frame() never allocates, never throws, runs a bounded
+// amount of work, and reports what happened in a FrameReport (statuses, not crashes, for lost markers,
+// unreachable targets, caps hit and NaN).
+//
+// Frames: camera (OpenCV convention), marker (vision/pose_ippe.hpp), base = the robot's world frame,
+// fixed to marker 0 by T_marker0_base; the target tool frame is fixed to marker 1 by T_marker1_ee.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "base/latency_histogram.hpp"
+#include "base/static_vector.hpp"
+#include "firmware_like/can_link.hpp"
+#include "firmware_like/marker_tracking.hpp"
+#include "kinematics/ik_result.hpp"
+#include "kinematics/ik_workspace.hpp"
+#include "kinematics/robot_model.hpp"
+#include "render/mesh_set.hpp"
+#include "render/raster_target.hpp"
+#include "render/rasterizer.hpp"
+#include "render/render_camera.hpp"
+#include "vision/detector.hpp"
+#include "vision/pose_ippe.hpp"
+
+namespace arkin::loop {
+
+inline constexpr std::size_t kMaxDetectorFamilies = 3;  // distinct marker families in one scene
+inline constexpr std::size_t kMaxSceneMarkers = 16;     // markers a scene declares
+
+enum Stage : std::uint8_t { kStageDetect, kStagePose, kStageIk, kStageFk, kStageRender, kStageOverlay, kStageFrame };
+inline constexpr std::size_t kStageCount = 7;
+const char* stage_name(Stage stage) noexcept;
+
+struct MarkerSpec {
+  int detector = 0;  // index into PipelineModel::detectors
+  int id = 0;
+  double side_m = 0.05;
+  bool is_base = false;
+  bool is_sensor = false;
+};
+
+// A pre-computed simulation for replay mode (from `arkin simulate`), read at start-up.
+struct ReplayTrajectory {
+  std::vector<double> t;                            // s, strictly increasing
+  std::vector<kinematics::JointVector> q, qd, tau;  // qd / tau may be empty
+  [[nodiscard]] double duration() const noexcept { return t.empty() ? 0.0 : t.back() - t.front(); }
+};
+
+struct PipelineModel {
+  CameraIntrinsics camera;
+  render::RenderCamera render_camera;
+  StaticVector<vision::Detector, kMaxDetectorFamilies> detectors;
+  StaticVector<MarkerSpec, kMaxSceneMarkers> markers;
+  int base_marker = -1;    // index into markers
+  int sensor_marker = -1;  // index into markers; -1 in replay mode without a sensor
+  Pose3 T_marker0_base;
+  Pose3 T_marker1_ee;
+  const kinematics::RobotModel* robot = nullptr;
+  const render::MeshSet* meshes = nullptr;
+  bool replay = false;
+  const ReplayTrajectory* trajectory = nullptr;  // replay mode
+  tracking::SensorLimits sensor_limits;
+  std::int64_t base_hold_ns = 1'000'000'000;
+  std::array<std::int64_t, kStageCount> budget_ns{};
+  // A target whose manipulability (Yoshikawa) is below this is near a singularity: flagged and counted.
+  // Set at start-up to a tenth of the robot's median over its joint space; 0 = no check.
+  double near_singular_manipulability = 0.0;
+  bool draw_overlays = true;
+};
+
+// What one frame did (for the overlays, the per-frame JSON lines and the tests).
+struct FrameReport {
+  std::uint64_t sequence = 0;
+  std::int64_t capture_ns = 0;
+  int markers_detected = 0;  // every decoded marker, declared or not
+  bool base_seen = false;
+  bool sensor_seen = false;
+  Status detect_status;
+  tracking::BaseState base_state = tracking::BaseState::kNeverSeen;
+  tracking::SensorState sensor_state = tracking::SensorState::kNeverSeen;
+  bool ik_ran = false;
+  kinematics::IkResult ik;  // the last solve (valid when ik_ran)
+  bool targets_valid = false;
+  kinematics::JointVector q_target;  // what the arm is asked to do
+  kinematics::JointVector q_shown;   // what the robot is drawn at (measured over CAN when streaming)
+  Pose3 T_cam_base;                  // valid when the base is usable
+  Pose3 T_base_target;               // the target tool pose (the sensor's), valid when the sensor has a pose
+  Pose3 T_base_tool;                 // FK of q_shown
+  double manipulability = 0.0;       // of q_target
+  bool near_singular = false;
+  Eigen::Vector3d tool_velocity_mps = Eigen::Vector3d::Zero();  // base frame
+  double replay_t_s = 0.0;
+  kinematics::JointVector replay_qd, replay_tau;  // replay: the simulation's joint rates and torques
+  Status render_status;
+  std::array<std::int64_t, kStageCount> stage_ns{};
+  bool deadline_missed = false;
+};
+
+// Counters kept over the run (telemetry).
+struct PipelineStats {
+  std::array<StageCounter, kStageCount> stages{};
+  std::uint64_t frames = 0, deadline_misses = 0;
+  std::uint64_t base_seen = 0, sensor_seen = 0, markers_detected = 0, detect_capped = 0;
+  std::uint64_t base_lost_frames = 0, sensor_held_frames = 0, jumps_rejected = 0;
+  std::uint64_t ik_solves = 0, ik_ok = 0, ik_out_of_reach = 0, ik_outside_limits = 0, ik_invalid = 0,
+                ik_not_converged = 0, ik_singular = 0, ik_near_singular = 0;
+  std::uint64_t ik_iterations_max = 0;
+  std::uint64_t render_errors = 0;
+};
+
+struct PipelineWorkspace {
+  vision::DetectorWorkspace detector;
+  vision::PoseHistory pose_history;
+  tracking::BaseTracker base{1'000'000'000};
+  tracking::SensorTracker sensor{tracking::SensorLimits{}};
+  kinematics::IkWorkspace ik;
+  kinematics::KinData kin_shown;
+  kinematics::KinData kin_target;
+  std::unique_ptr<render::RasterTarget> raster;
+  std::array<Pose3, limits::kMaxBodies> T_cam_body{};
+  std::array<render::BodyStyle, limits::kMaxBodies> body_styles{};
+  StaticVector<std::pair<int, Pose3>, kMaxSceneMarkers> marker_poses;  // (marker index, T_cam_marker) this frame
+  kinematics::JointVector q_target;
+  bool q_target_valid = false;
+  Pose3 last_tool;
+  std::int64_t last_tool_ns = 0;
+  bool have_last_tool = false;
+  std::int64_t first_frame_ns = -1;
+  FrameReport report;
+  PipelineStats stats;
+};
+
+// Start-up: allocates the workspace (detector buffers, raster target) for the model's camera.
+std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model);
+
+struct FrameInput {
+  ImageView<const Gray8> gray;   // what the detector reads
+  ImageView<const Rgb8> colour;  // what the robot is drawn over (same size)
+  std::int64_t capture_ns = 0;   // monotonic (or simulated) time of the exposure
+  std::uint64_t sequence = 0;
+  const CanSnapshot* can = nullptr;  // the bus as last seen; null when CAN is off
+};
+
+// One frame: writes the picture into `out` (same size as the input) and the joint targets to send into
+// `targets`. Returns the report (also in ws.report).
+const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input,
+                                 ImageView<Rgb8> out, JointTargets& targets) noexcept;
+
+}  // namespace arkin::loop

@@ -1,0 +1,624 @@
+#include "firmware_like/loop_runner.hpp"
+
+#include <pthread.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+#include <thread>
+
+#include "base/clock.hpp"
+#include "base/heap_guard.hpp"
+#include "base/output_path.hpp"
+#include "base/spsc_ring.hpp"
+#include "base/triple_buffer.hpp"
+#include "firmware_like/can_link.hpp"
+#include "firmware_like/frame_pipeline.hpp"
+#include "firmware_like/latency_plot.hpp"
+#include "firmware_like/loop_setup.hpp"
+#include "firmware_like/synthetic_camera.hpp"
+#include "firmware_like/telemetry.hpp"
+#include "hal/camera/opencv_camera.hpp"
+#include "hal/sink/frame_sink.hpp"
+
+namespace arkin::loop {
+
+namespace {
+
+std::atomic<bool> g_stop_signal{false};
+
+extern "C" void on_stop_signal(int /*signal*/) {
+  g_stop_signal.store(true);
+}
+
+void sleep_ns(std::int64_t ns) noexcept {
+  const timespec ts{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+  nanosleep(&ts, nullptr);
+}
+
+struct OutputFrame {
+  StaticImage<Rgb8, limits::kMaxFrameWidth, limits::kMaxFrameHeight> image;
+  std::uint64_t sequence = 0;
+};
+
+// One per-frame JSON line's content, handed from the frame thread to the sink thread by value.
+struct FrameLine {
+  std::uint64_t sequence = 0;
+  std::int64_t capture_ns = 0;
+  std::array<std::int64_t, kStageCount> stage_ns{};
+  std::uint8_t base_state = 0, sensor_state = 0, ik_status = 0;
+  bool ik_ran = false, targets_valid = false, deadline_missed = false;
+  int markers = 0;
+  int dof = 0;
+  std::array<double, limits::kMaxJoints> q_target{}, q_shown{};
+  double ik_position_error_m = 0.0;
+};
+
+struct LiveStatus {
+  std::uint64_t frames = 0, deadline_misses = 0, dropped = 0;
+  tracking::BaseState base = tracking::BaseState::kNeverSeen;
+  tracking::SensorState sensor = tracking::SensorState::kNeverSeen;
+  const char* ik = "";
+  std::int64_t frame_ns = 0;
+};
+
+// Where frames come from: the synthetic scene, or a file / device through OpenCV (capture thread only).
+class FrameSource {
+ public:
+  std::unique_ptr<demo::SyntheticCamera> synthetic;
+  std::unique_ptr<hal::OpenCvCamera> opencv;
+  bool device = false;  // a V4L2 device paces itself
+
+  Status read(std::uint64_t sequence, hal::CameraFrame& frame) {
+    if (synthetic) return synthetic->capture(sequence, frame);
+    return opencv->read(frame);
+  }
+};
+
+struct Shared {
+  std::unique_ptr<TripleBuffer<hal::CameraFrame>> frames = std::make_unique<TripleBuffer<hal::CameraFrame>>();
+  std::unique_ptr<TripleBuffer<OutputFrame>> outputs = std::make_unique<TripleBuffer<OutputFrame>>();
+  std::unique_ptr<SpscRing<FrameLine, 1024>> lines = std::make_unique<SpscRing<FrameLine, 1024>>();
+  TripleBuffer<LiveStatus> live;
+  std::atomic<bool> stop{false};          // capture + frame threads
+  std::atomic<bool> source_ended{false};  // the file / sequence ran out
+  std::atomic<bool> frames_done{false};   // the frame thread has exited
+  std::atomic<bool> stop_can{false};
+  std::atomic<int> can_ready{0};  // 0 pending, 1 streaming, 2 bring-up failed
+  std::atomic<std::uint64_t> frames_taken{0}, outputs_taken{0};
+  std::atomic<std::uint64_t> capture_errors{0}, lines_dropped{0};
+  std::uint64_t frame_allocations = 0, can_allocations = 0, capture_allocations = 0;
+  std::uint64_t frames_dropped = 0;
+  std::string frame_realtime, can_realtime, can_error;
+  StageCounter can_wakeup{"can_wakeup", 0, {}, 0};
+  std::int64_t lockstep_start_ns = 0;
+};
+
+void write_frame_line(std::FILE* f, const FrameLine& l) {
+  std::fprintf(f,
+               "{\"frame\": %llu, \"capture_ns\": %lld, \"markers\": %d, \"base\": \"%s\", \"sensor\": \"%s\", "
+               "\"ik\": \"%s\", \"targets_valid\": %s, \"deadline_missed\": %s, \"ik_position_error_m\": %.6g, "
+               "\"stages_us\": {",
+               static_cast<unsigned long long>(l.sequence), static_cast<long long>(l.capture_ns), l.markers,
+               tracking::to_string(static_cast<tracking::BaseState>(l.base_state)),
+               tracking::to_string(static_cast<tracking::SensorState>(l.sensor_state)),
+               l.ik_ran ? kinematics::to_string(static_cast<kinematics::IkStatus>(l.ik_status)) : "none",
+               l.targets_valid ? "true" : "false", l.deadline_missed ? "true" : "false", l.ik_position_error_m);
+  for (std::size_t s = 0; s < kStageCount; ++s) {
+    std::fprintf(f, "%s\"%s\": %.1f", s ? ", " : "", stage_name(static_cast<Stage>(s)),
+                 static_cast<double>(l.stage_ns[s]) * 1e-3);
+  }
+  std::fprintf(f, "}, \"q_target\": [");
+  for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.5f", i ? ", " : "", l.q_target[static_cast<std::size_t>(i)]);
+  std::fprintf(f, "], \"q_shown\": [");
+  for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.5f", i ? ", " : "", l.q_shown[static_cast<std::size_t>(i)]);
+  std::fprintf(f, "]}\n");
+}
+
+std::string with_fps(const std::string& sink, double fps) {
+  if (sink.rfind("mp4:", 0) != 0) return sink;
+  const std::size_t colon = sink.rfind(':');
+  if (colon > 3) {
+    const std::string tail = sink.substr(colon + 1);
+    if (!tail.empty() && tail.find_first_not_of("0123456789.") == std::string::npos) return sink;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, ":%g", fps);
+  return sink + buf;
+}
+
+}  // namespace
+
+int run_loop(const RunOptions& options) {
+  // ---- Start-up: everything that allocates, reads files or may fail.
+  scene::LoadResult loaded = scene::load_scene(options.scene);
+  if (!loaded.scene) {
+    std::fprintf(stderr, "%s", loaded.errors.c_str());
+    return 1;
+  }
+  scene::Scene scene = *loaded.scene;
+  if (!options.camera.empty()) scene.camera.source = options.camera;
+  if (!options.can.empty()) {
+    scene.can.enabled = options.can != "off";
+    if (scene.can.enabled) scene.can.interface = options.can;
+  }
+  if (!options.sinks.empty()) scene.outputs.sinks = options.sinks;
+  if (!options.summary.empty()) scene.outputs.summary = options.summary;
+  if (!options.latency_png.empty()) scene.outputs.latency_png = options.latency_png;
+  if (!options.frames_jsonl.empty()) scene.outputs.frames_jsonl = options.frames_jsonl;
+
+  SetupResult setup = build_pipeline(scene);
+  for (const std::string& w : setup.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (!setup.resources) {
+    std::fprintf(stderr, "arkin: %s\n", setup.error.c_str());
+    return 1;
+  }
+  LoopResources& res = *setup.resources;
+  const PipelineModel& model = res.model;
+  const int width = model.camera.width, height = model.camera.height;
+  const double fps = scene.camera.fps > 0 ? scene.camera.fps : 30.0;
+  const auto frame_period_ns = static_cast<std::int64_t>(1e9 / fps);
+
+  FrameSource source;
+  if (scene.camera.source == "synthetic") {
+    if (res.base_family == nullptr || (res.sensor_family != nullptr && res.sensor_family != res.base_family)) {
+      std::fprintf(stderr,
+                   "arkin: %s: the synthetic camera draws one marker family: give the base and sensor "
+                   "markers the same family\n",
+                   scene.file.c_str());
+      return 1;
+    }
+    demo::SyntheticCameraConfig sc;
+    sc.camera = model.camera;
+    sc.family = res.base_family;
+    const MarkerSpec& base = model.markers[static_cast<std::size_t>(model.base_marker)];
+    sc.base_marker_id = base.id;
+    sc.base_marker_side_m = base.side_m;
+    if (model.sensor_marker >= 0) {
+      const MarkerSpec& sensor = model.markers[static_cast<std::size_t>(model.sensor_marker)];
+      sc.sensor_marker_id = sensor.id;
+      sc.sensor_marker_side_m = sensor.side_m;
+    } else {
+      sc.sensor_marker_id = -1;
+    }
+    sc.reach_m = res.reach_m;
+    sc.fps = fps;
+    source.synthetic = std::make_unique<demo::SyntheticCamera>(sc);
+  } else {
+    source.opencv = std::make_unique<hal::OpenCvCamera>();
+    const hal::CameraOpenResult opened = source.opencv->open(scene.camera.source, width, height);
+    if (!opened.ok) {
+      std::fprintf(stderr, "arkin: %s\n", opened.error.c_str());
+      return 1;
+    }
+    if (opened.width != width || opened.height != height) {
+      std::fprintf(stderr,
+                   "arkin: %s gives %dx%d frames but the camera model is %dx%d (camera.width/height or the "
+                   "calibration)\n",
+                   scene.camera.source.c_str(), opened.width, opened.height, width, height);
+      return 1;
+    }
+    source.device = scene.camera.source.rfind("/dev/video", 0) == 0;
+  }
+
+  std::vector<std::unique_ptr<hal::FrameSink>> sinks;
+  for (const std::string& description : scene.outputs.sinks) {
+    hal::SinkOpenResult opened = hal::open_sink(with_fps(description, fps), width, height);
+    if (!opened.sink) {
+      std::fprintf(stderr, "arkin: sink %s: %s\n", description.c_str(), opened.error.c_str());
+      return 1;
+    }
+    sinks.push_back(std::move(opened.sink));
+  }
+  std::FILE* jsonl = nullptr;
+  if (!scene.outputs.frames_jsonl.empty()) {
+    create_parent_folders(scene.outputs.frames_jsonl);
+    jsonl = std::fopen(scene.outputs.frames_jsonl.c_str(), "w");
+    if (jsonl == nullptr) {
+      std::fprintf(stderr, "arkin: cannot write %s\n", scene.outputs.frames_jsonl.c_str());
+      return 1;
+    }
+  }
+
+  std::unique_ptr<CanLink> can;
+  if (scene.can.enabled) {
+    CanLinkConfig cc;
+    cc.interface = scene.can.interface;
+    cc.node_ids = scene.can.nodes;
+    if (cc.node_ids.empty()) {
+      for (int i = 0; i < res.robot.dof; ++i) cc.node_ids.push_back(i + 1);
+    }
+    cc.period_ns = scene.can.period_ns;
+    cc.joint_limits = res.joint_limits;
+    cc.frame_period_ns = frame_period_ns;
+    std::string error;
+    can = CanLink::open(cc, error);
+    if (!can) {
+      std::fprintf(stderr, "arkin: %s: %s\n", scene.file.c_str(), error.c_str());
+      return 1;
+    }
+    restrict_to_bus_limits(res, can->bus_config());
+    if (options.lockstep && !can->loopback()) {
+      std::fprintf(stderr,
+                   "arkin: --lockstep runs on simulated time: it needs can.interface = \"loopback\" "
+                   "(or --can off)\n");
+      return 1;
+    }
+  }
+
+  std::unique_ptr<PipelineWorkspace> ws = make_workspace(model);
+  Shared shared;
+  g_stop_signal.store(false);
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  // Worker threads inherit a mask without SIGINT/SIGTERM: the main thread takes them.
+  sigset_t stop_signals, previous_mask;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, &previous_mask);
+
+  std::printf("arkin: %s, %s, %s %dx%d @ %g fps, %s, CAN %s%s\n", scene.file.c_str(),
+              model.replay ? "replay" : "interactive", scene.camera.source.c_str(), width, height, fps,
+              res.robot.name.c_str(), can ? scene.can.interface.c_str() : "off", options.lockstep ? ", lockstep" : "");
+  std::fflush(stdout);
+
+  // ---- CAN: bring-up, then the cycle thread (real time) or inline cycles (lockstep).
+  std::thread can_thread;
+  if (can && options.lockstep) {
+    std::int64_t end_ns = 0;
+    std::string error;
+    if (!can->bring_up(1'000'000'000, end_ns, error)) {
+      std::fprintf(stderr, "arkin: %s\n", error.c_str());
+      return 1;
+    }
+    shared.lockstep_start_ns = end_ns;
+  } else if (can) {
+    can_thread = std::thread([&] {
+      shared.can_realtime = hal::make_thread_realtime(options.can_realtime).message;
+      std::int64_t end_ns = 0;
+      if (!can->bring_up(-1, end_ns, shared.can_error)) {
+        shared.can_ready.store(2);
+        return;
+      }
+      shared.can_ready.store(1);
+      heap_guard::arm();
+      hal::PeriodicTimer timer(can->period_ns());
+      timer.start(monotonic_ns() + can->period_ns());
+      while (!can->stopped()) {
+        const std::int64_t deadline = timer.deadline_ns();
+        const std::int64_t now = timer.wait();
+        shared.can_wakeup.record(now - deadline);
+        can->cycle(now, shared.stop_can.load(std::memory_order_relaxed));
+      }
+      shared.can_allocations = heap_guard::thread_allocations();
+      heap_guard::disarm();
+    });
+    while (shared.can_ready.load() == 0) sleep_ns(1'000'000);
+    if (shared.can_ready.load() == 2) {
+      can_thread.join();
+      std::fprintf(stderr, "arkin: %s\n", shared.can_error.c_str());
+      return 1;
+    }
+  }
+  if (options.lockstep) shared.lockstep_start_ns = std::max<std::int64_t>(shared.lockstep_start_ns, 1'000'000'000);
+
+  // ---- Capture.
+  std::thread capture_thread([&] {
+    const bool count_heap = source.synthetic != nullptr;  // OpenCV allocates on its own thread: not realtime
+    if (count_heap) heap_guard::arm();
+    hal::PeriodicTimer timer(frame_period_ns);
+    timer.start(monotonic_ns() + frame_period_ns);
+    for (std::uint64_t sequence = 1; !shared.stop.load(std::memory_order_relaxed); ++sequence) {
+      std::int64_t now = 0;
+      if (options.lockstep) {
+        while (shared.frames_taken.load(std::memory_order_acquire) + 1 < sequence &&
+               !shared.stop.load(std::memory_order_relaxed)) {
+          sleep_ns(100'000);
+        }
+        now = shared.lockstep_start_ns + static_cast<std::int64_t>(sequence - 1) * frame_period_ns;
+      } else if (!source.device) {
+        now = timer.wait();
+      }
+      hal::CameraFrame& frame = shared.frames->write_slot();
+      const Status s = source.read(sequence, frame);
+      if (!s) {
+        if (s.code() == StatusCode::kNotFound) break;  // end of the file / sequence
+        shared.capture_errors.fetch_add(1);
+        --sequence;
+        if (shared.capture_errors.load() > 100) break;
+        continue;
+      }
+      frame.sequence = sequence;
+      frame.capture_ns = now != 0 ? now : monotonic_ns();
+      shared.frames->publish();
+    }
+    shared.source_ended.store(true);
+    if (count_heap) {
+      shared.capture_allocations = heap_guard::thread_allocations();
+      heap_guard::disarm();
+    }
+  });
+
+  // ---- Frames.
+  std::thread frame_thread([&] {
+    shared.frame_realtime = hal::make_thread_realtime(options.frame_realtime).message;
+    heap_guard::arm();
+    std::uint64_t last_sequence = 0, processed = 0;
+    JointTargets no_can_targets;
+    CanSnapshot snapshot;
+    while (!shared.stop.load(std::memory_order_relaxed)) {
+      if (!shared.frames->acquire()) {
+        if (shared.source_ended.load()) break;
+        sleep_ns(200'000);
+        continue;
+      }
+      const hal::CameraFrame& frame = shared.frames->read_slot();
+      shared.frames_taken.store(frame.sequence, std::memory_order_release);
+      if (frame.sequence <= last_sequence) continue;
+      shared.frames_dropped += frame.sequence - last_sequence - 1;
+      last_sequence = frame.sequence;
+      if (can && can->snapshots().acquire()) snapshot = can->snapshots().read_slot();
+      OutputFrame& out = shared.outputs->write_slot();
+      (void)out.image.reshape(width, height);
+      JointTargets& targets = can ? can->targets().write_slot() : no_can_targets;
+      FrameInput input;
+      input.gray = frame.gray.view();
+      input.colour = frame.rgb.view();
+      input.capture_ns = frame.capture_ns;
+      input.sequence = frame.sequence;
+      input.can = can ? &snapshot : nullptr;
+      const FrameReport& r = process_frame(model, *ws, input, out.image.view(), targets);
+      if (can) can->targets().publish();
+      out.sequence = frame.sequence;
+      if (options.lockstep) {
+        // Every frame reaches the sink: wait until it took the previous one.
+        while (shared.outputs_taken.load(std::memory_order_acquire) + 1 < out.sequence && processed > 0 &&
+               !g_stop_signal.load()) {
+          sleep_ns(100'000);
+        }
+      }
+      shared.outputs->publish();
+      if (options.lockstep && can) can->advance_to(frame.capture_ns + frame_period_ns - 1, false);
+
+      FrameLine line;
+      line.sequence = r.sequence;
+      line.capture_ns = r.capture_ns;
+      line.stage_ns = r.stage_ns;
+      line.base_state = static_cast<std::uint8_t>(r.base_state);
+      line.sensor_state = static_cast<std::uint8_t>(r.sensor_state);
+      line.ik_status = static_cast<std::uint8_t>(r.ik.status);
+      line.ik_ran = r.ik_ran;
+      line.targets_valid = r.targets_valid;
+      line.deadline_missed = r.deadline_missed;
+      line.markers = r.markers_detected;
+      line.dof = model.robot->dof;
+      line.ik_position_error_m = r.ik_ran ? r.ik.position_error_m : 0.0;
+      for (int i = 0; i < model.robot->dof; ++i) {
+        line.q_target[static_cast<std::size_t>(i)] = r.q_target[i];
+        line.q_shown[static_cast<std::size_t>(i)] = r.q_shown[i];
+      }
+      if (jsonl != nullptr && !shared.lines->try_push(line)) shared.lines_dropped.fetch_add(1);
+
+      LiveStatus& live = shared.live.write_slot();
+      live.frames = ws->stats.frames;
+      live.deadline_misses = ws->stats.deadline_misses;
+      live.dropped = shared.frames_dropped;
+      live.base = r.base_state;
+      live.sensor = r.sensor_state;
+      live.ik = model.replay ? "replay" : r.ik_ran ? kinematics::to_string(r.ik.status) : "holding";
+      live.frame_ns = r.stage_ns[kStageFrame];
+      shared.live.publish();
+      ++processed;
+      if (options.frames > 0 && static_cast<std::int64_t>(processed) >= options.frames) break;
+    }
+    shared.frame_allocations = heap_guard::thread_allocations();
+    heap_guard::disarm();
+    shared.frames_done.store(true);
+  });
+
+  // ---- Sink.
+  std::thread sink_thread([&] {
+    FrameLine line;
+    for (;;) {
+      const bool done = shared.frames_done.load();
+      if (shared.outputs->acquire()) {
+        const OutputFrame& out = shared.outputs->read_slot();
+        for (auto& sink : sinks) {
+          if (const Status s = sink->write(out.image.view(), out.sequence); !s) {
+            std::fprintf(stderr, "arkin: sink %s: %s\n", sink->describe().c_str(), s.message());
+          }
+        }
+        shared.outputs_taken.store(out.sequence, std::memory_order_release);
+      } else if (done) {
+        break;
+      } else {
+        sleep_ns(500'000);
+      }
+      while (jsonl != nullptr && shared.lines->try_pop(line)) write_frame_line(jsonl, line);
+    }
+    while (jsonl != nullptr && shared.lines->try_pop(line)) write_frame_line(jsonl, line);
+    for (auto& sink : sinks) sink->close();
+  });
+
+  pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
+
+  // ---- Main: live status, end conditions.
+  const std::int64_t started = monotonic_ns();
+  const bool tty = isatty(STDOUT_FILENO) != 0 && !options.quiet;
+  std::int64_t next_status = started + 500'000'000;
+  bool signalled = false;
+  while (!shared.frames_done.load()) {
+    sleep_ns(20'000'000);
+    const std::int64_t now = monotonic_ns();
+    if (g_stop_signal.load()) {
+      signalled = true;
+      shared.stop.store(true);
+    }
+    if (options.seconds > 0 && now - started > static_cast<std::int64_t>(options.seconds * 1e9)) {
+      shared.stop.store(true);
+    }
+    if (tty && now >= next_status) {
+      next_status = now + 500'000'000;
+      shared.live.acquire();
+      const LiveStatus& s = shared.live.read_slot();
+      std::printf("\rframe %6llu  base %-10s sensor %-14s IK %-18s frame %5.2f ms  misses %llu  dropped %llu   ",
+                  static_cast<unsigned long long>(s.frames), tracking::to_string(s.base), tracking::to_string(s.sensor),
+                  s.ik, static_cast<double>(s.frame_ns) * 1e-6, static_cast<unsigned long long>(s.deadline_misses),
+                  static_cast<unsigned long long>(s.dropped));
+      std::fflush(stdout);
+    }
+  }
+  if (tty) std::printf("\n");
+  shared.stop.store(true);
+  frame_thread.join();
+  capture_thread.join();
+  // The arm: quick stop (decelerate to rest, drives in quick stop), then the CAN side ends.
+  if (can && options.lockstep) {
+    for (int k = 0; k < 2000 && !can->stopped(); ++k) {
+      can->advance_to(can->next_cycle_ns(), true);
+    }
+  } else if (can) {
+    shared.stop_can.store(true);
+    can_thread.join();
+  }
+  if (can) {
+    // The last SYNC's answers: a TPDO still on the way is late, not lost.
+    for (int k = 0; k < 20 && hal::tpdo_lost(can->bus_config(), can->master()) > 0; ++k) {
+      if (!options.lockstep) sleep_ns(1'000'000);
+      can->drain(options.lockstep ? can->next_cycle_ns() : monotonic_ns());
+    }
+  }
+  sink_thread.join();
+  if (jsonl != nullptr) std::fclose(jsonl);
+  const std::int64_t elapsed = monotonic_ns() - started;
+
+  // ---- Telemetry.
+  const PipelineStats& st = ws->stats;
+  telemetry::Summary summary;
+  summary.frames = st.frames;
+  summary.deadline_misses = st.deadline_misses;
+  summary.allocations_after_freeze = shared.frame_allocations + shared.can_allocations + shared.capture_allocations;
+  for (const StageCounter& s : st.stages) summary.stages.push_back(&s);
+  if (can) {
+    summary.stages.push_back(&can->cycle_work());
+    if (!options.lockstep) summary.stages.push_back(&shared.can_wakeup);
+  }
+  summary.detection.integer("frames_with_base", static_cast<std::int64_t>(st.base_seen));
+  summary.detection.integer("frames_with_sensor", static_cast<std::int64_t>(st.sensor_seen));
+  summary.detection.integer("markers_detected", static_cast<std::int64_t>(st.markers_detected));
+  summary.detection.integer("frames_capped", static_cast<std::int64_t>(st.detect_capped));
+  summary.detection.integer("frames_dropped", static_cast<std::int64_t>(shared.frames_dropped));
+  summary.detection.integer("base_lost_frames", static_cast<std::int64_t>(st.base_lost_frames));
+  summary.detection.integer("sensor_held_frames", static_cast<std::int64_t>(st.sensor_held_frames));
+  summary.detection.integer("jumps_rejected", static_cast<std::int64_t>(st.jumps_rejected));
+  summary.ik.integer("solves", static_cast<std::int64_t>(st.ik_solves));
+  summary.ik.integer("ok", static_cast<std::int64_t>(st.ik_ok));
+  summary.ik.integer("out_of_reach", static_cast<std::int64_t>(st.ik_out_of_reach));
+  summary.ik.integer("all_outside_limits", static_cast<std::int64_t>(st.ik_outside_limits));
+  summary.ik.integer("invalid_target", static_cast<std::int64_t>(st.ik_invalid));
+  summary.ik.integer("not_converged", static_cast<std::int64_t>(st.ik_not_converged));
+  summary.ik.integer("singular", static_cast<std::int64_t>(st.ik_singular));
+  summary.ik.integer("near_singular", static_cast<std::int64_t>(st.ik_near_singular));
+  summary.ik.integer("iterations_max", static_cast<std::int64_t>(st.ik_iterations_max));
+  summary.can.text("interface", can ? scene.can.interface : "off");
+  if (can) {
+    const hal::MasterWorkspace& m = can->master();
+    const hal::CanBusConfig& bus = can->bus_config();
+    summary.can.integer("nodes", static_cast<std::int64_t>(bus.nodes));
+    summary.can.number("period_ms", static_cast<double>(bus.gate.period_ns) * 1e-6);
+    summary.can.integer("cycles", static_cast<std::int64_t>(m.counters.cycles));
+    summary.can.integer("sync_sent", static_cast<std::int64_t>(m.counters.sync_sent));
+    summary.can.integer("frames_sent", static_cast<std::int64_t>(m.counters.frames_sent));
+    summary.can.integer("frames_received", static_cast<std::int64_t>(m.counters.frames_received));
+    summary.can.integer("tpdo_lost", static_cast<std::int64_t>(hal::tpdo_lost(bus, m)));
+    summary.can.integer("tpdo_late", static_cast<std::int64_t>(m.counters.tpdo_late));
+    summary.can.integer("malformed", static_cast<std::int64_t>(m.counters.malformed));
+    summary.can.integer("send_failures", static_cast<std::int64_t>(m.counters.send_failures));
+    summary.can.integer("gate_clamped", static_cast<std::int64_t>(m.gate.clamped));
+    summary.can.integer("gate_velocity_limited", static_cast<std::int64_t>(m.gate.velocity_limited));
+    summary.can.integer("gate_stale_hold", static_cast<std::int64_t>(m.gate.stale_hold));
+    summary.can.text("safe_stop", hal::to_string(m.safe_stop));
+    double tracking_error = 0.0;
+    for (std::size_t j = 0; j < bus.nodes; ++j) {
+      tracking_error = std::max(tracking_error, std::fabs(m.gated[j] - hal::measured_position(bus, m, j)));
+    }
+    summary.can.number("final_tracking_error_rad", tracking_error);
+    if (!options.lockstep) {
+      summary.can.number("wakeup_p99_us", static_cast<double>(shared.can_wakeup.elapsed.percentile(0.99)) * 1e-3);
+      summary.can.number("wakeup_max_us", static_cast<double>(shared.can_wakeup.elapsed.max()) * 1e-3);
+    }
+  }
+  summary.config.text("scene", scene.file);
+  summary.config.text("mode", model.replay ? "replay" : "interactive");
+  summary.config.text("camera", scene.camera.source);
+  summary.config.integer("width", width);
+  summary.config.integer("height", height);
+  summary.config.number("fps", fps);
+  summary.config.text("robot", res.robot.name);
+  summary.config.text("pace", options.lockstep ? "lockstep" : "realtime");
+  summary.config.number("elapsed_s", static_cast<double>(elapsed) * 1e-9);
+  summary.config.text("frame_thread", shared.frame_realtime);
+  if (!shared.can_realtime.empty()) summary.config.text("can_thread", shared.can_realtime);
+  summary.config.integer("frames_jsonl_dropped", static_cast<std::int64_t>(shared.lines_dropped.load()));
+
+  int status = 0;
+  std::string error;
+  if (!scene.outputs.summary.empty() && !telemetry::write_summary(scene.outputs.summary, summary, error)) {
+    std::fprintf(stderr, "arkin: %s\n", error.c_str());
+    status = 1;
+  }
+  if (!scene.outputs.latency_png.empty()) {
+    std::vector<const StageCounter*> plotted(summary.stages.begin(), summary.stages.end());
+    if (!telemetry::write_latency_plot(scene.outputs.latency_png, plotted, error)) {
+      std::fprintf(stderr, "arkin: %s\n", error.c_str());
+      status = 1;
+    }
+  }
+
+  const StageCounter& whole = st.stages[kStageFrame];
+  std::printf(
+      "%llu frames in %.1f s%s: frame p50 %.2f ms, p99 %.2f ms, p99.9 %.2f ms, max %.2f ms; "
+      "deadline misses %llu; dropped %llu; allocations after start-up %llu\n",
+      static_cast<unsigned long long>(st.frames), static_cast<double>(elapsed) * 1e-9,
+      signalled ? " (stopped by signal)" : "", static_cast<double>(whole.elapsed.percentile(0.5)) * 1e-6,
+      static_cast<double>(whole.elapsed.percentile(0.99)) * 1e-6,
+      static_cast<double>(whole.elapsed.percentile(0.999)) * 1e-6, static_cast<double>(whole.elapsed.max()) * 1e-6,
+      static_cast<unsigned long long>(st.deadline_misses), static_cast<unsigned long long>(shared.frames_dropped),
+      static_cast<unsigned long long>(summary.allocations_after_freeze));
+  std::printf(
+      "IK: %llu solves, %llu ok, %llu out of reach, %llu singular, %llu near singular; base lost %llu frames, sensor "
+      "held %llu "
+      "frames, %llu jumps rejected\n",
+      static_cast<unsigned long long>(st.ik_solves), static_cast<unsigned long long>(st.ik_ok),
+      static_cast<unsigned long long>(st.ik_out_of_reach), static_cast<unsigned long long>(st.ik_singular),
+      static_cast<unsigned long long>(st.ik_near_singular), static_cast<unsigned long long>(st.base_lost_frames),
+      static_cast<unsigned long long>(st.sensor_held_frames), static_cast<unsigned long long>(st.jumps_rejected));
+  if (can) {
+    const hal::MasterWorkspace& m = can->master();
+    std::printf("CAN %s: %llu cycles, %llu TPDOs late, %llu lost, safe stop: %s\n", scene.can.interface.c_str(),
+                static_cast<unsigned long long>(m.counters.cycles),
+                static_cast<unsigned long long>(m.counters.tpdo_late),
+                static_cast<unsigned long long>(hal::tpdo_lost(can->bus_config(), m)), hal::to_string(m.safe_stop));
+  }
+  for (const auto& sink : sinks) {
+    std::printf("wrote %s (%llu frames)\n", sink->describe().c_str(),
+                static_cast<unsigned long long>(sink->frames_written()));
+  }
+  if (!scene.outputs.summary.empty()) std::printf("wrote %s\n", scene.outputs.summary.c_str());
+  if (!scene.outputs.latency_png.empty()) std::printf("wrote %s\n", scene.outputs.latency_png.c_str());
+  if (status != 0) return status;
+  if (can && can->master().safe_stop != hal::SafeStopReason::kNone &&
+      can->master().safe_stop != hal::SafeStopReason::kOperatorStop) {
+    return 3;
+  }
+  return summary.allocations_after_freeze == 0 ? 0 : 4;
+}
+
+}  // namespace arkin::loop

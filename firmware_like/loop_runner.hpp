@@ -1,0 +1,43 @@
+// The realtime loop as a program (`arkin run`, `arkin demo`): start-up from a scene, then four threads —
+//   capture  camera source -> TripleBuffer<CameraFrame>          (synthetic: paced at the camera's fps)
+//   frame    latest frame -> process_frame() -> TripleBuffer<OutputFrame>, joint targets -> CAN
+//   CAN      SYNC period (absolute deadlines): interpolate, gate, stream (firmware_like/can_link.hpp)
+//   sink     latest rendered frame -> MP4 / PNG / window / framebuffer; per-frame JSON lines
+// and the main thread printing a one-line live status. Frame and CAN threads are the realtime ones:
+// SCHED_FIFO + mlockall + affinity where permitted, heap guard armed after start-up.
+//
+// Lockstep (--lockstep): every frame is processed in order on simulated time (frame k at k / fps), the CAN
+// cycles run on the same clock, the sink takes every frame: deterministic output, for tests and videos.
+//
+// SIGINT / SIGTERM: the arm is quick-stopped (the gate decelerates it), outputs are flushed, exit 0.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hal/realtime/realtime_thread.hpp"
+
+namespace arkin::loop {
+
+struct RunOptions {
+  std::string scene;
+  std::int64_t frames = 0;  // stop after this many frames (0: no limit)
+  double seconds = 0.0;     // stop after this long (0: no limit)
+  bool lockstep = false;
+  std::string camera;              // overrides camera.source
+  std::string can;                 // overrides can.interface ("off": no CAN)
+  std::vector<std::string> sinks;  // override outputs.sinks
+  std::string summary;             // override outputs.summary
+  std::string latency_png;         // override outputs.latency_png
+  std::string frames_jsonl;        // override outputs.frames_jsonl
+  bool quiet = false;              // no live status line
+  hal::RealtimeRequest frame_realtime{80, -1, true};
+  hal::RealtimeRequest can_realtime{90, -1, true};
+};
+
+// Exit status: 0 ok (also after SIGINT/SIGTERM), 1 start-up error, 3 the CAN side stopped on a fault,
+// 4 allocations on a realtime thread after start-up.
+int run_loop(const RunOptions& options);
+
+}  // namespace arkin::loop

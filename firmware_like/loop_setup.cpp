@@ -1,0 +1,220 @@
+#include "firmware_like/loop_setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "firmware_like/robot_meshes.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/ik_numerical.hpp"
+#include "kinematics/jacobian.hpp"
+#include "kinematics/model_toml.hpp"
+#include "kinematics/trajectory_csv.hpp"
+#include "vision/calibration_file.hpp"
+#include "vision/families.hpp"
+
+namespace arkin::loop {
+
+namespace {
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// T_marker_frame of the named frame, else of the first frame on that marker, else identity.
+Pose3 frame_on_marker(const scene::Scene& scene, const std::string& preferred_name, int marker_id) {
+  if (const scene::CommunicationFrame* f = scene.frame_named(preferred_name);
+      f != nullptr && f->marker_id == marker_id) {
+    return f->T_marker_frame;
+  }
+  for (const scene::CommunicationFrame& f : scene.frames) {
+    if (f.marker_id == marker_id) return f.T_marker_frame;
+  }
+  return Pose3::identity();
+}
+
+// Over a fixed sample of the joint-limit box: the largest tool distance from the base, and the median
+// manipulability.
+void survey(const kinematics::RobotModel& robot, double& reach, double& median_manipulability) {
+  kinematics::KinData data;
+  reach = kinematics::tool_pose(robot, data, robot.zero()).t.norm();
+  std::vector<double> w;
+  for (int k = 1; k <= 2000; ++k) {
+    const kinematics::JointVector q = kinematics::restart_point(robot, k);
+    (void)kinematics::forward_kinematics(robot, data, q);
+    reach = std::max(reach, data.T_world_tool.t.norm());
+    kinematics::tool_jacobian(robot, data);
+    w.push_back(kinematics::manipulability(robot, data));
+  }
+  std::nth_element(w.begin(), w.begin() + static_cast<std::ptrdiff_t>(w.size() / 2), w.end());
+  median_manipulability = w[w.size() / 2];
+}
+
+}  // namespace
+
+bool camera_from_scene(const scene::Scene& scene, CameraIntrinsics& camera, std::string& error) {
+  if (!scene.camera.calibration.empty()) {
+    const vision::CalibrationLoad load = vision::load_calibration_file(scene.camera.calibration);
+    if (!load.ok) {
+      error = load.error;
+      return false;
+    }
+    camera = load.camera;
+    return true;
+  }
+  camera = CameraIntrinsics{};
+  camera.width = scene.camera.width;
+  camera.height = scene.camera.height;
+  const double half_fov = 0.5 * scene.camera.horizontal_fov_deg * 3.141592653589793 / 180.0;
+  camera.fx = camera.fy = 0.5 * camera.width / std::tan(half_fov);
+  camera.cx = 0.5 * (camera.width - 1);
+  camera.cy = 0.5 * (camera.height - 1);
+  return true;
+}
+
+SetupResult build_pipeline(const scene::Scene& scene) {
+  SetupResult result;
+  auto res = std::make_unique<LoopResources>();
+  PipelineModel& m = res->model;
+  const std::string where = scene.file + ": ";
+
+  if (!camera_from_scene(scene, m.camera, result.error)) return result;
+  if (m.camera.width > limits::kMaxFrameWidth || m.camera.height > limits::kMaxFrameHeight) {
+    result.error = where + "camera: " + std::to_string(m.camera.width) + "x" + std::to_string(m.camera.height) +
+                   " is larger than the frame capacity " + std::to_string(limits::kMaxFrameWidth) + "x" +
+                   std::to_string(limits::kMaxFrameHeight) + " (base/limits.hpp)";
+    return result;
+  }
+  const Expected<render::RenderCamera> render_camera = render::make_render_camera(m.camera, 0.02, 20.0);
+  if (!render_camera) {
+    result.error = where + "camera: " + render_camera.status().message();
+    return result;
+  }
+  m.render_camera = *render_camera;
+
+  // Markers: one detector per family.
+  const std::string* family_of_detector[kMaxDetectorFamilies] = {};
+  for (const scene::Marker& marker : scene.markers) {
+    const vision::MarkerFamily* family = vision::find_family(marker.family);
+    if (family == nullptr) {
+      result.error = where + "markers: family \"" + marker.family + "\" (id " + std::to_string(marker.id) +
+                     ") is not supported by the detector";
+      return result;
+    }
+    int detector = -1;
+    for (std::size_t d = 0; d < m.detectors.size(); ++d) {
+      if (*family_of_detector[d] == marker.family) detector = static_cast<int>(d);
+    }
+    if (detector < 0) {
+      if (m.detectors.full()) {
+        result.error = where + "markers: more than " + std::to_string(kMaxDetectorFamilies) + " marker families";
+        return result;
+      }
+      vision::Detector built;
+      if (const Status s = vision::make_detector(*family, vision::DetectorParams{}, &built); !s) {
+        result.error = where + "markers: " + s.message();
+        return result;
+      }
+      family_of_detector[m.detectors.size()] = &marker.family;
+      (void)m.detectors.push_back(built);
+      detector = static_cast<int>(m.detectors.size()) - 1;
+    }
+    if (m.markers.full()) {
+      result.error = where + "markers: more than " + std::to_string(kMaxSceneMarkers) + " markers";
+      return result;
+    }
+    MarkerSpec spec;
+    spec.detector = detector;
+    spec.id = marker.id;
+    spec.side_m = marker.size_m;
+    spec.is_base = marker.role == scene::MarkerRole::kBase;
+    spec.is_sensor = marker.role == scene::MarkerRole::kSensor;
+    if (spec.is_base) {
+      m.base_marker = static_cast<int>(m.markers.size());
+      res->base_family = family;
+      m.T_marker0_base = frame_on_marker(scene, "base", marker.id);
+    }
+    if (spec.is_sensor) {
+      m.sensor_marker = static_cast<int>(m.markers.size());
+      res->sensor_family = family;
+      m.T_marker1_ee = frame_on_marker(scene, "ee_target", marker.id);
+    }
+    (void)m.markers.push_back(spec);
+  }
+  if (m.base_marker < 0) {
+    result.error = where + "markers: the loop needs a marker with role \"base\" (where the robot stands)";
+    return result;
+  }
+
+  // The robot and its meshes.
+  if (ends_with(scene.robot_model, ".urdf")) {
+    result.error = where + "robot.model: the loop reads the native TOML model format (docs/KINEMATICS.md), got " +
+                   scene.robot_model;
+    return result;
+  }
+  kinematics::BuiltModel built = kinematics::load_model(scene.robot_model);
+  if (!built.model) {
+    result.error = built.error_text();
+    return result;
+  }
+  res->robot = std::move(*built.model);
+  m.robot = &res->robot;
+  render::MeshSetBuilder builder;
+  const robot_meshes::LoadResult meshes = robot_meshes::load(res->robot, builder);
+  result.warnings = meshes.warnings;
+  if (!meshes.ok) {
+    result.error = meshes.error;
+    return result;
+  }
+  res->meshes = builder.build();
+  m.meshes = &res->meshes;
+  double median_manipulability = 0.0;
+  survey(res->robot, res->reach_m, median_manipulability);
+  m.near_singular_manipulability = 0.1 * median_manipulability;
+  for (int i = 0; i < res->robot.dof; ++i) {
+    const kinematics::DofLimits& l = res->robot.dof_limits[static_cast<std::size_t>(i)];
+    res->joint_limits.push_back(hal::JointLimits{l.lower, l.upper, l.velocity, l.acceleration});
+  }
+
+  // Replay.
+  m.replay = scene.mode == scene::Mode::kReplay;
+  if (m.replay) {
+    kinematics::Trajectory t = kinematics::load_trajectory_csv(scene.trajectory, res->robot.dof);
+    if (!t.errors.empty()) {
+      result.error = t.errors.front();
+      return result;
+    }
+    if (t.t.size() < 2) {
+      result.error = scene.trajectory + ": replay needs at least two samples";
+      return result;
+    }
+    res->trajectory.t = std::move(t.t);
+    res->trajectory.q = std::move(t.q);
+    res->trajectory.qd = std::move(t.qd);
+    res->trajectory.tau = std::move(t.tau);
+    m.trajectory = &res->trajectory;
+  }
+
+  m.sensor_limits.max_speed_mps = scene.tracking.max_hand_speed_mps;
+  m.sensor_limits.max_rate_radps = scene.tracking.max_hand_rate_dps * 3.141592653589793 / 180.0;
+  m.base_hold_ns = static_cast<std::int64_t>(scene.tracking.base_hold_s * 1e9);
+  m.budget_ns[kStageDetect] = scene.budgets.detect_ns;
+  m.budget_ns[kStageIk] = scene.budgets.ik_ns;
+  m.budget_ns[kStageRender] = scene.budgets.render_ns;
+  m.budget_ns[kStageFrame] = scene.budgets.frame_ns;
+  result.resources = std::move(res);
+  return result;
+}
+
+void restrict_to_bus_limits(LoopResources& resources, const hal::CanBusConfig& bus) {
+  kinematics::RobotModel& robot = resources.robot;
+  for (int i = 0; i < robot.dof && static_cast<std::size_t>(i) < bus.nodes; ++i) {
+    kinematics::DofLimits& l = robot.dof_limits[static_cast<std::size_t>(i)];
+    const hal::JointLimits& g = bus.gate.limits[static_cast<std::size_t>(i)];
+    l.lower = std::max(l.lower, g.q_min);
+    l.upper = std::min(l.upper, g.q_max);
+    l.velocity = std::min(l.velocity, g.v_max);
+    l.acceleration = std::min(l.acceleration, g.a_max);
+  }
+}
+
+}  // namespace arkin::loop

@@ -1,0 +1,44 @@
+// Start-up of the loop: from a validated scene (firmware_like/scene.hpp) to a frozen PipelineModel — the
+// camera model, one detector per marker family, the marker roles and communication frames, the robot model
+// and its meshes, the replay trajectory, the budgets. Everything that allocates happens here; the frame
+// loop only reads the result. Errors name the scene file and key (or the file that failed).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "firmware_like/frame_pipeline.hpp"
+#include "firmware_like/scene.hpp"
+#include "hal/master/bus_config.hpp"
+
+namespace arkin::loop {
+
+// What the PipelineModel points into; owned for the loop's lifetime (never moved: held by unique_ptr).
+struct LoopResources {
+  kinematics::RobotModel robot;
+  render::MeshSet meshes;
+  ReplayTrajectory trajectory;
+  PipelineModel model;
+  double reach_m = 0.5;                               // max tool distance from the base over the limits
+  const vision::MarkerFamily* base_family = nullptr;  // for the synthetic camera
+  const vision::MarkerFamily* sensor_family = nullptr;
+  std::vector<hal::JointLimits> joint_limits;  // for the CAN gate, model DOF order
+};
+
+struct SetupResult {
+  std::unique_ptr<LoopResources> resources;
+  std::string error;  // non-empty when resources is null
+  std::vector<std::string> warnings;
+};
+
+// The camera intrinsics of a scene: its calibration file, or a pinhole from width/height/field of view.
+bool camera_from_scene(const scene::Scene& scene, CameraIntrinsics& camera, std::string& error);
+
+SetupResult build_pipeline(const scene::Scene& scene);
+
+// With the arm on CAN: the IK solves inside what the gate lets through (the model's limits within the
+// drives' envelope), so a solution is never clamped into a different pose on its way to the arm.
+void restrict_to_bus_limits(LoopResources& resources, const hal::CanBusConfig& bus);
+
+}  // namespace arkin::loop

@@ -1,0 +1,51 @@
+#include "firmware_like/synthetic_camera.hpp"
+
+namespace arkin::demo {
+
+SyntheticCamera::SyntheticCamera(const SyntheticCameraConfig& config)
+    : config_(config), workspace_(std::make_unique<vision::SyntheticWorkspace>()) {
+  scene_.camera = config.camera;
+  scene_.family = config.family;
+  scene_.clutter_shapes = config.clutter_shapes;
+  scene_.noise_sigma = config.noise_sigma;
+  scene_.blur_sigma_px = config.blur_sigma_px;
+}
+
+Status SyntheticCamera::capture(std::uint64_t sequence, hal::CameraFrame& frame, ScriptedFrame* script) noexcept {
+  if (config_.family == nullptr || sequence == 0) {
+    return Status(StatusCode::kInvalidArgument, "synthetic camera: no marker family or frame 0");
+  }
+  const ScriptedFrame scripted = demo_script(seconds_of(sequence), config_.reach_m);
+  scene_.markers.clear();
+  if (scripted.marker0_visible) {
+    (void)scene_.markers.push_back({config_.base_marker_id, config_.base_marker_side_m, scripted.T_cam_marker0, 0});
+  }
+  if (scripted.marker1_visible) {
+    (void)scene_.markers.push_back({config_.sensor_marker_id, config_.sensor_marker_side_m, scripted.T_cam_marker1, 0});
+  }
+  // The clutter stays put (the table does not move); the noise changes every frame.
+  scene_.seed = 0x5EED0000u + (sequence & 0xFFFFu);
+  const int w = config_.camera.width, h = config_.camera.height;
+  if (!frame.gray.reshape(w, h) || !frame.rgb.reshape(w, h)) {
+    return Status(StatusCode::kCapacityExceeded, "synthetic camera: frame larger than the frame capacity");
+  }
+  if (const Status s = vision::render_synthetic(scene_, *workspace_, frame.gray.view(), nullptr); !s) {
+    return s;
+  }
+  // A grey camera: the colour image is the grey one (a slight blue cast tells the two apart in the video).
+  for (int y = 0; y < h; ++y) {
+    const Gray8* g = frame.gray.view().row(y);
+    Rgb8* c = frame.rgb.view().row(y);
+    for (int x = 0; x < w; ++x) {
+      const std::uint8_t v = g[x];
+      c[x] = Rgb8{static_cast<std::uint8_t>(v - (v >> 4)), static_cast<std::uint8_t>(v - (v >> 5)), v};
+    }
+  }
+  frame.sequence = sequence;
+  if (script != nullptr) {
+    *script = scripted;
+  }
+  return Status();
+}
+
+}  // namespace arkin::demo

@@ -1,0 +1,48 @@
+// The synthetic camera of the demo: the scripted hand (demo_script.hpp) seen through the scene's camera,
+// rendered with vision/synthetic.hpp (markers over clutter, blur, sensor noise) into a CameraFrame.
+// Deterministic: frame k shows the script at t = k / fps, with noise seeded by k. Real-time safe: capture()
+// never allocates (the SyntheticWorkspace is allocated once, with the camera).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "base/status.hpp"
+#include "firmware_like/demo_script.hpp"
+#include "hal/camera/camera_frame.hpp"
+#include "vision/synthetic.hpp"
+
+namespace arkin::demo {
+
+struct SyntheticCameraConfig {
+  CameraIntrinsics camera;
+  const vision::MarkerFamily* family = nullptr;  // both markers' family
+  int base_marker_id = 0;
+  double base_marker_side_m = 0.08;
+  int sensor_marker_id = 1;
+  double sensor_marker_side_m = 0.05;
+  double reach_m = 0.5;  // the arm's reach: the script scales its paths to it
+  double fps = 60.0;
+  int clutter_shapes = 24;
+  double noise_sigma = 2.0;
+  double blur_sigma_px = 0.6;
+};
+
+class SyntheticCamera {
+ public:
+  explicit SyntheticCamera(const SyntheticCameraConfig& config);
+  // Renders frame `sequence` (1, 2, ...) into frame.gray and frame.rgb; sets frame.sequence, leaves
+  // capture_ns to the caller. `script` (optional) receives the script's ground truth for that frame.
+  Status capture(std::uint64_t sequence, hal::CameraFrame& frame, ScriptedFrame* script = nullptr) noexcept;
+  [[nodiscard]] const SyntheticCameraConfig& config() const noexcept { return config_; }
+  [[nodiscard]] double seconds_of(std::uint64_t sequence) const noexcept {
+    return static_cast<double>(sequence - 1) / config_.fps;
+  }
+
+ private:
+  SyntheticCameraConfig config_;
+  std::unique_ptr<vision::SyntheticWorkspace> workspace_;
+  vision::SyntheticScene scene_;
+};
+
+}  // namespace arkin::demo

@@ -1,0 +1,352 @@
+// The frame pipeline on the demo scene, frame by frame on simulated time, with the in-process arm on the
+// loopback bus: each phase of the scripted hand gives the documented behaviour, and nothing allocates.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "base/heap_guard.hpp"
+#include "firmware_like/can_link.hpp"
+#include "firmware_like/frame_pipeline.hpp"
+#include "firmware_like/loop_setup.hpp"
+#include "firmware_like/synthetic_camera.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/ik_result.hpp"
+
+namespace {
+
+using namespace arkin;
+using namespace arkin::loop;
+
+constexpr double kFps = 60.0;
+constexpr std::int64_t kFramePeriod = 16'666'667;
+
+std::string demo_scene_path() {
+  return std::string(ARKIN_SOURCE_DIR) + "/scenes/demo.toml";
+}
+
+// The loop's frame thread and CAN cycles, in one thread on simulated time (what --lockstep runs).
+struct Rig {
+  scene::Scene scene;
+  std::unique_ptr<LoopResources> res;
+  std::unique_ptr<PipelineWorkspace> ws;
+  std::unique_ptr<demo::SyntheticCamera> camera;
+  std::unique_ptr<CanLink> can;
+  std::unique_ptr<hal::CameraFrame> frame = std::make_unique<hal::CameraFrame>();
+  std::unique_ptr<StaticImage<Rgb8, limits::kMaxFrameWidth, limits::kMaxFrameHeight>> out =
+      std::make_unique<StaticImage<Rgb8, limits::kMaxFrameWidth, limits::kMaxFrameHeight>>();
+  CanSnapshot snapshot;
+  demo::ScriptedFrame script;
+  std::int64_t t0 = 1'000'000'000;
+
+  explicit Rig(bool with_can = true) {
+    scene::LoadResult loaded = scene::load_scene(demo_scene_path());
+    EXPECT_TRUE(loaded.scene) << loaded.errors;
+    scene = *loaded.scene;
+    SetupResult setup = build_pipeline(scene);
+    EXPECT_TRUE(setup.resources) << setup.error;
+    res = std::move(setup.resources);
+    ws = make_workspace(res->model);
+    demo::SyntheticCameraConfig sc;
+    sc.camera = res->model.camera;
+    sc.family = res->base_family;
+    sc.base_marker_side_m = 0.08;
+    sc.sensor_marker_side_m = 0.07;
+    sc.reach_m = res->reach_m;
+    sc.fps = kFps;
+    sc.clutter_shapes = 8;  // lighter frames: the test is about the loop, not the detector
+    camera = std::make_unique<demo::SyntheticCamera>(sc);
+    (void)out->reshape(sc.camera.width, sc.camera.height);
+    if (with_can) {
+      CanLinkConfig cc;
+      cc.node_ids = scene.can.nodes;
+      cc.period_ns = scene.can.period_ns;
+      cc.joint_limits = res->joint_limits;
+      std::string error;
+      can = CanLink::open(cc, error);
+      EXPECT_TRUE(can) << error;
+      restrict_to_bus_limits(*res, can->bus_config());
+      std::int64_t end = 0;
+      EXPECT_TRUE(can->bring_up(t0, end, error)) << error;
+      t0 = end;
+    }
+  }
+
+  [[nodiscard]] const PipelineModel& model() const { return res->model; }
+  static std::uint64_t sequence_at(double seconds) { return static_cast<std::uint64_t>(seconds * kFps) + 1; }
+
+  const FrameReport& step(std::uint64_t sequence) {
+    EXPECT_TRUE(camera->capture(sequence, *frame, &script));
+    frame->capture_ns = t0 + static_cast<std::int64_t>(sequence - 1) * kFramePeriod;
+    if (can && can->snapshots().acquire()) snapshot = can->snapshots().read_slot();
+    JointTargets local;
+    JointTargets& targets = can ? can->targets().write_slot() : local;
+    FrameInput input;
+    input.gray = frame->gray.view();
+    input.colour = frame->rgb.view();
+    input.capture_ns = frame->capture_ns;
+    input.sequence = sequence;
+    input.can = can ? &snapshot : nullptr;
+    const FrameReport& r = process_frame(model(), *ws, input, out->view(), targets);
+    if (can) {
+      can->targets().publish();
+      can->advance_to(frame->capture_ns + kFramePeriod - 1, false);
+    }
+    return r;
+  }
+
+  // Frames [from, to) seconds of the script.
+  void run(double from, double to) {
+    for (std::uint64_t s = sequence_at(from); s < sequence_at(to); ++s) step(s);
+  }
+};
+
+double tool_error_m(const kinematics::RobotModel& robot, const kinematics::JointVector& q, const Pose3& target) {
+  kinematics::KinData data;
+  return (kinematics::tool_pose(robot, data, q).t - target.t).norm();
+}
+
+TEST(LoopPipeline, DemoSceneBuildsWithBothMarkersAndTheRobot) {
+  Rig rig(false);
+  ASSERT_TRUE(rig.res);
+  EXPECT_EQ(rig.model().markers.size(), 2u);
+  EXPECT_GE(rig.model().base_marker, 0);
+  EXPECT_GE(rig.model().sensor_marker, 0);
+  EXPECT_EQ(rig.model().robot->dof, 6);
+  EXPECT_GT(rig.res->meshes.triangles().size(), 100u);
+  EXPECT_NEAR(rig.res->reach_m, 0.6, 0.15);  // seed arm: 0.15 m shoulder + ~0.53 m reach
+  // T_marker1_ee from the scene: 2 cm above the marker, z flipped.
+  EXPECT_NEAR(rig.model().T_marker1_ee.t.z(), 0.02, 1e-12);
+  EXPECT_NEAR(rig.model().T_marker1_ee.R(2, 2), -1.0, 1e-12);
+}
+
+TEST(LoopPipeline, ArmFollowsTheSensorWithoutTouchingTheHeap) {
+  Rig rig;
+  ASSERT_TRUE(arkin::heap_guard::active());
+  // Warm up (first detections, trackers), then two seconds of the circle under the guard.
+  rig.run(0.0, 0.5);
+  arkin::heap_guard::Scope guard;
+  double worst_ik_error = 0.0;
+  int solved = 0;
+  for (std::uint64_t s = Rig::sequence_at(0.5); s < Rig::sequence_at(2.5); ++s) {
+    const FrameReport& r = rig.step(s);
+    ASSERT_EQ(r.base_state, tracking::BaseState::kTracking) << s;
+    if (r.sensor_state != tracking::SensorState::kTracking) continue;
+    ASSERT_TRUE(r.ik_ran);
+    EXPECT_EQ(r.ik.status, kinematics::IkStatus::kOk) << s;
+    EXPECT_TRUE(r.targets_valid);
+    worst_ik_error = std::max(worst_ik_error, tool_error_m(*rig.model().robot, r.q_target, rig.script.T_base_target));
+    ++solved;
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_GT(solved, 100);
+  // The target comes from the marker pose: the tool lands within a few millimetres of the scripted one.
+  EXPECT_LT(worst_ik_error, 0.01);
+  // The arm (measured over CAN) follows the target within the gate's rate limits.
+  const FrameReport& last = rig.ws->report;
+  double lag = 0.0;
+  for (int i = 0; i < rig.model().robot->dof; ++i) lag = std::max(lag, std::fabs(last.q_shown[i] - last.q_target[i]));
+  EXPECT_LT(lag, 0.15);
+  EXPECT_EQ(rig.can->master().safe_stop, hal::SafeStopReason::kNone);
+  rig.can->drain(rig.can->next_cycle_ns());
+  EXPECT_EQ(hal::tpdo_lost(rig.can->bus_config(), rig.can->master()), 0u);
+  EXPECT_EQ(rig.can->master().counters.tpdo_late, 0u);
+}
+
+TEST(LoopPipeline, UnreachableTargetGoesToTheNearestPoseAndSaysSo) {
+  Rig rig(false);
+  rig.run(9.0, 10.5);
+  const FrameReport& r = rig.step(Rig::sequence_at(10.5));
+  ASSERT_TRUE(r.ik_ran);
+  EXPECT_FALSE(rig.script.target_reachable);
+  EXPECT_EQ(r.ik.status, kinematics::IkStatus::kOutOfReach);
+  EXPECT_GT(r.ik.position_error_m, 0.05);
+  EXPECT_TRUE(r.targets_valid);
+  for (int i = 0; i < rig.model().robot->dof; ++i) {
+    EXPECT_GE(r.q_target[i], rig.model().robot->dof_limits[static_cast<std::size_t>(i)].lower);
+    EXPECT_LE(r.q_target[i], rig.model().robot->dof_limits[static_cast<std::size_t>(i)].upper);
+  }
+  EXPECT_GT(rig.ws->stats.ik_out_of_reach, 0u);
+}
+
+TEST(LoopPipeline, SensorLossHoldsAndAJumpIsRejected) {
+  Rig rig(false);
+  rig.run(11.5, 12.2);
+  const kinematics::JointVector before = rig.ws->report.q_target;
+  double moved = 0.0;
+  for (std::uint64_t s = Rig::sequence_at(12.2); s < Rig::sequence_at(13.9); ++s) {
+    const FrameReport& r = rig.step(s);
+    EXPECT_FALSE(r.sensor_seen) << s;
+    EXPECT_NE(r.sensor_state, tracking::SensorState::kTracking);
+    EXPECT_TRUE(r.targets_valid);  // holding the last target
+    moved = std::max(moved, (r.q_target - before).cwiseAbs().maxCoeff());
+  }
+  EXPECT_EQ(moved, 0.0);
+  // 14.0 - 14.1 s: marker 1 reported 35 cm away — rejected, the target does not follow.
+  const std::uint64_t jumps_before = rig.ws->stats.jumps_rejected;
+  double worst_step = 0.0;
+  kinematics::JointVector previous = rig.ws->report.q_target;
+  for (std::uint64_t s = Rig::sequence_at(13.9); s < Rig::sequence_at(14.4); ++s) {
+    const FrameReport& r = rig.step(s);
+    worst_step = std::max(worst_step, (r.q_target - previous).cwiseAbs().maxCoeff());
+    previous = r.q_target;
+  }
+  EXPECT_GT(rig.ws->stats.jumps_rejected, jumps_before);
+  EXPECT_LT(worst_step, 0.2);
+  EXPECT_EQ(rig.ws->report.sensor_state, tracking::SensorState::kTracking);
+}
+
+TEST(LoopPipeline, BaseLossHoldsThePoseThenStopsCommanding) {
+  Rig rig;
+  rig.run(15.0, 16.0);
+  ASSERT_TRUE(rig.ws->report.targets_valid);
+  // Hidden at 16 s: held for base_hold_s = 1 s ...
+  const FrameReport& held = rig.step(Rig::sequence_at(16.5));
+  EXPECT_FALSE(held.base_seen);
+  EXPECT_EQ(held.base_state, tracking::BaseState::kHolding);
+  EXPECT_TRUE(held.targets_valid);
+  rig.run(16.5 + 1.0 / kFps, 16.99);
+  // ... seen again at 17 s; had it stayed hidden the base would be invalid (checked on a longer loss below).
+  EXPECT_TRUE(rig.ws->report.base_state == tracking::BaseState::kLost ||
+              rig.ws->report.base_state == tracking::BaseState::kHolding);
+
+  Rig longer(false);
+  PipelineModel model = longer.model();
+  model.base_hold_ns = 200'000'000;  // 0.2 s
+  longer.res->model = model;
+  longer.ws = make_workspace(longer.res->model);
+  longer.run(15.5, 16.0);
+  for (std::uint64_t s = Rig::sequence_at(16.0); s < Rig::sequence_at(16.9); ++s) longer.step(s);
+  EXPECT_EQ(longer.ws->report.base_state, tracking::BaseState::kLost);
+  EXPECT_FALSE(longer.ws->report.targets_valid);
+  EXPECT_GT(longer.ws->stats.base_lost_frames, 0u);
+}
+
+TEST(LoopPipeline, StretchedArmAtTheFarPointIsSingularAndFlagged) {
+  Rig rig(false);
+  rig.run(9.0, 10.4);
+  const FrameReport& r = rig.step(Rig::sequence_at(10.5));
+  ASSERT_TRUE(r.ik_ran);
+  EXPECT_NE(r.ik.singularity & kinematics::kSingularElbow, 0);  // stretched: the elbow branches coincide
+  EXPECT_TRUE(r.near_singular);
+  EXPECT_GT(rig.ws->stats.ik_near_singular, 0u);
+}
+
+TEST(LoopPipeline, OverheadPassKeepsTheArmInsideItsLimitsAndRates) {
+  // 17 - 19 s: over the base with the wrist bending to its limit, then the solution switches branch.
+  Rig rig;
+  rig.run(16.0, 17.0);
+  const kinematics::RobotModel& robot = *rig.model().robot;
+  const hal::GateModel& gate = rig.can->bus_config().gate;
+  hal::JointArray previous = rig.snapshot.commanded;
+  double worst_rate_excess = 0.0;
+  for (std::uint64_t s = Rig::sequence_at(17.0); s < Rig::sequence_at(19.0); ++s) {
+    const FrameReport& r = rig.step(s);
+    ASSERT_TRUE(r.q_target.allFinite()) << s;
+    for (int i = 0; i < robot.dof; ++i) {
+      const auto j = static_cast<std::size_t>(i);
+      ASSERT_GE(r.q_target[i], robot.dof_limits[j].lower) << s;
+      ASSERT_LE(r.q_target[i], robot.dof_limits[j].upper) << s;
+      // What goes to the arm never moves faster than the gate allows, whatever the IK does. Between two
+      // frames the bus runs 4 or 5 SYNC periods (4 ms against 16.7 ms): allow the longer span.
+      const double span_s = 1.0 / kFps + static_cast<double>(gate.period_ns) * 1e-9;
+      const double rate = std::fabs(rig.snapshot.commanded[j] - previous[j]) / span_s;
+      worst_rate_excess = std::max(worst_rate_excess, rate - gate.limits[j].v_max);
+    }
+    previous = rig.snapshot.commanded;
+  }
+  EXPECT_LT(worst_rate_excess, 1e-9);
+  EXPECT_GT(rig.ws->stats.ik_ok, 60u);
+  EXPECT_EQ(rig.can->master().safe_stop, hal::SafeStopReason::kNone);
+}
+
+TEST(LoopPipeline, GarbageFramesGiveNoMarkersAndNoCrash) {
+  Rig rig(false);
+  auto noise = std::make_unique<hal::CameraFrame>();
+  const int w = rig.model().camera.width, h = rig.model().camera.height;
+  ASSERT_TRUE(noise->gray.reshape(w, h));
+  ASSERT_TRUE(noise->rgb.reshape(w, h));
+  std::uint32_t x = 12345;
+  for (int y = 0; y < h; ++y) {
+    for (int i = 0; i < w; ++i) {
+      x = x * 1664525u + 1013904223u;
+      noise->gray.view().at(i, y) = static_cast<Gray8>(x >> 24);
+      noise->rgb.view().at(i, y) = Rgb8{static_cast<std::uint8_t>(x >> 24), 0, 0};
+    }
+  }
+  arkin::heap_guard::Scope guard;
+  JointTargets targets;
+  for (int k = 1; k <= 5; ++k) {
+    FrameInput input;
+    input.gray = noise->gray.view();
+    input.colour = noise->rgb.view();
+    input.capture_ns = k * kFramePeriod;
+    input.sequence = static_cast<std::uint64_t>(k);
+    const FrameReport& r = process_frame(rig.model(), *rig.ws, input, rig.out->view(), targets);
+    EXPECT_FALSE(r.base_seen);
+    EXPECT_FALSE(r.targets_valid);
+    EXPECT_FALSE(targets.valid);
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+}
+
+TEST(LoopSetup, BadScenesGiveClearErrors) {
+  const std::string models = std::string(ARKIN_SOURCE_DIR) + "/models";
+  auto build = [&](const std::string& markers) {
+    const std::string text = "mode = \"interactive\"\n" + markers + "[robot]\nmodel = \"seed_arm.toml\"\n";
+    scene::LoadResult loaded = scene::load_scene_from_string(text, "bad.toml", models);
+    if (!loaded.scene) {
+      ADD_FAILURE() << loaded.errors;
+      return SetupResult{};
+    }
+    return build_pipeline(*loaded.scene);
+  };
+  const SetupResult pattern = build(
+      "[[markers]]\nfamily = \"tag36h11\"\nid = 0\nsize_m = 0.05\nrole = \"base\"\n"
+      "[[markers]]\nfamily = \"aruco_mip_36h12\"\nid = 1\nsize_m = 0.05\nrole = \"sensor\"\n");
+  EXPECT_FALSE(pattern.resources);
+  EXPECT_NE(pattern.error.find("bad.toml: markers: family \"aruco_mip_36h12\" (id 1) is not supported"),
+            std::string::npos)
+      << pattern.error;
+
+  scene::LoadResult missing_model = scene::load_scene_from_string(
+      "[[markers]]\nfamily = \"tag36h11\"\nid = 0\nsize_m = 0.05\nrole = \"base\"\n[[markers]]\nfamily = "
+      "\"tag36h11\"\nid = 1\nsize_m = 0.05\nrole = \"sensor\"\n[robot]\nmodel = \"no_such_model.toml\"\n",
+      "bad.toml", models);
+  ASSERT_TRUE(missing_model.scene) << missing_model.errors;
+  const SetupResult no_model = build_pipeline(*missing_model.scene);
+  EXPECT_FALSE(no_model.resources);
+  EXPECT_NE(no_model.error.find("no_such_model.toml"), std::string::npos) << no_model.error;
+}
+
+TEST(CanLink, RefusesMismatchedNodesAndLimits) {
+  CanLinkConfig cc;
+  cc.node_ids = {1, 2, 3};
+  cc.joint_limits.resize(6);
+  std::string error;
+  EXPECT_FALSE(CanLink::open(cc, error));
+  EXPECT_NE(error.find("3 nodes for 6 joints"), std::string::npos) << error;
+  cc.node_ids = {};
+  EXPECT_FALSE(CanLink::open(cc, error));
+  EXPECT_NE(error.find("can.nodes"), std::string::npos) << error;
+  cc.node_ids = {1, 2, 3, 4, 5, 6};
+  cc.interface = "no_such_can_interface";
+  EXPECT_FALSE(CanLink::open(cc, error));
+  EXPECT_NE(error.find("no_such_can_interface"), std::string::npos) << error;
+}
+
+TEST(CanLink, QuickStopBringsTheArmToRestAndReportsStopped) {
+  Rig rig;
+  rig.run(0.0, 1.0);
+  CanLink& can = *rig.can;
+  int cycles = 0;
+  while (!can.stopped() && cycles < 2000) {
+    can.advance_to(can.next_cycle_ns(), true);
+    ++cycles;
+  }
+  EXPECT_TRUE(can.stopped());
+  EXPECT_EQ(can.master().safe_stop, hal::SafeStopReason::kOperatorStop);
+  for (std::size_t j = 0; j < can.bus_config().nodes; ++j) EXPECT_EQ(can.master().gate.velocity[j], 0.0);
+}
+
+}  // namespace
