@@ -132,7 +132,7 @@ std::string with_fps(const std::string& sink, double fps) {
 
 }  // namespace
 
-int run_loop(const RunOptions& options) {
+int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   // ---- Start-up: everything that allocates, reads files or may fail.
   scene::LoadResult loaded = scene::load_scene(options.scene);
   if (!loaded.scene) {
@@ -141,6 +141,7 @@ int run_loop(const RunOptions& options) {
   }
   scene::Scene scene = *loaded.scene;
   if (!options.camera.empty()) scene.camera.source = options.camera;
+  if (!options.trajectory.empty()) scene.trajectory = options.trajectory;
   if (!options.can.empty()) {
     scene.can.enabled = options.can != "off";
     if (scene.can.enabled) scene.can.interface = options.can;
@@ -567,6 +568,21 @@ int run_loop(const RunOptions& options) {
   summary.config.text("frame_thread", shared.frame_realtime);
   if (!shared.can_realtime.empty()) summary.config.text("can_thread", shared.can_realtime);
   summary.config.integer("frames_jsonl_dropped", static_cast<std::int64_t>(shared.lines_dropped.load()));
+
+  if (numbers != nullptr) {  // for `arkin bench latency`
+    for (const StageCounter* s : summary.stages) {
+      numbers->stages.push_back({s->name, s->elapsed.percentile(0.5), s->elapsed.percentile(0.99),
+                                 s->elapsed.percentile(0.999), s->elapsed.max(), s->elapsed.count(), s->overruns});
+    }
+    numbers->frames = st.frames;
+    numbers->deadline_misses = st.deadline_misses;
+    numbers->frames_dropped = shared.frames_dropped;
+    numbers->allocations_after_freeze = summary.allocations_after_freeze;
+    numbers->fps = fps;
+    numbers->width = width;
+    numbers->height = height;
+    numbers->can_period_ns = can ? can->period_ns() : 0;
+  }
 
   int status = 0;
   std::string error;

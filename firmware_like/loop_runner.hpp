@@ -26,6 +26,7 @@ struct RunOptions {
   double seconds = 0.0;     // stop after this long (0: no limit)
   bool lockstep = false;
   std::string camera;              // overrides camera.source
+  std::string trajectory;          // overrides [replay] trajectory
   std::string can;                 // overrides can.interface ("off": no CAN)
   std::vector<std::string> sinks;  // override outputs.sinks
   std::string summary;             // override outputs.summary
@@ -36,8 +37,22 @@ struct RunOptions {
   hal::RealtimeRequest can_realtime{90, -1, true};
 };
 
+// The run's numbers for programs that drive the loop (`arkin bench latency`): the summary's stages (ns).
+struct LoopNumbers {
+  struct Stage {
+    std::string name;
+    std::int64_t p50_ns = 0, p99_ns = 0, p999_ns = 0, max_ns = 0;
+    std::uint64_t count = 0, overruns = 0;
+  };
+  std::vector<Stage> stages;  // the frame stages, then can_cycle and can_wakeup (real time with CAN)
+  std::uint64_t frames = 0, deadline_misses = 0, frames_dropped = 0, allocations_after_freeze = 0;
+  double fps = 0.0;
+  int width = 0, height = 0;
+  std::int64_t can_period_ns = 0;  // 0: no CAN
+};
+
 // Exit status: 0 ok (also after SIGINT/SIGTERM), 1 start-up error, 3 the CAN side stopped on a fault,
-// 4 allocations on a realtime thread after start-up.
-int run_loop(const RunOptions& options);
+// 4 allocations on a realtime thread after start-up. `numbers` (optional) is filled once the loop ran.
+int run_loop(const RunOptions& options, LoopNumbers* numbers = nullptr);
 
 }  // namespace arkin::loop

@@ -43,6 +43,33 @@ PY
     grep -q "stopped by signal" out.txt || fail "$(cat out.txt)"
     $check s.json --min-frames 10 --can
     ;;
+  replay)
+    # The seed's first mode: a pre-computed simulation replayed at marker 0, streamed to the arm.
+    "$arkin" simulate --model "$src/models/seed_arm.toml" --script "$src/models/scripts/seed_arm_wave.toml" \
+      --duration 3 --dt 0.005 --out wave.csv --quiet
+    "$arkin" run --scene "$src/scenes/replay.toml" --trajectory wave.csv --lockstep --frames 240 --sink none --quiet \
+      --summary s.json --latency-png l.png --frames-jsonl frames.jsonl > out.txt
+    $check s.json --frames 240 --jsonl frames.jsonl --can
+    python3 - s.json frames.jsonl wave.csv <<'PY'
+import csv, json, sys
+s = json.load(open(sys.argv[1]))
+assert s["config"]["mode"] == "replay", s["config"]
+assert s["ik"]["solves"] == 0, s["ik"]
+frames = [json.loads(l) for l in open(sys.argv[2])]
+rows = [list(map(float, r)) for r in list(csv.reader(open(sys.argv[3])))[1:]]
+t0 = frames[0]["capture_ns"]
+worst = 0.0
+for f in frames:
+    if not f["targets_valid"]:
+        continue
+    t = ((f["capture_ns"] - t0) * 1e-9) % rows[-1][0]
+    row = min(rows, key=lambda r: abs(r[0] - t))
+    worst = max(worst, max(abs(a - b) for a, b in zip(f["q_target"], row[1:7])))
+# The replayed targets are the simulation's samples (the nearest row here, interpolated in the loop).
+assert worst < 0.02, worst
+print("replay targets follow the trajectory, worst", worst)
+PY
+    ;;
   bad-input)
     if "$arkin" run --scene no_such_scene.toml > out.txt 2>&1; then fail "a missing scene was accepted"; fi
     grep -q "no_such_scene.toml" out.txt || fail "$(cat out.txt)"
@@ -58,6 +85,10 @@ PY
       fail "a missing video was accepted"
     fi
     grep -q "no_such_video.mp4" out.txt || fail "$(cat out.txt)"
+    if "$arkin" run --scene "$src/scenes/replay.toml" --trajectory no_such.csv --frames 5 > out.txt 2>&1; then
+      fail "a missing trajectory was accepted"
+    fi
+    grep -q "no_such.csv" out.txt || fail "$(cat out.txt)"
     ;;
   *) fail "unknown case $case_name" ;;
 esac
