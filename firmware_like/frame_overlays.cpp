@@ -139,6 +139,56 @@ void draw_frames_and_arrows(const PipelineModel& model, const PipelineWorkspace&
   }
 }
 
+// The scene's obstacles as wire frames at the base, red while a link touches them, with the clearance.
+void draw_obstacles(const PipelineModel& model, const PipelineWorkspace& ws, ImageView<Rgb8> out) noexcept {
+  const FrameReport& r = ws.report;
+  if (!ws.base.usable() || model.obstacles.empty()) return;
+  const render::RenderCamera& camera = model.render_camera;
+  for (std::size_t i = 0; i < model.obstacles.size(); ++i) {
+    const kinematics::ObstacleGeometry& o = model.obstacles[i];
+    const bool touched = (r.interference.colliding_obstacles >> i) & 1u;
+    const Rgb8 colour = touched ? kBad : kWarn;
+    const Pose3 T_cam_obstacle = r.T_cam_base * o.T_world_obstacle;
+    auto segment = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      render::draw_segment_3d(out, camera, T_cam_obstacle * a, T_cam_obstacle * b, colour, 1.5f);
+    };
+    if (o.kind == kinematics::ObstacleKind::kBox) {
+      const Eigen::Vector3d h = 0.5 * o.size;
+      for (int axis = 0; axis < 3; ++axis) {
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        for (int k = 0; k < 4; ++k) {
+          Eigen::Vector3d a = -h;
+          a[u] = (k & 1) ? h[u] : -h[u];
+          a[v] = (k & 2) ? h[v] : -h[v];
+          Eigen::Vector3d b = a;
+          b[axis] = h[axis];
+          segment(a, b);
+        }
+      }
+    } else {
+      constexpr int kSides = 16;
+      const double radius = o.size.x(), half = 0.5 * o.size.z();
+      for (int k = 0; k < kSides; ++k) {
+        const double a0 = 2.0 * 3.141592653589793 * k / kSides, a1 = 2.0 * 3.141592653589793 * (k + 1) / kSides;
+        const Eigen::Vector3d p0(radius * std::cos(a0), radius * std::sin(a0), 0.0);
+        const Eigen::Vector3d p1(radius * std::cos(a1), radius * std::sin(a1), 0.0);
+        segment(p0 + Eigen::Vector3d(0, 0, -half), p1 + Eigen::Vector3d(0, 0, -half));
+        segment(p0 + Eigen::Vector3d(0, 0, half), p1 + Eigen::Vector3d(0, 0, half));
+        if (k % 4 == 0) segment(p0 + Eigen::Vector3d(0, 0, -half), p0 + Eigen::Vector3d(0, 0, half));
+      }
+    }
+  }
+  char line[96];
+  if (r.interference.colliding_links > 0) {
+    std::snprintf(line, sizeof line, "COLLISION: %d link%s touching an obstacle", r.interference.colliding_links,
+                  r.interference.colliding_links == 1 ? "" : "s");
+    render::draw_text(out, 6, 66, line, text_style(kBad));
+  } else {
+    std::snprintf(line, sizeof line, "clearance %.1f cm", r.interference.min_clearance_m * 100.0);
+    render::draw_text(out, 6, 66, line, text_style(kText));
+  }
+}
+
 void draw_timing_bar(const PipelineModel& model, const std::array<std::int64_t, kStageCount>& stage_ns,
                      ImageView<Rgb8> out) noexcept {
   const int x = out.width() - 196, width = 90, height = 8;
@@ -179,6 +229,7 @@ void draw_can_state(const CanSnapshot& can, ImageView<Rgb8> out) noexcept {
 
 void draw_frame_overlays(const PipelineModel& model, const PipelineWorkspace& ws, const CanSnapshot* can,
                          const std::array<std::int64_t, kStageCount>& stage_ns, ImageView<Rgb8> out) noexcept {
+  draw_obstacles(model, ws, out);
   draw_frames_and_arrows(model, ws, out);
   draw_status_panel(model, ws, out);
   draw_joint_gauges(model, ws, out);

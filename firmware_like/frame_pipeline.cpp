@@ -207,6 +207,13 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   r.manipulability = kinematics::manipulability(robot, ws.kin_target);
   r.near_singular = r.manipulability < model.near_singular_manipulability;
   if (r.ik_ran && r.near_singular) ++ws.stats.ik_near_singular;
+  if (model.interference != nullptr) {
+    // A non-finite link pose (it cannot happen after a successful FK) clears the result: no contact claimed.
+    (void)kinematics::check_interference(*model.interference, ws.kin_shown, r.interference);
+    if (r.interference.colliding_links > 0) ++ws.stats.collision_frames;
+    ws.stats.max_colliding_links = std::max(ws.stats.max_colliding_links, r.interference.colliding_links);
+    ws.stats.min_clearance_m = std::min(ws.stats.min_clearance_m, r.interference.min_clearance_m);
+  }
   if (ws.have_last_tool && input.capture_ns > ws.last_tool_ns) {
     const double dt = static_cast<double>(input.capture_ns - ws.last_tool_ns) * 1e-9;
     const Eigen::Vector3d v = (r.T_base_tool.t - ws.last_tool.t) / dt;
@@ -231,6 +238,12 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
       ws.T_cam_body[b] = r.T_cam_base * kinematics::body_pose(robot, ws.kin_shown, static_cast<int>(b));
     }
     render::DrawOptions solid;
+    for (std::size_t b = 0; b < bodies; ++b) {
+      const bool touching = (r.interference.colliding_bodies >> b) & 1u;
+      ws.solid_styles[b].override_color = touching;
+      ws.solid_styles[b].color = Rgb8{235, 40, 40};
+    }
+    solid.body_styles = std::span<const render::BodyStyle>(ws.solid_styles.data(), bodies);
     if (r.render_status) {
       r.render_status = render::draw_meshes(*model.meshes, std::span<const Pose3>(ws.T_cam_body.data(), bodies),
                                             model.render_camera, solid, *ws.raster, out);

@@ -23,6 +23,7 @@
 #include "firmware_like/marker_tracking.hpp"
 #include "kinematics/ik_result.hpp"
 #include "kinematics/ik_workspace.hpp"
+#include "kinematics/interference.hpp"
 #include "kinematics/robot_model.hpp"
 #include "render/mesh_set.hpp"
 #include "render/raster_target.hpp"
@@ -74,6 +75,9 @@ struct PipelineModel {
   // A target whose manipulability (Yoshikawa) is below this is near a singularity: flagged and counted.
   // Set at start-up to a tenth of the robot's median over its joint space; 0 = no check.
   double near_singular_manipulability = 0.0;
+  // The scene's obstacles (robot base frame) and the check of the drawn robot against them; null: none.
+  const kinematics::InterferenceModel* interference = nullptr;
+  StaticVector<kinematics::ObstacleGeometry, kinematics::kMaxObstacles> obstacles;
   bool draw_overlays = true;
 };
 
@@ -97,6 +101,7 @@ struct FrameReport {
   Pose3 T_base_tool;                 // FK of q_shown
   double manipulability = 0.0;       // of q_target
   bool near_singular = false;
+  kinematics::InterferenceResult interference;                  // of q_shown against the obstacles
   Eigen::Vector3d tool_velocity_mps = Eigen::Vector3d::Zero();  // base frame
   double replay_t_s = 0.0;
   kinematics::JointVector replay_qd, replay_tau;  // replay: the simulation's joint rates and torques
@@ -115,6 +120,9 @@ struct PipelineStats {
                 ik_not_converged = 0, ik_singular = 0, ik_near_singular = 0;
   std::uint64_t ik_iterations_max = 0;
   std::uint64_t render_errors = 0;
+  std::uint64_t collision_frames = 0;  // frames in which some link touched an obstacle
+  int max_colliding_links = 0;
+  double min_clearance_m = 1e9;
 };
 
 struct PipelineWorkspace {
@@ -127,7 +135,8 @@ struct PipelineWorkspace {
   kinematics::KinData kin_target;
   std::unique_ptr<render::RasterTarget> raster;
   std::array<Pose3, limits::kMaxBodies> T_cam_body{};
-  std::array<render::BodyStyle, limits::kMaxBodies> body_styles{};
+  std::array<render::BodyStyle, limits::kMaxBodies> body_styles{};     // the ghost
+  std::array<render::BodyStyle, limits::kMaxBodies> solid_styles{};    // the robot: colliding links in red
   StaticVector<std::pair<int, Pose3>, kMaxSceneMarkers> marker_poses;  // (marker index, T_cam_marker) this frame
   kinematics::JointVector q_target;
   bool q_target_valid = false;

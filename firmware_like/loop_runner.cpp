@@ -528,6 +528,12 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   summary.ik.integer("singular", static_cast<std::int64_t>(st.ik_singular));
   summary.ik.integer("near_singular", static_cast<std::int64_t>(st.ik_near_singular));
   summary.ik.integer("iterations_max", static_cast<std::int64_t>(st.ik_iterations_max));
+  if (model.interference != nullptr) {
+    telemetry::Section& in = summary.interference;
+    in.integer("collision_frames", static_cast<std::int64_t>(st.collision_frames));
+    in.integer("max_colliding_links", st.max_colliding_links);
+    in.number("min_clearance_m", st.min_clearance_m);
+  }
   summary.can.text("interface", can ? scene.can.interface : "off");
   if (can) {
     const hal::MasterWorkspace& m = can->master();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "firmware_like/obstacle_geometry.hpp"
 #include "firmware_like/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/ik_numerical.hpp"
@@ -173,6 +174,19 @@ SetupResult build_pipeline(const scene::Scene& scene) {
   for (int i = 0; i < res->robot.dof; ++i) {
     const kinematics::DofLimits& l = res->robot.dof_limits[static_cast<std::size_t>(i)];
     res->joint_limits.push_back(hal::JointLimits{l.lower, l.upper, l.velocity, l.acceleration});
+  }
+
+  // Obstacles: the interference check of every frame.
+  if (!scene.obstacles.empty()) {
+    const std::vector<kinematics::ObstacleGeometry> obstacles = scene::obstacle_geometry(scene.obstacles);
+    kinematics::BuiltInterference built_interference = kinematics::make_interference_model(res->robot, obstacles);
+    if (!built_interference.model) {
+      result.error = where + "obstacles: " + built_interference.error;
+      return result;
+    }
+    res->interference = std::move(built_interference.model);
+    m.interference = &*res->interference;
+    for (const kinematics::ObstacleGeometry& o : obstacles) (void)m.obstacles.push_back(o);
   }
 
   // Replay.

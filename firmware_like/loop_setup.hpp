@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ struct LoopResources {
   kinematics::RobotModel robot;
   render::MeshSet meshes;
   ReplayTrajectory trajectory;
+  std::optional<kinematics::InterferenceModel> interference;
   PipelineModel model;
   double reach_m = 0.5;                               // max tool distance from the base over the limits
   const vision::MarkerFamily* base_family = nullptr;  // for the synthetic camera

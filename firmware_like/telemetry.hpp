@@ -2,7 +2,7 @@
 // frame). Field names are a contract with users' scripts (docs/ARCHITECTURE.md §7):
 //   { "frames", "deadline_misses", "allocations_after_freeze",
 //     "stages": { name: { "p50_us", "p99_us", "p999_us", "max_us", "mean_us", "budget_us", "overruns", "count" } },
-//     "detection": {...}, "ik": {...}, "can": {...}, "config": {...} }
+//     "detection": {...}, "ik": {...}, "can": {...}, ["interference": {...},] "config": {...} }
 // The counters themselves are realtime-safe (base/latency_histogram.hpp); writing JSON is start-up/exit
 // work and allocates.
 #pragma once
@@ -46,6 +46,7 @@ struct Summary {
   Section detection;
   Section ik;
   Section can;
+  Section interference;  // written only when the scene has obstacles
   Section config;
 };
 

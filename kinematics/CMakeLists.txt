@@ -2,7 +2,8 @@
 # builds for the board too. The URDF importer needs urdfdom and is host-only (arkin::kinematics_urdf).
 arkin_module(kinematics
   SOURCES robot_model.cpp model_toml.cpp forward_kinematics.cpp jacobian.cpp ik_closed_form.cpp ik_numerical.cpp
-          dynamics.cpp simulation.cpp trajectory_csv.cpp
+          dynamics.cpp simulation.cpp trajectory_csv.cpp shape_distance.cpp link_proxies.cpp interference.cpp
+          reach_envelope.cpp
   DEPS arkin::base arkin::config)
 
 if(ARKIN_WITH_OPENCV)

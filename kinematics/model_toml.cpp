@@ -56,7 +56,7 @@ ModelDescription read_description(const config::Reader& root, const std::string&
     d.gravity = vec3_or(*robot, "gravity", d.gravity);
   }
   for (const config::Reader& b : root.tables("body")) {
-    b.reject_unknown_keys({"name", "mass", "com", "inertia", "visual"});
+    b.reject_unknown_keys({"name", "mass", "com", "inertia", "visual", "collision_radius"});
     BodyDescription body;
     body.where = b.location_of("name") + ": " + b.path_of("").substr(0, b.path_of("").size() - 1);
     body.name = b.string("name");
@@ -72,6 +72,7 @@ ModelDescription read_description(const config::Reader& root, const std::string&
       body.visual_file = file.empty() || folder.empty() ? file : (std::filesystem::path(folder) / file).string();
       body.T_body_visual = origin_of(*visual);
     }
+    body.collision_radius = b.number_in_or("collision_radius", 0.0, 10.0, -1.0);
     d.bodies.push_back(body);
   }
   for (const config::Reader& j : root.tables("joint")) {
@@ -128,9 +129,10 @@ ModelDescription read_description(const config::Reader& root, const std::string&
     d.joints.push_back(joint);
   }
   if (auto tool = root.optional_table("tool")) {
-    tool->reject_unknown_keys({"body", "xyz", "rpy"});
+    tool->reject_unknown_keys({"body", "xyz", "rpy", "collision_radius"});
     d.tool_body = tool->string("body");
     d.T_body_tool = origin_of(*tool);
+    d.tool_collision_radius = tool->number_in_or("collision_radius", 0.0, 10.0, -1.0);
   }
   return d;
 }

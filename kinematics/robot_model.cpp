@@ -277,6 +277,7 @@ BuiltModel build_model(const ModelDescription& d) {
     m.bodies[i].inertia = d.bodies[i].inertia;
     m.bodies[i].visual_file = d.bodies[i].visual_file;
     m.bodies[i].T_body_visual = d.bodies[i].T_body_visual;
+    m.bodies[i].collision_radius = d.bodies[i].collision_radius;
   }
 
   // Depth-first from the world, children in file order: segments and DOFs come out topologically sorted.
@@ -391,6 +392,7 @@ BuiltModel build_model(const ModelDescription& d) {
     return out;
   }
   m.T_body_tool = d.T_body_tool;
+  m.tool_collision_radius = d.tool_collision_radius;
   m.tool_segment = m.bodies[static_cast<std::size_t>(m.tool_body)].segment;
   for (int s = m.tool_segment; s >= 0; s = m.segments[static_cast<std::size_t>(s)].parent) {
     const int dof = m.segments[static_cast<std::size_t>(s)].dof;

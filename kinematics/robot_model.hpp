@@ -53,9 +53,10 @@ struct BodyInertia {
 struct BodyDescription {
   std::string name;
   BodyInertia inertia;
-  std::string visual_file;  // empty: no geometry. Resolved against the model file's folder by loaders.
-  Pose3 T_body_visual;      // geometry placement in the body frame
-  std::string where;        // "file:line" for error messages
+  std::string visual_file;         // empty: no geometry. Resolved against the model file's folder by loaders.
+  Pose3 T_body_visual;             // geometry placement in the body frame
+  double collision_radius = -1.0;  // m, radius of the body's interference capsule; < 0: not given
+  std::string where;               // "file:line" for error messages
 };
 
 struct JointDescription {
@@ -84,6 +85,7 @@ struct ModelDescription {
   std::vector<JointDescription> joints;
   std::string tool_body;  // empty: the last body of the longest chain
   Pose3 T_body_tool;
+  double tool_collision_radius = -1.0;  // m, sphere at the tool frame origin for interference; < 0: none
 };
 
 // ---- The built model. ----
@@ -113,6 +115,7 @@ struct Body {
   BodyInertia inertia;
   std::string visual_file;
   Pose3 T_body_visual;
+  double collision_radius = -1.0;  // m (see kinematics/link_proxies.hpp); < 0: not given
   int segment = -1;
 };
 
@@ -165,6 +168,7 @@ struct RobotModel {
   int tool_segment = 0;
   Pose3 T_body_tool;  // tool frame in the tool body's frame
   int tool_body = 0;
+  double tool_collision_radius = -1.0;                    // m, interference sphere at the tool origin; < 0: none
   std::array<bool, limits::kMaxJoints> dof_moves_tool{};  // DOF lies on the path world -> tool
   ClosedFormKind closed_form = ClosedFormKind::kNone;
   SphericalWristGeometry wrist;

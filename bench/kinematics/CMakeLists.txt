@@ -1,5 +1,11 @@
 # Kinematics and dynamics side by side with KDL and MuJoCo (one program, one core; see
 # docs/benchmarks/kinematics.md for the protocol and the numbers).
+# The interference check alone (no reference library; docs/benchmarks/interference.md).
+add_executable(interference_bench interference_bench.cpp)
+target_link_libraries(interference_bench PRIVATE arkin::kinematics benchmark::benchmark arkin_project_options)
+target_include_directories(interference_bench PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(interference_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 find_package(orocos_kdl QUIET)
 find_library(ARKIN_MUJOCO_LIBRARY mujoco)
 find_path(ARKIN_MUJOCO_INCLUDE mujoco/mujoco.h)

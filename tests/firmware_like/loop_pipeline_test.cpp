@@ -290,6 +290,37 @@ TEST(LoopPipeline, GarbageFramesGiveNoMarkersAndNoCrash) {
   EXPECT_EQ(guard.allocations(), 0u);
 }
 
+TEST(LoopPipeline, LinksTouchingAnObstacleAreCountedAndDrawnRed) {
+  // The demo scene plus a box around the robot's foot: the base link touches it in every frame, the mug
+  // (0.25, 0.15) stays clear of the arm at home.
+  scene::LoadResult loaded = scene::load_scene(demo_scene_path());
+  ASSERT_TRUE(loaded.scene) << loaded.errors;
+  scene::Obstacle box;
+  box.name = "crate";
+  box.shape = scene::ObstacleShape::kBox;
+  box.T_base_obstacle = Pose3::translation({0.0, 0.0, 0.05});
+  box.size = {0.3, 0.3, 0.1};
+  loaded.scene->obstacles.push_back(box);
+  SetupResult setup = build_pipeline(*loaded.scene);
+  ASSERT_TRUE(setup.resources) << setup.error;
+  ASSERT_NE(setup.resources->model.interference, nullptr);
+  ASSERT_EQ(setup.resources->model.obstacles.size(), 2u);
+  Rig rig(false);
+  rig.res = std::move(setup.resources);
+  rig.ws = make_workspace(rig.model());
+  rig.run(0.0, 0.5);
+  const FrameReport& r = rig.ws->report;
+  EXPECT_GT(r.interference.colliding_links, 0);
+  EXPECT_TRUE(r.interference.colliding_obstacles & 2u);   // the crate (obstacle 1)
+  EXPECT_FALSE(r.interference.colliding_obstacles & 1u);  // not the mug
+  EXPECT_GT(r.interference.clearance_m[0], 0.0);
+  EXPECT_EQ(rig.ws->stats.collision_frames, rig.ws->stats.frames);
+  bool some_red = false;
+  for (std::size_t b = 0; b < rig.model().robot->bodies.size(); ++b)
+    some_red = some_red || rig.ws->solid_styles[b].override_color;
+  EXPECT_TRUE(some_red);
+}
+
 TEST(LoopSetup, BadScenesGiveClearErrors) {
   const std::string models = std::string(ARKIN_SOURCE_DIR) + "/models";
   auto build = [&](const std::string& markers) {

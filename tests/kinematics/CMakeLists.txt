@@ -4,6 +4,8 @@ arkin_test(kinematics_model_test SOURCES model_loader_test.cpp DEPS arkin::kinem
 arkin_test(kinematics_fk_ik_test SOURCES forward_kinematics_test.cpp ik_closed_form_test.cpp ik_numerical_test.cpp
            DEPS arkin::kinematics LABELS core)
 arkin_test(kinematics_dynamics_test SOURCES dynamics_test.cpp simulation_test.cpp DEPS arkin::kinematics LABELS core)
+arkin_test(kinematics_interference_test SOURCES shape_distance_test.cpp interference_test.cpp DEPS arkin::kinematics
+           LABELS core)
 
 if(ARKIN_WITH_OPENCV)
   find_package(orocos_kdl QUIET)

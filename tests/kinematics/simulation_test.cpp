@@ -76,11 +76,12 @@ TEST(Simulation, TrajectoryCsvHasTheDocumentedColumnsAndRoundTrips) {
   EXPECT_NE(header.find(",wrist_tz,kinetic_j,potential_j\n"), std::string::npos);
   const SimulationScript s = script_of("q0 = [0.1, 0.2, 0.3, 0.0, 0.5, 0.0]\n", m);
   std::string text = header;
-  std::vector<JointVector> written;
+  std::vector<JointVector> written, written_tau;
   KinData data;
   ASSERT_TRUE(simulate(m, data, s, 0.1, 0.01, [&](const TrajectorySample& x) {
                 append_trajectory_row(m, x, text);
                 written.push_back(x.q);
+                written_tau.push_back(x.tau);
                 return true;
               }).is_ok());
   const std::string path = ::testing::TempDir() + "arkin_trajectory_test.csv";
@@ -95,8 +96,8 @@ TEST(Simulation, TrajectoryCsvHasTheDocumentedColumnsAndRoundTrips) {
   EXPECT_EQ(t.qd.size(), written.size());
   // The torques come back too (replay draws them).
   ASSERT_EQ(t.tau.size(), written.size());
-  EXPECT_TRUE(t.tau.back().allFinite());
-  EXPECT_GT(t.tau.back().norm(), 0.0);
+  EXPECT_EQ(t.tau.back(), written_tau.back());
+  EXPECT_EQ(t.tau[t.tau.size() / 2], written_tau[written_tau.size() / 2]);
   EXPECT_DOUBLE_EQ(t.t[1], 0.01);
   std::remove(path.c_str());
   const Trajectory bad = load_trajectory_csv(path, 6);
