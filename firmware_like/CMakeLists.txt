@@ -1,10 +1,12 @@
 # arkin::firmware: the realtime loop — scene loading and start-up, the frame pipeline, the CAN link, the
 # synthetic camera. Core: Eigen + libc + the other core modules; builds for boards too.
+# arkin::pen: the tracked pen (pivot calibration, stillness, frame picking, its synthetic world) — vision only.
+arkin_module(pen SOURCES pivot_calibration.cpp frame_picking.cpp pen_script.cpp pen_camera.cpp DEPS arkin::vision)
 arkin_module(firmware
   SOURCES scene.cpp telemetry.cpp marker_tracking.cpp demo_script.cpp robot_meshes.cpp synthetic_camera.cpp
-          can_link.cpp frame_pipeline.cpp frame_overlays.cpp loop_setup.cpp
+          can_link.cpp frame_pipeline.cpp frame_overlays.cpp loop_setup.cpp scene_edit.cpp
   DEPS arkin::config arkin::vision arkin::kinematics arkin::render arkin::hal arkin::virtual_arm
-       arkin::hal_camera_frame)
+       arkin::hal_camera_frame arkin::pen)
 
 # The arkin program: a host build with CLI11 and OpenCV image I/O. Cross builds of the core leave it out.
 if(NOT ARKIN_WITH_OPENCV)
@@ -13,7 +15,7 @@ endif()
 
 find_package(CLI11 REQUIRED)
 # Subcommands read and write images and video at the edges (PNG out, image files in).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui aruco)
 arkin_module(firmware_host SOURCES latency_plot.cpp loop_runner.cpp DEPS arkin::firmware arkin::hal_opencv ${OpenCV_LIBS})
 
 execute_process(COMMAND git describe --tags --always --dirty

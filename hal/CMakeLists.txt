@@ -26,7 +26,8 @@ arkin_module(virtual_arm
     virtual_arm/drive_node.cpp
     virtual_arm/virtual_arm.cpp
     virtual_arm/node_list.cpp
-  DEPS arkin::hal)
+    virtual_arm/arm_profile.cpp
+  DEPS arkin::hal arkin::config)
 
 add_executable(arkin-arm virtual_arm/main.cpp)
 target_link_libraries(arkin-arm PRIVATE arkin::virtual_arm arkin_project_options)

@@ -24,7 +24,7 @@ std::string arm_model_by_name(const std::string& name, int first_node, std::size
     }
     return {};
   }
-  return "--model: unknown arm model '" + name + "' (expected default or sluggish)";
+  return "--model: unknown arm model '" + name + "' (expected default, sluggish or a profile file ending in .toml)";
 }
 
 }  // namespace arkin::hal

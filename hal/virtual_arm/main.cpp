@@ -1,5 +1,6 @@
-// arkin-arm --can IF --nodes 1-6 [--model default|sluggish] [--log FILE] [--master-id N] [--seconds S]
-// A virtual CiA 402 arm on a SocketCAN interface: one drive node per id. Prints one status line per second;
+// arkin-arm --can IF --nodes 1-6 [--model default|sluggish|PROFILE.toml] [--log FILE] [--master-id N] [--seconds S]
+// A virtual CiA 402 arm on a SocketCAN interface: one drive node per id. A PROFILE.toml gives the joints'
+// limits in the robot model's shape (virtual_arm/arm_profile.hpp). Prints one status line per second;
 // --log writes every frame received and sent as `candump -L` lines. Stops on SIGINT/SIGTERM (or after S s).
 #include <cerrno>
 #include <csignal>
@@ -13,6 +14,7 @@
 #include "hal/can/socketcan_transport.hpp"
 #include "hal/canopen/cob_id.hpp"
 #include "hal/realtime/realtime_thread.hpp"
+#include "hal/virtual_arm/arm_profile.hpp"
 #include "hal/virtual_arm/node_list.hpp"
 #include "hal/virtual_arm/virtual_arm.hpp"
 
@@ -24,10 +26,11 @@ void on_signal(int) {
 }
 
 int usage(const char* why) {
-  std::fprintf(stderr,
-               "arkin-arm: %s\nusage: arkin-arm --can IF --nodes 1-6 [--model default|sluggish] [--log FILE] "
-               "[--master-id 127] [--seconds S]\n",
-               why);
+  std::fprintf(
+      stderr,
+      "arkin-arm: %s\nusage: arkin-arm --can IF --nodes 1-6 [--model default|sluggish|PROFILE.toml] [--log FILE] "
+      "[--master-id 127] [--seconds S]\n",
+      why);
   return 2;
 }
 
@@ -62,7 +65,13 @@ int main(int argc, char** argv) {
     return usage(e.c_str());
   }
   arkin::hal::ArmModel model;
-  if (std::string e = arkin::hal::arm_model_by_name(model_name, ids.front(), ids.size(), model); !e.empty()) {
+  const bool profile = model_name.size() > 5 && model_name.compare(model_name.size() - 5, 5, ".toml") == 0;
+  if (profile) {
+    if (std::string e = arkin::hal::load_arm_profile(model_name, ids.front(), ids.size(), model); !e.empty()) {
+      std::fprintf(stderr, "arkin-arm: --model %s\n%s", model_name.c_str(), e.c_str());
+      return 2;
+    }
+  } else if (std::string e = arkin::hal::arm_model_by_name(model_name, ids.front(), ids.size(), model); !e.empty()) {
     return usage(e.c_str());
   }
   for (std::size_t j = 0; j < ids.size(); ++j) model.node_ids[j] = ids[j];

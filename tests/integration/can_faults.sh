@@ -6,23 +6,29 @@ arkin=$1 arm=$2 work=$3
 here=$(cd "$(dirname "$0")" && pwd)
 observer="/usr/bin/python3 $here/can_observer.py"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-pids=()
+pids=()  # long-running background processes (arm, candump); never a bare `wait`, they do not exit on their own
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; pids=(); }
 trap cleanup EXIT
 failures=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; failures=$((failures + 1)); fi; }
+# Faults are injected once the stream runs (the first SYNC is on the bus), not after a fixed delay: a
+# slow guest may still be bringing the drives up. `candump -n 1` exits on that SYNC (bounded by timeout).
+wait_for_sync() { timeout 30 candump -n 1 vcan0,080:7FF > /dev/null; sleep 0.3; }
 start_arm() { "$arm" --can vcan0 --nodes 1-6 > "arm_$1.out" 2>&1 & arm_pid=$!; pids+=($arm_pid); sleep 0.7; }
 
 # 1. Kill the arm mid-stream: heartbeat timeout -> quick stop, the node is reported, exit 3.
 start_arm kill
-( sleep 2; kill -9 $arm_pid ) &
+# Killed once the drives are enabled and streaming (the arm's status line says so), not after a fixed
+# delay: a slow guest may still be bringing the drives up after 2 s.
+( for _ in $(seq 300); do grep -q operation-enabled arm_kill.out && break; sleep 0.1; done
+  sleep 1; kill -9 $arm_pid ) & helper=$!
 "$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 4000 --period-us 2000 --report kill.json > kill.out 2>&1
 rc=$?
 cat kill.out | tail -n 4
 check "killed arm -> exit 3" "[ $rc -eq 3 ]"
 check "killed arm -> heartbeat lost reported with its node" "grep -q 'SAFE STOP: heartbeat lost, node [1-6]' kill.out"
 check "killed arm -> stopped long before the 4000 cycles" "$observer report kill.json cycles '<' 3000 > /dev/null"
-wait
+wait $helper
 
 # 2. Documented recovery: restart the arm, run can-stream again (NMT reset + CiA 402 bring-up).
 cleanup
@@ -32,28 +38,28 @@ check "restart + new bring-up -> streams again" "[ $? -eq 0 ]"
 
 # 3. Garbage frames on used and unused COB-IDs and an error frame: filters hold, errors counted, no stop.
 candump -r 8000000 -L vcan0 > garbage.log & pids+=($!)
-( sleep 1.5
+( wait_for_sync
   cansend vcan0 181#DEAD          # TPDO of node 1 with the wrong length
   cansend vcan0 703#55            # heartbeat with no valid NMT state
   cansend vcan0 123#112233        # unused identifier
   cansend vcan0 7E5#00            # LSS, unused
   cansend vcan0 601#4000100000000000  # an SDO request aimed at a drive (the drive answers; the master ignores it)
-  $observer send-error-frame vcan0 ) &
+  $observer send-error-frame vcan0 ) & helper=$!
 "$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 --report garbage.json > garbage.out 2>&1
 rc=$?
 tail -n 6 garbage.out
 check "garbage -> stream completes (exit 0)" "[ $rc -eq 0 ]"
 check "garbage -> 2 malformed counted, unused ids filtered" "$observer report garbage.json malformed == 2 tpdo_lost == 0"
 check "error frame counted" "$observer report garbage.json error_frames '>=' 1"
-wait
+wait $helper
 
 # 4. An EMCY from a drive stops the stream.
-( sleep 1.5; cansend vcan0 083#1032010000000000 ) &
+( wait_for_sync; cansend vcan0 083#1032010000000000 ) & helper=$!
 "$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 > emcy.out 2>&1
 rc=$?
 check "EMCY -> exit 3" "[ $rc -eq 3 ]"
 check "EMCY -> reported with node and code" "grep -q 'SAFE STOP: emergency (EMCY), node 3, code 0x3210' emcy.out"
-wait
+wait $helper
 
 # 5. A trajectory outside the joint limits never reaches the bus.
 cleanup

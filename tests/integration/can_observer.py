@@ -206,7 +206,8 @@ def check_limit(candump, max_counts):
 
 def check_report(path, conditions):
     r = json.load(open(path))
-    ops = {"==": lambda a, b: a == b, "<=": lambda a, b: a <= b, ">=": lambda a, b: a >= b, "<": lambda a, b: a < b}
+    ops = {"==": lambda a, b: a == b, "<=": lambda a, b: a <= b, ">=": lambda a, b: a >= b, "<": lambda a, b: a < b,
+           ">": lambda a, b: a > b}
     for key, op, value in zip(conditions[0::3], conditions[1::3], conditions[2::3]):
         want = type(r[key])(value) if not isinstance(r[key], bool) else value == "true"
         if not ops[op](r[key], want):
