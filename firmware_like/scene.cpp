@@ -5,6 +5,7 @@
 #include <numbers>
 #include <set>
 
+#include "base/config/pose_table.hpp"
 #include "base/config/reader.hpp"
 
 namespace arkin::scene {
@@ -19,33 +20,9 @@ std::string resolve(const std::string& base_folder, const std::string& path) {
   return (std::filesystem::path(base_folder) / path).lexically_normal().string();
 }
 
-// { translation = [x, y, z], rpy_deg = [roll, pitch, yaw] } or { translation, quaternion = [w, x, y, z] }.
+// The pose syntax shared with board files (base/config/pose_table.hpp).
 Pose3 read_pose(const Reader& table) {
-  table.reject_unknown_keys({"translation", "rpy_deg", "quaternion"});
-  const std::vector<double> t =
-      table.has("translation") ? table.numbers("translation", 3) : std::vector<double>{0, 0, 0};
-  Pose3 pose = Pose3::translation(Eigen::Vector3d(t[0], t[1], t[2]));
-  if (table.has("rpy_deg") && table.has("quaternion")) {
-    table.error("quaternion", "give either rpy_deg or quaternion, not both");
-    return pose;
-  }
-  if (table.has("quaternion")) {
-    const std::vector<double> q = table.numbers("quaternion", 4);
-    const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (std::abs(norm - 1.0) > 1e-3) {
-      table.error("quaternion", "expected a unit quaternion [w, x, y, z], got norm " + std::to_string(norm));
-      return pose;
-    }
-    pose.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-  } else if (table.has("rpy_deg")) {
-    const std::vector<double> rpy = table.numbers("rpy_deg", 3);
-    const double k = std::numbers::pi / 180.0;
-    pose.R = (Eigen::AngleAxisd(rpy[2] * k, Eigen::Vector3d::UnitZ()) *
-              Eigen::AngleAxisd(rpy[1] * k, Eigen::Vector3d::UnitY()) *
-              Eigen::AngleAxisd(rpy[0] * k, Eigen::Vector3d::UnitX()))
-                 .toRotationMatrix();
-  }
-  return pose;
+  return config::read_pose_table(table);
 }
 
 std::int64_t seconds_to_ns(double s) {
@@ -58,8 +35,8 @@ std::int64_t micros_to_ns(double us) {
 Scene read_scene(const Reader& root, const std::string& base_folder) {
   Scene scene;
   scene.file = root.file();
-  root.reject_unknown_keys(
-      {"mode", "camera", "markers", "frames", "robot", "replay", "obstacles", "tracking", "can", "budgets", "outputs"});
+  root.reject_unknown_keys({"mode", "camera", "markers", "frames", "pen", "robot", "replay", "obstacles", "tracking",
+                            "can", "budgets", "outputs"});
   scene.mode =
       root.one_of_or("mode", {"interactive", "replay"}, "interactive") == "replay" ? Mode::kReplay : Mode::kInteractive;
 
@@ -129,6 +106,23 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
       f.error("name", "frame \"" + frame.name + "\" is declared twice");
     }
     scene.frames.push_back(frame);
+  }
+
+  if (auto pen = root.optional_table("pen")) {
+    pen->reject_unknown_keys({"marker", "tip", "pivot_rms_m"});
+    Pen p;
+    p.marker_id = static_cast<int>(pen->integer_in("marker", 0, 4095));
+    if (!marker_ids.count(p.marker_id) && pen->has("marker")) {
+      pen->error("marker", "no [[markers]] entry has id " + std::to_string(p.marker_id));
+    }
+    const std::vector<double> tip = pen->numbers("tip", 3);
+    p.tip_m = Eigen::Vector3d(tip[0], tip[1], tip[2]);
+    if (p.tip_m.norm() > 1.0) {
+      pen->error("tip",
+                 "expected the tip within 1 m of the pen marker (metres), got " + std::to_string(p.tip_m.norm()));
+    }
+    p.pivot_rms_m = pen->number_in_or("pivot_rms_m", 0.0, 1.0, 0.0);
+    scene.pen = p;
   }
 
   const Reader robot = root.table("robot");

@@ -42,6 +42,13 @@ struct CommunicationFrame {
   Pose3 T_marker_frame;
 };
 
+// The tracked pen (arkin pen calibrate writes it): its marker and the tip found by pivot calibration.
+struct Pen {
+  int marker_id = 0;
+  Eigen::Vector3d tip_m{0.0, 0.0, 0.0};  // tip in the pen marker's frame, metres
+  double pivot_rms_m = 0.0;              // the calibration's RMS residual, metres (informative)
+};
+
 struct Obstacle {
   std::string name;
   ObstacleShape shape = ObstacleShape::kBox;
@@ -83,6 +90,7 @@ struct Scene {
   Camera camera;
   std::vector<Marker> markers;
   std::vector<CommunicationFrame> frames;
+  std::optional<Pen> pen;
   std::string robot_model;  // path, relative paths resolved against the scene file's folder
   std::string trajectory;   // replay mode: CSV from `arkin simulate`
   std::vector<Obstacle> obstacles;

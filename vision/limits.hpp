@@ -31,5 +31,7 @@ inline constexpr int kMinFrameSide = 16;
 inline constexpr std::size_t kMaxSyntheticMarkers = 48;
 // Clutter shapes one synthetic scene can hold.
 inline constexpr std::size_t kMaxClutterShapes = 256;
+// Markers on one multi-marker board (board.hpp); also the observations one board fit uses.
+inline constexpr std::size_t kMaxBoardMarkers = 32;
 
 }  // namespace arkin::vision::limits

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "vision/homography.hpp"
+#include "vision/point_pose_refine.hpp"
 
 namespace arkin::vision {
 namespace {
@@ -28,23 +29,6 @@ Eigen::Vector3d translation_for(const Eigen::Matrix3d& R, const std::array<Eigen
     Atb += r1 * (m[i].x() * q.z() - q.x()) + r2 * (m[i].y() * q.z() - q.y());
   }
   return AtA.ldlt().solve(Atb);
-}
-
-Eigen::Matrix3d skew_exp(const Eigen::Vector3d& w) noexcept {
-  const double angle = w.norm();
-  if (angle < 1e-12) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
-
-double normalized_error_sq(const std::array<Eigen::Vector3d, 4>& P, const std::array<Eigen::Vector2d, 4>& m,
-                           const Pose3& T) noexcept {
-  double e = 0.0;
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d q = T * P[i];
-    if (q.z() <= 0.0) return 1e30;
-    e += (Eigen::Vector2d(q.x() / q.z(), q.y() / q.z()) - m[i]).squaredNorm();
-  }
-  return e;
 }
 
 }  // namespace
@@ -132,38 +116,7 @@ Pose3 refine_square_pose(const CameraIntrinsics& camera, const std::array<Eigen:
   const std::array<Eigen::Vector3d, 4> P = square_points(side_m);
   std::array<Eigen::Vector2d, 4> m;
   for (int i = 0; i < 4; ++i) m[i] = undistort_to_normalized(camera, corners_px[i]);
-  Pose3 T = T_in;
-  double err = normalized_error_sq(P, m, T);
-  for (int it = 0; it < iterations; ++it) {
-    Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> Jtr = Eigen::Matrix<double, 6, 1>::Zero();
-    for (int i = 0; i < 4; ++i) {
-      const Eigen::Vector3d q = T * P[i];
-      const double iz = 1.0 / q.z();
-      const Eigen::Vector2d r(q.x() * iz - m[i].x(), q.y() * iz - m[i].y());
-      Eigen::Matrix<double, 2, 3> dproj;
-      dproj << iz, 0.0, -q.x() * iz * iz, 0.0, iz, -q.y() * iz * iz;
-      // Left perturbation: q' = exp(w) (q - t) + t + dt  -> dq/dw = -[q - t]x, dq/dt = I.
-      const Eigen::Vector3d rq = q - T.t;
-      Eigen::Matrix3d neg_skew;
-      neg_skew << 0.0, rq.z(), -rq.y(), -rq.z(), 0.0, rq.x(), rq.y(), -rq.x(), 0.0;
-      Eigen::Matrix<double, 2, 6> Ji;
-      Ji.leftCols<3>() = dproj * neg_skew;
-      Ji.rightCols<3>() = dproj;
-      JtJ += Ji.transpose() * Ji;
-      Jtr += Ji.transpose() * r;
-    }
-    JtJ.diagonal() *= 1.0 + 1e-6;
-    const Eigen::Matrix<double, 6, 1> delta = -JtJ.ldlt().solve(Jtr);
-    if (!delta.allFinite()) break;
-    Pose3 next{skew_exp(delta.head<3>()) * T.R, T.t + delta.tail<3>()};
-    next = orthonormalized(next);
-    const double next_err = normalized_error_sq(P, m, next);
-    if (!(next_err < err)) break;
-    T = next;
-    err = next_err;
-  }
-  return T;
+  return refine_pose_from_points(P.data(), m.data(), 4, T_in, iterations);
 }
 
 int choose_consistent_solution(const SquarePoseSolutions& s, const Pose3* previous,

@@ -4,7 +4,13 @@
 // --size-mm is the black square's side (what --marker-size / side_m means elsewhere). Every marker gets a
 // one-cell white quiet zone; sheets add the id under each marker and a 100 mm scale line to check the print.
 // PNGs are written at --dpi (default 300) through OpenCV imgcodecs (host edge).
+// Multi-marker boards (vision/board_file.hpp):
+//   arkin marker --board board.toml                                 the board's markers, sides and places
+//   arkin marker --board board.toml --sheet board.svg               the printable board to scale (flat boards)
+//   arkin marker --board board.toml --calib cam.yaml IMAGE...       the board pose in each image: T_cam_board,
+//                                                                   markers used / rejected, reprojection RMS
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,6 +21,10 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "vision/board.hpp"
+#include "vision/board_file.hpp"
+#include "vision/calibration_file.hpp"
+#include "vision/detector.hpp"
 #include "vision/families.hpp"
 
 namespace {
@@ -27,6 +37,9 @@ struct Options {
   double dpi = 300.0;
   std::string out;
   std::string sheet;
+  std::string board;
+  std::string calib;
+  std::vector<std::string> images;
 };
 
 // Cell (r, c) of the (n+2) black square plus quiet zone, r, c in [-1, n+2): white?
@@ -150,7 +163,124 @@ int write_sheet_png(const Options& o, const arkin::vision::MarkerFamily& f, cons
   return 0;
 }
 
+// The flat board as an SVG page (mm): each marker rotated about the board's z onto its place, board x right, y up.
+int write_board_svg(const Options& o, const arkin::vision::Board& board) {
+  const arkin::vision::MarkerFamily& f = *board.family;
+  double x_min = 1e9, x_max = -1e9, y_min = 1e9, y_max = -1e9;
+  for (const arkin::vision::BoardMarker& m : board.markers) {
+    if (std::abs(m.T_board_marker.t.z()) > 1e-6 || std::abs(m.T_board_marker.R(2, 2) - 1.0) > 1e-9) {
+      std::fprintf(stderr,
+                   "arkin marker: %s: marker %d is not in the board's xy-plane facing +z; only flat boards print\n",
+                   o.board.c_str(), m.id);
+      return 2;
+    }
+    const double reach = 0.5 * m.side_m * (f.cells_per_side() + 2.0) / f.cells_per_side() * std::sqrt(2.0);
+    x_min = std::min(x_min, m.T_board_marker.t.x() - reach);
+    x_max = std::max(x_max, m.T_board_marker.t.x() + reach);
+    y_min = std::min(y_min, m.T_board_marker.t.y() - reach);
+    y_max = std::max(y_max, m.T_board_marker.t.y() + reach);
+  }
+  const double margin = 10.0, w = (x_max - x_min) * 1000.0 + 2 * margin, h = (y_max - y_min) * 1000.0 + 2 * margin + 10;
+  std::ofstream svg(o.sheet);
+  svg << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w
+      << "mm\" height=\"" << h << "mm\" viewBox=\"0 0 " << w << " " << h << "\">\n<rect width=\"" << w << "\" height=\""
+      << h << "\" fill=\"white\"/>\n";
+  const int cells = f.cells_per_side();
+  for (const arkin::vision::BoardMarker& m : board.markers) {
+    const double side = m.side_m * 1000.0, cell = side / cells;
+    const double cx = margin + (m.T_board_marker.t.x() - x_min) * 1000.0;
+    const double cy = margin + (y_max - m.T_board_marker.t.y()) * 1000.0;  // page y runs down
+    const double angle_deg = -std::atan2(m.T_board_marker.R(1, 0), m.T_board_marker.R(0, 0)) * 180.0 / 3.14159265358979;
+    svg << "<g transform=\"translate(" << cx << " " << cy << ") rotate(" << angle_deg << ")\">\n";
+    for (int r = 0; r < cells; ++r) {
+      for (int c = 0; c < cells; ++c) {
+        if (!white_at(f, m.id, r, c)) {
+          svg << "<rect x=\"" << c * cell - side / 2 << "\" y=\"" << r * cell - side / 2 << "\" width=\"" << cell
+              << "\" height=\"" << cell << "\" fill=\"black\" shape-rendering=\"crispEdges\"/>\n";
+        }
+      }
+    }
+    svg << "</g>\n";
+  }
+  svg << "<text x=\"" << margin << "\" y=\"" << h - 4 << "\" font-family=\"sans-serif\" font-size=\"3\">" << f.name
+      << " board " << o.board << ": print at 100 %</text>\n</svg>\n";
+  if (!svg) {
+    std::fprintf(stderr, "arkin marker: cannot write %s\n", o.sheet.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+int run_board(const Options& o) {
+  const arkin::vision::BoardLoad load = arkin::vision::load_board_file(o.board);
+  if (!load.board) {
+    std::fprintf(stderr, "%s", load.errors.c_str());
+    return 2;
+  }
+  const arkin::vision::Board& board = *load.board;
+  if (!o.sheet.empty()) {
+    if (!ends_with(o.sheet, ".svg")) {
+      std::fprintf(stderr, "arkin marker: a board --sheet must end in .svg\n");
+      return 2;
+    }
+    return write_board_svg(o, board);
+  }
+  if (o.calib.empty()) {
+    std::printf("board %s: %s, %zu markers\n", o.board.c_str(), board.family->name, board.markers.size());
+    for (const arkin::vision::BoardMarker& m : board.markers) {
+      std::printf("  id %d side %.4f m at (%.4f, %.4f, %.4f) m\n", m.id, m.side_m, m.T_board_marker.t.x(),
+                  m.T_board_marker.t.y(), m.T_board_marker.t.z());
+    }
+    return 0;
+  }
+  const arkin::vision::CalibrationLoad calibration = arkin::vision::load_calibration_file(o.calib);
+  if (!calibration.ok) {
+    std::fprintf(stderr, "arkin marker: %s\n", calibration.error.c_str());
+    return 2;
+  }
+  if (o.images.empty()) {
+    std::fprintf(stderr, "arkin marker: --board with --calib needs image files\n");
+    return 2;
+  }
+  auto detector = std::make_unique<arkin::vision::Detector>();
+  if (const arkin::Status s = arkin::vision::make_detector(*board.family, {}, detector.get()); !s.is_ok()) {
+    std::fprintf(stderr, "arkin marker: %s\n", s.message());
+    return 2;
+  }
+  auto workspace = std::make_unique<arkin::vision::DetectorWorkspace>();
+  int failures = 0;
+  for (const std::string& path : o.images) {
+    const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    if (image.empty() || image.cols != calibration.camera.width || image.rows != calibration.camera.height) {
+      std::fprintf(stderr, "arkin marker: %s: cannot read image or its size is not %dx%d (%s)\n", path.c_str(),
+                   calibration.camera.width, calibration.camera.height, o.calib.c_str());
+      ++failures;
+      continue;
+    }
+    const arkin::ImageView<const arkin::Gray8> view(image.ptr<arkin::Gray8>(0), image.cols, image.rows,
+                                                    static_cast<int>(image.step[0]));
+    const arkin::vision::Detections& d = arkin::vision::detect(*detector, *workspace, view);
+    const arkin::vision::BoardPose p =
+        arkin::vision::estimate_board_pose(board, calibration.camera, {d.markers.begin(), d.markers.size()});
+    if (!p.ok() && p.status.code() != arkin::StatusCode::kCapacityExceeded) {
+      std::printf("%s: no board pose (%s)\n", path.c_str(), p.status.message());
+      ++failures;
+      continue;
+    }
+    const Eigen::Quaterniond q = p.T_cam_board.quaternion();
+    std::printf("%s: T_cam_board t = (%.5f, %.5f, %.5f) m q = (%.6f, %.6f, %.6f, %.6f), rms %.3f px, used %zu [",
+                path.c_str(), p.T_cam_board.t.x(), p.T_cam_board.t.y(), p.T_cam_board.t.z(), q.w(), q.x(), q.y(), q.z(),
+                p.rms_px, p.used_ids.size());
+    for (std::size_t i = 0; i < p.used_ids.size(); ++i) std::printf("%s%d", i ? " " : "", p.used_ids[i]);
+    std::printf("], rejected %zu [", p.rejected_ids.size());
+    for (std::size_t i = 0; i < p.rejected_ids.size(); ++i) std::printf("%s%d", i ? " " : "", p.rejected_ids[i]);
+    std::printf("]\n");
+  }
+  return failures == 0 ? 0 : 1;
+}
+
 int run(const Options& o) {
+  if (!o.board.empty()) return run_board(o);
   const arkin::vision::MarkerFamily* f = arkin::vision::find_family(o.family);
   if (f == nullptr) {
     std::fprintf(stderr, "arkin marker: unknown family '%s'\n", o.family.c_str());
@@ -195,7 +325,10 @@ arkin::cli::Action setup(CLI::App& app) {
   app.add_option("--size-mm", o->size_mm, "black square side, mm")->capture_default_str();
   app.add_option("--dpi", o->dpi, "PNG resolution")->capture_default_str();
   app.add_option("--out", o->out, "output PNG (single marker)");
-  app.add_option("--sheet", o->sheet, "printable A4 sheet, .svg or .png");
+  app.add_option("--sheet", o->sheet, "printable A4 sheet, .svg or .png (with --board: the board, .svg)");
+  app.add_option("--board", o->board, "multi-marker board file (TOML): list it, print it (--sheet) or find it");
+  app.add_option("--calib", o->calib, "with --board: camera calibration YAML, to find the board pose in images");
+  app.add_option("images", o->images, "with --board --calib: image files");
   return [o] { return run(*o); };
 }
 

@@ -3,6 +3,7 @@ arkin_test(vision_codes_test SOURCES codes_test.cpp DEPS arkin::vision LABELS co
 arkin_test(vision_detector_test SOURCES detector_test.cpp DEPS arkin::vision LABELS core)
 arkin_test(vision_pose_test SOURCES pose_test.cpp DEPS arkin::vision LABELS core)
 arkin_test(vision_calibration_file_test SOURCES calibration_file_test.cpp DEPS arkin::vision LABELS core)
+arkin_test(vision_board_test SOURCES board_test.cpp DEPS arkin::vision LABELS core)
 
 # Host-only: regenerate the code tables from libapriltag / OpenCV and compare with the committed file.
 if(ARKIN_WITH_OPENCV AND TARGET generate_code_tables)
