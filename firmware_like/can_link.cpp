@@ -51,6 +51,10 @@ std::unique_ptr<CanLink> CanLink::open(const CanLinkConfig& config, std::string&
       return nullptr;
     }
   }
+  // A target is stale after three frame periods without a new one (at least the gate's default 50 ms), so
+  // a 15 fps camera does not make the arm hold between frames; stopping waits four times as long.
+  bus.gate.stale_hold_ns = std::max(bus.gate.stale_hold_ns, 3 * config.frame_period_ns);
+  bus.gate.stale_stop_ns = std::max(bus.gate.stale_stop_ns, 4 * bus.gate.stale_hold_ns);
   if (std::string e = hal::validate(bus); !e.empty()) {
     error = "can: " + e;
     return nullptr;

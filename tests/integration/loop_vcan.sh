@@ -1,0 +1,120 @@
+#!/bin/bash
+# Inside the vcan sandbox: the realtime loop (`arkin run --can vcan0`) driving arkin-arm (issue 7, item 10c).
+#   1. the arm follows marker 1 while it is tracked (measured positions over CAN vs the loop's targets);
+#   2. marker 1 covered (12-14 s of the script): the target is constant and the arm settles on it (hold);
+#   3. SIGTERM: exit 0, summary safe_stop "stop requested", the drives end in quick stop;
+#   4. kill -9: the drives see the master heartbeat stop and enter quick stop by themselves, and stop moving.
+# The guest is one slow CPU (user-mode-linux, and the host is shared): the demo scene is run at 480x360 and
+# 10 fps (the script is timed by frame number, so 10 fps still walks through every phase), frame thread at
+# SCHED_FIFO 1 and CAN thread at 11 (--rt-priority 1): below arkin-arm (FIFO 80) so the arm is not starved,
+# above the capture thread so the CAN cycle and its heartbeat keep their period in the single-CPU guest.
+# Startup alone (loading OpenCV & co. through hostfs) takes 20-70 s in the guest.
+# usage: loop_vcan.sh ARKIN ARKIN_ARM WORKDIR
+set -u
+arkin=$1 arm=$2 work=$3
+here=$(cd "$(dirname "$0")" && pwd)
+src=$(cd "$here/../.." && pwd)
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done; wait 2>/dev/null; }
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; echo "--- arkin-arm (last line)"; tail -n 1 arm.out; exit 1; }
+
+sed -e 's/^width = 640/width = 480/' -e 's/^height = 480/height = 360/' -e 's/^fps = 60/fps = 10/' \
+  -e "s#\"../models/#\"$src/models/#" "$src/scenes/demo.toml" > demo_vcan.toml
+grep -q "^fps = 10" demo_vcan.toml || fail "could not derive the scene from scenes/demo.toml"
+
+# The frame number of the newest JSON line (0 if none yet).
+last_frame() { tail -n 1 "$1" 2>/dev/null | sed -n 's/^{"frame": \([0-9]*\),.*/\1/p' | grep . || echo 0; }
+# Waits (at most $3 s) until file $1's newest frame is >= $2, or the process $4 is gone.
+wait_frame() {
+  local deadline=$((SECONDS + $3))
+  while [ "$(last_frame "$1")" -lt "$2" ] && kill -0 "$4" 2>/dev/null; do
+    [ $SECONDS -lt $deadline ] || return 1
+    sleep 0.5
+  done
+  kill -0 "$4" 2>/dev/null
+}
+
+"$arm" --can vcan0 --nodes 1-6 > arm.out 2>&1 & arm_pid=$!; pids+=($arm_pid)
+sleep 0.7
+run() {  # run NAME: arkin run in the background, writing NAME.jsonl / NAME.json / NAME.out
+  "$arkin" run --scene demo_vcan.toml --can vcan0 --seconds 120 --rt-priority 1 --sink none --quiet \
+    --frames-jsonl "$1.jsonl" --summary "$1.json" --latency-png "$1.png" > "$1.out" 2>&1 &
+}
+
+# ---- Run 1: tracking, the occlusion, then SIGTERM.
+run track; pid=$!; pids+=($pid)
+# Script frame 150 = 15 s: past the occlusion (12-14 s) and the jump (14 s). The JSON lines are buffered: the
+# file lags by a few lines, which only makes the run slightly longer.
+wait_frame track.jsonl 150 150 $pid || fail "run 1 did not reach frame 150: $(cat track.out)"
+kill -TERM $pid
+wait $pid; rc=$?
+[ $rc -eq 0 ] || fail "exit status $rc after SIGTERM: $(cat track.out)"
+grep -q "stopped by signal" track.out || fail "no 'stopped by signal': $(cat track.out)"
+sleep 1.2  # one more status line of the arm
+after_term=$(tail -n 1 arm.out)
+
+/usr/bin/python3 - track.json track.jsonl <<'PY' || fail "run 1 checks"
+import json, sys
+s = json.load(open(sys.argv[1]))
+frames = [json.loads(l) for l in open(sys.argv[2])]
+fps = 10.0
+assert s["can"]["safe_stop"] == "stop requested", s["can"]
+assert s["can"]["tpdo_lost"] == 0 and s["can"]["send_failures"] == 0, s["can"]
+assert s["allocations_after_freeze"] == 0, s["allocations_after_freeze"]
+t = lambda f: (f["frame"] - 1) / fps  # the script's time of a frame (firmware_like/synthetic_camera.hpp)
+err = lambda f: max(abs(a - b) for a, b in zip(f["q_target"], f["q_shown"]))
+
+# (a) tracking: 1-6 s is the circle in reach (0-1 s: the arm travels from its rest pose to the circle).
+track = [f for f in frames if 1.0 <= t(f) < 6.0 and f["sensor"] == "tracking" and f["ik"] == "ok"]
+assert len(track) >= 25, "only %d tracked frames in 1-6 s" % len(track)
+e = sorted(err(f) for f in track)
+p95, worst = e[int(0.95 * (len(e) - 1))], e[-1]
+# The arm lags the target by about one frame period (the CAN link ramps to each new target over the frame
+# period) plus the SYNC/TPDO round trip; at the circle's joint speeds that is a few 0.01 rad.
+TOL_P95 = 0.10
+print("tracking 1-6 s: %d frames, |q_shown - q_target| p50 %.4f p95 %.4f max %.4f rad (tolerance p95 %.2f)"
+      % (len(e), e[len(e) // 2], p95, worst, TOL_P95))
+assert p95 <= TOL_P95, "the arm does not follow marker 1: p95 %.4f rad" % p95
+
+# (b) marker 1 covered, 12-14 s: the loop holds its last target, and the arm settles on it.
+held = [f for f in frames if 12.0 <= t(f) < 14.0 and f["sensor"] == "lost, holding"]
+assert len(held) >= 10, "only %d frames holding in 12-14 s: %r" % (len(held), sorted({f["sensor"] for f in frames}))
+targets = {tuple(f["q_target"]) for f in held}
+assert len(targets) == 1, "q_target moves while marker 1 is lost: %d distinct" % len(targets)
+settled = [f for f in held if t(f) >= t(held[0]) + 1.0]
+assert settled, "the hold is shorter than 1 s"
+hold_err = max(err(f) for f in settled)
+TOL_HOLD = 0.005
+print("hold 12-14 s: %d frames, target constant; |q_shown - q_target| after 1 s <= %.5f rad (tolerance %.3f)"
+      % (len(held), hold_err, TOL_HOLD))
+assert hold_err <= TOL_HOLD, "the arm does not settle on the held target: %.5f rad" % hold_err
+print("SIGTERM: exit 0, safe_stop '%s'" % s["can"]["safe_stop"])
+PY
+nodes_in() {  # nodes_in STATE LINE: how many drives the arm's status line shows in STATE
+  echo "$2" | grep -o "| [0-9] [a-z-]* [a-z-]* pos" | grep -c " $1 pos"
+}
+[ "$(nodes_in quick-stop "$after_term")" -eq 6 ] || fail "after SIGTERM the drives are not in quick stop: $after_term"
+echo "arkin-arm after SIGTERM: 6 drives in quick stop"
+
+# ---- Run 2: kill -9 mid-run (no goodbye on the bus): the drives' master heartbeat consumer (500 ms,
+# written to 0x1016 by the bring-up) must quick-stop them on its own.
+run killed; pid=$!; pids+=($pid)
+wait_frame killed.jsonl 30 150 $pid || fail "run 2 did not reach frame 30: $(cat killed.out)"
+before=$(tail -n 1 arm.out)
+[ "$(nodes_in operation-enabled "$before")" -eq 6 ] || fail "drives not enabled while arkin runs: $before"
+kill -9 $pid
+wait $pid 2>/dev/null
+sleep 2.3  # > heartbeat timeout 0.5 s + the quick-stop ramp + one status line period
+first=$(tail -n 1 arm.out)
+sleep 1.2
+second=$(tail -n 1 arm.out)
+[ "$(nodes_in quick-stop "$second")" -eq 6 ] || fail "after kill -9 the drives are not in quick stop: $second"
+pos() { echo "$1" | grep -o "pos [-0-9]*" | tr '\n' ' '; }
+[ "$(pos "$first")" = "$(pos "$second")" ] || fail "the drives still move after kill -9: $(pos "$first") / $(pos "$second")"
+emcy() { echo "$1" | grep -o "emcy [0-9]*" | tr '\n' ' '; }
+[ "$(emcy "$before")" != "$(emcy "$second")" ] || fail "no EMCY from the drives after kill -9"
+echo "arkin-arm after kill -9: 6 drives in quick stop (heartbeat timeout, EMCY sent), positions constant: $(pos "$second")"
+kill $arm_pid; wait $arm_pid 2>/dev/null
+echo "ok: loop_vcan"
