@@ -604,6 +604,9 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     }
   }
 
+  // What the OS granted the realtime threads (SCHED_FIFO, mlockall, affinity), once.
+  std::printf("frame thread %s%s%s\n", shared.frame_realtime.c_str(),
+              shared.can_realtime.empty() ? "" : "; CAN thread ", shared.can_realtime.c_str());
   const StageCounter& whole = st.stages[kStageFrame];
   std::printf(
       "%llu frames in %.1f s%s: frame p50 %.2f ms, p99 %.2f ms, p99.9 %.2f ms, max %.2f ms; "
