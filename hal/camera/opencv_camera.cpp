@@ -28,7 +28,10 @@ CameraOpenResult OpenCvCamera::open(const std::string& source, int width, int he
     result.error = source + ": no such file";
     return result;
   }
-  const int api = is_device ? cv::CAP_V4L2 : cv::CAP_ANY;
+  // A printf pattern goes straight to OpenCV's image-sequence reader: with CAP_ANY a pattern that matches
+  // nothing falls through FFmpeg and GStreamer, which probe USB devices and leak.
+  const bool is_pattern = !is_device && source.find('%') != std::string::npos;
+  const int api = is_device ? cv::CAP_V4L2 : is_pattern ? cv::CAP_IMAGES : cv::CAP_ANY;
   if (!state_->capture.open(source, api)) {
     result.error = source + (is_device ? ": cannot open the V4L2 device" : ": cannot open as video or image sequence");
     return result;
