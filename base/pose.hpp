@@ -52,4 +52,19 @@ inline Pose3 orthonormalized(const Pose3& pose) noexcept {
   return {Eigen::Quaterniond(pose.R).normalized().toRotationMatrix(), pose.t};
 }
 
+// The pose of a camera at `eye` looking at `target`, with `up` (world frame) pointing up on screen. Camera
+// axes as OpenCV and the renderer: x right, y down, z forward. Returns T_cam_world. `up` must not be
+// parallel to the viewing direction.
+inline Pose3 camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                               const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ()) noexcept {
+  const Eigen::Vector3d forward = (target - eye).normalized();
+  const Eigen::Vector3d right = forward.cross(up).normalized();
+  Pose3 T_world_cam;
+  T_world_cam.R.col(0) = right;
+  T_world_cam.R.col(1) = forward.cross(right);  // down
+  T_world_cam.R.col(2) = forward;
+  T_world_cam.t = eye;
+  return T_world_cam.inverse();
+}
+
 }  // namespace arkin

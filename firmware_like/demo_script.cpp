@@ -29,15 +29,7 @@ Pose3 demo_camera_from_table() noexcept {
   const double elevation = 50.0 * kPi / 180.0;
   const Eigen::Vector3d look_at(0.15, 0.0, 0.15);
   const Eigen::Vector3d eye = look_at + Eigen::Vector3d(-std::cos(elevation), -0.25, std::sin(elevation)).normalized();
-  const Eigen::Vector3d forward = (look_at - eye).normalized();                        // camera z
-  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();  // camera x
-  const Eigen::Vector3d down = forward.cross(right);                                   // camera y
-  Pose3 T_table_cam;
-  T_table_cam.R.col(0) = right;
-  T_table_cam.R.col(1) = down;
-  T_table_cam.R.col(2) = forward;
-  T_table_cam.t = eye;
-  return T_table_cam.inverse();
+  return camera_looking_at(eye, look_at);
 }
 
 ScriptedFrame demo_script(double t_seconds, double reach_m) noexcept {

@@ -34,15 +34,7 @@ PenWorld pen_world(PickVariant variant) noexcept {
   // Camera 0.45 m from the work area, looking down at ~45 degrees along world +y (OpenCV axes: x right, y down).
   const Eigen::Vector3d target(0.05, 0.08, 0.03);
   const Eigen::Vector3d eye = target + Eigen::Vector3d(0.0, -0.32, 0.32);
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Pose3 T_world_cam;
-  T_world_cam.R.col(0) = x;
-  T_world_cam.R.col(1) = y;
-  T_world_cam.R.col(2) = z;
-  T_world_cam.t = eye;
-  w.T_cam_world = T_world_cam.inverse();
+  w.T_cam_world = camera_looking_at(eye, target);
   // The flange frame: 9 cm right of the world marker, turned 25 degrees about z, raised 2 cm (a plate on the table).
   w.T_world_flange = Pose3::from_axis_angle(Eigen::Vector3d::UnitZ(), 25.0 * kDeg, Eigen::Vector3d(0.09, 0.07, 0.02));
   const Eigen::Vector3d ex = w.T_world_flange.R.col(0), ey = w.T_world_flange.R.col(1);

@@ -42,19 +42,6 @@ struct Scene {
   bool overlays = false;
 };
 
-Pose3 look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
-  // Camera frame: z forward, x right, y down. Returns T_cam_world.
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(up).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Pose3 T_world_cam;
-  T_world_cam.R.col(0) = x;
-  T_world_cam.R.col(1) = y;
-  T_world_cam.R.col(2) = z;
-  T_world_cam.t = eye;
-  return T_world_cam.inverse();
-}
-
 bool robot_scene(const std::string& model_path, bool standin_geometry, const Pose3& T_cam_world, int frames,
                  Scene& scene) {
   const kinematics::BuiltModel built = kinematics::load_model(model_path);
@@ -382,8 +369,8 @@ int main(int argc, char** argv) {
   const std::string models = std::string(ARKIN_SOURCE_DIR) + "/models/";
   std::vector<Scene> scenes;
   auto wanted = [&](const char* name) { return which == "all" || which == name; };
-  const Pose3 T_cam_seed = look_at({0.55, -0.55, 0.45}, {0, 0, 0.22}, {0, 0, 1});
-  const Pose3 T_cam_ur5 = look_at({1.1, -1.1, 0.8}, {0, 0, 0.35}, {0, 0, 1});
+  const Pose3 T_cam_seed = camera_looking_at({0.55, -0.55, 0.45}, {0, 0, 0.22}, {0, 0, 1});
+  const Pose3 T_cam_ur5 = camera_looking_at({1.1, -1.1, 0.8}, {0, 0, 0.35}, {0, 0, 1});
   for (const char* name : {"seed_arm", "seed_arm_overlays"}) {
     if (wanted(name)) {
       Scene s;

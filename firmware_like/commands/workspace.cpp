@@ -23,7 +23,6 @@
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/model_toml.hpp"
 #include "kinematics/reach_envelope.hpp"
-#include "render/camera_look_at.hpp"
 #include "render/overlays.hpp"
 #include "render/rasterizer.hpp"
 #include "vision/calibration_file.hpp"
@@ -73,7 +72,7 @@ int draw_envelope(const Options& o, const kinematics::RobotModel& model, const k
     const double half_fov =
         std::atan(0.5 * std::min(intrinsics.width / intrinsics.fx, intrinsics.height / intrinsics.fy));
     const Eigen::Vector3d direction = Eigen::Vector3d(1.0, -1.2, 0.6).normalized();
-    T_cam_base = render::camera_looking_at(centre + direction * (0.8 * radius / std::sin(half_fov)), centre);
+    T_cam_base = camera_looking_at(centre + direction * (0.8 * radius / std::sin(half_fov)), centre);
   }
 
   render::MeshSetBuilder builder;

@@ -83,19 +83,6 @@ namespace {
 
 constexpr int kW = 640, kH = 480;
 
-// T_cam_world of a camera at `eye` looking at `target` (camera z forward, x right, y down; `up` is world up).
-Pose3 camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(up).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Pose3 T_world_cam;
-  T_world_cam.R.col(0) = x;
-  T_world_cam.R.col(1) = y;
-  T_world_cam.R.col(2) = z;
-  T_world_cam.t = eye;
-  return T_world_cam.inverse();
-}
-
 bool render_gray(const vision::SyntheticScene& scene, vision::SyntheticWorkspace& ws, GrayFrame& frame, int x0 = 0,
                  std::string* error = nullptr) {
   std::vector<Gray8> pixels(static_cast<std::size_t>(scene.camera.width) * scene.camera.height);
