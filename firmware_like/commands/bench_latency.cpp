@@ -24,6 +24,7 @@
 
 #include "base/output_path.hpp"
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/demo_scene.hpp"
 #include "firmware_like/loop_runner.hpp"
 
 extern char** environ;
@@ -274,14 +275,9 @@ bool write_json(const std::string& path, const BenchOptions& o, const std::vecto
   return ok;
 }
 
-std::string demo_scene() {
-  if (std::filesystem::exists("scenes/demo.toml")) return "scenes/demo.toml";
-  return std::string(ARKIN_SOURCE_DIR) + "/scenes/demo.toml";
-}
-
 arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
-  o->scene = demo_scene();
+  o->scene = arkin::cli::demo_scene_path();
   app.add_option("--scene", o->scene, "scene file")->capture_default_str();
   app.add_option("--frames", o->frames, "frames per condition")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--json", o->json, "write the results as JSON");

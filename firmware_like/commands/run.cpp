@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/demo_scene.hpp"
 #include "firmware_like/demo_script.hpp"
 #include "firmware_like/loop_runner.hpp"
 
@@ -54,15 +55,9 @@ arkin::cli::Action setup_run(CLI::App& app) {
   };
 }
 
-// The demo scene: ./scenes/demo.toml from the repository root, else the one in the source tree.
-std::string demo_scene() {
-  if (std::filesystem::exists("scenes/demo.toml")) return "scenes/demo.toml";
-  return std::string(ARKIN_SOURCE_DIR) + "/scenes/demo.toml";
-}
-
 arkin::cli::Action setup_demo(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
-  o->scene = demo_scene();
+  o->scene = arkin::cli::demo_scene_path();
   app.add_option("--scene", o->scene, "scene file")->capture_default_str();
   add_common(app, *o);
   return [o] {
