@@ -1,6 +1,6 @@
 # Kinematics and dynamics side by side with KDL and MuJoCo (one program, one core; see
-# docs/benchmarks/kinematics.md for the protocol and the numbers).
-# The interference check alone (no reference library; docs/benchmarks/interference.md).
+# docs/BENCHMARKS.md for the protocol and the numbers).
+# The interference check alone (no reference library; docs/BENCHMARKS.md).
 add_executable(interference_bench interference_bench.cpp)
 target_link_libraries(interference_bench PRIVATE arkin::kinematics benchmark::benchmark arkin_project_options)
 target_include_directories(interference_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -46,7 +46,7 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
         EXPECT_LT(rotation_error_rad(reached.R, target.R), 1e-5);
       }
     }
-    EXPECT_GE(solved, trials * 93 / 100) << name;  // measured 95-98 % (docs/benchmarks/kinematics.md)
+    EXPECT_GE(solved, trials * 93 / 100) << name;  // measured 95-98 % (docs/BENCHMARKS.md)
   }
 }
 
