@@ -40,4 +40,8 @@ foreach(lib arkin_config arkin_vision arkin_kinematics arkin_render arkin_hal ar
     target_link_libraries(arkin PRIVATE ${lib})
   endif()
 endforeach()
-set_target_properties(arkin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# A unity build in two batches: CLI11 is header-only and its inline functions cost 10-30 s of compile time
+# per file that includes it (most of that under the sanitizers); compiled per batch, not per subcommand.
+# Each subcommand therefore keeps its file-local names in a namespace named after it, not an anonymous one.
+set_target_properties(arkin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin UNITY_BUILD ON
+                                       UNITY_BUILD_BATCH_SIZE 9)

@@ -7,7 +7,7 @@
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/version.hpp"
 
-namespace {
+namespace arkin_main {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 int run(int argc, char** argv) {
   CLI::App app{"arkin: augmented-reality multibody animation for a robot arm"};
@@ -39,11 +39,11 @@ int run(int argc, char** argv) {
   return 2;
 }
 
-}  // namespace
+}  // namespace arkin_main
 
 int main(int argc, char** argv) {
   try {
-    return run(argc, argv);
+    return arkin_main::run(argc, argv);
   } catch (const std::exception& e) {  // start-up failures: one clear line, never an abort
     std::fprintf(stderr, "arkin: %s\n", e.what());
     return 1;

@@ -1,4 +1,4 @@
-// `arkin bench latency`: the realtime loop's latency on this machine (issue 7, item 11). N frames of a scene
+// `arkin bench latency`: the realtime loop's latency on this machine. N frames of a scene
 // (the demo by default) in real time, first without load, then with `stress-ng --cpu <nproc>` running; after
 // each loop run, `cyclictest` (rt-tests) in the same condition measures the machine's own wake-up latency at
 // the CAN period. Reports per-stage and whole-frame p50/p99/max, deadline misses, and the CAN cycle thread's
@@ -29,7 +29,7 @@
 
 extern char** environ;
 
-namespace {
+namespace arkin_bench_latency_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 using arkin::loop::LoopNumbers;
 
@@ -331,4 +331,4 @@ arkin::cli::Action setup_bench(CLI::App& app) {
 const bool registered =
     arkin::cli::register_command({"bench", "benchmarks on this machine: `arkin bench latency`", setup_bench});
 
-}  // namespace
+}  // namespace arkin_bench_latency_command

@@ -34,7 +34,7 @@
 #include "hal/camera/opencv_camera.hpp"
 #include "vision/calibration_file.hpp"
 
-namespace {
+namespace arkin_calibrate_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 struct Options {
   std::string source;
@@ -348,4 +348,4 @@ arkin::cli::Action setup(CLI::App& app) {
 const bool registered =
     arkin::cli::register_command({"calibrate", "camera intrinsics from chessboard or ChArUco views", setup});
 
-}  // namespace
+}  // namespace arkin_calibrate_command

@@ -16,7 +16,7 @@
 #include "hal/virtual_arm/node_list.hpp"
 #include "hal/virtual_arm/virtual_arm.hpp"
 
-namespace {
+namespace arkin_can_stream_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 struct Options {
   std::string can;
@@ -159,4 +159,4 @@ arkin::cli::Action setup(CLI::App& app) {
 const bool registered =
     arkin::cli::register_command({"can-stream", "bring up CiA 402 drives and stream joint targets over CAN", setup});
 
-}  // namespace
+}  // namespace arkin_can_stream_command

@@ -18,7 +18,7 @@
 #include "vision/detector.hpp"
 #include "vision/pose_ippe.hpp"
 
-namespace {
+namespace arkin_detect_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 struct Options {
   std::string family = "tag36h11";
@@ -175,4 +175,4 @@ arkin::cli::Action setup(CLI::App& app) {
 
 const bool registered = arkin::cli::register_command({"detect", "detect markers (and poses) in image files", setup});
 
-}  // namespace
+}  // namespace arkin_detect_command

@@ -10,7 +10,7 @@
 #include "kinematics/jacobian.hpp"
 #include "kinematics/model_toml.hpp"
 
-namespace {
+namespace arkin_fk_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 struct Options {
   std::string model;
@@ -68,4 +68,4 @@ arkin::cli::Action setup(CLI::App& app) {
 
 const bool registered = arkin::cli::register_command({"fk", "print the tool pose for joint values", setup});
 
-}  // namespace
+}  // namespace arkin_fk_command

@@ -14,7 +14,7 @@
 #include "kinematics/ik_numerical.hpp"
 #include "kinematics/model_toml.hpp"
 
-namespace {
+namespace arkin_ik_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 using namespace arkin::kinematics;
 
@@ -176,4 +176,4 @@ arkin::cli::Action setup(CLI::App& app) {
 const bool registered = arkin::cli::register_command(
     {"ik", "inverse kinematics of a tool pose (closed form or damped least squares)", setup});
 
-}  // namespace
+}  // namespace arkin_ik_command

@@ -27,7 +27,7 @@
 #include "vision/detector.hpp"
 #include "vision/families.hpp"
 
-namespace {
+namespace arkin_marker_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 struct Options {
   std::string family = "tag36h11";
@@ -334,4 +334,4 @@ arkin::cli::Action setup(CLI::App& app) {
 
 const bool registered = arkin::cli::register_command({"marker", "write printable marker images and sheets", setup});
 
-}  // namespace
+}  // namespace arkin_marker_command

@@ -7,7 +7,7 @@
 #include "firmware_like/command_registry.hpp"
 #include "kinematics/model_toml.hpp"
 
-namespace {
+namespace arkin_model_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 int info(const std::string& path) {
   using namespace arkin::kinematics;
@@ -54,4 +54,4 @@ arkin::cli::Action setup(CLI::App& app) {
 
 const bool registered = arkin::cli::register_command({"model", "inspect robot models", setup});
 
-}  // namespace
+}  // namespace arkin_model_command

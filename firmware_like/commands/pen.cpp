@@ -33,7 +33,7 @@
 #include "render/render_camera.hpp"
 #include "vision/families.hpp"
 
-namespace {
+namespace arkin_pen_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 using arkin::Pose3;
 namespace pen = arkin::pen;
@@ -371,4 +371,4 @@ arkin::cli::Action setup(CLI::App& app) {
 const bool registered =
     arkin::cli::register_command({"pen", "the tracked pen: pivot calibration, frame picking", setup});
 
-}  // namespace
+}  // namespace arkin_pen_command

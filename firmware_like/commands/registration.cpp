@@ -25,7 +25,7 @@
 #include "vision/detector.hpp"
 #include "vision/synthetic.hpp"
 
-namespace {
+namespace arkin_registration_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadToDeg = 180.0 / kPi;
@@ -186,4 +186,4 @@ arkin::cli::Action setup(CLI::App& app) {
 const bool registered =
     arkin::cli::register_command({"registration", "check frame and board registration against ground truth", setup});
 
-}  // namespace
+}  // namespace arkin_registration_command

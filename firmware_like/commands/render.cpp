@@ -14,23 +14,16 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/robot_meshes.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/model_toml.hpp"
 #include "render/overlays.hpp"
 #include "render/rasterizer.hpp"
 #include "render/stl_loader.hpp"
 #include "render/vrml_loader.hpp"
-
-#if __has_include("kinematics/forward_kinematics.hpp")
-#include "firmware_like/robot_meshes.hpp"
-#include "kinematics/forward_kinematics.hpp"
-#include "kinematics/model_toml.hpp"
-#define ARKIN_RENDER_HAS_KINEMATICS 1
-#endif
-#if __has_include("vision/calibration_file.hpp")
 #include "vision/calibration_file.hpp"
-#define ARKIN_RENDER_HAS_CALIBRATION 1
-#endif
 
-namespace {
+namespace arkin_render_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 using namespace arkin;
 using namespace arkin::render;
@@ -60,15 +53,11 @@ int fail(const std::string& message) {
 int run(const Options& o) {
   CameraIntrinsics intrinsics;
   if (!o.calib.empty()) {
-#ifdef ARKIN_RENDER_HAS_CALIBRATION
     const vision::CalibrationLoad load = vision::load_calibration_file(o.calib);
     if (!load.ok) {
       return fail(load.error);
     }
     intrinsics = load.camera;
-#else
-    return fail("--calib needs the vision module (calibration file reader) in this build");
-#endif
   }
   const Expected<RenderCamera> camera = make_render_camera(intrinsics, 0.02, 50.0);
   if (!camera) {
@@ -88,7 +77,6 @@ int run(const Options& o) {
   std::vector<std::pair<std::string, Pose3>> frames_to_mark = {{"base", T_cam_base}};
   std::string status_line;
   if (!o.model.empty()) {
-#ifdef ARKIN_RENDER_HAS_KINEMATICS
     const kinematics::BuiltModel built = kinematics::load_model(o.model);
     if (!built.model) {
       return fail(built.error_text());
@@ -124,9 +112,6 @@ int run(const Options& o) {
       n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), " %.2f", q[i]);
     }
     status_line = line;
-#else
-    return fail("--model needs the kinematics module in this build; use --mesh file.wrl");
-#endif
   } else if (!o.mesh.empty()) {
     LoadReport r = ends_with(o.mesh, ".stl") || ends_with(o.mesh, ".STL") ? load_stl_file(o.mesh, builder)
                                                                           : load_vrml_file(o.mesh, builder);
@@ -201,4 +186,4 @@ arkin::cli::Action setup(CLI::App& app) {
 const bool registered =
     arkin::cli::register_command({"render", "render the robot (or a mesh) into a camera image, to PNG", setup});
 
-}  // namespace
+}  // namespace arkin_render_command

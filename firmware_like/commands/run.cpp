@@ -11,7 +11,7 @@
 #include "firmware_like/demo_script.hpp"
 #include "firmware_like/loop_runner.hpp"
 
-namespace {
+namespace arkin_run_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 using arkin::loop::RunOptions;
 
@@ -71,4 +71,4 @@ const bool registered_run = arkin::cli::register_command({"run", "run the realti
 const bool registered_demo = arkin::cli::register_command(
     {"demo", "the realtime loop on the demo scene: synthetic camera, in-process virtual arm", setup_demo});
 
-}  // namespace
+}  // namespace arkin_run_command

@@ -11,7 +11,7 @@
 #include "kinematics/simulation.hpp"
 #include "kinematics/trajectory_csv.hpp"
 
-namespace {
+namespace arkin_simulate_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 using namespace arkin::kinematics;
 
@@ -87,4 +87,4 @@ arkin::cli::Action setup(CLI::App& app) {
 const bool registered =
     arkin::cli::register_command({"simulate", "pre-compute a trajectory from a motor script (CSV out)", setup});
 
-}  // namespace
+}  // namespace arkin_simulate_command

@@ -6,7 +6,7 @@
 
 #include "firmware_like/command_registry.hpp"
 
-namespace {
+namespace arkin_version_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 arkin::cli::Action setup(CLI::App& /*app*/) {
   return [] {
@@ -25,4 +25,4 @@ arkin::cli::Action setup(CLI::App& /*app*/) {
 
 const bool registered = arkin::cli::register_command({"version", "print the version and build details", setup});
 
-}  // namespace
+}  // namespace arkin_version_command

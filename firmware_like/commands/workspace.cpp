@@ -27,7 +27,7 @@
 #include "render/rasterizer.hpp"
 #include "vision/calibration_file.hpp"
 
-namespace {
+namespace arkin_workspace_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 using namespace arkin;
 
@@ -156,4 +156,4 @@ arkin::cli::Action setup(CLI::App& app) {
 const bool registered = arkin::cli::register_command(
     {"workspace", "reachable envelope of the tool over the joint limits, printed and drawn to PNG", setup});
 
-}  // namespace
+}  // namespace arkin_workspace_command
