@@ -37,29 +37,39 @@ start_arm recover
 check "restart + new bring-up -> streams again" "[ $? -eq 0 ]"
 
 # 3. Garbage frames on used and unused COB-IDs and an error frame: filters hold, errors counted, no stop.
+# The injector is one python-can process, listening before the stream starts: it sends everything right
+# after the first SYNC (starting one cansend per frame could take seconds each in a starved guest, longer
+# than the stream).
+injector() {  # injector NAME FRAME...: background injector, returns once it listens on vcan0
+  rm -f "$1.ready" "$1.done"
+  $observer inject vcan0 "$1.ready" "$1.done" "${@:2}" > "$1.inject.out" 2>&1 & helper=$!
+  for _ in $(seq 600); do [ -e "$1.ready" ] && return 0; sleep 0.1; done
+  echo "injector $1 did not start: $(cat "$1.inject.out")"
+}
+# True when the log shows a SYNC after frame $2: the stream was still running when the faults arrived.
+streamed_after() { awk -v id=" $2#" 'index($0, id) {g = NR} / 080#/ {s = NR} END {exit !(g && s > g)}' "$1"; }
 candump -r 8000000 -L vcan0 > garbage.log & pids+=($!)
-( wait_for_sync
-  cansend vcan0 181#DEAD          # TPDO of node 1 with the wrong length
-  cansend vcan0 703#55            # heartbeat with no valid NMT state
-  cansend vcan0 123#112233        # unused identifier
-  cansend vcan0 7E5#00            # LSS, unused
-  cansend vcan0 601#4000100000000000  # an SDO request aimed at a drive (the drive answers; the master ignores it)
-  $observer send-error-frame vcan0 ) & helper=$!
+# 181: TPDO of node 1 with the wrong length; 703: heartbeat with no valid NMT state; 123, 7E5: unused;
+# 601: an SDO request aimed at a drive (the drive answers; the master ignores the reply).
+injector garbage 181#DEAD 703#55 123#112233 7E5#00 601#4000100000000000 error-frame
 "$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 --report garbage.json > garbage.out 2>&1
 rc=$?
+wait $helper
+sleep 0.2
 tail -n 6 garbage.out
+check "garbage injected while streaming" "[ -e garbage.done ] && streamed_after garbage.log 7E5"
 check "garbage -> stream completes (exit 0)" "[ $rc -eq 0 ]"
 check "garbage -> 2 malformed counted, unused ids filtered" "$observer report garbage.json malformed == 2 tpdo_lost == 0"
 check "error frame counted" "$observer report garbage.json error_frames '>=' 1"
-wait $helper
 
 # 4. An EMCY from a drive stops the stream.
-( wait_for_sync; cansend vcan0 083#1032010000000000 ) & helper=$!
+injector emcy 083#1032010000000000
 "$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 > emcy.out 2>&1
 rc=$?
+wait $helper
+check "EMCY injected" "[ -e emcy.done ]"
 check "EMCY -> exit 3" "[ $rc -eq 3 ]"
 check "EMCY -> reported with node and code" "grep -q 'SAFE STOP: emergency (EMCY), node 3, code 0x3210' emcy.out"
-wait $helper
 
 # 5. A trajectory outside the joint limits never reaches the bus.
 cleanup

@@ -6,6 +6,9 @@
   can_observer.py check-soak CANDUMP.log REPORT.json CYCLES NODES
   can_observer.py check-limit CANDUMP.log MAX_COUNTS
   can_observer.py report REPORT.json KEY OP VALUE ...  (OP: == <= >= <)
+  can_observer.py inject IFACE READY DONE ID#DATA ... [error-frame]
+                                               once READY is written (the bus is open), waits for the first
+                                               SYNC, then sends the frames at once and writes DONE
 
 Everything here decodes the frames itself (CiA 301/402 layouts), so it does not share code with arkin.
 """
@@ -13,6 +16,7 @@ import json
 import math
 import signal
 import sys
+import time
 
 import can
 
@@ -215,6 +219,31 @@ def check_report(path, conditions):
     print("report ok: " + " ".join(conditions))
 
 
+def inject(iface, ready, done, frames):
+    """Faults injected into a running stream: one process, already loaded and listening before the stream
+    starts, so that a slow guest cannot deliver them after the stream has ended."""
+    bus = can.interface.Bus(channel=iface, interface="socketcan")
+    open(ready, "w").close()
+    deadline = time.monotonic() + 60.0
+    while True:
+        m = bus.recv(timeout=0.5)
+        if m is not None and m.arbitration_id == 0x080 and not m.is_error_frame:
+            break
+        if time.monotonic() > deadline:
+            fail("inject: no SYNC within 60 s")
+    for spec in frames:
+        if spec == "error-frame":
+            # CAN_ERR_CRTL with "TX error warning" in data[1].
+            bus.send(can.Message(arbitration_id=0x004, is_error_frame=True, is_extended_id=False,
+                                 data=[0, 0x08, 0, 0, 0, 0, 0, 0]))
+        else:
+            ident, data = spec.split("#")
+            bus.send(can.Message(arbitration_id=int(ident, 16), is_extended_id=False, data=bytes.fromhex(data)))
+    with open(done, "w") as f:
+        f.write("%d frames after SYNC %d\n" % (len(frames), m.data[0] if m.data else -1))
+    bus.shutdown()
+
+
 if __name__ == "__main__":
     cmd, args = sys.argv[1], sys.argv[2:]
     if cmd == "capture":
@@ -227,11 +256,7 @@ if __name__ == "__main__":
         check_limit(args[0], int(args[1]))
     elif cmd == "report":
         check_report(args[0], args[1:])
-    elif cmd == "send-error-frame":
-        bus = can.interface.Bus(channel=args[0], interface="socketcan")
-        # CAN_ERR_CRTL with "TX error warning" in data[1].
-        bus.send(can.Message(arbitration_id=0x004, is_error_frame=True, is_extended_id=False,
-                             data=[0, 0x08, 0, 0, 0, 0, 0, 0]))
-        bus.shutdown()
+    elif cmd == "inject":
+        inject(args[0], args[1], args[2], args[3:])
     else:
         fail("unknown command " + cmd)

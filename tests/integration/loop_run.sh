@@ -1,5 +1,5 @@
 #!/bin/bash
-# Inside the vcan sandbox: the realtime loop (`arkin run --can vcan0`) driving arkin-arm (issue 7, item 10c).
+# Inside the vcan sandbox: the realtime loop (`arkin run --can vcan0`) driving arkin-arm.
 #   1. the arm follows marker 1 while it is tracked (measured positions over CAN vs the loop's targets);
 #   2. marker 1 covered (12-14 s of the script): the target is constant and the arm settles on it (hold);
 #   3. SIGTERM: exit 0, summary safe_stop "stop requested", the drives end in quick stop;
@@ -9,7 +9,7 @@
 # SCHED_FIFO 1 and CAN thread at 11 (--rt-priority 1): below arkin-arm (FIFO 80) so the arm is not starved,
 # above the capture thread so the CAN cycle and its heartbeat keep their period in the single-CPU guest.
 # Startup alone (loading OpenCV & co. through hostfs) takes 20-70 s in the guest.
-# usage: loop_vcan.sh ARKIN ARKIN_ARM WORKDIR
+# usage: loop_run.sh ARKIN ARKIN_ARM WORKDIR
 set -u
 arkin=$1 arm=$2 work=$3
 here=$(cd "$(dirname "$0")" && pwd)
@@ -66,17 +66,36 @@ assert s["allocations_after_freeze"] == 0, s["allocations_after_freeze"]
 t = lambda f: (f["frame"] - 1) / fps  # the script's time of a frame (firmware_like/synthetic_camera.hpp)
 err = lambda f: max(abs(a - b) for a, b in zip(f["q_target"], f["q_shown"]))
 
-# (a) tracking: 1-6 s is the circle in reach (0-1 s: the arm travels from its rest pose to the circle).
-track = [f for f in frames if 1.0 <= t(f) < 6.0 and f["sensor"] == "tracking" and f["ik"] == "ok"]
-assert len(track) >= 25, "only %d tracked frames in 1-6 s" % len(track)
-e = sorted(err(f) for f in track)
-p95, worst = e[int(0.95 * (len(e) - 1))], e[-1]
-# The arm lags the target by about one frame period (the CAN link ramps to each new target over the frame
-# period) plus the SYNC/TPDO round trip; at the circle's joint speeds that is a few 0.01 rad.
-TOL_P95 = 0.10
-print("tracking 1-6 s: %d frames, |q_shown - q_target| p50 %.4f p95 %.4f max %.4f rad (tolerance p95 %.2f)"
-      % (len(e), e[len(e) // 2], p95, worst, TOL_P95))
-assert p95 <= TOL_P95, "the arm does not follow marker 1: p95 %.4f rad" % p95
+# (a) tracking: the circle in reach, 1-6 s. The arm follows with a lag: the CAN link ramps to each new target
+# over one frame period (0.1 s at 10 fps), then the drives' motor model lags. So each measured position is
+# compared with the target trajectory shifted by the lag that fits best (0-0.3 s, linear interpolation between
+# frames). The arm first travels from its rest pose: the window starts once it has caught up (within 0.05 rad,
+# by 3 s at the latest). Around 3.2 s the target asks joint 1 for ~2 rad/s, beyond the drives' velocity limit:
+# the arm falls behind for about half a second and catches up, hence bounds on the median and 80th percentile.
+circle = [f for f in frames if 1.0 <= t(f) < 6.0 and f["sensor"] == "tracking" and f["ik"] == "ok"]
+times = [t(f) for f in frames]
+def target_at(x):
+    i = next((k for k in range(1, len(times)) if times[k] >= x), None)
+    if i is None or times[i - 1] > x:
+        return None
+    a = (x - times[i - 1]) / (times[i] - times[i - 1])
+    return [p + (q - p) * a for p, q in zip(frames[i - 1]["q_target"], frames[i]["q_target"])]
+def lagged_error(f, lag):
+    q = target_at(t(f) - lag)
+    return None if q is None else max(abs(a - b) for a, b in zip(q, f["q_shown"]))
+def median(v):
+    v = sorted(x for x in v if x is not None)
+    return v[len(v) // 2] if v else 1e9
+lag = min((k * 0.025 for k in range(13)), key=lambda x: median(lagged_error(f, x) for f in circle))
+caught_up = next((f for f in circle if (lagged_error(f, lag) or 1e9) <= 0.05), None)
+assert caught_up is not None and t(caught_up) <= 3.0, "the arm never caught up with marker 1 by 3 s"
+e = sorted(x for x in (lagged_error(f, lag) for f in circle if t(f) >= t(caught_up)) if x is not None)
+assert len(e) >= 25, "only %d tracked frames" % len(e)
+p50, p80, worst = e[len(e) // 2], e[int(0.8 * (len(e) - 1))], e[-1]
+TOL_P50, TOL_P80 = 0.02, 0.06
+print("tracking %.1f-6 s: %d frames, lag %.3f s, |q_shown - q_target(t - lag)| p50 %.4f p80 %.4f max %.4f rad "
+      "(tolerance p50 %.2f, p80 %.2f)" % (t(caught_up), len(e), lag, p50, p80, worst, TOL_P50, TOL_P80))
+assert p50 <= TOL_P50 and p80 <= TOL_P80, "the arm does not follow marker 1"
 
 # (b) marker 1 covered, 12-14 s: the loop holds its last target, and the arm settles on it.
 held = [f for f in frames if 12.0 <= t(f) < 14.0 and f["sensor"] == "lost, holding"]
@@ -117,4 +136,4 @@ emcy() { echo "$1" | grep -o "emcy [0-9]*" | tr '\n' ' '; }
 [ "$(emcy "$before")" != "$(emcy "$second")" ] || fail "no EMCY from the drives after kill -9"
 echo "arkin-arm after kill -9: 6 drives in quick stop (heartbeat timeout, EMCY sent), positions constant: $(pos "$second")"
 kill $arm_pid; wait $arm_pid 2>/dev/null
-echo "ok: loop_vcan"
+echo "ok: loop_run"
