@@ -1,4 +1,4 @@
-# `arkin bench latency` (issue 7, item 11): a few frames with and without stress-ng, the output's fields,
+# `arkin bench latency`: a few frames with and without stress-ng, the output's fields,
 # the messages when stress-ng / cyclictest are missing. Needs stress-ng and cyclictest (rt-tests) installed.
 # Release build only (not `unit`): real-time runs under a sanitizer measure the sanitizer.
 if(TARGET arkin)

@@ -1,4 +1,4 @@
-# The tracked pen (issue 8): pivot calibration, stillness, frame picking, scene write-back — core, also on aarch64.
+# The tracked pen: pivot calibration, stillness, frame picking, scene write-back — core, also on aarch64.
 arkin_test(firmware_pen_test SOURCES pen_test.cpp DEPS arkin::pen LABELS core)
 arkin_test(firmware_pen_scene_test SOURCES pen_scene_test.cpp DEPS arkin::firmware LABELS core)
 

@@ -1,4 +1,4 @@
-# Bounded work per stage (issue 7 item 10b): instruction counts of each pipeline stage under callgrind, for
+# Bounded work per stage: instruction counts of each pipeline stage under callgrind, for
 # typical and adversarial inputs, checked against tests/firmware_like/stage_work/bounds.toml
 # (docs/WORST_CASE.md). Host only: valgrind does not mix with the sanitizers, and cross builds have no valgrind.
 if(CMAKE_CROSSCOMPILING OR NOT TARGET arkin_firmware OR NOT TARGET arkin_vision OR NOT TARGET arkin_kinematics
