@@ -59,7 +59,9 @@ sleep 0.2
 tail -n 6 garbage.out
 check "garbage injected while streaming" "[ -e garbage.done ] && streamed_after garbage.log 7E5"
 check "garbage -> stream completes (exit 0)" "[ $rc -eq 0 ]"
-check "garbage -> 2 malformed counted, unused ids filtered" "$observer report garbage.json malformed == 2 tpdo_lost == 0"
+# unexpected == 1: the drive's SDO reply; 123 and 7E5 would each add one had the receive filter let them through.
+check "garbage -> 2 malformed counted, unused ids filtered" \
+  "$observer report garbage.json malformed == 2 unexpected == 1 tpdo_lost == 0"
 check "error frame counted" "$observer report garbage.json error_frames '>=' 1"
 
 # 4. An EMCY from a drive stops the stream.
