@@ -4,15 +4,12 @@ if(NOT ARKIN_VCAN_TESTS OR NOT TARGET arkin OR NOT TARGET arkin-arm OR CMAKE_CRO
   return()
 endif()
 # can_faults: the arm killed and restarted, garbage and error frames, an EMCY, an out-of-limit trajectory.
-foreach(script can_end_to_end can_soak can_faults)
+# loop_run: `arkin run --can vcan0` drives arkin-arm; the arm follows marker 1, holds while it is covered,
+# quick-stops on SIGTERM and when arkin is killed (the drives' heartbeat consumer).
+foreach(script can_end_to_end can_soak can_faults loop_run)
   add_test(NAME vcan_${script}
            COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vcan-sandbox ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh
                    $<TARGET_FILE:arkin> $<TARGET_FILE:arkin-arm> ${CMAKE_CURRENT_BINARY_DIR}/${script})
   set_tests_properties(vcan_${script} PROPERTIES LABELS "vcan;integration" TIMEOUT 200 RESOURCE_LOCK vcan_sandbox)
 endforeach()
-# The realtime loop end to end: `arkin run --can vcan0` drives arkin-arm; the arm follows marker 1, holds
-# while it is covered, quick-stops on SIGTERM and when arkin is killed (the drives' heartbeat consumer).
-add_test(NAME vcan_loop_run
-         COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vcan-sandbox ${CMAKE_CURRENT_SOURCE_DIR}/loop_run.sh
-                 $<TARGET_FILE:arkin> $<TARGET_FILE:arkin-arm> ${CMAKE_CURRENT_BINARY_DIR}/loop_run)
-set_tests_properties(vcan_loop_run PROPERTIES LABELS "vcan;integration;loop" TIMEOUT 400 RESOURCE_LOCK vcan_sandbox)
+set_tests_properties(vcan_loop_run PROPERTIES LABELS "vcan;integration;loop" TIMEOUT 400)

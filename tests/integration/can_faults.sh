@@ -11,9 +11,18 @@ cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/n
 trap cleanup EXIT
 failures=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; failures=$((failures + 1)); fi; }
-# Faults are injected once the stream runs (the first SYNC is on the bus), not after a fixed delay: a
-# slow guest may still be bringing the drives up. `candump -n 1` exits on that SYNC (bounded by timeout).
-wait_for_sync() { timeout 30 candump -n 1 vcan0,080:7FF > /dev/null; sleep 0.3; }
+# Faults are injected once the stream runs (the first SYNC is on the bus), not after a fixed delay: a slow
+# guest may still be bringing the drives up. The injector is one python-can process, listening before the
+# stream starts, that sends everything right after the first SYNC (one cansend per frame could take seconds
+# each in a starved guest, longer than the stream).
+injector() {  # injector NAME FRAME...: background injector, returns once it listens on vcan0
+  rm -f "$1.ready" "$1.done"
+  $observer inject vcan0 "$1.ready" "$1.done" "${@:2}" > "$1.inject.out" 2>&1 & helper=$!
+  for _ in $(seq 600); do [ -e "$1.ready" ] && return 0; sleep 0.1; done
+  echo "injector $1 did not start: $(cat "$1.inject.out")"
+}
+# True when the log shows a SYNC after frame $2: the stream was still running when the faults arrived.
+streamed_after() { awk -v id=" $2#" 'index($0, id) {g = NR} / 080#/ {s = NR} END {exit !(g && s > g)}' "$1"; }
 start_arm() { "$arm" --can vcan0 --nodes 1-6 > "arm_$1.out" 2>&1 & arm_pid=$!; pids+=($arm_pid); sleep 0.7; }
 
 # 1. Kill the arm mid-stream: heartbeat timeout -> quick stop, the node is reported, exit 3.
@@ -37,17 +46,6 @@ start_arm recover
 check "restart + new bring-up -> streams again" "[ $? -eq 0 ]"
 
 # 3. Garbage frames on used and unused COB-IDs and an error frame: filters hold, errors counted, no stop.
-# The injector is one python-can process, listening before the stream starts: it sends everything right
-# after the first SYNC (starting one cansend per frame could take seconds each in a starved guest, longer
-# than the stream).
-injector() {  # injector NAME FRAME...: background injector, returns once it listens on vcan0
-  rm -f "$1.ready" "$1.done"
-  $observer inject vcan0 "$1.ready" "$1.done" "${@:2}" > "$1.inject.out" 2>&1 & helper=$!
-  for _ in $(seq 600); do [ -e "$1.ready" ] && return 0; sleep 0.1; done
-  echo "injector $1 did not start: $(cat "$1.inject.out")"
-}
-# True when the log shows a SYNC after frame $2: the stream was still running when the faults arrived.
-streamed_after() { awk -v id=" $2#" 'index($0, id) {g = NR} / 080#/ {s = NR} END {exit !(g && s > g)}' "$1"; }
 candump -r 8000000 -L vcan0 > garbage.log & pids+=($!)
 # 181: TPDO of node 1 with the wrong length; 703: heartbeat with no valid NMT state; 123, 7E5: unused;
 # 601: an SDO request aimed at a drive (the drive answers; the master ignores the reply).

@@ -8,7 +8,8 @@
 # 10 fps (the script is timed by frame number, so 10 fps still walks through every phase), frame thread at
 # SCHED_FIFO 1 and CAN thread at 11 (--rt-priority 1): below arkin-arm (FIFO 80) so the arm is not starved,
 # above the capture thread so the CAN cycle and its heartbeat keep their period in the single-CPU guest.
-# Startup alone (loading OpenCV & co. through hostfs) takes 20-70 s in the guest.
+# Start-up (loading OpenCV & co. through hostfs) takes seconds in the guest on a quiet host, up to 70 s on a
+# loaded one; the waits below allow for that.
 # usage: loop_run.sh ARKIN ARKIN_ARM WORKDIR
 set -u
 arkin=$1 arm=$2 work=$3
@@ -87,9 +88,10 @@ def median(v):
     v = sorted(x for x in v if x is not None)
     return v[len(v) // 2] if v else 1e9
 lag = min((k * 0.025 for k in range(13)), key=lambda x: median(lagged_error(f, x) for f in circle))
-caught_up = next((f for f in circle if (lagged_error(f, lag) or 1e9) <= 0.05), None)
+lagged = [(f, x) for f, x in ((f, lagged_error(f, lag)) for f in circle) if x is not None]
+caught_up = next((f for f, x in lagged if x <= 0.05), None)
 assert caught_up is not None and t(caught_up) <= 3.0, "the arm never caught up with marker 1 by 3 s"
-e = sorted(x for x in (lagged_error(f, lag) for f in circle if t(f) >= t(caught_up)) if x is not None)
+e = sorted(x for f, x in lagged if t(f) >= t(caught_up))
 assert len(e) >= 25, "only %d tracked frames" % len(e)
 p50, p80, worst = e[len(e) // 2], e[int(0.8 * (len(e) - 1))], e[-1]
 TOL_P50, TOL_P80 = 0.02, 0.06
