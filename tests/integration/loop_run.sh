@@ -94,8 +94,9 @@ assert caught_up is not None and t(caught_up) <= 3.0, "the arm never caught up w
 e = sorted(x for f, x in lagged if t(f) >= t(caught_up))
 assert len(e) >= 25, "only %d tracked frames" % len(e)
 p50, p80, worst = e[len(e) // 2], e[int(0.8 * (len(e) - 1))], e[-1]
-# Eight runs on this 2-core host gave p50 0.007-0.023 and p80 0.024-0.068 rad: the guest's frame timing varies
-# from run to run. An arm that does not follow misses by tenths of a radian (the circle moves joint 3 by ~1 rad).
+# Measured on this 2-core host: p50 0.0145 / p80 0.035 rad in a typical run, 0.0227 / 0.068 in the one run of
+# eight that missed the earlier bounds (0.02 / 0.06): the guest's frame timing varies from run to run. An arm
+# that does not follow misses by tenths of a radian (the circle moves joint 3 by ~1 rad).
 TOL_P50, TOL_P80 = 0.04, 0.12
 print("tracking %.1f-6 s: %d frames, lag %.3f s, |q_shown - q_target(t - lag)| p50 %.4f p80 %.4f max %.4f rad "
       "(tolerance p50 %.2f, p80 %.2f)" % (t(caught_up), len(e), lag, p50, p80, worst, TOL_P50, TOL_P80))
