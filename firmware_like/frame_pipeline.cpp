@@ -259,6 +259,8 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
         ws.body_styles[b].alpha = 0.35f;
       }
       render::DrawOptions ghost;
+      // One pass instead of a depth pre-pass and a blend: the links are convex and do not interpenetrate.
+      ghost.translucent = render::TranslucentOrder::kNearestFirst;
       ghost.body_styles = std::span<const render::BodyStyle>(ws.body_styles.data(), bodies);
       r.render_status = render::draw_meshes(*model.meshes, std::span<const Pose3>(ws.T_cam_body.data(), bodies),
                                             model.render_camera, ghost, *ws.raster, out);

@@ -14,6 +14,9 @@ arkin_module(render
     bitmap_font.cpp
     overlays.cpp
   DEPS arkin::base)
+# The per-frame files run their pixel loops with -O3 in optimised builds (as vision's per-frame stages do).
+set_source_files_properties(raster_target.cpp rasterizer.cpp line_drawing.cpp overlays.cpp
+                            PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")
 
 # Host only: OpenCV (PNG in/out for `arkin render`, the oracle tests) and OSMesa (the benchmark's reference).
 # Debian's OpenCV ships no CMake package: one interface target, system includes so its headers pass -Werror.

@@ -12,14 +12,25 @@ namespace arkin::render {
 void fill_rect(ImageView<Rgb8> frame, int x, int y, int width, int height, Rgb8 color, float opacity) noexcept {
   const int x0 = std::max(x, 0), y0 = std::max(y, 0);
   const int x1 = std::min(x + width, frame.width()), y1 = std::min(y + height, frame.height());
+  if (x0 >= x1 || !(opacity > 0.0f)) {
+    return;
+  }
+  if (opacity >= 1.0f) {
+    for (int yy = y0; yy < y1; ++yy) {
+      std::fill(frame.row(yy) + x0, frame.row(yy) + x1, color);
+    }
+    return;
+  }
+  // Boxes behind text cover thousands of pixels a frame: blend in 8-bit fixed point, not per-pixel floats.
+  const int a = static_cast<int>(opacity * 256.0f + 0.5f);
+  const int cr = color.r * a, cg = color.g * a, cb = color.b * a, keep = 256 - a;
   for (int yy = y0; yy < y1; ++yy) {
     Rgb8* row = frame.row(yy);
     for (int xx = x0; xx < x1; ++xx) {
-      if (opacity >= 1.0f) {
-        row[xx] = color;
-      } else {
-        blend_pixel(row[xx], color, opacity);
-      }
+      Rgb8& p = row[xx];
+      p = {static_cast<std::uint8_t>((p.r * keep + cr + 128) >> 8),
+           static_cast<std::uint8_t>((p.g * keep + cg + 128) >> 8),
+           static_cast<std::uint8_t>((p.b * keep + cb + 128) >> 8)};
     }
   }
 }
@@ -61,9 +72,18 @@ int draw_text(ImageView<Rgb8> frame, int x, int y, std::string_view text, const 
     }
     const Glyph& g = glyph(c);
     for (int row = 0; row < kGlyphHeight; ++row) {
+      const auto bits = g[static_cast<std::size_t>(row)];
       for (int col = 0; col < kGlyphWidth; ++col) {
-        if ((g[static_cast<std::size_t>(row)] >> (kGlyphWidth - 1 - col) & 1) != 0) {
-          fill_rect(frame, pen_x + col * scale, pen_y + row * scale, scale, scale, style.color);
+        if ((bits >> (kGlyphWidth - 1 - col) & 1) == 0) {
+          continue;
+        }
+        const int px = pen_x + col * scale, py = pen_y + row * scale;
+        if (scale == 1) {  // the usual size: one pixel, no rectangle set-up
+          if (frame.contains(px, py)) {
+            frame.at(px, py) = style.color;
+          }
+        } else {
+          fill_rect(frame, px, py, scale, scale, style.color);
         }
       }
     }

@@ -83,45 +83,141 @@ inline std::int64_t ceil_sub(std::int64_t v) noexcept {
   return -((-v) >> kSubPixelBits);
 }
 
-// Narrows [lo, hi] (pixel offsets along the row) to the k with e + k*s >= 0 (exact integer test; the
-// double estimate only picks the starting point, off by at most one or two).
-inline void constrain(std::int64_t e, std::int64_t s, double inv_s, std::int64_t& lo, std::int64_t& hi) noexcept {
-  if (s == 0) {
-    if (e < 0) {
-      lo = 1;
-      hi = 0;
+// One edge's bound on the pixel offsets k of a row (those with e + k * s >= 0), walked from row to row without
+// a division or a multiplication: with u = |s|, f = floor(e / u) and r = e - f * u in [0, u), the bound is
+// k >= -f when s > 0 and k <= f when s < 0. Moving one row down adds t to e, that is q = floor(t / u) to f and
+// m = t - q * u to r, plus a carry when r reaches u.
+struct EdgeWalk {
+  std::int64_t f = 0, r = 0, u = 1, q = 0, m = 0;
+  bool lower = false;       // s > 0: the edge bounds the span from the left
+  bool horizontal = false;  // s == 0
+
+  // A double division picks the quotient (off by at most one: |a| < 2^53), the exact loops settle it; a 64-bit
+  // integer division costs several times more on common x86 cores.
+  static std::int64_t floor_div(std::int64_t a, std::int64_t b, std::int64_t& rem) noexcept {  // b > 0
+    std::int64_t quot = static_cast<std::int64_t>(static_cast<double>(a) / static_cast<double>(b));
+    rem = a - quot * b;
+    while (rem < 0) {
+      --quot;
+      rem += b;
     }
-    return;
+    while (rem >= b) {
+      ++quot;
+      rem -= b;
+    }
+    return quot;
   }
-  // Truncation instead of ceil/floor (libm calls without SSE4.1): the exact loops absorb the difference.
-  const std::int64_t estimate = static_cast<std::int64_t>(-static_cast<double>(e) * inv_s);
-  if (s > 0) {
-    std::int64_t k = estimate;
-    while (e + (k - 1) * s >= 0) {
-      --k;
+  void start(std::int64_t e, std::int64_t s, std::int64_t t) noexcept {
+    horizontal = s == 0;
+    if (horizontal) {
+      return;
     }
-    while (e + k * s < 0) {
-      ++k;
-    }
-    lo = std::max(lo, k);
-  } else {
-    std::int64_t k = estimate;
-    while (e + (k + 1) * s >= 0) {
-      ++k;
-    }
-    while (e + k * s < 0) {
-      --k;
-    }
-    hi = std::min(hi, k);
+    lower = s > 0;
+    u = lower ? s : -s;
+    f = floor_div(e, u, r);
+    q = floor_div(t, u, m);
   }
+  // Narrows [lo, hi] for the current row (e: the edge function at the row's first pixel, used only by a
+  // horizontal edge, which keeps or drops the whole row), then steps to the next row.
+  void narrow(std::int64_t e, std::int64_t& lo, std::int64_t& hi) noexcept {
+    if (horizontal) {
+      if (e < 0) {
+        lo = 1;
+        hi = 0;
+      }
+      return;
+    }
+    if (lower) {
+      lo = std::max(lo, -f);
+    } else {
+      hi = std::min(hi, f);
+    }
+    f += q;
+    r += m;
+    // Branch-free carry: which rows carry follows the edge's slope, a pattern no predictor learns.
+    const std::int64_t carry = -static_cast<std::int64_t>(r >= u);
+    f -= carry;
+    r -= u & carry;
+  }
+};
+
+// A colour level from a float. Clamped unless the caller proved the value lies in [0, 255]; the clamp is
+// written as the MAXSS/MINSS-shaped selects (std::clamp compiles to two branches here).
+template <bool kClamp>
+inline std::uint8_t level(float v) noexcept {
+  if constexpr (kClamp) {
+    v = v > 0.0f ? v : 0.0f;  // NaN lands on 0
+    v = v < 255.0f ? v : 255.0f;
+  }
+  return static_cast<std::uint8_t>(static_cast<int>(v + 0.5f));
 }
 
-inline std::uint8_t to_u8(float v) noexcept {
-  return static_cast<std::uint8_t>(std::clamp(v, 0.0f, 255.0f) + 0.5f);
-}
+// Bounding boxes narrower than this are scanned pixel by pixel instead of walking their edges.
+constexpr std::int64_t kNarrowSpan = 8;
 
 // After a depth-only pass the frontmost surface is the one within this relative distance of the stored 1/z.
 constexpr float kFrontmostTolerance = 1.0f / (1 << 20);
+
+// The per-row planes of a triangle: 1/z and colour at x = 0 of the row, and their change per pixel.
+struct SpanPlanes {
+  float w_y, w_dx;
+  float colour_y[3];
+  const float* colour_dx;
+  float opacity, keep;
+};
+
+// Fills pixels x_begin..x_end of one row; returns the number of colour writes.
+template <bool kClamp>
+std::uint64_t fill_span(RasterMode mode, const SpanPlanes& s, int x_begin, int x_end, float* depth,
+                        Rgb8* pixels) noexcept {
+  // Locals, not s.*: the depth stores could alias the planes as far as the compiler knows.
+  const float w_y = s.w_y, w_dx = s.w_dx, opacity = s.opacity, keep = s.keep;
+  const float c0 = s.colour_y[0], c1 = s.colour_y[1], c2 = s.colour_y[2];
+  const float d0 = s.colour_dx[0], d1 = s.colour_dx[1], d2 = s.colour_dx[2];
+  std::uint64_t written = 0;
+  switch (mode) {
+    case RasterMode::kOpaque:
+      for (int x = x_begin; x <= x_end; ++x) {
+        const float fx = static_cast<float>(x);
+        const float w = w_y + w_dx * fx;
+        if (w > depth[x]) {
+          depth[x] = w;
+          pixels[x] = {level<kClamp>(c0 + d0 * fx), level<kClamp>(c1 + d1 * fx), level<kClamp>(c2 + d2 * fx)};
+          ++written;
+        }
+      }
+      break;
+    case RasterMode::kDepthOnly:
+      for (int x = x_begin; x <= x_end; ++x) {
+        const float w = w_y + w_dx * static_cast<float>(x);
+        if (w > depth[x]) {
+          depth[x] = w;
+        }
+      }
+      break;
+    case RasterMode::kBlendEqual:
+    case RasterMode::kBlendTest:
+    case RasterMode::kBlendWrite:
+      for (int x = x_begin; x <= x_end; ++x) {
+        const float fx = static_cast<float>(x);
+        const float w = w_y + w_dx * fx;
+        const bool pass =
+            mode == RasterMode::kBlendEqual ? w >= depth[x] - depth[x] * kFrontmostTolerance : w > depth[x];
+        if (pass) {
+          if (mode == RasterMode::kBlendWrite) {
+            depth[x] = w;
+          }
+          Rgb8& p = pixels[x];
+          p = {level<kClamp>(static_cast<float>(p.r) * keep + (c0 + d0 * fx) * opacity),
+               level<kClamp>(static_cast<float>(p.g) * keep + (c1 + d1 * fx) * opacity),
+               level<kClamp>(static_cast<float>(p.b) * keep + (c2 + d2 * fx) * opacity)};
+          ++written;
+        }
+      }
+      break;
+  }
+  return written;
+}
 
 }  // namespace
 
@@ -156,7 +252,6 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
   // rule (y down, this winding): an edge going up (dy < 0) is a left edge, a horizontal edge going right a
   // top edge; pixels exactly on other edges belong to the neighbour, so shared edges are filled once.
   std::int64_t e_row[3], step_x[3], step_y[3];
-  double inv_step_x[3];
   for (int i = 0; i < 3; ++i) {
     const int j = (i + 1) % 3;
     const std::int64_t dx = X[j] - X[i], dy = Y[j] - Y[i];
@@ -164,12 +259,6 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
     e_row[i] = dx * (min_y * kSubPixel - Y[i]) - dy * (min_x * kSubPixel - X[i]) + bias;
     step_x[i] = -dy * kSubPixel;
     step_y[i] = dx * kSubPixel;
-    inv_step_x[i] = 0.0;
-  }
-  if (max_x - min_x >= 8) {
-    for (int i = 0; i < 3; ++i) {
-      inv_step_x[i] = step_x[i] != 0 ? 1.0 / static_cast<double>(step_x[i]) : 0.0;
-    }
   }
   // Attribute planes over the snapped vertices, in pixel units: value(x, y) = c0 + ddx * x + ddy * y.
   const float x0 = static_cast<float>(X[0]) / kSubPixel, y0 = static_cast<float>(Y[0]) / kSubPixel;
@@ -188,7 +277,8 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
   for (int k = 0; k < 3; ++k) {
     plane(v[0]->color[k], v[1]->color[k], v[2]->color[k], col_dx[k], col_dy[k], col_c[k]);
   }
-  const bool writes_depth = mode == RasterMode::kOpaque || mode == RasterMode::kDepthOnly;
+  const bool writes_depth =
+      mode == RasterMode::kOpaque || mode == RasterMode::kDepthOnly || mode == RasterMode::kBlendWrite;
   if (writes_depth) {
     target.mark_dirty(static_cast<int>(min_x), static_cast<int>(min_y), static_cast<int>(max_x),
                       static_cast<int>(max_y));
@@ -196,27 +286,37 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
   const float keep = 1.0f - opacity;
   std::uint64_t written = 0;
   const std::int64_t span_max = max_x - min_x;
-  // Narrow boxes: a few exact edge tests per row are cheaper than solving for the span.
-  const bool narrow = span_max < 8;
+  // Narrow boxes: a few exact edge tests per row are cheaper than setting up the edge walks.
+  const bool narrow = span_max < kNarrowSpan;
+  // Three named walks, not an array: the compiler keeps each in registers instead of storing it every row.
+  EdgeWalk walk0, walk1, walk2;
+  if (!narrow) {
+    walk0.start(e_row[0], step_x[0], step_y[0]);
+    walk1.start(e_row[1], step_x[1], step_y[1]);
+    walk2.start(e_row[2], step_x[2], step_y[2]);
+  }
   for (std::int64_t y = min_y; y <= max_y; ++y) {
     std::int64_t lo = 0, hi = span_max;
     if (narrow) {
-      lo = span_max + 1;
+      // A fixed trip count and selects instead of branches: short rows of small triangles otherwise cost
+      // a mispredicted branch or two each. The inside pixels of a row form one run (each edge keeps a
+      // half-line of k), so its end and its length give its start.
       hi = -1;
+      std::int64_t count = 0;
       std::int64_t e0 = e_row[0], e1 = e_row[1], e2 = e_row[2];
-      for (std::int64_t k = 0; k <= span_max; ++k) {
-        if ((e0 | e1 | e2) >= 0) {
-          lo = std::min(lo, k);
-          hi = k;
-        }
+      for (std::int64_t k = 0; k < kNarrowSpan; ++k) {
+        const bool inside = ((e0 | e1 | e2) >= 0) & (k <= span_max);
+        count += inside ? 1 : 0;
+        hi = inside ? k : hi;
         e0 += step_x[0];
         e1 += step_x[1];
         e2 += step_x[2];
       }
+      lo = hi - count + 1;
     } else {
-      for (int i = 0; i < 3 && lo <= hi; ++i) {
-        constrain(e_row[i], step_x[i], inv_step_x[i], lo, hi);
-      }
+      walk0.narrow(e_row[0], lo, hi);
+      walk1.narrow(e_row[1], lo, hi);
+      walk2.narrow(e_row[2], lo, hi);
     }
     for (int i = 0; i < 3; ++i) {
       e_row[i] += step_y[i];
@@ -230,43 +330,16 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
     float* depth = target.depth_row(static_cast<int>(y));
     Rgb8* pixels = frame.row(static_cast<int>(y));
     const int x_begin = static_cast<int>(min_x + lo), x_end = static_cast<int>(min_x + hi);
-    switch (mode) {
-      case RasterMode::kOpaque:
-        for (int x = x_begin; x <= x_end; ++x) {
-          const float fx = static_cast<float>(x);
-          const float w = w_y + w_dx * fx;
-          if (w > depth[x]) {
-            depth[x] = w;
-            pixels[x] = {to_u8(r_y + col_dx[0] * fx), to_u8(g_y + col_dx[1] * fx), to_u8(b_y + col_dx[2] * fx)};
-            ++written;
-          }
-        }
-        break;
-      case RasterMode::kDepthOnly:
-        for (int x = x_begin; x <= x_end; ++x) {
-          const float w = w_y + w_dx * static_cast<float>(x);
-          if (w > depth[x]) {
-            depth[x] = w;
-          }
-        }
-        break;
-      case RasterMode::kBlendEqual:
-      case RasterMode::kBlendTest:
-        for (int x = x_begin; x <= x_end; ++x) {
-          const float fx = static_cast<float>(x);
-          const float w = w_y + w_dx * fx;
-          const bool pass =
-              mode == RasterMode::kBlendTest ? w > depth[x] : w >= depth[x] - depth[x] * kFrontmostTolerance;
-          if (pass) {
-            Rgb8& p = pixels[x];
-            p = {to_u8(static_cast<float>(p.r) * keep + (r_y + col_dx[0] * fx) * opacity),
-                 to_u8(static_cast<float>(p.g) * keep + (g_y + col_dx[1] * fx) * opacity),
-                 to_u8(static_cast<float>(p.b) * keep + (b_y + col_dx[2] * fx) * opacity)};
-            ++written;
-          }
-        }
-        break;
+    const SpanPlanes row{w_y, w_dx, {r_y, g_y, b_y}, col_dx, opacity, keep};
+    // The colour planes are linear along the row: inside [0, 255] at both ends means inside everywhere.
+    bool in_range = mode == RasterMode::kOpaque || (opacity >= 0.0f && opacity <= 1.0f);
+    for (int k = 0; k < 3; ++k) {
+      const float first = row.colour_y[k] + col_dx[k] * static_cast<float>(x_begin);
+      const float last = row.colour_y[k] + col_dx[k] * static_cast<float>(x_end);
+      in_range &= (first >= 0.0f) & (first <= 255.0f) & (last >= 0.0f) & (last <= 255.0f);  // no branches
     }
+    written += in_range ? fill_span<false>(mode, row, x_begin, x_end, depth, pixels)
+                        : fill_span<true>(mode, row, x_begin, x_end, depth, pixels);
   }
   return written;
 }
@@ -277,6 +350,7 @@ struct MeshPlan {
   bool draw = false;
   bool translucent = false;
   float opacity = 1.0f;
+  float depth = 0.0f;  // camera z of the bounding box centre: the nearest-first order
 };
 
 void draw_polygon_edges(const RasterVertex* poly, int n, const DrawOptions& options, float opacity,
@@ -342,7 +416,11 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
       ++st.meshes_rejected;
       continue;
     }
-    plans[m] = {true, opacity < 0.998f, opacity};
+    const Eigen::Vector3f centre =
+        R * (0.5f * (Eigen::Vector3f(mesh.bounds_min[0], mesh.bounds_min[1], mesh.bounds_min[2]) +
+                     Eigen::Vector3f(mesh.bounds_max[0], mesh.bounds_max[1], mesh.bounds_max[2]))) +
+        t;
+    plans[m] = {true, opacity < 0.998f, opacity, centre.z()};
     any_translucent = any_translucent || plans[m].translucent;
     const bool two_sided = !mesh.solid;
     for (std::uint32_t i = mesh.first_vertex; i < mesh.first_vertex + mesh.vertex_count; ++i) {
@@ -374,29 +452,44 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
     }
   }
 
-  // Stage 2: triangles, in passes: opaque; translucent depth pre-pass; translucent blend.
+  // Stage 2: triangles, in passes: opaque; translucent depth pre-pass (kFrontmostOnly); translucent blend.
+  const bool prepass = options.translucent == TranslucentOrder::kFrontmostOnly && !options.wireframe;
+  const RasterMode blend_mode = options.translucent == TranslucentOrder::kFrontmostOnly  ? RasterMode::kBlendEqual
+                                : options.translucent == TranslucentOrder::kNearestFirst ? RasterMode::kBlendWrite
+                                                                                         : RasterMode::kBlendTest;
+  // The translucent meshes' drawing order: nearest first for kNearestFirst, else as loaded.
+  std::array<std::uint16_t, limits::kMaxMeshes> order;
+  std::size_t translucent_count = 0;
+  for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
+    if (plans[m].draw && plans[m].translucent) {
+      order[translucent_count++] = static_cast<std::uint16_t>(m);
+    }
+  }
+  if (options.translucent == TranslucentOrder::kNearestFirst) {
+    std::sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(translucent_count),
+              [&](std::uint16_t a, std::uint16_t b) { return plans[a].depth < plans[b].depth; });
+  }
   for (int pass = 0; pass < 3; ++pass) {
     if (pass > 0 && !any_translucent) {
       break;
     }
-    if (pass == 1 && (!options.blend_frontmost_only || options.wireframe)) {
+    if (pass == 1 && !prepass) {
       continue;
     }
-    for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
+    const std::size_t pass_meshes = pass == 0 ? meshes.meshes().size() : translucent_count;
+    for (std::size_t k = 0; k < pass_meshes; ++k) {
+      const std::size_t m = pass == 0 ? k : order[k];
       const MeshPlan& plan = plans[m];
       if (!plan.draw || plan.translucent != (pass > 0)) {
         continue;
       }
       const Mesh& mesh = meshes.meshes()[m];
       const BodyStyle* style = mesh.body < options.body_styles.size() ? &options.body_styles[mesh.body] : nullptr;
-      const RasterMode mode = pass == 0 ? RasterMode::kOpaque
-                              : pass == 1
-                                  ? RasterMode::kDepthOnly
-                                  : (options.blend_frontmost_only ? RasterMode::kBlendEqual : RasterMode::kBlendTest);
-      const bool cull = mesh.solid && options.cull_back_faces;
-      if (pass == 0 || pass == 2 || !options.blend_frontmost_only) {
+      const RasterMode mode = pass == 0 ? RasterMode::kOpaque : pass == 1 ? RasterMode::kDepthOnly : blend_mode;
+      if (pass != 1) {
         st.triangles_in += mesh.triangle_count;
       }
+      const bool cull = mesh.solid && options.cull_back_faces;
       for (std::uint32_t ti = mesh.first_triangle; ti < mesh.first_triangle + mesh.triangle_count; ++ti) {
         const MeshTriangle& tri = mesh_triangles[ti];
         const ScreenVertex* sv[3] = {&screen[tri.v[0]], &screen[tri.v[1]], &screen[tri.v[2]]};

@@ -8,7 +8,7 @@
 // tessellation is filled exactly once), a 1/z depth buffer, flat or Gouraud colour, and alpha blending.
 //
 // Translucent meshes (Material.transparency, DrawOptions::alpha, BodyStyle::alpha) are drawn after the
-// opaque ones; with `blend_frontmost_only` a depth pre-pass makes each pixel blend once (a clean ghost).
+// opaque ones, in the order DrawOptions::translucent chooses (TranslucentOrder below).
 // No heap, no exceptions; work is bounded by the triangle count and the frame size.
 #pragma once
 
@@ -41,11 +41,19 @@ struct BodyStyle {
   bool visible = true;
 };
 
+// How translucent meshes blend where they overlap.
+enum class TranslucentOrder : std::uint8_t {
+  kFrontmostOnly,  // a depth pre-pass, then each pixel blends once, with the nearest surface: exact, two passes
+  kNearestFirst,   // one pass, meshes nearest first, each blend writes depth: the same picture as kFrontmostOnly
+                   // for culled convex meshes that do not interpenetrate (a robot's links), at half the work
+  kEveryLayer,     // one pass, every surface in front of the opaque scene blends
+};
+
 struct DrawOptions {
   Shading shading = Shading::kGouraud;
   DirectionalLight light;
   float alpha = 1.0f;  // multiplies every mesh's opacity: < 1 draws a translucent "ghost"
-  bool blend_frontmost_only = true;
+  TranslucentOrder translucent = TranslucentOrder::kFrontmostOnly;
   bool cull_back_faces = true;  // only for meshes marked solid
   bool wireframe = false;       // edges only (anti-aliased lines), no fill
   Rgb8 wireframe_color{40, 255, 40};
@@ -80,6 +88,7 @@ enum class RasterMode : std::uint8_t {
   kDepthOnly,   // depth test, depth write
   kBlendEqual,  // blend where depth equals the stored value (after kDepthOnly)
   kBlendTest,   // depth test without write, blend
+  kBlendWrite,  // depth test, depth write, blend
 };
 // Rasterizes one triangle of either winding; returns the number of pixels whose colour was written.
 std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, const RasterVertex& c, RasterMode mode,

@@ -103,7 +103,7 @@ TEST(Rasterizer, TessellatedAlphaGridHasNoCracksAndNoDoubleBlends) {
     ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
     DrawOptions options;
     options.alpha = 0.5f;
-    options.blend_frontmost_only = frontmost;
+    options.translucent = frontmost ? TranslucentOrder::kFrontmostOnly : TranslucentOrder::kEveryLayer;
     RenderStats stats;
     ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, options, target, frame.view(), &stats).is_ok());
     EXPECT_EQ(stats.triangles_drawn, 2400u);
@@ -240,7 +240,7 @@ TEST(Rasterizer, FrontmostGhostBlendsOncePerPixelAllLayersOtherwise) {
   options.cull_back_faces = false;  // back faces overlap the front ones: two layers per pixel
   std::uint64_t written[2];
   for (int frontmost = 0; frontmost < 2; ++frontmost) {
-    options.blend_frontmost_only = frontmost == 1;
+    options.translucent = frontmost == 1 ? TranslucentOrder::kFrontmostOnly : TranslucentOrder::kEveryLayer;
     Frame frame(640, 480);
     ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
     RenderStats stats;
@@ -250,6 +250,41 @@ TEST(Rasterizer, FrontmostGhostBlendsOncePerPixelAllLayersOtherwise) {
   EXPECT_GT(written[1], 1000u);
   // Without the pre-pass, back faces behind front faces blend too: about twice the writes.
   EXPECT_NEAR(static_cast<double>(written[0]) / static_cast<double>(written[1]), 2.0, 0.05);
+}
+
+// Two solid boxes, the far one listed first, overlapping on screen: nearest-first blending gives the picture of
+// the depth pre-pass (each pixel blends once, with the nearer box) in one pass; every-layer blending does not.
+TEST(Rasterizer, NearestFirstGhostMatchesTheDepthPrepassForSeparateConvexMeshes) {
+  MeshSetBuilder builder;
+  const std::string box =
+      "#VRML V2.0 utf8\nShape { appearance Appearance { material Material { diffuseColor 1 1 1 } }"
+      " geometry Box { size 0.4 0.4 0.4 } }";
+  ASSERT_TRUE(load_vrml_string(box, "far.wrl", "", builder, 0).ok);
+  ASSERT_TRUE(load_vrml_string(box, "near.wrl", "", builder, 1).ok);
+  const MeshSet set = builder.build();
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480);
+  const Pose3 poses[2] = {Pose3::from_axis_angle({1, 1, 0}, 0.5, {0.1, 0.05, 2.6}),
+                          Pose3::from_axis_angle({0, 1, 1}, 0.4, {-0.05, 0, 2.0})};
+  std::vector<Rgb8> pictures[3];
+  std::uint64_t written[3];
+  const TranslucentOrder orders[3] = {TranslucentOrder::kFrontmostOnly, TranslucentOrder::kNearestFirst,
+                                      TranslucentOrder::kEveryLayer};
+  for (int i = 0; i < 3; ++i) {
+    Frame frame(640, 480);
+    ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    DrawOptions options;
+    options.alpha = 0.5f;
+    options.translucent = orders[i];
+    RenderStats stats;
+    ASSERT_TRUE(draw_meshes(set, {poses, 2}, camera, options, target, frame.view(), &stats).is_ok());
+    pictures[i] = frame.pixels;
+    written[i] = stats.pixels_written;
+  }
+  EXPECT_GT(written[0], 5000u);
+  EXPECT_EQ(written[1], written[0]);
+  EXPECT_TRUE(pictures[1] == pictures[0]) << "nearest-first differs from the depth pre-pass";
+  EXPECT_GT(written[2], written[0] + 500) << "the boxes should overlap on screen";
 }
 
 TEST(Rasterizer, DirtyRectangleClearLeavesNoStaleDepth) {
