@@ -1,7 +1,7 @@
 #include "vision/decode.hpp"
 
 #include <algorithm>
-#include <bit>
+#include <array>
 #include <cmath>
 
 #include "vision/homography.hpp"
@@ -15,20 +15,42 @@ float median(float* v, int n) noexcept {
   return (n & 1) ? v[n / 2] : 0.5f * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// Bits set in v, by halving sums (SWAR): vectorises on SSE2 and NEON alike.
+inline int popcount64(std::uint64_t v) noexcept {
+  v = v - ((v >> 1) & 0x5555555555555555ULL);
+  v = (v & 0x3333333333333333ULL) + ((v >> 2) & 0x3333333333333333ULL);
+  v = (v + (v >> 4)) & 0x0F0F0F0F0F0F0F0FULL;
+  v += v >> 8;
+  v += v >> 16;
+  v += v >> 32;
+  return static_cast<int>(v & 0x7F);
+}
+
 }  // namespace
 
 void nearest_code(const Detector& detector, std::uint64_t bits, int* id, int* rotation, int* distance) noexcept {
   const int count = 4 * detector.family->code_count;
-  int best = 65, best_index = -1, ties = 0;
+  // First every distance (a loop the compiler vectorises: SWAR popcount, where std::popcount is a libgcc call
+  // on the x86-64 baseline), then the nearest code and whether another id is as near.
+  std::array<std::uint8_t, 4 * limits::kMaxFamilyCodes> dist;
+  const std::uint64_t* __restrict codes = detector.rotated_codes.data();
+  std::uint8_t* __restrict d = dist.data();
   for (int i = 0; i < count; ++i) {
-    const int dist = std::popcount(bits ^ detector.rotated_codes[static_cast<std::size_t>(i)]);
-    if (dist < best) {
-      best = dist, best_index = i, ties = 0;
-    } else if (dist == best && (i >> 2) != (best_index >> 2)) {
-      ++ties;
-    }
+    d[i] = static_cast<std::uint8_t>(popcount64(bits ^ codes[i]));
   }
-  *id = ties == 0 ? (best_index >> 2) : -1;
+  std::uint8_t best = 65;
+  for (int i = 0; i < count; ++i) {
+    best = std::min(best, d[i]);
+  }
+  int best_index = 0;
+  while (best_index < count && d[best_index] != best) {
+    ++best_index;
+  }
+  int ties = 0;
+  for (int i = best_index + 1; i < count; ++i) {
+    ties += d[i] == best && (i >> 2) != (best_index >> 2) ? 1 : 0;
+  }
+  *id = ties == 0 && best_index < count ? (best_index >> 2) : -1;
   *rotation = best_index & 3;
   *distance = best;
 }

@@ -115,7 +115,15 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   for (int y = 0; y < h; ++y) {
     if (y % t == 0) {
       const std::uint8_t* thr = ws.tile_threshold + (y / t) * tw;
-      for (int tx = 0; tx < tw; ++tx) {
+      int tx = 0;
+      if (t == 4) {
+        // One 4-byte store per tile: a memset call per 4-pixel tile cost more than the binarisation itself.
+        for (; tx < w / 4; ++tx) {
+          const std::uint32_t four = thr[tx] * 0x01010101u;
+          std::memcpy(ws.row_threshold + 4 * tx, &four, sizeof four);
+        }
+      }
+      for (; tx < tw; ++tx) {
         const int x0 = tx * t, x1 = std::min(w, x0 + t);
         std::memset(ws.row_threshold + x0, thr[tx], static_cast<std::size_t>(x1 - x0));
       }
