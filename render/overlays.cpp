@@ -1,6 +1,7 @@
 #include "render/overlays.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 
@@ -72,11 +73,9 @@ int draw_text(ImageView<Rgb8> frame, int x, int y, std::string_view text, const 
     }
     const Glyph& g = glyph(c);
     for (int row = 0; row < kGlyphHeight; ++row) {
-      const auto bits = g[static_cast<std::size_t>(row)];
-      for (int col = 0; col < kGlyphWidth; ++col) {
-        if ((bits >> (kGlyphWidth - 1 - col) & 1) == 0) {
-          continue;
-        }
+      // Only the set bits of the row (bit kGlyphWidth - 1 is the leftmost column).
+      for (unsigned bits = g[static_cast<std::size_t>(row)] & ((1u << kGlyphWidth) - 1); bits != 0; bits &= bits - 1) {
+        const int col = kGlyphWidth - 1 - std::countr_zero(bits);
         const int px = pen_x + col * scale, py = pen_y + row * scale;
         if (scale == 1) {  // the usual size: one pixel, no rectangle set-up
           if (frame.contains(px, py)) {

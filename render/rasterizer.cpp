@@ -346,11 +346,13 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
 
 namespace {
 
+// Trivially constructible on purpose: draw_meshes sets the entries of the meshes it has and leaves the rest of
+// its kMaxMeshes-long array untouched (16 KiB of stores a call otherwise).
 struct MeshPlan {
-  bool draw = false;
-  bool translucent = false;
-  float opacity = 1.0f;
-  float depth = 0.0f;  // camera z of the bounding box centre: the nearest-first order
+  bool draw;
+  bool translucent;
+  float opacity;
+  float depth;  // camera z of the bounding box centre: the nearest-first order
 };
 
 void draw_polygon_edges(const RasterVertex* poly, int n, const DrawOptions& options, float opacity,
@@ -386,11 +388,12 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
   const std::span<const MeshTriangle> mesh_triangles = meshes.triangles();
   ScreenVertex* screen = target.vertices();
   const Eigen::Vector3f light = options.light.towards_light_cam;
-  std::array<MeshPlan, limits::kMaxMeshes> plans;
+  std::array<MeshPlan, limits::kMaxMeshes> plans;  // entries [0, meshes) set below
   bool any_translucent = false;
 
   // Stage 1: per mesh, reject or transform, light and project its vertices.
   for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
+    plans[m] = {false, false, 1.0f, 0.0f};
     const Mesh& mesh = meshes.meshes()[m];
     const BodyStyle* style = mesh.body < options.body_styles.size() ? &options.body_styles[mesh.body] : nullptr;
     float opacity = (1.0f - mesh.transparency) * options.alpha * (style != nullptr ? style->alpha : 1.0f);

@@ -45,6 +45,7 @@ struct IkTarget {
 struct RenderView {
   std::vector<Pose3> T_cam_body;
   Pose3 T_cam_base, T_cam_tool;
+  std::vector<Pose3> T_cam_ghost_body;  // the target's pose when the arm lags it (the loop's translucent ghost)
 };
 
 struct StageFixtures {
@@ -73,9 +74,9 @@ struct StageFixtures {
   render::RenderCamera render_camera;
   std::unique_ptr<render::RasterTarget> raster;
   std::vector<Rgb8> background, frame;
-  RenderView view_typical, view_close, view_behind;
+  RenderView view_typical, view_close, view_behind, view_typical_ghost, view_close_ghost;
   std::string status_line;
-  render::RenderStats render_stats;
+  render::RenderStats render_stats, ghost_stats;
   Status render_status;
 };
 
@@ -237,7 +238,7 @@ bool build_kinematics(StageFixtures& f, const std::string& dir, std::string* err
   return true;
 }
 
-RenderView render_view(const StageFixtures& f, const Pose3& T_cam_world) {
+RenderView render_view(const StageFixtures& f, const Pose3& T_cam_world, bool with_ghost = false) {
   kinematics::KinData kin;
   (void)kinematics::forward_kinematics(f.seed_arm, kin, f.q_typical);
   RenderView v;
@@ -246,6 +247,14 @@ RenderView render_view(const StageFixtures& f, const Pose3& T_cam_world) {
   }
   v.T_cam_base = T_cam_world;
   v.T_cam_tool = T_cam_world * kin.T_world_tool;
+  if (with_ghost) {  // the target 0.25 rad ahead on every joint: a hand moving faster than the arm follows
+    JointVector q = f.q_typical;
+    for (int i = 0; i < f.seed_arm.dof; ++i) q[i] += 0.25;
+    (void)kinematics::forward_kinematics(f.seed_arm, kin, q);
+    for (std::size_t b = 0; b < f.seed_arm.bodies.size(); ++b) {
+      v.T_cam_ghost_body.push_back(T_cam_world * kinematics::body_pose(f.seed_arm, kin, static_cast<int>(b)));
+    }
+  }
   return v;
 }
 
@@ -277,11 +286,13 @@ bool build_render(StageFixtures& f, std::string* error) {
   const Eigen::Vector3d towards_eye = Eigen::Vector3d(1.0, -1.0, 0.8).normalized();
   const Eigen::Vector3d look_at(0.0, 0.0, 0.3);
   f.view_typical = render_view(f, camera_looking_at(look_at + 0.8 * towards_eye, look_at, up));
+  f.view_typical_ghost = render_view(f, camera_looking_at(look_at + 0.8 * towards_eye, look_at, up), true);
   {  // A camera 10 cm from the turret: the robot covers the whole frame.
     kinematics::KinData kin;
     (void)kinematics::forward_kinematics(f.seed_arm, kin, f.q_typical);
     const Eigen::Vector3d turret = kinematics::body_pose(f.seed_arm, kin, 0).t;
     f.view_close = render_view(f, camera_looking_at(turret + 0.1 * towards_eye, turret, up));
+    f.view_close_ghost = render_view(f, camera_looking_at(turret + 0.1 * towards_eye, turret, up), true);
   }
   // The same robot behind the camera (the camera turned around): every mesh must be rejected.
   f.view_behind = render_view(f, camera_looking_at(look_at + 1.5 * towards_eye, look_at + 3.0 * towards_eye, up));
@@ -312,6 +323,13 @@ void run_render(StageFixtures& f, const RenderView& v) {
   if (f.render_status) {
     f.render_status = render::draw_meshes(f.meshes, v.T_cam_body, f.render_camera, render::DrawOptions{}, target, frame,
                                           &f.render_stats);
+  }
+  if (f.render_status && !v.T_cam_ghost_body.empty()) {  // as frame_pipeline.cpp draws it
+    render::DrawOptions ghost;
+    ghost.alpha = 0.35f;
+    ghost.translucent = render::TranslucentOrder::kNearestFirst;
+    f.render_status =
+        render::draw_meshes(f.meshes, v.T_cam_ghost_body, f.render_camera, ghost, target, frame, &f.ghost_stats);
   }
   render::draw_axes(frame, f.render_camera, v.T_cam_base, 0.08, 2.0f, "base");
   render::draw_axes(frame, f.render_camera, v.T_cam_tool, 0.06, 2.0f, "tool");
@@ -384,6 +402,13 @@ std::string check_coverage(const StageFixtures& f, double min_box, double max_bo
                     " (expected >= " + std::to_string(min_covered) + ")");
 }
 
+// The ghost was drawn too: it blended over at least 5 % of the frame.
+std::string check_with_ghost(const StageFixtures& f, std::string coverage_error) {
+  if (!coverage_error.empty()) return coverage_error;
+  return expect(f.ghost_stats.pixels_written > kW * kH / 20,
+                "the ghost blended " + std::to_string(f.ghost_stats.pixels_written) + " pixels");
+}
+
 }  // namespace
 
 std::unique_ptr<StageFixtures, void (*)(StageFixtures*)> make_stage_fixtures(const std::string& source_dir,
@@ -408,6 +433,7 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
   auto reset_frame = [f] {  // the camera image the robot is drawn into; draw_meshes adds to the stats
     std::copy(f->background.begin(), f->background.end(), f->frame.begin());
     f->render_stats = render::RenderStats{};
+    f->ghost_stats = render::RenderStats{};
   };
   using kinematics::kSingularElbow;
   using kinematics::kSingularNone;
@@ -501,6 +527,12 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
        [f] { run_render(*f, f->view_typical); }, [f] { return check_coverage(*f, 0.2, 0.3, 0.02); }},
       {"render.fills_screen", "camera a few cm from the forearm: the robot covers the whole frame", reset_frame,
        [f] { run_render(*f, f->view_close); }, [f] { return check_coverage(*f, 1.0, 1.0, 0.95); }},
+      {"render.typical_with_ghost", "the typical view and the translucent ghost of a target 0.25 rad ahead",
+       reset_frame, [f] { run_render(*f, f->view_typical_ghost); },
+       [f] { return check_with_ghost(*f, check_coverage(*f, 0.2, 0.4, 0.02)); }},
+      {"render.fills_screen_with_ghost", "the close view and its ghost: the robot twice over the whole frame",
+       reset_frame, [f] { run_render(*f, f->view_close_ghost); },
+       [f] { return check_with_ghost(*f, check_coverage(*f, 1.0, 1.0, 0.95)); }},
       {"render.behind_camera", "the robot behind the camera: every mesh rejected", reset_frame,
        [f] { run_render(*f, f->view_behind); },
        [f, all_meshes] {
