@@ -6,22 +6,37 @@
 namespace arkin::vision {
 namespace {
 
-// [1 2 1] x [1 2 1] / 16 with clamped borders. Pointers are restrict so GCC vectorises the row loops.
+// [1 2 1] x [1 2 1] / 16 with clamped borders. The horizontal pass goes into a ring of three rows, so the
+// frame is read once and the result written once: a whole-frame 16-bit intermediate doubled the memory
+// traffic of the stage, and the frame thread shares its caches with the camera's writes. Pointers are
+// restrict so GCC vectorises the row loops.
 void smooth_121(ImageView<const Gray8> frame, std::uint16_t* __restrict rows, std::uint8_t* __restrict out) noexcept {
   const int w = frame.width(), h = frame.height();
-  for (int y = 0; y < h; ++y) {
-    const Gray8* __restrict in = frame.row(y);
-    std::uint16_t* __restrict r = rows + static_cast<std::ptrdiff_t>(y) * w;
+  auto horizontal = [w](const Gray8* __restrict in, std::uint16_t* __restrict r) noexcept {
     r[0] = static_cast<std::uint16_t>(3 * in[0] + in[1]);
     for (int x = 1; x < w - 1; ++x) r[x] = static_cast<std::uint16_t>(in[x - 1] + 2 * in[x] + in[x + 1]);
     r[w - 1] = static_cast<std::uint16_t>(in[w - 2] + 3 * in[w - 1]);
-  }
+  };
+  std::uint16_t* above = rows;  // rows y - 1, y, y + 1 (clamped at the borders)
+  std::uint16_t* centre = rows + w;
+  std::uint16_t* below = rows + 2 * static_cast<std::ptrdiff_t>(w);
+  horizontal(frame.row(0), centre);
+  std::memcpy(above, centre, static_cast<std::size_t>(w) * sizeof(std::uint16_t));
   for (int y = 0; y < h; ++y) {
-    const std::uint16_t* __restrict a = rows + static_cast<std::ptrdiff_t>(y > 0 ? y - 1 : 0) * w;
-    const std::uint16_t* __restrict b = rows + static_cast<std::ptrdiff_t>(y) * w;
-    const std::uint16_t* __restrict c = rows + static_cast<std::ptrdiff_t>(y < h - 1 ? y + 1 : h - 1) * w;
+    if (y + 1 < h) {
+      horizontal(frame.row(y + 1), below);
+    } else {
+      std::memcpy(below, centre, static_cast<std::size_t>(w) * sizeof(std::uint16_t));
+    }
+    const std::uint16_t* __restrict a = above;
+    const std::uint16_t* __restrict b = centre;
+    const std::uint16_t* __restrict c = below;
     std::uint8_t* __restrict o = out + static_cast<std::ptrdiff_t>(y) * w;
     for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint8_t>((a[x] + 2 * b[x] + c[x] + 8) >> 4);
+    std::uint16_t* const recycled = above;
+    above = centre;
+    centre = below;
+    below = recycled;
   }
 }
 
