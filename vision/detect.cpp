@@ -18,7 +18,7 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
   if (family.code_count <= 0 || static_cast<std::size_t>(family.code_count) > limits::kMaxFamilyCodes) {
     return {StatusCode::kInvalidArgument, "make_detector: family code count outside 1..kMaxFamilyCodes"};
   }
-  if (params.tile_size_px < limits::kMinTileSize || params.tile_size_px > 32) {
+  if (params.tile_size_px < limits::kMinTileSize || params.tile_size_px > limits::kMaxTileSize) {
     return {StatusCode::kInvalidArgument, "make_detector: params.tile_size_px must be 4..32"};
   }
   if (params.min_contrast < 1 || params.min_contrast > 255) {

@@ -104,7 +104,9 @@ struct DetectorWorkspace {
   std::uint8_t scratch_max[limits::kMaxTiles];
   std::uint8_t row_threshold[limits::kMaxFrameWidth];
   std::uint16_t smooth_rows[3 * limits::kMaxFrameWidth];  // horizontal [1 2 1] pass: a ring of three rows
-  std::uint8_t smoothed[limits::kMaxFramePixels];         // the low-passed frame the threshold reads
+  // The low-passed rows the threshold reads: a ring of two tile bands (the band being binarised and the next,
+  // whose extremes its threshold needs), never the whole frame.
+  std::uint8_t smoothed[2 * limits::kMaxTileSize * limits::kMaxFrameWidth];
   // binary dark mask with a one-pixel clear frame: (w + 2) x (h + 2), row stride w + 2
   std::uint8_t dark[(limits::kMaxFrameWidth + 2) * (limits::kMaxFrameHeight + 2)];
   // segmentation: runs in raster order; parent[i] <= i (the root is a component's first run)

@@ -19,6 +19,7 @@ using arkin::limits::kMaxQuads;    // quads that reach refinement + decoding per
 inline constexpr std::size_t kMaxRuns = std::size_t{kMaxFrameHeight} * (kMaxFrameWidth / 2 + 1);
 // Adaptive-threshold tiles (tile side 4 px, the smallest the detector accepts).
 inline constexpr int kMinTileSize = 4;
+inline constexpr int kMaxTileSize = 32;
 inline constexpr std::size_t kMaxTiles = std::size_t{(kMaxFrameWidth + kMinTileSize - 1) / kMinTileSize} *
                                          ((kMaxFrameHeight + kMinTileSize - 1) / kMinTileSize);
 // Boundary points kept for one traced contour; a longer contour is not a marker candidate.

@@ -6,39 +6,43 @@
 namespace arkin::vision {
 namespace {
 
-// [1 2 1] x [1 2 1] / 16 with clamped borders. The horizontal pass goes into a ring of three rows, so the
-// frame is read once and the result written once: a whole-frame 16-bit intermediate doubled the memory
-// traffic of the stage, and the frame thread shares its caches with the camera's writes. Pointers are
-// restrict so GCC vectorises the row loops.
-void smooth_121(ImageView<const Gray8> frame, std::uint16_t* __restrict rows, std::uint8_t* __restrict out) noexcept {
-  const int w = frame.width(), h = frame.height();
-  auto horizontal = [w](const Gray8* __restrict in, std::uint16_t* __restrict r) noexcept {
+// [1 2 1] x [1 2 1] / 16 with clamped borders, one output row at a time. The horizontal pass goes into a ring of
+// three rows, so the frame is read once. Pointers are restrict so GCC vectorises the row loops.
+class RowSmoother {
+ public:
+  RowSmoother(ImageView<const Gray8> frame, std::uint16_t* rows) noexcept
+      : frame_(frame), w_(frame.width()), above_(rows), centre_(rows + w_), below_(rows + 2 * std::ptrdiff_t{w_}) {
+    horizontal(frame.row(0), centre_);
+    std::memcpy(above_, centre_, static_cast<std::size_t>(w_) * sizeof(std::uint16_t));
+  }
+  // Rows in order, 0 .. h - 1.
+  void next_row(int y, std::uint8_t* __restrict out) noexcept {
+    if (y + 1 < frame_.height()) {
+      horizontal(frame_.row(y + 1), below_);
+    } else {
+      std::memcpy(below_, centre_, static_cast<std::size_t>(w_) * sizeof(std::uint16_t));
+    }
+    const std::uint16_t* __restrict a = above_;
+    const std::uint16_t* __restrict b = centre_;
+    const std::uint16_t* __restrict c = below_;
+    for (int x = 0; x < w_; ++x) out[x] = static_cast<std::uint8_t>((a[x] + 2 * b[x] + c[x] + 8) >> 4);
+    std::uint16_t* const recycled = above_;
+    above_ = centre_;
+    centre_ = below_;
+    below_ = recycled;
+  }
+
+ private:
+  void horizontal(const Gray8* __restrict in, std::uint16_t* __restrict r) const noexcept {
+    const int w = w_;
     r[0] = static_cast<std::uint16_t>(3 * in[0] + in[1]);
     for (int x = 1; x < w - 1; ++x) r[x] = static_cast<std::uint16_t>(in[x - 1] + 2 * in[x] + in[x + 1]);
     r[w - 1] = static_cast<std::uint16_t>(in[w - 2] + 3 * in[w - 1]);
-  };
-  std::uint16_t* above = rows;  // rows y - 1, y, y + 1 (clamped at the borders)
-  std::uint16_t* centre = rows + w;
-  std::uint16_t* below = rows + 2 * static_cast<std::ptrdiff_t>(w);
-  horizontal(frame.row(0), centre);
-  std::memcpy(above, centre, static_cast<std::size_t>(w) * sizeof(std::uint16_t));
-  for (int y = 0; y < h; ++y) {
-    if (y + 1 < h) {
-      horizontal(frame.row(y + 1), below);
-    } else {
-      std::memcpy(below, centre, static_cast<std::size_t>(w) * sizeof(std::uint16_t));
-    }
-    const std::uint16_t* __restrict a = above;
-    const std::uint16_t* __restrict b = centre;
-    const std::uint16_t* __restrict c = below;
-    std::uint8_t* __restrict o = out + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint8_t>((a[x] + 2 * b[x] + c[x] + 8) >> 4);
-    std::uint16_t* const recycled = above;
-    above = centre;
-    centre = below;
-    below = recycled;
   }
-}
+  ImageView<const Gray8> frame_;
+  int w_;
+  std::uint16_t *above_, *centre_, *below_;
+};
 
 void column_extremes(const std::uint8_t* __restrict row, std::uint8_t* __restrict mn, std::uint8_t* __restrict mx,
                      int w) noexcept {
@@ -55,23 +59,27 @@ void binarize_row(const std::uint8_t* __restrict in, const std::uint8_t* __restr
 
 }  // namespace
 
+// One pass over the frame, tile band by tile band: smooth the band's rows, take its tile extremes, then
+// threshold and binarise the band before it (a band's threshold needs the extremes of the band below). The
+// smoothed rows live in a ring of two bands, so the frame is read once and the mask written once.
 void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, ImageView<const Gray8> frame,
                         WorkCounter& work) noexcept {
   const int w = frame.width(), h = frame.height(), t = params.tile_size_px;
   const int tw = (w + t - 1) / t, th = (h + t - 1) / t;
-  ImageView<const Gray8> src = frame;
-  if (params.smooth_before_threshold) {
-    smooth_121(frame, ws.smooth_rows, ws.smoothed);
-    src = ImageView<const Gray8>(ws.smoothed, w, h, w);
-  }
+  const bool smooth = params.smooth_before_threshold;
+  RowSmoother smoother(frame, ws.smooth_rows);
+  auto smoothed_row = [&](int y) { return ws.smoothed + static_cast<std::ptrdiff_t>((y / t) % 2 * t + y % t) * w; };
+  auto source_row = [&](int y) -> const std::uint8_t* { return smooth ? smoothed_row(y) : frame.row(y); };
 
-  // Per-tile extremes: rows folded into per-column min/max, then columns into tiles.
-  for (int ty = 0; ty < th; ++ty) {
+  // Tile extremes of band ty (rows folded into per-column min/max, then columns into tiles), dilated along the
+  // band by one tile: with the vertical step in band_threshold, a dark square's border tile sees the white
+  // around it.
+  auto band_extremes = [&](int ty) {
     const int y0 = ty * t, y1 = std::min(h, y0 + t);
     std::uint8_t col_min[limits::kMaxFrameWidth], col_max[limits::kMaxFrameWidth];
-    std::memcpy(col_min, src.row(y0), static_cast<std::size_t>(w));
-    std::memcpy(col_max, src.row(y0), static_cast<std::size_t>(w));
-    for (int y = y0 + 1; y < y1; ++y) column_extremes(src.row(y), col_min, col_max, w);
+    std::memcpy(col_min, source_row(y0), static_cast<std::size_t>(w));
+    std::memcpy(col_max, source_row(y0), static_cast<std::size_t>(w));
+    for (int y = y0 + 1; y < y1; ++y) column_extremes(source_row(y), col_min, col_max, w);
     std::uint8_t* __restrict tmin = ws.tile_min + ty * tw;
     std::uint8_t* __restrict tmax = ws.tile_max + ty * tw;
     int tx = 0;
@@ -94,60 +102,65 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
       tmin[tx] = mn;
       tmax[tx] = mx;
     }
-  }
-  // 3x3 dilation of the extremes (separable): a dark square's border tile then sees the white around it.
-  for (int ty = 0; ty < th; ++ty) {
-    const std::uint8_t* tmin = ws.tile_min + ty * tw;
-    const std::uint8_t* tmax = ws.tile_max + ty * tw;
     std::uint8_t* smin = ws.scratch_min + ty * tw;
     std::uint8_t* smax = ws.scratch_max + ty * tw;
-    for (int tx = 0; tx < tw; ++tx) {
+    for (tx = 0; tx < tw; ++tx) {
       const int a = tx > 0 ? tx - 1 : 0, b = tx < tw - 1 ? tx + 1 : tw - 1;
       smin[tx] = std::min(std::min(tmin[a], tmin[tx]), tmin[b]);
       smax[tx] = std::max(std::max(tmax[a], tmax[tx]), tmax[b]);
     }
-  }
+  };
+
+  // Threshold of band ty's tiles from the dilated extremes of bands ty - 1 .. ty + 1, then its rows binarised.
+  // The clear frame around the mask lets contour tracing skip bounds checks.
   const int min_contrast = params.min_contrast;
-  for (int ty = 0; ty < th; ++ty) {
+  const int stride = w + 2;
+  auto band_binarize = [&](int ty) {
     const std::uint8_t* r0 = ws.scratch_min + (ty > 0 ? ty - 1 : 0) * tw;
     const std::uint8_t* r1 = ws.scratch_min + ty * tw;
     const std::uint8_t* r2 = ws.scratch_min + (ty < th - 1 ? ty + 1 : th - 1) * tw;
     const std::uint8_t* q0 = ws.scratch_max + (ty > 0 ? ty - 1 : 0) * tw;
     const std::uint8_t* q1 = ws.scratch_max + ty * tw;
     const std::uint8_t* q2 = ws.scratch_max + (ty < th - 1 ? ty + 1 : th - 1) * tw;
-    std::uint8_t* out = ws.tile_threshold + ty * tw;
+    std::uint8_t* thr = ws.tile_threshold + ty * tw;
     for (int tx = 0; tx < tw; ++tx) {
       const int mn = std::min(std::min(r0[tx], r1[tx]), r2[tx]);
       const int mx = std::max(std::max(q0[tx], q1[tx]), q2[tx]);
       // Threshold 0 makes nothing dark: "pixel < 0" never holds.
-      out[tx] = mx - mn < min_contrast ? 0 : static_cast<std::uint8_t>((mn + mx + 1) / 2);
+      thr[tx] = mx - mn < min_contrast ? 0 : static_cast<std::uint8_t>((mn + mx + 1) / 2);
     }
-  }
-  // Binarise. The clear frame around the mask lets contour tracing skip bounds checks.
-  const int stride = w + 2;
+    int tx = 0;
+    if (t == 4) {
+      // One 4-byte store per tile: a memset call per 4-pixel tile cost more than the binarisation itself.
+      for (; tx < w / 4; ++tx) {
+        const std::uint32_t four = thr[tx] * 0x01010101u;
+        std::memcpy(ws.row_threshold + 4 * tx, &four, sizeof four);
+      }
+    }
+    for (; tx < tw; ++tx) {
+      const int x0 = tx * t, x1 = std::min(w, x0 + t);
+      std::memset(ws.row_threshold + x0, thr[tx], static_cast<std::size_t>(x1 - x0));
+    }
+    const int y0 = ty * t, y1 = std::min(h, y0 + t);
+    for (int y = y0; y < y1; ++y) {
+      std::uint8_t* out = ws.dark + static_cast<std::ptrdiff_t>(y + 1) * stride;
+      out[0] = 0;
+      out[w + 1] = 0;
+      binarize_row(source_row(y), ws.row_threshold, out + 1, w);
+    }
+  };
+
   std::memset(ws.dark, 0, static_cast<std::size_t>(stride));
   std::memset(ws.dark + static_cast<std::ptrdiff_t>(h + 1) * stride, 0, static_cast<std::size_t>(stride));
-  for (int y = 0; y < h; ++y) {
-    if (y % t == 0) {
-      const std::uint8_t* thr = ws.tile_threshold + (y / t) * tw;
-      int tx = 0;
-      if (t == 4) {
-        // One 4-byte store per tile: a memset call per 4-pixel tile cost more than the binarisation itself.
-        for (; tx < w / 4; ++tx) {
-          const std::uint32_t four = thr[tx] * 0x01010101u;
-          std::memcpy(ws.row_threshold + 4 * tx, &four, sizeof four);
-        }
-      }
-      for (; tx < tw; ++tx) {
-        const int x0 = tx * t, x1 = std::min(w, x0 + t);
-        std::memset(ws.row_threshold + x0, thr[tx], static_cast<std::size_t>(x1 - x0));
-      }
+  for (int ty = 0; ty < th; ++ty) {
+    if (smooth) {
+      const int y0 = ty * t, y1 = std::min(h, y0 + t);
+      for (int y = y0; y < y1; ++y) smoother.next_row(y, smoothed_row(y));
     }
-    std::uint8_t* out = ws.dark + static_cast<std::ptrdiff_t>(y + 1) * stride;
-    out[0] = 0;
-    out[w + 1] = 0;
-    binarize_row(src.row(y), ws.row_threshold, out + 1, w);
+    band_extremes(ty);
+    if (ty > 0) band_binarize(ty - 1);
   }
+  band_binarize(th - 1);
   work.pixels_visited += static_cast<std::int64_t>(w) * h;
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -11,6 +12,7 @@
 
 #include "base/heap_guard.hpp"
 #include "vision/synthetic.hpp"
+#include "vision/threshold.hpp"
 
 namespace arkin::vision {
 namespace {
@@ -327,6 +329,80 @@ TEST(DetectorParamsTest, InvalidParametersAreRejectedByName) {
   p.min_marker_side_px = 4;
   s = make_detector(f, p, d.get());
   EXPECT_NE(std::strstr(s.message(), "min_marker_side_px"), nullptr);
+}
+
+// The threshold stage runs band by band over a ring of smoothed rows; this is its definition written plainly
+// (whole-frame smoothing, tile extremes, 3 x 3 tile dilation, mid-level threshold), for odd frame sizes whose
+// last tile band and column are partial, every tile size class and both smoothing settings.
+std::vector<std::uint8_t> reference_dark(const DetectorParams& p, const std::vector<Gray8>& img, int w, int h) {
+  std::vector<int> src(img.begin(), img.end());
+  if (p.smooth_before_threshold) {
+    auto at = [&](int x, int y) {
+      return static_cast<int>(img[static_cast<std::size_t>(std::clamp(y, 0, h - 1) * w + std::clamp(x, 0, w - 1))]);
+    };
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        int sum = 0;
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) sum += (2 - std::abs(dx)) * (2 - std::abs(dy)) * at(x + dx, y + dy);
+        }
+        src[static_cast<std::size_t>(y * w + x)] = (sum + 8) >> 4;
+      }
+    }
+  }
+  const int t = p.tile_size_px, tw = (w + t - 1) / t, th = (h + t - 1) / t;
+  std::vector<int> tmin(static_cast<std::size_t>(tw * th), 255), tmax(static_cast<std::size_t>(tw * th), 0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t k = static_cast<std::size_t>((y / t) * tw + x / t);
+      tmin[k] = std::min(tmin[k], src[static_cast<std::size_t>(y * w + x)]);
+      tmax[k] = std::max(tmax[k], src[static_cast<std::size_t>(y * w + x)]);
+    }
+  }
+  std::vector<std::uint8_t> dark(static_cast<std::size_t>((w + 2) * (h + 2)), 0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      int mn = 255, mx = 0;
+      for (int ty = std::max(0, y / t - 1); ty <= std::min(th - 1, y / t + 1); ++ty) {
+        for (int tx = std::max(0, x / t - 1); tx <= std::min(tw - 1, x / t + 1); ++tx) {
+          mn = std::min(mn, tmin[static_cast<std::size_t>(ty * tw + tx)]);
+          mx = std::max(mx, tmax[static_cast<std::size_t>(ty * tw + tx)]);
+        }
+      }
+      const int threshold = mx - mn < p.min_contrast ? 0 : (mn + mx + 1) / 2;
+      dark[static_cast<std::size_t>((y + 1) * (w + 2) + x + 1)] = src[static_cast<std::size_t>(y * w + x)] < threshold;
+    }
+  }
+  return dark;
+}
+
+TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
+  SyntheticScene scene;
+  make_scene(SceneSet::kEasy, *family, 3, &scene);
+  render(scene);
+  const int w = 203, h = 157;  // a crop: partial last tile band and column for every tile size
+  std::vector<Gray8> crop(static_cast<std::size_t>(w * h));
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x)
+      crop[static_cast<std::size_t>(y * w + x)] = pixels[static_cast<std::size_t>((y + 150) * 640 + x + 200)];
+  }
+  for (const int tile : {4, 5, 8, 32}) {
+    for (const bool smooth : {true, false}) {
+      DetectorParams p;
+      p.tile_size_px = tile;
+      p.smooth_before_threshold = smooth;
+      WorkCounter work;
+      adaptive_threshold(p, *ws, ImageView<const Gray8>(crop.data(), w, h), work);
+      const std::vector<std::uint8_t> expected = reference_dark(p, crop, w, h);
+      int differ = 0, dark = 0;
+      for (std::size_t i = 0; i < expected.size(); ++i) {
+        differ += ws->dark[i] != expected[i];
+        dark += expected[i];
+      }
+      EXPECT_EQ(differ, 0) << "tile " << tile << (smooth ? " smoothed" : " raw");
+      EXPECT_GT(dark, 500) << "tile " << tile;
+    }
+  }
 }
 
 TEST(SyntheticTest, RenderingIsDeterministicAndChecksTheFrame) {
