@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "base/clock.hpp"
@@ -269,6 +270,11 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
               model.replay ? "replay" : "interactive", scene.camera.source.c_str(), width, height, fps,
               res.robot.name.c_str(), can ? scene.can.interface.c_str() : "off", options.lockstep ? ", lockstep" : "");
   std::fflush(stdout);
+
+  // Realtime runs keep the CPUs out of deep idle states for the whole run (released at return): the frame and
+  // CAN threads sleep most of each period, and waking a halted CPU is the largest part of their jitter.
+  std::optional<hal::CpuWakeupLatencyHold> wakeup_hold;
+  if (!options.lockstep && options.frame_realtime.priority > 0) wakeup_hold.emplace(0);
 
   // ---- CAN: bring-up, then the cycle thread (real time) or inline cycles (lockstep).
   std::thread can_thread;
@@ -573,6 +579,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   summary.config.number("elapsed_s", static_cast<double>(elapsed) * 1e-9);
   summary.config.text("frame_thread", shared.frame_realtime);
   if (!shared.can_realtime.empty()) summary.config.text("can_thread", shared.can_realtime);
+  if (wakeup_hold) summary.config.text("cpu_wakeup_latency", wakeup_hold->message());
   summary.config.integer("frames_jsonl_dropped", static_cast<std::int64_t>(shared.lines_dropped.load()));
 
   if (numbers != nullptr) {  // for `arkin bench latency`
@@ -605,8 +612,9 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   }
 
   // What the OS granted the realtime threads (SCHED_FIFO, mlockall, affinity), once.
-  std::printf("frame thread %s%s%s\n", shared.frame_realtime.c_str(),
-              shared.can_realtime.empty() ? "" : "; CAN thread ", shared.can_realtime.c_str());
+  std::printf("frame thread %s%s%s%s%s\n", shared.frame_realtime.c_str(),
+              shared.can_realtime.empty() ? "" : "; CAN thread ", shared.can_realtime.c_str(), wakeup_hold ? "; " : "",
+              wakeup_hold ? wakeup_hold->message().c_str() : "");
   const StageCounter& whole = st.stages[kStageFrame];
   std::printf(
       "%llu frames in %.1f s%s: frame p50 %.2f ms, p99 %.2f ms, p99.9 %.2f ms, max %.2f ms; "

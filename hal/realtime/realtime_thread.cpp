@@ -1,8 +1,10 @@
 #include "hal/realtime/realtime_thread.hpp"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -58,6 +60,25 @@ RealtimeResult make_thread_realtime(const RealtimeRequest& request) {
                 "; running best-effort (grant CAP_SYS_NICE/CAP_IPC_LOCK or run as root for realtime)";
   }
   return r;
+}
+
+CpuWakeupLatencyHold::CpuWakeupLatencyHold(std::int32_t max_us) {
+  const int fd = ::open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    message_ = std::string("CPU wake-up latency: not held (/dev/cpu_dma_latency: ") + std::strerror(errno) + ")";
+    return;
+  }
+  if (::write(fd, &max_us, sizeof max_us) != static_cast<ssize_t>(sizeof max_us)) {
+    message_ = std::string("CPU wake-up latency: not held (write: ") + std::strerror(errno) + ")";
+    ::close(fd);
+    return;
+  }
+  fd_ = fd;
+  message_ = "CPU wake-up latency: held at " + std::to_string(max_us) + " us";
+}
+
+CpuWakeupLatencyHold::~CpuWakeupLatencyHold() {
+  if (fd_ >= 0) ::close(fd_);  // closing ends the request
 }
 
 std::int64_t monotonic_now_ns() noexcept {

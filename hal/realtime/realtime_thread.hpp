@@ -24,6 +24,25 @@ struct RealtimeResult {
 // Start-up, on the thread that will run the loop.
 RealtimeResult make_thread_realtime(const RealtimeRequest& request);
 
+// Keeps the CPUs out of idle states slower to leave than `max_us` while it lives (Linux PM QoS:
+// /dev/cpu_dma_latency, as cyclictest does for its own measurement). An idle CPU that halts wakes late and,
+// in a VM, lets the host hand the core to someone else and cool our caches; the cost is the power an idle
+// core would save. Needs root (or write access to the device); otherwise message() says so and nothing
+// changes. The request ends when the object is destroyed.
+class CpuWakeupLatencyHold {
+ public:
+  explicit CpuWakeupLatencyHold(std::int32_t max_us);
+  ~CpuWakeupLatencyHold();
+  CpuWakeupLatencyHold(const CpuWakeupLatencyHold&) = delete;
+  CpuWakeupLatencyHold& operator=(const CpuWakeupLatencyHold&) = delete;
+  [[nodiscard]] bool held() const noexcept { return fd_ >= 0; }
+  [[nodiscard]] const std::string& message() const noexcept { return message_; }
+
+ private:
+  int fd_ = -1;
+  std::string message_;
+};
+
 std::int64_t monotonic_now_ns() noexcept;
 std::int64_t realtime_now_ns() noexcept;
 
