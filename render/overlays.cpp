@@ -23,7 +23,7 @@ void fill_rect(ImageView<Rgb8> frame, int x, int y, int width, int height, Rgb8 
     return;
   }
   // Boxes behind text cover thousands of pixels a frame: blend in 8-bit fixed point, not per-pixel floats.
-  const int a = static_cast<int>(opacity * 256.0f + 0.5f);
+  const int a = static_cast<int>(opacity * 256.0f + 0.5f);  // NOLINT(bugprone-incorrect-roundings): 0 < opacity < 1
   const int cr = color.r * a, cg = color.g * a, cb = color.b * a, keep = 256 - a;
   for (int yy = y0; yy < y1; ++yy) {
     Rgb8* row = frame.row(yy);

@@ -149,7 +149,8 @@ inline std::uint8_t level(float v) noexcept {
     v = v > 0.0f ? v : 0.0f;  // NaN lands on 0
     v = v < 255.0f ? v : 255.0f;
   }
-  return static_cast<std::uint8_t>(static_cast<int>(v + 0.5f));
+  // v >= 0 here: adding 0.5 and truncating is the intended half-up rounding, with no libm call.
+  return static_cast<std::uint8_t>(static_cast<int>(v + 0.5f));  // NOLINT(bugprone-incorrect-roundings)
 }
 
 // Bounding boxes narrower than this are scanned pixel by pixel instead of walking their edges.

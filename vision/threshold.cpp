@@ -67,6 +67,7 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   const int w = frame.width(), h = frame.height(), t = params.tile_size_px;
   const int tw = (w + t - 1) / t, th = (h + t - 1) / t;
   const bool smooth = params.smooth_before_threshold;
+  auto tile_row = [tw](int ty) { return static_cast<std::ptrdiff_t>(ty) * tw; };  // first tile of band ty
   RowSmoother smoother(frame, ws.smooth_rows);
   auto smoothed_row = [&](int y) { return ws.smoothed + static_cast<std::ptrdiff_t>((y / t) % 2 * t + y % t) * w; };
   auto source_row = [&](int y) -> const std::uint8_t* { return smooth ? smoothed_row(y) : frame.row(y); };
@@ -80,14 +81,14 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
     std::memcpy(col_min, source_row(y0), static_cast<std::size_t>(w));
     std::memcpy(col_max, source_row(y0), static_cast<std::size_t>(w));
     for (int y = y0 + 1; y < y1; ++y) column_extremes(source_row(y), col_min, col_max, w);
-    std::uint8_t* __restrict tmin = ws.tile_min + ty * tw;
-    std::uint8_t* __restrict tmax = ws.tile_max + ty * tw;
+    std::uint8_t* __restrict tmin = ws.tile_min + tile_row(ty);
+    std::uint8_t* __restrict tmax = ws.tile_max + tile_row(ty);
     int tx = 0;
     if (t == 4) {
       // Fixed trip count: GCC unrolls this and keeps it in registers.
       for (; tx < w / 4; ++tx) {
-        const std::uint8_t* a = col_min + 4 * tx;
-        const std::uint8_t* b = col_max + 4 * tx;
+        const std::uint8_t* a = col_min + std::ptrdiff_t{4} * tx;
+        const std::uint8_t* b = col_max + std::ptrdiff_t{4} * tx;
         tmin[tx] = std::min(std::min(a[0], a[1]), std::min(a[2], a[3]));
         tmax[tx] = std::max(std::max(b[0], b[1]), std::max(b[2], b[3]));
       }
@@ -102,8 +103,8 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
       tmin[tx] = mn;
       tmax[tx] = mx;
     }
-    std::uint8_t* smin = ws.scratch_min + ty * tw;
-    std::uint8_t* smax = ws.scratch_max + ty * tw;
+    std::uint8_t* smin = ws.scratch_min + tile_row(ty);
+    std::uint8_t* smax = ws.scratch_max + tile_row(ty);
     for (tx = 0; tx < tw; ++tx) {
       const int a = tx > 0 ? tx - 1 : 0, b = tx < tw - 1 ? tx + 1 : tw - 1;
       smin[tx] = std::min(std::min(tmin[a], tmin[tx]), tmin[b]);
@@ -116,13 +117,13 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   const int min_contrast = params.min_contrast;
   const int stride = w + 2;
   auto band_binarize = [&](int ty) {
-    const std::uint8_t* r0 = ws.scratch_min + (ty > 0 ? ty - 1 : 0) * tw;
-    const std::uint8_t* r1 = ws.scratch_min + ty * tw;
-    const std::uint8_t* r2 = ws.scratch_min + (ty < th - 1 ? ty + 1 : th - 1) * tw;
-    const std::uint8_t* q0 = ws.scratch_max + (ty > 0 ? ty - 1 : 0) * tw;
-    const std::uint8_t* q1 = ws.scratch_max + ty * tw;
-    const std::uint8_t* q2 = ws.scratch_max + (ty < th - 1 ? ty + 1 : th - 1) * tw;
-    std::uint8_t* thr = ws.tile_threshold + ty * tw;
+    const std::uint8_t* r0 = ws.scratch_min + tile_row(ty > 0 ? ty - 1 : 0);
+    const std::uint8_t* r1 = ws.scratch_min + tile_row(ty);
+    const std::uint8_t* r2 = ws.scratch_min + tile_row(ty < th - 1 ? ty + 1 : th - 1);
+    const std::uint8_t* q0 = ws.scratch_max + tile_row(ty > 0 ? ty - 1 : 0);
+    const std::uint8_t* q1 = ws.scratch_max + tile_row(ty);
+    const std::uint8_t* q2 = ws.scratch_max + tile_row(ty < th - 1 ? ty + 1 : th - 1);
+    std::uint8_t* thr = ws.tile_threshold + tile_row(ty);
     for (int tx = 0; tx < tw; ++tx) {
       const int mn = std::min(std::min(r0[tx], r1[tx]), r2[tx]);
       const int mx = std::max(std::max(q0[tx], q1[tx]), q2[tx]);
@@ -134,7 +135,7 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
       // One 4-byte store per tile: a memset call per 4-pixel tile cost more than the binarisation itself.
       for (; tx < w / 4; ++tx) {
         const std::uint32_t four = thr[tx] * 0x01010101u;
-        std::memcpy(ws.row_threshold + 4 * tx, &four, sizeof four);
+        std::memcpy(ws.row_threshold + std::ptrdiff_t{4} * tx, &four, sizeof four);
       }
     }
     for (; tx < tw; ++tx) {
