@@ -5,7 +5,8 @@
 //   render_bench <arkin|osmesa> [--frames N] [--scene seed_arm|seed_arm_overlays|ur5|dense|all]
 //
 // Prints one line per scene: backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms
-// allocations_per_frame. Wall time (steady_clock) and process CPU time (all threads, CLOCK_PROCESS_CPUTIME_ID:
+// allocations_per_frame, and for ours work_max_over_median (triangles drawn + pixels written: how much the
+// frames' work itself varies, whatever the timing). Wall time (steady_clock) and process CPU time (all threads, CLOCK_PROCESS_CPUTIME_ID:
 // robust to preemption on a shared machine, and it counts llvmpipe's worker threads too).
 // Ours: copy of the camera background into the frame + draw (+ overlays). OSMesa: glClear + draw + glFinish
 // (no read-back, which a real overlay would also need: this favours Mesa).
@@ -206,18 +207,19 @@ int run_arkin(std::vector<Scene>& scenes) {
   }
   ImageView<Rgb8> frame(pixels.data(), kWidth, kHeight);
   for (Scene& scene : scenes) {
-    std::vector<double> ms, cpu;
+    std::vector<double> ms, cpu, work;
     const int frames = static_cast<int>(scene.T_cam_body.size());
     std::uint64_t allocations = 0;
     for (int f = -30; f < frames; ++f) {
       const int k = std::max(f, 0);
       const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(k)];
       heap_guard::Scope guard;
+      RenderStats stats;
       const double c0 = cpu_ms();
       const auto t0 = std::chrono::steady_clock::now();
       std::memcpy(pixels.data(), background.data(), pixels.size() * sizeof(Rgb8));
       if (!target.begin_frame(kWidth, kHeight, camera.far_m).is_ok() ||
-          !draw_meshes(scene.meshes, poses, camera, DrawOptions{}, target, frame).is_ok()) {
+          !draw_meshes(scene.meshes, poses, camera, DrawOptions{}, target, frame, &stats).is_ok()) {
         std::fprintf(stderr, "draw failed\n");
         return 1;
       }
@@ -230,11 +232,14 @@ int run_arkin(std::vector<Scene>& scenes) {
         allocations += guard.allocations();
         ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         cpu.push_back(c1 - c0);
+        // The frame's work, independent of timing: triangles rasterized plus pixels written.
+        work.push_back(static_cast<double>(stats.triangles_drawn) + static_cast<double>(stats.pixels_written));
       }
     }
-    std::printf("arkin %s %zu %.3f %.3f %.3f %.3f %.2f\n", scene.name.c_str(), scene.meshes.triangles().size(),
+    std::printf("arkin %s %zu %.3f %.3f %.3f %.3f %.2f %.2f\n", scene.name.c_str(), scene.meshes.triangles().size(),
                 median(ms), *std::max_element(ms.begin(), ms.end()), median(cpu),
-                *std::max_element(cpu.begin(), cpu.end()), static_cast<double>(allocations) / frames);
+                *std::max_element(cpu.begin(), cpu.end()), static_cast<double>(allocations) / frames,
+                *std::max_element(work.begin(), work.end()) / median(work));
   }
   return 0;
 }

@@ -5,7 +5,7 @@ set -e
 build=${1:?build directory}
 frames=${2:-300}
 bench="$build/bench/render/render_bench"
-echo "backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms allocations_per_frame"
+echo "backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms allocations_per_frame [work_max_over_median: ours]"
 taskset -c 1 "$bench" arkin --frames "$frames" | sed 's/^/ours(1 thread) /'
 LP_NUM_THREADS=1 GALLIUM_DRIVER=llvmpipe taskset -c 1 "$bench" osmesa --frames "$frames" | sed 's/^/llvmpipe(LP_NUM_THREADS=1) /'
 GALLIUM_DRIVER=llvmpipe "$bench" osmesa --frames "$frames" | sed 's/^/llvmpipe(default threads) /'
