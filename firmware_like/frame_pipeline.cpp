@@ -125,6 +125,18 @@ std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model) {
   return ws;
 }
 
+render::DrawOptions ghost_draw_options(std::span<render::BodyStyle> styles, Rgb8 colour) noexcept {
+  for (render::BodyStyle& style : styles) {
+    style.override_color = true;
+    style.color = colour;
+    style.alpha = 0.35f;
+  }
+  render::DrawOptions ghost;
+  ghost.translucent = render::TranslucentOrder::kNearestFirst;
+  ghost.body_styles = styles;
+  return ghost;
+}
+
 const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input,
                                  ImageView<Rgb8> out, JointTargets& targets) noexcept {
   const std::int64_t frame_start = monotonic_ns();
@@ -253,15 +265,10 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
     if (apart > 0.01 && r.render_status) {
       for (std::size_t b = 0; b < bodies; ++b) {
         ws.T_cam_body[b] = r.T_cam_base * kinematics::body_pose(robot, ws.kin_target, static_cast<int>(b));
-        ws.body_styles[b].override_color = true;
-        ws.body_styles[b].color =
-            r.ik_ran && r.ik.status == kinematics::IkStatus::kOutOfReach ? Rgb8{255, 150, 40} : Rgb8{90, 230, 120};
-        ws.body_styles[b].alpha = 0.35f;
       }
-      render::DrawOptions ghost;
-      // One pass instead of a depth pre-pass and a blend: the links are convex and do not interpenetrate.
-      ghost.translucent = render::TranslucentOrder::kNearestFirst;
-      ghost.body_styles = std::span<const render::BodyStyle>(ws.body_styles.data(), bodies);
+      const render::DrawOptions ghost = ghost_draw_options(
+          std::span<render::BodyStyle>(ws.body_styles.data(), bodies),
+          r.ik_ran && r.ik.status == kinematics::IkStatus::kOutOfReach ? Rgb8{255, 150, 40} : Rgb8{90, 230, 120});
       r.render_status = render::draw_meshes(*model.meshes, std::span<const Pose3>(ws.T_cam_body.data(), bodies),
                                             model.render_camera, ghost, *ws.raster, out);
     }

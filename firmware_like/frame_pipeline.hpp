@@ -15,6 +15,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "base/latency_histogram.hpp"
@@ -158,6 +159,11 @@ struct FrameInput {
   std::uint64_t sequence = 0;
   const CanSnapshot* can = nullptr;  // the bus as last seen; null when CAN is off
 };
+
+// The translucent ghost of the target pose as the loop draws it: sets every entry of `styles` (one per body)
+// to `colour` at the ghost's opacity and returns the draw options that use them (one pass, nearest first: the
+// links are convex and do not interpenetrate, so no depth pre-pass is needed).
+render::DrawOptions ghost_draw_options(std::span<render::BodyStyle> styles, Rgb8 colour) noexcept;
 
 // One frame: writes the picture into `out` (same size as the input) and the joint targets to send into
 // `targets`. Returns the report (also in ws.report).

@@ -8,6 +8,7 @@
 
 #include "base/camera.hpp"
 #include "base/image_view.hpp"
+#include "firmware_like/frame_pipeline.hpp"
 #include "firmware_like/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/ik_closed_form.hpp"
@@ -324,10 +325,10 @@ void run_render(StageFixtures& f, const RenderView& v) {
     f.render_status = render::draw_meshes(f.meshes, v.T_cam_body, f.render_camera, render::DrawOptions{}, target, frame,
                                           &f.render_stats);
   }
-  if (f.render_status && !v.T_cam_ghost_body.empty()) {  // as frame_pipeline.cpp draws it
-    render::DrawOptions ghost;
-    ghost.alpha = 0.35f;
-    ghost.translucent = render::TranslucentOrder::kNearestFirst;
+  if (f.render_status && !v.T_cam_ghost_body.empty()) {
+    std::array<render::BodyStyle, limits::kMaxBodies> styles;
+    const render::DrawOptions ghost = loop::ghost_draw_options(
+        std::span<render::BodyStyle>(styles.data(), v.T_cam_ghost_body.size()), Rgb8{90, 230, 120});
     f.render_status =
         render::draw_meshes(f.meshes, v.T_cam_ghost_body, f.render_camera, ghost, target, frame, &f.ghost_stats);
   }
