@@ -390,7 +390,6 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
   ScreenVertex* screen = target.vertices();
   const Eigen::Vector3f light = options.light.towards_light_cam;
   std::array<MeshPlan, limits::kMaxMeshes> plans;  // entries [0, meshes) set below
-  bool any_translucent = false;
 
   // Stage 1: per mesh, reject or transform, light and project its vertices.
   for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
@@ -409,23 +408,20 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
       return {StatusCode::kInvalidArgument, "render: non-finite body pose"};
     }
     std::uint32_t all = ~0u;
+    float corner_z_sum = 0.0f;  // the box centre's depth is the mean of its corners'
     for (int corner = 0; corner < 8; ++corner) {
       const Eigen::Vector3f p(corner & 1 ? mesh.bounds_max[0] : mesh.bounds_min[0],
                               corner & 2 ? mesh.bounds_max[1] : mesh.bounds_min[1],
                               corner & 4 ? mesh.bounds_max[2] : mesh.bounds_min[2]);
       const Eigen::Vector3f q = R * p + t;
       all &= outcode(camera, q.x(), q.y(), q.z());
+      corner_z_sum += q.z();
     }
     if (all != 0) {
       ++st.meshes_rejected;
       continue;
     }
-    const Eigen::Vector3f centre =
-        R * (0.5f * (Eigen::Vector3f(mesh.bounds_min[0], mesh.bounds_min[1], mesh.bounds_min[2]) +
-                     Eigen::Vector3f(mesh.bounds_max[0], mesh.bounds_max[1], mesh.bounds_max[2]))) +
-        t;
-    plans[m] = {true, opacity < 0.998f, opacity, centre.z()};
-    any_translucent = any_translucent || plans[m].translucent;
+    plans[m] = {true, opacity < 0.998f, opacity, corner_z_sum / 8.0f};
     const bool two_sided = !mesh.solid;
     for (std::uint32_t i = mesh.first_vertex; i < mesh.first_vertex + mesh.vertex_count; ++i) {
       const MeshVertex& mv = mesh_vertices[i];
@@ -474,7 +470,7 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
               [&](std::uint16_t a, std::uint16_t b) { return plans[a].depth < plans[b].depth; });
   }
   for (int pass = 0; pass < 3; ++pass) {
-    if (pass > 0 && !any_translucent) {
+    if (pass > 0 && translucent_count == 0) {
       break;
     }
     if (pass == 1 && !prepass) {
