@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <optional>
 
 namespace arkin::vision {
 namespace {
@@ -68,7 +69,8 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   const int tw = (w + t - 1) / t, th = (h + t - 1) / t;
   const bool smooth = params.smooth_before_threshold;
   auto tile_row = [tw](int ty) { return static_cast<std::ptrdiff_t>(ty) * tw; };  // first tile of band ty
-  RowSmoother smoother(frame, ws.smooth_rows);
+  std::optional<RowSmoother> smoother;  // only when smoothing: it reads the first row at construction
+  if (smooth) smoother.emplace(frame, ws.smooth_rows);
   auto smoothed_row = [&](int y) { return ws.smoothed + static_cast<std::ptrdiff_t>((y / t) % 2 * t + y % t) * w; };
   auto source_row = [&](int y) -> const std::uint8_t* { return smooth ? smoothed_row(y) : frame.row(y); };
 
@@ -156,7 +158,7 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   for (int ty = 0; ty < th; ++ty) {
     if (smooth) {
       const int y0 = ty * t, y1 = std::min(h, y0 + t);
-      for (int y = y0; y < y1; ++y) smoother.next_row(y, smoothed_row(y));
+      for (int y = y0; y < y1; ++y) smoother->next_row(y, smoothed_row(y));
     }
     band_extremes(ty);
     if (ty > 0) band_binarize(ty - 1);
