@@ -2,12 +2,12 @@
 arkin_module(vision
   SOURCES families.cpp code_tables_generated.cpp synthetic.cpp
           threshold.cpp segmentation.cpp quads.cpp refine.cpp decode.cpp detect.cpp pose_ippe.cpp calibration_file.cpp
-          point_pose_refine.cpp board_pose.cpp board_file.cpp
+          point_pose_refine.cpp board_pose.cpp board_file.cpp pattern.cpp pattern_file.cpp
   DEPS arkin::base arkin::config)
 # The per-pixel stages are written to auto-vectorise; -O3 lets GCC do it in optimised builds.
 # (Per-frame files only: GCC 12's -O3 raises false -Wrestrict errors in std::string code of the start-up loader.)
 set_source_files_properties(synthetic.cpp threshold.cpp segmentation.cpp quads.cpp refine.cpp decode.cpp detect.cpp
-                            PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")
+                            pattern.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")
 
 # Host-only: the generator of code_tables_generated.cpp (libapriltag + OpenCV aruco are its inputs).
 if(ARKIN_WITH_OPENCV)

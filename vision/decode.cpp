@@ -6,6 +6,7 @@
 
 #include "vision/homography.hpp"
 #include "vision/image_sampling.hpp"
+#include "vision/pattern.hpp"
 
 namespace arkin::vision {
 namespace {
@@ -24,6 +25,41 @@ inline int popcount64(std::uint64_t v) noexcept {
   v += v >> 16;
   v += v >> 32;
   return static_cast<int>(v & 0x7F);
+}
+
+// The inner half of a pattern marker as kPatternSide^2 grey samples (2 x 2 per sample once a sample spans 2 px
+// or more, against noise and aliasing), matched against the family's patterns.
+bool decode_pattern(const Detector& detector, ImageView<const Gray8> frame, const SquareHomography& H, double side_px,
+                    DecodeResult* result) noexcept {
+  constexpr int kSide = limits::kPatternSide;
+  const double step = 0.5 / kSide;  // the inner half, [0.25, 0.75] of the black square, in kSide samples
+  const bool four = side_px * step >= 2.0;
+  float samples[kPatternSamples];
+  for (int r = 0; r < kSide; ++r) {
+    for (int c = 0; c < kSide; ++c) {
+      const double u = 0.25 + (c + 0.5) * step, v = 0.25 + (r + 0.5) * step;
+      float value;
+      if (four) {
+        const double o = 0.25 * step;
+        const Eigen::Vector2d p1 = H.map(u - o, v - o), p2 = H.map(u + o, v - o);
+        const Eigen::Vector2d p3 = H.map(u + o, v + o), p4 = H.map(u - o, v + o);
+        value = 0.25f * (sample_bilinear(frame, p1.x(), p1.y()) + sample_bilinear(frame, p2.x(), p2.y()) +
+                         sample_bilinear(frame, p3.x(), p3.y()) + sample_bilinear(frame, p4.x(), p4.y()));
+      } else {
+        const Eigen::Vector2d p = H.map(u, v);
+        value = sample_bilinear(frame, p.x(), p.y());
+      }
+      samples[r * kSide + c] = value;
+    }
+  }
+  const PatternMatch match = match_pattern(*detector.family->patterns, samples);
+  if (match.id < 0 || match.confidence < detector.params.min_pattern_confidence) return false;
+  result->id = match.id;
+  result->hamming = 0;
+  result->rotation = match.rotation;
+  result->confidence = match.confidence;
+  result->decision_margin = match.margin;
+  return true;
 }
 
 }  // namespace
@@ -85,7 +121,7 @@ bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const Q
     return value;
   };
 
-  float border[4 * 9], quiet[4 * 10], payload[8 * 8];
+  float border[4 * 9], quiet[4 * 10];
   int nb = 0, nq = 0;
   for (int i = 0; i < cells; ++i) {
     // Border ring (r or c in {0, cells-1}), clockwise; quiet ring (r or c in {-1, cells}).
@@ -104,8 +140,21 @@ bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const Q
       quiet[nq++] = cell_value(i, cells);
     }
   }
+  float border_sorted[4 * 9], quiet_sorted[4 * 10];
+  std::copy(border, border + nb, border_sorted);
+  std::copy(quiet, quiet + nq, quiet_sorted);
+  const float black = median(border_sorted, nb), white = median(quiet_sorted, nq);
+  const float contrast = white - black;
+  if (contrast < static_cast<float>(detector.params.min_decode_contrast)) return false;
+  const float threshold = 0.5f * (black + white);
+  int border_errors = 0;
+  for (int i = 0; i < nb; ++i) border_errors += border[i] > threshold ? 1 : 0;
+  if (border_errors > static_cast<int>(detector.params.max_border_error_fraction * nb)) return false;
+  result->contrast = contrast;
+  if (family.patterns != nullptr) return decode_pattern(detector, frame, H, quad.side_px, result);
+
   // Payload cells and their ring of neighbours, for the sharpening below.
-  float grid[8][8];
+  float grid[8][8], payload[8 * 8];
   for (int r = 0; r < cells; ++r) {
     for (int c = 0; c < cells; ++c) {
       const bool edge = r == 0 || c == 0 || r == cells - 1 || c == cells - 1;
@@ -122,17 +171,6 @@ bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const Q
           k > 0.0f ? v + k * (4.0f * v - grid[r][c + 1] - grid[r + 2][c + 1] - grid[r + 1][c] - grid[r + 1][c + 2]) : v;
     }
   }
-  float border_sorted[4 * 9], quiet_sorted[4 * 10];
-  std::copy(border, border + nb, border_sorted);
-  std::copy(quiet, quiet + nq, quiet_sorted);
-  const float black = median(border_sorted, nb), white = median(quiet_sorted, nq);
-  const float contrast = white - black;
-  if (contrast < static_cast<float>(detector.params.min_decode_contrast)) return false;
-  const float threshold = 0.5f * (black + white);
-  int border_errors = 0;
-  for (int i = 0; i < nb; ++i) border_errors += border[i] > threshold ? 1 : 0;
-  if (border_errors > static_cast<int>(detector.params.max_border_error_fraction * nb)) return false;
-
   std::uint64_t bits = 0;
   double margin = 0.0;
   for (int i = 0; i < n * n; ++i) {
@@ -144,8 +182,8 @@ bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const Q
   result->id = id;
   result->hamming = distance;
   result->rotation = rotation;
-  result->contrast = contrast;
   result->decision_margin = margin / (n * n) / contrast;
+  result->confidence = 1.0 - static_cast<double>(distance) / (n * n);
   return true;
 }
 

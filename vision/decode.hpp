@@ -2,7 +2,8 @@
 // through the quad's homography, takes black and white levels from the border ring and the quiet-zone ring
 // (medians), checks the border reads black, thresholds the payload at the mid-level, and matches the bits against
 // every code at 4 rotations by popcount (the nearest code within detector.correction_bits wins; a tie between
-// two different ids is rejected).
+// two different ids is rejected). Pattern markers (pattern.hpp) pass the same border and quiet-zone checks, then
+// their inner half is sampled and matched by correlation.
 #pragma once
 
 #include "vision/detector.hpp"
@@ -13,8 +14,9 @@ struct DecodeResult {
   int id = -1;
   int hamming = 0;
   int rotation = 0;              // quarter turns clockwise of the upright marker in the image
-  double decision_margin = 0.0;  // mean |cell - threshold| / contrast
+  double decision_margin = 0.0;  // codes: mean |cell - threshold| / contrast; patterns: PatternMatch::margin
   double contrast = 0.0;
+  double confidence = 0.0;  // codes: 1 - hamming / bits; patterns: the correlation
 };
 
 // False when the quad is not a marker of the family (contrast, border or distance check failed).

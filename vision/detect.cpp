@@ -12,11 +12,15 @@
 namespace arkin::vision {
 
 Status make_detector(const MarkerFamily& family, const DetectorParams& params, Detector* out) noexcept {
-  if (family.bits_per_side < 3 || family.bits_per_side > 6 || family.codes == nullptr) {
-    return {StatusCode::kInvalidArgument, "make_detector: family must have 3..6 bits per side"};
+  const bool patterns = family.patterns != nullptr;
+  if (patterns ? family.bits_per_side != 2
+               : (family.bits_per_side < 3 || family.bits_per_side > 6 || family.codes == nullptr)) {
+    return {StatusCode::kInvalidArgument, "make_detector: family must have 3..6 bits per side (patterns: 2)"};
   }
-  if (family.code_count <= 0 || static_cast<std::size_t>(family.code_count) > limits::kMaxFamilyCodes) {
-    return {StatusCode::kInvalidArgument, "make_detector: family code count outside 1..kMaxFamilyCodes"};
+  if (family.code_count <= 0 ||
+      static_cast<std::size_t>(family.code_count) > (patterns ? limits::kMaxPatterns : limits::kMaxFamilyCodes)) {
+    return {StatusCode::kInvalidArgument,
+            "make_detector: family code count outside 1..kMaxFamilyCodes (patterns: 1..kMaxPatterns)"};
   }
   if (params.tile_size_px < limits::kMinTileSize || params.tile_size_px > limits::kMaxTileSize) {
     return {StatusCode::kInvalidArgument, "make_detector: params.tile_size_px must be 4..32"};
@@ -33,17 +37,18 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
   if (params.border_margin_px < 0 || params.max_aspect < 1.0 || params.max_correction_bits < 0 ||
       params.min_decode_contrast < 1 || params.max_border_error_fraction < 0.0 ||
       params.max_border_error_fraction > 0.5 || params.max_contour_points_per_frame < 0 ||
-      params.decode_sharpening < 0.0 || params.decode_sharpening > 2.0) {
+      params.decode_sharpening < 0.0 || params.decode_sharpening > 2.0 ||
+      !(params.min_pattern_confidence >= 0.0 && params.min_pattern_confidence <= 1.0)) {
     return {StatusCode::kInvalidArgument,
             "make_detector: border_margin_px >= 0, max_aspect >= 1, max_correction_bits >= 0, "
             "min_decode_contrast >= 1, max_border_error_fraction in [0, 0.5], max_contour_points_per_frame >= 0, "
-            "decode_sharpening in [0, 2]"};
+            "decode_sharpening in [0, 2], min_pattern_confidence in [0, 1]"};
   }
   out->family = &family;
   out->params = params;
   out->correction_bits = std::min(params.max_correction_bits, family.guaranteed_correction());
   out->rotated_codes.fill(0);
-  for (int id = 0; id < family.code_count; ++id) {
+  for (int id = 0; !patterns && id < family.code_count; ++id) {
     std::uint64_t code = family.codes[id];
     for (int k = 0; k < 4; ++k) {
       out->rotated_codes[static_cast<std::size_t>(4 * id + k)] = code;
@@ -103,6 +108,7 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
     detection.hamming = decoded.hamming;
     detection.decision_margin = decoded.decision_margin;
     detection.contrast = decoded.contrast;
+    detection.confidence = decoded.confidence;
     for (int j = 0; j < 4; ++j) detection.corners[j] = quad.corners[(j + decoded.rotation) & 3];
     // The same marker found twice (e.g. through a dark payload blob): keep the better read.
     const Eigen::Vector2d centre =
@@ -112,7 +118,10 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
       const Eigen::Vector2d oc = 0.25 * (other.corners[0] + other.corners[1] + other.corners[2] + other.corners[3]);
       if ((oc - centre).norm() < 0.5 * quad.side_px) {
         duplicate = true;
-        if (detection.hamming < other.hamming) other = detection;
+        if (detection.hamming < other.hamming ||
+            (detection.hamming == other.hamming && detection.confidence > other.confidence)) {
+          other = detection;
+        }
         break;
       }
     }

@@ -1,4 +1,5 @@
-// Square fiducial marker detector (AprilTag / ArUco families) with static memory and a bounded worst case.
+// Square fiducial marker detector (AprilTag / ArUco families, ARToolKit-style pattern markers) with static memory
+// and a bounded worst case.
 //
 // Pipeline, one file per stage:
 //   threshold.cpp     tiled min/max adaptive threshold -> binary "dark" mask (integer arithmetic)
@@ -6,6 +7,7 @@
 //   quads.cpp         outer-contour trace of each candidate component -> quad fit, convexity / shape filters
 //   refine.cpp        sub-pixel edge points across each side (mid-level crossing) -> line fits -> corners
 //   decode.cpp        homography, cell sampling, border check, Hamming-distance decode against the family
+//                     (pattern markers: correlation of the inner half with the patterns, pattern.hpp)
 //   detect.cpp        drives the stages, caps, work counters, de-duplication
 //
 // Model / workspace split: `Detector` (family + parameters + rotated code table) is built once at start-up;
@@ -44,6 +46,7 @@ struct DetectorParams {
   double decode_sharpening = 0.25;          // Laplacian share added to each payload cell before thresholding (0 = off)
   int min_decode_contrast = 8;              // grey levels between the border (black) and quiet zone (white) samples
   double max_border_error_fraction = 0.25;  // black-border cells allowed to read white
+  double min_pattern_confidence = 0.6;      // pattern markers: least correlation with a pattern view, 0..1
   // Bounded work: traced contour points per frame (0 = 4 x frame pixels). Exhausting it returns kCapacityExceeded.
   std::int64_t max_contour_points_per_frame = 0;
   bool refine_corners = true;  // sub-pixel edge refinement (off: corners from the traced contour)
@@ -58,7 +61,8 @@ struct Detector {
   std::array<std::uint64_t, 4 * limits::kMaxFamilyCodes> rotated_codes{};
 };
 
-// Checks the parameters (clear message naming the field) and precomputes the rotated codes.
+// Checks the parameters (clear message naming the field) and precomputes the rotated codes. A pattern family
+// (PatternSet::family) is referenced, not copied: its set must outlive the detector.
 Status make_detector(const MarkerFamily& family, const DetectorParams& params, Detector* out) noexcept;
 
 // Per-frame work, for the documented bound (see work_bound()).
@@ -79,8 +83,10 @@ struct Detection {
   int id = -1;
   int hamming = 0;                           // bit errors corrected
   std::array<Eigen::Vector2d, 4> corners{};  // TL, TR, BR, BL, pixels
-  double decision_margin = 0.0;              // mean |cell - threshold| / (white - black), 0..0.5
+  double decision_margin = 0.0;              // codes: mean |cell - threshold| / (white - black), 0..0.5;
+                                             // patterns: confidence over the next best pattern
   double contrast = 0.0;                     // white - black, grey levels
+  double confidence = 0.0;                   // codes: 1 - hamming / bits; patterns: correlation with the pattern
 };
 
 struct Detections {

@@ -1,4 +1,5 @@
-// Marker families (AprilTag and ArUco code tables) as data.
+// Marker families (AprilTag and ArUco code tables) as data, and the family of ARToolKit-style pattern markers
+// (pattern.hpp), which has pictures instead of codes.
 //
 // A code is the family's n x n payload grid (the cells inside the one-cell black border), stored row-major from
 // the top-left cell of the upright marker: cell (row, col) is bit (n*n - 1 - (row*n + col)) of a uint64, 1 = white.
@@ -11,12 +12,16 @@
 
 namespace arkin::vision {
 
+class PatternSet;
+
 struct MarkerFamily {
-  const char* name;   // "tag36h11", "tag25h9", "aruco_4x4_50", "aruco_5x5_100", "aruco_6x6_250"
+  const char* name;   // "tag36h11", "tag25h9", "aruco_4x4_50", "aruco_5x5_100", "aruco_6x6_250", "patt"
   int bits_per_side;  // n: payload cells per side; the printed marker is n + 2 cells with the black border
   int min_distance;   // minimum Hamming distance over all pairs of codes and all 4 rotations
   int code_count;     // ids are 0 .. code_count - 1
   const std::uint64_t* codes;
+  // Pattern markers: the pictures (codes == nullptr, bits_per_side == 2: the picture fills the inner 2 x 2 cells).
+  const PatternSet* patterns = nullptr;
 
   // Bit errors that are always corrected unambiguously: floor((min_distance - 1) / 2).
   [[nodiscard]] constexpr int guaranteed_correction() const noexcept { return (min_distance - 1) / 2; }
@@ -27,6 +32,11 @@ struct MarkerFamily {
     const int nn = bits_per_side * bits_per_side;
     return ((codes[id] >> (nn - 1 - (row * bits_per_side + col))) & 1U) != 0U;
   }
+  // The printed black square as a grid of print_squares() x print_squares() grey squares: the cells of a coded
+  // marker, or for pattern markers squares of one pattern sample (the border is 8 of them wide).
+  [[nodiscard]] int print_squares() const noexcept;
+  // Grey 0..255 of print square (row, col) of marker `id`, both in [0, print_squares()).
+  [[nodiscard]] int printed_grey(int id, int row, int col) const noexcept;
 };
 
 // All generated families (defined in code_tables_generated.cpp).

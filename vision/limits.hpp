@@ -26,6 +26,10 @@ inline constexpr std::size_t kMaxTiles = std::size_t{(kMaxFrameWidth + kMinTileS
 inline constexpr std::size_t kMaxContourPoints = 8192;
 // Codes per family times 4 rotations (tag36h11 has the most: 587).
 inline constexpr std::size_t kMaxFamilyCodes = 1024;
+// ARToolKit-style pattern markers (pattern.hpp): patterns one family holds, and the side of the grid of grey
+// samples each is matched at (ARToolKit's default resolution; finer .patt files are averaged down to it).
+inline constexpr int kMaxPatterns = 16;
+inline constexpr int kPatternSide = 16;
 // Smallest frame the detector accepts (pixels per side).
 inline constexpr int kMinFrameSide = 16;
 // Markers one synthetic scene can hold.

@@ -180,10 +180,11 @@ void draw_clutter(ImageView<Gray8> frame, int count, Rng& rng) noexcept {
 struct MarkerRaster {
   Eigen::Matrix3d plane_from_normalized;  // homogeneous normalized image point -> (X, Y, 1) on the marker plane
   double side_m = 0.0;
-  int cells = 0;  // black square cells per side (n + 2)
+  int cells = 0;    // black square cells per side (n + 2)
+  int squares = 1;  // print squares per cell (MarkerFamily::print_squares / cells): 1, or 8 for pattern markers
   int id = 0;
   std::uint64_t flipped = 0;
-  double supersample_margin = 0.0;  // in cells: closer than this to a cell edge -> 4x4 samples
+  double supersample_margin = 0.0;  // in print squares: closer than this to a square's edge -> 4x4 samples
 };
 
 // Grey level of the printed marker at marker-plane cell coordinates (cu right, cv down from the black square's
@@ -194,6 +195,11 @@ int marker_ink(const MarkerFamily& family, const MarkerRaster& m, double cu, dou
   if (c < -1 || r < -1 || c > n || r > n) return -1;
   if (c == -1 || r == -1 || c == n || r == n) return kInkWhite;
   if (c == 0 || r == 0 || c == n - 1 || r == n - 1) return kInkBlack;
+  if (family.patterns != nullptr) {
+    const int grey = family.printed_grey(m.id, static_cast<int>(std::floor(cv * m.squares)),
+                                         static_cast<int>(std::floor(cu * m.squares)));
+    return kInkBlack + (grey * (kInkWhite - kInkBlack) + 127) / 255;
+  }
   const int nb = family.bits_per_side;
   const bool flip = ((m.flipped >> (nb * nb - 1 - ((r - 1) * nb + (c - 1)))) & 1U) != 0U;
   return family.white_cell(m.id, r - 1, c - 1) != flip ? kInkWhite : kInkBlack;
@@ -220,6 +226,7 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
   MarkerRaster m;
   m.side_m = marker.side_m;
   m.cells = family.cells_per_side();
+  m.squares = family.print_squares() / m.cells;
   m.id = marker.id;
   m.flipped = marker.flipped_bits;
   Eigen::Matrix3d H;
@@ -270,7 +277,7 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
     cells_per_px =
         std::max(cells_per_px, std::abs(u1 - u0) + std::abs(u2 - u0) + std::abs(v1 - v0) + std::abs(v2 - v0));
   }
-  m.supersample_margin = 0.75 * cells_per_px + 1e-6;
+  m.supersample_margin = 0.75 * cells_per_px * m.squares + 1e-6;
 
   // Pixel -> homogeneous cell coordinates in one matrix when there is no distortion (stepped along each row).
   const double cell = m.side_m / m.cells;
@@ -296,7 +303,8 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
       if (cu < -1.0 - margin || cv < -1.0 - margin || cu > m.cells + 1.0 + margin || cv > m.cells + 1.0 + margin) {
         continue;
       }
-      const double du = cu - std::floor(cu), dv = cv - std::floor(cv);
+      const double fu = cu * m.squares, fv = cv * m.squares;
+      const double du = fu - std::floor(fu), dv = fv - std::floor(fv);
       const double edge = std::min(std::min(du, 1.0 - du), std::min(dv, 1.0 - dv));
       const int background = frame.at(x, y);
       if (edge > margin) {

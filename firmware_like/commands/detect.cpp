@@ -1,7 +1,9 @@
 // `arkin detect --family F [--calib cam.yaml --marker-size M] [--json] IMAGE...`: markers in image files.
+// F is a coded family (tag36h11, ...) or ARToolKit pattern files: patt:a.patt,b.patt (ids in that order).
 // One line per image; with --json this schema:
 //   {"image":..., "width":..., "height":..., "ms":..., "markers":[{"id":..., "family":..., "hamming":...,
 //    "corners":[[x,y],...x4], "pose":{"t":[x,y,z], "q":[w,x,y,z], "reproj_err_px":..., "ambiguity":...}}]}
+// Pattern markers add "pattern" (the file's name) and "confidence" (correlation 0..1) after "hamming".
 // Corners: pixel centres at integer coordinates, TL, TR, BR, BL of the marker. "pose" only with --calib and
 // --marker-size (metres, the black square's side); t in metres, q = T_cam_marker's rotation.
 // "ms" is detection + pose time for that image. Images are read with OpenCV (host edge), converted to grey.
@@ -16,6 +18,7 @@
 #include "firmware_like/command_registry.hpp"
 #include "vision/calibration_file.hpp"
 #include "vision/detector.hpp"
+#include "vision/pattern_file.hpp"
 #include "vision/pose_ippe.hpp"
 
 namespace arkin_detect_command {  // named: `arkin` is a unity build (CMakeLists.txt)
@@ -26,6 +29,7 @@ struct Options {
   double marker_size_m = 0.0;
   bool json = false;
   int max_correction_bits = 2;
+  double min_pattern_confidence = arkin::vision::DetectorParams{}.min_pattern_confidence;
   std::vector<std::string> images;
 };
 
@@ -47,13 +51,11 @@ std::string json_escape(const std::string& s) {
 }
 
 int run(const Options& o) {
-  const arkin::vision::MarkerFamily* family = arkin::vision::find_family(o.family);
+  auto patterns = std::make_unique<arkin::vision::PatternSet>();
+  std::string error;
+  const arkin::vision::MarkerFamily* family = arkin::vision::resolve_family_spec(o.family, patterns.get(), &error);
   if (family == nullptr) {
-    std::fprintf(stderr, "arkin detect: unknown family '%s' (known:", o.family.c_str());
-    for (int i = 0; i < arkin::vision::kGeneratedFamilyCount; ++i) {
-      std::fprintf(stderr, " %s", arkin::vision::kGeneratedFamilies[i].name);
-    }
-    std::fprintf(stderr, ")\n");
+    std::fprintf(stderr, "arkin detect: %s\n", error.c_str());
     return 2;
   }
   const bool with_pose = !o.calib.empty();
@@ -72,6 +74,7 @@ int run(const Options& o) {
   }
   arkin::vision::DetectorParams params;
   params.max_correction_bits = o.max_correction_bits;
+  params.min_pattern_confidence = o.min_pattern_confidence;
   auto detector = std::make_unique<arkin::vision::Detector>();
   if (const arkin::Status s = arkin::vision::make_detector(*family, params, detector.get()); !s.is_ok()) {
     std::fprintf(stderr, "arkin detect: %s\n", s.message());
@@ -129,8 +132,14 @@ int run(const Options& o) {
     }
     for (std::size_t i = 0; i < d.markers.size(); ++i) {
       const arkin::vision::Detection& m = d.markers[i];
+      const bool pattern = family->patterns != nullptr;
       if (!o.json) {
-        std::printf("  id %d (%s, %d bit(s) corrected) corners", m.id, family->name, m.hamming);
+        if (pattern) {
+          std::printf("  id %d (pattern %s, confidence %.3f) corners", m.id, family->patterns->name(m.id),
+                      m.confidence);
+        } else {
+          std::printf("  id %d (%s, %d bit(s) corrected) corners", m.id, family->name, m.hamming);
+        }
         for (const auto& c : m.corners) std::printf(" (%.2f, %.2f)", c.x(), c.y());
         if (with_pose && poses[i].ok) {
           const arkin::Pose3& p = poses[i].solutions.best();
@@ -140,8 +149,12 @@ int run(const Options& o) {
         std::printf("\n");
         continue;
       }
-      std::printf("%s{\"id\":%d,\"family\":\"%s\",\"hamming\":%d,\"corners\":[", i ? "," : "", m.id, family->name,
-                  m.hamming);
+      std::printf("%s{\"id\":%d,\"family\":\"%s\",\"hamming\":%d,", i ? "," : "", m.id, family->name, m.hamming);
+      if (pattern) {
+        std::printf("\"pattern\":\"%s\",\"confidence\":%.4f,", json_escape(family->patterns->name(m.id)).c_str(),
+                    m.confidence);
+      }
+      std::printf("\"corners\":[");
       for (int j = 0; j < 4; ++j) std::printf("%s[%.3f,%.3f]", j ? "," : "", m.corners[j].x(), m.corners[j].y());
       std::printf("]");
       if (with_pose && poses[i].ok) {
@@ -162,7 +175,11 @@ int run(const Options& o) {
 
 arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<Options>();
-  app.add_option("--family", o->family, "marker family: tag36h11, tag25h9, aruco_4x4_50, aruco_5x5_100, aruco_6x6_250")
+  app.add_option("--family", o->family,
+                 "marker family: tag36h11, tag25h9, aruco_4x4_50, aruco_5x5_100, aruco_6x6_250, or pattern files "
+                 "patt:a.patt[,b.patt...]")
+      ->capture_default_str();
+  app.add_option("--min-confidence", o->min_pattern_confidence, "pattern markers: least correlation accepted, 0..1")
       ->capture_default_str();
   app.add_option("--calib", o->calib, "camera calibration (OpenCV FileStorage or ROS camera_info YAML)");
   app.add_option("--marker-size", o->marker_size_m, "black square side in metres (with --calib)");

@@ -1,6 +1,7 @@
 // `arkin marker`: printable markers.
 //   arkin marker --family tag36h11 --id 3 --size-mm 50 --out m3.png          one marker with its quiet zone
 //   arkin marker --family tag36h11 --ids 0-11 --size-mm 50 --sheet sheet.svg  an A4 sheet (.svg or .png)
+//   arkin marker --family patt:a.patt,r.patt --id 1 --size-mm 80 --out r.png  ARToolKit pattern markers
 // --size-mm is the black square's side (what --marker-size / side_m means elsewhere). Every marker gets a
 // one-cell white quiet zone; sheets add the id under each marker and a 100 mm scale line to check the print.
 // PNGs are written at --dpi (default 300) through OpenCV imgcodecs (host edge).
@@ -26,6 +27,7 @@
 #include "vision/calibration_file.hpp"
 #include "vision/detector.hpp"
 #include "vision/families.hpp"
+#include "vision/pattern_file.hpp"
 
 namespace arkin_marker_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
@@ -42,26 +44,57 @@ struct Options {
   std::vector<std::string> images;
 };
 
-// Cell (r, c) of the (n+2) black square plus quiet zone, r, c in [-1, n+2): white?
-bool white_at(const arkin::vision::MarkerFamily& f, int id, int r, int c) {
-  const int cells = f.cells_per_side();
-  if (r < 0 || c < 0 || r >= cells || c >= cells) return true;
-  if (r == 0 || c == 0 || r == cells - 1 || c == cells - 1) return false;
-  return f.white_cell(id, r - 1, c - 1);
+// Print squares (MarkerFamily::print_squares) of the quiet zone: one cell wide.
+int quiet_squares(const arkin::vision::MarkerFamily& f) {
+  return f.print_squares() / f.cells_per_side();
+}
+
+// Grey of print square (r, c) of the black square, r, c in [-quiet, squares + quiet): the quiet zone is white.
+int grey_at(const arkin::vision::MarkerFamily& f, int id, int r, int c) {
+  const int squares = f.print_squares();
+  if (r < 0 || c < 0 || r >= squares || c >= squares) return 255;
+  return f.printed_grey(id, r, c);
 }
 
 // Draws marker `id` with its quiet zone into `img` at (x0, y0), `cell_px` per cell.
 void draw_marker(cv::Mat& img, const arkin::vision::MarkerFamily& f, int id, double x0, double y0, double cell_px) {
-  const int cells = f.cells_per_side();
-  for (int r = -1; r <= cells; ++r) {
-    for (int c = -1; c <= cells; ++c) {
-      const int ax = static_cast<int>(std::lround(x0 + (c + 1) * cell_px));
-      const int bx = static_cast<int>(std::lround(x0 + (c + 2) * cell_px));
-      const int ay = static_cast<int>(std::lround(y0 + (r + 1) * cell_px));
-      const int by = static_cast<int>(std::lround(y0 + (r + 2) * cell_px));
-      cv::rectangle(img, cv::Rect(ax, ay, bx - ax, by - ay), cv::Scalar(white_at(f, id, r, c) ? 255 : 0), cv::FILLED);
+  const int quiet = quiet_squares(f), squares = f.print_squares();
+  const double square_px = cell_px / quiet;
+  for (int r = -quiet; r < squares + quiet; ++r) {
+    for (int c = -quiet; c < squares + quiet; ++c) {
+      const int ax = static_cast<int>(std::lround(x0 + (c + quiet) * square_px));
+      const int bx = static_cast<int>(std::lround(x0 + (c + quiet + 1) * square_px));
+      const int ay = static_cast<int>(std::lround(y0 + (r + quiet) * square_px));
+      const int by = static_cast<int>(std::lround(y0 + (r + quiet + 1) * square_px));
+      cv::rectangle(img, cv::Rect(ax, ay, bx - ax, by - ay), cv::Scalar(grey_at(f, id, r, c)), cv::FILLED);
     }
   }
+}
+
+// The black square's non-white print squares as SVG rectangles, its top-left at (x0, y0), `side` wide.
+void svg_marker(std::ofstream& svg, const arkin::vision::MarkerFamily& f, int id, double x0, double y0, double side) {
+  const int squares = f.print_squares();
+  const double square = side / squares;
+  for (int r = 0; r < squares; ++r) {
+    for (int c = 0; c < squares; ++c) {
+      const int grey = grey_at(f, id, r, c);
+      if (grey == 255) continue;
+      svg << "<rect x=\"" << x0 + c * square << "\" y=\"" << y0 + r * square << "\" width=\"" << square
+          << "\" height=\"" << square << "\" fill=\"";
+      if (grey == 0) {
+        svg << "black";
+      } else {
+        svg << "rgb(" << grey << "," << grey << "," << grey << ")";
+      }
+      svg << "\" shape-rendering=\"crispEdges\"/>\n";
+    }
+  }
+}
+
+// "tag36h11 id 3", or the pattern's name for pattern markers.
+std::string marker_label(const arkin::vision::MarkerFamily& f, int id) {
+  if (f.patterns != nullptr) return std::string("pattern ") + f.patterns->name(id) + " (id " + std::to_string(id) + ")";
+  return std::string(f.name) + " id " + std::to_string(id);
 }
 
 bool parse_ids(const std::string& text, int count, std::vector<int>* out, std::string* error) {
@@ -101,16 +134,9 @@ int write_sheet_svg(const Options& o, const arkin::vision::MarkerFamily& f, cons
   for (int id : ids) {
     const double x0 = margin + (placed % per_row) * pitch_x, y0 = margin + (placed / per_row) * pitch_y;
     if (y0 + pitch_y > page_h - 30.0) break;  // one page: what does not fit is reported below
-    for (int r = 0; r < cells; ++r) {
-      for (int c = 0; c < cells; ++c) {
-        if (!white_at(f, id, r, c)) {
-          svg << "<rect x=\"" << x0 + (c + 1) * cell << "\" y=\"" << y0 + (r + 1) * cell << "\" width=\"" << cell
-              << "\" height=\"" << cell << "\" fill=\"black\" shape-rendering=\"crispEdges\"/>\n";
-        }
-      }
-    }
+    svg_marker(svg, f, id, x0 + cell, y0 + cell, o.size_mm);
     svg << "<text x=\"" << x0 + cell << "\" y=\"" << y0 + block + 5.0
-        << "\" font-family=\"sans-serif\" font-size=\"4\">" << f.name << " id " << id << " (" << o.size_mm
+        << "\" font-family=\"sans-serif\" font-size=\"4\">" << marker_label(f, id) << " (" << o.size_mm
         << " mm)</text>\n";
     ++placed;
   }
@@ -141,7 +167,7 @@ int write_sheet_png(const Options& o, const arkin::vision::MarkerFamily& f, cons
     const double x0 = margin + (placed % per_row) * pitch_x, y0 = margin + (placed / per_row) * pitch_y;
     if (y0 + pitch_y > 297.0 - 30.0) break;
     draw_marker(page, f, id, x0 * px_per_mm, y0 * px_per_mm, cell_mm * px_per_mm);
-    const std::string label = std::string(f.name) + " id " + std::to_string(id);
+    const std::string label = marker_label(f, id);
     cv::putText(
         page, label,
         cv::Point(static_cast<int>((x0 + cell_mm) * px_per_mm), static_cast<int>((y0 + block + 5.0) * px_per_mm)),
@@ -185,21 +211,13 @@ int write_board_svg(const Options& o, const arkin::vision::Board& board) {
   svg << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w
       << "mm\" height=\"" << h << "mm\" viewBox=\"0 0 " << w << " " << h << "\">\n<rect width=\"" << w << "\" height=\""
       << h << "\" fill=\"white\"/>\n";
-  const int cells = f.cells_per_side();
   for (const arkin::vision::BoardMarker& m : board.markers) {
-    const double side = m.side_m * 1000.0, cell = side / cells;
+    const double side = m.side_m * 1000.0;
     const double cx = margin + (m.T_board_marker.t.x() - x_min) * 1000.0;
     const double cy = margin + (y_max - m.T_board_marker.t.y()) * 1000.0;  // page y runs down
     const double angle_deg = -std::atan2(m.T_board_marker.R(1, 0), m.T_board_marker.R(0, 0)) * 180.0 / 3.14159265358979;
     svg << "<g transform=\"translate(" << cx << " " << cy << ") rotate(" << angle_deg << ")\">\n";
-    for (int r = 0; r < cells; ++r) {
-      for (int c = 0; c < cells; ++c) {
-        if (!white_at(f, m.id, r, c)) {
-          svg << "<rect x=\"" << c * cell - side / 2 << "\" y=\"" << r * cell - side / 2 << "\" width=\"" << cell
-              << "\" height=\"" << cell << "\" fill=\"black\" shape-rendering=\"crispEdges\"/>\n";
-        }
-      }
-    }
+    svg_marker(svg, f, m.id, -side / 2, -side / 2, side);
     svg << "</g>\n";
   }
   svg << "<text x=\"" << margin << "\" y=\"" << h - 4 << "\" font-family=\"sans-serif\" font-size=\"3\">" << f.name
@@ -281,9 +299,11 @@ int run_board(const Options& o) {
 
 int run(const Options& o) {
   if (!o.board.empty()) return run_board(o);
-  const arkin::vision::MarkerFamily* f = arkin::vision::find_family(o.family);
+  auto patterns = std::make_unique<arkin::vision::PatternSet>();
+  std::string error;
+  const arkin::vision::MarkerFamily* f = arkin::vision::resolve_family_spec(o.family, patterns.get(), &error);
   if (f == nullptr) {
-    std::fprintf(stderr, "arkin marker: unknown family '%s'\n", o.family.c_str());
+    std::fprintf(stderr, "arkin marker: %s\n", error.c_str());
     return 2;
   }
   if (!(o.size_mm > 0.0) || !(o.dpi >= 50.0 && o.dpi <= 2400.0)) {
@@ -292,8 +312,8 @@ int run(const Options& o) {
   }
   if (!o.sheet.empty()) {
     std::vector<int> ids;
-    std::string error;
-    if (!parse_ids(o.ids.empty() ? "0-11" : o.ids, f->code_count, &ids, &error)) {
+    const std::string default_ids = f->code_count >= 12 ? "0-11" : "0-" + std::to_string(f->code_count - 1);
+    if (!parse_ids(o.ids.empty() ? default_ids : o.ids, f->code_count, &ids, &error)) {
       std::fprintf(stderr, "arkin marker: %s\n", error.c_str());
       return 2;
     }
@@ -319,7 +339,8 @@ int run(const Options& o) {
 
 arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<Options>();
-  app.add_option("--family", o->family, "marker family")->capture_default_str();
+  app.add_option("--family", o->family, "marker family, or pattern files patt:a.patt[,b.patt...]")
+      ->capture_default_str();
   app.add_option("--id", o->id, "marker id (single marker)");
   app.add_option("--ids", o->ids, "ids for --sheet, e.g. 0-11,20");
   app.add_option("--size-mm", o->size_mm, "black square side, mm")->capture_default_str();

@@ -4,6 +4,7 @@ arkin_test(vision_detector_test SOURCES detector_test.cpp DEPS arkin::vision LAB
 arkin_test(vision_pose_test SOURCES pose_test.cpp DEPS arkin::vision LABELS core)
 arkin_test(vision_calibration_file_test SOURCES calibration_file_test.cpp DEPS arkin::vision LABELS core)
 arkin_test(vision_board_test SOURCES board_test.cpp DEPS arkin::vision LABELS core)
+arkin_test(vision_pattern_test SOURCES pattern_test.cpp DEPS arkin::vision LABELS core)
 
 # Host-only: regenerate the code tables from libapriltag / OpenCV and compare with the committed file.
 if(ARKIN_WITH_OPENCV AND TARGET generate_code_tables)
@@ -37,4 +38,28 @@ if(TARGET arkin)
   set_tests_properties(vision_cli_marker_sheet_svg PROPERTIES LABELS "unit;cli")
   add_test(NAME vision_cli_marker_sheet_png COMMAND arkin marker --family tag36h11 --ids 0-5 --size-mm 40 --dpi 100 --sheet ${out}/sheet.png)
   set_tests_properties(vision_cli_marker_sheet_png PROPERTIES LABELS "unit;cli")
+
+  # ARToolKit pattern markers: the shipped .patt files are what `arkin patt` makes of their pictures; a pattern
+  # marker written by `arkin marker` is found again with its pattern, orientation and confidence.
+  set(patterns ${PROJECT_SOURCE_DIR}/scenes/patterns)
+  foreach(p a r k)
+    add_test(NAME vision_cli_patt_from_picture_${p}
+             COMMAND sh -c "$<TARGET_FILE:arkin> patt --from ${patterns}/${p}.pgm --out ${out}/${p}.patt && cmp ${out}/${p}.patt ${patterns}/${p}.patt")
+    set_tests_properties(vision_cli_patt_from_picture_${p} PROPERTIES LABELS "unit;cli")
+  endforeach()
+  add_test(NAME vision_cli_patt_check COMMAND arkin patt ${patterns}/a.patt ${patterns}/r.patt ${patterns}/k.patt)
+  set_tests_properties(vision_cli_patt_check PROPERTIES LABELS "unit;cli"
+    PASS_REGULAR_EXPRESSION "id 1: r, orientation unique.*r ~ k: 0\\.[0-5]")
+  add_test(NAME vision_cli_patt_check_confusable COMMAND arkin patt ${patterns}/a.patt ${patterns}/a.patt)
+  set_tests_properties(vision_cli_patt_check_confusable PROPERTIES LABELS "unit;cli" WILL_FAIL TRUE)
+  set(patt_family patt:${patterns}/a.patt,${patterns}/r.patt,${patterns}/k.patt)
+  add_test(NAME vision_cli_marker_patt_png COMMAND arkin marker --family ${patt_family} --id 2 --size-mm 60 --dpi 150 --out ${out}/k.png)
+  set_tests_properties(vision_cli_marker_patt_png PROPERTIES LABELS "unit;cli" FIXTURES_SETUP vision_patt_png)
+  add_test(NAME vision_cli_detect_patt_json COMMAND arkin detect --family ${patt_family} --json ${out}/k.png)
+  set_tests_properties(vision_cli_detect_patt_json PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vision_patt_png
+    PASS_REGULAR_EXPRESSION "\"markers\":\\[\\{\"id\":2,\"family\":\"patt\",\"hamming\":0,\"pattern\":\"k\",\"confidence\":(1\\.0000|0\\.99[0-9]+),\"corners\":\\[\\[88\\.500,88\\.500\\],\\[442\\.500,88\\.500\\]")
+  add_test(NAME vision_cli_detect_patt_missing_file COMMAND arkin detect --family patt:${out}/no_such.patt ${out}/k.png)
+  set_tests_properties(vision_cli_detect_patt_missing_file PROPERTIES LABELS "unit;cli" WILL_FAIL TRUE)
+  add_test(NAME vision_cli_marker_patt_sheet_svg COMMAND arkin marker --family ${patt_family} --sheet ${out}/patterns.svg)
+  set_tests_properties(vision_cli_marker_patt_sheet_svg PROPERTIES LABELS "unit;cli")
 endif()
