@@ -65,12 +65,12 @@ void detect_and_pose(const PipelineModel& model, PipelineWorkspace& ws, const Fr
     for (const vision::Detection& detection : found.markers) {
       for (std::size_t m = 0; m < model.markers.size(); ++m) {
         const MarkerSpec& spec = model.markers[m];
-        if (spec.detector != static_cast<int>(d) || spec.id != detection.id) continue;
+        if (spec.detector != static_cast<int>(d) || spec.code != detection.id) continue;
         bool already = false;
         for (const auto& seen : ws.marker_poses) already = already || seen.first == static_cast<int>(m);
         vision::SquarePoseSolutions solutions;
         if (already || !vision::solve_square_pose(model.camera, detection.corners, spec.side_m, &solutions)) break;
-        const int key = static_cast<int>(d) * 4096 + spec.id;
+        const int key = static_cast<int>(d) * 4096 + spec.code;
         const Pose3& chosen = ws.pose_history.select(key, solutions);
         const Pose3 refined = vision::refine_square_pose(model.camera, detection.corners, spec.side_m, chosen);
         if (finite_pose(refined)) (void)ws.marker_poses.push_back({static_cast<int>(m), refined});

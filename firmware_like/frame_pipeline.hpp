@@ -44,7 +44,8 @@ const char* stage_name(Stage stage) noexcept;
 
 struct MarkerSpec {
   int detector = 0;  // index into PipelineModel::detectors
-  int id = 0;
+  int id = 0;        // the scene's marker id
+  int code = 0;      // what that detector reports for it: the code id, or the pattern's index in its set
   double side_m = 0.05;
   bool is_base = false;
   bool is_sensor = false;

@@ -177,11 +177,11 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     sc.camera = model.camera;
     sc.family = res.base_family;
     const MarkerSpec& base = model.markers[static_cast<std::size_t>(model.base_marker)];
-    sc.base_marker_id = base.id;
+    sc.base_marker_id = base.code;
     sc.base_marker_side_m = base.side_m;
     if (model.sensor_marker >= 0) {
       const MarkerSpec& sensor = model.markers[static_cast<std::size_t>(model.sensor_marker)];
-      sc.sensor_marker_id = sensor.id;
+      sc.sensor_marker_id = sensor.code;
       sc.sensor_marker_side_m = sensor.side_m;
     } else {
       sc.sensor_marker_id = -1;

@@ -12,6 +12,7 @@
 #include "kinematics/trajectory_csv.hpp"
 #include "vision/calibration_file.hpp"
 #include "vision/families.hpp"
+#include "vision/pattern_file.hpp"
 
 namespace arkin::loop {
 
@@ -92,10 +93,31 @@ SetupResult build_pipeline(const scene::Scene& scene) {
   }
   m.render_camera = *render_camera;
 
-  // Markers: one detector per family.
+  // Markers: one detector per family. Pattern markers share one: each adds its pattern_file to the scene's
+  // pattern set, and is known to the detector by its index there.
   const std::string* family_of_detector[kMaxDetectorFamilies] = {};
   for (const scene::Marker& marker : scene.markers) {
     const vision::MarkerFamily* family = vision::find_family(marker.family);
+    int code = marker.id;
+    if (marker.family == "pattern") {
+      if (!res->patterns) res->patterns = std::make_unique<vision::PatternSet>();
+      for (const scene::Marker& other : scene.markers) {
+        if (&other == &marker) break;
+        if (other.family == "pattern" && other.pattern_file == marker.pattern_file) {
+          result.error = where + "markers: id " + std::to_string(marker.id) + ": pattern_file " + marker.pattern_file +
+                         " is marker " + std::to_string(other.id) + "'s too; two markers need two patterns";
+          return result;
+        }
+      }
+      std::string error;
+      if (!vision::load_patt_file(marker.pattern_file, res->patterns.get(), &error)) {
+        result.error = where + "markers: id " + std::to_string(marker.id) + ": pattern_file ";
+        result.error += error;
+        return result;
+      }
+      family = &res->patterns->family();
+      code = res->patterns->count() - 1;
+    }
     if (family == nullptr) {
       result.error = where + "markers: family \"" + marker.family + "\" (id " + std::to_string(marker.id) +
                      ") is not supported by the detector";
@@ -126,6 +148,7 @@ SetupResult build_pipeline(const scene::Scene& scene) {
     MarkerSpec spec;
     spec.detector = detector;
     spec.id = marker.id;
+    spec.code = code;
     spec.side_m = marker.size_m;
     spec.is_base = marker.role == scene::MarkerRole::kBase;
     spec.is_sensor = marker.role == scene::MarkerRole::kSensor;

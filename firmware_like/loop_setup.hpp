@@ -12,6 +12,7 @@
 #include "firmware_like/frame_pipeline.hpp"
 #include "firmware_like/scene.hpp"
 #include "hal/master/bus_config.hpp"
+#include "vision/pattern.hpp"
 
 namespace arkin::loop {
 
@@ -25,7 +26,8 @@ struct LoopResources {
   double reach_m = 0.5;                               // max tool distance from the base over the limits
   const vision::MarkerFamily* base_family = nullptr;  // for the synthetic camera
   const vision::MarkerFamily* sensor_family = nullptr;
-  std::vector<hal::JointLimits> joint_limits;  // for the CAN gate, model DOF order
+  std::unique_ptr<vision::PatternSet> patterns;  // the scene's pattern markers' pictures (family "pattern")
+  std::vector<hal::JointLimits> joint_limits;    // for the CAN gate, model DOF order
 };
 
 struct SetupResult {

@@ -17,6 +17,34 @@ case $case_name in
     test -s latency.png || fail "no latency.png"
     grep -q "allocations after start-up 0" out.txt || fail "summary line: $(cat out.txt)"
     ;;
+  patterns)
+    # The demo with ARToolKit pattern markers (scenes/pattern_demo.toml): both found through the script, nothing
+    # on the heap, the arm streamed as with coded markers.
+    "$arkin" demo --scene "$src/scenes/pattern_demo.toml" --lockstep --frames 600 --sink none --quiet \
+      --summary s.json --latency-png latency.png > out.txt
+    $check s.json --frames 600 --can
+    python3 - s.json <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))["detection"]
+# Measured 600 and 549 (the script hides the sensor for 39 frames; the coded demo finds it in 561).
+assert d["frames_with_base"] == 600, d
+assert d["frames_with_sensor"] >= 530, d
+print("pattern markers found:", d)
+PY
+    # A pattern file that is not there, or not a pattern: a clear error naming it, no run.
+    sed -e "s#\"patterns/k.patt\"#\"$src/scenes/patterns/missing.patt\"#" -e "s#\"patterns/a.patt\"#\"$src/scenes/patterns/a.patt\"#" \
+      -e "s#\"../models/#\"$src/models/#" "$src/scenes/pattern_demo.toml" > missing.toml
+    if "$arkin" run --scene missing.toml --frames 5 > out.txt 2>&1; then fail "a missing pattern file was accepted"; fi
+    grep -q "markers: id 1: pattern_file .*missing.patt: cannot open pattern file" out.txt || fail "$(cat out.txt)"
+    sed -e "s#\"patterns/a.patt\"#\"$src/scenes/patterns/a.pgm\"#" -e "s#\"patterns/k.patt\"#\"$src/scenes/patterns/k.patt\"#" \
+      -e "s#\"../models/#\"$src/models/#" "$src/scenes/pattern_demo.toml" > not_patt.toml
+    if "$arkin" run --scene not_patt.toml --frames 5 > out.txt 2>&1; then fail "a picture was accepted as .patt"; fi
+    grep -q "a.pgm:1: 'P2' is not an integer 0..255" out.txt || fail "$(cat out.txt)"
+    sed -e "s#\"patterns/k.patt\"#\"$src/scenes/patterns/a.patt\"#" -e "s#\"patterns/a.patt\"#\"$src/scenes/patterns/a.patt\"#" \
+      -e "s#\"../models/#\"$src/models/#" "$src/scenes/pattern_demo.toml" > twice.toml
+    if "$arkin" run --scene twice.toml --frames 5 > out.txt 2>&1; then fail "one pattern for two markers was accepted"; fi
+    grep -q "markers: id 1: pattern_file .*a.patt is marker 0's too" out.txt || fail "$(cat out.txt)"
+    ;;
   realtime)
     # Threads, real clocks, the video sink: a few seconds of the live loop.
     "$arkin" demo --scene "$src/scenes/demo.toml" --seconds 4 --sink "png:frames/f_%04d.png:30" "mp4:demo.mp4" \
