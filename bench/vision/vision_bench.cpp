@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "vision/detector.hpp"
+#include "vision/pattern_file.hpp"
 #include "vision/pose_ippe.hpp"
 #include "vision/synthetic.hpp"
 
@@ -116,6 +117,17 @@ void score(const Frame& frame, const std::vector<Found>& found, bool any_order, 
       break;
     }
   }
+  // A marker whose quiet zone runs off the frame is not asked for (in_frame false), but finding it is no false
+  // positive either: the pattern markers' quarter-side quiet zone leaves the frame before their square does.
+  for (const arkin::vision::MarkerTruth& t : frame.truth) {
+    if (t.in_frame) continue;
+    const Eigen::Vector2d tc = 0.25 * (t.corners[0] + t.corners[1] + t.corners[2] + t.corners[3]);
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      const Eigen::Vector2d fc =
+          0.25 * (found[i].corners[0] + found[i].corners[1] + found[i].corners[2] + found[i].corners[3]);
+      if (!used[i] && found[i].id == t.id && (fc - tc).norm() < 0.5 * t.side_px) used[i] = true;
+    }
+  }
   for (std::size_t i = 0; i < found.size(); ++i) s->false_positives += used[i] ? 0 : 1;
 }
 
@@ -154,6 +166,7 @@ Stats run(const std::vector<Frame>& frames, bool any_order, const arkin::CameraI
 int main(int argc, char** argv) {
   int n_frames = 250, n_empty = 1000;
   bool only_ours = false;
+  std::string pattern_dir = "scenes/patterns";
   double apriltag_shift = 0.5;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
@@ -164,6 +177,8 @@ int main(int argc, char** argv) {
       only_ours = !std::strcmp(argv[++i], "ours");
     else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
       g_repeat = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--patterns") && i + 1 < argc)
+      pattern_dir = argv[++i];
     else if (!std::strcmp(argv[i], "--apriltag-shift") && i + 1 < argc)
       apriltag_shift = std::atof(argv[++i]);
   }
@@ -218,6 +233,39 @@ int main(int argc, char** argv) {
       for (const auto& m : d.markers) out.push_back({m.id, m.corners});
     });
     print_row("arkin (ours)", set.name, s);
+  }
+  // ARToolKit-style pattern markers (the shipped A, R, K patterns) on the same seeds: ours only, as no pattern
+  // matcher is packaged to compare with. Rows are left out when the patterns are not found (run from the repo).
+  auto patterns = std::make_unique<arkin::vision::PatternSet>();
+  std::string error;
+  const arkin::vision::MarkerFamily* patt = arkin::vision::resolve_family_spec(
+      "patt:" + pattern_dir + "/a.patt," + pattern_dir + "/r.patt," + pattern_dir + "/k.patt", patterns.get(), &error);
+  if (patt == nullptr) {
+    std::fprintf(stderr, "vision_bench: no pattern rows: %s\n", error.c_str());
+  } else {
+    auto patt_detector = std::make_unique<arkin::vision::Detector>();
+    if (!arkin::vision::make_detector(*patt, arkin::vision::DetectorParams{}, patt_detector.get()).is_ok()) return 1;
+    for (int si = 0; si < 3; ++si) {
+      std::vector<Frame> frames;
+      for (int i = 0; i < (si == 2 ? n_empty : n_frames); ++i) {
+        arkin::vision::SyntheticScene scene;
+        arkin::vision::make_scene(si == 0   ? SceneSet::kEasy
+                                  : si == 1 ? SceneSet::kHard
+                                            : SceneSet::kEmpty,
+                                  *patt, 1000 + i, &scene);
+        Frame f;
+        f.pixels.resize(static_cast<std::size_t>(cam.width) * cam.height);
+        arkin::ImageView<arkin::Gray8> view(f.pixels.data(), cam.width, cam.height);
+        if (!arkin::vision::render_synthetic(scene, *synth, view, &f.truth).is_ok()) return 1;
+        frames.push_back(std::move(f));
+      }
+      const Stats s = run(frames, false, cam, [&](const Frame& f, std::vector<Found>& out) {
+        const arkin::vision::Detections& d = arkin::vision::detect(
+            *patt_detector, *ws, arkin::ImageView<const arkin::Gray8>(f.pixels.data(), cam.width, cam.height));
+        for (const auto& m : d.markers) out.push_back({m.id, m.corners});
+      });
+      print_row("arkin (ours), patterns A R K", sets[si].name, s);
+    }
   }
   if (only_ours) return 0;
 
