@@ -32,6 +32,8 @@ double radical_inverse(int index, int base) noexcept {
   return result;
 }
 
+constexpr double kNearM = 1e-2, kNearRad = 1e-2;
+
 bool converged(const Vector6d& e, const NumericalIkOptions& o) noexcept {
   return e.head<3>().norm() < o.tolerance_m && e.tail<3>().norm() < o.tolerance_rad;
 }
@@ -61,13 +63,31 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
     return result;
   }
   const Pose3 target = orthonormalized(T_world_tool);
+  // A revolute DOF whose limits span a full turn has every angle in range: a step across a limit wraps by a
+  // turn (the same pose) instead of stopping there.
+  constexpr double kTurn = 2.0 * 3.141592653589793;
+  std::array<bool, kMaxDof> wraps{};
+  for (int i = 0; i < n; ++i) {
+    const Segment& s = model.segments[static_cast<std::size_t>(model.dof_segment[static_cast<std::size_t>(i)])];
+    wraps[static_cast<std::size_t>(i)] = s.motion == SegmentMotion::kRevolute && upper[i] - lower[i] >= kTurn - 1e-9;
+  }
+  auto into_limits = [&](JointVector& v) noexcept {
+    for (int i = 0; i < n; ++i) {
+      if (wraps[static_cast<std::size_t>(i)]) {
+        if (v[i] > upper[i]) v[i] -= kTurn * std::ceil((v[i] - upper[i]) / kTurn);
+        if (v[i] < lower[i]) v[i] += kTurn * std::ceil((lower[i] - v[i]) / kTurn);
+      }
+      v[i] = std::min(upper[i], std::max(lower[i], v[i]));
+    }
+  };
   KinData& kin = ws.kin;
   double best_cost = INFINITY;
   JointVector best = seed.cwiseMax(lower).cwiseMin(upper);
   Vector6d best_error = Vector6d::Zero();
   result.status = IkStatus::kNotConverged;
 
-  for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
+  const int budget = options.max_attempts * options.iterations_per_attempt;
+  for (int attempt = 0; attempt < options.max_attempts && result.iterations < budget; ++attempt) {
     ++result.attempts;
     JointVector q = attempt == 0 ? best : restart_point(model, attempt);
     (void)forward_kinematics(model, kin, q);
@@ -75,7 +95,8 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
     double cost = 0.5 * e.squaredNorm();
     double lambda = -1.0;
     double nu = 2.0;
-    for (int it = 0; it < options.iterations_per_attempt; ++it) {
+    int limit = std::min(options.iterations_per_attempt, budget - result.iterations);
+    for (int it = 0; it < limit; ++it) {
       if (cost < best_cost) {
         best_cost = cost;
         best = q;
@@ -87,6 +108,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
       Jacobian J = kin.J;
       JointVector g = J.transpose() * e;
       for (int i = 0; i < n; ++i) {
+        if (wraps[static_cast<std::size_t>(i)]) continue;
         if ((q[i] <= lower[i] && g[i] < 0.0) || (q[i] >= upper[i] && g[i] > 0.0)) {
           J.col(i).setZero();
           g[i] = 0.0;
@@ -96,11 +118,12 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
       if (lambda < 0.0) lambda = 1e-3 * std::max(1e-12, A.diagonal().maxCoeff());
       bool accepted = false;
       // Inner loop: raise the damping until a step lowers the error (bounded: each failure counts).
-      while (!accepted && it < options.iterations_per_attempt) {
+      while (!accepted && it < limit) {
         JointMatrix damped = A;
         damped.diagonal().array() += lambda;
         const JointVector dq = damped.ldlt().solve(g);
-        JointVector q_new = (q + dq).cwiseMax(lower).cwiseMin(upper);
+        JointVector q_new = q + dq;
+        into_limits(q_new);
         ++result.iterations;  // one trial step = one pose evaluation
         (void)forward_kinematics(model, kin, q_new);
         const Vector6d e_new = pose_error(kin.T_world_tool, target);
@@ -125,6 +148,11 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
       if (!accepted) {
         (void)forward_kinematics(model, kin, q);  // restore the kinematics of the kept iterate
         break;
+      }
+      // An attempt that has come close keeps the budget it would hand to a fresh restart: near a solution
+      // the steps converge, a restart starts over.
+      if (it + 1 >= limit && e.head<3>().norm() < kNearM && e.tail<3>().norm() < kNearRad) {
+        limit = std::min(limit + options.iterations_per_attempt, it + 1 + budget - result.iterations);
       }
     }
     if (cost < best_cost) {

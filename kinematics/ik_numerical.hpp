@@ -15,8 +15,8 @@ namespace arkin::kinematics {
 struct NumericalIkOptions {
   double tolerance_m = 1e-5;        // position error bound of success
   double tolerance_rad = 1e-5;      // rotation error bound of success
-  int iterations_per_attempt = 20;  // LM trial steps before restarting
-  int max_attempts = 9;             // 1 from the seed + restarts; total budget = attempts x iterations
+  int iterations_per_attempt = 12;  // LM trial steps before restarting (more for an attempt that came close)
+  int max_attempts = 15;            // 1 from the seed + restarts; total budget = attempts x iterations
 };
 
 // Solves T_world_tool from `seed` (clamped into the limits). Status kOk, or kNotConverged with the best

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
 
 #include "base/heap_guard.hpp"
 #include "kinematics/forward_kinematics.hpp"
@@ -26,7 +27,7 @@ bool within(const RobotModel& m, const JointVector& q) {
 }
 
 TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
-  for (const char* name : {"panda", "ur5", "seed_arm"}) {
+  for (const char* name : {"panda", "ur5", "seed_arm", "puma560"}) {
     const RobotModel m = shipped(name);
     IkWorkspace ws;
     KinData check;
@@ -46,8 +47,29 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
         EXPECT_LT(rotation_error_rad(reached.R, target.R), 1e-5);
       }
     }
-    EXPECT_GE(solved, trials * 93 / 100) << name;  // measured 95-98 % (docs/BENCHMARKS.md)
+    // Measured on 2,000 targets: UR5 99.85 %, PUMA 560 98.55 %, Panda 98.3 %, seed arm 98.2 % (docs/BENCHMARKS.md).
+    const int floor = std::string(name) == "ur5" ? 99 : 96;
+    EXPECT_GE(solved, trials * floor / 100) << name;
   }
+}
+
+// UR5 joints span two full turns: a step across a limit is the same pose a turn back inside, so the
+// solver wraps instead of stopping at the limit (which left attempts stuck a few mm from the target).
+TEST(NumericalIk, FullTurnJointCrossesItsLimitByWrapping) {
+  const RobotModel m = shipped("ur5");
+  IkWorkspace ws;
+  KinData check;
+  JointVector seed(6);
+  seed << 0.4, -1.2, 1.1, -0.8, 1.3, m.dof_limits[5].lower + 0.05;
+  JointVector solution = seed;
+  solution[5] = seed[5] - 0.3 + 2.0 * 3.141592653589793;  // = seed - 0.3 less one turn, beyond the lower limit
+  const Pose3 target = tool_pose(m, check, solution);
+  const IkResult r = solve_numerical(m, ws, target, seed);
+  ASSERT_EQ(r.status, IkStatus::kOk);
+  EXPECT_EQ(r.attempts, 1);  // found from the seed, not by a restart
+  EXPECT_LE(r.iterations, 12);
+  EXPECT_TRUE(within(m, r.q));
+  EXPECT_NEAR(r.q[5], solution[5], 1e-4);
 }
 
 TEST(NumericalIk, BitIdenticalRunToRun) {
