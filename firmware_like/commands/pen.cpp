@@ -1,9 +1,13 @@
 // `arkin pen`: the tracked pen (docs/REGISTRATION.md).
-//   arkin pen calibrate --scene S.toml [--marker ID] (--synthetic | --poses poses.csv) [--dry-run]
+//   arkin pen calibrate --scene S.toml [--marker ID] (--camera | --synthetic | --poses poses.csv) [--dry-run]
 //       pivot calibration of the pen's tip; writes [pen] (marker, tip, pivot_rms_m) into the scene.
-//   arkin pen pick-frame --scene S.toml --name flange (--synthetic [--variant V] | --poses tips.csv)
+//   arkin pen pick-frame --scene S.toml --name flange (--camera | --synthetic [--variant V] | --poses tips.csv)
 //       [--no-handedness] [--out-frames DIR] [--dry-run]
 //       three still points (origin, +x, xy-plane on +y) -> a [[frames]] entry relative to the world marker.
+// --camera reads the scene's [camera] source (a V4L2 device, a video file or an image pattern, through OpenCV),
+// detects both markers in each frame and tracks the pen, until the pick is done, the source ends, or (a
+// device) the calibration's 12 s of frames at --fps are in. --record DIR (with --synthetic) writes every
+// synthetic frame as DIR/frame_NNNNN.png: a recording --camera can replay, frame for frame.
 // Stillness: a 0.5 s window, 1 s of rest per point (frame_picking.hpp), counted in frames at --fps.
 // --synthetic runs the pen world of firmware_like/pen_script.hpp through the scene's camera (rendered, detected,
 // IPPE); its ground truth is printed beside the result. --poses reads recorded poses, one per line:
@@ -29,6 +33,8 @@
 #include "firmware_like/pivot_calibration.hpp"
 #include "firmware_like/scene.hpp"
 #include "firmware_like/scene_edit.hpp"
+#include "hal/camera/camera_frame.hpp"
+#include "hal/camera/opencv_camera.hpp"
 #include "render/overlays.hpp"
 #include "render/render_camera.hpp"
 #include "vision/families.hpp"
@@ -52,6 +58,67 @@ struct Options {
   std::string variant = "good";
   bool no_handedness = false;
   std::string out_frames;
+  bool camera = false;
+  std::string record;
+};
+
+// Writes frame `k` of a synthetic run as DIR/frame_NNNNN.png (1-based, as OpenCV's image-pattern source counts).
+void record_frame(const std::string& folder, int k, arkin::ImageView<const arkin::Gray8> gray) {
+  if (folder.empty()) return;
+  const cv::Mat image(gray.height(), gray.width(), CV_8UC1, const_cast<arkin::Gray8*>(gray.row(0)),
+                      static_cast<std::size_t>(gray.stride()));
+  char path[512];
+  std::snprintf(path, sizeof path, "%s/frame_%05d.png", folder.c_str(), k + 1);
+  cv::imwrite(path, image);
+}
+
+// The pen seen by the scene's camera: frames from its source, both markers detected, the pen tracked.
+class CameraPen {
+ public:
+  bool open(const arkin::scene::Scene& scene, const arkin::CameraIntrinsics& camera,
+            const arkin::vision::MarkerFamily& family, const arkin::pen::PenMarkers& markers) {
+    if (scene.camera.source == "synthetic") {
+      std::fprintf(stderr,
+                   "arkin pen: --camera: %s's [camera] source is \"synthetic\"; use --synthetic, or set the "
+                   "source to a device, video or image pattern\n",
+                   scene.file.c_str());
+      return false;
+    }
+    const arkin::hal::CameraOpenResult opened = source_.open(scene.camera.source, camera.width, camera.height);
+    if (!opened.ok) {
+      std::fprintf(stderr, "arkin pen: %s\n", opened.error.c_str());
+      return false;
+    }
+    if (opened.width != camera.width || opened.height != camera.height) {
+      std::fprintf(stderr, "arkin pen: %s gives %dx%d frames but the camera model is %dx%d\n",
+                   scene.camera.source.c_str(), opened.width, opened.height, camera.width, camera.height);
+      return false;
+    }
+    device_ = scene.camera.source.rfind("/dev/", 0) == 0;
+    if (!arkin::vision::make_detector(family, {}, detector_.get()).is_ok()) return false;
+    tracker_.emplace(camera, markers);
+    return true;
+  }
+  // False at the end of the source (or on a read error, which is reported).
+  bool next(arkin::pen::PenObservation* obs) {
+    const arkin::Status s = source_.read(*frame_);
+    if (!s.is_ok()) {
+      if (s.code() != arkin::StatusCode::kNotFound) std::fprintf(stderr, "arkin pen: camera: %s\n", s.message());
+      return false;
+    }
+    *obs = tracker_->observe(arkin::vision::detect(*detector_, *workspace_, image()));
+    return true;
+  }
+  [[nodiscard]] arkin::ImageView<const arkin::Gray8> image() const { return frame_->gray.view(); }
+  [[nodiscard]] bool device() const { return device_; }
+
+ private:
+  arkin::hal::OpenCvCamera source_;
+  std::unique_ptr<arkin::hal::CameraFrame> frame_ = std::make_unique<arkin::hal::CameraFrame>();
+  std::unique_ptr<arkin::vision::Detector> detector_ = std::make_unique<arkin::vision::Detector>();
+  std::unique_ptr<arkin::vision::DetectorWorkspace> workspace_ = std::make_unique<arkin::vision::DetectorWorkspace>();
+  std::optional<arkin::pen::PenTracker> tracker_;
+  bool device_ = false;
 };
 
 // One recorded pose per line; nullopt for a frame where the pen was not seen.
@@ -143,7 +210,16 @@ int calibrate(const Options& o) {
   auto calibration = std::make_unique<pen::PivotCalibration>();
   int frames = 0, seen = 0;
   const pen::PenWorld world = pen::pen_world();
-  if (o.synthetic) {
+  if (o.camera) {
+    CameraPen camera;
+    if (!camera.open(s.scene, s.camera, *s.family, s.markers)) return 2;
+    const int device_frames = static_cast<int>(pen::kPivotSeconds * o.fps);
+    pen::PenObservation obs;
+    while ((!camera.device() || frames < device_frames) && camera.next(&obs)) {
+      ++frames;
+      if (obs.pen_seen && calibration->add(obs.T_cam_pen)) ++seen;
+    }
+  } else if (o.synthetic) {
     pen::SyntheticPenCamera camera(s.camera, *s.family, s.markers);
     pen::PenTracker tracker(s.camera, s.markers);
     frames = static_cast<int>(pen::kPivotSeconds * o.fps);
@@ -151,6 +227,7 @@ int calibrate(const Options& o) {
       const Pose3 T_cam_pen = world.T_cam_world * pen::pivot_script(world, k / o.fps);
       const pen::PenObservation obs =
           tracker.observe(camera.capture(world.T_cam_world, T_cam_pen, static_cast<std::uint64_t>(k + 1)));
+      record_frame(o.record, k, camera.image());
       if (obs.pen_seen && calibration->add(obs.T_cam_pen)) ++seen;
     }
   } else {
@@ -270,7 +347,20 @@ int pick_frame(const Options& o) {
   const arkin::Expected<arkin::render::RenderCamera> render_camera =
       arkin::render::make_render_camera(s.camera, 0.01, 10.0);
   pen::PenObservation last;
-  if (o.synthetic) {
+  std::unique_ptr<CameraPen> live;
+  if (o.camera) {
+    live = std::make_unique<CameraPen>();
+    if (!live->open(s.scene, s.camera, *s.family, s.markers)) return 2;
+    for (int k = 0; !pick.done() && live->next(&last); ++k) {
+      Eigen::Vector3d tip;
+      const bool both = last.world_seen && last.pen_seen;
+      if (both) tip = last.tip_world(pen_table.tip_m);
+      report(pick.push(both ? &tip : nullptr));
+      if (!o.out_frames.empty() && render_camera.has_value() && k % 3 == 0) {
+        write_view(o.out_frames, k, live->image(), render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
+      }
+    }
+  } else if (o.synthetic) {
     camera = std::make_unique<pen::SyntheticPenCamera>(s.camera, *s.family, s.markers);
     pen::PenTracker tracker(s.camera, s.markers);
     const int frames = static_cast<int>(pen::kPickSeconds * o.fps);
@@ -282,6 +372,7 @@ int pick_frame(const Options& o) {
       const bool both = last.world_seen && last.pen_seen;
       if (both) tip = last.tip_world(pen_table.tip_m);
       report(pick.push(both ? &tip : nullptr));
+      record_frame(o.record, k, camera->image());
       if (!o.out_frames.empty() && render_camera.has_value() && k % 3 == 0) {
         write_view(o.out_frames, k, camera->image(), render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
       }
@@ -310,8 +401,9 @@ int pick_frame(const Options& o) {
     std::fprintf(stderr, "arkin pen pick-frame: refused: %s\n", frame.status.message());
     return 1;
   }
-  if (camera && !o.out_frames.empty() && render_camera.has_value()) {  // the last view, with the picked axes
-    write_view(o.out_frames, 9999, camera->image(), render_camera.value(), last, nullptr, pick, &frame);
+  if ((camera || live) && !o.out_frames.empty() && render_camera.has_value()) {  // the last view, with the axes
+    write_view(o.out_frames, 9999, camera ? camera->image() : live->image(), render_camera.value(), last, nullptr, pick,
+               &frame);
   }
   const Eigen::Quaterniond q = frame.T_ref_frame.quaternion();
   std::printf("  frame \"%s\" in marker %d: t = (%.5f, %.5f, %.5f) m, q = (%.6f, %.6f, %.6f, %.6f)\n", o.name.c_str(),
@@ -342,10 +434,15 @@ arkin::cli::Action setup(CLI::App& app) {
   CLI::App* pick = app.add_subcommand("pick-frame", "pick a communication frame with the pen; writes [[frames]]");
   for (CLI::App* sub : {cal, pick}) {
     sub->add_option("--scene", o->scene, "scene file (TOML)")->required();
+    auto* camera = sub->add_flag("--camera", o->camera, "frames from the scene's [camera] source");
     auto* synthetic = sub->add_flag("--synthetic", o->synthetic, "the synthetic pen world through the scene camera");
     auto* poses = sub->add_option("--poses", o->poses, "recorded poses CSV: t_s, tx, ty, tz, qw, qx, qy, qz");
     synthetic->excludes(poses);
-    sub->add_option("--fps", o->fps, "synthetic frames per second")
+    camera->excludes(poses);
+    camera->excludes(synthetic);
+    sub->add_option("--record", o->record, "with --synthetic: write each frame as DIR/frame_NNNNN.png")
+        ->needs(synthetic);
+    sub->add_option("--fps", o->fps, "frames per second of the synthetic run or the camera")
         ->capture_default_str()
         ->check(CLI::Range(5.0, 240.0));
     sub->add_flag("--dry-run", o->dry_run, "print the result, do not write the scene");
@@ -358,8 +455,8 @@ arkin::cli::Action setup(CLI::App& app) {
   pick->add_option("--out-frames", o->out_frames, "write the live view as PNG frames into this folder");
   return [o, cal, pick] {
     std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress and refusals (stderr) stay in order when piped
-    if (!o->synthetic && o->poses.empty()) {
-      std::fprintf(stderr, "arkin pen: give --synthetic or --poses FILE\n");
+    if (!o->synthetic && !o->camera && o->poses.empty()) {
+      std::fprintf(stderr, "arkin pen: give --camera, --synthetic or --poses FILE\n");
       return 2;
     }
     if (cal->parsed()) return calibrate(*o);

@@ -78,3 +78,8 @@ pen_cli_test(board_cli_pose_in_image REQUIRES board_frame PASS "board_frame.png:
 file(WRITE ${pen_out}/bad_board.toml "family = \"tag36h11\"\nside_m = 0.04\n[[markers]]\nid = 3\n[[markers]]\nid = 3\n")
 pen_cli_test(board_cli_bad_file PASS "bad_board.toml:6: markers\\[1\\]\\.id: marker id 3 is on the board twice"
   COMMAND arkin marker --board ${pen_out}/bad_board.toml)
+# The pen through a camera source: recorded synthetic frames replayed through OpenCV give the same results.
+add_test(NAME pen_cli_camera_source
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pen_camera_cli_test.sh $<TARGET_FILE:arkin> ${PROJECT_SOURCE_DIR}
+                 ${pen_out}/camera)
+set_tests_properties(pen_cli_camera_source PROPERTIES LABELS "unit;cli")
