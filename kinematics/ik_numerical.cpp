@@ -32,7 +32,8 @@ double radical_inverse(int index, int base) noexcept {
   return result;
 }
 
-constexpr double kNearM = 1e-2, kNearRad = 1e-2;
+constexpr double kNearM = 1e-2, kNearRad = 1e-2;  // an attempt this close keeps going
+constexpr double kStallRatio = 0.5;               // one farther off must halve its cost every 4 steps
 
 bool converged(const Vector6d& e, const NumericalIkOptions& o) noexcept {
   return e.head<3>().norm() < o.tolerance_m && e.tail<3>().norm() < o.tolerance_rad;
@@ -86,7 +87,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
   Vector6d best_error = Vector6d::Zero();
   result.status = IkStatus::kNotConverged;
 
-  const int budget = options.max_attempts * options.iterations_per_attempt;
+  const int budget = options.max_iterations;
   for (int attempt = 0; attempt < options.max_attempts && result.iterations < budget; ++attempt) {
     ++result.attempts;
     JointVector q = attempt == 0 ? best : restart_point(model, attempt);
@@ -96,6 +97,9 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
     double lambda = -1.0;
     double nu = 2.0;
     int limit = std::min(options.iterations_per_attempt, budget - result.iterations);
+    // Costs of the last 4 steps (ring): an attempt far from the target that has not halved its cost in 4
+    // steps is stuck (in a local minimum, or against a limit) and gives its steps to the next restart.
+    double recent_costs[4] = {cost, cost, cost, cost};
     for (int it = 0; it < limit; ++it) {
       if (cost < best_cost) {
         best_cost = cost;
@@ -103,6 +107,9 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
         best_error = e;
       }
       if (converged(e, options)) break;
+      const bool near = e.head<3>().norm() < kNearM && e.tail<3>().norm() < kNearRad;
+      if (it >= 4 && !near && cost > kStallRatio * recent_costs[it & 3]) break;
+      recent_costs[it & 3] = cost;
       tool_jacobian(model, kin);
       // Active set: a DOF at a limit whose gradient step pushes outwards is held.
       Jacobian J = kin.J;

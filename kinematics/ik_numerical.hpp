@@ -15,8 +15,10 @@ namespace arkin::kinematics {
 struct NumericalIkOptions {
   double tolerance_m = 1e-5;        // position error bound of success
   double tolerance_rad = 1e-5;      // rotation error bound of success
-  int iterations_per_attempt = 12;  // LM trial steps before restarting (more for an attempt that came close)
-  int max_attempts = 15;            // 1 from the seed + restarts; total budget = attempts x iterations
+  int iterations_per_attempt = 30;  // LM trial steps before restarting (more for an attempt that came close,
+                                    // fewer for one that stalls far from the target)
+  int max_attempts = 60;            // 1 from the seed + restarts
+  int max_iterations = 180;         // trial steps over all attempts: the hard cap of one solve
 };
 
 // Solves T_world_tool from `seed` (clamped into the limits). Status kOk, or kNotConverged with the best

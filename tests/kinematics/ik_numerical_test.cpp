@@ -39,7 +39,7 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
       const Pose3 target = tool_pose(m, check, random.within_limits(m));
       const IkResult r = solve_numerical(m, ws, target, m.mid_limits(), options);
       EXPECT_TRUE(within(m, r.q)) << name;
-      EXPECT_LE(r.iterations, options.max_attempts * options.iterations_per_attempt);
+      EXPECT_LE(r.iterations, options.max_iterations);
       if (r.ok()) {
         ++solved;
         const Pose3 reached = tool_pose(m, check, r.q);
@@ -47,8 +47,9 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
         EXPECT_LT(rotation_error_rad(reached.R, target.R), 1e-5);
       }
     }
-    // Measured on 2,000 targets: UR5 99.85 %, PUMA 560 98.55 %, Panda 98.3 %, seed arm 98.2 % (docs/BENCHMARKS.md).
-    const int floor = std::string(name) == "ur5" ? 99 : 96;
+    // Measured on 10,000 targets: UR5 99.89 %, PUMA 560 99.31 %, Panda 99.18 %, seed arm 98.77 %
+    // (docs/BENCHMARKS.md).
+    const int floor = std::string(name) == "ur5" ? 99 : 97;
     EXPECT_GE(solved, trials * floor / 100) << name;
   }
 }
@@ -96,8 +97,9 @@ TEST(NumericalIk, UnreachableTargetRunsOutOfBudgetWithFiniteJointsInLimits) {
   EXPECT_EQ(r.status, IkStatus::kNotConverged);
   EXPECT_TRUE(r.q.allFinite());
   EXPECT_TRUE(within(m, r.q));
-  EXPECT_EQ(r.attempts, options.max_attempts);
-  EXPECT_LE(r.iterations, options.max_attempts * options.iterations_per_attempt);
+  EXPECT_EQ(r.iterations, options.max_iterations);  // the whole budget, spread over many stalled restarts
+  EXPECT_GE(r.attempts, 20);  // measured 30: each far-off attempt stops once its cost stops halving
+  EXPECT_LE(r.attempts, options.max_attempts);
   EXPECT_GT(r.position_error_m, 1.0);
 }
 

@@ -506,15 +506,15 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
          f->ik = kinematics::solve_numerical(f->panda, f->ik_ws, f->num_typical.T_world_tool, f->num_typical.q_prev);
        },
        [f] { return check_ik(*f, IkStatus::kOk, kSingularNone); }},
-      {"ik_numerical.unreachable", "panda, target 2 m away: every attempt of the fixed budget used", nullptr,
+      {"ik_numerical.unreachable", "panda, target 2 m away: every step of the fixed budget used", nullptr,
        [f] {
          f->ik = kinematics::solve_numerical(f->panda, f->ik_ws, f->num_unreachable.T_world_tool,
                                              f->num_unreachable.q_prev);
        },
        [f, numerical] {
-         return expect(f->ik.status == IkStatus::kNotConverged && f->ik.attempts == numerical.max_attempts,
-                       std::string("status ") + kinematics::to_string(f->ik.status) + ", attempts " +
-                           std::to_string(f->ik.attempts));
+         return expect(f->ik.status == IkStatus::kNotConverged && f->ik.iterations == numerical.max_iterations,
+                       std::string("status ") + kinematics::to_string(f->ik.status) + ", iterations " +
+                           std::to_string(f->ik.iterations));
        }},
       // forward kinematics, seed arm
       {"fk.typical", "seed arm, general pose", nullptr,
