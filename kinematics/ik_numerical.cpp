@@ -13,10 +13,10 @@ namespace {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
-// Position and rotation (axis * angle, world frame) that take the current tool pose to the target.
-Vector6d pose_error(const Pose3& current, const Pose3& target) noexcept {
+// Position (times the weight) and rotation (axis * angle, world frame) that take the current tool pose to the target.
+Vector6d pose_error(const Pose3& current, const Pose3& target, double position_weight) noexcept {
   Vector6d e;
-  e.head<3>() = target.t - current.t;
+  e.head<3>() = position_weight * (target.t - current.t);
   const Eigen::AngleAxisd aa(Eigen::Matrix3d(target.R * current.R.transpose()));
   e.tail<3>() = aa.axis() * aa.angle();
   return e;
@@ -32,11 +32,11 @@ double radical_inverse(int index, int base) noexcept {
   return result;
 }
 
-constexpr double kNearM = 1e-2, kNearRad = 1e-2;  // an attempt this close keeps going
-constexpr double kStallRatio = 0.5;               // one farther off must halve its cost every 4 steps
+constexpr double kNear = 1e-2;       // an attempt this close (weighted error norms) keeps going
+constexpr double kStallRatio = 0.5;  // one farther off must halve its cost every 4 steps
 
-bool converged(const Vector6d& e, const NumericalIkOptions& o) noexcept {
-  return e.head<3>().norm() < o.tolerance_m && e.tail<3>().norm() < o.tolerance_rad;
+bool converged(const Vector6d& e, const NumericalIkOptions& o, double w) noexcept {
+  return e.head<3>().norm() < o.tolerance_m * w && e.tail<3>().norm() < o.tolerance_rad;
 }
 
 }  // namespace
@@ -64,6 +64,8 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
     return result;
   }
   const Pose3 target = orthonormalized(T_world_tool);
+  const double w =
+      options.position_weight > 0.0 && std::isfinite(options.position_weight) ? options.position_weight : 1.0;
   // A revolute DOF whose limits span a full turn has every angle in range: a step across a limit wraps by a
   // turn (the same pose) instead of stopping there.
   constexpr double kTurn = 2.0 * 3.141592653589793;
@@ -92,7 +94,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
     ++result.attempts;
     JointVector q = attempt == 0 ? best : restart_point(model, attempt);
     (void)forward_kinematics(model, kin, q);
-    Vector6d e = pose_error(kin.T_world_tool, target);
+    Vector6d e = pose_error(kin.T_world_tool, target, w);
     double cost = 0.5 * e.squaredNorm();
     double lambda = -1.0;
     double nu = 2.0;
@@ -106,13 +108,14 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
         best = q;
         best_error = e;
       }
-      if (converged(e, options)) break;
-      const bool near = e.head<3>().norm() < kNearM && e.tail<3>().norm() < kNearRad;
+      if (converged(e, options, w)) break;
+      const bool near = e.head<3>().norm() < kNear && e.tail<3>().norm() < kNear;
       if (it >= 4 && !near && cost > kStallRatio * recent_costs[it & 3]) break;
       recent_costs[it & 3] = cost;
       tool_jacobian(model, kin);
       // Active set: a DOF at a limit whose gradient step pushes outwards is held.
       Jacobian J = kin.J;
+      J.topRows<3>() *= w;
       JointVector g = J.transpose() * e;
       for (int i = 0; i < n; ++i) {
         if (wraps[static_cast<std::size_t>(i)]) continue;
@@ -133,7 +136,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
         into_limits(q_new);
         ++result.iterations;  // one trial step = one pose evaluation
         (void)forward_kinematics(model, kin, q_new);
-        const Vector6d e_new = pose_error(kin.T_world_tool, target);
+        const Vector6d e_new = pose_error(kin.T_world_tool, target, w);
         const double cost_new = 0.5 * e_new.squaredNorm();
         const double predicted = 0.5 * dq.dot(lambda * dq + g);
         const double rho = predicted > 0.0 ? (cost - cost_new) / predicted : -1.0;
@@ -158,7 +161,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
       }
       // An attempt that has come close keeps the budget it would hand to a fresh restart: near a solution
       // the steps converge, a restart starts over.
-      if (it + 1 >= limit && e.head<3>().norm() < kNearM && e.tail<3>().norm() < kNearRad) {
+      if (it + 1 >= limit && e.head<3>().norm() < kNear && e.tail<3>().norm() < kNear) {
         limit = std::min(limit + options.iterations_per_attempt, it + 1 + budget - result.iterations);
       }
     }
@@ -167,13 +170,13 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
       best = q;
       best_error = e;
     }
-    if (converged(best_error, options)) {
+    if (converged(best_error, options, w)) {
       result.status = IkStatus::kOk;
       break;
     }
   }
   result.q = best;
-  result.position_error_m = best_error.head<3>().norm();
+  result.position_error_m = best_error.head<3>().norm() / w;
   result.rotation_error_rad = best_error.tail<3>().norm();
   return result;
 }

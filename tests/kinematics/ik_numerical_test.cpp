@@ -47,7 +47,7 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
         EXPECT_LT(rotation_error_rad(reached.R, target.R), 1e-5);
       }
     }
-    // Measured on 10,000 targets: UR5 99.89 %, PUMA 560 99.31 %, Panda 99.18 %, seed arm 98.77 %
+    // Measured on 10,000 targets: UR5 99.89 %, PUMA 560 99.50 %, Panda 99.20 %, seed arm 99.41 %
     // (docs/BENCHMARKS.md).
     const int floor = std::string(name) == "ur5" ? 99 : 97;
     EXPECT_GE(solved, trials * floor / 100) << name;
@@ -98,7 +98,7 @@ TEST(NumericalIk, UnreachableTargetRunsOutOfBudgetWithFiniteJointsInLimits) {
   EXPECT_TRUE(r.q.allFinite());
   EXPECT_TRUE(within(m, r.q));
   EXPECT_EQ(r.iterations, options.max_iterations);  // the whole budget, spread over many stalled restarts
-  EXPECT_GE(r.attempts, 20);  // measured 30: each far-off attempt stops once its cost stops halving
+  EXPECT_GE(r.attempts, 20);  // measured 29: each far-off attempt stops once its cost stops halving
   EXPECT_LE(r.attempts, options.max_attempts);
   EXPECT_GT(r.position_error_m, 1.0);
 }
