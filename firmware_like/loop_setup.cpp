@@ -133,7 +133,9 @@ SetupResult build_pipeline(const scene::Scene& scene) {
         return result;
       }
       vision::Detector built;
-      if (const Status s = vision::make_detector(*family, vision::DetectorParams{}, &built); !s) {
+      vision::DetectorParams params;
+      params.decimate = scene.tracking.detect_decimate;
+      if (const Status s = vision::make_detector(*family, params, &built); !s) {
         result.error = where + "markers: " + s.message();
         return result;
       }

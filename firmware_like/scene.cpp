@@ -158,10 +158,11 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   }
 
   if (auto tracking = root.optional_table("tracking")) {
-    tracking->reject_unknown_keys({"max_hand_speed_mps", "max_hand_rate_dps", "base_hold_s"});
+    tracking->reject_unknown_keys({"max_hand_speed_mps", "max_hand_rate_dps", "base_hold_s", "detect_decimate"});
     scene.tracking.max_hand_speed_mps = tracking->number_in_or("max_hand_speed_mps", 0.01, 50.0, 2.0);
     scene.tracking.max_hand_rate_dps = tracking->number_in_or("max_hand_rate_dps", 1.0, 10000.0, 720.0);
     scene.tracking.base_hold_s = tracking->number_in_or("base_hold_s", 0.0, 60.0, 1.0);
+    scene.tracking.detect_decimate = static_cast<int>(tracking->integer_in_or("detect_decimate", 1, 2, 1));
   }
 
   if (auto can = root.optional_table("can")) {

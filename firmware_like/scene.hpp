@@ -60,6 +60,7 @@ struct Tracking {
   double max_hand_speed_mps = 2.0;   // marker 1 moving faster than this is a jump: rejected
   double max_hand_rate_dps = 720.0;  // ... or turning faster than this
   double base_hold_s = 1.0;          // marker 0 lost: keep its last pose this long, then invalid
+  int detect_decimate = 1;           // 2: quads found at half resolution (detect ~2x faster; markers under ~24 px lost)
 };
 
 struct Can {

@@ -38,11 +38,12 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
       params.min_decode_contrast < 1 || params.max_border_error_fraction < 0.0 ||
       params.max_border_error_fraction > 0.5 || params.max_contour_points_per_frame < 0 ||
       params.decode_sharpening < 0.0 || params.decode_sharpening > 2.0 ||
-      !(params.min_pattern_confidence >= 0.0 && params.min_pattern_confidence <= 1.0)) {
+      !(params.min_pattern_confidence >= 0.0 && params.min_pattern_confidence <= 1.0) ||
+      (params.decimate != 1 && params.decimate != 2)) {
     return {StatusCode::kInvalidArgument,
             "make_detector: border_margin_px >= 0, max_aspect >= 1, max_correction_bits >= 0, "
             "min_decode_contrast >= 1, max_border_error_fraction in [0, 0.5], max_contour_points_per_frame >= 0, "
-            "decode_sharpening in [0, 2], min_pattern_confidence in [0, 1]"};
+            "decode_sharpening in [0, 2], min_pattern_confidence in [0, 1], decimate 1 or 2"};
   }
   out->family = &family;
   out->params = params;
@@ -90,12 +91,31 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
     out.status = Status(StatusCode::kInvalidArgument, "detect: frame larger than the workspace capacity 1280x720");
     return out;
   }
-  const int w = frame.width(), h = frame.height();
   WorkCounter& work = out.work;
-  adaptive_threshold(detector.params, ws, frame, work);
-  Status status = segment_components(detector.params, ws, w, h, work);
-  const Status quads_status = fit_quads(detector.params, ws, w, h, work);
+  // The quads are found on the frame or, decimated, on its half-resolution copy with the size limits halved.
+  const bool decimated = detector.params.decimate == 2;
+  DetectorParams find = detector.params;
+  ImageView<const Gray8> search = frame;
+  if (decimated) {
+    if (frame.width() < 2 * limits::kMinFrameSide || frame.height() < 2 * limits::kMinFrameSide) {
+      out.status = Status(StatusCode::kInvalidArgument, "detect: frame smaller than 32x32 (decimate 2)");
+      return out;
+    }
+    search = decimate_2x(ws, frame, work);
+    find.min_marker_side_px = (find.min_marker_side_px + 1) / 2;
+    find.max_marker_side_px = (find.max_marker_side_px + 1) / 2;
+  }
+  const int w = search.width(), h = search.height();
+  adaptive_threshold(find, ws, search, work);
+  Status status = segment_components(find, ws, w, h, work);
+  const Status quads_status = fit_quads(find, ws, w, h, work);
   if (status.is_ok()) status = quads_status;
+  if (decimated) {
+    for (QuadCandidate& quad : ws.quads) {
+      for (Eigen::Vector2d& c : quad.corners) c = 2.0 * c + Eigen::Vector2d(0.5, 0.5);
+      quad.side_px *= 2.0;
+    }
+  }
 
   const int cells = detector.family->cells_per_side();
   for (QuadCandidate& quad : ws.quads) {

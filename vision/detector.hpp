@@ -32,6 +32,9 @@
 namespace arkin::vision {
 
 struct DetectorParams {
+  // 2: find the quads on the frame averaged over 2 x 2 pixels (a quarter of the pixels to threshold, segment and
+  // trace), then refine the corners and decode on the full frame. Markers under ~2 x min_marker_side_px are lost.
+  int decimate = 1;  // 1 or 2
   // Adaptive threshold: a pixel is dark when below the mid-level of the min/max over the 3x3 tiles around it.
   int tile_size_px = 4;                 // tile side, 4..32
   int min_contrast = 20;                // grey levels; neighbourhoods with max - min below are not segmented
@@ -102,6 +105,8 @@ struct QuadCandidate {
 };
 
 struct DetectorWorkspace {
+  // decimate 2: the half-resolution frame
+  std::uint8_t decimated[limits::kMaxFramePixels / 4];
   // threshold
   std::uint8_t tile_min[limits::kMaxTiles];
   std::uint8_t tile_max[limits::kMaxTiles];

@@ -167,4 +167,18 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   work.pixels_visited += static_cast<std::int64_t>(w) * h;
 }
 
+ImageView<const Gray8> decimate_2x(DetectorWorkspace& ws, ImageView<const Gray8> frame, WorkCounter& work) noexcept {
+  const int w = frame.width() / 2, h = frame.height() / 2;
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* __restrict a = frame.row(2 * y);
+    const std::uint8_t* __restrict b = frame.row(2 * y + 1);
+    std::uint8_t* __restrict out = ws.decimated + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      out[x] = static_cast<std::uint8_t>((a[2 * x] + a[2 * x + 1] + b[2 * x] + b[2 * x + 1] + 2) >> 2);
+    }
+  }
+  work.pixels_visited += static_cast<std::int64_t>(4) * w * h;
+  return {ws.decimated, w, h, w};
+}
+
 }  // namespace arkin::vision

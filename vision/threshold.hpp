@@ -10,4 +10,8 @@ namespace arkin::vision {
 void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, ImageView<const Gray8> frame,
                         WorkCounter& work) noexcept;
 
+// Stage 0 (DetectorParams::decimate 2): the frame averaged over 2 x 2 pixels into workspace.decimated
+// (w/2 x h/2, rounded down). Pixel (x, y) of it is centred on (2x + 0.5, 2y + 0.5) of the frame.
+ImageView<const Gray8> decimate_2x(DetectorWorkspace& ws, ImageView<const Gray8> frame, WorkCounter& work) noexcept;
+
 }  // namespace arkin::vision

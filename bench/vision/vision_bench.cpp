@@ -224,16 +224,21 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
 
   auto detector = std::make_unique<arkin::vision::Detector>();
-  if (!arkin::vision::make_detector(family, arkin::vision::DetectorParams{}, detector.get()).is_ok()) return 1;
   auto ws = std::make_unique<arkin::vision::DetectorWorkspace>();
-  for (auto& set : sets) {
-    const Stats s = run(set.frames, false, cam, [&](const Frame& f, std::vector<Found>& out) {
-      const arkin::vision::Detections& d = arkin::vision::detect(
-          *detector, *ws, arkin::ImageView<const arkin::Gray8>(f.pixels.data(), cam.width, cam.height));
-      for (const auto& m : d.markers) out.push_back({m.id, m.corners});
-    });
-    print_row("arkin (ours)", set.name, s);
+  for (int decimate = 1; decimate <= 2; ++decimate) {
+    arkin::vision::DetectorParams params;
+    params.decimate = decimate;
+    if (!arkin::vision::make_detector(family, params, detector.get()).is_ok()) return 1;
+    for (auto& set : sets) {
+      const Stats s = run(set.frames, false, cam, [&](const Frame& f, std::vector<Found>& out) {
+        const arkin::vision::Detections& d = arkin::vision::detect(
+            *detector, *ws, arkin::ImageView<const arkin::Gray8>(f.pixels.data(), cam.width, cam.height));
+        for (const auto& m : d.markers) out.push_back({m.id, m.corners});
+      });
+      print_row(decimate == 1 ? "arkin (ours)" : "arkin (ours) decimate 2", set.name, s);
+    }
   }
+  if (!arkin::vision::make_detector(family, arkin::vision::DetectorParams{}, detector.get()).is_ok()) return 1;
   // ARToolKit-style pattern markers (the shipped A, R, K patterns) on the same seeds: ours only, as no pattern
   // matcher is packaged to compare with. Rows are left out when the patterns are not found (run from the repo).
   auto patterns = std::make_unique<arkin::vision::PatternSet>();

@@ -54,7 +54,11 @@ TEST(Scene, DefaultsAndRelativePaths) {
   EXPECT_EQ(loaded.scene->robot_model, "scenes/arm.toml");
   EXPECT_EQ(loaded.scene->camera.width, 640);
   EXPECT_DOUBLE_EQ(loaded.scene->tracking.max_hand_speed_mps, 2.0);
+  EXPECT_EQ(loaded.scene->tracking.detect_decimate, 1);
   EXPECT_EQ(loaded.scene->can.interface, "loopback");
+  const auto decimated = load_scene_from_string(std::string(kMinimal) + "[tracking]\ndetect_decimate = 2\n", "d.toml");
+  ASSERT_TRUE(decimated.scene) << decimated.errors;
+  EXPECT_EQ(decimated.scene->tracking.detect_decimate, 2);
 }
 
 TEST(Scene, QuaternionPoses) {
@@ -86,6 +90,8 @@ TEST(Scene, BadInputGivesClearErrors) {
   expect_error(std::string(kMinimal) + "[budgets]\ndetect_us = \"fast\"\n",
                "budgets.detect_us: expected a number in [1, 1e+06], got \"fast\"");
   expect_error(std::string(kMinimal) + "colour = 3\n", "colour: unknown key");
+  expect_error(std::string(kMinimal) + "[tracking]\ndetect_decimate = 4\n",
+               "tracking.detect_decimate: expected an integer in [1, 2], got 4");
   expect_error("mode = \"live\"\n", "mode: expected one of \"interactive\" or \"replay\", got \"live\"");
   expect_error("[[markers]]\nfamily = \"qr\"\nid = 0\nsize_m = 0.05\nrole = \"base\"\n[robot]\nmodel = \"a\"\n",
                "scene.toml:2: markers[0].family: expected one of \"tag36h11\"");

@@ -237,6 +237,58 @@ TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {
   expect_within(d.work, work_bound(params, 640, 480));
 }
 
+// Decimate 2: the quads are found at half resolution, the corners refined and the codes read at full resolution,
+// so the easy set keeps its recall and its corner accuracy at about half the time (bench/vision).
+TEST_F(DetectorTest, DecimatedSearchKeepsEasyRecallAndFullResolutionCorners) {
+  DetectorParams params;
+  params.decimate = 2;
+  auto half = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, params, half.get()).is_ok());
+  Score easy, full, hard;
+  for (int i = 0; i < 40; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kEasy, *family, 7000 + i, &scene);
+    render(scene);
+    heap_guard::Scope guard;
+    const Detections& d = detect(*half, *ws, frame());
+    EXPECT_EQ(guard.allocations(), 0U);
+    EXPECT_TRUE(d.status.is_ok()) << d.status.message();
+    EXPECT_EQ(d.work.pixels_visited, 640 * 480 + 2 * 320 * 240);  // the 2 x 2 average, then the half frame twice
+    expect_within(d.work, work_bound(params, 640, 480));
+    score(truth, d, &easy);
+    score(truth, detect(*detector, *ws, frame()), &full);
+  }
+  EXPECT_GT(easy.truths, 60);
+  EXPECT_EQ(easy.matched, easy.truths);
+  EXPECT_EQ(easy.false_positives, 0);
+  EXPECT_LT(easy.rms(), 0.08);
+  EXPECT_NEAR(easy.rms(), full.rms(), 0.01);  // the same full-resolution refinement
+  for (int i = 0; i < 40; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kHard, *family, 8000 + i, &scene);
+    render(scene);
+    score(truth, detect(*half, *ws, frame()), &hard);
+  }
+  // 18-58 px markers are 9-29 px at half resolution: measured 67 % (250 frames), against 88 % undecimated.
+  EXPECT_GE(hard.matched, hard.truths * 55 / 100);
+  EXPECT_EQ(hard.false_positives, 0);
+  int empty_detections = 0;
+  for (int i = 0; i < 60; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kEmpty, *family, 9000 + i, &scene);
+    render(scene);
+    empty_detections += static_cast<int>(detect(*half, *ws, frame()).markers.size());
+  }
+  EXPECT_EQ(empty_detections, 0);
+  // Too small to halve, and a factor that is not offered.
+  std::vector<Gray8> small(20 * 20, 128);
+  const Detections& tiny = detect(*half, *ws, ImageView<const Gray8>(small.data(), 20, 20));
+  EXPECT_EQ(tiny.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(std::strstr(tiny.status.message(), "32x32"), nullptr);
+  params.decimate = 3;
+  EXPECT_EQ(make_detector(*family, params, half.get()).code(), StatusCode::kInvalidArgument);
+}
+
 TEST_F(DetectorTest, ContourBudgetKeepsResultsFoundSoFar) {
   SyntheticScene scene;
   scene.family = family;
