@@ -50,6 +50,69 @@ void count_ik(PipelineStats& stats, const kinematics::IkResult& r) noexcept {
   stats.ik_iterations_max = std::max<std::uint64_t>(stats.ik_iterations_max, static_cast<std::uint64_t>(r.iterations));
 }
 
+// The pose of declared marker `m` from one detection (first detection of it this frame wins).
+void pose_marker(const PipelineModel& model, PipelineWorkspace& ws, std::size_t m,
+                 const vision::Detection& detection) noexcept {
+  const MarkerSpec& spec = model.markers[m];
+  for (const auto& seen : ws.marker_poses) {
+    if (seen.first == static_cast<int>(m)) return;
+  }
+  vision::SquarePoseSolutions solutions;
+  if (!vision::solve_square_pose(model.camera, detection.corners, spec.side_m, &solutions)) return;
+  const int key = spec.detector * 4096 + spec.code;
+  const Pose3& chosen = ws.pose_history.select(key, solutions);
+  const Pose3 refined = vision::refine_square_pose(model.camera, detection.corners, spec.side_m, chosen);
+  if (!finite_pose(refined)) return;
+  (void)ws.marker_poses.push_back({static_cast<int>(m), refined});
+  std::array<double, 4>& box = ws.marker_box[m];
+  box = {1e9, 1e9, -1e9, -1e9};
+  for (const Eigen::Vector2d& c : detection.corners) {
+    box = {std::min(box[0], c.x()), std::min(box[1], c.y()), std::max(box[2], c.x()), std::max(box[3], c.y())};
+  }
+}
+
+bool posed(const PipelineWorkspace& ws, std::size_t m) noexcept {
+  for (const auto& seen : ws.marker_poses) {
+    if (seen.first == static_cast<int>(m)) return true;
+  }
+  return false;
+}
+
+// A marker found last frame but missed by the decimated search now may have become too small or too soft for it:
+// look for it at full resolution in a window around where it was, three times its size. Only markers up to
+// kWindowMaxMarkerPx are looked for, so a window is at most kWindowPx square and the extra work is bounded.
+constexpr double kWindowMaxMarkerPx = 80.0;
+constexpr int kWindowPx = 240;
+constexpr int kWindowFrames = 15;  // after this many frames without it, a marker is left to the decimated search
+
+void search_windows(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input,
+                    FrameReport& report) noexcept {
+  const int w = input.gray.width(), h = input.gray.height();
+  for (std::size_t m = 0; m < model.markers.size(); ++m) {
+    const MarkerSpec& spec = model.markers[m];
+    const std::array<double, 4>& box = ws.marker_box[m];
+    const int since = ws.marker_frames_since[m];
+    if (since < 1 || since > kWindowFrames || posed(ws, m)) continue;
+    if (box[2] - box[0] > kWindowMaxMarkerPx || box[3] - box[1] > kWindowMaxMarkerPx) continue;
+    const int side = std::clamp(static_cast<int>(3.0 * std::max(box[2] - box[0], box[3] - box[1])), 64, kWindowPx);
+    const int cx = static_cast<int>(0.5 * (box[0] + box[2])), cy = static_cast<int>(0.5 * (box[1] + box[3]));
+    const int x0 = std::clamp(cx - side / 2, 0, std::max(0, w - side));
+    const int y0 = std::clamp(cy - side / 2, 0, std::max(0, h - side));
+    const int ww = std::min(side, w - x0), wh = std::min(side, h - y0);
+    const ImageView<const Gray8> window(input.gray.row(y0) + x0, ww, wh, input.gray.stride());
+    const vision::Detections& found =
+        vision::detect(model.window_detectors[static_cast<std::size_t>(spec.detector)], ws.detector, window);
+    for (const vision::Detection& d : found.markers) {
+      if (d.id != spec.code) continue;
+      vision::Detection shifted = d;
+      for (Eigen::Vector2d& c : shifted.corners) c += Eigen::Vector2d(x0, y0);
+      ++report.markers_detected;
+      pose_marker(model, ws, m, shifted);
+      break;
+    }
+  }
+}
+
 // Detect every family and estimate the pose of each declared marker found.
 void detect_and_pose(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input, FrameReport& report,
                      std::int64_t& pose_ns) noexcept {
@@ -66,18 +129,16 @@ void detect_and_pose(const PipelineModel& model, PipelineWorkspace& ws, const Fr
       for (std::size_t m = 0; m < model.markers.size(); ++m) {
         const MarkerSpec& spec = model.markers[m];
         if (spec.detector != static_cast<int>(d) || spec.code != detection.id) continue;
-        bool already = false;
-        for (const auto& seen : ws.marker_poses) already = already || seen.first == static_cast<int>(m);
-        vision::SquarePoseSolutions solutions;
-        if (already || !vision::solve_square_pose(model.camera, detection.corners, spec.side_m, &solutions)) break;
-        const int key = static_cast<int>(d) * 4096 + spec.code;
-        const Pose3& chosen = ws.pose_history.select(key, solutions);
-        const Pose3 refined = vision::refine_square_pose(model.camera, detection.corners, spec.side_m, chosen);
-        if (finite_pose(refined)) (void)ws.marker_poses.push_back({static_cast<int>(m), refined});
+        pose_marker(model, ws, m, detection);
         break;
       }
     }
     pose_ns += monotonic_ns() - pose_start;
+  }
+  if (!model.window_detectors.empty()) search_windows(model, ws, input, report);
+  for (std::size_t m = 0; m < model.markers.size(); ++m) {
+    int& since = ws.marker_frames_since[m];
+    since = posed(ws, m) ? 1 : (since > 0 && since <= kWindowFrames ? since + 1 : 0);
   }
 }
 

@@ -62,6 +62,9 @@ struct PipelineModel {
   CameraIntrinsics camera;
   render::RenderCamera render_camera;
   StaticVector<vision::Detector, kMaxDetectorFamilies> detectors;
+  // With decimated detectors ([tracking] detect_decimate = 2): the same detectors at full resolution, for a small
+  // window around a marker seen last frame that the decimated search missed (one too small for it). Else empty.
+  StaticVector<vision::Detector, kMaxDetectorFamilies> window_detectors;
   StaticVector<MarkerSpec, kMaxSceneMarkers> markers;
   int base_marker = -1;    // index into markers
   int sensor_marker = -1;  // index into markers; -1 in replay mode without a sensor
@@ -140,6 +143,10 @@ struct PipelineWorkspace {
   std::array<render::BodyStyle, limits::kMaxBodies> body_styles{};     // the ghost
   std::array<render::BodyStyle, limits::kMaxBodies> solid_styles{};    // the robot: colliding links in red
   StaticVector<std::pair<int, Pose3>, kMaxSceneMarkers> marker_poses;  // (marker index, T_cam_marker) this frame
+  // Each declared marker's corner bounding box in the last frame it was found (x0, y0, x1, y1), and how many
+  // frames ago that was (0: never): where the full-resolution window search looks, for a few frames.
+  std::array<std::array<double, 4>, kMaxSceneMarkers> marker_box{};
+  std::array<int, kMaxSceneMarkers> marker_frames_since{};
   kinematics::JointVector q_target;
   bool q_target_valid = false;
   Pose3 last_tool;

@@ -14,6 +14,9 @@ case $case_name in
     "$arkin" demo --scene "$src/scenes/demo.toml" --lockstep --frames 2000 --sink none --quiet \
       --summary s.json --latency-png latency.png --frames-jsonl frames.jsonl > out.txt
     $check s.json --frames 2000 --jsonl frames.jsonl --script-cases --can
+    # The demo detects at half resolution: the full-resolution window around a marker the decimated search lost
+    # keeps the sensor (measured 1793 frames; 1807 at full resolution, 1236 decimated without the window).
+    python3 -c "import json, sys; d = json.load(open('s.json'))['detection']; sys.exit(0 if d['frames_with_sensor'] >= 1770 else 'sensor seen in %d frames' % d['frames_with_sensor'])"
     test -s latency.png || fail "no latency.png"
     grep -q "allocations after start-up 0" out.txt || fail "summary line: $(cat out.txt)"
     ;;

@@ -52,6 +52,7 @@ struct RenderView {
 struct StageFixtures {
   // detect
   std::unique_ptr<vision::Detector> detector = std::make_unique<vision::Detector>();
+  std::unique_ptr<vision::Detector> decimated = std::make_unique<vision::Detector>();  // decimate 2, as the demo
   std::unique_ptr<vision::DetectorWorkspace> detect_ws = std::make_unique<vision::DetectorWorkspace>();
   GrayFrame frame_typical, frame_max_clutter, frame_noise, frame_quad_grid, frame_empty, frame_marker_cap;
   const vision::Detections* detections = nullptr;
@@ -121,7 +122,10 @@ vision::SyntheticScene demo_scene(const vision::MarkerFamily& family, int clutte
 
 bool build_detect_frames(StageFixtures& f, std::string* error) {
   const vision::MarkerFamily* family = vision::find_family("tag36h11");
-  if (family == nullptr || !make_detector(*family, vision::DetectorParams{}, f.detector.get())) {
+  vision::DetectorParams half;
+  half.decimate = 2;
+  if (family == nullptr || !make_detector(*family, vision::DetectorParams{}, f.detector.get()) ||
+      !make_detector(*family, half, f.decimated.get())) {
     *error = "tag36h11 detector";
     return false;
   }
@@ -310,6 +314,17 @@ void run_detect(StageFixtures& f, const GrayFrame& frame) {
   f.detections = &vision::detect(*f.detector, *f.detect_ws, frame.view());
 }
 
+void run_detect_decimated(StageFixtures& f, const GrayFrame& frame) {
+  f.detections = &vision::detect(*f.decimated, *f.detect_ws, frame.view());
+}
+
+// The loop's full-resolution window around a lost marker (frame_pipeline.cpp): at most 240 x 240 pixels.
+void run_detect_window(StageFixtures& f, const GrayFrame& frame) {
+  const ImageView<const Gray8> all = frame.view();
+  f.detections =
+      &vision::detect(*f.detector, *f.detect_ws, ImageView<const Gray8>(all.row(120) + 200, 240, 240, all.stride()));
+}
+
 // IPPE (both solutions), temporal disambiguation against the last frame, Gauss-Newton refinement.
 void run_pose(StageFixtures& f, const SquareCorners& s) {
   f.pose_status = vision::solve_square_pose(f.camera, s.corners_px, f.side_m, &f.solutions);
@@ -465,6 +480,30 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
        [f] { return check_markers(*f, vision::limits::kMaxMarkers, StatusCode::kCapacityExceeded); }},
       {"detect.empty", "a flat grey frame", nullptr, [f] { run_detect(*f, f->frame_empty); },
        [f] { return check_markers(*f, 0, StatusCode::kOk); }},
+      // detect at half resolution (the demo scenes' [tracking] detect_decimate = 2), and the full-resolution
+      // window the loop searches around a marker it lost
+      {"detect_decimated.typical", "the demo frame, quads found at half resolution", nullptr,
+       [f] { run_detect_decimated(*f, f->frame_typical); }, [f] { return check_markers(*f, 2, StatusCode::kOk); }},
+      {"detect_decimated.max_clutter", "markers 0 and 1 over 256 clutter shapes, noise 8, half resolution", nullptr,
+       [f] { run_detect_decimated(*f, f->frame_max_clutter); }, [f] { return check_markers(*f, 2, StatusCode::kOk); }},
+      {"detect_decimated.random_noise", "uniform random grey levels, half resolution", nullptr,
+       [f] { run_detect_decimated(*f, f->frame_noise); },
+       [f] {
+         const vision::Detections& d = *f->detections;
+         return expect(d.markers.empty(), "expected no marker in noise, got " + detections_text(d));
+       }},
+      {"detect_decimated.quad_cap", "910 black squares of 14 px (7 px at half resolution)", nullptr,
+       [f] { run_detect_decimated(*f, f->frame_quad_grid); },
+       [f] {
+         const vision::Detections& d = *f->detections;
+         return expect(d.markers.empty(), "expected no marker, got " + detections_text(d));
+       }},
+      {"detect_decimated.window_noise", "the loop's 240 x 240 full-resolution window, over random grey levels", nullptr,
+       [f] { run_detect_window(*f, f->frame_noise); },
+       [f] {
+         const vision::Detections& d = *f->detections;
+         return expect(d.markers.empty(), "expected no marker in noise, got " + detections_text(d));
+       }},
       // pose: one marker, IPPE + disambiguation + refinement
       {"pose.typical", "100 px marker tilted 29 deg, 0.2 px corner noise", nullptr,
        [f] { run_pose(*f, f->square_typical); }, [f] { return check_pose(*f, f->square_typical, 2e-3, 0.0); }},
