@@ -2,7 +2,7 @@
 //   arkin pen calibrate --scene S.toml [--marker ID] (--camera | --synthetic | --poses poses.csv) [--dry-run]
 //       pivot calibration of the pen's tip; writes [pen] (marker, tip, pivot_rms_m) into the scene.
 //   arkin pen pick-frame --scene S.toml --name flange (--camera | --synthetic [--variant V] | --poses tips.csv)
-//       [--no-handedness] [--out-frames DIR] [--dry-run]
+//       [--no-handedness] [--out-frames DIR] [--view SINK] [--dry-run]
 //       three still points (origin, +x, xy-plane on +y) -> a [[frames]] entry relative to the world marker.
 // --camera reads the scene's [camera] source (a V4L2 device, a video file or an image pattern, through OpenCV),
 // detects both markers in each frame and tracks the pen, until the pick is done, the source ends, or (a
@@ -35,6 +35,7 @@
 #include "firmware_like/scene_edit.hpp"
 #include "hal/camera/camera_frame.hpp"
 #include "hal/camera/opencv_camera.hpp"
+#include "hal/sink/frame_sink.hpp"
 #include "render/overlays.hpp"
 #include "render/render_camera.hpp"
 #include "vision/families.hpp"
@@ -60,6 +61,7 @@ struct Options {
   std::string out_frames;
   bool camera = false;
   std::string record;
+  std::string view;
 };
 
 // Writes frame `k` of a synthetic run as DIR/frame_NNNNN.png (1-based, as OpenCV's image-pattern source counts).
@@ -268,9 +270,18 @@ int calibrate(const Options& o) {
 }
 
 // The live view: the frame in colour, the world marker's axes, the tip, the picked points, the picked axes.
-void write_view(const std::string& folder, int k, arkin::ImageView<const arkin::Gray8> gray,
+// Goes to `folder` as pick_NNNN.png (every third frame, and the last) and, every frame, to `sink` when given.
+struct ViewOut {
+  std::string folder;
+  std::unique_ptr<arkin::hal::FrameSink> sink;
+  std::uint64_t written = 0;
+};
+
+void write_view(ViewOut& out, int k, arkin::ImageView<const arkin::Gray8> gray,
                 const arkin::render::RenderCamera& camera, const pen::PenObservation& obs, const Eigen::Vector3d* tip,
                 const pen::ThreePointPick& pick, const pen::PickedFrame* frame) {
+  const bool png = !out.folder.empty() && (k % 3 == 0 || frame != nullptr);
+  if (!png && !out.sink) return;
   cv::Mat rgb(gray.height(), gray.width(), CV_8UC3);
   for (int y = 0; y < gray.height(); ++y) {
     for (int x = 0; x < gray.width(); ++x) {
@@ -300,8 +311,15 @@ void write_view(const std::string& folder, int k, arkin::ImageView<const arkin::
   char text[96];
   std::snprintf(text, sizeof text, "pick %d/3%s", pick.picked(), pick.still().needs_motion() ? "  move on" : "");
   arkin::render::draw_text(view, 8, 8, text, {.scale = 2});
+  if (out.sink) {
+    if (const arkin::Status s = out.sink->write(view, ++out.written); !s.is_ok()) {
+      std::fprintf(stderr, "arkin pen: view: %s\n", s.message());
+      out.sink.reset();
+    }
+  }
+  if (!png) return;
   char path[512];
-  std::snprintf(path, sizeof path, "%s/pick_%04d.png", folder.c_str(), k);
+  std::snprintf(path, sizeof path, "%s/pick_%04d.png", out.folder.c_str(), frame != nullptr ? 9999 : k);
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   cv::imwrite(path, bgr);
@@ -347,6 +365,16 @@ int pick_frame(const Options& o) {
   const arkin::Expected<arkin::render::RenderCamera> render_camera =
       arkin::render::make_render_camera(s.camera, 0.01, 10.0);
   pen::PenObservation last;
+  ViewOut view;
+  view.folder = o.out_frames;
+  if (!o.view.empty()) {
+    arkin::hal::SinkOpenResult opened = arkin::hal::open_sink(o.view, s.camera.width, s.camera.height);
+    if (!opened.sink) {
+      std::fprintf(stderr, "arkin pen pick-frame: --view %s: %s\n", o.view.c_str(), opened.error.c_str());
+      return 2;
+    }
+    view.sink = std::move(opened.sink);
+  }
   std::unique_ptr<CameraPen> live;
   if (o.camera) {
     live = std::make_unique<CameraPen>();
@@ -356,8 +384,8 @@ int pick_frame(const Options& o) {
       const bool both = last.world_seen && last.pen_seen;
       if (both) tip = last.tip_world(pen_table.tip_m);
       report(pick.push(both ? &tip : nullptr));
-      if (!o.out_frames.empty() && render_camera.has_value() && k % 3 == 0) {
-        write_view(o.out_frames, k, live->image(), render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
+      if (render_camera.has_value()) {
+        write_view(view, k, live->image(), render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
       }
     }
   } else if (o.synthetic) {
@@ -373,8 +401,8 @@ int pick_frame(const Options& o) {
       if (both) tip = last.tip_world(pen_table.tip_m);
       report(pick.push(both ? &tip : nullptr));
       record_frame(o.record, k, camera->image());
-      if (!o.out_frames.empty() && render_camera.has_value() && k % 3 == 0) {
-        write_view(o.out_frames, k, camera->image(), render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
+      if (render_camera.has_value()) {
+        write_view(view, k, camera->image(), render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
       }
     }
   } else {
@@ -401,8 +429,8 @@ int pick_frame(const Options& o) {
     std::fprintf(stderr, "arkin pen pick-frame: refused: %s\n", frame.status.message());
     return 1;
   }
-  if ((camera || live) && !o.out_frames.empty() && render_camera.has_value()) {  // the last view, with the axes
-    write_view(o.out_frames, 9999, camera ? camera->image() : live->image(), render_camera.value(), last, nullptr, pick,
+  if ((camera || live) && render_camera.has_value()) {  // the last view, with the picked axes
+    write_view(view, 9999, camera ? camera->image() : live->image(), render_camera.value(), last, nullptr, pick,
                &frame);
   }
   const Eigen::Quaterniond q = frame.T_ref_frame.quaternion();
@@ -453,6 +481,8 @@ arkin::cli::Action setup(CLI::App& app) {
       ->capture_default_str();
   pick->add_flag("--no-handedness", o->no_handedness, "accept z pointing into the world marker's surface");
   pick->add_option("--out-frames", o->out_frames, "write the live view as PNG frames into this folder");
+  pick->add_option("--view", o->view,
+                   "show the live view in a sink: window[:TITLE], fb:/dev/fbN, mp4:FILE, png:PATTERN");
   return [o, cal, pick] {
     std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress and refusals (stderr) stay in order when piped
     if (!o->synthetic && !o->camera && o->poses.empty()) {

@@ -6,7 +6,7 @@
 set -euo pipefail
 arkin=$1 src=$2 work=$3
 fail() { echo "FAIL: $*"; exit 1; }
-rm -rf "$work" && mkdir -p "$work/pivot" "$work/pick" "$work/view" && cd "$work"
+rm -rf "$work" && mkdir -p "$work/pivot" "$work/pick" "$work/view" "$work/live" && cd "$work"
 sed "s#\"../models/#\"$src/models/#" "$src/scenes/pen_demo.toml" > s.toml
 
 "$arkin" pen calibrate --scene s.toml --marker 5 --synthetic --fps 10 --record pivot > synthetic_calibrate.txt
@@ -18,11 +18,19 @@ grep -q "120 frames, pen seen in 120" camera_calibrate.txt || fail "$(cat camera
 
 "$arkin" pen pick-frame --scene s.toml --name flange --synthetic --fps 15 --dry-run --record pick > synthetic_pick.txt
 sed "s#source = \"synthetic\"#source = \"$work/pick/frame_%05d.png\"#" s.toml > pick.toml
-"$arkin" pen pick-frame --scene pick.toml --name flange --camera --fps 15 --out-frames view > camera_pick.txt 2> /dev/null
+"$arkin" pen pick-frame --scene pick.toml --name flange --camera --fps 15 --out-frames view \
+  --view "png:$work/live/frame_%04d.png" > camera_pick.txt 2> /dev/null
 [ "$(grep 'frame "flange" in marker 0' synthetic_pick.txt)" = "$(grep 'frame "flange" in marker 0' camera_pick.txt)" ] \
   || fail "frames differ: $(cat synthetic_pick.txt) / $(cat camera_pick.txt)"
 grep -q 'name = "flange"' pick.toml || fail "the picked frame was not written: $(cat camera_pick.txt)"
 test -s view/pick_9999.png || fail "no live view"
+# --view gets every frame until the third point is picked and the last one with the picked axes (the PNG folder
+# every third): measured 105 against 36.
+[ "$(ls live | wc -l)" -ge "$(( 2 * $(ls view | wc -l) ))" ] || fail "view sink: $(ls live | wc -l) frames, folder $(ls view | wc -l)"
+if "$arkin" pen pick-frame --scene pick.toml --name x --camera --fps 15 --view "nosuch:sink" > out.txt 2>&1; then
+  fail "a bad --view sink was accepted"
+fi
+grep -q -- "--view nosuch:sink" out.txt || fail "$(cat out.txt)"
 
 if "$arkin" pen calibrate --scene s.toml --marker 5 --camera > out.txt 2>&1; then fail "--camera on a synthetic source"; fi
 grep -q 'source is "synthetic"; use --synthetic' out.txt || fail "$(cat out.txt)"
