@@ -78,17 +78,22 @@ bool posed(const PipelineWorkspace& ws, std::size_t m) noexcept {
   return false;
 }
 
-// A marker found last frame but missed by the decimated search now may have become too small or too soft for it:
+// A marker found recently but missed by the decimated search now may have become too small or too soft for it:
 // look for it at full resolution in a window around where it was, three times its size. Only markers up to
-// kWindowMaxMarkerPx are looked for, so a window is at most kWindowPx square and the extra work is bounded.
+// kWindowMaxMarkerPx are looked for, in a window at most kWindowPx square, at most kMaxWindowsPerFrame windows a
+// frame (taken in turn when more markers are lost): the extra work per frame is bounded (docs/WORST_CASE.md).
 constexpr double kWindowMaxMarkerPx = 80.0;
 constexpr int kWindowPx = 240;
 constexpr int kWindowFrames = 15;  // after this many frames without it, a marker is left to the decimated search
+constexpr int kMaxWindowsPerFrame = 2;
 
 void search_windows(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input,
                     FrameReport& report) noexcept {
   const int w = input.gray.width(), h = input.gray.height();
-  for (std::size_t m = 0; m < model.markers.size(); ++m) {
+  const std::size_t count = model.markers.size();
+  int windows = 0;
+  for (std::size_t k = 0; k < count && windows < kMaxWindowsPerFrame; ++k) {
+    const std::size_t m = (ws.window_turn + k) % count;
     const MarkerSpec& spec = model.markers[m];
     const std::array<double, 4>& box = ws.marker_box[m];
     const int since = ws.marker_frames_since[m];
@@ -100,8 +105,11 @@ void search_windows(const PipelineModel& model, PipelineWorkspace& ws, const Fra
     const int y0 = std::clamp(cy - side / 2, 0, std::max(0, h - side));
     const int ww = std::min(side, w - x0), wh = std::min(side, h - y0);
     const ImageView<const Gray8> window(input.gray.row(y0) + x0, ww, wh, input.gray.stride());
+    ++windows;
+    ws.window_turn = (m + 1) % count;  // the next frame starts after this marker
     const vision::Detections& found =
         vision::detect(model.window_detectors[static_cast<std::size_t>(spec.detector)], ws.detector, window);
+    if (!found.status && report.detect_status) report.detect_status = found.status;
     for (const vision::Detection& d : found.markers) {
       if (d.id != spec.code) continue;
       vision::Detection shifted = d;

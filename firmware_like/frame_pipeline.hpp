@@ -144,9 +144,11 @@ struct PipelineWorkspace {
   std::array<render::BodyStyle, limits::kMaxBodies> solid_styles{};    // the robot: colliding links in red
   StaticVector<std::pair<int, Pose3>, kMaxSceneMarkers> marker_poses;  // (marker index, T_cam_marker) this frame
   // Each declared marker's corner bounding box in the last frame it was found (x0, y0, x1, y1), and how many
-  // frames ago that was (0: never): where the full-resolution window search looks, for a few frames.
+  // frames ago that was, counting this one as 1 (0: never found, or gone longer than the window search keeps
+  // looking): where the full-resolution window search looks, for a few frames.
   std::array<std::array<double, 4>, kMaxSceneMarkers> marker_box{};
   std::array<int, kMaxSceneMarkers> marker_frames_since{};
+  std::size_t window_turn = 0;  // the marker the window search considers first (round robin)
   kinematics::JointVector q_target;
   bool q_target_valid = false;
   Pose3 last_tool;

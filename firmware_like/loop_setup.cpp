@@ -93,6 +93,13 @@ SetupResult build_pipeline(const scene::Scene& scene) {
   }
   m.render_camera = *render_camera;
 
+  if (scene.tracking.detect_decimate == 2 &&
+      (m.camera.width < 2 * vision::limits::kMinFrameSide || m.camera.height < 2 * vision::limits::kMinFrameSide)) {
+    result.error = where + "tracking.detect_decimate: 2 needs frames of at least 32x32, the camera gives " +
+                   std::to_string(m.camera.width) + "x" + std::to_string(m.camera.height);
+    return result;
+  }
+
   // Markers: one detector per family. Pattern markers share one: each adds its pattern_file to the scene's
   // pattern set, and is known to the detector by its index there.
   const std::string* family_of_detector[kMaxDetectorFamilies] = {};

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "kinematics/forward_kinematics.hpp"
@@ -85,12 +86,16 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
   };
   KinData& kin = ws.kin;
   double best_cost = INFINITY;
-  JointVector best = seed.cwiseMax(lower).cwiseMin(upper);
+  JointVector best = seed;
+  into_limits(best);
   Vector6d best_error = Vector6d::Zero();
   result.status = IkStatus::kNotConverged;
 
-  const int budget = options.max_iterations;
-  for (int attempt = 0; attempt < options.max_attempts && result.iterations < budget; ++attempt) {
+  // The budget, validated: at least one step, at most a million (no overflow in the sums below).
+  const int budget = std::clamp(options.max_iterations, 1, 1'000'000);
+  const int per_attempt = std::clamp(options.iterations_per_attempt, 1, budget);
+  const int max_attempts = std::clamp(options.max_attempts, 1, budget);
+  for (int attempt = 0; attempt < max_attempts && result.iterations < budget; ++attempt) {
     ++result.attempts;
     JointVector q = attempt == 0 ? best : restart_point(model, attempt);
     (void)forward_kinematics(model, kin, q);
@@ -98,7 +103,12 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
     double cost = 0.5 * e.squaredNorm();
     double lambda = -1.0;
     double nu = 2.0;
-    int limit = std::min(options.iterations_per_attempt, budget - result.iterations);
+    int limit = std::min(per_attempt, budget - result.iterations);
+    // An attempt that has come close keeps the budget it would hand to a fresh restart (near a solution the
+    // steps converge, a restart starts over): `used` trial steps so far, the limit grows inside the budget.
+    auto extend = [&](int used) noexcept {
+      limit = std::min(limit + per_attempt, used + (budget - result.iterations));
+    };
     // Costs of the last 4 steps (ring): an attempt far from the target that has not halved its cost in 4
     // steps is stuck (in a local minimum, or against a limit) and gives its steps to the next restart.
     double recent_costs[4] = {cost, cost, cost, cost};
@@ -153,17 +163,14 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
           nu *= 2.0;
           ++it;
           if (lambda > 1e12 || dq.norm() < 1e-14) break;
+          if (it >= limit && near) extend(it);
         }
       }
       if (!accepted) {
         (void)forward_kinematics(model, kin, q);  // restore the kinematics of the kept iterate
         break;
       }
-      // An attempt that has come close keeps the budget it would hand to a fresh restart: near a solution
-      // the steps converge, a restart starts over.
-      if (it + 1 >= limit && e.head<3>().norm() < kNear && e.tail<3>().norm() < kNear) {
-        limit = std::min(limit + options.iterations_per_attempt, it + 1 + budget - result.iterations);
-      }
+      if (it + 1 >= limit && e.head<3>().norm() < kNear && e.tail<3>().norm() < kNear) extend(it + 1);
     }
     if (cost < best_cost) {
       best_cost = cost;

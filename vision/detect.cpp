@@ -102,8 +102,9 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
       return out;
     }
     search = decimate_2x(ws, frame, work);
-    find.min_marker_side_px = (find.min_marker_side_px + 1) / 2;
+    find.min_marker_side_px /= 2;
     find.max_marker_side_px = (find.max_marker_side_px + 1) / 2;
+    find.border_margin_px = (find.border_margin_px + 1) / 2;
   }
   const int w = search.width(), h = search.height();
   adaptive_threshold(find, ws, search, work);

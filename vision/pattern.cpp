@@ -21,7 +21,8 @@ bool normalise(const float* in, float* out, float min_sigma) noexcept {
   return true;
 }
 
-constexpr float kMinSigma = 2.0f;  // grey levels
+constexpr float kMinSigma = 2.0f;      // grey levels
+constexpr float kSamePattern = 0.95f;  // correlation above which two patterns are the same picture
 
 }  // namespace
 
@@ -47,6 +48,18 @@ Status PatternSet::add(const std::array<PatternGrid, 4>& views, std::string_view
     for (int i = 0; i < kPatternSamples; ++i) grey[i] = views[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
     if (!normalise(grey, normalised[static_cast<std::size_t>(k)].data(), kMinSigma)) {
       return {StatusCode::kInvalidArgument, "pattern set: a pattern view is flat (no contrast to match)"};
+    }
+  }
+  // A pattern (nearly) the same as one in the set, at any turn, could never be told from it: the first would
+  // always win the match and the second never be found.
+  for (int id = 0; id < count_; ++id) {
+    for (int k = 0; k < 4; ++k) {
+      float dot = 0.0f;
+      const float* other = normalised_[slot(id, k)].data();
+      for (int i = 0; i < kPatternSamples; ++i) dot += other[i] * normalised[0][static_cast<std::size_t>(i)];
+      if (dot > kSamePattern) {
+        return {StatusCode::kInvalidArgument, "pattern set: the pattern is the same as one already in the set"};
+      }
     }
   }
   for (int k = 0; k < 4; ++k) {

@@ -39,8 +39,9 @@ class PatternSet {
   PatternSet& operator=(const PatternSet&) = delete;
 
   // Adds one pattern. views[k] is the pattern as the camera sees it when the marker is turned k quarter turns
-  // clockwise (views[0] is the upright pattern, the one printed). Rejects a flat view (no contrast to match)
-  // and a full set (limits::kMaxPatterns). `name` is kept, cut to 47 characters.
+  // clockwise (views[0] is the upright pattern, the one printed). Rejects a flat view (no contrast to match),
+  // a pattern that correlates above 0.95 with one already in the set at any turn (it could never be told from
+  // it), and a full set (limits::kMaxPatterns). `name` is kept, cut to 47 characters.
   Status add(const std::array<PatternGrid, 4>& views, std::string_view name) noexcept;
   // Adds one pattern given upright; the other views are its exact rotations.
   Status add_upright(const PatternGrid& upright, std::string_view name) noexcept;

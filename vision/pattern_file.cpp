@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <vector>
 
 namespace arkin::vision {
@@ -103,18 +103,25 @@ bool parse_patt(std::string_view text, const std::string& display_name, std::str
 }
 
 bool load_patt_file(const std::string& path, PatternSet* set, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  // A regular file of at most 1 MB (a 64 x 64 .patt is ~240 kB): a FIFO or a device is never read.
+  std::error_code ec;
+  const bool regular = std::filesystem::is_regular_file(path, ec);
+  const std::uintmax_t size = regular ? std::filesystem::file_size(path, ec) : 0;
+  if (!regular || ec) {
     *error = path + ": cannot open pattern file";
     return false;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (text.str().size() > 1'000'000) {
+  if (size > 1'000'000) {
     *error = path + ": larger than 1 MB; not a .patt file";
     return false;
   }
-  return parse_patt(text.str(), path, stem_of(path), set, error);
+  std::ifstream in(path, std::ios::binary);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  if (!in || !in.read(text.data(), static_cast<std::streamsize>(size))) {
+    *error = path + ": cannot open pattern file";
+    return false;
+  }
+  return parse_patt(text, path, stem_of(path), set, error);
 }
 
 std::string format_patt(const PatternGrid& upright) {

@@ -300,7 +300,9 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
       } else if (!cell_coords(m, pixel_to_normalized(cam, x, y), &cu, &cv)) {
         continue;
       }
-      if (cu < -1.0 - margin || cv < -1.0 - margin || cu > m.cells + 1.0 + margin || cv > m.cells + 1.0 + margin) {
+      const double cell_margin = margin / m.squares;  // margin is in print squares, the test in cells
+      if (cu < -1.0 - cell_margin || cv < -1.0 - cell_margin || cu > m.cells + 1.0 + cell_margin ||
+          cv > m.cells + 1.0 + cell_margin) {
         continue;
       }
       const double fu = cu * m.squares, fv = cv * m.squares;

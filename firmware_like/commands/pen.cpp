@@ -65,13 +65,18 @@ struct Options {
 };
 
 // Writes frame `k` of a synthetic run as DIR/frame_NNNNN.png (1-based, as OpenCV's image-pattern source counts).
-void record_frame(const std::string& folder, int k, arkin::ImageView<const arkin::Gray8> gray) {
-  if (folder.empty()) return;
+// False (reported) when the file cannot be written.
+bool record_frame(const std::string& folder, int k, arkin::ImageView<const arkin::Gray8> gray) {
+  if (folder.empty()) return true;
   const cv::Mat image(gray.height(), gray.width(), CV_8UC1, const_cast<arkin::Gray8*>(gray.row(0)),
                       static_cast<std::size_t>(gray.stride()));
   char path[512];
   std::snprintf(path, sizeof path, "%s/frame_%05d.png", folder.c_str(), k + 1);
-  cv::imwrite(path, image);
+  if (!cv::imwrite(path, image)) {
+    std::fprintf(stderr, "arkin pen: --record: cannot write %s\n", path);
+    return false;
+  }
+  return true;
 }
 
 // The pen seen by the scene's camera: frames from its source, both markers detected, the pen tracked.
@@ -229,7 +234,7 @@ int calibrate(const Options& o) {
       const Pose3 T_cam_pen = world.T_cam_world * pen::pivot_script(world, k / o.fps);
       const pen::PenObservation obs =
           tracker.observe(camera.capture(world.T_cam_world, T_cam_pen, static_cast<std::uint64_t>(k + 1)));
-      record_frame(o.record, k, camera.image());
+      if (!record_frame(o.record, k, camera.image())) return 1;
       if (obs.pen_seen && calibration->add(obs.T_cam_pen)) ++seen;
     }
   } else {
@@ -319,7 +324,11 @@ void write_view(ViewOut& out, int k, arkin::ImageView<const arkin::Gray8> gray,
   }
   if (!png) return;
   char path[512];
-  std::snprintf(path, sizeof path, "%s/pick_%04d.png", out.folder.c_str(), frame != nullptr ? 9999 : k);
+  if (frame != nullptr) {
+    std::snprintf(path, sizeof path, "%s/pick_final.png", out.folder.c_str());
+  } else {
+    std::snprintf(path, sizeof path, "%s/pick_%05d.png", out.folder.c_str(), k);
+  }
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   cv::imwrite(path, bgr);
@@ -379,7 +388,9 @@ int pick_frame(const Options& o) {
   if (o.camera) {
     live = std::make_unique<CameraPen>();
     if (!live->open(s.scene, s.camera, *s.family, s.markers)) return 2;
-    for (int k = 0; !pick.done() && live->next(&last); ++k) {
+    // A device runs until the third point is picked, at most 2 minutes of frames; a file until it ends.
+    const int device_frames = static_cast<int>(120.0 * o.fps);
+    for (int k = 0; !pick.done() && (!live->device() || k < device_frames) && live->next(&last); ++k) {
       Eigen::Vector3d tip;
       const bool both = last.world_seen && last.pen_seen;
       if (both) tip = last.tip_world(pen_table.tip_m);
@@ -400,7 +411,7 @@ int pick_frame(const Options& o) {
       const bool both = last.world_seen && last.pen_seen;
       if (both) tip = last.tip_world(pen_table.tip_m);
       report(pick.push(both ? &tip : nullptr));
-      record_frame(o.record, k, camera->image());
+      if (!record_frame(o.record, k, camera->image())) return 1;
       if (render_camera.has_value()) {
         write_view(view, k, camera->image(), render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
       }

@@ -52,7 +52,9 @@ PY
     # Threads, real clocks, the video sink: a few seconds of the live loop.
     "$arkin" demo --scene "$src/scenes/demo.toml" --seconds 4 --sink "png:frames/f_%04d.png:30" "mp4:demo.mp4" \
       --summary s.json --latency-png latency.png --quiet > out.txt
-    $check s.json --min-frames 60 --can
+    # 240 frames at 60 fps in a release build; under AddressSanitizer, with other tests on the 2 cores, the
+    # synthetic camera alone may take 20-30 ms a frame (48 frames were seen once): 30 is the floor.
+    $check s.json --min-frames 30 --can
     compgen -G "frames/f_*.png" > /dev/null || fail "no PNG frames"
     test -s demo.mp4 || fail "no video"
     python3 - s.json <<'PY'

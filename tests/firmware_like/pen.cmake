@@ -40,8 +40,8 @@ pen_cli_test(registration_cli_check_frame REQUIRES pen_picked
 file(MAKE_DIRECTORY ${pen_out}/view)
 pen_cli_test(pen_cli_pick_live_view SETUP pen_view REQUIRES pen_calibrated PASS "synthetic truth: position error"
   COMMAND arkin pen pick-frame --scene ${pen_scene} --name view --synthetic --fps 15 --dry-run --out-frames ${pen_out}/view)
-pen_cli_test(pen_cli_pick_live_view_written REQUIRES pen_view PASS "pick_9999.png"
-  COMMAND ${CMAKE_COMMAND} -E md5sum ${pen_out}/view/pick_0000.png ${pen_out}/view/pick_9999.png)
+pen_cli_test(pen_cli_pick_live_view_written REQUIRES pen_view PASS "pick_final.png"
+  COMMAND ${CMAKE_COMMAND} -E md5sum ${pen_out}/view/pick_00000.png ${pen_out}/view/pick_final.png)
 foreach(variant collinear too-close wrong-side)
   string(REPLACE "-" " " words ${variant})
   if(variant STREQUAL "wrong-side")

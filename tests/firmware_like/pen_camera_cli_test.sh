@@ -23,7 +23,7 @@ sed "s#source = \"synthetic\"#source = \"$work/pick/frame_%05d.png\"#" s.toml > 
 [ "$(grep 'frame "flange" in marker 0' synthetic_pick.txt)" = "$(grep 'frame "flange" in marker 0' camera_pick.txt)" ] \
   || fail "frames differ: $(cat synthetic_pick.txt) / $(cat camera_pick.txt)"
 grep -q 'name = "flange"' pick.toml || fail "the picked frame was not written: $(cat camera_pick.txt)"
-test -s view/pick_9999.png || fail "no live view"
+test -s view/pick_final.png || fail "no live view"
 # --view gets every frame until the third point is picked and the last one with the picked axes (the PNG folder
 # every third): measured 105 against 36.
 [ "$(ls live | wc -l)" -ge "$(( 2 * $(ls view | wc -l) ))" ] || fail "view sink: $(ls live | wc -l) frames, folder $(ls view | wc -l)"

@@ -73,6 +73,23 @@ TEST(NumericalIk, FullTurnJointCrossesItsLimitByWrapping) {
   EXPECT_NEAR(r.q[5], solution[5], 1e-4);
 }
 
+TEST(NumericalIk, SeedPastAFullTurnLimitIsWrappedNotClamped) {
+  // A seed one turn beyond a full-turn joint's limit is the same pose as the seed a turn back: it starts there,
+  // and a target at that seed is solved without a step.
+  const RobotModel m = shipped("ur5");
+  IkWorkspace ws;
+  KinData check;
+  JointVector inside(6);
+  inside << 0.4, -1.2, 1.1, -0.8, 1.3, -5.0;
+  const Pose3 target = tool_pose(m, check, inside);
+  JointVector seed = inside;
+  seed[5] += 2.0 * 2.0 * 3.141592653589793;  // -5 + 4 pi = 7.57 > 2 pi: outside the limits
+  const IkResult r = solve_numerical(m, ws, target, seed);
+  ASSERT_EQ(r.status, IkStatus::kOk);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_TRUE(within(m, r.q));
+}
+
 TEST(NumericalIk, BitIdenticalRunToRun) {
   const RobotModel m = shipped("panda");
   IkWorkspace ws1, ws2;

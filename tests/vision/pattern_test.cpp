@@ -135,7 +135,7 @@ TEST(PatternFileTest, ColourPlanesAverageToGreyAndFinerPatternsAverageDown) {
   EXPECT_EQ(set->upright(0)[0], 60);
   EXPECT_EQ(set->upright(0)[1], 255);
   const std::string fine = patt_text(32, [](int, int, int r, int c) {
-    if ((r / 2 + c / 2) % 2 == 1) return 255;
+    if ((c / 2) % 2 == 1) return 255;  // stripes: not the checkerboard above (the set rejects a pattern twice)
     return (r % 2) * 100 + (c % 2) * 100;
   });
   ASSERT_TRUE(parse_patt(fine, "fine.patt", "fine", set.get(), &error)) << error;
@@ -172,6 +172,19 @@ TEST(PatternFileTest, MalformedFilesGiveErrorsWithFileAndLine) {
   EXPECT_FALSE(load_patt_file("/nonexistent/x.patt", set.get(), &error));
   EXPECT_NE(error.find("/nonexistent/x.patt: cannot open"), std::string::npos) << error;
   EXPECT_EQ(set->count(), 0);  // nothing half-added
+}
+
+TEST(PatternFileTest, TheSamePictureTwiceIsRefusedAtAnyTurn) {
+  // The second could never be matched: the first would win every tie.
+  auto set = std::make_unique<PatternSet>();
+  const PatternGrid g = asymmetric_grid(6);
+  ASSERT_TRUE(set->add_upright(g, "g").is_ok());
+  const Status again = set->add_upright(g, "g again");
+  EXPECT_EQ(again.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(std::string(again.message()).find("same as one already in the set"), std::string::npos);
+  EXPECT_EQ(set->add_upright(rotate_pattern_clockwise(g), "g turned").code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(set->count(), 1);
+  EXPECT_TRUE(set->add_upright(asymmetric_grid(7), "other").is_ok());
 }
 
 TEST(PatternFileTest, SetCapacityIsAStatusNotAnOverrun) {

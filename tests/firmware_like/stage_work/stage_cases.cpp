@@ -504,6 +504,14 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
          const vision::Detections& d = *f->detections;
          return expect(d.markers.empty(), "expected no marker in noise, got " + detections_text(d));
        }},
+      {"detect_decimated.window_quad_grid", "the 240 x 240 window over the grid of 14 px squares (all quads)", nullptr,
+       [f] { run_detect_window(*f, f->frame_quad_grid); },
+       [f] {
+         const vision::Detections& d = *f->detections;
+         return expect(d.markers.empty() && d.work.quads > 120, "expected over 120 quads and no marker, got " +
+                                                                    std::to_string(d.work.quads) + " quads, " +
+                                                                    detections_text(d));
+       }},
       // pose: one marker, IPPE + disambiguation + refinement
       {"pose.typical", "100 px marker tilted 29 deg, 0.2 px corner noise", nullptr,
        [f] { run_pose(*f, f->square_typical); }, [f] { return check_pose(*f, f->square_typical, 2e-3, 0.0); }},
