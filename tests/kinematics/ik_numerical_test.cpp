@@ -47,7 +47,7 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
         EXPECT_LT(rotation_error_rad(reached.R, target.R), 1e-5);
       }
     }
-    // Measured on 10,000 targets: UR5 99.89 %, PUMA 560 99.50 %, Panda 99.20 %, seed arm 99.41 %
+    // Measured on 10,000 targets: UR5 99.89 %, PUMA 560 99.49 %, Panda 99.15 %, seed arm 99.43 %
     // (docs/BENCHMARKS.md).
     const int floor = std::string(name) == "ur5" ? 99 : 97;
     EXPECT_GE(solved, trials * floor / 100) << name;
