@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -32,6 +33,9 @@ CameraOpenResult OpenCvCamera::open(const std::string& source, int width, int he
   // nothing falls through FFmpeg and GStreamer, which probe USB devices and leak.
   const bool is_pattern = !is_device && source.find('%') != std::string::npos;
   const int api = is_device ? cv::CAP_V4L2 : is_pattern ? cv::CAP_IMAGES : cv::CAP_ANY;
+  // A sequence ends at the first missing file, which OpenCV logs as a warning ("can't open/read file"): the
+  // normal end of a recording, reported as kNotFound by read(). Only errors are logged from here on.
+  if (is_pattern) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   if (!state_->capture.open(source, api)) {
     result.error = source + (is_device ? ": cannot open the V4L2 device" : ": cannot open as video or image sequence");
     return result;
