@@ -5,6 +5,7 @@
 //                                                one) correlate above --min-confidence and so could be mistaken
 // Pictures are read with OpenCV (host edge), converted to grey.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -76,8 +77,9 @@ int check_patterns(const Options& o) {
   static const char kRamp[] = "@%#*+=-:. ";  // dark to light
   bool confusable = false;
   for (int id = 0; id < set->count(); ++id) {
-    // Orientation: the upright view against the pattern's own other turns.
-    const double self = similarity(*set, id, 0, id, 0);
+    // Orientation: each view against the pattern's other views.
+    double self = -1.0;
+    for (int k = 0; k < 4; ++k) self = std::max(self, similarity(*set, id, k, id, k));
     std::printf("id %d: %s, orientation %s (%.3f with itself turned)\n", id, set->name(id),
                 self >= o.min_confidence ? "AMBIGUOUS" : "unique", self);
     confusable = confusable || self >= o.min_confidence;
@@ -93,7 +95,9 @@ int check_patterns(const Options& o) {
   }
   for (int a = 0; a < set->count(); ++a) {
     for (int b = a + 1; b < set->count(); ++b) {
-      const double s = similarity(*set, a, 0, b, -1);
+      // Every view of a against every view of b: trained files' blocks are not exact turns of each other.
+      double s = -1.0;
+      for (int ka = 0; ka < 4; ++ka) s = std::max(s, similarity(*set, a, ka, b, -1));
       std::printf("%s ~ %s: %.3f%s\n", set->name(a), set->name(b), s,
                   s >= o.min_confidence ? "  COULD BE MISTAKEN for each other" : "");
       confusable = confusable || s >= o.min_confidence;
