@@ -72,6 +72,8 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
                                      : MarkerRole::kOther;
     if (marker.family == "pattern") {
       marker.pattern_file = resolve(base_folder, m.string("pattern_file"));
+    } else if (m.has("pattern_file")) {
+      m.error("pattern_file", "only markers of family \"pattern\" have a pattern file");
     }
     if (!marker_ids.insert(marker.id).second) {
       m.error("id", "marker id " + std::to_string(marker.id) + " is declared twice");

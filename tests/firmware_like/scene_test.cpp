@@ -90,6 +90,10 @@ TEST(Scene, BadInputGivesClearErrors) {
   expect_error(std::string(kMinimal) + "[budgets]\ndetect_us = \"fast\"\n",
                "budgets.detect_us: expected a number in [1, 1e+06], got \"fast\"");
   expect_error(std::string(kMinimal) + "colour = 3\n", "colour: unknown key");
+  expect_error(
+      "[[markers]]\nfamily = \"tag36h11\"\nid = 0\nsize_m = 0.05\nrole = \"base\"\npattern_file = \"a.patt\"\n"
+      "[robot]\nmodel = \"a\"\n",
+      "markers[0].pattern_file: only markers of family \"pattern\" have a pattern file");
   expect_error(std::string(kMinimal) + "[tracking]\ndetect_decimate = 4\n",
                "tracking.detect_decimate: expected an integer in [1, 2], got 4");
   expect_error("mode = \"live\"\n", "mode: expected one of \"interactive\" or \"replay\", got \"live\"");
