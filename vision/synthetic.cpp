@@ -514,9 +514,13 @@ void make_scene(SceneSet set, const MarkerFamily& family, std::uint64_t seed, Sy
     SyntheticMarker marker;
     marker.id = rng.integer(0, family.code_count - 1);
     marker.side_m = 0.05;
-    marker.T_cam_marker =
-        marker_pose_for_pixel(scene->camera, u, v, side_px, marker.side_m, rng.uniform(0.0, 2.0 * kPi),
-                              rng.uniform(0.0, 40.0 * kPi / 180.0), rng.uniform(0.0, 2.0 * kPi));
+    // Drawn one by one: the order of function arguments is unspecified (GCC takes them right to left on
+    // x86-64 and left to right on aarch64), and the scenes must be the same on every platform. This is the
+    // order x86-64 builds have always used.
+    const double tilt_axis = rng.uniform(0.0, 2.0 * kPi);
+    const double tilt = rng.uniform(0.0, 40.0 * kPi / 180.0);
+    const double roll = rng.uniform(0.0, 2.0 * kPi);
+    marker.T_cam_marker = marker_pose_for_pixel(scene->camera, u, v, side_px, marker.side_m, roll, tilt, tilt_axis);
     (void)scene->markers.push_back(marker);
   }
 }

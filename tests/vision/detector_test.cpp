@@ -269,9 +269,9 @@ TEST_F(DetectorTest, DecimatedSearchKeepsEasyRecallAndFullResolutionCorners) {
     render(scene);
     score(truth, detect(*half, *ws, frame()), &hard);
   }
-  // 18-58 px markers are 9-29 px at half resolution, many at the edge of being found: measured 70 of 106 here
-  // on x86-64 and 56 of 106 on aarch64 (other rounding, FMA contraction), against 88 % undecimated.
-  EXPECT_GE(hard.matched, hard.truths * 45 / 100) << hard.matched << " of " << hard.truths;
+  // 18-58 px markers are 9-29 px at half resolution, many at the edge of being found: measured 70 of 106 (the
+  // same on x86-64 and aarch64), against 89 undecimated.
+  EXPECT_GE(hard.matched, hard.truths * 55 / 100) << hard.matched << " of " << hard.truths;
   EXPECT_EQ(hard.false_positives, 0);
   int empty_detections = 0;
   for (int i = 0; i < 60; ++i) {
@@ -483,6 +483,25 @@ TEST(SyntheticTest, RenderingIsDeterministicAndChecksTheFrame) {
   }
   EXPECT_EQ(render_synthetic(scene, *synth, ImageView<Gray8>(a.data(), 320, 240), nullptr).code(),
             StatusCode::kInvalidArgument);
+}
+
+// The same pixels on every platform: a hash of the first frames of the hard and easy sets, taken on x86-64 and
+// checked by this test on aarch64 too (it once failed there: three random draws passed as function arguments
+// were taken in another order).
+TEST(SyntheticTest, ScenesAndPixelsAreTheSameOnEveryPlatform) {
+  const MarkerFamily& f = *find_family("tag36h11");
+  auto synth = std::make_unique<SyntheticWorkspace>();
+  std::vector<Gray8> pixels(640 * 480);
+  std::uint64_t hash = 1469598103934665603ULL;  // FNV-1a
+  for (const SceneSet set : {SceneSet::kHard, SceneSet::kEasy}) {
+    for (int i = 0; i < 4; ++i) {
+      SyntheticScene scene;
+      make_scene(set, f, 8000 + i, &scene);
+      ASSERT_TRUE(render_synthetic(scene, *synth, ImageView<Gray8>(pixels.data(), 640, 480), nullptr).is_ok());
+      for (const Gray8 v : pixels) hash = (hash ^ v) * 1099511628211ULL;
+    }
+  }
+  EXPECT_EQ(hash, 0x67adea9cfeca7f49ULL) << std::hex << hash;
 }
 
 }  // namespace
