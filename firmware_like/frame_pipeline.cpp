@@ -50,13 +50,22 @@ void count_ik(PipelineStats& stats, const kinematics::IkResult& r) noexcept {
   stats.ik_iterations_max = std::max<std::uint64_t>(stats.ik_iterations_max, static_cast<std::uint64_t>(r.iterations));
 }
 
+const Pose3* pose_of(const PipelineWorkspace& ws, int marker) noexcept {
+  for (const auto& entry : ws.marker_poses) {
+    if (entry.first == marker) return &entry.second;
+  }
+  return nullptr;
+}
+
+bool posed(const PipelineWorkspace& ws, std::size_t m) noexcept {
+  return pose_of(ws, static_cast<int>(m)) != nullptr;
+}
+
 // The pose of declared marker `m` from one detection (first detection of it this frame wins).
 void pose_marker(const PipelineModel& model, PipelineWorkspace& ws, std::size_t m,
                  const vision::Detection& detection) noexcept {
   const MarkerSpec& spec = model.markers[m];
-  for (const auto& seen : ws.marker_poses) {
-    if (seen.first == static_cast<int>(m)) return;
-  }
+  if (posed(ws, m)) return;
   vision::SquarePoseSolutions solutions;
   if (!vision::solve_square_pose(model.camera, detection.corners, spec.side_m, &solutions)) return;
   const int key = spec.detector * 4096 + spec.code;
@@ -69,13 +78,6 @@ void pose_marker(const PipelineModel& model, PipelineWorkspace& ws, std::size_t 
   for (const Eigen::Vector2d& c : detection.corners) {
     box = {std::min(box[0], c.x()), std::min(box[1], c.y()), std::max(box[2], c.x()), std::max(box[3], c.y())};
   }
-}
-
-bool posed(const PipelineWorkspace& ws, std::size_t m) noexcept {
-  for (const auto& seen : ws.marker_poses) {
-    if (seen.first == static_cast<int>(m)) return true;
-  }
-  return false;
 }
 
 // A marker found recently but missed by the decimated search now may have become too small or too soft for it:
@@ -95,9 +97,10 @@ void search_windows(const PipelineModel& model, PipelineWorkspace& ws, const Fra
   for (std::size_t k = 0; k < count && windows < kMaxWindowsPerFrame; ++k) {
     const std::size_t m = (ws.window_turn + k) % count;
     const MarkerSpec& spec = model.markers[m];
+    const vision::Detector& detector = model.detectors[static_cast<std::size_t>(spec.detector)];
     const std::array<double, 4>& box = ws.marker_box[m];
     const int since = ws.marker_frames_since[m];
-    if (since < 1 || since > kWindowFrames || posed(ws, m)) continue;
+    if (detector.params.decimate != 2 || since < 1 || since > kWindowFrames || posed(ws, m)) continue;
     if (box[2] - box[0] > kWindowMaxMarkerPx || box[3] - box[1] > kWindowMaxMarkerPx) continue;
     const int side = std::clamp(static_cast<int>(3.0 * std::max(box[2] - box[0], box[3] - box[1])), 64, kWindowPx);
     const int cx = static_cast<int>(0.5 * (box[0] + box[2])), cy = static_cast<int>(0.5 * (box[1] + box[3]));
@@ -107,8 +110,7 @@ void search_windows(const PipelineModel& model, PipelineWorkspace& ws, const Fra
     const ImageView<const Gray8> window(input.gray.row(y0) + x0, ww, wh, input.gray.stride());
     ++windows;
     ws.window_turn = (m + 1) % count;  // the next frame starts after this marker
-    const vision::Detections& found =
-        vision::detect(model.window_detectors[static_cast<std::size_t>(spec.detector)], ws.detector, window);
+    const vision::Detections& found = vision::detect(detector, ws.detector, window, vision::Search::kFullResolution);
     if (!found.status && report.detect_status) report.detect_status = found.status;
     for (const vision::Detection& d : found.markers) {
       if (d.id != spec.code) continue;
@@ -143,18 +145,11 @@ void detect_and_pose(const PipelineModel& model, PipelineWorkspace& ws, const Fr
     }
     pose_ns += monotonic_ns() - pose_start;
   }
-  if (!model.window_detectors.empty()) search_windows(model, ws, input, report);
+  search_windows(model, ws, input, report);
   for (std::size_t m = 0; m < model.markers.size(); ++m) {
     int& since = ws.marker_frames_since[m];
     since = posed(ws, m) ? 1 : (since > 0 && since <= kWindowFrames ? since + 1 : 0);
   }
-}
-
-const Pose3* pose_of(const PipelineWorkspace& ws, int marker) noexcept {
-  for (const auto& entry : ws.marker_poses) {
-    if (entry.first == marker) return &entry.second;
-  }
-  return nullptr;
 }
 
 }  // namespace

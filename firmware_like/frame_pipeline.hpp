@@ -62,9 +62,6 @@ struct PipelineModel {
   CameraIntrinsics camera;
   render::RenderCamera render_camera;
   StaticVector<vision::Detector, kMaxDetectorFamilies> detectors;
-  // With decimated detectors ([tracking] detect_decimate = 2): the same detectors at full resolution, for a small
-  // window around a marker seen last frame that the decimated search missed (one too small for it). Else empty.
-  StaticVector<vision::Detector, kMaxDetectorFamilies> window_detectors;
   StaticVector<MarkerSpec, kMaxSceneMarkers> markers;
   int base_marker = -1;    // index into markers
   int sensor_marker = -1;  // index into markers; -1 in replay mode without a sensor

@@ -148,10 +148,6 @@ SetupResult build_pipeline(const scene::Scene& scene) {
       }
       family_of_detector[m.detectors.size()] = &marker.family;
       (void)m.detectors.push_back(built);
-      if (params.decimate == 2) {
-        built.params.decimate = 1;
-        (void)m.window_detectors.push_back(built);
-      }
       detector = static_cast<int>(m.detectors.size()) - 1;
     }
     if (m.markers.full()) {

@@ -47,6 +47,10 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
   }
   out->family = &family;
   out->params = params;
+  out->half_resolution_params = params;
+  out->half_resolution_params.min_marker_side_px /= 2;
+  out->half_resolution_params.max_marker_side_px = (params.max_marker_side_px + 1) / 2;
+  out->half_resolution_params.border_margin_px = (params.border_margin_px + 1) / 2;
   out->correction_bits = std::min(params.max_correction_bits, family.guaranteed_correction());
   out->rotated_codes.fill(0);
   for (int id = 0; !patterns && id < family.code_count; ++id) {
@@ -74,7 +78,8 @@ WorkCounter work_bound(const DetectorParams& params, int width, int height) noex
   return bound;
 }
 
-const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageView<const Gray8> frame) noexcept {
+const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageView<const Gray8> frame,
+                         Search search_mode) noexcept {
   Detections& out = ws.result;
   out.markers.clear();
   out.work = WorkCounter{};
@@ -93,8 +98,8 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
   }
   WorkCounter& work = out.work;
   // The quads are found on the frame or, decimated, on its half-resolution copy with the size limits halved.
-  const bool decimated = detector.params.decimate == 2;
-  DetectorParams find = detector.params;
+  const bool decimated = detector.params.decimate == 2 && search_mode == Search::kAsConfigured;
+  const DetectorParams& find = decimated ? detector.half_resolution_params : detector.params;
   ImageView<const Gray8> search = frame;
   if (decimated) {
     if (frame.width() < 2 * limits::kMinFrameSide || frame.height() < 2 * limits::kMinFrameSide) {
@@ -102,9 +107,6 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
       return out;
     }
     search = decimate_2x(ws, frame, work);
-    find.min_marker_side_px /= 2;
-    find.max_marker_side_px = (find.max_marker_side_px + 1) / 2;
-    find.border_margin_px = (find.border_margin_px + 1) / 2;
   }
   const int w = search.width(), h = search.height();
   adaptive_threshold(find, ws, search, work);

@@ -59,6 +59,8 @@ struct DetectorParams {
 struct Detector {
   const MarkerFamily* family = nullptr;
   DetectorParams params;
+  // decimate 2: the parameters the quad search runs with on the half-resolution frame (sizes and margin halved).
+  DetectorParams half_resolution_params;
   int correction_bits = 0;  // effective max_correction_bits
   // rotated_codes[4 * id + k]: code `id` turned k quarter turns clockwise.
   std::array<std::uint64_t, 4 * limits::kMaxFamilyCodes> rotated_codes{};
@@ -142,8 +144,13 @@ struct DetectorWorkspace {
   Detections result;
 };
 
+// Where detect() looks for quads: as the parameters say, or at full resolution whatever DetectorParams::decimate
+// says (the loop's windows around a marker the decimated search lost).
+enum class Search : std::uint8_t { kAsConfigured, kFullResolution };
+
 // Detects markers of detector.family in `frame` (kMinFrameSide .. 1280x720). The returned reference points into
 // `workspace` and stays valid until the next call with it. Same frame + same detector -> bit-identical output.
-const Detections& detect(const Detector& detector, DetectorWorkspace& workspace, ImageView<const Gray8> frame) noexcept;
+const Detections& detect(const Detector& detector, DetectorWorkspace& workspace, ImageView<const Gray8> frame,
+                         Search search = Search::kAsConfigured) noexcept;
 
 }  // namespace arkin::vision

@@ -310,19 +310,17 @@ bool build_render(StageFixtures& f, std::string* error) {
 
 // --- measured calls -------------------------------------------------------------------------------------------
 
-void run_detect(StageFixtures& f, const GrayFrame& frame) {
-  f.detections = &vision::detect(*f.detector, *f.detect_ws, frame.view());
+void run_detect(StageFixtures& f, const vision::Detector& detector, const GrayFrame& frame) {
+  f.detections = &vision::detect(detector, *f.detect_ws, frame.view());
 }
 
-void run_detect_decimated(StageFixtures& f, const GrayFrame& frame) {
-  f.detections = &vision::detect(*f.decimated, *f.detect_ws, frame.view());
-}
-
-// The loop's full-resolution window around a lost marker (frame_pipeline.cpp): at most 240 x 240 pixels.
+// The loop's full-resolution window around a lost marker (frame_pipeline.cpp): at most 240 x 240 pixels, searched
+// by the decimated detector at full resolution, as the loop does.
 void run_detect_window(StageFixtures& f, const GrayFrame& frame) {
   const ImageView<const Gray8> all = frame.view();
   f.detections =
-      &vision::detect(*f.detector, *f.detect_ws, ImageView<const Gray8>(all.row(120) + 200, 240, 240, all.stride()));
+      &vision::detect(*f.decimated, *f.detect_ws, ImageView<const Gray8>(all.row(120) + 200, 240, 240, all.stride()),
+                      vision::Search::kFullResolution);
 }
 
 // IPPE (both solutions), temporal disambiguation against the last frame, Gauss-Newton refinement.
@@ -458,17 +456,18 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
   return {
       // detect: 640 x 480 unless stated
       {"detect.typical", "the demo frame: markers 0 and 1, 40 clutter shapes, blur 0.6 px, noise 2", nullptr,
-       [f] { run_detect(*f, f->frame_typical); }, [f] { return check_markers(*f, 2, StatusCode::kOk); }},
+       [f] { run_detect(*f, *f->detector, f->frame_typical); }, [f] { return check_markers(*f, 2, StatusCode::kOk); }},
       {"detect.max_clutter", "markers 0 and 1 over the maximum 256 clutter shapes, noise 8", nullptr,
-       [f] { run_detect(*f, f->frame_max_clutter); }, [f] { return check_markers(*f, 2, StatusCode::kOk); }},
+       [f] { run_detect(*f, *f->detector, f->frame_max_clutter); },
+       [f] { return check_markers(*f, 2, StatusCode::kOk); }},
       {"detect.random_noise", "uniform random grey levels in every pixel", nullptr,
-       [f] { run_detect(*f, f->frame_noise); },
+       [f] { run_detect(*f, *f->detector, f->frame_noise); },
        [f] {
          const vision::Detections& d = *f->detections;
          return expect(d.markers.empty(), "expected no marker in noise, got " + detections_text(d));
        }},
       {"detect.quad_cap", "910 black squares of 14 px: more quad candidates than limits::kMaxQuads = 512", nullptr,
-       [f] { run_detect(*f, f->frame_quad_grid); },
+       [f] { run_detect(*f, *f->detector, f->frame_quad_grid); },
        [f] {
          const vision::Detections& d = *f->detections;
          return expect(d.markers.empty() && d.status.code() == StatusCode::kCapacityExceeded &&
@@ -476,24 +475,25 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
                        "expected the quad cap, got " + std::to_string(d.work.quads) + " quads, " + detections_text(d));
        }},
       {"detect.marker_cap", "80 tags at 1280 x 720: more than limits::kMaxMarkers = 64", nullptr,
-       [f] { run_detect(*f, f->frame_marker_cap); },
+       [f] { run_detect(*f, *f->detector, f->frame_marker_cap); },
        [f] { return check_markers(*f, vision::limits::kMaxMarkers, StatusCode::kCapacityExceeded); }},
-      {"detect.empty", "a flat grey frame", nullptr, [f] { run_detect(*f, f->frame_empty); },
+      {"detect.empty", "a flat grey frame", nullptr, [f] { run_detect(*f, *f->detector, f->frame_empty); },
        [f] { return check_markers(*f, 0, StatusCode::kOk); }},
       // detect at half resolution (the demo scenes' [tracking] detect_decimate = 2), and the full-resolution
       // window the loop searches around a marker it lost
       {"detect_decimated.typical", "the demo frame, quads found at half resolution", nullptr,
-       [f] { run_detect_decimated(*f, f->frame_typical); }, [f] { return check_markers(*f, 2, StatusCode::kOk); }},
+       [f] { run_detect(*f, *f->decimated, f->frame_typical); }, [f] { return check_markers(*f, 2, StatusCode::kOk); }},
       {"detect_decimated.max_clutter", "markers 0 and 1 over 256 clutter shapes, noise 8, half resolution", nullptr,
-       [f] { run_detect_decimated(*f, f->frame_max_clutter); }, [f] { return check_markers(*f, 2, StatusCode::kOk); }},
+       [f] { run_detect(*f, *f->decimated, f->frame_max_clutter); },
+       [f] { return check_markers(*f, 2, StatusCode::kOk); }},
       {"detect_decimated.random_noise", "uniform random grey levels, half resolution", nullptr,
-       [f] { run_detect_decimated(*f, f->frame_noise); },
+       [f] { run_detect(*f, *f->decimated, f->frame_noise); },
        [f] {
          const vision::Detections& d = *f->detections;
          return expect(d.markers.empty(), "expected no marker in noise, got " + detections_text(d));
        }},
       {"detect_decimated.quad_cap", "910 black squares of 14 px (7 px at half resolution)", nullptr,
-       [f] { run_detect_decimated(*f, f->frame_quad_grid); },
+       [f] { run_detect(*f, *f->decimated, f->frame_quad_grid); },
        [f] {
          const vision::Detections& d = *f->detections;
          return expect(d.markers.empty(), "expected no marker, got " + detections_text(d));
