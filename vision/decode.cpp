@@ -27,6 +27,16 @@ inline int popcount64(std::uint64_t v) noexcept {
   return static_cast<int>(v & 0x7F);
 }
 
+// `sum` plus the samples at the corners of the square of half-side `o` around (u, v) (marker-square coordinates),
+// added in a fixed order: the cells' and the pattern samples' averages against noise.
+float add_corner_samples(ImageView<const Gray8> frame, const SquareHomography& H, double u, double v, double o,
+                         float sum) noexcept {
+  const Eigen::Vector2d p1 = H.map(u - o, v - o), p2 = H.map(u + o, v - o);
+  const Eigen::Vector2d p3 = H.map(u + o, v + o), p4 = H.map(u - o, v + o);
+  return sum + sample_bilinear(frame, p1.x(), p1.y()) + sample_bilinear(frame, p2.x(), p2.y()) +
+         sample_bilinear(frame, p3.x(), p3.y()) + sample_bilinear(frame, p4.x(), p4.y());
+}
+
 // The inner half of a pattern marker as kPatternSide^2 grey samples (2 x 2 per sample once a sample spans 2 px
 // or more, against noise and aliasing), matched against the family's patterns.
 bool decode_pattern(const Detector& detector, ImageView<const Gray8> frame, const SquareHomography& H, double side_px,
@@ -38,18 +48,12 @@ bool decode_pattern(const Detector& detector, ImageView<const Gray8> frame, cons
   for (int r = 0; r < kSide; ++r) {
     for (int c = 0; c < kSide; ++c) {
       const double u = 0.25 + (c + 0.5) * step, v = 0.25 + (r + 0.5) * step;
-      float value;
       if (four) {
-        const double o = 0.25 * step;
-        const Eigen::Vector2d p1 = H.map(u - o, v - o), p2 = H.map(u + o, v - o);
-        const Eigen::Vector2d p3 = H.map(u + o, v + o), p4 = H.map(u - o, v + o);
-        value = 0.25f * (sample_bilinear(frame, p1.x(), p1.y()) + sample_bilinear(frame, p2.x(), p2.y()) +
-                         sample_bilinear(frame, p3.x(), p3.y()) + sample_bilinear(frame, p4.x(), p4.y()));
+        samples[r * kSide + c] = 0.25f * add_corner_samples(frame, H, u, v, 0.25 * step, 0.0f);
       } else {
         const Eigen::Vector2d p = H.map(u, v);
-        value = sample_bilinear(frame, p.x(), p.y());
+        samples[r * kSide + c] = sample_bilinear(frame, p.x(), p.y());
       }
-      samples[r * kSide + c] = value;
     }
   }
   const PatternMatch match = match_pattern(*detector.family->patterns, samples);
@@ -108,17 +112,8 @@ bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const Q
   auto cell_value = [&](int r, int c) noexcept {
     const double u = (c + 0.5) / cells, v = (r + 0.5) / cells;
     const Eigen::Vector2d p = H.map(u, v);
-    float value = sample_bilinear(frame, p.x(), p.y());
-    if (five) {
-      constexpr double o = 0.2;
-      const double du = o / cells;
-      const Eigen::Vector2d p1 = H.map(u - du, v - du), p2 = H.map(u + du, v - du);
-      const Eigen::Vector2d p3 = H.map(u + du, v + du), p4 = H.map(u - du, v + du);
-      value = (value + sample_bilinear(frame, p1.x(), p1.y()) + sample_bilinear(frame, p2.x(), p2.y()) +
-               sample_bilinear(frame, p3.x(), p3.y()) + sample_bilinear(frame, p4.x(), p4.y())) *
-              0.2f;
-    }
-    return value;
+    const float centre = sample_bilinear(frame, p.x(), p.y());
+    return five ? add_corner_samples(frame, H, u, v, 0.2 / cells, centre) * 0.2f : centre;
   };
 
   float border[4 * 9], quiet[4 * 10];

@@ -36,6 +36,19 @@ PatternGrid rotate_pattern_clockwise(const PatternGrid& grid) noexcept {
   return out;
 }
 
+std::array<PatternGrid, 4> clockwise_turns(const PatternGrid& upright) noexcept {
+  std::array<PatternGrid, 4> turns{};
+  turns[0] = upright;
+  for (std::size_t k = 1; k < 4; ++k) turns[k] = rotate_pattern_clockwise(turns[k - 1]);
+  return turns;
+}
+
+float correlation(const float* a, const float* b) noexcept {
+  float dot = 0.0f;
+  for (int i = 0; i < kPatternSamples; ++i) dot += a[i] * b[i];
+  return dot;
+}
+
 PatternSet::PatternSet() noexcept : family_{"patt", 2, 0, 0, nullptr, this} {}
 
 Status PatternSet::add(const std::array<PatternGrid, 4>& views, std::string_view name) noexcept {
@@ -54,10 +67,7 @@ Status PatternSet::add(const std::array<PatternGrid, 4>& views, std::string_view
   // always win the match and the second never be found.
   for (int id = 0; id < count_; ++id) {
     for (int k = 0; k < 4; ++k) {
-      float dot = 0.0f;
-      const float* other = normalised_[slot(id, k)].data();
-      for (int i = 0; i < kPatternSamples; ++i) dot += other[i] * normalised[0][static_cast<std::size_t>(i)];
-      if (dot > kSamePattern) {
+      if (correlation(normalised_[slot(id, k)].data(), normalised[0].data()) > kSamePattern) {
         return {StatusCode::kInvalidArgument, "pattern set: the pattern is the same as one already in the set"};
       }
     }
@@ -76,10 +86,7 @@ Status PatternSet::add(const std::array<PatternGrid, 4>& views, std::string_view
 }
 
 Status PatternSet::add_upright(const PatternGrid& upright, std::string_view name) noexcept {
-  std::array<PatternGrid, 4> views{};
-  views[0] = upright;
-  for (std::size_t k = 1; k < 4; ++k) views[k] = rotate_pattern_clockwise(views[k - 1]);
-  return add(views, name);
+  return add(clockwise_turns(upright), name);
 }
 
 PatternMatch match_pattern(const PatternSet& set, const float* samples) noexcept {
@@ -92,9 +99,7 @@ PatternMatch match_pattern(const PatternSet& set, const float* samples) noexcept
     double pattern_best = -2.0;
     int pattern_rotation = 0;
     for (int k = 0; k < 4; ++k) {
-      const float* view = set.normalised_view(id, k);
-      float dot = 0.0f;
-      for (int i = 0; i < kPatternSamples; ++i) dot += view[i] * input[i];
+      const float dot = correlation(set.normalised_view(id, k), input);
       if (dot > pattern_best) {
         pattern_best = dot;
         pattern_rotation = k;

@@ -31,6 +31,12 @@ using PatternGrid = std::array<std::uint8_t, kPatternSamples>;  // row-major gre
 // rotate_code_clockwise.
 [[nodiscard]] PatternGrid rotate_pattern_clockwise(const PatternGrid& grid) noexcept;
 
+// The grid and its turns: [k] is `upright` turned k quarter turns clockwise.
+[[nodiscard]] std::array<PatternGrid, 4> clockwise_turns(const PatternGrid& upright) noexcept;
+
+// Correlation of two zero-mean, unit-norm sample arrays (PatternSet::normalised_view): -1..1.
+[[nodiscard]] float correlation(const float* a, const float* b) noexcept;
+
 class PatternSet {
  public:
   PatternSet() noexcept;

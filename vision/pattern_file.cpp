@@ -13,14 +13,6 @@ constexpr int kSide = limits::kPatternSide;
 constexpr int kMaxFileSide = 64;
 constexpr std::size_t kMaxValues = std::size_t{12} * kMaxFileSide * kMaxFileSide;
 
-std::string stem_of(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-  const std::size_t dot = name.find_last_of('.');
-  if (dot != std::string::npos && dot > 0) name.resize(dot);
-  return name;
-}
-
 }  // namespace
 
 bool parse_patt(std::string_view text, const std::string& display_name, std::string_view pattern_name, PatternSet* set,
@@ -121,13 +113,11 @@ bool load_patt_file(const std::string& path, PatternSet* set, std::string* error
     *error = path + ": cannot open pattern file";
     return false;
   }
-  return parse_patt(text, path, stem_of(path), set, error);
+  return parse_patt(text, path, std::filesystem::path(path).stem().string(), set, error);
 }
 
 std::string format_patt(const PatternGrid& upright) {
-  std::array<PatternGrid, 4> clockwise{};
-  clockwise[0] = upright;
-  for (std::size_t k = 1; k < 4; ++k) clockwise[k] = rotate_pattern_clockwise(clockwise[k - 1]);
+  const std::array<PatternGrid, 4> clockwise = clockwise_turns(upright);
   std::string out;
   char number[8];
   for (int block = 0; block < 4; ++block) {

@@ -194,15 +194,13 @@ int marker_ink(const MarkerFamily& family, const MarkerRaster& m, double cu, dou
   const int c = static_cast<int>(std::floor(cu)), r = static_cast<int>(std::floor(cv));
   if (c < -1 || r < -1 || c > n || r > n) return -1;
   if (c == -1 || r == -1 || c == n || r == n) return kInkWhite;
-  if (c == 0 || r == 0 || c == n - 1 || r == n - 1) return kInkBlack;
-  if (family.patterns != nullptr) {
-    const int grey = family.printed_grey(m.id, static_cast<int>(std::floor(cv * m.squares)),
-                                         static_cast<int>(std::floor(cu * m.squares)));
-    return kInkBlack + (grey * (kInkWhite - kInkBlack) + 127) / 255;
+  int grey = family.printed_grey(m.id, static_cast<int>(std::floor(cv * m.squares)),
+                                 static_cast<int>(std::floor(cu * m.squares)));
+  if (m.flipped != 0 && c > 0 && r > 0 && c < n - 1 && r < n - 1) {  // payload cells of a coded marker
+    const int nb = family.bits_per_side;
+    if (((m.flipped >> (nb * nb - 1 - ((r - 1) * nb + (c - 1)))) & 1U) != 0U) grey = 255 - grey;
   }
-  const int nb = family.bits_per_side;
-  const bool flip = ((m.flipped >> (nb * nb - 1 - ((r - 1) * nb + (c - 1)))) & 1U) != 0U;
-  return family.white_cell(m.id, r - 1, c - 1) != flip ? kInkWhite : kInkBlack;
+  return kInkBlack + (grey * (kInkWhite - kInkBlack) + 127) / 255;
 }
 
 Eigen::Vector2d pixel_to_normalized(const CameraIntrinsics& cam, double px, double py) noexcept {
@@ -288,6 +286,7 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
   const Eigen::Matrix3d C = to_cells * m.plane_from_normalized * K_inv;
   const bool linear = !cam.has_distortion();
   const double margin = m.supersample_margin;
+  const double cell_margin = margin / m.squares;  // margin is in print squares, the cull test below in cells
   for (int y = iy0; y <= iy1; ++y) {
     Eigen::Vector3d hc = C * Eigen::Vector3d(ix0, y, 1.0);
     const Eigen::Vector3d step = C.col(0);
@@ -300,7 +299,6 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
       } else if (!cell_coords(m, pixel_to_normalized(cam, x, y), &cu, &cv)) {
         continue;
       }
-      const double cell_margin = margin / m.squares;  // margin is in print squares, the test in cells
       if (cu < -1.0 - cell_margin || cv < -1.0 - cell_margin || cu > m.cells + 1.0 + cell_margin ||
           cv > m.cells + 1.0 + cell_margin) {
         continue;

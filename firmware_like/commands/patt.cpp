@@ -56,11 +56,7 @@ double similarity(const arkin::vision::PatternSet& set, int a, int ka, int b, in
   double best = -1.0;
   for (int kb = 0; kb < 4; ++kb) {
     if (kb == kb_skip) continue;
-    const float* x = set.normalised_view(a, ka);
-    const float* y = set.normalised_view(b, kb);
-    double dot = 0.0;
-    for (int i = 0; i < arkin::vision::kPatternSamples; ++i) dot += static_cast<double>(x[i]) * y[i];
-    best = std::max(best, dot);
+    best = std::max<double>(best, arkin::vision::correlation(set.normalised_view(a, ka), set.normalised_view(b, kb)));
   }
   return best;
 }

@@ -253,9 +253,7 @@ TEST_F(PatternDetectionTest, ShippedPatternsHaveOneOrientationAndAreTellableApar
     for (int b = 0; b < patterns->count(); ++b) {
       for (int k = 0; k < 4; ++k) {
         if (a == b && k == 0) continue;
-        float dot = 0.0f;
-        for (int i = 0; i < kPatternSamples; ++i)
-          dot += patterns->normalised_view(a, 0)[i] * patterns->normalised_view(b, k)[i];
+        const float dot = correlation(patterns->normalised_view(a, 0), patterns->normalised_view(b, k));
         EXPECT_LT(dot, 0.6f) << patterns->name(a) << " vs " << patterns->name(b) << " turned " << k;
       }
     }
