@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "kinematics/forward_kinematics.hpp"
+#include "kinematics/ik_closed_form.hpp"
 #include "kinematics/jacobian.hpp"
 
 namespace arkin::kinematics {
@@ -35,6 +36,10 @@ double radical_inverse(int index, int base) noexcept {
 
 constexpr double kNear = 1e-2;       // an attempt this close (weighted error norms) keeps going
 constexpr double kStallRatio = 0.5;  // one farther off must halve its cost every 4 steps
+
+bool is_near(const Vector6d& e) noexcept {
+  return e.head<3>().norm() < kNear && e.tail<3>().norm() < kNear;
+}
 
 bool converged(const Vector6d& e, const NumericalIkOptions& o, double w) noexcept {
   return e.head<3>().norm() < o.tolerance_m * w && e.tail<3>().norm() < o.tolerance_rad;
@@ -77,10 +82,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
   }
   auto into_limits = [&](JointVector& v) noexcept {
     for (int i = 0; i < n; ++i) {
-      if (wraps[static_cast<std::size_t>(i)]) {
-        if (v[i] > upper[i]) v[i] -= kTurn * std::ceil((v[i] - upper[i]) / kTurn);
-        if (v[i] < lower[i]) v[i] += kTurn * std::ceil((lower[i] - v[i]) / kTurn);
-      }
+      if (wraps[static_cast<std::size_t>(i)]) (void)wrap_into_limits(v[i], lower[i], upper[i], v[i]);
       v[i] = std::min(upper[i], std::max(lower[i], v[i]));
     }
   };
@@ -119,7 +121,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
         best_error = e;
       }
       if (converged(e, options, w)) break;
-      const bool near = e.head<3>().norm() < kNear && e.tail<3>().norm() < kNear;
+      const bool near = is_near(e);
       if (it >= 4 && !near && cost > kStallRatio * recent_costs[it & 3]) break;
       recent_costs[it & 3] = cost;
       tool_jacobian(model, kin);
@@ -170,7 +172,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
         (void)forward_kinematics(model, kin, q);  // restore the kinematics of the kept iterate
         break;
       }
-      if (it + 1 >= limit && e.head<3>().norm() < kNear && e.tail<3>().norm() < kNear) extend(it + 1);
+      if (it + 1 >= limit && is_near(e)) extend(it + 1);
     }
     if (cost < best_cost) {
       best_cost = cost;

@@ -25,8 +25,9 @@ struct NumericalIkOptions {
   int max_iterations = 180;         // trial steps over all attempts: the hard cap of one solve
 };
 
-// Solves T_world_tool from `seed` (clamped into the limits). Status kOk, or kNotConverged with the best
-// iterate, or kInvalidTarget (non-finite target / seed: q = mid-limits). iterations counts all attempts.
+// Solves T_world_tool from `seed` (brought into the limits: wrapped by turns on full-turn joints, else clamped).
+// Status kOk, or kNotConverged with the best iterate, or kInvalidTarget (non-finite target / seed: q = mid-limits).
+// iterations counts all attempts.
 IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& T_world_tool, const JointVector& seed,
                          const NumericalIkOptions& options = {}) noexcept;
 
