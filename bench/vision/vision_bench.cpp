@@ -161,6 +161,27 @@ Stats run(const std::vector<Frame>& frames, bool any_order, const arkin::CameraI
   return s;
 }
 
+// Renders `scene` into a new frame with its ground truth.
+bool render_frame(const arkin::vision::SyntheticScene& scene, arkin::vision::SyntheticWorkspace& synth,
+                  const arkin::CameraIntrinsics& cam, std::vector<Frame>* frames) {
+  Frame f;
+  f.pixels.resize(static_cast<std::size_t>(cam.width) * cam.height);
+  arkin::ImageView<arkin::Gray8> view(f.pixels.data(), cam.width, cam.height);
+  if (!arkin::vision::render_synthetic(scene, synth, view, &f.truth).is_ok()) return false;
+  frames->push_back(std::move(f));
+  return true;
+}
+
+// Our detector on one frame, as the bench's detection callback.
+auto ours(const arkin::vision::Detector& detector, arkin::vision::DetectorWorkspace& ws,
+          const arkin::CameraIntrinsics& cam) {
+  return [&detector, &ws, &cam](const Frame& f, std::vector<Found>& out) {
+    const arkin::vision::Detections& d = arkin::vision::detect(
+        detector, ws, arkin::ImageView<const arkin::Gray8>(f.pixels.data(), cam.width, cam.height));
+    for (const auto& m : d.markers) out.push_back({m.id, m.corners});
+  };
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -211,11 +232,7 @@ int main(int argc, char** argv) {
             arkin::vision::marker_pose_for_pixel(cam, u, v, 60.0, 0.05, i * 0.7, (i % 9) * 5.0 * M_PI / 180.0, i * 1.3);
         (void)scene.markers.push_back(m);
       }
-      Frame f;
-      f.pixels.resize(static_cast<std::size_t>(cam.width) * cam.height);
-      arkin::ImageView<arkin::Gray8> view(f.pixels.data(), cam.width, cam.height);
-      if (!arkin::vision::render_synthetic(scene, *synth, view, &f.truth).is_ok()) return 1;
-      sets[si].frames.push_back(std::move(f));
+      if (!render_frame(scene, *synth, cam, &sets[si].frames)) return 1;
     }
   }
   std::printf(
@@ -230,11 +247,7 @@ int main(int argc, char** argv) {
     params.decimate = decimate;
     if (!arkin::vision::make_detector(family, params, detector.get()).is_ok()) return 1;
     for (auto& set : sets) {
-      const Stats s = run(set.frames, false, cam, [&](const Frame& f, std::vector<Found>& out) {
-        const arkin::vision::Detections& d = arkin::vision::detect(
-            *detector, *ws, arkin::ImageView<const arkin::Gray8>(f.pixels.data(), cam.width, cam.height));
-        for (const auto& m : d.markers) out.push_back({m.id, m.corners});
-      });
+      const Stats s = run(set.frames, false, cam, ours(*detector, *ws, cam));
       print_row(decimate == 1 ? "arkin (ours)" : "arkin (ours) decimate 2", set.name, s);
     }
   }
@@ -250,25 +263,15 @@ int main(int argc, char** argv) {
   } else {
     auto patt_detector = std::make_unique<arkin::vision::Detector>();
     if (!arkin::vision::make_detector(*patt, arkin::vision::DetectorParams{}, patt_detector.get()).is_ok()) return 1;
+    // The empty set holds no marker, so its frames are the same for every family: reused, not rendered again.
     for (int si = 0; si < 3; ++si) {
       std::vector<Frame> frames;
-      for (int i = 0; i < (si == 2 ? n_empty : n_frames); ++i) {
+      for (int i = 0; si < 2 && i < n_frames; ++i) {
         arkin::vision::SyntheticScene scene;
-        arkin::vision::make_scene(si == 0   ? SceneSet::kEasy
-                                  : si == 1 ? SceneSet::kHard
-                                            : SceneSet::kEmpty,
-                                  *patt, 1000 + i, &scene);
-        Frame f;
-        f.pixels.resize(static_cast<std::size_t>(cam.width) * cam.height);
-        arkin::ImageView<arkin::Gray8> view(f.pixels.data(), cam.width, cam.height);
-        if (!arkin::vision::render_synthetic(scene, *synth, view, &f.truth).is_ok()) return 1;
-        frames.push_back(std::move(f));
+        arkin::vision::make_scene(si == 0 ? SceneSet::kEasy : SceneSet::kHard, *patt, 1000 + i, &scene);
+        if (!render_frame(scene, *synth, cam, &frames)) return 1;
       }
-      const Stats s = run(frames, false, cam, [&](const Frame& f, std::vector<Found>& out) {
-        const arkin::vision::Detections& d = arkin::vision::detect(
-            *patt_detector, *ws, arkin::ImageView<const arkin::Gray8>(f.pixels.data(), cam.width, cam.height));
-        for (const auto& m : d.markers) out.push_back({m.id, m.corners});
-      });
+      const Stats s = run(si < 2 ? frames : sets[2].frames, false, cam, ours(*patt_detector, *ws, cam));
       print_row("arkin (ours), patterns A R K", sets[si].name, s);
     }
   }

@@ -130,9 +130,9 @@ int run(const Options& o) {
       std::printf("{\"image\":\"%s\",\"width\":%d,\"height\":%d,\"ms\":%.3f,\"markers\":[", json_escape(path).c_str(),
                   image.cols, image.rows, ms);
     }
+    const bool pattern = family->patterns != nullptr;
     for (std::size_t i = 0; i < d.markers.size(); ++i) {
       const arkin::vision::Detection& m = d.markers[i];
-      const bool pattern = family->patterns != nullptr;
       if (!o.json) {
         if (pattern) {
           std::printf("  id %d (pattern %s, confidence %.3f) corners", m.id, family->patterns->name(m.id),

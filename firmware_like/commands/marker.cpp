@@ -312,7 +312,7 @@ int run(const Options& o) {
   }
   if (!o.sheet.empty()) {
     std::vector<int> ids;
-    const std::string default_ids = f->code_count >= 12 ? "0-11" : "0-" + std::to_string(f->code_count - 1);
+    const std::string default_ids = "0-" + std::to_string(std::min(f->code_count, 12) - 1);
     if (!parse_ids(o.ids.empty() ? default_ids : o.ids, f->code_count, &ids, &error)) {
       std::fprintf(stderr, "arkin marker: %s\n", error.c_str());
       return 2;

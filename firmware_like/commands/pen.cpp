@@ -384,6 +384,16 @@ int pick_frame(const Options& o) {
     }
     view.sink = std::move(opened.sink);
   }
+  // One frame seen (camera or synthetic): the tip, when both markers are, into the pick, and the live view.
+  auto observed = [&](int k, arkin::ImageView<const arkin::Gray8> image) {
+    Eigen::Vector3d tip;
+    const bool both = last.world_seen && last.pen_seen;
+    if (both) tip = last.tip_world(pen_table.tip_m);
+    report(pick.push(both ? &tip : nullptr));
+    if (render_camera.has_value()) {
+      write_view(view, k, image, render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
+    }
+  };
   std::unique_ptr<CameraPen> live;
   if (o.camera) {
     live = std::make_unique<CameraPen>();
@@ -391,13 +401,7 @@ int pick_frame(const Options& o) {
     // A device runs until the third point is picked, at most 2 minutes of frames; a file until it ends.
     const int device_frames = static_cast<int>(120.0 * o.fps);
     for (int k = 0; !pick.done() && (!live->device() || k < device_frames) && live->next(&last); ++k) {
-      Eigen::Vector3d tip;
-      const bool both = last.world_seen && last.pen_seen;
-      if (both) tip = last.tip_world(pen_table.tip_m);
-      report(pick.push(both ? &tip : nullptr));
-      if (render_camera.has_value()) {
-        write_view(view, k, live->image(), render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
-      }
+      observed(k, live->image());
     }
   } else if (o.synthetic) {
     camera = std::make_unique<pen::SyntheticPenCamera>(s.camera, *s.family, s.markers);
@@ -407,14 +411,8 @@ int pick_frame(const Options& o) {
       const pen::PickScriptFrame f = pen::pick_script(world, k / o.fps);
       last = tracker.observe(
           camera->capture(world.T_cam_world, world.T_cam_world * f.T_world_pen, static_cast<std::uint64_t>(k + 1)));
-      Eigen::Vector3d tip;
-      const bool both = last.world_seen && last.pen_seen;
-      if (both) tip = last.tip_world(pen_table.tip_m);
-      report(pick.push(both ? &tip : nullptr));
+      observed(k, camera->image());
       if (!record_frame(o.record, k, camera->image())) return 1;
-      if (render_camera.has_value()) {
-        write_view(view, k, camera->image(), render_camera.value(), last, both ? &tip : nullptr, pick, nullptr);
-      }
     }
   } else {
     std::vector<std::optional<Pose3>> poses;
