@@ -22,6 +22,34 @@ bool intersect(const Line& a, const Line& b, Eigen::Vector2d* out) noexcept {
   return true;
 }
 
+// Fine pass: the edge offset that splits a window centred on the mid-level crossing into a black part and a
+// white part holding the window's grey integral (of the piecewise-linear profile through the samples at
+// s = -reach + j * step). A mid-level crossing on a bilinear profile is off by up to ~0.035 px depending on where
+// the edge falls between pixel centres; on a side parallel to a pixel axis every point shares that phase, so the
+// error does not average out along the line. The integral is free of it, and a window symmetric about the edge
+// loses the same tails of a blurred edge on both sides. Falls back to the crossing when the window does not hold
+// one clean step (the two disagree by more than half a pixel).
+double area_edge_offset(const float* values, int count, double reach, double step, double black, double white,
+                        double crossing) noexcept {
+  const double high_end = -reach + (count - 1) * step;
+  const double half = std::min(crossing + reach, high_end - crossing);
+  if (half < 0.5) return crossing;
+  const double lo = crossing - half, hi = crossing + half;
+  auto value_at = [&](double s) {
+    const double f = std::clamp((s + reach) / step, 0.0, count - 1.0);
+    const int j = std::min(static_cast<int>(f), count - 2);
+    return values[j] + (f - j) * (values[j + 1] - values[j]);
+  };
+  // Whole sample intervals inside [lo, hi] by trapezoids, the two partial ends from their interpolated values.
+  const int j_lo = static_cast<int>(std::ceil((lo + reach) / step)), j_hi = static_cast<int>((hi + reach) / step);
+  double integral = 0.0;
+  for (int j = j_lo; j < j_hi; ++j) integral += 0.5 * (values[j] + values[j + 1]) * step;
+  const double s_lo = -reach + j_lo * step, s_hi = -reach + j_hi * step;
+  integral += 0.5 * (value_at(lo) + values[j_lo]) * (s_lo - lo) + 0.5 * (values[j_hi] + value_at(hi)) * (hi - s_hi);
+  const double offset = (white * hi - black * lo - integral) / (white - black);
+  return std::abs(offset - crossing) <= 0.5 ? offset : crossing;
+}
+
 // Edge points along side a -> b (outward normal on the left of a clockwise-on-screen quad), fitted to a line.
 bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double cell_px,
               bool fine, Line* line) noexcept {
@@ -72,6 +100,7 @@ bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eige
       }
     }
     if (best_abs > reach) continue;
+    if (fine) best_s = area_edge_offset(values, count, reach, kStep, black, white, best_s);
     px[found] = p.x() + n.x() * best_s;
     py[found] = p.y() + n.y() * best_s;
     sx += px[found];

@@ -1,8 +1,10 @@
 // Stage 4: sub-pixel corners. For each side of a quad, points along the side are searched across it for the
 // crossing of the mid-level between the black border (half a cell inside) and the white quiet zone (half a cell
-// outside), on the grey image with bilinear interpolation. A total-least-squares line through those points per
-// side; adjacent lines intersect at the refined corners. Symmetric optical blur leaves the mid-level crossing on
-// the true edge, which is why this beats gradient peaks on blurred, low-contrast markers.
+// outside), on the grey image with bilinear interpolation; the second pass moves each point to where the grey
+// integral of a window centred on that crossing splits into black and white parts (no dependence on where the
+// edge falls between pixel centres). A total-least-squares line through those points per side; adjacent lines
+// intersect at the refined corners. Symmetric optical blur leaves both estimates on the true edge, which is why
+// this beats gradient peaks on blurred, low-contrast markers.
 #pragma once
 
 #include "vision/detector.hpp"

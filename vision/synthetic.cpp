@@ -184,7 +184,7 @@ struct MarkerRaster {
   int squares = 1;  // print squares per cell (MarkerFamily::print_squares / cells): 1, or 8 for pattern markers
   int id = 0;
   std::uint64_t flipped = 0;
-  double supersample_margin = 0.0;  // in print squares: closer than this to a square's edge -> 4x4 samples
+  double supersample_margin = 0.0;  // in print squares: closer than this to a square's edge -> edge coverage
 };
 
 // Grey level of the printed marker at marker-plane cell coordinates (cu right, cv down from the black square's
@@ -215,6 +215,18 @@ bool cell_coords(const MarkerRaster& m, const Eigen::Vector2d& xn, double* cu, d
   *cu = (p.x() / p.z() + 0.5 * m.side_m) / cell;
   *cv = (0.5 * m.side_m - p.y() / p.z()) / cell;
   return true;
+}
+
+// Fraction of a pixel's square footprint on the side n.(p - centre) < s of a straight edge (n unit): the
+// distribution of n.p over the square is the sum of two uniforms of widths |n.x| and |n.y|, a trapezoid.
+double pixel_coverage(const Eigen::Vector2d& n, double s) noexcept {
+  const double a = std::max(std::abs(n.x()), std::abs(n.y())), b = std::min(std::abs(n.x()), std::abs(n.y()));
+  const double outer = 0.5 * (a + b), inner = 0.5 * (a - b);
+  if (s <= -outer) return 0.0;
+  if (s >= outer) return 1.0;
+  if (s < -inner) return (s + outer) * (s + outer) / (2.0 * a * b);
+  if (s > inner) return 1.0 - (outer - s) * (outer - s) / (2.0 * a * b);
+  return 0.5 + s / a;
 }
 
 void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, ImageView<Gray8> frame,
@@ -312,25 +324,75 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
         if (ink >= 0) frame.at(x, y) = static_cast<Gray8>(ink);
         continue;
       }
-      // Near a cell edge: average 4 x 4 samples over the pixel's square footprint.
-      int sum = 0;
-      for (int sy_i = 0; sy_i < 4; ++sy_i) {
-        for (int sx_i = 0; sx_i < 4; ++sx_i) {
-          const double px = x - 0.375 + 0.25 * sx_i, py = y - 0.375 + 0.25 * sy_i;
-          double su, sv;
-          int ink = -1;
-          bool ok;
-          if (linear) {
-            const Eigen::Vector3d hs = C * Eigen::Vector3d(px, py, 1.0);
-            ok = std::abs(hs.z()) > 1e-12;
-            su = ok ? hs.x() / hs.z() : 0.0;
-            sv = ok ? hs.y() / hs.z() : 0.0;
-          } else {
-            ok = cell_coords(m, pixel_to_normalized(cam, px, py), &su, &sv);
-          }
-          if (ok) ink = marker_ink(family, m, su, sv);
-          sum += ink >= 0 ? ink : background;
+      // Near one square edge: the exact area split of the pixel by that edge (straight over a pixel), so the
+      // drawn edge is where the marker's edge is at every sub-pixel phase (a 4 x 4 supersample has four levels
+      // per axis and puts an edge parallel to a pixel axis up to 1/8 px off).
+      Eigen::Vector2d grad_u, grad_v;  // print squares per pixel along x, y
+      if (linear) {
+        grad_u = {(C(0, 0) - cu * C(2, 0)) / hc.z(), (C(0, 1) - cu * C(2, 1)) / hc.z()};
+        grad_v = {(C(1, 0) - cv * C(2, 0)) / hc.z(), (C(1, 1) - cv * C(2, 1)) / hc.z()};
+      } else {
+        double ux, vx, uy, vy;
+        cell_coords(m, pixel_to_normalized(cam, x + 0.5, y), &ux, &vx);
+        cell_coords(m, pixel_to_normalized(cam, x, y + 0.5), &uy, &vy);
+        grad_u = {2.0 * (ux - cu), 2.0 * (uy - cu)};
+        grad_v = {2.0 * (vx - cv), 2.0 * (vy - cv)};
+      }
+      grad_u *= m.squares;
+      grad_v *= m.squares;
+      const double len_u = grad_u.norm(), len_v = grad_v.norm();
+      if (len_u > 1e-12 && len_v > 1e-12 && len_u < 0.5 && len_v < 0.5) {
+        const double line_u = std::round(fu), line_v = std::round(fv);
+        const Eigen::Vector2d n_u = grad_u / len_u, n_v = grad_v / len_v;
+        const double s_u = (line_u - fu) / len_u, s_v = (line_v - fv) / len_v;  // pixels to each nearest line
+        bool hits_u = std::abs(s_u) < 0.5 * (std::abs(n_u.x()) + std::abs(n_u.y()));
+        bool hits_v = std::abs(s_v) < 0.5 * (std::abs(n_v.x()) + std::abs(n_v.y()));
+        if (hits_u && hits_v) {  // two grid lines cross the pixel; a line with the same ink on both sides is no edge
+          const double u0 = (line_u - 0.5) / m.squares, u1 = (line_u + 0.5) / m.squares;
+          const double v0 = (line_v - 0.5) / m.squares, v1 = (line_v + 0.5) / m.squares;
+          const int i00 = marker_ink(family, m, u0, v0), i10 = marker_ink(family, m, u1, v0);
+          const int i01 = marker_ink(family, m, u0, v1), i11 = marker_ink(family, m, u1, v1);
+          hits_u = i00 != i10 || i01 != i11;  // both edges (a corner of ink): the supersample below
+          hits_v = i00 != i01 || i10 != i11;
         }
+        if (!hits_u || !hits_v) {
+          int value;
+          if (!hits_u && !hits_v) {
+            const int ink = marker_ink(family, m, cu, cv);
+            value = ink >= 0 ? ink : background;
+          } else {
+            const bool along_u = hits_u;
+            const double line = along_u ? line_u : line_v;
+            const double low_u = along_u ? (line - 0.5) / m.squares : cu,
+                         low_v = along_u ? cv : (line - 0.5) / m.squares;
+            const double high_u = along_u ? (line + 0.5) / m.squares : cu,
+                         high_v = along_u ? cv : (line + 0.5) / m.squares;
+            const int ink_low = marker_ink(family, m, low_u, low_v), ink_high = marker_ink(family, m, high_u, high_v);
+            const double low = pixel_coverage(along_u ? n_u : n_v, along_u ? s_u : s_v);
+            value = static_cast<int>(std::lround(low * (ink_low >= 0 ? ink_low : background) +
+                                                 (1.0 - low) * (ink_high >= 0 ? ink_high : background)));
+          }
+          frame.at(x, y) = static_cast<Gray8>(value);
+          continue;
+        }
+      }
+      // Near a corner of squares (or squares under two pixels): average 4 x 4 samples over the footprint.
+      int sum = 0;
+      for (int k = 0; k < 16; ++k) {
+        const double px = x - 0.375 + 0.25 * (k & 3), py = y - 0.375 + 0.25 * (k >> 2);
+        double su, sv;
+        int ink = -1;
+        bool ok;
+        if (linear) {
+          const Eigen::Vector3d hs = C * Eigen::Vector3d(px, py, 1.0);
+          ok = std::abs(hs.z()) > 1e-12;
+          su = ok ? hs.x() / hs.z() : 0.0;
+          sv = ok ? hs.y() / hs.z() : 0.0;
+        } else {
+          ok = cell_coords(m, pixel_to_normalized(cam, px, py), &su, &sv);
+        }
+        if (ok) ink = marker_ink(family, m, su, sv);
+        sum += ink >= 0 ? ink : background;
       }
       frame.at(x, y) = static_cast<Gray8>((sum + 8) / 16);
     }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -107,6 +108,27 @@ TEST_F(BoardTest, HalfTheMarkersHiddenKeepsThePoseWithin1mmAnd03Degrees) {
     }
   }
   EXPECT_EQ(frames, 16);
+}
+
+// One row alone is a 0.22 m x 0.04 m strip: the rotation about its long axis rests on the 40 mm marker height, so
+// corner errors shared along a side count most. With the board square to the pixel grid (no roll) every side is
+// parallel to a pixel axis; the mid-level crossing alone (its error depends on the sub-pixel phase) gives 0.42
+// degrees here, the area estimate 0.06.
+TEST_F(BoardTest, EitherRowAloneSquareToThePixelGridKeepsTheOrientation) {
+  double worst_deg = 0.0;
+  for (const int hidden_row : {0x0F, 0xF0}) {
+    for (int i = 0; i < 6; ++i) {
+      const Pose3 truth = marker_pose_for_pixel(camera, 300.0 + 7.3 * i, 220.0 + 5.1 * i, 250.0 + 10.0 * (i % 3), 0.22,
+                                                0.0, (15 + 6 * i) * kDeg, (i % 2) * 0.5 * kPi);
+      const Detections& d = frame_of(truth, [&](int k) { return ((hidden_row >> k) & 1) == 0; });
+      const BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
+      ASSERT_TRUE(p.ok()) << hidden_row << " " << i;
+      EXPECT_EQ(p.used_ids.size(), 4U) << hidden_row << " " << i;
+      EXPECT_LT(translation_distance(p.T_cam_board, truth), 1e-3) << hidden_row << " " << i;
+      worst_deg = std::max(worst_deg, rotation_angle_between(p.T_cam_board.R, truth.R) / kDeg);
+    }
+  }
+  EXPECT_LT(worst_deg, 0.15);
 }
 
 TEST_F(BoardTest, AMisplacedMarkerIsRejectedAndThePoseStaysAccurate) {

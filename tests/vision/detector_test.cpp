@@ -501,7 +501,65 @@ TEST(SyntheticTest, ScenesAndPixelsAreTheSameOnEveryPlatform) {
       for (const Gray8 v : pixels) hash = (hash ^ v) * 1099511628211ULL;
     }
   }
-  EXPECT_EQ(hash, 0x67adea9cfeca7f49ULL) << std::hex << hash;
+  EXPECT_EQ(hash, 0xd934a4f2a8b38ed3ULL) << std::hex << hash;
+}
+
+// One marker square to the pixel grid, no clutter, its centre `phase` eighths of a pixel right of and below (320, 240).
+SyntheticScene axis_aligned_scene(const MarkerFamily& family, int phase, double side_px) {
+  SyntheticScene scene;
+  scene.family = &family;
+  scene.clutter_shapes = 0;
+  SyntheticMarker m;
+  m.id = 7;
+  m.T_cam_marker =
+      marker_pose_for_pixel(scene.camera, 320.0 + phase / 8.0, 240.0 + phase / 8.0, side_px, 0.05, 0.0, 0.0, 0.0);
+  (void)scene.markers.push_back(m);
+  return scene;
+}
+
+// A marker whose edges run along the pixel axes, moved in eighths of a pixel: the drawn top edge of its black square
+// (from the grey levels down every column across it, including the columns where a cell boundary meets it) is where
+// the marker is, at every phase. A 4 x 4 supersample put it up to 1/8 px off, and every detector was scored
+// against that.
+TEST(SyntheticTest, EdgesParallelToThePixelAxesAreDrawnAtTheirSubPixelPlace) {
+  const MarkerFamily& f = *find_family("tag36h11");
+  auto synth = std::make_unique<SyntheticWorkspace>();
+  std::vector<Gray8> pixels(640 * 480);
+  ImageView<Gray8> frame(pixels.data(), 640, 480);
+  double worst = 0.0;
+  int columns = 0;
+  for (int phase = 0; phase < 8; ++phase) {
+    const SyntheticScene scene = axis_aligned_scene(f, phase, 80.0);
+    SyntheticTruth truth;
+    ASSERT_TRUE(render_synthetic(scene, *synth, frame, &truth).is_ok());
+    const Eigen::Vector2d tl = truth[0].corners[0], tr = truth[0].corners[1];
+    const int a = static_cast<int>(std::floor(tl.y())) - 3, b = a + 6;  // white quiet zone .. black border
+    for (int x = static_cast<int>(tl.x()) + 2; x <= static_cast<int>(tr.x()) - 2; ++x, ++columns) {
+      const double white = frame.at(x, a), black = frame.at(x, b);
+      ASSERT_GT(white - black, 150.0);
+      double edge = a - 0.5;
+      for (int y = a; y <= b; ++y) edge += (frame.at(x, y) - black) / (white - black);
+      worst = std::max(worst, std::abs(edge - tl.y()));
+    }
+  }
+  EXPECT_GT(columns, 8 * 70);
+  EXPECT_LT(worst, 0.01);
+}
+
+// The detector's corners do not depend on where an edge parallel to a pixel axis falls between pixel centres
+// (a mid-level crossing alone is off by up to ~0.035 px with the phase, and on such a side every point shares it:
+// 0.079 px at the worst corner here, against 0.016 with the area estimate).
+TEST_F(DetectorTest, CornersOfAxisAlignedMarkersDoNotDependOnTheSubPixelPhase) {
+  double worst = 0.0;
+  for (int phase = 0; phase < 8; ++phase) {
+    SyntheticScene scene = axis_aligned_scene(*family, phase, 60.0);
+    scene.blur_sigma_px = 0.6;
+    render(scene);
+    const Detections& d = detect(*detector, *ws, frame());
+    ASSERT_EQ(d.markers.size(), 1U) << phase;
+    for (int k = 0; k < 4; ++k) worst = std::max(worst, (d.markers[0].corners[k] - truth[0].corners[k]).norm());
+  }
+  EXPECT_LT(worst, 0.025);
 }
 
 }  // namespace
