@@ -16,3 +16,8 @@ if(ARKIN_WITH_OPENCV)
     target_link_libraries(arkin_kinematics_urdf PUBLIC ${ARKIN_URDFDOM_MODEL})
   endif()
 endif()
+
+# The per-call files (FK, Jacobian, IK, dynamics) with -O3 in optimised builds, as vision's and render's per-frame
+# files: at these sizes GCC's -O2 leaves Eigen's fixed 3 x 3 products partly rolled.
+set_source_files_properties(forward_kinematics.cpp jacobian.cpp ik_closed_form.cpp ik_numerical.cpp dynamics.cpp
+                            PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")

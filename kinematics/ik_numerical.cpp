@@ -34,6 +34,37 @@ double radical_inverse(int index, int base) noexcept {
   return result;
 }
 
+// Solves (A + lambda I) x = b for the n x n symmetric positive semi-definite A (n <= kMaxDof, lambda > 0) by a
+// Cholesky factorisation in fixed-bound loops: at this size Eigen's blocked LLT costs several times more.
+// Returns false when a pivot is not positive (then x is untouched).
+bool solve_damped(const JointMatrix& A, double lambda, const JointVector& b, int n, JointVector& x) noexcept {
+  double L[kMaxDof][kMaxDof];
+  double y[kMaxDof];
+  for (int j = 0; j < n; ++j) {
+    double d = A(j, j) + lambda;
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    if (!(d > 0.0)) return false;
+    const double ljj = std::sqrt(d);
+    L[j][j] = ljj;
+    for (int i = j + 1; i < n; ++i) {
+      double v = A(i, j);
+      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
+      L[i][j] = v / ljj;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    double v = b[i];
+    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
+    y[i] = v / L[i][i];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double v = y[i];
+    for (int k = i + 1; k < n; ++k) v -= L[k][i] * x[k];
+    x[i] = v / L[i][i];
+  }
+  return true;
+}
+
 constexpr double kNear = 1e-2;       // an attempt this close (weighted error norms) keeps going
 constexpr double kStallRatio = 0.5;  // one farther off must halve its cost every 4 steps
 
@@ -128,7 +159,8 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
       // Active set: a DOF at a limit whose gradient step pushes outwards is held.
       Jacobian J = kin.J;
       J.topRows<3>() *= w;
-      JointVector g = J.transpose() * e;
+      JointVector g(n);
+      for (int i = 0; i < n; ++i) g[i] = J.col(i).dot(e);
       for (int i = 0; i < n; ++i) {
         if (wraps[static_cast<std::size_t>(i)]) continue;
         if ((q[i] <= lower[i] && g[i] < 0.0) || (q[i] >= upper[i] && g[i] > 0.0)) {
@@ -136,14 +168,23 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
           g[i] = 0.0;
         }
       }
-      JointMatrix A = J.transpose() * J;
-      if (lambda < 0.0) lambda = 1e-3 * std::max(1e-12, A.diagonal().maxCoeff());
+      // J^T J column by column: at n <= 8 Eigen's blocked GEMM costs more than it saves.
+      JointMatrix A(n, n);
+      double max_diagonal = 1e-12;
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j <= i; ++j) A(i, j) = A(j, i) = J.col(i).dot(J.col(j));
+        max_diagonal = std::max(max_diagonal, A(i, i));
+      }
+      if (lambda < 0.0) lambda = 1e-3 * max_diagonal;
       bool accepted = false;
       // Inner loop: raise the damping until a step lowers the error (bounded: each failure counts).
       while (!accepted && it < limit) {
-        JointMatrix damped = A;
-        damped.diagonal().array() += lambda;
-        const JointVector dq = damped.ldlt().solve(g);
+        JointVector dq = JointVector::Zero(n);
+        if (!solve_damped(A, lambda, g, n, dq)) {  // A + lambda I not positive definite in rounding: pivoted LDLT
+          JointMatrix damped = A;
+          damped.diagonal().array() += lambda;
+          dq = damped.ldlt().solve(g);
+        }
         JointVector q_new = q + dq;
         into_limits(q_new);
         ++result.iterations;  // one trial step = one pose evaluation

@@ -21,8 +21,11 @@ struct NumericalIkOptions {
   double position_weight = 10.0;
   int iterations_per_attempt = 30;  // LM trial steps before restarting (more for an attempt that came close,
                                     // fewer for one that stalls far from the target)
-  int max_attempts = 60;            // 1 from the seed + restarts
-  int max_iterations = 180;         // trial steps over all attempts: the hard cap of one solve
+  int max_attempts = 80;            // 1 from the seed + restarts
+  // Trial steps over all attempts: the hard cap of one solve. 240 (1.6 M instructions at the cap, less than the
+  // 180 steps of the code before its fixed-size linear algebra) solves 99.97 % / 99.77 % of the 10,000-target
+  // UR5 / PUMA 560 protocol; 180 solved 99.89 % / 99.49 %, 120 99.41 % / 98.36 %.
+  int max_iterations = 240;
 };
 
 // Solves T_world_tool from `seed` (brought into the limits: wrapped by turns on full-turn joints, else clamped).
