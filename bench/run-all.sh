@@ -17,7 +17,8 @@ status=0
   [ -x "$build/bench/kinematics/kinematics_bench" ] && run "${pin[@]}" "$build/bench/kinematics/kinematics_bench" 10000
   [ -x "$build/bench/vision/vision_bench" ] && run "${pin[@]}" "$build/bench/vision/vision_bench"
   [ -x "$build/bench/render/render_bench" ] && run sh "$root/bench/render/run_render_bench.sh" "$build"
-  [ -x "$build/bench/hal/hal_can_cycle_bench" ] && run "${pin[@]}" "$build/bench/hal/hal_can_cycle_bench"
+  [ -x "$build/bin/hal_can_cycle_bench" ] && run "${pin[@]}" "$build/bin/hal_can_cycle_bench"
+  [ -x "$build/bin/cpu_stall_probe" ] && run "$build/bin/cpu_stall_probe" --seconds 20 --cpu "$core"
   exit $status
 } 2>&1 | tee "$out"
 exit "${PIPESTATUS[0]}"
