@@ -38,19 +38,23 @@ bool pin(int cpu) {
 int main(int argc, char** argv) {
   double seconds = 20.0;
   int cpu = 1, busy_cpu = -1, priority = 80;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--seconds") == 0)
+  bool usage = (argc - 1) % 2 != 0;  // every option takes a value
+  for (int i = 1; i + 1 < argc && !usage; i += 2) {
+    if (std::strcmp(argv[i], "--seconds") == 0) {
       seconds = std::atof(argv[i + 1]);
-    else if (std::strcmp(argv[i], "--cpu") == 0)
+    } else if (std::strcmp(argv[i], "--cpu") == 0) {
       cpu = std::atoi(argv[i + 1]);
-    else if (std::strcmp(argv[i], "--busy-cpu") == 0)
+    } else if (std::strcmp(argv[i], "--busy-cpu") == 0) {
       busy_cpu = std::atoi(argv[i + 1]);
-    else if (std::strcmp(argv[i], "--priority") == 0)
+    } else if (std::strcmp(argv[i], "--priority") == 0) {
       priority = std::atoi(argv[i + 1]);
-    else {
-      std::fprintf(stderr, "usage: cpu_stall_probe [--seconds S] [--cpu C] [--busy-cpu N] [--priority P]\n");
-      return 2;
+    } else {
+      usage = true;
     }
+  }
+  if (usage) {
+    std::fprintf(stderr, "usage: cpu_stall_probe [--seconds S] [--cpu C] [--busy-cpu N] [--priority P]\n");
+    return 2;
   }
   std::atomic<bool> done{false};
   std::thread busy;
