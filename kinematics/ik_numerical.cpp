@@ -35,7 +35,7 @@ double radical_inverse(int index, int base) noexcept {
 }
 
 // Solves (A + lambda I) x = b for the n x n symmetric positive semi-definite A (n <= kMaxDof, lambda > 0) by a
-// Cholesky factorisation in fixed-bound loops: at this size Eigen's blocked LLT costs several times more.
+// Cholesky factorisation in fixed-bound loops: at this size Eigen's dynamic-size pivoted LDLT costs several times more.
 // Returns false when a pivot is not positive (then x is untouched).
 bool solve_damped(const JointMatrix& A, double lambda, const JointVector& b, int n, JointVector& x) noexcept {
   double L[kMaxDof][kMaxDof];
@@ -168,7 +168,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
           g[i] = 0.0;
         }
       }
-      // J^T J column by column: at n <= 8 Eigen's blocked GEMM costs more than it saves.
+      // J^T J column by column: at these sizes Eigen's product dispatch (GEMM from n = 7) costs more than it saves.
       JointMatrix A(n, n);
       double max_diagonal = 1e-12;
       for (int i = 0; i < n; ++i) {

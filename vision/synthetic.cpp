@@ -332,11 +332,14 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
         grad_u = {(C(0, 0) - cu * C(2, 0)) / hc.z(), (C(0, 1) - cu * C(2, 1)) / hc.z()};
         grad_v = {(C(1, 0) - cv * C(2, 0)) / hc.z(), (C(1, 1) - cv * C(2, 1)) / hc.z()};
       } else {
-        double ux, vx, uy, vy;
-        cell_coords(m, pixel_to_normalized(cam, x + 0.5, y), &ux, &vx);
-        cell_coords(m, pixel_to_normalized(cam, x, y + 0.5), &uy, &vy);
-        grad_u = {2.0 * (ux - cu), 2.0 * (uy - cu)};
-        grad_v = {2.0 * (vx - cv), 2.0 * (vy - cv)};
+        double ux = cu, vx = cv, uy = cu, vy = cv;  // no gradient (supersample below) where a neighbour fails
+        if (cell_coords(m, pixel_to_normalized(cam, x + 0.5, y), &ux, &vx) &&
+            cell_coords(m, pixel_to_normalized(cam, x, y + 0.5), &uy, &vy)) {
+          grad_u = {2.0 * (ux - cu), 2.0 * (uy - cu)};
+          grad_v = {2.0 * (vx - cv), 2.0 * (vy - cv)};
+        } else {
+          grad_u = grad_v = Eigen::Vector2d::Zero();
+        }
       }
       grad_u *= m.squares;
       grad_v *= m.squares;

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <string>
 #include <thread>
 
 namespace {
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
   std::thread busy;
   if (busy_cpu >= 0) {
     busy = std::thread([&] {
-      (void)pin(busy_cpu);
+      if (!pin(busy_cpu)) std::fprintf(stderr, "cpu_stall_probe: cannot pin the busy thread to CPU %d\n", busy_cpu);
       volatile std::uint64_t sink = 0;
       while (!done.load(std::memory_order_relaxed)) sink = sink + 1;
     });

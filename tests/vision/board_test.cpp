@@ -111,9 +111,9 @@ TEST_F(BoardTest, HalfTheMarkersHiddenKeepsThePoseWithin1mmAnd03Degrees) {
 }
 
 // One row alone is a 0.22 m x 0.04 m strip: the rotation about its long axis rests on the 40 mm marker height, so
-// corner errors shared along a side count most. With the board square to the pixel grid (no roll) every side is
-// parallel to a pixel axis; the mid-level crossing alone (its error depends on the sub-pixel phase) gives 0.42
-// degrees here, the area estimate 0.06.
+// corner errors shared along a side count most. With the board square to the pixel grid (no roll) the sides along
+// the tilt axis stay parallel to a pixel axis; the mid-level crossing alone (its error depends on the sub-pixel
+// phase) gives 0.42 degrees here, the area estimate 0.06.
 TEST_F(BoardTest, EitherRowAloneSquareToThePixelGridKeepsTheOrientation) {
   double worst_deg = 0.0;
   for (const int hidden_row : {0x0F, 0xF0}) {
@@ -124,6 +124,7 @@ TEST_F(BoardTest, EitherRowAloneSquareToThePixelGridKeepsTheOrientation) {
       const BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
       ASSERT_TRUE(p.ok()) << hidden_row << " " << i;
       EXPECT_EQ(p.used_ids.size(), 4U) << hidden_row << " " << i;
+      for (int id : p.used_ids) EXPECT_EQ((hidden_row >> (id - 10)) & 1, 0) << "hidden marker " << id << " used";
       EXPECT_LT(translation_distance(p.T_cam_board, truth), 1e-3) << hidden_row << " " << i;
       worst_deg = std::max(worst_deg, rotation_angle_between(p.T_cam_board.R, truth.R) / kDeg);
     }
