@@ -229,6 +229,46 @@ double pixel_coverage(const Eigen::Vector2d& n, double s) noexcept {
   return 0.5 + s / a;
 }
 
+// The grey level of a pixel near the grid of print squares, from the exact area split of its footprint by the one
+// edge of ink that crosses it (straight over a pixel), so the drawn edge is where the marker's edge is at every
+// sub-pixel phase (a 4 x 4 supersample has four levels per axis and puts an edge parallel to a pixel axis up to
+// 1/8 px off). -1 when a corner of ink is in the pixel or the squares are under two pixels: the caller
+// supersamples. grad_u, grad_v: cells per pixel along x and y; `background` where the marker's quiet zone ends.
+int edge_pixel_value(const MarkerFamily& family, const MarkerRaster& m, double cu, double cv, Eigen::Vector2d grad_u,
+                     Eigen::Vector2d grad_v, int background) noexcept {
+  grad_u *= m.squares;
+  grad_v *= m.squares;
+  const double len_u = grad_u.norm(), len_v = grad_v.norm();
+  if (!(len_u > 1e-12 && len_v > 1e-12 && len_u < 0.5 && len_v < 0.5)) return -1;
+  const double fu = cu * m.squares, fv = cv * m.squares;
+  const double line_u = std::round(fu), line_v = std::round(fv);
+  const Eigen::Vector2d n_u = grad_u / len_u, n_v = grad_v / len_v;
+  const double s_u = (line_u - fu) / len_u, s_v = (line_v - fv) / len_v;  // pixels to each nearest line
+  bool hits_u = std::abs(s_u) < 0.5 * (std::abs(n_u.x()) + std::abs(n_u.y()));
+  bool hits_v = std::abs(s_v) < 0.5 * (std::abs(n_v.x()) + std::abs(n_v.y()));
+  if (hits_u && hits_v) {  // two grid lines cross the pixel; a line with the same ink on both sides is no edge
+    const double u0 = (line_u - 0.5) / m.squares, u1 = (line_u + 0.5) / m.squares;
+    const double v0 = (line_v - 0.5) / m.squares, v1 = (line_v + 0.5) / m.squares;
+    const int i00 = marker_ink(family, m, u0, v0), i10 = marker_ink(family, m, u1, v0);
+    const int i01 = marker_ink(family, m, u0, v1), i11 = marker_ink(family, m, u1, v1);
+    hits_u = i00 != i10 || i01 != i11;
+    hits_v = i00 != i01 || i10 != i11;
+    if (hits_u && hits_v) return -1;  // a corner of ink
+  }
+  auto ink_at = [&](double u, double v) {
+    const int ink = marker_ink(family, m, u, v);
+    return ink >= 0 ? ink : background;
+  };
+  if (!hits_u && !hits_v) return ink_at(cu, cv);
+  // The inks half a square either side of the edge, weighted by the pixel's area on each side.
+  const double line = hits_u ? line_u : line_v;
+  const double before = (line - 0.5) / m.squares, after = (line + 0.5) / m.squares;
+  const int ink_low = hits_u ? ink_at(before, cv) : ink_at(cu, before);
+  const int ink_high = hits_u ? ink_at(after, cv) : ink_at(cu, after);
+  const double low = hits_u ? pixel_coverage(n_u, s_u) : pixel_coverage(n_v, s_v);
+  return static_cast<int>(std::lround(low * ink_low + (1.0 - low) * ink_high));
+}
+
 void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, ImageView<Gray8> frame,
                  MarkerTruth* truth) noexcept {
   const CameraIntrinsics& cam = scene.camera;
@@ -324,10 +364,8 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
         if (ink >= 0) frame.at(x, y) = static_cast<Gray8>(ink);
         continue;
       }
-      // Near one square edge: the exact area split of the pixel by that edge (straight over a pixel), so the
-      // drawn edge is where the marker's edge is at every sub-pixel phase (a 4 x 4 supersample has four levels
-      // per axis and puts an edge parallel to a pixel axis up to 1/8 px off).
-      Eigen::Vector2d grad_u, grad_v;  // print squares per pixel along x, y
+      // Near one square edge: the exact area split of the pixel by that edge (edge_pixel_value).
+      Eigen::Vector2d grad_u, grad_v;  // cells per pixel along x, y
       if (linear) {
         grad_u = {(C(0, 0) - cu * C(2, 0)) / hc.z(), (C(0, 1) - cu * C(2, 1)) / hc.z()};
         grad_v = {(C(1, 0) - cv * C(2, 0)) / hc.z(), (C(1, 1) - cv * C(2, 1)) / hc.z()};
@@ -341,43 +379,10 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
           grad_u = grad_v = Eigen::Vector2d::Zero();
         }
       }
-      grad_u *= m.squares;
-      grad_v *= m.squares;
-      const double len_u = grad_u.norm(), len_v = grad_v.norm();
-      if (len_u > 1e-12 && len_v > 1e-12 && len_u < 0.5 && len_v < 0.5) {
-        const double line_u = std::round(fu), line_v = std::round(fv);
-        const Eigen::Vector2d n_u = grad_u / len_u, n_v = grad_v / len_v;
-        const double s_u = (line_u - fu) / len_u, s_v = (line_v - fv) / len_v;  // pixels to each nearest line
-        bool hits_u = std::abs(s_u) < 0.5 * (std::abs(n_u.x()) + std::abs(n_u.y()));
-        bool hits_v = std::abs(s_v) < 0.5 * (std::abs(n_v.x()) + std::abs(n_v.y()));
-        if (hits_u && hits_v) {  // two grid lines cross the pixel; a line with the same ink on both sides is no edge
-          const double u0 = (line_u - 0.5) / m.squares, u1 = (line_u + 0.5) / m.squares;
-          const double v0 = (line_v - 0.5) / m.squares, v1 = (line_v + 0.5) / m.squares;
-          const int i00 = marker_ink(family, m, u0, v0), i10 = marker_ink(family, m, u1, v0);
-          const int i01 = marker_ink(family, m, u0, v1), i11 = marker_ink(family, m, u1, v1);
-          hits_u = i00 != i10 || i01 != i11;  // both edges (a corner of ink): the supersample below
-          hits_v = i00 != i01 || i10 != i11;
-        }
-        if (!hits_u || !hits_v) {
-          int value;
-          if (!hits_u && !hits_v) {
-            const int ink = marker_ink(family, m, cu, cv);
-            value = ink >= 0 ? ink : background;
-          } else {
-            const bool along_u = hits_u;
-            const double line = along_u ? line_u : line_v;
-            const double low_u = along_u ? (line - 0.5) / m.squares : cu,
-                         low_v = along_u ? cv : (line - 0.5) / m.squares;
-            const double high_u = along_u ? (line + 0.5) / m.squares : cu,
-                         high_v = along_u ? cv : (line + 0.5) / m.squares;
-            const int ink_low = marker_ink(family, m, low_u, low_v), ink_high = marker_ink(family, m, high_u, high_v);
-            const double low = pixel_coverage(along_u ? n_u : n_v, along_u ? s_u : s_v);
-            value = static_cast<int>(std::lround(low * (ink_low >= 0 ? ink_low : background) +
-                                                 (1.0 - low) * (ink_high >= 0 ? ink_high : background)));
-          }
-          frame.at(x, y) = static_cast<Gray8>(value);
-          continue;
-        }
+      const int value = edge_pixel_value(family, m, cu, cv, grad_u, grad_v, background);
+      if (value >= 0) {
+        frame.at(x, y) = static_cast<Gray8>(value);
+        continue;
       }
       // Near a corner of squares (or squares under two pixels): average 4 x 4 samples over the footprint.
       int sum = 0;

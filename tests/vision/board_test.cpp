@@ -60,6 +60,18 @@ class BoardTest : public ::testing::Test {
     EXPECT_TRUE(render_synthetic(scene, *synth, {pixels.data(), 640, 480}, nullptr).is_ok());
     return detect(*detector, *ws, ImageView<const Gray8>(pixels.data(), 640, 480));
   }
+  // The board at `truth` with the markers whose index bits are set in `hidden` left out, and its pose from the
+  // rest: when solved, from the four shown markers only and within 1 mm. `where` labels the failures.
+  BoardPose pose_with_hidden(const Pose3& truth, int hidden, const std::string& where) {
+    const Detections& d = frame_of(truth, [&](int k) { return ((hidden >> k) & 1) == 0; });
+    const BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
+    if (p.ok()) {
+      EXPECT_EQ(p.used_ids.size(), 4U) << where;
+      for (int id : p.used_ids) EXPECT_EQ((hidden >> (id - 10)) & 1, 0) << "hidden marker " << id << " used";
+      EXPECT_LT(translation_distance(p.T_cam_board, truth), 1e-3) << where;
+    }
+    return p;
+  }
   static Pose3 board_pose(int i) {
     // The board seen from 0.45-0.6 m, tilted 15-45 degrees, rolled, across the image.
     const CameraIntrinsics cam;
@@ -97,13 +109,10 @@ TEST_F(BoardTest, HalfTheMarkersHiddenKeepsThePoseWithin1mmAnd03Degrees) {
   for (int pattern : hidden_patterns) {
     for (int i = 0; i < 4; ++i) {
       const Pose3 truth = board_pose(3 * i + pattern % 7);
-      const Detections& d = frame_of(truth, [&](int k) { return ((pattern >> k) & 1) == 0; });
-      const BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
-      ASSERT_TRUE(p.ok()) << pattern << " " << i;
-      EXPECT_EQ(p.used_ids.size(), 4U) << pattern << " " << i;
-      for (int id : p.used_ids) EXPECT_EQ((pattern >> (id - 10)) & 1, 0) << "hidden marker " << id << " used";
-      EXPECT_LT(translation_distance(p.T_cam_board, truth), 1e-3) << pattern << " " << i;
-      EXPECT_LT(rotation_angle_between(p.T_cam_board.R, truth.R), 0.3 * kDeg) << pattern << " " << i;
+      const std::string where = std::to_string(pattern) + " " + std::to_string(i);
+      const BoardPose p = pose_with_hidden(truth, pattern, where);
+      ASSERT_TRUE(p.ok()) << where;
+      EXPECT_LT(rotation_angle_between(p.T_cam_board.R, truth.R), 0.3 * kDeg) << where;
       ++frames;
     }
   }
@@ -120,12 +129,9 @@ TEST_F(BoardTest, EitherRowAloneSquareToThePixelGridKeepsTheOrientation) {
     for (int i = 0; i < 6; ++i) {
       const Pose3 truth = marker_pose_for_pixel(camera, 300.0 + 7.3 * i, 220.0 + 5.1 * i, 250.0 + 10.0 * (i % 3), 0.22,
                                                 0.0, (15 + 6 * i) * kDeg, (i % 2) * 0.5 * kPi);
-      const Detections& d = frame_of(truth, [&](int k) { return ((hidden_row >> k) & 1) == 0; });
-      const BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
-      ASSERT_TRUE(p.ok()) << hidden_row << " " << i;
-      EXPECT_EQ(p.used_ids.size(), 4U) << hidden_row << " " << i;
-      for (int id : p.used_ids) EXPECT_EQ((hidden_row >> (id - 10)) & 1, 0) << "hidden marker " << id << " used";
-      EXPECT_LT(translation_distance(p.T_cam_board, truth), 1e-3) << hidden_row << " " << i;
+      const std::string where = std::to_string(hidden_row) + " " + std::to_string(i);
+      const BoardPose p = pose_with_hidden(truth, hidden_row, where);
+      ASSERT_TRUE(p.ok()) << where;
       worst_deg = std::max(worst_deg, rotation_angle_between(p.T_cam_board.R, truth.R) / kDeg);
     }
   }

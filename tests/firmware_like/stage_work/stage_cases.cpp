@@ -374,6 +374,11 @@ std::string check_markers(const StageFixtures& f, std::size_t count, StatusCode 
                 "expected " + std::to_string(count) + " markers, got " + detections_text(d));
 }
 
+std::string check_no_marker(const StageFixtures& f) {
+  const vision::Detections& d = *f.detections;
+  return expect(d.markers.empty(), "expected no marker, got " + detections_text(d));
+}
+
 std::string check_pose(const StageFixtures& f, const SquareCorners& s, double max_error_m, double min_ambiguity) {
   const double error = (f.T_cam_marker.t - s.T_cam_marker.t).norm();
   return expect(f.pose_status.is_ok() && error < max_error_m && f.solutions.ambiguity >= min_ambiguity,
@@ -461,11 +466,7 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
        [f] { run_detect(*f, *f->detector, f->frame_max_clutter); },
        [f] { return check_markers(*f, 2, StatusCode::kOk); }},
       {"detect.random_noise", "uniform random grey levels in every pixel", nullptr,
-       [f] { run_detect(*f, *f->detector, f->frame_noise); },
-       [f] {
-         const vision::Detections& d = *f->detections;
-         return expect(d.markers.empty(), "expected no marker in noise, got " + detections_text(d));
-       }},
+       [f] { run_detect(*f, *f->detector, f->frame_noise); }, [f] { return check_no_marker(*f); }},
       {"detect.quad_cap", "910 black squares of 14 px: more quad candidates than limits::kMaxQuads = 512", nullptr,
        [f] { run_detect(*f, *f->detector, f->frame_quad_grid); },
        [f] {
@@ -487,23 +488,11 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
        [f] { run_detect(*f, *f->decimated, f->frame_max_clutter); },
        [f] { return check_markers(*f, 2, StatusCode::kOk); }},
       {"detect_decimated.random_noise", "uniform random grey levels, half resolution", nullptr,
-       [f] { run_detect(*f, *f->decimated, f->frame_noise); },
-       [f] {
-         const vision::Detections& d = *f->detections;
-         return expect(d.markers.empty(), "expected no marker in noise, got " + detections_text(d));
-       }},
+       [f] { run_detect(*f, *f->decimated, f->frame_noise); }, [f] { return check_no_marker(*f); }},
       {"detect_decimated.quad_cap", "910 black squares of 14 px (7 px at half resolution)", nullptr,
-       [f] { run_detect(*f, *f->decimated, f->frame_quad_grid); },
-       [f] {
-         const vision::Detections& d = *f->detections;
-         return expect(d.markers.empty(), "expected no marker, got " + detections_text(d));
-       }},
+       [f] { run_detect(*f, *f->decimated, f->frame_quad_grid); }, [f] { return check_no_marker(*f); }},
       {"detect_decimated.window_noise", "the loop's 240 x 240 full-resolution window, over random grey levels", nullptr,
-       [f] { run_detect_window(*f, f->frame_noise); },
-       [f] {
-         const vision::Detections& d = *f->detections;
-         return expect(d.markers.empty(), "expected no marker in noise, got " + detections_text(d));
-       }},
+       [f] { run_detect_window(*f, f->frame_noise); }, [f] { return check_no_marker(*f); }},
       {"detect_decimated.window_quad_grid", "the 240 x 240 window over the grid of 14 px squares (all quads)", nullptr,
        [f] { run_detect_window(*f, f->frame_quad_grid); },
        [f] {
