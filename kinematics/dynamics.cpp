@@ -1,6 +1,8 @@
 #include "kinematics/dynamics.hpp"
 
-#include "kinematics/forward_kinematics.hpp"
+#include <cmath>
+
+#include "kinematics/sin_cos.hpp"
 #include "kinematics/spatial.hpp"
 
 namespace arkin::kinematics {
@@ -17,8 +19,22 @@ Vector6 base_acceleration(const RobotModel& model) noexcept {
   return a;
 }
 
-double dof_value(const Segment& s, const JointVector& v) noexcept {
-  return s.dof >= 0 ? v[s.dof] : 0.0;
+// A segment's axis frame after its motion by `value`, in its parent's axis frame.
+Pose3 axis_frame_at(const Segment& s, double value) noexcept {
+  const Pose3& F = s.T_parent_axis_zero;
+  if (s.motion == SegmentMotion::kRevolute) {
+    const SinCos sc = sin_cos(value);
+    const double sn = sc.sin;
+    const double c = sc.cos;
+    Pose3 T;  // F * Rz: columns 0 and 1 mix
+    T.R.col(0) = c * F.R.col(0) + sn * F.R.col(1);
+    T.R.col(1) = c * F.R.col(1) - sn * F.R.col(0);
+    T.R.col(2) = F.R.col(2);
+    T.t = F.t;
+    return T;
+  }
+  if (s.motion == SegmentMotion::kPrismatic) return {F.R, F.t + value * F.R.col(2)};
+  return F;
 }
 
 }  // namespace
@@ -27,7 +43,7 @@ Status update_segment_transforms(const RobotModel& model, KinData& data, const J
   if (!sized(model, q)) return {StatusCode::kInvalidArgument, "dynamics: q has the wrong size or is not finite"};
   for (std::size_t i = 0; i < model.segments.size(); ++i) {
     const Segment& s = model.segments[i];
-    data.T_parent_child[i] = child_frame(s, joint_frame(s, s.dof >= 0 ? q[s.dof] : 0.0));
+    data.T_parent_axis[i] = axis_frame_at(s, s.dof >= 0 ? q[s.dof] : 0.0);
   }
   return Status::ok();
 }
@@ -42,26 +58,36 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
   const std::size_t n = model.segments.size();
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = model.segments[i];
-    const Pose3& T = data.T_parent_child[i];
-    const Vector6 vJ = s.S * dof_value(s, qd);
-    if (s.parent < 0) {
-      data.v[i] = vJ;
-      data.a[i] = spatial::motion_to_child(T, a_world) + s.S * dof_value(s, qdd);
+    const Pose3& T = data.T_parent_axis[i];
+    const bool parent_at_rest = s.parent < 0 || model.segments[static_cast<std::size_t>(s.parent)].fixed_to_world;
+    Vector6 a = spatial::motion_to_child(T, s.parent < 0 ? a_world : data.a[static_cast<std::size_t>(s.parent)]);
+    Vector6 v;
+    if (parent_at_rest) {
+      v.setZero();
     } else {
-      const auto p = static_cast<std::size_t>(s.parent);
-      data.v[i] = spatial::motion_to_child(T, data.v[p]) + vJ;
-      data.a[i] =
-          spatial::motion_to_child(T, data.a[p]) + s.S * dof_value(s, qdd) + spatial::cross_motion(data.v[i], vJ);
+      v = spatial::motion_to_child(T, data.v[static_cast<std::size_t>(s.parent)]);
+      if (s.dof >= 0) spatial::add_scaled(a, qd[s.dof], spatial::cross_unit_motion(v, s.subspace_index));
     }
-    data.f[i] =
-        spatial::inertia_times(s, data.a[i]) + spatial::cross_force(data.v[i], spatial::inertia_times(s, data.v[i]));
+    if (s.dof >= 0) {
+      a[s.subspace_index] += qdd[s.dof];
+      v[s.subspace_index] += qd[s.dof];
+    }
+    const RigidInertia body = spatial::rigid_inertia(s);
+    Vector6 f = spatial::inertia_times(body, a);
+    if (!s.fixed_to_world) spatial::add(f, spatial::cross_force(v, spatial::inertia_times(body, v)));
+    spatial::assign(data.v[i], v);
+    spatial::assign(data.a[i], a);
+    spatial::assign(data.f[i], f);
   }
   data.tau.resize(model.dof);
   for (std::size_t i = n; i-- > 0;) {
     const Segment& s = model.segments[i];
-    if (s.dof >= 0) data.tau[s.dof] = s.S.dot(data.f[i]) + model.armature[static_cast<std::size_t>(s.dof)] * qdd[s.dof];
+    if (s.dof >= 0) {
+      data.tau[s.dof] = data.f[i][s.subspace_index] + model.armature[static_cast<std::size_t>(s.dof)] * qdd[s.dof];
+    }
     if (s.parent >= 0) {
-      data.f[static_cast<std::size_t>(s.parent)] += spatial::force_to_parent(data.T_parent_child[i], data.f[i]);
+      spatial::add(data.f[static_cast<std::size_t>(s.parent)],
+                   spatial::force_to_parent(data.T_parent_axis[i], data.f[i]));
     }
   }
   return Status::ok();
@@ -70,27 +96,30 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
 Status crba(const RobotModel& model, KinData& data, const JointVector& q) noexcept {
   if (Status st = update_segment_transforms(model, data, q); !st) return st;
   const std::size_t n = model.segments.size();
-  for (std::size_t i = 0; i < n; ++i) data.IA[i] = spatial::inertia_matrix(model.segments[i]);
+  // Nothing of M lives in a segment fixed to the world: composites stop below those.
+  auto moves = [&](int segment) {
+    return segment >= 0 && !model.segments[static_cast<std::size_t>(segment)].fixed_to_world;
+  };
+  for (std::size_t i = 0; i < n; ++i) data.IC[i] = spatial::rigid_inertia(model.segments[i]);
   for (std::size_t i = n; i-- > 0;) {
     const int p = model.segments[i].parent;
-    if (p >= 0) {
-      const Matrix6 X = spatial::motion_transform(data.T_parent_child[i]);
-      data.IA[static_cast<std::size_t>(p)].noalias() += X.transpose() * data.IA[i] * X;
+    if (moves(p)) {
+      spatial::add_to_parent(data.T_parent_axis[i], data.IC[i], data.IC[static_cast<std::size_t>(p)]);
     }
   }
   data.M.setZero(model.dof, model.dof);
   for (std::size_t i = n; i-- > 0;) {
     const Segment& s = model.segments[i];
     if (s.dof < 0) continue;
-    Vector6 F = data.IA[i] * s.S;
-    data.M(s.dof, s.dof) = s.S.dot(F) + model.armature[static_cast<std::size_t>(s.dof)];
+    Vector6 F = spatial::inertia_column(data.IC[i], s.subspace_index);
+    data.M(s.dof, s.dof) = F[s.subspace_index] + model.armature[static_cast<std::size_t>(s.dof)];
     std::size_t j = i;
-    while (model.segments[j].parent >= 0) {
-      F = spatial::force_to_parent(data.T_parent_child[j], F);
+    while (moves(model.segments[j].parent)) {
+      spatial::assign(F, spatial::force_to_parent(data.T_parent_axis[j], F));
       j = static_cast<std::size_t>(model.segments[j].parent);
       const Segment& sj = model.segments[j];
       if (sj.dof >= 0) {
-        data.M(s.dof, sj.dof) = sj.S.dot(F);
+        data.M(s.dof, sj.dof) = F[sj.subspace_index];
         data.M(sj.dof, s.dof) = data.M(s.dof, sj.dof);
       }
     }
@@ -105,35 +134,49 @@ Status aba(const RobotModel& model, KinData& data, const JointVector& q, const J
   }
   if (Status st = update_segment_transforms(model, data, q); !st) return st;
   const std::size_t n = model.segments.size();
+  // Segments fixed to the world take no part: their acceleration is the world's, moved.
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = model.segments[i];
-    const Vector6 vJ = s.S * dof_value(s, qd);
-    data.v[i] =
-        s.parent < 0
-            ? vJ
-            : Vector6(spatial::motion_to_child(data.T_parent_child[i], data.v[static_cast<std::size_t>(s.parent)]) +
-                      vJ);
-    data.c[i] = spatial::cross_motion(data.v[i], vJ);
-    data.IA[i] = spatial::inertia_matrix(s);
-    data.pA[i] = spatial::cross_force(data.v[i], spatial::inertia_times(s, data.v[i]));
+    if (s.fixed_to_world) continue;
+    const bool parent_at_rest = s.parent < 0 || model.segments[static_cast<std::size_t>(s.parent)].fixed_to_world;
+    Vector6 v;
+    Vector6 c;
+    c.setZero();
+    if (parent_at_rest) {
+      v.setZero();
+    } else {
+      v = spatial::motion_to_child(data.T_parent_axis[i], data.v[static_cast<std::size_t>(s.parent)]);
+      if (s.dof >= 0) spatial::add_scaled(c, qd[s.dof], spatial::cross_unit_motion(v, s.subspace_index));
+    }
+    if (s.dof >= 0) v[s.subspace_index] += qd[s.dof];
+    const RigidInertia body = spatial::rigid_inertia(s);
+    spatial::assign(data.v[i], v);
+    spatial::assign(data.c[i], c);
+    data.IA[i] = spatial::articulated(body);
+    spatial::assign(data.pA[i], spatial::cross_force(v, spatial::inertia_times(body, v)));
   }
   for (std::size_t i = n; i-- > 0;) {
     const Segment& s = model.segments[i];
-    Matrix6 Ia = data.IA[i];
-    Vector6 pa = data.pA[i];
+    if (s.fixed_to_world) continue;
+    ArticulatedInertia& Ia = data.IA[i];  // complete: every child has added itself
+    Vector6& pa = data.pA[i];
     if (s.dof >= 0) {
-      data.U[i] = data.IA[i] * s.S;
-      data.D[i] = s.S.dot(data.U[i]) + model.armature[static_cast<std::size_t>(s.dof)];
-      if (!(data.D[i] > 1e-12)) return {StatusCode::kInvalidArgument, "aba: a DOF moves no mass or inertia"};
-      data.u[i] = tau[s.dof] - s.S.dot(data.pA[i]);
-      Ia.noalias() -= data.U[i] * data.U[i].transpose() / data.D[i];
-      pa += Ia * data.c[i] + data.U[i] * (data.u[i] / data.D[i]);
+      const int k = s.subspace_index;
+      Vector6& U = data.U[i];
+      U = spatial::articulated_column(Ia, k);
+      const double D = U[k] + model.armature[static_cast<std::size_t>(s.dof)];
+      if (!(D > 1e-12)) return {StatusCode::kInvalidArgument, "aba: a DOF moves no mass or inertia"};
+      data.D[i] = D;
+      data.u[i] = tau[s.dof] - pa[k];
+      spatial::add(pa, spatial::articulated_times(Ia, data.c[i]));
+      spatial::subtract_outer(Ia, U, 1.0 / D);
+      // pa of the projected inertia: (Ia - U U^T / D) c + U u / D = Ia c + U (u - U.c) / D.
+      spatial::add_scaled(pa, (data.u[i] - spatial::dot(U, data.c[i])) / D, U);
     }
-    if (s.parent >= 0) {
+    if (s.parent >= 0 && !model.segments[static_cast<std::size_t>(s.parent)].fixed_to_world) {
       const auto p = static_cast<std::size_t>(s.parent);
-      const Matrix6 X = spatial::motion_transform(data.T_parent_child[i]);
-      data.IA[p].noalias() += X.transpose() * Ia * X;
-      data.pA[p] += spatial::force_to_parent(data.T_parent_child[i], pa);
+      spatial::add_articulated_to_parent(data.T_parent_axis[i], Ia, data.IA[p]);
+      spatial::add(data.pA[p], spatial::force_to_parent(data.T_parent_axis[i], pa));
     }
   }
   data.qdd.resize(model.dof);
@@ -141,12 +184,14 @@ Status aba(const RobotModel& model, KinData& data, const JointVector& q, const J
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = model.segments[i];
     const Vector6& a_parent = s.parent < 0 ? a_world : data.a[static_cast<std::size_t>(s.parent)];
-    data.a[i] = spatial::motion_to_child(data.T_parent_child[i], a_parent) + data.c[i];
+    Vector6 a = spatial::motion_to_child(data.T_parent_axis[i], a_parent);
+    if (!s.fixed_to_world) spatial::add(a, data.c[i]);
     if (s.dof >= 0) {
-      const double qdd = (data.u[i] - data.U[i].dot(data.a[i])) / data.D[i];
+      const double qdd = (data.u[i] - spatial::dot(data.U[i], a)) / data.D[i];
       data.qdd[s.dof] = qdd;
-      data.a[i] += s.S * qdd;
+      a[s.subspace_index] += qdd;
     }
+    spatial::assign(data.a[i], a);
   }
   return Status::ok();
 }
@@ -156,34 +201,40 @@ Status forward_dynamics(const RobotModel& model, KinData& data, const JointVecto
   if (!sized(model, qd) || !sized(model, tau)) {
     return {StatusCode::kInvalidArgument, "forward_dynamics: qd or tau has the wrong size or is not finite"};
   }
-  JointVector applied = tau;
-  for (int k = 0; k < model.dof; ++k) applied[k] -= model.damping[static_cast<std::size_t>(k)] * qd[k];
+  JointVector applied(model.dof);
+  for (int k = 0; k < model.dof; ++k) applied[k] = tau[k] - model.damping[static_cast<std::size_t>(k)] * qd[k];
   return aba(model, data, q, qd, applied);
 }
 
 Wrench joint_reaction(const RobotModel& model, const KinData& data, int joint) noexcept {
   const Joint& j = model.joints[static_cast<std::size_t>(joint)];
   const auto s = static_cast<std::size_t>(j.last_segment);
-  const Vector6 f = spatial::force_to_parent(model.segments[s].T_joint_child, data.f[s]);
+  const Vector6 f = spatial::force_to_parent(model.segments[s].T_joint_axis, data.f[s]);
   return {f.tail<3>(), f.head<3>()};
 }
 
 Energy energy(const RobotModel& model, KinData& data, const JointVector& q, const JointVector& qd) noexcept {
   Energy e;
-  if (!sized(model, q) || !sized(model, qd)) return e;
-  (void)forward_kinematics(model, data, q);
+  if (!sized(model, qd) || !update_segment_transforms(model, data, q)) return e;
+  std::array<Pose3, kMaxSegments> T_world_axis;
   for (std::size_t i = 0; i < model.segments.size(); ++i) {
     const Segment& s = model.segments[i];
-    const Vector6 vJ = s.S * dof_value(s, qd);
-    data.v[i] =
-        s.parent < 0
-            ? vJ
-            : Vector6(spatial::motion_to_child(data.T_parent_child[i], data.v[static_cast<std::size_t>(s.parent)]) +
-                      vJ);
-    e.kinetic += 0.5 * data.v[i].dot(spatial::inertia_times(s, data.v[i]));
-    if (s.dof >= 0) e.kinetic += 0.5 * model.armature[static_cast<std::size_t>(s.dof)] * qd[s.dof] * qd[s.dof];
-    const Pose3& T = data.T_world_child[i];
-    e.potential -= model.gravity.dot(T.R * s.first_moment + s.mass * T.t);
+    const Pose3& T = data.T_parent_axis[i];
+    Vector6& v = data.v[i];
+    if (s.parent < 0) {
+      T_world_axis[i] = T;
+      v.setZero();
+    } else {
+      const auto p = static_cast<std::size_t>(s.parent);
+      T_world_axis[i] = T_world_axis[p] * T;
+      v = spatial::motion_to_child(T, data.v[p]);
+    }
+    if (s.dof >= 0) {
+      v[s.subspace_index] += qd[s.dof];
+      e.kinetic += 0.5 * model.armature[static_cast<std::size_t>(s.dof)] * qd[s.dof] * qd[s.dof];
+    }
+    e.kinetic += 0.5 * v.dot(spatial::inertia_times(spatial::rigid_inertia(s), v));
+    e.potential -= model.gravity.dot(T_world_axis[i].R * s.first_moment + s.mass * T_world_axis[i].t);
   }
   return e;
 }

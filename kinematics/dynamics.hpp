@@ -10,13 +10,16 @@
 
 namespace arkin::kinematics {
 
-// Relative segment transforms data.T_parent_child at q (the first step of every algorithm below).
+// The algorithms work in each segment's axis frame (see Segment in robot_model.hpp), where a DOF moves
+// one spatial coordinate; data.v, data.a and data.f are expressed there.
+
+// Relative axis-frame transforms data.T_parent_axis at q (the first step of every algorithm below).
 Status update_segment_transforms(const RobotModel& model, KinData& data, const JointVector& q) noexcept;
 
 // Every algorithm includes the model's armature (rotor inertia) on the mass-matrix diagonal.
 
 // Inverse dynamics (RNEA): tau = M(q) qdd + C(q, qd) qd + g(q) into data.tau. Also leaves data.f: the
-// wrench each segment receives from its parent, child frame, about the child origin.
+// wrench each segment receives from its parent, in its axis frame, about that frame's origin.
 Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const JointVector& qd,
             const JointVector& qdd) noexcept;
 

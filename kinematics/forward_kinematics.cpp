@@ -2,22 +2,44 @@
 
 #include <cmath>
 
+#include "kinematics/sin_cos.hpp"
+
 namespace arkin::kinematics {
+
+namespace {
+
+// A * Rz for the Rodrigues matrix of the z axis, [c -s 0; s c 0; 0 0 c + (1 - c)], with the same
+// rounding as the full product: the zero terms add nothing, so only two columns mix.
+Eigen::Matrix3d times_rotation_about_z(const Eigen::Matrix3d& A, double angle) noexcept {
+  const SinCos sc = sin_cos(angle);
+  const double c = sc.cos;
+  const double s = sc.sin;
+  Eigen::Matrix3d out;
+  out.col(0) = A.col(0) * c + A.col(1) * s;
+  out.col(1) = A.col(1) * c - A.col(0) * s;
+  out.col(2) = A.col(2) * (c + (1.0 - c));
+  return out;
+}
+
+}  // namespace
+
+Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, double angle) noexcept {
+  // Rodrigues, written out: Eigen's AngleAxis normalises the axis again, which it already is.
+  // R = c I + s [k]x + (1 - c) k k^T.
+  const SinCos sc = sin_cos(angle);
+  const double s = sc.sin;
+  const double c = sc.cos;
+  const double v = 1.0 - c;
+  const double x = axis.x(), y = axis.y(), z = axis.z();
+  Eigen::Matrix3d R;
+  R << c + v * x * x, v * x * y - s * z, v * x * z + s * y, v * x * y + s * z, c + v * y * y, v * y * z - s * x,
+      v * x * z - s * y, v * y * z + s * x, c + v * z * z;
+  return R;
+}
 
 Pose3 joint_motion(const Segment& segment, double value) noexcept {
   switch (segment.motion) {
-    case SegmentMotion::kRevolute: {
-      // Rodrigues, written out: Eigen's AngleAxis normalises the axis again, which it already is.
-      // R = c I + s [k]x + (1 - c) k k^T.
-      const double s = std::sin(value);
-      const double c = std::cos(value);
-      const double v = 1.0 - c;
-      const double x = segment.axis.x(), y = segment.axis.y(), z = segment.axis.z();
-      Pose3 T;
-      T.R << c + v * x * x, v * x * y - s * z, v * x * z + s * y, v * x * y + s * z, c + v * y * y, v * y * z - s * x,
-          v * x * z - s * y, v * y * z + s * x, c + v * z * z;
-      return T;
-    }
+    case SegmentMotion::kRevolute: return {axis_rotation(segment.axis, value), Eigen::Vector3d::Zero()};
     case SegmentMotion::kPrismatic: return Pose3::translation(segment.axis * value);
     case SegmentMotion::kFixed: break;
   }
@@ -26,7 +48,10 @@ Pose3 joint_motion(const Segment& segment, double value) noexcept {
 
 Pose3 joint_frame(const Segment& s, double value) noexcept {
   if (s.motion == SegmentMotion::kFixed) return s.T_parent_joint;
-  const Pose3 motion = joint_motion(s, value);
+  if (s.z_axis && !s.identity_origin) {
+    return {times_rotation_about_z(s.T_parent_joint.R, value), s.T_parent_joint.t};
+  }
+  Pose3 motion = joint_motion(s, value);
   if (s.identity_origin) return motion;
   if (s.motion == SegmentMotion::kRevolute) return {s.T_parent_joint.R * motion.R, s.T_parent_joint.t};
   return s.T_parent_joint * motion;
@@ -38,12 +63,13 @@ Status forward_kinematics(const RobotModel& model, KinData& data, const JointVec
   for (std::size_t i = 0; i < model.segments.size(); ++i) {
     const Segment& s = model.segments[i];
     const double value = s.dof >= 0 ? q[s.dof] : 0.0;
-    const Pose3 T_parent_joint = joint_frame(s, value);
-    data.T_parent_child[i] = child_frame(s, T_parent_joint);
     if (s.parent < 0) {
-      data.T_world_joint[i] = T_parent_joint;
+      data.T_world_joint[i] = joint_frame(s, value);
+    } else if (s.z_axis && s.identity_origin) {  // DH joints: the parent frame turned about its z
+      const Pose3& T_world_parent = data.T_world_child[static_cast<std::size_t>(s.parent)];
+      data.T_world_joint[i] = {times_rotation_about_z(T_world_parent.R, value), T_world_parent.t};
     } else {
-      data.T_world_joint[i] = data.T_world_child[static_cast<std::size_t>(s.parent)] * T_parent_joint;
+      data.T_world_joint[i] = data.T_world_child[static_cast<std::size_t>(s.parent)] * joint_frame(s, value);
     }
     data.T_world_child[i] = child_frame(s, data.T_world_joint[i]);
   }

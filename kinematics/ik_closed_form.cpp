@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "kinematics/forward_kinematics.hpp"
+#include "kinematics/sin_cos.hpp"
 
 namespace arkin::kinematics {
 
@@ -33,7 +34,7 @@ constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kSingularEps = 1e-9;
 
 Eigen::Matrix3d rotation(const Eigen::Vector3d& axis, double angle) noexcept {
-  return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+  return axis_rotation(axis, angle);
 }
 
 // Paden-Kahan subproblem 1: the angle about unit w taking p to q (their parts normal to w).
@@ -109,7 +110,9 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
       const double acos_v = std::acos(cos_arg);
       const double phi = (elbow == 0 ? acos_v : -acos_v) - beta;
       const double q3 = sigma3 * phi;
-      const Eigen::Vector2d e = a + Eigen::Rotation2Dd(phi) * b;
+      const SinCos turn = sin_cos(phi);
+      const Eigen::Vector2d e =
+          a + Eigen::Vector2d(turn.cos * b.x() - turn.sin * b.y(), turn.sin * b.x() + turn.cos * b.y());
       const double q2 = angle2(d) - angle2(e);
       const Eigen::Matrix3d R123 = R1 * rotation(g.axis[1], q2) * rotation(g.axis[2], q3);
       const Eigen::Matrix3d M = R123.transpose() * R_target_0;
@@ -159,7 +162,8 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
 
 // ---- UR type, standard DH. ----
 Pose3 dh_frame(double a, double alpha, double d, double theta) noexcept {
-  const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
+  const SinCos t = sin_cos(theta), al = sin_cos(alpha);
+  const double ct = t.cos, st = t.sin, ca = al.cos, sa = al.sin;
   Pose3 T;
   T.R << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0, sa, ca;
   T.t << a * ct, a * st, d;
@@ -180,7 +184,8 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
   const double psi = std::atan2(p05.y(), p05.x());
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     const double t1 = shoulder == 0 ? psi + std::asin(asin_arg) : psi + kPi - std::asin(asin_arg);
-    const double s1 = std::sin(t1), c1 = std::cos(t1);
+    const SinCos sc1 = sin_cos(t1);
+    const double s1 = sc1.sin, c1 = sc1.cos;
     const Eigen::Vector3d z1(s1, -c1, 0.0);
     bool clamped5 = false;
     const double c5 = clamp_unit((T06.t.dot(z1) - g.d4) / g.d6, clamped5);
@@ -188,7 +193,7 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
     const Pose3 T16 = A1.inverse() * T06;
     for (int wrist = 0; wrist < 2; ++wrist) {
       const double t5 = wrist == 0 ? std::acos(c5) : -std::acos(c5);
-      const double s5 = std::sin(t5);
+      const double s5 = sin_cos(t5).sin;
       double t6 = 0.0;
       if (std::abs(s5) < 1e-9) {
         singularity |= kSingularWrist;
@@ -199,8 +204,9 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
       const Eigen::Matrix3d M =
           T16.R * rotation(Eigen::Vector3d::UnitZ(), -t6) * rotation(Eigen::Vector3d::UnitY(), t5);
       const double t234 = std::atan2(M(1, 0), M(0, 0));
-      const Eigen::Vector3d z4(std::sin(t234), -std::cos(t234), 0.0);
-      const Eigen::Vector3d z5(-s5 * std::cos(t234), -s5 * std::sin(t234), c5);
+      const SinCos sc234 = sin_cos(t234);
+      const Eigen::Vector3d z4(sc234.sin, -sc234.cos, 0.0);
+      const Eigen::Vector3d z5(-s5 * sc234.cos, -s5 * sc234.sin, c5);
       const Eigen::Vector3d o4 = T16.t - g.d5 * z4 - g.d6 * z5;
       const double x = o4.x(), y = o4.y();
       bool clamped3 = false;
@@ -208,7 +214,8 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
       if (std::abs(std::abs(c3) - 1.0) < 1e-12) singularity |= kSingularElbow;
       for (int elbow = 0; elbow < 2; ++elbow) {
         const double t3 = elbow == 0 ? std::acos(c3) : -std::acos(c3);
-        const double t2 = std::atan2(y, x) - std::atan2(g.a3 * std::sin(t3), g.a2 + g.a3 * std::cos(t3));
+        const SinCos sc3 = sin_cos(t3);
+        const double t2 = std::atan2(y, x) - std::atan2(g.a3 * sc3.sin, g.a2 + g.a3 * sc3.cos);
         const double t4 = t234 - t2 - t3;
         IkBranch* branch = out.emplace_back();
         if (branch == nullptr) return any_exact;

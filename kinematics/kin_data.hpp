@@ -10,24 +10,39 @@
 
 namespace arkin::kinematics {
 
+// A rigid-body inertia about a frame's origin, in that frame: mass (kg), first moment h = m c (kg m),
+// rotational inertia I_o (kg m^2). A composite of rigid bodies is one too.
+struct RigidInertia {
+  double mass = 0.0;
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+};
+
+// An articulated-body inertia [A B; B^T C] in 3 x 3 blocks (A and C symmetric), about a frame's origin.
+struct ArticulatedInertia {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+};
+
 struct KinData {
   // forward_kinematics()
-  std::array<Pose3, kMaxSegments> T_parent_child{};  // segment child frame in its parent's child frame, at q
-  std::array<Pose3, kMaxSegments> T_world_joint{};   // joint frame after motion (the axis lives here)
-  std::array<Pose3, kMaxSegments> T_world_child{};   // segment child frame = body frame for body segments
+  std::array<Pose3, kMaxSegments> T_world_joint{};  // joint frame after motion (the axis lives here)
+  std::array<Pose3, kMaxSegments> T_world_child{};  // segment child frame = body frame for body segments
   Pose3 T_world_tool;
 
   // tool_jacobian()
   Jacobian J;
 
-  // Dynamics scratch, per segment.
-  std::array<Vector6, kMaxSegments> S{};   // motion subspace (child frame), zero for fixed segments
-  std::array<Vector6, kMaxSegments> v{};   // spatial velocity
-  std::array<Vector6, kMaxSegments> a{};   // spatial acceleration (gravity as base acceleration)
-  std::array<Vector6, kMaxSegments> c{};   // velocity-product acceleration
-  std::array<Vector6, kMaxSegments> f{};   // RNEA: force transmitted from the parent into the segment
-  std::array<Matrix6, kMaxSegments> IA{};  // ABA articulated inertia / CRBA composite inertia
-  std::array<Vector6, kMaxSegments> pA{};  // ABA bias force
+  // Dynamics scratch, per segment, in the segments' axis frames (see Segment).
+  std::array<Pose3, kMaxSegments> T_parent_axis{};    // axis frame after the motion, in the parent's axis frame
+  std::array<Vector6, kMaxSegments> v{};              // spatial velocity
+  std::array<Vector6, kMaxSegments> a{};              // spatial acceleration (gravity as base acceleration)
+  std::array<Vector6, kMaxSegments> c{};              // velocity-product acceleration
+  std::array<Vector6, kMaxSegments> f{};              // RNEA: force transmitted from the parent into the segment
+  std::array<ArticulatedInertia, kMaxSegments> IA{};  // ABA articulated inertia
+  std::array<RigidInertia, kMaxSegments> IC{};        // CRBA composite inertia
+  std::array<Vector6, kMaxSegments> pA{};             // ABA bias force
   std::array<Vector6, kMaxSegments> U{};
   std::array<double, kMaxSegments> D{};
   std::array<double, kMaxSegments> u{};

@@ -135,12 +135,35 @@ Eigen::Vector3d euler_axis(char c) {
   return c == 'X' ? Eigen::Vector3d::UnitX() : (c == 'Y' ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ());
 }
 
+// A rotation whose z axis is the unit `axis`: exact for the six signed coordinate axes, so the factored
+// transforms of the usual joints carry no extra rounding.
+Eigen::Matrix3d axis_frame(const Eigen::Vector3d& axis) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
+  for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;  // (e_i, e_j, e_k) is right-handed
+    if (std::abs(axis[k]) != 1.0 || axis[i] != 0.0 || axis[j] != 0.0) continue;
+    A.setZero();
+    A(i, 0) = 1.0;
+    A(j, 1) = axis[k];
+    A(k, 2) = axis[k];
+    return A;
+  }
+  return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+}
+
+bool is_identity(const Pose3& T) {
+  return T.matrix() == Eigen::Matrix4d::Identity();
+}
+
+// The body's inertia about its segment's axis frame origin, in the axis frame (needs T_axis_child).
 void set_inertia(Segment& segment, const BodyInertia& inertia) {
   const double m = inertia.mass;
-  const Eigen::Vector3d& c = inertia.com;
+  const Eigen::Vector3d c = segment.T_axis_child * inertia.com;
+  const Eigen::Matrix3d& R = segment.T_axis_child.R;
   segment.mass = m;
   segment.first_moment = m * c;
-  segment.inertia_origin = inertia.inertia + m * (c.dot(c) * Eigen::Matrix3d::Identity() - c * c.transpose());
+  segment.inertia_origin =
+      R * inertia.inertia * R.transpose() + m * (c.dot(c) * Eigen::Matrix3d::Identity() - c * c.transpose());
 }
 
 }  // namespace
@@ -308,21 +331,30 @@ BuiltModel build_model(const ModelDescription& d) {
         Segment s;
         s.parent = parent_segment;
         s.motion = motion;
-        s.axis = axis;
+        s.axis = axis.normalized();  // within 1e-6 of unit by the checks above: make it exact
         s.T_parent_joint = origin;
         s.T_joint_child = tip;
         s.body = body;
         s.joint = joint_index;
-        s.identity_origin = origin.matrix() == Eigen::Matrix4d::Identity();
-        s.identity_tip = tip.matrix() == Eigen::Matrix4d::Identity();
-        if (body >= 0) set_inertia(s, d.bodies[static_cast<std::size_t>(body)].inertia);
-        const Eigen::Vector3d axis_child = tip.R.transpose() * axis;
-        const Eigen::Vector3d joint_point_child = -(tip.R.transpose() * tip.t);
-        if (motion == SegmentMotion::kRevolute) {
-          s.S << axis_child, joint_point_child.cross(axis_child);
-        } else if (motion == SegmentMotion::kPrismatic) {
-          s.S << Eigen::Vector3d::Zero(), axis_child;
+        s.identity_origin = is_identity(origin);
+        s.identity_tip = is_identity(tip);
+        s.z_axis = motion == SegmentMotion::kRevolute && s.axis == Eigen::Vector3d::UnitZ();
+        Pose3 T_parent_axis = origin * tip;  // fixed: the axis frame is the child frame
+        if (motion != SegmentMotion::kFixed) {
+          const Eigen::Matrix3d A = axis_frame(s.axis);
+          T_parent_axis = {origin.R * A, origin.t};
+          s.T_axis_child = Pose3{A.transpose(), Eigen::Vector3d::Zero()} * tip;
+          s.T_joint_axis = {A, Eigen::Vector3d::Zero()};
+          s.subspace_index = motion == SegmentMotion::kRevolute ? 2 : 5;
+        } else {
+          s.T_joint_axis = tip;
         }
+        s.T_parent_axis_zero = parent_segment < 0
+                                   ? T_parent_axis
+                                   : m.segments[static_cast<std::size_t>(parent_segment)].T_axis_child * T_parent_axis;
+        s.fixed_to_world = motion == SegmentMotion::kFixed &&
+                           (parent_segment < 0 || m.segments[static_cast<std::size_t>(parent_segment)].fixed_to_world);
+        if (body >= 0) set_inertia(s, d.bodies[static_cast<std::size_t>(body)].inertia);
         if (motion != SegmentMotion::kFixed) {
           s.dof = next_dof;
           const auto k = static_cast<std::size_t>(next_dof);

@@ -100,14 +100,22 @@ struct Segment {
   Pose3 T_joint_child;
   int body = -1;   // body whose frame is this segment's child frame; -1 for a spherical joint's inner frames
   int joint = -1;  // declared joint it belongs to
-  // Inertia about the child frame origin, child frame: mass, first moment h = m c, rotational I_o.
+  bool identity_origin = false;  // T_parent_joint == identity (DH joints): its product is skipped
+  bool identity_tip = false;     // T_joint_child == identity (non-DH joints)
+  bool z_axis = false;           // a revolute joint about exactly (0, 0, 1): FK mixes two columns
+  // The dynamics work in each segment's *axis frame*: its joint frame turned by a constant rotation A so
+  // that z is the joint axis (a fixed segment's axis frame is its child frame). There a DOF's motion
+  // subspace is the unit vector e_z (revolute) or the linear e_z (prismatic), and the axis frame after
+  // the motion is T_parent_axis_zero * Rz(q) (revolute) or * Tz(q) (prismatic).
+  Pose3 T_parent_axis_zero;     // axis frame at q = 0 in the parent segment's axis frame (or the world)
+  Pose3 T_axis_child;           // child frame in the axis frame, A^T T_joint_child (identity when fixed)
+  Pose3 T_joint_axis;           // axis frame in the joint frame after its motion: A (T_joint_child when fixed)
+  int subspace_index = -1;      // 2 revolute, 5 prismatic: the spatial component the DOF moves; -1 fixed
+  bool fixed_to_world = false;  // no DOF at or above it: it never moves, and nothing moves it
+  // Inertia about the axis frame's origin, in the axis frame: mass, first moment h = m c, rotational I_o.
   double mass = 0.0;
   Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
   Eigen::Matrix3d inertia_origin = Eigen::Matrix3d::Zero();
-  // Motion subspace in the child frame ([axis; joint point x axis] revolute, [0; axis] prismatic, 0 fixed).
-  Vector6 S = Vector6::Zero();
-  bool identity_origin = false;  // T_parent_joint == identity (DH joints): its product is skipped
-  bool identity_tip = false;     // T_joint_child == identity (non-DH joints)
 };
 
 struct Body {

@@ -5,6 +5,7 @@
 
 #include "base/pose.hpp"
 #include "kinematics/joint_vector.hpp"
+#include "kinematics/kin_data.hpp"
 #include "kinematics/robot_model.hpp"
 
 namespace arkin::kinematics::spatial {
@@ -15,65 +16,176 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) noexcept {
   return m;
 }
 
-// Motion vector from parent to child coordinates.
+// Written out in scalars, and combined only through the scalar helpers below: a vector written one
+// element at a time and then read by Eigen's packed (two-wide) operations makes each such read wait for
+// a failed store forwarding, which cost the recursions more than their arithmetic.
+
+inline void assign(Vector6& to, const Vector6& x) noexcept {
+  to[0] = x[0], to[1] = x[1], to[2] = x[2], to[3] = x[3], to[4] = x[4], to[5] = x[5];
+}
+inline void add(Vector6& to, const Vector6& x) noexcept {
+  to[0] += x[0], to[1] += x[1], to[2] += x[2], to[3] += x[3], to[4] += x[4], to[5] += x[5];
+}
+inline double dot(const Vector6& a, const Vector6& b) noexcept {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5];
+}
+inline void add_scaled(Vector6& to, double s, const Vector6& x) noexcept {
+  to[0] += s * x[0], to[1] += s * x[1], to[2] += s * x[2], to[3] += s * x[3], to[4] += s * x[4], to[5] += s * x[5];
+}
+
+// Motion vector from parent to child coordinates: [R^T w; R^T (v - t x w)].
 inline Vector6 motion_to_child(const Pose3& T, const Vector6& m) noexcept {
+  const Eigen::Matrix3d& R = T.R;
+  const Eigen::Vector3d& t = T.t;
+  const double u0 = m[3] - (t[1] * m[2] - t[2] * m[1]);
+  const double u1 = m[4] - (t[2] * m[0] - t[0] * m[2]);
+  const double u2 = m[5] - (t[0] * m[1] - t[1] * m[0]);
   Vector6 out;
-  const Eigen::Vector3d w = m.head<3>();
-  out.head<3>() = T.R.transpose() * w;
-  out.tail<3>() = T.R.transpose() * (m.tail<3>() - T.t.cross(w));
+  out << R(0, 0) * m[0] + R(1, 0) * m[1] + R(2, 0) * m[2], R(0, 1) * m[0] + R(1, 1) * m[1] + R(2, 1) * m[2],
+      R(0, 2) * m[0] + R(1, 2) * m[1] + R(2, 2) * m[2], R(0, 0) * u0 + R(1, 0) * u1 + R(2, 0) * u2,
+      R(0, 1) * u0 + R(1, 1) * u1 + R(2, 1) * u2, R(0, 2) * u0 + R(1, 2) * u1 + R(2, 2) * u2;
   return out;
 }
 
-// Force vector from child to parent coordinates.
+// Force vector from child to parent coordinates: [R n + t x R f; R f].
 inline Vector6 force_to_parent(const Pose3& T, const Vector6& f) noexcept {
+  const Eigen::Matrix3d& R = T.R;
+  const Eigen::Vector3d& t = T.t;
+  const double g0 = R(0, 0) * f[3] + R(0, 1) * f[4] + R(0, 2) * f[5];
+  const double g1 = R(1, 0) * f[3] + R(1, 1) * f[4] + R(1, 2) * f[5];
+  const double g2 = R(2, 0) * f[3] + R(2, 1) * f[4] + R(2, 2) * f[5];
   Vector6 out;
-  const Eigen::Vector3d force = T.R * f.tail<3>();
-  out.head<3>() = T.R * f.head<3>() + T.t.cross(force);
-  out.tail<3>() = force;
+  out << R(0, 0) * f[0] + R(0, 1) * f[1] + R(0, 2) * f[2] + (t[1] * g2 - t[2] * g1),
+      R(1, 0) * f[0] + R(1, 1) * f[1] + R(1, 2) * f[2] + (t[2] * g0 - t[0] * g2),
+      R(2, 0) * f[0] + R(2, 1) * f[1] + R(2, 2) * f[2] + (t[0] * g1 - t[1] * g0), g0, g1, g2;
   return out;
 }
 
-// Motion cross product v x m.
-inline Vector6 cross_motion(const Vector6& v, const Vector6& m) noexcept {
-  Vector6 out;
-  const Eigen::Vector3d w = v.head<3>();
-  out.head<3>() = w.cross(m.head<3>());
-  out.tail<3>() = w.cross(m.tail<3>()) + v.tail<3>().cross(m.head<3>());
-  return out;
-}
-
-// Force cross product v x* f.
+// Force cross product v x* f = [w x n + u x g; w x g] for v = [w; u], f = [n; g].
 inline Vector6 cross_force(const Vector6& v, const Vector6& f) noexcept {
   Vector6 out;
-  const Eigen::Vector3d w = v.head<3>();
-  out.head<3>() = w.cross(f.head<3>()) + v.tail<3>().cross(f.tail<3>());
-  out.tail<3>() = w.cross(f.tail<3>());
+  out << v[1] * f[2] - v[2] * f[1] + (v[4] * f[5] - v[5] * f[4]),
+      v[2] * f[0] - v[0] * f[2] + (v[5] * f[3] - v[3] * f[5]), v[0] * f[1] - v[1] * f[0] + (v[3] * f[4] - v[4] * f[3]),
+      v[1] * f[5] - v[2] * f[4], v[2] * f[3] - v[0] * f[5], v[0] * f[4] - v[1] * f[3];
   return out;
 }
 
-// Rigid-body inertia of a segment times a motion vector (momentum about the child origin).
-inline Vector6 inertia_times(const Segment& s, const Vector6& v) noexcept {
+// v x (e_k) for the unit motion e_k of a DOF (k = Segment::subspace_index): the velocity-product
+// acceleration of a joint moving at unit rate, written out (e_2: rotation about z, e_5: along z).
+inline Vector6 cross_unit_motion(const Vector6& v, int k) noexcept {
   Vector6 out;
-  const Eigen::Vector3d w = v.head<3>();
-  const Eigen::Vector3d lin = v.tail<3>();
-  out.head<3>() = s.inertia_origin * w + s.first_moment.cross(lin);
-  out.tail<3>() = s.mass * lin - s.first_moment.cross(w);
+  if (k == 2) {
+    out << v[1], -v[0], 0.0, v[4], -v[3], 0.0;
+  } else {
+    out << 0.0, 0.0, 0.0, v[1], -v[0], 0.0;
+  }
   return out;
 }
 
-inline Matrix6 inertia_matrix(const Segment& s) noexcept {
-  Matrix6 I;
-  const Eigen::Matrix3d H = skew(s.first_moment);
-  I << s.inertia_origin, H, H.transpose(), s.mass * Eigen::Matrix3d::Identity();
-  return I;
+inline RigidInertia rigid_inertia(const Segment& s) noexcept {
+  return {s.mass, s.first_moment, s.inertia_origin};
 }
 
-// 6x6 motion transform parent -> child; its transpose maps forces child -> parent.
-inline Matrix6 motion_transform(const Pose3& T) noexcept {
-  Matrix6 X;
-  const Eigen::Matrix3d Rt = T.R.transpose();
-  X << Rt, Eigen::Matrix3d::Zero(), -Rt * skew(T.t), Rt;
-  return X;
+// Rigid-body inertia times a motion vector (momentum about the frame origin): [I w + h x u; m u - h x w].
+inline Vector6 inertia_times(const RigidInertia& b, const Vector6& v) noexcept {
+  const Eigen::Matrix3d& I = b.I;
+  const Eigen::Vector3d& h = b.h;
+  Vector6 out;
+  out << I(0, 0) * v[0] + I(0, 1) * v[1] + I(0, 2) * v[2] + (h[1] * v[5] - h[2] * v[4]),
+      I(1, 0) * v[0] + I(1, 1) * v[1] + I(1, 2) * v[2] + (h[2] * v[3] - h[0] * v[5]),
+      I(2, 0) * v[0] + I(2, 1) * v[1] + I(2, 2) * v[2] + (h[0] * v[4] - h[1] * v[3]),
+      b.mass * v[3] - (h[1] * v[2] - h[2] * v[1]), b.mass * v[4] - (h[2] * v[0] - h[0] * v[2]),
+      b.mass * v[5] - (h[0] * v[1] - h[1] * v[0]);
+  return out;
+}
+
+// Column k of the 6x6 rigid-body inertia: the momentum of a unit motion e_k.
+inline Vector6 inertia_column(const RigidInertia& b, int k) noexcept {
+  Vector6 out;
+  if (k == 2) {
+    out << b.I.col(2), -b.h.y(), b.h.x(), 0.0;
+  } else {
+    out << b.h.y(), -b.h.x(), 0.0, 0.0, 0.0, b.mass;
+  }
+  return out;
+}
+
+// The rigid-body inertia as an articulated one: [I [h]x; [h]x^T m 1].
+inline ArticulatedInertia articulated(const RigidInertia& b) noexcept {
+  ArticulatedInertia out;
+  out.A = b.I;
+  out.B = skew(b.h);
+  out.C = b.mass * Eigen::Matrix3d::Identity();
+  return out;
+}
+
+// Ia x.
+inline Vector6 articulated_times(const ArticulatedInertia& Ia, const Vector6& x) noexcept {
+  const Eigen::Matrix3d& A = Ia.A;
+  const Eigen::Matrix3d& B = Ia.B;
+  const Eigen::Matrix3d& C = Ia.C;
+  Vector6 out;
+  out << A(0, 0) * x[0] + A(0, 1) * x[1] + A(0, 2) * x[2] + B(0, 0) * x[3] + B(0, 1) * x[4] + B(0, 2) * x[5],
+      A(1, 0) * x[0] + A(1, 1) * x[1] + A(1, 2) * x[2] + B(1, 0) * x[3] + B(1, 1) * x[4] + B(1, 2) * x[5],
+      A(2, 0) * x[0] + A(2, 1) * x[1] + A(2, 2) * x[2] + B(2, 0) * x[3] + B(2, 1) * x[4] + B(2, 2) * x[5],
+      B(0, 0) * x[0] + B(1, 0) * x[1] + B(2, 0) * x[2] + C(0, 0) * x[3] + C(0, 1) * x[4] + C(0, 2) * x[5],
+      B(0, 1) * x[0] + B(1, 1) * x[1] + B(2, 1) * x[2] + C(1, 0) * x[3] + C(1, 1) * x[4] + C(1, 2) * x[5],
+      B(0, 2) * x[0] + B(1, 2) * x[1] + B(2, 2) * x[2] + C(2, 0) * x[3] + C(2, 1) * x[4] + C(2, 2) * x[5];
+  return out;
+}
+
+// Column k of Ia: the force of the unit motion e_k.
+inline Vector6 articulated_column(const ArticulatedInertia& Ia, int k) noexcept {
+  Vector6 out;
+  if (k < 3) {
+    out << Ia.A(0, k), Ia.A(1, k), Ia.A(2, k), Ia.B(k, 0), Ia.B(k, 1), Ia.B(k, 2);
+  } else {
+    out << Ia.B(0, k - 3), Ia.B(1, k - 3), Ia.B(2, k - 3), Ia.C(0, k - 3), Ia.C(1, k - 3), Ia.C(2, k - 3);
+  }
+  return out;
+}
+
+// Ia -= s U U^T.
+inline void subtract_outer(ArticulatedInertia& Ia, const Vector6& U, double s) noexcept {
+  for (int c = 0; c < 3; ++c) {
+    const double top = s * U[c];
+    const double bottom = s * U[c + 3];
+    for (int r = 0; r < 3; ++r) {
+      Ia.A(r, c) -= top * U[r];
+      Ia.B(r, c) -= bottom * U[r];
+      Ia.C(r, c) -= bottom * U[r + 3];
+    }
+  }
+}
+
+// Adds the inertia b of a child frame (T: the child frame in the parent's) to `parent`, in the parent frame:
+// h' = R h + m t and, with [a]x[b]x = b a^T - (a.b) 1,
+// I' = R I R^T - [Rh]x[t]x - [t]x[Rh]x - m [t]x^2. The 6x6 form X^T I X costs about three times more.
+inline void add_to_parent(const Pose3& T, const RigidInertia& b, RigidInertia& parent) noexcept {
+  const Eigen::Vector3d Rh = T.R * b.h;
+  const Eigen::Vector3d& t = T.t;
+  const Eigen::Matrix3d outer = t * Rh.transpose();
+  parent.I.noalias() += T.R * b.I * T.R.transpose();
+  parent.I -= outer + outer.transpose() + b.mass * (t * t.transpose());
+  parent.I.diagonal().array() += 2.0 * Rh.dot(t) + b.mass * t.squaredNorm();
+  parent.h += Rh + b.mass * t;
+  parent.mass += b.mass;
+}
+
+// Adds a child's articulated inertia Ia (T: the child frame in the parent's) to the parent's: X^T Ia X with the motion
+// transform X = blockdiag(R^T, R^T) [1 0; -K 1], K = [t]x, in 3x3 blocks. With Ia = [A B; B^T C] and
+// A1 = R A R^T, B1 = R B R^T, C1 = R C R^T: C' = C1, B' = B1 + K C1, A' = A1 + K B1^T - B' K.
+inline void add_articulated_to_parent(const Pose3& T, const ArticulatedInertia& Ia,
+                                      ArticulatedInertia& parent) noexcept {
+  const Eigen::Matrix3d& R = T.R;
+  const Eigen::Matrix3d K = skew(T.t);
+  const Eigen::Matrix3d A1 = R * Ia.A * R.transpose();
+  const Eigen::Matrix3d B1 = R * Ia.B * R.transpose();
+  const Eigen::Matrix3d C1 = R * Ia.C * R.transpose();
+  const Eigen::Matrix3d B2 = B1 + K * C1;
+  parent.A += A1 + K * B1.transpose() - B2 * K;
+  parent.B += B2;
+  parent.C += C1;
 }
 
 }  // namespace arkin::kinematics::spatial

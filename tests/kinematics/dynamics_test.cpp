@@ -34,7 +34,7 @@ JointVector random_vector(Random& random, int n, double span) {
 class DynamicsModels : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(DynamicsModels, AbaInvertsRnea) {
-  const RobotModel m = shipped(GetParam());
+  const RobotModel m = arkin::kinematics::testing::test_model(GetParam());
   KinData data;
   Random random(31);
   for (int trial = 0; trial < 100; ++trial) {
@@ -49,7 +49,7 @@ TEST_P(DynamicsModels, AbaInvertsRnea) {
 }
 
 TEST_P(DynamicsModels, CrbaIsSymmetricPositiveDefiniteAndMatchesRneaColumns) {
-  const RobotModel m = shipped(GetParam());
+  const RobotModel m = arkin::kinematics::testing::test_model(GetParam());
   KinData data;
   Random random(37);
   for (int trial = 0; trial < 30; ++trial) {
@@ -70,7 +70,7 @@ TEST_P(DynamicsModels, CrbaIsSymmetricPositiveDefiniteAndMatchesRneaColumns) {
 }
 
 TEST_P(DynamicsModels, KineticEnergyIsHalfQdMQd) {
-  const RobotModel m = shipped(GetParam());
+  const RobotModel m = arkin::kinematics::testing::test_model(GetParam());
   KinData data;
   Random random(41);
   const JointVector q = random.within_limits(m);
@@ -80,7 +80,8 @@ TEST_P(DynamicsModels, KineticEnergyIsHalfQdMQd) {
   EXPECT_NEAR(energy(m, data, q, qd).kinetic, expected, 1e-12 * (1.0 + expected));
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, DynamicsModels, ::testing::Values("seed_arm", "ur5", "puma560", "panda"));
+INSTANTIATE_TEST_SUITE_P(Models, DynamicsModels,
+                         ::testing::Values("seed_arm", "ur5", "puma560", "panda", "mixed_joints"));
 
 TEST(Dynamics, UndampedGravityArmConservesEnergyUnderRk4) {
   // UR5 (the benchmark's 6-DOF arm). The seed arm's light wrist (8e-5 kg m^2 on 2e-4 armature) has fast modes
@@ -165,6 +166,35 @@ TEST(Dynamics, StaticArmBaseReactionCarriesTheWholeWeight) {
   EXPECT_NEAR(base.torque.z(), data.tau[0], 1e-12);  // the axial component is the joint torque
   const Wrench elbow = joint_reaction(m, data, 2);
   EXPECT_NEAR(elbow.force.norm(), (0.6 + 0.25) * 9.81, 1e-9);  // forearm + end-effector hang on the elbow
+}
+
+TEST(Dynamics, ReactionAlongEveryAxisIsTheJointForceAndTheMountCarriesTheWeight) {
+  const RobotModel m = arkin::kinematics::testing::mixed_joints();
+  ASSERT_EQ(m.dof, 6);
+  KinData data;
+  Random random(43);
+  for (int trial = 0; trial < 20; ++trial) {
+    const JointVector q = random.within_limits(m);
+    const JointVector qd = random_vector(random, m.dof, 2.0);
+    const JointVector qdd = random_vector(random, m.dof, 5.0);
+    ASSERT_TRUE(rnea(m, data, q, qd, qdd).is_ok());
+    for (std::size_t j = 0; j < m.joints.size(); ++j) {
+      const Joint& joint = m.joints[j];
+      if (joint.dof_count != 1) continue;
+      const Segment& s = m.segments[static_cast<std::size_t>(joint.last_segment)];
+      const Wrench w = joint_reaction(m, data, static_cast<int>(j));
+      const double along = (s.motion == SegmentMotion::kRevolute ? w.torque : w.force).dot(s.axis);
+      const double expected = data.tau[s.dof] - m.armature[static_cast<std::size_t>(s.dof)] * qdd[s.dof];
+      EXPECT_NEAR(along, expected, 1e-9 * (1.0 + std::abs(expected))) << joint.name;
+    }
+  }
+  // At rest the fixed mount holds the whole weight: its force in the world is straight up.
+  ASSERT_TRUE(rnea(m, data, m.mid_limits(), m.zero(), m.zero()).is_ok());
+  double total_mass = 0.0;
+  for (const Body& b : m.bodies) total_mass += b.inertia.mass;
+  const Segment& mount = m.segments[static_cast<std::size_t>(m.joints[0].last_segment)];
+  const Eigen::Vector3d force_world = mount.T_parent_joint.R * joint_reaction(m, data, 0).force;
+  EXPECT_LT((force_world - Eigen::Vector3d(0, 0, total_mass * 9.81)).norm(), 1e-9);
 }
 
 TEST(Dynamics, NonFiniteOrMissizedInputIsAStatus) {

@@ -7,6 +7,7 @@
 
 #include "base/heap_guard.hpp"
 #include "kinematics/jacobian.hpp"
+#include "kinematics/sin_cos.hpp"
 #include "tests/kinematics/test_models.hpp"
 
 namespace {
@@ -15,6 +16,42 @@ using namespace arkin;
 using namespace arkin::kinematics;
 using arkin::kinematics::testing::Random;
 using arkin::kinematics::testing::shipped;
+
+// Distance in units in the last place of `reference`.
+double ulps(double value, double reference) {
+  if (value == reference) return 0.0;
+  return std::abs(value - reference) / std::abs(std::nextafter(reference, INFINITY) - reference);
+}
+
+TEST(SinCos, WithinOneUlpOfTheCLibraryOverTheJointRange) {
+  Random random(3);
+  double worst = 0.0;
+  int differing = 0;
+  const int n = 300000;
+  for (int i = 0; i < n; ++i) {
+    const double span = i % 3 == 0 ? 1e5 : (i % 3 == 1 ? 20.0 : 0.8);
+    const double x = random.uniform(-span, span);
+    const SinCos sc = sin_cos(x);
+    const double e = std::max(ulps(sc.sin, std::sin(x)), ulps(sc.cos, std::cos(x)));
+    worst = std::max(worst, e);
+    differing += e > 0.0;
+  }
+  // Measured: at most 1 ulp from glibc, which itself rounds within 1 ulp; about 3 % of values differ.
+  EXPECT_LE(worst, 1.0);
+  EXPECT_LT(differing, n / 10);
+}
+
+TEST(SinCos, ExactAtZeroAndLibmBeyondTheReducedRange) {
+  EXPECT_EQ(sin_cos(0.0).sin, 0.0);
+  EXPECT_EQ(sin_cos(0.0).cos, 1.0);
+  EXPECT_EQ(sin_cos(-1e-300).sin, -1e-300);
+  for (double x : {2e5, -7.5e8, 1e300}) {
+    EXPECT_EQ(sin_cos(x).sin, std::sin(x)) << x;
+    EXPECT_EQ(sin_cos(x).cos, std::cos(x)) << x;
+  }
+  EXPECT_TRUE(std::isnan(sin_cos(std::nan("")).sin));
+  EXPECT_TRUE(std::isnan(sin_cos(INFINITY).cos));
+}
 
 TEST(ForwardKinematics, SeedArmZeroPoseStandsStraightUp) {
   const RobotModel m = shipped("seed_arm");

@@ -1,5 +1,5 @@
 // KDL as the oracle: forward kinematics, inverse dynamics and the mass matrix on random configurations of
-// every shipped model (host only).
+// every shipped model and of a chain with every kind of joint placement (host only).
 #include <gtest/gtest.h>
 
 #include <kdl/chaindynparam.hpp>
@@ -28,7 +28,7 @@ KDL::JntArray to_kdl(const JointVector& q) {
 class KdlOracle : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(KdlOracle, ForwardKinematicsJacobianInverseDynamicsAndMassMatrixAgree) {
-  const RobotModel m = arkin::kinematics::testing::shipped(GetParam());
+  const RobotModel m = arkin::kinematics::testing::test_model(GetParam());
   const KDL::Chain chain = arkin::kinematics::testing::kdl_chain(m);
   ASSERT_EQ(chain.getNrOfJoints(), static_cast<unsigned>(m.dof));
   const KDL::Vector gravity(m.gravity.x(), m.gravity.y(), m.gravity.z());
@@ -75,6 +75,6 @@ TEST_P(KdlOracle, ForwardKinematicsJacobianInverseDynamicsAndMassMatrixAgree) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, KdlOracle, ::testing::Values("seed_arm", "ur5", "puma560", "panda"));
+INSTANTIATE_TEST_SUITE_P(Models, KdlOracle, ::testing::Values("seed_arm", "ur5", "puma560", "panda", "mixed_joints"));
 
 }  // namespace

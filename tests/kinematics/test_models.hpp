@@ -19,4 +19,127 @@ inline RobotModel shipped(const std::string& name) {
   return *built.model;
 }
 
+// A chain with every kind of joint placement the dynamics factor differently: a fixed mount with an
+// origin, a revolute about -z, prismatic joints along an oblique and a coordinate axis, a massive fixed
+// bracket mid-chain, a revolute about an oblique axis, a DH joint and a revolute about -x.
+inline RobotModel mixed_joints() {
+  const char* text = R"(
+[robot]
+name = "mixed_joints"
+[[body]]
+name = "b0"
+mass = 1.5
+com = [0.01, 0.02, 0.03]
+inertia = [0.01, 0.012, 0.014, 0.001, 0.0, 0.0]
+[[body]]
+name = "b1"
+mass = 1.2
+com = [0.05, 0.0, 0.02]
+inertia = [0.004, 0.005, 0.006, 0.0, 0.0005, 0.0]
+[[body]]
+name = "b2"
+mass = 0.8
+com = [0.0, 0.03, 0.0]
+inertia = [0.003, 0.002, 0.004, 0.0, 0.0, 0.0003]
+[[body]]
+name = "bracket"
+mass = 0.5
+com = [0.02, 0.0, -0.01]
+inertia = [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]
+[[body]]
+name = "b4"
+mass = 0.9
+com = [0.1, 0.01, 0.0]
+inertia = [0.002, 0.006, 0.006, 0.0, 0.0, 0.0]
+[[body]]
+name = "b5"
+mass = 0.7
+com = [0.0, 0.0, 0.05]
+inertia = [0.003, 0.003, 0.001, 0.0002, 0.0, 0.0]
+[[body]]
+name = "b6"
+mass = 0.4
+com = [0.02, 0.02, 0.02]
+inertia = [0.001, 0.0015, 0.002, 0.0, 0.0, 0.0]
+[[body]]
+name = "b7"
+mass = 0.3
+com = [0.0, 0.05, 0.0]
+inertia = [0.0008, 0.0005, 0.0008, 0.0, 0.0, 0.0]
+[[joint]]
+name = "mount"
+type = "fixed"
+parent = "world"
+child = "b0"
+xyz = [0.1, -0.2, 0.3]
+rpy = [0.1, 0.2, 0.3]
+[[joint]]
+name = "turn"
+type = "revolute"
+parent = "b0"
+child = "b1"
+xyz = [0.0, 0.0, 0.1]
+axis = [0.0, 0.0, -1.0]
+limits = { lower = -3.0, upper = 3.0 }
+[[joint]]
+name = "slide"
+type = "prismatic"
+parent = "b1"
+child = "b2"
+xyz = [0.05, 0.0, 0.0]
+rpy = [0.3, 0.0, 0.0]
+axis = [0.6, 0.0, 0.8]
+limits = { lower = -0.2, upper = 0.3 }
+[[joint]]
+name = "bracket"
+type = "fixed"
+parent = "b2"
+child = "bracket"
+xyz = [0.0, 0.1, 0.05]
+rpy = [0.0, 0.4, 0.0]
+[[joint]]
+name = "oblique"
+type = "revolute"
+parent = "bracket"
+child = "b4"
+xyz = [0.2, 0.0, 0.0]
+axis = [0.48, 0.6, 0.64]
+limits = { lower = -3.0, upper = 3.0 }
+[[joint]]
+name = "dh"
+type = "revolute"
+parent = "b4"
+child = "b5"
+dh = { a = 0.1, alpha = 0.5, d = 0.05, theta = 0.2 }
+limits = { lower = -3.0, upper = 3.0 }
+[[joint]]
+name = "roll"
+type = "revolute"
+parent = "b5"
+child = "b6"
+xyz = [0.0, 0.0, 0.1]
+axis = [-1.0, 0.0, 0.0]
+limits = { lower = -3.0, upper = 3.0 }
+[[joint]]
+name = "reach"
+type = "prismatic"
+parent = "b6"
+child = "b7"
+xyz = [0.05, 0.0, 0.0]
+axis = [0.0, 1.0, 0.0]
+limits = { lower = -0.1, upper = 0.1 }
+)";
+  BuiltModel built = load_model_string(text, "mixed_joints.toml", "");
+  if (!built.model) {
+    ADD_FAILURE() << built.error_text();
+    return {};
+  }
+  return *built.model;
+}
+
+// A shipped model by name, or "mixed_joints".
+inline RobotModel test_model(const std::string& name) {
+  return name == "mixed_joints" ? mixed_joints() : shipped(name);
+}
+
 }  // namespace arkin::kinematics::testing
