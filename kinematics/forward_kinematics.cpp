@@ -1,5 +1,6 @@
 #include "kinematics/forward_kinematics.hpp"
 
+#include <array>
 #include <cmath>
 
 #include "kinematics/sin_cos.hpp"
@@ -10,8 +11,7 @@ namespace {
 
 // A * Rz for the Rodrigues matrix of the z axis, [c -s 0; s c 0; 0 0 c + (1 - c)], with the same
 // rounding as the full product: the zero terms add nothing, so only two columns mix.
-Eigen::Matrix3d times_rotation_about_z(const Eigen::Matrix3d& A, double angle) noexcept {
-  const SinCos sc = sin_cos(angle);
+Eigen::Matrix3d times_rotation_about_z(const Eigen::Matrix3d& A, const SinCos& sc) noexcept {
   const double c = sc.cos;
   const double s = sc.sin;
   Eigen::Matrix3d out;
@@ -21,12 +21,9 @@ Eigen::Matrix3d times_rotation_about_z(const Eigen::Matrix3d& A, double angle) n
   return out;
 }
 
-}  // namespace
-
-Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, double angle) noexcept {
-  // Rodrigues, written out: Eigen's AngleAxis normalises the axis again, which it already is.
-  // R = c I + s [k]x + (1 - c) k k^T.
-  const SinCos sc = sin_cos(angle);
+// Rodrigues, written out: Eigen's AngleAxis normalises the axis again, which it already is.
+// R = c I + s [k]x + (1 - c) k k^T.
+Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, const SinCos& sc) noexcept {
   const double s = sc.sin;
   const double c = sc.cos;
   const double v = 1.0 - c;
@@ -37,39 +34,57 @@ Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, double angle) noexcep
   return R;
 }
 
-Pose3 joint_motion(const Segment& segment, double value) noexcept {
+// sc: the sine and cosine of value (unused unless revolute).
+Pose3 joint_motion_at(const Segment& segment, double value, const SinCos& sc) noexcept {
   switch (segment.motion) {
-    case SegmentMotion::kRevolute: return {axis_rotation(segment.axis, value), Eigen::Vector3d::Zero()};
+    case SegmentMotion::kRevolute: return {axis_rotation(segment.axis, sc), Eigen::Vector3d::Zero()};
     case SegmentMotion::kPrismatic: return Pose3::translation(segment.axis * value);
     case SegmentMotion::kFixed: break;
   }
   return Pose3::identity();
 }
 
-Pose3 joint_frame(const Segment& s, double value) noexcept {
+Pose3 joint_frame_at(const Segment& s, double value, const SinCos& sc) noexcept {
   if (s.motion == SegmentMotion::kFixed) return s.T_parent_joint;
-  if (s.z_axis && !s.identity_origin) {
-    return {times_rotation_about_z(s.T_parent_joint.R, value), s.T_parent_joint.t};
-  }
-  Pose3 motion = joint_motion(s, value);
+  if (s.z_axis && !s.identity_origin) return {times_rotation_about_z(s.T_parent_joint.R, sc), s.T_parent_joint.t};
+  Pose3 motion = joint_motion_at(s, value, sc);
   if (s.identity_origin) return motion;
   if (s.motion == SegmentMotion::kRevolute) return {s.T_parent_joint.R * motion.R, s.T_parent_joint.t};
   return s.T_parent_joint * motion;
 }
 
+}  // namespace
+
+Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, double angle) noexcept {
+  return axis_rotation(axis, sin_cos(angle));
+}
+
+Pose3 joint_motion(const Segment& segment, double value) noexcept {
+  return joint_motion_at(segment, value, sin_cos(value));
+}
+
+Pose3 joint_frame(const Segment& s, double value) noexcept {
+  return joint_frame_at(s, value, sin_cos(value));
+}
+
 Status forward_kinematics(const RobotModel& model, KinData& data, const JointVector& q) noexcept {
   if (q.size() != model.dof) return {StatusCode::kInvalidArgument, "forward_kinematics: q has the wrong size"};
   if (!q.allFinite()) return {StatusCode::kInvalidArgument, "forward_kinematics: q is not finite"};
+  // Every sine and cosine first: they do not depend on each other, so their polynomial chains overlap
+  // instead of each waiting inside the frame chain.
+  std::array<SinCos, kMaxDof> turns;
+  for (int k = 0; k < model.dof; ++k) turns[static_cast<std::size_t>(k)] = sin_cos(q[k]);
   for (std::size_t i = 0; i < model.segments.size(); ++i) {
     const Segment& s = model.segments[i];
     const double value = s.dof >= 0 ? q[s.dof] : 0.0;
+    const SinCos& sc = s.dof >= 0 ? turns[static_cast<std::size_t>(s.dof)] : turns[0];
     if (s.parent < 0) {
-      data.T_world_joint[i] = joint_frame(s, value);
+      data.T_world_joint[i] = joint_frame_at(s, value, sc);
     } else if (s.z_axis && s.identity_origin) {  // DH joints: the parent frame turned about its z
       const Pose3& T_world_parent = data.T_world_child[static_cast<std::size_t>(s.parent)];
-      data.T_world_joint[i] = {times_rotation_about_z(T_world_parent.R, value), T_world_parent.t};
+      data.T_world_joint[i] = {times_rotation_about_z(T_world_parent.R, sc), T_world_parent.t};
     } else {
-      data.T_world_joint[i] = data.T_world_child[static_cast<std::size_t>(s.parent)] * joint_frame(s, value);
+      data.T_world_joint[i] = data.T_world_child[static_cast<std::size_t>(s.parent)] * joint_frame_at(s, value, sc);
     }
     data.T_world_child[i] = child_frame(s, data.T_world_joint[i]);
   }

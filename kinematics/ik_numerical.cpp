@@ -19,8 +19,18 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 Vector6d pose_error(const Pose3& current, const Pose3& target, double position_weight) noexcept {
   Vector6d e;
   e.head<3>() = position_weight * (target.t - current.t);
-  const Eigen::AngleAxisd aa(Eigen::Matrix3d(target.R * current.R.transpose()));
-  e.tail<3>() = aa.axis() * aa.angle();
+  const Eigen::Matrix3d R = target.R * current.R.transpose();
+  // The log map directly: the antisymmetric part is sin(angle) times the axis. Near a half turn it fixes
+  // the axis poorly; there Eigen's quaternion route (slower) takes over.
+  const double c = 0.5 * (R.trace() - 1.0);
+  if (c > -0.99) {
+    const Eigen::Vector3d v = 0.5 * Eigen::Vector3d(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
+    const double s = v.norm();
+    e.tail<3>() = s > 0.0 ? Eigen::Vector3d(v * (std::atan2(s, c) / s)) : v;
+  } else {
+    const Eigen::AngleAxisd aa(R);
+    e.tail<3>() = aa.axis() * aa.angle();
+  }
   return e;
 }
 
@@ -34,34 +44,38 @@ double radical_inverse(int index, int base) noexcept {
   return result;
 }
 
-// Solves (A + lambda I) x = b for the n x n symmetric positive semi-definite A (n <= kMaxDof, lambda > 0) by a
-// Cholesky factorisation in fixed-bound loops: at this size Eigen's dynamic-size pivoted LDLT costs several times more.
-// Returns false when a pivot is not positive (then x is untouched).
+// Solves (A + lambda I) x = b for the n x n symmetric positive semi-definite A (n <= kMaxDof, lambda > 0) by an
+// L D L^T factorisation in fixed-bound loops: at this size Eigen's dynamic-size pivoted LDLT costs several times more.
+// No square roots and one division per column (the pivot's reciprocal): divisions do not pipeline, and the
+// factorisation's chain waited on them. Returns false when a pivot is not positive (then x is untouched).
 bool solve_damped(const JointMatrix& A, double lambda, const JointVector& b, int n, JointVector& x) noexcept {
-  double L[kMaxDof][kMaxDof];
+  double L[kMaxDof][kMaxDof];   // unit lower triangle, below the diagonal
+  double LD[kMaxDof][kMaxDof];  // L[i][k] * D[k]
+  double inv_d[kMaxDof];
   double y[kMaxDof];
   for (int j = 0; j < n; ++j) {
     double d = A(j, j) + lambda;
-    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    for (int k = 0; k < j; ++k) d -= LD[j][k] * L[j][k];
     if (!(d > 0.0)) return false;
-    const double ljj = std::sqrt(d);
-    L[j][j] = ljj;
+    inv_d[j] = 1.0 / d;
     for (int i = j + 1; i < n; ++i) {
       double v = A(i, j);
-      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
-      L[i][j] = v / ljj;
+      for (int k = 0; k < j; ++k) v -= LD[i][k] * L[j][k];
+      LD[i][j] = v;
+      L[i][j] = v * inv_d[j];
     }
   }
-  for (int i = 0; i < n; ++i) {
-    double v = b[i];
-    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
-    y[i] = v / L[i][i];
+  // Both substitutions column by column: once a value is known it updates every later one, which are
+  // independent of each other (the row-by-row sums are one serial chain of subtractions).
+  for (int i = 0; i < n; ++i) y[i] = b[i];
+  for (int k = 0; k < n; ++k) {
+    for (int i = k + 1; i < n; ++i) y[i] -= L[i][k] * y[k];
   }
-  for (int i = n - 1; i >= 0; --i) {
-    double v = y[i];
-    for (int k = i + 1; k < n; ++k) v -= L[k][i] * x[k];
-    x[i] = v / L[i][i];
+  for (int i = 0; i < n; ++i) y[i] *= inv_d[i];
+  for (int k = n - 1; k >= 0; --k) {
+    for (int i = 0; i < k; ++i) y[i] -= L[k][i] * y[k];
   }
+  for (int i = 0; i < n; ++i) x[i] = y[i];
   return true;
 }
 

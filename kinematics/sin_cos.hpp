@@ -1,5 +1,5 @@
 // sin and cos of one angle together, without libm: the joint transforms of FK, IK and the dynamics need
-// both for every joint, and a libm sincos costs about 90 instructions where this costs about 40. The
+// both for every joint, and this costs about half the instructions of libm's sincos (about 90). The
 // same arithmetic on every platform (no FMA contraction in ISO C++), so results do not depend on the C
 // library. Within 1 ulp of the exact values for |x| <= 1e5 rad (tested); beyond that, and for a
 // non-finite x, it falls back to std::sin / std::cos.
@@ -30,24 +30,20 @@ inline SinCos sin_cos(double x) noexcept {
   const double r2 = r * r;
   // Taylor series to r^17 and r^16: the first omitted terms are below 1e-19 on |r| <= pi/4. The tail
   // enters to first order, and cos keeps the rounding error of 1 - r^2/2.
-  const double sin_poly =
-      -1.6666666666666666e-01 +
-      r2 * (8.333333333333333e-03 +
-            r2 * (-1.984126984126984e-04 +
-                  r2 * (2.7557319223985893e-06 +
-                        r2 * (-2.505210838544172e-08 +
-                              r2 * (1.6059043836821613e-10 +
-                                    r2 * (-7.647163731819816e-13 + r2 * 2.8114572543455206e-15))))));
-  const double cos_poly =
-      4.1666666666666664e-02 +
-      r2 * (-1.388888888888889e-03 +
-            r2 * (2.48015873015873e-05 +
-                  r2 * (-2.755731922398589e-07 +
-                        r2 * (2.08767569878681e-09 + r2 * (-1.1470745597729725e-11 + r2 * 4.779477332387385e-14)))));
+  // Estrin's scheme: the terms pair up, so the chain of dependent multiply-adds is half as long as Horner's.
+  const double r4 = r2 * r2;
+  const double r8 = r4 * r4;
+  const double sin_poly = ((-1.6666666666666666e-01 + r2 * 8.333333333333333e-03) +
+                           r4 * (-1.984126984126984e-04 + r2 * 2.7557319223985893e-06)) +
+                          r8 * ((-2.505210838544172e-08 + r2 * 1.6059043836821613e-10) +
+                                r4 * (-7.647163731819816e-13 + r2 * 2.8114572543455206e-15));
+  const double cos_poly = ((4.1666666666666664e-02 + r2 * -1.388888888888889e-03) +
+                           r4 * (2.48015873015873e-05 + r2 * -2.755731922398589e-07)) +
+                          r8 * ((2.08767569878681e-09 + r2 * -1.1470745597729725e-11) + r4 * 4.779477332387385e-14);
   const double half_r2 = 0.5 * r2;
   const double s = r + (r * r2 * sin_poly + r_tail * (1.0 - half_r2));
   const double w = 1.0 - half_r2;
-  const double c = w + (((1.0 - w) - half_r2) + (r2 * r2 * cos_poly - r * r_tail));
+  const double c = w + (((1.0 - w) - half_r2) + (r4 * cos_poly - r * r_tail));
   switch (static_cast<long long>(k) & 3) {
     case 0: return {s, c};
     case 1: return {c, -s};
