@@ -74,19 +74,31 @@ Status forward_kinematics(const RobotModel& model, KinData& data, const JointVec
   // instead of each waiting inside the frame chain.
   std::array<SinCos, kMaxDof> turns;
   for (int k = 0; k < model.dof; ++k) turns[static_cast<std::size_t>(k)] = sin_cos(q[k]);
+  // Products land in place: a returned Pose3 is built on the stack and copied, and the next segment's
+  // reads of a copy made in other widths wait for store forwarding.
   for (std::size_t i = 0; i < model.segments.size(); ++i) {
     const Segment& s = model.segments[i];
     const double value = s.dof >= 0 ? q[s.dof] : 0.0;
     const SinCos& sc = s.dof >= 0 ? turns[static_cast<std::size_t>(s.dof)] : turns[0];
+    Pose3& T_world_joint = data.T_world_joint[i];
     if (s.parent < 0) {
-      data.T_world_joint[i] = joint_frame_at(s, value, sc);
-    } else if (s.z_axis && s.identity_origin) {  // DH joints: the parent frame turned about its z
-      const Pose3& T_world_parent = data.T_world_child[static_cast<std::size_t>(s.parent)];
-      data.T_world_joint[i] = {times_rotation_about_z(T_world_parent.R, sc), T_world_parent.t};
+      T_world_joint = joint_frame_at(s, value, sc);
     } else {
-      data.T_world_joint[i] = data.T_world_child[static_cast<std::size_t>(s.parent)] * joint_frame_at(s, value, sc);
+      const Pose3& T_world_parent = data.T_world_child[static_cast<std::size_t>(s.parent)];
+      if (s.z_axis && s.identity_origin) {  // DH joints: the parent frame turned about its z
+        T_world_joint.R = times_rotation_about_z(T_world_parent.R, sc);
+        T_world_joint.t = T_world_parent.t;
+      } else {
+        T_world_joint = T_world_parent * joint_frame_at(s, value, sc);
+      }
     }
-    data.T_world_child[i] = child_frame(s, data.T_world_joint[i]);
+    Pose3& T_world_child = data.T_world_child[i];
+    if (s.identity_tip) {
+      T_world_child = T_world_joint;
+    } else {
+      T_world_child.R.noalias() = T_world_joint.R * s.T_joint_child.R;
+      T_world_child.t = T_world_joint.R * s.T_joint_child.t + T_world_joint.t;
+    }
   }
   data.T_world_tool = data.T_world_child[static_cast<std::size_t>(model.tool_segment)] * model.T_body_tool;
   return Status::ok();

@@ -240,6 +240,9 @@ bool valid_rotation(const Eigen::Matrix3d& R) noexcept {
 }  // namespace
 
 bool wrap_into_limits(double& q, double lower, double upper, double near) noexcept {
+  // Already inside and within half a turn of `near`: the turn count below is 0 and q stays (the common case in
+  // the numerical IK's steps; ceil, floor and round are calls on the x86-64 baseline).
+  if (q >= lower && q <= upper && std::abs(near - q) < 0.5 * kPi) return true;
   const double k_min = std::ceil((lower - q) / kTwoPi - 1e-12);
   const double k_max = std::floor((upper - q) / kTwoPi + 1e-12);
   if (k_min > k_max) return false;
