@@ -43,7 +43,7 @@ double rotation_taking(const Eigen::Vector3d& w, const Eigen::Vector3d& p, const
                        bool& degenerate) noexcept {
   const Eigen::Vector3d pp = p - w * w.dot(p);
   const Eigen::Vector3d qp = q - w * w.dot(q);
-  degenerate = pp.norm() < kSingularEps || qp.norm() < kSingularEps;
+  degenerate = pp.squaredNorm() < kSingularEps * kSingularEps || qp.squaredNorm() < kSingularEps * kSingularEps;
   return std::atan2(w.dot(pp.cross(qp)), pp.dot(qp));
 }
 
@@ -95,6 +95,10 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
   const double beta = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
   const double sigma3 = g.axis[2].dot(u) > 0.0 ? 1.0 : -1.0;
   const Eigen::Matrix3d R_target_0 = T.R * g.R_world_tool0.transpose();
+  // Any direction normal to axis 6: what axis 6 turns it to fixes q6.
+  const Eigen::Vector3d& w6_axis = g.axis[5];
+  const Eigen::Vector3d x6 = std::abs(w6_axis.x()) < 0.9 ? w6_axis.cross(Eigen::Vector3d::UnitX()).normalized()
+                                                         : w6_axis.cross(Eigen::Vector3d::UnitY()).normalized();
 
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     const double rho_s = shoulder == 0 ? rho : -rho;
@@ -143,8 +147,6 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
           q4 = q_prev[3];
         }
         const Eigen::Matrix3d N = (rotation(w4, q4) * rotation(w5, q5)).transpose() * M;
-        const Eigen::Vector3d x6 = std::abs(w6.x()) < 0.9 ? w6.cross(Eigen::Vector3d::UnitX()).normalized()
-                                                          : w6.cross(Eigen::Vector3d::UnitY()).normalized();
         bool unused = false;
         const double q6 = rotation_taking(w6, x6, N * x6, unused);
         IkBranch* branch = out.emplace_back();

@@ -143,6 +143,23 @@ void ik_protocol(const char* name, int n) {
   std::printf("|          | every closed-form branch vs FK: worst error %.1e (m | rad) |\n", worst_branch_error);
 }
 
+// The numerical solver's worst case: a target out of every shipped arm's reach uses every trial step of the
+// budget. Best of 5 rounds of 200 solves: the work itself, without the VM's pauses that a max over
+// 10,000 different targets also holds.
+void capped_solve(const char* name) {
+  const RobotModel m = shipped(name);
+  IkWorkspace ws;
+  const Pose3 far_away = Pose3::translation(Eigen::Vector3d(2.0, 0.0, 0.5));
+  double best_us = INFINITY;
+  int steps = 0;
+  for (int round = 0; round < 5; ++round) {
+    const auto t0 = Clock::now();
+    for (int i = 0; i < 200; ++i) steps = solve_numerical(m, ws, far_away, m.mid_limits()).iterations;
+    best_us = std::min(best_us, std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / 200);
+  }
+  std::printf("| %-8s | %5d | %8.1f |\n", name, steps, best_us);
+}
+
 // MJCF of the model's serial chain: MuJoCo body i = our joint frame (before motion), inertia moved to it.
 std::string mjcf_of(const RobotModel& m) {
   std::ostringstream x;
@@ -331,6 +348,9 @@ int main(int argc, char** argv) {
   std::printf("|----------|----------------------------|-----------|-----------|-----------|-----------|\n");
   ik_protocol("ur5", n);
   ik_protocol("puma560", n);
+  std::printf("\n## Numerical IK worst case: target 2 m away, every step of the budget (best of 5 x 200 solves)\n\n");
+  std::printf("| arm      | steps | us       |\n|----------|-------|----------|\n");
+  for (const char* name : {"ur5", "puma560", "panda", "seed_arm"}) capped_solve(name);
   std::printf("\n## Dynamics, ns per call (mean over 200k calls on 256 random states)\n\n");
   std::printf(
       "| arm      | algorithm          | arkin ns | KDL ns                              | MuJoCo ns        |\n");
