@@ -1,7 +1,5 @@
 #include "kinematics/dynamics.hpp"
 
-#include <cmath>
-
 #include "kinematics/sin_cos.hpp"
 #include "kinematics/spatial.hpp"
 

@@ -59,14 +59,6 @@ Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, double angle) noexcep
   return axis_rotation(axis, sin_cos(angle));
 }
 
-Pose3 joint_motion(const Segment& segment, double value) noexcept {
-  return joint_motion_at(segment, value, sin_cos(value));
-}
-
-Pose3 joint_frame(const Segment& s, double value) noexcept {
-  return joint_frame_at(s, value, sin_cos(value));
-}
-
 Status forward_kinematics(const RobotModel& model, KinData& data, const JointVector& q) noexcept {
   if (q.size() != model.dof) return {StatusCode::kInvalidArgument, "forward_kinematics: q has the wrong size"};
   if (!q.allFinite()) return {StatusCode::kInvalidArgument, "forward_kinematics: q is not finite"};

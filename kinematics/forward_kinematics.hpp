@@ -24,15 +24,4 @@ inline const Pose3& body_pose(const RobotModel& model, const KinData& data, int 
 // Rotation by `angle` (rad) about a unit axis.
 Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, double angle) noexcept;
 
-// Motion of one segment's joint: rotation about / translation along the unit axis.
-Pose3 joint_motion(const Segment& segment, double value) noexcept;
-
-// T_parent_joint * motion(q) of one segment (the joint frame after its motion, in the parent's frame),
-// skipping identity factors.
-Pose3 joint_frame(const Segment& segment, double value) noexcept;
-// The segment's child frame in its parent's: joint_frame * T_joint_child.
-inline Pose3 child_frame(const Segment& segment, const Pose3& joint_frame_in_parent) noexcept {
-  return segment.identity_tip ? joint_frame_in_parent : joint_frame_in_parent * segment.T_joint_child;
-}
-
 }  // namespace arkin::kinematics

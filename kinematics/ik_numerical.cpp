@@ -48,7 +48,10 @@ double radical_inverse(int index, int base) noexcept {
 // L D L^T factorisation in fixed-bound loops: at this size Eigen's dynamic-size pivoted LDLT costs several times more.
 // No square roots and one division per column (the pivot's reciprocal): divisions do not pipeline, and the
 // factorisation's chain waited on them. Returns false when a pivot is not positive (then x is untouched).
-bool solve_damped(const JointMatrix& A, double lambda, const JointVector& b, int n, JointVector& x) noexcept {
+// N > 0: the size fixed at compile time, so the loops unroll and the out-of-order core overlaps them; N = 0: any n.
+template <int N>
+bool solve_damped_n(const JointMatrix& A, double lambda, const JointVector& b, int size, JointVector& x) noexcept {
+  const int n = N > 0 ? N : size;
   double L[kMaxDof][kMaxDof];   // unit lower triangle, below the diagonal
   double LD[kMaxDof][kMaxDof];  // L[i][k] * D[k]
   double inv_d[kMaxDof];
@@ -77,6 +80,14 @@ bool solve_damped(const JointMatrix& A, double lambda, const JointVector& b, int
   }
   for (int i = 0; i < n; ++i) x[i] = y[i];
   return true;
+}
+
+bool solve_damped(const JointMatrix& A, double lambda, const JointVector& b, int n, JointVector& x) noexcept {
+  switch (n) {
+    case 6: return solve_damped_n<6>(A, lambda, b, n, x);
+    case 7: return solve_damped_n<7>(A, lambda, b, n, x);
+    default: return solve_damped_n<0>(A, lambda, b, n, x);
+  }
 }
 
 constexpr double kNear = 1e-2;       // an attempt this close (weighted error norms) keeps going

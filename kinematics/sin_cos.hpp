@@ -1,8 +1,8 @@
 // sin and cos of one angle together, without libm: the joint transforms of FK, IK and the dynamics need
-// both for every joint, and this costs about half the instructions of libm's sincos (about 90). The
-// same arithmetic on every platform (no FMA contraction in ISO C++), so results do not depend on the C
-// library. Within 1 ulp of the exact values for |x| <= 1e5 rad (tested); beyond that, and for a
-// non-finite x, it falls back to std::sin / std::cos.
+// both for every joint, and this costs about half the instructions of libm's sincos (about 90). Results do
+// not depend on the C library (a compiler that fuses multiply-adds, as GCC does for aarch64, still changes
+// the last bits). Within 1 ulp of glibc's sin and cos for |x| <= 1e5 rad (tested, also under qemu-aarch64);
+// beyond that, and for a non-finite x, it falls back to std::sin / std::cos.
 #pragma once
 
 #include <cmath>
@@ -22,7 +22,10 @@ inline SinCos sin_cos(double x) noexcept {
   constexpr double kHalfPi1 = 1.5707963267341256;
   constexpr double kHalfPi2 = 6.077100506303966e-11;
   constexpr double kHalfPi3 = 2.0222662487959506e-21;
-  const double k = std::floor(x * kTwoOverPi + 0.5);
+  // Nearest turn count by truncation (one instruction; std::floor is a longer sequence on the x86-64 baseline).
+  const double scaled = x * kTwoOverPi;
+  const auto turns = static_cast<long long>(scaled + (scaled >= 0.0 ? 0.5 : -0.5));
+  const auto k = static_cast<double>(turns);
   const double a = x - k * kHalfPi1;  // exact
   const double b = k * kHalfPi2;      // exact
   const double r = a - b;
@@ -44,7 +47,7 @@ inline SinCos sin_cos(double x) noexcept {
   const double s = r + (r * r2 * sin_poly + r_tail * (1.0 - half_r2));
   const double w = 1.0 - half_r2;
   const double c = w + (((1.0 - w) - half_r2) + (r4 * cos_poly - r * r_tail));
-  switch (static_cast<long long>(k) & 3) {
+  switch (turns & 3) {
     case 0: return {s, c};
     case 1: return {c, -s};
     case 2: return {-s, -c};

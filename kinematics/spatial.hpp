@@ -1,6 +1,6 @@
 // Spatial (6D) algebra in Featherstone's convention, written out for speed: motion vectors
 // [omega; v], force vectors [n; f], both about the origin of the frame they are expressed in.
-// A Pose3 T_parent_child relates the frames (child origin t and axes R in parent coordinates).
+// A Pose3 T relates two frames: the child's origin t and axes R in parent coordinates.
 #pragma once
 
 #include "base/pose.hpp"

@@ -81,7 +81,7 @@ TEST_P(DynamicsModels, KineticEnergyIsHalfQdMQd) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, DynamicsModels,
-                         ::testing::Values("seed_arm", "ur5", "puma560", "panda", "mixed_joints"));
+                         ::testing::Values("seed_arm", "ur5", "puma560", "panda", "mixed_joints", "branching_tree"));
 
 TEST(Dynamics, UndampedGravityArmConservesEnergyUnderRk4) {
   // UR5 (the benchmark's 6-DOF arm). The seed arm's light wrist (8e-5 kg m^2 on 2e-4 armature) has fast modes
@@ -169,25 +169,31 @@ TEST(Dynamics, StaticArmBaseReactionCarriesTheWholeWeight) {
 }
 
 TEST(Dynamics, ReactionAlongEveryAxisIsTheJointForceAndTheMountCarriesTheWeight) {
+  // Every moving joint's reaction along its (last) axis is its joint force: 1-DOF joints of every placement,
+  // the seed arm's spherical wrist (its third Euler axis) and the joints of a tree.
+  for (const char* name : {"mixed_joints", "seed_arm", "branching_tree"}) {
+    const RobotModel m = arkin::kinematics::testing::test_model(name);
+    KinData data;
+    Random random(43);
+    for (int trial = 0; trial < 20; ++trial) {
+      const JointVector q = random.within_limits(m);
+      const JointVector qd = random_vector(random, m.dof, 2.0);
+      const JointVector qdd = random_vector(random, m.dof, 5.0);
+      ASSERT_TRUE(rnea(m, data, q, qd, qdd).is_ok());
+      for (std::size_t j = 0; j < m.joints.size(); ++j) {
+        const Joint& joint = m.joints[j];
+        if (joint.dof_count == 0) continue;
+        const Segment& s = m.segments[static_cast<std::size_t>(joint.last_segment)];
+        const Wrench w = joint_reaction(m, data, static_cast<int>(j));
+        const double along = (s.motion == SegmentMotion::kRevolute ? w.torque : w.force).dot(s.axis);
+        const double expected = data.tau[s.dof] - m.armature[static_cast<std::size_t>(s.dof)] * qdd[s.dof];
+        EXPECT_NEAR(along, expected, 1e-9 * (1.0 + std::abs(expected))) << name << " " << joint.name;
+      }
+    }
+  }
   const RobotModel m = arkin::kinematics::testing::mixed_joints();
   ASSERT_EQ(m.dof, 6);
   KinData data;
-  Random random(43);
-  for (int trial = 0; trial < 20; ++trial) {
-    const JointVector q = random.within_limits(m);
-    const JointVector qd = random_vector(random, m.dof, 2.0);
-    const JointVector qdd = random_vector(random, m.dof, 5.0);
-    ASSERT_TRUE(rnea(m, data, q, qd, qdd).is_ok());
-    for (std::size_t j = 0; j < m.joints.size(); ++j) {
-      const Joint& joint = m.joints[j];
-      if (joint.dof_count != 1) continue;
-      const Segment& s = m.segments[static_cast<std::size_t>(joint.last_segment)];
-      const Wrench w = joint_reaction(m, data, static_cast<int>(j));
-      const double along = (s.motion == SegmentMotion::kRevolute ? w.torque : w.force).dot(s.axis);
-      const double expected = data.tau[s.dof] - m.armature[static_cast<std::size_t>(s.dof)] * qdd[s.dof];
-      EXPECT_NEAR(along, expected, 1e-9 * (1.0 + std::abs(expected))) << joint.name;
-    }
-  }
   // At rest the fixed mount holds the whole weight: its force in the world is straight up.
   ASSERT_TRUE(rnea(m, data, m.mid_limits(), m.zero(), m.zero()).is_ok());
   double total_mass = 0.0;

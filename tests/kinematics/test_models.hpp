@@ -19,6 +19,15 @@ inline RobotModel shipped(const std::string& name) {
   return *built.model;
 }
 
+inline RobotModel model_from_text(const char* text, const std::string& display_name) {
+  BuiltModel built = load_model_string(text, display_name, "");
+  if (!built.model) {
+    ADD_FAILURE() << built.error_text();
+    return {};
+  }
+  return *built.model;
+}
+
 // A chain with every kind of joint placement the dynamics factor differently: a fixed mount with an
 // origin, a revolute about -z, prismatic joints along an oblique and a coordinate axis, a massive fixed
 // bracket mid-chain, a revolute about an oblique axis, a DH joint and a revolute about -x.
@@ -129,17 +138,138 @@ xyz = [0.05, 0.0, 0.0]
 axis = [0.0, 1.0, 0.0]
 limits = { lower = -0.1, upper = 0.1 }
 )";
-  BuiltModel built = load_model_string(text, "mixed_joints.toml", "");
-  if (!built.model) {
-    ADD_FAILURE() << built.error_text();
-    return {};
-  }
-  return *built.model;
+  return model_from_text(text, "mixed_joints.toml");
 }
 
-// A shipped model by name, or "mixed_joints".
+// A tree, not a chain: two arms on a plate that sits on a fixed mount under the world (fixed below fixed),
+// one arm ending in a fixed tool body (a fixed leaf), and a cart on a prismatic joint straight under the
+// world carrying a pendulum. Segments whose parent is not the one before them.
+inline RobotModel branching_tree() {
+  const char* text = R"(
+[robot]
+name = "branching_tree"
+[[body]]
+name = "mount"
+mass = 2.0
+com = [0.0, 0.0, 0.02]
+inertia = [0.01, 0.01, 0.02, 0.0, 0.0, 0.0]
+[[body]]
+name = "plate"
+mass = 1.0
+com = [0.0, 0.0, 0.01]
+inertia = [0.005, 0.005, 0.009, 0.0, 0.0, 0.0]
+[[body]]
+name = "left1"
+mass = 0.8
+com = [0.0, 0.05, 0.1]
+inertia = [0.003, 0.003, 0.001, 0.0, 0.0, 0.0]
+[[body]]
+name = "left2"
+mass = 0.6
+com = [0.1, 0.0, 0.0]
+inertia = [0.001, 0.002, 0.002, 0.0, 0.0, 0.0]
+[[body]]
+name = "left_tool"
+mass = 0.2
+com = [0.02, 0.0, 0.0]
+inertia = [0.0002, 0.0002, 0.0002, 0.0, 0.0, 0.0]
+[[body]]
+name = "right1"
+mass = 0.7
+com = [0.0, -0.05, 0.08]
+inertia = [0.002, 0.002, 0.001, 0.0, 0.0, 0.0]
+[[body]]
+name = "right2"
+mass = 0.4
+com = [0.0, 0.0, 0.05]
+inertia = [0.001, 0.001, 0.0005, 0.0, 0.0, 0.0]
+[[body]]
+name = "cart"
+mass = 1.5
+com = [0.0, 0.0, 0.0]
+inertia = [0.004, 0.006, 0.008, 0.0, 0.0, 0.0]
+[[body]]
+name = "pole"
+mass = 0.3
+com = [0.0, 0.0, 0.2]
+inertia = [0.004, 0.004, 0.0001, 0.0, 0.0, 0.0]
+[[joint]]
+name = "mount"
+type = "fixed"
+parent = "world"
+child = "mount"
+xyz = [0.0, 0.0, 0.1]
+[[joint]]
+name = "plate"
+type = "fixed"
+parent = "mount"
+child = "plate"
+xyz = [0.0, 0.0, 0.04]
+rpy = [0.0, 0.0, 0.3]
+[[joint]]
+name = "left_turn"
+type = "revolute"
+parent = "plate"
+child = "left1"
+xyz = [0.0, 0.1, 0.02]
+axis = [0.0, 0.0, 1.0]
+limits = { lower = -3.0, upper = 3.0 }
+[[joint]]
+name = "left_bend"
+type = "revolute"
+parent = "left1"
+child = "left2"
+xyz = [0.0, 0.05, 0.2]
+axis = [0.0, 1.0, 0.0]
+limits = { lower = -3.0, upper = 3.0 }
+[[joint]]
+name = "left_tool"
+type = "fixed"
+parent = "left2"
+child = "left_tool"
+xyz = [0.2, 0.0, 0.0]
+rpy = [0.2, 0.0, 0.0]
+[[joint]]
+name = "right_turn"
+type = "revolute"
+parent = "plate"
+child = "right1"
+xyz = [0.0, -0.1, 0.02]
+rpy = [0.0, 0.5, 0.0]
+axis = [1.0, 0.0, 0.0]
+limits = { lower = -3.0, upper = 3.0 }
+[[joint]]
+name = "right_reach"
+type = "prismatic"
+parent = "right1"
+child = "right2"
+xyz = [0.0, -0.05, 0.15]
+axis = [0.0, 0.0, 1.0]
+limits = { lower = -0.1, upper = 0.1 }
+[[joint]]
+name = "slide"
+type = "prismatic"
+parent = "world"
+child = "cart"
+xyz = [0.5, 0.0, 0.0]
+axis = [1.0, 0.0, 0.0]
+limits = { lower = -0.3, upper = 0.3 }
+[[joint]]
+name = "swing"
+type = "revolute"
+parent = "cart"
+child = "pole"
+axis = [0.0, 1.0, 0.0]
+limits = { lower = -3.0, upper = 3.0 }
+)";
+  return model_from_text(text, "branching_tree.toml");
+}
+
+// A shipped model by name, "mixed_joints" or "branching_tree".
 inline RobotModel test_model(const std::string& name) {
-  return name == "mixed_joints" ? mixed_joints() : shipped(name);
+  if (name == "mixed_joints") return mixed_joints();
+  if (name == "branching_tree") return branching_tree();
+  return shipped(name);
 }
 
 }  // namespace arkin::kinematics::testing
