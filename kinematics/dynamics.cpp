@@ -17,6 +17,11 @@ Vector6 base_acceleration(const RobotModel& model) noexcept {
   return a;
 }
 
+// Its parent is the world or fixed to it: the segment starts from rest.
+bool parent_at_rest(const RobotModel& model, const Segment& s) noexcept {
+  return s.parent < 0 || model.segments[static_cast<std::size_t>(s.parent)].fixed_to_world;
+}
+
 // A segment's axis frame after its motion by `value`, in its parent's axis frame.
 Pose3 axis_frame_at(const Segment& s, double value) noexcept {
   const Pose3& F = s.T_parent_axis_zero;
@@ -57,10 +62,9 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = model.segments[i];
     const Pose3& T = data.T_parent_axis[i];
-    const bool parent_at_rest = s.parent < 0 || model.segments[static_cast<std::size_t>(s.parent)].fixed_to_world;
     Vector6 a = spatial::motion_to_child(T, s.parent < 0 ? a_world : data.a[static_cast<std::size_t>(s.parent)]);
     Vector6 v;
-    if (parent_at_rest) {
+    if (parent_at_rest(model, s)) {
       v.setZero();
     } else {
       v = spatial::motion_to_child(T, data.v[static_cast<std::size_t>(s.parent)]);
@@ -70,7 +74,7 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
       a[s.subspace_index] += qdd[s.dof];
       v[s.subspace_index] += qd[s.dof];
     }
-    const RigidInertia body = spatial::rigid_inertia(s);
+    const RigidInertia& body = s.inertia;
     Vector6 f = spatial::inertia_times(body, a);
     if (!s.fixed_to_world) spatial::add(f, spatial::cross_force(v, spatial::inertia_times(body, v)));
     spatial::assign(data.v[i], v);
@@ -98,7 +102,7 @@ Status crba(const RobotModel& model, KinData& data, const JointVector& q) noexce
   auto moves = [&](int segment) {
     return segment >= 0 && !model.segments[static_cast<std::size_t>(segment)].fixed_to_world;
   };
-  for (std::size_t i = 0; i < n; ++i) data.IC[i] = spatial::rigid_inertia(model.segments[i]);
+  for (std::size_t i = 0; i < n; ++i) data.IC[i] = model.segments[i].inertia;
   for (std::size_t i = n; i-- > 0;) {
     const int p = model.segments[i].parent;
     if (moves(p)) {
@@ -136,18 +140,17 @@ Status aba(const RobotModel& model, KinData& data, const JointVector& q, const J
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = model.segments[i];
     if (s.fixed_to_world) continue;
-    const bool parent_at_rest = s.parent < 0 || model.segments[static_cast<std::size_t>(s.parent)].fixed_to_world;
     Vector6 v;
     Vector6 c;
     c.setZero();
-    if (parent_at_rest) {
+    if (parent_at_rest(model, s)) {
       v.setZero();
     } else {
       v = spatial::motion_to_child(data.T_parent_axis[i], data.v[static_cast<std::size_t>(s.parent)]);
       if (s.dof >= 0) spatial::add_scaled(c, qd[s.dof], spatial::cross_unit_motion(v, s.subspace_index));
     }
     if (s.dof >= 0) v[s.subspace_index] += qd[s.dof];
-    const RigidInertia body = spatial::rigid_inertia(s);
+    const RigidInertia& body = s.inertia;
     spatial::assign(data.v[i], v);
     spatial::assign(data.c[i], c);
     data.IA[i] = spatial::articulated(body);
@@ -171,7 +174,7 @@ Status aba(const RobotModel& model, KinData& data, const JointVector& q, const J
       // pa of the projected inertia: (Ia - U U^T / D) c + U u / D = Ia c + U (u - U.c) / D.
       spatial::add_scaled(pa, (data.u[i] - spatial::dot(U, data.c[i])) / D, U);
     }
-    if (s.parent >= 0 && !model.segments[static_cast<std::size_t>(s.parent)].fixed_to_world) {
+    if (!parent_at_rest(model, s)) {
       const auto p = static_cast<std::size_t>(s.parent);
       spatial::add_articulated_to_parent(data.T_parent_axis[i], Ia, data.IA[p]);
       spatial::add(data.pA[p], spatial::force_to_parent(data.T_parent_axis[i], pa));
@@ -231,8 +234,8 @@ Energy energy(const RobotModel& model, KinData& data, const JointVector& q, cons
       v[s.subspace_index] += qd[s.dof];
       e.kinetic += 0.5 * model.armature[static_cast<std::size_t>(s.dof)] * qd[s.dof] * qd[s.dof];
     }
-    e.kinetic += 0.5 * v.dot(spatial::inertia_times(spatial::rigid_inertia(s), v));
-    e.potential -= model.gravity.dot(T_world_axis[i].R * s.first_moment + s.mass * T_world_axis[i].t);
+    e.kinetic += 0.5 * v.dot(spatial::inertia_times(s.inertia, v));
+    e.potential -= model.gravity.dot(T_world_axis[i].R * s.inertia.h + s.inertia.mass * T_world_axis[i].t);
   }
   return e;
 }

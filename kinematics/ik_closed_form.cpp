@@ -33,10 +33,6 @@ constexpr double kPi = 3.141592653589793;
 constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kSingularEps = 1e-9;
 
-Eigen::Matrix3d rotation(const Eigen::Vector3d& axis, double angle) noexcept {
-  return axis_rotation(axis, angle);
-}
-
 // Paden-Kahan subproblem 1: the angle about unit w taking p to q (their parts normal to w).
 // `degenerate` when p has no part normal to w (any angle works).
 double rotation_taking(const Eigen::Vector3d& w, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
@@ -103,7 +99,7 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     const double rho_s = shoulder == 0 ? rho : -rho;
     const double q1 = shoulder_singular ? q_prev[0] : std::atan2(r_h.y(), r_h.x()) - std::atan2(rho_s, s);
-    const Eigen::Matrix3d R1 = rotation(z, q1);
+    const Eigen::Matrix3d R1 = axis_rotation(z, q1);
     const Eigen::Vector3d r1 = R1.transpose() * r;
     const Eigen::Vector2d d = Eigen::Vector2d(r1.dot(w), r1.dot(z)) - o2;
     bool clamped = false;
@@ -118,7 +114,7 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
       const Eigen::Vector2d e =
           a + Eigen::Vector2d(turn.cos * b.x() - turn.sin * b.y(), turn.sin * b.x() + turn.cos * b.y());
       const double q2 = angle2(d) - angle2(e);
-      const Eigen::Matrix3d R123 = R1 * rotation(g.axis[1], q2) * rotation(g.axis[2], q3);
+      const Eigen::Matrix3d R123 = R1 * axis_rotation(g.axis[1], q2) * axis_rotation(g.axis[2], q3);
       const Eigen::Matrix3d M = R123.transpose() * R_target_0;
 
       // Rot(w4, q4) Rot(w5, q5) Rot(w6, q6) = M: Paden-Kahan subproblem 2 on w6, then subproblem 1.
@@ -146,7 +142,7 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
           singularity |= kSingularWrist;
           q4 = q_prev[3];
         }
-        const Eigen::Matrix3d N = (rotation(w4, q4) * rotation(w5, q5)).transpose() * M;
+        const Eigen::Matrix3d N = (axis_rotation(w4, q4) * axis_rotation(w5, q5)).transpose() * M;
         bool unused = false;
         const double q6 = rotation_taking(w6, x6, N * x6, unused);
         IkBranch* branch = out.emplace_back();
@@ -204,7 +200,7 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
         t6 = std::atan2(-y6.dot(z1) / s5, x6.dot(z1) / s5);
       }
       const Eigen::Matrix3d M =
-          T16.R * rotation(Eigen::Vector3d::UnitZ(), -t6) * rotation(Eigen::Vector3d::UnitY(), t5);
+          T16.R * axis_rotation(Eigen::Vector3d::UnitZ(), -t6) * axis_rotation(Eigen::Vector3d::UnitY(), t5);
       const double t234 = std::atan2(M(1, 0), M(0, 0));
       const SinCos sc234 = sin_cos(t234);
       const Eigen::Vector3d z4(sc234.sin, -sc234.cos, 0.0);
@@ -242,7 +238,7 @@ bool valid_rotation(const Eigen::Matrix3d& R) noexcept {
 }  // namespace
 
 bool wrap_into_limits(double& q, double lower, double upper, double near) noexcept {
-  // Already inside and within half a turn of `near`: the turn count below is 0 and q stays (the common case in
+  // Already inside and within a quarter turn of `near`: the turn count below is 0 and q stays (the common case in
   // the numerical IK's steps; ceil, floor and round are calls on the x86-64 baseline).
   if (q >= lower && q <= upper && std::abs(near - q) < 0.5 * kPi) return true;
   const double k_min = std::ceil((lower - q) / kTwoPi - 1e-12);
@@ -380,7 +376,7 @@ bool dh_of(const Segment& s, double& a, double& alpha, double& d, double& theta)
   const Pose3& T = s.T_joint_child;
   if ((s.axis - Eigen::Vector3d::UnitZ()).norm() > 1e-12) return false;
   theta = std::atan2(T.R(1, 0), T.R(0, 0));
-  const Eigen::Matrix3d Rx = rotation(Eigen::Vector3d::UnitZ(), -theta) * T.R;
+  const Eigen::Matrix3d Rx = axis_rotation(Eigen::Vector3d::UnitZ(), -theta) * T.R;
   alpha = std::atan2(Rx(2, 1), Rx(1, 1));
   d = T.t.z();
   a = T.t.x() * std::cos(theta) + T.t.y() * std::sin(theta);

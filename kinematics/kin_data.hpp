@@ -8,16 +8,9 @@
 
 #include "base/pose.hpp"
 #include "kinematics/joint_vector.hpp"
+#include "kinematics/robot_model.hpp"
 
 namespace arkin::kinematics {
-
-// A rigid-body inertia about a frame's origin, in that frame: mass (kg), first moment h = m c (kg m),
-// rotational inertia I_o (kg m^2). A composite of rigid bodies is one too.
-struct RigidInertia {
-  double mass = 0.0;
-  Eigen::Vector3d h = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
-};
 
 // An articulated-body inertia [A B; B^T C] in 3 x 3 blocks (A and C symmetric), about a frame's origin.
 struct ArticulatedInertia {

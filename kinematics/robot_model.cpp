@@ -160,9 +160,9 @@ void set_inertia(Segment& segment, const BodyInertia& inertia) {
   const double m = inertia.mass;
   const Eigen::Vector3d c = segment.T_axis_child * inertia.com;
   const Eigen::Matrix3d& R = segment.T_axis_child.R;
-  segment.mass = m;
-  segment.first_moment = m * c;
-  segment.inertia_origin =
+  segment.inertia.mass = m;
+  segment.inertia.h = m * c;
+  segment.inertia.I =
       R * inertia.inertia * R.transpose() + m * (c.dot(c) * Eigen::Matrix3d::Identity() - c * c.transpose());
 }
 

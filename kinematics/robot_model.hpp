@@ -91,6 +91,14 @@ struct ModelDescription {
 // ---- The built model. ----
 enum class SegmentMotion : std::uint8_t { kRevolute, kPrismatic, kFixed };
 
+// A rigid-body inertia about a frame's origin, in that frame: mass (kg), first moment h = m c (kg m),
+// rotational inertia I_o (kg m^2). A composite of rigid bodies is one too.
+struct RigidInertia {
+  double mass = 0.0;
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+};
+
 struct Segment {
   int parent = -1;  // segment index, -1 = world
   SegmentMotion motion = SegmentMotion::kFixed;
@@ -112,10 +120,7 @@ struct Segment {
   Pose3 T_joint_axis;           // axis frame in the joint frame after its motion: A (T_joint_child when fixed)
   int subspace_index = -1;      // 2 revolute, 5 prismatic: the spatial component the DOF moves; -1 fixed
   bool fixed_to_world = false;  // no DOF at or above it: it never moves, and nothing moves it
-  // Inertia about the axis frame's origin, in the axis frame: mass, first moment h = m c, rotational I_o.
-  double mass = 0.0;
-  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d inertia_origin = Eigen::Matrix3d::Zero();
+  RigidInertia inertia;         // about the axis frame's origin, in the axis frame
 };
 
 struct Body {

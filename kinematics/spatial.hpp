@@ -82,10 +82,6 @@ inline Vector6 cross_unit_motion(const Vector6& v, int k) noexcept {
   return out;
 }
 
-inline RigidInertia rigid_inertia(const Segment& s) noexcept {
-  return {s.mass, s.first_moment, s.inertia_origin};
-}
-
 // Rigid-body inertia times a motion vector (momentum about the frame origin): [I w + h x u; m u - h x w].
 inline Vector6 inertia_times(const RigidInertia& b, const Vector6& v) noexcept {
   const Eigen::Matrix3d& I = b.I;

@@ -31,6 +31,18 @@ JointVector random_vector(Random& random, int n, double span) {
   return v;
 }
 
+// A random state: q within the limits, |qd| <= 2, |qdd| <= 5 (drawn in that order).
+struct State {
+  JointVector q, qd, qdd;
+};
+State random_state(Random& random, const RobotModel& m) {
+  State x;
+  x.q = random.within_limits(m);
+  x.qd = random_vector(random, m.dof, 2.0);
+  x.qdd = random_vector(random, m.dof, 5.0);
+  return x;
+}
+
 class DynamicsModels : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(DynamicsModels, AbaInvertsRnea) {
@@ -38,9 +50,7 @@ TEST_P(DynamicsModels, AbaInvertsRnea) {
   KinData data;
   Random random(31);
   for (int trial = 0; trial < 100; ++trial) {
-    const JointVector q = random.within_limits(m);
-    const JointVector qd = random_vector(random, m.dof, 2.0);
-    const JointVector qdd = random_vector(random, m.dof, 5.0);
+    const auto [q, qd, qdd] = random_state(random, m);
     ASSERT_TRUE(rnea(m, data, q, qd, qdd).is_ok());
     const JointVector tau = data.tau;
     ASSERT_TRUE(aba(m, data, q, qd, tau).is_ok());
@@ -176,9 +186,7 @@ TEST(Dynamics, ReactionAlongEveryAxisIsTheJointForceAndTheMountCarriesTheWeight)
     KinData data;
     Random random(43);
     for (int trial = 0; trial < 20; ++trial) {
-      const JointVector q = random.within_limits(m);
-      const JointVector qd = random_vector(random, m.dof, 2.0);
-      const JointVector qdd = random_vector(random, m.dof, 5.0);
+      const auto [q, qd, qdd] = random_state(random, m);
       ASSERT_TRUE(rnea(m, data, q, qd, qdd).is_ok());
       for (std::size_t j = 0; j < m.joints.size(); ++j) {
         const Joint& joint = m.joints[j];
