@@ -67,44 +67,41 @@ assert s["allocations_after_freeze"] == 0, s["allocations_after_freeze"]
 t = lambda f: (f["frame"] - 1) / fps  # the script's time of a frame (firmware_like/synthetic_camera.hpp)
 err = lambda f: max(abs(a - b) for a, b in zip(f["q_target"], f["q_shown"]))
 
-# (a) tracking: the circle in reach, 1-6 s. The arm follows with a lag: the CAN link ramps to each new target
-# over one frame period (0.1 s at 10 fps), then the drives' motor model lags. So each measured position is
-# compared with the target trajectory shifted by the lag that fits best (0-0.3 s, linear interpolation between
-# frames). The arm first travels from its rest pose: the window starts once it has caught up (within 0.05 rad,
-# by 3 s at the latest). Around 3.2 s the target asks joint 1 for ~2 rad/s, beyond the drives' velocity limit:
-# the arm falls behind for about half a second and catches up, hence bounds on the median and 80th percentile.
-circle = [f for f in frames if 1.0 <= t(f) < 6.0 and f["sensor"] == "tracking" and f["ik"] == "ok"]
-times = [t(f) for f in frames]
-def target_at(x):
-    i = next((k for k in range(1, len(times)) if times[k] >= x), None)
-    if i is None or times[i - 1] > x:
-        return None
-    a = (x - times[i - 1]) / (times[i] - times[i - 1])
-    return [p + (q - p) * a for p, q in zip(frames[i - 1]["q_target"], frames[i]["q_target"])]
-def lagged_error(f, lag):
-    q = target_at(t(f) - lag)
-    return None if q is None else max(abs(a - b) for a, b in zip(q, f["q_shown"]))
-def median(v):
-    v = sorted(x for x in v if x is not None)
-    return v[len(v) // 2] if v else 1e9
-lag = min((k * 0.025 for k in range(13)), key=lambda x: median(lagged_error(f, x) for f in circle))
-lagged = [(f, x) for f, x in ((f, lagged_error(f, lag)) for f in circle) if x is not None]
-caught_up = next((f for f, x in lagged if x <= 0.05), None)
+# (a) tracking: the circle in reach, 1-6 s. The guest's timing is not ours: a loaded host stalls the whole guest
+# for seconds (gaps of up to 3.9 s between frames measured with two busy loops on the host), and the frames, the
+# CAN cycle and the drives stall together. So the check is in frame order, not in time: each measured position
+# must lie near the path the targets traced over the frames before it. The arm's lag (the CAN link ramps to each
+# target over one frame period, then the motor model) is 1-2 frames; the window is 5 frames (0.5 s of script).
+# The arm first travels from its rest pose: the window starts once it is on the path (within 0.05 rad, by 3 s at
+# the latest). Around 3.2 s the target asks joint 1 for ~2 rad/s, beyond the drives' velocity limit: the arm falls
+# behind for about half a second and catches up, hence bounds on the median and 80th percentile.
+WINDOW = 5
+def path_error(i):  # max-norm distance from q_shown of frame i to the targets' path over frames i-WINDOW..i
+    q, best = frames[i]["q_shown"], 1e9
+    for k in range(max(0, i - WINDOW), i):
+        a, b = frames[k]["q_target"], frames[k + 1]["q_target"]
+        for s in range(11):
+            best = min(best, max(abs(x - (p + (r - p) * s / 10.0)) for x, p, r in zip(q, a, b)))
+    return best
+circle = [(f, path_error(i)) for i, f in enumerate(frames)
+          if 1.0 <= t(f) < 6.0 and f["sensor"] == "tracking" and f["ik"] == "ok"]
+caught_up = next((f for f, x in circle if x <= 0.05), None)
 assert caught_up is not None and t(caught_up) <= 3.0, "the arm never caught up with marker 1 by 3 s"
-e = sorted(x for f, x in lagged if t(f) >= t(caught_up))
+e = sorted(x for f, x in circle if t(f) >= t(caught_up))
 assert len(e) >= 25, "only %d tracked frames" % len(e)
 p50, p80, worst = e[len(e) // 2], e[int(0.8 * (len(e) - 1))], e[-1]
-# Measured on this 2-core host: p50 0.0145 / p80 0.035 rad in a typical run, 0.0227 / 0.068 in the one run of
-# eight that missed the earlier bounds (0.02 / 0.06): the guest's frame timing varies from run to run. An arm
-# that does not follow misses by tenths of a radian (the circle moves joint 3 by ~1 rad).
-TOL_P50, TOL_P80 = 0.04, 0.12
-print("tracking %.1f-6 s: %d frames, lag %.3f s, |q_shown - q_target(t - lag)| p50 %.4f p80 %.4f max %.4f rad "
-      "(tolerance p50 %.2f, p80 %.2f)" % (t(caught_up), len(e), lag, p50, p80, worst, TOL_P50, TOL_P80))
+# Measured on this 2-core host: p50 0.0064-0.0069 / p80 0.014-0.015 rad on a quiet host, p50 0.0055-0.0072 /
+# p80 0.018-0.066 with two busy loops on it. The same runs with the arm 0.5 s later than it was never come within
+# 0.05 rad of the path; an arm that does not follow misses by tenths of a radian (the circle moves joint 3 by ~1 rad).
+TOL_P50, TOL_P80 = 0.03, 0.12
+print("tracking %.1f-6 s: %d frames, |q_shown - targets' path over %d frames| p50 %.4f p80 %.4f max %.4f rad "
+      "(tolerance p50 %.2f, p80 %.2f)" % (t(caught_up), len(e), WINDOW, p50, p80, worst, TOL_P50, TOL_P80))
 assert p50 <= TOL_P50 and p80 <= TOL_P80, "the arm does not follow marker 1"
 
 # (b) marker 1 covered, 12-14 s: the loop holds its last target, and the arm settles on it.
+# A loaded guest drops frames (12 of the 20 were left in one run with two busy loops on the host).
 held = [f for f in frames if 12.0 <= t(f) < 14.0 and f["sensor"] == "lost, holding"]
-assert len(held) >= 10, "only %d frames holding in 12-14 s: %r" % (len(held), sorted({f["sensor"] for f in frames}))
+assert len(held) >= 5, "only %d frames holding in 12-14 s: %r" % (len(held), sorted({f["sensor"] for f in frames}))
 targets = {tuple(f["q_target"]) for f in held}
 assert len(targets) == 1, "q_target moves while marker 1 is lost: %d distinct" % len(targets)
 settled = [f for f in held if t(f) >= t(held[0]) + 1.0]
