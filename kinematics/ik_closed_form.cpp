@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/sin_cos.hpp"
@@ -40,7 +41,7 @@ double rotation_taking(const Eigen::Vector3d& w, const Eigen::Vector3d& p, const
   const Eigen::Vector3d pp = p - w * w.dot(p);
   const Eigen::Vector3d qp = q - w * w.dot(q);
   degenerate = pp.squaredNorm() < kSingularEps * kSingularEps || qp.squaredNorm() < kSingularEps * kSingularEps;
-  return std::atan2(w.dot(pp.cross(qp)), pp.dot(qp));
+  return arc_tangent(w.dot(pp.cross(qp)), pp.dot(qp));
 }
 
 double clamp_unit(double x, bool& clamped) noexcept {
@@ -56,23 +57,30 @@ double clamp_unit(double x, bool& clamped) noexcept {
 }
 
 double angle2(const Eigen::Vector2d& v) noexcept {
-  return std::atan2(v.y(), v.x());
+  return arc_tangent(v.y(), v.x());
+}
+
+// v turned by the angle t about the unit axis w (Rodrigues).
+Eigen::Vector3d turned(const Eigen::Vector3d& w, SinCos t, const Eigen::Vector3d& v) noexcept {
+  return v * t.cos + w.cross(v) * t.sin + w * (w.dot(v) * (1.0 - t.cos));
+}
+SinCos backwards(SinCos t) noexcept {
+  return {-t.sin, t.cos};
 }
 
 // ---- Spherical wrist, product of exponentials. ----
+// Only two directions of M = R123^T R_target R_tool0^T are needed (what axis 6 and x6 become), so M is never
+// formed: the target's directions are turned back through joints 1 and 2 + 3 (parallel: one rotation).
 bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, const JointVector& q_prev,
                               StaticVector<IkBranch, limits::kMaxIkBranches>& out, std::uint8_t& singularity) noexcept {
   bool any_exact = false;
   bool position_exact = true;
   const Eigen::Vector3d& z = g.axis[0];
   const Eigen::Vector3d& u = g.axis[1];
-  const Eigen::Vector3d w = z.cross(u);
-  const Eigen::Vector3d& o1 = g.point[0];
-  const Eigen::Vector3d wc = T.R * g.wrist_centre_in_tool + T.t;
-
-  const Eigen::Vector3d r = wc - o1;
+  const Eigen::Vector3d& w = g.plane_normal;
+  const Eigen::Vector3d r = T.R * g.wrist_centre_in_tool + T.t - g.point[0];
   const Eigen::Vector2d r_h(r.dot(u), r.dot(w));
-  const double s = (g.wrist_centre - o1).dot(u);
+  const double s = g.shoulder_offset;
   double rho2 = r_h.squaredNorm() - s * s;
   if (rho2 < 0.0) {
     position_exact = rho2 > -1e-18;
@@ -81,70 +89,67 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
   const double rho = std::sqrt(rho2);
   const bool shoulder_singular = r_h.norm() < kSingularEps;
   if (shoulder_singular) singularity |= kSingularShoulder;
-
-  // Planar data in the (w, z) plane of the arm, zero pose.
-  auto plane = [&](const Eigen::Vector3d& v) { return Eigen::Vector2d(v.dot(w), v.dot(z)); };
-  const Eigen::Vector2d o2 = plane(g.point[1] - o1);
-  const Eigen::Vector2d a = plane(g.point[2] - g.point[1]);
-  const Eigen::Vector2d b = plane(g.wrist_centre - g.point[2]);
-  const double K = a.norm() * b.norm();
-  const double beta = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
-  const double sigma3 = g.axis[2].dot(u) > 0.0 ? 1.0 : -1.0;
-  const Eigen::Matrix3d R_target_0 = T.R * g.R_world_tool0.transpose();
-  // Any direction normal to axis 6: what axis 6 turns it to fixes q6.
-  const Eigen::Vector3d& w6_axis = g.axis[5];
-  const Eigen::Vector3d x6 = std::abs(w6_axis.x()) < 0.9 ? w6_axis.cross(Eigen::Vector3d::UnitX()).normalized()
-                                                         : w6_axis.cross(Eigen::Vector3d::UnitY()).normalized();
+  const double heading = angle2(r_h), lean = arc_tangent(rho, s);
+  const Eigen::Vector3d axis6_target = T.R * g.axis6_in_tool, x6_target = T.R * g.x6_in_tool;
+  const Eigen::Vector3d& w4 = g.axis[3];
+  const Eigen::Vector3d& w5 = g.axis[4];
+  const Eigen::Vector3d& w6 = g.axis[5];
+  const double k = w4.dot(w5);
+  const Eigen::Vector3d w45 = w4.cross(w5);
 
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
-    const double rho_s = shoulder == 0 ? rho : -rho;
-    const double q1 = shoulder_singular ? q_prev[0] : std::atan2(r_h.y(), r_h.x()) - std::atan2(rho_s, s);
-    const Eigen::Matrix3d R1 = axis_rotation(z, q1);
-    const Eigen::Vector3d r1 = R1.transpose() * r;
-    const Eigen::Vector2d d = Eigen::Vector2d(r1.dot(w), r1.dot(z)) - o2;
+    const double q1 = shoulder_singular ? q_prev[0] : heading - (shoulder == 0 ? lean : -lean);
+    const SinCos back1 = backwards(sin_cos(q1));
+    const Eigen::Vector3d r1 = turned(z, back1, r);
+    const Eigen::Vector3d axis6_1 = turned(z, back1, axis6_target), x6_1 = turned(z, back1, x6_target);
+    const Eigen::Vector2d d = Eigen::Vector2d(r1.dot(w), r1.dot(z)) - g.o2;
     bool clamped = false;
-    const double cos_arg = clamp_unit((d.squaredNorm() - a.squaredNorm() - b.squaredNorm()) / (2.0 * K), clamped);
+    const double cos_arg =
+        clamp_unit((d.squaredNorm() - g.a.squaredNorm() - g.b.squaredNorm()) / (2.0 * g.ab), clamped);
     const bool arm_exact = position_exact && !clamped;
     if (std::abs(std::abs(cos_arg) - 1.0) < 1e-12) singularity |= kSingularElbow;
+    const double acos_v = std::acos(cos_arg), d_angle = angle2(d);
     for (int elbow = 0; elbow < 2; ++elbow) {
-      const double acos_v = std::acos(cos_arg);
-      const double phi = (elbow == 0 ? acos_v : -acos_v) - beta;
-      const double q3 = sigma3 * phi;
+      const double phi = (elbow == 0 ? acos_v : -acos_v) - g.elbow_offset;
+      const double q3 = g.axis3_sign * phi;
       const SinCos turn = sin_cos(phi);
       const Eigen::Vector2d e =
-          a + Eigen::Vector2d(turn.cos * b.x() - turn.sin * b.y(), turn.sin * b.x() + turn.cos * b.y());
-      const double q2 = angle2(d) - angle2(e);
-      const Eigen::Matrix3d R123 = R1 * axis_rotation(g.axis[1], q2) * axis_rotation(g.axis[2], q3);
-      const Eigen::Matrix3d M = R123.transpose() * R_target_0;
+          g.a + Eigen::Vector2d(turn.cos * g.b.x() - turn.sin * g.b.y(), turn.sin * g.b.x() + turn.cos * g.b.y());
+      const double q2 = d_angle - angle2(e);
+      const SinCos back23 = backwards(sin_cos(q2 + phi));
+      const Eigen::Vector3d target6 = turned(u, back23, axis6_1), target_x6 = turned(u, back23, x6_1);
 
       // Rot(w4, q4) Rot(w5, q5) Rot(w6, q6) = M: Paden-Kahan subproblem 2 on w6, then subproblem 1.
-      const Eigen::Vector3d& w4 = g.axis[3];
-      const Eigen::Vector3d& w5 = g.axis[4];
-      const Eigen::Vector3d& w6 = g.axis[5];
-      const Eigen::Vector3d target6 = M * w6;
-      const double k = w4.dot(w5);
       const double alpha = (k * w5.dot(w6) - w4.dot(target6)) / (k * k - 1.0);
-      const double beta2 = (k * w4.dot(target6) - w5.dot(w6)) / (k * k - 1.0);
-      const Eigen::Vector3d w45 = w4.cross(w5);
-      double gamma2 = (1.0 - alpha * alpha - beta2 * beta2 - 2.0 * alpha * beta2 * k) / w45.squaredNorm();
+      const double beta = (k * w4.dot(target6) - w5.dot(w6)) / (k * k - 1.0);
+      double gamma2 = (1.0 - alpha * alpha - beta * beta - 2.0 * alpha * beta * k) / w45.squaredNorm();
       bool wrist_exact = true;
       if (gamma2 < 0.0) {
         wrist_exact = gamma2 > -1e-9;
         gamma2 = 0.0;
       }
       const double gamma = std::sqrt(gamma2);
+      double q4 = 0.0, q5 = 0.0, q6 = 0.0;
+      bool degenerate = false;
       for (int wrist = 0; wrist < 2; ++wrist) {
-        const Eigen::Vector3d c = alpha * w4 + beta2 * w5 + (wrist == 0 ? gamma : -gamma) * w45;
-        bool degenerate = false;
-        const double q5 = rotation_taking(w5, w6, c, degenerate);
-        double q4 = rotation_taking(w4, c, target6, degenerate);
-        if (degenerate) {
-          singularity |= kSingularWrist;
-          q4 = q_prev[3];
+        if (wrist == 1 && g.euler_wrist && !degenerate) {
+          q4 += kPi;
+          q5 = -q5;
+          q6 += kPi;
+        } else {
+          const Eigen::Vector3d c = alpha * w4 + beta * w5 + (wrist == 0 ? gamma : -gamma) * w45;
+          q5 = rotation_taking(w5, w6, c, degenerate);
+          q4 = rotation_taking(w4, c, target6, degenerate);
+          if (degenerate) {
+            singularity |= kSingularWrist;
+            q4 = q_prev[3];
+          }
+          // What Rot(w4, q4) Rot(w5, q5) leaves of M, applied to x6.
+          const Eigen::Vector3d rest_x6 =
+              turned(w5, backwards(sin_cos(q5)), turned(w4, backwards(sin_cos(q4)), target_x6));
+          bool unused = false;
+          q6 = rotation_taking(w6, g.x6, rest_x6, unused);
         }
-        const Eigen::Matrix3d N = (axis_rotation(w4, q4) * axis_rotation(w5, q5)).transpose() * M;
-        bool unused = false;
-        const double q6 = rotation_taking(w6, x6, N * x6, unused);
         IkBranch* branch = out.emplace_back();
         if (branch == nullptr) return any_exact;
         branch->q.resize(6);
@@ -168,52 +173,61 @@ Pose3 dh_frame(double a, double alpha, double d, double theta) noexcept {
   return T;
 }
 
+// Per (shoulder, wrist) two atan2 and one acos; the elbow pair shares them (t3 = +-acos, s3 = +-sqrt(1 - c3^2)).
+// Only what the angles need of T16 = A1^-1 T06 is formed: A1 = Rz(t1) Tz(d1) Rx(pi/2).
 bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVector& q_prev,
                  StaticVector<IkBranch, limits::kMaxIkBranches>& out, std::uint8_t& singularity) noexcept {
   bool any_exact = false;
-  const Pose3 T06 = g.T_world_base.inverse() * T_world_tool * g.T_flange_tool.inverse();
-  const Eigen::Vector3d x6 = T06.R.col(0), y6 = T06.R.col(1), z6 = T06.R.col(2);
-  const Eigen::Vector3d p05 = T06.t - g.d6 * z6;
-  const double r = std::hypot(p05.x(), p05.y());
+  const Pose3 T06 = g.T_base_world * T_world_tool * g.T_tool_flange;
+  const Eigen::Matrix3d& R = T06.R;
+  const Eigen::Vector3d& p = T06.t;
+  const Eigen::Vector3d p05 = p - g.d6 * R.col(2);
+  const double r = std::sqrt(p05.x() * p05.x() + p05.y() * p05.y());
   const bool shoulder_singular = r < kSingularEps;
   bool clamped = false;
-  const double asin_arg = shoulder_singular ? 0.0 : clamp_unit(g.d4 / r, clamped);
+  const double asin_v = std::asin(shoulder_singular ? 0.0 : clamp_unit(g.d4 / r, clamped));
   const bool shoulder_exact = !clamped && !shoulder_singular;
-  const double psi = std::atan2(p05.y(), p05.x());
+  const double psi = arc_tangent(p05.y(), p05.x());
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
-    const double t1 = shoulder == 0 ? psi + std::asin(asin_arg) : psi + kPi - std::asin(asin_arg);
+    const double t1 = shoulder == 0 ? psi + asin_v : psi + kPi - asin_v;
     const SinCos sc1 = sin_cos(t1);
     const double s1 = sc1.sin, c1 = sc1.cos;
-    const Eigen::Vector3d z1(s1, -c1, 0.0);
+    // z1 = (s1, -c1, 0) in frame 0.
+    const double x6_z1 = s1 * R(0, 0) - c1 * R(1, 0), y6_z1 = s1 * R(0, 1) - c1 * R(1, 1);
     bool clamped5 = false;
-    const double c5 = clamp_unit((T06.t.dot(z1) - g.d4) / g.d6, clamped5);
-    const Pose3 A1 = dh_frame(0.0, kPi / 2, g.d1, t1);
-    const Pose3 T16 = A1.inverse() * T06;
+    const double c5 = clamp_unit((s1 * p.x() - c1 * p.y() - g.d4) / g.d6, clamped5);
+    const double acos5 = std::acos(c5), sin5 = std::sqrt((1.0 - c5) * (1.0 + c5));
+    // Rows 0 and 1 of T16.R, and T16.t's x and y.
+    const Eigen::RowVector3d row0 = c1 * R.row(0) + s1 * R.row(1);
+    const Eigen::RowVector3d row1 = R.row(2);
+    const double p16_x = c1 * p.x() + s1 * p.y(), p16_y = p.z() - g.d1;
     for (int wrist = 0; wrist < 2; ++wrist) {
-      const double t5 = wrist == 0 ? std::acos(c5) : -std::acos(c5);
-      const double s5 = sin_cos(t5).sin;
+      const double t5 = wrist == 0 ? acos5 : -acos5;
+      const double s5 = wrist == 0 ? sin5 : -sin5;
       double t6 = 0.0;
-      if (std::abs(s5) < 1e-9) {
+      if (sin5 < 1e-9) {
         singularity |= kSingularWrist;
         t6 = q_prev[5] + g.theta_offset[5];
       } else {
-        t6 = std::atan2(-y6.dot(z1) / s5, x6.dot(z1) / s5);
+        t6 = arc_tangent(-y6_z1 / s5, x6_z1 / s5);
       }
-      const Eigen::Matrix3d M =
-          T16.R * axis_rotation(Eigen::Vector3d::UnitZ(), -t6) * axis_rotation(Eigen::Vector3d::UnitY(), t5);
-      const double t234 = std::atan2(M(1, 0), M(0, 0));
+      const SinCos sc6 = sin_cos(t6);
+      // Column 0 of T16.R Rz(-t6) Ry(t5), rows 0 and 1: its angle is t2 + t3 + t4.
+      const Eigen::Vector3d v(sc6.cos * c5, -sc6.sin * c5, -s5);
+      const double t234 = arc_tangent(row1.dot(v), row0.dot(v));
       const SinCos sc234 = sin_cos(t234);
-      const Eigen::Vector3d z4(sc234.sin, -sc234.cos, 0.0);
-      const Eigen::Vector3d z5(-s5 * sc234.cos, -s5 * sc234.sin, c5);
-      const Eigen::Vector3d o4 = T16.t - g.d5 * z4 - g.d6 * z5;
-      const double x = o4.x(), y = o4.y();
+      // Origin of frame 4 in frame 1: T16.t - d5 z4 - d6 z5, z4 = (s234, -c234, 0), z5 = (-s5 c234, -s5 s234, c5).
+      const double x = p16_x - g.d5 * sc234.sin + g.d6 * s5 * sc234.cos;
+      const double y = p16_y + g.d5 * sc234.cos + g.d6 * s5 * sc234.sin;
       bool clamped3 = false;
       const double c3 = clamp_unit((x * x + y * y - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3), clamped3);
       if (std::abs(std::abs(c3) - 1.0) < 1e-12) singularity |= kSingularElbow;
+      const double acos3 = std::acos(c3), sin3 = std::sqrt((1.0 - c3) * (1.0 + c3));
+      const double towards = arc_tangent(y, x);
+      const double bend = arc_tangent(g.a3 * sin3, g.a2 + g.a3 * c3);
       for (int elbow = 0; elbow < 2; ++elbow) {
-        const double t3 = elbow == 0 ? std::acos(c3) : -std::acos(c3);
-        const SinCos sc3 = sin_cos(t3);
-        const double t2 = std::atan2(y, x) - std::atan2(g.a3 * sc3.sin, g.a2 + g.a3 * sc3.cos);
+        const double t3 = elbow == 0 ? acos3 : -acos3;
+        const double t2 = elbow == 0 ? towards - bend : towards + bend;
         const double t4 = t234 - t2 - t3;
         IkBranch* branch = out.emplace_back();
         if (branch == nullptr) return any_exact;
@@ -237,14 +251,18 @@ bool valid_rotation(const Eigen::Matrix3d& R) noexcept {
 
 }  // namespace
 
-bool wrap_into_limits(double& q, double lower, double upper, double near) noexcept {
-  // Already inside and within a quarter turn of `near`: the turn count below is 0 and q stays (the common case in
-  // the numerical IK's steps; ceil, floor and round are calls on the x86-64 baseline).
-  if (q >= lower && q <= upper && std::abs(near - q) < 0.5 * kPi) return true;
-  const double k_min = std::ceil((lower - q) / kTwoPi - 1e-12);
-  const double k_max = std::floor((upper - q) / kTwoPi + 1e-12);
+bool wrap_into_limits_by_turns(double& q, double lower, double upper, double near) noexcept {
+  // Turn counts are small: truncation through an integer is exact, and inline where ceil, floor and round are
+  // calls (the x86-64 baseline). Absurd counts (limits of 1e9 turns) take the library's floor.
+  const auto floor_turns = [](double x) noexcept {
+    if (!(std::abs(x) < 1e9)) return std::floor(x);
+    const double t = static_cast<double>(static_cast<std::int64_t>(x));
+    return t > x ? t - 1.0 : t;
+  };
+  const double k_min = -floor_turns((q - lower) / kTwoPi + 1e-12);
+  const double k_max = floor_turns((upper - q) / kTwoPi + 1e-12);
   if (k_min > k_max) return false;
-  double k = std::round((near - q) / kTwoPi);
+  double k = floor_turns((near - q) / kTwoPi + 0.5);
   k = k < k_min ? k_min : (k > k_max ? k_max : k);
   const double wrapped = q + k * kTwoPi;
   // Tolerance of the ceil/floor above: clamp what is a rounding error away from the limit.
@@ -367,7 +385,21 @@ bool detect_spherical_wrist(RobotModel& m) {
   for (int k = 0; k < 3; ++k) g.point[static_cast<std::size_t>(k)] = p[k];
   g.wrist_centre = wc;
   g.wrist_centre_in_tool = data.T_world_tool.inverse() * wc;
-  g.R_world_tool0 = data.T_world_tool.R;
+  g.plane_normal = w[0].cross(w[1]);
+  g.shoulder_offset = (wc - p[0]).dot(w[1]);
+  const auto plane = [&](const Eigen::Vector3d& v) { return Eigen::Vector2d(v.dot(g.plane_normal), v.dot(w[0])); };
+  g.o2 = plane(p[1] - p[0]);
+  g.a = plane(p[2] - p[1]);
+  g.b = plane(wc - p[2]);
+  g.ab = g.a.norm() * g.b.norm();
+  if (g.ab < 1e-9) return false;
+  g.elbow_offset = arc_tangent(g.a.x() * g.b.y() - g.a.y() * g.b.x(), g.a.dot(g.b));
+  g.axis3_sign = w[2].dot(w[1]) > 0.0 ? 1.0 : -1.0;
+  g.x6 = std::abs(w[5].x()) < 0.9 ? w[5].cross(Eigen::Vector3d::UnitX()).normalized()
+                                  : w[5].cross(Eigen::Vector3d::UnitY()).normalized();
+  g.axis6_in_tool = data.T_world_tool.R.transpose() * w[5];
+  g.x6_in_tool = data.T_world_tool.R.transpose() * g.x6;
+  g.euler_wrist = std::abs(w[3].dot(w[4])) < 1e-12 && w[3].cross(w[5]).norm() < 1e-12;
   return true;
 }
 
@@ -375,9 +407,9 @@ bool detect_spherical_wrist(RobotModel& m) {
 bool dh_of(const Segment& s, double& a, double& alpha, double& d, double& theta) {
   const Pose3& T = s.T_joint_child;
   if ((s.axis - Eigen::Vector3d::UnitZ()).norm() > 1e-12) return false;
-  theta = std::atan2(T.R(1, 0), T.R(0, 0));
+  theta = arc_tangent(T.R(1, 0), T.R(0, 0));
   const Eigen::Matrix3d Rx = axis_rotation(Eigen::Vector3d::UnitZ(), -theta) * T.R;
-  alpha = std::atan2(Rx(2, 1), Rx(1, 1));
+  alpha = arc_tangent(Rx(2, 1), Rx(1, 1));
   d = T.t.z();
   a = T.t.x() * std::cos(theta) + T.t.y() * std::sin(theta);
   const Pose3 back = dh_frame(a, alpha, d, theta);
@@ -414,8 +446,8 @@ bool detect_ur(RobotModel& m) {
   (void)forward_kinematics(m, data, m.zero());
   const auto s1 = static_cast<std::size_t>(m.dof_segment[0]);
   const auto s6 = static_cast<std::size_t>(m.dof_segment[5]);
-  g.T_world_base = data.T_world_joint[s1];  // joint 1 at q = 0: its motion is identity
-  g.T_flange_tool = data.T_world_child[s6].inverse() * data.T_world_tool;
+  g.T_base_world = data.T_world_joint[s1].inverse();  // joint 1 at q = 0: its motion is identity
+  g.T_tool_flange = data.T_world_tool.inverse() * data.T_world_child[s6];
   return true;
 }
 

@@ -9,6 +9,8 @@
 // so labels 0..7; branch_name() spells them. Targets: T_world_tool, world frame, m.
 #pragma once
 
+#include <cmath>
+
 #include "kinematics/ik_result.hpp"
 #include "kinematics/ik_workspace.hpp"
 #include "kinematics/robot_model.hpp"
@@ -31,8 +33,16 @@ IkResult solve_closed_form(const RobotModel& model, IkWorkspace& ws, const Pose3
 // "shoulder+ elbow+ wrist+" style name of a label (static string).
 const char* branch_name(std::uint8_t label) noexcept;
 
+// The turn count of wrap_into_limits when the quick test there fails.
+bool wrap_into_limits_by_turns(double& q, double lower, double upper, double near) noexcept;
+
 // Wraps q by multiples of 2 pi into [lower, upper], nearest to `near`; false when no multiple fits.
-bool wrap_into_limits(double& q, double lower, double upper, double near) noexcept;
+inline bool wrap_into_limits(double& q, double lower, double upper, double near) noexcept {
+  // Already inside and less than half a turn from `near` (0.99 of it, against the division's rounding): the turn
+  // count is 0 and q stays. The common case: every numerical IK step, and most closed-form branches.
+  if (q >= lower && q <= upper && std::abs(near - q) < 0.99 * 3.141592653589793) return true;
+  return wrap_into_limits_by_turns(q, lower, upper, near);
+}
 
 // Build time: sets model.closed_form and its geometry when the structure is present and verified.
 void detect_closed_form(RobotModel& model);

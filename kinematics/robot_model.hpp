@@ -149,20 +149,32 @@ enum class ClosedFormKind : std::uint8_t { kNone, kSphericalWrist, kUrType };
 const char* to_string(ClosedFormKind kind) noexcept;
 
 // Geometry for the spherical-wrist solver, product-of-exponentials form at q = 0, world frame.
+// All in the world frame at q = 0.
 struct SphericalWristGeometry {
   std::array<Eigen::Vector3d, 6> axis;   // unit joint axes
   std::array<Eigen::Vector3d, 3> point;  // a point on axes 1..3
   Eigen::Vector3d wrist_centre = Eigen::Vector3d::Zero();
   Eigen::Vector3d wrist_centre_in_tool = Eigen::Vector3d::Zero();  // constant for all q
-  Eigen::Matrix3d R_world_tool0 = Eigen::Matrix3d::Identity();     // tool orientation at q = 0
+  // The arm's plane: axis 1 x axis 2 and axis 1 span it; the wrist centre's offset along axis 2 out of it.
+  Eigen::Vector3d plane_normal = Eigen::Vector3d::Zero();
+  double shoulder_offset = 0.0;
+  // In that plane: axis 2's point from axis 1's, the links from axis 2 to axis 3 (a) and axis 3 to the centre (b).
+  Eigen::Vector2d o2 = Eigen::Vector2d::Zero(), a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+  double ab = 0.0, elbow_offset = 0.0;           // |a| |b|, the angle from a to b
+  double axis3_sign = 1.0;                       // axis 3 = axis3_sign * axis 2
+  Eigen::Vector3d x6 = Eigen::Vector3d::Zero();  // a direction normal to axis 6: where axis 6 turns it fixes q6
+  Eigen::Vector3d axis6_in_tool = Eigen::Vector3d::Zero(), x6_in_tool = Eigen::Vector3d::Zero();
+  // Axis 4 normal to axis 5 and axis 6 along axis 4 at q = 0 (Euler ZYZ-like): the second wrist solution is
+  // (q4 + pi, -q5, q6 + pi).
+  bool euler_wrist = false;
 };
 
 // Geometry for the UR-type solver: standard DH d1, a2, a3, d4, d5, d6 and theta offsets.
 struct UrGeometry {
   double d1 = 0, a2 = 0, a3 = 0, d4 = 0, d5 = 0, d6 = 0;
   std::array<double, 6> theta_offset{};
-  Pose3 T_world_base;   // frame of joint 1 before its motion
-  Pose3 T_flange_tool;  // body 6 frame -> tool
+  Pose3 T_base_world;   // inverse of the frame of joint 1 before its motion
+  Pose3 T_tool_flange;  // tool -> body 6 frame
 };
 
 struct RobotModel {

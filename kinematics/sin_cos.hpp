@@ -3,6 +3,9 @@
 // not depend on the C library (a compiler that fuses multiply-adds, as GCC does for aarch64, still changes
 // the last bits). Within 1 ulp of glibc's sin and cos for |x| <= 1e5 rad (tested, also under qemu-aarch64);
 // beyond that, and for a non-finite x, it falls back to std::sin / std::cos.
+// arc_tangent(y, x), atan2 for the closed-form IK's angles, likewise without libm (about a third of its
+// instructions): within 2 ulp of glibc's atan2 (measured over 4e6 samples; tested to 3); zeros, infinities and NaN take
+// std::atan2.
 #pragma once
 
 #include <cmath>
@@ -53,6 +56,50 @@ inline SinCos sin_cos(double x) noexcept {
     case 2: return {-s, -c};
     default: return {-c, s};
   }
+}
+
+// The first-octant angle t = min / max of |x|, |y| is split at the nearest k / 8: atan t = atan(k / 8) + atan r with
+// r = (t - k/8) / (1 + t k/8), |r| <= 1/16, where seven terms of atan's odd series are exact to 2^-70.
+inline double arc_tangent(double y, double x) noexcept {
+  // atan(k / 8), k = 0..8, in two parts (hi rounded to double, lo the rest).
+  static constexpr double kAtanHi[9] = {0.0,
+                                        0.12435499454676144,
+                                        0.24497866312686414,
+                                        0.35877067027057225,
+                                        0.4636476090008061,
+                                        0.5585993153435624,
+                                        0.6435011087932844,
+                                        0.7188299996216245,
+                                        0.7853981633974483};
+  static constexpr double kAtanLo[9] = {0.0,
+                                        -3.1253241424539383e-18,
+                                        1.0698755618734451e-17,
+                                        -2.4623815582638635e-17,
+                                        2.2698777452961687e-17,
+                                        -5.4556305485916264e-18,
+                                        1.5834785051444286e-17,
+                                        -2.1478388444456983e-17,
+                                        3.061616997868383e-17};
+  constexpr double kHalfPiHi = 1.5707963267948966, kHalfPiLo = 6.123233995736766e-17;
+  constexpr double kPiHi = 3.141592653589793, kPiLo = 1.2246467991473532e-16;
+  const double ax = std::abs(x), ay = std::abs(y);
+  const bool steep = ay > ax;
+  const double num = steep ? ax : ay, den = steep ? ay : ax;
+  // Zeros, infinities, NaN; and ratios that would underflow (below 2^-1000).
+  if (!(num > 1e-300 * den && den < 1e300)) return std::atan2(y, x);
+  const int k = static_cast<int>(8.0 * num / den + 0.5);
+  const double c = 0.125 * k;
+  const double r = (num - c * den) / (den + c * num);
+  const double r2 = r * r;
+  const double series =
+      r * r2 *
+      (-0.3333333333333333 +
+       r2 * (0.2 + r2 * (-0.14285714285714285 +
+                         r2 * (0.1111111111111111 + r2 * (-0.09090909090909091 + r2 * 0.07692307692307693)))));
+  double a = kAtanHi[k] + (r + (series + kAtanLo[k]));
+  if (steep) a = (kHalfPiHi - a) + kHalfPiLo;
+  if (x < 0.0) a = (kPiHi - a) + kPiLo;
+  return y < 0.0 ? -a : a;
 }
 
 }  // namespace arkin::kinematics

@@ -5,6 +5,7 @@ set -u
 arkin=$1 arm=$2 work=$3
 here=$(cd "$(dirname "$0")" && pwd)
 observer="/usr/bin/python3 $here/can_observer.py"
+. "$here/candump_drain.sh"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; }
@@ -20,13 +21,14 @@ for i in range(201):
     print("%.3f," % t + ",".join("%.6f" % v for v in q) + "," + ",".join("0" for _ in q))
 PY
 
-candump -r 8000000 -L vcan0 > candump.log & pids+=($!)
+stdbuf -oL candump -r 8000000 -L vcan0 > candump.log & pids+=($!)
 "$arm" --can vcan0 --nodes 1-6 --log arm.log > arm.out 2>&1 & arm_pid=$!; pids+=($arm_pid)
 sleep 1
 "$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --trajectory traj.csv --period-us 10000 --report report.json --verbose
 rc=$?
 sleep 0.3
 kill "$arm_pid"; wait "$arm_pid" 2>/dev/null
+drain_candump candump.log || exit 1
 cleanup; pids=()
 echo "--- arkin-arm output (last lines)"; tail -n 3 arm.out
 [ $rc -eq 0 ] || { echo "FAIL: can-stream exited $rc"; exit 1; }

@@ -5,6 +5,7 @@ set -u
 arkin=$1 arm=$2 work=$3
 here=$(cd "$(dirname "$0")" && pwd)
 observer="/usr/bin/python3 $here/can_observer.py"
+. "$here/candump_drain.sh"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 pids=()  # long-running background processes (arm, candump); never a bare `wait`, they do not exit on their own
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; pids=(); }
@@ -46,16 +47,15 @@ start_arm recover
 check "restart + new bring-up -> streams again" "[ $? -eq 0 ]"
 
 # 3. Garbage frames on used and unused COB-IDs and an error frame: filters hold, errors counted, no stop.
-candump -r 8000000 -L vcan0 > garbage.log & pids+=($!)
+stdbuf -oL candump -r 8000000 -L vcan0 > garbage.log & pids+=($!)
 # 181: TPDO of node 1 with the wrong length; 703: heartbeat with no valid NMT state; 123, 7E5: unused;
 # 601: an SDO request aimed at a drive (the drive answers; the master ignores the reply).
 injector garbage 181#DEAD 703#55 123#112233 7E5#00 601#4000100000000000 error-frame
 "$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 --report garbage.json > garbage.out 2>&1
 rc=$?
 wait $helper
-sleep 0.2
 tail -n 6 garbage.out
-check "garbage injected while streaming" "[ -e garbage.done ] && streamed_after garbage.log 7E5"
+check "garbage injected while streaming" "[ -e garbage.done ] && drain_candump garbage.log && streamed_after garbage.log 7E5"
 check "garbage -> stream completes (exit 0)" "[ $rc -eq 0 ]"
 # unexpected == 1: the drive's SDO reply; 123 and 7E5 would each add one had the receive filter let them through.
 check "garbage -> 2 malformed counted, unused ids filtered" \
@@ -74,13 +74,13 @@ check "EMCY -> reported with node and code" "grep -q 'SAFE STOP: emergency (EMCY
 # 5. A trajectory outside the joint limits never reaches the bus.
 cleanup
 start_arm limit
-candump -r 8000000 -L vcan0 > limit.log & pids+=($!)
+stdbuf -oL candump -r 8000000 -L vcan0 > limit.log & pids+=($!)
 /usr/bin/python3 -c "
 print('t,q1,q2,q3,q4,q5,q6')
 for i in range(101): print('%.2f,%.3f,-9.0,0,0,0,0' % (i * 0.01, 10.0 * i / 100))" > far.csv
 "$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --trajectory far.csv --settle 1200 --period-us 2000 --report limit.json > limit.out 2>&1
 rc=$?
-sleep 0.2
+drain_candump limit.log
 cleanup
 check "out-of-limit trajectory -> streams, clamped (exit 0)" "[ $rc -eq 0 ] && $observer report limit.json gate_clamped '>' 0 > /dev/null"
 check "no RPDO beyond 2.9 rad (290000 + 5000 counts), no EMCY 0x8612" "$observer check-limit limit.log 295000"

@@ -83,6 +83,38 @@ TEST(ClosedForm, WrapsByTwoPiIntoTheLimitsNearestThePrevious) {
   EXPECT_NEAR(wrapped, 7.0 - 2 * kPi, 1e-12);
 }
 
+// Against brute force over the turn count: negative angles, several turns, limits narrower than a turn.
+TEST(ClosedForm, WrapPicksTheRepresentativeNearestThePreviousInsideTheLimits) {
+  std::uint64_t state = 7;
+  const auto uniform = [&state](double lo, double hi) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + (hi - lo) * static_cast<double>(state >> 11) * (1.0 / 9007199254740992.0);
+  };
+  int wrapped_count = 0, rejected = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double q = uniform(-20.0, 20.0), near = uniform(-15.0, 15.0);
+    const double lower = uniform(-12.0, 8.0), upper = lower + uniform(0.1, 9.0);
+    double best = 0.0;
+    bool found = false;
+    for (int k = -10; k <= 10; ++k) {
+      const double v = q + k * 2 * kPi;
+      if (v < lower || v > upper) continue;
+      if (!found || std::abs(v - near) < std::abs(best - near)) best = v;
+      found = true;
+    }
+    double w = q;
+    ASSERT_EQ(wrap_into_limits(w, lower, upper, near), found) << q << " in [" << lower << ", " << upper << "]";
+    if (!found) {
+      ++rejected;
+      continue;
+    }
+    ++wrapped_count;
+    EXPECT_NEAR(w, best, 1e-12) << q << " in [" << lower << ", " << upper << "] near " << near;
+  }
+  EXPECT_GT(wrapped_count, 10000);
+  EXPECT_GT(rejected, 1000);
+}
+
 TEST(ClosedForm, WeightsDecideBetweenBranches) {
   const RobotModel m = shipped("seed_arm");
   IkWorkspace ws;
