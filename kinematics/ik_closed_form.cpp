@@ -122,13 +122,21 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
       // Rot(w4, q4) Rot(w5, q5) Rot(w6, q6) = M: Paden-Kahan subproblem 2 on w6, then subproblem 1.
       const double alpha = (k * w5.dot(w6) - w4.dot(target6)) / (k * k - 1.0);
       const double beta = (k * w4.dot(target6) - w5.dot(w6)) / (k * k - 1.0);
-      double gamma2 = (1.0 - alpha * alpha - beta * beta - 2.0 * alpha * beta * k) / w45.squaredNorm();
       bool wrist_exact = true;
-      if (gamma2 < 0.0) {
-        wrist_exact = gamma2 > -1e-9;
-        gamma2 = 0.0;
+      double gamma = 0.0;
+      if (g.euler_wrist) {
+        // alpha = w4 . target6 and beta = 0: 1 - alpha^2 = |w4 x target6|^2. The cross product keeps its digits
+        // where the difference loses half of them: at q5 near 0, the wrist singularity (1 - alpha^2 of 1e-16
+        // rounding noise would turn q5 by 1.5e-8 rad).
+        gamma = w4.cross(target6).norm() / w45.norm();
+      } else {
+        double gamma2 = (1.0 - alpha * alpha - beta * beta - 2.0 * alpha * beta * k) / w45.squaredNorm();
+        if (gamma2 < 0.0) {
+          wrist_exact = gamma2 > -1e-9;
+          gamma2 = 0.0;
+        }
+        gamma = std::sqrt(gamma2);
       }
-      const double gamma = std::sqrt(gamma2);
       double q4 = 0.0, q5 = 0.0, q6 = 0.0;
       bool degenerate = false;
       for (int wrist = 0; wrist < 2; ++wrist) {
@@ -196,13 +204,15 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
     const double x6_z1 = s1 * R(0, 0) - c1 * R(1, 0), y6_z1 = s1 * R(0, 1) - c1 * R(1, 1);
     bool clamped5 = false;
     const double c5 = clamp_unit((s1 * p.x() - c1 * p.y() - g.d4) / g.d6, clamped5);
-    const double acos5 = std::acos(c5), sin5 = std::sqrt((1.0 - c5) * (1.0 + c5));
+    // |s5| from the orientation (x6 . z1, y6 . z1) = s5 (cos t6, -sin t6): unlike sqrt(1 - c5^2) it keeps its
+    // digits at the wrist singularity, where 1 - c5^2 is rounding noise (t5 of 1.5e-8 rad for 0).
+    const double sin5 = std::sqrt(x6_z1 * x6_z1 + y6_z1 * y6_z1), t5_size = arc_tangent(sin5, c5);
     // Rows 0 and 1 of T16.R, and T16.t's x and y.
     const Eigen::RowVector3d row0 = c1 * R.row(0) + s1 * R.row(1);
     const Eigen::RowVector3d row1 = R.row(2);
     const double p16_x = c1 * p.x() + s1 * p.y(), p16_y = p.z() - g.d1;
     for (int wrist = 0; wrist < 2; ++wrist) {
-      const double t5 = wrist == 0 ? acos5 : -acos5;
+      const double t5 = wrist == 0 ? t5_size : -t5_size;
       const double s5 = wrist == 0 ? sin5 : -sin5;
       double t6 = 0.0;
       if (sin5 < 1e-9) {

@@ -219,8 +219,30 @@ TEST(ClosedForm, WristSingularityKeepsThePreviousSplit) {
     ASSERT_EQ(r.status, IkStatus::kOk) << name;
     EXPECT_TRUE(r.singularity & kSingularWrist) << name;
     EXPECT_NEAR(r.q[kept], 0.7, 1e-9) << name;
-    EXPECT_LT(r.position_error_m, 1e-9);
-    EXPECT_LT(r.rotation_error_rad, 1e-9);
+    EXPECT_LT(r.position_error_m, 1e-9) << name;
+    EXPECT_LT(r.rotation_error_rad, 1e-9) << name;
+  }
+}
+
+// Exactly at the wrist singularity, from many arm poses: the wrist angles come from rounding-level data there,
+// and must not turn the tool by the square root of the rounding (1.5e-8 rad).
+TEST(ClosedForm, WristSingularTargetsAreReachedToRoundingFromEveryArmPose) {
+  for (const char* name : {"seed_arm", "puma560", "ur5"}) {
+    const RobotModel m = shipped(name);
+    IkWorkspace ws;
+    KinData check;
+    Random random(13);
+    double worst_rotation = 0.0, worst_position = 0.0;
+    for (int trial = 0; trial < 300; ++trial) {
+      JointVector q = random.within_limits(m);
+      q[4] = 0.0;
+      const IkResult r = solve_closed_form(m, ws, tool_pose(m, check, q), q);
+      ASSERT_EQ(r.status, IkStatus::kOk) << name;
+      worst_rotation = std::max(worst_rotation, r.rotation_error_rad);
+      worst_position = std::max(worst_position, r.position_error_m);
+    }
+    EXPECT_LT(worst_rotation, 1e-12) << name;
+    EXPECT_LT(worst_position, 1e-12) << name;
   }
 }
 
