@@ -136,11 +136,25 @@ void ik_protocol(const char* name, int n) {
     lma.us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
     lma.solved += rc >= 0 && verified(m, data, from_kdl(out), targets[static_cast<std::size_t>(i)], 1e-5) ? 1 : 0;
   }
+  // The closed form's worst input: each target timed 5 more times in separate passes, its best kept. A pause of
+  // the VM lands in one pass, not in all five, so the max over targets is the slowest input's own time.
+  std::vector<double> closed_best(static_cast<std::size_t>(n), INFINITY);
+  for (int pass = 0; pass < 5; ++pass) {
+    for (int i = 0; i < n; ++i) {
+      const auto t0 = Clock::now();
+      (void)solve_closed_form(m, ws, targets[static_cast<std::size_t>(i)], seed);
+      const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+      closed_best[static_cast<std::size_t>(i)] = std::min(closed_best[static_cast<std::size_t>(i)], us);
+    }
+  }
+  std::sort(closed_best.begin(), closed_best.end());
   closed.print(name, "arkin closed form");
   numerical.print(name, "arkin numerical (LM)");
   nr_jl.print(name, "KDL ChainIkSolverPos_NR_JL");
   lma.print(name, "KDL ChainIkSolverPos_LMA");
   std::printf("|          | every closed-form branch vs FK: worst error %.1e (m | rad) |\n", worst_branch_error);
+  std::printf("|          | closed form, each target's best of 5 passes: median %.2f, p99.9 %.2f, max %.2f us |\n",
+              closed_best[closed_best.size() / 2], closed_best[closed_best.size() * 999 / 1000], closed_best.back());
 }
 
 // The numerical solver's worst case: a target out of every shipped arm's reach uses every trial step of the

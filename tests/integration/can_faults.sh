@@ -25,6 +25,10 @@ injector() {  # injector NAME FRAME...: background injector, returns once it lis
 # True when the log shows a SYNC after frame $2: the stream was still running when the faults arrived.
 streamed_after() { awk -v id=" $2#" 'index($0, id) {g = NR} / 080#/ {s = NR} END {exit !(g && s > g)}' "$1"; }
 start_arm() { "$arm" --can vcan0 --nodes 1-6 > "arm_$1.out" 2>&1 & arm_pid=$!; pids+=($arm_pid); sleep 0.7; }
+# Sections 2-5 test other faults than a silent drive: there the heartbeat timeout is 5 s, so a guest that a
+# loaded host starves for over a second (measured: a SAFE STOP "heartbeat lost" in the garbage stream, with two busy
+# loops on the host) does not stop the stream they check. Section 1 keeps 1 s: it is the heartbeat test.
+relaxed_heartbeat_ms=5000
 
 # 1. Kill the arm mid-stream: heartbeat timeout -> quick stop, the node is reported, exit 3.
 start_arm kill
@@ -43,7 +47,7 @@ wait $helper
 # 2. Documented recovery: restart the arm, run can-stream again (NMT reset + CiA 402 bring-up).
 cleanup
 start_arm recover
-"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 300 --period-us 2000 --report recover.json > recover.out 2>&1
+"$arkin" can-stream --heartbeat-timeout-ms "$relaxed_heartbeat_ms" --can vcan0 --nodes 1-6 --hold --cycles 300 --period-us 2000 --report recover.json > recover.out 2>&1
 check "restart + new bring-up -> streams again" "[ $? -eq 0 ]"
 
 # 3. Garbage frames on used and unused COB-IDs and an error frame: filters hold, errors counted, no stop.
@@ -51,7 +55,7 @@ stdbuf -oL candump -r 8000000 -L vcan0 > garbage.log & pids+=($!)
 # 181: TPDO of node 1 with the wrong length; 703: heartbeat with no valid NMT state; 123, 7E5: unused;
 # 601: an SDO request aimed at a drive (the drive answers; the master ignores the reply).
 injector garbage 181#DEAD 703#55 123#112233 7E5#00 601#4000100000000000 error-frame
-"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 --report garbage.json > garbage.out 2>&1
+"$arkin" can-stream --heartbeat-timeout-ms "$relaxed_heartbeat_ms" --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 --report garbage.json > garbage.out 2>&1
 rc=$?
 wait $helper
 tail -n 6 garbage.out
@@ -64,7 +68,7 @@ check "error frame counted" "$observer report garbage.json error_frames '>=' 1"
 
 # 4. An EMCY from a drive stops the stream.
 injector emcy 083#1032010000000000
-"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 > emcy.out 2>&1
+"$arkin" can-stream --heartbeat-timeout-ms "$relaxed_heartbeat_ms" --can vcan0 --nodes 1-6 --hold --cycles 1500 --period-us 2000 > emcy.out 2>&1
 rc=$?
 wait $helper
 check "EMCY injected" "[ -e emcy.done ]"
@@ -78,7 +82,7 @@ stdbuf -oL candump -r 8000000 -L vcan0 > limit.log & pids+=($!)
 /usr/bin/python3 -c "
 print('t,q1,q2,q3,q4,q5,q6')
 for i in range(101): print('%.2f,%.3f,-9.0,0,0,0,0' % (i * 0.01, 10.0 * i / 100))" > far.csv
-"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --trajectory far.csv --settle 1200 --period-us 2000 --report limit.json > limit.out 2>&1
+"$arkin" can-stream --heartbeat-timeout-ms "$relaxed_heartbeat_ms" --can vcan0 --nodes 1-6 --trajectory far.csv --settle 1200 --period-us 2000 --report limit.json > limit.out 2>&1
 rc=$?
 drain_candump limit.log
 cleanup
