@@ -80,6 +80,11 @@ Status forward_kinematics(const RobotModel& model, KinData& data, const JointVec
       if (s.z_axis && s.identity_origin) {  // DH joints: the parent frame turned about its z
         T_world_joint.R = times_rotation_about_z(T_world_parent.R, sc);
         T_world_joint.t = T_world_parent.t;
+      } else if (s.z_axis && s.motion == SegmentMotion::kRevolute) {  // URDF-style: z axis in a rotated origin
+        const Eigen::Matrix3d R_parent_joint = times_rotation_about_z(s.T_parent_joint.R, sc);
+        T_world_joint.R.noalias() = T_world_parent.R * R_parent_joint;
+        T_world_joint.t.noalias() = T_world_parent.R * s.T_parent_joint.t;
+        T_world_joint.t += T_world_parent.t;
       } else {
         T_world_joint = T_world_parent * joint_frame_at(s, value, sc);
       }

@@ -48,45 +48,63 @@ double radical_inverse(int index, int base) noexcept {
 // L D L^T factorisation in fixed-bound loops: at this size Eigen's dynamic-size pivoted LDLT costs several times more.
 // No square roots and one division per column (the pivot's reciprocal): divisions do not pipeline, and the
 // factorisation's chain waited on them. Returns false when a pivot is not positive (then x is untouched).
-// N > 0: the size fixed at compile time, so the loops unroll and the out-of-order core overlaps them; N = 0: any n.
-template <int N>
-bool solve_damped_n(const JointMatrix& A, double lambda, const JointVector& b, int size, JointVector& x) noexcept {
-  const int n = N > 0 ? N : size;
+// The size is fixed at compile time and every loop unrolled: the out-of-order core overlaps the columns, and no
+// loop control is left (at 7 DOF the rolled loops cost as many instructions again as their arithmetic).
+template <int n>
+bool solve_damped_n(const JointMatrix& A, double lambda, const JointVector& b, JointVector& x) noexcept {
   double L[kMaxDof][kMaxDof];   // unit lower triangle, below the diagonal
   double LD[kMaxDof][kMaxDof];  // L[i][k] * D[k]
   double inv_d[kMaxDof];
   double y[kMaxDof];
+#pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
     double d = A(j, j) + lambda;
+#pragma GCC unroll 8
     for (int k = 0; k < j; ++k) d -= LD[j][k] * L[j][k];
     if (!(d > 0.0)) return false;
     inv_d[j] = 1.0 / d;
+#pragma GCC unroll 8
     for (int i = j + 1; i < n; ++i) {
       double v = A(i, j);
+#pragma GCC unroll 8
       for (int k = 0; k < j; ++k) v -= LD[i][k] * L[j][k];
       LD[i][j] = v;
       L[i][j] = v * inv_d[j];
     }
   }
-  // Both substitutions column by column: once a value is known it updates every later one, which are
-  // independent of each other (the row-by-row sums are one serial chain of subtractions).
+// Both substitutions column by column: once a value is known it updates every later one, which are
+// independent of each other (the row-by-row sums are one serial chain of subtractions).
+#pragma GCC unroll 8
   for (int i = 0; i < n; ++i) y[i] = b[i];
+#pragma GCC unroll 8
   for (int k = 0; k < n; ++k) {
+#pragma GCC unroll 8
     for (int i = k + 1; i < n; ++i) y[i] -= L[i][k] * y[k];
   }
+#pragma GCC unroll 8
   for (int i = 0; i < n; ++i) y[i] *= inv_d[i];
+#pragma GCC unroll 8
   for (int k = n - 1; k >= 0; --k) {
+#pragma GCC unroll 8
     for (int i = 0; i < k; ++i) y[i] -= L[k][i] * y[k];
   }
+#pragma GCC unroll 8
   for (int i = 0; i < n; ++i) x[i] = y[i];
   return true;
 }
 
 bool solve_damped(const JointMatrix& A, double lambda, const JointVector& b, int n, JointVector& x) noexcept {
+  static_assert(kMaxDof == 8, "one case per size up to kMaxDof");
   switch (n) {
-    case 6: return solve_damped_n<6>(A, lambda, b, n, x);
-    case 7: return solve_damped_n<7>(A, lambda, b, n, x);
-    default: return solve_damped_n<0>(A, lambda, b, n, x);
+    case 1: return solve_damped_n<1>(A, lambda, b, x);
+    case 2: return solve_damped_n<2>(A, lambda, b, x);
+    case 3: return solve_damped_n<3>(A, lambda, b, x);
+    case 4: return solve_damped_n<4>(A, lambda, b, x);
+    case 5: return solve_damped_n<5>(A, lambda, b, x);
+    case 6: return solve_damped_n<6>(A, lambda, b, x);
+    case 7: return solve_damped_n<7>(A, lambda, b, x);
+    case 8: return solve_damped_n<8>(A, lambda, b, x);
+    default: return false;
   }
 }
 
