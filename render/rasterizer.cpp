@@ -9,6 +9,11 @@
 namespace arkin::render {
 namespace {
 
+// Channel k (0 r, 1 g, 2 b) of a colour, scaled to [0, 1]. By name: indexing past &color.r is undefined behaviour.
+float channel_unit(const Rgb8& c, int k) noexcept {
+  return static_cast<float>(k == 0 ? c.r : (k == 1 ? c.g : c.b)) / 255.0f;
+}
+
 constexpr int kSubPixelBits = 8;
 constexpr std::int64_t kSubPixel = std::int64_t{1} << kSubPixelBits;
 // Projected coordinates are clamped here before snapping, so edge products stay far inside int64.
@@ -443,9 +448,7 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
         const float intensity =
             options.light.ambient + options.light.diffuse * (two_sided ? std::abs(d) : std::max(d, 0.0f));
         for (int k = 0; k < 3; ++k) {
-          const float base = style != nullptr && style->override_color
-                                 ? static_cast<float>((&style->color.r)[k]) / 255.0f
-                                 : mv.color[k];
+          const float base = style != nullptr && style->override_color ? channel_unit(style->color, k) : mv.color[k];
           sv.lit[k] = std::min(255.0f * (mesh.emissive[k] + base * intensity), 255.0f);
         }
       }
@@ -516,7 +519,7 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
           for (int k = 0; k < 3; ++k) {
             float base;
             if (style != nullptr && style->override_color) {
-              base = static_cast<float>((&style->color.r)[k]) / 255.0f;
+              base = channel_unit(style->color, k);
             } else {
               base = (mesh_vertices[tri.v[0]].color[k] + mesh_vertices[tri.v[1]].color[k] +
                       mesh_vertices[tri.v[2]].color[k]) /
