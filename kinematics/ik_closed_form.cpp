@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/sin_cos.hpp"
@@ -30,7 +31,7 @@ const char* branch_name(std::uint8_t label) noexcept {
 
 namespace {
 
-constexpr double kPi = 3.141592653589793;
+constexpr double kPi = std::numbers::pi;
 constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kSingularEps = 1e-9;
 
@@ -78,7 +79,7 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
   const Eigen::Vector3d& z = g.axis[0];
   const Eigen::Vector3d& u = g.axis[1];
   const Eigen::Vector3d& w = g.plane_normal;
-  const Eigen::Vector3d r = T.R * g.wrist_centre_in_tool + T.t - g.point[0];
+  const Eigen::Vector3d r = T.R * g.wrist_centre_in_tool + T.t - g.axis1_point;
   const Eigen::Vector2d r_h(r.dot(u), r.dot(w));
   const double s = g.shoulder_offset;
   double rho2 = r_h.squaredNorm() - s * s;
@@ -392,8 +393,7 @@ bool detect_spherical_wrist(RobotModel& m) {
   if (w[3].cross(w[4]).norm() < 1e-6) return false;
   SphericalWristGeometry& g = m.wrist;
   for (int k = 0; k < 6; ++k) g.axis[static_cast<std::size_t>(k)] = w[k];
-  for (int k = 0; k < 3; ++k) g.point[static_cast<std::size_t>(k)] = p[k];
-  g.wrist_centre = wc;
+  g.axis1_point = p[0];
   g.wrist_centre_in_tool = data.T_world_tool.inverse() * wc;
   g.plane_normal = w[0].cross(w[1]);
   g.shoulder_offset = (wc - p[0]).dot(w[1]);

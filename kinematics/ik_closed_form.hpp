@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cmath>
+#include <numbers>
 
 #include "kinematics/ik_result.hpp"
 #include "kinematics/ik_workspace.hpp"
@@ -40,7 +41,7 @@ bool wrap_into_limits_by_turns(double& q, double lower, double upper, double nea
 inline bool wrap_into_limits(double& q, double lower, double upper, double near) noexcept {
   // Already inside and less than half a turn from `near` (0.99 of it, against the division's rounding): the turn
   // count is 0 and q stays. The common case: every numerical IK step, and most closed-form branches.
-  if (q >= lower && q <= upper && std::abs(near - q) < 0.99 * 3.141592653589793) return true;
+  if (q >= lower && q <= upper && std::abs(near - q) < 0.99 * std::numbers::pi) return true;
   return wrap_into_limits_by_turns(q, lower, upper, near);
 }
 

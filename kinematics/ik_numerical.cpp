@@ -48,14 +48,15 @@ double radical_inverse(int index, int base) noexcept {
 // L D L^T factorisation in fixed-bound loops: at this size Eigen's dynamic-size pivoted LDLT costs several times more.
 // No square roots and one division per column (the pivot's reciprocal): divisions do not pipeline, and the
 // factorisation's chain waited on them. Returns false when a pivot is not positive (then x is untouched).
-// The size is fixed at compile time and every loop unrolled: the out-of-order core overlaps the columns, and no
-// loop control is left (at 7 DOF the rolled loops cost as many instructions again as their arithmetic).
+// The size is fixed at compile time and every loop unrolled (GCC leaves the triangular loops rolled without the
+// pragmas): the out-of-order core overlaps the columns, and no loop control is left (at 7 DOF the rolled loops cost
+// as many instructions again as their arithmetic).
 template <int n>
 bool solve_damped_n(const JointMatrix& A, double lambda, const JointVector& b, JointVector& x) noexcept {
-  double L[kMaxDof][kMaxDof];   // unit lower triangle, below the diagonal
-  double LD[kMaxDof][kMaxDof];  // L[i][k] * D[k]
-  double inv_d[kMaxDof];
-  double y[kMaxDof];
+  double L[n][n];   // unit lower triangle, below the diagonal
+  double LD[n][n];  // L[i][k] * D[k]
+  double inv_d[n];
+  double y[n];
 #pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
     double d = A(j, j) + lambda;

@@ -1,7 +1,7 @@
 // KinData: the per-robot workspace of every per-call kinematics and dynamics function.
 // Allocated once (it is a plain fixed-size struct); the algorithms only write into it.
-// Poses are world-frame; spatial quantities are in each segment's axis frame (see Segment) (Featherstone, [angular;
-// linear]).
+// Poses are world-frame; spatial quantities are in each segment's axis frame (see Segment), Featherstone's
+// [angular; linear].
 #pragma once
 
 #include <array>
@@ -29,15 +29,14 @@ struct KinData {
   Jacobian J;
 
   // Dynamics scratch, per segment, in the segments' axis frames (see Segment).
-  std::array<Pose3, kMaxSegments> T_parent_axis{};  // axis frame after the motion, in the parent's axis frame
-  std::array<Vector6, kMaxSegments> v{};            // spatial velocity
-  std::array<Vector6, kMaxSegments> a{};            // spatial acceleration (gravity as base acceleration)
-  std::array<Vector6, kMaxSegments> c{};            // velocity-product acceleration
-  std::array<Vector6, kMaxSegments> f{};            // RNEA: force transmitted from the parent into the segment
-  std::array<ArticulatedInertia, kMaxSegments>
-      IA{};                                     // ABA articulated inertia (after aba(): projected, Ia - U U^T / D)
-  std::array<RigidInertia, kMaxSegments> IC{};  // CRBA composite inertia
-  std::array<Vector6, kMaxSegments> pA{};       // ABA bias force
+  std::array<Pose3, kMaxSegments> T_parent_axis{};    // axis frame after the motion, in the parent's axis frame
+  std::array<Vector6, kMaxSegments> v{};              // spatial velocity
+  std::array<Vector6, kMaxSegments> a{};              // spatial acceleration (gravity as base acceleration)
+  std::array<Vector6, kMaxSegments> c{};              // velocity-product acceleration
+  std::array<Vector6, kMaxSegments> f{};              // RNEA: force transmitted from the parent into the segment
+  std::array<ArticulatedInertia, kMaxSegments> IA{};  // ABA articulated inertia (after aba(): Ia - U U^T / D)
+  std::array<RigidInertia, kMaxSegments> IC{};        // CRBA composite inertia
+  std::array<Vector6, kMaxSegments> pA{};             // ABA bias force
   std::array<Vector6, kMaxSegments> U{};
   std::array<double, kMaxSegments> D{};
   std::array<double, kMaxSegments> u{};

@@ -151,9 +151,8 @@ const char* to_string(ClosedFormKind kind) noexcept;
 // Geometry for the spherical-wrist solver, product-of-exponentials form at q = 0, world frame.
 // All in the world frame at q = 0.
 struct SphericalWristGeometry {
-  std::array<Eigen::Vector3d, 6> axis;   // unit joint axes
-  std::array<Eigen::Vector3d, 3> point;  // a point on axes 1..3
-  Eigen::Vector3d wrist_centre = Eigen::Vector3d::Zero();
+  std::array<Eigen::Vector3d, 6> axis;                             // unit joint axes
+  Eigen::Vector3d axis1_point = Eigen::Vector3d::Zero();           // a point on axis 1
   Eigen::Vector3d wrist_centre_in_tool = Eigen::Vector3d::Zero();  // constant for all q
   // The arm's plane: axis 1 x axis 2 and axis 1 span it; the wrist centre's offset along axis 2 out of it.
   Eigen::Vector3d plane_normal = Eigen::Vector3d::Zero();

@@ -13,6 +13,6 @@ foreach(script can_end_to_end can_soak can_faults loop_run)
   set_tests_properties(vcan_${script} PROPERTIES LABELS "vcan;integration" TIMEOUT 200 RESOURCE_LOCK vcan_sandbox)
 endforeach()
 set_tests_properties(vcan_loop_run PROPERTIES LABELS "vcan;integration;loop" TIMEOUT 400)
-# can_faults boots five streams in one guest: 81 s on a quiet host, 161 s with two busy loops on it, over 200 s
-# with a build running as well.
+# can_faults boots five streams in one guest: 81 s on a quiet host, 161-173 s with two busy loops on it, over
+# 200 s with a build running as well.
 set_tests_properties(vcan_can_faults PROPERTIES TIMEOUT 400)

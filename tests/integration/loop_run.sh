@@ -76,7 +76,8 @@ err = lambda f: max(abs(a - b) for a, b in zip(f["q_target"], f["q_shown"]))
 # the latest). Around 3.2 s the target asks joint 1 for ~2 rad/s, beyond the drives' velocity limit: the arm falls
 # behind for about half a second and catches up, hence bounds on the median and 80th percentile.
 WINDOW = 5
-def path_error(i):  # max-norm distance from q_shown of frame i to the targets' path over frames i-WINDOW..i
+def path_error(i):  # max-norm distance from q_shown of frame i to the targets' path over frames i-WINDOW..i,
+    # each segment of the path sampled at tenths (finer than the drives' lag resolves)
     q, best = frames[i]["q_shown"], 1e9
     for k in range(max(0, i - WINDOW), i):
         a, b = frames[k]["q_target"], frames[k + 1]["q_target"]
@@ -90,8 +91,8 @@ assert caught_up is not None and t(caught_up) <= 3.0, "the arm never caught up w
 e = sorted(x for f, x in circle if t(f) >= t(caught_up))
 assert len(e) >= 25, "only %d tracked frames" % len(e)
 p50, p80, worst = e[len(e) // 2], e[int(0.8 * (len(e) - 1))], e[-1]
-# Measured on this 2-core host: p50 0.0064-0.0069 / p80 0.014-0.015 rad on a quiet host, p50 0.0055-0.0072 /
-# p80 0.018-0.066 with two busy loops on it. The same runs with the arm 0.5 s later than it was never come within
+# Measured on this 2-core host: p50 0.0064-0.0069 / p80 0.013-0.015 rad on a quiet host, p50 0.0025-0.0082 /
+# p80 0.017-0.066 with two busy loops on it. The same runs with the arm 0.5 s later than it was never come within
 # 0.05 rad of the path; an arm that does not follow misses by tenths of a radian (the circle moves joint 3 by ~1 rad).
 TOL_P50, TOL_P80 = 0.03, 0.12
 print("tracking %.1f-6 s: %d frames, |q_shown - targets' path over %d frames| p50 %.4f p80 %.4f max %.4f rad "
