@@ -23,10 +23,9 @@ bool parent_at_rest(const RobotModel& model, const Segment& s) noexcept {
 }
 
 // A segment's axis frame after its motion by `value`, in its parent's axis frame.
-Pose3 axis_frame_at(const Segment& s, double value) noexcept {
+Pose3 axis_frame_at(const Segment& s, double value, const SinCos& sc) noexcept {
   const Pose3& F = s.T_parent_axis_zero;
   if (s.motion == SegmentMotion::kRevolute) {
-    const SinCos sc = sin_cos(value);
     const double sn = sc.sin;
     const double c = sc.cos;
     Pose3 T;  // F * Rz: columns 0 and 1 mix
@@ -44,9 +43,12 @@ Pose3 axis_frame_at(const Segment& s, double value) noexcept {
 
 Status update_segment_transforms(const RobotModel& model, KinData& data, const JointVector& q) noexcept {
   if (!sized(model, q)) return {StatusCode::kInvalidArgument, "dynamics: q has the wrong size or is not finite"};
+  std::array<SinCos, kMaxDof> turns;  // all first: pairs of angles cost what one does
+  sin_cos_each(q.data(), model.dof, turns.data());
   for (std::size_t i = 0; i < model.segments.size(); ++i) {
     const Segment& s = model.segments[i];
-    data.T_parent_axis[i] = axis_frame_at(s, s.dof >= 0 ? q[s.dof] : 0.0);
+    const auto k = static_cast<std::size_t>(s.dof >= 0 ? s.dof : 0);
+    data.T_parent_axis[i] = axis_frame_at(s, s.dof >= 0 ? q[s.dof] : 0.0, turns[k]);
   }
   return Status::ok();
 }

@@ -65,7 +65,7 @@ Status forward_kinematics(const RobotModel& model, KinData& data, const JointVec
   // Every sine and cosine first: they do not depend on each other, so their polynomial chains overlap
   // instead of each waiting inside the frame chain.
   std::array<SinCos, kMaxDof> turns;
-  for (int k = 0; k < model.dof; ++k) turns[static_cast<std::size_t>(k)] = sin_cos(q[k]);
+  sin_cos_each(q.data(), model.dof, turns.data());
   // Products land in place: a returned Pose3 is built on the stack and copied, and the next segment's
   // reads of a copy made in other widths wait for store forwarding.
   for (std::size_t i = 0; i < model.segments.size(); ++i) {

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "base/heap_guard.hpp"
 #include "kinematics/jacobian.hpp"
@@ -51,6 +53,41 @@ TEST(SinCos, ExactAtZeroAndLibmBeyondTheReducedRange) {
   }
   EXPECT_TRUE(std::isnan(sin_cos(std::nan("")).sin));
   EXPECT_TRUE(std::isnan(sin_cos(INFINITY).cos));
+}
+
+TEST(SinCos, WithinOneUlpAtEveryQuadrantBoundary) {
+  // Reduction rounds x * 2/pi to the nearest quadrant: either side of a half-way point must stay accurate.
+  double worst = 0.0;
+  for (int k = -400; k <= 400; ++k) {
+    double x = k * (M_PI / 4.0);
+    for (int step = 0; step < 4; ++step) x = std::nextafter(x, -INFINITY);
+    for (int step = 0; step < 9; ++step, x = std::nextafter(x, INFINITY)) {
+      const SinCos sc = sin_cos(x);
+      worst = std::max({worst, ulps(sc.sin, std::sin(x)), ulps(sc.cos, std::cos(x))});
+    }
+  }
+  EXPECT_LE(worst, 1.0);
+}
+
+TEST(SinCos, APairGivesEachAngleTheBitsOfOneAlone) {
+  // FK, IK and the dynamics take their angles in pairs: a joint's transform must not depend on its partner.
+  Random random(4);
+  const double odd_ones[] = {0.0, -0.0, 1e-300, 3e5, -7.5e8, INFINITY, std::nan("")};
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int i = 0; i < 20000; ++i) {
+    const double x0 = i % 50 == 0 ? odd_ones[i / 50 % 7] : random.uniform(-30.0, 30.0);
+    const double x1 = i % 70 == 0 ? odd_ones[i / 70 % 7] : random.uniform(-30.0, 30.0);
+    const SinCosPair pair = sin_cos_pair(x0, x1);
+    const SinCos one0 = sin_cos(x0), one1 = sin_cos(x1);
+    ASSERT_TRUE(same(pair.first.sin, one0.sin) && same(pair.first.cos, one0.cos)) << x0 << " with " << x1;
+    ASSERT_TRUE(same(pair.second.sin, one1.sin) && same(pair.second.cos, one1.cos)) << x1 << " with " << x0;
+  }
+  SinCos each[5];
+  const double angles[5] = {0.1, -2.0, 7.0, 1e6, 0.25};
+  sin_cos_each(angles, 5, each);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_TRUE(same(each[k].sin, sin_cos(angles[k]).sin) && same(each[k].cos, sin_cos(angles[k]).cos)) << k;
+  }
 }
 
 TEST(ArcTangent, WithinThreeUlpOfTheCLibraryInEveryQuadrant) {
