@@ -61,27 +61,42 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
   if (Status st = update_segment_transforms(model, data, q); !st) return st;
   const Vector6 a_world = base_acceleration(model);
   const std::size_t n = model.segments.size();
+  // Velocity and acceleration in the two lanes of one pair: the world is at rest and accelerates upwards.
+  spatial::MotionPair world;
+  for (int k = 0; k < 6; ++k) world.e[k] = spatial::Lanes{0.0, a_world[k]};
+  std::array<spatial::MotionPair, kMaxSegments> va;
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = model.segments[i];
-    const Pose3& T = data.T_parent_axis[i];
-    Vector6 a = spatial::motion_to_child(T, s.parent < 0 ? a_world : data.a[static_cast<std::size_t>(s.parent)]);
-    Vector6 v;
-    if (parent_at_rest(model, s)) {
-      v.setZero();
-    } else {
-      v = spatial::motion_to_child(T, data.v[static_cast<std::size_t>(s.parent)]);
-      if (s.dof >= 0) spatial::add_scaled(a, qd[s.dof], spatial::cross_unit_motion(v, s.subspace_index));
-    }
+    // A parent at rest hands on a zero velocity (its lane is zero), so there is no velocity product to add.
+    spatial::MotionPair x =
+        spatial::motion_to_child(data.T_parent_axis[i], s.parent < 0 ? world : va[static_cast<std::size_t>(s.parent)]);
     if (s.dof >= 0) {
-      a[s.subspace_index] += qdd[s.dof];
-      v[s.subspace_index] += qd[s.dof];
+      const int k = s.subspace_index;
+      const double rate = qd[s.dof];
+      // a += rate v x e_k (cross_unit_motion), from the velocity lane into the acceleration lane.
+      if (k == 2) {
+        x.e[0][1] += rate * x.e[1][0];
+        x.e[1][1] += rate * -x.e[0][0];
+        x.e[3][1] += rate * x.e[4][0];
+        x.e[4][1] += rate * -x.e[3][0];
+      } else {
+        x.e[3][1] += rate * x.e[1][0];
+        x.e[4][1] += rate * -x.e[0][0];
+      }
+      x.e[k] += spatial::Lanes{rate, qdd[s.dof]};
     }
     const RigidInertia& body = s.inertia;
-    Vector6 f = spatial::inertia_times(body, a);
-    if (!s.fixed_to_world) spatial::add(f, spatial::cross_force(v, spatial::inertia_times(body, v)));
-    spatial::assign(data.v[i], v);
-    spatial::assign(data.a[i], a);
-    spatial::assign(data.f[i], f);
+    const spatial::MotionPair momenta = spatial::inertia_times(body, x);  // I v and I a
+    Vector6& f = data.f[i];
+    Vector6 v;
+    Vector6 Iv;
+    for (int k = 0; k < 6; ++k) {
+      f[k] = momenta.e[k][1];
+      v[k] = x.e[k][0];
+      Iv[k] = momenta.e[k][0];
+    }
+    if (!s.fixed_to_world) spatial::add(f, spatial::cross_force(v, Iv));
+    va[i] = x;
   }
   data.tau.resize(model.dof);
   for (std::size_t i = n; i-- > 0;) {
@@ -171,7 +186,7 @@ Status aba(const RobotModel& model, KinData& data, const JointVector& q, const J
       if (!(D > 1e-12)) return {StatusCode::kInvalidArgument, "aba: a DOF moves no mass or inertia"};
       data.D[i] = D;
       data.u[i] = tau[s.dof] - pa[k];
-      spatial::add(pa, spatial::articulated_times(Ia, data.c[i]));
+      spatial::add(pa, spatial::articulated_times_xy(Ia, data.c[i]));  // c has no z components
       spatial::subtract_outer(Ia, U, 1.0 / D);
       // pa of the projected inertia: (Ia - U U^T / D) c + U u / D = Ia c + U (u - U.c) / D.
       spatial::add_scaled(pa, (data.u[i] - spatial::dot(U, data.c[i])) / D, U);

@@ -11,7 +11,7 @@
 namespace arkin::kinematics {
 
 // The algorithms work in each segment's axis frame (see Segment in robot_model.hpp), where a DOF moves
-// one spatial coordinate; data.v, data.a and data.f are expressed there.
+// one spatial coordinate; data.v, data.a (aba) and data.f (rnea) are expressed there.
 
 // Relative axis-frame transforms data.T_parent_axis at q (the first step of every algorithm below).
 Status update_segment_transforms(const RobotModel& model, KinData& data, const JointVector& q) noexcept;

@@ -30,8 +30,8 @@ struct KinData {
 
   // Dynamics scratch, per segment, in the segments' axis frames (see Segment).
   std::array<Pose3, kMaxSegments> T_parent_axis{};    // axis frame after the motion, in the parent's axis frame
-  std::array<Vector6, kMaxSegments> v{};              // spatial velocity
-  std::array<Vector6, kMaxSegments> a{};              // spatial acceleration (gravity as base acceleration)
+  std::array<Vector6, kMaxSegments> v{};              // ABA: spatial velocity
+  std::array<Vector6, kMaxSegments> a{};              // ABA: spatial acceleration (gravity as base acceleration)
   std::array<Vector6, kMaxSegments> c{};              // velocity-product acceleration
   std::array<Vector6, kMaxSegments> f{};              // RNEA: force transmitted from the parent into the segment
   std::array<ArticulatedInertia, kMaxSegments> IA{};  // ABA articulated inertia (after aba(): Ia - U U^T / D)

@@ -33,6 +33,41 @@ inline void add_scaled(Vector6& to, double s, const Vector6& x) noexcept {
   to[0] += s * x[0], to[1] += s * x[1], to[2] += s * x[2], to[3] += s * x[3], to[4] += s * x[4], to[5] += s * x[5];
 }
 
+// Two motion vectors side by side, element by element in the two lanes of a 128-bit vector (SSE2 on x86-64, NEON on
+// aarch64; GCC splits it into scalars where there is no such unit): RNEA's velocity and acceleration go through the
+// same transform and the same inertia, so one instruction does both (RNEA 5,090 -> 3,985 instructions for the UR5).
+// Lane 0 is the velocity, lane 1 the acceleration; each lane computes exactly what the one-vector functions below
+// compute. Pairs are written and read whole, so they do not meet the store-forwarding stall above.
+using Lanes = double __attribute__((vector_size(16)));
+struct MotionPair {
+  Lanes e[6];
+};
+
+// motion_to_child() of both.
+inline MotionPair motion_to_child(const Pose3& T, const MotionPair& m) noexcept {
+  const Eigen::Matrix3d& R = T.R;
+  const Eigen::Vector3d& t = T.t;
+  const Lanes* x = m.e;
+  const Lanes u0 = x[3] - (t[1] * x[2] - t[2] * x[1]);
+  const Lanes u1 = x[4] - (t[2] * x[0] - t[0] * x[2]);
+  const Lanes u2 = x[5] - (t[0] * x[1] - t[1] * x[0]);
+  return {{R(0, 0) * x[0] + R(1, 0) * x[1] + R(2, 0) * x[2], R(0, 1) * x[0] + R(1, 1) * x[1] + R(2, 1) * x[2],
+           R(0, 2) * x[0] + R(1, 2) * x[1] + R(2, 2) * x[2], R(0, 0) * u0 + R(1, 0) * u1 + R(2, 0) * u2,
+           R(0, 1) * u0 + R(1, 1) * u1 + R(2, 1) * u2, R(0, 2) * u0 + R(1, 2) * u1 + R(2, 2) * u2}};
+}
+
+// inertia_times() of both.
+inline MotionPair inertia_times(const RigidInertia& b, const MotionPair& m) noexcept {
+  const Eigen::Matrix3d& I = b.I;
+  const Eigen::Vector3d& h = b.h;
+  const Lanes* v = m.e;
+  return {{I(0, 0) * v[0] + I(0, 1) * v[1] + I(0, 2) * v[2] + (h[1] * v[5] - h[2] * v[4]),
+           I(1, 0) * v[0] + I(1, 1) * v[1] + I(1, 2) * v[2] + (h[2] * v[3] - h[0] * v[5]),
+           I(2, 0) * v[0] + I(2, 1) * v[1] + I(2, 2) * v[2] + (h[0] * v[4] - h[1] * v[3]),
+           b.mass * v[3] - (h[1] * v[2] - h[2] * v[1]), b.mass * v[4] - (h[2] * v[0] - h[0] * v[2]),
+           b.mass * v[5] - (h[0] * v[1] - h[1] * v[0])}};
+}
+
 // Motion vector from parent to child coordinates: [R^T w; R^T (v - t x w)].
 inline Vector6 motion_to_child(const Pose3& T, const Vector6& m) noexcept {
   const Eigen::Matrix3d& R = T.R;
@@ -115,18 +150,18 @@ inline ArticulatedInertia articulated(const RigidInertia& b) noexcept {
   return out;
 }
 
-// Ia x.
-inline Vector6 articulated_times(const ArticulatedInertia& Ia, const Vector6& x) noexcept {
+// Ia x for an x with no z components (x[2] = x[5] = 0): the velocity product v x (qd e_k) of a DOF about or along z.
+inline Vector6 articulated_times_xy(const ArticulatedInertia& Ia, const Vector6& x) noexcept {
   const Eigen::Matrix3d& A = Ia.A;
   const Eigen::Matrix3d& B = Ia.B;
   const Eigen::Matrix3d& C = Ia.C;
   Vector6 out;
-  out << A(0, 0) * x[0] + A(0, 1) * x[1] + A(0, 2) * x[2] + B(0, 0) * x[3] + B(0, 1) * x[4] + B(0, 2) * x[5],
-      A(1, 0) * x[0] + A(1, 1) * x[1] + A(1, 2) * x[2] + B(1, 0) * x[3] + B(1, 1) * x[4] + B(1, 2) * x[5],
-      A(2, 0) * x[0] + A(2, 1) * x[1] + A(2, 2) * x[2] + B(2, 0) * x[3] + B(2, 1) * x[4] + B(2, 2) * x[5],
-      B(0, 0) * x[0] + B(1, 0) * x[1] + B(2, 0) * x[2] + C(0, 0) * x[3] + C(0, 1) * x[4] + C(0, 2) * x[5],
-      B(0, 1) * x[0] + B(1, 1) * x[1] + B(2, 1) * x[2] + C(1, 0) * x[3] + C(1, 1) * x[4] + C(1, 2) * x[5],
-      B(0, 2) * x[0] + B(1, 2) * x[1] + B(2, 2) * x[2] + C(2, 0) * x[3] + C(2, 1) * x[4] + C(2, 2) * x[5];
+  out << A(0, 0) * x[0] + A(0, 1) * x[1] + B(0, 0) * x[3] + B(0, 1) * x[4],
+      A(1, 0) * x[0] + A(1, 1) * x[1] + B(1, 0) * x[3] + B(1, 1) * x[4],
+      A(2, 0) * x[0] + A(2, 1) * x[1] + B(2, 0) * x[3] + B(2, 1) * x[4],
+      B(0, 0) * x[0] + B(1, 0) * x[1] + C(0, 0) * x[3] + C(0, 1) * x[4],
+      B(0, 1) * x[0] + B(1, 1) * x[1] + C(1, 0) * x[3] + C(1, 1) * x[4],
+      B(0, 2) * x[0] + B(1, 2) * x[1] + C(2, 0) * x[3] + C(2, 1) * x[4];
   return out;
 }
 
@@ -141,17 +176,22 @@ inline Vector6 articulated_column(const ArticulatedInertia& Ia, int k) noexcept 
   return out;
 }
 
-// Ia -= s U U^T.
+// Ia -= s U U^T. A and C stay symmetric: their lower triangles are copies of the upper ones.
 inline void subtract_outer(ArticulatedInertia& Ia, const Vector6& U, double s) noexcept {
-  for (int c = 0; c < 3; ++c) {
-    const double top = s * U[c];
-    const double bottom = s * U[c + 3];
-    for (int r = 0; r < 3; ++r) {
-      Ia.A(r, c) -= top * U[r];
-      Ia.B(r, c) -= bottom * U[r];
-      Ia.C(r, c) -= bottom * U[r + 3];
-    }
-  }
+  const double u0 = U[0], u1 = U[1], u2 = U[2], u3 = U[3], u4 = U[4], u5 = U[5];
+  const double s0 = s * u0, s1 = s * u1, s2 = s * u2, s3 = s * u3, s4 = s * u4, s5 = s * u5;
+  Eigen::Matrix3d& A = Ia.A;
+  Eigen::Matrix3d& B = Ia.B;
+  Eigen::Matrix3d& C = Ia.C;
+  const double a00 = A(0, 0) - s0 * u0, a01 = A(0, 1) - s1 * u0, a02 = A(0, 2) - s2 * u0;
+  const double a11 = A(1, 1) - s1 * u1, a12 = A(1, 2) - s2 * u1, a22 = A(2, 2) - s2 * u2;
+  const double c00 = C(0, 0) - s3 * u3, c01 = C(0, 1) - s4 * u3, c02 = C(0, 2) - s5 * u3;
+  const double c11 = C(1, 1) - s4 * u4, c12 = C(1, 2) - s5 * u4, c22 = C(2, 2) - s5 * u5;
+  A << a00, a01, a02, a01, a11, a12, a02, a12, a22;
+  C << c00, c01, c02, c01, c11, c12, c02, c12, c22;
+  B(0, 0) -= s3 * u0, B(1, 0) -= s3 * u1, B(2, 0) -= s3 * u2;
+  B(0, 1) -= s4 * u0, B(1, 1) -= s4 * u1, B(2, 1) -= s4 * u2;
+  B(0, 2) -= s5 * u0, B(1, 2) -= s5 * u1, B(2, 2) -= s5 * u2;
 }
 
 // Adds the inertia b of a child frame (T: the child frame in the parent's) to `parent`, in the parent frame:
@@ -171,17 +211,55 @@ inline void add_to_parent(const Pose3& T, const RigidInertia& b, RigidInertia& p
 // Adds a child's articulated inertia Ia (T: the child frame in the parent's) to the parent's: X^T Ia X with the motion
 // transform X = blockdiag(R^T, R^T) [1 0; -K 1], K = [t]x, in 3x3 blocks. With Ia = [A B; B^T C] and
 // A1 = R A R^T, B1 = R B R^T, C1 = R C R^T: C' = C1, B' = B1 + K C1, A' = A1 + K B1^T - B' K.
+// The symmetric congruences A1 and C1 go side by side in lanes, and so do K C1 and K B1^T; - B' K = (K B'^T)^T.
+// (With Eigen's 3 x 3 products ABA took 9,970 instructions per UR5 call instead of 8,920.)
 inline void add_articulated_to_parent(const Pose3& T, const ArticulatedInertia& Ia,
                                       ArticulatedInertia& parent) noexcept {
   const Eigen::Matrix3d& R = T.R;
-  const Eigen::Matrix3d K = skew(T.t);
-  const Eigen::Matrix3d A1 = R * Ia.A * R.transpose();
+  const Eigen::Vector3d& t = T.t;
+  // A1 and C1 side by side, lane 0 and lane 1: both congruences of a symmetric matrix, six entries each.
+  Lanes N[3][3];  // [A; C] R^T
+  for (int i = 0; i < 3; ++i) {
+    const Lanes m0{Ia.A(i, 0), Ia.C(i, 0)}, m1{Ia.A(i, 1), Ia.C(i, 1)}, m2{Ia.A(i, 2), Ia.C(i, 2)};
+    for (int j = 0; j < 3; ++j) N[i][j] = m0 * R(j, 0) + m1 * R(j, 1) + m2 * R(j, 2);
+  }
+  Lanes AC1[3][3];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i; j < 3; ++j) {
+      AC1[i][j] = R(i, 0) * N[0][j] + R(i, 1) * N[1][j] + R(i, 2) * N[2][j];
+      AC1[j][i] = AC1[i][j];
+    }
+  }
   const Eigen::Matrix3d B1 = R * Ia.B * R.transpose();
-  const Eigen::Matrix3d C1 = R * Ia.C * R.transpose();
-  const Eigen::Matrix3d B2 = B1 + K * C1;
-  parent.A += A1 + K * B1.transpose() - B2 * K;
+  // K C1 and K B1^T side by side: K x = t x (column of x).
+  Lanes KX[3][3];
+  for (int j = 0; j < 3; ++j) {
+    const Lanes x0{AC1[0][j][1], B1(j, 0)}, x1{AC1[1][j][1], B1(j, 1)}, x2{AC1[2][j][1], B1(j, 2)};
+    KX[0][j] = t[1] * x2 - t[2] * x1;
+    KX[1][j] = t[2] * x0 - t[0] * x2;
+    KX[2][j] = t[0] * x1 - t[1] * x0;
+  }
+  Eigen::Matrix3d B2;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) B2(i, j) = B1(i, j) + KX[i][j][0];
+  }
+  // B2 K = -(K B2^T)^T, K^T = -K.
+  double KB2t[3][3];
+  for (int j = 0; j < 3; ++j) {
+    KB2t[0][j] = t[1] * B2(j, 2) - t[2] * B2(j, 1);
+    KB2t[1][j] = t[2] * B2(j, 0) - t[0] * B2(j, 2);
+    KB2t[2][j] = t[0] * B2(j, 1) - t[1] * B2(j, 0);
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i; j < 3; ++j) {
+      const double a = AC1[i][j][0] + KX[i][j][1] + KB2t[j][i];
+      parent.A(i, j) += a;
+      if (j != i) parent.A(j, i) += a;
+      parent.C(i, j) += AC1[i][j][1];
+      if (j != i) parent.C(j, i) += AC1[i][j][1];
+    }
+  }
   parent.B += B2;
-  parent.C += C1;
 }
 
 }  // namespace arkin::kinematics::spatial

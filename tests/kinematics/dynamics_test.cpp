@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <cmath>
+#include <cstring>
 
 #include "base/heap_guard.hpp"
 #include "kinematics/integrators.hpp"
+#include "kinematics/spatial.hpp"
 #include "tests/kinematics/test_models.hpp"
 
 namespace {
@@ -41,6 +44,94 @@ State random_state(Random& random, const RobotModel& m) {
   x.qd = random_vector(random, m.dof, 2.0);
   x.qdd = random_vector(random, m.dof, 5.0);
   return x;
+}
+
+// ---- The written-out spatial algebra against 6 x 6 matrices. ----
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+Pose3 random_pose(Random& random) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+  Pose3 T;
+  T.R = Eigen::AngleAxisd(random.uniform(-3, 3), axis.normalized()).toRotationMatrix();
+  T.t = Eigen::Vector3d(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+  return T;
+}
+Eigen::Matrix3d random_symmetric(Random& random) {
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 9; ++i) m(i) = random.uniform(-2, 2);
+  return m + m.transpose();
+}
+// Motion transform from parent to child coordinates: blockdiag(R^T, R^T) [1 0; -[t]x 1].
+Matrix6 motion_transform(const Pose3& T) {
+  Matrix6 X = Matrix6::Zero();
+  X.topLeftCorner<3, 3>() = T.R.transpose();
+  X.bottomRightCorner<3, 3>() = T.R.transpose();
+  X.bottomLeftCorner<3, 3>() = -T.R.transpose() * spatial::skew(T.t);
+  return X;
+}
+Matrix6 full(const ArticulatedInertia& I) {
+  Matrix6 m;
+  m << I.A, I.B, I.B.transpose(), I.C;
+  return m;
+}
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+TEST(Spatial, MotionPairsComputeLaneByLaneWhatOneVectorDoes) {
+  Random random(8);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Pose3 T = random_pose(random);
+    RigidInertia body;
+    body.mass = random.uniform(0.1, 5);
+    body.h = Eigen::Vector3d(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+    body.I = random_symmetric(random);
+    const Vector6 v = random_vector(random, 6, 3), a = random_vector(random, 6, 3);
+    spatial::MotionPair pair;
+    for (int k = 0; k < 6; ++k) pair.e[k] = spatial::Lanes{v[k], a[k]};
+    const spatial::MotionPair moved = spatial::motion_to_child(T, pair);
+    const spatial::MotionPair momenta = spatial::inertia_times(body, pair);
+    const Vector6 v_moved = spatial::motion_to_child(T, v), a_moved = spatial::motion_to_child(T, a);
+    const Vector6 v_momentum = spatial::inertia_times(body, v), a_momentum = spatial::inertia_times(body, a);
+    for (int k = 0; k < 6; ++k) {
+      ASSERT_TRUE(same_bits(moved.e[k][0], v_moved[k]) && same_bits(moved.e[k][1], a_moved[k])) << k;
+      ASSERT_TRUE(same_bits(momenta.e[k][0], v_momentum[k]) && same_bits(momenta.e[k][1], a_momentum[k])) << k;
+    }
+    EXPECT_LT((v_moved - motion_transform(T) * v).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(Spatial, ArticulatedInertiaAlgebraMatchesTheSixBySixProducts) {
+  Random random(9);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Pose3 T = random_pose(random);
+    ArticulatedInertia child;
+    child.A = random_symmetric(random);
+    child.C = random_symmetric(random);
+    for (int i = 0; i < 9; ++i) child.B(i) = random.uniform(-2, 2);
+    ArticulatedInertia parent;
+    parent.A = random_symmetric(random);
+    parent.C = random_symmetric(random);
+    for (int i = 0; i < 9; ++i) parent.B(i) = random.uniform(-2, 2);
+    const Matrix6 X = motion_transform(T);
+    const Matrix6 expected_parent = full(parent) + X.transpose() * full(child) * X;
+    spatial::add_articulated_to_parent(T, child, parent);
+    EXPECT_LT((full(parent) - expected_parent).cwiseAbs().maxCoeff(), 1e-12);
+
+    // The projection Ia - s U U^T keeps A and C exactly symmetric.
+    const Vector6 U = random_vector(random, 6, 2);
+    const double s = random.uniform(0.1, 2);
+    const Matrix6 expected_projected = full(child) - s * U * U.transpose();
+    spatial::subtract_outer(child, U, s);
+    EXPECT_LT((full(child) - expected_projected).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(child.A, child.A.transpose());
+    EXPECT_EQ(child.C, child.C.transpose());
+
+    // A velocity product about or along z has no z components; Ia times it skips those columns.
+    Vector6 x = random_vector(random, 6, 2);
+    x[2] = x[5] = 0.0;
+    EXPECT_LT((spatial::articulated_times_xy(child, x) - full(child) * x).cwiseAbs().maxCoeff(), 1e-12);
+  }
 }
 
 class DynamicsModels : public ::testing::TestWithParam<const char*> {};
