@@ -37,12 +37,21 @@ constexpr double kSingularEps = 1e-9;
 
 // Paden-Kahan subproblem 1: the angle about unit w taking p to q (their parts normal to w).
 // `degenerate` when p has no part normal to w (any angle works).
-double rotation_taking(const Eigen::Vector3d& w, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                       bool& degenerate) noexcept {
+// The angle's atan2 arguments, for solving two at once.
+struct AngleArguments {
+  double y = 0.0;
+  double x = 1.0;
+  bool degenerate = false;
+};
+AngleArguments rotation_taking_arguments(const Eigen::Vector3d& w, const Eigen::Vector3d& p,
+                                         const Eigen::Vector3d& q) noexcept {
   const Eigen::Vector3d pp = p - w * w.dot(p);
   const Eigen::Vector3d qp = q - w * w.dot(q);
-  degenerate = pp.squaredNorm() < kSingularEps * kSingularEps || qp.squaredNorm() < kSingularEps * kSingularEps;
-  return arc_tangent(w.dot(pp.cross(qp)), pp.dot(qp));
+  return {w.dot(pp.cross(qp)), pp.dot(qp),
+          pp.squaredNorm() < kSingularEps * kSingularEps || qp.squaredNorm() < kSingularEps * kSingularEps};
+}
+AnglePair rotations_taking(const AngleArguments& a, const AngleArguments& b) noexcept {
+  return arc_tangent_pair(a.y, a.x, b.y, b.x);
 }
 
 double clamp_unit(double x, bool& clamped) noexcept {
@@ -55,10 +64,6 @@ double clamp_unit(double x, bool& clamped) noexcept {
     return -1.0;
   }
   return x;
-}
-
-double angle2(const Eigen::Vector2d& v) noexcept {
-  return arc_tangent(v.y(), v.x());
 }
 
 // v turned by the angle t about the unit axis w (Rodrigues).
@@ -90,17 +95,23 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
   const double rho = std::sqrt(rho2);
   const bool shoulder_singular = r_h.norm() < kSingularEps;
   if (shoulder_singular) singularity |= kSingularShoulder;
-  const double heading = angle2(r_h), lean = arc_tangent(rho, s);
+  const AnglePair heading_lean = arc_tangent_pair(r_h.y(), r_h.x(), rho, s);
+  const double heading = heading_lean.first, lean = heading_lean.second;
   const Eigen::Vector3d axis6_target = T.R * g.axis6_in_tool, x6_target = T.R * g.x6_in_tool;
   const Eigen::Vector3d& w4 = g.axis[3];
   const Eigen::Vector3d& w5 = g.axis[4];
   const Eigen::Vector3d& w6 = g.axis[5];
   const double k = w4.dot(w5);
   const Eigen::Vector3d w45 = w4.cross(w5);
+  const double q1_of[2] = {shoulder_singular ? q_prev[0] : heading - lean,
+                           shoulder_singular ? q_prev[0] : heading + lean};
+  const SinCosPair turn1 = sin_cos_pair(q1_of[0], q1_of[1]);
 
+  // Within a shoulder the two elbows go side by side: each angle, sine and cosine of one has its twin in the
+  // other, and each pair takes one vector call. The acos is the atan2 of (sqrt(1 - c^2), c).
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
-    const double q1 = shoulder_singular ? q_prev[0] : heading - (shoulder == 0 ? lean : -lean);
-    const SinCos back1 = backwards(sin_cos(q1));
+    const double q1 = q1_of[shoulder];
+    const SinCos back1 = backwards(shoulder == 0 ? turn1.first : turn1.second);
     const Eigen::Vector3d r1 = turned(z, back1, r);
     const Eigen::Vector3d axis6_1 = turned(z, back1, axis6_target), x6_1 = turned(z, back1, x6_target);
     const Eigen::Vector2d d = Eigen::Vector2d(r1.dot(w), r1.dot(z)) - g.o2;
@@ -109,62 +120,102 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
         clamp_unit((d.squaredNorm() - g.a.squaredNorm() - g.b.squaredNorm()) / (2.0 * g.ab), clamped);
     const bool arm_exact = position_exact && !clamped;
     if (std::abs(std::abs(cos_arg) - 1.0) < 1e-12) singularity |= kSingularElbow;
-    const double acos_v = std::acos(cos_arg), d_angle = angle2(d);
-    for (int elbow = 0; elbow < 2; ++elbow) {
-      const double phi = (elbow == 0 ? acos_v : -acos_v) - g.elbow_offset;
-      const double q3 = g.axis3_sign * phi;
-      const SinCos turn = sin_cos(phi);
-      const Eigen::Vector2d e =
-          g.a + Eigen::Vector2d(turn.cos * g.b.x() - turn.sin * g.b.y(), turn.sin * g.b.x() + turn.cos * g.b.y());
-      const double q2 = d_angle - angle2(e);
-      const SinCos back23 = backwards(sin_cos(q2 + phi));
-      const Eigen::Vector3d target6 = turned(u, back23, axis6_1), target_x6 = turned(u, back23, x6_1);
+    const AnglePair acos_d = arc_tangent_pair(std::sqrt((1.0 - cos_arg) * (1.0 + cos_arg)), cos_arg, d.y(), d.x());
+    const double acos_v = acos_d.first, d_angle = acos_d.second;
 
+    // [elbow]
+    double phi[2], q2[2], q3[2], alpha[2], beta[2], gamma[2];
+    bool wrist_exact[2] = {true, true};
+    Eigen::Vector3d target6[2], target_x6[2];
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      phi[elbow] = (elbow == 0 ? acos_v : -acos_v) - g.elbow_offset;
+      q3[elbow] = g.axis3_sign * phi[elbow];
+    }
+    const SinCosPair turn = sin_cos_pair(phi[0], phi[1]);
+    Eigen::Vector2d e[2];
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      const SinCos& t = elbow == 0 ? turn.first : turn.second;
+      e[elbow] = g.a + Eigen::Vector2d(t.cos * g.b.x() - t.sin * g.b.y(), t.sin * g.b.x() + t.cos * g.b.y());
+    }
+    const AnglePair e_angle = arc_tangent_pair(e[0].y(), e[0].x(), e[1].y(), e[1].x());
+    q2[0] = d_angle - e_angle.first, q2[1] = d_angle - e_angle.second;
+    const SinCosPair turn23 = sin_cos_pair(q2[0] + phi[0], q2[1] + phi[1]);
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      const SinCos back23 = backwards(elbow == 0 ? turn23.first : turn23.second);
+      target6[elbow] = turned(u, back23, axis6_1);
+      target_x6[elbow] = turned(u, back23, x6_1);
       // Rot(w4, q4) Rot(w5, q5) Rot(w6, q6) = M: Paden-Kahan subproblem 2 on w6, then subproblem 1.
-      const double alpha = (k * w5.dot(w6) - w4.dot(target6)) / (k * k - 1.0);
-      const double beta = (k * w4.dot(target6) - w5.dot(w6)) / (k * k - 1.0);
-      bool wrist_exact = true;
-      double gamma = 0.0;
+      alpha[elbow] = (k * w5.dot(w6) - w4.dot(target6[elbow])) / (k * k - 1.0);
+      beta[elbow] = (k * w4.dot(target6[elbow]) - w5.dot(w6)) / (k * k - 1.0);
       if (g.euler_wrist) {
         // alpha = w4 . target6 and beta = 0: 1 - alpha^2 = |w4 x target6|^2. The cross product keeps its digits
         // where the difference loses half of them: at q5 near 0, the wrist singularity (1 - alpha^2 of 1e-16
         // rounding noise would turn q5 by 1.5e-8 rad).
-        gamma = w4.cross(target6).norm() / w45.norm();
+        gamma[elbow] = w4.cross(target6[elbow]).norm() / w45.norm();
       } else {
-        double gamma2 = (1.0 - alpha * alpha - beta * beta - 2.0 * alpha * beta * k) / w45.squaredNorm();
+        double gamma2 =
+            (1.0 - alpha[elbow] * alpha[elbow] - beta[elbow] * beta[elbow] - 2.0 * alpha[elbow] * beta[elbow] * k) /
+            w45.squaredNorm();
         if (gamma2 < 0.0) {
-          wrist_exact = gamma2 > -1e-9;
+          wrist_exact[elbow] = gamma2 > -1e-9;
           gamma2 = 0.0;
         }
-        gamma = std::sqrt(gamma2);
+        gamma[elbow] = std::sqrt(gamma2);
       }
-      double q4 = 0.0, q5 = 0.0, q6 = 0.0;
-      bool degenerate = false;
-      for (int wrist = 0; wrist < 2; ++wrist) {
-        if (wrist == 1 && g.euler_wrist && !degenerate) {
-          q4 += kPi;
-          q5 = -q5;
-          q6 += kPi;
-        } else {
-          const Eigen::Vector3d c = alpha * w4 + beta * w5 + (wrist == 0 ? gamma : -gamma) * w45;
-          q5 = rotation_taking(w5, w6, c, degenerate);
-          q4 = rotation_taking(w4, c, target6, degenerate);
-          if (degenerate) {
-            singularity |= kSingularWrist;
-            q4 = q_prev[3];
-          }
-          // What Rot(w4, q4) Rot(w5, q5) leaves of M, applied to x6.
-          const Eigen::Vector3d rest_x6 =
-              turned(w5, backwards(sin_cos(q5)), turned(w4, backwards(sin_cos(q4)), target_x6));
-          bool unused = false;
-          q6 = rotation_taking(w6, g.x6, rest_x6, unused);
+    }
+
+    // [wrist][elbow]
+    double q4[2][2], q5[2][2], q6[2][2];
+    bool degenerate[2] = {false, false};
+    for (int wrist = 0; wrist < 2; ++wrist) {
+      if (wrist == 1 && g.euler_wrist && !degenerate[0] && !degenerate[1]) {
+        for (int elbow = 0; elbow < 2; ++elbow) {
+          q4[1][elbow] = q4[0][elbow] + kPi;
+          q5[1][elbow] = -q5[0][elbow];
+          q6[1][elbow] = q6[0][elbow] + kPi;
         }
+        continue;
+      }
+      Eigen::Vector3d c[2];
+      AngleArguments to5[2], to4[2];
+      for (int elbow = 0; elbow < 2; ++elbow) {
+        c[elbow] = alpha[elbow] * w4 + beta[elbow] * w5 + (wrist == 0 ? gamma[elbow] : -gamma[elbow]) * w45;
+        to5[elbow] = rotation_taking_arguments(w5, w6, c[elbow]);
+        to4[elbow] = rotation_taking_arguments(w4, c[elbow], target6[elbow]);
+        degenerate[elbow] = to4[elbow].degenerate;
+      }
+      const AnglePair a5 = rotations_taking(to5[0], to5[1]);
+      const AnglePair a4 = rotations_taking(to4[0], to4[1]);
+      q5[wrist][0] = a5.first, q5[wrist][1] = a5.second;
+      q4[wrist][0] = a4.first, q4[wrist][1] = a4.second;
+      for (int elbow = 0; elbow < 2; ++elbow) {
+        if (degenerate[elbow]) {
+          singularity |= kSingularWrist;
+          q4[wrist][elbow] = q_prev[3];
+        }
+      }
+      // What Rot(w4, q4) Rot(w5, q5) leaves of M, applied to x6.
+      const SinCosPair turn5 = sin_cos_pair(q5[wrist][0], q5[wrist][1]);
+      const SinCosPair turn4 = sin_cos_pair(q4[wrist][0], q4[wrist][1]);
+      AngleArguments to6[2];
+      for (int elbow = 0; elbow < 2; ++elbow) {
+        const Eigen::Vector3d rest_x6 =
+            turned(w5, backwards(elbow == 0 ? turn5.first : turn5.second),
+                   turned(w4, backwards(elbow == 0 ? turn4.first : turn4.second), target_x6[elbow]));
+        to6[elbow] = rotation_taking_arguments(w6, g.x6, rest_x6);
+      }
+      const AnglePair a6 = rotations_taking(to6[0], to6[1]);
+      q6[wrist][0] = a6.first, q6[wrist][1] = a6.second;
+    }
+
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      for (int wrist = 0; wrist < 2; ++wrist) {
         IkBranch* branch = out.emplace_back();
         if (branch == nullptr) return any_exact;
         branch->q.resize(6);
-        branch->q << q1, q2, q3, q4, q5, q6;
+        branch->q << q1, q2[elbow], q3[elbow], q4[wrist][elbow], q5[wrist][elbow], q6[wrist][elbow];
         branch->label = static_cast<std::uint8_t>(shoulder | (elbow << 1) | (wrist << 2));
-        branch->exact = arm_exact && wrist_exact;
+        branch->exact = arm_exact && wrist_exact[elbow];
         any_exact = any_exact || branch->exact;
       }
     }
@@ -182,11 +233,12 @@ Pose3 dh_frame(double a, double alpha, double d, double theta) noexcept {
   return T;
 }
 
-// Per (shoulder, wrist) two atan2 and one acos; the elbow pair shares them (t3 = +-acos, s3 = +-sqrt(1 - c3^2)).
+// Per (shoulder, wrist) four atan2 and one acos; the elbow pair shares them (t3 = +-acos, s3 = +-sqrt(1 - c3^2)).
 // Only what the angles need of T16 = A1^-1 T06 is formed: A1 = Rz(t1) Tz(d1) Rx(pi/2).
+// The two shoulders go side by side: every angle and every sine and cosine of one has its twin in the other, and
+// each pair takes one vector call (arc_tangent_pair, sin_cos_pair). The acos are atan2 of (sqrt(1 - c^2), c).
 bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVector& q_prev,
                  StaticVector<IkBranch, limits::kMaxIkBranches>& out, std::uint8_t& singularity) noexcept {
-  bool any_exact = false;
   const Pose3 T06 = g.T_base_world * T_world_tool * g.T_tool_flange;
   const Eigen::Matrix3d& R = T06.R;
   const Eigen::Vector3d& p = T06.t;
@@ -194,59 +246,91 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
   const double r = std::sqrt(p05.x() * p05.x() + p05.y() * p05.y());
   const bool shoulder_singular = r < kSingularEps;
   bool clamped = false;
-  const double asin_v = std::asin(shoulder_singular ? 0.0 : clamp_unit(g.d4 / r, clamped));
+  const double sin_v = shoulder_singular ? 0.0 : clamp_unit(g.d4 / r, clamped);
   const bool shoulder_exact = !clamped && !shoulder_singular;
-  const double psi = arc_tangent(p05.y(), p05.x());
-  for (int shoulder = 0; shoulder < 2; ++shoulder) {
-    const double t1 = shoulder == 0 ? psi + asin_v : psi + kPi - asin_v;
-    const SinCos sc1 = sin_cos(t1);
-    const double s1 = sc1.sin, c1 = sc1.cos;
-    // z1 = (s1, -c1, 0) in frame 0.
-    const double x6_z1 = s1 * R(0, 0) - c1 * R(1, 0), y6_z1 = s1 * R(0, 1) - c1 * R(1, 1);
-    bool clamped5 = false;
-    const double c5 = clamp_unit((s1 * p.x() - c1 * p.y() - g.d4) / g.d6, clamped5);
+  const AnglePair psi_v = arc_tangent_pair(p05.y(), p05.x(), sin_v, std::sqrt((1.0 - sin_v) * (1.0 + sin_v)));
+  const double psi = psi_v.first, asin_v = psi_v.second;
+  double t1[2] = {psi + asin_v, psi + kPi - asin_v};
+  const SinCosPair sc1 = sin_cos_pair(t1[0], t1[1]);
+  const double s1[2] = {sc1.first.sin, sc1.second.sin}, c1[2] = {sc1.first.cos, sc1.second.cos};
+
+  // Per shoulder: z1 = (s1, -c1, 0) in frame 0; rows 0 and 1 of T16.R, and T16.t's x and y.
+  double x6_z1[2], y6_z1[2], c5[2], sin5[2];
+  bool clamped5[2] = {false, false};
+  Eigen::RowVector3d row0[2], row1 = R.row(2);
+  double p16_x[2];
+  const double p16_y = p.z() - g.d1;
+  for (int sh = 0; sh < 2; ++sh) {
+    x6_z1[sh] = s1[sh] * R(0, 0) - c1[sh] * R(1, 0);
+    y6_z1[sh] = s1[sh] * R(0, 1) - c1[sh] * R(1, 1);
+    c5[sh] = clamp_unit((s1[sh] * p.x() - c1[sh] * p.y() - g.d4) / g.d6, clamped5[sh]);
     // |s5| from the orientation (x6 . z1, y6 . z1) = s5 (cos t6, -sin t6): unlike sqrt(1 - c5^2) it keeps its
     // digits at the wrist singularity, where 1 - c5^2 is rounding noise (t5 of 1.5e-8 rad for 0).
-    const double sin5 = std::sqrt(x6_z1 * x6_z1 + y6_z1 * y6_z1), t5_size = arc_tangent(sin5, c5);
-    // Rows 0 and 1 of T16.R, and T16.t's x and y.
-    const Eigen::RowVector3d row0 = c1 * R.row(0) + s1 * R.row(1);
-    const Eigen::RowVector3d row1 = R.row(2);
-    const double p16_x = c1 * p.x() + s1 * p.y(), p16_y = p.z() - g.d1;
-    for (int wrist = 0; wrist < 2; ++wrist) {
-      const double t5 = wrist == 0 ? t5_size : -t5_size;
-      const double s5 = wrist == 0 ? sin5 : -sin5;
-      double t6 = 0.0;
-      if (sin5 < 1e-9) {
+    sin5[sh] = std::sqrt(x6_z1[sh] * x6_z1[sh] + y6_z1[sh] * y6_z1[sh]);
+    row0[sh] = c1[sh] * R.row(0) + s1[sh] * R.row(1);
+    p16_x[sh] = c1[sh] * p.x() + s1[sh] * p.y();
+  }
+  const AnglePair t5_size = arc_tangent_pair(sin5[0], c5[0], sin5[1], c5[1]);
+
+  // [wrist][shoulder]: the angles, and what the elbow pair shares.
+  double t5[2][2], t6[2][2], t234[2][2], acos3[2][2], towards[2][2], bend[2][2];
+  bool clamped3[2][2] = {{false, false}, {false, false}};
+  for (int wrist = 0; wrist < 2; ++wrist) {
+    double s5[2];
+    for (int sh = 0; sh < 2; ++sh) {
+      t5[wrist][sh] =
+          wrist == 0 ? (sh == 0 ? t5_size.first : t5_size.second) : -(sh == 0 ? t5_size.first : t5_size.second);
+      s5[sh] = wrist == 0 ? sin5[sh] : -sin5[sh];
+    }
+    const AnglePair a6 = arc_tangent_pair(-y6_z1[0] / s5[0], x6_z1[0] / s5[0], -y6_z1[1] / s5[1], x6_z1[1] / s5[1]);
+    t6[wrist][0] = a6.first, t6[wrist][1] = a6.second;
+    for (int sh = 0; sh < 2; ++sh) {
+      if (sin5[sh] < 1e-9) {
         singularity |= kSingularWrist;
-        t6 = q_prev[5] + g.theta_offset[5];
-      } else {
-        t6 = arc_tangent(-y6_z1 / s5, x6_z1 / s5);
+        t6[wrist][sh] = q_prev[5] + g.theta_offset[5];
       }
-      const SinCos sc6 = sin_cos(t6);
-      // Column 0 of T16.R Rz(-t6) Ry(t5), rows 0 and 1: its angle is t2 + t3 + t4.
-      const Eigen::Vector3d v(sc6.cos * c5, -sc6.sin * c5, -s5);
-      const double t234 = arc_tangent(row1.dot(v), row0.dot(v));
-      const SinCos sc234 = sin_cos(t234);
+    }
+    const SinCosPair sc6 = sin_cos_pair(t6[wrist][0], t6[wrist][1]);
+    // Column 0 of T16.R Rz(-t6) Ry(t5), rows 0 and 1: its angle is t2 + t3 + t4.
+    const SinCos sc6_of[2] = {sc6.first, sc6.second};
+    Eigen::Vector3d v[2];
+    for (int sh = 0; sh < 2; ++sh) v[sh] = Eigen::Vector3d(sc6_of[sh].cos * c5[sh], -sc6_of[sh].sin * c5[sh], -s5[sh]);
+    const AnglePair a234 = arc_tangent_pair(row1.dot(v[0]), row0[0].dot(v[0]), row1.dot(v[1]), row0[1].dot(v[1]));
+    t234[wrist][0] = a234.first, t234[wrist][1] = a234.second;
+    const SinCosPair sc234 = sin_cos_pair(a234.first, a234.second);
+    const SinCos sc234_of[2] = {sc234.first, sc234.second};
+    double x[2], y[2], c3[2], sin3[2];
+    for (int sh = 0; sh < 2; ++sh) {
       // Origin of frame 4 in frame 1: T16.t - d5 z4 - d6 z5, z4 = (s234, -c234, 0), z5 = (-s5 c234, -s5 s234, c5).
-      const double x = p16_x - g.d5 * sc234.sin + g.d6 * s5 * sc234.cos;
-      const double y = p16_y + g.d5 * sc234.cos + g.d6 * s5 * sc234.sin;
-      bool clamped3 = false;
-      const double c3 = clamp_unit((x * x + y * y - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3), clamped3);
-      if (std::abs(std::abs(c3) - 1.0) < 1e-12) singularity |= kSingularElbow;
-      const double acos3 = std::acos(c3), sin3 = std::sqrt((1.0 - c3) * (1.0 + c3));
-      const double towards = arc_tangent(y, x);
-      const double bend = arc_tangent(g.a3 * sin3, g.a2 + g.a3 * c3);
+      x[sh] = p16_x[sh] - g.d5 * sc234_of[sh].sin + g.d6 * s5[sh] * sc234_of[sh].cos;
+      y[sh] = p16_y + g.d5 * sc234_of[sh].cos + g.d6 * s5[sh] * sc234_of[sh].sin;
+      c3[sh] = clamp_unit((x[sh] * x[sh] + y[sh] * y[sh] - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3),
+                          clamped3[wrist][sh]);
+      if (std::abs(std::abs(c3[sh]) - 1.0) < 1e-12) singularity |= kSingularElbow;
+      sin3[sh] = std::sqrt((1.0 - c3[sh]) * (1.0 + c3[sh]));
+    }
+    const AnglePair a3 = arc_tangent_pair(sin3[0], c3[0], sin3[1], c3[1]);
+    const AnglePair toward = arc_tangent_pair(y[0], x[0], y[1], x[1]);
+    const AnglePair bent = arc_tangent_pair(g.a3 * sin3[0], g.a2 + g.a3 * c3[0], g.a3 * sin3[1], g.a2 + g.a3 * c3[1]);
+    acos3[wrist][0] = a3.first, acos3[wrist][1] = a3.second;
+    towards[wrist][0] = toward.first, towards[wrist][1] = toward.second;
+    bend[wrist][0] = bent.first, bend[wrist][1] = bent.second;
+  }
+
+  bool any_exact = false;
+  for (int sh = 0; sh < 2; ++sh) {
+    for (int wrist = 0; wrist < 2; ++wrist) {
       for (int elbow = 0; elbow < 2; ++elbow) {
-        const double t3 = elbow == 0 ? acos3 : -acos3;
-        const double t2 = elbow == 0 ? towards - bend : towards + bend;
-        const double t4 = t234 - t2 - t3;
+        const double t3 = elbow == 0 ? acos3[wrist][sh] : -acos3[wrist][sh];
+        const double t2 = elbow == 0 ? towards[wrist][sh] - bend[wrist][sh] : towards[wrist][sh] + bend[wrist][sh];
+        const double t4 = t234[wrist][sh] - t2 - t3;
         IkBranch* branch = out.emplace_back();
         if (branch == nullptr) return any_exact;
         branch->q.resize(6);
-        const double raw[6] = {t1, t2, t3, t4, t5, t6};
+        const double raw[6] = {t1[sh], t2, t3, t4, t5[wrist][sh], t6[wrist][sh]};
         for (int i = 0; i < 6; ++i) branch->q[i] = raw[i] - g.theta_offset[static_cast<std::size_t>(i)];
-        branch->label = static_cast<std::uint8_t>(shoulder | (elbow << 1) | (wrist << 2));
-        branch->exact = shoulder_exact && !clamped5 && !clamped3;
+        branch->label = static_cast<std::uint8_t>(sh | (elbow << 1) | (wrist << 2));
+        branch->exact = shoulder_exact && !clamped5[sh] && !clamped3[wrist][sh];
         any_exact = any_exact || branch->exact;
       }
     }

@@ -6,7 +6,7 @@
 // beyond that, and for a non-finite x, it falls back to std::sin / std::cos.
 // arc_tangent(y, x), atan2 for the closed-form IK's angles, likewise without libm (about a third of its
 // instructions): within 2 ulp of glibc's atan2 (measured over 4e6 samples; tested to 3); zeros, infinities and NaN take
-// std::atan2.
+// std::atan2. arc_tangent_pair: two of them in one vector, the same bits.
 #pragma once
 
 #include <bit>
@@ -93,30 +93,44 @@ inline void sin_cos_each(const double* x, int n, SinCos* out) noexcept {
   if (k < n) out[k] = sin_cos(x[k]);
 }
 
+namespace detail {
+// atan(k / 8), k = 0..8, in two parts (hi rounded to double, lo the rest).
+inline constexpr double kAtanHi[9] = {0.0,
+                                      0.12435499454676144,
+                                      0.24497866312686414,
+                                      0.35877067027057225,
+                                      0.4636476090008061,
+                                      0.5585993153435624,
+                                      0.6435011087932844,
+                                      0.7188299996216245,
+                                      0.7853981633974483};
+inline constexpr double kAtanLo[9] = {0.0,
+                                      -3.1253241424539383e-18,
+                                      1.0698755618734451e-17,
+                                      -2.4623815582638635e-17,
+                                      2.2698777452961687e-17,
+                                      -5.4556305485916264e-18,
+                                      1.5834785051444286e-17,
+                                      -2.1478388444456983e-17,
+                                      3.061616997868383e-17};
+inline constexpr double kHalfPiHi = 1.5707963267948966, kHalfPiLo = 6.123233995736766e-17;
+inline constexpr double kPiHi = 3.141592653589793, kPiLo = 1.2246467991473532e-16;
+
+// atan(r) - r for |r| <= 1/16: seven terms of the odd series, exact to 2^-70.
+template <typename T>
+inline T atan_series(T r) noexcept {
+  const T r2 = r * r;
+  return r * r2 *
+         (-0.3333333333333333 +
+          r2 * (0.2 + r2 * (-0.14285714285714285 +
+                            r2 * (0.1111111111111111 + r2 * (-0.09090909090909091 + r2 * 0.07692307692307693)))));
+}
+}  // namespace detail
+
 // The first-octant angle t = min / max of |x|, |y| is split at the nearest k / 8: atan t = atan(k / 8) + atan r with
 // r = (t - k/8) / (1 + t k/8), |r| <= 1/16, where seven terms of atan's odd series are exact to 2^-70.
 inline double arc_tangent(double y, double x) noexcept {
-  // atan(k / 8), k = 0..8, in two parts (hi rounded to double, lo the rest).
-  static constexpr double kAtanHi[9] = {0.0,
-                                        0.12435499454676144,
-                                        0.24497866312686414,
-                                        0.35877067027057225,
-                                        0.4636476090008061,
-                                        0.5585993153435624,
-                                        0.6435011087932844,
-                                        0.7188299996216245,
-                                        0.7853981633974483};
-  static constexpr double kAtanLo[9] = {0.0,
-                                        -3.1253241424539383e-18,
-                                        1.0698755618734451e-17,
-                                        -2.4623815582638635e-17,
-                                        2.2698777452961687e-17,
-                                        -5.4556305485916264e-18,
-                                        1.5834785051444286e-17,
-                                        -2.1478388444456983e-17,
-                                        3.061616997868383e-17};
-  constexpr double kHalfPiHi = 1.5707963267948966, kHalfPiLo = 6.123233995736766e-17;
-  constexpr double kPiHi = 3.141592653589793, kPiLo = 1.2246467991473532e-16;
+  using namespace detail;
   const double ax = std::abs(x), ay = std::abs(y);
   const bool steep = ay > ax;
   const double num = steep ? ax : ay, den = steep ? ay : ax;
@@ -125,16 +139,47 @@ inline double arc_tangent(double y, double x) noexcept {
   const int k = static_cast<int>(8.0 * num / den + 0.5);
   const double c = 0.125 * k;
   const double r = (num - c * den) / (den + c * num);
-  const double r2 = r * r;
-  const double series =
-      r * r2 *
-      (-0.3333333333333333 +
-       r2 * (0.2 + r2 * (-0.14285714285714285 +
-                         r2 * (0.1111111111111111 + r2 * (-0.09090909090909091 + r2 * 0.07692307692307693)))));
-  double a = kAtanHi[k] + (r + (series + kAtanLo[k]));
+  double a = kAtanHi[k] + (r + (atan_series(r) + kAtanLo[k]));
   if (steep) a = (kHalfPiHi - a) + kHalfPiLo;
   if (x < 0.0) a = (kPiHi - a) + kPiLo;
   return y < 0.0 ? -a : a;
+}
+
+// arc_tangent(y0, x0) and arc_tangent(y1, x1) in the two lanes of one vector, as sin_cos_pair: the same bits as
+// one at a time, for about the cost of one, and the octant chosen without branches.
+struct AnglePair {
+  double first;
+  double second;
+};
+inline AnglePair arc_tangent_pair(double y0, double x0, double y1, double x1) noexcept {
+  using namespace detail;
+  using Double2 = double __attribute__((vector_size(16)));
+  using Int2 = std::int64_t __attribute__((vector_size(16)));
+  constexpr std::int64_t kSignBit = INT64_MIN;
+  const Double2 x{x0, x1}, y{y0, y1};
+  const Int2 x_bits = std::bit_cast<Int2>(x), y_bits = std::bit_cast<Int2>(y);
+  const auto ax = std::bit_cast<Double2>(x_bits & ~kSignBit), ay = std::bit_cast<Double2>(y_bits & ~kSignBit);
+  const Int2 steep = ay > ax;  // all ones where steep
+  const auto ax_bits = std::bit_cast<Int2>(ax), ay_bits = std::bit_cast<Int2>(ay);
+  const auto num = std::bit_cast<Double2>((ax_bits & steep) | (ay_bits & ~steep));
+  const auto den = std::bit_cast<Double2>((ay_bits & steep) | (ax_bits & ~steep));
+  if (!(num[0] > 1e-300 * den[0] && den[0] < 1e300 && num[1] > 1e-300 * den[1] && den[1] < 1e300)) {
+    return {arc_tangent(y0, x0), arc_tangent(y1, x1)};
+  }
+  const Double2 nearest = 8.0 * num / den + 0.5;
+  const int k0 = static_cast<int>(nearest[0]), k1 = static_cast<int>(nearest[1]);
+  const Double2 c = Double2{0.125 * k0, 0.125 * k1};
+  const Double2 r = (num - c * den) / (den + c * num);
+  const Double2 hi{kAtanHi[k0], kAtanHi[k1]}, lo{kAtanLo[k0], kAtanLo[k1]};
+  const Double2 first_octant = hi + (r + (atan_series(r) + lo));
+  const Double2 mirrored = (kHalfPiHi - first_octant) + kHalfPiLo;
+  const auto octant_bits = std::bit_cast<Int2>(first_octant), mirrored_bits = std::bit_cast<Int2>(mirrored);
+  const auto right = std::bit_cast<Double2>((mirrored_bits & steep) | (octant_bits & ~steep));
+  const Int2 left = x < 0.0;
+  const auto right_bits = std::bit_cast<Int2>(right), turned_bits = std::bit_cast<Int2>((kPiHi - right) + kPiLo);
+  const Int2 upper_bits = (turned_bits & left) | (right_bits & ~left);
+  const auto angles = std::bit_cast<Double2>(upper_bits ^ (y_bits & kSignBit));  // y is not zero here
+  return {angles[0], angles[1]};
 }
 
 }  // namespace arkin::kinematics

@@ -107,6 +107,19 @@ TEST(ArcTangent, WithinThreeUlpOfTheCLibraryInEveryQuadrant) {
   EXPECT_LE(worst, 3.0);
 }
 
+TEST(ArcTangent, APairGivesEachAngleTheBitsOfOneAlone) {
+  Random random(6);
+  const double odd_ones[] = {0.0, -0.0, 1e-310, -1e300, INFINITY, -INFINITY, std::nan("")};
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int i = 0; i < 40000; ++i) {
+    double v[4];
+    for (int k = 0; k < 4; ++k) v[k] = (i + k) % 37 == 0 ? odd_ones[(i / 37 + k) % 7] : random.uniform(-5.0, 5.0);
+    const AnglePair pair = arc_tangent_pair(v[0], v[1], v[2], v[3]);
+    ASSERT_TRUE(same(pair.first, arc_tangent(v[0], v[1]))) << v[0] << ", " << v[1];
+    ASSERT_TRUE(same(pair.second, arc_tangent(v[2], v[3]))) << v[2] << ", " << v[3];
+  }
+}
+
 TEST(ArcTangent, ZerosInfinitiesAndNanAreTheLibrarys) {
   const double cases[][2] = {{0.0, 1.0},           {-0.0, 1.0},   {0.0, -1.0},  {-0.0, -1.0},    {0.0, 0.0},
                              {-0.0, -0.0},         {1.0, 0.0},    {-1.0, -0.0}, {INFINITY, 1.0}, {1.0, -INFINITY},
