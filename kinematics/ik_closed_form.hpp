@@ -39,9 +39,19 @@ bool wrap_into_limits_by_turns(double& q, double lower, double upper, double nea
 
 // Wraps q by multiples of 2 pi into [lower, upper], nearest to `near`; false when no multiple fits.
 inline bool wrap_into_limits(double& q, double lower, double upper, double near) noexcept {
-  // Already inside and less than half a turn from `near` (0.99 of it, against the division's rounding): the turn
-  // count is 0 and q stays. The common case: every numerical IK step, and most closed-form branches.
-  if (q >= lower && q <= upper && std::abs(near - q) < 0.99 * std::numbers::pi) return true;
+  // The common case first, with no branch on the data before it (a random target's joints give the branch predictor
+  // coin tosses): the turn count nearest to `near`, rounded by adding 1.5 * 2^52, puts q inside the limits. Every
+  // numerical IK step (near = q: no turn) and most closed-form branches end here; the rest, and absurd turn counts,
+  // take the clamped count of wrap_into_limits_by_turns.
+  constexpr double kInverseTwoPi = 0.5 / std::numbers::pi;
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  constexpr double kRoundingShift = 6755399441055744.0;
+  const double turns = ((near - q) * kInverseTwoPi + kRoundingShift) - kRoundingShift;
+  const double wrapped = q + turns * kTwoPi;
+  if (wrapped >= lower && wrapped <= upper && std::abs(turns) < 1e9) {
+    q = wrapped;
+    return true;
+  }
   return wrap_into_limits_by_turns(q, lower, upper, near);
 }
 
