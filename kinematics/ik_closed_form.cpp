@@ -167,14 +167,24 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
     // [wrist][elbow]
     double q4[2][2], q5[2][2], q6[2][2];
     bool degenerate[2] = {false, false};
+    // An Euler wrist's second solution is the first's twin (q4 + pi, -q5, q6 + pi) unless the first was degenerate.
+    bool twin[2] = {false, false};
+    const auto set_twins = [&] {
+      for (int elbow = 0; elbow < 2; ++elbow) {
+        if (!twin[elbow]) continue;
+        q4[1][elbow] = q4[0][elbow] + kPi;
+        q5[1][elbow] = -q5[0][elbow];
+        q6[1][elbow] = q6[0][elbow] + kPi;
+      }
+    };
     for (int wrist = 0; wrist < 2; ++wrist) {
-      if (wrist == 1 && g.euler_wrist && !degenerate[0] && !degenerate[1]) {
-        for (int elbow = 0; elbow < 2; ++elbow) {
-          q4[1][elbow] = q4[0][elbow] + kPi;
-          q5[1][elbow] = -q5[0][elbow];
-          q6[1][elbow] = q6[0][elbow] + kPi;
+      if (wrist == 1) {
+        twin[0] = g.euler_wrist && !degenerate[0];
+        twin[1] = g.euler_wrist && !degenerate[1];
+        if (twin[0] && twin[1]) {
+          set_twins();
+          break;
         }
-        continue;
       }
       Eigen::Vector3d c[2];
       AngleArguments to5[2], to4[2];
@@ -206,6 +216,7 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
       }
       const AnglePair a6 = rotations_taking(to6[0], to6[1]);
       q6[wrist][0] = a6.first, q6[wrist][1] = a6.second;
+      if (wrist == 1) set_twins();  // the degenerate elbow's lane solved again, its twin keeps the first's
     }
 
     for (int elbow = 0; elbow < 2; ++elbow) {
