@@ -261,14 +261,15 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
   const bool shoulder_exact = !clamped && !shoulder_singular;
   const AnglePair psi_v = arc_tangent_pair(p05.y(), p05.x(), sin_v, std::sqrt((1.0 - sin_v) * (1.0 + sin_v)));
   const double psi = psi_v.first, asin_v = psi_v.second;
-  double t1[2] = {psi + asin_v, psi + kPi - asin_v};
+  const double t1[2] = {psi + asin_v, psi + kPi - asin_v};
   const SinCosPair sc1 = sin_cos_pair(t1[0], t1[1]);
   const double s1[2] = {sc1.first.sin, sc1.second.sin}, c1[2] = {sc1.first.cos, sc1.second.cos};
 
   // Per shoulder: z1 = (s1, -c1, 0) in frame 0; rows 0 and 1 of T16.R, and T16.t's x and y.
   double x6_z1[2], y6_z1[2], c5[2], sin5[2];
   bool clamped5[2] = {false, false};
-  Eigen::RowVector3d row0[2], row1 = R.row(2);
+  Eigen::RowVector3d row0[2];
+  const Eigen::RowVector3d row1 = R.row(2);
   double p16_x[2];
   const double p16_y = p.z() - g.d1;
   for (int sh = 0; sh < 2; ++sh) {

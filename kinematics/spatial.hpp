@@ -36,8 +36,9 @@ inline void add_scaled(Vector6& to, double s, const Vector6& x) noexcept {
 // Two motion vectors side by side, element by element in the two lanes of a 128-bit vector (SSE2 on x86-64, NEON on
 // aarch64; GCC splits it into scalars where there is no such unit): RNEA's velocity and acceleration go through the
 // same transform and the same inertia, so one instruction does both (RNEA 5,090 -> 3,985 instructions for the UR5).
-// Lane 0 is the velocity, lane 1 the acceleration; each lane computes exactly what the one-vector functions below
-// compute. Pairs are written and read whole, so they do not meet the store-forwarding stall above.
+// Lane 0 is the velocity, lane 1 the acceleration; each lane takes the operations of the one-vector functions below in
+// their order (the same bits on x86-64; a compiler that fuses multiply-adds, as GCC does for aarch64, may fuse the
+// two forms differently). Pairs are written and read whole, so they do not meet the store-forwarding stall above.
 using Lanes = double __attribute__((vector_size(16)));
 struct MotionPair {
   Lanes e[6];

@@ -74,8 +74,14 @@ Matrix6 full(const ArticulatedInertia& I) {
   m << I.A, I.B, I.B.transpose(), I.C;
   return m;
 }
-bool same_bits(double a, double b) {
+// The same bits where the compiler fuses no multiply-adds (the x86-64 baseline); where it does (aarch64) it may fuse
+// the lane form and the one-vector form differently, so there they agree to rounding.
+bool same_result(double a, double b) {
+#ifdef __FP_FAST_FMA
+  return std::abs(a - b) <= 1e-14 * (1.0 + std::abs(b));
+#else
   return std::memcmp(&a, &b, sizeof a) == 0;
+#endif
 }
 
 TEST(Spatial, MotionPairsComputeLaneByLaneWhatOneVectorDoes) {
@@ -94,8 +100,8 @@ TEST(Spatial, MotionPairsComputeLaneByLaneWhatOneVectorDoes) {
     const Vector6 v_moved = spatial::motion_to_child(T, v), a_moved = spatial::motion_to_child(T, a);
     const Vector6 v_momentum = spatial::inertia_times(body, v), a_momentum = spatial::inertia_times(body, a);
     for (int k = 0; k < 6; ++k) {
-      ASSERT_TRUE(same_bits(moved.e[k][0], v_moved[k]) && same_bits(moved.e[k][1], a_moved[k])) << k;
-      ASSERT_TRUE(same_bits(momenta.e[k][0], v_momentum[k]) && same_bits(momenta.e[k][1], a_momentum[k])) << k;
+      ASSERT_TRUE(same_result(moved.e[k][0], v_moved[k]) && same_result(moved.e[k][1], a_moved[k])) << k;
+      ASSERT_TRUE(same_result(momenta.e[k][0], v_momentum[k]) && same_result(momenta.e[k][1], a_momentum[k])) << k;
     }
     EXPECT_LT((v_moved - motion_transform(T) * v).cwiseAbs().maxCoeff(), 1e-12);
   }
