@@ -5,8 +5,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <bit>
 #include <cmath>
-#include <cstring>
+#include <cstdint>
 
 #include "base/heap_guard.hpp"
 #include "kinematics/integrators.hpp"
@@ -80,7 +81,7 @@ bool same_result(double a, double b) {
 #ifdef __FP_FAST_FMA
   return std::abs(a - b) <= 1e-14 * (1.0 + std::abs(b));
 #else
-  return std::memcmp(&a, &b, sizeof a) == 0;
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
 #endif
 }
 

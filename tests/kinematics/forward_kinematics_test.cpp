@@ -4,8 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
-#include <cstring>
+#include <cstdint>
 
 #include "base/heap_guard.hpp"
 #include "kinematics/jacobian.hpp"
@@ -73,7 +74,9 @@ TEST(SinCos, APairGivesEachAngleTheBitsOfOneAlone) {
   // FK, IK and the dynamics take their angles in pairs: a joint's transform must not depend on its partner.
   Random random(4);
   const double odd_ones[] = {0.0, -0.0, 1e-300, 3e5, -7.5e8, INFINITY, std::nan("")};
-  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  const auto same = [](double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+  };
   for (int i = 0; i < 20000; ++i) {
     const double x0 = i % 50 == 0 ? odd_ones[i / 50 % 7] : random.uniform(-30.0, 30.0);
     const double x1 = i % 70 == 0 ? odd_ones[i / 70 % 7] : random.uniform(-30.0, 30.0);
@@ -110,7 +113,9 @@ TEST(ArcTangent, WithinThreeUlpOfTheCLibraryInEveryQuadrant) {
 TEST(ArcTangent, APairGivesEachAngleTheBitsOfOneAlone) {
   Random random(6);
   const double odd_ones[] = {0.0, -0.0, 1e-310, -1e300, INFINITY, -INFINITY, std::nan("")};
-  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  const auto same = [](double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+  };
   for (int i = 0; i < 40000; ++i) {
     double v[4];
     for (int k = 0; k < 4; ++k) v[k] = (i + k) % 37 == 0 ? odd_ones[(i / 37 + k) % 7] : random.uniform(-5.0, 5.0);
