@@ -63,7 +63,7 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
   const std::size_t n = model.segments.size();
   // Velocity and acceleration in the two lanes of one pair: the world is at rest and accelerates upwards.
   spatial::MotionPair world;
-  for (int k = 0; k < 6; ++k) world.e[k] = spatial::Lanes{0.0, a_world[k]};
+  for (int k = 0; k < 6; ++k) world.e[k] = Lanes{0.0, a_world[k]};
   std::array<spatial::MotionPair, kMaxSegments> va;
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = model.segments[i];
@@ -71,19 +71,8 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
     spatial::MotionPair x =
         spatial::motion_to_child(data.T_parent_axis[i], s.parent < 0 ? world : va[static_cast<std::size_t>(s.parent)]);
     if (s.dof >= 0) {
-      const int k = s.subspace_index;
-      const double rate = qd[s.dof];
-      // a += rate v x e_k (cross_unit_motion), from the velocity lane into the acceleration lane.
-      if (k == 2) {
-        x.e[0][1] += rate * x.e[1][0];
-        x.e[1][1] += rate * -x.e[0][0];
-        x.e[3][1] += rate * x.e[4][0];
-        x.e[4][1] += rate * -x.e[3][0];
-      } else {
-        x.e[3][1] += rate * x.e[1][0];
-        x.e[4][1] += rate * -x.e[0][0];
-      }
-      x.e[k] += spatial::Lanes{rate, qdd[s.dof]};
+      spatial::add_velocity_product(x, s.subspace_index, qd[s.dof]);
+      x.e[s.subspace_index] += Lanes{qd[s.dof], qdd[s.dof]};
     }
     const RigidInertia& body = s.inertia;
     const spatial::MotionPair momenta = spatial::inertia_times(body, x);  // I v and I a

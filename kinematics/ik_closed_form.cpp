@@ -35,9 +35,9 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kSingularEps = 1e-9;
 
-// Paden-Kahan subproblem 1: the angle about unit w taking p to q (their parts normal to w).
-// `degenerate` when p has no part normal to w (any angle works).
-// The angle's atan2 arguments, for solving two at once.
+// Paden-Kahan subproblem 1: the angle about unit w taking p to q (their parts normal to w), as the arguments of its
+// atan2, so that two are solved at once (rotations_taking). `degenerate` when p or q has no part normal to w (any
+// angle works).
 struct AngleArguments {
   double y = 0.0;
   double x = 1.0;
@@ -96,7 +96,7 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
   const bool shoulder_singular = r_h.norm() < kSingularEps;
   if (shoulder_singular) singularity |= kSingularShoulder;
   const AnglePair heading_lean = arc_tangent_pair(r_h.y(), r_h.x(), rho, s);
-  const double heading = heading_lean.first, lean = heading_lean.second;
+  const double heading = heading_lean[0], lean = heading_lean[1];
   const Eigen::Vector3d axis6_target = T.R * g.axis6_in_tool, x6_target = T.R * g.x6_in_tool;
   const Eigen::Vector3d& w4 = g.axis[3];
   const Eigen::Vector3d& w5 = g.axis[4];
@@ -111,7 +111,7 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
   // other, and each pair takes one vector call. The acos is the atan2 of (sqrt(1 - c^2), c).
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     const double q1 = q1_of[shoulder];
-    const SinCos back1 = backwards(shoulder == 0 ? turn1.first : turn1.second);
+    const SinCos back1 = backwards(turn1[shoulder]);
     const Eigen::Vector3d r1 = turned(z, back1, r);
     const Eigen::Vector3d axis6_1 = turned(z, back1, axis6_target), x6_1 = turned(z, back1, x6_target);
     const Eigen::Vector2d d = Eigen::Vector2d(r1.dot(w), r1.dot(z)) - g.o2;
@@ -121,10 +121,10 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
     const bool arm_exact = position_exact && !clamped;
     if (std::abs(std::abs(cos_arg) - 1.0) < 1e-12) singularity |= kSingularElbow;
     const AnglePair acos_d = arc_tangent_pair(std::sqrt((1.0 - cos_arg) * (1.0 + cos_arg)), cos_arg, d.y(), d.x());
-    const double acos_v = acos_d.first, d_angle = acos_d.second;
+    const double acos_v = acos_d[0], d_angle = acos_d[1];
 
     // [elbow]
-    double phi[2], q2[2], q3[2], alpha[2], beta[2], gamma[2];
+    double phi[2], q3[2], alpha[2], beta[2], gamma[2];
     bool wrist_exact[2] = {true, true};
     Eigen::Vector3d target6[2], target_x6[2];
     for (int elbow = 0; elbow < 2; ++elbow) {
@@ -134,14 +134,14 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
     const SinCosPair turn = sin_cos_pair(phi[0], phi[1]);
     Eigen::Vector2d e[2];
     for (int elbow = 0; elbow < 2; ++elbow) {
-      const SinCos& t = elbow == 0 ? turn.first : turn.second;
+      const SinCos& t = turn[elbow];
       e[elbow] = g.a + Eigen::Vector2d(t.cos * g.b.x() - t.sin * g.b.y(), t.sin * g.b.x() + t.cos * g.b.y());
     }
     const AnglePair e_angle = arc_tangent_pair(e[0].y(), e[0].x(), e[1].y(), e[1].x());
-    q2[0] = d_angle - e_angle.first, q2[1] = d_angle - e_angle.second;
+    const double q2[2] = {d_angle - e_angle[0], d_angle - e_angle[1]};
     const SinCosPair turn23 = sin_cos_pair(q2[0] + phi[0], q2[1] + phi[1]);
     for (int elbow = 0; elbow < 2; ++elbow) {
-      const SinCos back23 = backwards(elbow == 0 ? turn23.first : turn23.second);
+      const SinCos back23 = backwards(turn23[elbow]);
       target6[elbow] = turned(u, back23, axis6_1);
       target_x6[elbow] = turned(u, back23, x6_1);
       // Rot(w4, q4) Rot(w5, q5) Rot(w6, q6) = M: Paden-Kahan subproblem 2 on w6, then subproblem 1.
@@ -164,59 +164,47 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
       }
     }
 
-    // [wrist][elbow]
-    double q4[2][2], q5[2][2], q6[2][2];
+    // [wrist][elbow]. A wrist solution for both elbows: c from subproblem 2 (+ or - gamma), then subproblem 1 for q5,
+    // q4 and q6.
+    AnglePair q4[2], q5[2], q6[2];
     bool degenerate[2] = {false, false};
-    // An Euler wrist's second solution is the first's twin (q4 + pi, -q5, q6 + pi) unless the first was degenerate.
+    // An Euler wrist's second solution is the first's twin (q4 + pi, -q5, q6 + pi) unless the first was degenerate;
+    // then both lanes are solved again and the other elbow keeps its twin.
     bool twin[2] = {false, false};
-    const auto set_twins = [&] {
-      for (int elbow = 0; elbow < 2; ++elbow) {
-        if (!twin[elbow]) continue;
-        q4[1][elbow] = q4[0][elbow] + kPi;
-        q5[1][elbow] = -q5[0][elbow];
-        q6[1][elbow] = q6[0][elbow] + kPi;
-      }
-    };
     for (int wrist = 0; wrist < 2; ++wrist) {
-      if (wrist == 1) {
-        twin[0] = g.euler_wrist && !degenerate[0];
-        twin[1] = g.euler_wrist && !degenerate[1];
-        if (twin[0] && twin[1]) {
-          set_twins();
-          break;
-        }
-      }
-      Eigen::Vector3d c[2];
-      AngleArguments to5[2], to4[2];
+      if (wrist == 1 && twin[0] && twin[1]) break;
+      AngleArguments to5[2], to4[2], to6[2];
       for (int elbow = 0; elbow < 2; ++elbow) {
-        c[elbow] = alpha[elbow] * w4 + beta[elbow] * w5 + (wrist == 0 ? gamma[elbow] : -gamma[elbow]) * w45;
-        to5[elbow] = rotation_taking_arguments(w5, w6, c[elbow]);
-        to4[elbow] = rotation_taking_arguments(w4, c[elbow], target6[elbow]);
+        const Eigen::Vector3d c =
+            alpha[elbow] * w4 + beta[elbow] * w5 + (wrist == 0 ? gamma[elbow] : -gamma[elbow]) * w45;
+        to5[elbow] = rotation_taking_arguments(w5, w6, c);
+        to4[elbow] = rotation_taking_arguments(w4, c, target6[elbow]);
         degenerate[elbow] = to4[elbow].degenerate;
       }
-      const AnglePair a5 = rotations_taking(to5[0], to5[1]);
-      const AnglePair a4 = rotations_taking(to4[0], to4[1]);
-      q5[wrist][0] = a5.first, q5[wrist][1] = a5.second;
-      q4[wrist][0] = a4.first, q4[wrist][1] = a4.second;
+      q5[wrist] = rotations_taking(to5[0], to5[1]);
+      q4[wrist] = rotations_taking(to4[0], to4[1]);
       for (int elbow = 0; elbow < 2; ++elbow) {
         if (degenerate[elbow]) {
           singularity |= kSingularWrist;
           q4[wrist][elbow] = q_prev[3];
         }
+        if (wrist == 0) twin[elbow] = g.euler_wrist && !degenerate[elbow];
       }
       // What Rot(w4, q4) Rot(w5, q5) leaves of M, applied to x6.
       const SinCosPair turn5 = sin_cos_pair(q5[wrist][0], q5[wrist][1]);
       const SinCosPair turn4 = sin_cos_pair(q4[wrist][0], q4[wrist][1]);
-      AngleArguments to6[2];
       for (int elbow = 0; elbow < 2; ++elbow) {
         const Eigen::Vector3d rest_x6 =
-            turned(w5, backwards(elbow == 0 ? turn5.first : turn5.second),
-                   turned(w4, backwards(elbow == 0 ? turn4.first : turn4.second), target_x6[elbow]));
+            turned(w5, backwards(turn5[elbow]), turned(w4, backwards(turn4[elbow]), target_x6[elbow]));
         to6[elbow] = rotation_taking_arguments(w6, g.x6, rest_x6);
       }
-      const AnglePair a6 = rotations_taking(to6[0], to6[1]);
-      q6[wrist][0] = a6.first, q6[wrist][1] = a6.second;
-      if (wrist == 1) set_twins();  // the degenerate elbow's lane solved again, its twin keeps the first's
+      q6[wrist] = rotations_taking(to6[0], to6[1]);
+    }
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      if (!twin[elbow]) continue;
+      q4[1][elbow] = q4[0][elbow] + kPi;
+      q5[1][elbow] = -q5[0][elbow];
+      q6[1][elbow] = q6[0][elbow] + kPi;
     }
 
     for (int elbow = 0; elbow < 2; ++elbow) {
@@ -260,10 +248,9 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
   const double sin_v = shoulder_singular ? 0.0 : clamp_unit(g.d4 / r, clamped);
   const bool shoulder_exact = !clamped && !shoulder_singular;
   const AnglePair psi_v = arc_tangent_pair(p05.y(), p05.x(), sin_v, std::sqrt((1.0 - sin_v) * (1.0 + sin_v)));
-  const double psi = psi_v.first, asin_v = psi_v.second;
+  const double psi = psi_v[0], asin_v = psi_v[1];
   const double t1[2] = {psi + asin_v, psi + kPi - asin_v};
   const SinCosPair sc1 = sin_cos_pair(t1[0], t1[1]);
-  const double s1[2] = {sc1.first.sin, sc1.second.sin}, c1[2] = {sc1.first.cos, sc1.second.cos};
 
   // Per shoulder: z1 = (s1, -c1, 0) in frame 0; rows 0 and 1 of T16.R, and T16.t's x and y.
   double x6_z1[2], y6_z1[2], c5[2], sin5[2];
@@ -273,29 +260,26 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
   double p16_x[2];
   const double p16_y = p.z() - g.d1;
   for (int sh = 0; sh < 2; ++sh) {
-    x6_z1[sh] = s1[sh] * R(0, 0) - c1[sh] * R(1, 0);
-    y6_z1[sh] = s1[sh] * R(0, 1) - c1[sh] * R(1, 1);
-    c5[sh] = clamp_unit((s1[sh] * p.x() - c1[sh] * p.y() - g.d4) / g.d6, clamped5[sh]);
+    const double s1 = sc1[sh].sin, c1 = sc1[sh].cos;
+    x6_z1[sh] = s1 * R(0, 0) - c1 * R(1, 0);
+    y6_z1[sh] = s1 * R(0, 1) - c1 * R(1, 1);
+    c5[sh] = clamp_unit((s1 * p.x() - c1 * p.y() - g.d4) / g.d6, clamped5[sh]);
     // |s5| from the orientation (x6 . z1, y6 . z1) = s5 (cos t6, -sin t6): unlike sqrt(1 - c5^2) it keeps its
     // digits at the wrist singularity, where 1 - c5^2 is rounding noise (t5 of 1.5e-8 rad for 0).
     sin5[sh] = std::sqrt(x6_z1[sh] * x6_z1[sh] + y6_z1[sh] * y6_z1[sh]);
-    row0[sh] = c1[sh] * R.row(0) + s1[sh] * R.row(1);
-    p16_x[sh] = c1[sh] * p.x() + s1[sh] * p.y();
+    row0[sh] = c1 * R.row(0) + s1 * R.row(1);
+    p16_x[sh] = c1 * p.x() + s1 * p.y();
   }
   const AnglePair t5_size = arc_tangent_pair(sin5[0], c5[0], sin5[1], c5[1]);
 
   // [wrist][shoulder]: the angles, and what the elbow pair shares.
-  double t5[2][2], t6[2][2], t234[2][2], acos3[2][2], towards[2][2], bend[2][2];
+  AnglePair t5[2], t6[2], t234[2], acos3[2], towards[2], bend[2];
   bool clamped3[2][2] = {{false, false}, {false, false}};
   for (int wrist = 0; wrist < 2; ++wrist) {
-    double s5[2];
-    for (int sh = 0; sh < 2; ++sh) {
-      t5[wrist][sh] =
-          wrist == 0 ? (sh == 0 ? t5_size.first : t5_size.second) : -(sh == 0 ? t5_size.first : t5_size.second);
-      s5[sh] = wrist == 0 ? sin5[sh] : -sin5[sh];
-    }
-    const AnglePair a6 = arc_tangent_pair(-y6_z1[0] / s5[0], x6_z1[0] / s5[0], -y6_z1[1] / s5[1], x6_z1[1] / s5[1]);
-    t6[wrist][0] = a6.first, t6[wrist][1] = a6.second;
+    const double sign5 = wrist == 0 ? 1.0 : -1.0;
+    const double s5[2] = {sign5 * sin5[0], sign5 * sin5[1]};
+    t5[wrist] = {sign5 * t5_size[0], sign5 * t5_size[1]};
+    t6[wrist] = arc_tangent_pair(-y6_z1[0] / s5[0], x6_z1[0] / s5[0], -y6_z1[1] / s5[1], x6_z1[1] / s5[1]);
     for (int sh = 0; sh < 2; ++sh) {
       if (sin5[sh] < 1e-9) {
         singularity |= kSingularWrist;
@@ -304,29 +288,23 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
     }
     const SinCosPair sc6 = sin_cos_pair(t6[wrist][0], t6[wrist][1]);
     // Column 0 of T16.R Rz(-t6) Ry(t5), rows 0 and 1: its angle is t2 + t3 + t4.
-    const SinCos sc6_of[2] = {sc6.first, sc6.second};
     Eigen::Vector3d v[2];
-    for (int sh = 0; sh < 2; ++sh) v[sh] = Eigen::Vector3d(sc6_of[sh].cos * c5[sh], -sc6_of[sh].sin * c5[sh], -s5[sh]);
-    const AnglePair a234 = arc_tangent_pair(row1.dot(v[0]), row0[0].dot(v[0]), row1.dot(v[1]), row0[1].dot(v[1]));
-    t234[wrist][0] = a234.first, t234[wrist][1] = a234.second;
-    const SinCosPair sc234 = sin_cos_pair(a234.first, a234.second);
-    const SinCos sc234_of[2] = {sc234.first, sc234.second};
+    for (int sh = 0; sh < 2; ++sh) v[sh] = Eigen::Vector3d(sc6[sh].cos * c5[sh], -sc6[sh].sin * c5[sh], -s5[sh]);
+    t234[wrist] = arc_tangent_pair(row1.dot(v[0]), row0[0].dot(v[0]), row1.dot(v[1]), row0[1].dot(v[1]));
+    const SinCosPair sc234 = sin_cos_pair(t234[wrist][0], t234[wrist][1]);
     double x[2], y[2], c3[2], sin3[2];
     for (int sh = 0; sh < 2; ++sh) {
       // Origin of frame 4 in frame 1: T16.t - d5 z4 - d6 z5, z4 = (s234, -c234, 0), z5 = (-s5 c234, -s5 s234, c5).
-      x[sh] = p16_x[sh] - g.d5 * sc234_of[sh].sin + g.d6 * s5[sh] * sc234_of[sh].cos;
-      y[sh] = p16_y + g.d5 * sc234_of[sh].cos + g.d6 * s5[sh] * sc234_of[sh].sin;
+      x[sh] = p16_x[sh] - g.d5 * sc234[sh].sin + g.d6 * s5[sh] * sc234[sh].cos;
+      y[sh] = p16_y + g.d5 * sc234[sh].cos + g.d6 * s5[sh] * sc234[sh].sin;
       c3[sh] = clamp_unit((x[sh] * x[sh] + y[sh] * y[sh] - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3),
                           clamped3[wrist][sh]);
       if (std::abs(std::abs(c3[sh]) - 1.0) < 1e-12) singularity |= kSingularElbow;
       sin3[sh] = std::sqrt((1.0 - c3[sh]) * (1.0 + c3[sh]));
     }
-    const AnglePair a3 = arc_tangent_pair(sin3[0], c3[0], sin3[1], c3[1]);
-    const AnglePair toward = arc_tangent_pair(y[0], x[0], y[1], x[1]);
-    const AnglePair bent = arc_tangent_pair(g.a3 * sin3[0], g.a2 + g.a3 * c3[0], g.a3 * sin3[1], g.a2 + g.a3 * c3[1]);
-    acos3[wrist][0] = a3.first, acos3[wrist][1] = a3.second;
-    towards[wrist][0] = toward.first, towards[wrist][1] = toward.second;
-    bend[wrist][0] = bent.first, bend[wrist][1] = bent.second;
+    acos3[wrist] = arc_tangent_pair(sin3[0], c3[0], sin3[1], c3[1]);
+    towards[wrist] = arc_tangent_pair(y[0], x[0], y[1], x[1]);
+    bend[wrist] = arc_tangent_pair(g.a3 * sin3[0], g.a2 + g.a3 * c3[0], g.a3 * sin3[1], g.a2 + g.a3 * c3[1]);
   }
 
   bool any_exact = false;

@@ -6,6 +6,7 @@
 #include "base/pose.hpp"
 #include "kinematics/joint_vector.hpp"
 #include "kinematics/kin_data.hpp"
+#include "kinematics/lanes.hpp"
 #include "kinematics/robot_model.hpp"
 
 namespace arkin::kinematics::spatial {
@@ -33,53 +34,65 @@ inline void add_scaled(Vector6& to, double s, const Vector6& x) noexcept {
   to[0] += s * x[0], to[1] += s * x[1], to[2] += s * x[2], to[3] += s * x[3], to[4] += s * x[4], to[5] += s * x[5];
 }
 
-// Two motion vectors side by side, element by element in the two lanes of a 128-bit vector (SSE2 on x86-64, NEON on
-// aarch64; GCC splits it into scalars where there is no such unit): RNEA's velocity and acceleration go through the
-// same transform and the same inertia, so one instruction does both (RNEA 5,090 -> 3,985 instructions for the UR5).
-// Lane 0 is the velocity, lane 1 the acceleration; each lane takes the operations of the one-vector functions below in
-// their order (the same bits on x86-64; a compiler that fuses multiply-adds, as GCC does for aarch64, may fuse the
-// two forms differently). Pairs are written and read whole, so they do not meet the store-forwarding stall above.
-using Lanes = double __attribute__((vector_size(16)));
+// Two motion vectors side by side, element by element in the two lanes of one vector (lanes.hpp): RNEA's velocity and
+// acceleration go through the same transform and the same inertia, so one instruction does both (RNEA 5,090 -> 3,985
+// instructions for the UR5). Lane 0 is the velocity, lane 1 the acceleration. The formulas are written once, for one
+// vector and for a pair (namespace formula): the same bits on x86-64; a compiler that fuses multiply-adds, as GCC does
+// for aarch64, may fuse the two forms differently. Pairs are written and read whole, so they do not meet the
+// store-forwarding stall above.
 struct MotionPair {
   Lanes e[6];
 };
 
-// motion_to_child() of both.
-inline MotionPair motion_to_child(const Pose3& T, const MotionPair& m) noexcept {
-  const Eigen::Matrix3d& R = T.R;
-  const Eigen::Vector3d& t = T.t;
-  const Lanes* x = m.e;
-  const Lanes u0 = x[3] - (t[1] * x[2] - t[2] * x[1]);
-  const Lanes u1 = x[4] - (t[2] * x[0] - t[0] * x[2]);
-  const Lanes u2 = x[5] - (t[0] * x[1] - t[1] * x[0]);
-  return {{R(0, 0) * x[0] + R(1, 0) * x[1] + R(2, 0) * x[2], R(0, 1) * x[0] + R(1, 1) * x[1] + R(2, 1) * x[2],
-           R(0, 2) * x[0] + R(1, 2) * x[1] + R(2, 2) * x[2], R(0, 0) * u0 + R(1, 0) * u1 + R(2, 0) * u2,
-           R(0, 1) * u0 + R(1, 1) * u1 + R(2, 1) * u2, R(0, 2) * u0 + R(1, 2) * u1 + R(2, 2) * u2}};
-}
-
-// inertia_times() of both.
-inline MotionPair inertia_times(const RigidInertia& b, const MotionPair& m) noexcept {
-  const Eigen::Matrix3d& I = b.I;
-  const Eigen::Vector3d& h = b.h;
-  const Lanes* v = m.e;
-  return {{I(0, 0) * v[0] + I(0, 1) * v[1] + I(0, 2) * v[2] + (h[1] * v[5] - h[2] * v[4]),
-           I(1, 0) * v[0] + I(1, 1) * v[1] + I(1, 2) * v[2] + (h[2] * v[3] - h[0] * v[5]),
-           I(2, 0) * v[0] + I(2, 1) * v[1] + I(2, 2) * v[2] + (h[0] * v[4] - h[1] * v[3]),
-           b.mass * v[3] - (h[1] * v[2] - h[2] * v[1]), b.mass * v[4] - (h[2] * v[0] - h[0] * v[2]),
-           b.mass * v[5] - (h[0] * v[1] - h[1] * v[0])}};
-}
+namespace formula {
+// The formulas once, for the elements of one vector (E = double) or of a pair side by side (E = Lanes).
 
 // Motion vector from parent to child coordinates: [R^T w; R^T (v - t x w)].
-inline Vector6 motion_to_child(const Pose3& T, const Vector6& m) noexcept {
+template <typename E>
+inline void motion_to_child(const Pose3& T, const E* m, E* out) noexcept {
   const Eigen::Matrix3d& R = T.R;
   const Eigen::Vector3d& t = T.t;
-  const double u0 = m[3] - (t[1] * m[2] - t[2] * m[1]);
-  const double u1 = m[4] - (t[2] * m[0] - t[0] * m[2]);
-  const double u2 = m[5] - (t[0] * m[1] - t[1] * m[0]);
+  const E u0 = m[3] - (t[1] * m[2] - t[2] * m[1]);
+  const E u1 = m[4] - (t[2] * m[0] - t[0] * m[2]);
+  const E u2 = m[5] - (t[0] * m[1] - t[1] * m[0]);
+  const E o0 = R(0, 0) * m[0] + R(1, 0) * m[1] + R(2, 0) * m[2], o1 = R(0, 1) * m[0] + R(1, 1) * m[1] + R(2, 1) * m[2],
+          o2 = R(0, 2) * m[0] + R(1, 2) * m[1] + R(2, 2) * m[2], o3 = R(0, 0) * u0 + R(1, 0) * u1 + R(2, 0) * u2,
+          o4 = R(0, 1) * u0 + R(1, 1) * u1 + R(2, 1) * u2, o5 = R(0, 2) * u0 + R(1, 2) * u1 + R(2, 2) * u2;
+  out[0] = o0, out[1] = o1, out[2] = o2, out[3] = o3, out[4] = o4, out[5] = o5;
+}
+
+// Rigid-body inertia times a motion vector (momentum about the frame origin): [I w + h x u; m u - h x w].
+template <typename E>
+inline void inertia_times(const RigidInertia& b, const E* v, E* out) noexcept {
+  const Eigen::Matrix3d& I = b.I;
+  const Eigen::Vector3d& h = b.h;
+  const E o0 = I(0, 0) * v[0] + I(0, 1) * v[1] + I(0, 2) * v[2] + (h[1] * v[5] - h[2] * v[4]),
+          o1 = I(1, 0) * v[0] + I(1, 1) * v[1] + I(1, 2) * v[2] + (h[2] * v[3] - h[0] * v[5]),
+          o2 = I(2, 0) * v[0] + I(2, 1) * v[1] + I(2, 2) * v[2] + (h[0] * v[4] - h[1] * v[3]),
+          o3 = b.mass * v[3] - (h[1] * v[2] - h[2] * v[1]), o4 = b.mass * v[4] - (h[2] * v[0] - h[0] * v[2]),
+          o5 = b.mass * v[5] - (h[0] * v[1] - h[1] * v[0]);
+  out[0] = o0, out[1] = o1, out[2] = o2, out[3] = o3, out[4] = o4, out[5] = o5;
+}
+}  // namespace formula
+
+inline Vector6 motion_to_child(const Pose3& T, const Vector6& m) noexcept {
   Vector6 out;
-  out << R(0, 0) * m[0] + R(1, 0) * m[1] + R(2, 0) * m[2], R(0, 1) * m[0] + R(1, 1) * m[1] + R(2, 1) * m[2],
-      R(0, 2) * m[0] + R(1, 2) * m[1] + R(2, 2) * m[2], R(0, 0) * u0 + R(1, 0) * u1 + R(2, 0) * u2,
-      R(0, 1) * u0 + R(1, 1) * u1 + R(2, 1) * u2, R(0, 2) * u0 + R(1, 2) * u1 + R(2, 2) * u2;
+  formula::motion_to_child(T, m.data(), out.data());
+  return out;
+}
+inline MotionPair motion_to_child(const Pose3& T, const MotionPair& m) noexcept {
+  MotionPair out;
+  formula::motion_to_child(T, m.e, out.e);
+  return out;
+}
+inline Vector6 inertia_times(const RigidInertia& b, const Vector6& v) noexcept {
+  Vector6 out;
+  formula::inertia_times(b, v.data(), out.data());
+  return out;
+}
+inline MotionPair inertia_times(const RigidInertia& b, const MotionPair& v) noexcept {
+  MotionPair out;
+  formula::inertia_times(b, v.e, out.e);
   return out;
 }
 
@@ -118,17 +131,17 @@ inline Vector6 cross_unit_motion(const Vector6& v, int k) noexcept {
   return out;
 }
 
-// Rigid-body inertia times a motion vector (momentum about the frame origin): [I w + h x u; m u - h x w].
-inline Vector6 inertia_times(const RigidInertia& b, const Vector6& v) noexcept {
-  const Eigen::Matrix3d& I = b.I;
-  const Eigen::Vector3d& h = b.h;
-  Vector6 out;
-  out << I(0, 0) * v[0] + I(0, 1) * v[1] + I(0, 2) * v[2] + (h[1] * v[5] - h[2] * v[4]),
-      I(1, 0) * v[0] + I(1, 1) * v[1] + I(1, 2) * v[2] + (h[2] * v[3] - h[0] * v[5]),
-      I(2, 0) * v[0] + I(2, 1) * v[1] + I(2, 2) * v[2] + (h[0] * v[4] - h[1] * v[3]),
-      b.mass * v[3] - (h[1] * v[2] - h[2] * v[1]), b.mass * v[4] - (h[2] * v[0] - h[0] * v[2]),
-      b.mass * v[5] - (h[0] * v[1] - h[1] * v[0]);
-  return out;
+// a += rate (v x e_k) for the pair [v, a]: cross_unit_motion() from the velocity lane into the acceleration lane.
+inline void add_velocity_product(MotionPair& x, int k, double rate) noexcept {
+  if (k == 2) {
+    x.e[0][1] += rate * x.e[1][0];
+    x.e[1][1] += rate * -x.e[0][0];
+    x.e[3][1] += rate * x.e[4][0];
+    x.e[4][1] += rate * -x.e[3][0];
+  } else {
+    x.e[3][1] += rate * x.e[1][0];
+    x.e[4][1] += rate * -x.e[0][0];
+  }
 }
 
 // Column k of the 6x6 rigid-body inertia: the momentum of a unit motion e_k.

@@ -95,7 +95,7 @@ TEST(Spatial, MotionPairsComputeLaneByLaneWhatOneVectorDoes) {
     body.I = random_symmetric(random);
     const Vector6 v = random_vector(random, 6, 3), a = random_vector(random, 6, 3);
     spatial::MotionPair pair;
-    for (int k = 0; k < 6; ++k) pair.e[k] = spatial::Lanes{v[k], a[k]};
+    for (int k = 0; k < 6; ++k) pair.e[k] = Lanes{v[k], a[k]};
     const spatial::MotionPair moved = spatial::motion_to_child(T, pair);
     const spatial::MotionPair momenta = spatial::inertia_times(body, pair);
     const Vector6 v_moved = spatial::motion_to_child(T, v), a_moved = spatial::motion_to_child(T, a);

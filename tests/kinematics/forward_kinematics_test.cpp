@@ -82,8 +82,8 @@ TEST(SinCos, APairGivesEachAngleTheBitsOfOneAlone) {
     const double x1 = i % 70 == 0 ? odd_ones[i / 70 % 7] : random.uniform(-30.0, 30.0);
     const SinCosPair pair = sin_cos_pair(x0, x1);
     const SinCos one0 = sin_cos(x0), one1 = sin_cos(x1);
-    ASSERT_TRUE(same(pair.first.sin, one0.sin) && same(pair.first.cos, one0.cos)) << x0 << " with " << x1;
-    ASSERT_TRUE(same(pair.second.sin, one1.sin) && same(pair.second.cos, one1.cos)) << x1 << " with " << x0;
+    ASSERT_TRUE(same(pair[0].sin, one0.sin) && same(pair[0].cos, one0.cos)) << x0 << " with " << x1;
+    ASSERT_TRUE(same(pair[1].sin, one1.sin) && same(pair[1].cos, one1.cos)) << x1 << " with " << x0;
   }
   SinCos each[5];
   const double angles[5] = {0.1, -2.0, 7.0, 1e6, 0.25};
@@ -120,8 +120,8 @@ TEST(ArcTangent, APairGivesEachAngleTheBitsOfOneAlone) {
     double v[4];
     for (int k = 0; k < 4; ++k) v[k] = (i + k) % 37 == 0 ? odd_ones[(i / 37 + k) % 7] : random.uniform(-5.0, 5.0);
     const AnglePair pair = arc_tangent_pair(v[0], v[1], v[2], v[3]);
-    ASSERT_TRUE(same(pair.first, arc_tangent(v[0], v[1]))) << v[0] << ", " << v[1];
-    ASSERT_TRUE(same(pair.second, arc_tangent(v[2], v[3]))) << v[2] << ", " << v[3];
+    ASSERT_TRUE(same(pair[0], arc_tangent(v[0], v[1]))) << v[0] << ", " << v[1];
+    ASSERT_TRUE(same(pair[1], arc_tangent(v[2], v[3]))) << v[2] << ", " << v[3];
   }
 }
 

@@ -1,0 +1,31 @@
+// Two doubles side by side in one 128-bit vector (GCC vector extensions: SSE2 on x86-64, NEON on aarch64; GCC splits
+// it into scalars where there is no such unit). The kinematics computes twin quantities in its lanes: two angles,
+// two branches' values, a velocity and an acceleration. Lane arithmetic is the scalar arithmetic, lane by lane.
+#pragma once
+
+#include <bit>
+#include <cstdint>
+
+namespace arkin::kinematics {
+
+using Lanes = double __attribute__((vector_size(16)));
+using LaneMask = std::int64_t __attribute__((vector_size(16)));  // a comparison's result: all ones or all zeros
+
+// mask ? a : b, lane by lane.
+inline Lanes choose(LaneMask mask, Lanes a, Lanes b) noexcept {
+  return std::bit_cast<Lanes>((std::bit_cast<LaneMask>(a) & mask) | (std::bit_cast<LaneMask>(b) & ~mask));
+}
+
+inline constexpr std::int64_t kLaneSignBit = INT64_MIN;
+
+// a with its sign flipped in the lanes where bit 63 of `signs` is set.
+inline Lanes flip_signs(Lanes a, LaneMask signs) noexcept {
+  return std::bit_cast<Lanes>(std::bit_cast<LaneMask>(a) ^ (signs & kLaneSignBit));
+}
+
+// |a|, lane by lane.
+inline Lanes magnitudes(Lanes a) noexcept {
+  return std::bit_cast<Lanes>(std::bit_cast<LaneMask>(a) & ~kLaneSignBit);
+}
+
+}  // namespace arkin::kinematics
