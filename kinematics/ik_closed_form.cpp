@@ -1,6 +1,7 @@
 #include "kinematics/ik_closed_form.hpp"
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -75,8 +76,127 @@ SinCos backwards(SinCos t) noexcept {
 }
 
 // ---- Spherical wrist, product of exponentials. ----
-// Only two directions of M = R123^T R_target R_tool0^T are needed (what axis 6 and x6 become), so M is never
-// formed: the target's directions are turned back through joints 1 and 2 + 3 (parallel: one rotation).
+// The wrist solves Rot(w4, q4) Rot(w5, q5) Rot(w6, q6) = M, M = R123^T R_target R_tool0^T, for both elbows of a
+// shoulder side by side ([wrist][elbow]). M is never formed: only the directions or entries of it that the angles
+// need, from the target's directions turned back through joint 1 (per shoulder) and joints 2 + 3 (parallel: one
+// rotation, per elbow).
+struct WristAngles {
+  AnglePair q4[2], q5[2], q6[2];
+  bool exact[2] = {true, true};
+};
+
+// Axis 4 normal to axis 5: in the basis e (robot_model.hpp) M is Rz(q4) Ry(q5) Rz(s6 q6) (proper Euler) or
+// Rz(q4) Ry(q5) Rx(s6 q6) (Tait-Bryan), so seven entries R_ij = e_i . M e_j give the angles as Euler angles do.
+// `columns` are M's columns before the elbow's turn, R_tool0^T e_j in the world turned back through joint 1. Each
+// entry is e_i . Rot(u, -t) v = cos t (e_i . v) - sin t ((e_i x u) . v) + (e_i . u)(u . v)(1 - cos t): one lane
+// product for both elbows.
+void orthogonal_wrist_angles(const SphericalWristGeometry& g, const std::array<Eigen::Vector3d, 3>& columns,
+                             const SinCosPair& turn23, double q4_prev, WristAngles& out,
+                             std::uint8_t& singularity) noexcept {
+  const Eigen::Vector3d& u = g.axis[1];
+  const Lanes c{turn23[0].cos, turn23[1].cos}, s{turn23[0].sin, turn23[1].sin};
+  const Lanes one_minus_c = 1.0 - c;
+  const double along_u[3] = {u.dot(columns[0]), u.dot(columns[1]), u.dot(columns[2])};
+  const auto entry = [&](std::size_t i, std::size_t j) noexcept {
+    return c * g.basis[i].dot(columns[j]) - s * g.basis_cross_axis2[i].dot(columns[j]) +
+           one_minus_c * (g.basis_along_axis2[i] * along_u[j]);
+  };
+  // Column m is where axis 6 goes, column n the third basis direction: Rz(q4) Ry(q5) takes e_m to
+  // (cos q4 a, sin q4 a, b), with (a, b) = (sin q5, cos q5) for proper Euler, (cos q5, -sin q5) for Tait-Bryan.
+  const bool tait_bryan = g.wrist_axes == WristAxes::kTaitBryan;
+  const std::size_t m = tait_bryan ? 0 : 2, n = 2 - m;
+  const Lanes r1m = entry(0, m), r2m = entry(1, m), r3m = entry(2, m);
+  const Lanes r1n = entry(0, n), r2n = entry(1, n), r12 = entry(0, 1), r22 = entry(1, 1);
+  // |a| from (r1m, r2m) rather than from sqrt(1 - r3m^2): it keeps its digits at the wrist singularity (a = 0),
+  // where 1 - r3m^2 is rounding noise (q5 off by 1.5e-8 rad).
+  const double a[2] = {std::sqrt(r1m[0] * r1m[0] + r2m[0] * r2m[0]), std::sqrt(r1m[1] * r1m[1] + r2m[1] * r2m[1])};
+  out.q5[0] =
+      tait_bryan ? arc_tangent_pair(-r3m[0], a[0], -r3m[1], a[1]) : arc_tangent_pair(a[0], r3m[0], a[1], r3m[1]);
+  out.q4[0] = arc_tangent_pair(r2m[0], r1m[0], r2m[1], r1m[1]);
+  // q6 from row 2 of Rz(-q4) R = Ry(q5) R6(q6), which is (sin, cos, 0) of q6 (proper Euler) or (0, cos, -sin)
+  // (Tait-Bryan), with q4's own direction (r1m, r2m): where q4 is rounding noise, near the singularity, q6 takes
+  // the same noise back and q4 + q6 stays exact. At the singularity (no direction) q4 keeps the previous value.
+  Lanes cos4 = r1m, sin4 = r2m;
+  bool degenerate[2] = {false, false};
+  for (int elbow = 0; elbow < 2; ++elbow) {
+    if (a[elbow] >= kSingularEps) continue;
+    singularity |= kSingularWrist;
+    degenerate[elbow] = true;
+    out.q4[0][elbow] = q4_prev;
+    const SinCos t = sin_cos(q4_prev);
+    cos4[elbow] = t.cos;
+    sin4[elbow] = t.sin;
+  }
+  const Lanes sin6 = (cos4 * r2n - sin4 * r1n) * (tait_bryan ? -g.axis6_sign : g.axis6_sign);
+  const Lanes cos6 = cos4 * r22 - sin4 * r12;
+  out.q6[0] = arc_tangent_pair(sin6[0], cos6[0], sin6[1], cos6[1]);
+  // The second solution is the twin (q4 + pi, -q5 or pi - q5, q6 + pi); at the singularity, where q4 is kept, the
+  // first again.
+  for (int elbow = 0; elbow < 2; ++elbow) {
+    const bool twin = !degenerate[elbow];
+    const double q5 = out.q5[0][elbow];
+    out.q4[1][elbow] = out.q4[0][elbow] + (twin ? kPi : 0.0);
+    out.q5[1][elbow] = twin ? (tait_bryan ? kPi - q5 : -q5) : q5;
+    out.q6[1][elbow] = out.q6[0][elbow] + (twin ? kPi : 0.0);
+  }
+}
+
+// A skewed wrist (axis 4 not normal to axis 5): Paden-Kahan subproblem 2 on w6 for where axis 6 goes, then subproblem 1
+// for q5, q4, and q6 (from x6, what is left of M after q4 and q5). `axis6` and `x6` are M w6 and M x6 before the
+// elbow's turn.
+void general_wrist_angles(const SphericalWristGeometry& g, const Eigen::Vector3d& axis6, const Eigen::Vector3d& x6,
+                          const SinCosPair& turn23, double q4_prev, WristAngles& out,
+                          std::uint8_t& singularity) noexcept {
+  const Eigen::Vector3d& u = g.axis[1];
+  const Eigen::Vector3d& w4 = g.axis[3];
+  const Eigen::Vector3d& w5 = g.axis[4];
+  const Eigen::Vector3d& w6 = g.axis[5];
+  const double k = w4.dot(w5);
+  const Eigen::Vector3d w45 = w4.cross(w5);
+  Eigen::Vector3d target6[2], target_x6[2];
+  double alpha[2], beta[2], gamma[2];
+  for (int elbow = 0; elbow < 2; ++elbow) {
+    const SinCos back23 = backwards(turn23[elbow]);
+    target6[elbow] = turned(u, back23, axis6);
+    target_x6[elbow] = turned(u, back23, x6);
+    // c = alpha w4 + beta w5 + gamma w4 x w5 is where w6 goes under Rot(w5, q5) alone.
+    alpha[elbow] = (k * w5.dot(w6) - w4.dot(target6[elbow])) / (k * k - 1.0);
+    beta[elbow] = (k * w4.dot(target6[elbow]) - w5.dot(w6)) / (k * k - 1.0);
+    double gamma2 =
+        (1.0 - alpha[elbow] * alpha[elbow] - beta[elbow] * beta[elbow] - 2.0 * alpha[elbow] * beta[elbow] * k) /
+        w45.squaredNorm();
+    if (gamma2 < 0.0) {
+      out.exact[elbow] = gamma2 > -1e-9;
+      gamma2 = 0.0;
+    }
+    gamma[elbow] = std::sqrt(gamma2);
+  }
+  for (int wrist = 0; wrist < 2; ++wrist) {
+    AngleArguments to5[2], to4[2], to6[2];
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      const Eigen::Vector3d c =
+          alpha[elbow] * w4 + beta[elbow] * w5 + (wrist == 0 ? gamma[elbow] : -gamma[elbow]) * w45;
+      to5[elbow] = rotation_taking_arguments(w5, w6, c);
+      to4[elbow] = rotation_taking_arguments(w4, c, target6[elbow]);
+    }
+    out.q5[wrist] = rotations_taking(to5[0], to5[1]);
+    out.q4[wrist] = rotations_taking(to4[0], to4[1]);
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      if (!to4[elbow].degenerate) continue;
+      singularity |= kSingularWrist;
+      out.q4[wrist][elbow] = q4_prev;
+    }
+    const SinCosPair turn5 = sin_cos_pair(out.q5[wrist][0], out.q5[wrist][1]);
+    const SinCosPair turn4 = sin_cos_pair(out.q4[wrist][0], out.q4[wrist][1]);
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      const Eigen::Vector3d rest_x6 =
+          turned(w5, backwards(turn5[elbow]), turned(w4, backwards(turn4[elbow]), target_x6[elbow]));
+      to6[elbow] = rotation_taking_arguments(w6, g.x6, rest_x6);
+    }
+    out.q6[wrist] = rotations_taking(to6[0], to6[1]);
+  }
+}
+
 bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, const JointVector& q_prev,
                               StaticVector<IkBranch, limits::kMaxIkBranches>& out, std::uint8_t& singularity) noexcept {
   bool any_exact = false;
@@ -97,12 +217,16 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
   if (shoulder_singular) singularity |= kSingularShoulder;
   const AnglePair heading_lean = arc_tangent_pair(r_h.y(), r_h.x(), rho, s);
   const double heading = heading_lean[0], lean = heading_lean[1];
-  const Eigen::Vector3d axis6_target = T.R * g.axis6_in_tool, x6_target = T.R * g.x6_in_tool;
-  const Eigen::Vector3d& w4 = g.axis[3];
-  const Eigen::Vector3d& w5 = g.axis[4];
-  const Eigen::Vector3d& w6 = g.axis[5];
-  const double k = w4.dot(w5);
-  const Eigen::Vector3d w45 = w4.cross(w5);
+  // The target's directions the wrist needs: M's columns in the basis e, or where axis 6 and x6 go.
+  const bool orthogonal_wrist = g.wrist_axes != WristAxes::kSkewed;
+  std::array<Eigen::Vector3d, 3> directions;
+  const std::size_t direction_count = orthogonal_wrist ? 3 : 2;
+  if (orthogonal_wrist) {
+    for (std::size_t j = 0; j < 3; ++j) directions[j] = T.R * g.basis_in_tool[j];
+  } else {
+    directions[0] = T.R * g.axis6_in_tool;
+    directions[1] = T.R * g.x6_in_tool;
+  }
   const double q1_of[2] = {shoulder_singular ? q_prev[0] : heading - lean,
                            shoulder_singular ? q_prev[0] : heading + lean};
   const SinCosPair turn1 = sin_cos_pair(q1_of[0], q1_of[1]);
@@ -113,7 +237,8 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
     const double q1 = q1_of[shoulder];
     const SinCos back1 = backwards(turn1[shoulder]);
     const Eigen::Vector3d r1 = turned(z, back1, r);
-    const Eigen::Vector3d axis6_1 = turned(z, back1, axis6_target), x6_1 = turned(z, back1, x6_target);
+    std::array<Eigen::Vector3d, 3> directions1;
+    for (std::size_t j = 0; j < direction_count; ++j) directions1[j] = turned(z, back1, directions[j]);
     const Eigen::Vector2d d = Eigen::Vector2d(r1.dot(w), r1.dot(z)) - g.o2;
     bool clamped = false;
     const double cos_arg =
@@ -124,9 +249,7 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
     const double acos_v = acos_d[0], d_angle = acos_d[1];
 
     // [elbow]
-    double phi[2], q3[2], alpha[2], beta[2], gamma[2];
-    bool wrist_exact[2] = {true, true};
-    Eigen::Vector3d target6[2], target_x6[2];
+    double phi[2], q3[2];
     for (int elbow = 0; elbow < 2; ++elbow) {
       phi[elbow] = (elbow == 0 ? acos_v : -acos_v) - g.elbow_offset;
       q3[elbow] = g.axis3_sign * phi[elbow];
@@ -140,81 +263,22 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
     const AnglePair e_angle = arc_tangent_pair(e[0].y(), e[0].x(), e[1].y(), e[1].x());
     const double q2[2] = {d_angle - e_angle[0], d_angle - e_angle[1]};
     const SinCosPair turn23 = sin_cos_pair(q2[0] + phi[0], q2[1] + phi[1]);
-    for (int elbow = 0; elbow < 2; ++elbow) {
-      const SinCos back23 = backwards(turn23[elbow]);
-      target6[elbow] = turned(u, back23, axis6_1);
-      target_x6[elbow] = turned(u, back23, x6_1);
-      // Rot(w4, q4) Rot(w5, q5) Rot(w6, q6) = M: Paden-Kahan subproblem 2 on w6, then subproblem 1.
-      alpha[elbow] = (k * w5.dot(w6) - w4.dot(target6[elbow])) / (k * k - 1.0);
-      beta[elbow] = (k * w4.dot(target6[elbow]) - w5.dot(w6)) / (k * k - 1.0);
-      if (g.euler_wrist) {
-        // alpha = w4 . target6 and beta = 0: 1 - alpha^2 = |w4 x target6|^2. The cross product keeps its digits
-        // where the difference loses half of them: at q5 near 0, the wrist singularity (1 - alpha^2 of 1e-16
-        // rounding noise would turn q5 by 1.5e-8 rad).
-        gamma[elbow] = w4.cross(target6[elbow]).norm() / w45.norm();
-      } else {
-        double gamma2 =
-            (1.0 - alpha[elbow] * alpha[elbow] - beta[elbow] * beta[elbow] - 2.0 * alpha[elbow] * beta[elbow] * k) /
-            w45.squaredNorm();
-        if (gamma2 < 0.0) {
-          wrist_exact[elbow] = gamma2 > -1e-9;
-          gamma2 = 0.0;
-        }
-        gamma[elbow] = std::sqrt(gamma2);
-      }
-    }
 
-    // [wrist][elbow]. A wrist solution for both elbows: c from subproblem 2 (+ or - gamma), then subproblem 1 for q5,
-    // q4 and q6.
-    AnglePair q4[2], q5[2], q6[2];
-    bool degenerate[2] = {false, false};
-    // An Euler wrist's second solution is the first's twin (q4 + pi, -q5, q6 + pi) unless the first was degenerate;
-    // then both lanes are solved again and the other elbow keeps its twin.
-    bool twin[2] = {false, false};
-    for (int wrist = 0; wrist < 2; ++wrist) {
-      if (wrist == 1 && twin[0] && twin[1]) break;
-      AngleArguments to5[2], to4[2], to6[2];
-      for (int elbow = 0; elbow < 2; ++elbow) {
-        const Eigen::Vector3d c =
-            alpha[elbow] * w4 + beta[elbow] * w5 + (wrist == 0 ? gamma[elbow] : -gamma[elbow]) * w45;
-        to5[elbow] = rotation_taking_arguments(w5, w6, c);
-        to4[elbow] = rotation_taking_arguments(w4, c, target6[elbow]);
-        degenerate[elbow] = to4[elbow].degenerate;
-      }
-      q5[wrist] = rotations_taking(to5[0], to5[1]);
-      q4[wrist] = rotations_taking(to4[0], to4[1]);
-      for (int elbow = 0; elbow < 2; ++elbow) {
-        if (degenerate[elbow]) {
-          singularity |= kSingularWrist;
-          q4[wrist][elbow] = q_prev[3];
-        }
-        if (wrist == 0) twin[elbow] = g.euler_wrist && !degenerate[elbow];
-      }
-      // What Rot(w4, q4) Rot(w5, q5) leaves of M, applied to x6.
-      const SinCosPair turn5 = sin_cos_pair(q5[wrist][0], q5[wrist][1]);
-      const SinCosPair turn4 = sin_cos_pair(q4[wrist][0], q4[wrist][1]);
-      for (int elbow = 0; elbow < 2; ++elbow) {
-        const Eigen::Vector3d rest_x6 =
-            turned(w5, backwards(turn5[elbow]), turned(w4, backwards(turn4[elbow]), target_x6[elbow]));
-        to6[elbow] = rotation_taking_arguments(w6, g.x6, rest_x6);
-      }
-      q6[wrist] = rotations_taking(to6[0], to6[1]);
+    WristAngles angles;
+    if (orthogonal_wrist) {
+      orthogonal_wrist_angles(g, directions1, turn23, q_prev[3], angles, singularity);
+    } else {
+      general_wrist_angles(g, directions1[0], directions1[1], turn23, q_prev[3], angles, singularity);
     }
-    for (int elbow = 0; elbow < 2; ++elbow) {
-      if (!twin[elbow]) continue;
-      q4[1][elbow] = q4[0][elbow] + kPi;
-      q5[1][elbow] = -q5[0][elbow];
-      q6[1][elbow] = q6[0][elbow] + kPi;
-    }
-
     for (int elbow = 0; elbow < 2; ++elbow) {
       for (int wrist = 0; wrist < 2; ++wrist) {
         IkBranch* branch = out.emplace_back();
         if (branch == nullptr) return any_exact;
         branch->q.resize(6);
-        branch->q << q1, q2[elbow], q3[elbow], q4[wrist][elbow], q5[wrist][elbow], q6[wrist][elbow];
+        branch->q << q1, q2[elbow], q3[elbow], angles.q4[wrist][elbow], angles.q5[wrist][elbow],
+            angles.q6[wrist][elbow];
         branch->label = static_cast<std::uint8_t>(shoulder | (elbow << 1) | (wrist << 2));
-        branch->exact = arm_exact && wrist_exact[elbow];
+        branch->exact = arm_exact && angles.exact[elbow];
         any_exact = any_exact || branch->exact;
       }
     }
@@ -483,7 +547,18 @@ bool detect_spherical_wrist(RobotModel& m) {
                                   : w[5].cross(Eigen::Vector3d::UnitY()).normalized();
   g.axis6_in_tool = data.T_world_tool.R.transpose() * w[5];
   g.x6_in_tool = data.T_world_tool.R.transpose() * g.x6;
-  g.euler_wrist = std::abs(w[3].dot(w[4])) < 1e-12 && w[3].cross(w[5]).norm() < 1e-12;
+  g.basis = {w[4].cross(w[3]), w[4], w[3]};
+  g.wrist_axes = WristAxes::kSkewed;
+  if (std::abs(w[3].dot(w[4])) < 1e-12) {
+    if (w[5].cross(g.basis[2]).norm() < 1e-12) g.wrist_axes = WristAxes::kProperEuler;
+    if (w[5].cross(g.basis[0]).norm() < 1e-12) g.wrist_axes = WristAxes::kTaitBryan;
+  }
+  g.axis6_sign = w[5].dot(g.wrist_axes == WristAxes::kTaitBryan ? g.basis[0] : g.basis[2]) > 0.0 ? 1.0 : -1.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    g.basis_in_tool[i] = data.T_world_tool.R.transpose() * g.basis[i];
+    g.basis_cross_axis2[i] = g.basis[i].cross(w[1]);
+    g.basis_along_axis2[i] = g.basis[i].dot(w[1]);
+  }
   return true;
 }
 

@@ -148,6 +148,8 @@ struct Joint {
 enum class ClosedFormKind : std::uint8_t { kNone, kSphericalWrist, kUrType };
 const char* to_string(ClosedFormKind kind) noexcept;
 
+enum class WristAxes : std::uint8_t { kSkewed, kProperEuler, kTaitBryan };
+
 // Geometry for the spherical-wrist solver, product-of-exponentials form at q = 0, world frame.
 // All in the world frame at q = 0.
 struct SphericalWristGeometry {
@@ -163,9 +165,15 @@ struct SphericalWristGeometry {
   double axis3_sign = 1.0;                       // axis 3 = axis3_sign * axis 2
   Eigen::Vector3d x6 = Eigen::Vector3d::Zero();  // a direction normal to axis 6: where axis 6 turns it fixes q6
   Eigen::Vector3d axis6_in_tool = Eigen::Vector3d::Zero(), x6_in_tool = Eigen::Vector3d::Zero();
-  // Axis 4 normal to axis 5 and axis 6 along axis 4 at q = 0 (Euler ZYZ-like): the second wrist solution is
-  // (q4 + pi, -q5, q6 + pi).
-  bool euler_wrist = false;
+  // Axis 4 normal to axis 5 (every Euler sequence of a spherical joint): in the basis e1 = axis 5 x axis 4,
+  // e2 = axis 5, e3 = axis 4 the wrist's rotation is Rz(q4) Ry(q5) Rz(+-q6) when axis 6 is +-e3 at q = 0 (proper
+  // Euler, as ZYZ) or Rz(q4) Ry(q5) Rx(+-q6) when it is +-e1 (Tait-Bryan, as ZYX). Other wrists are skewed.
+  WristAxes wrist_axes = WristAxes::kSkewed;
+  std::array<Eigen::Vector3d, 3> basis{};              // e1, e2, e3
+  std::array<Eigen::Vector3d, 3> basis_in_tool{};      // the same directions in the tool frame at q = 0
+  std::array<Eigen::Vector3d, 3> basis_cross_axis2{};  // e_i x axis 2 and e_i . axis 2: the elbow's turn
+  std::array<double, 3> basis_along_axis2{};
+  double axis6_sign = 1.0;  // axis 6 = axis6_sign * e3 (proper Euler) or e1 (Tait-Bryan) at q = 0
 };
 
 // Geometry for the UR-type solver: standard DH d1, a2, a3, d4, d5, d6 and theta offsets.

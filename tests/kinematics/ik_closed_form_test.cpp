@@ -15,6 +15,8 @@ namespace {
 using namespace arkin;
 using namespace arkin::kinematics;
 using arkin::kinematics::testing::Random;
+using arkin::kinematics::testing::seed_arm_with_skewed_wrist;
+using arkin::kinematics::testing::seed_arm_with_wrist;
 using arkin::kinematics::testing::shipped;
 
 constexpr double kPi = 3.141592653589793;
@@ -25,10 +27,35 @@ double joint_distance_mod_2pi(const JointVector& a, const JointVector& b) {
   return worst;
 }
 
+// The shipped arms, and the seed arm with a ZYX wrist (the spherical-wrist solver's Tait-Bryan case, where the
+// shipped ZYZ wrists are proper Euler) and with a skewed one (its Paden-Kahan path).
+RobotModel closed_form_arm(const std::string& name) {
+  if (name == "seed_arm_zyx") return seed_arm_with_wrist("ZYX");
+  if (name == "seed_arm_skewed") return seed_arm_with_skewed_wrist();
+  return shipped(name);
+}
+
+TEST(ClosedForm, EachKindOfWristIsDetected) {
+  EXPECT_EQ(shipped("seed_arm").wrist.wrist_axes, WristAxes::kProperEuler);
+  EXPECT_EQ(shipped("puma560").wrist.wrist_axes, WristAxes::kProperEuler);
+  for (const char* name : {"seed_arm_zyx", "seed_arm_skewed"}) {
+    const RobotModel m = closed_form_arm(name);
+    EXPECT_EQ(m.closed_form, ClosedFormKind::kSphericalWrist) << name;
+  }
+  EXPECT_EQ(closed_form_arm("seed_arm_zyx").wrist.wrist_axes, WristAxes::kTaitBryan);
+  EXPECT_EQ(closed_form_arm("seed_arm_skewed").wrist.wrist_axes, WristAxes::kSkewed);
+  // Every Euler sequence of a spherical joint is one of the two orthogonal kinds.
+  for (const char* euler : {"XYX", "XZX", "YXY", "YZY", "ZXZ", "XYZ", "XZY", "YXZ", "YZX", "ZXY"}) {
+    const RobotModel m = seed_arm_with_wrist(euler);
+    EXPECT_EQ(m.closed_form, ClosedFormKind::kSphericalWrist) << euler;
+    EXPECT_EQ(m.wrist.wrist_axes, euler[0] == euler[2] ? WristAxes::kProperEuler : WristAxes::kTaitBryan) << euler;
+  }
+}
+
 class ClosedFormAllBranches : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ClosedFormAllBranches, EveryExactBranchReproducesItsTargetAndOneIsTheOriginal) {
-  const RobotModel m = shipped(GetParam());
+  const RobotModel m = closed_form_arm(GetParam());
   ASSERT_NE(m.closed_form, ClosedFormKind::kNone);
   IkWorkspace ws;
   KinData check;
@@ -61,7 +88,8 @@ TEST_P(ClosedFormAllBranches, EveryExactBranchReproducesItsTargetAndOneIsTheOrig
   EXPECT_GT(exact_branches, 300 * 4);
 }
 
-INSTANTIATE_TEST_SUITE_P(Arms, ClosedFormAllBranches, ::testing::Values("seed_arm", "puma560", "ur5"));
+INSTANTIATE_TEST_SUITE_P(Arms, ClosedFormAllBranches,
+                         ::testing::Values("seed_arm", "puma560", "ur5", "seed_arm_zyx", "seed_arm_skewed"));
 
 TEST(ClosedForm, WrapsByTwoPiIntoTheLimitsNearestThePrevious) {
   const RobotModel m = shipped("ur5");  // limits +-2 pi: two representatives of every angle
@@ -227,15 +255,17 @@ TEST(ClosedForm, WristSingularityKeepsThePreviousSplit) {
 // Exactly at the wrist singularity, from many arm poses: the wrist angles come from rounding-level data there,
 // and must not turn the tool by the square root of the rounding (1.5e-8 rad).
 TEST(ClosedForm, WristSingularTargetsAreReachedToRoundingFromEveryArmPose) {
-  for (const char* name : {"seed_arm", "puma560", "ur5"}) {
-    const RobotModel m = shipped(name);
+  for (const char* name : {"seed_arm", "puma560", "ur5", "seed_arm_zyx"}) {
+    const RobotModel m = closed_form_arm(name);
+    // Axes 4 and 6 align at q5 = 0, or at q5 = pi/2 for the ZYX wrist.
+    const double singular_q5 = std::string(name) == "seed_arm_zyx" ? kPi / 2 : 0.0;
     IkWorkspace ws;
     KinData check;
     Random random(13);
     double worst_rotation = 0.0, worst_position = 0.0;
     for (int trial = 0; trial < 300; ++trial) {
       JointVector q = random.within_limits(m);
-      q[4] = 0.0;
+      q[4] = singular_q5;
       const IkResult r = solve_closed_form(m, ws, tool_pose(m, check, q), q);
       ASSERT_EQ(r.status, IkStatus::kOk) << name;
       worst_rotation = std::max(worst_rotation, r.rotation_error_rad);
@@ -266,13 +296,15 @@ TEST(ClosedForm, ShoulderSingularityKeepsThePreviousBaseAngle) {
 }
 
 TEST(ClosedForm, DensePathNearTheWristSingularityNeverFlipsOrJumps) {
-  for (const char* name : {"seed_arm", "puma560", "ur5"}) {
-    const RobotModel m = shipped(name);
+  for (const char* name : {"seed_arm", "puma560", "ur5", "seed_arm_zyx"}) {
+    const RobotModel m = closed_form_arm(name);
+    const double singular_q5 = std::string(name) == "seed_arm_zyx" ? kPi / 2 : 0.0;
     IkWorkspace ws;
     KinData check;
     JointVector a(6), b(6);
     a << 0.3, 0.6, -0.8, 0.5, 0.4, -0.2;
     b << 0.6, 0.5, -0.9, -0.3, 0.4, 0.4;  // the wrist centre stays on one side of axis 1
+    a[4] = b[4] = singular_q5 + 0.4;
     JointVector prev = a;
     const int steps = 2000;
     std::uint8_t first_label = 0;
@@ -280,7 +312,7 @@ TEST(ClosedForm, DensePathNearTheWristSingularityNeverFlipsOrJumps) {
     for (int k = 0; k <= steps; ++k) {
       const double s = static_cast<double>(k) / steps;
       JointVector q = a + s * (b - a);
-      q[4] = 0.4 - 0.399 * std::sin(kPi * s);  // q5 dips to 1e-3 rad from the singularity mid-path
+      q[4] = singular_q5 + 0.4 - 0.399 * std::sin(kPi * s);  // q5 dips to 1e-3 rad from the singularity mid-path
       const Pose3 target = tool_pose(m, check, q);
       const IkResult r = solve_closed_form(m, ws, target, prev);
       ASSERT_EQ(r.status, IkStatus::kOk) << name << " step " << k;
