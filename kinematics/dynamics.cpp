@@ -77,14 +77,11 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
     const RigidInertia& body = s.inertia;
     const spatial::MotionPair momenta = spatial::inertia_times(body, x);  // I v and I a
     Vector6& f = data.f[i];
-    Vector6 v;
-    Vector6 Iv;
-    for (int k = 0; k < 6; ++k) {
-      f[k] = momenta.e[k][1];
-      v[k] = x.e[k][0];
-      Iv[k] = momenta.e[k][0];
+    if (s.fixed_to_world) {
+      for (int k = 0; k < 6; ++k) f[k] = momenta.e[k][1];
+    } else {
+      spatial::momentum_rate(x, momenta, f);
     }
-    if (!s.fixed_to_world) spatial::add(f, spatial::cross_force(v, Iv));
     va[i] = x;
   }
   data.tau.resize(model.dof);

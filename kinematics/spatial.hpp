@@ -110,13 +110,29 @@ inline Vector6 force_to_parent(const Pose3& T, const Vector6& f) noexcept {
   return out;
 }
 
-// Force cross product v x* f = [w x n + u x g; w x g] for v = [w; u], f = [n; g].
+// Force cross product v x* f = [w x n + u x g; w x g] for v = [w; u], f = [n; g]; `put(k, x)` receives element k.
+namespace formula {
+template <typename Motion, typename Force, typename Put>
+inline void cross_force(const Motion& v, const Force& f, const Put& put) noexcept {
+  put(0, v(1) * f(2) - v(2) * f(1) + (v(4) * f(5) - v(5) * f(4)));
+  put(1, v(2) * f(0) - v(0) * f(2) + (v(5) * f(3) - v(3) * f(5)));
+  put(2, v(0) * f(1) - v(1) * f(0) + (v(3) * f(4) - v(4) * f(3)));
+  put(3, v(1) * f(5) - v(2) * f(4));
+  put(4, v(2) * f(3) - v(0) * f(5));
+  put(5, v(0) * f(4) - v(1) * f(3));
+}
+}  // namespace formula
+
 inline Vector6 cross_force(const Vector6& v, const Vector6& f) noexcept {
   Vector6 out;
-  out << v[1] * f[2] - v[2] * f[1] + (v[4] * f[5] - v[5] * f[4]),
-      v[2] * f[0] - v[0] * f[2] + (v[5] * f[3] - v[3] * f[5]), v[0] * f[1] - v[1] * f[0] + (v[3] * f[4] - v[4] * f[3]),
-      v[1] * f[5] - v[2] * f[4], v[2] * f[3] - v[0] * f[5], v[0] * f[4] - v[1] * f[3];
+  formula::cross_force([&](int k) { return v[k]; }, [&](int k) { return f[k]; }, [&](int k, double x) { out[k] = x; });
   return out;
+}
+
+// f = I a + v x* I v from the pairs (v, a) and (I v, I a), read from their lanes where they are.
+inline void momentum_rate(const MotionPair& va, const MotionPair& momenta, Vector6& f) noexcept {
+  formula::cross_force([&](int k) { return va.e[k][0]; }, [&](int k) { return momenta.e[k][0]; },
+                       [&](int k, double x) { f[k] = momenta.e[k][1] + x; });
 }
 
 // v x (e_k) for the unit motion e_k of a DOF (k = Segment::subspace_index): the velocity-product
