@@ -22,21 +22,20 @@ bool parent_at_rest(const RobotModel& model, const Segment& s) noexcept {
   return s.parent < 0 || model.segments[static_cast<std::size_t>(s.parent)].fixed_to_world;
 }
 
-// A segment's axis frame after its motion by `value`, in its parent's axis frame.
-Pose3 axis_frame_at(const Segment& s, double value, const SinCos& sc) noexcept {
+// A segment's axis frame after its motion by `value`, in its parent's axis frame, written in place.
+void set_axis_frame(const Segment& s, double value, const SinCos& sc, Pose3& T) noexcept {
   const Pose3& F = s.T_parent_axis_zero;
   if (s.motion == SegmentMotion::kRevolute) {
     const double sn = sc.sin;
     const double c = sc.cos;
-    Pose3 T;  // F * Rz: columns 0 and 1 mix
-    T.R.col(0) = c * F.R.col(0) + sn * F.R.col(1);
-    T.R.col(1) = c * F.R.col(1) - sn * F.R.col(0);
+    T.R.col(0).noalias() = c * F.R.col(0) + sn * F.R.col(1);  // F * Rz: columns 0 and 1 mix
+    T.R.col(1).noalias() = c * F.R.col(1) - sn * F.R.col(0);
     T.R.col(2) = F.R.col(2);
     T.t = F.t;
-    return T;
+    return;
   }
-  if (s.motion == SegmentMotion::kPrismatic) return {F.R, F.t + value * F.R.col(2)};
-  return F;
+  T = F;
+  if (s.motion == SegmentMotion::kPrismatic) T.t += value * F.R.col(2);
 }
 
 }  // namespace
@@ -48,7 +47,7 @@ Status update_segment_transforms(const RobotModel& model, KinData& data, const J
   for (std::size_t i = 0; i < model.segments.size(); ++i) {
     const Segment& s = model.segments[i];
     const auto k = static_cast<std::size_t>(s.dof >= 0 ? s.dof : 0);
-    data.T_parent_axis[i] = axis_frame_at(s, s.dof >= 0 ? q[s.dof] : 0.0, turns[k]);
+    set_axis_frame(s, s.dof >= 0 ? q[s.dof] : 0.0, turns[k], data.T_parent_axis[i]);
   }
   return Status::ok();
 }
