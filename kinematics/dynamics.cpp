@@ -66,6 +66,24 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
   std::array<spatial::MotionPair, kMaxSegments> va;
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = model.segments[i];
+    if (s.fixed_to_world) {
+      // At rest with the world: no velocity and no angular acceleration, only the world's upward acceleration,
+      // turned into this frame (the general products' own sums, without their terms in zeros).
+      const Lanes* parent = s.parent < 0 ? world.e : va[static_cast<std::size_t>(s.parent)].e;
+      const Eigen::Matrix3d& R = data.T_parent_axis[i].R;
+      double l[3];
+      for (int k = 0; k < 3; ++k) l[k] = R(0, k) * parent[3][1] + R(1, k) * parent[4][1] + R(2, k) * parent[5][1];
+      spatial::MotionPair& rest = va[i];
+      for (int k = 0; k < 3; ++k) {
+        rest.e[k] = Lanes{0.0, 0.0};
+        rest.e[3 + k] = Lanes{0.0, l[k]};
+      }
+      const RigidInertia& body = s.inertia;
+      Vector6& f = data.f[i];  // I a = [h x l; m l]
+      f << body.h[1] * l[2] - body.h[2] * l[1], body.h[2] * l[0] - body.h[0] * l[2],
+          body.h[0] * l[1] - body.h[1] * l[0], body.mass * l[0], body.mass * l[1], body.mass * l[2];
+      continue;
+    }
     // A parent at rest hands on a zero velocity (its lane is zero), so there is no velocity product to add.
     spatial::MotionPair x =
         spatial::motion_to_child(data.T_parent_axis[i], s.parent < 0 ? world : va[static_cast<std::size_t>(s.parent)]);
@@ -75,12 +93,7 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
     }
     const RigidInertia& body = s.inertia;
     const spatial::MotionPair momenta = spatial::inertia_times(body, x);  // I v and I a
-    Vector6& f = data.f[i];
-    if (s.fixed_to_world) {
-      for (int k = 0; k < 6; ++k) f[k] = momenta.e[k][1];
-    } else {
-      spatial::momentum_rate(x, momenta, f);
-    }
+    spatial::momentum_rate(x, momenta, data.f[i]);
     va[i] = x;
   }
   data.tau.resize(model.dof);

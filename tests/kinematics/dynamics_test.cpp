@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "base/heap_guard.hpp"
+#include "kinematics/forward_kinematics.hpp"
 #include "kinematics/integrators.hpp"
 #include "kinematics/spatial.hpp"
 #include "tests/kinematics/test_models.hpp"
@@ -307,6 +308,17 @@ TEST(Dynamics, ReactionAlongEveryAxisIsTheJointForceAndTheMountCarriesTheWeight)
   const Segment& mount = m.segments[static_cast<std::size_t>(m.joints[0].last_segment)];
   const Eigen::Vector3d force_world = mount.T_parent_joint.R * joint_reaction(m, data, 0).force;
   EXPECT_LT((force_world - Eigen::Vector3d(0, 0, total_mass * 9.81)).norm(), 1e-9);
+  // and its torque about the mount's origin is the weight's moment there, taken back.
+  KinData fk;
+  ASSERT_TRUE(forward_kinematics(m, fk, m.mid_limits()).is_ok());
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (const Body& b : m.bodies) {
+    const Eigen::Vector3d com = fk.T_world_child[static_cast<std::size_t>(b.segment)] * b.inertia.com;
+    moment += (com - mount.T_parent_joint.t).cross(-b.inertia.mass * m.gravity);
+  }
+  const Eigen::Vector3d torque_world = mount.T_parent_joint.R * joint_reaction(m, data, 0).torque;
+  EXPECT_GT(moment.norm(), 0.1);
+  EXPECT_LT((torque_world - moment).norm(), 1e-9) << torque_world.transpose() << " vs " << moment.transpose();
 }
 
 TEST(Dynamics, NonFiniteOrMissizedInputIsAStatus) {
