@@ -144,9 +144,9 @@ void orthogonal_wrist_angles(const SphericalWristGeometry& g, const std::array<E
 // A skewed wrist (axis 4 not normal to axis 5): Paden-Kahan subproblem 2 on w6 for where axis 6 goes, then subproblem 1
 // for q5, q4, and q6 (from x6, what is left of M after q4 and q5). `axis6` and `x6` are M w6 and M x6 before the
 // elbow's turn.
-void general_wrist_angles(const SphericalWristGeometry& g, const Eigen::Vector3d& axis6, const Eigen::Vector3d& x6,
-                          const SinCosPair& turn23, double q4_prev, WristAngles& out,
-                          std::uint8_t& singularity) noexcept {
+void skewed_wrist_angles(const SphericalWristGeometry& g, const Eigen::Vector3d& axis6, const Eigen::Vector3d& x6,
+                         const SinCosPair& turn23, double q4_prev, WristAngles& out,
+                         std::uint8_t& singularity) noexcept {
   const Eigen::Vector3d& u = g.axis[1];
   const Eigen::Vector3d& w4 = g.axis[3];
   const Eigen::Vector3d& w5 = g.axis[4];
@@ -268,7 +268,7 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
     if (orthogonal_wrist) {
       orthogonal_wrist_angles(g, directions1, turn23, q_prev[3], angles, singularity);
     } else {
-      general_wrist_angles(g, directions1[0], directions1[1], turn23, q_prev[3], angles, singularity);
+      skewed_wrist_angles(g, directions1[0], directions1[1], turn23, q_prev[3], angles, singularity);
     }
     for (int elbow = 0; elbow < 2; ++elbow) {
       for (int wrist = 0; wrist < 2; ++wrist) {

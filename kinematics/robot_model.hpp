@@ -161,9 +161,11 @@ struct SphericalWristGeometry {
   double shoulder_offset = 0.0;
   // In that plane: axis 2's point from axis 1's, the links from axis 2 to axis 3 (a) and axis 3 to the centre (b).
   Eigen::Vector2d o2 = Eigen::Vector2d::Zero(), a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
-  double ab = 0.0, elbow_offset = 0.0;           // |a| |b|, the angle from a to b
-  double axis3_sign = 1.0;                       // axis 3 = axis3_sign * axis 2
-  Eigen::Vector3d x6 = Eigen::Vector3d::Zero();  // a direction normal to axis 6: where axis 6 turns it fixes q6
+  double ab = 0.0, elbow_offset = 0.0;  // |a| |b|, the angle from a to b
+  double axis3_sign = 1.0;              // axis 3 = axis3_sign * axis 2
+  // Skewed wrists (below): a direction normal to axis 6, where axis 6 turns it fixes q6; axis 6 and it in the tool
+  // frame at q = 0.
+  Eigen::Vector3d x6 = Eigen::Vector3d::Zero();
   Eigen::Vector3d axis6_in_tool = Eigen::Vector3d::Zero(), x6_in_tool = Eigen::Vector3d::Zero();
   // Axis 4 normal to axis 5 (every Euler sequence of a spherical joint): in the basis e1 = axis 5 x axis 4,
   // e2 = axis 5, e3 = axis 4 the wrist's rotation is Rz(q4) Ry(q5) Rz(+-q6) when axis 6 is +-e3 at q = 0 (proper

@@ -21,18 +21,20 @@ inline RobotModel shipped(const std::string& name) {
   return *built.model;
 }
 
-// The seed arm with its wrist joint's text replaced (shipped: one spherical joint, euler = "ZYZ").
-inline RobotModel seed_arm_with_wrist_text(const std::string& name, const std::string& from, const std::string& to) {
+// The seed arm with part of its text replaced (shipped: one spherical wrist joint, euler = "ZYZ").
+inline RobotModel seed_arm_edited(const std::string& name, const std::string& from_line, const std::string& up_to,
+                                  const std::string& replacement) {
   std::ifstream in("models/seed_arm.toml");
   std::stringstream text;
   text << in.rdbuf();
   std::string toml = text.str();
-  const std::size_t at = toml.find(from);
-  if (at == std::string::npos) {
-    ADD_FAILURE() << "models/seed_arm.toml has no " << from;
+  const std::size_t begin = toml.find(from_line);
+  const std::size_t end = up_to.empty() ? begin + from_line.size() : toml.find(up_to, begin);
+  if (begin == std::string::npos || end == std::string::npos) {
+    ADD_FAILURE() << "models/seed_arm.toml has no " << from_line << " ... " << up_to;
     return {};
   }
-  toml.replace(at, from.size(), to);
+  toml.replace(begin, end - begin, replacement);
   BuiltModel built = load_model_string(toml, name, "models");
   if (!built.model) {
     ADD_FAILURE() << built.error_text();
@@ -43,36 +45,23 @@ inline RobotModel seed_arm_with_wrist_text(const std::string& name, const std::s
 
 // The spherical wrist actuated through another Euler sequence.
 inline RobotModel seed_arm_with_wrist(const std::string& euler) {
-  return seed_arm_with_wrist_text("seed_arm_" + euler, "euler = \"ZYZ\"", "euler = \"" + euler + "\"");
+  return seed_arm_edited("seed_arm_" + euler, "euler = \"ZYZ\"", "", "euler = \"" + euler + "\"");
 }
 
-// Three revolute wrist joints whose axes intersect at P but are neither normal to each other nor aligned.
+// Three revolute wrist joints whose axes meet at P but are neither normal to each other nor aligned.
 inline RobotModel seed_arm_with_skewed_wrist() {
-  std::ifstream in("models/seed_arm.toml");
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string toml = text.str();
-  const std::size_t begin = toml.find("[[joint]]\nname = \"wrist\"");
-  const std::size_t end = toml.find("# Tool frame");
-  if (begin == std::string::npos || end == std::string::npos) {
-    ADD_FAILURE() << "models/seed_arm.toml: no wrist joint block";
-    return {};
-  }
-  const std::string limits =
-      "limits = { lower = -3.1, upper = 3.1, velocity = 3.0, acceleration = 15.0, effort = 2.0 }\n";
   const std::string link = "mass = 0.05\ncom = [0.0, 0.0, 0.0]\ninertia = [1e-5, 1e-5, 1e-5, 0.0, 0.0, 0.0]\n";
-  const std::string skewed = "[[body]]\nname = \"wrist_link_1\"\n" + link + "\n[[body]]\nname = \"wrist_link_2\"\n" +
-                             link +
-                             "\n[[joint]]\nname = \"wrist_1\"\ntype = \"revolute\"\nparent = \"forearm\"\n"
-                             "child = \"wrist_link_1\"\nxyz = [0.0, 0.0, 0.22]\naxis = [0.0, 0.0, 1.0]\n" +
-                             limits +
-                             "\n[[joint]]\nname = \"wrist_2\"\ntype = \"revolute\"\nparent = \"wrist_link_1\"\n"
-                             "child = \"wrist_link_2\"\nxyz = [0.0, 0.0, 0.0]\naxis = [0.0, 0.8, 0.6]\n" +
-                             limits +
-                             "\n[[joint]]\nname = \"wrist_3\"\ntype = \"revolute\"\nparent = \"wrist_link_2\"\n"
-                             "child = \"end_effector\"\nxyz = [0.0, 0.0, 0.0]\naxis = [0.6, 0.0, 0.8]\n" +
-                             limits + "\n";
-  return seed_arm_with_wrist_text("seed_arm_skewed", toml.substr(begin, end - begin), skewed);
+  const auto joint = [](const char* name, const char* parent, const char* child, const char* xyz, const char* axis) {
+    return std::string("[[joint]]\nname = \"") + name + "\"\ntype = \"revolute\"\nparent = \"" + parent +
+           "\"\nchild = \"" + child + "\"\nxyz = " + xyz + "\naxis = " + axis +
+           "\nlimits = { lower = -3.1, upper = 3.1, velocity = 3.0, acceleration = 15.0, effort = 2.0 }\n\n";
+  };
+  const std::string wrist = "[[body]]\nname = \"wrist_link_1\"\n" + link + "\n[[body]]\nname = \"wrist_link_2\"\n" +
+                            link + "\n" +
+                            joint("wrist_1", "forearm", "wrist_link_1", "[0.0, 0.0, 0.22]", "[0.0, 0.0, 1.0]") +
+                            joint("wrist_2", "wrist_link_1", "wrist_link_2", "[0.0, 0.0, 0.0]", "[0.0, 0.8, 0.6]") +
+                            joint("wrist_3", "wrist_link_2", "end_effector", "[0.0, 0.0, 0.0]", "[0.6, 0.0, 0.8]");
+  return seed_arm_edited("seed_arm_skewed", "[[joint]]\nname = \"wrist\"", "# Tool frame", wrist);
 }
 
 inline RobotModel model_from_text(const char* text, const std::string& display_name) {
