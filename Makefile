@@ -81,9 +81,11 @@ bench: build
 format:
 	clang-format -i $(SOURCES)
 
+# cppcheck's passedByValue takes image views and small structs for costly copies; clang-tidy's
+# performance-unnecessary-value-param, which knows the types, checks the same.
 lint: build
 	clang-tidy -p build/release --quiet --extra-arg=-Wno-unknown-warning-option $(filter %.cpp,$(SOURCES))
-	cppcheck --enable=warning,performance,portability --inline-suppr --error-exitcode=1 --quiet \
+	cppcheck --enable=warning,performance,portability --inline-suppr --suppress=passedByValue --error-exitcode=1 --quiet \
 	  --std=c++20 -I . $(filter-out tests/% bench/%,$(filter %.cpp,$(SOURCES)))
 
 clean:

@@ -17,6 +17,8 @@ class StaticVector {
   using iterator = T*;
   using const_iterator = const T*;
 
+  // storage_ is raw on purpose: elements are constructed in it as they are added.
+  // cppcheck-suppress uninitMemberVar
   StaticVector() noexcept = default;
   StaticVector(const StaticVector& other) noexcept(std::is_nothrow_copy_constructible_v<T>) {
     for (const T& value : other) {
@@ -94,6 +96,7 @@ class StaticVector {
  private:
   template <typename... Args>
   T& emplace_back_unchecked(Args&&... args) {
+    // cppcheck-suppress legacyUninitvar ; slot is initialised here, by the placement new
     T* slot = ::new (static_cast<void*>(storage_ + size_ * sizeof(T))) T(std::forward<Args>(args)...);
     ++size_;
     return *slot;

@@ -374,14 +374,14 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       if (can && can->snapshots().acquire()) snapshot = can->snapshots().read_slot();
       OutputFrame& out = shared.outputs->write_slot();
       (void)out.image.reshape(width, height);
-      JointTargets& targets = can ? can->targets().write_slot() : no_can_targets;
+      JointTargets* targets = can ? &can->targets().write_slot() : &no_can_targets;
       FrameInput input;
       input.gray = frame.gray.view();
       input.colour = frame.rgb.view();
       input.capture_ns = frame.capture_ns;
       input.sequence = frame.sequence;
       input.can = can ? &snapshot : nullptr;
-      const FrameReport& r = process_frame(model, *ws, input, out.image.view(), targets);
+      const FrameReport& r = process_frame(model, *ws, input, out.image.view(), *targets);
       if (can) can->targets().publish();
       out.sequence = frame.sequence;
       if (options.lockstep) {

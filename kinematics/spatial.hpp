@@ -83,6 +83,7 @@ inline Vector6 motion_to_child(const Pose3& T, const Vector6& m) noexcept {
 inline MotionPair motion_to_child(const Pose3& T, const MotionPair& m) noexcept {
   MotionPair out;
   formula::motion_to_child(T, m.e, out.e);
+  // cppcheck-suppress uninitvar ; the formula wrote every lane of out.e
   return out;
 }
 inline Vector6 inertia_times(const RigidInertia& b, const Vector6& v) noexcept {
@@ -93,6 +94,7 @@ inline Vector6 inertia_times(const RigidInertia& b, const Vector6& v) noexcept {
 inline MotionPair inertia_times(const RigidInertia& b, const MotionPair& v) noexcept {
   MotionPair out;
   formula::inertia_times(b, v.e, out.e);
+  // cppcheck-suppress uninitvar ; the formula wrote every lane of out.e
   return out;
 }
 

@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 namespace arkin::vision {
 namespace {
@@ -86,8 +87,8 @@ void draw_texture(ImageView<Gray8> frame, Rng& rng) noexcept {
     for (int x = 0; x < frame.width(); ++x) {
       const int cx = x / kCoarse, fx = x / kFine;
       const int wx_c = x % kCoarse, wx_f = x % kFine;
-      const std::uint8_t* c0 = coarse + cy * cw + cx;
-      const std::uint8_t* f0 = fine + fy * fw + fx;
+      const std::uint8_t* c0 = coarse + static_cast<std::ptrdiff_t>(cy) * cw + cx;
+      const std::uint8_t* f0 = fine + static_cast<std::ptrdiff_t>(fy) * fw + fx;
       const int vc = ((c0[0] * (kCoarse - wx_c) + c0[1] * wx_c) * (kCoarse - wy_c) +
                       (c0[cw] * (kCoarse - wx_c) + c0[cw + 1] * wx_c) * wy_c) /
                      (kCoarse * kCoarse);
@@ -411,12 +412,18 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
 
 void gaussian_blur(ImageView<Gray8> frame, std::uint16_t* scratch, double sigma) noexcept {
   const int radius = std::min(15, static_cast<int>(std::ceil(3.0 * sigma)));
-  int weights[31];
+  int weights[31] = {};
   double total = 0.0;
-  double raw[31];
-  for (int k = -radius; k <= radius; ++k) total += raw[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
+  double raw[31] = {};
+  for (int k = -radius; k <= radius; ++k) {
+    raw[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
+    total += raw[k + radius];
+  }
   int sum = 0;
-  for (int k = 0; k < 2 * radius + 1; ++k) sum += weights[k] = static_cast<int>(std::lround(raw[k] / total * 4096.0));
+  for (int k = 0; k < 2 * radius + 1; ++k) {
+    weights[k] = static_cast<int>(std::lround(raw[k] / total * 4096.0));
+    sum += weights[k];
+  }
   weights[radius] += 4096 - sum;  // exact unit gain
   const int w = frame.width(), h = frame.height();
   // Horizontal: u8 -> u16 (scaled by 16 to keep 4 fractional bits). Tap-major loops vectorise.
@@ -485,7 +492,9 @@ void gain_and_noise(ImageView<Gray8> frame, double gain, double sigma, Rng& rng)
       std::uint64_t bits = rng.next();
       for (int k = 0; k < 5 && x < frame.width(); ++k, ++x, bits >>= 12) {
         const float v = static_cast<float>(lut[row[x]]) + s * table.values[bits & 4095U];
-        row[x] = static_cast<Gray8>(v < 0.0f ? 0 : (v > 255.0f ? 255 : static_cast<int>(v + 0.5f)));
+        // v >= 0 here, so truncating v + 0.5 rounds to nearest; lround is a call on the x86-64 baseline.
+        row[x] = static_cast<Gray8>(
+            v < 0.0f ? 0 : (v > 255.0f ? 255 : static_cast<int>(v + 0.5f)));  // NOLINT(bugprone-incorrect-roundings)
       }
     }
   }

@@ -124,6 +124,7 @@ int run(const Options& o) {
       continue;
     }
     if (!o.json) {
+      // cppcheck-suppress invalidPrintfArgType_uint ; size() is std::size_t, which cppcheck takes for unsigned long
       std::printf("%s: %dx%d, %.3f ms, %zu marker(s)%s%s\n", path.c_str(), image.cols, image.rows, ms, d.markers.size(),
                   d.status.is_ok() ? "" : ", ", d.status.is_ok() ? "" : d.status.message());
     } else {

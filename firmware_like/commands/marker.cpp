@@ -244,6 +244,7 @@ int run_board(const Options& o) {
     return write_board_svg(o, board);
   }
   if (o.calib.empty()) {
+    // cppcheck-suppress invalidPrintfArgType_uint ; size() is std::size_t, which cppcheck takes for unsigned long
     std::printf("board %s: %s, %zu markers\n", o.board.c_str(), board.family->name, board.markers.size());
     for (const arkin::vision::BoardMarker& m : board.markers) {
       std::printf("  id %d side %.4f m at (%.4f, %.4f, %.4f) m\n", m.id, m.side_m, m.T_board_marker.t.x(),
@@ -286,10 +287,12 @@ int run_board(const Options& o) {
       continue;
     }
     const Eigen::Quaterniond q = p.T_cam_board.quaternion();
+    // cppcheck-suppress invalidPrintfArgType_uint ; size() is std::size_t, which cppcheck takes for unsigned long
     std::printf("%s: T_cam_board t = (%.5f, %.5f, %.5f) m q = (%.6f, %.6f, %.6f, %.6f), rms %.3f px, used %zu [",
                 path.c_str(), p.T_cam_board.t.x(), p.T_cam_board.t.y(), p.T_cam_board.t.z(), q.w(), q.x(), q.y(), q.z(),
                 p.rms_px, p.used_ids.size());
     for (std::size_t i = 0; i < p.used_ids.size(); ++i) std::printf("%s%d", i ? " " : "", p.used_ids[i]);
+    // cppcheck-suppress invalidPrintfArgType_uint ; size() is std::size_t, which cppcheck takes for unsigned long
     std::printf("], rejected %zu [", p.rejected_ids.size());
     for (std::size_t i = 0; i < p.rejected_ids.size(); ++i) std::printf("%s%d", i ? " " : "", p.rejected_ids[i]);
     std::printf("]\n");
