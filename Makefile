@@ -81,10 +81,12 @@ bench: build
 format:
 	clang-format -i $(SOURCES)
 
-# cppcheck's passedByValue takes image views and small structs for costly copies; clang-tidy's
-# performance-unnecessary-value-param, which knows the types, checks the same.
-lint: build
-	clang-tidy -p build/release --quiet --extra-arg=-Wno-unknown-warning-option $(filter %.cpp,$(SOURCES))
+# clang-tidy reads the compile commands of build/lint, configured without the subcommands' unity batches so that
+# each subcommand's file has its own. cppcheck's passedByValue takes image views and small structs for costly
+# copies; clang-tidy's performance-unnecessary-value-param, which knows the types, checks the same.
+lint: bootstrap
+	cmake --preset release -B build/lint -DARKIN_UNITY_COMMANDS=OFF > /dev/null
+	clang-tidy -p build/lint --quiet --extra-arg=-Wno-unknown-warning-option $(filter %.cpp,$(SOURCES))
 	cppcheck --enable=warning,performance,portability --inline-suppr --suppress=passedByValue --error-exitcode=1 --quiet \
 	  --std=c++20 -I . $(filter-out tests/% bench/%,$(filter %.cpp,$(SOURCES)))
 

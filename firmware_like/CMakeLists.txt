@@ -43,5 +43,7 @@ endforeach()
 # A unity build in two batches: CLI11 is header-only and its inline functions cost 10-30 s of compile time
 # per file that includes it (most of that under the sanitizers); compiled per batch, not per subcommand.
 # Each subcommand therefore keeps its file-local names in a namespace named after it, not an anonymous one.
-set_target_properties(arkin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin UNITY_BUILD ON
+# `make lint` turns it off so that the compile commands name each subcommand's file.
+option(ARKIN_UNITY_COMMANDS "Compile the subcommands in unity batches" ON)
+set_target_properties(arkin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin UNITY_BUILD ${ARKIN_UNITY_COMMANDS}
                                        UNITY_BUILD_BATCH_SIZE 9)
