@@ -87,10 +87,7 @@ Status rnea(const RobotModel& model, KinData& data, const JointVector& q, const 
     // A parent at rest hands on a zero velocity (its lane is zero), so there is no velocity product to add.
     spatial::MotionPair x =
         spatial::motion_to_child(data.T_parent_axis[i], s.parent < 0 ? world : va[static_cast<std::size_t>(s.parent)]);
-    if (s.dof >= 0) {
-      spatial::add_velocity_product(x, s.subspace_index, qd[s.dof]);
-      x.e[s.subspace_index] += Lanes{qd[s.dof], qdd[s.dof]};
-    }
+    if (s.dof >= 0) spatial::add_joint_motion(x, s.subspace_index, qd[s.dof], qdd[s.dof]);
     const RigidInertia& body = s.inertia;
     const spatial::MotionPair momenta = spatial::inertia_times(body, x);  // I v and I a
     spatial::momentum_rate(x, momenta, data.f[i]);

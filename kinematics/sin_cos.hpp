@@ -81,8 +81,10 @@ inline void sin_cos_each(const double* x, int n, SinCos* out) noexcept {
   int k = 0;
   for (; k + 1 < n; k += 2) {
     const SinCosPair p = sin_cos_pair(x[k], x[k + 1]);
-    out[k] = p[0];
-    out[k + 1] = p[1];
+    // Element by element: copied whole, the pair was read back from the stack in one load while its halves were still
+    // being stored there (a failed store forwarding).
+    out[k].sin = p[0].sin, out[k].cos = p[0].cos;
+    out[k + 1].sin = p[1].sin, out[k + 1].cos = p[1].cos;
   }
   if (k < n) out[k] = sin_cos(x[k]);
 }

@@ -149,16 +149,25 @@ inline Vector6 cross_unit_motion(const Vector6& v, int k) noexcept {
   return out;
 }
 
-// a += rate (v x e_k) for the pair [v, a]: cross_unit_motion() from the velocity lane into the acceleration lane.
-inline void add_velocity_product(MotionPair& x, int k, double rate) noexcept {
+// The joint's own motion added to the pair [v, a] (k = Segment::subspace_index): v += qd e_k and
+// a += qdd e_k + qd (v x e_k), with v x e_k as in cross_unit_motion(). Whole pairs at constant indices only: a lane
+// written on its own and the pair then read whole waits for a failed store forwarding, and a variable index keeps the
+// pair out of registers (both cost RNEA's forward recursion more than its arithmetic). The velocity lane adds 0 v.
+inline void add_joint_motion(MotionPair& x, int k, double qd, double qdd) noexcept {
+  const Lanes rate{0.0, qd};
+  const auto velocity = [&](int i) { return Lanes{x.e[i][0], x.e[i][0]}; };
+  const Lanes v0 = velocity(0), v1 = velocity(1);
   if (k == 2) {
-    x.e[0][1] += rate * x.e[1][0];
-    x.e[1][1] += rate * -x.e[0][0];
-    x.e[3][1] += rate * x.e[4][0];
-    x.e[4][1] += rate * -x.e[3][0];
+    const Lanes v3 = velocity(3), v4 = velocity(4);
+    x.e[0] += rate * v1;
+    x.e[1] -= rate * v0;
+    x.e[3] += rate * v4;
+    x.e[4] -= rate * v3;
+    x.e[2] += Lanes{qd, qdd};
   } else {
-    x.e[3][1] += rate * x.e[1][0];
-    x.e[4][1] += rate * -x.e[0][0];
+    x.e[3] += rate * v1;
+    x.e[4] -= rate * v0;
+    x.e[5] += Lanes{qd, qdd};
   }
 }
 
