@@ -19,8 +19,14 @@ endif()
 
 # The per-call files (FK, Jacobian, IK, dynamics) with -O3 in optimised builds, as vision's and render's per-frame
 # files: at these sizes GCC's -O2 leaves Eigen's fixed 3 x 3 products partly rolled.
-set_source_files_properties(forward_kinematics.cpp jacobian.cpp ik_closed_form.cpp ik_numerical.cpp
+set_source_files_properties(jacobian.cpp ik_closed_form.cpp ik_numerical.cpp
                             PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")
+# FK without GCC's vectorizers: its products are written out element by element so that every frame is stored and
+# read in the same widths, and the vectorizers would pack them into pairs that straddle the stores again
+# (forward_kinematics.cpp; UR5 FK 156 -> 130 ns).
+set_source_files_properties(
+  forward_kinematics.cpp PROPERTIES COMPILE_OPTIONS
+                                    "$<$<CONFIG:Release,RelWithDebInfo>:-O3;$<$<CXX_COMPILER_ID:GNU>:-fno-tree-vectorize>>")
 # The dynamics without GCC's straight-line vectorizer: it packs the written-out spatial algebra into pairs
 # through stack shuffles, and the recursions then wait on failed store forwarding (RNEA 0.60 -> 0.50 us).
 set_source_files_properties(

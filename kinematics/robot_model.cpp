@@ -338,6 +338,7 @@ BuiltModel build_model(const ModelDescription& d) {
         s.joint = joint_index;
         s.identity_origin = is_identity(origin);
         s.identity_tip = is_identity(tip);
+        s.unturned_origin = origin.R == Eigen::Matrix3d::Identity();
         s.z_axis = motion == SegmentMotion::kRevolute && s.axis == Eigen::Vector3d::UnitZ();
         Pose3 T_parent_axis = origin * tip;  // fixed: the axis frame is the child frame
         if (motion != SegmentMotion::kFixed) {

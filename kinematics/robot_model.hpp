@@ -111,6 +111,7 @@ struct Segment {
   bool identity_origin = false;  // T_parent_joint == identity (DH joints): its product is skipped
   bool identity_tip = false;     // T_joint_child == identity (non-DH joints)
   bool z_axis = false;           // a revolute joint about exactly (0, 0, 1): FK mixes two columns
+  bool unturned_origin = false;  // T_parent_joint.R == identity (an origin that only moves): FK skips its rotation
   // The dynamics work in each segment's *axis frame*: its joint frame turned by a constant rotation A so
   // that z is the joint axis (a fixed segment's axis frame is its child frame). There a DOF's motion
   // subspace is the unit vector e_z (revolute) or the linear e_z (prismatic), and the axis frame after
