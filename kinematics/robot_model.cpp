@@ -106,7 +106,7 @@ std::string inertia_problem(const Eigen::Matrix3d& inertia) {
   if (!inertia.allFinite()) return "expected finite inertia components";
   if ((inertia - inertia.transpose()).cwiseAbs().maxCoeff() > 1e-12) return "expected a symmetric inertia tensor";
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(inertia);
-  const Eigen::Vector3d m = solver.eigenvalues();
+  const Eigen::Vector3d& m = solver.eigenvalues();
   const double scale = std::max(1e-12, m.cwiseAbs().maxCoeff());
   if (m.minCoeff() < -1e-9 * scale) {
     return "expected a positive semi-definite inertia, principal moments are " + format_number(m[0]) + ", " +
