@@ -70,13 +70,15 @@ Trajectory load_trajectory_csv(const std::string& path, int dof) {
     return out;
   }
   bool has_qd = true;
-  for (int i = 1; i <= dof; ++i) has_qd = has_qd && expect(static_cast<std::size_t>(dof + i), "qd" + std::to_string(i));
+  for (int i = 1; i <= dof; ++i)
+    has_qd = has_qd && expect(static_cast<std::size_t>(dof) + static_cast<std::size_t>(i), "qd" + std::to_string(i));
   bool has_tau = has_qd;
   for (int i = 1; i <= dof; ++i) {
-    has_tau = has_tau && expect(static_cast<std::size_t>(2 * dof + i), "qdd" + std::to_string(i)) &&
-              expect(static_cast<std::size_t>(3 * dof + i), "tau" + std::to_string(i));
+    has_tau = has_tau &&
+              expect(2 * static_cast<std::size_t>(dof) + static_cast<std::size_t>(i), "qdd" + std::to_string(i)) &&
+              expect(3 * static_cast<std::size_t>(dof) + static_cast<std::size_t>(i), "tau" + std::to_string(i));
   }
-  const std::size_t needed = static_cast<std::size_t>((has_tau ? 4 : has_qd ? 2 : 1) * dof + 1);
+  const std::size_t needed = static_cast<std::size_t>(has_tau ? 4 : has_qd ? 2 : 1) * static_cast<std::size_t>(dof) + 1;
   int line_number = 1;
   while (std::getline(in, line)) {
     ++line_number;
@@ -103,15 +105,16 @@ Trajectory load_trajectory_csv(const std::string& path, int dof) {
     }
     out.t.push_back(values[0]);
     JointVector q(dof), qd(dof);
-    for (int i = 0; i < dof; ++i) q[i] = values[static_cast<std::size_t>(1 + i)];
+    for (int i = 0; i < dof; ++i) q[i] = values[1 + static_cast<std::size_t>(i)];
     out.q.push_back(q);
     if (has_qd) {
-      for (int i = 0; i < dof; ++i) qd[i] = values[static_cast<std::size_t>(1 + dof + i)];
+      for (int i = 0; i < dof; ++i) qd[i] = values[1 + static_cast<std::size_t>(dof) + static_cast<std::size_t>(i)];
       out.qd.push_back(qd);
     }
     if (has_tau) {
       JointVector tau(dof);
-      for (int i = 0; i < dof; ++i) tau[i] = values[static_cast<std::size_t>(1 + 3 * dof + i)];
+      for (int i = 0; i < dof; ++i)
+        tau[i] = values[1 + 3 * static_cast<std::size_t>(dof) + static_cast<std::size_t>(i)];
       out.tau.push_back(tau);
     }
   }

@@ -94,8 +94,8 @@ void draw_line_aa(ImageView<Rgb8> frame, Eigen::Vector2f a, Eigen::Vector2f b, R
   }
 }
 
-void draw_wide_line_aa(ImageView<Rgb8> frame, Eigen::Vector2f a, Eigen::Vector2f b, Rgb8 color, float width_px,
-                       float opacity) noexcept {
+void draw_wide_line_aa(ImageView<Rgb8> frame, const Eigen::Vector2f& a, const Eigen::Vector2f& b, Rgb8 color,
+                       float width_px, float opacity) noexcept {
   const Eigen::Vector2f d = b - a;
   const float len = d.norm();
   if (!(len > 0.0f)) {

@@ -23,7 +23,7 @@ void draw_line_aa(ImageView<Rgb8> frame, Eigen::Vector2f a, Eigen::Vector2f b, R
                   float opacity = 1.0f) noexcept;
 
 // A line `width_px` wide (1..16): parallel anti-aliased strokes one pixel apart.
-void draw_wide_line_aa(ImageView<Rgb8> frame, Eigen::Vector2f a, Eigen::Vector2f b, Rgb8 color, float width_px,
-                       float opacity = 1.0f) noexcept;
+void draw_wide_line_aa(ImageView<Rgb8> frame, const Eigen::Vector2f& a, const Eigen::Vector2f& b, Rgb8 color,
+                       float width_px, float opacity = 1.0f) noexcept;
 
 }  // namespace arkin::render

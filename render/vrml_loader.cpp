@@ -478,7 +478,7 @@ class Parser {
         }
         while (token_.kind != TokenKind::kRBracket) {
           if (token_.kind == TokenKind::kEnd) {
-            return fail_truncated(opened, type + "." + name + " [");
+            return fail_truncated(opened, type + "." + (name + " ["));
           }
           if (token_.kind == TokenKind::kNumber) {
             value.numbers.push_back(token_.number);
@@ -502,7 +502,9 @@ class Parser {
             }
             value.nodes.push_back(child);
           } else {
-            return fail(token_.pos, "unexpected token in " + type + "." + name);
+            std::string what = "unexpected token in " + type;
+            what += "." + name;
+            return fail(token_.pos, what);
           }
         }
         return advance();
@@ -705,7 +707,10 @@ struct VertexKey {
   int coord;
   float n[3];
   float c[3];
+  // By their bits, as VertexKeyHash hashes them: -0 and 0 (or two NaNs) are different keys, which costs at most a
+  // duplicated vertex and keeps equal keys' hashes equal.
   bool operator==(const VertexKey& o) const {
+    // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison)
     return coord == o.coord && std::memcmp(n, o.n, sizeof n) == 0 && std::memcmp(c, o.c, sizeof c) == 0;
   }
 };

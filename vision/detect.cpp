@@ -56,7 +56,7 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
   for (int id = 0; !patterns && id < family.code_count; ++id) {
     std::uint64_t code = family.codes[id];
     for (int k = 0; k < 4; ++k) {
-      out->rotated_codes[static_cast<std::size_t>(4 * id + k)] = code;
+      out->rotated_codes[4 * static_cast<std::size_t>(id) + static_cast<std::size_t>(k)] = code;
       code = rotate_code_clockwise(code, family.bits_per_side);
     }
   }

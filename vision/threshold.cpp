@@ -173,7 +173,7 @@ ImageView<const Gray8> decimate_2x(DetectorWorkspace& ws, ImageView<const Gray8>
     const std::uint8_t* __restrict a = frame.row(2 * y);
     const std::uint8_t* __restrict b = frame.row(2 * y + 1);
     std::uint8_t* __restrict out = ws.decimated + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
+    for (std::ptrdiff_t x = 0; x < w; ++x) {
       out[x] = static_cast<std::uint8_t>((a[2 * x] + a[2 * x + 1] + b[2 * x] + b[2 * x + 1] + 2) >> 2);
     }
   }

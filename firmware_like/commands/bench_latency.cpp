@@ -27,8 +27,6 @@
 #include "firmware_like/commands/demo_scene.hpp"
 #include "firmware_like/loop_runner.hpp"
 
-extern char** environ;
-
 namespace arkin_bench_latency_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 using arkin::loop::LoopNumbers;
@@ -61,7 +59,7 @@ std::string find_in_path(const std::string& program) {
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path != nullptr ? path : "");
   for (std::string dir; std::getline(dirs, dir, ':');) {
-    const std::string candidate = (dir.empty() ? "." : dir) + "/" + program;
+    std::string candidate = (dir.empty() ? "." : dir) + "/" + program;
     if (access(candidate.c_str(), X_OK) == 0) return candidate;
   }
   return "";
@@ -70,6 +68,7 @@ std::string find_in_path(const std::string& program) {
 // Starts `argv` with stdout to `out_path` (or /dev/null); -1 when it cannot start.
 pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   posix_spawn_file_actions_t actions;

@@ -97,7 +97,7 @@ int run_batch(const Options& o, Solver& solver) {
     }
     JointVector seed = previous;  // without seed columns: the previous solution (paths stay on one branch)
     if (has_seed) {
-      for (int i = 0; i < m.dof; ++i) seed[i] = v[static_cast<std::size_t>(7 + i)];
+      for (int i = 0; i < m.dof; ++i) seed[i] = v[7 + static_cast<std::size_t>(i)];
     }
     double us = 0.0;
     arkin::Pose3 target = pose_of(v.data());

@@ -132,7 +132,8 @@ int write_sheet_svg(const Options& o, const arkin::vision::MarkerFamily& f, cons
          "height=\"297mm\" viewBox=\"0 0 210 297\">\n<rect width=\"210\" height=\"297\" fill=\"white\"/>\n";
   int placed = 0;
   for (int id : ids) {
-    const double x0 = margin + (placed % per_row) * pitch_x, y0 = margin + (placed / per_row) * pitch_y;
+    const int row = placed / per_row, column = placed % per_row;
+    const double x0 = margin + column * pitch_x, y0 = margin + row * pitch_y;
     if (y0 + pitch_y > page_h - 30.0) break;  // one page: what does not fit is reported below
     svg_marker(svg, f, id, x0 + cell, y0 + cell, o.size_mm);
     svg << "<text x=\"" << x0 + cell << "\" y=\"" << y0 + block + 5.0
@@ -164,7 +165,8 @@ int write_sheet_png(const Options& o, const arkin::vision::MarkerFamily& f, cons
   const int per_row = std::max(1, static_cast<int>((210.0 - 2 * margin + 8.0) / pitch_x));
   int placed = 0;
   for (int id : ids) {
-    const double x0 = margin + (placed % per_row) * pitch_x, y0 = margin + (placed / per_row) * pitch_y;
+    const int row = placed / per_row, column = placed % per_row;
+    const double x0 = margin + column * pitch_x, y0 = margin + row * pitch_y;
     if (y0 + pitch_y > 297.0 - 30.0) break;
     draw_marker(page, f, id, x0 * px_per_mm, y0 * px_per_mm, cell_mm * px_per_mm);
     const std::string label = marker_label(f, id);

@@ -233,7 +233,7 @@ int calibrate(const Options& o) {
     for (int k = 0; k < frames; ++k) {
       const Pose3 T_cam_pen = world.T_cam_world * pen::pivot_script(world, k / o.fps);
       const pen::PenObservation obs =
-          tracker.observe(camera.capture(world.T_cam_world, T_cam_pen, static_cast<std::uint64_t>(k + 1)));
+          tracker.observe(camera.capture(world.T_cam_world, T_cam_pen, static_cast<std::uint64_t>(k) + 1));
       if (!record_frame(o.record, k, camera.image())) return 1;
       if (obs.pen_seen && calibration->add(obs.T_cam_pen)) ++seen;
     }
@@ -410,7 +410,7 @@ int pick_frame(const Options& o) {
     for (int k = 0; k < frames; ++k) {
       const pen::PickScriptFrame f = pen::pick_script(world, k / o.fps);
       last = tracker.observe(
-          camera->capture(world.T_cam_world, world.T_cam_world * f.T_world_pen, static_cast<std::uint64_t>(k + 1)));
+          camera->capture(world.T_cam_world, world.T_cam_world * f.T_world_pen, static_cast<std::uint64_t>(k) + 1));
       observed(k, camera->image());
       if (!record_frame(o.record, k, camera->image())) return 1;
     }

@@ -115,7 +115,7 @@ int check_board(const Options& o) {
       if (m.id == o.misplace) T_board_marker = T_board_marker * arkin::Pose3::translation({0.008, -0.003, 0.0});
       (void)scene.markers.push_back({m.id, m.side_m, truth * T_board_marker, 0});
     }
-    scene.seed = static_cast<std::uint64_t>(i + 1);
+    scene.seed = static_cast<std::uint64_t>(i) + 1;
     if (!arkin::vision::render_synthetic(scene, *synthetic, {pixels.data(), camera.width, camera.height}, nullptr)
              .is_ok()) {
       continue;

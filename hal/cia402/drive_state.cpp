@@ -50,7 +50,7 @@ std::uint16_t next_command_to_enable(DriveState state) noexcept {
     case DriveState::kFault: return kCmdFaultReset;
     case DriveState::kSwitchOnDisabled: return kCmdShutdown;
     case DriveState::kReadyToSwitchOn: return kCmdSwitchOn;
-    case DriveState::kSwitchedOn: return kCmdEnableOperation;
+    case DriveState::kSwitchedOn:
     case DriveState::kOperationEnabled: return kCmdEnableOperation;
     case DriveState::kQuickStopActive: return kCmdDisableVoltage;  // leave quick stop through switch-on-disabled
     default: return 0xFFFF;

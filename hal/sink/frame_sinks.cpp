@@ -28,8 +28,11 @@ cv::Mat as_bgr(ImageView<const Rgb8> frame, cv::Mat& scratch) {
 
 class VideoFileSink final : public FrameSink {
  public:
-  VideoFileSink(std::string path, cv::VideoWriter writer, cv::Size size)
-      : path_(std::move(path)), writer_(std::move(writer)), size_(size) {}
+  // cv::VideoWriter cannot be moved, so the sink opens its own; see is_open().
+  VideoFileSink(std::string path, double fps, cv::Size size) : path_(std::move(path)), size_(size) {
+    writer_.open(path_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, size_, true);
+  }
+  [[nodiscard]] bool is_open() const { return writer_.isOpened(); }
   ~VideoFileSink() override { VideoFileSink::close(); }
   Status write(ImageView<const Rgb8> frame, std::uint64_t /*sequence*/) override {
     if (frame.width() != size_.width || frame.height() != size_.height) {
@@ -132,11 +135,11 @@ SinkOpenResult open_sink(const std::string& description, int width, int height) 
       return {nullptr, "sink \"" + description + "\": expected mp4:PATH[:FPS] with 0 < FPS <= 1000"};
     }
     create_parent_folders(path);
-    cv::VideoWriter writer(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, cv::Size(width, height), true);
-    if (!writer.isOpened()) {
+    auto sink = std::make_unique<VideoFileSink>(path, fps, cv::Size(width, height));
+    if (!sink->is_open()) {
       return {nullptr, path + ": cannot open for video writing"};
     }
-    return {std::make_unique<VideoFileSink>(path, std::move(writer), cv::Size(width, height)), ""};
+    return {std::move(sink), ""};
   }
   if (kind == "png") {
     std::string pattern;

@@ -116,7 +116,7 @@ Status FramebufferSink::write(ImageView<const Rgb8> frame, std::uint64_t /*seque
     std::uint8_t* out =
         memory_ + static_cast<std::size_t>(y0 + y) * g.line_bytes + static_cast<std::size_t>(x0) * bytes;
     for (int x = 0; x < out_w; ++x, out += bytes) {
-      const Rgb8 p = in[x * shrink];
+      const Rgb8 p = in[static_cast<std::ptrdiff_t>(x) * shrink];
       if (bytes == 2) {
         // RGB565 with the offsets the driver reports (normally r 11, g 5, b 0).
         const std::uint16_t v = static_cast<std::uint16_t>(

@@ -298,7 +298,8 @@ void DriveNode::receive_rpdo(const CanFrame& f, Outbox& out) noexcept {
     const auto index = static_cast<std::uint16_t>(entry >> 16);
     const int n = static_cast<int>(entry & 0xFF) / 8;
     std::uint32_t v = 0;
-    for (int i = 0; i < n; ++i) v |= std::uint32_t{f.data[static_cast<std::size_t>(at + i)]} << (8 * i);
+    for (int i = 0; i < n; ++i)
+      v |= std::uint32_t{f.data[static_cast<std::size_t>(at) + static_cast<std::size_t>(i)]} << (8 * i);
     at += n;
     if (index == cia402::kControlword) {
       if (v != last_controlword_) write_controlword(static_cast<std::uint16_t>(v));

@@ -59,6 +59,7 @@ std::vector<std::uint64_t> from_opencv(cv::aruco::PREDEFINED_DICTIONARY_NAME nam
   const cv::Ptr<cv::aruco::Dictionary> dictionary = cv::aruco::getPredefinedDictionary(name);
   const int n = dictionary->markerSize;
   std::vector<std::uint64_t> codes;
+  codes.reserve(static_cast<std::size_t>(dictionary->bytesList.rows));
   for (int id = 0; id < dictionary->bytesList.rows; ++id) {
     codes.push_back(
         from_cv_bits(cv::aruco::Dictionary::getBitsFromByteList(dictionary->bytesList.rowRange(id, id + 1), n), n));
