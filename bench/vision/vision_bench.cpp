@@ -65,7 +65,8 @@ double thread_cpu_ms() {
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
+  const std::size_t i =
+      std::min(v.size() - 1, static_cast<std::size_t>(std::llround(p * static_cast<double>(v.size() - 1))));
   return v[i];
 }
 

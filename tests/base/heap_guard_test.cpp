@@ -26,7 +26,7 @@ TEST(HeapGuard, CountsVectorGrowth) {
   std::vector<int> values;
   Scope guard;
   for (int i = 0; i < 100; ++i) {
-    values.push_back(i);  // grows several times
+    values.push_back(i);  // NOLINT(performance-inefficient-vector-operation): it must grow, several times
   }
   EXPECT_GE(guard.allocations(), 5u);
 }

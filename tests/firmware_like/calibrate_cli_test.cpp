@@ -84,7 +84,7 @@ cv::Mat render(const Texture& tex, const Eigen::Isometry3d& T_cam_board, const a
   cv::Mat map_x(h, w, CV_32FC1), map_y(h, w, CV_32FC1);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      const cv::Vec2d n = rays.at<cv::Vec2d>(y, x);
+      const cv::Vec2d& n = rays.at<cv::Vec2d>(y, x);
       const Eigen::Vector3d ab = H_inv * Eigen::Vector3d(n[0], n[1], 1.0);
       float u = -1000.0f, v = -1000.0f;
       if (ab.z() > 0.0) {

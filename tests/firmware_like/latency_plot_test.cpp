@@ -26,7 +26,7 @@ TEST(LatencyPlot, DrawsOneRowPerStageWithBudgetLine) {
     int red = 0, blue = 0;
     for (int y = 15 + row * 110; y < 15 + (row + 1) * 110 - 25; ++y) {
       for (int x = 130; x < 880; ++x) {
-        const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+        const cv::Vec3b& p = image.at<cv::Vec3b>(y, x);
         red += (p[2] > 180 && p[0] < 80) ? 1 : 0;
         blue += (p[0] > 180 && p[2] < 80) ? 1 : 0;
       }

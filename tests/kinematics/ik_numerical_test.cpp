@@ -99,6 +99,8 @@ TEST(NumericalIk, BitIdenticalRunToRun) {
     const Pose3 target = tool_pose(m, check, random.within_limits(m));
     const IkResult a = solve_numerical(m, ws1, target, m.mid_limits());
     const IkResult b = solve_numerical(m, ws2, target, m.mid_limits());
+    // The bits, not the values: run to run the results must be identical.
+    // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison)
     EXPECT_EQ(std::memcmp(a.q.data(), b.q.data(), sizeof(double) * 7), 0);
     EXPECT_EQ(a.iterations, b.iterations);
     EXPECT_EQ(a.status, b.status);

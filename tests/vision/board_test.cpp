@@ -64,7 +64,7 @@ class BoardTest : public ::testing::Test {
   // rest: when solved, from the four shown markers only and within 1 mm. `where` labels the failures.
   BoardPose pose_with_hidden(const Pose3& truth, int hidden, const std::string& where) {
     const Detections& d = frame_of(truth, [&](int k) { return ((hidden >> k) & 1) == 0; });
-    const BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
+    BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
     if (p.ok()) {
       EXPECT_EQ(p.used_ids.size(), 4U) << where;
       for (int id : p.used_ids) EXPECT_EQ((hidden >> (id - 10)) & 1, 0) << "hidden marker " << id << " used";
@@ -92,7 +92,7 @@ TEST_F(BoardTest, AllMarkersGiveThePoseWithin1mmAnd03Degrees) {
   for (int i = 0; i < 8; ++i) {
     const Pose3 truth = board_pose(i);
     const Detections& d = frame_of(truth, [](int) { return true; });
-    const BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
+    BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
     ASSERT_TRUE(p.ok()) << i << ": " << p.status.message();
     EXPECT_EQ(p.used_ids.size(), 8U) << i;
     EXPECT_TRUE(p.rejected_ids.empty()) << i;
@@ -148,7 +148,7 @@ TEST_F(BoardTest, AMisplacedMarkerIsRejectedAndThePoseStaysAccurate) {
                                 : Pose3::from_axis_angle(Eigen::Vector3d::UnitZ(), kPi / 2, Eigen::Vector3d::Zero());
     const Detections& d = frame_of(
         truth, [](int) { return true; }, moved, misplaced);
-    const BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
+    BoardPose p = estimate_board_pose(board, camera, {d.markers.begin(), d.markers.size()});
     ASSERT_TRUE(p.ok()) << i;
     ASSERT_EQ(p.rejected_ids.size(), 1U) << i;
     EXPECT_EQ(p.rejected_ids[0], board.markers[static_cast<std::size_t>(moved)].id) << i;

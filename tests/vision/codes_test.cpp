@@ -18,6 +18,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 std::vector<const MarkerFamily*> all_families() {
   std::vector<const MarkerFamily*> out;
+  out.reserve(static_cast<std::size_t>(kGeneratedFamilyCount));
   for (int i = 0; i < kGeneratedFamilyCount; ++i) out.push_back(&kGeneratedFamilies[i]);
   return out;
 }
@@ -150,7 +151,8 @@ void layout(const MarkerFamily& f, int first_id, int quarter_turns, Sheet* sheet
   for (int k = 0; k < columns * rows && first_id + k < f.code_count; ++k) {
     SyntheticMarker m;
     m.id = first_id + k;
-    const double u = 40.0 + 80.0 * (k % columns), v = 40.0 + 80.0 * (k / columns);
+    const int row = k / columns, column = k % columns;
+    const double u = 40.0 + 80.0 * column, v = 40.0 + 80.0 * row;
     m.T_cam_marker = marker_pose_for_pixel(sheet->scene.camera, u, v, std::min(side_px, 48.0), 0.05,
                                            quarter_turns * 0.5 * kPi, 0.0, 0.0);
     ASSERT_TRUE(sheet->scene.markers.push_back(m));
@@ -206,7 +208,8 @@ TEST(VisionCodes, RenderedBitErrorsAreCorrectedWithinTheLimit) {
     for (int k = 0; k < 6; ++k) {
       SyntheticMarker m;
       m.id = 100 + 37 * k;
-      m.T_cam_marker = marker_pose_for_pixel(scene.camera, 110.0 + 200.0 * (k % 3), 130.0 + 220.0 * (k / 3), 80.0, 0.05,
+      const int row = k / 3, column = k % 3;
+      m.T_cam_marker = marker_pose_for_pixel(scene.camera, 110.0 + 200.0 * column, 130.0 + 220.0 * row, 80.0, 0.05,
                                              0.3 * k, 0.2, 1.0 * k);
       m.flipped_bits = flip_bits(0, 36, errors, seed);
       ASSERT_TRUE(scene.markers.push_back(m));

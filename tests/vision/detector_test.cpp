@@ -114,7 +114,8 @@ TEST_F(DetectorTest, MotionBlurredAndDistortedMarkersAreFound) {
   for (int k = 0; k < 4; ++k) {
     SyntheticMarker m;
     m.id = 11 * k + 3;
-    m.T_cam_marker = marker_pose_for_pixel(scene.camera, 140.0 + 360.0 * (k % 2), 120.0 + 240.0 * (k / 2), 90.0, 0.05,
+    const int row = k / 2, column = k % 2;
+    m.T_cam_marker = marker_pose_for_pixel(scene.camera, 140.0 + 360.0 * column, 120.0 + 240.0 * row, 90.0, 0.05,
                                            0.7 * k, 0.4, 0.5 * k);
     ASSERT_TRUE(scene.markers.push_back(m));
   }
@@ -155,6 +156,8 @@ TEST_F(DetectorTest, SameFrameGivesBitIdenticalResults) {
   ASSERT_GT(first.markers.size(), 0U);
   for (std::size_t i = 0; i < first.markers.size(); ++i) {
     EXPECT_EQ(first.markers[i].id, second.markers[i].id);
+    // The bits, not the values: run to run the corners must be identical.
+    // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison)
     EXPECT_EQ(std::memcmp(first.markers[i].corners.data(), second.markers[i].corners.data(),
                           sizeof(first.markers[i].corners)),
               0);

@@ -391,6 +391,8 @@ TEST_F(PatternDetectionTest, DetectionUsesNoHeapAndRepeatsBitForBit) {
   for (std::size_t i = 0; i < first.markers.size(); ++i) {
     EXPECT_EQ(first.markers[i].id, second.markers[i].id);
     EXPECT_EQ(first.markers[i].confidence, second.markers[i].confidence);
+    // The bits, not the values: run to run the corners must be identical.
+    // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison)
     EXPECT_EQ(std::memcmp(first.markers[i].corners.data(), second.markers[i].corners.data(),
                           sizeof(first.markers[i].corners)),
               0);

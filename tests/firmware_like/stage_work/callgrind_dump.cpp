@@ -81,6 +81,7 @@ std::vector<CallgrindDump> read_callgrind_dumps(const std::string& folder, const
   }
   std::sort(numbered.begin(), numbered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<CallgrindDump> dumps;
+  dumps.reserve(numbered.size());
   for (auto& [n, dump] : numbered) dumps.push_back(std::move(dump));
   return dumps;
 }
