@@ -69,16 +69,14 @@ Trajectory load_trajectory_csv(const std::string& path, int dof) {
     out.errors.push_back(path + ":1: expected the header to start with t,q1..q" + std::to_string(dof));
     return out;
   }
+  const auto n = static_cast<std::size_t>(dof);  // column indices are size_t: one conversion here
   bool has_qd = true;
-  for (int i = 1; i <= dof; ++i)
-    has_qd = has_qd && expect(static_cast<std::size_t>(dof) + static_cast<std::size_t>(i), "qd" + std::to_string(i));
+  for (std::size_t i = 1; i <= n; ++i) has_qd = has_qd && expect(n + i, "qd" + std::to_string(i));
   bool has_tau = has_qd;
-  for (int i = 1; i <= dof; ++i) {
-    has_tau = has_tau &&
-              expect(2 * static_cast<std::size_t>(dof) + static_cast<std::size_t>(i), "qdd" + std::to_string(i)) &&
-              expect(3 * static_cast<std::size_t>(dof) + static_cast<std::size_t>(i), "tau" + std::to_string(i));
+  for (std::size_t i = 1; i <= n; ++i) {
+    has_tau = has_tau && expect(2 * n + i, "qdd" + std::to_string(i)) && expect(3 * n + i, "tau" + std::to_string(i));
   }
-  const std::size_t needed = static_cast<std::size_t>(has_tau ? 4 : has_qd ? 2 : 1) * static_cast<std::size_t>(dof) + 1;
+  const std::size_t needed = (has_tau ? 4 : has_qd ? 2 : 1) * n + 1;
   int line_number = 1;
   while (std::getline(in, line)) {
     ++line_number;
@@ -108,13 +106,12 @@ Trajectory load_trajectory_csv(const std::string& path, int dof) {
     for (int i = 0; i < dof; ++i) q[i] = values[1 + static_cast<std::size_t>(i)];
     out.q.push_back(q);
     if (has_qd) {
-      for (int i = 0; i < dof; ++i) qd[i] = values[1 + static_cast<std::size_t>(dof) + static_cast<std::size_t>(i)];
+      for (int i = 0; i < dof; ++i) qd[i] = values[1 + n + static_cast<std::size_t>(i)];
       out.qd.push_back(qd);
     }
     if (has_tau) {
       JointVector tau(dof);
-      for (int i = 0; i < dof; ++i)
-        tau[i] = values[1 + 3 * static_cast<std::size_t>(dof) + static_cast<std::size_t>(i)];
+      for (int i = 0; i < dof; ++i) tau[i] = values[1 + 3 * n + static_cast<std::size_t>(i)];
       out.tau.push_back(tau);
     }
   }

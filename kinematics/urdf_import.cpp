@@ -35,8 +35,7 @@ BuiltModel import_urdf_string(const std::string& xml, const std::string& display
     if (root_is_world && link == root) continue;
     BodyDescription b;
     b.name = name;
-    b.where = display_name;
-    b.where += ": link \"" + name + "\"";
+    b.where = display_name + ": link \"" + name + "\"";
     if (link->inertial) {
       const urdf::Inertial& in = *link->inertial;
       const Pose3 T = pose_of(in.origin);
@@ -72,8 +71,7 @@ BuiltModel import_urdf_string(const std::string& xml, const std::string& display
   for (const auto& [name, joint] : urdf->joints_) {
     JointDescription j;
     j.name = name;
-    j.where = display_name;
-    j.where += ": joint \"" + name + "\"";
+    j.where = display_name + ": joint \"" + name + "\"";
     j.parent = root_is_world && joint->parent_link_name == root->name ? "world" : joint->parent_link_name;
     j.child = joint->child_link_name;
     j.T_parent_joint = pose_of(joint->parent_to_joint_origin_transform);

@@ -478,7 +478,7 @@ class Parser {
         }
         while (token_.kind != TokenKind::kRBracket) {
           if (token_.kind == TokenKind::kEnd) {
-            return fail_truncated(opened, type + "." + (name + " ["));
+            return fail_truncated(opened, type + "." + name + " [");
           }
           if (token_.kind == TokenKind::kNumber) {
             value.numbers.push_back(token_.number);
@@ -502,9 +502,7 @@ class Parser {
             }
             value.nodes.push_back(child);
           } else {
-            std::string what = "unexpected token in " + type;
-            what += "." + name;
-            return fail(token_.pos, what);
+            return fail(token_.pos, "unexpected token in " + type + "." + name);
           }
         }
         return advance();

@@ -63,8 +63,7 @@ Parsed parse_yaml_subset(const std::string& text, const std::string& name) {
     const std::size_t indent = line.find_first_not_of(" \t");
     const std::size_t colon = t.find(':');
     if (colon == std::string::npos) {
-      out.error = name;
-      out.error += ":" + std::to_string(line_no) + ": expected 'key: value', got '" + t + "'";
+      out.error = name + ":" + std::to_string(line_no) + ": expected 'key: value', got '" + t + "'";
       return out;
     }
     const std::string key = trim(t.substr(0, colon));
@@ -78,8 +77,7 @@ Parsed parse_yaml_subset(const std::string& text, const std::string& name) {
       entry = &node.self;
     } else {
       if (current.empty()) {
-        out.error = name;
-        out.error += ":" + std::to_string(line_no) + ": indented key '" + key + "' outside any map";
+        out.error = name + ":" + std::to_string(line_no) + ": indented key '" + key + "' outside any map";
         return out;
       }
       Entry& child = out.top[current].children[key];

@@ -51,10 +51,8 @@ std::string parse_target_csv(std::string_view text, const std::string& name, std
       for (std::size_t j = 0; j < joints; ++j) {
         const std::string want = "q" + std::to_string(j + 1);
         if (cells.size() <= j + 1 || cells[j + 1] != want) {
-          std::string error = where;
-          error += "expected column " + std::to_string(j + 2) + " to be " + want;
-          error += " (header t,q1..q" + std::to_string(joints) + ")";
-          return error;
+          return where + "expected column " + std::to_string(j + 2) + " to be " + want + " (header t,q1..q" +
+                 std::to_string(joints) + ")";
         }
       }
       header = true;
@@ -70,10 +68,7 @@ std::string parse_target_csv(std::string_view text, const std::string& name, std
       errno = 0;
       values[c] = std::strtod(cell.c_str(), &stop);
       if (cell.empty() || *stop != '\0' || errno != 0 || !std::isfinite(values[c])) {
-        std::string error = where;
-        error += "column " + std::to_string(c + 1) + ": expected a finite number, got \"";
-        error += cell + "\"";
-        return error;
+        return where + "column " + std::to_string(c + 1) + ": expected a finite number, got \"" + cell + "\"";
       }
     }
     if (!out.t_s.empty() && !(values[0] > out.t_s.back())) return where + "t must increase from row to row";

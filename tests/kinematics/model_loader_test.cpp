@@ -144,8 +144,8 @@ TEST(ModelLoader, TooManyDegreesOfFreedomIsACapacityError) {
   for (int i = 0; i < 9; ++i) {
     const std::string name = "b" + std::to_string(i);
     text += "[[body]]\nname = \"" + name + "\"\nmass = 1\ninertia = [0.01, 0.01, 0.01, 0, 0, 0]\n";
-    text += "[[joint]]\nname = \"j" + std::to_string(i) + "\"\ntype = \"revolute\"\nparent = \"" + parent;
-    text += "\"\nchild = \"" + name + "\"\naxis = [0, 0, 1]\nlimits = { lower = -1, upper = 1 }\n";
+    text += "[[joint]]\nname = \"j" + std::to_string(i) + "\"\ntype = \"revolute\"\nparent = \"" + parent +
+            "\"\nchild = \"" + name + "\"\naxis = [0, 0, 1]\nlimits = { lower = -1, upper = 1 }\n";
     parent = name;
   }
   EXPECT_NE(errors_of(text).find("9 degrees of freedom exceed the capacity of 8"), std::string::npos);
