@@ -42,7 +42,7 @@ void set_axis_frame(const Segment& s, double value, const SinCos& sc, Pose3& T) 
 
 Status update_segment_transforms(const RobotModel& model, KinData& data, const JointVector& q) noexcept {
   if (!sized(model, q)) return {StatusCode::kInvalidArgument, "dynamics: q has the wrong size or is not finite"};
-  std::array<SinCos, kMaxDof> turns;  // all first: pairs of angles cost what one does
+  std::array<SinCos, kMaxDof>& turns = data.turns;  // all first: pairs of angles cost what one does
   sin_cos_each(q.data(), model.dof, turns.data());
   for (std::size_t i = 0; i < model.segments.size(); ++i) {
     const Segment& s = model.segments[i];
@@ -188,7 +188,15 @@ Status aba(const RobotModel& model, KinData& data, const JointVector& q, const J
     }
     if (!parent_at_rest(model, s)) {
       const auto p = static_cast<std::size_t>(s.parent);
-      spatial::add_articulated_to_parent(data.T_parent_axis[i], Ia, data.IA[p]);
+      const Pose3& T = data.T_parent_axis[i];
+      spatial::TurnedArticulated turned;
+      if (s.permuted_axis_origin && s.motion == SegmentMotion::kRevolute) {
+        spatial::turn(s.axis_origin_permutation, data.turns[static_cast<std::size_t>(s.dof)], Ia,
+                      turned);  // T.R = P Rz(q)
+      } else {
+        spatial::turn(T.R, Ia, turned);
+      }
+      spatial::add_moved_to_parent(T.t, turned, data.IA[p]);
       spatial::add(data.pA[p], spatial::force_to_parent(data.T_parent_axis[i], pa));
     }
   }

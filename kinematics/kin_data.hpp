@@ -9,6 +9,7 @@
 #include "base/pose.hpp"
 #include "kinematics/joint_vector.hpp"
 #include "kinematics/robot_model.hpp"
+#include "kinematics/sin_cos.hpp"
 
 namespace arkin::kinematics {
 
@@ -30,6 +31,7 @@ struct KinData {
 
   // Dynamics scratch, per segment, in the segments' axis frames (see Segment).
   std::array<Pose3, kMaxSegments> T_parent_axis{};    // axis frame after the motion, in the parent's axis frame
+  std::array<SinCos, kMaxDof> turns{};                // sine and cosine of each DOF's value
   std::array<Vector6, kMaxSegments> v{};              // ABA: spatial velocity
   std::array<Vector6, kMaxSegments> a{};              // ABA: spatial acceleration (gravity as base acceleration)
   std::array<Vector6, kMaxSegments> c{};              // velocity-product acceleration

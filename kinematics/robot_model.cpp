@@ -93,6 +93,23 @@ std::string BuiltModel::error_text() const {
   return out;
 }
 
+SignedPermutation make_signed_permutation(const std::array<int, 3>& column,
+                                          const std::array<double, 3>& sign) noexcept {
+  SignedPermutation P;
+  P.column = column;
+  P.sign = sign;
+  std::array<double, 3> sign_of{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto a = static_cast<std::size_t>(column[i]);
+    P.row_of[a] = i;
+    sign_of[a] = sign[i];
+  }
+  P.sign_xy = sign_of[0] * sign_of[1];
+  P.sign_xz = sign_of[0] * sign_of[2];
+  P.sign_yz = sign_of[1] * sign_of[2];
+  return P;
+}
+
 namespace {
 
 std::string format_number(double x) {
@@ -149,6 +166,28 @@ Eigen::Matrix3d axis_frame(const Eigen::Vector3d& axis) {
     return A;
   }
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+}
+
+// R as a signed permutation, when every entry is within 1e-14 of 0 or +-1.
+bool as_signed_permutation(const Eigen::Matrix3d& R, SignedPermutation& out) {
+  constexpr double kRounding = 1e-14;
+  std::array<int, 3> columns{};
+  std::array<double, 3> signs{};
+  std::array<bool, 3> taken{};
+  for (int i = 0; i < 3; ++i) {
+    int column = -1;
+    for (int j = 0; j < 3; ++j) {
+      if (std::abs(R(i, j)) <= kRounding) continue;
+      if (column >= 0 || std::abs(std::abs(R(i, j)) - 1.0) > kRounding) return false;
+      column = j;
+    }
+    if (column < 0 || taken[static_cast<std::size_t>(column)]) return false;
+    taken[static_cast<std::size_t>(column)] = true;
+    columns[static_cast<std::size_t>(i)] = column;
+    signs[static_cast<std::size_t>(i)] = R(i, column) > 0.0 ? 1.0 : -1.0;
+  }
+  out = make_signed_permutation(columns, signs);
+  return true;
 }
 
 bool is_identity(const Pose3& T) {
@@ -353,6 +392,7 @@ BuiltModel build_model(const ModelDescription& d) {
         s.T_parent_axis_zero = parent_segment < 0
                                    ? T_parent_axis
                                    : m.segments[static_cast<std::size_t>(parent_segment)].T_axis_child * T_parent_axis;
+        s.permuted_axis_origin = as_signed_permutation(s.T_parent_axis_zero.R, s.axis_origin_permutation);
         s.fixed_to_world = motion == SegmentMotion::kFixed &&
                            (parent_segment < 0 || m.segments[static_cast<std::size_t>(parent_segment)].fixed_to_world);
         if (body >= 0) set_inertia(s, d.bodies[static_cast<std::size_t>(body)].inertia);

@@ -99,6 +99,20 @@ struct RigidInertia {
   Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
 };
 
+// A rotation whose rows are signed unit vectors: R(i, column[i]) = sign[i], every other entry 0.
+struct SignedPermutation {
+  std::array<int, 3> column{0, 1, 2};
+  std::array<double, 3> sign{1.0, 1.0, 1.0};
+  // The same read by columns: R(row_of[a], a) = sign_of[a]; and the signs P X P^T gives X's entries (0, 1), (0, 2)
+  // and (1, 2): sign_xy = sign_of[0] sign_of[1], and so on.
+  std::array<std::size_t, 3> row_of{0, 1, 2};
+  double sign_xy = 1.0;
+  double sign_xz = 1.0;
+  double sign_yz = 1.0;
+};
+// The signed permutation with R(i, column[i]) = sign[i] (column: a permutation of 0, 1, 2; sign: +-1).
+SignedPermutation make_signed_permutation(const std::array<int, 3>& column, const std::array<double, 3>& sign) noexcept;
+
 struct Segment {
   int parent = -1;  // segment index, -1 = world
   SegmentMotion motion = SegmentMotion::kFixed;
@@ -116,7 +130,11 @@ struct Segment {
   // that z is the joint axis (a fixed segment's axis frame is its child frame). There a DOF's motion
   // subspace is the unit vector e_z (revolute) or the linear e_z (prismatic), and the axis frame after
   // the motion is T_parent_axis_zero * Rz(q) (revolute) or * Tz(q) (prismatic).
-  Pose3 T_parent_axis_zero;     // axis frame at q = 0 in the parent segment's axis frame (or the world)
+  Pose3 T_parent_axis_zero;  // axis frame at q = 0 in the parent segment's axis frame (or the world)
+  // T_parent_axis_zero.R is a signed permutation (to 1e-14: DH twists of +-pi/2 leave 6e-17 for 0), as in DH and
+  // URDF arms: ABA then turns a revolute segment's articulated inertia through Rz(q) alone and permutes its entries.
+  bool permuted_axis_origin = false;
+  SignedPermutation axis_origin_permutation;
   Pose3 T_axis_child;           // child frame in the axis frame, A^T T_joint_child (identity when fixed)
   Pose3 T_joint_axis;           // axis frame in the joint frame after its motion: A (T_joint_child when fixed)
   int subspace_index = -1;      // 2 revolute, 5 prismatic: the spatial component the DOF moves; -1 fixed

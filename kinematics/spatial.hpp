@@ -8,6 +8,7 @@
 #include "kinematics/kin_data.hpp"
 #include "kinematics/lanes.hpp"
 #include "kinematics/robot_model.hpp"
+#include "kinematics/sin_cos.hpp"
 
 namespace arkin::kinematics::spatial {
 
@@ -249,58 +250,117 @@ inline void add_to_parent(const Pose3& T, const RigidInertia& b, RigidInertia& p
   parent.mass += b.mass;
 }
 
-// Adds a child's articulated inertia Ia (T: the child frame in the parent's) to the parent's: X^T Ia X with the motion
-// transform X = blockdiag(R^T, R^T) [1 0; -K 1], K = [t]x, in 3x3 blocks. With Ia = [A B; B^T C] and
-// A1 = R A R^T, B1 = R B R^T, C1 = R C R^T: C' = C1, B' = B1 + K C1, A' = A1 + K B1^T - B' K.
-// The symmetric congruences A1 and C1 go side by side in lanes, and so do K C1 and K B1^T; - B' K = (K B'^T)^T.
-// (With Eigen's 3 x 3 products ABA took 9,970 instructions per UR5 call instead of 8,920.)
-inline void add_articulated_to_parent(const Pose3& T, const ArticulatedInertia& Ia,
-                                      ArticulatedInertia& parent) noexcept {
-  const Eigen::Matrix3d& R = T.R;
-  const Eigen::Vector3d& t = T.t;
-  // A1 and C1 side by side, lane 0 and lane 1: both congruences of a symmetric matrix, six entries each.
+// An articulated inertia [A B; B^T C] with its blocks turned into another frame's axes, R A R^T, R B R^T, R C R^T:
+// A and C side by side (lane 0 and lane 1), as the congruences of two symmetric matrices.
+struct TurnedArticulated {
+  Lanes AC[3][3];
+  double B[3][3];
+};
+
+// Turned by any rotation R.
+inline void turn(const Eigen::Matrix3d& R, const ArticulatedInertia& Ia, TurnedArticulated& out) noexcept {
   Lanes N[3][3];  // [A; C] R^T
   for (int i = 0; i < 3; ++i) {
     const Lanes m0{Ia.A(i, 0), Ia.C(i, 0)}, m1{Ia.A(i, 1), Ia.C(i, 1)}, m2{Ia.A(i, 2), Ia.C(i, 2)};
     for (int j = 0; j < 3; ++j) N[i][j] = m0 * R(j, 0) + m1 * R(j, 1) + m2 * R(j, 2);
   }
-  Lanes AC1[3][3];
   for (int i = 0; i < 3; ++i) {
     for (int j = i; j < 3; ++j) {
-      AC1[i][j] = R(i, 0) * N[0][j] + R(i, 1) * N[1][j] + R(i, 2) * N[2][j];
-      AC1[j][i] = AC1[i][j];
+      out.AC[i][j] = R(i, 0) * N[0][j] + R(i, 1) * N[1][j] + R(i, 2) * N[2][j];
+      out.AC[j][i] = out.AC[i][j];
     }
   }
   const Eigen::Matrix3d B1 = R * Ia.B * R.transpose();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) out.B[i][j] = B1(i, j);
+  }
+}
+
+// Turned by P Rz(q), P a signed permutation: the axis frames of DH and URDF arms. Rz mixes only x and y: the
+// symmetric part of each x-y block turns through the double angle, its antisymmetric part not at all. P moves entry
+// (a, b) of Rz X Rz^T to (row_of[a], row_of[b]) and multiplies it by sign_of[a] sign_of[b]; those signs go into the
+// turn's coefficients, once per segment, so that the permutation costs nothing but where the entries are written.
+// (UR5 ABA: 8,560 -> 7,910 instructions per call, 7 % less time.)
+inline void turn(const SignedPermutation& P, const SinCos& about_z, const ArticulatedInertia& Ia,
+                 TurnedArticulated& out) noexcept {
+  const double c = about_z.cos;
+  const double s = about_z.sin;
+  const double c2 = (c - s) * (c + s);
+  const double s2 = 2.0 * c * s;
+  // Coefficients of the entries (0, 1), (0, 2), (1, 2) and their mirrors, with P's signs in them.
+  const double c2_01 = P.sign_xy * c2, s2_01 = P.sign_xy * s2;
+  const double c_02 = P.sign_xz * c, s_02 = P.sign_xz * s;
+  const double c_12 = P.sign_yz * c, s_12 = P.sign_yz * s;
+  const std::size_t r0 = P.row_of[0], r1 = P.row_of[1], r2 = P.row_of[2];
+  const Lanes x00{Ia.A(0, 0), Ia.C(0, 0)}, x01{Ia.A(0, 1), Ia.C(0, 1)}, x02{Ia.A(0, 2), Ia.C(0, 2)};
+  const Lanes x11{Ia.A(1, 1), Ia.C(1, 1)}, x12{Ia.A(1, 2), Ia.C(1, 2)}, x22{Ia.A(2, 2), Ia.C(2, 2)};
+  const Lanes mean = 0.5 * (x00 + x11);
+  const Lanes half_difference = 0.5 * (x00 - x11);
+  const Lanes turned_difference = c2 * half_difference - s2 * x01;
+  out.AC[r0][r0] = mean + turned_difference;
+  out.AC[r1][r1] = mean - turned_difference;
+  out.AC[r0][r1] = out.AC[r1][r0] = s2_01 * half_difference + c2_01 * x01;
+  out.AC[r0][r2] = out.AC[r2][r0] = c_02 * x02 - s_02 * x12;
+  out.AC[r1][r2] = out.AC[r2][r1] = s_12 * x02 + c_12 * x12;
+  out.AC[r2][r2] = x22;
+  const Eigen::Matrix3d& B = Ia.B;
+  const double b_mean = 0.5 * (B(0, 0) + B(1, 1));
+  const double b_half_difference = 0.5 * (B(0, 0) - B(1, 1));
+  const double b_symmetric = 0.5 * (B(0, 1) + B(1, 0));
+  const double b_antisymmetric = 0.5 * (B(0, 1) - B(1, 0));
+  const double b_turned_difference = c2 * b_half_difference - s2 * b_symmetric;
+  const double b_turned_symmetric = s2_01 * b_half_difference + c2_01 * b_symmetric;
+  const double b_signed_antisymmetric = P.sign_xy * b_antisymmetric;
+  out.B[r0][r0] = b_mean + b_turned_difference;
+  out.B[r1][r1] = b_mean - b_turned_difference;
+  out.B[r0][r1] = b_turned_symmetric + b_signed_antisymmetric;
+  out.B[r1][r0] = b_turned_symmetric - b_signed_antisymmetric;
+  out.B[r0][r2] = c_02 * B(0, 2) - s_02 * B(1, 2);
+  out.B[r1][r2] = s_12 * B(0, 2) + c_12 * B(1, 2);
+  out.B[r2][r0] = c_02 * B(2, 0) - s_02 * B(2, 1);
+  out.B[r2][r1] = s_12 * B(2, 0) + c_12 * B(2, 1);
+  out.B[r2][r2] = B(2, 2);
+}
+
+// Adds a turned child inertia (t: the child's origin in the parent frame) to the parent's: X^T Ia X with the motion
+// transform X = blockdiag(R^T, R^T) [1 0; -K 1], K = [t]x, in 3x3 blocks. With the turned blocks A1, B1, C1:
+// C' = C1, B' = B1 + K C1, A' = A1 + K B1^T - B' K. K C1 and K B1^T go side by side in lanes; - B' K = (K B'^T)^T.
+// (With Eigen's 3 x 3 products ABA took 9,970 instructions per UR5 call instead of 8,920.)
+inline void add_moved_to_parent(const Eigen::Vector3d& t, const TurnedArticulated& turned,
+                                ArticulatedInertia& parent) noexcept {
   // K C1 and K B1^T side by side: K x = t x (column of x).
   Lanes KX[3][3];
   for (int j = 0; j < 3; ++j) {
-    const Lanes x0{AC1[0][j][1], B1(j, 0)}, x1{AC1[1][j][1], B1(j, 1)}, x2{AC1[2][j][1], B1(j, 2)};
+    const Lanes x0{turned.AC[0][j][1], turned.B[j][0]}, x1{turned.AC[1][j][1], turned.B[j][1]},
+        x2{turned.AC[2][j][1], turned.B[j][2]};
     KX[0][j] = t[1] * x2 - t[2] * x1;
     KX[1][j] = t[2] * x0 - t[0] * x2;
     KX[2][j] = t[0] * x1 - t[1] * x0;
   }
-  Eigen::Matrix3d B2;
+  double B2[3][3];
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) B2(i, j) = B1(i, j) + KX[i][j][0];
+    for (int j = 0; j < 3; ++j) B2[i][j] = turned.B[i][j] + KX[i][j][0];
   }
   // B2 K = -(K B2^T)^T, K^T = -K.
   double KB2t[3][3];
   for (int j = 0; j < 3; ++j) {
-    KB2t[0][j] = t[1] * B2(j, 2) - t[2] * B2(j, 1);
-    KB2t[1][j] = t[2] * B2(j, 0) - t[0] * B2(j, 2);
-    KB2t[2][j] = t[0] * B2(j, 1) - t[1] * B2(j, 0);
+    KB2t[0][j] = t[1] * B2[j][2] - t[2] * B2[j][1];
+    KB2t[1][j] = t[2] * B2[j][0] - t[0] * B2[j][2];
+    KB2t[2][j] = t[0] * B2[j][1] - t[1] * B2[j][0];
   }
   for (int i = 0; i < 3; ++i) {
     for (int j = i; j < 3; ++j) {
-      const double a = AC1[i][j][0] + KX[i][j][1] + KB2t[j][i];
+      const Lanes& ac = turned.AC[i][j];
+      const double a = ac[0] + KX[i][j][1] + KB2t[j][i];
       parent.A(i, j) += a;
       if (j != i) parent.A(j, i) += a;
-      parent.C(i, j) += AC1[i][j][1];
-      if (j != i) parent.C(j, i) += AC1[i][j][1];
+      parent.C(i, j) += ac[1];
+      if (j != i) parent.C(j, i) += ac[1];
     }
   }
-  parent.B += B2;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) parent.B(i, j) += B2[i][j];
+  }
 }
 
 }  // namespace arkin::kinematics::spatial

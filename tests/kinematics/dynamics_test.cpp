@@ -5,9 +5,11 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <string>
 
 #include "base/heap_guard.hpp"
 #include "kinematics/forward_kinematics.hpp"
@@ -109,21 +111,25 @@ TEST(Spatial, MotionPairsComputeLaneByLaneWhatOneVectorDoes) {
   }
 }
 
+ArticulatedInertia random_articulated(Random& random) {
+  ArticulatedInertia I;
+  I.A = random_symmetric(random);
+  I.C = random_symmetric(random);
+  for (int i = 0; i < 9; ++i) I.B(i) = random.uniform(-2, 2);
+  return I;
+}
+
 TEST(Spatial, ArticulatedInertiaAlgebraMatchesTheSixBySixProducts) {
   Random random(9);
   for (int trial = 0; trial < 200; ++trial) {
     const Pose3 T = random_pose(random);
-    ArticulatedInertia child;
-    child.A = random_symmetric(random);
-    child.C = random_symmetric(random);
-    for (int i = 0; i < 9; ++i) child.B(i) = random.uniform(-2, 2);
-    ArticulatedInertia parent;
-    parent.A = random_symmetric(random);
-    parent.C = random_symmetric(random);
-    for (int i = 0; i < 9; ++i) parent.B(i) = random.uniform(-2, 2);
+    ArticulatedInertia child = random_articulated(random);
+    ArticulatedInertia parent = random_articulated(random);
     const Matrix6 X = motion_transform(T);
     const Matrix6 expected_parent = full(parent) + X.transpose() * full(child) * X;
-    spatial::add_articulated_to_parent(T, child, parent);
+    spatial::TurnedArticulated turned;
+    spatial::turn(T.R, child, turned);
+    spatial::add_moved_to_parent(T.t, turned, parent);
     EXPECT_LT((full(parent) - expected_parent).cwiseAbs().maxCoeff(), 1e-12);
 
     // The projection Ia - s U U^T keeps A and C exactly symmetric.
@@ -142,7 +148,71 @@ TEST(Spatial, ArticulatedInertiaAlgebraMatchesTheSixBySixProducts) {
   }
 }
 
+Eigen::Matrix3d matrix_of(const std::array<int, 3>& column, const std::array<double, 3>& sign) {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < 3; ++i) R(static_cast<Eigen::Index>(i), column[i]) = sign[i];
+  return R;
+}
+
+// A rotation that permutes the axes and flips signs, drawn from the 24 there are.
+SignedPermutation random_signed_permutation(Random& random) {
+  const std::array<std::array<int, 3>, 6> orders{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+  const std::array<int, 3> column = orders[static_cast<std::size_t>(random.uniform(0, 5.999))];
+  std::array<double, 3> sign{};
+  for (double& s : sign) s = random.uniform(-1, 1) < 0 ? -1.0 : 1.0;
+  if (matrix_of(column, sign).determinant() < 0) sign[2] = -sign[2];
+  return make_signed_permutation(column, sign);
+}
+
+TEST(Spatial, PermutedAxisFrameTurnMatchesTheSixBySixProducts) {
+  Random random(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    const SignedPermutation P = random_signed_permutation(random);
+    const double q = random.uniform(-4, 4);
+    Pose3 T;
+    ASSERT_EQ(matrix_of(P.column, P.sign).determinant(), 1.0);
+    T.R = matrix_of(P.column, P.sign) * Eigen::AngleAxisd(q, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.t = Eigen::Vector3d(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+    ArticulatedInertia child = random_articulated(random);
+    ArticulatedInertia parent = random_articulated(random);
+    const Matrix6 X = motion_transform(T);
+    const Matrix6 expected_parent = full(parent) + X.transpose() * full(child) * X;
+    spatial::TurnedArticulated turned;
+    spatial::turn(P, SinCos{std::sin(q), std::cos(q)}, child, turned);
+    spatial::add_moved_to_parent(T.t, turned, parent);
+    EXPECT_LT((full(parent) - expected_parent).cwiseAbs().maxCoeff(), 1e-12) << trial;
+  }
+}
+
 class DynamicsModels : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(DynamicsModels, AbaThroughPermutedAxisFramesMatchesTheGeneralTurn) {
+  const RobotModel m = arkin::kinematics::testing::test_model(GetParam());
+  RobotModel general = m;
+  int permuted = 0;
+  for (Segment& s : general.segments) {
+    permuted += s.permuted_axis_origin ? 1 : 0;
+    s.permuted_axis_origin = false;
+  }
+  // The shipped DH and URDF arms turn their axis frames by quarter turns only; the test trees have oblique axes,
+  // so both turns are exercised.
+  const std::string name = GetParam();
+  if (name == "mixed_joints" || name == "branching_tree") {
+    EXPECT_LT(permuted, static_cast<int>(m.segments.size())) << name;
+  } else {
+    EXPECT_EQ(permuted, static_cast<int>(m.segments.size())) << name;
+  }
+  KinData data;
+  KinData general_data;
+  Random random(43);
+  for (int trial = 0; trial < 50; ++trial) {
+    const auto [q, qd, tau] = random_state(random, m);
+    ASSERT_TRUE(aba(m, data, q, qd, tau).is_ok());
+    ASSERT_TRUE(aba(general, general_data, q, qd, tau).is_ok());
+    EXPECT_LT((data.qdd - general_data.qdd).cwiseAbs().maxCoeff(), 1e-11 * (1.0 + data.qdd.cwiseAbs().maxCoeff()))
+        << GetParam();
+  }
+}
 
 TEST_P(DynamicsModels, AbaInvertsRnea) {
   const RobotModel m = arkin::kinematics::testing::test_model(GetParam());
