@@ -103,8 +103,8 @@ struct RigidInertia {
 struct SignedPermutation {
   std::array<int, 3> column{0, 1, 2};
   std::array<double, 3> sign{1.0, 1.0, 1.0};
-  // The same read by columns: R(row_of[a], a) = sign_of[a]; and the signs P X P^T gives X's entries (0, 1), (0, 2)
-  // and (1, 2): sign_xy = sign_of[0] sign_of[1], and so on.
+  // The same read by columns, R(row_of[a], a) = sign[row_of[a]], and the signs that P X P^T gives X's entries
+  // (0, 1), (0, 2) and (1, 2): sign_xy = sign[row_of[0]] sign[row_of[1]], and so on.
   std::array<std::size_t, 3> row_of{0, 1, 2};
   double sign_xy = 1.0;
   double sign_xz = 1.0;

@@ -278,9 +278,9 @@ inline void turn(const Eigen::Matrix3d& R, const ArticulatedInertia& Ia, TurnedA
 
 // Turned by P Rz(q), P a signed permutation: the axis frames of DH and URDF arms. Rz mixes only x and y: the
 // symmetric part of each x-y block turns through the double angle, its antisymmetric part not at all. P moves entry
-// (a, b) of Rz X Rz^T to (row_of[a], row_of[b]) and multiplies it by sign_of[a] sign_of[b]; those signs go into the
-// turn's coefficients, once per segment, so that the permutation costs nothing but where the entries are written.
-// (UR5 ABA: 8,560 -> 7,910 instructions per call, 7 % less time.)
+// (a, b) of Rz X Rz^T to (row_of[a], row_of[b]) and flips its sign where P does; those signs go into six of the
+// turn's coefficients, so that the permutation costs nothing but where the entries are written.
+// (UR5 ABA: 8,560 -> 7,910 instructions per call, 5-8 % less time.)
 inline void turn(const SignedPermutation& P, const SinCos& about_z, const ArticulatedInertia& Ia,
                  TurnedArticulated& out) noexcept {
   const double c = about_z.cos;
