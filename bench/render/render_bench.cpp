@@ -2,12 +2,15 @@
 // triangles, light, camera and per-frame poses. 640x480, one process per backend: the Gallium driver is
 // chosen when OSMesa loads (GALLIUM_DRIVER=llvmpipe|softpipe, LP_NUM_THREADS), see run_render_bench.sh.
 //
-//   render_bench <arkin|osmesa> [--frames N] [--scene seed_arm|seed_arm_overlays|ur5|dense|all]
+//   render_bench <arkin|osmesa> [--frames N] [--scene seed_arm|seed_arm_overlays|ur5|dense|all] [--repeat R]
+//
+// --repeat R draws each frame R times in a row and keeps its fastest: that takes out single interruptions of a draw,
+// not a host whose speed drifts over seconds.
 //
 // Prints one line per scene: backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms
 // allocations_per_frame, and for ours work_max_over_median (triangles drawn + pixels written: how much the
-// frames' work itself varies, whatever the timing). Wall time (steady_clock) and process CPU time (all threads, CLOCK_PROCESS_CPUTIME_ID:
-// robust to preemption on a shared machine, and it counts llvmpipe's worker threads too).
+// frames' work itself varies, whatever the timing). Wall time (steady_clock) and process CPU time (all threads,
+// CLOCK_PROCESS_CPUTIME_ID: robust to preemption on a shared machine, and it counts llvmpipe's worker threads too).
 // Ours: copy of the camera background into the frame + draw (+ overlays). OSMesa: glClear + draw + glFinish
 // (no read-back, which a real overlay would also need: this favours Mesa).
 #include <GL/gl.h>
@@ -197,7 +200,7 @@ void draw_overlays(ImageView<Rgb8> frame, const RenderCamera& camera, const Scen
   draw_text(frame, 8, 8, text);
 }
 
-int run_arkin(std::vector<Scene>& scenes) {
+int run_arkin(std::vector<Scene>& scenes, int repeat) {
   CameraIntrinsics intrinsics;
   const RenderCamera camera = make_render_camera(intrinsics, 0.05, 20.0).value();
   RasterTarget target(kWidth, kHeight);
@@ -215,36 +218,43 @@ int run_arkin(std::vector<Scene>& scenes) {
       const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(k)];
       heap_guard::Scope guard;
       RenderStats stats;
-      const double c0 = cpu_ms();
-      const auto t0 = std::chrono::steady_clock::now();
-      std::memcpy(pixels.data(), background.data(), pixels.size() * sizeof(Rgb8));
-      if (!target.begin_frame(kWidth, kHeight, camera.far_m).is_ok() ||
-          !draw_meshes(scene.meshes, poses, camera, DrawOptions{}, target, frame, &stats).is_ok()) {
-        std::fprintf(stderr, "draw failed\n");
-        return 1;
+      double fastest_ms = 1e300;
+      double fastest_cpu = 1e300;
+      for (int r = 0; r < repeat; ++r) {
+        stats = RenderStats{};
+        const double c0 = cpu_ms();
+        const auto t0 = std::chrono::steady_clock::now();
+        std::memcpy(pixels.data(), background.data(), pixels.size() * sizeof(Rgb8));
+        if (!target.begin_frame(kWidth, kHeight, camera.far_m).is_ok() ||
+            !draw_meshes(scene.meshes, poses, camera, DrawOptions{}, target, frame, &stats).is_ok()) {
+          std::fprintf(stderr, "draw failed\n");
+          return 1;
+        }
+        if (scene.overlays) {
+          draw_overlays(frame, camera, scene, k);
+        }
+        const auto t1 = std::chrono::steady_clock::now();
+        const double c1 = cpu_ms();
+        fastest_ms = std::min(fastest_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
+        fastest_cpu = std::min(fastest_cpu, c1 - c0);
       }
-      if (scene.overlays) {
-        draw_overlays(frame, camera, scene, k);
-      }
-      const auto t1 = std::chrono::steady_clock::now();
-      const double c1 = cpu_ms();
       if (f >= 0) {
         allocations += guard.allocations();
-        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-        cpu.push_back(c1 - c0);
+        ms.push_back(fastest_ms);
+        cpu.push_back(fastest_cpu);
         // The frame's work, independent of timing: triangles rasterized plus pixels written.
         work.push_back(static_cast<double>(stats.triangles_drawn) + static_cast<double>(stats.pixels_written));
       }
     }
     std::printf("arkin %s %zu %.3f %.3f %.3f %.3f %.2f %.2f\n", scene.name.c_str(), scene.meshes.triangles().size(),
                 median(ms), *std::max_element(ms.begin(), ms.end()), median(cpu),
-                *std::max_element(cpu.begin(), cpu.end()), static_cast<double>(allocations) / frames,
+                *std::max_element(cpu.begin(), cpu.end()), static_cast<double>(allocations) / (frames * repeat),
                 *std::max_element(work.begin(), work.end()) / median(work));
   }
   return 0;
 }
 
-int run_osmesa(std::vector<Scene>& scenes) {
+int run_osmesa(std::vector<Scene>& scenes, int repeat) {
   OSMesaContext context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
   if (context == nullptr) {
     std::fprintf(stderr, "OSMesaCreateContextExt failed\n");
@@ -312,38 +322,44 @@ int run_osmesa(std::vector<Scene>& scenes) {
     const int frames = static_cast<int>(scene.T_cam_body.size());
     for (int f = -30; f < frames; ++f) {
       const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(std::max(f, 0))];
-      const double c0 = cpu_ms();
-      const auto t0 = std::chrono::steady_clock::now();
-      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-      for (const Mesh& mesh : scene.meshes.meshes()) {
-        const Pose3& T = poses[mesh.body];
-        // Eye = diag(1, -1, -1) * camera; column-major.
-        double M[16];
-        for (int col = 0; col < 3; ++col) {
-          M[col * 4 + 0] = T.R(0, col);
-          M[col * 4 + 1] = -T.R(1, col);
-          M[col * 4 + 2] = -T.R(2, col);
-          M[col * 4 + 3] = 0;
+      double fastest_ms = 1e300;
+      double fastest_cpu = 1e300;
+      for (int r = 0; r < repeat; ++r) {
+        const double c0 = cpu_ms();
+        const auto t0 = std::chrono::steady_clock::now();
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        for (const Mesh& mesh : scene.meshes.meshes()) {
+          const Pose3& T = poses[mesh.body];
+          // Eye = diag(1, -1, -1) * camera; column-major.
+          double M[16];
+          for (int col = 0; col < 3; ++col) {
+            M[col * 4 + 0] = T.R(0, col);
+            M[col * 4 + 1] = -T.R(1, col);
+            M[col * 4 + 2] = -T.R(2, col);
+            M[col * 4 + 3] = 0;
+          }
+          M[12] = T.t.x();
+          M[13] = -T.t.y();
+          M[14] = -T.t.z();
+          M[15] = 1;
+          glLoadMatrixd(M);
+          if (mesh.solid) {
+            glEnable(GL_CULL_FACE);
+          } else {
+            glDisable(GL_CULL_FACE);
+          }
+          glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangle_count * 3), GL_UNSIGNED_INT,
+                         indices + std::size_t{mesh.first_triangle} * 3);
         }
-        M[12] = T.t.x();
-        M[13] = -T.t.y();
-        M[14] = -T.t.z();
-        M[15] = 1;
-        glLoadMatrixd(M);
-        if (mesh.solid) {
-          glEnable(GL_CULL_FACE);
-        } else {
-          glDisable(GL_CULL_FACE);
-        }
-        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangle_count * 3), GL_UNSIGNED_INT,
-                       indices + std::size_t{mesh.first_triangle} * 3);
+        glFinish();
+        const auto t1 = std::chrono::steady_clock::now();
+        const double c1 = cpu_ms();
+        fastest_ms = std::min(fastest_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
+        fastest_cpu = std::min(fastest_cpu, c1 - c0);
       }
-      glFinish();
-      const auto t1 = std::chrono::steady_clock::now();
-      const double c1 = cpu_ms();
       if (f >= 0) {
-        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-        cpu.push_back(c1 - c0);
+        ms.push_back(fastest_ms);
+        cpu.push_back(fastest_cpu);
       }
     }
     std::printf("osmesa %s %zu %.3f %.3f %.3f %.3f -\n", scene.name.c_str(), scene.meshes.triangles().size(),
@@ -358,17 +374,20 @@ int run_osmesa(std::vector<Scene>& scenes) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: render_bench <arkin|osmesa> [--frames N] [--scene NAME|all]\n");
+    std::fprintf(stderr, "usage: render_bench <arkin|osmesa> [--frames N] [--scene NAME|all] [--repeat R]\n");
     return 2;
   }
   const std::string backend = argv[1];
   int frames = 300;
+  int repeat = 1;
   std::string which = "all";
   for (int i = 2; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--frames") == 0) {
       frames = std::max(1, std::atoi(argv[i + 1]));
     } else if (std::strcmp(argv[i], "--scene") == 0) {
       which = argv[i + 1];
+    } else if (std::strcmp(argv[i], "--repeat") == 0) {
+      repeat = std::max(1, std::atoi(argv[i + 1]));
     }
   }
   const std::string models = std::string(ARKIN_SOURCE_DIR) + "/models/";
@@ -405,10 +424,10 @@ int main(int argc, char** argv) {
     scenes.push_back(std::move(s));
   }
   if (backend == "arkin") {
-    return run_arkin(scenes);
+    return run_arkin(scenes, repeat);
   }
   if (backend == "osmesa") {
-    return run_osmesa(scenes);
+    return run_osmesa(scenes, repeat);
   }
   std::fprintf(stderr, "unknown backend '%s'\n", backend.c_str());
   return 2;
