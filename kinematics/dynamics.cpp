@@ -190,14 +190,14 @@ Status aba(const RobotModel& model, KinData& data, const JointVector& q, const J
       const auto p = static_cast<std::size_t>(s.parent);
       const Pose3& T = data.T_parent_axis[i];
       spatial::TurnedArticulated turned;
-      if (s.permuted_axis_origin && s.motion == SegmentMotion::kRevolute) {
-        spatial::turn(s.axis_origin_permutation, data.turns[static_cast<std::size_t>(s.dof)], Ia,
+      if (s.axis_origin_permutation && s.motion == SegmentMotion::kRevolute) {
+        spatial::turn(*s.axis_origin_permutation, data.turns[static_cast<std::size_t>(s.dof)], Ia,
                       turned);  // T.R = P Rz(q)
       } else {
         spatial::turn(T.R, Ia, turned);
       }
       spatial::add_moved_to_parent(T.t, turned, data.IA[p]);
-      spatial::add(data.pA[p], spatial::force_to_parent(data.T_parent_axis[i], pa));
+      spatial::add(data.pA[p], spatial::force_to_parent(T, pa));
     }
   }
   data.qdd.resize(model.dof);

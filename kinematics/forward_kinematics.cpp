@@ -84,17 +84,15 @@ void joint_frame_at(const Segment& s, double value, const SinCos& sc, Pose3& out
     }
     case SegmentMotion::kRevolute: break;
   }
+  copy_point(origin.t, out.t);
   if (s.unturned_origin) {
     axis_rotation(s.axis, sc, out.R);
-    copy_point(origin.t, out.t);
   } else if (s.z_axis) {
     times_rotation_about_z(origin.R, sc, out.R);
-    copy_point(origin.t, out.t);
   } else {
     Eigen::Matrix3d turn;
     axis_rotation(s.axis, sc, turn);
     rotation_product(origin.R, turn, out.R);
-    copy_point(origin.t, out.t);
   }
 }
 
@@ -128,6 +126,8 @@ Status forward_kinematics(const RobotModel& model, KinData& data, const JointVec
         times_rotation_about_z(T_world_parent.R, sc, T_world_joint.R);
         copy_point(T_world_parent.t, T_world_joint.t);
       } else if (s.z_axis && s.motion == SegmentMotion::kRevolute) {  // URDF-style: z axis in a rotated origin
+        // Written out, not joint_frame_at + pose_product: the frame's round trip through a local cost Panda's FK
+        // 15 % (162 -> 187 ns).
         Eigen::Matrix3d R_parent_joint;
         times_rotation_about_z(s.T_parent_joint.R, sc, R_parent_joint);
         rotation_product(T_world_parent.R, R_parent_joint, T_world_joint.R);

@@ -169,7 +169,7 @@ Eigen::Matrix3d axis_frame(const Eigen::Vector3d& axis) {
 }
 
 // R as a signed permutation, when every entry is within 1e-14 of 0 or +-1.
-bool as_signed_permutation(const Eigen::Matrix3d& R, SignedPermutation& out) {
+std::optional<SignedPermutation> as_signed_permutation(const Eigen::Matrix3d& R) {
   constexpr double kRounding = 1e-14;
   std::array<int, 3> columns{};
   std::array<double, 3> signs{};
@@ -178,16 +178,15 @@ bool as_signed_permutation(const Eigen::Matrix3d& R, SignedPermutation& out) {
     int column = -1;
     for (int j = 0; j < 3; ++j) {
       if (std::abs(R(i, j)) <= kRounding) continue;
-      if (column >= 0 || std::abs(std::abs(R(i, j)) - 1.0) > kRounding) return false;
+      if (column >= 0 || std::abs(std::abs(R(i, j)) - 1.0) > kRounding) return std::nullopt;
       column = j;
     }
-    if (column < 0 || taken[static_cast<std::size_t>(column)]) return false;
+    if (column < 0 || taken[static_cast<std::size_t>(column)]) return std::nullopt;
     taken[static_cast<std::size_t>(column)] = true;
     columns[static_cast<std::size_t>(i)] = column;
     signs[static_cast<std::size_t>(i)] = R(i, column) > 0.0 ? 1.0 : -1.0;
   }
-  out = make_signed_permutation(columns, signs);
-  return true;
+  return make_signed_permutation(columns, signs);
 }
 
 bool is_identity(const Pose3& T) {
@@ -392,7 +391,7 @@ BuiltModel build_model(const ModelDescription& d) {
         s.T_parent_axis_zero = parent_segment < 0
                                    ? T_parent_axis
                                    : m.segments[static_cast<std::size_t>(parent_segment)].T_axis_child * T_parent_axis;
-        s.permuted_axis_origin = as_signed_permutation(s.T_parent_axis_zero.R, s.axis_origin_permutation);
+        s.axis_origin_permutation = as_signed_permutation(s.T_parent_axis_zero.R);
         s.fixed_to_world = motion == SegmentMotion::kFixed &&
                            (parent_segment < 0 || m.segments[static_cast<std::size_t>(parent_segment)].fixed_to_world);
         if (body >= 0) set_inertia(s, d.bodies[static_cast<std::size_t>(body)].inertia);

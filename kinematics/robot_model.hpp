@@ -131,10 +131,10 @@ struct Segment {
   // subspace is the unit vector e_z (revolute) or the linear e_z (prismatic), and the axis frame after
   // the motion is T_parent_axis_zero * Rz(q) (revolute) or * Tz(q) (prismatic).
   Pose3 T_parent_axis_zero;  // axis frame at q = 0 in the parent segment's axis frame (or the world)
-  // T_parent_axis_zero.R is a signed permutation (to 1e-14: DH twists of +-pi/2 leave 6e-17 for 0), as in DH and
-  // URDF arms: ABA then turns a revolute segment's articulated inertia through Rz(q) alone and permutes its entries.
-  bool permuted_axis_origin = false;
-  SignedPermutation axis_origin_permutation;
+  // T_parent_axis_zero.R as a signed permutation, when it is one (to 1e-14: DH twists of +-pi/2 leave 6e-17 for 0),
+  // as in DH and URDF arms: ABA then turns a revolute segment's articulated inertia through Rz(q) alone and permutes
+  // its entries.
+  std::optional<SignedPermutation> axis_origin_permutation;
   Pose3 T_axis_child;           // child frame in the axis frame, A^T T_joint_child (identity when fixed)
   Pose3 T_joint_axis;           // axis frame in the joint frame after its motion: A (T_joint_child when fixed)
   int subspace_index = -1;      // 2 revolute, 5 prismatic: the spatial component the DOF moves; -1 fixed

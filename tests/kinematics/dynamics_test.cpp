@@ -191,8 +191,8 @@ TEST_P(DynamicsModels, AbaThroughPermutedAxisFramesMatchesTheGeneralTurn) {
   RobotModel general = m;
   int permuted = 0;
   for (Segment& s : general.segments) {
-    permuted += s.permuted_axis_origin ? 1 : 0;
-    s.permuted_axis_origin = false;
+    permuted += s.axis_origin_permutation ? 1 : 0;
+    s.axis_origin_permutation.reset();
   }
   // The shipped DH and URDF arms turn their axis frames by quarter turns only; the test trees have oblique axes,
   // so both turns are exercised.
