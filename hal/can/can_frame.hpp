@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <initializer_list>
 
@@ -32,21 +33,27 @@ inline CanFrame make_frame(std::uint32_t id, std::initializer_list<std::uint8_t>
   return frame;
 }
 
-// Little-endian payload access (CANopen is little-endian).
+// Little-endian payload access (CANopen is little-endian). `bytes` (0..4) of v at data[at], and back.
+inline void put_le(CanFrame& f, std::size_t at, int bytes, std::uint32_t v) noexcept {
+  for (int i = 0; i < bytes; ++i) f.data[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+inline std::uint32_t get_le(const CanFrame& f, std::size_t at, int bytes) noexcept {
+  std::uint32_t v = 0;
+  for (int i = 0; i < bytes; ++i) v |= std::uint32_t{f.data[at + static_cast<std::size_t>(i)]} << (8 * i);
+  return v;
+}
 inline void put_u16(CanFrame& f, int at, std::uint16_t v) noexcept {
   f.data[at] = static_cast<std::uint8_t>(v);
   f.data[at + 1] = static_cast<std::uint8_t>(v >> 8);
 }
 inline void put_u32(CanFrame& f, int at, std::uint32_t v) noexcept {
-  for (int i = 0; i < 4; ++i) f.data[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+  put_le(f, static_cast<std::size_t>(at), 4, v);
 }
 inline std::uint16_t get_u16(const CanFrame& f, int at) noexcept {
   return static_cast<std::uint16_t>(f.data[at] | (f.data[at + 1] << 8));
 }
 inline std::uint32_t get_u32(const CanFrame& f, int at) noexcept {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v |= std::uint32_t{f.data[at + i]} << (8 * i);
-  return v;
+  return get_le(f, static_cast<std::size_t>(at), 4);
 }
 
 // An acceptance filter: a frame passes when (id & mask) == (filter.id & mask), as CAN_RAW_FILTER does.

@@ -292,15 +292,13 @@ void DriveNode::receive_rpdo(const CanFrame& f, Outbox& out) noexcept {
     return;
   }
   ++counters_.rpdos;
-  int at = 0;
+  std::size_t at = 0;
   for (std::uint8_t s = 1; s <= count; ++s) {
     const std::uint32_t entry = od_.get(0x1600, s);
     const auto index = static_cast<std::uint16_t>(entry >> 16);
     const int n = static_cast<int>(entry & 0xFF) / 8;
-    std::uint32_t v = 0;
-    for (int i = 0; i < n; ++i)
-      v |= std::uint32_t{f.data[static_cast<std::size_t>(at) + static_cast<std::size_t>(i)]} << (8 * i);
-    at += n;
+    const std::uint32_t v = get_le(f, at, n);
+    at += static_cast<std::size_t>(n);
     if (index == cia402::kControlword) {
       if (v != last_controlword_) write_controlword(static_cast<std::uint16_t>(v));
       od_.set(index, 0, v);
@@ -378,7 +376,8 @@ void DriveNode::on_sync(std::int64_t now_ns, Outbox& out) noexcept {
       const std::uint32_t entry = od_.get(0x1A00, s);
       const std::uint32_t v = od_.get(static_cast<std::uint16_t>(entry >> 16), static_cast<std::uint8_t>(entry >> 8));
       const int n = static_cast<int>(entry & 0xFF) / 8;
-      for (int i = 0; i < n; ++i) tpdo.data[tpdo.len++] = static_cast<std::uint8_t>(v >> (8 * i));
+      put_le(tpdo, tpdo.len, n, v);
+      tpdo.len = static_cast<std::uint8_t>(tpdo.len + n);
     }
     (void)out.push_back(tpdo);
     ++counters_.tpdos;
