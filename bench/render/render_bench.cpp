@@ -200,6 +200,27 @@ void draw_overlays(ImageView<Rgb8> frame, const RenderCamera& camera, const Scen
   draw_text(frame, 8, 8, text);
 }
 
+// One frame's wall and CPU time, the fastest of `repeat` draws; ok = false when a draw failed.
+struct FrameTime {
+  double wall_ms = 1e300;
+  double cpu_ms = 1e300;
+  bool ok = true;
+};
+template <typename Draw>
+FrameTime fastest_of(int repeat, const Draw& draw) {
+  FrameTime best;
+  for (int r = 0; r < repeat && best.ok; ++r) {
+    const double c0 = cpu_ms();
+    const auto t0 = std::chrono::steady_clock::now();
+    best.ok = draw();
+    const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = cpu_ms();
+    best.wall_ms = std::min(best.wall_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
+    best.cpu_ms = std::min(best.cpu_ms, c1 - c0);
+  }
+  return best;
+}
+
 int run_arkin(std::vector<Scene>& scenes, int repeat) {
   CameraIntrinsics intrinsics;
   const RenderCamera camera = make_render_camera(intrinsics, 0.05, 20.0).value();
@@ -218,30 +239,24 @@ int run_arkin(std::vector<Scene>& scenes, int repeat) {
       const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(k)];
       heap_guard::Scope guard;
       RenderStats stats;
-      double fastest_ms = 1e300;
-      double fastest_cpu = 1e300;
-      for (int r = 0; r < repeat; ++r) {
+      const FrameTime time = fastest_of(repeat, [&] {
         stats = RenderStats{};
-        const double c0 = cpu_ms();
-        const auto t0 = std::chrono::steady_clock::now();
         std::memcpy(pixels.data(), background.data(), pixels.size() * sizeof(Rgb8));
         if (!target.begin_frame(kWidth, kHeight, camera.far_m).is_ok() ||
             !draw_meshes(scene.meshes, poses, camera, DrawOptions{}, target, frame, &stats).is_ok()) {
-          std::fprintf(stderr, "draw failed\n");
-          return 1;
+          return false;
         }
-        if (scene.overlays) {
-          draw_overlays(frame, camera, scene, k);
-        }
-        const auto t1 = std::chrono::steady_clock::now();
-        const double c1 = cpu_ms();
-        fastest_ms = std::min(fastest_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
-        fastest_cpu = std::min(fastest_cpu, c1 - c0);
+        if (scene.overlays) draw_overlays(frame, camera, scene, k);
+        return true;
+      });
+      if (!time.ok) {
+        std::fprintf(stderr, "draw failed\n");
+        return 1;
       }
       if (f >= 0) {
         allocations += guard.allocations();
-        ms.push_back(fastest_ms);
-        cpu.push_back(fastest_cpu);
+        ms.push_back(time.wall_ms);
+        cpu.push_back(time.cpu_ms);
         // The frame's work, independent of timing: triangles rasterized plus pixels written.
         work.push_back(static_cast<double>(stats.triangles_drawn) + static_cast<double>(stats.pixels_written));
       }
@@ -322,11 +337,7 @@ int run_osmesa(std::vector<Scene>& scenes, int repeat) {
     const int frames = static_cast<int>(scene.T_cam_body.size());
     for (int f = -30; f < frames; ++f) {
       const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(std::max(f, 0))];
-      double fastest_ms = 1e300;
-      double fastest_cpu = 1e300;
-      for (int r = 0; r < repeat; ++r) {
-        const double c0 = cpu_ms();
-        const auto t0 = std::chrono::steady_clock::now();
+      const FrameTime time = fastest_of(repeat, [&] {
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         for (const Mesh& mesh : scene.meshes.meshes()) {
           const Pose3& T = poses[mesh.body];
@@ -352,14 +363,11 @@ int run_osmesa(std::vector<Scene>& scenes, int repeat) {
                          indices + std::size_t{mesh.first_triangle} * 3);
         }
         glFinish();
-        const auto t1 = std::chrono::steady_clock::now();
-        const double c1 = cpu_ms();
-        fastest_ms = std::min(fastest_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
-        fastest_cpu = std::min(fastest_cpu, c1 - c0);
-      }
+        return true;
+      });
       if (f >= 0) {
-        ms.push_back(fastest_ms);
-        cpu.push_back(fastest_cpu);
+        ms.push_back(time.wall_ms);
+        cpu.push_back(time.cpu_ms);
       }
     }
     std::printf("osmesa %s %zu %.3f %.3f %.3f %.3f -\n", scene.name.c_str(), scene.meshes.triangles().size(),
