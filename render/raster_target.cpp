@@ -9,7 +9,8 @@ RasterTarget::RasterTarget(int max_width, int max_height, std::size_t max_vertic
     : max_width_(std::max(max_width, 1)),
       max_height_(std::max(max_height, 1)),
       max_vertices_(max_vertices),
-      depth_(std::make_unique<float[]>(static_cast<std::size_t>(max_width_) * static_cast<std::size_t>(max_height_))),
+      depth_(std::make_unique<float[]>(static_cast<std::size_t>(max_width_) * static_cast<std::size_t>(max_height_) +
+                                       kDepthPadding)),
       vertices_(std::make_unique<ScreenVertex[]>(max_vertices == 0 ? 1 : max_vertices)) {}
 
 Status RasterTarget::begin_frame(int width, int height, float far_m) noexcept {

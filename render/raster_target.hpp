@@ -32,7 +32,9 @@ class RasterTarget {
   [[nodiscard]] int width() const noexcept { return width_; }
   [[nodiscard]] int height() const noexcept { return height_; }
 
-  // Depth is stored as 1/z (1/metres, larger is nearer); cleared to 1/far.
+  // Depth is stored as 1/z (1/metres, larger is nearer); cleared to 1/far. The buffer runs kDepthPadding
+  // values past the last row, so a span's last group of pixels may read and rewrite a whole vector there.
+  static constexpr int kDepthPadding = 3;
   [[nodiscard]] float* depth_row(int y) noexcept { return depth_.get() + static_cast<std::ptrdiff_t>(y) * width_; }
   [[nodiscard]] const float* depth_row(int y) const noexcept {
     return depth_.get() + static_cast<std::ptrdiff_t>(y) * width_;

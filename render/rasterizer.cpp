@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "render/line_drawing.hpp"
 
@@ -158,6 +163,10 @@ inline std::uint8_t level(float v) noexcept {
   return static_cast<std::uint8_t>(static_cast<int>(v + 0.5f));  // NOLINT(bugprone-incorrect-roundings)
 }
 
+// Below this, |c| + |dc/dx| * width + |dc/dy| * height, a colour plane's float evaluation at a pixel errs by less than
+// 0.1 of a level (a few roundings of 2^-24 relative each), so it never rounds past 0 or 255 inside its triangle.
+constexpr float kExactPlaneMagnitude = 1 << 18;
+
 // Bounding boxes narrower than this are scanned pixel by pixel instead of walking their edges.
 constexpr std::int64_t kNarrowSpan = 8;
 
@@ -172,7 +181,47 @@ struct SpanPlanes {
   float opacity, keep;
 };
 
-// Fills pixels x_begin..x_end of one row; returns the number of colour writes.
+// Four pixels of a row side by side (GCC vector extensions: SSE2 on x86-64, NEON on aarch64, scalars where
+// there is no such unit). Lane arithmetic is the scalar arithmetic, lane by lane, so a vector span writes the
+// same depths and colours as a scalar one.
+using Floats4 = float __attribute__((vector_size(16)));
+using Ints4 = std::int32_t __attribute__((vector_size(16)));  // a comparison's result: all ones or all zeros
+constexpr Floats4 kLaneOffsets = {0.0f, 1.0f, 2.0f, 3.0f};
+constexpr Ints4 kLaneIndices = {0, 1, 2, 3};
+static_assert(std::endian::native == std::endian::little, "pixels are written from the low bytes of a lane");
+
+inline Floats4 choose(Ints4 mask, Floats4 a, Floats4 b) noexcept {
+  return std::bit_cast<Floats4>((std::bit_cast<Ints4>(a) & mask) | (std::bit_cast<Ints4>(b) & ~mask));
+}
+
+// Bit i set where lane i of a comparison's result is true.
+inline unsigned lane_bits(Ints4 mask) noexcept {
+#if defined(__SSE2__)
+  return static_cast<unsigned>(_mm_movemask_ps(std::bit_cast<__m128>(mask)));
+#else
+  return static_cast<unsigned>((mask[0] & 1) | (mask[1] & 2) | (mask[2] & 4) | (mask[3] & 8));
+#endif
+}
+
+// How many of the four bits are set (std::popcount is a library call on the x86-64 baseline, without POPCNT).
+constexpr std::array<std::uint8_t, 16> kLanesSet = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+
+// level<kClamp>, four lanes at a time.
+template <bool kClamp>
+inline Ints4 levels(Floats4 v) noexcept {
+  if constexpr (kClamp) {
+    v = choose(v > 0.0f, v, Floats4{});  // NaN lands on 0
+    v = choose(v < 255.0f, v, Floats4{} + 255.0f);
+  }
+  return __builtin_convertvector(v + 0.5f, Ints4);
+}
+
+// Spans shorter than this go pixel by pixel: a group of four would mostly carry masked lanes.
+constexpr int kShortSpan = 3;
+
+// Fills pixels x_begin..x_end of one row; returns the number of colour writes. Opaque and depth-only spans of
+// kShortSpan pixels or more go four pixels at a time: the last group's lanes past x_end are masked out, and its depth
+// read and rewrite past the row land in the next row (rewritten unchanged) or in the target's padding.
 template <bool kClamp>
 std::uint64_t fill_span(RasterMode mode, const SpanPlanes& s, int x_begin, int x_end, float* depth,
                         Rgb8* pixels) noexcept {
@@ -183,22 +232,57 @@ std::uint64_t fill_span(RasterMode mode, const SpanPlanes& s, int x_begin, int x
   std::uint64_t written = 0;
   switch (mode) {
     case RasterMode::kOpaque:
-      for (int x = x_begin; x <= x_end; ++x) {
-        const float fx = static_cast<float>(x);
-        const float w = w_y + w_dx * fx;
-        if (w > depth[x]) {
-          depth[x] = w;
-          pixels[x] = {level<kClamp>(c0 + d0 * fx), level<kClamp>(c1 + d1 * fx), level<kClamp>(c2 + d2 * fx)};
-          ++written;
-        }
-      }
-      break;
     case RasterMode::kDepthOnly:
-      for (int x = x_begin; x <= x_end; ++x) {
-        const float w = w_y + w_dx * static_cast<float>(x);
-        if (w > depth[x]) {
-          depth[x] = w;
+      if (x_end - x_begin < kShortSpan) {
+        for (int x = x_begin; x <= x_end; ++x) {
+          const float fx = static_cast<float>(x);
+          const float w = w_y + w_dx * fx;
+          if (w > depth[x]) {
+            depth[x] = w;
+            if (mode == RasterMode::kOpaque) {
+              pixels[x] = {level<kClamp>(c0 + d0 * fx), level<kClamp>(c1 + d1 * fx), level<kClamp>(c2 + d2 * fx)};
+              ++written;
+            }
+          }
         }
+        break;
+      }
+      for (int x = x_begin; x <= x_end; x += 4) {
+        const Floats4 fx = static_cast<float>(x) + kLaneOffsets;
+        const Floats4 w = w_y + w_dx * fx;
+        Floats4 stored;
+        std::memcpy(&stored, depth + x, sizeof stored);
+        const Ints4 pass = (w > stored) & (x + kLaneIndices <= x_end);
+        const unsigned passed = lane_bits(pass);
+        if (passed == 0) {
+          continue;
+        }
+        const Floats4 kept = choose(pass, w, stored);
+        std::memcpy(depth + x, &kept, sizeof kept);
+        if (mode == RasterMode::kDepthOnly) {
+          continue;
+        }
+        const Ints4 rgb =
+            levels<kClamp>(c0 + d0 * fx) | (levels<kClamp>(c1 + d1 * fx) << 8) | (levels<kClamp>(c2 + d2 * fx) << 16);
+        std::int32_t lanes[4];
+        std::memcpy(lanes, &rgb, sizeof lanes);
+        auto* bytes =
+            reinterpret_cast<unsigned char*>(pixels + x);  // NOLINT(cppcoreguidelines-pro-type-reinterpret-cast)
+        if (passed == 0xF) {
+          // Whole groups (most of them): each lane's 4-byte store spills a zero into the next pixel, which the
+          // next store overwrites; the last lane writes its 3 bytes only.
+          std::memcpy(bytes, &lanes[0], 4);
+          std::memcpy(bytes + 3, &lanes[1], 4);
+          std::memcpy(bytes + 6, &lanes[2], 4);
+          std::memcpy(bytes + 9, &lanes[3], 3);
+        } else {
+          for (int lane = 0; lane < 4; ++lane) {
+            if ((passed >> lane) & 1u) {
+              std::memcpy(bytes + sizeof(Rgb8) * static_cast<std::size_t>(lane), &lanes[lane], sizeof(Rgb8));
+            }
+          }
+        }
+        written += kLanesSet[passed];
       }
       break;
     case RasterMode::kBlendEqual:
@@ -283,6 +367,19 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
   for (int k = 0; k < 3; ++k) {
     plane(v[0]->color[k], v[1]->color[k], v[2]->color[k], col_dx[k], col_dy[k], col_c[k]);
   }
+  // A pixel inside the triangle takes a convex combination of the vertices' colours: the planes pass through the
+  // snapped vertices. So with every vertex colour in [0, 255], and planes small enough that their float rounding
+  // stays far below half a level, no pixel of the triangle needs the clamp. Other triangles check each row's ends.
+  const bool opacity_in_range = mode == RasterMode::kOpaque || (opacity >= 0.0f && opacity <= 1.0f);
+  bool colours_in_range = opacity_in_range;
+  for (int k = 0; k < 3; ++k) {
+    const float magnitude = std::abs(col_c[k]) + std::abs(col_dx[k]) * static_cast<float>(width) +
+                            std::abs(col_dy[k]) * static_cast<float>(height);
+    colours_in_range &= magnitude < kExactPlaneMagnitude;
+    for (int i = 0; i < 3; ++i) {
+      colours_in_range &= (v[i]->color[k] >= 0.0f) & (v[i]->color[k] <= 255.0f);
+    }
+  }
   const bool writes_depth =
       mode == RasterMode::kOpaque || mode == RasterMode::kDepthOnly || mode == RasterMode::kBlendWrite;
   if (writes_depth) {
@@ -337,12 +434,15 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
     Rgb8* pixels = frame.row(static_cast<int>(y));
     const int x_begin = static_cast<int>(min_x + lo), x_end = static_cast<int>(min_x + hi);
     const SpanPlanes row{w_y, w_dx, {r_y, g_y, b_y}, col_dx, opacity, keep};
-    // The colour planes are linear along the row: inside [0, 255] at both ends means inside everywhere.
-    bool in_range = mode == RasterMode::kOpaque || (opacity >= 0.0f && opacity <= 1.0f);
-    for (int k = 0; k < 3; ++k) {
-      const float first = row.colour_y[k] + col_dx[k] * static_cast<float>(x_begin);
-      const float last = row.colour_y[k] + col_dx[k] * static_cast<float>(x_end);
-      in_range &= (first >= 0.0f) & (first <= 255.0f) & (last >= 0.0f) & (last <= 255.0f);  // no branches
+    bool in_range = colours_in_range;
+    if (!in_range && opacity_in_range) {
+      // The colour planes are linear along the row: inside [0, 255] at both ends means inside everywhere.
+      in_range = true;
+      for (int k = 0; k < 3; ++k) {
+        const float first = row.colour_y[k] + col_dx[k] * static_cast<float>(x_begin);
+        const float last = row.colour_y[k] + col_dx[k] * static_cast<float>(x_end);
+        in_range &= (first >= 0.0f) & (first <= 255.0f) & (last >= 0.0f) & (last <= 255.0f);  // no branches
+      }
     }
     written += in_range ? fill_span<false>(mode, row, x_begin, x_end, depth, pixels)
                         : fill_span<true>(mode, row, x_begin, x_end, depth, pixels);

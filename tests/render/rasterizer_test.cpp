@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "base/heap_guard.hpp"
@@ -86,6 +87,70 @@ TEST(TopLeftRule, SubPixelShiftsMoveEdgesAtEighthBitResolution) {
   EXPECT_FALSE(std::binary_search(off.begin(), off.end(), 10 * 64 + 10));
   // Below 1/512 px the shift is snapped away: same pixels.
   EXPECT_EQ(on, coverage(rv(10 + 1.0f / 1024, 5), rv(10 + 1.0f / 1024, 30), rv(30, 5)));
+}
+
+// Row y of a 16 x 16 target gets a span of y + 1 pixels (x = 0..y), drawn as a thin quad whose edges lie between
+// pixel centres, with colour 8 x + 4 or, with `out_of_range`, a ramp from -100 to 400 that needs the clamp. In rows
+// 1, 5, 9 and 13 every third pixel holds a nearer depth beforehand. Spans of every length, whole groups of four
+// ending where the span ends (rows 3, 7, 11, 15), groups cut by the span's end, the last row's end (its group
+// reads past the row), and lanes whose depth test fails: only the span's passing pixels change.
+void expect_only_span_pixels_change(RasterMode mode, bool out_of_range) {
+  constexpr int kSize = 16;
+  constexpr Rgb8 kUntouched{7, 7, 7};
+  RasterTarget target(kSize, kSize, 16);
+  ASSERT_TRUE(target.begin_frame(kSize, kSize, 100.0f).is_ok());
+  const float clear = target.clear_depth();
+  auto nearer_before = [](int x, int y) { return y % 4 == 1 && x % 3 == 0; };
+  for (int y = 0; y < kSize; ++y) {
+    for (int x = 0; x < kSize; ++x) {
+      if (nearer_before(x, y)) {
+        target.depth_row(y)[x] = 10.0f;
+      }
+    }
+  }
+  Frame frame(kSize, kSize, kUntouched);
+  const float low = out_of_range ? -100.0f : 0.0f;
+  std::uint64_t expected_writes = 0, writes = 0;
+  for (int y = 0; y < kSize; ++y) {
+    const float length = static_cast<float>(y + 1);
+    const float high = out_of_range ? 400.0f : 8.0f * length;
+    auto vertex = [&](float x, float dy, float value) {
+      return RasterVertex{x, static_cast<float>(y) + dy, 1.0f, {value, value, value}};
+    };
+    const RasterVertex a = vertex(-0.5f, -0.5f, low), b = vertex(length - 0.5f, -0.5f, high),
+                       c = vertex(length - 0.5f, 0.5f, high), d = vertex(-0.5f, 0.5f, low);
+    writes += rasterize_triangle(a, b, c, mode, 1.0f, target, frame.view());
+    writes += rasterize_triangle(a, c, d, mode, 1.0f, target, frame.view());
+    for (int x = 0; x < kSize; ++x) {
+      const bool in_span = x <= y;
+      const bool passes = in_span && !nearer_before(x, y);
+      const float depth = target.depth_row(y)[x];
+      EXPECT_EQ(depth, passes ? 1.0f : (nearer_before(x, y) ? 10.0f : clear)) << x << "," << y;
+      const Rgb8 p = frame.at(x, y);
+      if (!passes || mode == RasterMode::kDepthOnly) {
+        EXPECT_TRUE(p.r == kUntouched.r && p.g == kUntouched.g && p.b == kUntouched.b) << x << "," << y;
+        continue;
+      }
+      ++expected_writes;
+      const double ramp = low + (high - low) * (x + 0.5) / length;
+      const int level = static_cast<int>(std::lround(std::clamp(ramp, 0.0, 255.0)));
+      EXPECT_NEAR(p.r, level, out_of_range ? 1 : 0) << x << "," << y;
+      EXPECT_TRUE(p.g == p.r && p.b == p.r) << x << "," << y;
+    }
+  }
+  EXPECT_EQ(writes, expected_writes);
+}
+
+TEST(Rasterizer, OpaqueSpansWriteExactlyTheirPassingPixels) {
+  expect_only_span_pixels_change(RasterMode::kOpaque, false);
+}
+
+TEST(Rasterizer, ClampedSpansWriteExactlyTheirPassingPixels) {
+  expect_only_span_pixels_change(RasterMode::kOpaque, true);
+}
+
+TEST(Rasterizer, DepthOnlySpansWriteDepthAndNoColour) {
+  expect_only_span_pixels_change(RasterMode::kDepthOnly, false);
 }
 
 TEST(Rasterizer, TessellatedAlphaGridHasNoCracksAndNoDoubleBlends) {
