@@ -14,5 +14,5 @@ set_target_properties(cpu_stall_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAK
 add_test(NAME cpu_stall_probe_counts COMMAND cpu_stall_probe --seconds 0.3 --cpu 0 --busy-cpu 1 --priority 0)
 add_test(NAME cpu_stall_probe_usage COMMAND cpu_stall_probe --window 1)
 set_tests_properties(cpu_stall_probe_counts PROPERTIES LABELS "bench" TIMEOUT 30
-                     PASS_REGULAR_EXPRESSION "cpu 0 \\(no SCHED_FIFO\\), CPU 1 busy, 0\\.[0-9] s spun: gaps > 50 us [0-9]+.*longest [0-9.]+ ms")
+                     PASS_REGULAR_EXPRESSION "cpu 0 \\(no SCHED_FIFO\\), CPU 1 busy, 0\\.[0-9] s spun: gaps > 10 us [0-9]+ \\([0-9]+ per second, mean [0-9.]+ us\\), > 20 us [0-9]+, > 50 us [0-9]+.*longest [0-9.]+ ms")
 set_tests_properties(cpu_stall_probe_usage PROPERTIES LABELS "bench" PASS_REGULAR_EXPRESSION "usage: cpu_stall_probe")

@@ -7,12 +7,16 @@
 // --repeat R draws each frame R times in a row and keeps its fastest: that takes out single interruptions of a draw,
 // not a host whose speed drifts over seconds.
 //
+// Each scene is timed twice: as an animation (frame f drawn in view f: the robot moves, so its size on screen and
+// with it the frame's work change) and held (every frame drawn in the animation's first view: the same work each
+// time, so what varies is the timing alone).
+//
 // Prints one line per scene: backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms
-// allocations_per_frame, and for ours work_max_over_median (triangles drawn + pixels written: how much the
-// frames' work itself varies, whatever the timing). Wall time (steady_clock) and process CPU time (all threads,
-// CLOCK_PROCESS_CPUTIME_ID: robust to preemption on a shared machine, and it counts llvmpipe's worker threads too).
-// Ours: copy of the camera background into the frame + draw (+ overlays). OSMesa: glClear + draw + glFinish
-// (no read-back, which a real overlay would also need: this favours Mesa).
+// allocations_per_frame held_median_ms held_max_ms, and for ours work_max_over_median (triangles drawn + pixels
+// written over the animation: how much the frames' work itself varies, whatever the timing). Wall time (steady_clock)
+// and process CPU time (all threads, CLOCK_PROCESS_CPUTIME_ID: robust to preemption on a shared machine, and it counts
+// llvmpipe's worker threads too). Ours: copy of the camera background into the frame + draw (+ overlays). OSMesa:
+// glClear + draw + glFinish (no read-back, which a real overlay would also need: this favours Mesa).
 #include <GL/gl.h>
 #include <GL/osmesa.h>
 
@@ -231,39 +235,47 @@ int run_arkin(std::vector<Scene>& scenes, int repeat) {
   }
   ImageView<Rgb8> frame(pixels.data(), kWidth, kHeight);
   for (Scene& scene : scenes) {
-    std::vector<double> ms, cpu, work;
     const int frames = static_cast<int>(scene.T_cam_body.size());
     std::uint64_t allocations = 0;
-    for (int f = -30; f < frames; ++f) {
-      const int k = std::max(f, 0);
-      const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(k)];
-      heap_guard::Scope guard;
-      RenderStats stats;
-      const FrameTime time = fastest_of(repeat, [&] {
-        stats = RenderStats{};
-        std::memcpy(pixels.data(), background.data(), pixels.size() * sizeof(Rgb8));
-        if (!target.begin_frame(kWidth, kHeight, camera.far_m).is_ok() ||
-            !draw_meshes(scene.meshes, poses, camera, DrawOptions{}, target, frame, &stats).is_ok()) {
+    // held = false: the animation, frame f drawn in view f; held = true: every frame drawn in the first view.
+    auto measure = [&](bool held, std::vector<double>& ms, std::vector<double>& cpu, std::vector<double>& work) {
+      for (int f = -30; f < frames; ++f) {
+        const int k = held ? 0 : std::max(f, 0);
+        const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(k)];
+        heap_guard::Scope guard;
+        RenderStats stats;
+        const FrameTime time = fastest_of(repeat, [&] {
+          stats = RenderStats{};
+          std::memcpy(pixels.data(), background.data(), pixels.size() * sizeof(Rgb8));
+          if (!target.begin_frame(kWidth, kHeight, camera.far_m).is_ok() ||
+              !draw_meshes(scene.meshes, poses, camera, DrawOptions{}, target, frame, &stats).is_ok()) {
+            return false;
+          }
+          if (scene.overlays) draw_overlays(frame, camera, scene, k);
+          return true;
+        });
+        if (!time.ok) {
           return false;
         }
-        if (scene.overlays) draw_overlays(frame, camera, scene, k);
-        return true;
-      });
-      if (!time.ok) {
-        std::fprintf(stderr, "draw failed\n");
-        return 1;
+        if (f >= 0) {
+          allocations += guard.allocations();
+          ms.push_back(time.wall_ms);
+          cpu.push_back(time.cpu_ms);
+          // The frame's work, independent of timing: triangles rasterized plus pixels written.
+          work.push_back(static_cast<double>(stats.triangles_drawn) + static_cast<double>(stats.pixels_written));
+        }
       }
-      if (f >= 0) {
-        allocations += guard.allocations();
-        ms.push_back(time.wall_ms);
-        cpu.push_back(time.cpu_ms);
-        // The frame's work, independent of timing: triangles rasterized plus pixels written.
-        work.push_back(static_cast<double>(stats.triangles_drawn) + static_cast<double>(stats.pixels_written));
-      }
+      return true;
+    };
+    std::vector<double> ms, cpu, work, held_ms, held_cpu, held_work;
+    if (!measure(false, ms, cpu, work) || !measure(true, held_ms, held_cpu, held_work)) {
+      std::fprintf(stderr, "draw failed\n");
+      return 1;
     }
-    std::printf("arkin %s %zu %.3f %.3f %.3f %.3f %.2f %.2f\n", scene.name.c_str(), scene.meshes.triangles().size(),
-                median(ms), *std::max_element(ms.begin(), ms.end()), median(cpu),
-                *std::max_element(cpu.begin(), cpu.end()), static_cast<double>(allocations) / (frames * repeat),
+    std::printf("arkin %s %zu %.3f %.3f %.3f %.3f %.2f %.3f %.3f %.2f\n", scene.name.c_str(),
+                scene.meshes.triangles().size(), median(ms), *std::max_element(ms.begin(), ms.end()), median(cpu),
+                *std::max_element(cpu.begin(), cpu.end()), static_cast<double>(allocations) / (2 * frames * repeat),
+                median(held_ms), *std::max_element(held_ms.begin(), held_ms.end()),
                 *std::max_element(work.begin(), work.end()) / median(work));
   }
   return 0;
@@ -333,46 +345,51 @@ int run_osmesa(std::vector<Scene>& scenes, int repeat) {
     glNormalPointer(GL_FLOAT, sizeof(MeshVertex), vertices->normal);
     glColorPointer(3, GL_FLOAT, sizeof(MeshVertex), vertices->color);
     const GLuint* indices = &scene.meshes.triangles().data()->v[0];
-    std::vector<double> ms, cpu;
     const int frames = static_cast<int>(scene.T_cam_body.size());
-    for (int f = -30; f < frames; ++f) {
-      const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(std::max(f, 0))];
-      const FrameTime time = fastest_of(repeat, [&] {
-        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        for (const Mesh& mesh : scene.meshes.meshes()) {
-          const Pose3& T = poses[mesh.body];
-          // Eye = diag(1, -1, -1) * camera; column-major.
-          double M[16];
-          for (int col = 0; col < 3; ++col) {
-            M[col * 4 + 0] = T.R(0, col);
-            M[col * 4 + 1] = -T.R(1, col);
-            M[col * 4 + 2] = -T.R(2, col);
-            M[col * 4 + 3] = 0;
+    auto measure = [&](bool held, std::vector<double>& ms, std::vector<double>& cpu) {
+      for (int f = -30; f < frames; ++f) {
+        const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(held ? 0 : std::max(f, 0))];
+        const FrameTime time = fastest_of(repeat, [&] {
+          glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+          for (const Mesh& mesh : scene.meshes.meshes()) {
+            const Pose3& T = poses[mesh.body];
+            // Eye = diag(1, -1, -1) * camera; column-major.
+            double M[16];
+            for (int col = 0; col < 3; ++col) {
+              M[col * 4 + 0] = T.R(0, col);
+              M[col * 4 + 1] = -T.R(1, col);
+              M[col * 4 + 2] = -T.R(2, col);
+              M[col * 4 + 3] = 0;
+            }
+            M[12] = T.t.x();
+            M[13] = -T.t.y();
+            M[14] = -T.t.z();
+            M[15] = 1;
+            glLoadMatrixd(M);
+            if (mesh.solid) {
+              glEnable(GL_CULL_FACE);
+            } else {
+              glDisable(GL_CULL_FACE);
+            }
+            glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangle_count * 3), GL_UNSIGNED_INT,
+                           indices + std::size_t{mesh.first_triangle} * 3);
           }
-          M[12] = T.t.x();
-          M[13] = -T.t.y();
-          M[14] = -T.t.z();
-          M[15] = 1;
-          glLoadMatrixd(M);
-          if (mesh.solid) {
-            glEnable(GL_CULL_FACE);
-          } else {
-            glDisable(GL_CULL_FACE);
-          }
-          glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangle_count * 3), GL_UNSIGNED_INT,
-                         indices + std::size_t{mesh.first_triangle} * 3);
+          glFinish();
+          return true;
+        });
+        if (f >= 0) {
+          ms.push_back(time.wall_ms);
+          cpu.push_back(time.cpu_ms);
         }
-        glFinish();
-        return true;
-      });
-      if (f >= 0) {
-        ms.push_back(time.wall_ms);
-        cpu.push_back(time.cpu_ms);
       }
-    }
-    std::printf("osmesa %s %zu %.3f %.3f %.3f %.3f -\n", scene.name.c_str(), scene.meshes.triangles().size(),
+    };
+    std::vector<double> ms, cpu, held_ms, held_cpu;
+    measure(false, ms, cpu);
+    measure(true, held_ms, held_cpu);
+    std::printf("osmesa %s %zu %.3f %.3f %.3f %.3f - %.3f %.3f\n", scene.name.c_str(), scene.meshes.triangles().size(),
                 median(ms), *std::max_element(ms.begin(), ms.end()), median(cpu),
-                *std::max_element(cpu.begin(), cpu.end()));
+                *std::max_element(cpu.begin(), cpu.end()), median(held_ms),
+                *std::max_element(held_ms.begin(), held_ms.end()));
   }
   OSMesaDestroyContext(context);
   return 0;
