@@ -11,6 +11,8 @@
 // with it the frame's work change) and held (every frame drawn in the animation's first view: the same work each
 // time, so what varies is the timing alone).
 //
+// After ours, a reference line (run_reference): fixed integer work timed the same way, the host's own steadiness.
+//
 // Prints one line per scene: backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms
 // allocations_per_frame held_median_ms held_max_ms, and for ours work_max_over_median (triangles drawn + pixels
 // written over the animation: how much the frames' work itself varies, whatever the timing). Wall time (steady_clock)
@@ -281,6 +283,37 @@ int run_arkin(std::vector<Scene>& scenes, int repeat) {
   return 0;
 }
 
+// The host's own steadiness, as a yardstick for the scenes' max over median: the same fixed integer work every
+// frame (eight independent multiply-xorshift chains, 30,000 steps each: about as long as a robot scene's frame,
+// and like a rasterizer bound by how much the core issues per cycle, not by one chain's latency), timed like a
+// frame, with the same frame count and repeat. Whatever its max over median is, no frame of that length can do
+// better in this run. Prints: reference fixed_work 0 median_ms max_ms cpu_median_ms cpu_max_ms.
+void run_reference(int frames, int repeat) {
+  std::vector<double> ms, cpu;
+  std::uint64_t checksum = 0;
+  for (int f = -30; f < frames; ++f) {
+    const FrameTime time = fastest_of(repeat, [&] {
+      std::uint64_t x[8];
+      for (int k = 0; k < 8; ++k) x[k] = static_cast<std::uint64_t>(f + 40) * 8 + static_cast<std::uint64_t>(k);
+      for (int step = 0; step < 30000; ++step) {
+        for (std::uint64_t& v : x) {
+          v = v * 6364136223846793005ULL + 1442695040888963407ULL;
+          v ^= v >> 29;
+        }
+      }
+      for (const std::uint64_t v : x) checksum += v;
+      return true;
+    });
+    if (f >= 0) {
+      ms.push_back(time.wall_ms);
+      cpu.push_back(time.cpu_ms);
+    }
+  }
+  std::printf("reference fixed_work 0 %.3f %.3f %.3f %.3f (checksum %llu)\n", median(ms),
+              *std::max_element(ms.begin(), ms.end()), median(cpu), *std::max_element(cpu.begin(), cpu.end()),
+              static_cast<unsigned long long>(checksum % 1000));
+}
+
 int run_osmesa(std::vector<Scene>& scenes, int repeat) {
   OSMesaContext context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
   if (context == nullptr) {
@@ -449,7 +482,9 @@ int main(int argc, char** argv) {
     scenes.push_back(std::move(s));
   }
   if (backend == "arkin") {
-    return run_arkin(scenes, repeat);
+    const int failed = run_arkin(scenes, repeat);
+    if (failed == 0 && which == "all") run_reference(frames, repeat);
+    return failed;
   }
   if (backend == "osmesa") {
     return run_osmesa(scenes, repeat);

@@ -11,6 +11,7 @@ bench="$build/bench/render/render_bench"
 probe="$build/bin/cpu_stall_probe"
 "$probe" --seconds 2 --cpu 1 --priority 0 | sed 's/^/host before: /'
 echo "backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms allocations_per_frame held_median_ms held_max_ms [work_max_over_median: ours]"
+echo "(the reference line: fixed integer work timed like a frame, the host's own max over median in this run)"
 taskset -c 1 "$bench" arkin --frames "$frames" --repeat "$repeat" | sed 's/^/ours(1 thread) /'
 LP_NUM_THREADS=1 GALLIUM_DRIVER=llvmpipe taskset -c 1 "$bench" osmesa --frames "$frames" --repeat "$repeat" | sed 's/^/llvmpipe(LP_NUM_THREADS=1) /'
 GALLIUM_DRIVER=llvmpipe "$bench" osmesa --frames "$frames" --repeat "$repeat" | sed 's/^/llvmpipe(default threads) /'
