@@ -1,8 +1,13 @@
 // Renderer benchmark: ours vs Mesa through OSMesa (GL 1.x vertex arrays, fixed-function Lambert), the same
-// triangles, light, camera and per-frame poses. 640x480, one process per backend: the Gallium driver is
-// chosen when OSMesa loads (GALLIUM_DRIVER=llvmpipe|softpipe, LP_NUM_THREADS), see run_render_bench.sh.
+// triangles, light, camera and per-frame poses. 640x480. The Gallium driver is chosen when OSMesa loads
+// (GALLIUM_DRIVER=llvmpipe|softpipe, LP_NUM_THREADS), so each Mesa configuration is its own process; see
+// run_render_bench.sh.
 //
-//   render_bench <arkin|osmesa> [--frames N] [--scene seed_arm|seed_arm_overlays|ur5|dense|all] [--repeat R]
+//   render_bench <arkin|osmesa|both> [--frames N] [--scene seed_arm|seed_arm_overlays|ur5|dense|all] [--repeat R]
+//
+// arkin: ours alone (every scene, overlays too), then a reference line: fixed integer work timed the same way, the
+// host's own steadiness (run_reference). osmesa: Mesa alone. both: ours and Mesa in one process, each frame drawn by
+// one and then the other, so both meet the same moments of a host whose speed drifts; then their ratio.
 //
 // --repeat R draws each frame R times in a row and keeps its fastest: that takes out single interruptions of a draw,
 // not a host whose speed drifts over seconds.
@@ -11,14 +16,13 @@
 // with it the frame's work change) and held (every frame drawn in the animation's first view: the same work each
 // time, so what varies is the timing alone).
 //
-// After ours, a reference line (run_reference): fixed integer work timed the same way, the host's own steadiness.
-//
-// Prints one line per scene: backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms
-// allocations_per_frame held_median_ms held_max_ms, and for ours work_max_over_median (triangles drawn + pixels
-// written over the animation: how much the frames' work itself varies, whatever the timing). Wall time (steady_clock)
-// and process CPU time (all threads, CLOCK_PROCESS_CPUTIME_ID: robust to preemption on a shared machine, and it counts
-// llvmpipe's worker threads too). Ours: copy of the camera background into the frame + draw (+ overlays). OSMesa:
-// glClear + draw + glFinish (no read-back, which a real overlay would also need: this favours Mesa).
+// Prints per scene and backend: backend scene triangles median_ms max_ms cpu_median_ms cpu_max_ms
+// allocations_per_frame held_median_ms held_max_ms; for ours a line work_max_over_median (triangles drawn + pixels
+// written over the animation: how much the frames' work itself varies, whatever the timing); with both, a line
+// speedup (Mesa's median over ours, animated and held). Wall time (steady_clock) and process CPU time (all threads,
+// CLOCK_PROCESS_CPUTIME_ID: it counts llvmpipe's worker threads too). Ours: copy of the camera background into the
+// frame + draw (+ overlays). OSMesa: glClear + draw + glFinish (no read-back, which a real overlay would also need:
+// this favours Mesa).
 #include <GL/gl.h>
 #include <GL/osmesa.h>
 
@@ -28,6 +32,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -227,60 +232,186 @@ FrameTime fastest_of(int repeat, const Draw& draw) {
   return best;
 }
 
-int run_arkin(std::vector<Scene>& scenes, int repeat) {
-  CameraIntrinsics intrinsics;
-  const RenderCamera camera = make_render_camera(intrinsics, 0.05, 20.0).value();
-  RasterTarget target(kWidth, kHeight);
-  std::vector<Rgb8> background(kWidth * kHeight), pixels(kWidth * kHeight);
-  for (int i = 0; i < kWidth * kHeight; ++i) {
-    background[static_cast<std::size_t>(i)] = {static_cast<std::uint8_t>(i % 251), 90, 120};
-  }
-  ImageView<Rgb8> frame(pixels.data(), kWidth, kHeight);
-  for (Scene& scene : scenes) {
-    const int frames = static_cast<int>(scene.T_cam_body.size());
-    std::uint64_t allocations = 0;
-    // held = false: the animation, frame f drawn in view f; held = true: every frame drawn in the first view.
-    auto measure = [&](bool held, std::vector<double>& ms, std::vector<double>& cpu, std::vector<double>& work) {
-      for (int f = -30; f < frames; ++f) {
-        const int k = held ? 0 : std::max(f, 0);
-        const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(k)];
-        heap_guard::Scope guard;
-        RenderStats stats;
-        const FrameTime time = fastest_of(repeat, [&] {
-          stats = RenderStats{};
-          std::memcpy(pixels.data(), background.data(), pixels.size() * sizeof(Rgb8));
-          if (!target.begin_frame(kWidth, kHeight, camera.far_m).is_ok() ||
-              !draw_meshes(scene.meshes, poses, camera, DrawOptions{}, target, frame, &stats).is_ok()) {
-            return false;
-          }
-          if (scene.overlays) draw_overlays(frame, camera, scene, k);
-          return true;
-        });
-        if (!time.ok) {
-          return false;
-        }
-        if (f >= 0) {
-          allocations += guard.allocations();
-          ms.push_back(time.wall_ms);
-          cpu.push_back(time.cpu_ms);
-          // The frame's work, independent of timing: triangles rasterized plus pixels written.
-          work.push_back(static_cast<double>(stats.triangles_drawn) + static_cast<double>(stats.pixels_written));
-        }
-      }
-      return true;
-    };
-    std::vector<double> ms, cpu, work, held_ms, held_cpu, held_work;
-    if (!measure(false, ms, cpu, work) || !measure(true, held_ms, held_cpu, held_work)) {
-      std::fprintf(stderr, "draw failed\n");
-      return 1;
+// Ours: the camera background copied into the frame, then begin_frame + draw_meshes (+ overlays), in place.
+class OursBackend {
+ public:
+  OursBackend() : target_(kWidth, kHeight), background_(kWidth * kHeight), pixels_(kWidth * kHeight) {
+    for (int i = 0; i < kWidth * kHeight; ++i) {
+      background_[static_cast<std::size_t>(i)] = {static_cast<std::uint8_t>(i % 251), 90, 120};
     }
-    std::printf("arkin %s %zu %.3f %.3f %.3f %.3f %.2f %.3f %.3f %.2f\n", scene.name.c_str(),
-                scene.meshes.triangles().size(), median(ms), *std::max_element(ms.begin(), ms.end()), median(cpu),
-                *std::max_element(cpu.begin(), cpu.end()), static_cast<double>(allocations) / (2 * frames * repeat),
-                median(held_ms), *std::max_element(held_ms.begin(), held_ms.end()),
-                *std::max_element(work.begin(), work.end()) / median(work));
   }
-  return 0;
+  // Draws `view` of the scene; counts its heap allocations into allocations().
+  bool draw(const Scene& scene, int view, RenderStats* stats = nullptr) {
+    heap_guard::Scope guard;
+    const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(view)];
+    const ImageView<Rgb8> frame(pixels_.data(), kWidth, kHeight);
+    std::memcpy(pixels_.data(), background_.data(), pixels_.size() * sizeof(Rgb8));
+    const bool ok = target_.begin_frame(kWidth, kHeight, camera_.far_m).is_ok() &&
+                    draw_meshes(scene.meshes, poses, camera_, DrawOptions{}, target_, frame, stats).is_ok();
+    if (ok && scene.overlays) draw_overlays(frame, camera_, scene, view);
+    allocations_ += guard.allocations();
+    return ok;
+  }
+  [[nodiscard]] std::uint64_t allocations() const { return allocations_; }
+
+ private:
+  RenderCamera camera_ = make_render_camera(CameraIntrinsics{}, 0.05, 20.0).value();
+  RasterTarget target_;
+  std::vector<Rgb8> background_, pixels_;
+  std::uint64_t allocations_ = 0;
+};
+
+// Mesa through OSMesa: GL 1.x client vertex arrays, fixed-function Lambert; glClear + draws + glFinish.
+class MesaBackend {
+ public:
+  bool open() {
+    context_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+    if (context_ == nullptr) {
+      std::fprintf(stderr, "OSMesaCreateContextExt failed\n");
+      return false;
+    }
+    buffer_.resize(kWidth * kHeight * 4);
+    if (!OSMesaMakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, kWidth, kHeight)) {
+      std::fprintf(stderr, "OSMesaMakeCurrent failed\n");
+      return false;
+    }
+    const CameraIntrinsics c;
+    const double n = 0.05, far = 20.0;
+    // OpenCV intrinsics -> GL projection (eye = camera with y and z flipped, window y up); column-major.
+    const double P[16] = {2 * c.fx / kWidth,
+                          0,
+                          0,
+                          0,
+                          0,
+                          2 * c.fy / kHeight,
+                          0,
+                          0,
+                          1 - 2 * (c.cx + 0.5) / kWidth,
+                          2 * (c.cy + 0.5) / kHeight - 1,
+                          -(far + n) / (far - n),
+                          -1,
+                          0,
+                          0,
+                          -2 * far * n / (far - n),
+                          0};
+    glViewport(0, 0, kWidth, kHeight);
+    glMatrixMode(GL_PROJECTION);
+    glLoadMatrixd(P);
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    const DirectionalLight light;
+    const GLfloat direction[4] = {light.towards_light_cam.x(), -light.towards_light_cam.y(),
+                                  -light.towards_light_cam.z(), 0.0f};
+    const GLfloat diffuse[4] = {light.diffuse, light.diffuse, light.diffuse, 1};
+    const GLfloat ambient[4] = {light.ambient, light.ambient, light.ambient, 1};
+    const GLfloat zero[4] = {0, 0, 0, 1};
+    glLightfv(GL_LIGHT0, GL_POSITION, direction);
+    glLightfv(GL_LIGHT0, GL_DIFFUSE, diffuse);
+    glLightfv(GL_LIGHT0, GL_AMBIENT, zero);
+    glLightfv(GL_LIGHT0, GL_SPECULAR, zero);
+    glLightModelfv(GL_LIGHT_MODEL_AMBIENT, ambient);
+    glEnable(GL_LIGHTING);
+    glEnable(GL_LIGHT0);
+    glEnable(GL_COLOR_MATERIAL);
+    glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
+    glShadeModel(GL_SMOOTH);
+    glEnable(GL_DEPTH_TEST);
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glClearColor(0.3f, 0.35f, 0.45f, 1);
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glEnableClientState(GL_NORMAL_ARRAY);
+    glEnableClientState(GL_COLOR_ARRAY);
+    return true;
+  }
+  ~MesaBackend() {
+    if (context_ != nullptr) OSMesaDestroyContext(context_);
+  }
+  MesaBackend() = default;
+  MesaBackend(const MesaBackend&) = delete;
+  MesaBackend& operator=(const MesaBackend&) = delete;
+
+  bool draw(const Scene& scene, int view) {
+    const MeshVertex* vertices = scene.meshes.vertices().data();
+    glVertexPointer(3, GL_FLOAT, sizeof(MeshVertex), vertices->position);
+    glNormalPointer(GL_FLOAT, sizeof(MeshVertex), vertices->normal);
+    glColorPointer(3, GL_FLOAT, sizeof(MeshVertex), vertices->color);
+    const GLuint* indices = &scene.meshes.triangles().data()->v[0];
+    const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(view)];
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    for (const Mesh& mesh : scene.meshes.meshes()) {
+      const Pose3& T = poses[mesh.body];
+      // Eye = diag(1, -1, -1) * camera; column-major.
+      double M[16];
+      for (int col = 0; col < 3; ++col) {
+        M[col * 4 + 0] = T.R(0, col);
+        M[col * 4 + 1] = -T.R(1, col);
+        M[col * 4 + 2] = -T.R(2, col);
+        M[col * 4 + 3] = 0;
+      }
+      M[12] = T.t.x();
+      M[13] = -T.t.y();
+      M[14] = -T.t.z();
+      M[15] = 1;
+      glLoadMatrixd(M);
+      if (mesh.solid) {
+        glEnable(GL_CULL_FACE);
+      } else {
+        glDisable(GL_CULL_FACE);
+      }
+      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangle_count * 3), GL_UNSIGNED_INT,
+                     indices + std::size_t{mesh.first_triangle} * 3);
+    }
+    glFinish();
+    return true;
+  }
+
+ private:
+  OSMesaContext context_ = nullptr;
+  std::vector<std::uint8_t> buffer_;
+};
+
+struct Timing {
+  std::vector<double> ms, cpu;
+  [[nodiscard]] double median_ms() const { return median(ms); }
+  [[nodiscard]] double max_ms() const { return *std::max_element(ms.begin(), ms.end()); }
+  [[nodiscard]] double cpu_median_ms() const { return median(cpu); }
+  [[nodiscard]] double cpu_max_ms() const { return *std::max_element(cpu.begin(), cpu.end()); }
+};
+using DrawView = std::function<bool(int view)>;
+
+// Times `frames` frames after 30 warm-up frames: the animation (frame f in view f) or held (the first view every
+// frame). With several backends, every frame is drawn by each in turn, so they all meet the same moments of the
+// host, whose speed drifts by tens of per cent over seconds: their ratio is then read under the same conditions.
+bool time_frames(int frames, bool held, int repeat, const std::vector<DrawView>& draws, std::vector<Timing>& out) {
+  out.assign(draws.size(), Timing{});
+  for (int f = -30; f < frames; ++f) {
+    const int view = held ? 0 : std::max(f, 0);
+    for (std::size_t b = 0; b < draws.size(); ++b) {
+      const FrameTime time = fastest_of(repeat, [&] { return draws[b](view); });
+      if (!time.ok) {
+        std::fprintf(stderr, "draw failed\n");
+        return false;
+      }
+      if (f >= 0) {
+        out[b].ms.push_back(time.wall_ms);
+        out[b].cpu.push_back(time.cpu_ms);
+      }
+    }
+  }
+  return true;
+}
+
+// The frames' own work over the animation, whatever the timing: triangles rasterized plus pixels written, max over
+// median.
+double work_spread(OursBackend& ours, const Scene& scene) {
+  std::vector<double> work;
+  for (std::size_t view = 0; view < scene.T_cam_body.size(); ++view) {
+    RenderStats stats;
+    ours.draw(scene, static_cast<int>(view), &stats);
+    work.push_back(static_cast<double>(stats.triangles_drawn) + static_cast<double>(stats.pixels_written));
+  }
+  return *std::max_element(work.begin(), work.end()) / median(work);
 }
 
 // The host's own steadiness, as a yardstick for the scenes' max over median: the same fixed integer work every
@@ -289,142 +420,64 @@ int run_arkin(std::vector<Scene>& scenes, int repeat) {
 // frame, with the same frame count and repeat. Whatever its max over median is, no frame of that length can do
 // better in this run. Prints: reference fixed_work 0 median_ms max_ms cpu_median_ms cpu_max_ms.
 void run_reference(int frames, int repeat) {
-  std::vector<double> ms, cpu;
   std::uint64_t checksum = 0;
-  for (int f = -30; f < frames; ++f) {
-    const FrameTime time = fastest_of(repeat, [&] {
-      std::uint64_t x[8];
-      for (int k = 0; k < 8; ++k) x[k] = static_cast<std::uint64_t>(f + 40) * 8 + static_cast<std::uint64_t>(k);
-      for (int step = 0; step < 30000; ++step) {
-        for (std::uint64_t& v : x) {
-          v = v * 6364136223846793005ULL + 1442695040888963407ULL;
-          v ^= v >> 29;
-        }
+  const DrawView fixed_work = [&](int view) {
+    std::uint64_t x[8];
+    for (int k = 0; k < 8; ++k) x[k] = static_cast<std::uint64_t>(view + 40) * 8 + static_cast<std::uint64_t>(k);
+    for (int step = 0; step < 30000; ++step) {
+      for (std::uint64_t& v : x) {
+        v = v * 6364136223846793005ULL + 1442695040888963407ULL;
+        v ^= v >> 29;
       }
-      for (const std::uint64_t v : x) checksum += v;
-      return true;
-    });
-    if (f >= 0) {
-      ms.push_back(time.wall_ms);
-      cpu.push_back(time.cpu_ms);
     }
-  }
-  std::printf("reference fixed_work 0 %.3f %.3f %.3f %.3f (checksum %llu)\n", median(ms),
-              *std::max_element(ms.begin(), ms.end()), median(cpu), *std::max_element(cpu.begin(), cpu.end()),
-              static_cast<unsigned long long>(checksum % 1000));
+    for (const std::uint64_t v : x) checksum += v;
+    return true;
+  };
+  std::vector<Timing> t;
+  time_frames(frames, false, repeat, {fixed_work}, t);
+  std::printf("reference fixed_work 0 %.3f %.3f %.3f %.3f (checksum %llu)\n", t[0].median_ms(), t[0].max_ms(),
+              t[0].cpu_median_ms(), t[0].cpu_max_ms(), static_cast<unsigned long long>(checksum % 1000));
 }
 
-int run_osmesa(std::vector<Scene>& scenes, int repeat) {
-  OSMesaContext context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
-  if (context == nullptr) {
-    std::fprintf(stderr, "OSMesaCreateContextExt failed\n");
-    return 1;
-  }
-  std::vector<std::uint8_t> buffer(kWidth * kHeight * 4);
-  if (!OSMesaMakeCurrent(context, buffer.data(), GL_UNSIGNED_BYTE, kWidth, kHeight)) {
-    std::fprintf(stderr, "OSMesaMakeCurrent failed\n");
-    return 1;
-  }
-  const CameraIntrinsics c;
-  const double n = 0.05, far = 20.0;
-  // OpenCV intrinsics -> GL projection (eye = camera with y and z flipped, window y up).
-  const double P[16] = {2 * c.fx / kWidth,
-                        0,
-                        0,
-                        0,
-                        0,
-                        2 * c.fy / kHeight,
-                        0,
-                        0,
-                        1 - 2 * (c.cx + 0.5) / kWidth,
-                        2 * (c.cy + 0.5) / kHeight - 1,
-                        -(far + n) / (far - n),
-                        -1,
-                        0,
-                        0,
-                        -2 * far * n / (far - n),
-                        0};
-  glViewport(0, 0, kWidth, kHeight);
-  glMatrixMode(GL_PROJECTION);
-  glLoadMatrixd(P);
-  glMatrixMode(GL_MODELVIEW);
-  glLoadIdentity();
-  const DirectionalLight light;
-  const GLfloat direction[4] = {light.towards_light_cam.x(), -light.towards_light_cam.y(), -light.towards_light_cam.z(),
-                                0.0f};
-  const GLfloat diffuse[4] = {light.diffuse, light.diffuse, light.diffuse, 1};
-  const GLfloat ambient[4] = {light.ambient, light.ambient, light.ambient, 1};
-  const GLfloat zero[4] = {0, 0, 0, 1};
-  glLightfv(GL_LIGHT0, GL_POSITION, direction);
-  glLightfv(GL_LIGHT0, GL_DIFFUSE, diffuse);
-  glLightfv(GL_LIGHT0, GL_AMBIENT, zero);
-  glLightfv(GL_LIGHT0, GL_SPECULAR, zero);
-  glLightModelfv(GL_LIGHT_MODEL_AMBIENT, ambient);
-  glEnable(GL_LIGHTING);
-  glEnable(GL_LIGHT0);
-  glEnable(GL_COLOR_MATERIAL);
-  glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
-  glShadeModel(GL_SMOOTH);
-  glEnable(GL_DEPTH_TEST);
-  glEnable(GL_CULL_FACE);
-  glCullFace(GL_BACK);
-  glClearColor(0.3f, 0.35f, 0.45f, 1);
-  glEnableClientState(GL_VERTEX_ARRAY);
-  glEnableClientState(GL_NORMAL_ARRAY);
-  glEnableClientState(GL_COLOR_ARRAY);
-  for (Scene& scene : scenes) {
-    const MeshVertex* vertices = scene.meshes.vertices().data();
-    glVertexPointer(3, GL_FLOAT, sizeof(MeshVertex), vertices->position);
-    glNormalPointer(GL_FLOAT, sizeof(MeshVertex), vertices->normal);
-    glColorPointer(3, GL_FLOAT, sizeof(MeshVertex), vertices->color);
-    const GLuint* indices = &scene.meshes.triangles().data()->v[0];
+void print_line(const char* backend, const Scene& scene, const Timing& animated, const Timing& held, const char* tail) {
+  std::printf("%s %s %zu %.3f %.3f %.3f %.3f %s %.3f %.3f\n", backend, scene.name.c_str(),
+              scene.meshes.triangles().size(), animated.median_ms(), animated.max_ms(), animated.cpu_median_ms(),
+              animated.cpu_max_ms(), tail, held.median_ms(), held.max_ms());
+}
+
+// backend "arkin": ours alone, then the reference; "osmesa": Mesa alone; "both": ours and Mesa frame by frame in
+// one process, and their ratio.
+int run(const std::string& backend, const std::vector<Scene>& scenes, int repeat, bool with_reference) {
+  const bool with_ours = backend != "osmesa", with_mesa = backend != "arkin";
+  OursBackend ours;
+  MesaBackend mesa;
+  if (with_mesa && !mesa.open()) return 1;
+  for (const Scene& scene : scenes) {
+    if (with_mesa && scene.overlays) continue;  // overlays are ours only
     const int frames = static_cast<int>(scene.T_cam_body.size());
-    auto measure = [&](bool held, std::vector<double>& ms, std::vector<double>& cpu) {
-      for (int f = -30; f < frames; ++f) {
-        const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(held ? 0 : std::max(f, 0))];
-        const FrameTime time = fastest_of(repeat, [&] {
-          glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-          for (const Mesh& mesh : scene.meshes.meshes()) {
-            const Pose3& T = poses[mesh.body];
-            // Eye = diag(1, -1, -1) * camera; column-major.
-            double M[16];
-            for (int col = 0; col < 3; ++col) {
-              M[col * 4 + 0] = T.R(0, col);
-              M[col * 4 + 1] = -T.R(1, col);
-              M[col * 4 + 2] = -T.R(2, col);
-              M[col * 4 + 3] = 0;
-            }
-            M[12] = T.t.x();
-            M[13] = -T.t.y();
-            M[14] = -T.t.z();
-            M[15] = 1;
-            glLoadMatrixd(M);
-            if (mesh.solid) {
-              glEnable(GL_CULL_FACE);
-            } else {
-              glDisable(GL_CULL_FACE);
-            }
-            glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangle_count * 3), GL_UNSIGNED_INT,
-                           indices + std::size_t{mesh.first_triangle} * 3);
-          }
-          glFinish();
-          return true;
-        });
-        if (f >= 0) {
-          ms.push_back(time.wall_ms);
-          cpu.push_back(time.cpu_ms);
-        }
-      }
-    };
-    std::vector<double> ms, cpu, held_ms, held_cpu;
-    measure(false, ms, cpu);
-    measure(true, held_ms, held_cpu);
-    std::printf("osmesa %s %zu %.3f %.3f %.3f %.3f - %.3f %.3f\n", scene.name.c_str(), scene.meshes.triangles().size(),
-                median(ms), *std::max_element(ms.begin(), ms.end()), median(cpu),
-                *std::max_element(cpu.begin(), cpu.end()), median(held_ms),
-                *std::max_element(held_ms.begin(), held_ms.end()));
+    std::vector<DrawView> draws;
+    if (with_ours) draws.emplace_back([&](int view) { return ours.draw(scene, view); });
+    if (with_mesa) draws.emplace_back([&](int view) { return mesa.draw(scene, view); });
+    const std::uint64_t allocations_before = with_ours ? ours.allocations() : 0;
+    std::vector<Timing> animated, held;
+    if (!time_frames(frames, false, repeat, draws, animated) || !time_frames(frames, true, repeat, draws, held)) {
+      return 1;
+    }
+    if (with_ours) {
+      char tail[32];
+      std::snprintf(tail, sizeof tail, "%.2f",
+                    static_cast<double>(ours.allocations() - allocations_before) / (2.0 * (frames + 30) * repeat));
+      print_line("arkin", scene, animated[0], held[0], tail);
+      std::printf("  work_max_over_median %.2f\n", work_spread(ours, scene));
+    }
+    if (with_mesa) print_line("osmesa", scene, animated.back(), held.back(), "-");
+    if (with_ours && with_mesa) {
+      std::printf("  speedup %s %.2f held %.2f\n", scene.name.c_str(),
+                  animated[1].median_ms() / animated[0].median_ms(), held[1].median_ms() / held[0].median_ms());
+    }
   }
-  OSMesaDestroyContext(context);
+  if (with_ours && !with_mesa && with_reference)
+    run_reference(static_cast<int>(scenes.front().T_cam_body.size()), repeat);
   return 0;
 }
 
@@ -432,7 +485,7 @@ int run_osmesa(std::vector<Scene>& scenes, int repeat) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: render_bench <arkin|osmesa> [--frames N] [--scene NAME|all] [--repeat R]\n");
+    std::fprintf(stderr, "usage: render_bench <arkin|osmesa|both> [--frames N] [--scene NAME|all] [--repeat R]\n");
     return 2;
   }
   const std::string backend = argv[1];
@@ -481,13 +534,8 @@ int main(int argc, char** argv) {
     dense_scene(frames, s);
     scenes.push_back(std::move(s));
   }
-  if (backend == "arkin") {
-    const int failed = run_arkin(scenes, repeat);
-    if (failed == 0 && which == "all") run_reference(frames, repeat);
-    return failed;
-  }
-  if (backend == "osmesa") {
-    return run_osmesa(scenes, repeat);
+  if (backend == "arkin" || backend == "osmesa" || backend == "both") {
+    return run(backend, scenes, repeat, which == "all");
   }
   std::fprintf(stderr, "unknown backend '%s'\n", backend.c_str());
   return 2;
