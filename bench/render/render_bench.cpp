@@ -415,10 +415,10 @@ double work_spread(OursBackend& ours, const Scene& scene) {
 }
 
 // The host's own steadiness, as a yardstick for the scenes' max over median: the same fixed integer work every
-// frame (eight independent multiply-xorshift chains, 30,000 steps each: about as long as a robot scene's frame,
-// and like a rasterizer bound by how much the core issues per cycle, not by one chain's latency), timed like a
-// frame, with the same frame count and repeat. Whatever its max over median is, no frame of that length can do
-// better in this run. Prints: reference fixed_work 0 median_ms max_ms cpu_median_ms cpu_max_ms.
+// frame (eight independent multiply-xorshift chains, 30,000 steps each: about as long as a robot scene's frame, and
+// like a rasterizer bound by how many instructions the core starts per cycle, not by one chain's latency), timed
+// like a frame, with the same frame count and repeat. Whatever its max over median is, no frame of that length can
+// do better in this run. Prints: reference fixed_work 0 median_ms max_ms cpu_median_ms cpu_max_ms.
 void run_reference(int frames, int repeat) {
   std::uint64_t checksum = 0;
   const DrawView fixed_work = [&](int view) {
