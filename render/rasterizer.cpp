@@ -163,8 +163,8 @@ inline std::uint8_t level(float v) noexcept {
   return static_cast<std::uint8_t>(static_cast<int>(v + 0.5f));  // NOLINT(bugprone-incorrect-roundings)
 }
 
-// Below this, |c| + |dc/dx| * width + |dc/dy| * height, a colour plane's float evaluation at a pixel errs by less than
-// 0.1 of a level (a few roundings of 2^-24 relative each), so it never rounds past 0 or 255 inside its triangle.
+// Below this, |c| + |dc/dx| |x| + |dc/dy| |y| over the frame and the vertices, a colour plane's float evaluation
+// there errs by less than 1/16 of a level (four roundings of at most 2^-24 of this each).
 constexpr float kExactPlaneMagnitude = 1 << 18;
 
 // Bounding boxes narrower than this are scanned pixel by pixel instead of walking their edges.
@@ -367,17 +367,27 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
   for (int k = 0; k < 3; ++k) {
     plane(v[0]->color[k], v[1]->color[k], v[2]->color[k], col_dx[k], col_dy[k], col_c[k]);
   }
-  // A pixel inside the triangle takes a convex combination of the vertices' colours: the planes pass through the
-  // snapped vertices. So with every vertex colour in [0, 255], and planes small enough that their float rounding
-  // stays far below half a level, no pixel of the triangle needs the clamp. Other triangles check each row's ends.
+  // The colour planes as computed are exactly linear, so inside the triangle they take convex combinations of their
+  // own values at the snapped vertices. With those values in [-1/4, 255 + 1/4], and planes small enough that a float
+  // evaluation errs by less than 1/16 of a level, no pixel of the triangle needs the clamp (level() rounds v + 1/2
+  // down). That holds for ill-conditioned slivers too, whose planes miss the vertex colours. Other triangles check
+  // each row's two ends.
   const bool opacity_in_range = mode == RasterMode::kOpaque || (opacity >= 0.0f && opacity <= 1.0f);
   bool colours_in_range = opacity_in_range;
+  float vertex_x[3], vertex_y[3];
+  float reach_x = static_cast<float>(width), reach_y = static_cast<float>(height);  // pixels and vertices
+  for (int i = 0; i < 3; ++i) {
+    vertex_x[i] = static_cast<float>(X[i]) / kSubPixel;
+    vertex_y[i] = static_cast<float>(Y[i]) / kSubPixel;
+    reach_x = std::max(reach_x, std::abs(vertex_x[i]));
+    reach_y = std::max(reach_y, std::abs(vertex_y[i]));
+  }
   for (int k = 0; k < 3; ++k) {
-    const float magnitude = std::abs(col_c[k]) + std::abs(col_dx[k]) * static_cast<float>(width) +
-                            std::abs(col_dy[k]) * static_cast<float>(height);
+    const float magnitude = std::abs(col_c[k]) + std::abs(col_dx[k]) * reach_x + std::abs(col_dy[k]) * reach_y;
     colours_in_range &= magnitude < kExactPlaneMagnitude;
     for (int i = 0; i < 3; ++i) {
-      colours_in_range &= (v[i]->color[k] >= 0.0f) & (v[i]->color[k] <= 255.0f);
+      const float at_vertex = col_c[k] + col_dx[k] * vertex_x[i] + col_dy[k] * vertex_y[i];
+      colours_in_range &= (at_vertex >= -0.25f) & (at_vertex <= 255.25f);
     }
   }
   const bool writes_depth =

@@ -153,6 +153,60 @@ TEST(Rasterizer, DepthOnlySpansWriteDepthAndNoColour) {
   expect_only_span_pixels_change(RasterMode::kDepthOnly, false);
 }
 
+// Slivers a few 1/256 px high and hundreds of pixels long (the worst-conditioned colour planes), with vertex colours
+// at the ends of the range: every pixel written stays within 2 levels of the exact (double) interpolation, never
+// wrapped past 0 or 255.
+TEST(Rasterizer, SliverTrianglesNeverWrapTheirColours) {
+  constexpr int kSize = 64;
+  std::uint32_t seed = 12345;
+  auto uniform = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return static_cast<double>(seed >> 8) / static_cast<double>(1u << 24);
+  };
+  int checked = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    RasterTarget target(kSize, kSize, 16);
+    ASSERT_TRUE(target.begin_frame(kSize, kSize, 100.0f).is_ok());
+    Frame frame(kSize, kSize, {7, 7, 7});
+    // A long edge across the frame and a third vertex a hair off it, near a row of pixel centres.
+    // The ends lie far outside the frame, the triangle is a few 1/256 px high across a row of pixel centres.
+    const double y = 5 + std::floor(uniform() * 50), x0 = -400 + uniform() * 300, x1 = 100 + uniform() * 300;
+    const double xm = x0 + (x1 - x0) * uniform(), sub = 1.0 / 256;
+    RasterVertex v[3];
+    const double px[3] = {x0, x1, xm},
+                 py[3] = {y - sub * std::floor(1 + uniform() * 3), y - sub * std::floor(1 + uniform() * 3),
+                          y + sub * std::floor(1 + uniform() * 3)};
+    double colour[3];
+    for (int i = 0; i < 3; ++i) {
+      colour[i] = uniform() < 0.5 ? 0.0 : 255.0;
+      v[i] = {static_cast<float>(px[i]),
+              static_cast<float>(py[i]),
+              1.0f,
+              {static_cast<float>(colour[i]), static_cast<float>(colour[i]), static_cast<float>(colour[i])}};
+    }
+    rasterize_triangle(v[0], v[1], v[2], RasterMode::kOpaque, 1.0f, target, frame.view());
+    // The exact interpolation over the snapped vertices (1/256 px).
+    double sx[3], sy[3];
+    for (int i = 0; i < 3; ++i) {
+      sx[i] = std::round(static_cast<double>(v[i].px) * 256) / 256;
+      sy[i] = std::round(static_cast<double>(v[i].py) * 256) / 256;
+    }
+    const double d = (sx[1] - sx[0]) * (sy[2] - sy[0]) - (sx[2] - sx[0]) * (sy[1] - sy[0]);
+    for (int yy = 0; yy < kSize; ++yy) {
+      for (int xx = 0; xx < kSize; ++xx) {
+        const Rgb8 p = frame.at(xx, yy);
+        if (p.r == 7 && p.g == 7 && p.b == 7) continue;
+        const double l1 = ((xx - sx[0]) * (sy[2] - sy[0]) - (sx[2] - sx[0]) * (yy - sy[0])) / d;
+        const double l2 = ((sx[1] - sx[0]) * (yy - sy[0]) - (xx - sx[0]) * (sy[1] - sy[0])) / d;
+        const double exact = colour[0] + l1 * (colour[1] - colour[0]) + l2 * (colour[2] - colour[0]);
+        EXPECT_NEAR(p.r, exact, 2.0) << "trial " << trial << " pixel " << xx << "," << yy;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 1000);
+}
+
 TEST(Rasterizer, TessellatedAlphaGridHasNoCracksAndNoDoubleBlends) {
   MeshSetBuilder builder;
   // A 0.8 m x 0.6 m plane 2 m in front, 40 x 30 jittered cells: ~2400 triangles, edges at arbitrary
