@@ -206,6 +206,11 @@ inline unsigned lane_bits(Ints4 mask) noexcept {
 // How many of the four bits are set (std::popcount is a library call on the x86-64 baseline, without POPCNT).
 constexpr std::array<std::uint8_t, 16> kLanesSet = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
 
+// |v|, lane by lane.
+inline Floats4 magnitudes(Floats4 v) noexcept {
+  return std::bit_cast<Floats4>(std::bit_cast<Ints4>(v) & 0x7fffffff);
+}
+
 // level<kClamp>, four lanes at a time.
 template <bool kClamp>
 inline Ints4 levels(Floats4 v) noexcept {
@@ -373,23 +378,22 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
   // down). That holds for ill-conditioned slivers too, whose planes miss the vertex colours. Other triangles check
   // each row's two ends.
   const bool opacity_in_range = mode == RasterMode::kOpaque || (opacity >= 0.0f && opacity <= 1.0f);
-  bool colours_in_range = opacity_in_range;
-  float vertex_x[3], vertex_y[3];
+  // The three channels side by side, lane 3 zero.
+  const Floats4 plane_c = {col_c[0], col_c[1], col_c[2], 0.0f}, plane_dx = {col_dx[0], col_dx[1], col_dx[2], 0.0f},
+                plane_dy = {col_dy[0], col_dy[1], col_dy[2], 0.0f};
   float reach_x = static_cast<float>(width), reach_y = static_cast<float>(height);  // pixels and vertices
   for (int i = 0; i < 3; ++i) {
-    vertex_x[i] = static_cast<float>(X[i]) / kSubPixel;
-    vertex_y[i] = static_cast<float>(Y[i]) / kSubPixel;
-    reach_x = std::max(reach_x, std::abs(vertex_x[i]));
-    reach_y = std::max(reach_y, std::abs(vertex_y[i]));
+    reach_x = std::max(reach_x, std::abs(static_cast<float>(X[i]) / kSubPixel));
+    reach_y = std::max(reach_y, std::abs(static_cast<float>(Y[i]) / kSubPixel));
   }
-  for (int k = 0; k < 3; ++k) {
-    const float magnitude = std::abs(col_c[k]) + std::abs(col_dx[k]) * reach_x + std::abs(col_dy[k]) * reach_y;
-    colours_in_range &= magnitude < kExactPlaneMagnitude;
-    for (int i = 0; i < 3; ++i) {
-      const float at_vertex = col_c[k] + col_dx[k] * vertex_x[i] + col_dy[k] * vertex_y[i];
-      colours_in_range &= (at_vertex >= -0.25f) & (at_vertex <= 255.25f);
-    }
+  Ints4 in_range_lanes =
+      magnitudes(plane_c) + magnitudes(plane_dx) * reach_x + magnitudes(plane_dy) * reach_y < kExactPlaneMagnitude;
+  for (int i = 0; i < 3; ++i) {
+    const Floats4 at_vertex =
+        plane_c + plane_dx * (static_cast<float>(X[i]) / kSubPixel) + plane_dy * (static_cast<float>(Y[i]) / kSubPixel);
+    in_range_lanes &= (at_vertex >= -0.25f) & (at_vertex <= 255.25f);
   }
+  const bool colours_in_range = opacity_in_range && lane_bits(in_range_lanes) == 0xF;
   const bool writes_depth =
       mode == RasterMode::kOpaque || mode == RasterMode::kDepthOnly || mode == RasterMode::kBlendWrite;
   if (writes_depth) {
