@@ -6,26 +6,20 @@
 #include <bit>
 #include <cstdint>
 
+#include "base/lanes.hpp"
+
 namespace arkin::kinematics {
 
 using Lanes = double __attribute__((vector_size(16)));
-using LaneMask = std::int64_t __attribute__((vector_size(16)));  // a comparison's result: all ones or all zeros
-
-// mask ? a : b, lane by lane.
-inline Lanes choose(LaneMask mask, Lanes a, Lanes b) noexcept {
-  return std::bit_cast<Lanes>((std::bit_cast<LaneMask>(a) & mask) | (std::bit_cast<LaneMask>(b) & ~mask));
-}
+using LaneMask = lanes::MaskOf<Lanes>;  // a comparison's result: all ones or all zeros (64-bit integer lanes)
+using lanes::choose;
+using lanes::magnitudes;
 
 inline constexpr std::int64_t kLaneSignBit = INT64_MIN;
 
 // a with its sign flipped in the lanes where bit 63 of `signs` is set.
 inline Lanes flip_signs(Lanes a, LaneMask signs) noexcept {
   return std::bit_cast<Lanes>(std::bit_cast<LaneMask>(a) ^ (signs & kLaneSignBit));
-}
-
-// |a|, lane by lane.
-inline Lanes magnitudes(Lanes a) noexcept {
-  return std::bit_cast<Lanes>(std::bit_cast<LaneMask>(a) & ~kLaneSignBit);
 }
 
 }  // namespace arkin::kinematics

@@ -9,6 +9,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "base/lanes.hpp"
 #include "render/line_drawing.hpp"
 
 namespace arkin::render {
@@ -185,14 +186,12 @@ struct SpanPlanes {
 // there is no such unit). Lane arithmetic is the scalar arithmetic, lane by lane, so a vector span writes the
 // same depths and colours as a scalar one.
 using Floats4 = float __attribute__((vector_size(16)));
-using Ints4 = std::int32_t __attribute__((vector_size(16)));  // a comparison's result: all ones or all zeros
+using Ints4 = lanes::MaskOf<Floats4>;  // a comparison's result: all ones or all zeros (32-bit integer lanes)
+using lanes::choose;
+using lanes::magnitudes;
 constexpr Floats4 kLaneOffsets = {0.0f, 1.0f, 2.0f, 3.0f};
 constexpr Ints4 kLaneIndices = {0, 1, 2, 3};
 static_assert(std::endian::native == std::endian::little, "pixels are written from the low bytes of a lane");
-
-inline Floats4 choose(Ints4 mask, Floats4 a, Floats4 b) noexcept {
-  return std::bit_cast<Floats4>((std::bit_cast<Ints4>(a) & mask) | (std::bit_cast<Ints4>(b) & ~mask));
-}
 
 // Bit i set where lane i of a comparison's result is true.
 inline unsigned lane_bits(Ints4 mask) noexcept {
@@ -205,11 +204,6 @@ inline unsigned lane_bits(Ints4 mask) noexcept {
 
 // How many of the four bits are set (std::popcount is a library call on the x86-64 baseline, without POPCNT).
 constexpr std::array<std::uint8_t, 16> kLanesSet = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
-
-// |v|, lane by lane.
-inline Floats4 magnitudes(Floats4 v) noexcept {
-  return std::bit_cast<Floats4>(std::bit_cast<Ints4>(v) & 0x7fffffff);
-}
 
 // level<kClamp>, four lanes at a time.
 template <bool kClamp>
