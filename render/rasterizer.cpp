@@ -215,12 +215,12 @@ inline Ints4 levels(Floats4 v) noexcept {
   return __builtin_convertvector(v + 0.5f, Ints4);
 }
 
-// Spans shorter than this go pixel by pixel: a group of four would mostly carry masked lanes.
-constexpr int kShortSpan = 3;
+// Spans of at most this many pixels go pixel by pixel: a group of four would mostly carry masked lanes.
+constexpr int kLongestScalarSpan = 3;
 
 // Fills pixels x_begin..x_end of one row; returns the number of colour writes. Opaque and depth-only spans of
-// kShortSpan pixels or more go four pixels at a time: the last group's lanes past x_end are masked out, and its depth
-// read and rewrite past the row land in the next row (rewritten unchanged) or in the target's padding.
+// more than kLongestScalarSpan pixels go four pixels at a time: the last group's lanes past x_end are masked out, and
+// its depth read and rewrite past the row land in the next row (rewritten unchanged) or in the target's padding.
 template <bool kClamp>
 std::uint64_t fill_span(RasterMode mode, const SpanPlanes& s, int x_begin, int x_end, float* depth,
                         Rgb8* pixels) noexcept {
@@ -232,7 +232,7 @@ std::uint64_t fill_span(RasterMode mode, const SpanPlanes& s, int x_begin, int x
   switch (mode) {
     case RasterMode::kOpaque:
     case RasterMode::kDepthOnly:
-      if (x_end - x_begin < kShortSpan) {
+      if (x_end - x_begin + 1 <= kLongestScalarSpan) {
         for (int x = x_begin; x <= x_end; ++x) {
           const float fx = static_cast<float>(x);
           const float w = w_y + w_dx * fx;
@@ -350,7 +350,12 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
     step_y[i] = dx * kSubPixel;
   }
   // Attribute planes over the snapped vertices, in pixel units: value(x, y) = c0 + ddx * x + ddy * y.
-  const float x0 = static_cast<float>(X[0]) / kSubPixel, y0 = static_cast<float>(Y[0]) / kSubPixel;
+  float vertex_x[3], vertex_y[3];  // the snapped vertices in pixels
+  for (int i = 0; i < 3; ++i) {
+    vertex_x[i] = static_cast<float>(X[i]) / kSubPixel;
+    vertex_y[i] = static_cast<float>(Y[i]) / kSubPixel;
+  }
+  const float x0 = vertex_x[0], y0 = vertex_y[0];
   const float e1x = static_cast<float>(X[1] - X[0]) / kSubPixel, e1y = static_cast<float>(Y[1] - Y[0]) / kSubPixel;
   const float e2x = static_cast<float>(X[2] - X[0]) / kSubPixel, e2y = static_cast<float>(Y[2] - Y[0]) / kSubPixel;
   const float inv_d = 1.0f / (e1x * e2y - e2x * e1y);
@@ -377,14 +382,13 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
                 plane_dy = {col_dy[0], col_dy[1], col_dy[2], 0.0f};
   float reach_x = static_cast<float>(width), reach_y = static_cast<float>(height);  // pixels and vertices
   for (int i = 0; i < 3; ++i) {
-    reach_x = std::max(reach_x, std::abs(static_cast<float>(X[i]) / kSubPixel));
-    reach_y = std::max(reach_y, std::abs(static_cast<float>(Y[i]) / kSubPixel));
+    reach_x = std::max(reach_x, std::abs(vertex_x[i]));
+    reach_y = std::max(reach_y, std::abs(vertex_y[i]));
   }
   Ints4 in_range_lanes =
       magnitudes(plane_c) + magnitudes(plane_dx) * reach_x + magnitudes(plane_dy) * reach_y < kExactPlaneMagnitude;
   for (int i = 0; i < 3; ++i) {
-    const Floats4 at_vertex =
-        plane_c + plane_dx * (static_cast<float>(X[i]) / kSubPixel) + plane_dy * (static_cast<float>(Y[i]) / kSubPixel);
+    const Floats4 at_vertex = plane_c + plane_dx * vertex_x[i] + plane_dy * vertex_y[i];
     in_range_lanes &= (at_vertex >= -0.25f) & (at_vertex <= 255.25f);
   }
   const bool colours_in_range = opacity_in_range && lane_bits(in_range_lanes) == 0xF;
