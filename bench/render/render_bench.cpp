@@ -331,11 +331,15 @@ class MesaBackend {
   MesaBackend(const MesaBackend&) = delete;
   MesaBackend& operator=(const MesaBackend&) = delete;
 
-  bool draw(const Scene& scene, int view) {
+  // Points the vertex arrays at the scene's meshes, once per scene, before its frames are timed.
+  void use(const Scene& scene) {
     const MeshVertex* vertices = scene.meshes.vertices().data();
     glVertexPointer(3, GL_FLOAT, sizeof(MeshVertex), vertices->position);
     glNormalPointer(GL_FLOAT, sizeof(MeshVertex), vertices->normal);
     glColorPointer(3, GL_FLOAT, sizeof(MeshVertex), vertices->color);
+  }
+  // Draws `view` of the scene last given to use().
+  bool draw(const Scene& scene, int view) {
     const GLuint* indices = &scene.meshes.triangles().data()->v[0];
     const std::vector<Pose3>& poses = scene.T_cam_body[static_cast<std::size_t>(view)];
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -457,7 +461,10 @@ int run(const std::string& backend, const std::vector<Scene>& scenes, int repeat
     const int frames = static_cast<int>(scene.T_cam_body.size());
     std::vector<DrawView> draws;
     if (with_ours) draws.emplace_back([&](int view) { return ours.draw(scene, view); });
-    if (with_mesa) draws.emplace_back([&](int view) { return mesa.draw(scene, view); });
+    if (with_mesa) {
+      mesa.use(scene);
+      draws.emplace_back([&](int view) { return mesa.draw(scene, view); });
+    }
     const std::uint64_t allocations_before = with_ours ? ours.allocations() : 0;
     std::vector<Timing> animated, held;
     if (!time_frames(frames, false, repeat, draws, animated) || !time_frames(frames, true, repeat, draws, held)) {
