@@ -43,14 +43,13 @@ inline std::uint32_t get_le(const CanFrame& f, std::size_t at, int bytes) noexce
   return v;
 }
 inline void put_u16(CanFrame& f, int at, std::uint16_t v) noexcept {
-  f.data[at] = static_cast<std::uint8_t>(v);
-  f.data[at + 1] = static_cast<std::uint8_t>(v >> 8);
+  put_le(f, static_cast<std::size_t>(at), 2, v);
 }
 inline void put_u32(CanFrame& f, int at, std::uint32_t v) noexcept {
   put_le(f, static_cast<std::size_t>(at), 4, v);
 }
 inline std::uint16_t get_u16(const CanFrame& f, int at) noexcept {
-  return static_cast<std::uint16_t>(f.data[at] | (f.data[at + 1] << 8));
+  return static_cast<std::uint16_t>(get_le(f, static_cast<std::size_t>(at), 2));
 }
 inline std::uint32_t get_u32(const CanFrame& f, int at) noexcept {
   return get_le(f, static_cast<std::size_t>(at), 4);
