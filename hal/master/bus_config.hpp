@@ -15,9 +15,24 @@
 
 namespace arkin::hal {
 
+// Which optional objects a drive has. Without an EDS every one is assumed present and probed: an SDO abort
+// 0x06020000 / 0x06090011 (no object / no sub-index) marks it absent and bring-up goes on without it. With an
+// EDS (drive_file.hpp) the absent ones are known beforehand and never asked for.
+struct DriveObjects {
+  bool from_eds = false;
+  bool producer_heartbeat = true;     // 0x1017
+  bool consumer_heartbeat = true;     // 0x1016:01
+  bool product_code = true;           // 0x1018:02
+  bool interpolation_period = true;   // 0x60C2:01/02
+  bool supported_modes = true;        // 0x6502
+  bool rpdo_mapping_writable = true;  // 0x1400/0x1600: false = fixed, only read and compared
+  bool tpdo_mapping_writable = true;  // 0x1800/0x1A00
+};
+
 struct DriveConfig {
   int node_id = 1;  // 1..127
   cia402::JointScaling scaling;
+  DriveObjects objects;
 };
 
 struct CanBusConfig {
@@ -31,7 +46,12 @@ struct CanBusConfig {
   std::uint16_t drive_master_timeout_ms = 500;      // written to each drive's 0x1016:01 (drive consumes master)
   std::uint8_t sync_overflow = 240;                 // SYNC counter runs 1..sync_overflow
   std::int64_t sdo_timeout_ns = 200'000'000;
-  std::int64_t boot_timeout_ns = 3'000'000'000;
+  std::int64_t boot_timeout_ns = 3'000'000'000;  // NMT reset -> every node found (boot-up message or SDO)
+  std::int64_t boot_grace_ns =
+      300'000'000;  // wait this long (at most boot_timeout) for boot-ups, then probe by SDO (0x1000)
+  std::int64_t transition_timeout_ns = 1'000'000'000;  // per CiA 402 transition, and 0x6060 -> 0x6061
+  std::int64_t poll_interval_ns = 2'000'000;           // statusword / 0x6061 polls while waiting
+  std::uint32_t lost_tpdo_limit = 5;  // a drive's TPDO missing at this many SYNCs in a row -> safe stop
 };
 
 // The seed 6-joint arm (or `count` joints) on nodes first_node.. with the given SYNC period: 100000

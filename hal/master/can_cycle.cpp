@@ -30,6 +30,7 @@ const char* to_string(SafeStopReason reason) noexcept {
     case SafeStopReason::kBusOff: return "bus-off";
     case SafeStopReason::kSendFailed: return "transmit failed";
     case SafeStopReason::kOperatorStop: return "stop requested";
+    case SafeStopReason::kTpdoLost: return "TPDOs lost";
   }
   return "unknown";
 }
@@ -158,6 +159,12 @@ CycleResult run_can_cycle(const CanBusConfig& config, MasterWorkspace& ws, CanTr
     if (ws.sync_outstanding && !n.tpdo_since_sync) {
       ++n.tpdo_late;
       ++ws.counters.tpdo_late;
+      // One missing TPDO is ordinary on a loaded bus; a drive silent for several SYNCs is not followed.
+      if (++n.tpdo_missing_in_row >= config.lost_tpdo_limit && ws.streaming) {
+        master_safe_stop(ws, SafeStopReason::kTpdoLost, n.id, 0);
+      }
+    } else if (n.tpdo_since_sync) {
+      n.tpdo_missing_in_row = 0;
     }
     n.tpdo_since_sync = false;
     if (ws.streaming && n.heartbeat_seen && now_ns - n.last_heartbeat_ns > config.heartbeat_timeout_ns) {

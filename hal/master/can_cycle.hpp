@@ -28,6 +28,7 @@ enum class SafeStopReason : std::uint8_t {
   kBusOff,         // the controller reported bus-off
   kSendFailed,     // the transport refused RPDO/SYNC after its retries
   kOperatorStop,   // the program was asked to stop (SIGINT / SIGTERM): quick stop, then exit
+  kTpdoLost,       // a drive's TPDO was missing at CanBusConfig::lost_tpdo_limit SYNCs in a row
 };
 const char* to_string(SafeStopReason reason) noexcept;
 
@@ -43,8 +44,13 @@ struct NodeRuntime {
   bool position_valid = false;
   bool tpdo_since_sync = false;
   std::uint64_t tpdo_received = 0, tpdo_late = 0;
+  std::uint32_t tpdo_missing_in_row = 0;  // SYNCs in a row whose TPDO had not arrived by the next cycle
   std::uint16_t last_emcy_code = 0;
   std::uint64_t emcy_count = 0;
+  // Bring-up's marks, for the safe end (shut_down): what the master changed on this drive.
+  bool commanded = false;            // NMT start or a controlword went to it
+  bool consumer_configured = false;  // its 0x1016:01 watches the master's heartbeat
+  bool producer_configured = false;  // it sends heartbeats (0x1017 written)
 };
 
 struct MasterCounters {

@@ -1,7 +1,9 @@
 #include "hal/stream/stream_session.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <thread>
 
 namespace arkin::hal {
@@ -16,6 +18,7 @@ struct Loop {
   const StreamOptions& options;
   const std::function<void(std::int64_t)>& peer;
   StreamReport& report;
+  std::int64_t end_ns = 0;  // the last cycle's time
 
   void run(std::int64_t start_ns) {
     PeriodicTimer timer(config.gate.period_ns);
@@ -27,7 +30,7 @@ struct Loop {
     if (trajectory) sample_trajectory(*trajectory, cursor, trajectory->t_s.front(), first);
     enum class Phase { kLeadIn, kTrajectory, kSettle, kHold } phase = trajectory ? Phase::kLeadIn : Phase::kHold;
     std::int64_t phase_cycles = 0, stop_cycles = 0;
-    std::int64_t previous_wake = 0, sum_period = 0, periods = 0;
+    std::int64_t previous_wake = start_ns, sum_period = 0, periods = 0;
     report.period_min_ns = INT64_MAX;
     const double period_s = static_cast<double>(config.gate.period_ns) * 1e-9;
     if (options.on_freeze) options.on_freeze();
@@ -67,24 +70,19 @@ struct Loop {
       }
       if (done) break;
       ++phase_cycles;
+      if (options.stop_requested != nullptr && options.stop_requested->load(std::memory_order_relaxed)) {
+        master_safe_stop(ws, SafeStopReason::kOperatorStop, 0, 0);
+      }
       const std::int64_t work_start = options.simulated_time ? 0 : monotonic_now_ns();
-      (void)run_can_cycle(config, ws, bus, request, now, now);
+      (void)cycle_with_peer(config, ws, bus, request, now, now, peer);
       if (!options.simulated_time) {
         const std::int64_t work = monotonic_now_ns() - work_start;
         if (work > report.cycle_work_max_ns) report.cycle_work_max_ns = work;
       }
       ++report.cycles;
-      if (peer) peer(now);
       if (ws.safe_stop != SafeStopReason::kNone && ++stop_cycles > options.stop_cycles) break;
     }
-    // Drain the TPDOs that answer the last SYNCs (up to 2 s for late ones: a drive may be behind by many
-    // SYNCs when it was starved), so the final positions are the newest and a late TPDO is not counted lost.
-    CanFrame f;
-    for (int wait = 0; wait < 1000; ++wait) {
-      while (bus.receive(f)) master_handle_frame(config, ws, f, previous_wake);
-      if (options.simulated_time || tpdo_lost(config, ws) == 0) break;
-      bus.wait_readable(2'000'000);
-    }
+    end_ns = previous_wake;
     if (options.on_unfreeze) options.on_unfreeze();
     report.timer_overruns = timer.overruns();
     report.period_mean_ns = periods > 0 ? static_cast<double>(sum_period) / static_cast<double>(periods) : 0.0;
@@ -94,36 +92,41 @@ struct Loop {
 
 }  // namespace
 
+CycleResult cycle_with_peer(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus,
+                            const JointArray& request, std::int64_t request_stamp_ns, std::int64_t now_ns,
+                            const std::function<void(std::int64_t)>& peer) noexcept {
+  if (peer) peer(now_ns);
+  const CycleResult r = run_can_cycle(config, ws, bus, request, request_stamp_ns, now_ns);
+  if (peer) peer(now_ns);
+  return r;
+}
+
 StreamReport run_stream(const CanBusConfig& config, CanTransport& bus, const TargetTrajectory* trajectory,
                         const StreamOptions& options, const std::function<void(std::int64_t)>& peer) {
   StreamReport report;
   report.joints = config.nodes;
   report.bits_per_cycle = cycle_bits_on_wire(config.nodes);
+  if (trajectory && trajectory->joints != config.nodes) {
+    report.bring_up.error =
+        "trajectory has " + std::to_string(trajectory->joints) + " joints, the bus " + std::to_string(config.nodes);
+    return report;
+  }
   MasterWorkspace ws;
+  // Start-up and the safe end wait the same way: simulated time stepping the peer, real time stepping it, or
+  // real time on a socket.
+  const auto make_waiter = [&](std::int64_t simulated_now) -> std::unique_ptr<StartupWaiter> {
+    if (options.simulated_time) return std::make_unique<SteppedWaiter>(simulated_now, 1'000'000, peer);
+    if (peer) return std::make_unique<PeerStepWaiter>(peer);
+    return std::make_unique<TransportWaiter>(bus);
+  };
   {
-    std::int64_t sim_start = 1'000'000'000;
-    if (options.simulated_time) {
-      SteppedWaiter waiter(sim_start, 1'000'000, peer);
-      report.bring_up = bring_up(config, ws, bus, waiter);
-      sim_start = waiter.now_ns();
-    } else if (peer) {
-      PeerStepWaiter waiter(peer);
-      report.bring_up = bring_up(config, ws, bus, waiter);
-    } else {
-      TransportWaiter waiter(bus);
-      report.bring_up = bring_up(config, ws, bus, waiter);
-    }
+    std::unique_ptr<StartupWaiter> waiter = make_waiter(1'000'000'000);
+    report.bring_up = bring_up(config, ws, bus, *waiter);
     report.brought_up = report.bring_up.ok;
     if (!report.brought_up) return report;
-    if (trajectory && trajectory->joints != config.nodes) {
-      report.brought_up = false;
-      report.bring_up.error =
-          "trajectory has " + std::to_string(trajectory->joints) + " joints, the bus " + std::to_string(config.nodes);
-      return report;
-    }
     Loop loop{config, ws, bus, trajectory, options, peer, report};
     if (options.simulated_time) {
-      loop.run(sim_start);
+      loop.run(waiter->now_ns());
     } else {
       std::thread cycle([&] {
         report.realtime_message = make_thread_realtime(options.realtime).message;
@@ -131,9 +134,15 @@ StreamReport run_stream(const CanBusConfig& config, CanTransport& bus, const Tar
       });
       cycle.join();
     }
+    // The TPDOs answering the last SYNCs (a late one is not lost), with the master heartbeat still going, then
+    // the safe end: every drive disabled, its heartbeat consumer off, NMT pre-operational.
+    waiter = make_waiter(loop.end_ns);
+    (void)pump_until(config, ws, bus, *waiter, 2 * config.gate.period_ns + 20'000'000,
+                     [&] { return tpdo_lost(config, ws) == 0; });
+    report.master = ws.counters;
+    report.tpdo_lost = tpdo_lost(config, ws);
+    report.shut_down = shut_down(config, ws, bus, *waiter);
   }
-  report.master = ws.counters;
-  report.tpdo_lost = tpdo_lost(config, ws);
   report.transport = bus.counters();
   report.bus = bus.bus_status();
   report.safe_stop = ws.safe_stop;
@@ -154,7 +163,11 @@ StreamReport run_stream(const CanBusConfig& config, CanTransport& bus, const Tar
 std::string format_report(const StreamReport& r) {
   char buf[512];
   std::string s;
-  if (!r.brought_up) return "bring-up failed: " + r.bring_up.error + "\n";
+  if (!r.brought_up) {
+    s = "bring-up failed: " + r.bring_up.error + "\n";
+    for (const std::string& line : r.bring_up.shut_down.log) s += "safe end: " + line + "\n";
+    return s;
+  }
   std::snprintf(
       buf, sizeof(buf),
       "cycles %llu  frames sent %llu received %llu  SYNC %llu  RPDO %llu\n"
@@ -180,13 +193,17 @@ std::string format_report(const StreamReport& r) {
       r.final_tracking_error_rad);
   s += buf;
   if (!r.realtime_message.empty()) s += r.realtime_message + "\n";
-  if (r.safe_stop != SafeStopReason::kNone) {
+  if (r.safe_stop == SafeStopReason::kOperatorStop) {
+    s += "stopped on request: quick stop, then the safe end\n";
+  } else if (r.safe_stop != SafeStopReason::kNone) {
     std::snprintf(buf, sizeof(buf),
                   "SAFE STOP: %s, node %d, code 0x%04X (recover: restart the drive, then run "
                   "can-stream again: NMT reset + CiA 402 bring-up)\n",
                   to_string(r.safe_stop), r.safe_stop_node, r.safe_stop_code);
     s += buf;
   }
+  for (const std::string& line : r.shut_down.log) s += "safe end: " + line + "\n";
+  if (!r.shut_down.ok) s += "SAFE END INCOMPLETE: a drive could not be confirmed out of operation enabled\n";
   return s;
 }
 
@@ -219,7 +236,16 @@ std::string report_json(const StreamReport& r) {
     std::snprintf(buf, sizeof(buf), "%s%.9f", j ? ", " : "", r.final_targets[j]);
     s += buf;
   }
-  s += "]";
+  s += "], \"bring_up_ms\": [";
+  for (std::size_t j = 0; j < r.bring_up.timing.size(); ++j) {
+    const NodeBringUpTime& t = r.bring_up.timing[j];
+    std::snprintf(buf, sizeof(buf), "%s{\"node\": %d, \"configure\": %.3f, \"enable\": %.3f}", j ? ", " : "", t.node,
+                  static_cast<double>(t.configure_ns) * 1e-6, static_cast<double>(t.enable_ns) * 1e-6);
+    s += buf;
+  }
+  s += "], \"warnings\": " + std::to_string(r.bring_up.warnings.size());
+  s += ", \"shut_down_ok\": " +
+       std::string((r.brought_up ? r.shut_down.ok : r.bring_up.shut_down.ok) ? "true" : "false");
   if (!r.brought_up) {
     std::string e;
     for (char c : r.bring_up.error) {

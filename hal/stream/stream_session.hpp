@@ -5,6 +5,7 @@
 // (the in-process virtual arm) after every cycle: deterministic, for tests on the loopback bus.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -23,6 +24,8 @@ struct StreamOptions {
   std::int64_t lead_in_max_cycles = 5000;  // move (gated) to the trajectory's first row before its clock starts
   std::int64_t stop_cycles = 25;           // after a safe stop: quick-stop cycles sent before giving up
   bool simulated_time = false;
+  // Set (e.g. by a SIGINT/SIGTERM handler) to end the stream: quick stop, then the safe end. May be null.
+  const std::atomic<bool>* stop_requested = nullptr;
   RealtimeRequest realtime;
   // Called on the cycle thread right before the first cycle / after the last (e.g. heap guard arm/read).
   std::function<void()> on_freeze;
@@ -50,9 +53,20 @@ struct StreamReport {
   std::uint16_t safe_stop_code = 0;
   std::uint64_t gate_clamped = 0, gate_non_finite = 0;
   std::uint32_t bits_per_cycle = 0;
+  ShutDownResult shut_down;  // the safe end after the last cycle
 
-  [[nodiscard]] bool ok() const { return brought_up && safe_stop == SafeStopReason::kNone; }
+  // A stop the operator asked for is a normal end; any other safe stop is not.
+  [[nodiscard]] bool ok() const {
+    return brought_up && (safe_stop == SafeStopReason::kNone || safe_stop == SafeStopReason::kOperatorStop);
+  }
 };
+
+// One SYNC period with an in-process peer (the loopback virtual arm, stepped by the master's thread): the
+// peer first runs up to `now_ns` (a real drive keeps its own time, and its heartbeats come, while the master is
+// late), then the master's cycle, then the peer answers the SYNC.
+CycleResult cycle_with_peer(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus,
+                            const JointArray& request, std::int64_t request_stamp_ns, std::int64_t now_ns,
+                            const std::function<void(std::int64_t)>& peer) noexcept;
 
 // `trajectory` may be null (hold). `peer`: stepped after each cycle and during bring-up (loopback); empty
 // on SocketCAN.

@@ -16,6 +16,7 @@ JointArray hold_at(const LoopbackRig& rig) {
 
 TEST(MasterFaults, LostHeartbeatQuickStopsAndNamesTheNodeThenBringUpRecovers) {
   LoopbackRig rig;
+  rig.config.lost_tpdo_limit = 1000;  // the heartbeat, not the TPDOs (LostTpdosAreTolerated...), finds the dead arm
   ASSERT_TRUE(rig.up().ok);
   JointArray request = hold_at(rig);
   for (int k = 0; k < 50; ++k) ASSERT_FALSE(rig.cycle(request).safe_stop);
