@@ -5,7 +5,7 @@ arkin_module(pen SOURCES pivot_calibration.cpp frame_picking.cpp pen_script.cpp 
 arkin_module(firmware
   SOURCES scene.cpp telemetry.cpp marker_tracking.cpp demo_script.cpp robot_meshes.cpp synthetic_camera.cpp
           can_link.cpp frame_pipeline.cpp frame_overlays.cpp loop_setup.cpp scene_edit.cpp
-  DEPS arkin::config arkin::vision arkin::kinematics arkin::render arkin::hal arkin::virtual_arm
+  DEPS arkin::config arkin::vision arkin::kinematics arkin::render arkin::hal arkin::virtual_arm arkin::drive_setup
        arkin::hal_camera_frame arkin::pen)
 
 # The arkin program: a host build with CLI11 and OpenCV image I/O. Cross builds of the core leave it out.

@@ -8,7 +8,9 @@
 #include "hal/can/socketcan_transport.hpp"
 #include "hal/cia402/drive_state.hpp"
 #include "hal/master/bring_up.hpp"
+#include "hal/stream/stream_session.hpp"
 #include "hal/virtual_arm/arm_model.hpp"
+#include "hal/virtual_arm/bus_arm.hpp"
 #include "hal/virtual_arm/virtual_arm.hpp"
 
 namespace arkin::loop {
@@ -23,34 +25,32 @@ constexpr int kMaxStopCycles = 500;
 CanLink::~CanLink() = default;
 
 std::unique_ptr<CanLink> CanLink::open(const CanLinkConfig& config, std::string& error) {
-  if (config.node_ids.empty() || config.node_ids.size() > hal::limits::kMaxNodes) {
+  if (!config.drives && (config.node_ids.empty() || config.node_ids.size() > hal::limits::kMaxNodes)) {
     error = "can.nodes: expected 1.." + std::to_string(hal::limits::kMaxNodes) + " node ids, got " +
             std::to_string(config.node_ids.size());
     return nullptr;
   }
-  if (config.joint_limits.size() != config.node_ids.size()) {
+  if (!config.drives && config.joint_limits.size() != config.node_ids.size()) {
     error = "can.nodes: " + std::to_string(config.node_ids.size()) + " nodes for " +
             std::to_string(config.joint_limits.size()) + " joints (one node per joint)";
     return nullptr;
   }
+  if (!config.drives && hal::needs_drive_file(config.interface)) {
+    error = "can.interface \"" + config.interface +
+            "\" is a real bus: give the arm's drives ([[can.drive]] or drives = \"FILE\", docs/CAN.md)";
+    return nullptr;
+  }
   std::unique_ptr<CanLink> link(new CanLink());
   link->config_ = config;
-  hal::CanBusConfig& bus = link->bus_config_;
-  bus = hal::default_bus_config(config.node_ids.front(), config.node_ids.size(), config.period_ns);
-  for (std::size_t j = 0; j < bus.nodes; ++j) {
-    bus.drives[j].node_id = config.node_ids[j];
-    // The model's limits, inside what the drives accept (the default envelope).
-    hal::JointLimits& l = bus.gate.limits[j];
-    const hal::JointLimits& m = config.joint_limits[j];
-    l.q_min = std::max(l.q_min, m.q_min);
-    l.q_max = std::min(l.q_max, m.q_max);
-    l.v_max = std::min(l.v_max, m.v_max);
-    l.a_max = std::min(l.a_max, m.a_max);
-    if (!(l.q_min < l.q_max)) {
-      error = "joint " + std::to_string(j + 1) + ": its limits leave no range inside the drives' envelope";
-      return nullptr;
-    }
+  hal::DriveSetup setup = config.drives ? *config.drives : hal::demo_drive_setup(config.node_ids, config.period_ns);
+  setup.bus.gate.period_ns = config.period_ns;
+  // The model's limits within the drives' (the file's, or the demo arm's envelope).
+  if (std::string e = hal::finish_drive_setup(setup, &config.joint_limits); !e.empty()) {
+    error = e;
+    return nullptr;
   }
+  hal::CanBusConfig& bus = link->bus_config_;
+  bus = setup.bus;
   // A target is stale after three frame periods without a new one (at least the gate's default 50 ms), so
   // a 15 fps camera does not make the arm hold between frames; stopping waits four times as long.
   bus.gate.stale_hold_ns = std::max(bus.gate.stale_hold_ns, 3 * config.frame_period_ns);
@@ -64,10 +64,13 @@ std::unique_ptr<CanLink> CanLink::open(const CanLinkConfig& config, std::string&
   if (config.interface == "loopback") {
     link->loopback_ = std::make_unique<hal::LoopbackBus>(2);
     (void)link->loopback_->endpoint(0).set_filters(filters.data(), filters.size());
-    hal::ArmModel arm = hal::default_arm_model(config.node_ids.front(), config.node_ids.size());
-    for (std::size_t j = 0; j < bus.nodes; ++j) arm.node_ids[j] = config.node_ids[j];
+    hal::ArmModel arm =
+        config.drives ? hal::arm_model_for(bus) : hal::default_arm_model(bus.drives[0].node_id, bus.nodes);
+    for (std::size_t j = 0; j < bus.nodes; ++j) arm.node_ids[j] = bus.drives[j].node_id;
     link->arm_ = std::make_unique<hal::VirtualArm>(arm, link->loopback_->endpoint(1));
     link->bus_ = &link->loopback_->endpoint(0);
+    hal::VirtualArm* stepped = link->arm_.get();
+    link->peer_ = [stepped](std::int64_t t) { stepped->step(t); };
   } else {
     hal::SocketCanOptions options;
     options.interface_name = config.interface;
@@ -83,31 +86,29 @@ std::unique_ptr<CanLink> CanLink::open(const CanLinkConfig& config, std::string&
   return link;
 }
 
+namespace {
+
+// Start-up and the safe end wait alike: simulated time stepping the arm, real time stepping it, or a socket.
+std::unique_ptr<hal::StartupWaiter> make_waiter(std::int64_t simulated_now_ns,
+                                                const std::function<void(std::int64_t)>& peer, hal::CanTransport& bus) {
+  if (simulated_now_ns >= 0) return std::make_unique<hal::SteppedWaiter>(simulated_now_ns, 1'000'000, peer);
+  if (peer) return std::make_unique<hal::PeerStepWaiter>(peer);
+  return std::make_unique<hal::TransportWaiter>(bus);
+}
+
+}  // namespace
+
 bool CanLink::bring_up(std::int64_t simulated_start_ns, std::int64_t& end_ns, std::string& error) {
-  hal::VirtualArm* arm = arm_.get();
-  auto peer = [arm](std::int64_t t) {
-    if (arm != nullptr) arm->step(t);
-  };
-  hal::BringUpResult result;
-  if (simulated_start_ns >= 0) {
-    if (arm == nullptr) {
-      error = "lockstep (simulated time) needs the in-process arm: use can.interface = \"loopback\"";
-      return false;
-    }
-    hal::SteppedWaiter waiter(simulated_start_ns, 1'000'000, peer);
-    result = hal::bring_up(bus_config_, *master_, *bus_, waiter);
-    end_ns = waiter.now_ns();
-  } else if (arm != nullptr) {
-    hal::PeerStepWaiter waiter(peer);
-    result = hal::bring_up(bus_config_, *master_, *bus_, waiter);
-    end_ns = waiter.now_ns();
-  } else {
-    hal::TransportWaiter waiter(*bus_);
-    result = hal::bring_up(bus_config_, *master_, *bus_, waiter);
-    end_ns = waiter.now_ns();
+  if (simulated_start_ns >= 0 && !peer_) {
+    error = "lockstep (simulated time) needs the in-process arm: use can.interface = \"loopback\"";
+    return false;
   }
-  if (!result.ok) {
-    error = "CAN bring-up on " + config_.interface + ": " + result.error;
+  const std::unique_ptr<hal::StartupWaiter> waiter = make_waiter(simulated_start_ns, peer_, *bus_);
+  bring_up_result_ = hal::bring_up(bus_config_, *master_, *bus_, *waiter);
+  end_ns = waiter->now_ns();
+  if (!bring_up_result_.ok) {
+    error = "CAN bring-up on " + config_.interface + ": " + bring_up_result_.error;
+    for (const std::string& line : bring_up_result_.shut_down.log) error += "\n  safe end: " + line;
     return false;
   }
   for (std::size_t j = 0; j < bus_config_.nodes; ++j) {
@@ -116,6 +117,16 @@ bool CanLink::bring_up(std::int64_t simulated_start_ns, std::int64_t& end_ns, st
   next_cycle_ns_ = end_ns + bus_config_.gate.period_ns;
   publish_snapshot(end_ns);
   return true;
+}
+
+hal::ShutDownResult CanLink::shut_down(std::int64_t simulated_now_ns) {
+  const std::unique_ptr<hal::StartupWaiter> waiter = make_waiter(simulated_now_ns, peer_, *bus_);
+  // The last SYNC's answers first (a late TPDO is not lost), with the master heartbeat still going.
+  (void)hal::pump_until(bus_config_, *master_, *bus_, *waiter, 2 * bus_config_.gate.period_ns + 20'000'000,
+                        [&] { return hal::tpdo_lost(bus_config_, *master_) == 0; });
+  hal::ShutDownResult result = hal::shut_down(bus_config_, *master_, *bus_, *waiter);
+  publish_snapshot(waiter->now_ns());
+  return result;
 }
 
 void CanLink::interpolate(std::int64_t now_ns) noexcept {
@@ -155,8 +166,7 @@ void CanLink::cycle(std::int64_t now_ns, bool stop_requested) noexcept {
     hal::master_safe_stop(*master_, hal::SafeStopReason::kOperatorStop, 0, 0);
   }
   interpolate(now_ns);
-  (void)hal::run_can_cycle(bus_config_, *master_, *bus_, request_, request_stamp_ns_, now_ns);
-  if (arm_) arm_->step(now_ns);
+  (void)hal::cycle_with_peer(bus_config_, *master_, *bus_, request_, request_stamp_ns_, now_ns, peer_);
   if (master_->safe_stop != hal::SafeStopReason::kNone && !stopped_) {
     bool at_rest = true;
     for (std::size_t j = 0; j < bus_config_.nodes; ++j) at_rest = at_rest && master_->gate.velocity[j] == 0.0;

@@ -10,15 +10,19 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "base/latency_histogram.hpp"
 #include "base/triple_buffer.hpp"
 #include "hal/can/can_transport.hpp"
+#include "hal/master/bring_up.hpp"
 #include "hal/master/bus_config.hpp"
 #include "hal/master/can_cycle.hpp"
+#include "hal/master/drive_file.hpp"
 
 namespace arkin::hal {
 class LoopbackBus;
@@ -57,8 +61,9 @@ struct CanSnapshot {
 };
 
 struct CanLinkConfig {
-  std::string interface = "loopback";  // "loopback": an in-process virtual arm; else a SocketCAN interface
-  std::vector<int> node_ids;           // one per joint
+  std::string interface = "loopback";     // "loopback": an in-process virtual arm; else a SocketCAN interface
+  std::optional<hal::DriveSetup> drives;  // the arm's own drives; absent: the demo arm's on node_ids
+  std::vector<int> node_ids;              // one per joint (without `drives`)
   std::int64_t period_ns = 4'000'000;
   std::vector<hal::JointLimits> joint_limits;  // per joint; the gate uses these within the drives' envelope
   std::int64_t frame_period_ns = 16'666'667;   // expected target rate (interpolation span)
@@ -85,6 +90,11 @@ class CanLink {
   void drain(std::int64_t now_ns) noexcept;
   // True once a stop was requested and every joint is at rest (or the stop ran out of cycles).
   [[nodiscard]] bool stopped() const noexcept { return stopped_; }
+  // The safe end, after the last cycle (start-up-like code: allocates): every drive disabled, its heartbeat
+  // consumer off, NMT pre-operational (hal::shut_down). `simulated_now_ns` >= 0: on simulated time.
+  hal::ShutDownResult shut_down(std::int64_t simulated_now_ns);
+  // Bring-up's warnings and per-node times, for the run's log.
+  [[nodiscard]] const hal::BringUpResult& bring_up_result() const noexcept { return bring_up_result_; }
 
   TripleBuffer<JointTargets>& targets() noexcept { return targets_; }
   TripleBuffer<CanSnapshot>& snapshots() noexcept { return snapshots_; }
@@ -109,6 +119,8 @@ class CanLink {
   std::unique_ptr<hal::CanTransport> socket_;
   std::unique_ptr<hal::VirtualArm> arm_;
   hal::CanTransport* bus_ = nullptr;
+  std::function<void(std::int64_t)> peer_;  // steps the in-process arm; empty on SocketCAN
+  hal::BringUpResult bring_up_result_;
 
   TripleBuffer<JointTargets> targets_;
   TripleBuffer<CanSnapshot> snapshots_;

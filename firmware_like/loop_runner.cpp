@@ -94,6 +94,7 @@ struct Shared {
   std::uint64_t frame_allocations = 0, can_allocations = 0, capture_allocations = 0;
   std::uint64_t frames_dropped = 0;
   std::string frame_realtime, can_realtime, can_error;
+  hal::ShutDownResult can_shut_down;  // the CAN side's safe end (written by the CAN thread before it ends)
   StageCounter can_wakeup{"can_wakeup", 0, {}, 0};
   std::int64_t lockstep_start_ns = 0;
 };
@@ -229,6 +230,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   if (scene.can.enabled) {
     CanLinkConfig cc;
     cc.interface = scene.can.interface;
+    cc.drives = scene.can.drives;
     cc.node_ids = scene.can.nodes;
     if (cc.node_ids.empty()) {
       for (int i = 0; i < res.robot.dof; ++i) cc.node_ids.push_back(i + 1);
@@ -306,6 +308,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       }
       shared.can_allocations = heap_guard::thread_allocations();
       heap_guard::disarm();
+      shared.can_shut_down = can->shut_down(-1);
     });
     while (shared.can_ready.load() == 0) sleep_ns(1'000'000);
     if (shared.can_ready.load() == 2) {
@@ -313,6 +316,10 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       std::fprintf(stderr, "arkin: %s\n", shared.can_error.c_str());
       return 1;
     }
+  }
+  if (can) {
+    for (const std::string& w : can->bring_up_result().warnings)
+      std::fprintf(stderr, "arkin: CAN: warning: %s\n", w.c_str());
   }
   if (options.lockstep) shared.lockstep_start_ns = std::max<std::int64_t>(shared.lockstep_start_ns, 1'000'000'000);
 
@@ -491,15 +498,17 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     for (int k = 0; k < 2000 && !can->stopped(); ++k) {
       can->advance_to(can->next_cycle_ns(), true);
     }
+    shared.can_shut_down = can->shut_down(can->next_cycle_ns());
   } else if (can) {
     shared.stop_can.store(true);
     can_thread.join();
   }
   if (can) {
-    // The last SYNC's answers: a TPDO still on the way is late, not lost.
-    for (int k = 0; k < 20 && hal::tpdo_lost(can->bus_config(), can->master()) > 0; ++k) {
-      if (!options.lockstep) sleep_ns(1'000'000);
-      can->drain(options.lockstep ? can->next_cycle_ns() : monotonic_ns());
+    // The safe end: every drive out of operation enabled, its heartbeat consumer off, NMT pre-operational.
+    std::printf("arkin: CAN safe end: %zu drive(s) disabled and pre-operational%s\n", shared.can_shut_down.log.size(),
+                shared.can_shut_down.ok ? "" : ", NOT ALL CONFIRMED:");
+    if (!shared.can_shut_down.ok) {
+      for (const std::string& line : shared.can_shut_down.log) std::printf("  %s\n", line.c_str());
     }
   }
   sink_thread.join();

@@ -168,10 +168,16 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   }
 
   if (auto can = root.optional_table("can")) {
-    can->reject_unknown_keys({"enabled", "interface", "nodes", "period_ms"});
+    const bool inline_drives = can->has("drive");
+    if (!inline_drives) {
+      can->reject_unknown_keys({"enabled", "interface", "nodes", "period_ms", "drives"});
+      scene.can.period_ns = seconds_to_ns(can->number_in_or("period_ms", 0.5, 100.0, 4.0) / 1000.0);
+    }
     scene.can.enabled = can->boolean_or("enabled", true);
     scene.can.interface = can->string_or("interface", "loopback");
     if (can->has("nodes")) {
+      if (inline_drives || can->has("drives"))
+        can->error("nodes", "give nodes or the drives ([[can.drive]] or drives), not both");
       for (double node : can->numbers("nodes", 0)) {
         if (node < 1 || node > 127 || node != std::floor(node)) {
           can->error("nodes", "expected node ids 1..127, got " + std::to_string(node));
@@ -179,8 +185,35 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
         }
         scene.can.nodes.push_back(static_cast<int>(node));
       }
+      if (scene.can.nodes.empty()) can->error("nodes", "expected at least one node id (one per joint)");
     }
-    scene.can.period_ns = seconds_to_ns(can->number_in_or("period_ms", 0.5, 100.0, 4.0) / 1000.0);
+    if (can->has("drives")) {
+      if (inline_drives) can->error("drives", "give a drives file or [[can.drive]] tables, not both");
+      const std::string path = resolve(base_folder, can->string("drives"));
+      hal::DriveSetup setup;
+      if (std::string e = hal::load_drive_file(path, setup); !e.empty()) {
+        std::size_t from = 0;
+        while (from < e.size()) {
+          const std::size_t eol = e.find('\n', from);
+          can->error("drives", e.substr(from, eol == std::string::npos ? std::string::npos : eol - from));
+          from = eol == std::string::npos ? e.size() : eol + 1;
+        }
+      } else {
+        if (!can->has("period_ms")) scene.can.period_ns = setup.bus.gate.period_ns;
+        scene.can.drives = std::move(setup);
+      }
+    } else if (inline_drives) {
+      hal::DriveSetup setup;
+      setup.source = root.file() + " [can]";
+      hal::read_drive_setup(*can, base_folder, {"enabled", "interface", "nodes", "drives"}, setup);
+      scene.can.period_ns = setup.bus.gate.period_ns;
+      scene.can.drives = std::move(setup);
+    }
+    if (scene.can.enabled && !scene.can.drives && hal::needs_drive_file(scene.can.interface)) {
+      can->error("interface", "\"" + scene.can.interface +
+                                  "\" is a real bus: give the arm's drives ([[can.drive]] tables or drives = "
+                                  "\"FILE\"; docs/CAN.md); the built-in scaling is arkin-arm's demo arm");
+    }
   }
 
   if (auto budgets = root.optional_table("budgets")) {

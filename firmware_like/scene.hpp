@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "base/pose.hpp"
+#include "hal/master/drive_file.hpp"
 
 namespace arkin::scene {
 
@@ -66,8 +67,11 @@ struct Tracking {
 struct Can {
   bool enabled = true;
   std::string interface = "loopback";  // "loopback" (in-process virtual arm), "vcan0", "can0"
-  std::vector<int> nodes;              // one CiA 402 node id per joint, in joint order
+  std::vector<int> nodes;              // one CiA 402 node id per joint, in joint order (the demo arm's drives)
   std::int64_t period_ns = 4'000'000;  // SYNC period
+  // The arm's own drives: [[can.drive]] tables or `drives = "FILE"` (hal/master/drive_file.hpp). Absent: the
+  // demo arm's drives on `nodes` (loopback and vcan only).
+  std::optional<hal::DriveSetup> drives;
 };
 
 struct Budgets {  // per stage, nanoseconds

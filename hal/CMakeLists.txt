@@ -27,6 +27,13 @@ arkin_module(virtual_arm
     virtual_arm/virtual_arm.cpp
     virtual_arm/node_list.cpp
     virtual_arm/arm_profile.cpp
+    virtual_arm/bus_arm.cpp
+  DEPS arkin::hal arkin::config)
+
+# The drives of a real arm from a TOML file or a scene's [can] table (start-up only: toml++).
+arkin_module(drive_setup
+  SOURCES
+    master/drive_file.cpp
   DEPS arkin::hal arkin::config)
 
 add_executable(arkin-arm virtual_arm/main.cpp)

@@ -1,8 +1,11 @@
 // `arkin can-stream --can IF --nodes 1-6 (--trajectory traj.csv | --hold)`: bring CiA 402 drives up over
 // CANopen and stream joint targets at a fixed SYNC period from a realtime thread, through the command gate;
 // then report frames, SYNC period statistics, lost TPDOs, ENOBUFS and the final tracking error.
-// `--can loopback` runs against an in-process virtual arm (no SocketCAN needed).
+// `--can loopback` runs against an in-process virtual arm (no SocketCAN needed). `--drives FILE` gives a real
+// arm's drives (hal/master/drive_file.hpp); SIGINT / SIGTERM end the stream with a quick stop and the safe end.
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -12,14 +15,24 @@
 #include "firmware_like/command_registry.hpp"
 #include "hal/can/loopback_bus.hpp"
 #include "hal/can/socketcan_transport.hpp"
+#include "hal/master/drive_file.hpp"
 #include "hal/stream/stream_session.hpp"
+#include "hal/virtual_arm/bus_arm.hpp"
 #include "hal/virtual_arm/node_list.hpp"
 #include "hal/virtual_arm/virtual_arm.hpp"
+#include "kinematics/model_toml.hpp"
 
 namespace arkin_can_stream_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
+std::atomic<bool> g_stop{false};
+void on_stop_signal(int /*signal*/) {
+  g_stop.store(true);
+}
+
 struct Options {
   std::string can;
+  std::string drives;
+  std::string robot;
   std::string nodes = "1-6";
   std::string trajectory;
   bool hold = false;
@@ -31,6 +44,9 @@ struct Options {
   int priority = 90;
   int cpu = -1;
   int heartbeat_timeout_ms = 250;
+  int transition_timeout_ms = 0;  // 0: the drives file's, else 1000
+  int lost_tpdo_limit = 0;        // 0: the drives file's, else 5
+  bool period_given = false, heartbeat_given = false, nodes_given = false;
   bool verbose = false;
 };
 
@@ -40,18 +56,63 @@ int run(const Options& o) {
     std::fprintf(stderr, "arkin can-stream: give exactly one of --trajectory FILE or --hold\n");
     return 2;
   }
-  std::vector<int> ids;
-  if (std::string e = parse_node_list(o.nodes, limits::kMaxNodes, ids); !e.empty()) {
+  // The drives: the arm's own file, or the demo arm's on --nodes (loopback and vcan only).
+  DriveSetup setup;
+  if (!o.drives.empty()) {
+    if (o.nodes_given) {
+      std::fprintf(stderr, "arkin can-stream: --nodes comes from --drives %s; give one of them\n", o.drives.c_str());
+      return 2;
+    }
+    if (std::string e = load_drive_file(o.drives, setup); !e.empty()) {
+      std::fprintf(stderr, "arkin can-stream: --drives %s\n%s", o.drives.c_str(), e.c_str());
+      return 1;
+    }
+  } else {
+    if (needs_drive_file(o.can)) {
+      std::fprintf(stderr,
+                   "arkin can-stream: %s is a real bus: give the arm's drives with --drives FILE (docs/CAN.md, "
+                   "\"Drive configuration\"); the built-in scaling is arkin-arm's demo arm\n",
+                   o.can.c_str());
+      return 2;
+    }
+    std::vector<int> ids;
+    if (std::string e = parse_node_list(o.nodes, limits::kMaxNodes, ids); !e.empty()) {
+      std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
+      return 2;
+    }
+    setup = demo_drive_setup(ids, 4'000'000);
+  }
+  CanBusConfig& config = setup.bus;
+  if (o.period_given || o.drives.empty()) config.gate.period_ns = std::int64_t{o.period_us} * 1000;
+  if (o.heartbeat_given || o.drives.empty()) {
+    config.heartbeat_timeout_ns = std::int64_t{o.heartbeat_timeout_ms} * 1'000'000;
+    config.drive_master_timeout_ms = static_cast<std::uint16_t>(2 * o.heartbeat_timeout_ms);
+  }
+  if (o.transition_timeout_ms > 0) config.transition_timeout_ns = std::int64_t{o.transition_timeout_ms} * 1'000'000;
+  if (o.lost_tpdo_limit > 0) config.lost_tpdo_limit = static_cast<std::uint32_t>(o.lost_tpdo_limit);
+  std::vector<JointLimits> model_limits;
+  if (!o.robot.empty()) {
+    const arkin::kinematics::BuiltModel built = arkin::kinematics::load_model(o.robot);
+    if (!built.model) {
+      std::fprintf(stderr, "arkin can-stream: --robot %s\n%s\n", o.robot.c_str(), built.error_text().c_str());
+      return 1;
+    }
+    for (int i = 0; i < built.model->dof; ++i) {
+      const arkin::kinematics::DofLimits& l = built.model->dof_limits[static_cast<std::size_t>(i)];
+      model_limits.push_back(JointLimits{l.lower, l.upper, l.velocity, l.acceleration});
+    }
+  }
+  if (std::string e = finish_drive_setup(setup, o.robot.empty() ? nullptr : &model_limits); !e.empty()) {
     std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
     return 2;
   }
-  CanBusConfig config = default_bus_config(ids.front(), ids.size(), std::int64_t{o.period_us} * 1000);
-  for (std::size_t j = 0; j < ids.size(); ++j) config.drives[j].node_id = ids[j];
-  config.heartbeat_timeout_ns = std::int64_t{o.heartbeat_timeout_ms} * 1'000'000;
-  config.drive_master_timeout_ms = static_cast<std::uint16_t>(2 * o.heartbeat_timeout_ms);
-  if (std::string e = validate(config); !e.empty()) {
-    std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
-    return 2;
+  std::vector<int> ids;
+  for (std::size_t j = 0; j < config.nodes; ++j) ids.push_back(config.drives[j].node_id);
+  // The report is written at the end; a path that cannot be written fails now, before any drive moves.
+  std::FILE* report = nullptr;
+  if (!o.report.empty() && (report = std::fopen(o.report.c_str(), "w")) == nullptr) {
+    std::fprintf(stderr, "arkin can-stream: cannot write --report %s\n", o.report.c_str());
+    return 1;
   }
   TargetTrajectory trajectory;
   if (!o.trajectory.empty()) {
@@ -71,7 +132,9 @@ int run(const Options& o) {
     const auto mf = master_filters(config);
     (void)loopback->endpoint(0).set_filters(mf.data(), mf.size());
     ArmModel model;
-    if (std::string e = arm_model_by_name(o.model, ids.front(), ids.size(), model); !e.empty()) {
+    if (!o.drives.empty() && o.model == "default") {
+      model = arm_model_for(config);  // a virtual arm with the file's scaling and limits
+    } else if (std::string e = arm_model_by_name(o.model, ids.front(), ids.size(), model); !e.empty()) {
       std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
       return 2;
     }
@@ -105,12 +168,24 @@ int run(const Options& o) {
     allocations = arkin::heap_guard::thread_allocations();
     arkin::heap_guard::disarm();
   };
-  std::printf("arkin can-stream: %zu drives on %s, SYNC every %d us, %s\n", ids.size(), o.can.c_str(), o.period_us,
+  g_stop.store(false);
+  options.stop_requested = &g_stop;
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  std::printf("arkin can-stream: %zu drives on %s, SYNC every %lld us, %s\n", ids.size(), o.can.c_str(),
+              static_cast<long long>(config.gate.period_ns / 1000),
               o.hold ? "holding position" : ("trajectory " + o.trajectory).c_str());
   std::fflush(stdout);
   const StreamReport r = run_stream(config, *bus, o.hold ? nullptr : &trajectory, options, peer);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   if (o.verbose || !r.brought_up) {
     for (const std::string& line : r.bring_up.log) std::printf("  bring-up: %s\n", line.c_str());
+  } else {
+    for (const std::string& line : r.bring_up.warnings) std::printf("  bring-up: warning: %s\n", line.c_str());
+    for (const NodeBringUpTime& t : r.bring_up.timing) {
+      std::printf("  bring-up: node %d in %.1f ms\n", t.node, static_cast<double>(t.configure_ns + t.enable_ns) * 1e-6);
+    }
   }
   std::printf("%s", format_report(r).c_str());
   if (r.brought_up) {
@@ -119,17 +194,16 @@ int run(const Options& o) {
     for (std::size_t j = 0; j < r.joints; ++j) std::printf(" %.5f", r.final_positions[j]);
     std::printf("\n");
   }
-  if (!o.report.empty()) {
-    if (FILE* f = std::fopen(o.report.c_str(), "w")) {
-      const std::string json = report_json(r);
-      std::fwrite(json.data(), 1, json.size(), f);
-      std::fclose(f);
-    } else {
-      std::fprintf(stderr, "arkin can-stream: cannot write --report %s\n", o.report.c_str());
+  if (report != nullptr) {
+    const std::string json = report_json(r);
+    const bool written = std::fwrite(json.data(), 1, json.size(), report) == json.size();
+    if (std::fclose(report) != 0 || !written) {
+      std::fprintf(stderr, "arkin can-stream: writing --report %s failed\n", o.report.c_str());
+      return 1;
     }
   }
   if (!r.brought_up) return 1;
-  if (r.safe_stop != SafeStopReason::kNone) return 3;
+  if (!r.ok() || !r.shut_down.ok) return 3;
   return allocations == 0 ? 0 : 4;
 }
 
@@ -137,12 +211,21 @@ arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<Options>();
   app.add_option("--can", o->can, "CAN interface (vcan0, can0) or 'loopback' for an in-process virtual arm")
       ->required();
-  app.add_option("--nodes", o->nodes, "drive node ids, e.g. 1-6 or 1,3,5 (one per joint)");
+  app.add_option(
+      "--drives", o->drives,
+      "the arm's drives (node, scaling, limits, EDS, timing per joint; docs/CAN.md): required on a real bus");
+  app.add_option("--robot", o->robot,
+                 "robot model whose joint limits the drives' limits narrow (default: +-2.9 rad, "
+                 "1.5 rad/s, 8 rad/s^2)");
+  app.add_option("--nodes", o->nodes, "drive node ids of the demo arm's drives, e.g. 1-6 or 1,3,5 (one per joint)")
+      ->each([o](const std::string&) { o->nodes_given = true; });
   app.add_option("--trajectory", o->trajectory, "CSV with header t,q1..qn (rad), e.g. from arkin simulate");
   app.add_flag("--hold", o->hold, "hold the present position for --cycles SYNC periods");
   app.add_option("--cycles", o->cycles, "cycles to hold with --hold")->check(CLI::PositiveNumber);
   app.add_option("--settle", o->settle, "cycles to hold the trajectory's last target")->check(CLI::NonNegativeNumber);
-  app.add_option("--period-us", o->period_us, "SYNC period in microseconds")->check(CLI::Range(250, 100000));
+  app.add_option("--period-us", o->period_us, "SYNC period in microseconds (default 4000, or the drives file's)")
+      ->check(CLI::Range(250, 100000))
+      ->each([o](const std::string&) { o->period_given = true; });
   app.add_option("--report", o->report, "write the report as JSON to this file");
   app.add_option("--model", o->model, "virtual arm model with --can loopback: default or sluggish");
   app.add_option("--rt-priority", o->priority,
@@ -151,7 +234,14 @@ arkin::cli::Action setup(CLI::App& app) {
   app.add_option("--cpu", o->cpu, "pin the cycle thread to this CPU");
   app.add_option("--heartbeat-timeout-ms", o->heartbeat_timeout_ms,
                  "a drive silent this long is lost (quick stop); drives give the master twice as long")
-      ->check(CLI::Range(60, 30000));
+      ->check(CLI::Range(60, 30000))
+      ->each([o](const std::string&) { o->heartbeat_given = true; });
+  app.add_option("--transition-timeout-ms", o->transition_timeout_ms,
+                 "how long a drive may take for one CiA 402 transition (default 1000, or the drives file's)")
+      ->check(CLI::Range(1, 60000));
+  app.add_option("--lost-tpdo-limit", o->lost_tpdo_limit,
+                 "a drive whose TPDO is missing at this many SYNCs in a row is lost: quick stop (default 5)")
+      ->check(CLI::Range(1, 1000));
   app.add_flag("--verbose", o->verbose, "print the bring-up steps");
   return [o] { return run(*o); };
 }

@@ -122,3 +122,65 @@ TEST(Scene, MissingFile) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(SceneCan, InlineDrivesGiveTheArmsScalingAndTiming) {
+  const std::string text = std::string(kMinimal) + R"(
+[can]
+interface = "can0"
+period_ms = 2
+transition_timeout_ms = 300
+[can.defaults]
+counts_per_rev = 131072
+gear_ratio = 50
+[[can.drive]]
+node = 3
+sign = -1
+[[can.drive]]
+node = 4
+counts_per_rad = 40000
+home_offset_counts = 77
+)";
+  const auto loaded = load_scene_from_string(text, "arm_scene.toml");
+  ASSERT_TRUE(loaded.scene) << loaded.errors;
+  const auto& can = loaded.scene->can;
+  ASSERT_TRUE(can.drives);
+  EXPECT_EQ(can.period_ns, 2'000'000);
+  EXPECT_EQ(can.drives->bus.nodes, 2u);
+  EXPECT_EQ(can.drives->bus.drives[0].node_id, 3);
+  EXPECT_EQ(can.drives->bus.drives[0].scaling.sign, -1);
+  EXPECT_NEAR(can.drives->bus.drives[0].scaling.counts_per_rad, 131072.0 * 50.0 / (2 * std::numbers::pi), 1e-6);
+  EXPECT_EQ(can.drives->bus.drives[1].scaling.offset_counts, 77);
+  EXPECT_EQ(can.drives->bus.transition_timeout_ns, 300'000'000);
+}
+
+TEST(SceneCan, ADrivesFileIsReadRelativeToTheScene) {
+  const std::string text =
+      std::string(kMinimal) + "[can]\ninterface = \"can0\"\ndrives = \"../docs/examples/ur5_drives.toml\"\n";
+  const auto loaded = load_scene_from_string(text, "scenes/s.toml", "scenes");
+  ASSERT_TRUE(loaded.scene) << loaded.errors;
+  ASSERT_TRUE(loaded.scene->can.drives);
+  EXPECT_EQ(loaded.scene->can.drives->bus.nodes, 6u);
+  EXPECT_EQ(loaded.scene->can.drives->bus.drives[1].scaling.sign, -1);
+}
+
+TEST(SceneCan, ARealBusWithoutTheArmsDrivesAndOtherMistakesAreNamed) {
+  const auto no_drives = load_scene_from_string(std::string(kMinimal) + "[can]\ninterface = \"can0\"\n", "s.toml");
+  EXPECT_FALSE(no_drives.scene);
+  EXPECT_NE(no_drives.errors.find("s.toml:17: can.interface: \"can0\" is a real bus"), std::string::npos)
+      << no_drives.errors;
+  const auto both = load_scene_from_string(
+      std::string(kMinimal) + "[can]\nnodes = [1]\n[[can.drive]]\nnode = 1\ncounts_per_rad = 1e5\nspeed = 1\n",
+      "s.toml");
+  EXPECT_FALSE(both.scene);
+  EXPECT_NE(both.errors.find("can.nodes: give nodes or the drives"), std::string::npos) << both.errors;
+  EXPECT_NE(both.errors.find("s.toml:21: can.drive[0].speed: unknown key"), std::string::npos) << both.errors;
+  const auto empty = load_scene_from_string(std::string(kMinimal) + "[can]\nnodes = []\n", "s.toml");
+  EXPECT_NE(empty.errors.find("can.nodes: expected at least one node id"), std::string::npos) << empty.errors;
+  const auto bad_file = load_scene_from_string(std::string(kMinimal) + "[can]\ndrives = \"missing.toml\"\n", "s.toml");
+  EXPECT_NE(bad_file.errors.find("s.toml:17: can.drives: "), std::string::npos) << bad_file.errors;
+  EXPECT_NE(bad_file.errors.find("missing.toml"), std::string::npos) << bad_file.errors;
+}
+
+}  // namespace

@@ -15,6 +15,16 @@ if(TARGET arkin)
                        PASS_REGULAR_EXPRESSION "lost TPDOs 0 \\(late 0\\).*allocations after freeze 0")
   add_test(NAME hal_can_stream_needs_a_source COMMAND arkin can-stream --can loopback)
   set_tests_properties(hal_can_stream_needs_a_source PROPERTIES LABELS "unit;cli" WILL_FAIL TRUE)
+  # A real arm's drives file (scaling, limits within the robot model's) against a virtual arm built from it.
+  add_test(NAME hal_can_stream_drives_file
+           COMMAND arkin can-stream --can loopback --drives ${PROJECT_SOURCE_DIR}/docs/examples/ur5_drives.toml
+                   --robot ${PROJECT_SOURCE_DIR}/models/ur5.toml --hold --cycles 200 --rt-priority 0)
+  set_tests_properties(hal_can_stream_drives_file PROPERTIES LABELS "unit;cli"
+                       PASS_REGULAR_EXPRESSION "node 6 in [0-9.]+ ms.*lost TPDOs 0.*safe end: node 6: controlword 0x0006")
+  # A real bus is never driven with the demo arm's scaling.
+  add_test(NAME hal_can_stream_real_bus_needs_drives COMMAND arkin can-stream --can can0 --hold)
+  set_tests_properties(hal_can_stream_real_bus_needs_drives PROPERTIES LABELS "unit;cli"
+                       PASS_REGULAR_EXPRESSION "can0 is a real bus: give the arm's drives with --drives FILE")
 endif()
 
 # arkin-arm --model PROFILE.toml: a bad profile is named before any CAN socket is opened.
@@ -26,3 +36,7 @@ if(TARGET arkin-arm AND NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(hal_arm_bad_profile_is_named PROPERTIES LABELS "unit;cli"
     PASS_REGULAR_EXPRESSION "bad_arm_profile.toml:2: joint\\[0\\].limits.upper: expected upper > lower")
 endif()
+
+# The drives of a real arm from a file (hal/master/drive_file.hpp).
+arkin_test(hal_drive_file_test SOURCES drive_file_test.cpp DEPS arkin::drive_setup LABELS core)
+target_compile_definitions(hal_drive_file_test PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
