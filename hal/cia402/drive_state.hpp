@@ -14,10 +14,13 @@ inline constexpr std::uint16_t kModesOfOperationDisplay = 0x6061;
 inline constexpr std::uint16_t kPositionActual = 0x6064;
 inline constexpr std::uint16_t kFollowingErrorWindow = 0x6065;
 inline constexpr std::uint16_t kFollowingErrorTimeout = 0x6066;
+inline constexpr std::uint16_t kVelocityActual = 0x606C;  // counts/s
 inline constexpr std::uint16_t kTargetPosition = 0x607A;
 inline constexpr std::uint16_t kSoftwarePositionLimit = 0x607D;  // :01 min, :02 max (counts)
 inline constexpr std::uint16_t kInterpolationPeriod = 0x60C2;    // :01 value, :02 index (10^index s)
+inline constexpr std::uint16_t kSupportedDriveModes = 0x6502;    // bit per mode; bit 7 = CSP
 inline constexpr std::int8_t kModeCyclicSynchronousPosition = 8;
+inline constexpr std::uint32_t kSupportedModeCsp = 1u << 7;
 
 enum class DriveState : std::uint8_t {
   kNotReadyToSwitchOn,

@@ -6,7 +6,7 @@ arkin_test(hal_master_test SOURCES master_bring_up_test.cpp master_faults_test.c
 arkin_test(hal_stream_test SOURCES stream_session_test.cpp target_csv_test.cpp DEPS arkin::virtual_arm LABELS core)
 arkin_test(hal_arm_profile_test SOURCES arm_profile_test.cpp DEPS arkin::virtual_arm LABELS core)
 # The virtual drive frame by frame (standard-drive behaviour, segmented SDO, personalities).
-arkin_test(hal_drive_test SOURCES sdo_segmented_test.cpp DEPS arkin::virtual_arm LABELS core)
+arkin_test(hal_drive_test SOURCES drive_node_test.cpp drive_personality_test.cpp sdo_segmented_test.cpp DEPS arkin::virtual_arm LABELS core)
 arkin_test(hal_realtime_test SOURCES realtime_thread_test.cpp DEPS arkin::hal LABELS core)
 
 # The subcommand end to end on the in-process bus (the arm is stepped inline after each cycle: deterministic).
