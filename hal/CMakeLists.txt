@@ -8,6 +8,7 @@ arkin_module(hal
     can/socketcan_transport.cpp
     can/candump_line.cpp
     canopen/sdo_protocol.cpp
+    canopen/eds.cpp
     cia402/drive_state.cpp
     safety/command_gate.cpp
     master/bus_config.cpp
@@ -27,6 +28,7 @@ arkin_module(virtual_arm
     virtual_arm/virtual_arm.cpp
     virtual_arm/node_list.cpp
     virtual_arm/arm_profile.cpp
+    virtual_arm/drive_eds.cpp
   DEPS arkin::hal arkin::config)
 
 add_executable(arkin-arm virtual_arm/main.cpp)

@@ -68,6 +68,21 @@ const char* known_profiles() noexcept {
   return "slow-transitions, late-mode-display, fixed-mapping, fixed-mapping-other, no-bootup, minimal-od, lossy-tpdo";
 }
 
+std::string personality_names(const DrivePersonality& p) {
+  std::string names;
+  auto add = [&](bool on, const char* name) {
+    if (on) names += (names.empty() ? "" : ",") + std::string(name);
+  };
+  add(p.transition_ns > 0 || p.commutation_ns > 0, "slow-transitions");
+  add(p.mode_display_delay_ns > 0, "late-mode-display");
+  add(p.fixed_mapping == DrivePersonality::FixedMapping::kMasters, "fixed-mapping");
+  add(p.fixed_mapping == DrivePersonality::FixedMapping::kOther, "fixed-mapping-other");
+  add(!p.send_bootup, "no-bootup");
+  add(p.minimal_od, "minimal-od");
+  add(p.drop_every_nth_tpdo > 0, "lossy-tpdo");
+  return names.empty() ? "default" : names;
+}
+
 std::string apply_profiles(const std::string& spec, ArmModel& model) {
   std::string names = spec;
   std::vector<int> ids;

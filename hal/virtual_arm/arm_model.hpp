@@ -62,5 +62,7 @@ std::string arm_model_by_name(const std::string& name, int first_node, std::size
 std::string apply_profiles(const std::string& spec, ArmModel& model);
 // The known names, comma-separated (for --help and errors).
 const char* known_profiles() noexcept;
+// The names that make up `p` ("default" for the ideal drive), comma-separated.
+std::string personality_names(const DrivePersonality& p);
 
 }  // namespace arkin::hal

@@ -1,7 +1,10 @@
-// arkin-arm --can IF --nodes 1-6 [--model default|sluggish|PROFILE.toml] [--log FILE] [--master-id N] [--seconds S]
+// arkin-arm --can IF --nodes 1-6 [--model default|sluggish|PROFILE.toml] [--profile [NODES=]LIST]...
+//           [--log FILE] [--master-id N] [--seconds S]
+// arkin-arm --eds FILE [--profile LIST]     (writes the drive's EDS and exits; no CAN socket)
 // A virtual CiA 402 arm on a SocketCAN interface: one drive node per id. A PROFILE.toml gives the joints'
-// limits in the robot model's shape (virtual_arm/arm_profile.hpp). Prints one status line per second;
-// --log writes every frame received and sent as `candump -L` lines. Stops on SIGINT/SIGTERM (or after S s).
+// limits in the robot model's shape (virtual_arm/arm_profile.hpp); --profile gives drives a real drive's
+// personality (arm_model.hpp). Prints one status line per second; --log writes every frame received and
+// sent as `candump -L` lines. Stops on SIGINT/SIGTERM (or after S s).
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -15,6 +18,7 @@
 #include "hal/canopen/cob_id.hpp"
 #include "hal/realtime/realtime_thread.hpp"
 #include "hal/virtual_arm/arm_profile.hpp"
+#include "hal/virtual_arm/drive_eds.hpp"
 #include "hal/virtual_arm/node_list.hpp"
 #include "hal/virtual_arm/virtual_arm.hpp"
 
@@ -25,30 +29,33 @@ void on_signal(int) {
   g_stop = 1;
 }
 
-int usage(const char* why) {
+int usage(const char* why, bool ok = false) {
   std::fprintf(
-      stderr,
-      "arkin-arm: %s\nusage: arkin-arm --can IF --nodes 1-6 [--model default|sluggish|PROFILE.toml] [--log FILE] "
-      "[--master-id 127] [--seconds S]\n",
-      why);
-  return 2;
+      ok ? stdout : stderr,
+      "arkin-arm: %s\n"
+      "usage: arkin-arm --can IF --nodes 1-6 [--model default|sluggish|PROFILE.toml] [--profile [NODES=]LIST]...\n"
+      "                 [--log FILE] [--master-id 127] [--seconds S]\n"
+      "       arkin-arm --eds FILE [--nodes ...] [--profile LIST]   write the (first) drive's EDS and exit\n"
+      "--profile: comma-separated personalities for every node, or for NODES only (as --nodes: 4-6=...);\n"
+      "           repeatable. Known: %s\n",
+      why, arkin::hal::known_profiles());
+  return ok ? 0 : 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string iface, nodes_text = "1-6", model_name = "default", log_path;
+  std::string iface, nodes_text = "1-6", model_name = "default", log_path, eds_path;
+  std::vector<std::string> profiles;
   int master_id = 0x7F;
   double seconds = 0.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     const char* v = nullptr;
-    if (a == "--help" || a == "-h") {
-      usage("a virtual CiA 402 arm on SocketCAN");
-      return 0;
-    }
-    if (a != "--can" && a != "--nodes" && a != "--model" && a != "--log" && a != "--master-id" && a != "--seconds") {
+    if (a == "--help" || a == "-h") return usage("a virtual CiA 402 arm on SocketCAN", true);
+    if (a != "--can" && a != "--nodes" && a != "--model" && a != "--log" && a != "--master-id" && a != "--seconds" &&
+        a != "--profile" && a != "--eds") {
       return usage(("unknown option " + a).c_str());
     }
     if (!(v = value())) return usage((a + " needs a value").c_str());
@@ -58,8 +65,10 @@ int main(int argc, char** argv) {
     if (a == "--log") log_path = v;
     if (a == "--master-id") master_id = std::atoi(v);
     if (a == "--seconds") seconds = std::atof(v);
+    if (a == "--profile") profiles.emplace_back(v);
+    if (a == "--eds") eds_path = v;
   }
-  if (iface.empty()) return usage("--can IF is required");
+  if (iface.empty() && eds_path.empty()) return usage("--can IF (or --eds FILE) is required");
   std::vector<int> ids;
   if (std::string e = arkin::hal::parse_node_list(nodes_text, arkin::hal::limits::kMaxNodes, ids); !e.empty()) {
     return usage(e.c_str());
@@ -75,6 +84,22 @@ int main(int argc, char** argv) {
     return usage(e.c_str());
   }
   for (std::size_t j = 0; j < ids.size(); ++j) model.node_ids[j] = ids[j];
+  for (const std::string& spec : profiles) {
+    if (std::string e = arkin::hal::apply_profiles(spec, model); !e.empty()) return usage(e.c_str());
+  }
+  if (!eds_path.empty()) {
+    const std::size_t slash = eds_path.find_last_of('/');
+    const std::string text = arkin::hal::write_drive_eds(
+        model.drives[0], model, slash == std::string::npos ? eds_path : eds_path.substr(slash + 1));
+    FILE* eds = std::fopen(eds_path.c_str(), "w");
+    if (!eds || std::fwrite(text.data(), 1, text.size(), eds) != text.size() || std::fclose(eds) != 0) {
+      std::fprintf(stderr, "arkin-arm: --eds %s: %s\n", eds_path.c_str(), std::strerror(errno));
+      return 1;
+    }
+    std::printf("arkin-arm: wrote %s (%zu bytes, personality %s)\n", eds_path.c_str(), text.size(),
+                arkin::hal::personality_names(model.drives[0].personality).c_str());
+    return 0;
+  }
 
   FILE* log = nullptr;
   if (!log_path.empty() && !(log = std::fopen(log_path.c_str(), "w"))) {
@@ -111,8 +136,10 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const arkin::hal::RealtimeResult rt = arkin::hal::make_thread_realtime({80, -1, true});
-  std::printf("arkin-arm: %zu nodes on %s (model %s); %s\n", ids.size(), iface.c_str(), model_name.c_str(),
-              rt.message.c_str());
+  std::string personalities;
+  for (const std::string& spec : profiles) personalities += " --profile " + spec;
+  std::printf("arkin-arm: %zu nodes on %s (model %s%s); %s\n", ids.size(), iface.c_str(), model_name.c_str(),
+              personalities.c_str(), rt.message.c_str());
   std::fflush(stdout);
 
   const std::int64_t start = arkin::hal::monotonic_now_ns();

@@ -7,6 +7,9 @@ arkin_test(hal_stream_test SOURCES stream_session_test.cpp target_csv_test.cpp D
 arkin_test(hal_arm_profile_test SOURCES arm_profile_test.cpp DEPS arkin::virtual_arm LABELS core)
 # The virtual drive frame by frame (standard-drive behaviour, segmented SDO, personalities).
 arkin_test(hal_drive_test SOURCES drive_node_test.cpp drive_personality_test.cpp sdo_segmented_test.cpp DEPS arkin::virtual_arm LABELS core)
+# The drive's EDS (generated, committed, read back against the drive) and the EDS reader.
+arkin_test(hal_eds_test SOURCES eds_test.cpp DEPS arkin::virtual_arm LABELS core)
+target_compile_definitions(hal_eds_test PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 arkin_test(hal_realtime_test SOURCES realtime_thread_test.cpp DEPS arkin::hal LABELS core)
 
 # The subcommand end to end on the in-process bus (the arm is stepped inline after each cycle: deterministic).
@@ -27,4 +30,34 @@ if(TARGET arkin-arm AND NOT CMAKE_CROSSCOMPILING)
            COMMAND arkin-arm --can vcan0 --nodes 1 --model ${CMAKE_CURRENT_BINARY_DIR}/bad_arm_profile.toml)
   set_tests_properties(hal_arm_bad_profile_is_named PROPERTIES LABELS "unit;cli"
     PASS_REGULAR_EXPRESSION "bad_arm_profile.toml:2: joint\\[0\\].limits.upper: expected upper > lower")
+  # arkin-arm --eds FILE writes exactly the committed EDS, without a CAN socket (vcan0 is not needed).
+  add_test(NAME hal_arm_eds_is_the_committed_file
+           COMMAND sh -c "$<TARGET_FILE:arkin-arm> --eds arkin-arm.eds && ${CMAKE_COMMAND} -E compare_files arkin-arm.eds ${PROJECT_SOURCE_DIR}/hal/virtual_arm/arkin-arm.eds")
+  set_tests_properties(hal_arm_eds_is_the_committed_file PROPERTIES LABELS "unit;cli"
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME hal_arm_eds_minimal_od
+           COMMAND sh -c "$<TARGET_FILE:arkin-arm> --eds minimal.eds --profile minimal-od && ! grep -q '^\\[6502\\]' minimal.eds && grep -q 'personality: minimal-od' minimal.eds")
+  set_tests_properties(hal_arm_eds_minimal_od PROPERTIES LABELS "unit;cli" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  # An unknown personality is named with the known ones, before any socket is opened.
+  add_test(NAME hal_arm_unknown_profile_is_named COMMAND arkin-arm --can vcan0 --nodes 1-6 --profile 4-6=no-bootup,chatty)
+  set_tests_properties(hal_arm_unknown_profile_is_named PROPERTIES LABELS "unit;cli"
+    PASS_REGULAR_EXPRESSION "unknown personality 'chatty' \\(known: slow-transitions, .*lossy-tpdo\\)")
+  add_test(NAME hal_arm_help_lists_profiles COMMAND arkin-arm --help)
+  set_tests_properties(hal_arm_help_lists_profiles PROPERTIES LABELS "unit;cli"
+    PASS_REGULAR_EXPRESSION "fixed-mapping-other.*minimal-od")
+endif()
+
+# libFuzzer target for the EDS reader (configure with the `fuzz` preset: clang, -DARKIN_FUZZ=ON). The reader
+# is compiled into the target so coverage instrumentation reaches it; the seed corpus is the hand-written
+# file plus the committed arkin-arm.eds. `ctest -L fuzz` runs it for 20 s (with leak detection).
+if(ARKIN_FUZZ)
+  add_executable(hal_eds_fuzz fuzz/eds_fuzz.cpp ${PROJECT_SOURCE_DIR}/hal/canopen/eds.cpp)
+  target_include_directories(hal_eds_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(hal_eds_fuzz PRIVATE -Wall -Wextra -Wpedantic -Werror -g -O1
+                                              -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  target_link_options(hal_eds_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+  add_test(NAME hal_eds_fuzz
+           COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+                   sh -c "rm -rf corpus_eds && cp -r ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_eds corpus_eds && cp ${PROJECT_SOURCE_DIR}/hal/virtual_arm/arkin-arm.eds corpus_eds/ && $<TARGET_FILE:hal_eds_fuzz> -max_total_time=20 -max_len=65536 -timeout=10 -rss_limit_mb=2048 corpus_eds")
+  set_tests_properties(hal_eds_fuzz PROPERTIES LABELS fuzz WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120)
 endif()
