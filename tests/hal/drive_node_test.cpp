@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "base/heap_guard.hpp"
 #include "drive_rig.hpp"
 #include "hal/cia402/drive_state.hpp"
 
@@ -262,6 +263,40 @@ TEST(DriveNodeSdo, ToggleErrorAndIdleTransferAreAborted) {
   std::string text;
   ASSERT_EQ(rig.upload_text(kNode, {0x1008, 0}, text), 0u);
   EXPECT_EQ(text, "arkin-arm");
+}
+
+TEST(DriveNodeSdo, SegmentedTransfersAndEventDrivenTpdosDoNotAllocate) {
+  ASSERT_TRUE(arkin::heap_guard::active());
+  DriveRig rig;
+  map_tpdo(rig, 0xFF, 10, 5);  // event-driven, inhibit 1 ms, event timer 5 ms
+  rig.nmt(NmtCommand::kStart);
+  const std::uint8_t abc[3] = {'a', 'b', 'c'};
+  std::uint64_t allocations = 0, frames = 0, tpdos = 0;
+  {
+    arkin::heap_guard::Scope guard;
+    auto exchange = [&](const CanFrame& request) {
+      (void)rig.client().send(request);
+      rig.arm->step(rig.now);
+      CanFrame f;
+      while (rig.client().receive(f)) {
+        ++frames;
+        tpdos += f.id == canopen::tpdo1_id(kNode) ? 1 : 0;
+      }
+    };
+    for (int k = 0; k < 200; ++k) {
+      exchange(canopen::sdo_upload_request(kNode, {0x1008, 0}));
+      exchange(canopen::sdo_upload_segment_request(kNode, false));
+      exchange(canopen::sdo_upload_segment_request(kNode, true));
+      exchange(canopen::sdo_initiate_download_segmented(kNode, {0x2001, 0}, 3));
+      exchange(canopen::sdo_download_segment(kNode, false, abc, 3, true));
+      exchange(make_frame(canopen::kSync, {}));
+      rig.now += 1'000'000;
+    }
+    allocations = guard.allocations();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(frames - tpdos, 200u * 5u) << "every SDO request answered";
+  EXPECT_GE(tpdos, 200u / 5u) << "event timer 5 ms over 200 ms";
 }
 
 }  // namespace
