@@ -59,6 +59,7 @@ inline constexpr std::uint16_t kEmcyHeartbeat = 0x8130;       // life guard / he
 inline constexpr std::uint16_t kEmcyFollowingError = 0x8611;  // CiA 402 following error
 inline constexpr std::uint16_t kEmcyReferenceLimit = 0x8612;  // CiA 402 reference (target) limit
 inline constexpr std::uint16_t kEmcyPdoLength = 0x8210;       // PDO not processed: length error
+inline constexpr std::uint16_t kEmcyRpdoTimeout = 0x8250;     // RPDO deadline (0x140x:05) passed
 
 // SYNC counter: CiA 301 counts 1..overflow (0x1019, 2..240) and wraps to 1.
 inline constexpr std::uint8_t next_sync_counter(std::uint8_t counter, std::uint8_t overflow) {

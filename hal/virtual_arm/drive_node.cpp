@@ -67,9 +67,11 @@ void DriveNode::build_dictionary(const ArmModel& arm) noexcept {
   const bool fixed = model_.personality.fixed_mapping != DrivePersonality::FixedMapping::kNone;
   const RW mapping = fixed ? RW::kReadOnly : RW::kReadWrite;
   od.add_object(0x1400, K::kRecord, "RPDO1 communication parameter");
-  od.add(0x1400, 0, "Highest sub-index supported", T::kUnsigned8, RW::kConst, 2);
+  od.add(0x1400, 0, "Highest sub-index supported", T::kUnsigned8, RW::kConst, 5);
   od.add(0x1400, 1, "COB-ID used by RPDO", T::kUnsigned32, mapping, kPdoDisabled | canopen::rpdo1_id(id_));
   od.add(0x1400, 2, "Transmission type", T::kUnsigned8, RW::kReadWrite, 0xFF);
+  // RPDO deadline monitoring (ms, 0 = off); an RPDO has no inhibit time (sub 3), CiA 301.
+  od.add(0x1400, 5, "Event timer", T::kUnsigned16, RW::kReadWrite, 0);
   od.add_object(0x1600, K::kRecord, "RPDO1 mapping parameter");
   od.add(0x1600, 0, "Number of mapped objects", T::kUnsigned8, mapping, 0);
   static constexpr const char* kMapped[] = {"Mapped object 1", "Mapped object 2", "Mapped object 3", "Mapped object 4"};
@@ -109,7 +111,7 @@ void DriveNode::build_dictionary(const ArmModel& arm) noexcept {
     od.add(cia402::kInterpolationPeriod, 1, "Interpolation time period value", T::kUnsigned8, RW::kReadWrite, 4);
     od.add(cia402::kInterpolationPeriod, 2, "Interpolation time index", T::kInteger8, RW::kReadWrite,
            static_cast<std::uint8_t>(-3));
-    od.add(cia402::kSupportedDriveModes, 0, "Supported drive modes", T::kUnsigned32, RW::kConst,
+    od.add(cia402::kSupportedDriveModes, 0, "Supported drive modes", T::kUnsigned32, RW::kReadOnly,
            cia402::kSupportedModeCsp);
   }
   preset_pdos();
@@ -140,6 +142,7 @@ void DriveNode::reset_communication() noexcept {
   od_.set(0x1017, 0, 0);
   od_.set(0x1400, 1, kPdoDisabled | canopen::rpdo1_id(id_));
   od_.set(0x1400, 2, 0xFF);
+  od_.set(0x1400, 5, 0);
   od_.set(0x1800, 1, kPdoDisabled | canopen::tpdo1_id(id_));
   od_.set(0x1800, 2, 0xFF);
   od_.set(0x1800, 3, 0);
@@ -153,6 +156,7 @@ void DriveNode::reset_communication() noexcept {
   sdo_ = SdoServerTransfer{};
   syncs_since_tpdo_ = 0;
   tpdo_sent_ = false;
+  rpdo_seen_ = false;
 }
 
 std::int32_t DriveNode::position_counts() const noexcept {
@@ -222,6 +226,14 @@ void DriveNode::tick(std::int64_t now_ns, Outbox& out) noexcept {
     sdo_.mode = SdoServerTransfer::Mode::kIdle;
   }
   event_driven_tpdo(now_ns, out);
+  // RPDO deadline monitoring: armed by the first RPDO, reported once per silence.
+  const std::int64_t rpdo_deadline_ns = std::int64_t{od_.get(0x1400, 5)} * 1'000'000;
+  if (rpdo_deadline_ns > 0 && rpdo_seen_ && !rpdo_timeout_reported_ && nmt_ == NmtState::kOperational &&
+      rpdo_enabled() && now_ns - last_rpdo_ns_ > rpdo_deadline_ns) {
+    rpdo_timeout_reported_ = true;
+    ++counters_.rpdo_timeouts;
+    emergency(canopen::kEmcyRpdoTimeout, 0x11, out);  // generic + communication error
+  }
   const std::uint32_t producer_ms = od_.get(0x1017, 0);
   if (producer_ms > 0 && now_ns >= next_heartbeat_ns_) {
     (void)out.push_back(make_frame(canopen::heartbeat_id(id_), {static_cast<std::uint8_t>(nmt_)}));
@@ -562,6 +574,9 @@ void DriveNode::receive_rpdo(const CanFrame& f, std::int64_t now_ns, Outbox& out
     return;
   }
   ++counters_.rpdos;
+  rpdo_seen_ = true;
+  last_rpdo_ns_ = now_ns;
+  rpdo_timeout_reported_ = false;
   std::size_t at = 0;
   for (std::uint8_t s = 1; s <= count; ++s) {
     const std::uint32_t entry = od_.get(0x1600, s);

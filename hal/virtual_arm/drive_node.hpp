@@ -29,6 +29,7 @@ struct DriveCounters {
   std::uint64_t syncs = 0, rpdos = 0, tpdos = 0, sdo_requests = 0, sdo_aborts = 0, emcy_sent = 0;
   std::uint64_t sync_gaps = 0;  // SYNC counter not the expected next value (lost / out-of-order SYNC)
   std::uint64_t refused_targets = 0, bad_pdos = 0, heartbeat_timeouts = 0, following_errors = 0;
+  std::uint64_t rpdo_timeouts = 0;  // 0x1400:05 deadline passed without an RPDO
   std::uint64_t tpdos_dropped = 0;  // lossy-tpdo personality: TPDOs deliberately not sent
   std::uint64_t sdo_segments = 0;   // segmented SDO frames served
 };
@@ -129,6 +130,8 @@ class DriveNode {
   std::uint32_t pending_mode_display_ = 0;
   std::int64_t mode_display_due_ns_ = 0;
   // TPDO1 transmission state.
+  bool rpdo_seen_ = false, rpdo_timeout_reported_ = false;
+  std::int64_t last_rpdo_ns_ = 0;
   std::uint32_t syncs_since_tpdo_ = 0;
   bool tpdo_sent_ = false;  // last_tpdo_ holds the payload last produced
   CanFrame last_tpdo_;

@@ -186,6 +186,28 @@ TEST(DriveNode, ReservedTransmissionTypesAreRefusedTheOthersAccepted) {
   }
 }
 
+TEST(DriveNode, RpdoEventTimerReportsAMissingRpdoOnce) {
+  DriveRig rig;
+  ASSERT_EQ(rig.write(kNode, {0x1600, 0}, 0, 1), 0u);
+  ASSERT_EQ(rig.write(kNode, {0x1600, 1}, 0x60400010, 4), 0u);
+  ASSERT_EQ(rig.write(kNode, {0x1600, 0}, 1, 1), 0u);
+  ASSERT_EQ(rig.write(kNode, {0x1400, 5}, 20, 2), 0u);  // 20 ms deadline
+  ASSERT_EQ(rig.write(kNode, {0x1400, 1}, canopen::rpdo1_id(kNode), 4), 0u);
+  rig.nmt(NmtCommand::kStart);
+  rig.advance(100'000'000);
+  EXPECT_EQ(emcy_count(rig, canopen::kEmcyRpdoTimeout), 0u) << "armed by the first RPDO only";
+  for (int k = 0; k < 10; ++k) {
+    rig.send(make_frame(canopen::rpdo1_id(kNode), {0x00, 0x00}));
+    rig.advance(10'000'000);
+  }
+  EXPECT_EQ(emcy_count(rig, canopen::kEmcyRpdoTimeout), 0u) << "every 10 ms is within 20 ms";
+  rig.advance(15'000'000);
+  EXPECT_EQ(emcy_count(rig, canopen::kEmcyRpdoTimeout), 1u);
+  rig.advance(100'000'000);
+  EXPECT_EQ(emcy_count(rig, canopen::kEmcyRpdoTimeout), 1u) << "once per silence";
+  EXPECT_EQ(rig.node().counters().rpdo_timeouts, 1u);
+}
+
 TEST(DriveNodeSdo, StringsUploadSegmented) {
   DriveRig rig;
   std::string text;
