@@ -47,6 +47,8 @@ void expect_eds_matches_drive(const ArmModel& arm) {
   const Eds eds = generated_eds(arm);
   DriveRig rig(arm);
   const ObjectDictionary& od = rig.node().dictionary();
+  // A full dictionary would have dropped entries silently at start-up (ObjectDictionary::add fails).
+  ASSERT_LT(od.entries().size(), limits::kMaxOdEntries);
   // Everything in the dictionary is in the EDS, with the same type, access and mapping.
   for (const OdEntry& e : od.entries()) {
     const EdsObject* o = eds.find(e.index, e.sub);
