@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "base/config/reader.hpp"
+#include "hal/canopen/eds.hpp"
 
 namespace arkin::hal {
 namespace {
@@ -64,6 +66,44 @@ void read_limits(const config::Reader& drive, GivenLimits& given) {
 std::string resolve(const std::string& base_folder, const std::string& path) {
   if (path.empty() || path.front() == '/' || base_folder.empty() || base_folder == ".") return path;
   return base_folder + "/" + path;
+}
+
+// What a drive's EDS says it has. The objects the master cannot do without are an error when missing.
+std::string objects_from_eds(const canopen::Eds& eds, DriveObjects& o) {
+  static constexpr struct {
+    std::uint16_t index;
+    std::uint8_t sub;
+    const char* name;
+  } kRequired[] = {{0x1000, 0, "device type"},         {0x1018, 1, "vendor id"},
+                   {0x1400, 1, "RPDO1 COB-ID"},        {0x1600, 0, "RPDO1 mapping"},
+                   {0x1800, 1, "TPDO1 COB-ID"},        {0x1A00, 0, "TPDO1 mapping"},
+                   {0x6040, 0, "controlword"},         {0x6041, 0, "statusword"},
+                   {0x6060, 0, "modes of operation"},  {0x6061, 0, "modes of operation display"},
+                   {0x6064, 0, "position actual"},     {0x607A, 0, "target position"}};
+  std::string missing;
+  for (const auto& r : kRequired) {
+    if (eds.find(r.index, r.sub) == nullptr) {
+      char at[16];
+      std::snprintf(at, sizeof(at), "0x%04X:%02X", r.index, r.sub);
+      missing += std::string(missing.empty() ? "" : ", ") + at + " (" + r.name + ")";
+    }
+  }
+  if (!missing.empty()) return "its EDS " + eds.file + " lacks " + missing + ": not a CSP drive arkin can drive";
+  const auto writable = [&](std::uint16_t index) {
+    const canopen::EdsObject* count = eds.find(index, 0);
+    const canopen::EdsObject* first = eds.find(index, 1);
+    return count != nullptr && count->writable() && (first == nullptr || first->writable());
+  };
+  o = DriveObjects{};
+  o.from_eds = true;
+  o.producer_heartbeat = eds.find(0x1017, 0) != nullptr;
+  o.consumer_heartbeat = eds.find(0x1016, 1) != nullptr;
+  o.product_code = eds.find(0x1018, 2) != nullptr;
+  o.interpolation_period = eds.find(0x60C2, 1) != nullptr && eds.find(0x60C2, 2) != nullptr;
+  o.supported_modes = eds.find(0x6502, 0) != nullptr;
+  o.rpdo_mapping_writable = writable(0x1600);
+  o.tpdo_mapping_writable = writable(0x1A00);
+  return {};
 }
 
 }  // namespace
@@ -187,6 +227,11 @@ std::string finish_drive_setup(DriveSetup& setup, const std::vector<JointLimits>
     }
     bus.gate.limits[j] = l;
     bus.drives[j].objects = DriveObjects{};
+    if (!setup.eds[j].empty()) {
+      canopen::Eds eds;
+      if (std::string e = canopen::load_eds(setup.eds[j], eds); !e.empty()) return at + "eds: " + e;
+      if (std::string e = objects_from_eds(eds, bus.drives[j].objects); !e.empty()) return at + e;
+    }
   }
   if (std::string e = validate(bus); !e.empty()) return setup.source + ": " + e;
   return {};

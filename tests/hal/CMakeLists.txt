@@ -2,7 +2,8 @@
 arkin_test(hal_can_test SOURCES can_transport_test.cpp candump_line_test.cpp DEPS arkin::hal LABELS core)
 arkin_test(hal_canopen_test SOURCES canopen_protocol_test.cpp cia402_test.cpp DEPS arkin::hal LABELS core)
 arkin_test(hal_gate_test SOURCES command_gate_test.cpp DEPS arkin::hal LABELS core)
-arkin_test(hal_master_test SOURCES master_bring_up_test.cpp master_faults_test.cpp master_safe_end_test.cpp DEPS arkin::virtual_arm LABELS core)
+arkin_test(hal_master_test SOURCES master_bring_up_test.cpp master_faults_test.cpp master_safe_end_test.cpp
+           master_personalities_test.cpp DEPS arkin::virtual_arm arkin::drive_setup LABELS core)
 arkin_test(hal_stream_test SOURCES stream_session_test.cpp target_csv_test.cpp DEPS arkin::virtual_arm LABELS core)
 arkin_test(hal_arm_profile_test SOURCES arm_profile_test.cpp DEPS arkin::virtual_arm LABELS core)
 # The virtual drive frame by frame (standard-drive behaviour, segmented SDO, personalities).
