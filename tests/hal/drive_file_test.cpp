@@ -63,7 +63,13 @@ limits = { lower = -1.0, velocity = 0.5 }
   EXPECT_DOUBLE_EQ(s.bus.drives[2].scaling.counts_per_rad, 250000.0);
   // Limits: the file's narrow the model's, absent ones are the model's.
   const std::vector<JointLimits> model = {{-3, 3, 2, 10}, {-2, 2, 2, 10}, {-2, 2, 2, 10}};
+  EXPECT_EQ(finish_drive_setup(s, &model),
+            "drives.toml: drive[1] (node 12): eds: /arm/servo.eds:0: cannot open the file\n");
+  s.eds[1] = ARKIN_SOURCE_DIR "/hal/virtual_arm/arkin-arm.eds";
   ASSERT_EQ(finish_drive_setup(s, &model), "");
+  EXPECT_TRUE(s.bus.drives[1].objects.from_eds);
+  EXPECT_TRUE(s.bus.drives[1].objects.consumer_heartbeat);
+  EXPECT_FALSE(s.bus.drives[0].objects.from_eds);
   EXPECT_EQ(s.bus.gate.limits[0].q_min, -3.0);
   EXPECT_EQ(s.bus.gate.limits[2].q_min, -1.0);
   EXPECT_EQ(s.bus.gate.limits[2].q_max, 2.0);
