@@ -567,6 +567,9 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     summary.can.integer("gate_velocity_limited", static_cast<std::int64_t>(m.gate.velocity_limited));
     summary.can.integer("gate_stale_hold", static_cast<std::int64_t>(m.gate.stale_hold));
     summary.can.text("safe_stop", hal::to_string(m.safe_stop));
+    // The safe end: 1 when every drive was confirmed out of operation enabled, consumer off, pre-operational.
+    summary.can.integer("safe_end_ok", shared.can_shut_down.ok ? 1 : 0);
+    summary.can.integer("bring_up_warnings", static_cast<std::int64_t>(can->bring_up_result().warnings.size()));
     double tracking_error = 0.0;
     for (std::size_t j = 0; j < bus.nodes; ++j) {
       tracking_error = std::max(tracking_error, std::fabs(m.gated[j] - hal::measured_position(bus, m, j)));

@@ -545,6 +545,16 @@ ShutDownResult shut_down(const CanBusConfig& config, MasterWorkspace& ws, CanTra
     if (!n.commanded && !n.consumer_configured) continue;
     std::string line = node_name(n.id) + ":";
     bool confirmed = true;
+    if (n.heartbeat_lost) {
+      // Gone (its heartbeat timed out): no SDO would be answered; it quick-stopped on the master's silence, or
+      // will when the master goes. Tell it to leave operational in case it is only deaf to heartbeats.
+      const bool sent = static_cast<bool>(send_nmt(bus, canopen::NmtCommand::kEnterPreOperational, n.id));
+      out.log.push_back(line + " silent (heartbeat lost), not confirmed; NMT pre-operational" +
+                        (sent ? "" : ": send failed"));
+      n.commanded = n.consumer_configured = false;
+      out.ok = false;
+      continue;
+    }
     if (n.commanded) {
       std::uint32_t sw = 0;
       std::string e = sdo.upload(n.id, {cia402::kStatusword, 0}, sw);

@@ -50,6 +50,7 @@ def main():
         expect(c["tpdo_lost"] == 0, f"TPDOs lost: {c['tpdo_lost']}")
         expect(c["safe_stop"] == "stop requested", f"CAN ended in safe stop '{c['safe_stop']}'")
         expect(c["malformed"] == 0, f"malformed frames: {c['malformed']}")
+        expect(c["safe_end_ok"] == 1, "the drives were not all confirmed disabled at the end")
     if a.jsonl:
         lines = [json.loads(l) for l in open(a.jsonl)]
         expect(len(lines) == s["frames"], f"{len(lines)} JSON lines for {s['frames']} frames")

@@ -20,6 +20,22 @@ case $case_name in
     test -s latency.png || fail "no latency.png"
     grep -q "allocations after start-up 0" out.txt || fail "summary line: $(cat out.txt)"
     ;;
+  own-drives)
+    # The demo on an arm's own drives, written in the scene ([[can.drive]]: nodes 11-16, 17-bit encoders behind
+    # 100:1 gears, one motor reversed, a home offset): brought up, streamed, quick-stopped and ended safely.
+    python3 - "$src/scenes/demo.toml" > own.toml <<'PY'
+import re, sys
+text = open(sys.argv[1]).read().replace('"../models/', '"%s/models/' % sys.argv[1].rsplit("/scenes/", 1)[0])
+drives = '[can]\nenabled = true\ninterface = "loopback"\nperiod_ms = 4\n[can.defaults]\ncounts_per_rev = 131072\ngear_ratio = 100\n'
+for n in range(11, 17):
+    drives += "[[can.drive]]\nnode = %d\n%s" % (n, "sign = -1\nhome_offset_counts = 31000\n" if n == 13 else "")
+print(re.sub(r"\[can\]\n(?:[a-z_]+ = .*\n)+", drives, text, count=1))
+PY
+    grep -q "node = 16" own.toml || fail "the scene was not rewritten: $(grep -n -A5 '\[can' own.toml)"
+    "$arkin" run --scene own.toml --lockstep --frames 300 --sink none --quiet --summary s.json --latency-png l.png > out.txt
+    $check s.json --frames 300 --can
+    grep -q "CAN safe end: 6 drive(s) disabled and pre-operational" out.txt || fail "no safe end: $(cat out.txt)"
+    ;;
   patterns)
     # The demo with ARToolKit pattern markers (scenes/pattern_demo.toml): both found through the script, nothing
     # on the heap, the arm streamed as with coded markers.

@@ -36,7 +36,8 @@ start_arm kill
 # delay: a slow guest may still be bringing the drives up after 2 s.
 ( for _ in $(seq 300); do grep -q operation-enabled arm_kill.out && break; sleep 0.1; done
   sleep 1; kill -9 $arm_pid ) & helper=$!
-"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles 4000 --period-us 2000 --report kill.json > kill.out 2>&1
+# --lost-tpdo-limit 1000: the heartbeat, not the missing TPDOs (which would find the arm in 5 SYNCs), is tested here.
+"$arkin" can-stream --heartbeat-timeout-ms 1000 --lost-tpdo-limit 1000 --can vcan0 --nodes 1-6 --hold --cycles 4000 --period-us 2000 --report kill.json > kill.out 2>&1
 rc=$?
 cat kill.out | tail -n 4
 check "killed arm -> exit 3" "[ $rc -eq 3 ]"

@@ -109,12 +109,19 @@ def check_e2e(candump, live, armlog, traj, report):
     live_frames = read_log(live)
     arm_frames = read_log(armlog)
     r = json.load(open(report))
-    # NMT: reset communication of all nodes first, start all later.
+    # NMT, addressed to the arm's nodes only (other devices may share the bus): reset communication of each node
+    # first, start each later, and at the end each enters pre-operational (the safe end).
     nmt = [bytes(m.data) for m in frames if m.arbitration_id == 0x000]
-    if not nmt or nmt[0] != b"\x82\x00":
-        fail("first NMT is not reset-communication-all: %r" % nmt[:1])
-    if b"\x01\x00" not in nmt:
-        fail("no NMT start-all")
+    first = nmt[:len(NODES)]
+    if sorted(first) != sorted(bytes([0x82, n]) for n in NODES):
+        fail("the first NMT commands are not reset communication of each node: %r" % first)
+    for command, name in ((0x01, "start"), (0x80, "enter pre-operational")):
+        missing = [n for n in NODES if bytes([command, n]) not in nmt]
+        if missing:
+            fail("no NMT %s for node(s) %r" % (name, missing))
+    last_start = max(i for i, d in enumerate(nmt) if d[0] == 0x01)
+    if any(d[0] == 0x80 for d in nmt[:last_start]):
+        fail("NMT pre-operational before the last start: %r" % nmt)
     # SDO configuration per node: the PDO mapping and CSP mode, each confirmed by the drive.
     for n in NODES:
         writes = {}
@@ -132,8 +139,9 @@ def check_e2e(candump, live, armlog, traj, report):
             fail("node %d answered an SDO with abort 0x%08X" % (n, int.from_bytes(bytes(aborts[0].data[4:8]), "little")))
         cws = [m.data[4] | m.data[5] << 8 for m in frames
                if m.arbitration_id == 0x600 + n and m.data[0] == 0x2B and m.data[1] == 0x40 and m.data[2] == 0x60]
-        if cws[-3:] != [0x06, 0x07, 0x0F]:
-            fail("node %d: CiA 402 controlwords %r, expected ... 6, 7, 15" % (n, cws))
+        # Enabled (6, 7, 15), then disabled again at the safe end (6: shutdown).
+        if cws[-4:] != [0x06, 0x07, 0x0F, 0x06]:
+            fail("node %d: CiA 402 controlwords %r, expected ... 6, 7, 15, then 6 at the end" % (n, cws))
     syncs = check_sync(frames)
     check_sync(live_frames)
     missing, late = check_tpdo_per_sync(frames, NODES)

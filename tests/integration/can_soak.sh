@@ -22,7 +22,8 @@ final=$(grep '^arkin-arm: in' arm.out | tail -n 1)
 echo "$final" | grep -q 'send-failures 0' || { echo "FAIL: the arm could not send everything"; exit 1; }
 echo "$final"
 for n in 1 2 3 4 5 6; do
-  echo "$final" | grep -q "| $n operational operation-enabled pos [-0-9]* syncs $cycles gaps 0 rpdos $cycles emcy 0" \
+  # After the safe end: disabled (0x0006 shutdown), NMT pre-operational, and no EMCY ever.
+  echo "$final" | grep -q "| $n pre-operational ready-to-switch-on pos [-0-9]* syncs $cycles gaps 0 rpdos $cycles emcy 0" \
     || { echo "FAIL: node $n did not see exactly $cycles SYNC and RPDO without gaps"; exit 1; }
 done
 echo "soak ok: $cycles SYNC x 6 nodes: no SYNC/RPDO lost or out of order at the drives, no TPDO lost at the master"

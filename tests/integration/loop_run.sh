@@ -55,6 +55,8 @@ wait $pid; rc=$?
 grep -q "stopped by signal" track.out || fail "no 'stopped by signal': $(cat track.out)"
 sleep 1.2  # one more status line of the arm
 after_term=$(tail -n 1 arm.out)
+sleep 1.2  # longer than the drives' heartbeat timeout (0.5 s): a drive still watching the master would EMCY now
+later=$(tail -n 1 arm.out)
 
 /usr/bin/python3 - track.json track.jsonl <<'PY' || fail "run 1 checks"
 import json, sys
@@ -117,8 +119,14 @@ PY
 nodes_in() {  # nodes_in STATE LINE: how many drives the arm's status line shows in STATE
   echo "$2" | grep -o "| [0-9] [a-z-]* [a-z-]* pos" | grep -c " $1 pos"
 }
-[ "$(nodes_in quick-stop "$after_term")" -eq 6 ] || fail "after SIGTERM the drives are not in quick stop: $after_term"
-echo "arkin-arm after SIGTERM: 6 drives in quick stop"
+# The safe end: quick stop, then each drive disabled (0x0000 from quick stop), its heartbeat consumer off, NMT
+# pre-operational; the master's silence afterwards raises no EMCY 0x8130.
+[ "$(nodes_in switch-on-disabled "$after_term")" -eq 6 ] || fail "after SIGTERM the drives are not disabled: $after_term"
+[ "$(echo "$after_term" | grep -o "| [0-9] pre-operational " | wc -l)" -eq 6 ] \
+  || fail "after SIGTERM the drives are not NMT pre-operational: $after_term"
+emcy() { echo "$1" | grep -o "emcy [0-9]*" | tr '\n' ' '; }
+[ "$(emcy "$after_term")" = "$(emcy "$later")" ] || fail "EMCY after the safe end: $after_term / $later"
+echo "arkin-arm after SIGTERM: 6 drives disabled and pre-operational, no EMCY after 1.2 s of silence"
 
 # ---- Run 2: kill -9 mid-run (no goodbye on the bus): the drives' master heartbeat consumer (500 ms,
 # written to 0x1016 by the bring-up) must quick-stop them on its own.
@@ -135,7 +143,6 @@ second=$(tail -n 1 arm.out)
 [ "$(nodes_in quick-stop "$second")" -eq 6 ] || fail "after kill -9 the drives are not in quick stop: $second"
 pos() { echo "$1" | grep -o "pos [-0-9]*" | tr '\n' ' '; }
 [ "$(pos "$first")" = "$(pos "$second")" ] || fail "the drives still move after kill -9: $(pos "$first") / $(pos "$second")"
-emcy() { echo "$1" | grep -o "emcy [0-9]*" | tr '\n' ' '; }
 [ "$(emcy "$before")" != "$(emcy "$second")" ] || fail "no EMCY from the drives after kill -9"
 echo "arkin-arm after kill -9: 6 drives in quick stop (heartbeat timeout, EMCY sent), positions constant: $(pos "$second")"
 kill $arm_pid; wait $arm_pid 2>/dev/null
