@@ -43,6 +43,7 @@ std::unique_ptr<CanLink> CanLink::open(const CanLinkConfig& config, std::string&
   std::unique_ptr<CanLink> link(new CanLink());
   link->config_ = config;
   hal::DriveSetup setup = config.drives ? *config.drives : hal::demo_drive_setup(config.node_ids, config.period_ns);
+  if (!config.drives) hal::copy_bus_timing(config.timing, setup.bus);
   setup.bus.gate.period_ns = config.period_ns;
   // The model's limits within the drives' (the file's, or the demo arm's envelope).
   if (std::string e = hal::finish_drive_setup(setup, &config.joint_limits); !e.empty()) {

@@ -64,6 +64,7 @@ struct CanLinkConfig {
   std::string interface = "loopback";     // "loopback": an in-process virtual arm; else a SocketCAN interface
   std::optional<hal::DriveSetup> drives;  // the arm's own drives; absent: the demo arm's on node_ids
   std::vector<int> node_ids;              // one per joint (without `drives`)
+  hal::CanBusConfig timing;               // without `drives`: the bus timing (the scene's [can] keys)
   std::int64_t period_ns = 4'000'000;
   std::vector<hal::JointLimits> joint_limits;  // per joint; the gate uses these within the drives' envelope
   std::int64_t frame_period_ns = 16'666'667;   // expected target rate (interpolation span)

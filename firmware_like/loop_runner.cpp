@@ -231,6 +231,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     CanLinkConfig cc;
     cc.interface = scene.can.interface;
     cc.drives = scene.can.drives;
+    cc.timing = scene.can.timing;
     cc.node_ids = scene.can.nodes;
     if (cc.node_ids.empty()) {
       for (int i = 0; i < res.robot.dof; ++i) cc.node_ids.push_back(i + 1);

@@ -25,9 +25,6 @@ Pose3 read_pose(const Reader& table) {
   return config::read_pose_table(table);
 }
 
-std::int64_t seconds_to_ns(double s) {
-  return static_cast<std::int64_t>(std::llround(s * 1e9));
-}
 std::int64_t micros_to_ns(double us) {
   return static_cast<std::int64_t>(std::llround(us * 1e3));
 }
@@ -170,8 +167,12 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   if (auto can = root.optional_table("can")) {
     const bool inline_drives = can->has("drive");
     if (!inline_drives) {
-      can->reject_unknown_keys({"enabled", "interface", "nodes", "period_ms", "drives"});
-      scene.can.period_ns = seconds_to_ns(can->number_in_or("period_ms", 0.5, 100.0, 4.0) / 1000.0);
+      can->reject_unknown_keys({"enabled", "interface", "nodes", "drives", "period_ms", "heartbeat_timeout_ms",
+                                "transition_timeout_ms", "boot_timeout_ms", "boot_grace_ms", "sdo_timeout_ms",
+                                "drive_heartbeat_ms", "master_heartbeat_ms", "lost_tpdo_limit", "master_node_id",
+                                "drive_master_timeout_ms"});
+      hal::read_bus_timing(*can, scene.can.timing);
+      scene.can.period_ns = scene.can.timing.gate.period_ns;
     }
     scene.can.enabled = can->boolean_or("enabled", true);
     scene.can.interface = can->string_or("interface", "loopback");
@@ -199,7 +200,8 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
           from = eol == std::string::npos ? e.size() : eol + 1;
         }
       } else {
-        if (!can->has("period_ms")) scene.can.period_ns = setup.bus.gate.period_ns;
+        hal::read_bus_timing(*can, setup.bus);  // the scene's own timing keys over the file's
+        scene.can.period_ns = setup.bus.gate.period_ns;
         scene.can.drives = std::move(setup);
       }
     } else if (inline_drives) {

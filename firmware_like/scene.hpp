@@ -72,6 +72,7 @@ struct Can {
   // The arm's own drives: [[can.drive]] tables or `drives = "FILE"` (hal/master/drive_file.hpp). Absent: the
   // demo arm's drives on `nodes` (loopback and vcan only).
   std::optional<hal::DriveSetup> drives;
+  hal::CanBusConfig timing;  // the [can] table's timing keys (heartbeat, transition, lost_tpdo_limit, ...)
 };
 
 struct Budgets {  // per stage, nanoseconds

@@ -51,7 +51,7 @@ struct CanBusConfig {
       300'000'000;  // wait this long (at most boot_timeout) for boot-ups, then probe by SDO (0x1000)
   std::int64_t transition_timeout_ns = 1'000'000'000;  // per CiA 402 transition, and 0x6060 -> 0x6061
   std::int64_t poll_interval_ns = 2'000'000;           // statusword / 0x6061 polls while waiting
-  std::uint32_t lost_tpdo_limit = 5;  // a drive's TPDO missing at this many SYNCs in a row -> safe stop
+  std::uint32_t lost_tpdo_limit = 25;  // a drive's TPDO missing at this many SYNCs in a row -> safe stop
 };
 
 // The seed 6-joint arm (or `count` joints) on nodes first_node.. with the given SYNC period: 100000

@@ -26,7 +26,9 @@ std::int64_t ms_to_ns(double ms) {
   return static_cast<std::int64_t>(std::llround(ms * 1e6));
 }
 
-void read_timing(const config::Reader& t, CanBusConfig& bus) {
+}  // namespace
+
+void read_bus_timing(const config::Reader& t, CanBusConfig& bus) {
   const auto ms_key = [&](std::string_view key, double min, double max, std::int64_t& ns) {
     if (t.has(key)) ns = ms_to_ns(t.number_in(key, min, max));
   };
@@ -52,6 +54,22 @@ void read_timing(const config::Reader& t, CanBusConfig& bus) {
   }
 }
 
+void copy_bus_timing(const CanBusConfig& from, CanBusConfig& to) {
+  to.heartbeat_timeout_ns = from.heartbeat_timeout_ns;
+  to.transition_timeout_ns = from.transition_timeout_ns;
+  to.boot_timeout_ns = from.boot_timeout_ns;
+  to.boot_grace_ns = from.boot_grace_ns;
+  to.sdo_timeout_ns = from.sdo_timeout_ns;
+  to.drive_heartbeat_ms = from.drive_heartbeat_ms;
+  to.master_heartbeat_ms = from.master_heartbeat_ms;
+  to.drive_master_timeout_ms = from.drive_master_timeout_ms;
+  to.lost_tpdo_limit = from.lost_tpdo_limit;
+  to.master_node_id = from.master_node_id;
+  to.poll_interval_ns = from.poll_interval_ns;
+}
+
+namespace {
+
 void read_limits(const config::Reader& drive, GivenLimits& given) {
   if (!drive.has("limits")) return;
   const config::Reader l = drive.table("limits");
@@ -74,12 +92,12 @@ std::string objects_from_eds(const canopen::Eds& eds, DriveObjects& o) {
     std::uint16_t index;
     std::uint8_t sub;
     const char* name;
-  } kRequired[] = {{0x1000, 0, "device type"},         {0x1018, 1, "vendor id"},
-                   {0x1400, 1, "RPDO1 COB-ID"},        {0x1600, 0, "RPDO1 mapping"},
-                   {0x1800, 1, "TPDO1 COB-ID"},        {0x1A00, 0, "TPDO1 mapping"},
-                   {0x6040, 0, "controlword"},         {0x6041, 0, "statusword"},
-                   {0x6060, 0, "modes of operation"},  {0x6061, 0, "modes of operation display"},
-                   {0x6064, 0, "position actual"},     {0x607A, 0, "target position"}};
+  } kRequired[] = {{0x1000, 0, "device type"},        {0x1018, 1, "vendor id"},
+                   {0x1400, 1, "RPDO1 COB-ID"},       {0x1600, 0, "RPDO1 mapping"},
+                   {0x1800, 1, "TPDO1 COB-ID"},       {0x1A00, 0, "TPDO1 mapping"},
+                   {0x6040, 0, "controlword"},        {0x6041, 0, "statusword"},
+                   {0x6060, 0, "modes of operation"}, {0x6061, 0, "modes of operation display"},
+                   {0x6064, 0, "position actual"},    {0x607A, 0, "target position"}};
   std::string missing;
   for (const auto& r : kRequired) {
     if (eds.find(r.index, r.sub) == nullptr) {
@@ -132,7 +150,7 @@ void read_drive_setup(const config::Reader& table, const std::string& base_folde
     if (!own && !other) table.error(key, "unknown key (expected one of " + expected + ")");
   }
   CanBusConfig& bus = out.bus;
-  read_timing(table, bus);
+  read_bus_timing(table, bus);
   const std::optional<config::Reader> defaults = table.optional_table("defaults");
   if (defaults) {
     defaults->reject_unknown_keys(

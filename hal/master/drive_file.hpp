@@ -55,6 +55,12 @@ struct DriveSetup {
 void read_drive_setup(const config::Reader& table, const std::string& base_folder,
                       std::initializer_list<std::string_view> also_known, DriveSetup& out);
 
+// The bus timing keys of a drives table (period_ms, heartbeat_timeout_ms, transition_timeout_ms, ...): only the
+// keys present change `bus`. A scene's [can] table gives them for the demo arm's drives too.
+void read_bus_timing(const config::Reader& table, CanBusConfig& bus);
+// The timing fields (everything but the drives, the gate and the period) from one bus to another.
+void copy_bus_timing(const CanBusConfig& from, CanBusConfig& to);
+
 // A drives file. Empty on success, else every problem, one per line.
 std::string load_drive_file(const std::string& path, DriveSetup& out);
 

@@ -86,7 +86,7 @@ TEST(Scene, BadInputGivesClearErrors) {
                "camera.width: expected an integer in [16, 1280], got 4000");
   expect_error(std::string(kMinimal) + "[can]\nnodes = [1, 200]\n", "can.nodes: expected node ids 1..127, got 200");
   expect_error(std::string(kMinimal) + "[can]\nperiod_ms = -1\n",
-               "can.period_ms: expected a number in [0.5, 100], got -1");
+               "can.period_ms: expected a number in [0.25, 100], got -1");
   expect_error(std::string(kMinimal) + "[budgets]\ndetect_us = \"fast\"\n",
                "budgets.detect_us: expected a number in [1, 1e+06], got \"fast\"");
   expect_error(std::string(kMinimal) + "colour = 3\n", "colour: unknown key");
@@ -153,6 +153,16 @@ home_offset_counts = 77
   EXPECT_NEAR(can.drives->bus.drives[0].scaling.counts_per_rad, 131072.0 * 50.0 / (2 * std::numbers::pi), 1e-6);
   EXPECT_EQ(can.drives->bus.drives[1].scaling.offset_counts, 77);
   EXPECT_EQ(can.drives->bus.transition_timeout_ns, 300'000'000);
+}
+
+TEST(SceneCan, TimingKeysApplyToTheDemoDrivesToo) {
+  const auto loaded = load_scene_from_string(
+      std::string(kMinimal) + "[can]\nnodes = [1, 2]\nlost_tpdo_limit = 40\nheartbeat_timeout_ms = 500\n", "s.toml");
+  ASSERT_TRUE(loaded.scene) << loaded.errors;
+  EXPECT_FALSE(loaded.scene->can.drives);
+  EXPECT_EQ(loaded.scene->can.timing.lost_tpdo_limit, 40u);
+  EXPECT_EQ(loaded.scene->can.timing.heartbeat_timeout_ns, 500'000'000);
+  EXPECT_EQ(loaded.scene->can.timing.drive_master_timeout_ms, 1000);
 }
 
 TEST(SceneCan, ADrivesFileIsReadRelativeToTheScene) {

@@ -21,8 +21,12 @@ cleanup() { for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done; wait 2>/de
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; echo "--- arkin-arm (last line)"; tail -n 1 arm.out; exit 1; }
 
+# lost_tpdo_limit = 250 (1 s): a loaded host starves the whole guest, drives included, for longer than the
+# default 100 ms; this test is about tracking, holding and stopping, not the TPDO watchdog (hal_master_test).
 sed -e 's/^width = 640/width = 480/' -e 's/^height = 480/height = 360/' -e 's/^fps = 60/fps = 10/' \
+  -e 's/^period_ms = 4$/period_ms = 4\nlost_tpdo_limit = 250/' \
   -e "s#\"../models/#\"$src/models/#" "$src/scenes/demo.toml" > demo_vcan.toml
+grep -q "^lost_tpdo_limit = 250" demo_vcan.toml || fail "could not relax the TPDO watchdog in the scene"
 grep -q "^fps = 10" demo_vcan.toml || fail "could not derive the scene from scenes/demo.toml"
 
 # The frame number of the newest JSON line (0 if none yet).
