@@ -518,7 +518,6 @@ BringUpResult bring_up(const CanBusConfig& config, MasterWorkspace& ws, CanTrans
     r.error = std::move(e);
     // Nothing the failed attempt started may stay enabled, or watch a master that is about to go silent.
     r.shut_down = shut_down(config, ws, bus, waiter);
-    for (const std::string& line : r.shut_down.log) r.log.push_back("safe end: " + line);
     return r;
   }
   JointArray measured{};

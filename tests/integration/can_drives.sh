@@ -51,7 +51,7 @@ run_case() {
   [ "$rc" -eq "$expected" ] || { fail "$name: can-stream exited $rc, expected $expected"; tail -n 12 "$name.out"; }
   [ "$(heartbeat_emcys "$name.log")" -eq 0 ] || fail "$name: EMCY 0x8130 after the master ended"
   check_left_safely "$name" "arm_$name.out"
-  echo "$name: exit $rc; $(grep -c 'safe end:' "$name.out") drives ended safely; $(grep -m1 -o 'node 1 in [0-9.]* ms' "$name.out")"
+  echo "$name: exit $rc; $(grep -c '^safe end:' "$name.out") drives ended safely; $(grep -m1 -o 'node 1 in [0-9.]* ms' "$name.out")"
 }
 
 for p in slow-transitions late-mode-display fixed-mapping no-bootup minimal-od lossy-tpdo; do
@@ -84,7 +84,8 @@ kill $arm_pid; wait $arm_pid 2>/dev/null
 [ $rc -eq 0 ] || { fail "SIGTERM: exit $rc"; tail -n 8 sigterm.out; }
 grep -q "stopped on request" sigterm.out || fail "SIGTERM: no 'stopped on request'"
 check_left_safely sigterm arm_sigterm.out
-echo "SIGTERM: exit $rc, $(grep -c 'safe end:' sigterm.out) drives ended safely"
+echo "SIGTERM: exit $rc, $(grep -c '^safe end:' sigterm.out) drives ended safely"
+grep -q "SAFE STOP" sigterm.out && { fail "SIGTERM: a safe stop before the signal"; grep "SAFE STOP" sigterm.out; }
 
 # 20 normal ends in a row against one arm: not one EMCY 0x8130.
 "$arm" --can vcan0 --nodes 1-6 > arm_repeat.out 2>&1 & arm_pid=$!
