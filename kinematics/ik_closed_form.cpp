@@ -287,15 +287,6 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
 }
 
 // ---- UR type, standard DH. ----
-Pose3 dh_frame(double a, double alpha, double d, double theta) noexcept {
-  const SinCos t = sin_cos(theta), al = sin_cos(alpha);
-  const double ct = t.cos, st = t.sin, ca = al.cos, sa = al.sin;
-  Pose3 T;
-  T.R << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0, sa, ca;
-  T.t << a * ct, a * st, d;
-  return T;
-}
-
 // Per (shoulder, wrist) four atan2 and one acos; the elbow pair shares them (t3 = +-acos, s3 = +-sqrt(1 - c3^2)).
 // Only what the angles need of T16 = A1^-1 T06 is formed: A1 = Rz(t1) Tz(d1) Rx(pi/2).
 // The two shoulders go side by side: every angle and every sine and cosine of one has its twin in the other, and
@@ -347,7 +338,7 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
     for (int sh = 0; sh < 2; ++sh) {
       if (sin5[sh] < 1e-9) {
         singularity |= kSingularWrist;
-        t6[wrist][sh] = q_prev[5] + g.theta_offset[5];
+        t6[wrist][sh] = g.joint_sign[5] * q_prev[5] + g.theta_offset[5];
       }
     }
     const SinCosPair sc6 = sin_cos_pair(t6[wrist][0], t6[wrist][1]);
@@ -382,7 +373,9 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
         if (branch == nullptr) return any_exact;
         branch->q.resize(6);
         const double raw[6] = {t1[sh], t2, t3, t4, t5[wrist][sh], t6[wrist][sh]};
-        for (int i = 0; i < 6; ++i) branch->q[i] = raw[i] - g.theta_offset[static_cast<std::size_t>(i)];
+        for (std::size_t i = 0; i < 6; ++i) {
+          branch->q[static_cast<int>(i)] = g.joint_sign[i] * (raw[i] - g.theta_offset[i]);
+        }
         branch->label = static_cast<std::uint8_t>(sh | (elbow << 1) | (wrist << 2));
         branch->exact = shoulder_exact && !clamped5[sh] && !clamped3[wrist][sh];
         any_exact = any_exact || branch->exact;
@@ -562,51 +555,128 @@ bool detect_spherical_wrist(RobotModel& m) {
   return true;
 }
 
-// DH parameters of a segment's T_joint_child = Rz(theta) Tz(d) Tx(a) Rx(alpha); false when it is not DH.
-bool dh_of(const Segment& s, double& a, double& alpha, double& d, double& theta) {
-  const Pose3& T = s.T_joint_child;
-  if ((s.axis - Eigen::Vector3d::UnitZ()).norm() > 1e-12) return false;
-  theta = arc_tangent(T.R(1, 0), T.R(0, 0));
-  const Eigen::Matrix3d Rx = axis_rotation(Eigen::Vector3d::UnitZ(), -theta) * T.R;
-  alpha = arc_tangent(Rx(2, 1), Rx(1, 1));
-  d = T.t.z();
-  a = T.t.x() * std::cos(theta) + T.t.y() * std::sin(theta);
-  const Pose3 back = dh_frame(a, alpha, d, theta);
-  return (back.R - T.R).cwiseAbs().maxCoeff() < 1e-9 && (back.t - T.t).norm() < 1e-9;
+// A joint axis at q = 0 as a line in the world: a point on it and its unit direction.
+struct AxisLine {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
+};
+
+std::array<AxisLine, 6> axis_lines_at_zero(const RobotModel& m, KinData& data) {
+  (void)forward_kinematics(m, data, m.zero());
+  std::array<AxisLine, 6> lines;
+  for (std::size_t k = 0; k < 6; ++k) {
+    const auto s = static_cast<std::size_t>(m.dof_segment[k]);
+    lines[k].direction = (data.T_world_joint[s].R * m.segments[s].axis).normalized();
+    lines[k].point = data.T_world_joint[s].t;
+  }
+  return lines;
 }
 
+// The axes' structure is read with these tolerances: directions parallel or normal when the sine or cosine of the
+// angle between them is below kAxisAngleTolerance, lines meeting when they pass within kAxisDistanceTolerance (m). A
+// file that writes pi/2 to 16 digits (DH or rpy) is 1e-16 off; one written as 1.5708 is 4e-6 off and is not read as
+// the structure (the numerical solver takes it).
+constexpr double kAxisAngleTolerance = 1e-9;
+constexpr double kAxisDistanceTolerance = 1e-9;
+
+bool parallel(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return a.cross(b).norm() < kAxisAngleTolerance;
+}
+bool normal(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::abs(a.dot(b)) < kAxisAngleTolerance;
+}
+
+// Where two non-parallel lines meet (the midpoint of their closest points); false when they pass farther apart than
+// the tolerance.
+bool meeting_point(const AxisLine& a, const AxisLine& b, Eigen::Vector3d& point) {
+  const Eigen::Vector3d n = a.direction.cross(b.direction);
+  const double n2 = n.squaredNorm();
+  if (n2 < kAxisAngleTolerance * kAxisAngleTolerance) return false;
+  const Eigen::Vector3d d = b.point - a.point;
+  const double ta = d.cross(b.direction).dot(n) / n2;
+  const double tb = d.cross(a.direction).dot(n) / n2;
+  const Eigen::Vector3d pa = a.point + ta * a.direction, pb = b.point + tb * b.direction;
+  point = 0.5 * (pa + pb);
+  return (pa - pb).norm() < kAxisDistanceTolerance;
+}
+
+// The part of v normal to the unit u.
+Eigen::Vector3d normal_part(const Eigen::Vector3d& v, const Eigen::Vector3d& u) {
+  return v - u * u.dot(v);
+}
+
+// Angle about the unit z from x_from to x_to (both normal to z).
+double angle_about(const Eigen::Vector3d& z, const Eigen::Vector3d& x_from, const Eigen::Vector3d& x_to) {
+  return std::atan2(x_from.cross(x_to).dot(z), x_from.dot(x_to));
+}
+
+// UR type, from the axes at q = 0: axis 1 meets axis 2 at a right angle, axes 2, 3, 4 are parallel (and distinct
+// lines: the upper arm and forearm), axis 4 meets axis 5 and axis 5 meets axis 6, each at a right angle. The
+// solver's DH chain is then built on those lines, so a model written in DH, as xyz/rpy origins or imported from URDF
+// gets the same parameters: frame i - 1 has z along axis i (turned to keep axes 2, 3, 4 alike), frames 1, 4, 5 sit
+// where the axes meet, frames 2 and 3 on the common normals from frame 1's origin (d2 = d3 = 0, all offsets along
+// the parallel axes add up in d4), x on the common normal (x1 = z0 x z1, x4 = z3 x z4, x5 = z5 x z4 for the
+// solver's alpha signs; on parallel axes the direction nearer the previous x). Frame 0 sits on axis 1 at the foot of
+// the world origin with x0 = x1, frame 6 on axis 6 at the foot of the tool origin with x6 = x5 (d6 = 0.1 m when that
+// foot is within 1 mm of axis 5: the solver needs a point on axis 6 off axis 5).
 bool detect_ur(RobotModel& m) {
-  UrGeometry& g = m.ur;
-  const double want_alpha[6] = {kPi / 2, 0, 0, kPi / 2, -kPi / 2, 0};
-  double a[6], alpha[6], d[6], theta[6];
-  for (int k = 0; k < 6; ++k) {
-    const auto si = static_cast<std::size_t>(m.dof_segment[static_cast<std::size_t>(k)]);
-    const Segment& s = m.segments[si];
-    if (!dh_of(s, a[k], alpha[k], d[k], theta[k])) return false;
-    if (std::abs(alpha[k] - want_alpha[k]) > 1e-9) return false;
-    if (k > 0) {
-      if (s.parent != m.dof_segment[static_cast<std::size_t>(k - 1)]) return false;
-      if ((s.T_parent_joint.matrix() - Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff() > 1e-12) return false;
-    }
-  }
-  if (std::abs(a[0]) > 1e-12 || std::abs(a[3]) > 1e-12 || std::abs(a[4]) > 1e-12 || std::abs(a[5]) > 1e-12 ||
-      std::abs(d[1]) > 1e-12 || std::abs(d[2]) > 1e-12 || std::abs(d[5]) < 1e-9 || std::abs(a[1]) < 1e-9 ||
-      std::abs(a[2]) < 1e-9) {
+  KinData data;
+  const std::array<AxisLine, 6> line = axis_lines_at_zero(m, data);
+  const Eigen::Vector3d& w1 = line[0].direction;
+  const Eigen::Vector3d& w2 = line[1].direction;
+  if (!normal(w1, w2) || !parallel(w2, line[2].direction) || !parallel(w2, line[3].direction) ||
+      !normal(line[3].direction, line[4].direction) || !normal(line[4].direction, line[5].direction)) {
     return false;
   }
-  g.d1 = d[0];
-  g.a2 = a[1];
-  g.a3 = a[2];
-  g.d4 = d[3];
-  g.d5 = d[4];
-  g.d6 = d[5];
-  for (int k = 0; k < 6; ++k) g.theta_offset[static_cast<std::size_t>(k)] = theta[k];
-  KinData data;
-  (void)forward_kinematics(m, data, m.zero());
-  const auto s1 = static_cast<std::size_t>(m.dof_segment[0]);
-  const auto s6 = static_cast<std::size_t>(m.dof_segment[5]);
-  g.T_base_world = data.T_world_joint[s1].inverse();  // joint 1 at q = 0: its motion is identity
-  g.T_tool_flange = data.T_world_tool.inverse() * data.T_world_child[s6];
+  Eigen::Vector3d o1, o4, o5;
+  if (!meeting_point(line[0], line[1], o1) || !meeting_point(line[3], line[4], o4) ||
+      !meeting_point(line[4], line[5], o5)) {
+    return false;
+  }
+  UrGeometry& g = m.ur;
+  std::array<Eigen::Vector3d, 7> z, x, o;  // DH frames 0..6 at q = 0
+  g.joint_sign = {1.0, 1.0, line[2].direction.dot(w2) > 0.0 ? 1.0 : -1.0, line[3].direction.dot(w2) > 0.0 ? 1.0 : -1.0,
+                  1.0, 1.0};
+  for (std::size_t k = 0; k < 6; ++k) z[k] = g.joint_sign[k] * line[k].direction;
+  z[6] = z[5];
+  o[0] = line[0].point - w1 * w1.dot(line[0].point);
+  o[1] = o1;
+  x[1] = z[0].cross(z[1]).normalized();
+  x[0] = x[1];
+  // The upper arm and forearm: common normals between the parallel axes, from the previous origin.
+  for (std::size_t k = 2; k <= 3; ++k) {
+    const Eigen::Vector3d step = normal_part(line[k].point - o[k - 1], z[k - 1]);
+    if (step.norm() < 1e-9) return false;
+    x[k] = step.normalized();
+    if (x[k].dot(x[k - 1]) < 0.0) x[k] = -x[k];
+    o[k] = o[k - 1] + step;
+  }
+  o[4] = o4;
+  x[4] = z[3].cross(z[4]).normalized();
+  o[5] = o5;
+  x[5] = z[5].cross(z[4]).normalized();
+  double d6 = z[5].dot(data.T_world_tool.t - o5);
+  if (std::abs(d6) < 1e-3) d6 = 0.1;
+  o[6] = o5 + d6 * z[5];
+  x[6] = x[5];
+  g.d1 = z[0].dot(o[1] - o[0]);
+  g.a2 = x[2].dot(o[2] - o[1]);
+  g.a3 = x[3].dot(o[3] - o[2]);
+  g.d4 = z[3].dot(o[4] - o[3]);
+  g.d5 = z[4].dot(o[5] - o[4]);
+  g.d6 = d6;
+  for (std::size_t k = 0; k < 6; ++k) g.theta_offset[k] = angle_about(z[k], x[k], x[k + 1]);
+  if (std::abs(g.a2) < 1e-9 || std::abs(g.a3) < 1e-9) return false;
+  const auto frame = [&](std::size_t k) {
+    Pose3 T;
+    T.R.col(0) = x[k];
+    T.R.col(1) = z[k].cross(x[k]);
+    T.R.col(2) = z[k];
+    T.t = o[k];
+    return T;
+  };
+  g.T_base_world = frame(0).inverse();
+  g.T_tool_flange = data.T_world_tool.inverse() * frame(6);
   return true;
 }
 

@@ -2,8 +2,10 @@
 //  - spherical wrist (seed arm, PUMA 560): axis 1 perpendicular to axis 2, axes 2 and 3 parallel, axes
 //    4, 5, 6 through one point. Solved in product-of-exponentials form from the model's zero pose, so
 //    any such geometry (offsets included) works, not only DH tables.
-//  - UR type (UR3/5/10): standard DH with alpha [pi/2, 0, 0, pi/2, -pi/2, 0], axes 2, 3, 4 parallel.
-// The structure is detected and verified (FK round trips) when the model is built: model.closed_form.
+//  - UR type (UR3/5/10): axis 1 meets axis 2 at a right angle, axes 2, 3, 4 parallel, axis 5 meets axes 4 and 6 at
+//    right angles. Solved on the equivalent standard DH chain (alpha [pi/2, 0, 0, pi/2, -pi/2, 0]) built on the axes.
+// Both structures are read from the joint axes at q = 0 (lines), not from how the model writes its joints (DH,
+// xyz/rpy, URDF), and verified (FK round trips) when the model is built: model.closed_form.
 //
 // Branch labels: bit 0 shoulder (the two solutions for q1), bit 1 elbow (q3 sign), bit 2 wrist (q5 sign),
 // so labels 0..7; branch_name() spells them. Targets: T_world_tool, world frame, m.

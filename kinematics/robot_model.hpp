@@ -197,12 +197,15 @@ struct SphericalWristGeometry {
   double axis6_sign = 1.0;  // axis 6 = axis6_sign * e3 (proper Euler) or e1 (Tait-Bryan) at q = 0
 };
 
-// Geometry for the UR-type solver: standard DH d1, a2, a3, d4, d5, d6 and theta offsets.
+// Geometry for the UR-type solver: the equivalent standard DH chain (alpha = [pi/2, 0, 0, pi/2, -pi/2, 0], a1 = a4 =
+// a5 = a6 = d2 = d3 = 0) with lengths d1, a2, a3, d4, d5, d6, derived at load from the joint axes at q = 0 (lines),
+// whatever form the model was written in. DH angle i = joint_sign[i] * q_i + theta_offset[i].
 struct UrGeometry {
   double d1 = 0, a2 = 0, a3 = 0, d4 = 0, d5 = 0, d6 = 0;
   std::array<double, 6> theta_offset{};
-  Pose3 T_base_world;   // inverse of the frame of joint 1 before its motion
-  Pose3 T_tool_flange;  // tool -> body 6 frame
+  std::array<double, 6> joint_sign{1.0, 1.0, 1.0, 1.0, 1.0, 1.0};  // +-1: the DH z axis along or against the axis
+  Pose3 T_base_world;                                              // DH frame 0 (on axis 1) in the world, inverted
+  Pose3 T_tool_flange;                                             // DH frame 6 (on axis 6) in the tool frame
 };
 
 struct RobotModel {

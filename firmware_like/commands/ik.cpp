@@ -149,11 +149,20 @@ int run(const Options& o) {
   }
   double us = 0.0;
   const IkResult r = solver.solve(pose_of(o.target.data()), seed, us);
-  std::printf("status %s\nmethod %s\nq", to_string(r.status), solver.closed ? "closed" : "dls");
+  if (solver.closed) {
+    std::printf("status %s\nmethod closed (%s)\nq", to_string(r.status), to_string(m.closed_form));
+  } else {
+    std::printf("status %s\nmethod dls\nq", to_string(r.status));
+  }
   for (int i = 0; i < m.dof; ++i) std::printf(" %.9f", r.q[i]);
   std::printf("\npos_err_m %.3e\nrot_err_rad %.3e\n", r.position_error_m, r.rotation_error_rad);
   if (solver.closed) {
     std::printf("branch %u (%s), %d branches within limits\n", r.branch, branch_name(r.branch), r.branches_valid);
+    if (r.singularity != kSingularNone) {
+      std::printf("singular%s%s%s\n", (r.singularity & kSingularWrist) != 0 ? " wrist" : "",
+                  (r.singularity & kSingularShoulder) != 0 ? " shoulder" : "",
+                  (r.singularity & kSingularElbow) != 0 ? " elbow" : "");
+    }
   } else {
     std::printf("iterations %d attempts %d\n", r.iterations, r.attempts);
   }

@@ -2,7 +2,7 @@
 # the KDL oracle test and the arkin subcommand tests are host-only.
 arkin_test(kinematics_model_test SOURCES model_loader_test.cpp DEPS arkin::kinematics LABELS core)
 arkin_test(kinematics_fk_ik_test SOURCES forward_kinematics_test.cpp ik_closed_form_test.cpp ik_numerical_test.cpp
-           DEPS arkin::kinematics LABELS core)
+           ik_structure_test.cpp DEPS arkin::kinematics LABELS core)
 arkin_test(kinematics_dynamics_test SOURCES dynamics_test.cpp simulation_test.cpp DEPS arkin::kinematics LABELS core)
 arkin_test(kinematics_interference_test SOURCES shape_distance_test.cpp interference_test.cpp DEPS arkin::kinematics
            LABELS core)

@@ -40,3 +40,14 @@ set_tests_properties(arkin_ik_batch PROPERTIES LABELS "unit;cli" PASS_REGULAR_EX
 add_test(NAME arkin_simulate_seed_arm COMMAND arkin simulate --model ${models}/seed_arm.toml
          --script ${models}/scripts/seed_arm_wave.toml --duration 0.5 --dt 0.001 --out ${out}/seed_wave.csv)
 set_tests_properties(arkin_simulate_seed_arm PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "wrote 501 samples")
+
+# The UR10 written as ur_description writes it (xyz/rpy, no DH): the UR closed form is recognised from its axes.
+add_test(NAME arkin_model_info_ur10_urdf_style COMMAND arkin model info ${models}/ur10_urdf_style.toml)
+set_tests_properties(arkin_model_info_ur10_urdf_style PROPERTIES LABELS "unit;cli"
+  PASS_REGULAR_EXPRESSION "dof 6.*closed-form ik UR type")
+# q = (0.1, -0.5, 0.6, -0.3, 0.4, 0.2) on the UR10, solved back in closed form.
+add_test(NAME arkin_ik_ur10_urdf_style_closed COMMAND arkin ik --model ${models}/ur10_urdf_style.toml --method closed
+         --seed 0 -0.4 0.5 -0.2 0.3 0.1 -- -1.134032672 -0.363895140 0.257313160 0.726901054 0.671152506 -0.104266837
+         -0.101477084)
+set_tests_properties(arkin_ik_ur10_urdf_style_closed PROPERTIES LABELS "unit;cli"
+  PASS_REGULAR_EXPRESSION "status ok.*method closed \\(UR type.*q 0.(09999|10000)[0-9]* -0.(49999|50000)[0-9]* 0.(59999|60000)[0-9]* -0.(29999|30000)[0-9]* 0.(39999|40000)[0-9]* 0.(19999|20000)[0-9]*")

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include "kinematics/forward_kinematics.hpp"
+#include "kinematics/ik_closed_form.hpp"
 #include "kinematics/model_toml.hpp"
+#include "tests/kinematics/arm_forms.hpp"
 
 namespace {
 
@@ -71,6 +73,36 @@ TEST(UrdfImport, MalformedAndMissingFilesAreReported) {
   BuiltModel missing = import_urdf("no_such.urdf");
   ASSERT_FALSE(missing.model);
   EXPECT_NE(missing.error_text().find("no_such.urdf: cannot open file"), std::string::npos);
+}
+
+// A UR arm imported from a URDF written as ur_description writes it (xyz/rpy origins) gets the UR closed form,
+// recognised from its axes, with the DH table's solutions.
+TEST(UrdfImport, UrDescriptionArmsGetTheUrClosedFormWithTheDhTablesSolutions) {
+  using namespace arkin::kinematics::testing;
+  for (const UrDimensions& u : {kUr5, kUr10, kUr3}) {
+    BuiltModel built = import_urdf_string(ur_description_style_urdf(u), std::string(u.name) + ".urdf", "", "tool0");
+    ASSERT_TRUE(built.model) << built.error_text();
+    const RobotModel& urdf = *built.model;
+    const RobotModel dh = from_toml(ur_dh_toml(u), std::string(u.name) + "_dh.toml");
+    ASSERT_EQ(urdf.closed_form, ClosedFormKind::kUrType) << u.name;
+    IkWorkspace ws_urdf, ws_dh;
+    KinData check;
+    Random random(41);
+    double worst_difference = 0.0, worst_residual = 0.0;
+    for (int trial = 0; trial < 500; ++trial) {
+      const JointVector q = random.within_limits(dh), seed = random.within_limits(dh);
+      const Pose3 target = tool_pose(dh, check, q);
+      const IkResult a = solve_closed_form(urdf, ws_urdf, target, seed);
+      const IkResult b = solve_closed_form(dh, ws_dh, target, seed);
+      ASSERT_TRUE(a.ok() && b.ok()) << u.name << " trial " << trial;
+      worst_difference = std::max(worst_difference, (a.q - b.q).cwiseAbs().maxCoeff());
+      const Pose3 reached = tool_pose(dh, check, a.q);
+      worst_residual =
+          std::max({worst_residual, translation_distance(reached, target), rotation_error_rad(reached.R, target.R)});
+    }
+    EXPECT_LT(worst_difference, 1e-9) << u.name;
+    EXPECT_LT(worst_residual, 1e-9) << u.name;
+  }
 }
 
 }  // namespace
