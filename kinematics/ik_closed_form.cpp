@@ -716,12 +716,14 @@ bool verify_closed_form(const RobotModel& m) {
 void detect_closed_form(RobotModel& m) {
   m.closed_form = ClosedFormKind::kNone;
   if (!serial_six_revolute(m)) return;
-  if (detect_ur(m)) {
-    m.closed_form = ClosedFormKind::kUrType;
-    if (verify_closed_form(m)) return;
-  }
+  // A spherical wrist first: one whose first axis is parallel to the elbow's at q = 0 (a YXY wrist on a y elbow) also
+  // passes the UR test, with d5 = 0, and is solved as the spherical wrist it is. No UR arm has a spherical wrist.
   if (detect_spherical_wrist(m)) {
     m.closed_form = ClosedFormKind::kSphericalWrist;
+    if (verify_closed_form(m)) return;
+  }
+  if (detect_ur(m)) {
+    m.closed_form = ClosedFormKind::kUrType;
     if (verify_closed_form(m)) return;
   }
   m.closed_form = ClosedFormKind::kNone;
