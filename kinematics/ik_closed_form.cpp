@@ -1,6 +1,7 @@
 #include "kinematics/ik_closed_form.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -462,8 +463,40 @@ IkResult solve_closed_form(const RobotModel& model, IkWorkspace& ws, const Pose3
       best_cost = cost;
     }
   }
-  if (best < 0) {
+  if (best < 0 && reachable) {
+    // Some branch reaches the pose, every one that does violates a limit. The errors are q_prev's.
     result.status = IkStatus::kAllOutsideLimits;
+    const Pose3 reached = tool_pose(model, ws.kin, result.q);
+    result.position_error_m = translation_distance(reached, T_world_tool);
+    result.rotation_error_rad = rotation_error_rad(reached.R, T_world_tool.R);
+    return result;
+  }
+  if (best < 0) {
+    // Out of reach, and every branch towards the nearest reachable pose leaves the limits: each one brought into the
+    // limits (turned by whole turns towards their middle, then clamped), the one that ends nearest the target. Still
+    // out_of_reach: the pose is not reached by any branch, with or without limits.
+    double best_error = INFINITY;
+    for (const IkBranch& branch : ws.branches) {
+      JointVector q = branch.q;
+      if (!q.allFinite()) continue;
+      for (int i = 0; i < model.dof; ++i) {
+        const DofLimits& lim = model.dof_limits[static_cast<std::size_t>(i)];
+        if (!wrap_into_limits(q[i], lim.lower, lim.upper, 0.5 * (lim.lower + lim.upper))) {
+          q[i] = std::clamp(q[i] + kTwoPi * std::round((0.5 * (lim.lower + lim.upper) - q[i]) / kTwoPi), lim.lower,
+                            lim.upper);
+        }
+      }
+      const Pose3 reached = tool_pose(model, ws.kin, q);
+      const double error = translation_distance(reached, T_world_tool);
+      if (error < best_error) {
+        best_error = error;
+        result.q = q;
+        result.branch = branch.label;
+        result.position_error_m = error;
+        result.rotation_error_rad = rotation_error_rad(reached.R, T_world_tool.R);
+      }
+    }
+    result.status = IkStatus::kOutOfReach;
     return result;
   }
   const IkBranch& chosen = ws.branches[static_cast<std::size_t>(best)];

@@ -11,8 +11,10 @@ namespace arkin::kinematics {
 
 enum class IkStatus : std::uint8_t {
   kOk = 0,            // q reaches the target within tolerance and respects the limits
-  kOutOfReach,        // target unreachable: q reaches the nearest reachable pose (position_error_m > 0)
-  kAllOutsideLimits,  // every branch violates a joint limit: q is the previous solution (or the seed)
+  kOutOfReach,        // no branch reaches the target, with or without limits: q (inside the limits) goes nearest it,
+                      // position_error_m and rotation_error_rad are q's (how far beyond the reach, at best)
+  kAllOutsideLimits,  // branches reach the target, but every one violates a joint limit: q is the previous solution
+                      // (or the seed), the errors are its own
   kInvalidTarget,     // NaN / infinite / non-rotation target or seed: q is the previous solution
   kNoSolver,          // the model has no closed-form structure
   kNotConverged,      // numerical IK: the fixed budget ran out; q is the best iterate found

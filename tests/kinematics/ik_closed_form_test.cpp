@@ -8,6 +8,7 @@
 
 #include "base/heap_guard.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "tests/kinematics/arm_forms.hpp"
 #include "tests/kinematics/test_models.hpp"
 
 namespace {
@@ -18,6 +19,7 @@ using arkin::kinematics::testing::Random;
 using arkin::kinematics::testing::seed_arm_with_skewed_wrist;
 using arkin::kinematics::testing::seed_arm_with_wrist;
 using arkin::kinematics::testing::shipped;
+namespace forms = arkin::kinematics::testing;
 
 constexpr double kPi = 3.141592653589793;
 
@@ -206,6 +208,39 @@ TEST(ClosedForm, UnreachableTargetGivesNearestReachablePoseFlagged) {
     // Nearest: the arm stretches towards the target, so it gets nearer than from its zero pose.
     const double from_zero = translation_distance(tool_pose(m, check, m.zero()), target);
     EXPECT_LT(r.position_error_m, from_zero) << name;
+  }
+}
+
+// Far beyond the reach no branch reaches the pose: that is out_of_reach, with how far the returned q is from the
+// target, never all_outside_limits (which says that the pose is reached, but only outside the limits).
+TEST(ClosedForm, FarBeyondTheReachIsOutOfReachWithItsDistanceOnArmsWithLimits) {
+  const RobotModel arms[] = {shipped("puma560"), forms::from_toml(forms::kr6_like_dh_toml(), "kr6_like.toml")};
+  for (const RobotModel& m : arms) {
+    IkWorkspace ws;
+    KinData check;
+    Random random(17);
+    int out_of_reach = 0, all_outside = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      Eigen::Vector3d direction(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+      const double distance = random.uniform(2.5, 10.0);
+      Pose3 target;
+      target.R = forms::random_rotation(random);
+      target.t = distance * direction.normalized();
+      const JointVector seed = random.within_limits(m);
+      const IkResult r = solve_closed_form(m, ws, target, seed);
+      out_of_reach += r.status == IkStatus::kOutOfReach ? 1 : 0;
+      all_outside += r.status == IkStatus::kAllOutsideLimits ? 1 : 0;
+      // The error is that of the q returned, which is inside the limits, and at least the distance beyond the reach
+      // (both arms reach less than 1.5 m from the base origin).
+      for (int i = 0; i < m.dof; ++i) {
+        ASSERT_GE(r.q[i], m.dof_limits[static_cast<std::size_t>(i)].lower) << m.name;
+        ASSERT_LE(r.q[i], m.dof_limits[static_cast<std::size_t>(i)].upper) << m.name;
+      }
+      EXPECT_NEAR(r.position_error_m, translation_distance(tool_pose(m, check, r.q), target), 1e-12) << m.name;
+      EXPECT_GT(r.position_error_m, distance - 1.5) << m.name;
+    }
+    EXPECT_EQ(all_outside, 0) << m.name;
+    EXPECT_EQ(out_of_reach, 200) << m.name;
   }
 }
 
