@@ -332,35 +332,70 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
   AnglePair t5[2], t6[2], t234[2], acos3[2], towards[2], bend[2];
   bool clamped3[2][2] = {{false, false}, {false, false}};
   for (int wrist = 0; wrist < 2; ++wrist) {
+    std::uint8_t elbow_singularity = kSingularNone;
     const double sign5 = wrist == 0 ? 1.0 : -1.0;
     const double s5[2] = {sign5 * sin5[0], sign5 * sin5[1]};
     t5[wrist] = {sign5 * t5_size[0], sign5 * t5_size[1]};
     t6[wrist] = arc_tangent_pair(-y6_z1[0] / s5[0], x6_z1[0] / s5[0], -y6_z1[1] / s5[1], x6_z1[1] / s5[1]);
+    bool singular[2] = {false, false};
     for (int sh = 0; sh < 2; ++sh) {
       if (sin5[sh] < 1e-9) {
         singularity |= kSingularWrist;
+        singular[sh] = true;
         t6[wrist][sh] = g.joint_sign[5] * q_prev[5] + g.theta_offset[5];
       }
     }
-    const SinCosPair sc6 = sin_cos_pair(t6[wrist][0], t6[wrist][1]);
-    // Column 0 of T16.R Rz(-t6) Ry(t5), rows 0 and 1: its angle is t2 + t3 + t4.
-    Eigen::Vector3d v[2];
-    for (int sh = 0; sh < 2; ++sh) v[sh] = Eigen::Vector3d(sc6[sh].cos * c5[sh], -sc6[sh].sin * c5[sh], -s5[sh]);
-    t234[wrist] = arc_tangent_pair(row1.dot(v[0]), row0[0].dot(v[0]), row1.dot(v[1]), row0[1].dot(v[1]));
-    const SinCosPair sc234 = sin_cos_pair(t234[wrist][0], t234[wrist][1]);
-    double x[2], y[2], c3[2], sin3[2];
+    // From t6: t2 + t3 + t4, the wrist 1 axis's point (x, y) in frame 1, and the elbow pair's shared angles.
+    double x[2], y[2];
+    const auto planar_arm = [&]() noexcept {
+      const SinCosPair sc6 = sin_cos_pair(t6[wrist][0], t6[wrist][1]);
+      // Column 0 of T16.R Rz(-t6) Ry(t5), rows 0 and 1: its angle is t2 + t3 + t4.
+      Eigen::Vector3d v[2];
+      for (int sh = 0; sh < 2; ++sh) v[sh] = Eigen::Vector3d(sc6[sh].cos * c5[sh], -sc6[sh].sin * c5[sh], -s5[sh]);
+      t234[wrist] = arc_tangent_pair(row1.dot(v[0]), row0[0].dot(v[0]), row1.dot(v[1]), row0[1].dot(v[1]));
+      const SinCosPair sc234 = sin_cos_pair(t234[wrist][0], t234[wrist][1]);
+      double c3[2], sin3[2];
+      elbow_singularity = kSingularNone;
+      for (int sh = 0; sh < 2; ++sh) {
+        // Origin of frame 4 in frame 1: T16.t - d5 z4 - d6 z5, z4 = (s234, -c234, 0), z5 = (-s5 c234, -s5 s234, c5).
+        x[sh] = p16_x[sh] - g.d5 * sc234[sh].sin + g.d6 * s5[sh] * sc234[sh].cos;
+        y[sh] = p16_y + g.d5 * sc234[sh].cos + g.d6 * s5[sh] * sc234[sh].sin;
+        clamped3[wrist][sh] = false;  // clamp_unit only ever sets it, and the arm may be solved twice
+        c3[sh] = clamp_unit((x[sh] * x[sh] + y[sh] * y[sh] - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3),
+                            clamped3[wrist][sh]);
+        if (std::abs(std::abs(c3[sh]) - 1.0) < 1e-12) elbow_singularity = kSingularElbow;
+        sin3[sh] = std::sqrt((1.0 - c3[sh]) * (1.0 + c3[sh]));
+      }
+      acos3[wrist] = arc_tangent_pair(sin3[0], c3[0], sin3[1], c3[1]);
+      towards[wrist] = arc_tangent_pair(y[0], x[0], y[1], x[1]);
+      bend[wrist] = arc_tangent_pair(g.a3 * sin3[0], g.a2 + g.a3 * c3[0], g.a3 * sin3[1], g.a2 + g.a3 * c3[1]);
+    };
+    planar_arm();
+    // At the wrist singularity axes 2, 3, 4 and 6 are parallel: only t234 + sign(c5) t6 is fixed, and the wrist 1 axis
+    // W = P - d5 (sin t234, -cos t234) (P = (p16_x, p16_y), the d6 s5 terms vanish) moves on a circle of radius d5 as
+    // the split changes. The seed's t6 is kept when the upper arm and forearm reach that W; otherwise t6 moves by the
+    // least that brings |W| inside their annulus (1 um inside, so the elbow is not left stretched).
+    bool moved = false;
     for (int sh = 0; sh < 2; ++sh) {
-      // Origin of frame 4 in frame 1: T16.t - d5 z4 - d6 z5, z4 = (s234, -c234, 0), z5 = (-s5 c234, -s5 s234, c5).
-      x[sh] = p16_x[sh] - g.d5 * sc234[sh].sin + g.d6 * s5[sh] * sc234[sh].cos;
-      y[sh] = p16_y + g.d5 * sc234[sh].cos + g.d6 * s5[sh] * sc234[sh].sin;
-      c3[sh] = clamp_unit((x[sh] * x[sh] + y[sh] * y[sh] - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3),
-                          clamped3[wrist][sh]);
-      if (std::abs(std::abs(c3[sh]) - 1.0) < 1e-12) singularity |= kSingularElbow;
-      sin3[sh] = std::sqrt((1.0 - c3[sh]) * (1.0 + c3[sh]));
+      if (!singular[sh] || !clamped3[wrist][sh]) continue;
+      const double rho = std::hypot(p16_x[sh], p16_y);
+      const double reach_max = std::abs(g.a2) + std::abs(g.a3) - 1e-6;
+      const double reach_min = std::abs(std::abs(g.a2) - std::abs(g.a3)) + 1e-6;
+      if (rho < 1e-9 || std::abs(g.d5) < 1e-9) continue;
+      // |W|^2 = rho^2 + d5^2 - 2 d5 rho sin(t234 - beta), beta = atan2(Py, Px).
+      const double beta = std::atan2(p16_y, p16_x[sh]);
+      const double sin_low = std::max(-1.0, (rho * rho + g.d5 * g.d5 - reach_max * reach_max) / (2.0 * g.d5 * rho));
+      const double sin_high = std::min(1.0, (rho * rho + g.d5 * g.d5 - reach_min * reach_min) / (2.0 * g.d5 * rho));
+      if (sin_low > sin_high) continue;  // no split reaches: out of reach
+      const double kept = t234[wrist][sh] - beta;
+      const double wanted = std::clamp(std::sin(kept), sin_low, sin_high);
+      const double turned_to = beta + (std::cos(kept) >= 0.0 ? std::asin(wanted) : kPi - std::asin(wanted));
+      const double shift = std::remainder(turned_to - t234[wrist][sh], kTwoPi);
+      t6[wrist][sh] -= (c5[sh] >= 0.0 ? 1.0 : -1.0) * shift;
+      moved = true;
     }
-    acos3[wrist] = arc_tangent_pair(sin3[0], c3[0], sin3[1], c3[1]);
-    towards[wrist] = arc_tangent_pair(y[0], x[0], y[1], x[1]);
-    bend[wrist] = arc_tangent_pair(g.a3 * sin3[0], g.a2 + g.a3 * c3[0], g.a3 * sin3[1], g.a2 + g.a3 * c3[1]);
+    if (moved) planar_arm();
+    singularity |= elbow_singularity;
   }
 
   bool any_exact = false;

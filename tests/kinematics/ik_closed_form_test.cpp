@@ -311,6 +311,38 @@ TEST(ClosedForm, WristSingularTargetsAreReachedToRoundingFromEveryArmPose) {
   }
 }
 
+// q5 within 1e-10 of 0 (a common home pose) on UR arms: axes 2, 3, 4 and 6 are parallel, and keeping the seed's q6
+// can leave the wrist 1 axis where the upper arm and forearm cannot put it. Every such target is solved, whatever the
+// seed, and the singularity is reported.
+TEST(ClosedForm, UrWristSingularTargetsAreSolvedWhateverTheSeedsQ6) {
+  for (const forms::UrDimensions& u : {forms::kUr5, forms::kUr10, forms::kUr3}) {
+    const RobotModel m = forms::from_toml(forms::ur_dh_toml(u), u.name);
+    ASSERT_EQ(m.closed_form, ClosedFormKind::kUrType);
+    IkWorkspace ws;
+    KinData check;
+    Random random(19);
+    int solved = 0, flagged = 0;
+    double worst_position = 0.0, worst_rotation = 0.0;
+    for (int trial = 0; trial < 500; ++trial) {
+      JointVector q = random.within_limits(m);
+      q[4] = random.uniform(-1e-10, 1e-10);
+      const Pose3 target = tool_pose(m, check, q);
+      JointVector seed = q;
+      seed[5] = random.uniform(-kPi, kPi);
+      const IkResult r = solve_closed_form(m, ws, target, seed);
+      solved += r.ok() ? 1 : 0;
+      flagged += (r.singularity & kSingularWrist) != 0 ? 1 : 0;
+      const Pose3 reached = tool_pose(m, check, r.q);
+      worst_position = std::max(worst_position, translation_distance(reached, target));
+      worst_rotation = std::max(worst_rotation, rotation_error_rad(reached.R, target.R));
+    }
+    EXPECT_EQ(solved, 500) << u.name;
+    EXPECT_EQ(flagged, 500) << u.name;
+    EXPECT_LT(worst_position, 1e-9) << u.name;
+    EXPECT_LT(worst_rotation, 1e-9) << u.name;
+  }
+}
+
 TEST(ClosedForm, ShoulderSingularityKeepsThePreviousBaseAngle) {
   const RobotModel m = shipped("seed_arm");
   IkWorkspace ws;
