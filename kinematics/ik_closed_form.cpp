@@ -288,6 +288,28 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
 }
 
 // ---- UR type, standard DH. ----
+// At the UR wrist singularity (s5 = 0) axes 2, 3, 4 and 6 are parallel: only t234 + sign(c5) t6 is fixed, and the
+// wrist 1 axis W = P - d5 (sin t234, -cos t234) in frame 1 (P = (px, py); the d6 s5 terms vanish) moves on a circle of
+// radius d5 as the split between t234 and t6 changes. When the seed's t6 leaves W outside the annulus the upper arm
+// and forearm reach, t6 moves by the least that brings |W| inside it (1 um in, so the elbow is not left stretched).
+// False when no split reaches (the target is out of reach).
+bool split_into_reach(const UrGeometry& g, double px, double py, double c5, double t234, double& t6) noexcept {
+  const double rho = std::hypot(px, py);
+  const double reach_max = std::abs(g.a2) + std::abs(g.a3) - 1e-6;
+  const double reach_min = std::abs(std::abs(g.a2) - std::abs(g.a3)) + 1e-6;
+  if (rho < 1e-9 || std::abs(g.d5) < 1e-9) return false;
+  // |W|^2 = rho^2 + d5^2 - 2 d5 rho sin(t234 - beta), beta = atan2(py, px).
+  const double beta = std::atan2(py, px);
+  const double sin_low = std::max(-1.0, (rho * rho + g.d5 * g.d5 - reach_max * reach_max) / (2.0 * g.d5 * rho));
+  const double sin_high = std::min(1.0, (rho * rho + g.d5 * g.d5 - reach_min * reach_min) / (2.0 * g.d5 * rho));
+  if (sin_low > sin_high) return false;
+  const double kept = t234 - beta;
+  const double wanted = std::clamp(std::sin(kept), sin_low, sin_high);
+  const double turned_to = beta + (std::cos(kept) >= 0.0 ? std::asin(wanted) : kPi - std::asin(wanted));
+  t6 -= (c5 >= 0.0 ? 1.0 : -1.0) * std::remainder(turned_to - t234, kTwoPi);
+  return true;
+}
+
 // Per (shoulder, wrist) four atan2 and one acos; the elbow pair shares them (t3 = +-acos, s3 = +-sqrt(1 - c3^2)).
 // Only what the angles need of T16 = A1^-1 T06 is formed: A1 = Rz(t1) Tz(d1) Rx(pi/2).
 // The two shoulders go side by side: every angle and every sine and cosine of one has its twin in the other, and
@@ -345,22 +367,22 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
         t6[wrist][sh] = g.joint_sign[5] * q_prev[5] + g.theta_offset[5];
       }
     }
-    // From t6: t2 + t3 + t4, the wrist 1 axis's point (x, y) in frame 1, and the elbow pair's shared angles.
-    double x[2], y[2];
-    const auto planar_arm = [&]() noexcept {
+    // From t6: t2 + t3 + t4, the wrist 1 axis's point (x, y) in frame 1, and the elbow pair's shared angles. A second
+    // pass only at the wrist singularity, when the seed's t6 left the arm short (split_into_reach).
+    for (int pass = 0; pass < 2; ++pass) {
       const SinCosPair sc6 = sin_cos_pair(t6[wrist][0], t6[wrist][1]);
       // Column 0 of T16.R Rz(-t6) Ry(t5), rows 0 and 1: its angle is t2 + t3 + t4.
       Eigen::Vector3d v[2];
       for (int sh = 0; sh < 2; ++sh) v[sh] = Eigen::Vector3d(sc6[sh].cos * c5[sh], -sc6[sh].sin * c5[sh], -s5[sh]);
       t234[wrist] = arc_tangent_pair(row1.dot(v[0]), row0[0].dot(v[0]), row1.dot(v[1]), row0[1].dot(v[1]));
       const SinCosPair sc234 = sin_cos_pair(t234[wrist][0], t234[wrist][1]);
-      double c3[2], sin3[2];
+      double x[2], y[2], c3[2], sin3[2];
       elbow_singularity = kSingularNone;
       for (int sh = 0; sh < 2; ++sh) {
         // Origin of frame 4 in frame 1: T16.t - d5 z4 - d6 z5, z4 = (s234, -c234, 0), z5 = (-s5 c234, -s5 s234, c5).
         x[sh] = p16_x[sh] - g.d5 * sc234[sh].sin + g.d6 * s5[sh] * sc234[sh].cos;
         y[sh] = p16_y + g.d5 * sc234[sh].cos + g.d6 * s5[sh] * sc234[sh].sin;
-        clamped3[wrist][sh] = false;  // clamp_unit only ever sets it, and the arm may be solved twice
+        clamped3[wrist][sh] = false;  // clamp_unit only ever sets it, and a second pass must not keep the first's
         c3[sh] = clamp_unit((x[sh] * x[sh] + y[sh] * y[sh] - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3),
                             clamped3[wrist][sh]);
         if (std::abs(std::abs(c3[sh]) - 1.0) < 1e-12) elbow_singularity = kSingularElbow;
@@ -369,32 +391,14 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
       acos3[wrist] = arc_tangent_pair(sin3[0], c3[0], sin3[1], c3[1]);
       towards[wrist] = arc_tangent_pair(y[0], x[0], y[1], x[1]);
       bend[wrist] = arc_tangent_pair(g.a3 * sin3[0], g.a2 + g.a3 * c3[0], g.a3 * sin3[1], g.a2 + g.a3 * c3[1]);
-    };
-    planar_arm();
-    // At the wrist singularity axes 2, 3, 4 and 6 are parallel: only t234 + sign(c5) t6 is fixed, and the wrist 1 axis
-    // W = P - d5 (sin t234, -cos t234) (P = (p16_x, p16_y), the d6 s5 terms vanish) moves on a circle of radius d5 as
-    // the split changes. The seed's t6 is kept when the upper arm and forearm reach that W; otherwise t6 moves by the
-    // least that brings |W| inside their annulus (1 um inside, so the elbow is not left stretched).
-    bool moved = false;
-    for (int sh = 0; sh < 2; ++sh) {
-      if (!singular[sh] || !clamped3[wrist][sh]) continue;
-      const double rho = std::hypot(p16_x[sh], p16_y);
-      const double reach_max = std::abs(g.a2) + std::abs(g.a3) - 1e-6;
-      const double reach_min = std::abs(std::abs(g.a2) - std::abs(g.a3)) + 1e-6;
-      if (rho < 1e-9 || std::abs(g.d5) < 1e-9) continue;
-      // |W|^2 = rho^2 + d5^2 - 2 d5 rho sin(t234 - beta), beta = atan2(Py, Px).
-      const double beta = std::atan2(p16_y, p16_x[sh]);
-      const double sin_low = std::max(-1.0, (rho * rho + g.d5 * g.d5 - reach_max * reach_max) / (2.0 * g.d5 * rho));
-      const double sin_high = std::min(1.0, (rho * rho + g.d5 * g.d5 - reach_min * reach_min) / (2.0 * g.d5 * rho));
-      if (sin_low > sin_high) continue;  // no split reaches: out of reach
-      const double kept = t234[wrist][sh] - beta;
-      const double wanted = std::clamp(std::sin(kept), sin_low, sin_high);
-      const double turned_to = beta + (std::cos(kept) >= 0.0 ? std::asin(wanted) : kPi - std::asin(wanted));
-      const double shift = std::remainder(turned_to - t234[wrist][sh], kTwoPi);
-      t6[wrist][sh] -= (c5[sh] >= 0.0 ? 1.0 : -1.0) * shift;
-      moved = true;
+      const bool short_of_reach[2] = {singular[0] && clamped3[wrist][0], singular[1] && clamped3[wrist][1]};
+      if (pass == 1 || !(short_of_reach[0] || short_of_reach[1])) break;
+      bool moved = false;
+      for (int sh = 0; sh < 2; ++sh) {
+        if (short_of_reach[sh]) moved |= split_into_reach(g, p16_x[sh], p16_y, c5[sh], t234[wrist][sh], t6[wrist][sh]);
+      }
+      if (!moved) break;
     }
-    if (moved) planar_arm();
     singularity |= elbow_singularity;
   }
 
