@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "base/heap_guard.hpp"
 #include "kinematics/forward_kinematics.hpp"
@@ -239,6 +240,8 @@ TEST(ClosedForm, FarBeyondTheReachIsOutOfReachWithItsDistanceOnArmsWithLimits) {
       EXPECT_NEAR(r.position_error_m, translation_distance(tool_pose(m, check, r.q), target), 1e-12) << m.name;
       EXPECT_GT(r.position_error_m, distance - 1.5) << m.name;
     }
+    std::printf("[ measured ] %s, 200 targets 2.5-10 m away: %d out_of_reach, %d all_outside_limits\n", m.name.c_str(),
+                out_of_reach, all_outside);
     EXPECT_EQ(all_outside, 0) << m.name;
     EXPECT_EQ(out_of_reach, 200) << m.name;
   }
@@ -336,6 +339,10 @@ TEST(ClosedForm, UrWristSingularTargetsAreSolvedWhateverTheSeedsQ6) {
       worst_position = std::max(worst_position, translation_distance(reached, target));
       worst_rotation = std::max(worst_rotation, rotation_error_rad(reached.R, target.R));
     }
+    std::printf(
+        "[ measured ] %s, |q5| < 1e-10, seed q6 random: %d of 500 solved, %d flagged wrist-singular, worst "
+        "residual %.1e m %.1e rad\n",
+        u.name, solved, flagged, worst_position, worst_rotation);
     EXPECT_EQ(solved, 500) << u.name;
     EXPECT_EQ(flagged, 500) << u.name;
     EXPECT_LT(worst_position, 1e-9) << u.name;

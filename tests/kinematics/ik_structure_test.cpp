@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -137,6 +138,10 @@ TEST(ClosedFormStructure, EveryFormGivesTheSameSolutionsEachReCheckedByAnotherFo
     EXPECT_EQ(compared, 500 * static_cast<int>(arm.forms.size() - 1));
     EXPECT_LT(worst_difference, 1e-9) << arm.name;
     EXPECT_LT(worst_residual, 1e-9) << arm.name;
+    std::printf(
+        "[ measured ] %-11s %s: %d targets x %zu other forms, worst solution difference %.1e rad, worst FK "
+        "residual %.1e\n",
+        arm.name.c_str(), to_string(arm.kind), 500, arm.forms.size() - 1, worst_difference, worst_residual);
   }
 }
 
