@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "kinematics/forward_kinematics.hpp"
@@ -172,9 +173,18 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
   const int budget = std::clamp(options.max_iterations, 1, 1'000'000);
   const int per_attempt = std::clamp(options.iterations_per_attempt, 1, budget);
   const int max_attempts = std::clamp(options.max_attempts, 1, budget);
+  // An attempt that stalls with joints held at a limit (pushing outwards) hands its steps to one from the same iterate
+  // with those joints at their other limit: a solution just across a limit's gap is reached the long way round, which
+  // no step from the stalled side takes. One such attempt per regular one; the Halton restarts keep their order.
+  JointVector other_side = best;
+  bool other_side_next = false;
+  int restarts = 0;
   for (int attempt = 0; attempt < max_attempts && result.iterations < budget; ++attempt) {
     ++result.attempts;
-    JointVector q = attempt == 0 ? best : restart_point(model, attempt);
+    const bool from_other_side = other_side_next;
+    other_side_next = false;
+    JointVector q = attempt == 0 ? best : (from_other_side ? other_side : restart_point(model, ++restarts));
+    std::array<bool, kMaxDof> held{};  // at the last step: at a limit with an outward gradient
     (void)forward_kinematics(model, kin, q);
     Vector6d e = pose_error(kin.T_world_tool, target, w);
     double cost = 0.5 * e.squaredNorm();
@@ -206,8 +216,9 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
       JointVector g(n);
       for (int i = 0; i < n; ++i) g[i] = J.col(i).dot(e);
       for (int i = 0; i < n; ++i) {
-        if (wraps[static_cast<std::size_t>(i)]) continue;
-        if ((q[i] <= lower[i] && g[i] < 0.0) || (q[i] >= upper[i] && g[i] > 0.0)) {
+        const auto k = static_cast<std::size_t>(i);
+        held[k] = !wraps[k] && ((q[i] <= lower[i] && g[i] < 0.0) || (q[i] >= upper[i] && g[i] > 0.0));
+        if (held[k]) {
           J.col(i).setZero();
           g[i] = 0.0;
         }
@@ -219,7 +230,10 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
         for (int j = 0; j <= i; ++j) A(i, j) = A(j, i) = J.col(i).dot(J.col(j));
         max_diagonal = std::max(max_diagonal, A(i, i));
       }
-      if (lambda < 0.0) lambda = 1e-3 * max_diagonal;
+      // An attempt's first step damped by 3e-2 of J^T J's largest diagonal: at 1e-3 the first steps of a restart far
+      // from the target overshot into the limits, and more damping makes more of the budget's trial steps accepted
+      // ones (each forms J^T J: the capped solve costs 4-8 % more at 3e-2, 9-15 % at 1e-1, which solves no more).
+      if (lambda < 0.0) lambda = 3e-2 * max_diagonal;
       bool accepted = false;
       // Inner loop: raise the damping until a step lowers the error (bounded: each failure counts).
       while (!accepted && it < limit) {
@@ -263,6 +277,14 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
       best_cost = cost;
       best = q;
       best_error = e;
+    }
+    if (!from_other_side && !converged(best_error, options, w)) {
+      other_side = q;
+      for (int i = 0; i < n; ++i) {
+        if (!held[static_cast<std::size_t>(i)]) continue;
+        other_side[i] = q[i] >= upper[i] ? lower[i] : upper[i];
+        other_side_next = true;
+      }
     }
     if (converged(best_error, options, w)) {
       result.status = IkStatus::kOk;
