@@ -31,6 +31,7 @@
 #include "kinematics/ik_numerical.hpp"
 #include "kinematics/integrators.hpp"
 #include "kinematics/model_toml.hpp"
+#include "tests/kinematics/arm_tables.hpp"
 #include "tests/kinematics/kdl_from_model.hpp"
 #include "tests/kinematics/random_configurations.hpp"
 
@@ -39,6 +40,8 @@ namespace {
 using namespace arkin;
 using namespace arkin::kinematics;
 using Clock = std::chrono::steady_clock;
+using arkin::kinematics::testing::general_6r_toml;
+using arkin::kinematics::testing::Random;
 
 RobotModel shipped(const std::string& name) {
   BuiltModel built = load_model("models/" + name + ".toml");
@@ -172,6 +175,41 @@ void capped_solve(const char* name) {
     best_us = std::min(best_us, std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / 200);
   }
   std::printf("| %-8s | %5d | %8.1f |\n", name, steps, best_us);
+}
+
+// General 6R arms (arm_tables.hpp: oblique twists, no spherical wrist, no closed form), joints within +-170 deg: the
+// numerical solver alone, 500 targets per arm from in-limit q, seed mid-limits, the default budget.
+void general_6r_arms(int arm_count, int targets) {
+  Random arms(77);
+  int solved = 0, total = 0;
+  long steps = 0;
+  std::vector<double> failed_m;
+  double seconds = 0.0;
+  for (int a = 0; a < arm_count; ++a) {
+    const BuiltModel built = load_model_string(
+        general_6r_toml(arms, "general_6r_" + std::to_string(a), 170.0 * 3.141592653589793 / 180.0), "6r", "");
+    const RobotModel& m = *built.model;
+    IkWorkspace ws;
+    KinData check;
+    Random random(100 + static_cast<std::uint64_t>(a));
+    for (int t = 0; t < targets; ++t) {
+      const Pose3 target = tool_pose(m, check, random.within_limits(m));
+      const auto t0 = Clock::now();
+      const IkResult r = solve_numerical(m, ws, target, m.mid_limits());
+      seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      ++total;
+      steps += r.iterations;
+      if (r.ok()) {
+        ++solved;
+      } else {
+        failed_m.push_back(r.position_error_m);
+      }
+    }
+  }
+  std::sort(failed_m.begin(), failed_m.end());
+  std::printf("| %d arms x %d | %6.2f %% | %6.1f | %7.1f | %8.2f |\n", arm_count, targets, 100.0 * solved / total,
+              static_cast<double>(steps) / total, 1e6 * seconds / total,
+              failed_m.empty() ? 0.0 : 1e3 * failed_m[failed_m.size() / 2]);
 }
 
 // MJCF of the model's serial chain: MuJoCo body i = our joint frame (before motion), inertia moved to it.
@@ -365,6 +403,10 @@ int main(int argc, char** argv) {
   std::printf("\n## Numerical IK worst case: target 2 m away, every step of the budget (best of 5 x 200 solves)\n\n");
   std::printf("| arm      | steps | us       |\n|----------|-------|----------|\n");
   for (const char* name : {"ur5", "puma560", "panda", "seed_arm"}) capped_solve(name);
+  std::printf("\n## Numerical IK on general 6R arms (oblique twists, joints +-170 deg), seed mid-limits\n\n");
+  std::printf("| arms x targets | solved   | steps  | mean us | failed: median mm |\n");
+  std::printf("|----------------|----------|--------|---------|-------------------|\n");
+  general_6r_arms(20, 500);
   std::printf("\n## Dynamics, ns per call (mean over 200k calls on 256 random states)\n\n");
   std::printf(
       "| arm      | algorithm          | arkin ns | KDL ns                              | MuJoCo ns        |\n");

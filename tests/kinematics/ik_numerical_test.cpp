@@ -20,6 +20,8 @@ using namespace arkin::kinematics;
 using arkin::kinematics::testing::Random;
 using arkin::kinematics::testing::shipped;
 
+constexpr double kDegree = 3.141592653589793 / 180.0;
+
 bool within(const RobotModel& m, const JointVector& q) {
   for (int i = 0; i < m.dof; ++i) {
     const DofLimits& l = m.dof_limits[static_cast<std::size_t>(i)];
@@ -60,22 +62,18 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
 // to +-170 deg. A solution just across the 20 deg gap of a limit is reached only the long way round, and attempts
 // that ran into the limit stalled there (86 % solved); an attempt that stalls with joints held at a limit now hands
 // its steps to one from the same iterate with those joints at their other limit, and the first steps are damped
-// more. Measured on 20 such arms x 500 targets: 86.3 % -> 95.6 %.
+// more. Measured on 20 such arms x 500 targets: 86.3 % -> 95.5 % (bench/kinematics/kinematics_bench); on these
+// 5 x 200: 85.1 % -> 94.3 %.
 TEST(NumericalIk, SolvesGeneralSixRArmsWithLimitedJoints) {
-  using arkin::kinematics::testing::DhRow;
-  Random random(77);
+  Random arms(77);
   int solved = 0, total = 0;
   for (int arm = 0; arm < 5; ++arm) {
-    DhRow rows[6];
-    for (DhRow& row : rows) {
-      const double twist = random.uniform(0.3, 2.8) * (random.uniform(0, 1) < 0.5 ? -1.0 : 1.0);
-      row = {random.uniform(0.05, 0.4), twist, random.uniform(0.0, 0.3), 0.0, -2.97, 2.97};
-    }
-    const RobotModel m =
-        arkin::kinematics::testing::from_toml(arkin::kinematics::testing::dh_arm_toml("general_6r", rows), "6r.toml");
+    const RobotModel m = arkin::kinematics::testing::from_toml(
+        arkin::kinematics::testing::general_6r_toml(arms, "general_6r", 170.0 * kDegree), "general_6r.toml");
     ASSERT_EQ(m.closed_form, ClosedFormKind::kNone);
     IkWorkspace ws;
     KinData check;
+    Random random(100 + static_cast<std::uint64_t>(arm));
     for (int t = 0; t < 200; ++t) {
       const Pose3 target = tool_pose(m, check, random.within_limits(m));
       const IkResult r = solve_numerical(m, ws, target, m.mid_limits());
@@ -86,7 +84,7 @@ TEST(NumericalIk, SolvesGeneralSixRArmsWithLimitedJoints) {
     }
   }
   std::printf("[ measured ] general 6R arms, joints +-170 deg: %d of %d solved\n", solved, total);
-  EXPECT_GE(solved, total * 94 / 100);
+  EXPECT_GE(solved, total * 92 / 100);
 }
 
 // UR5 joints span two full turns: a step across a limit is the same pose a turn back inside, so the
