@@ -112,6 +112,7 @@ bool solve_damped(const JointMatrix& A, double lambda, const JointVector& b, int
 
 constexpr double kNear = 1e-2;       // an attempt this close (weighted error norms) keeps going
 constexpr double kStallRatio = 0.5;  // one farther off must halve its cost every 4 steps
+constexpr double kNearStart = 0.3;   // an attempt starting within this weighted error is damped less at first
 
 bool is_near(const Vector6d& e) noexcept {
   return e.head<3>().norm() < kNear && e.tail<3>().norm() < kNear;
@@ -188,6 +189,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
     (void)forward_kinematics(model, kin, q);
     Vector6d e = pose_error(kin.T_world_tool, target, w);
     double cost = 0.5 * e.squaredNorm();
+    const double start_error = e.norm();
     double lambda = -1.0;
     double nu = 2.0;
     int limit = std::min(per_attempt, budget - result.iterations);
@@ -230,10 +232,12 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
         for (int j = 0; j <= i; ++j) A(i, j) = A(j, i) = J.col(i).dot(J.col(j));
         max_diagonal = std::max(max_diagonal, A(i, i));
       }
-      // An attempt's first step damped by 3e-2 of J^T J's largest diagonal: at 1e-3 the first steps of a restart far
-      // from the target overshot into the limits, and more damping makes more of the budget's trial steps accepted
-      // ones (each forms J^T J: the capped solve costs 4-8 % more at 3e-2, 9-15 % at 1e-1, which solves no more).
-      if (lambda < 0.0) lambda = 3e-2 * max_diagonal;
+      // An attempt's first damping, relative to J^T J's largest diagonal: 1e-3 when it starts near the target (a
+      // weighted error under kNearStart: 3 cm or 0.3 rad, as when tracking from the last solution), where Gauss-Newton
+      // steps converge at once; 3e-2 from farther off, where at 1e-3 the first steps of a restart overshot into the
+      // limits. More damping makes more of the budget's trial steps accepted ones (each forms J^T J): the capped solve
+      // costs 4-8 % more at 3e-2 (9-15 % at 1e-1, which solves no more).
+      if (lambda < 0.0) lambda = (start_error < kNearStart ? 1e-3 : 3e-2) * max_diagonal;
       bool accepted = false;
       // Inner loop: raise the damping until a step lowers the error (bounded: each failure counts).
       while (!accepted && it < limit) {
