@@ -452,6 +452,46 @@ bool wrap_into_limits_by_turns(double& q, double lower, double upper, double nea
   return true;
 }
 
+namespace {
+
+// At a proper-Euler spherical wrist's singularity (sin q5 = 0) only q4 + k q6 is fixed (k = sign(cos q5) times the
+// axis-6 sign). When the previous q4, kept, leaves q6 outside its limits: the split nearest the previous q4 and q6
+// (cost w4 dq4^2 + w6 dq6^2) with both inside their limits. For each turn t, q4 = sum_t - k q6 with q6 inside its
+// limits is an interval, and the cost along it a parabola whose minimum is clamped into the interval. False when the
+// branch is not at the singularity or no split fits both limits.
+bool split_wrist_into_limits(const RobotModel& m, JointVector& q, const JointVector& q_prev, double w4,
+                             double w6) noexcept {
+  if (!(std::abs(std::sin(q[4])) < kSingularEps) || !(w4 + w6 > 0.0)) return false;
+  const double k = (std::cos(q[4]) >= 0.0 ? 1.0 : -1.0) * m.wrist.axis6_sign;
+  const double sum = q[3] + k * q[5];
+  const DofLimits& l4 = m.dof_limits[3];
+  const DofLimits& l6 = m.dof_limits[5];
+  bool found = false;
+  double best_cost = 0.0, best_q4 = 0.0, best_q6 = 0.0;
+  for (int turn = -3; turn <= 3; ++turn) {
+    const double sum_t = sum + turn * kTwoPi;
+    // q6 = k (sum_t - q4) inside [l6.lower, l6.upper]:
+    const double lo = std::max(l4.lower, k > 0.0 ? sum_t - l6.upper : sum_t + l6.lower);
+    const double hi = std::min(l4.upper, k > 0.0 ? sum_t - l6.lower : sum_t + l6.upper);
+    if (lo > hi) continue;
+    const double q4 = std::clamp((w4 * q_prev[3] + w6 * (sum_t - k * q_prev[5])) / (w4 + w6), lo, hi);
+    const double q6 = k * (sum_t - q4);
+    const double cost = w4 * (q4 - q_prev[3]) * (q4 - q_prev[3]) + w6 * (q6 - q_prev[5]) * (q6 - q_prev[5]);
+    if (!found || cost < best_cost) {
+      best_cost = cost;
+      best_q4 = q4;
+      best_q6 = q6;
+    }
+    found = true;
+  }
+  if (!found) return false;
+  q[3] = best_q4;
+  q[5] = best_q6;
+  return true;
+}
+
+}  // namespace
+
 bool closed_form_branches(const RobotModel& model, IkWorkspace& ws, const Pose3& T_world_tool,
                           const JointVector& q_prev, std::uint8_t& singularity) noexcept {
   ws.branches.clear();
@@ -483,17 +523,33 @@ IkResult solve_closed_form(const RobotModel& model, IkWorkspace& ws, const Pose3
 
   double best_cost = 0.0;
   int best = -1;
+  const bool wrist_split_free = (result.singularity & kSingularWrist) != 0 &&
+                                model.closed_form == ClosedFormKind::kSphericalWrist &&
+                                model.wrist.wrist_axes == WristAxes::kProperEuler;
   for (std::size_t b = 0; b < ws.branches.size(); ++b) {
     IkBranch& branch = ws.branches[b];
-    branch.within_limits = branch.q.allFinite();
     // When the target is reachable only exact branches compete; otherwise the clamped ones do.
-    if (reachable && !branch.exact) branch.within_limits = false;
+    const bool candidate = branch.q.allFinite() && (branch.exact || !reachable);
+    branch.within_limits = candidate;
     double cost = 0.0;
     for (int i = 0; i < model.dof && branch.within_limits; ++i) {
       const DofLimits& lim = model.dof_limits[static_cast<std::size_t>(i)];
       branch.within_limits = wrap_into_limits(branch.q[i], lim.lower, lim.upper, q_prev[i]);
       const double dq = branch.q[i] - q_prev[i];
       cost += (use_weights ? weights[i] : 1.0) * dq * dq;
+    }
+    // The previous q4 left q6 outside its limits at the wrist singularity: another split of the same wrist turn.
+    if (!branch.within_limits && candidate && wrist_split_free &&
+        split_wrist_into_limits(model, branch.q, q_prev, use_weights ? weights[3] : 1.0,
+                                use_weights ? weights[5] : 1.0)) {
+      branch.within_limits = true;
+      cost = 0.0;
+      for (int i = 0; i < model.dof && branch.within_limits; ++i) {
+        const DofLimits& lim = model.dof_limits[static_cast<std::size_t>(i)];
+        branch.within_limits = wrap_into_limits(branch.q[i], lim.lower, lim.upper, q_prev[i]);
+        const double dq = branch.q[i] - q_prev[i];
+        cost += (use_weights ? weights[i] : 1.0) * dq * dq;
+      }
     }
     if (!branch.within_limits) continue;
     ++result.branches_valid;

@@ -24,6 +24,14 @@ namespace forms = arkin::kinematics::testing;
 
 constexpr double kPi = 3.141592653589793;
 
+bool within_limits(const RobotModel& m, const JointVector& q) {
+  for (int i = 0; i < m.dof; ++i) {
+    const DofLimits& l = m.dof_limits[static_cast<std::size_t>(i)];
+    if (!(q[i] >= l.lower && q[i] <= l.upper)) return false;
+  }
+  return true;
+}
+
 double joint_distance_mod_2pi(const JointVector& a, const JointVector& b) {
   double worst = 0.0;
   for (int i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(std::remainder(a[i] - b[i], 2 * kPi)));
@@ -347,6 +355,48 @@ TEST(ClosedForm, UrWristSingularTargetsAreSolvedWhateverTheSeedsQ6) {
     EXPECT_EQ(flagged, 500) << u.name;
     EXPECT_LT(worst_position, 1e-9) << u.name;
     EXPECT_LT(worst_rotation, 1e-9) << u.name;
+  }
+}
+
+// At q5 = 0 a proper-Euler spherical wrist fixes only q4 + s6 q6: keeping the seed's q4 can put q6 outside its limits
+// (the seed arm's last wrist DOF stops 5 deg short of a half turn either way); then the split nearest the seed's q4 and
+// q6 that fits both limits is taken. Each seed here is the target's q with q4 moved so that keeping it would leave q6
+// at pi (a previous solution whose wrist had turned otherwise).
+TEST(ClosedForm, SphericalWristSingularTargetsAreSolvedInsideTheLimitsNearTheSeed) {
+  const RobotModel arms[] = {shipped("seed_arm"), shipped("puma560"),
+                             forms::from_toml(forms::kr6_like_dh_toml(), "kr6_like.toml"),
+                             forms::from_toml(forms::irb120_like_dh_toml(), "irb120_like.toml")};
+  for (const RobotModel& m : arms) {
+    ASSERT_EQ(m.wrist.wrist_axes, WristAxes::kProperEuler) << m.name;
+    IkWorkspace ws;
+    KinData check;
+    Random random(23);
+    int tried = 0, solved = 0;
+    double worst = 0.0;
+    for (int trial = 0; trial < 2000; ++trial) {
+      JointVector q = random.within_limits(m);
+      q[4] = random.uniform(-1e-10, 1e-10);
+      JointVector seed = q;
+      seed[3] = q[3] + m.wrist.axis6_sign * (q[5] - kPi);
+      const DofLimits& l4 = m.dof_limits[3];
+      if (seed[3] < l4.lower || seed[3] > l4.upper) continue;
+      ++tried;
+      const Pose3 target = tool_pose(m, check, q);
+      const IkResult r = solve_closed_form(m, ws, target, seed);
+      if (!r.ok()) continue;
+      EXPECT_TRUE(within_limits(m, r.q)) << m.name;
+      // q itself is a solution inside the limits: the one returned is no farther from the seed.
+      EXPECT_LE((r.q - seed).squaredNorm(), (q - seed).squaredNorm() + 1e-9) << m.name << " trial " << trial;
+      EXPECT_TRUE(r.singularity & kSingularWrist) << m.name;
+      ++solved;
+      const Pose3 reached = tool_pose(m, check, r.q);
+      worst = std::max({worst, translation_distance(reached, target), rotation_error_rad(reached.R, target.R)});
+    }
+    std::printf("[ measured ] %s, |q5| < 1e-10, seed q4 leaving q6 at pi: %d of %d solved, worst residual %.1e\n",
+                m.name.c_str(), solved, tried, worst);
+    EXPECT_GT(tried, 500) << m.name;
+    EXPECT_EQ(solved, tried) << m.name;
+    EXPECT_LT(worst, 1e-9) << m.name;
   }
 }
 
