@@ -110,6 +110,17 @@ bool solve_damped(const JointMatrix& A, double lambda, const JointVector& b, int
   }
 }
 
+// The sum of the joint offsets from the world to the tool (m, at least 5 cm): the arm's size, an upper bound of its
+// reach.
+double chain_length(const RobotModel& model) noexcept {
+  double length = model.T_body_tool.t.norm();
+  for (int s = model.tool_segment; s >= 0; s = model.segments[static_cast<std::size_t>(s)].parent) {
+    const Segment& segment = model.segments[static_cast<std::size_t>(s)];
+    length += segment.T_parent_joint.t.norm() + segment.T_joint_child.t.norm();
+  }
+  return std::max(length, 0.05);
+}
+
 constexpr double kNear = 1e-2;       // an attempt this close (weighted error norms) keeps going
 constexpr double kStallRatio = 0.5;  // one farther off must halve its cost every 4 steps
 constexpr double kNearStart = 0.3;   // an attempt starting within this weighted error is damped less at first
@@ -147,8 +158,9 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
     return result;
   }
   const Pose3 target = orthonormalized(T_world_tool);
-  const double w =
-      options.position_weight > 0.0 && std::isfinite(options.position_weight) ? options.position_weight : 1.0;
+  const double w = options.position_weight > 0.0 && std::isfinite(options.position_weight)
+                       ? options.position_weight
+                       : kPositionWeightLength / chain_length(model);
   // A revolute DOF whose limits span a full turn has every angle in range: a step across a limit wraps by a
   // turn (the same pose) instead of stopping there.
   constexpr double kTurn = 2.0 * 3.141592653589793;

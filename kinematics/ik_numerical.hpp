@@ -12,13 +12,19 @@
 
 namespace arkin::kinematics {
 
+// Rad: the position weight of a chain 1 m long (NumericalIkOptions::position_weight).
+inline constexpr double kPositionWeightLength = 8.5;
+
 struct NumericalIkOptions {
   double tolerance_m = 1e-5;    // position error bound of success
   double tolerance_rad = 1e-5;  // rotation error bound of success
   // Rad per metre: how much a position error weighs against a rotation error in the least squares. At 10 a
   // 1 cm miss weighs like 0.1 rad; at 1 (metres = radians) the solver settles for the orientation first and
   // stalls more often a few cm off (measured: the 10,000-target solve rate of every shipped arm rose).
-  double position_weight = 10.0;
+  // Not positive (the default): kPositionWeightLength / the chain's length (the sum of its joint offsets from the
+  // world to the tool), so that the weight follows the arm's size: UR5 7.1, PUMA 560 8.4 (10 for every arm before;
+  // general 6R arms of 2 m solve 95.5 -> 97.4 %, the shipped arms as before).
+  double position_weight = 0.0;
   int iterations_per_attempt = 30;  // LM trial steps before restarting (more for an attempt that came close,
                                     // fewer for one that stalls far from the target)
   int max_attempts = 80;            // 1 from the seed + restarts
