@@ -61,9 +61,9 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
 // General 6R arms: oblique twists (0.3 to 2.8 rad either way), no spherical wrist, no closed form, every joint limited
 // to +-170 deg. A solution just across the 20 deg gap of a limit is reached only the long way round, and attempts
 // that ran into the limit stalled there (86 % solved); an attempt that stalls with joints held at a limit now hands
-// its steps to one from the same iterate with those joints at their other limit, and the first steps are damped
-// more. Measured on 20 such arms x 500 targets: 86.3 % -> 95.5 % (bench/kinematics/kinematics_bench); on these
-// 5 x 200: 85.1 % -> 94.3 %.
+// its steps to one from the same iterate with those joints at their other limit, the first steps from far off are
+// damped more, and the position weight follows the arm's size. Measured on 20 such arms x 500 targets: 86.3 % ->
+// 97.0 % (bench/kinematics/kinematics_bench); on these 5 x 200: 85.1 % -> 96.1 %.
 TEST(NumericalIk, SolvesGeneralSixRArmsWithLimitedJoints) {
   Random arms(77);
   int solved = 0, total = 0;
