@@ -41,6 +41,12 @@ int info(const std::string& path) {
               mobility(m), m.bodies.size() + 1, m.joints.size());
   std::printf("tool body %s\n", m.bodies[static_cast<std::size_t>(m.tool_body)].name.c_str());
   std::printf("closed-form ik %s\n", to_string(m.closed_form));
+  if (m.closed_form == ClosedFormKind::kUrType) {
+    // The DH chain the solver built on the axes, whatever form the file wrote (docs/KINEMATICS.md).
+    const UrGeometry& g = m.ur;
+    std::printf("  equivalent dh d1 %.6g a2 %.6g a3 %.6g d4 %.6g d5 %.6g d6 %.6g\n", g.d1, g.a2, g.a3, g.d4, g.d5,
+                g.d6);
+  }
   return 0;
 }
 

@@ -44,7 +44,7 @@ set_tests_properties(arkin_simulate_seed_arm PROPERTIES LABELS "unit;cli" PASS_R
 # The UR10 written as ur_description writes it (xyz/rpy, no DH): the UR closed form is recognised from its axes.
 add_test(NAME arkin_model_info_ur10_urdf_style COMMAND arkin model info ${models}/ur10_urdf_style.toml)
 set_tests_properties(arkin_model_info_ur10_urdf_style PROPERTIES LABELS "unit;cli"
-  PASS_REGULAR_EXPRESSION "dof 6.*closed-form ik UR type")
+  PASS_REGULAR_EXPRESSION "dof 6.*closed-form ik UR type.*equivalent dh d1 0.1273 a2 -0.612 a3 -0.5723 d4 0.163941 d5 0.1157 d6 0.0922")
 # q = (0.1, -0.5, 0.6, -0.3, 0.4, 0.2) on the UR10, solved back in closed form.
 add_test(NAME arkin_ik_ur10_urdf_style_closed COMMAND arkin ik --model ${models}/ur10_urdf_style.toml --method closed
          --seed 0 -0.4 0.5 -0.2 0.3 0.1 -- -1.134032672 -0.363895140 0.257313160 0.726901054 0.671152506 -0.104266837
