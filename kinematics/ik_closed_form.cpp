@@ -1,6 +1,7 @@
 #include "kinematics/ik_closed_form.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -287,13 +288,26 @@ bool spherical_wrist_branches(const SphericalWristGeometry& g, const Pose3& T, c
 }
 
 // ---- UR type, standard DH. ----
-Pose3 dh_frame(double a, double alpha, double d, double theta) noexcept {
-  const SinCos t = sin_cos(theta), al = sin_cos(alpha);
-  const double ct = t.cos, st = t.sin, ca = al.cos, sa = al.sin;
-  Pose3 T;
-  T.R << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0, sa, ca;
-  T.t << a * ct, a * st, d;
-  return T;
+// At the UR wrist singularity (s5 = 0) axes 2, 3, 4 and 6 are parallel: only t234 + sign(c5) t6 is fixed, and the
+// wrist 1 axis W = P - d5 (sin t234, -cos t234) in frame 1 (P = (px, py); the d6 s5 terms vanish) moves on a circle of
+// radius d5 as the split between t234 and t6 changes. When the seed's t6 leaves W outside the annulus the upper arm
+// and forearm reach, t6 moves by the least that brings |W| inside it (1 um in, so the elbow is not left stretched).
+// False when no split reaches (the target is out of reach).
+bool split_into_reach(const UrGeometry& g, double px, double py, double c5, double t234, double& t6) noexcept {
+  const double rho = std::hypot(px, py);
+  const double reach_max = std::abs(g.a2) + std::abs(g.a3) - 1e-6;
+  const double reach_min = std::abs(std::abs(g.a2) - std::abs(g.a3)) + 1e-6;
+  if (rho < 1e-9 || std::abs(g.d5) < 1e-9) return false;
+  // |W|^2 = rho^2 + d5^2 - 2 d5 rho sin(t234 - beta), beta = atan2(py, px).
+  const double beta = std::atan2(py, px);
+  const double sin_low = std::max(-1.0, (rho * rho + g.d5 * g.d5 - reach_max * reach_max) / (2.0 * g.d5 * rho));
+  const double sin_high = std::min(1.0, (rho * rho + g.d5 * g.d5 - reach_min * reach_min) / (2.0 * g.d5 * rho));
+  if (sin_low > sin_high) return false;
+  const double kept = t234 - beta;
+  const double wanted = std::clamp(std::sin(kept), sin_low, sin_high);
+  const double turned_to = beta + (std::cos(kept) >= 0.0 ? std::asin(wanted) : kPi - std::asin(wanted));
+  t6 -= (c5 >= 0.0 ? 1.0 : -1.0) * std::remainder(turned_to - t234, kTwoPi);
+  return true;
 }
 
 // Per (shoulder, wrist) four atan2 and one acos; the elbow pair shares them (t3 = +-acos, s3 = +-sqrt(1 - c3^2)).
@@ -340,35 +354,52 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
   AnglePair t5[2], t6[2], t234[2], acos3[2], towards[2], bend[2];
   bool clamped3[2][2] = {{false, false}, {false, false}};
   for (int wrist = 0; wrist < 2; ++wrist) {
+    std::uint8_t elbow_singularity = kSingularNone;
     const double sign5 = wrist == 0 ? 1.0 : -1.0;
     const double s5[2] = {sign5 * sin5[0], sign5 * sin5[1]};
     t5[wrist] = {sign5 * t5_size[0], sign5 * t5_size[1]};
     t6[wrist] = arc_tangent_pair(-y6_z1[0] / s5[0], x6_z1[0] / s5[0], -y6_z1[1] / s5[1], x6_z1[1] / s5[1]);
+    bool singular[2] = {false, false};
     for (int sh = 0; sh < 2; ++sh) {
       if (sin5[sh] < 1e-9) {
         singularity |= kSingularWrist;
-        t6[wrist][sh] = q_prev[5] + g.theta_offset[5];
+        singular[sh] = true;
+        t6[wrist][sh] = g.joint_sign[5] * q_prev[5] + g.theta_offset[5];
       }
     }
-    const SinCosPair sc6 = sin_cos_pair(t6[wrist][0], t6[wrist][1]);
-    // Column 0 of T16.R Rz(-t6) Ry(t5), rows 0 and 1: its angle is t2 + t3 + t4.
-    Eigen::Vector3d v[2];
-    for (int sh = 0; sh < 2; ++sh) v[sh] = Eigen::Vector3d(sc6[sh].cos * c5[sh], -sc6[sh].sin * c5[sh], -s5[sh]);
-    t234[wrist] = arc_tangent_pair(row1.dot(v[0]), row0[0].dot(v[0]), row1.dot(v[1]), row0[1].dot(v[1]));
-    const SinCosPair sc234 = sin_cos_pair(t234[wrist][0], t234[wrist][1]);
-    double x[2], y[2], c3[2], sin3[2];
-    for (int sh = 0; sh < 2; ++sh) {
-      // Origin of frame 4 in frame 1: T16.t - d5 z4 - d6 z5, z4 = (s234, -c234, 0), z5 = (-s5 c234, -s5 s234, c5).
-      x[sh] = p16_x[sh] - g.d5 * sc234[sh].sin + g.d6 * s5[sh] * sc234[sh].cos;
-      y[sh] = p16_y + g.d5 * sc234[sh].cos + g.d6 * s5[sh] * sc234[sh].sin;
-      c3[sh] = clamp_unit((x[sh] * x[sh] + y[sh] * y[sh] - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3),
-                          clamped3[wrist][sh]);
-      if (std::abs(std::abs(c3[sh]) - 1.0) < 1e-12) singularity |= kSingularElbow;
-      sin3[sh] = std::sqrt((1.0 - c3[sh]) * (1.0 + c3[sh]));
+    // From t6: t2 + t3 + t4, the wrist 1 axis's point (x, y) in frame 1, and the elbow pair's shared angles. A second
+    // pass only at the wrist singularity, when the seed's t6 left the arm short (split_into_reach).
+    for (int pass = 0; pass < 2; ++pass) {
+      const SinCosPair sc6 = sin_cos_pair(t6[wrist][0], t6[wrist][1]);
+      // Column 0 of T16.R Rz(-t6) Ry(t5), rows 0 and 1: its angle is t2 + t3 + t4.
+      Eigen::Vector3d v[2];
+      for (int sh = 0; sh < 2; ++sh) v[sh] = Eigen::Vector3d(sc6[sh].cos * c5[sh], -sc6[sh].sin * c5[sh], -s5[sh]);
+      t234[wrist] = arc_tangent_pair(row1.dot(v[0]), row0[0].dot(v[0]), row1.dot(v[1]), row0[1].dot(v[1]));
+      const SinCosPair sc234 = sin_cos_pair(t234[wrist][0], t234[wrist][1]);
+      double x[2], y[2], c3[2], sin3[2];
+      elbow_singularity = kSingularNone;
+      for (int sh = 0; sh < 2; ++sh) {
+        // Origin of frame 4 in frame 1: T16.t - d5 z4 - d6 z5, z4 = (s234, -c234, 0), z5 = (-s5 c234, -s5 s234, c5).
+        x[sh] = p16_x[sh] - g.d5 * sc234[sh].sin + g.d6 * s5[sh] * sc234[sh].cos;
+        y[sh] = p16_y + g.d5 * sc234[sh].cos + g.d6 * s5[sh] * sc234[sh].sin;
+        clamped3[wrist][sh] = false;  // clamp_unit only ever sets it, and a second pass must not keep the first's
+        c3[sh] = clamp_unit((x[sh] * x[sh] + y[sh] * y[sh] - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3),
+                            clamped3[wrist][sh]);
+        if (std::abs(std::abs(c3[sh]) - 1.0) < 1e-12) elbow_singularity = kSingularElbow;
+        sin3[sh] = std::sqrt((1.0 - c3[sh]) * (1.0 + c3[sh]));
+      }
+      acos3[wrist] = arc_tangent_pair(sin3[0], c3[0], sin3[1], c3[1]);
+      towards[wrist] = arc_tangent_pair(y[0], x[0], y[1], x[1]);
+      bend[wrist] = arc_tangent_pair(g.a3 * sin3[0], g.a2 + g.a3 * c3[0], g.a3 * sin3[1], g.a2 + g.a3 * c3[1]);
+      const bool short_of_reach[2] = {singular[0] && clamped3[wrist][0], singular[1] && clamped3[wrist][1]};
+      if (pass == 1 || !(short_of_reach[0] || short_of_reach[1])) break;
+      bool moved = false;
+      for (int sh = 0; sh < 2; ++sh) {
+        if (short_of_reach[sh]) moved |= split_into_reach(g, p16_x[sh], p16_y, c5[sh], t234[wrist][sh], t6[wrist][sh]);
+      }
+      if (!moved) break;
     }
-    acos3[wrist] = arc_tangent_pair(sin3[0], c3[0], sin3[1], c3[1]);
-    towards[wrist] = arc_tangent_pair(y[0], x[0], y[1], x[1]);
-    bend[wrist] = arc_tangent_pair(g.a3 * sin3[0], g.a2 + g.a3 * c3[0], g.a3 * sin3[1], g.a2 + g.a3 * c3[1]);
+    singularity |= elbow_singularity;
   }
 
   bool any_exact = false;
@@ -382,7 +413,9 @@ bool ur_branches(const UrGeometry& g, const Pose3& T_world_tool, const JointVect
         if (branch == nullptr) return any_exact;
         branch->q.resize(6);
         const double raw[6] = {t1[sh], t2, t3, t4, t5[wrist][sh], t6[wrist][sh]};
-        for (int i = 0; i < 6; ++i) branch->q[i] = raw[i] - g.theta_offset[static_cast<std::size_t>(i)];
+        for (std::size_t i = 0; i < 6; ++i) {
+          branch->q[static_cast<int>(i)] = g.joint_sign[i] * (raw[i] - g.theta_offset[i]);
+        }
         branch->label = static_cast<std::uint8_t>(sh | (elbow << 1) | (wrist << 2));
         branch->exact = shoulder_exact && !clamped5[sh] && !clamped3[wrist][sh];
         any_exact = any_exact || branch->exact;
@@ -419,6 +452,46 @@ bool wrap_into_limits_by_turns(double& q, double lower, double upper, double nea
   return true;
 }
 
+namespace {
+
+// At a proper-Euler spherical wrist's singularity (sin q5 = 0) only q4 + k q6 is fixed (k = sign(cos q5) times the
+// axis-6 sign). When the previous q4, kept, leaves q6 outside its limits: the split nearest the previous q4 and q6
+// (cost w4 dq4^2 + w6 dq6^2) with both inside their limits. For each turn t, q4 = sum_t - k q6 with q6 inside its
+// limits is an interval, and the cost along it a parabola whose minimum is clamped into the interval. False when the
+// branch is not at the singularity or no split fits both limits.
+bool split_wrist_into_limits(const RobotModel& m, JointVector& q, const JointVector& q_prev, double w4,
+                             double w6) noexcept {
+  if (!(std::abs(std::sin(q[4])) < kSingularEps) || !(w4 + w6 > 0.0)) return false;
+  const double k = (std::cos(q[4]) >= 0.0 ? 1.0 : -1.0) * m.wrist.axis6_sign;
+  const double sum = q[3] + k * q[5];
+  const DofLimits& l4 = m.dof_limits[3];
+  const DofLimits& l6 = m.dof_limits[5];
+  bool found = false;
+  double best_cost = 0.0, best_q4 = 0.0, best_q6 = 0.0;
+  for (int turn = -3; turn <= 3; ++turn) {
+    const double sum_t = sum + turn * kTwoPi;
+    // q6 = k (sum_t - q4) inside [l6.lower, l6.upper]:
+    const double lo = std::max(l4.lower, k > 0.0 ? sum_t - l6.upper : sum_t + l6.lower);
+    const double hi = std::min(l4.upper, k > 0.0 ? sum_t - l6.lower : sum_t + l6.upper);
+    if (lo > hi) continue;
+    const double q4 = std::clamp((w4 * q_prev[3] + w6 * (sum_t - k * q_prev[5])) / (w4 + w6), lo, hi);
+    const double q6 = k * (sum_t - q4);
+    const double cost = w4 * (q4 - q_prev[3]) * (q4 - q_prev[3]) + w6 * (q6 - q_prev[5]) * (q6 - q_prev[5]);
+    if (!found || cost < best_cost) {
+      best_cost = cost;
+      best_q4 = q4;
+      best_q6 = q6;
+    }
+    found = true;
+  }
+  if (!found) return false;
+  q[3] = best_q4;
+  q[5] = best_q6;
+  return true;
+}
+
+}  // namespace
+
 bool closed_form_branches(const RobotModel& model, IkWorkspace& ws, const Pose3& T_world_tool,
                           const JointVector& q_prev, std::uint8_t& singularity) noexcept {
   ws.branches.clear();
@@ -450,17 +523,33 @@ IkResult solve_closed_form(const RobotModel& model, IkWorkspace& ws, const Pose3
 
   double best_cost = 0.0;
   int best = -1;
+  const bool wrist_split_free = (result.singularity & kSingularWrist) != 0 &&
+                                model.closed_form == ClosedFormKind::kSphericalWrist &&
+                                model.wrist.wrist_axes == WristAxes::kProperEuler;
   for (std::size_t b = 0; b < ws.branches.size(); ++b) {
     IkBranch& branch = ws.branches[b];
-    branch.within_limits = branch.q.allFinite();
     // When the target is reachable only exact branches compete; otherwise the clamped ones do.
-    if (reachable && !branch.exact) branch.within_limits = false;
+    const bool candidate = branch.q.allFinite() && (branch.exact || !reachable);
+    branch.within_limits = candidate;
     double cost = 0.0;
     for (int i = 0; i < model.dof && branch.within_limits; ++i) {
       const DofLimits& lim = model.dof_limits[static_cast<std::size_t>(i)];
       branch.within_limits = wrap_into_limits(branch.q[i], lim.lower, lim.upper, q_prev[i]);
       const double dq = branch.q[i] - q_prev[i];
       cost += (use_weights ? weights[i] : 1.0) * dq * dq;
+    }
+    // The previous q4 left q6 outside its limits at the wrist singularity: another split of the same wrist turn.
+    if (!branch.within_limits && candidate && wrist_split_free &&
+        split_wrist_into_limits(model, branch.q, q_prev, use_weights ? weights[3] : 1.0,
+                                use_weights ? weights[5] : 1.0)) {
+      branch.within_limits = true;
+      cost = 0.0;
+      for (int i = 0; i < model.dof && branch.within_limits; ++i) {
+        const DofLimits& lim = model.dof_limits[static_cast<std::size_t>(i)];
+        branch.within_limits = wrap_into_limits(branch.q[i], lim.lower, lim.upper, q_prev[i]);
+        const double dq = branch.q[i] - q_prev[i];
+        cost += (use_weights ? weights[i] : 1.0) * dq * dq;
+      }
     }
     if (!branch.within_limits) continue;
     ++result.branches_valid;
@@ -469,8 +558,40 @@ IkResult solve_closed_form(const RobotModel& model, IkWorkspace& ws, const Pose3
       best_cost = cost;
     }
   }
-  if (best < 0) {
+  if (best < 0 && reachable) {
+    // Some branch reaches the pose, every one that does violates a limit. The errors are q_prev's.
     result.status = IkStatus::kAllOutsideLimits;
+    const Pose3 reached = tool_pose(model, ws.kin, result.q);
+    result.position_error_m = translation_distance(reached, T_world_tool);
+    result.rotation_error_rad = rotation_error_rad(reached.R, T_world_tool.R);
+    return result;
+  }
+  if (best < 0) {
+    // Out of reach, and every branch towards the nearest reachable pose leaves the limits: each one brought into the
+    // limits (turned by whole turns towards their middle, then clamped), the one that ends nearest the target. Still
+    // out_of_reach: the pose is not reached by any branch, with or without limits.
+    double best_error = INFINITY;
+    for (const IkBranch& branch : ws.branches) {
+      JointVector q = branch.q;
+      if (!q.allFinite()) continue;
+      for (int i = 0; i < model.dof; ++i) {
+        const DofLimits& lim = model.dof_limits[static_cast<std::size_t>(i)];
+        if (!wrap_into_limits(q[i], lim.lower, lim.upper, 0.5 * (lim.lower + lim.upper))) {
+          q[i] = std::clamp(q[i] + kTwoPi * std::round((0.5 * (lim.lower + lim.upper) - q[i]) / kTwoPi), lim.lower,
+                            lim.upper);
+        }
+      }
+      const Pose3 reached = tool_pose(model, ws.kin, q);
+      const double error = translation_distance(reached, T_world_tool);
+      if (error < best_error) {
+        best_error = error;
+        result.q = q;
+        result.branch = branch.label;
+        result.position_error_m = error;
+        result.rotation_error_rad = rotation_error_rad(reached.R, T_world_tool.R);
+      }
+    }
+    result.status = IkStatus::kOutOfReach;
     return result;
   }
   const IkBranch& chosen = ws.branches[static_cast<std::size_t>(best)];
@@ -562,51 +683,128 @@ bool detect_spherical_wrist(RobotModel& m) {
   return true;
 }
 
-// DH parameters of a segment's T_joint_child = Rz(theta) Tz(d) Tx(a) Rx(alpha); false when it is not DH.
-bool dh_of(const Segment& s, double& a, double& alpha, double& d, double& theta) {
-  const Pose3& T = s.T_joint_child;
-  if ((s.axis - Eigen::Vector3d::UnitZ()).norm() > 1e-12) return false;
-  theta = arc_tangent(T.R(1, 0), T.R(0, 0));
-  const Eigen::Matrix3d Rx = axis_rotation(Eigen::Vector3d::UnitZ(), -theta) * T.R;
-  alpha = arc_tangent(Rx(2, 1), Rx(1, 1));
-  d = T.t.z();
-  a = T.t.x() * std::cos(theta) + T.t.y() * std::sin(theta);
-  const Pose3 back = dh_frame(a, alpha, d, theta);
-  return (back.R - T.R).cwiseAbs().maxCoeff() < 1e-9 && (back.t - T.t).norm() < 1e-9;
+// A joint axis at q = 0 as a line in the world: a point on it and its unit direction.
+struct AxisLine {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
+};
+
+std::array<AxisLine, 6> axis_lines_at_zero(const RobotModel& m, KinData& data) {
+  (void)forward_kinematics(m, data, m.zero());
+  std::array<AxisLine, 6> lines;
+  for (std::size_t k = 0; k < 6; ++k) {
+    const auto s = static_cast<std::size_t>(m.dof_segment[k]);
+    lines[k].direction = (data.T_world_joint[s].R * m.segments[s].axis).normalized();
+    lines[k].point = data.T_world_joint[s].t;
+  }
+  return lines;
 }
 
+// The axes' structure is read with these tolerances: directions parallel or normal when the sine or cosine of the
+// angle between them is below kAxisAngleTolerance, lines meeting when they pass within kAxisDistanceTolerance (m). A
+// file that writes pi/2 to 16 digits (DH or rpy) is 1e-16 off; one written as 1.5708 is 4e-6 off and is not read as
+// the structure (the numerical solver takes it).
+constexpr double kAxisAngleTolerance = 1e-9;
+constexpr double kAxisDistanceTolerance = 1e-9;
+
+bool parallel(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return a.cross(b).norm() < kAxisAngleTolerance;
+}
+bool normal(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::abs(a.dot(b)) < kAxisAngleTolerance;
+}
+
+// Where two non-parallel lines meet (the midpoint of their closest points); false when they pass farther apart than
+// the tolerance.
+bool meeting_point(const AxisLine& a, const AxisLine& b, Eigen::Vector3d& point) {
+  const Eigen::Vector3d n = a.direction.cross(b.direction);
+  const double n2 = n.squaredNorm();
+  if (n2 < kAxisAngleTolerance * kAxisAngleTolerance) return false;
+  const Eigen::Vector3d d = b.point - a.point;
+  const double ta = d.cross(b.direction).dot(n) / n2;
+  const double tb = d.cross(a.direction).dot(n) / n2;
+  const Eigen::Vector3d pa = a.point + ta * a.direction, pb = b.point + tb * b.direction;
+  point = 0.5 * (pa + pb);
+  return (pa - pb).norm() < kAxisDistanceTolerance;
+}
+
+// The part of v normal to the unit u.
+Eigen::Vector3d normal_part(const Eigen::Vector3d& v, const Eigen::Vector3d& u) {
+  return v - u * u.dot(v);
+}
+
+// Angle about the unit z from x_from to x_to (both normal to z).
+double angle_about(const Eigen::Vector3d& z, const Eigen::Vector3d& x_from, const Eigen::Vector3d& x_to) {
+  return std::atan2(x_from.cross(x_to).dot(z), x_from.dot(x_to));
+}
+
+// UR type, from the axes at q = 0: axis 1 meets axis 2 at a right angle, axes 2, 3, 4 are parallel (and distinct
+// lines: the upper arm and forearm), axis 4 meets axis 5 and axis 5 meets axis 6, each at a right angle. The
+// solver's DH chain is then built on those lines, so a model written in DH, as xyz/rpy origins or imported from URDF
+// gets the same parameters: frame i - 1 has z along axis i (turned to keep axes 2, 3, 4 alike), frames 1, 4, 5 sit
+// where the axes meet, frames 2 and 3 on the common normals from frame 1's origin (d2 = d3 = 0, all offsets along
+// the parallel axes add up in d4), x on the common normal (x1 = z0 x z1, x4 = z3 x z4, x5 = z5 x z4 for the
+// solver's alpha signs; on parallel axes the direction nearer the previous x). Frame 0 sits on axis 1 at the foot of
+// the world origin with x0 = x1, frame 6 on axis 6 at the foot of the tool origin with x6 = x5 (d6 = 0.1 m when that
+// foot is within 1 mm of axis 5: the solver needs a point on axis 6 off axis 5).
 bool detect_ur(RobotModel& m) {
-  UrGeometry& g = m.ur;
-  const double want_alpha[6] = {kPi / 2, 0, 0, kPi / 2, -kPi / 2, 0};
-  double a[6], alpha[6], d[6], theta[6];
-  for (int k = 0; k < 6; ++k) {
-    const auto si = static_cast<std::size_t>(m.dof_segment[static_cast<std::size_t>(k)]);
-    const Segment& s = m.segments[si];
-    if (!dh_of(s, a[k], alpha[k], d[k], theta[k])) return false;
-    if (std::abs(alpha[k] - want_alpha[k]) > 1e-9) return false;
-    if (k > 0) {
-      if (s.parent != m.dof_segment[static_cast<std::size_t>(k - 1)]) return false;
-      if ((s.T_parent_joint.matrix() - Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff() > 1e-12) return false;
-    }
-  }
-  if (std::abs(a[0]) > 1e-12 || std::abs(a[3]) > 1e-12 || std::abs(a[4]) > 1e-12 || std::abs(a[5]) > 1e-12 ||
-      std::abs(d[1]) > 1e-12 || std::abs(d[2]) > 1e-12 || std::abs(d[5]) < 1e-9 || std::abs(a[1]) < 1e-9 ||
-      std::abs(a[2]) < 1e-9) {
+  KinData data;
+  const std::array<AxisLine, 6> line = axis_lines_at_zero(m, data);
+  const Eigen::Vector3d& w1 = line[0].direction;
+  const Eigen::Vector3d& w2 = line[1].direction;
+  if (!normal(w1, w2) || !parallel(w2, line[2].direction) || !parallel(w2, line[3].direction) ||
+      !normal(line[3].direction, line[4].direction) || !normal(line[4].direction, line[5].direction)) {
     return false;
   }
-  g.d1 = d[0];
-  g.a2 = a[1];
-  g.a3 = a[2];
-  g.d4 = d[3];
-  g.d5 = d[4];
-  g.d6 = d[5];
-  for (int k = 0; k < 6; ++k) g.theta_offset[static_cast<std::size_t>(k)] = theta[k];
-  KinData data;
-  (void)forward_kinematics(m, data, m.zero());
-  const auto s1 = static_cast<std::size_t>(m.dof_segment[0]);
-  const auto s6 = static_cast<std::size_t>(m.dof_segment[5]);
-  g.T_base_world = data.T_world_joint[s1].inverse();  // joint 1 at q = 0: its motion is identity
-  g.T_tool_flange = data.T_world_tool.inverse() * data.T_world_child[s6];
+  Eigen::Vector3d o1, o4, o5;
+  if (!meeting_point(line[0], line[1], o1) || !meeting_point(line[3], line[4], o4) ||
+      !meeting_point(line[4], line[5], o5)) {
+    return false;
+  }
+  UrGeometry& g = m.ur;
+  std::array<Eigen::Vector3d, 7> z, x, o;  // DH frames 0..6 at q = 0
+  g.joint_sign = {1.0, 1.0, line[2].direction.dot(w2) > 0.0 ? 1.0 : -1.0, line[3].direction.dot(w2) > 0.0 ? 1.0 : -1.0,
+                  1.0, 1.0};
+  for (std::size_t k = 0; k < 6; ++k) z[k] = g.joint_sign[k] * line[k].direction;
+  z[6] = z[5];
+  o[0] = line[0].point - w1 * w1.dot(line[0].point);
+  o[1] = o1;
+  x[1] = z[0].cross(z[1]).normalized();
+  x[0] = x[1];
+  // The upper arm and forearm: common normals between the parallel axes, from the previous origin.
+  for (std::size_t k = 2; k <= 3; ++k) {
+    const Eigen::Vector3d step = normal_part(line[k].point - o[k - 1], z[k - 1]);
+    if (step.norm() < 1e-9) return false;
+    x[k] = step.normalized();
+    if (x[k].dot(x[k - 1]) < 0.0) x[k] = -x[k];
+    o[k] = o[k - 1] + step;
+  }
+  o[4] = o4;
+  x[4] = z[3].cross(z[4]).normalized();
+  o[5] = o5;
+  x[5] = z[5].cross(z[4]).normalized();
+  double d6 = z[5].dot(data.T_world_tool.t - o5);
+  if (std::abs(d6) < 1e-3) d6 = 0.1;
+  o[6] = o5 + d6 * z[5];
+  x[6] = x[5];
+  g.d1 = z[0].dot(o[1] - o[0]);
+  g.a2 = x[2].dot(o[2] - o[1]);
+  g.a3 = x[3].dot(o[3] - o[2]);
+  g.d4 = z[3].dot(o[4] - o[3]);
+  g.d5 = z[4].dot(o[5] - o[4]);
+  g.d6 = d6;
+  for (std::size_t k = 0; k < 6; ++k) g.theta_offset[k] = angle_about(z[k], x[k], x[k + 1]);
+  if (std::abs(g.a2) < 1e-9 || std::abs(g.a3) < 1e-9) return false;
+  const auto frame = [&](std::size_t k) {
+    Pose3 T;
+    T.R.col(0) = x[k];
+    T.R.col(1) = z[k].cross(x[k]);
+    T.R.col(2) = z[k];
+    T.t = o[k];
+    return T;
+  };
+  g.T_base_world = frame(0).inverse();
+  g.T_tool_flange = data.T_world_tool.inverse() * frame(6);
   return true;
 }
 
@@ -646,12 +844,14 @@ bool verify_closed_form(const RobotModel& m) {
 void detect_closed_form(RobotModel& m) {
   m.closed_form = ClosedFormKind::kNone;
   if (!serial_six_revolute(m)) return;
-  if (detect_ur(m)) {
-    m.closed_form = ClosedFormKind::kUrType;
-    if (verify_closed_form(m)) return;
-  }
+  // A spherical wrist first: one whose first axis is parallel to the elbow's at q = 0 (a YXY wrist on a y elbow) also
+  // passes the UR test, with d5 = 0, and is solved as the spherical wrist it is. No UR arm has a spherical wrist.
   if (detect_spherical_wrist(m)) {
     m.closed_form = ClosedFormKind::kSphericalWrist;
+    if (verify_closed_form(m)) return;
+  }
+  if (detect_ur(m)) {
+    m.closed_form = ClosedFormKind::kUrType;
     if (verify_closed_form(m)) return;
   }
   m.closed_form = ClosedFormKind::kNone;

@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "base/heap_guard.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "tests/kinematics/arm_forms.hpp"
 #include "tests/kinematics/test_models.hpp"
 
 namespace {
@@ -18,8 +20,17 @@ using arkin::kinematics::testing::Random;
 using arkin::kinematics::testing::seed_arm_with_skewed_wrist;
 using arkin::kinematics::testing::seed_arm_with_wrist;
 using arkin::kinematics::testing::shipped;
+namespace forms = arkin::kinematics::testing;
 
 constexpr double kPi = 3.141592653589793;
+
+bool within_limits(const RobotModel& m, const JointVector& q) {
+  for (int i = 0; i < m.dof; ++i) {
+    const DofLimits& l = m.dof_limits[static_cast<std::size_t>(i)];
+    if (!(q[i] >= l.lower && q[i] <= l.upper)) return false;
+  }
+  return true;
+}
 
 double joint_distance_mod_2pi(const JointVector& a, const JointVector& b) {
   double worst = 0.0;
@@ -209,6 +220,41 @@ TEST(ClosedForm, UnreachableTargetGivesNearestReachablePoseFlagged) {
   }
 }
 
+// Far beyond the reach no branch reaches the pose: that is out_of_reach, with how far the returned q is from the
+// target, never all_outside_limits (which says that the pose is reached, but only outside the limits).
+TEST(ClosedForm, FarBeyondTheReachIsOutOfReachWithItsDistanceOnArmsWithLimits) {
+  const RobotModel arms[] = {shipped("puma560"), forms::from_toml(forms::kr6_like_dh_toml(), "kr6_like.toml")};
+  for (const RobotModel& m : arms) {
+    IkWorkspace ws;
+    KinData check;
+    Random random(17);
+    int out_of_reach = 0, all_outside = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      Eigen::Vector3d direction(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+      const double distance = random.uniform(2.5, 10.0);
+      Pose3 target;
+      target.R = forms::random_rotation(random);
+      target.t = distance * direction.normalized();
+      const JointVector seed = random.within_limits(m);
+      const IkResult r = solve_closed_form(m, ws, target, seed);
+      out_of_reach += r.status == IkStatus::kOutOfReach ? 1 : 0;
+      all_outside += r.status == IkStatus::kAllOutsideLimits ? 1 : 0;
+      // The error is that of the q returned, which is inside the limits, and at least the distance beyond the reach
+      // (both arms reach less than 1.5 m from the base origin).
+      for (int i = 0; i < m.dof; ++i) {
+        ASSERT_GE(r.q[i], m.dof_limits[static_cast<std::size_t>(i)].lower) << m.name;
+        ASSERT_LE(r.q[i], m.dof_limits[static_cast<std::size_t>(i)].upper) << m.name;
+      }
+      EXPECT_NEAR(r.position_error_m, translation_distance(tool_pose(m, check, r.q), target), 1e-12) << m.name;
+      EXPECT_GT(r.position_error_m, distance - 1.5) << m.name;
+    }
+    std::printf("[ measured ] %s, 200 targets 2.5-10 m away: %d out_of_reach, %d all_outside_limits\n", m.name.c_str(),
+                out_of_reach, all_outside);
+    EXPECT_EQ(all_outside, 0) << m.name;
+    EXPECT_EQ(out_of_reach, 200) << m.name;
+  }
+}
+
 TEST(ClosedForm, NaNAndNonRotationTargetsAreInvalidAndKeepThePrevious) {
   const RobotModel m = shipped("puma560");
   IkWorkspace ws;
@@ -273,6 +319,84 @@ TEST(ClosedForm, WristSingularTargetsAreReachedToRoundingFromEveryArmPose) {
     }
     EXPECT_LT(worst_rotation, 1e-12) << name;
     EXPECT_LT(worst_position, 1e-12) << name;
+  }
+}
+
+// q5 within 1e-10 of 0 (a common home pose) on UR arms: axes 2, 3, 4 and 6 are parallel, and keeping the seed's q6
+// can leave the wrist 1 axis where the upper arm and forearm cannot put it. Every such target is solved, whatever the
+// seed, and the singularity is reported.
+TEST(ClosedForm, UrWristSingularTargetsAreSolvedWhateverTheSeedsQ6) {
+  for (const forms::UrDimensions& u : {forms::kUr5, forms::kUr10, forms::kUr3}) {
+    const RobotModel m = forms::from_toml(forms::ur_dh_toml(u), u.name);
+    ASSERT_EQ(m.closed_form, ClosedFormKind::kUrType);
+    IkWorkspace ws;
+    KinData check;
+    Random random(19);
+    int solved = 0, flagged = 0;
+    double worst_position = 0.0, worst_rotation = 0.0;
+    for (int trial = 0; trial < 500; ++trial) {
+      JointVector q = random.within_limits(m);
+      q[4] = random.uniform(-1e-10, 1e-10);
+      const Pose3 target = tool_pose(m, check, q);
+      JointVector seed = q;
+      seed[5] = random.uniform(-kPi, kPi);
+      const IkResult r = solve_closed_form(m, ws, target, seed);
+      solved += r.ok() ? 1 : 0;
+      flagged += (r.singularity & kSingularWrist) != 0 ? 1 : 0;
+      const Pose3 reached = tool_pose(m, check, r.q);
+      worst_position = std::max(worst_position, translation_distance(reached, target));
+      worst_rotation = std::max(worst_rotation, rotation_error_rad(reached.R, target.R));
+    }
+    std::printf(
+        "[ measured ] %s, |q5| < 1e-10, seed q6 random: %d of 500 solved, %d flagged wrist-singular, worst "
+        "residual %.1e m %.1e rad\n",
+        u.name, solved, flagged, worst_position, worst_rotation);
+    EXPECT_EQ(solved, 500) << u.name;
+    EXPECT_EQ(flagged, 500) << u.name;
+    EXPECT_LT(worst_position, 1e-9) << u.name;
+    EXPECT_LT(worst_rotation, 1e-9) << u.name;
+  }
+}
+
+// At q5 = 0 a proper-Euler spherical wrist fixes only q4 + s6 q6: keeping the seed's q4 can put q6 outside its limits
+// (the seed arm's last wrist DOF stops 5 deg short of a half turn either way); then the split nearest the seed's q4 and
+// q6 that fits both limits is taken. Each seed here is the target's q with q4 moved so that keeping it would leave q6
+// at pi (a previous solution whose wrist had turned otherwise).
+TEST(ClosedForm, SphericalWristSingularTargetsAreSolvedInsideTheLimitsNearTheSeed) {
+  const RobotModel arms[] = {shipped("seed_arm"), shipped("puma560"),
+                             forms::from_toml(forms::kr6_like_dh_toml(), "kr6_like.toml"),
+                             forms::from_toml(forms::irb120_like_dh_toml(), "irb120_like.toml")};
+  for (const RobotModel& m : arms) {
+    ASSERT_EQ(m.wrist.wrist_axes, WristAxes::kProperEuler) << m.name;
+    IkWorkspace ws;
+    KinData check;
+    Random random(23);
+    int tried = 0, solved = 0;
+    double worst = 0.0;
+    for (int trial = 0; trial < 2000; ++trial) {
+      JointVector q = random.within_limits(m);
+      q[4] = random.uniform(-1e-10, 1e-10);
+      JointVector seed = q;
+      seed[3] = q[3] + m.wrist.axis6_sign * (q[5] - kPi);
+      const DofLimits& l4 = m.dof_limits[3];
+      if (seed[3] < l4.lower || seed[3] > l4.upper) continue;
+      ++tried;
+      const Pose3 target = tool_pose(m, check, q);
+      const IkResult r = solve_closed_form(m, ws, target, seed);
+      if (!r.ok()) continue;
+      EXPECT_TRUE(within_limits(m, r.q)) << m.name;
+      // q itself is a solution inside the limits: the one returned is no farther from the seed.
+      EXPECT_LE((r.q - seed).squaredNorm(), (q - seed).squaredNorm() + 1e-9) << m.name << " trial " << trial;
+      EXPECT_TRUE(r.singularity & kSingularWrist) << m.name;
+      ++solved;
+      const Pose3 reached = tool_pose(m, check, r.q);
+      worst = std::max({worst, translation_distance(reached, target), rotation_error_rad(reached.R, target.R)});
+    }
+    std::printf("[ measured ] %s, |q5| < 1e-10, seed q4 leaving q6 at pi: %d of %d solved, worst residual %.1e\n",
+                m.name.c_str(), solved, tried, worst);
+    EXPECT_GT(tried, 500) << m.name;
+    EXPECT_EQ(solved, tried) << m.name;
+    EXPECT_LT(worst, 1e-9) << m.name;
   }
 }
 
