@@ -120,28 +120,34 @@ StreamReport run_stream(const CanBusConfig& config, CanTransport& bus, const Tar
     return std::make_unique<TransportWaiter>(bus);
   };
   {
-    std::unique_ptr<StartupWaiter> waiter = make_waiter(1'000'000'000);
-    report.bring_up = bring_up(config, ws, bus, *waiter);
-    report.brought_up = report.bring_up.ok;
-    if (!report.brought_up) return report;
+    // One thread from bring-up to the safe end, made realtime first: the drives watch the master heartbeat from
+    // bring-up on, and a pause between bring-up and the first cycle (mlockall, a new thread) would starve them.
     Loop loop{config, ws, bus, trajectory, options, peer, report};
+    const auto session = [&] {
+      std::unique_ptr<StartupWaiter> waiter = make_waiter(1'000'000'000);
+      report.bring_up = bring_up(config, ws, bus, *waiter);
+      report.brought_up = report.bring_up.ok;
+      if (!report.brought_up) return;
+      loop.run(options.simulated_time ? waiter->now_ns() : monotonic_now_ns());
+      // The TPDOs answering the last SYNCs (a late one is not lost), with the master heartbeat still going, then
+      // the safe end: every drive disabled, its heartbeat consumer off, NMT pre-operational.
+      waiter = make_waiter(loop.end_ns);
+      (void)pump_until(config, ws, bus, *waiter, 2 * config.gate.period_ns + 20'000'000,
+                       [&] { return tpdo_lost(config, ws) == 0; });
+      report.master = ws.counters;
+      report.tpdo_lost = tpdo_lost(config, ws);
+      report.shut_down = shut_down(config, ws, bus, *waiter);
+    };
     if (options.simulated_time) {
-      loop.run(waiter->now_ns());
+      session();
     } else {
       std::thread cycle([&] {
         report.realtime_message = make_thread_realtime(options.realtime).message;
-        loop.run(monotonic_now_ns());
+        session();
       });
       cycle.join();
     }
-    // The TPDOs answering the last SYNCs (a late one is not lost), with the master heartbeat still going, then
-    // the safe end: every drive disabled, its heartbeat consumer off, NMT pre-operational.
-    waiter = make_waiter(loop.end_ns);
-    (void)pump_until(config, ws, bus, *waiter, 2 * config.gate.period_ns + 20'000'000,
-                     [&] { return tpdo_lost(config, ws) == 0; });
-    report.master = ws.counters;
-    report.tpdo_lost = tpdo_lost(config, ws);
-    report.shut_down = shut_down(config, ws, bus, *waiter);
+    if (!report.brought_up) return report;
   }
   report.transport = bus.counters();
   report.bus = bus.bus_status();

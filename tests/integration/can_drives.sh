@@ -41,8 +41,7 @@ run_case() {
   sleep 0.7
   local mark
   mark=$(wc -l < candump.log)
-  "$arkin" can-stream --can vcan0 --nodes 1-6 --heartbeat-timeout-ms 1000 "${stream[@]}" --report "$name.json" \
-    > "$name.out" 2>&1
+  "$arkin" can-stream --can vcan0 --heartbeat-timeout-ms 1000 "${stream[@]}" --report "$name.json" > "$name.out" 2>&1
   local rc=$?
   sleep 2.5  # longer than the drives' master heartbeat timeout (2 x --heartbeat-timeout-ms = 2 s)
   kill "$arm_pid"; wait "$arm_pid" 2>/dev/null
@@ -55,7 +54,7 @@ run_case() {
 }
 
 for p in slow-transitions late-mode-display fixed-mapping no-bootup minimal-od lossy-tpdo; do
-  run_case "$p" 0 --profile "$p" -- --hold --cycles 150
+  run_case "$p" 0 --profile "$p" -- --nodes 1-6 --hold --cycles 150
 done
 grep -q "found by an SDO read of 0x1000" no-bootup.out || fail "no-bootup: the drives were not found by SDO"
 grep -q "no heartbeat consumer (0x1016)" minimal-od.out || fail "minimal-od: the missing 0x1016 was not reported"
@@ -63,13 +62,22 @@ grep -q "no heartbeat consumer (0x1016)" minimal-od.out || fail "minimal-od: the
   || fail "lossy-tpdo: no lost TPDO counted"
 
 # A mapping the master cannot use: a clear error naming it, and nothing left enabled.
-run_case fixed-mapping-other 1 --profile 4=fixed-mapping-other -- --hold --cycles 150
+run_case fixed-mapping-other 1 --profile 4=fixed-mapping-other -- --nodes 1-6 --hold --cycles 150
 grep -q "node 4: TPDO1 mapping 0x1A00 is fixed (read-only)" fixed-mapping-other.out \
   || fail "fixed-mapping-other: the error does not name the mapping"
 
 # Every personality at once on one bus.
 run_case mixed 0 --profile 1=slow-transitions --profile 2=late-mode-display --profile 3=fixed-mapping \
-  --profile 4=no-bootup --profile 5=minimal-od --profile 6=lossy-tpdo,slow-transitions -- --hold --cycles 300
+  --profile 4=no-bootup --profile 5=minimal-od --profile 6=lossy-tpdo,slow-transitions -- --nodes 1-6 --hold --cycles 300
+
+# The drives' EDS in a drives file: the master never asks a minimal drive for what it lacks, not one SDO abort.
+"$arm" --eds minimal.eds --profile minimal-od > /dev/null || fail "arkin-arm --eds"
+{ printf '[defaults]\ncounts_per_rad = 100000\neds = "minimal.eds"\n'
+  for n in 1 2 3 4 5 6; do printf '[[drive]]\nnode = %d\n' $n; done; } > minimal_drives.toml
+run_case minimal-od-eds 0 --profile minimal-od -- --drives minimal_drives.toml --hold --cycles 150
+aborts=$(grep -cE " 5[89A-F][0-9A-F]#80" minimal-od-eds.log)
+[ "$aborts" -eq 0 ] || fail "minimal-od-eds: $aborts SDO aborts although the EDS says what the drives lack"
+echo "minimal-od with its EDS: $aborts SDO aborts"
 
 # SIGTERM mid-stream: quick stop, then the safe end, exit 0.
 "$arm" --can vcan0 --nodes 1-6 > arm_sigterm.out 2>&1 & arm_pid=$!
