@@ -212,19 +212,29 @@ class BringUp {
     }
     r_.log.push_back("NMT reset communication (each node)");
     const std::int64_t deadline = waiter_.now_ns() + config_.boot_timeout_ns;
+    // Found: its boot-up message, or any heartbeat since the reset (a drive whose boot-up went out before the
+    // master listened, or that sends none but produces heartbeats from power-on).
     const auto all_booted = [&] {
       for (std::size_t j = 0; j < config_.nodes; ++j) {
-        if (!ws_.nodes[j].booted) return false;
+        if (!ws_.nodes[j].booted && !ws_.nodes[j].heartbeat_seen) return false;
       }
       return true;
     };
     if (pump_until(config_, ws_, bus_, waiter_, std::min(config_.boot_grace_ns, config_.boot_timeout_ns), all_booted)) {
-      r_.log.push_back("boot-up from all " + std::to_string(config_.nodes) + " nodes");
-      return {};
+      bool all_boot_ups = true;
+      for (std::size_t j = 0; j < config_.nodes; ++j) all_boot_ups = all_boot_ups && ws_.nodes[j].booted;
+      if (all_boot_ups) {
+        r_.log.push_back("boot-up from all " + std::to_string(config_.nodes) + " nodes");
+        return {};
+      }
     }
     std::string missing;
     for (std::size_t j = 0; j < config_.nodes; ++j) {
       NodeRuntime& n = ws_.nodes[j];
+      if (!n.booted && n.heartbeat_seen) {
+        n.booted = true;
+        warn(node_name(n.id) + ": no boot-up message; found by its heartbeat");
+      }
       while (!n.booted && waiter_.now_ns() < deadline) {
         std::uint32_t device_type = 0;
         const std::string e = sdo_.upload(n.id, {0x1000, 0}, device_type);

@@ -118,6 +118,20 @@ TEST(MasterPersonalities, ADriveWithoutBootUpIsFoundBySdo) {
   EXPECT_EQ(warned, 2u);
 }
 
+TEST(MasterPersonalities, ADriveWithoutBootUpButWithHeartbeatsIsFoundByThem) {
+  ArmModel model = arm_with("2=no-bootup");
+  LoopbackRig rig(&model);
+  bool sent = false;
+  SteppedWaiter waiter(rig.now, 1'000'000, [&](std::int64_t t) {
+    if (!sent) sent = static_cast<bool>(rig.spy().send(make_frame(canopen::heartbeat_id(2), {0x7F})));
+    rig.step_arm(t);
+  });
+  const BringUpResult r = bring_up(rig.config, rig.ws, rig.master(), waiter);
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_EQ(r.warnings[0], "node 2: no boot-up message; found by its heartbeat");
+}
+
 TEST(MasterPersonalities, AMinimalDictionaryIsProbedOrKnownFromItsEds) {
   ArmModel model = arm_with("minimal-od");
   {

@@ -6,8 +6,7 @@ endif()
 # can_faults: the arm killed and restarted, garbage and error frames, an EMCY, an out-of-limit trajectory.
 # loop_run: `arkin run --can vcan0` drives arkin-arm; the arm follows marker 1, holds while it is covered,
 # quick-stops on SIGTERM and when arkin is killed (the drives' heartbeat consumer).
-# can_drives: arkin-arm's personalities of real drives (--profile), one at a time and mixed, SIGTERM, 20 ends.
-foreach(script can_end_to_end can_soak can_faults loop_run can_drives)
+foreach(script can_end_to_end can_soak can_faults loop_run)
   add_test(NAME vcan_${script}
            COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vcan-sandbox ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh
                    $<TARGET_FILE:arkin> $<TARGET_FILE:arkin-arm> ${CMAKE_CURRENT_BINARY_DIR}/${script})
@@ -17,4 +16,13 @@ set_tests_properties(vcan_loop_run PROPERTIES LABELS "vcan;integration;loop" TIM
 # can_faults boots five streams in one guest: 81 s on a quiet host, 161-173 s with two busy loops on it, over
 # 200 s with a build running as well.
 set_tests_properties(vcan_can_faults PROPERTIES TIMEOUT 400)
-set_tests_properties(vcan_can_drives PROPERTIES TIMEOUT 400)
+# can_drives: can-stream against arkin-arm with each personality of real drives (--profile), a mapping it cannot use,
+# all of them on one bus, a drives file with the EDS, SIGTERM, 20 normal ends: one guest per case.
+foreach(case slow-transitions late-mode-display fixed-mapping no-bootup minimal-od lossy-tpdo fixed-mapping-other
+             mixed minimal-od-eds sigterm repeat)
+  add_test(NAME vcan_can_drives_${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vcan-sandbox ${CMAKE_CURRENT_SOURCE_DIR}/can_drives.sh
+                   $<TARGET_FILE:arkin> $<TARGET_FILE:arkin-arm> ${CMAKE_CURRENT_BINARY_DIR}/can_drives_${case} ${case})
+  set_tests_properties(vcan_can_drives_${case} PROPERTIES LABELS "vcan;integration" TIMEOUT 200
+                       RESOURCE_LOCK vcan_sandbox)
+endforeach()

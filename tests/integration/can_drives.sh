@@ -4,9 +4,12 @@
 # with every drive disabled and NMT pre-operational, and the master's silence afterwards must raise no EMCY
 # 0x8130; a mapping the master cannot use must fail clearly and leave nothing enabled; SIGTERM is a normal end;
 # 20 normal ends in a row raise no EMCY 0x8130.
-# usage: can_drives.sh ARKIN ARKIN_ARM WORKDIR
+# usage: can_drives.sh ARKIN ARKIN_ARM WORKDIR [CASE]
+#   CASE: one personality (slow-transitions, late-mode-display, fixed-mapping, no-bootup, minimal-od, lossy-tpdo),
+#   fixed-mapping-other, mixed, minimal-od-eds, sigterm, repeat; absent: all of them (ctest runs one case each).
 set -u
-arkin=$1 arm=$2 work=$3
+arkin=$1 arm=$2 work=$3 only=${4:-}
+wanted() { [ -z "$only" ] || [ "$only" = "$1" ]; }
 here=$(cd "$(dirname "$0")" && pwd)
 . "$here/candump_drain.sh"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
@@ -54,64 +57,80 @@ run_case() {
 }
 
 for p in slow-transitions late-mode-display fixed-mapping no-bootup minimal-od lossy-tpdo; do
-  run_case "$p" 0 --profile "$p" -- --nodes 1-6 --hold --cycles 150
+  wanted "$p" && run_case "$p" 0 --profile "$p" -- --nodes 1-6 --hold --cycles 150
 done
-grep -q "found by an SDO read of 0x1000" no-bootup.out || fail "no-bootup: the drives were not found by SDO"
-grep -q "no heartbeat consumer (0x1016)" minimal-od.out || fail "minimal-od: the missing 0x1016 was not reported"
-/usr/bin/python3 "$here/can_observer.py" report lossy-tpdo.json tpdo_lost '>' 0 > /dev/null \
-  || fail "lossy-tpdo: no lost TPDO counted"
+if wanted no-bootup; then
+  grep -q "found by an SDO read of 0x1000" no-bootup.out || fail "no-bootup: the drives were not found by SDO"
+fi
+if wanted minimal-od; then
+  grep -q "no heartbeat consumer (0x1016)" minimal-od.out || fail "minimal-od: the missing 0x1016 was not reported"
+fi
+if wanted lossy-tpdo; then
+  /usr/bin/python3 "$here/can_observer.py" report lossy-tpdo.json tpdo_lost '>' 0 > /dev/null \
+    || fail "lossy-tpdo: no lost TPDO counted"
+fi
 
 # A mapping the master cannot use: a clear error naming it, and nothing left enabled.
-run_case fixed-mapping-other 1 --profile 4=fixed-mapping-other -- --nodes 1-6 --hold --cycles 150
-grep -q "node 4: TPDO1 mapping 0x1A00 is fixed (read-only)" fixed-mapping-other.out \
-  || fail "fixed-mapping-other: the error does not name the mapping"
+if wanted fixed-mapping-other; then
+  run_case fixed-mapping-other 1 --profile 4=fixed-mapping-other -- --nodes 1-6 --hold --cycles 150
+  grep -q "node 4: TPDO1 mapping 0x1A00 is fixed (read-only)" fixed-mapping-other.out \
+    || fail "fixed-mapping-other: the error does not name the mapping"
+fi
 
 # Every personality at once on one bus.
-run_case mixed 0 --profile 1=slow-transitions --profile 2=late-mode-display --profile 3=fixed-mapping \
-  --profile 4=no-bootup --profile 5=minimal-od --profile 6=lossy-tpdo,slow-transitions -- --nodes 1-6 --hold --cycles 300
+if wanted mixed; then
+  run_case mixed 0 --profile 1=slow-transitions --profile 2=late-mode-display --profile 3=fixed-mapping \
+    --profile 4=no-bootup --profile 5=minimal-od --profile 6=lossy-tpdo,slow-transitions -- --nodes 1-6 --hold --cycles 300
+fi
 
 # The drives' EDS in a drives file: the master never asks a minimal drive for what it lacks, not one SDO abort.
-"$arm" --eds minimal.eds --profile minimal-od > /dev/null || fail "arkin-arm --eds"
-{ printf '[defaults]\ncounts_per_rad = 100000\neds = "minimal.eds"\n'
-  for n in 1 2 3 4 5 6; do printf '[[drive]]\nnode = %d\n' $n; done; } > minimal_drives.toml
-run_case minimal-od-eds 0 --profile minimal-od -- --drives minimal_drives.toml --hold --cycles 150
-aborts=$(grep -cE " 5[89A-F][0-9A-F]#80" minimal-od-eds.log)
-[ "$aborts" -eq 0 ] || fail "minimal-od-eds: $aborts SDO aborts although the EDS says what the drives lack"
-echo "minimal-od with its EDS: $aborts SDO aborts"
+if wanted minimal-od-eds; then
+  "$arm" --eds minimal.eds --profile minimal-od > /dev/null || fail "arkin-arm --eds"
+  { printf '[defaults]\ncounts_per_rad = 100000\neds = "minimal.eds"\n'
+    for n in 1 2 3 4 5 6; do printf '[[drive]]\nnode = %d\n' $n; done; } > minimal_drives.toml
+  run_case minimal-od-eds 0 --profile minimal-od -- --drives minimal_drives.toml --hold --cycles 150
+  aborts=$(grep -cE " 5[89A-F][0-9A-F]#80" minimal-od-eds.log)
+  [ "$aborts" -eq 0 ] || fail "minimal-od-eds: $aborts SDO aborts although the EDS says what the drives lack"
+  echo "minimal-od with its EDS: $aborts SDO aborts"
+fi
 
 # SIGTERM mid-stream: quick stop, then the safe end, exit 0.
-"$arm" --can vcan0 --nodes 1-6 > arm_sigterm.out 2>&1 & arm_pid=$!
-sleep 0.7
-"$arkin" can-stream --can vcan0 --nodes 1-6 --hold --cycles 100000 > sigterm.out 2>&1 & stream_pid=$!
-for _ in $(seq 300); do grep -q operation-enabled arm_sigterm.out && break; sleep 0.1; done
-sleep 0.5
-kill -TERM $stream_pid
-wait $stream_pid; rc=$?
-sleep 2.5
-kill $arm_pid; wait $arm_pid 2>/dev/null
-[ $rc -eq 0 ] || { fail "SIGTERM: exit $rc"; tail -n 8 sigterm.out; }
-grep -q "stopped on request" sigterm.out || fail "SIGTERM: no 'stopped on request'"
-check_left_safely sigterm arm_sigterm.out
-echo "SIGTERM: exit $rc, $(grep -c '^safe end:' sigterm.out) drives ended safely"
-grep -q "SAFE STOP" sigterm.out && { fail "SIGTERM: a safe stop before the signal"; grep "SAFE STOP" sigterm.out; }
+if wanted sigterm; then
+  "$arm" --can vcan0 --nodes 1-6 > arm_sigterm.out 2>&1 & arm_pid=$!
+  sleep 0.7
+  "$arkin" can-stream --can vcan0 --nodes 1-6 --hold --cycles 100000 > sigterm.out 2>&1 & stream_pid=$!
+  for _ in $(seq 300); do grep -q operation-enabled arm_sigterm.out && break; sleep 0.1; done
+  sleep 0.5
+  kill -TERM $stream_pid
+  wait $stream_pid; rc=$?
+  sleep 2.5
+  kill $arm_pid; wait $arm_pid 2>/dev/null
+  [ $rc -eq 0 ] || { fail "SIGTERM: exit $rc"; tail -n 8 sigterm.out; }
+  grep -q "stopped on request" sigterm.out || fail "SIGTERM: no 'stopped on request'"
+  check_left_safely sigterm arm_sigterm.out
+  echo "SIGTERM: exit $rc, $(grep -c '^safe end:' sigterm.out) drives ended safely"
+  grep -q "SAFE STOP" sigterm.out && { fail "SIGTERM: a safe stop before the signal"; grep "SAFE STOP" sigterm.out; }
+fi
 
 # 20 normal ends in a row against one arm: not one EMCY 0x8130.
-"$arm" --can vcan0 --nodes 1-6 > arm_repeat.out 2>&1 & arm_pid=$!
-sleep 0.7
-mark=$(wc -l < candump.log)
-ok=0
-for i in $(seq 20); do
-  "$arkin" can-stream --can vcan0 --nodes 1-6 --hold --cycles 50 > "repeat_$i.out" 2>&1 && ok=$((ok + 1))
-done
-sleep 1.5
-kill $arm_pid; wait $arm_pid 2>/dev/null
-drain_candump candump.log || fail "repeat: candump did not drain"
-tail -n +"$((mark + 1))" candump.log > repeat.log
-[ $ok -eq 20 ] || fail "repeat: $ok of 20 runs exited 0"
-emcys=$(heartbeat_emcys repeat.log)
-[ "$emcys" -eq 0 ] || fail "repeat: $emcys EMCY 0x8130 over 20 runs"
-check_left_safely repeat arm_repeat.out
-echo "20 runs: $ok exited 0, $emcys EMCY 0x8130"
+if wanted repeat; then
+  "$arm" --can vcan0 --nodes 1-6 > arm_repeat.out 2>&1 & arm_pid=$!
+  sleep 0.7
+  mark=$(wc -l < candump.log)
+  ok=0
+  for i in $(seq 20); do
+    "$arkin" can-stream --can vcan0 --nodes 1-6 --hold --cycles 50 > "repeat_$i.out" 2>&1 && ok=$((ok + 1))
+  done
+  sleep 1.5
+  kill $arm_pid; wait $arm_pid 2>/dev/null
+  drain_candump candump.log || fail "repeat: candump did not drain"
+  tail -n +"$((mark + 1))" candump.log > repeat.log
+  [ $ok -eq 20 ] || { fail "repeat: $ok of 20 runs exited 0"; grep -h "SAFE STOP" repeat_*.out | head -3; }
+  emcys=$(heartbeat_emcys repeat.log)
+  [ "$emcys" -eq 0 ] || fail "repeat: $emcys EMCY 0x8130 over 20 runs"
+  check_left_safely repeat arm_repeat.out
+  echo "20 runs: $ok exited 0, $emcys EMCY 0x8130"
+fi
 
-[ $failures -eq 0 ] || { echo "can_drives: $failures failure(s)"; exit 1; }
-echo "ok: can_drives"
+[ $failures -eq 0 ] || { echo "can_drives${only:+ $only}: $failures failure(s)"; exit 1; }
+echo "ok: can_drives${only:+ $only}"
