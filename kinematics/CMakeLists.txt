@@ -3,7 +3,7 @@
 arkin_module(kinematics
   SOURCES robot_model.cpp model_toml.cpp forward_kinematics.cpp jacobian.cpp ik_closed_form.cpp ik_numerical.cpp
           dynamics.cpp simulation.cpp trajectory_csv.cpp shape_distance.cpp link_proxies.cpp interference.cpp
-          reach_envelope.cpp
+          reach_envelope.cpp model_toml_writer.cpp
   DEPS arkin::base arkin::config)
 
 if(ARKIN_WITH_OPENCV)
@@ -11,9 +11,11 @@ if(ARKIN_WITH_OPENCV)
   find_path(ARKIN_URDF_INCLUDE urdf_parser/urdf_parser.h PATH_SUFFIXES urdfdom)
   find_library(ARKIN_URDFDOM_MODEL urdfdom_model)
   if(ARKIN_URDF_INCLUDE AND ARKIN_URDFDOM_MODEL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf_import.cpp)
-    arkin_module(kinematics_urdf SOURCES urdf_import.cpp DEPS arkin::kinematics)
+    find_library(ARKIN_CONSOLE_BRIDGE console_bridge REQUIRED)
+    # model_file.cpp: the one loader every command and the loop use (TOML or URDF, by content).
+    arkin_module(kinematics_urdf SOURCES urdf_import.cpp model_file.cpp DEPS arkin::kinematics)
     target_include_directories(arkin_kinematics_urdf SYSTEM PUBLIC ${ARKIN_URDF_INCLUDE})
-    target_link_libraries(arkin_kinematics_urdf PUBLIC ${ARKIN_URDFDOM_MODEL})
+    target_link_libraries(arkin_kinematics_urdf PUBLIC ${ARKIN_URDFDOM_MODEL} ${ARKIN_CONSOLE_BRIDGE})
   endif()
 endif()
 

@@ -1,8 +1,11 @@
 #include "kinematics/model_toml.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "base/config/reader.hpp"
 
@@ -46,17 +49,85 @@ DofLimits read_limits(const config::Reader& t, int index, bool revolute) {
   return l;
 }
 
+// What a model gives every visual that does not say otherwise: [robot] scale and color.
+struct VisualDefaults {
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  std::optional<std::array<float, 3>> color;
+};
+
+// `scale`: three positive numbers, per axis (file units to metres: [0.001, 0.001, 0.001] for millimetres), as
+// URDF's <mesh scale>.
+Eigen::Vector3d scale_or(const config::Reader& r, const Eigen::Vector3d& fallback) {
+  if (!r.has("scale")) return fallback;
+  const std::vector<double> v = r.numbers("scale", 3);
+  if (v.size() != 3) return fallback;  // numbers() reported it
+  if (v[0] > 0.0 && v[1] > 0.0 && v[2] > 0.0) return {v[0], v[1], v[2]};
+  r.error("scale", "expected three positive numbers, e.g. [0.001, 0.001, 0.001] for a file in millimetres");
+  return fallback;
+}
+
+std::optional<std::array<float, 3>> color_or(const config::Reader& r, std::optional<std::array<float, 3>> fallback) {
+  if (!r.has("color")) return fallback;
+  const std::vector<double> v = r.numbers("color", 0);
+  if ((v.size() == 3 || v.size() == 4) && std::all_of(v.begin(), v.end(), [](double c) { return c >= 0 && c <= 1; })) {
+    return std::array<float, 3>{static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+  }
+  r.error("color", "expected [r, g, b] (or [r, g, b, a]) in 0..1");
+  return fallback;
+}
+
+std::string resolve(const std::string& folder, const std::string& file) {
+  return file.empty() || folder.empty() || std::filesystem::path(file).is_absolute()
+             ? file
+             : (std::filesystem::path(folder) / file).string();
+}
+
+// One entry of a body's `visuals` array: a mesh file or a primitive (docs/KINEMATICS.md).
+VisualGeometry read_visual(const config::Reader& v, const std::string& folder, const VisualDefaults& defaults,
+                           const std::string& where) {
+  v.reject_unknown_keys({"file", "box", "cylinder", "sphere", "xyz", "rpy", "scale", "color"});
+  VisualGeometry g;
+  g.where = where;
+  g.T_body_visual = origin_of(v);
+  const int kinds = int(v.has("file")) + int(v.has("box")) + int(v.has("cylinder")) + int(v.has("sphere"));
+  if (kinds != 1)
+    v.error("file", "a visual is exactly one of file, box = [x, y, z], cylinder = [radius, length], sphere = radius");
+  if (v.has("file")) {
+    g.shape = VisualShape::kMesh;
+    g.file = resolve(folder, v.string("file"));
+  } else if (v.has("box")) {
+    g.shape = VisualShape::kBox;
+    g.size = vec3_or(v, "box", Eigen::Vector3d::Zero());
+  } else if (v.has("cylinder")) {
+    g.shape = VisualShape::kCylinder;
+    const std::vector<double> c = v.numbers("cylinder", 2);
+    if (c.size() == 2) g.size = {c[0], c[1], 0.0};
+  } else if (v.has("sphere")) {
+    g.shape = VisualShape::kSphere;
+    g.size = {v.positive_number("sphere"), 0.0, 0.0};
+  }
+  g.scale = scale_or(v, defaults.scale);
+  if (const auto color = color_or(v, defaults.color)) {
+    g.color = *color;
+    g.has_color = true;
+  }
+  return g;
+}
+
 ModelDescription read_description(const config::Reader& root, const std::string& folder) {
   ModelDescription d;
   d.source = root.file();
   root.reject_unknown_keys({"robot", "body", "joint", "tool"});
+  VisualDefaults defaults;
   if (auto robot = root.optional_table("robot")) {
-    robot->reject_unknown_keys({"name", "gravity", "description"});
+    robot->reject_unknown_keys({"name", "gravity", "description", "scale", "color"});
     d.name = robot->string_or("name", "");
     d.gravity = vec3_or(*robot, "gravity", d.gravity);
+    defaults.scale = scale_or(*robot, defaults.scale);
+    defaults.color = color_or(*robot, defaults.color);
   }
   for (const config::Reader& b : root.tables("body")) {
-    b.reject_unknown_keys({"name", "mass", "com", "inertia", "visual", "collision_radius"});
+    b.reject_unknown_keys({"name", "mass", "com", "inertia", "visual", "visuals", "collision_radius"});
     BodyDescription body;
     body.where = b.location_of("name") + ": " + b.path_of("").substr(0, b.path_of("").size() - 1);
     body.name = b.string("name");
@@ -67,10 +138,24 @@ ModelDescription read_description(const config::Reader& root, const std::string&
       body.inertia.inertia << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
     }
     if (auto visual = b.optional_table("visual")) {
-      visual->reject_unknown_keys({"file", "xyz", "rpy"});
+      visual->reject_unknown_keys({"file", "xyz", "rpy", "scale", "color"});
       const std::string file = visual->string("file");
-      body.visual_file = file.empty() || folder.empty() ? file : (std::filesystem::path(folder) / file).string();
+      body.visual_file = resolve(folder, file);
       body.T_body_visual = origin_of(*visual);
+      // A scaled or coloured visual goes to the renderer as a VisualGeometry (visual_file stays for display).
+      // The renderer draws `visuals` when there are any, so the single visual joins them when the body has
+      // more, or when it is scaled or coloured; visual_file stays for display.
+      if (b.has("visuals") || visual->has("scale") || visual->has("color") || defaults.color ||
+          defaults.scale != Eigen::Vector3d::Ones()) {
+        body.visuals.push_back(read_visual(*visual, folder, defaults, body.where));
+      }
+    }
+    for (const config::Reader& v : b.tables("visuals")) {
+      body.visuals.push_back(read_visual(v, folder, defaults, body.where));
+      if (body.visual_file.empty() && body.visuals.back().shape == VisualShape::kMesh) {
+        body.visual_file = body.visuals.back().file;
+        body.T_body_visual = body.visuals.back().T_body_visual;
+      }
     }
     body.collision_radius = b.number_in_or("collision_radius", 0.0, 10.0, -1.0);
     d.bodies.push_back(body);

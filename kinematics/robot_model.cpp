@@ -339,6 +339,7 @@ BuiltModel build_model(const ModelDescription& d) {
     m.bodies[i].visual_file = d.bodies[i].visual_file;
     m.bodies[i].T_body_visual = d.bodies[i].T_body_visual;
     m.bodies[i].collision_radius = d.bodies[i].collision_radius;
+    m.bodies[i].visuals = d.bodies[i].visuals;
   }
 
   // Depth-first from the world, children in file order: segments and DOFs come out topologically sorted.

@@ -24,6 +24,7 @@
 #include "base/pose.hpp"
 #include "base/static_vector.hpp"
 #include "kinematics/joint_vector.hpp"
+#include "kinematics/visual_geometry.hpp"
 
 namespace arkin::kinematics {
 
@@ -57,6 +58,9 @@ struct BodyDescription {
   Pose3 T_body_visual;             // geometry placement in the body frame
   double collision_radius = -1.0;  // m, radius of the body's interference capsule; < 0: not given
   std::string where;               // "file:line" for error messages
+  // What the renderer draws instead of visual_file when not empty (URDF visuals, scaled or coloured meshes,
+  // primitives; kinematics/visual_geometry.hpp); visual_file then names the first mesh, for display.
+  std::vector<VisualGeometry> visuals;
 };
 
 struct JointDescription {
@@ -149,6 +153,8 @@ struct Body {
   Pose3 T_body_visual;
   double collision_radius = -1.0;  // m (see kinematics/link_proxies.hpp); < 0: not given
   int segment = -1;
+  // As BodyDescription::visuals.
+  std::vector<VisualGeometry> visuals;
 };
 
 struct Joint {
