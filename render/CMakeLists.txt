@@ -36,4 +36,9 @@ if(ARKIN_WITH_OPENCV)
     endif()
   endfunction()
   cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL arkin_render_link_command)
+
+  # Mesh files beyond VRML97/STL (COLLADA, OBJ: what URDFs carry), read at start-up through assimp. Host only,
+  # like OpenCV and urdfdom: the realtime core and the cross builds stay Eigen + libc.
+  find_package(assimp REQUIRED)
+  arkin_module(render_assimp SOURCES mesh_import.cpp DEPS arkin::render assimp::assimp)
 endif()

@@ -10,6 +10,10 @@ if(ARKIN_WITH_OPENCV)
   target_compile_definitions(render_oracle_test PRIVATE ARKIN_RENDER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                                         ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# Host only: COLLADA / OBJ through assimp (units, up axis, colours, errors).
+if(TARGET arkin_render_assimp)
+  arkin_test(render_mesh_import_test SOURCES mesh_import_test.cpp DEPS arkin::render_assimp LABELS host)
+endif()
 
 # libFuzzer targets for the VRML and STL parsers (clang: configure with -DCMAKE_CXX_COMPILER=clang++
 # -DARKIN_FUZZ=ON). The loader sources are compiled into each target so coverage instrumentation reaches
