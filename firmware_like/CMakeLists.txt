@@ -16,7 +16,9 @@ endif()
 find_package(CLI11 REQUIRED)
 # Subcommands read and write images and video at the edges (PNG out, image files in).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui aruco)
-arkin_module(firmware_host SOURCES latency_plot.cpp loop_runner.cpp DEPS arkin::firmware arkin::hal_opencv ${OpenCV_LIBS})
+# robot_description.cpp: URDF models (urdfdom) and COLLADA/OBJ meshes (assimp), host only like OpenCV.
+arkin_module(firmware_host SOURCES latency_plot.cpp loop_runner.cpp robot_description.cpp
+             DEPS arkin::firmware arkin::hal_opencv arkin::kinematics_urdf arkin::render_assimp ${OpenCV_LIBS})
 
 execute_process(COMMAND git describe --tags --always --dirty
                 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

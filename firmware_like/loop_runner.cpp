@@ -20,6 +20,7 @@
 #include "firmware_like/frame_pipeline.hpp"
 #include "firmware_like/latency_plot.hpp"
 #include "firmware_like/loop_setup.hpp"
+#include "firmware_like/robot_description.hpp"
 #include "firmware_like/synthetic_camera.hpp"
 #include "firmware_like/telemetry.hpp"
 #include "hal/camera/opencv_camera.hpp"
@@ -153,7 +154,9 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   if (!options.latency_png.empty()) scene.outputs.latency_png = options.latency_png;
   if (!options.frames_jsonl.empty()) scene.outputs.frames_jsonl = options.frames_jsonl;
 
-  SetupResult setup = build_pipeline(scene);
+  scene.robot_package_paths.insert(scene.robot_package_paths.begin(), options.package_paths.begin(),
+                                   options.package_paths.end());
+  SetupResult setup = build_pipeline(scene, robot_description::host_loaders());
   for (const std::string& w : setup.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!setup.resources) {
     std::fprintf(stderr, "arkin: %s\n", setup.error.c_str());

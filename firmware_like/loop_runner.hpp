@@ -25,14 +25,15 @@ struct RunOptions {
   std::int64_t frames = 0;  // stop after this many frames (0: no limit)
   double seconds = 0.0;     // stop after this long (0: no limit)
   bool lockstep = false;
-  std::string camera;              // overrides camera.source
-  std::string trajectory;          // overrides [replay] trajectory
-  std::string can;                 // overrides can.interface ("off": no CAN)
-  std::vector<std::string> sinks;  // override outputs.sinks
-  std::string summary;             // override outputs.summary
-  std::string latency_png;         // override outputs.latency_png
-  std::string frames_jsonl;        // override outputs.frames_jsonl
-  bool quiet = false;              // no live status line
+  std::string camera;                      // overrides camera.source
+  std::string trajectory;                  // overrides [replay] trajectory
+  std::string can;                         // overrides can.interface ("off": no CAN)
+  std::vector<std::string> sinks;          // override outputs.sinks
+  std::string summary;                     // override outputs.summary
+  std::string latency_png;                 // override outputs.latency_png
+  std::string frames_jsonl;                // override outputs.frames_jsonl
+  std::vector<std::string> package_paths;  // searched for package:// before the scene's [robot] package_paths
+  bool quiet = false;                      // no live status line
   hal::RealtimeRequest frame_realtime{80, -1, true};
   hal::RealtimeRequest can_realtime{90, -1, true};
 };

@@ -73,7 +73,7 @@ bool camera_from_scene(const scene::Scene& scene, CameraIntrinsics& camera, std:
   return true;
 }
 
-SetupResult build_pipeline(const scene::Scene& scene) {
+SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loaders) {
   SetupResult result;
   auto res = std::make_unique<LoopResources>();
   PipelineModel& m = res->model;
@@ -179,12 +179,13 @@ SetupResult build_pipeline(const scene::Scene& scene) {
   }
 
   // The robot and its meshes.
-  if (ends_with(scene.robot_model, ".urdf")) {
-    result.error = where + "robot.model: the loop reads the native TOML model format (docs/KINEMATICS.md), got " +
+  if (loaders.model == nullptr && (ends_with(scene.robot_model, ".urdf") || ends_with(scene.robot_model, ".xml"))) {
+    result.error = where + "robot.model: this build reads TOML models only (URDF import is in the host program), got " +
                    scene.robot_model;
     return result;
   }
-  kinematics::BuiltModel built = kinematics::load_model(scene.robot_model);
+  kinematics::BuiltModel built = loaders.model != nullptr ? loaders.model(scene.robot_model, scene.robot_package_paths)
+                                                          : kinematics::load_model(scene.robot_model);
   if (!built.model) {
     result.error = built.error_text();
     return result;
@@ -192,7 +193,9 @@ SetupResult build_pipeline(const scene::Scene& scene) {
   res->robot = std::move(*built.model);
   m.robot = &res->robot;
   render::MeshSetBuilder builder;
-  const robot_meshes::LoadResult meshes = robot_meshes::load(res->robot, builder);
+  robot_meshes::LoadOptions mesh_options;
+  mesh_options.other_formats = loaders.other_mesh_formats;
+  const robot_meshes::LoadResult meshes = robot_meshes::load(res->robot, builder, mesh_options);
   result.warnings = meshes.warnings;
   if (!meshes.ok) {
     result.error = meshes.error;
@@ -211,7 +214,11 @@ SetupResult build_pipeline(const scene::Scene& scene) {
   // Obstacles: the interference check of every frame.
   if (!scene.obstacles.empty()) {
     const std::vector<kinematics::ObstacleGeometry> obstacles = scene::obstacle_geometry(scene.obstacles);
-    kinematics::BuiltInterference built_interference = kinematics::make_interference_model(res->robot, obstacles);
+    // Bodies with neither a collision radius nor <collision> shapes get a capsule that holds their visual meshes.
+    kinematics::LinkProxyOptions proxy_options;
+    proxy_options.body_bounds = meshes.body_bounds;
+    kinematics::BuiltInterference built_interference =
+        kinematics::make_interference_model(res->robot, obstacles, proxy_options);
     if (!built_interference.model) {
       result.error = where + "obstacles: " + built_interference.error;
       return result;

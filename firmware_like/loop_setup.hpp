@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "firmware_like/frame_pipeline.hpp"
+#include "firmware_like/robot_meshes.hpp"
 #include "firmware_like/scene.hpp"
 #include "hal/master/bus_config.hpp"
 #include "vision/pattern.hpp"
@@ -39,7 +40,15 @@ struct SetupResult {
 // The camera intrinsics of a scene: its calibration file, or a pinhole from width/height/field of view.
 bool camera_from_scene(const scene::Scene& scene, CameraIntrinsics& camera, std::string& error);
 
-SetupResult build_pipeline(const scene::Scene& scene);
+// How start-up opens the robot. The core reads TOML models and VRML97/STL meshes; the host program passes the
+// URDF-capable model loader and the assimp mesh loader (firmware_like/robot_description.hpp).
+struct RobotLoaders {
+  // Null: TOML models only.
+  kinematics::BuiltModel (*model)(const std::string& path, const std::vector<std::string>& package_paths) = nullptr;
+  robot_meshes::MeshFileLoader other_mesh_formats = nullptr;  // null: VRML97 and STL only
+};
+
+SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loaders = {});
 
 // With the arm on CAN: the IK solves inside what the gate lets through (the model's limits within the
 // drives' envelope), so a solution is never clamped into a different pose on its way to the arm.

@@ -128,8 +128,13 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   }
 
   const Reader robot = root.table("robot");
-  robot.reject_unknown_keys({"model"});
+  robot.reject_unknown_keys({"model", "package_paths"});
   scene.robot_model = resolve(base_folder, robot.string("model"));
+  if (robot.has("package_paths")) {
+    for (const std::string& folder : robot.strings("package_paths")) {
+      scene.robot_package_paths.push_back(resolve(base_folder, folder));
+    }
+  }
 
   if (auto replay = root.optional_table("replay")) {
     replay->reject_unknown_keys({"trajectory"});

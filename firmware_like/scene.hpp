@@ -97,7 +97,10 @@ struct Scene {
   std::vector<CommunicationFrame> frames;
   std::optional<Pen> pen;
   std::string robot_model;  // path, relative paths resolved against the scene file's folder
-  std::string trajectory;   // replay mode: CSV from `arkin simulate`
+  // [robot] package_paths: folders searched for a URDF's package:// meshes before ROS_PACKAGE_PATH (resolved
+  // like robot_model).
+  std::vector<std::string> robot_package_paths;
+  std::string trajectory;  // replay mode: CSV from `arkin simulate`
   std::vector<Obstacle> obstacles;
   Tracking tracking;
   Can can;

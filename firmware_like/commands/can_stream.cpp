@@ -13,6 +13,7 @@
 
 #include "base/heap_guard.hpp"
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/model_option.hpp"
 #include "hal/can/loopback_bus.hpp"
 #include "hal/can/socketcan_transport.hpp"
 #include "hal/master/drive_file.hpp"
@@ -20,7 +21,6 @@
 #include "hal/virtual_arm/bus_arm.hpp"
 #include "hal/virtual_arm/node_list.hpp"
 #include "hal/virtual_arm/virtual_arm.hpp"
-#include "kinematics/model_toml.hpp"
 
 namespace arkin_can_stream_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
@@ -92,7 +92,7 @@ int run(const Options& o) {
   if (o.lost_tpdo_limit > 0) config.lost_tpdo_limit = static_cast<std::uint32_t>(o.lost_tpdo_limit);
   std::vector<JointLimits> model_limits;
   if (!o.robot.empty()) {
-    const arkin::kinematics::BuiltModel built = arkin::kinematics::load_model(o.robot);
+    const arkin::kinematics::BuiltModel built = arkin::robot_description::load_model(o.robot);
     if (!built.model) {
       std::fprintf(stderr, "arkin can-stream: --robot %s\n%s\n", o.robot.c_str(), built.error_text().c_str());
       return 1;

@@ -6,14 +6,14 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/model_option.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/jacobian.hpp"
-#include "kinematics/model_toml.hpp"
 
 namespace arkin_fk_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 struct Options {
-  std::string model;
+  arkin::cli::ModelOption model;
   std::vector<double> q;
   bool links = false;
 };
@@ -26,14 +26,14 @@ void print_pose(const char* label, const arkin::Pose3& T) {
 
 int run(const Options& o) {
   using namespace arkin::kinematics;
-  const BuiltModel built = load_model(o.model);
+  const BuiltModel built = o.model.load();
   if (!built.model) {
     std::fprintf(stderr, "%s", built.error_text().c_str());
     return 1;
   }
   const RobotModel& m = *built.model;
   if (static_cast<int>(o.q.size()) != m.dof) {
-    std::fprintf(stderr, "arkin fk: %s has %d DOFs, got %zu joint values\n", o.model.c_str(), m.dof, o.q.size());
+    std::fprintf(stderr, "arkin fk: %s has %d DOFs, got %zu joint values\n", o.model.path.c_str(), m.dof, o.q.size());
     return 1;
   }
   JointVector q(m.dof);
@@ -60,7 +60,7 @@ int run(const Options& o) {
 
 arkin::cli::Action setup(CLI::App& app) {
   auto options = std::make_shared<Options>();
-  app.add_option("--model", options->model, "robot model (.toml)")->required()->check(CLI::ExistingFile);
+  arkin::cli::add_model_options(app, options->model);
   app.add_flag("--links", options->links, "also print every body frame");
   app.add_option("q", options->q, "joint values (rad | m), model DOF order")->required();
   return [options] { return run(*options); };

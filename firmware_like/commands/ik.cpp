@@ -10,16 +10,16 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/model_option.hpp"
 #include "kinematics/ik_closed_form.hpp"
 #include "kinematics/ik_numerical.hpp"
-#include "kinematics/model_toml.hpp"
 
 namespace arkin_ik_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
 using namespace arkin::kinematics;
 
 struct Options {
-  std::string model;
+  arkin::cli::ModelOption model;
   std::string method = "auto";
   std::vector<double> seed;
   std::vector<double> target;
@@ -118,7 +118,7 @@ int run_batch(const Options& o, Solver& solver) {
 }
 
 int run(const Options& o) {
-  const BuiltModel built = load_model(o.model);
+  const BuiltModel built = o.model.load();
   if (!built.model) {
     std::fprintf(stderr, "%s", built.error_text().c_str());
     return 1;
@@ -126,7 +126,7 @@ int run(const Options& o) {
   const RobotModel& m = *built.model;
   const bool has_closed = m.closed_form != ClosedFormKind::kNone;
   if (o.method == "closed" && !has_closed) {
-    std::fprintf(stderr, "arkin ik: %s has no closed-form structure; use --method dls\n", o.model.c_str());
+    std::fprintf(stderr, "arkin ik: %s has no closed-form structure; use --method dls\n", o.model.path.c_str());
     return 1;
   }
   Solver solver{m, o.method == "closed" || (o.method == "auto" && has_closed), {}};
@@ -163,7 +163,7 @@ int run(const Options& o) {
 
 arkin::cli::Action setup(CLI::App& app) {
   auto options = std::make_shared<Options>();
-  app.add_option("--model", options->model, "robot model (.toml)")->required()->check(CLI::ExistingFile);
+  arkin::cli::add_model_options(app, options->model);
   app.add_option("--method", options->method, "closed, dls or auto (closed form when the model has one)")
       ->check(CLI::IsMember({"closed", "dls", "auto"}));
   app.add_option("--seed", options->seed, "seed / previous solution q1..qn (default mid-limits)")->expected(1, 8);

@@ -1,17 +1,23 @@
 // `arkin model info M`: bodies, joints, DOF, Grübler–Kutzbach mobility and the closed-form IK structure.
+// `arkin model convert robot.urdf --out robot.toml`: a URDF as the native TOML model (same FK to the last bits
+// that 17 significant digits carry).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 
 #include "firmware_like/command_registry.hpp"
-#include "kinematics/model_toml.hpp"
+#include "firmware_like/commands/model_option.hpp"
+#include "kinematics/model_file.hpp"
+#include "kinematics/model_toml_writer.hpp"
 
 namespace arkin_model_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
-int info(const std::string& path) {
+int info(const arkin::cli::ModelOption& model) {
   using namespace arkin::kinematics;
-  const BuiltModel built = load_model(path);
+  const BuiltModel built = model.load();
   if (!built.model) {
     std::fprintf(stderr, "%s", built.error_text().c_str());
     return 1;
@@ -44,12 +50,56 @@ int info(const std::string& path) {
   return 0;
 }
 
+struct ConvertOptions {
+  arkin::cli::ModelOption model;
+  std::string out;
+  std::string tool_link;
+};
+
+int convert(const ConvertOptions& o) {
+  using namespace arkin::kinematics;
+  UrdfOptions urdf;
+  urdf.package_paths = o.model.package_paths;
+  urdf.tool_link = o.tool_link;
+  UrdfDescription described = describe_model_file(o.model.path, urdf);
+  if (described.errors.empty()) {
+    // Refuse to write what would not load: the same checks as every other command.
+    const BuiltModel built = build_model(described.description);
+    described.errors = built.errors;
+  }
+  if (!described.errors.empty()) {
+    for (const std::string& e : described.errors) std::fprintf(stderr, "%s\n", e.c_str());
+    return 1;
+  }
+  const std::string folder = std::filesystem::path(o.out).parent_path().string();
+  std::ofstream out(o.out);
+  out << model_toml_text(described.description, folder.empty() ? "." : folder);
+  if (!out.flush()) {
+    std::fprintf(stderr, "arkin model convert: cannot write %s\n", o.out.c_str());
+    return 1;
+  }
+  std::printf("wrote %s: %zu bodies, %zu joints\n", o.out.c_str(), described.description.bodies.size(),
+              described.description.joints.size());
+  return 0;
+}
+
 arkin::cli::Action setup(CLI::App& app) {
-  auto path = std::make_shared<std::string>();
-  CLI::App* sub = app.add_subcommand("info", "print bodies, joints, DOF and mobility of a model");
-  sub->add_option("model", *path, "robot model (.toml)")->required()->check(CLI::ExistingFile);
+  auto model = std::make_shared<arkin::cli::ModelOption>();
+  CLI::App* info_command = app.add_subcommand("info", "print bodies, joints, DOF and mobility of a model");
+  info_command->add_option("model", model->path, arkin::cli::kModelHelp)->required()->check(CLI::ExistingFile);
+  arkin::cli::add_package_path_option(*info_command, *model);
+  auto conversion = std::make_shared<ConvertOptions>();
+  CLI::App* convert_command = app.add_subcommand("convert", "write a URDF as the native TOML model");
+  convert_command->add_option("model", conversion->model.path, "URDF file")->required()->check(CLI::ExistingFile);
+  arkin::cli::add_package_path_option(*convert_command, conversion->model);
+  convert_command->add_option("--out", conversion->out, "TOML model to write")->required();
+  convert_command->add_option("--tool-link", conversion->tool_link, "link that carries the tool (default: deepest)");
   app.require_subcommand(1);
-  return [path, sub] { return sub->parsed() ? info(*path) : 2; };
+  return [model, info_command, conversion, convert_command] {
+    if (info_command->parsed()) return info(*model);
+    if (convert_command->parsed()) return convert(*conversion);
+    return 2;
+  };
 }
 
 const bool registered = arkin::cli::register_command({"model", "inspect robot models", setup});

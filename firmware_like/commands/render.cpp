@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/model_option.hpp"
 #include "firmware_like/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
-#include "kinematics/model_toml.hpp"
 #include "render/overlays.hpp"
 #include "render/rasterizer.hpp"
 #include "render/stl_loader.hpp"
@@ -29,7 +29,7 @@ using namespace arkin;
 using namespace arkin::render;
 
 struct Options {
-  std::string model;
+  arkin::cli::ModelOption model;
   std::vector<double> q;
   std::string mesh;
   std::string calib;
@@ -76,8 +76,8 @@ int run(const Options& o) {
   std::vector<Pose3> T_cam_body;
   std::vector<std::pair<std::string, Pose3>> frames_to_mark = {{"base", T_cam_base}};
   std::string status_line;
-  if (!o.model.empty()) {
-    const kinematics::BuiltModel built = kinematics::load_model(o.model);
+  if (!o.model.path.empty()) {
+    const kinematics::BuiltModel built = o.model.load();
     if (!built.model) {
       return fail(built.error_text());
     }
@@ -98,7 +98,8 @@ int run(const Options& o) {
     for (std::size_t b = 0; b < model.bodies.size(); ++b) {
       T_cam_body.push_back(T_cam_base * kinematics::body_pose(model, data, static_cast<int>(b)));
     }
-    const robot_meshes::LoadResult loaded = robot_meshes::load(model, builder);
+    const robot_meshes::LoadResult loaded =
+        robot_meshes::load(model, builder, arkin::robot_description::mesh_options());
     for (const std::string& w : loaded.warnings) {
       std::fprintf(stderr, "warning: %s\n", w.c_str());
     }
@@ -113,8 +114,11 @@ int run(const Options& o) {
     }
     status_line = line;
   } else if (!o.mesh.empty()) {
-    LoadReport r = ends_with(o.mesh, ".stl") || ends_with(o.mesh, ".STL") ? load_stl_file(o.mesh, builder)
-                                                                          : load_vrml_file(o.mesh, builder);
+    const bool vrml = ends_with(o.mesh, ".wrl") || ends_with(o.mesh, ".WRL") || ends_with(o.mesh, ".vrml");
+    const bool stl = ends_with(o.mesh, ".stl") || ends_with(o.mesh, ".STL");
+    LoadReport r = stl    ? load_stl_file(o.mesh, builder)
+                   : vrml ? load_vrml_file(o.mesh, builder)
+                          : arkin::robot_description::load_other_mesh(o.mesh, builder, 0);  // .dae, .obj: assimp
     for (const std::string& w : r.warnings) {
       std::fprintf(stderr, "warning: %s\n", w.c_str());
     }
@@ -124,7 +128,7 @@ int run(const Options& o) {
     T_cam_body.push_back(T_cam_base);
     status_line = o.mesh;
   } else {
-    return fail("give --model M (with --q) or --mesh file.wrl|file.stl");
+    return fail("give --model M (with --q) or --mesh file.wrl|.stl|.dae|.obj");
   }
   const MeshSet meshes = builder.build();
 
@@ -151,9 +155,18 @@ int run(const Options& o) {
   options.alpha = static_cast<float>(o.alpha);
   options.shading = o.flat ? Shading::kFlat : Shading::kGouraud;
   RenderStats stats;
+  const cv::Mat before = rgb.clone();
   if (const Status s = draw_meshes(meshes, T_cam_body, *camera, options, target, frame, &stats); !s) {
     return fail(s.message());
   }
+  // Where the robot landed in the image (before the axes and text go on top): tests check it is plausible.
+  cv::Mat changed;
+  cv::compare(before.reshape(1), rgb.reshape(1), changed, cv::CMP_NE);
+  changed = changed.reshape(3);
+  cv::Mat any_channel;
+  cv::transform(changed, any_channel, cv::Matx13f(1, 1, 1));
+  const cv::Rect box = cv::boundingRect(any_channel);
+  const int robot_pixels = cv::countNonZero(any_channel);
   for (const auto& [name, pose] : frames_to_mark) {
     draw_axes(frame, *camera, pose, 0.08, 2.0f, name);
   }
@@ -165,14 +178,18 @@ int run(const Options& o) {
   }
   std::printf("wrote %s: %dx%d, %zu triangles, %u drawn, %llu pixels\n", o.out.c_str(), width, height,
               meshes.triangles().size(), stats.triangles_drawn, static_cast<unsigned long long>(stats.pixels_written));
+  std::printf("robot %d pixels, box x %d..%d y %d..%d\n", robot_pixels, box.x, box.x + box.width - 1, box.y,
+              box.y + box.height - 1);
   return 0;
 }
 
 arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<Options>();
-  app.add_option("--model", o->model, "robot model (TOML); bodies' visual files are drawn");
+  app.add_option("--model", o->model.path,
+                 "robot model (.toml or URDF); bodies' visuals are drawn, or their link capsules when it has none");
+  arkin::cli::add_package_path_option(app, o->model);
   app.add_option("--q", o->q, "joint values (rad | m), model DOF order")->expected(1, 32);
-  app.add_option("--mesh", o->mesh, "a single VRML97 or STL file instead of a model");
+  app.add_option("--mesh", o->mesh, "a single mesh file (VRML97, STL, COLLADA, OBJ) instead of a model");
   app.add_option("--calib", o->calib, "camera calibration YAML (OpenCV or ROS camera_info)");
   app.add_option("--pose", o->pose, "T_cam_base: x y z qw qx qy qz (m, unit quaternion)")->expected(7)->required();
   app.add_option("--background", o->background, "camera image to draw into (size of the calibration)");

@@ -26,6 +26,10 @@ void add_common(CLI::App& app, RunOptions& o) {
   app.add_option("--sink", o.sinks, "frame sink(s): none, mp4:PATH[:FPS], png:PATTERN[:EVERY], window, fb:/dev/fbN")
       ->expected(1, 8);
   app.add_option("--summary", o.summary, "telemetry summary JSON");
+  app.add_option("--package-path", o.package_paths,
+                 "folder searched for a URDF's package:// meshes (repeatable; before [robot] package_paths and "
+                 "ROS_PACKAGE_PATH)")
+      ->allow_extra_args(false);
   app.add_option("--latency-png", o.latency_png, "latency histogram PNG");
   app.add_option("--frames-jsonl", o.frames_jsonl, "one JSON line per frame");
   app.add_flag("--quiet", o.quiet, "no live status line");

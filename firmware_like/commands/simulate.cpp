@@ -7,7 +7,7 @@
 #include <string>
 
 #include "firmware_like/command_registry.hpp"
-#include "kinematics/model_toml.hpp"
+#include "firmware_like/commands/model_option.hpp"
 #include "kinematics/simulation.hpp"
 #include "kinematics/trajectory_csv.hpp"
 
@@ -16,7 +16,7 @@ namespace arkin_simulate_command {  // named: `arkin` is a unity build (CMakeLis
 using namespace arkin::kinematics;
 
 struct Options {
-  std::string model;
+  arkin::cli::ModelOption model;
   std::string script;
   double duration = 1.0;
   double dt = 1e-3;
@@ -25,7 +25,7 @@ struct Options {
 };
 
 int run(const Options& o) {
-  const BuiltModel built = load_model(o.model);
+  const BuiltModel built = o.model.load();
   if (!built.model) {
     std::fprintf(stderr, "%s", built.error_text().c_str());
     return 1;
@@ -75,7 +75,7 @@ int run(const Options& o) {
 
 arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<Options>();
-  app.add_option("--model", o->model, "robot model (.toml)")->required()->check(CLI::ExistingFile);
+  arkin::cli::add_model_options(app, o->model);
   app.add_option("--script", o->script, "simulation script (.toml)")->required()->check(CLI::ExistingFile);
   app.add_option("--duration", o->duration, "simulated time, s")->check(CLI::PositiveNumber);
   app.add_option("--dt", o->dt, "fixed step, s")->check(CLI::PositiveNumber);

@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/model_option.hpp"
 #include "firmware_like/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
-#include "kinematics/model_toml.hpp"
 #include "kinematics/reach_envelope.hpp"
 #include "render/overlays.hpp"
 #include "render/rasterizer.hpp"
@@ -32,7 +32,7 @@ namespace arkin_workspace_command {  // named: `arkin` is a unity build (CMakeLi
 using namespace arkin;
 
 struct Options {
-  std::string model;
+  arkin::cli::ModelOption model;
   int samples = 4000;
   double voxel_m = 0.05;
   std::string out;
@@ -76,7 +76,7 @@ int draw_envelope(const Options& o, const kinematics::RobotModel& model, const k
   }
 
   render::MeshSetBuilder builder;
-  const robot_meshes::LoadResult loaded = robot_meshes::load(model, builder);
+  const robot_meshes::LoadResult loaded = robot_meshes::load(model, builder, arkin::robot_description::mesh_options());
   for (const std::string& w : loaded.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!loaded.ok) return fail(loaded.error);
   const render::MeshSet meshes = builder.build();
@@ -128,7 +128,7 @@ int draw_envelope(const Options& o, const kinematics::RobotModel& model, const k
 int run(const Options& o) {
   if (o.samples < 1) return fail("--samples must be a positive count, got " + std::to_string(o.samples));
   if (!(o.voxel_m > 0.0)) return fail("--voxel must be a positive length in metres");
-  const kinematics::BuiltModel built = kinematics::load_model(o.model);
+  const kinematics::BuiltModel built = o.model.load();
   if (!built.model) return fail(built.error_text());
   const kinematics::RobotModel& model = *built.model;
   const kinematics::ReachEnvelope envelope = kinematics::sample_reach_envelope(model, o.samples, o.voxel_m);
@@ -144,7 +144,7 @@ int run(const Options& o) {
 
 arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<Options>();
-  app.add_option("--model", o->model, "robot model (TOML)")->required();
+  arkin::cli::add_model_options(app, o->model, /*check_exists=*/false);
   app.add_option("--samples", o->samples, "joint-limit box samples (Halton), default 4000");
   app.add_option("--voxel", o->voxel_m, "voxel side for the volume estimate (m), default 0.05");
   app.add_option("--out", o->out, "PNG of the envelope over the robot at its home pose");

@@ -247,11 +247,11 @@ def make_kr6():
                 f'    <visual><geometry><mesh filename="package://arkin_kr6/meshes/{mesh}"/></geometry>'
                 f'<material name="{material}"/></visual>\n' + inertial(mass, com, radius, length, along) + "  </link>\n")
 
-    def joint(name, parent, child, xyz, axis, lower, upper, effort, velocity):
+    def joint(name, parent, child, xyz, axis, lower, upper, effort, velocity, damping):
         return (f'  <joint name="{name}" type="revolute">\n    <parent link="{parent}"/><child link="{child}"/>\n'
                 f'    <origin xyz="{xyz}" rpy="0 0 0"/><axis xyz="{axis}"/>\n'
                 f'    <limit lower="{lower}" upper="{upper}" effort="{effort}" velocity="{velocity}"/>\n'
-                f'    <dynamics damping="0.5"/>\n  </joint>\n')
+                f'    <dynamics damping="{damping}"/>\n  </joint>\n')
 
     urdf = '<?xml version="1.0"?>\n<!-- Written by models/urdf/make_models.py: a KR 6 R900-class arm. -->\n'
     urdf += '<robot name="kr6">\n'
@@ -266,12 +266,12 @@ def make_kr6():
     urdf += link("link_5", "link_5.stl", 1.5, (0.02, 0, 0), 0.04, 0.1, "y", "kuka_orange")
     urdf += link("link_6", "link_6.obj", 0.3, (0.006, 0, 0), 0.03, 0.012, "x", "kuka_black")
     urdf += '  <link name="tool0"/>\n'
-    urdf += joint("joint_a1", "base_link", "link_1", "0 0 0.0", "0 0 1", -2.967, 2.967, 200, 6.28)
-    urdf += joint("joint_a2", "link_1", "link_2", "0.025 0 0.400", "0 1 0", -1.745, 2.356, 200, 5.23)
-    urdf += joint("joint_a3", "link_2", "link_3", "0 0 0.455", "0 1 0", -2.094, 2.723, 120, 6.28)
-    urdf += joint("joint_a4", "link_3", "link_4", "0.0 0 0.035", "1 0 0", -3.229, 3.229, 40, 6.63)
-    urdf += joint("joint_a5", "link_4", "link_5", "0.420 0 0", "0 1 0", -2.094, 2.094, 40, 5.93)
-    urdf += joint("joint_a6", "link_5", "link_6", "0.080 0 0", "1 0 0", -6.109, 6.109, 20, 12.57)
+    urdf += joint("joint_a1", "base_link", "link_1", "0 0 0.0", "0 0 1", -2.967, 2.967, 200, 6.28, 0.5)
+    urdf += joint("joint_a2", "link_1", "link_2", "0.025 0 0.400", "0 1 0", -1.745, 2.356, 200, 5.23, 0.5)
+    urdf += joint("joint_a3", "link_2", "link_3", "0 0 0.455", "0 1 0", -2.094, 2.723, 120, 6.28, 0.3)
+    urdf += joint("joint_a4", "link_3", "link_4", "0.0 0 0.035", "1 0 0", -3.229, 3.229, 40, 6.63, 0.02)
+    urdf += joint("joint_a5", "link_4", "link_5", "0.420 0 0", "0 1 0", -2.094, 2.094, 40, 5.93, 0.02)
+    urdf += joint("joint_a6", "link_5", "link_6", "0.080 0 0", "1 0 0", -6.109, 6.109, 20, 12.57, 0.002)
     urdf += ('  <joint name="flange" type="fixed"><parent link="link_6"/><child link="tool0"/>'
              '<origin xyz="0.012 0 0" rpy="0 0 0"/></joint>\n')
     urdf += "</robot>\n"

@@ -1,5 +1,6 @@
 arkin_test(firmware_core_test SOURCES scene_test.cpp telemetry_test.cpp marker_tracking_test.cpp
-           demo_script_test.cpp DEPS arkin::firmware LABELS core)
+           demo_script_test.cpp robot_meshes_test.cpp DEPS arkin::firmware LABELS core)
+target_compile_definitions(firmware_core_test PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(TARGET arkin_firmware_host)
   arkin_test(firmware_host_test SOURCES latency_plot_test.cpp DEPS arkin::firmware_host)

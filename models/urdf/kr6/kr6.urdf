@@ -53,25 +53,25 @@
     <parent link="link_2"/><child link="link_3"/>
     <origin xyz="0 0 0.455" rpy="0 0 0"/><axis xyz="0 1 0"/>
     <limit lower="-2.094" upper="2.723" effort="120" velocity="6.28"/>
-    <dynamics damping="0.5"/>
+    <dynamics damping="0.3"/>
   </joint>
   <joint name="joint_a4" type="revolute">
     <parent link="link_3"/><child link="link_4"/>
     <origin xyz="0.0 0 0.035" rpy="0 0 0"/><axis xyz="1 0 0"/>
     <limit lower="-3.229" upper="3.229" effort="40" velocity="6.63"/>
-    <dynamics damping="0.5"/>
+    <dynamics damping="0.02"/>
   </joint>
   <joint name="joint_a5" type="revolute">
     <parent link="link_4"/><child link="link_5"/>
     <origin xyz="0.420 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
     <limit lower="-2.094" upper="2.094" effort="40" velocity="5.93"/>
-    <dynamics damping="0.5"/>
+    <dynamics damping="0.02"/>
   </joint>
   <joint name="joint_a6" type="revolute">
     <parent link="link_5"/><child link="link_6"/>
     <origin xyz="0.080 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/>
     <limit lower="-6.109" upper="6.109" effort="20" velocity="12.57"/>
-    <dynamics damping="0.5"/>
+    <dynamics damping="0.002"/>
   </joint>
   <joint name="flange" type="fixed"><parent link="link_6"/><child link="tool0"/><origin xyz="0.012 0 0" rpy="0 0 0"/></joint>
 </robot>

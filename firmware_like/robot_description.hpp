@@ -1,0 +1,27 @@
+// The host program's robot loaders: one function that opens a robot model file of either format (native
+// TOML or URDF, kinematics/model_file.hpp), and the assimp mesh loader for the formats the core does not
+// read. Every subcommand that takes a model and the loop's start-up (loop::RobotLoaders) go through here.
+// Host only (target arkin::firmware_host). Start-up only.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "firmware_like/loop_setup.hpp"
+#include "firmware_like/robot_meshes.hpp"
+#include "kinematics/robot_model.hpp"
+
+namespace arkin::robot_description {
+
+// A .toml or a URDF (picked by content); `package_paths` are searched for package:// before ROS_PACKAGE_PATH.
+kinematics::BuiltModel load_model(const std::string& path, const std::vector<std::string>& package_paths = {});
+
+// COLLADA, OBJ and the rest of assimp's formats, in the file's frame and unit.
+render::LoadReport load_other_mesh(const std::string& path, render::MeshSetBuilder& builder, std::uint16_t body);
+
+// robot_meshes options with the assimp loader.
+robot_meshes::LoadOptions mesh_options();
+
+loop::RobotLoaders host_loaders();
+
+}  // namespace arkin::robot_description

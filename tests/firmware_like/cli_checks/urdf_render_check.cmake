@@ -1,0 +1,42 @@
+# Renders MODEL (cmake -P, from tests/firmware_like/urdf.cmake) from 2.2 m in front of its base, 0.4 m up
+# (T_cam_base: the camera's z along the base's y), and checks the picture: many triangles drawn, the robot
+# covering thousands of pixels in a box of plausible size around the middle of the 640 x 480 image (an arm
+# of ~0.8 m seen at 2.2 m with f = 600 px spans ~200 px; meshes 1000x too big or too small, or drawn as two
+# axes only, fail).
+file(REMOVE ${OUT})
+set(args)
+if(PACKAGES)
+  set(args --package-path ${PACKAGES})
+endif()
+execute_process(COMMAND ${ARKIN} render --model ${MODEL} ${args} --q 0.3 0.3 0.4 0.0 0.5 0.0
+                        --pose -0.3 0.4 2.2 0.7071068 0.7071068 0 0 --out ${OUT}
+                OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc)
+message(STATUS "${out}${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "arkin render exited with ${rc}")
+endif()
+if(NOT out MATCHES "([0-9]+) triangles, ([0-9]+) drawn")
+  message(FATAL_ERROR "no triangle counts in the output")
+endif()
+if(CMAKE_MATCH_2 LESS 200)
+  message(FATAL_ERROR "only ${CMAKE_MATCH_2} triangles drawn")
+endif()
+if(NOT out MATCHES "robot ([0-9]+) pixels, box x ([0-9-]+)\\.\\.([0-9-]+) y ([0-9-]+)\\.\\.([0-9-]+)")
+  message(FATAL_ERROR "no robot box in the output")
+endif()
+set(pixels ${CMAKE_MATCH_1})
+math(EXPR width "${CMAKE_MATCH_3} - ${CMAKE_MATCH_2}")
+math(EXPR height "${CMAKE_MATCH_5} - ${CMAKE_MATCH_4}")
+math(EXPR centre_x "(${CMAKE_MATCH_2} + ${CMAKE_MATCH_3}) / 2")
+math(EXPR centre_y "(${CMAKE_MATCH_4} + ${CMAKE_MATCH_5}) / 2")
+if(pixels LESS 3000)
+  message(FATAL_ERROR "the robot covers only ${pixels} pixels")
+endif()
+foreach(check "width;60;560" "height;60;470" "centre_x;120;520" "centre_y;60;420")
+  list(GET check 0 name)
+  list(GET check 1 low)
+  list(GET check 2 high)
+  if(${name} LESS low OR ${name} GREATER high)
+    message(FATAL_ERROR "robot box ${name} = ${${name}} px, expected within [${low}, ${high}]")
+  endif()
+endforeach()
