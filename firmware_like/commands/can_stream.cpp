@@ -33,6 +33,7 @@ struct Options {
   std::string can;
   std::string drives;
   std::string robot;
+  std::vector<std::string> robot_package_paths;  // for a URDF --robot's package:// meshes
   std::string nodes = "1-6";
   std::string trajectory;
   bool hold = false;
@@ -92,7 +93,7 @@ int run(const Options& o) {
   if (o.lost_tpdo_limit > 0) config.lost_tpdo_limit = static_cast<std::uint32_t>(o.lost_tpdo_limit);
   std::vector<JointLimits> model_limits;
   if (!o.robot.empty()) {
-    const arkin::kinematics::BuiltModel built = arkin::robot_description::load_model(o.robot);
+    const arkin::kinematics::BuiltModel built = arkin::robot_description::load_model(o.robot, o.robot_package_paths);
     if (!built.model) {
       std::fprintf(stderr, "arkin can-stream: --robot %s\n%s\n", o.robot.c_str(), built.error_text().c_str());
       return 1;
@@ -215,8 +216,9 @@ arkin::cli::Action setup(CLI::App& app) {
       "--drives", o->drives,
       "the arm's drives (node, scaling, limits, EDS, timing per joint; docs/CAN.md): required on a real bus");
   app.add_option("--robot", o->robot,
-                 "robot model whose joint limits the drives' limits narrow (default: +-2.9 rad, "
+                 "robot model (.toml or URDF) whose joint limits the drives' limits narrow (default: +-2.9 rad, "
                  "1.5 rad/s, 8 rad/s^2)");
+  app.add_option("--package-path", o->robot_package_paths, arkin::cli::kPackagePathHelp)->allow_extra_args(false);
   app.add_option("--nodes", o->nodes, "drive node ids of the demo arm's drives, e.g. 1-6 or 1,3,5 (one per joint)")
       ->each([o](const std::string&) { o->nodes_given = true; });
   app.add_option("--trajectory", o->trajectory, "CSV with header t,q1..qn (rad), e.g. from arkin simulate");

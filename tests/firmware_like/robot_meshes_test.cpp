@@ -8,6 +8,8 @@
 
 #include <vector>
 
+#include "firmware_like/loop_setup.hpp"
+#include "firmware_like/scene.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/model_toml.hpp"
 #include "render/rasterizer.hpp"
@@ -165,6 +167,44 @@ TEST(RobotMeshes, MissingFilesAndUnreadFormatsNameTheBody) {
   r = robot_meshes::load(model, second);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.error.find(".dae meshes are read through assimp"), std::string::npos) << r.error;
+}
+
+}  // namespace
+
+namespace {
+
+using namespace arkin;
+
+const char* kUrdfScene =
+    "[[markers]]\nfamily = \"tag36h11\"\nid = 0\nsize_m = 0.05\nrole = \"base\"\n[[markers]]\nfamily = "
+    "\"tag36h11\"\nid = 1\nsize_m = 0.05\nrole = \"sensor\"\n[robot]\nmodel = \"urdf/ur5/ur5.urdf\"\n"
+    "package_paths = [\"urdf\"]\n";
+
+std::vector<std::string> g_package_paths_seen;
+
+// Stands in for the host's URDF loader: records what the loop passed and loads the UR5 TOML.
+km::BuiltModel recording_loader(const std::string& path, const std::vector<std::string>& package_paths) {
+  g_package_paths_seen = package_paths;
+  (void)path;
+  return km::load_model(kModels + "ur5.toml");
+}
+
+TEST(LoopRobotLoaders, TheCoreRefusesUrdfAndTheHostLoaderIsUsedWhenGiven) {
+  scene::LoadResult loaded = scene::load_scene_from_string(kUrdfScene, "urdf_scene.toml", kModels);
+  ASSERT_TRUE(loaded.scene) << loaded.errors;
+  ASSERT_EQ(loaded.scene->robot_package_paths.size(), 1u);
+  EXPECT_EQ(loaded.scene->robot_package_paths[0], kModels + "urdf");
+  const loop::SetupResult core = loop::build_pipeline(*loaded.scene);
+  EXPECT_FALSE(core.resources);
+  EXPECT_NE(core.error.find("robot.model: this build reads TOML models only"), std::string::npos) << core.error;
+
+  loop::RobotLoaders loaders;
+  loaders.model = &recording_loader;
+  const loop::SetupResult host = loop::build_pipeline(*loaded.scene, loaders);
+  ASSERT_TRUE(host.resources) << host.error;
+  EXPECT_EQ(host.resources->robot.dof, 6);
+  EXPECT_EQ(g_package_paths_seen, loaded.scene->robot_package_paths);
+  EXPECT_GT(host.resources->meshes.triangles().size(), 500u);  // the UR5's capsules
 }
 
 }  // namespace
