@@ -111,9 +111,12 @@ render::MeshSet soup_set(const render::TriangleSoup& soup, const render::MeshCap
   return b.build();
 }
 
-// Appends one visual of `body`; the error names the body.
+// Appends one visual of `body` (a collision-only mesh to a scratch set, for its bounds); the error names the body.
 bool add_visual(const VisualGeometry& g, std::uint16_t body, const std::string& body_name, const LoadOptions& options,
-                render::MeshSetBuilder& builder, LoadResult& result) {
+                render::MeshSetBuilder& drawn, LoadResult& result, kinematics::BodyBounds& collision_bounds) {
+  render::MeshSetBuilder scratch(drawn.capacity());
+  render::MeshSetBuilder& builder = g.collision_only ? scratch : drawn;
+  kinematics::BodyBounds& bounds = g.collision_only ? collision_bounds : result.body_bounds[body];
   const std::string who = g.where.empty() ? "body \"" + body_name + "\"" : g.where;
   render::MeshSet source;
   if (g.shape == VisualShape::kMesh) {
@@ -136,7 +139,7 @@ bool add_visual(const VisualGeometry& g, std::uint16_t body, const std::string& 
     }
   }
   const float* color = g.has_color ? g.color.data() : nullptr;
-  if (!append_transformed(source, body, g.T_body_visual, g.scale, color, builder, result.body_bounds[body])) {
+  if (!append_transformed(source, body, g.T_body_visual, g.scale, color, builder, bounds)) {
     result.error = who + ": " + builder.error();
     return false;
   }
@@ -238,16 +241,18 @@ LoadResult load(const kinematics::RobotModel& model, render::MeshSetBuilder& bui
   for (std::size_t b = 0; b < model.bodies.size(); ++b) {
     const kinematics::Body& body = model.bodies[b];
     const auto index = static_cast<std::uint16_t>(b);
+    kinematics::BodyBounds collision_bounds;
     if (!body.visuals.empty()) {
       for (const VisualGeometry& g : body.visuals) {
-        if (!add_visual(g, index, body.name, options, builder, result)) return result;
+        if (!add_visual(g, index, body.name, options, builder, result, collision_bounds)) return result;
       }
     } else if (!body.visual_file.empty()) {
       VisualGeometry g;
       g.file = body.visual_file;
       g.T_body_visual = body.T_body_visual;
-      if (!add_visual(g, index, body.name, options, builder, result)) return result;
+      if (!add_visual(g, index, body.name, options, builder, result, collision_bounds)) return result;
     }
+    if (!collision_bounds.empty) result.body_bounds[b] = collision_bounds;  // <collision> meshes before visuals
   }
   if (builder.mesh_count() == 0) {
     std::string error;

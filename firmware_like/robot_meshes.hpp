@@ -34,8 +34,9 @@ struct LoadResult {
   std::string error;                  // "file:line:column: problem" of the first file that failed, with the body
   std::vector<std::string> warnings;  // skipped VRML node types, per file
   bool drawn_as_proxies = false;      // the model had no visual geometry: its link capsules were drawn
-  // Body-frame bounds of each body's loaded geometry (indexed by body; empty for proxies), for fitting the
-  // interference capsules of bodies that give no collision radius (kinematics::LinkProxyOptions::body_bounds).
+  // Body-frame bounds of each body's <collision> meshes (VisualGeometry::collision_only: loaded, not drawn), else
+  // of its drawn geometry (indexed by body; empty for proxies), for fitting the interference capsules of bodies
+  // that give no collision radius (kinematics::LinkProxyOptions::body_bounds).
   std::vector<kinematics::BodyBounds> body_bounds;
 };
 

@@ -85,7 +85,7 @@ std::string resolve(const std::string& folder, const std::string& file) {
 // One entry of a body's `visuals` array: a mesh file or a primitive (docs/KINEMATICS.md).
 VisualGeometry read_visual(const config::Reader& v, const std::string& folder, const VisualDefaults& defaults,
                            const std::string& where) {
-  v.reject_unknown_keys({"file", "box", "cylinder", "sphere", "xyz", "rpy", "scale", "color"});
+  v.reject_unknown_keys({"file", "box", "cylinder", "sphere", "xyz", "rpy", "scale", "color", "collision"});
   VisualGeometry g;
   g.where = where;
   g.T_body_visual = origin_of(v);
@@ -107,6 +107,7 @@ VisualGeometry read_visual(const config::Reader& v, const std::string& folder, c
     g.size = {v.positive_number("sphere"), 0.0, 0.0};
   }
   g.scale = scale_or(v, defaults.scale);
+  g.collision_only = v.boolean_or("collision", false);
   if (const auto color = color_or(v, defaults.color)) {
     g.color = *color;
     g.has_color = true;
@@ -152,7 +153,8 @@ ModelDescription read_description(const config::Reader& root, const std::string&
     }
     for (const config::Reader& v : b.tables("visuals")) {
       body.visuals.push_back(read_visual(v, folder, defaults, body.where));
-      if (body.visual_file.empty() && body.visuals.back().shape == VisualShape::kMesh) {
+      if (body.visual_file.empty() && body.visuals.back().shape == VisualShape::kMesh &&
+          !body.visuals.back().collision_only) {
         body.visual_file = body.visuals.back().file;
         body.T_body_visual = body.visuals.back().T_body_visual;
       }

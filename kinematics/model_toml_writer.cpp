@@ -53,6 +53,7 @@ std::string visual_entry(const VisualGeometry& g, const std::string& out_folder)
   }
   s += ", " + origin(g.T_body_visual);
   if (g.scale != Eigen::Vector3d::Ones()) s += ", scale = " + vec(g.scale);
+  if (g.collision_only) s += ", collision = true";
   if (g.has_color) {
     s += ", color = " + vec(Eigen::Vector3d(g.color[0], g.color[1], g.color[2]));
   }

@@ -146,7 +146,7 @@ BodyBounds collision_bounds(const urdf::Link& link) {
         add_box(Pose3{Eigen::Matrix3d::Identity(), T.t}, Eigen::Vector3d::Constant(r));
         break;
       }
-      default: break;  // meshes: their vertices are the renderer's (robot_meshes fits the capsule to them)
+      default: break;  // meshes: loaded by the renderer, which fits the capsule to them (below)
     }
   }
   return bounds;
@@ -283,6 +283,24 @@ UrdfDescription describe_urdf_string(const std::string& xml, const std::string& 
         }
       }
       b.collision_radius = capsule_radius_covering(Eigen::Vector3d::Zero(), end, bounds);
+    } else {
+      // Only meshes: the renderer loads them (not drawn) and the capsule is fitted to their bounds.
+      for (const urdf::CollisionSharedPtr& c : link->collision_array) {
+        if (!c || !c->geometry || c->geometry->type != urdf::Geometry::MESH) continue;
+        const auto* mesh = static_cast<const urdf::Mesh*>(c->geometry.get());
+        const MeshPath path = resolve_mesh(mesh->filename, folder, options);
+        if (!path.error.empty()) {
+          out.errors.push_back(b.where + ": collision mesh " + path.error);
+          continue;
+        }
+        VisualGeometry g;
+        g.where = b.where;
+        g.file = path.path;
+        g.scale = Eigen::Vector3d(mesh->scale.x, mesh->scale.y, mesh->scale.z);
+        g.T_body_visual = pose_of(c->origin);
+        g.collision_only = true;
+        b.visuals.push_back(g);
+      }
     }
     d.bodies.push_back(b);
   }

@@ -23,6 +23,9 @@ struct VisualGeometry {
   Pose3 T_body_visual = Pose3::identity();          // shape frame in the body frame (cylinders along its z)
   std::array<float, 3> color{0.8f, 0.8f, 0.8f};     // used when has_color, otherwise the file's own colours
   bool has_color = false;
+  // A <collision> mesh: not drawn; its bounds fit the body's interference capsule (kinematics/link_proxies.hpp)
+  // when the body gives no radius and no collision primitives.
+  bool collision_only = false;
   std::string where;  // "robot.urdf: link \"forearm\"" for error messages
 };
 

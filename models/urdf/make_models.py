@@ -206,7 +206,8 @@ def make_ur5():
     urdf += link("forearm_link", "forearm_mm.stl", 2.275, (0, 0, 0.25), 0.06, 0.39225, "z", "ur_grey",
                  scale="0.001 0.001 0.001")
     urdf += link("wrist_1_link", "wrist_1.dae", 1.219, (0, 0, 0), 0.06, 0.12, "y", "ur_blue")
-    urdf += link("wrist_2_link", "wrist_2.stl", 1.219, (0, 0, 0), 0.06, 0.12, "z", "ur_blue")
+    urdf += link("wrist_2_link", "wrist_2.stl", 1.219, (0, 0, 0), 0.06, 0.12, "z", "ur_blue",
+                 collision=("0 0 0", '<mesh filename="package://arkin_ur5/meshes/wrist_2.stl"/>'))
     urdf += link("wrist_3_link", "wrist_3.obj", 0.1879, (0, 0, 0), 0.0375, 0.0345, "y", "ur_grey")
     urdf += '  <link name="tool0"/>\n'
     urdf += ('  <joint name="world_joint" type="fixed"><parent link="world"/><child link="base_link"/>'

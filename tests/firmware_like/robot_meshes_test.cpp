@@ -151,6 +151,22 @@ TEST(RobotMeshes, PrimitivesScaleOriginAndColourArePlaced) {
   EXPECT_NEAR(r.body_bounds[1].max.x(), 1.1, 1e-6);
 }
 
+TEST(RobotMeshes, CollisionMeshesAreNotDrawnButBoundTheirBody) {
+  km::RobotModel model = load("ur5.toml");
+  km::VisualGeometry collision;
+  collision.file = kModels + "urdf/ur5/meshes/wrist_2.stl";  // cylinders r 0.035/0.036, z 0..0.09465
+  collision.collision_only = true;
+  model.bodies[4].visuals = {collision};
+  render::MeshSetBuilder builder;
+  const robot_meshes::LoadResult r = robot_meshes::load(model, builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.drawn_as_proxies);  // nothing else to draw: the capsules are
+  ASSERT_FALSE(r.body_bounds[4].empty);
+  EXPECT_NEAR(r.body_bounds[4].min.z(), 0.0, 1e-6);
+  EXPECT_NEAR(r.body_bounds[4].max.z(), 0.09465 + 0.036, 1e-3);
+  EXPECT_NEAR(r.body_bounds[4].max.y(), 0.05, 1e-6);
+}
+
 TEST(RobotMeshes, MissingFilesAndUnreadFormatsNameTheBody) {
   km::RobotModel model = load("ur5.toml");
   km::VisualGeometry mesh;

@@ -107,6 +107,12 @@ TEST(ModelFile, VisualsKeepScaleOriginAndNamedMaterialColours) {
               capsule_radius_covering(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, -0.1197, 0.425), cylinder_box),
               1e-12);
   EXPECT_GT(upper.collision_radius, 0.06);
+  // A <collision> mesh is kept for the renderer to fit the capsule to, not drawn.
+  const Body& wrist_2 = built.model->bodies[static_cast<std::size_t>(built.model->body_index("wrist_2_link"))];
+  ASSERT_EQ(wrist_2.visuals.size(), 2u);
+  EXPECT_FALSE(wrist_2.visuals[0].collision_only);
+  EXPECT_TRUE(wrist_2.visuals[1].collision_only);
+  EXPECT_EQ(wrist_2.collision_radius, -1.0);
 
   const std::string dir = temp_folder("visuals");
   write(dir + "/prims.urdf", R"(<robot name="prims">
@@ -246,6 +252,7 @@ TEST(ModelFile, ConvertedTomlLoadsToTheSameKinematics) {
         EXPECT_EQ(fs::canonical(a.bodies[i].visuals[v].file), fs::canonical(b.bodies[i].visuals[v].file));
         EXPECT_EQ(a.bodies[i].visuals[v].scale, b.bodies[i].visuals[v].scale);
         EXPECT_EQ(a.bodies[i].visuals[v].color, b.bodies[i].visuals[v].color);
+        EXPECT_EQ(a.bodies[i].visuals[v].collision_only, b.bodies[i].visuals[v].collision_only);
       }
     }
   }

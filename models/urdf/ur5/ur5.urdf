@@ -32,6 +32,7 @@
   </link>
   <link name="wrist_2_link">
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="package://arkin_ur5/meshes/wrist_2.stl"/></geometry><material name="ur_blue"/></visual>
+    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="package://arkin_ur5/meshes/wrist_2.stl"/></geometry></collision>
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.219"/>
       <inertia ixx="0.0025599" ixy="0" ixz="0" iyy="0.0025599" iyz="0" izz="0.0021942"/></inertial>
   </link>
