@@ -16,8 +16,9 @@ cylinders of each link's mass about its centre of mass (approximations; the publ
 import math
 import os
 import struct
+import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+HERE = os.path.dirname(os.path.abspath(__file__))  # --out DIR writes there instead (the test compares)
 
 
 # ---- geometry: triangle lists [(p0, p1, p2)], counter-clockwise seen from outside ----
@@ -281,5 +282,9 @@ def make_kr6():
 
 
 if __name__ == "__main__":
+    if len(sys.argv) == 3 and sys.argv[1] == "--out":
+        HERE = sys.argv[2]
+    elif len(sys.argv) != 1:
+        sys.exit("usage: make_models.py [--out DIR]")
     make_ur5()
     make_kr6()

@@ -78,3 +78,8 @@ set_tests_properties(arkin_urdf_simulate PROPERTIES LABELS "unit;cli" PASS_REGUL
 add_test(NAME arkin_urdf_scene_run
          COMMAND sh -c "$<TARGET_FILE:arkin> run --scene ${PROJECT_SOURCE_DIR}/scenes/ur5_urdf.toml --lockstep --frames 60 --sink none --quiet --summary ${urdf_out}/ur5_urdf_summary.json --latency-png ${urdf_out}/ur5_urdf_latency.png && python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_loop_summary.py ${urdf_out}/ur5_urdf_summary.json --frames 60 --can && echo scene-ok")
 set_tests_properties(arkin_urdf_scene_run PROPERTIES LABELS "unit;cli;loop" PASS_REGULAR_EXPRESSION "scene-ok")
+
+# The committed URDFs and meshes are what models/urdf/make_models.py writes (regenerate after changing it).
+add_test(NAME urdf_models_match_their_generator
+         COMMAND sh -c "rm -rf ${urdf_out}/generated && python3 ${urdf_models}/make_models.py --out ${urdf_out}/generated && diff -r ${urdf_out}/generated/ur5 ${urdf_models}/ur5 && diff -r ${urdf_out}/generated/kr6 ${urdf_models}/kr6 && echo generated-same")
+set_tests_properties(urdf_models_match_their_generator PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "generated-same")
