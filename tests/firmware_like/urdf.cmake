@@ -83,3 +83,14 @@ set_tests_properties(arkin_urdf_scene_run PROPERTIES LABELS "unit;cli;loop" PASS
 add_test(NAME urdf_models_match_their_generator
          COMMAND sh -c "rm -rf ${urdf_out}/generated && python3 ${urdf_models}/make_models.py --out ${urdf_out}/generated && diff -r ${urdf_out}/generated/ur5 ${urdf_models}/ur5 && diff -r ${urdf_out}/generated/kr6 ${urdf_models}/kr6 && echo generated-same")
 set_tests_properties(urdf_models_match_their_generator PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "generated-same")
+
+# Bad input: a URDF whose mesh is missing, and one that is not well-formed XML: clear messages, non-zero exit.
+set(urdf_data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME arkin_urdf_missing_mesh
+         COMMAND sh -c "$<TARGET_FILE:arkin> render --model ${urdf_data}/missing_mesh.urdf --q 0 --pose 0 0 2 1 0 0 0 --out ${urdf_out}/never.png 2>&1 || echo exit-nonzero")
+set_tests_properties(arkin_urdf_missing_mesh PROPERTIES LABELS "unit;cli"
+  PASS_REGULAR_EXPRESSION "missing_mesh.urdf: link \"arm\": visual: [^\n]*meshes/no_such_arm.dae: cannot read mesh[^\n]*\n.*exit-nonzero")
+add_test(NAME arkin_urdf_malformed
+         COMMAND sh -c "$<TARGET_FILE:arkin> model info ${urdf_data}/unclosed.urdf 2>&1 || echo exit-nonzero")
+set_tests_properties(arkin_urdf_malformed PROPERTIES LABELS "unit;cli"
+  PASS_REGULAR_EXPRESSION "unclosed.urdf: not a valid URDF[^\n]*\n.*exit-nonzero")
