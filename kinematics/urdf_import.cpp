@@ -94,10 +94,21 @@ MeshPath resolve_mesh(std::string file, const std::string& folder, const UrdfOpt
     const std::size_t slash = rest.find('/');
     const std::string package = rest.substr(0, slash);
     const std::string inside = slash == std::string::npos ? "" : rest.substr(slash + 1);
-    const std::string root = find_ros_package(package, options);
+    std::string root = find_ros_package(package, options);
+    // Then the URDF's own package, or one beside it (a workspace's src/): what a user who points at the file
+    // in a checkout expects without setting a package path. Bounded: eight folders up.
+    std::error_code ec;
+    fs::path up = folder.empty() ? fs::current_path(ec) : fs::absolute(folder, ec);
+    for (int depth = 0; root.empty() && depth < 8 && !up.empty(); ++depth, up = up.parent_path()) {
+      if (is_package(up, package))
+        root = up.string();
+      else if (is_package(up / package, package))
+        root = (up / package).string();
+      if (up == up.parent_path()) break;
+    }
     if (root.empty()) {
       return {"", file + ": package \"" + package + "\" not found (searched --package-path and ROS_PACKAGE_PATH: " +
-                      join(search_folders(options)) + ")"};
+                      join(search_folders(options)) + "; and the URDF's own folder and those above it)"};
     }
     return {(fs::path(root) / inside).string(), ""};
   }

@@ -20,8 +20,9 @@ add_test(NAME arkin_urdf_ros_package_path
          COMMAND ${CMAKE_COMMAND} -E env ROS_PACKAGE_PATH=/no/such:${urdf_models} $<TARGET_FILE:arkin> model info ${kr6_urdf})
 set_tests_properties(arkin_urdf_ros_package_path PROPERTIES LABELS "unit;cli"
   PASS_REGULAR_EXPRESSION "model kr6 .*closed-form ik spherical")
+# A copy of the URDF outside its package, with no package path: the package is named as not found.
 add_test(NAME arkin_urdf_unknown_package
-         COMMAND ${CMAKE_COMMAND} -E env --unset=ROS_PACKAGE_PATH sh -c "$<TARGET_FILE:arkin> fk --model ${ur5_urdf} 0 0 0 0 0 0 2>&1 || echo exit-nonzero")
+         COMMAND ${CMAKE_COMMAND} -E env --unset=ROS_PACKAGE_PATH sh -c "d=\$(mktemp -d) && cp ${ur5_urdf} \$d/ur5.urdf && $<TARGET_FILE:arkin> fk --model \$d/ur5.urdf 0 0 0 0 0 0 2>&1 || echo exit-nonzero")
 set_tests_properties(arkin_urdf_unknown_package PROPERTIES LABELS "unit;cli"
   PASS_REGULAR_EXPRESSION "ur5.urdf: link \"[a-z_0-9]+\": visual mesh package://arkin_ur5/meshes/[a-z_0-9]+\\.[a-z]+: package \"arkin_ur5\" not found.*exit-nonzero")
 
@@ -45,7 +46,12 @@ set_tests_properties(arkin_urdf_fk_package_path_then_q PROPERTIES LABELS "unit;c
   PASS_REGULAR_EXPRESSION "tool position_m 0.5246807[0-9]+ 0.1669120[0-9]+ 0.5980650")
 add_test(NAME arkin_urdf_ik_ur5
          COMMAND arkin ik --model ${ur5_urdf} --package-path ${urdf_models} --method auto -- 0.4 0.2 0.3 0 1 0 0)
-set_tests_properties(arkin_urdf_ik_ur5 PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "status ok")
+set_tests_properties(arkin_urdf_ik_ur5 PROPERTIES LABELS "unit;cli"
+                     PASS_REGULAR_EXPRESSION "status ok.*method closed \\(UR type")
+# The URDF's own package without any package path: found from the file's folder (package.xml).
+add_test(NAME arkin_urdf_own_package
+         COMMAND ${CMAKE_COMMAND} -E env --unset=ROS_PACKAGE_PATH $<TARGET_FILE:arkin> model info ${ur5_urdf})
+set_tests_properties(arkin_urdf_own_package PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "UR type")
 
 # render: every mesh format of the two robots drawn; the robot's pixels in a plausible box of the image.
 foreach(robot ur5 kr6)

@@ -162,7 +162,13 @@ TEST(ModelFile, PackagesAreFoundByFolderNameByPackageXmlAndThroughRosPackagePath
   const BuiltModel through_env = load_model_file(kUrdfModels + "/ur5/ur5.urdf", env);
   EXPECT_TRUE(through_env.model) << errors_of(through_env);
   ::unsetenv("ROS_PACKAGE_PATH");
-  const BuiltModel none = load_model_file(kUrdfModels + "/ur5/ur5.urdf", UrdfOptions{{}, {}, false});
+  // No package path at all: the URDF's own package (its folder's package.xml) is found from where the file is.
+  const BuiltModel own = load_model_file(kUrdfModels + "/ur5/ur5.urdf", UrdfOptions{{}, {}, false});
+  EXPECT_TRUE(own.model) << errors_of(own);
+  // A copy outside any package: not found, and said so.
+  const std::string lone = temp_folder("lone");
+  fs::copy_file(kUrdfModels + "/ur5/ur5.urdf", lone + "/ur5.urdf", fs::copy_options::overwrite_existing);
+  const BuiltModel none = load_model_file(lone + "/ur5.urdf", UrdfOptions{{}, {}, false});
   ASSERT_FALSE(none.model);
   EXPECT_NE(errors_of(none).find("ur5.urdf: link \"base_link\": visual mesh package://arkin_ur5/meshes/base.stl: "
                                  "package \"arkin_ur5\" not found"),
