@@ -47,13 +47,7 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
         v.normal[a] = static_cast<float>(n[a]);
         if (color != nullptr) v.color[a] = color[a];
       }
-      if (bounds.empty) {
-        bounds.min = bounds.max = p;
-        bounds.empty = false;
-      } else {
-        bounds.min = bounds.min.cwiseMin(p);
-        bounds.max = bounds.max.cwiseMax(p);
-      }
+      bounds.add(p);
     }
     triangles.assign(source.triangles().begin() + mesh.first_triangle,
                      source.triangles().begin() + mesh.first_triangle + mesh.triangle_count);

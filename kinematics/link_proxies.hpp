@@ -49,6 +49,12 @@ struct BodyBounds {
   Eigen::Vector3d min = Eigen::Vector3d::Zero();
   Eigen::Vector3d max = Eigen::Vector3d::Zero();
   bool empty = true;
+  // Grows the box to hold `p`.
+  void add(const Eigen::Vector3d& p) {
+    min = empty ? p : Eigen::Vector3d(min.cwiseMin(p));
+    max = empty ? p : Eigen::Vector3d(max.cwiseMax(p));
+    empty = false;
+  }
 };
 
 struct LinkProxyOptions {

@@ -129,13 +129,7 @@ BodyBounds collision_bounds(const urdf::Link& link) {
       const Eigen::Vector3d local((corner & 1 ? 1 : -1) * half.x(), (corner & 2 ? 1 : -1) * half.y(),
                                   (corner & 4 ? 1 : -1) * half.z());
       const Eigen::Vector3d p = T.R * local + T.t;
-      if (bounds.empty) {
-        bounds.min = bounds.max = p;
-        bounds.empty = false;
-      } else {
-        bounds.min = bounds.min.cwiseMin(p);
-        bounds.max = bounds.max.cwiseMax(p);
-      }
+      bounds.add(p);
     }
   };
   for (const urdf::CollisionSharedPtr& c : link.collision_array) {
