@@ -123,8 +123,7 @@ bool CanLink::bring_up(std::int64_t simulated_start_ns, std::int64_t& end_ns, st
 hal::ShutDownResult CanLink::shut_down(std::int64_t simulated_now_ns) {
   const std::unique_ptr<hal::StartupWaiter> waiter = make_waiter(simulated_now_ns, peer_, *bus_);
   // The last SYNC's answers first (a late TPDO is not lost), with the master heartbeat still going.
-  (void)hal::pump_until(bus_config_, *master_, *bus_, *waiter, 2 * bus_config_.gate.period_ns + 20'000'000,
-                        [&] { return hal::tpdo_lost(bus_config_, *master_) == 0; });
+  hal::await_late_tpdos(bus_config_, *master_, *bus_, *waiter);
   hal::ShutDownResult result = hal::shut_down(bus_config_, *master_, *bus_, *waiter);
   publish_snapshot(waiter->now_ns());
   return result;

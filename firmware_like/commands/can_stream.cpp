@@ -46,7 +46,7 @@ struct Options {
   int cpu = -1;
   int heartbeat_timeout_ms = 250;
   int transition_timeout_ms = 0;  // 0: the drives file's, else 1000
-  int lost_tpdo_limit = 0;        // 0: the drives file's, else 25
+  int lost_tpdo_limit = 0;        // 0: the drives file's, else the SYNCs in 100 ms
   bool period_given = false, heartbeat_given = false, nodes_given = false;
   bool verbose = false;
 };
@@ -242,7 +242,8 @@ arkin::cli::Action setup(CLI::App& app) {
                  "how long a drive may take for one CiA 402 transition (default 1000, or the drives file's)")
       ->check(CLI::Range(1, 60000));
   app.add_option("--lost-tpdo-limit", o->lost_tpdo_limit,
-                 "a drive whose TPDO is missing at this many SYNCs in a row is lost: quick stop (default 25)")
+                 "a drive whose TPDO is missing at this many SYNCs in a row is lost: quick stop (default: the SYNCs in "
+                 "100 ms, at least 5)")
       ->check(CLI::Range(1, 1000));
   app.add_flag("--verbose", o->verbose, "print the bring-up steps");
   return [o] { return run(*o); };

@@ -74,6 +74,19 @@ bool pump_until(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& b
   }
 }
 
+void await_late_tpdos(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus, StartupWaiter& waiter) {
+  std::uint64_t lost = tpdo_lost(config, ws);
+  std::int64_t last_arrival = waiter.now_ns();
+  (void)pump_until(config, ws, bus, waiter, 2'000'000'000, [&] {
+    const std::uint64_t now_lost = tpdo_lost(config, ws);
+    if (now_lost < lost) {
+      lost = now_lost;
+      last_arrival = waiter.now_ns();
+    }
+    return lost == 0 || waiter.now_ns() - last_arrival > 200'000'000;
+  });
+}
+
 std::int64_t PeerStepWaiter::now_ns() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);

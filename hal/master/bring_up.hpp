@@ -104,6 +104,10 @@ BringUpResult bring_up(const CanBusConfig& config, MasterWorkspace& ws, CanTrans
 // `ok` is false when a drive could not be confirmed out of operation enabled.
 ShutDownResult shut_down(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus, StartupWaiter& waiter);
 
+// After the last cycle: the TPDOs still on their way (a starved drive may be many SYNCs behind), with the master
+// heartbeat going, until none is missing, 2 s passed, or 200 ms brought none (those are lost, not late).
+void await_late_tpdos(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus, StartupWaiter& waiter);
+
 // Receives and routes frames (master_handle_frame), sending the master heartbeat when due, until `done`
 // returns true (true) or `timeout_ns` passed (false). Start-up and shutdown only.
 bool pump_until(const CanBusConfig& config, MasterWorkspace& ws, CanTransport& bus, StartupWaiter& waiter,

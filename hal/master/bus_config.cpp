@@ -21,6 +21,12 @@ CanBusConfig default_bus_config(int first_node, std::size_t count, std::int64_t 
   return c;
 }
 
+std::uint32_t lost_tpdo_limit(const CanBusConfig& c) noexcept {
+  if (c.lost_tpdo_limit > 0) return c.lost_tpdo_limit;
+  const std::int64_t in_100ms = c.gate.period_ns > 0 ? 100'000'000 / c.gate.period_ns : 0;
+  return static_cast<std::uint32_t>(in_100ms < 5 ? 5 : in_100ms);
+}
+
 std::string validate(const CanBusConfig& c) {
   if (c.nodes == 0 || c.nodes > limits::kMaxNodes) return "nodes: expected 1.." + std::to_string(limits::kMaxNodes);
   if (c.gate.joints != c.nodes) return "gate.joints: must equal nodes";
@@ -54,7 +60,7 @@ std::string validate(const CanBusConfig& c) {
   if (c.poll_interval_ns < 100'000 || c.poll_interval_ns > c.transition_timeout_ns) {
     return "poll_interval: expected 0.1 ms .. transition_timeout";
   }
-  if (c.lost_tpdo_limit < 1 || c.lost_tpdo_limit > 1000) return "lost_tpdo_limit: expected 1..1000";
+  if (c.lost_tpdo_limit > 1000) return "lost_tpdo_limit: expected 1..1000 (0: the SYNCs in 100 ms)";
   return {};
 }
 

@@ -51,13 +51,18 @@ struct CanBusConfig {
       300'000'000;  // wait this long (at most boot_timeout) for boot-ups, then probe by SDO (0x1000)
   std::int64_t transition_timeout_ns = 1'000'000'000;  // per CiA 402 transition, and 0x6060 -> 0x6061
   std::int64_t poll_interval_ns = 2'000'000;           // statusword / 0x6061 polls while waiting
-  std::uint32_t lost_tpdo_limit = 25;  // a drive's TPDO missing at this many SYNCs in a row -> safe stop
+  // A drive's TPDO missing at this many SYNCs in a row -> safe stop; 0: the SYNCs in 100 ms, at least 5
+  // (25 at 4 ms, 100 at 1 ms), see lost_tpdo_limit().
+  std::uint32_t lost_tpdo_limit = 0;
 };
 
 // The seed 6-joint arm (or `count` joints) on nodes first_node.. with the given SYNC period: 100000
 // counts/rad, joint 2 mounted reversed (sign -1), joint 3 with a 5000-count encoder offset, |q| <= 2.9 rad,
 // 1.5 rad/s, 8 rad/s^2. The virtual arm's default model (virtual_arm/arm_model.hpp) accepts this envelope.
 CanBusConfig default_bus_config(int first_node, std::size_t count, std::int64_t period_ns);
+
+// The lost-TPDO limit in force: CanBusConfig::lost_tpdo_limit, or its default for the SYNC period.
+std::uint32_t lost_tpdo_limit(const CanBusConfig& config) noexcept;
 
 // Empty when the configuration is usable; else what is wrong, naming the field.
 std::string validate(const CanBusConfig& config);

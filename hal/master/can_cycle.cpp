@@ -160,7 +160,7 @@ CycleResult run_can_cycle(const CanBusConfig& config, MasterWorkspace& ws, CanTr
       ++n.tpdo_late;
       ++ws.counters.tpdo_late;
       // One missing TPDO is ordinary on a loaded bus; a drive silent for several SYNCs is not followed.
-      if (++n.tpdo_missing_in_row >= config.lost_tpdo_limit && ws.streaming) {
+      if (++n.tpdo_missing_in_row >= lost_tpdo_limit(config) && ws.streaming) {
         master_safe_stop(ws, SafeStopReason::kTpdoLost, n.id, 0);
       }
     } else if (n.tpdo_since_sync) {

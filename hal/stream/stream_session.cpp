@@ -132,8 +132,7 @@ StreamReport run_stream(const CanBusConfig& config, CanTransport& bus, const Tar
       // The TPDOs answering the last SYNCs (a late one is not lost), with the master heartbeat still going, then
       // the safe end: every drive disabled, its heartbeat consumer off, NMT pre-operational.
       waiter = make_waiter(loop.end_ns);
-      (void)pump_until(config, ws, bus, *waiter, 2 * config.gate.period_ns + 20'000'000,
-                       [&] { return tpdo_lost(config, ws) == 0; });
+      await_late_tpdos(config, ws, bus, *waiter);
       report.master = ws.counters;
       report.tpdo_lost = tpdo_lost(config, ws);
       report.shut_down = shut_down(config, ws, bus, *waiter);

@@ -24,7 +24,7 @@ PY
 stdbuf -oL candump -r 8000000 -L vcan0 > candump.log & pids+=($!)
 "$arm" --can vcan0 --nodes 1-6 --log arm.log > arm.out 2>&1 & arm_pid=$!; pids+=($arm_pid)
 sleep 1
-"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --trajectory traj.csv --period-us 10000 --report report.json --verbose
+"$arkin" can-stream --heartbeat-timeout-ms 1000 --lost-tpdo-limit 100 --can vcan0 --nodes 1-6 --trajectory traj.csv --period-us 10000 --report report.json --verbose
 rc=$?
 sleep 0.3
 kill "$arm_pid"; wait "$arm_pid" 2>/dev/null

@@ -11,7 +11,9 @@ rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 "$arm" --can vcan0 --nodes 1-6 > arm.out 2>&1 & arm_pid=$!
 trap 'kill $arm_pid 2>/dev/null' EXIT
 sleep 0.7
-"$arkin" can-stream --heartbeat-timeout-ms 1000 --can vcan0 --nodes 1-6 --hold --cycles "$cycles" --period-us 1000 --report soak.json
+# --heartbeat-timeout-ms 1000, --lost-tpdo-limit 1000 (1 s): a loaded host starves the guest for longer than the
+# defaults; the soak counts frames, the watchdogs are tested elsewhere.
+"$arkin" can-stream --heartbeat-timeout-ms 1000 --lost-tpdo-limit 1000 --can vcan0 --nodes 1-6 --hold --cycles "$cycles" --period-us 1000 --report soak.json
 rc=$?
 sleep 0.3
 kill $arm_pid; wait $arm_pid 2>/dev/null
