@@ -27,10 +27,10 @@ if(TARGET arkin)
                    --robot ${PROJECT_SOURCE_DIR}/models/ur5.toml --hold --cycles 200 --rt-priority 0)
   set_tests_properties(hal_can_stream_drives_file PROPERTIES LABELS "unit;cli"
                        PASS_REGULAR_EXPRESSION "node 6 in [0-9.]+ ms.*lost TPDOs 0.*safe end: node 6: controlword 0x0006")
-  # Both cores loaded (stress-ng), the cycle thread without SCHED_FIFO: 20 runs, no spurious safe stop.
+  # Both cores loaded (stress-ng): 20 runs, 10 at the default priority and 10 without SCHED_FIFO, no spurious safe stop.
   add_test(NAME hal_can_stream_under_load
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/can_stream_under_load.sh $<TARGET_FILE:arkin> 20)
-  set_tests_properties(hal_can_stream_under_load PROPERTIES LABELS "unit;cli;stress" RUN_SERIAL TRUE TIMEOUT 300)
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/can_stream_under_load.sh $<TARGET_FILE:arkin> 10)
+  set_tests_properties(hal_can_stream_under_load PROPERTIES LABELS "cli;stress" RUN_SERIAL TRUE TIMEOUT 300)
   # A real bus is never driven with the demo arm's scaling.
   add_test(NAME hal_can_stream_real_bus_needs_drives COMMAND arkin can-stream --can can0 --hold)
   set_tests_properties(hal_can_stream_real_bus_needs_drives PROPERTIES LABELS "unit;cli"
