@@ -1,6 +1,7 @@
 #include "firmware_like/scene.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
 #include <set>
@@ -186,7 +187,9 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
         can->error("nodes", "give nodes or the drives ([[can.drive]] or drives), not both");
       for (double node : can->numbers("nodes", 0)) {
         if (node < 1 || node > 127 || node != std::floor(node)) {
-          can->error("nodes", "expected node ids 1..127, got " + std::to_string(node));
+          char got[32];
+          std::snprintf(got, sizeof(got), "%.15g", node);  // 200, not 200.000000
+          can->error("nodes", std::string("expected node ids 1..127, got ") + got);
           break;
         }
         scene.can.nodes.push_back(static_cast<int>(node));

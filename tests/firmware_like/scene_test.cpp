@@ -186,6 +186,8 @@ TEST(SceneCan, ARealBusWithoutTheArmsDrivesAndOtherMistakesAreNamed) {
   EXPECT_FALSE(both.scene);
   EXPECT_NE(both.errors.find("can.nodes: give nodes or the drives"), std::string::npos) << both.errors;
   EXPECT_NE(both.errors.find("s.toml:21: can.drive[0].speed: unknown key"), std::string::npos) << both.errors;
+  const auto big = load_scene_from_string(std::string(kMinimal) + "[can]\nnodes = [200]\n", "s.toml");
+  EXPECT_NE(big.errors.find("can.nodes: expected node ids 1..127, got 200\n"), std::string::npos) << big.errors;
   const auto empty = load_scene_from_string(std::string(kMinimal) + "[can]\nnodes = []\n", "s.toml");
   EXPECT_NE(empty.errors.find("can.nodes: expected at least one node id"), std::string::npos) << empty.errors;
   const auto bad_file = load_scene_from_string(std::string(kMinimal) + "[can]\ndrives = \"missing.toml\"\n", "s.toml");
