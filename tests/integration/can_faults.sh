@@ -37,12 +37,15 @@ start_arm kill
 ( for _ in $(seq 300); do grep -q operation-enabled arm_kill.out && break; sleep 0.1; done
   sleep 1; kill -9 $arm_pid ) & helper=$!
 # --lost-tpdo-limit 1000: the heartbeat, not the missing TPDOs (which would find the arm in 5 SYNCs), is tested here.
-"$arkin" can-stream --heartbeat-timeout-ms 1000 --lost-tpdo-limit 1000 --can vcan0 --nodes 1-6 --hold --cycles 4000 --period-us 2000 --report kill.json > kill.out 2>&1
+"$arkin" can-stream --heartbeat-timeout-ms 1000 --lost-tpdo-limit 1000 --can vcan0 --nodes 1-6 --hold --cycles 20000 --period-us 2000 --report kill.json > kill.out 2>&1
 rc=$?
 cat kill.out | tail -n 4
 check "killed arm -> exit 3" "[ $rc -eq 3 ]"
 check "killed arm -> heartbeat lost reported with its node" "grep -q 'SAFE STOP: heartbeat lost, node [1-6]' kill.out"
-check "killed arm -> stopped long before the 4000 cycles" "$observer report kill.json cycles '<' 3000 > /dev/null"
+# The arm dies about 1 s after its status line first shows it enabled, which a loaded guest prints late (3153
+# cycles in one CI run at a mean period of 3.6 ms): 20000 cycles leave room for that and still tell a master that
+# found the dead arm from one that streamed to the end.
+check "killed arm -> stopped long before the 20000 cycles" "$observer report kill.json cycles '<' 15000 > /dev/null"
 wait $helper
 
 # 2. Documented recovery: restart the arm, run can-stream again (NMT reset + CiA 402 bring-up).
