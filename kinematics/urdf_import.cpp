@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 
 #include "kinematics/link_proxies.hpp"
@@ -49,10 +48,16 @@ std::string package_xml_name(const fs::path& package_xml) {
   std::ifstream in(package_xml);
   std::ostringstream text;
   text << in.rdbuf();
-  static const std::regex name(R"(<name>\s*([^<\s]+)\s*</name>)");
-  std::smatch m;
+  // The first <name>...</name>, blanks around it dropped; a name with blanks inside is no package name.
   const std::string s = text.str();
-  return std::regex_search(s, m, name) ? m[1].str() : std::string();
+  const std::size_t open = s.find("<name>");
+  const std::size_t close = open == std::string::npos ? open : s.find("</name>", open);
+  if (close == std::string::npos) return {};
+  const std::string inner = s.substr(open + 6, close - open - 6);
+  const std::size_t first = inner.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) return {};
+  const std::string name = inner.substr(first, inner.find_last_not_of(" \t\r\n") - first + 1);
+  return name.find_first_of(" \t\r\n<") == std::string::npos ? name : std::string();
 }
 
 std::vector<std::string> search_folders(const UrdfOptions& options) {
