@@ -87,24 +87,12 @@ std::unique_ptr<CanLink> CanLink::open(const CanLinkConfig& config, std::string&
   return link;
 }
 
-namespace {
-
-// Start-up and the safe end wait alike: simulated time stepping the arm, real time stepping it, or a socket.
-std::unique_ptr<hal::StartupWaiter> make_waiter(std::int64_t simulated_now_ns,
-                                                const std::function<void(std::int64_t)>& peer, hal::CanTransport& bus) {
-  if (simulated_now_ns >= 0) return std::make_unique<hal::SteppedWaiter>(simulated_now_ns, 1'000'000, peer);
-  if (peer) return std::make_unique<hal::PeerStepWaiter>(peer);
-  return std::make_unique<hal::TransportWaiter>(bus);
-}
-
-}  // namespace
-
 bool CanLink::bring_up(std::int64_t simulated_start_ns, std::int64_t& end_ns, std::string& error) {
   if (simulated_start_ns >= 0 && !peer_) {
     error = "lockstep (simulated time) needs the in-process arm: use can.interface = \"loopback\"";
     return false;
   }
-  const std::unique_ptr<hal::StartupWaiter> waiter = make_waiter(simulated_start_ns, peer_, *bus_);
+  const std::unique_ptr<hal::StartupWaiter> waiter = hal::make_startup_waiter(simulated_start_ns, peer_, *bus_);
   bring_up_result_ = hal::bring_up(bus_config_, *master_, *bus_, *waiter);
   end_ns = waiter->now_ns();
   if (!bring_up_result_.ok) {
@@ -121,7 +109,7 @@ bool CanLink::bring_up(std::int64_t simulated_start_ns, std::int64_t& end_ns, st
 }
 
 hal::ShutDownResult CanLink::shut_down(std::int64_t simulated_now_ns) {
-  const std::unique_ptr<hal::StartupWaiter> waiter = make_waiter(simulated_now_ns, peer_, *bus_);
+  const std::unique_ptr<hal::StartupWaiter> waiter = hal::make_startup_waiter(simulated_now_ns, peer_, *bus_);
   // The last SYNC's answers first (a late TPDO is not lost), with the master heartbeat still going.
   hal::await_late_tpdos(bus_config_, *master_, *bus_, *waiter);
   hal::ShutDownResult result = hal::shut_down(bus_config_, *master_, *bus_, *waiter);

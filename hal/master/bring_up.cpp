@@ -87,6 +87,13 @@ void await_late_tpdos(const CanBusConfig& config, MasterWorkspace& ws, CanTransp
   });
 }
 
+std::unique_ptr<StartupWaiter> make_startup_waiter(std::int64_t simulated_now_ns,
+                                                   const std::function<void(std::int64_t)>& peer, CanTransport& bus) {
+  if (simulated_now_ns >= 0) return std::make_unique<SteppedWaiter>(simulated_now_ns, 1'000'000, peer);
+  if (peer) return std::make_unique<PeerStepWaiter>(peer);
+  return std::make_unique<TransportWaiter>(bus);
+}
+
 std::int64_t PeerStepWaiter::now_ns() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);

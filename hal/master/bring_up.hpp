@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,11 @@ class PeerStepWaiter final : public StartupWaiter {
  private:
   std::function<void(std::int64_t)> peer_;
 };
+
+// How start-up and the safe end wait: simulated time from `simulated_now_ns` (>= 0) stepping `peer`, real time
+// stepping it, or real time on the socket (`peer` empty).
+std::unique_ptr<StartupWaiter> make_startup_waiter(std::int64_t simulated_now_ns,
+                                                   const std::function<void(std::int64_t)>& peer, CanTransport& bus);
 
 struct ShutDownResult {
   bool ok = true;

@@ -112,12 +112,9 @@ StreamReport run_stream(const CanBusConfig& config, CanTransport& bus, const Tar
     return report;
   }
   MasterWorkspace ws;
-  // Start-up and the safe end wait the same way: simulated time stepping the peer, real time stepping it, or
-  // real time on a socket.
-  const auto make_waiter = [&](std::int64_t simulated_now) -> std::unique_ptr<StartupWaiter> {
-    if (options.simulated_time) return std::make_unique<SteppedWaiter>(simulated_now, 1'000'000, peer);
-    if (peer) return std::make_unique<PeerStepWaiter>(peer);
-    return std::make_unique<TransportWaiter>(bus);
+  // Start-up and the safe end wait the same way: simulated time stepping the peer, or real time.
+  const auto make_waiter = [&](std::int64_t simulated_now) {
+    return make_startup_waiter(options.simulated_time ? simulated_now : -1, peer, bus);
   };
   {
     // One thread from bring-up to the safe end, made realtime first: the drives watch the master heartbeat from
