@@ -135,6 +135,15 @@ class AsciiReader {
   int line_ = 1;
 };
 
+// Keywords in any case: the format writes them in lower case, some exporters in upper case (readers accept both).
+bool is(std::string_view word, std::string_view keyword) {
+  if (word.size() != keyword.size()) return false;
+  for (std::size_t i = 0; i < word.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(word[i])) != keyword[i]) return false;
+  }
+  return true;
+}
+
 LoadReport load_ascii(std::string_view text, const std::string& name, MeshSetBuilder& builder,
                       const StlOptions& options) {
   LoadReport report;
@@ -143,7 +152,7 @@ LoadReport load_ascii(std::string_view text, const std::string& name, MeshSetBui
     report.error = name + ":" + std::to_string(in.line()) + ": " + problem;
     return report;
   };
-  if (in.word() != "solid") {
+  if (!is(in.word(), "solid")) {
     return fail("expected 'solid'");
   }
   in.skip_line();  // the solid's name
@@ -151,29 +160,35 @@ LoadReport load_ascii(std::string_view text, const std::string& name, MeshSetBui
   const std::size_t capacity = builder.capacity().max_triangles;
   for (;;) {
     const std::string_view w = in.word();
-    if (w == "endsolid") {
-      break;
+    if (is(w, "endsolid")) {
+      // Exporters that write one solid per body (several CAD tools) put the next one after it.
+      in.skip_line();
+      const std::string_view next = in.word();
+      if (next.empty()) break;
+      if (!is(next, "solid")) return fail("expected 'solid' or the end of the file after 'endsolid'");
+      in.skip_line();
+      continue;
     }
     if (w.empty()) {
       return fail("unexpected end of file (truncated?), expected 'facet' or 'endsolid'");
     }
-    if (w != "facet") {
+    if (!is(w, "facet")) {
       return fail("expected 'facet', got '" + std::string(w.substr(0, 32)) + "'");
     }
     float ignored;
-    if (in.word() != "normal" || !in.number(ignored) || !in.number(ignored) || !in.number(ignored)) {
+    if (!is(in.word(), "normal") || !in.number(ignored) || !in.number(ignored) || !in.number(ignored)) {
       return fail("expected 'normal nx ny nz'");
     }
-    if (in.word() != "outer" || in.word() != "loop") {
+    if (!is(in.word(), "outer") || !is(in.word(), "loop")) {
       return fail("expected 'outer loop'");
     }
     Eigen::Vector3f p[3];
     for (auto& corner : p) {
-      if (in.word() != "vertex" || !in.number(corner.x()) || !in.number(corner.y()) || !in.number(corner.z())) {
+      if (!is(in.word(), "vertex") || !in.number(corner.x()) || !in.number(corner.y()) || !in.number(corner.z())) {
         return fail("expected 'vertex x y z' with finite numbers");
       }
     }
-    if (in.word() != "endloop" || in.word() != "endfacet") {
+    if (!is(in.word(), "endloop") || !is(in.word(), "endfacet")) {
       return fail("expected 'endloop endfacet' (only triangles are allowed)");
     }
     if (builder.triangle_count() + soup.triangles.size() + 1 > capacity) {
@@ -209,7 +224,7 @@ LoadReport load_stl_bytes(std::span<const std::uint8_t> bytes, const std::string
   while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) {
     ++first;
   }
-  if (text.substr(first, 5) == "solid") {
+  if (is(text.substr(first, 5), "solid")) {
     return load_ascii(text, display_name, builder, options);
   }
   if (bytes.size() >= 84) {

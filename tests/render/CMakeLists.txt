@@ -13,6 +13,9 @@ endif()
 # Host only: COLLADA / OBJ through assimp (units, up axis, colours, errors).
 if(TARGET arkin_render_assimp)
   arkin_test(render_mesh_import_test SOURCES mesh_import_test.cpp DEPS arkin::render_assimp LABELS host)
+  # The own STL reader (the board build's) against assimp's on the same files.
+  arkin_test(render_stl_reference_test SOURCES stl_reference_test.cpp DEPS arkin::render_assimp LABELS host)
+  target_compile_definitions(render_stl_reference_test PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # libFuzzer targets for the VRML and STL parsers (clang: configure with -DCMAKE_CXX_COMPILER=clang++

@@ -73,3 +73,23 @@ TEST(StlLoader, TruncatedAndOversizedInputsAreErrors) {
 }
 
 }  // namespace
+
+// Several CAD tools write one solid per body, some in upper case: all of them are read, in any case.
+TEST(StlLoader, SeveralSolidsAndUpperCaseKeywordsAreRead) {
+  const std::string facet =
+      "facet normal 0 0 0\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\n";
+  std::string upper = "SOLID A\r\n" + facet + "ENDSOLID A\r\n";
+  for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  const std::string text = upper + "solid b\n" + facet + facet + "endsolid b\n";
+  MeshSetBuilder builder;
+  const auto r = load_stl_bytes({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}, "two.stl", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(builder.build().triangles().size(), 3u);
+
+  const std::string trailing = "solid a\n" + facet + "endsolid a\ngarbage\n";
+  MeshSetBuilder other;
+  const auto bad =
+      load_stl_bytes({reinterpret_cast<const std::uint8_t*>(trailing.data()), trailing.size()}, "tail.stl", other);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_TRUE(contains(bad.error, "tail.stl:10: expected 'solid' or the end of the file")) << bad.error;
+}
