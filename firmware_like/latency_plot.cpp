@@ -82,7 +82,8 @@ bool write_latency_plot(const std::string& path, const std::vector<const StageCo
                               format_us(static_cast<double>(h.max())) + "   overruns " + std::to_string(stage.overruns);
     cv::putText(image, marks, {kLeft, base + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, text, 1, cv::LINE_AA);
   }
-  create_parent_folders(path);
+  error = prepare_output_file(path, "the latency plot");
+  if (!error.empty()) return false;
   if (!cv::imwrite(path, image)) {
     error = path + ": cannot write the latency plot";
     return false;

@@ -210,6 +210,15 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     source.device = scene.camera.source.rfind("/dev/video", 0) == 0;
   }
 
+  // Every output is proved writable before the first frame (not found out after the run).
+  for (const auto& [path, what] : {std::pair{scene.outputs.summary, "the telemetry summary"},
+                                   std::pair{scene.outputs.latency_png, "the latency plot"}}) {
+    if (path.empty()) continue;
+    if (std::string error = prepare_output_file(path, what); !error.empty()) {
+      std::fprintf(stderr, "arkin: %s\n", error.c_str());
+      return 1;
+    }
+  }
   std::vector<std::unique_ptr<hal::FrameSink>> sinks;
   for (const std::string& description : scene.outputs.sinks) {
     hal::SinkOpenResult opened = hal::open_sink(with_fps(description, fps), width, height);
@@ -221,7 +230,11 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   }
   std::FILE* jsonl = nullptr;
   if (!scene.outputs.frames_jsonl.empty()) {
-    create_parent_folders(scene.outputs.frames_jsonl);
+    if (std::string error = prepare_output_file(scene.outputs.frames_jsonl, "the per-frame telemetry");
+        !error.empty()) {
+      std::fprintf(stderr, "arkin: %s\n", error.c_str());
+      return 1;
+    }
     jsonl = std::fopen(scene.outputs.frames_jsonl.c_str(), "w");
     if (jsonl == nullptr) {
       std::fprintf(stderr, "arkin: cannot write %s\n", scene.outputs.frames_jsonl.c_str());
@@ -442,15 +455,21 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   });
 
   // ---- Sink.
+  std::vector<std::uint64_t> sink_failures(sinks.size(), 0);
+  std::uint64_t frames_to_sinks = 0;
   std::thread sink_thread([&] {
     FrameLine line;
     for (;;) {
       const bool done = shared.frames_done.load();
       if (shared.outputs->acquire()) {
         const OutputFrame& out = shared.outputs->read_slot();
-        for (auto& sink : sinks) {
-          if (const Status s = sink->write(out.image.view(), out.sequence); !s) {
-            std::fprintf(stderr, "arkin: sink %s: %s\n", sink->describe().c_str(), s.message());
+        ++frames_to_sinks;
+        for (std::size_t i = 0; i < sinks.size(); ++i) {
+          if (const Status s = sinks[i]->write(out.image.view(), out.sequence); !s) {
+            // The first failure of a sink is said; the count comes at the end (a full disk must not flood).
+            if (sink_failures[i]++ == 0) {
+              std::fprintf(stderr, "arkin: sink %s: %s\n", sinks[i]->describe().c_str(), s.message());
+            }
           }
         }
         shared.outputs_taken.store(out.sequence, std::memory_order_release);
@@ -615,13 +634,18 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
 
   int status = 0;
   std::string error;
-  if (!scene.outputs.summary.empty() && !telemetry::write_summary(scene.outputs.summary, summary, error)) {
-    std::fprintf(stderr, "arkin: %s\n", error.c_str());
-    status = 1;
+  bool summary_written = false, plot_written = false;
+  if (!scene.outputs.summary.empty()) {
+    summary_written = telemetry::write_summary(scene.outputs.summary, summary, error);
+    if (!summary_written) {
+      std::fprintf(stderr, "arkin: %s\n", error.c_str());
+      status = 1;
+    }
   }
   if (!scene.outputs.latency_png.empty()) {
     std::vector<const StageCounter*> plotted(summary.stages.begin(), summary.stages.end());
-    if (!telemetry::write_latency_plot(scene.outputs.latency_png, plotted, error)) {
+    plot_written = telemetry::write_latency_plot(scene.outputs.latency_png, plotted, error);
+    if (!plot_written) {
       std::fprintf(stderr, "arkin: %s\n", error.c_str());
       status = 1;
     }
@@ -656,12 +680,26 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
                 static_cast<unsigned long long>(m.counters.tpdo_late),
                 static_cast<unsigned long long>(hal::tpdo_lost(can->bus_config(), m)), hal::to_string(m.safe_stop));
   }
-  for (const auto& sink : sinks) {
-    std::printf("wrote %s (%llu frames)\n", sink->describe().c_str(),
-                static_cast<unsigned long long>(sink->frames_written()));
+  for (std::size_t i = 0; i < sinks.size(); ++i) {
+    std::printf("wrote %s (%llu frames)\n", sinks[i]->describe().c_str(),
+                static_cast<unsigned long long>(sinks[i]->frames_written()));
+    if (sink_failures[i] > 0) {
+      std::fprintf(stderr, "arkin: sink %s: %llu frames not written\n", sinks[i]->describe().c_str(),
+                   static_cast<unsigned long long>(sink_failures[i]));
+      status = 1;
+    }
   }
-  if (!scene.outputs.summary.empty()) std::printf("wrote %s\n", scene.outputs.summary.c_str());
-  if (!scene.outputs.latency_png.empty()) std::printf("wrote %s\n", scene.outputs.latency_png.c_str());
+  // The sink thread takes the newest frame: in realtime a slow sink (an encoder) skips frames so that the loop
+  // keeps its deadline. Said, with the way to keep them all.
+  if (!sinks.empty() && frames_to_sinks < st.frames) {
+    std::printf(
+        "sinks: %llu of %llu frames reached the sinks, %llu skipped to keep the frame deadline (--lockstep "
+        "keeps every frame)\n",
+        static_cast<unsigned long long>(frames_to_sinks), static_cast<unsigned long long>(st.frames),
+        static_cast<unsigned long long>(st.frames - frames_to_sinks));
+  }
+  if (!scene.outputs.summary.empty() && summary_written) std::printf("wrote %s\n", scene.outputs.summary.c_str());
+  if (!scene.outputs.latency_png.empty() && plot_written) std::printf("wrote %s\n", scene.outputs.latency_png.c_str());
   if (status != 0) return status;
   if (can && can->master().safe_stop != hal::SafeStopReason::kNone &&
       can->master().safe_stop != hal::SafeStopReason::kOperatorStop) {

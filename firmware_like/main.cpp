@@ -3,11 +3,15 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/version.hpp"
 
 namespace arkin_main {  // named: `arkin` is a unity build (CMakeLists.txt)
+
+// Exit codes, the same in every command (README): 0 ok, 1 input error, 2 usage, 3 safe stop / unsolved.
+constexpr int kUsageError = 2;
 
 int run(int argc, char** argv) {
   CLI::App app{"arkin: augmented-reality multibody animation for a robot arm"};
@@ -21,10 +25,23 @@ int run(int argc, char** argv) {
     actions.emplace_back(sub, command.setup(*sub));
   }
 
+  // An unknown first word is a mistyped command, not a missing one.
+  bool known = argc < 2 || argv[1][0] == '-';
+  std::string names;
+  for (const arkin::cli::Command& command : arkin::cli::registered_commands()) {
+    names += (names.empty() ? "" : ", ") + command.name;
+    known = known || command.name == argv[1];
+  }
+  if (!known) {
+    std::fprintf(stderr, "arkin: unknown command '%s' (commands: %s; arkin --help)\n", argv[1], names.c_str());
+    return kUsageError;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every other command-line mistake is a usage error, the same in every command.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kUsageError;
   }
   for (auto& [sub, action] : actions) {
     if (sub->parsed()) {

@@ -81,7 +81,8 @@ std::string to_json(const Summary& summary) {
 }
 
 bool write_summary(const std::string& path, const Summary& summary, std::string& error) {
-  create_parent_folders(path);
+  error = prepare_output_file(path, "the telemetry summary");
+  if (!error.empty()) return false;
   std::ofstream out(path, std::ios::trunc);
   if (!out) {
     error = path + ": cannot write the telemetry summary";

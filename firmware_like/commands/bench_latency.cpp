@@ -25,6 +25,7 @@
 #include "base/output_path.hpp"
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/demo_scene.hpp"
+#include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/loop_runner.hpp"
 
 namespace arkin_bench_latency_command {  // named: `arkin` is a unity build (CMakeLists.txt)
@@ -231,7 +232,8 @@ void print_table(const std::vector<Condition>& conditions) {
 
 bool write_json(const std::string& path, const BenchOptions& o, const std::vector<Condition>& conditions,
                 std::string& error) {
-  arkin::create_parent_folders(path);
+  error = arkin::prepare_output_file(path, "the bench report");
+  if (!error.empty()) return false;
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) {
     error = "cannot write " + path;
@@ -278,12 +280,12 @@ arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
   o->scene = arkin::cli::demo_scene_path();
   app.add_option("--scene", o->scene, "scene file")->capture_default_str();
-  app.add_option("--frames", o->frames, "frames per condition")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--frames", o->frames, "frames per condition")->check(arkin::cli::above(0))->capture_default_str();
   app.add_option("--json", o->json, "write the results as JSON");
   app.add_option("--work-dir", o->work_dir, "summaries, latency PNGs and cyclictest output")->capture_default_str();
   app.add_flag("--no-load", o->no_load, "only the run without stress-ng");
   app.add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority of the frame thread (0: none)")
-      ->check(CLI::Range(0, 89))
+      ->check(arkin::cli::between(0, 89))
       ->capture_default_str();
   app.add_option("--cyclictest-loops", o->cyclictest_loops, "cyclictest wake-ups (default: the loop run's length)");
   return [o] {

@@ -31,6 +31,7 @@
 
 #include "base/output_path.hpp"
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/number_checks.hpp"
 #include "hal/camera/opencv_camera.hpp"
 #include "vision/calibration_file.hpp"
 
@@ -86,15 +87,7 @@ constexpr DictionaryName kDictionaries[] = {{"DICT_4X4_50", cv::aruco::DICT_4X4_
 
 // The folder must exist (or be creatable) and be writable before minutes of capture are spent.
 std::string output_problem(const std::string& path) {
-  arkin::create_parent_folders(path);
-  std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (parent.empty()) parent = ".";
-  std::error_code ec;
-  if (!std::filesystem::is_directory(parent, ec)) return "folder " + parent.string() + " cannot be created";
-  if (::access(parent.c_str(), W_OK) != 0) return "folder " + parent.string() + ": " + std::strerror(errno);
-  if (std::filesystem::is_directory(path, ec)) return "is a folder";
-  if (std::filesystem::exists(path, ec) && ::access(path.c_str(), W_OK) != 0) return std::strerror(errno);
-  return {};
+  return arkin::prepare_output_file(path, "the calibration");
 }
 
 struct Board {
@@ -325,13 +318,13 @@ arkin::cli::Action setup(CLI::App& app) {
   app.add_option("--marker-m", o->marker_m, "ChArUco marker side in metres");
   app.add_option("--dict", o->dict, "ChArUco dictionary (OpenCV name)")->capture_default_str();
   app.add_option("--max-frames", o->max_frames, "frames to read (0: all of a file source, 500 of a device)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--every", o->every, "use every K-th frame")->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(arkin::cli::at_least(0));
+  app.add_option("--every", o->every, "use every K-th frame")->check(arkin::cli::above(0))->capture_default_str();
   app.add_option("--min-views", o->min_views, "refuse with fewer usable views")
-      ->check(CLI::Range(3, 10000))
+      ->check(arkin::cli::between(3, 10000))
       ->capture_default_str();
   app.add_option("--max-rms", o->max_rms_px, "refuse above this RMS reprojection error (px)")
-      ->check(CLI::PositiveNumber)
+      ->check(arkin::cli::above(0))
       ->capture_default_str();
   app.add_flag("--estimate-k3", o->estimate_k3, "also estimate k3 (wide-angle lenses; default k3 = 0)");
   app.add_option("--out", o->out, "calibration YAML to write (OpenCV FileStorage)")->required();

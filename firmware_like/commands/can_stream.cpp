@@ -14,6 +14,7 @@
 #include "base/heap_guard.hpp"
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/model_option.hpp"
+#include "firmware_like/commands/number_checks.hpp"
 #include "hal/can/loopback_bus.hpp"
 #include "hal/can/socketcan_transport.hpp"
 #include "hal/master/drive_file.hpp"
@@ -223,28 +224,28 @@ arkin::cli::Action setup(CLI::App& app) {
       ->each([o](const std::string&) { o->nodes_given = true; });
   app.add_option("--trajectory", o->trajectory, "CSV with header t,q1..qn (rad), e.g. from arkin simulate");
   app.add_flag("--hold", o->hold, "hold the present position for --cycles SYNC periods");
-  app.add_option("--cycles", o->cycles, "cycles to hold with --hold")->check(CLI::PositiveNumber);
-  app.add_option("--settle", o->settle, "cycles to hold the trajectory's last target")->check(CLI::NonNegativeNumber);
+  app.add_option("--cycles", o->cycles, "cycles to hold with --hold")->check(arkin::cli::above(0));
+  app.add_option("--settle", o->settle, "cycles to hold the trajectory's last target")->check(arkin::cli::at_least(0));
   app.add_option("--period-us", o->period_us, "SYNC period in microseconds (default 4000, or the drives file's)")
-      ->check(CLI::Range(250, 100000))
+      ->check(arkin::cli::between(250, 100000))
       ->each([o](const std::string&) { o->period_given = true; });
   app.add_option("--report", o->report, "write the report as JSON to this file");
   app.add_option("--model", o->model, "virtual arm model with --can loopback: default or sluggish");
   app.add_option("--rt-priority", o->priority,
                  "SCHED_FIFO priority of the cycle thread (0: no SCHED_FIFO, no mlockall)")
-      ->check(CLI::Range(0, 99));
+      ->check(arkin::cli::between(0, 99));
   app.add_option("--cpu", o->cpu, "pin the cycle thread to this CPU");
   app.add_option("--heartbeat-timeout-ms", o->heartbeat_timeout_ms,
                  "a drive silent this long is lost (quick stop); drives give the master twice as long")
-      ->check(CLI::Range(60, 30000))
+      ->check(arkin::cli::between(60, 30000))
       ->each([o](const std::string&) { o->heartbeat_given = true; });
   app.add_option("--transition-timeout-ms", o->transition_timeout_ms,
                  "how long a drive may take for one CiA 402 transition (default 1000, or the drives file's)")
-      ->check(CLI::Range(1, 60000));
+      ->check(arkin::cli::between(1, 60000));
   app.add_option("--lost-tpdo-limit", o->lost_tpdo_limit,
                  "a drive whose TPDO is missing at this many SYNCs in a row is lost: quick stop (default: the SYNCs in "
                  "100 ms, at least 5)")
-      ->check(CLI::Range(1, 1000));
+      ->check(arkin::cli::between(1, 1000));
   app.add_flag("--verbose", o->verbose, "print the bring-up steps");
   return [o] { return run(*o); };
 }

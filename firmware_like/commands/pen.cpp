@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/frame_picking.hpp"
 #include "firmware_like/loop_setup.hpp"
 #include "firmware_like/pen_camera.hpp"
@@ -481,7 +482,7 @@ arkin::cli::Action setup(CLI::App& app) {
         ->needs(synthetic);
     sub->add_option("--fps", o->fps, "frames per second of the synthetic run or the camera")
         ->capture_default_str()
-        ->check(CLI::Range(5.0, 240.0));
+        ->check(arkin::cli::between(5.0, 240.0));
     sub->add_flag("--dry-run", o->dry_run, "print the result, do not write the scene");
   }
   cal->add_option("--marker", o->marker, "the pen's marker id (default: the scene's [pen] marker)");

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/pen_script.hpp"
 #include "firmware_like/scene.hpp"
 #include "vision/board.hpp"
@@ -169,8 +170,9 @@ arkin::cli::Action setup(CLI::App& app) {
   board->excludes(scene);
   check->add_option("--frames", o->frames, "synthetic board frames")
       ->capture_default_str()
-      ->check(CLI::Range(1, 10000));
-  check->add_option("--hide", o->hide, "fraction of the board's markers hidden per frame")->check(CLI::Range(0.0, 0.9));
+      ->check(arkin::cli::between(1, 10000));
+  check->add_option("--hide", o->hide, "fraction of the board's markers hidden per frame")
+      ->check(arkin::cli::between(0.0, 0.9));
   check->add_option("--misplace", o->misplace, "marker id glued 8 mm off its place on the board");
   check->add_option("--save-frame", o->save_frame, "with --board: write the first synthetic frame (PNG)");
   check->add_option("--max-mm", o->max_mm, "fail above this position error (mm)");

@@ -15,6 +15,7 @@
 
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/model_option.hpp"
+#include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "render/overlays.hpp"
@@ -195,7 +196,7 @@ arkin::cli::Action setup(CLI::App& app) {
   app.add_option("--background", o->background, "camera image to draw into (size of the calibration)");
   app.add_flag("--wireframe", o->wireframe, "edges only");
   app.add_flag("--flat", o->flat, "flat shading (default Gouraud)");
-  app.add_option("--alpha", o->alpha, "opacity 0..1 (ghost robot below 1)")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--alpha", o->alpha, "opacity 0..1 (ghost robot below 1)")->check(arkin::cli::between(0.0, 1.0));
   app.add_option("--out", o->out, "output PNG")->required();
   return [o] { return run(*o); };
 }

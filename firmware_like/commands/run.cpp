@@ -8,6 +8,7 @@
 
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/demo_scene.hpp"
+#include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/demo_script.hpp"
 #include "firmware_like/loop_runner.hpp"
 
@@ -16,10 +17,11 @@ namespace arkin_run_command {  // named: `arkin` is a unity build (CMakeLists.tx
 using arkin::loop::RunOptions;
 
 void add_common(CLI::App& app, RunOptions& o) {
-  app.add_option("--frames", o.frames, "stop after N frames")->check(CLI::NonNegativeNumber);
-  app.add_option("--seconds", o.seconds, "stop after this many seconds")->check(CLI::NonNegativeNumber);
+  app.add_option("--frames", o.frames, "stop after N frames")->check(arkin::cli::at_least(0));
+  app.add_option("--seconds", o.seconds, "stop after this many seconds")->check(arkin::cli::at_least(0));
   app.add_flag("--lockstep", o.lockstep,
-               "process every frame in order on simulated time (deterministic; loopback CAN only)");
+               "process every frame in order on simulated time (deterministic; loopback CAN only); every frame "
+               "reaches the sinks (in realtime a slow sink skips frames to keep the deadline)");
   app.add_option("--camera", o.camera, "camera source: synthetic, /dev/videoN, a video file or an image pattern");
   app.add_option("--trajectory", o.trajectory, "replay mode: the trajectory CSV of `arkin simulate`");
   app.add_option("--can", o.can, "CAN interface: loopback (in-process arm), vcan0, can0, or off");
@@ -35,7 +37,7 @@ void add_common(CLI::App& app, RunOptions& o) {
   app.add_flag("--quiet", o.quiet, "no live status line");
   app.add_option("--rt-priority", o.frame_realtime.priority,
                  "SCHED_FIFO priority of the frame thread (CAN gets +10; 0: no realtime setup)")
-      ->check(CLI::Range(0, 89));
+      ->check(arkin::cli::between(0, 89));
   app.add_option("--can-cpu", o.can_realtime.cpu, "pin the CAN cycle thread to this CPU");
   app.add_option("--frame-cpu", o.frame_realtime.cpu, "pin the frame thread to this CPU");
 }

@@ -8,6 +8,7 @@
 
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/model_option.hpp"
+#include "firmware_like/commands/number_checks.hpp"
 #include "kinematics/simulation.hpp"
 #include "kinematics/trajectory_csv.hpp"
 
@@ -77,8 +78,8 @@ arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<Options>();
   arkin::cli::add_model_options(app, o->model);
   app.add_option("--script", o->script, "simulation script (.toml)")->required()->check(CLI::ExistingFile);
-  app.add_option("--duration", o->duration, "simulated time, s")->check(CLI::PositiveNumber);
-  app.add_option("--dt", o->dt, "fixed step, s")->check(CLI::PositiveNumber);
+  app.add_option("--duration", o->duration, "simulated time, s")->check(arkin::cli::above(0));
+  app.add_option("--dt", o->dt, "fixed step, s")->check(arkin::cli::above(0));
   app.add_option("--out", o->out, "trajectory CSV")->required();
   app.add_flag("--quiet", o->quiet, "no progress bar");
   return [o] { return run(*o); };

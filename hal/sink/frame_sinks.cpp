@@ -1,6 +1,8 @@
 // The OpenCV-backed sinks (video file, PNG sequence, window) and the sink factory.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -134,7 +136,7 @@ SinkOpenResult open_sink(const std::string& description, int width, int height) 
     if (path.empty() || fps <= 0.0 || fps > 1000.0) {
       return {nullptr, "sink \"" + description + "\": expected mp4:PATH[:FPS] with 0 < FPS <= 1000"};
     }
-    create_parent_folders(path);
+    if (std::string error = prepare_output_file(path, "the video"); !error.empty()) return {nullptr, error};
     auto sink = std::make_unique<VideoFileSink>(path, fps, cv::Size(width, height));
     if (!sink->is_open()) {
       return {nullptr, path + ": cannot open for video writing"};
@@ -145,10 +147,14 @@ SinkOpenResult open_sink(const std::string& description, int width, int height) 
     std::string pattern;
     double every = 1.0;
     split_number_suffix(rest, pattern, every);
-    if (pattern.find('%') == std::string::npos || every < 1.0) {
+    if (pattern.find('%') == std::string::npos) {
       return {nullptr, "sink \"" + description + "\": expected png:PATTERN[:EVERY], PATTERN with a %d-style field"};
     }
-    create_parent_folders(pattern);
+    if (!(every >= 1.0) || every != std::floor(every) || every > 1e9) {
+      return {nullptr, "sink \"" + description + "\": EVERY must be a whole number of frames, at least 1"};
+    }
+    const std::string folder = std::filesystem::path(pattern).parent_path().string();
+    if (std::string error = prepare_output_folder(folder, "the PNG frames"); !error.empty()) return {nullptr, error};
     return {std::make_unique<PngSequenceSink>(pattern, static_cast<std::uint64_t>(every)), ""};
   }
   if (kind == "window") {
