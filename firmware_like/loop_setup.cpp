@@ -61,6 +61,15 @@ bool camera_from_scene(const scene::Scene& scene, CameraIntrinsics& camera, std:
       return false;
     }
     camera = load.camera;
+    // A calibration holds for the image size it was made at: a scene that asks for another size would silently
+    // run at the calibration's (or, scaled, with intrinsics nobody measured).
+    if (scene.camera.size_given && (camera.width != scene.camera.width || camera.height != scene.camera.height)) {
+      error = scene.file + ": [camera] width x height " + std::to_string(scene.camera.width) + "x" +
+              std::to_string(scene.camera.height) + " but " + scene.camera.calibration + " was calibrated at " +
+              std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+              " (drop width/height to use the calibration's size, or calibrate at this size)";
+      return false;
+    }
     return true;
   }
   camera = CameraIntrinsics{};

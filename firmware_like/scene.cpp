@@ -42,6 +42,7 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
     camera->reject_unknown_keys({"source", "calibration", "width", "height", "fps", "horizontal_fov_deg"});
     scene.camera.source = camera->string_or("source", "synthetic");
     scene.camera.calibration = resolve(base_folder, camera->string_or("calibration", ""));
+    scene.camera.size_given = camera->has("width") || camera->has("height");
     scene.camera.width = static_cast<int>(camera->integer_in_or("width", 16, 1280, 640));
     scene.camera.height = static_cast<int>(camera->integer_in_or("height", 16, 720, 480));
     scene.camera.fps = camera->number_in_or("fps", 1.0, 240.0, 60.0);
@@ -61,9 +62,15 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
     Marker marker;
     marker.family = m.one_of("family", {"tag36h11", "tag25h9", "aruco_4x4_50", "aruco_5x5_100", "aruco_6x6_250",
                                         "aruco_mip_36h12", "pattern"});
+    // A value that failed its own check must not also fail the cross checks below (id 5000 is not "id 0
+    // declared twice", a mistyped role is not a second base).
+    const std::size_t errors_before_id = m.errors().messages().size();
     marker.id = static_cast<int>(m.integer_in("id", 0, 4095));
+    const bool id_read = m.errors().messages().size() == errors_before_id;
     marker.size_m = m.number_in("size_m", 0.005, 2.0);
-    const std::string role = m.one_of_or("role", {"base", "sensor", "world", "other"}, "other");
+    const std::size_t errors_before_role = m.errors().messages().size();
+    std::string role = m.one_of_or("role", {"base", "sensor", "world", "other"}, "other");
+    if (m.errors().messages().size() != errors_before_role) role = "other";
     marker.role = role == "base"     ? MarkerRole::kBase
                   : role == "sensor" ? MarkerRole::kSensor
                   : role == "world"  ? MarkerRole::kWorld
@@ -73,7 +80,7 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
     } else if (m.has("pattern_file")) {
       m.error("pattern_file", "only markers of family \"pattern\" have a pattern file");
     }
-    if (!marker_ids.insert(marker.id).second) {
+    if (id_read && !marker_ids.insert(marker.id).second) {
       m.error("id", "marker id " + std::to_string(marker.id) + " is declared twice");
     }
     scene.markers.push_back(marker);

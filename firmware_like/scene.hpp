@@ -26,6 +26,7 @@ struct Camera {
   int height = 480;
   double fps = 60.0;
   double horizontal_fov_deg = 60.0;  // used only without a calibration file
+  bool size_given = false;           // width or height written in the scene: must agree with the calibration
 };
 
 struct Marker {

@@ -9,14 +9,17 @@
 
 namespace arkin::kinematics {
 
-ReachEnvelope sample_reach_envelope(const RobotModel& model, int samples, double voxel_m) {
+ReachEnvelope sample_reach_envelope(const RobotModel& model, int samples, double voxel_m,
+                                    const std::function<void(double)>& on_progress) {
   ReachEnvelope envelope;
   if (samples < 1 || !(voxel_m > 0.0)) return envelope;
   envelope.voxel_m = voxel_m;
   envelope.points.reserve(static_cast<std::size_t>(samples));
   KinData data;
+  const int step = std::max(1, samples / 100);
   for (int k = 1; k <= samples; ++k) {
     envelope.points.push_back(tool_pose(model, data, restart_point(model, k)).t);
+    if (on_progress && k % step == 0) on_progress(static_cast<double>(k) / samples);
   }
   const Eigen::Vector3d& first = envelope.points.front();
   envelope.min = envelope.max = first;

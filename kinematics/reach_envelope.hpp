@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "kinematics/robot_model.hpp"
@@ -25,6 +26,8 @@ struct ReachEnvelope {
 };
 
 // samples >= 1, voxel_m > 0 (callers check; invalid values give an empty envelope).
-ReachEnvelope sample_reach_envelope(const RobotModel& model, int samples, double voxel_m);
+// `on_progress(fraction)`, when given, is called about every 1 % of the samples.
+ReachEnvelope sample_reach_envelope(const RobotModel& model, int samples, double voxel_m,
+                                    const std::function<void(double)>& on_progress = {});
 
 }  // namespace arkin::kinematics

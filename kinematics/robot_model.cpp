@@ -119,8 +119,17 @@ std::string format_number(double x) {
 }
 
 // Physically valid inertia: symmetric, principal moments >= 0, each <= the sum of the other two.
+// Bounds of a body's mass (kg) and inertia components (kg m^2): far beyond any robot, and far below where the
+// dynamics' products overflow.
+constexpr double kMaxMass = 1e5;
+constexpr double kMaxInertia = 1e7;
+
 std::string inertia_problem(const Eigen::Matrix3d& inertia) {
   if (!inertia.allFinite()) return "expected finite inertia components";
+  if (inertia.cwiseAbs().maxCoeff() > kMaxInertia) {
+    return "components up to " + format_number(kMaxInertia) + " kg m^2 (a body of " + format_number(kMaxMass) +
+           " kg and 10 m), got " + format_number(inertia.cwiseAbs().maxCoeff());
+  }
   if ((inertia - inertia.transpose()).cwiseAbs().maxCoeff() > 1e-12) return "expected a symmetric inertia tensor";
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(inertia);
   const Eigen::Vector3d& m = solver.eigenvalues();
@@ -231,6 +240,9 @@ BuiltModel build_model(const ModelDescription& d) {
     }
     if (!(b.inertia.mass > 0.0) || !std::isfinite(b.inertia.mass)) {
       error(b.where, "mass: expected a positive number, got " + format_number(b.inertia.mass));
+    } else if (b.inertia.mass > kMaxMass) {
+      // Past any robot link (a heavy industrial arm's links weigh well under a tonne): the dynamics would overflow.
+      error(b.where, "mass: expected at most " + format_number(kMaxMass) + " kg, got " + format_number(b.inertia.mass));
     }
     if (!b.inertia.com.allFinite()) error(b.where, "com: expected three finite numbers");
     if (std::string p = inertia_problem(b.inertia.inertia); !p.empty()) error(b.where, "inertia: " + p);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string_view>
@@ -236,6 +237,12 @@ LoadReport load_stl_bytes(std::span<const std::uint8_t> bytes, const std::string
 }
 
 LoadReport load_stl_file(const std::string& path, MeshSetBuilder& builder, const StlOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    LoadReport report;
+    report.error = path + ": is a folder, expected an STL file";
+    return report;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     LoadReport report;

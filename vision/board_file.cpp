@@ -1,5 +1,7 @@
 #include "vision/board_file.hpp"
 
+#include <algorithm>
+#include <cstdio>
 #include <set>
 
 #include "base/config/pose_table.hpp"
@@ -42,6 +44,21 @@ BoardLoad read_board(const config::Loaded& loaded) {
     if (!root.ok()) continue;  // keep reading to report every problem; build only while the file is clean
     if (const Status s = add_board_marker(board, id, side, T_board_marker); !s.is_ok()) {
       m.error("id", s.message());
+    }
+  }
+  // Two markers cannot be printed at one spot (a copied entry whose pose was not edited): centres closer than half
+  // the smaller side. Faces of a cube, the closest real neighbours, are 0.71 sides apart.
+  for (std::size_t i = 0; root.ok() && i < board.markers.size(); ++i) {
+    for (std::size_t j = i + 1; j < board.markers.size(); ++j) {
+      const BoardMarker& a = board.markers[i];
+      const BoardMarker& b = board.markers[j];
+      const double distance = (a.T_board_marker.t - b.T_board_marker.t).norm();
+      if (distance < 0.5 * std::min(a.side_m, b.side_m)) {
+        char text[160];
+        std::snprintf(text, sizeof text, "markers %d and %d are at one spot (centres %.4f m apart, sides %g and %g m)",
+                      a.id, b.id, distance, a.side_m, b.side_m);
+        markers[j].error("pose", text);
+      }
     }
   }
   if (!root.ok()) return {std::nullopt, root.errors().text()};

@@ -2,7 +2,9 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -215,6 +217,26 @@ CalibrationLoad parse_calibration(const std::string& text, const std::string& na
   out.camera.cx = K[2];
   out.camera.fy = K[4];
   out.camera.cy = K[5];
+  if (!std::isfinite(K[0]) || !std::isfinite(K[2]) || !std::isfinite(K[4]) || !std::isfinite(K[5])) {
+    out.error = at(name, k_line, "camera_matrix") + "expected finite numbers";
+    return out;
+  }
+  // ROS writes the lens model it calibrated: only the pinhole model with radial-tangential distortion is this
+  // camera model (an equidistant / fisheye file read as plumb_bob gives wrong poses without a word).
+  if (const auto model = p.top.find("distortion_model"); model != p.top.end()) {
+    std::string value = model->second.self.value;
+    if (value.size() >= 2 && (value.front() == '"' || value.front() == '\'') && value.back() == value.front()) {
+      value = value.substr(1, value.size() - 2);
+    }
+    if (value != "plumb_bob" && value != "radial-tangential" && value != "radtan") {
+      out.error = at(name, model->second.self.line, "distortion_model") + "'" + value +
+                  "' is not supported: the camera model is pinhole with k1 k2 p1 p2 [k3] (plumb_bob)" +
+                  (value == "equidistant" || value == "fisheye" || value == "kannala_brandt"
+                       ? "; a fisheye lens needs recalibrating with that model (arkin calibrate)"
+                       : "");
+      return out;
+    }
+  }
   out.camera.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
   if (p.top.find("distortion_coefficients") != p.top.end()) {
     std::vector<double> D;
@@ -225,13 +247,32 @@ CalibrationLoad parse_calibration(const std::string& text, const std::string& na
                   "x" + std::to_string(cols);
       return out;
     }
-    for (std::size_t i = 0; i < D.size(); ++i) out.camera.distortion[i] = D[i];
+    // Bounds far beyond any real lens (wide angle: |k1| < 1, |k3| up to a few; decentring |p| < 0.1): a
+    // coefficient past them is a broken file, and would send every undistorted point to infinity.
+    static constexpr double kBound[5] = {100.0, 100.0, 1.0, 1.0, 100.0};
+    static constexpr const char* kName[5] = {"k1", "k2", "p1", "p2", "k3"};
+    for (std::size_t i = 0; i < D.size(); ++i) {
+      if (!std::isfinite(D[i]) || std::abs(D[i]) > kBound[i]) {
+        char bound[32];
+        std::snprintf(bound, sizeof bound, "%g", kBound[i]);
+        out.error = at(name, p.top.at("distortion_coefficients").self.line, "distortion_coefficients") + kName[i] +
+                    " = " + std::to_string(D[i]) + " is outside +-" + bound;
+        return out;
+      }
+      out.camera.distortion[i] = D[i];
+    }
   }
   out.ok = true;
   return out;
 }
 
 CalibrationLoad load_calibration_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    CalibrationLoad out;
+    out.error = path + ": is a folder, expected a calibration file";
+    return out;
+  }
   std::ifstream file(path);
   if (!file) {
     CalibrationLoad out;

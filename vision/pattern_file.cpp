@@ -6,6 +6,8 @@
 #include <fstream>
 #include <vector>
 
+#include "base/printable.hpp"
+
 namespace arkin::vision {
 namespace {
 
@@ -37,8 +39,8 @@ bool parse_patt(std::string_view text, const std::string& display_name, std::str
     bool digits = token.size() <= 4;
     for (char d : token) digits = digits && d >= '0' && d <= '9';
     if (!digits) {
-      *error = display_name + ":" + std::to_string(line) + ": '" + std::string(token.substr(0, 16)) +
-               "' is not an integer 0..255";
+      *error = display_name + ":" + std::to_string(line) + ": '" + printable(token, 16) + "' is not an integer 0..255" +
+               (token.find('\0') != std::string_view::npos ? " (a binary file? .patt files are text)" : "");
       return false;
     }
     for (char d : token) value = 10 * value + (d - '0');
@@ -100,7 +102,9 @@ bool load_patt_file(const std::string& path, PatternSet* set, std::string* error
   const bool regular = std::filesystem::is_regular_file(path, ec);
   const std::uintmax_t size = regular ? std::filesystem::file_size(path, ec) : 0;
   if (!regular || ec) {
-    *error = path + ": cannot open pattern file";
+    *error = path + (std::filesystem::is_directory(path, ec) ? ": is a folder, expected a .patt file"
+                     : std::filesystem::exists(path, ec)     ? ": not a regular file (a .patt file is text)"
+                                                             : ": no such file");
     return false;
   }
   if (size > 1'000'000) {

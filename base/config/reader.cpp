@@ -3,6 +3,7 @@
 #include "base/config/reader.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -391,6 +392,8 @@ Loaded load_string(std::string_view text, const std::string& display_name) {
 }
 
 Loaded load_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return {std::nullopt, path + ": is a folder, expected a TOML file"};
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     return {std::nullopt, path + ": cannot open file"};

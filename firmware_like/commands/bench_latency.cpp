@@ -293,7 +293,7 @@ arkin::cli::Action setup(CLI::App& app) {
     const std::string stress_ng = o->no_load ? std::string() : find_in_path("stress-ng");
     if (cyclictest.empty()) {
       std::fprintf(stderr, "arkin bench latency: cyclictest not found in PATH (Debian package rt-tests)\n");
-      return 2;
+      return 1;
     }
     if (!o->no_load && stress_ng.empty()) {
       std::fprintf(stderr,

@@ -106,7 +106,7 @@ int run(const Options& o) {
   }
   if (std::string e = finish_drive_setup(setup, o.robot.empty() ? nullptr : &model_limits); !e.empty()) {
     std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
-    return 2;
+    return 1;
   }
   std::vector<int> ids;
   for (std::size_t j = 0; j < config.nodes; ++j) ids.push_back(config.drives[j].node_id);
@@ -120,7 +120,7 @@ int run(const Options& o) {
   if (!o.trajectory.empty()) {
     if (std::string e = load_target_csv(o.trajectory, ids.size(), trajectory); !e.empty()) {
       std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
-      return 2;
+      return 1;
     }
   }
 
@@ -137,6 +137,13 @@ int run(const Options& o) {
     if (!o.drives.empty() && o.model == "default") {
       model = arm_model_for(config);  // a virtual arm with the file's scaling and limits
     } else if (std::string e = arm_model_by_name(o.model, ids.front(), ids.size(), model); !e.empty()) {
+      const bool robot_file = o.model.size() > 5 && (o.model.compare(o.model.size() - 5, 5, ".toml") == 0 ||
+                                                     o.model.compare(o.model.size() - 5, 5, ".urdf") == 0);
+      if (robot_file) {
+        e = "--model " + o.model +
+            ": --model is the in-process virtual arm's behaviour (default or sluggish); a robot model goes in "
+            "--robot";
+      }
       std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
       return 2;
     }

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/number_checks.hpp"
+#include "hal/camera/image_file.hpp"
 #include "vision/calibration_file.hpp"
 #include "vision/detector.hpp"
 #include "vision/pattern_file.hpp"
@@ -68,7 +70,7 @@ int run(const Options& o) {
     const arkin::vision::CalibrationLoad load = arkin::vision::load_calibration_file(o.calib);
     if (!load.ok) {
       std::fprintf(stderr, "arkin detect: %s\n", load.error.c_str());
-      return 2;
+      return 1;
     }
     camera = load.camera;
   }
@@ -83,9 +85,10 @@ int run(const Options& o) {
   auto workspace = std::make_unique<arkin::vision::DetectorWorkspace>();
   int failures = 0;
   for (const std::string& path : o.images) {
-    const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    std::string problem;
+    const cv::Mat image = arkin::hal::read_image(path, cv::IMREAD_GRAYSCALE, problem);
     if (image.empty()) {
-      std::fprintf(stderr, "arkin detect: %s: cannot read image\n", path.c_str());
+      std::fprintf(stderr, "arkin detect: %s\n", problem.c_str());
       ++failures;
       continue;
     }
@@ -181,10 +184,13 @@ arkin::cli::Action setup(CLI::App& app) {
                  "patt:a.patt[,b.patt...]")
       ->capture_default_str();
   app.add_option("--min-confidence", o->min_pattern_confidence, "pattern markers: least correlation accepted, 0..1")
+      ->check(arkin::cli::between(0, 1))
       ->capture_default_str();
   app.add_option("--calib", o->calib, "camera calibration (OpenCV FileStorage or ROS camera_info YAML)");
-  app.add_option("--marker-size", o->marker_size_m, "black square side in metres (with --calib)");
+  app.add_option("--marker-size", o->marker_size_m, "black square side in metres (with --calib)")
+      ->check(arkin::cli::above(0, 10));
   app.add_option("--max-correction", o->max_correction_bits, "bit errors corrected (capped by the family)")
+      ->check(arkin::cli::between(0, 16))
       ->capture_default_str();
   app.add_flag("--json", o->json, "one JSON object per image");
   app.add_option("images", o->images, "image files")->required();

@@ -2,6 +2,7 @@
 // `arkin ik --model M --batch targets.csv --out solutions.csv` (formats: docs/KINEMATICS.md).
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "base/output_path.hpp"
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/model_option.hpp"
 #include "kinematics/ik_closed_form.hpp"
@@ -70,6 +72,12 @@ int run_batch(const Options& o, Solver& solver) {
     }
   }
   const bool has_seed = header.size() >= 7 + static_cast<std::size_t>(m.dof);
+  if (!o.out.empty()) {
+    if (std::string problem = arkin::prepare_output_file(o.out, "the solutions CSV"); !problem.empty()) {
+      std::fprintf(stderr, "arkin ik: %s\n", problem.c_str());
+      return 1;
+    }
+  }
   std::FILE* out = o.out.empty() ? stdout : std::fopen(o.out.c_str(), "w");
   if (out == nullptr) {
     std::fprintf(stderr, "%s: cannot write\n", o.out.c_str());
@@ -83,16 +91,37 @@ int run_batch(const Options& o, Solver& solver) {
   while (std::getline(in, line)) {
     ++line_number;
     if (line.empty()) continue;
+    if (line.back() == '\r') line.pop_back();
     std::vector<double> v;
     std::stringstream ss(line);
+    std::string bad_field;
     for (std::string c; std::getline(ss, c, ',');) {
+      // A field is a number (spaces around it allowed) or the line is an input error: a typo must not pass
+      // as a target that could not be reached.
+      const std::size_t first = c.find_first_not_of(" \t"), last = c.find_last_not_of(" \t");
+      const std::string field = first == std::string::npos ? "" : c.substr(first, last - first + 1);
       char* end = nullptr;
-      v.push_back(std::strtod(c.c_str(), &end));
-      if (end == c.c_str()) v.back() = NAN;
+      const double value = std::strtod(field.c_str(), &end);
+      if (field.empty() || end != field.c_str() + field.size() || !std::isfinite(value)) {
+        if (bad_field.empty()) {
+          bad_field = "field " + std::to_string(v.size() + 1) + " (" +
+                      (v.size() < header.size() ? header[v.size()] : std::string("extra")) + ") '" +
+                      field.substr(0, 40) + "' is not a finite number";
+        }
+      }
+      v.push_back(value);
     }
-    if (v.size() < (has_seed ? 7u + static_cast<std::size_t>(m.dof) : 7u)) {
-      std::fprintf(stderr, "%s:%d: expected %s numbers\n", o.batch.c_str(), line_number, has_seed ? "7 + n" : "7");
-      if (out != stdout) std::fclose(out);
+    const std::size_t expected = has_seed ? 7u + static_cast<std::size_t>(m.dof) : 7u;
+    if (!bad_field.empty() || v.size() < expected) {
+      std::fprintf(
+          stderr, "%s:%d: %s\n", o.batch.c_str(), line_number,
+          !bad_field.empty()
+              ? bad_field.c_str()
+              : ("expected " + std::to_string(expected) + " numbers, got " + std::to_string(v.size())).c_str());
+      if (out != stdout) {
+        std::fclose(out);
+        std::remove(o.out.c_str());
+      }
       return 1;
     }
     JointVector seed = previous;  // without seed columns: the previous solution (paths stay on one branch)
@@ -114,7 +143,7 @@ int run_batch(const Options& o, Solver& solver) {
   }
   if (out != stdout) std::fclose(out);
   std::fprintf(stderr, "arkin ik: %d of %d targets solved (%s)\n", solved, rows, solver.closed ? "closed form" : "dls");
-  return 0;
+  return solved == rows ? 0 : 3;  // as a single target: 3 = not every target solved
 }
 
 int run(const Options& o) {

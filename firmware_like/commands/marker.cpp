@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "base/output_path.hpp"
 #include "firmware_like/command_registry.hpp"
 #include "vision/board.hpp"
 #include "vision/board_file.hpp"
@@ -188,6 +189,9 @@ int write_sheet_png(const Options& o, const arkin::vision::MarkerFamily& f, cons
     std::fprintf(stderr, "arkin marker: cannot write %s\n", o.sheet.c_str());
     return 1;
   }
+  if (placed < static_cast<int>(ids.size())) {
+    std::fprintf(stderr, "arkin marker: %d of %zu markers fit on the page\n", placed, ids.size());
+  }
   return 0;
 }
 
@@ -235,7 +239,7 @@ int run_board(const Options& o) {
   const arkin::vision::BoardLoad load = arkin::vision::load_board_file(o.board);
   if (!load.board) {
     std::fprintf(stderr, "%s", load.errors.c_str());
-    return 2;
+    return 1;
   }
   const arkin::vision::Board& board = *load.board;
   if (!o.sheet.empty()) {
@@ -257,7 +261,7 @@ int run_board(const Options& o) {
   const arkin::vision::CalibrationLoad calibration = arkin::vision::load_calibration_file(o.calib);
   if (!calibration.ok) {
     std::fprintf(stderr, "arkin marker: %s\n", calibration.error.c_str());
-    return 2;
+    return 1;
   }
   if (o.images.empty()) {
     std::fprintf(stderr, "arkin marker: --board with --calib needs image files\n");
@@ -321,6 +325,21 @@ int run(const Options& o) {
     if (!parse_ids(o.ids.empty() ? default_ids : o.ids, f->code_count, &ids, &error)) {
       std::fprintf(stderr, "arkin marker: %s\n", error.c_str());
       return 2;
+    }
+    // The page's layout (A4, 15 mm margins, a quiet-zone cell around each marker, the scale line at the bottom).
+    const double block = o.size_mm + 2.0 * o.size_mm / f->cells_per_side();
+    const int per_row = static_cast<int>((210.0 - 2 * 15.0 + 8.0) / (block + 8.0));
+    const int rows = static_cast<int>((297.0 - 30.0 - 15.0) / (block + 12.0));
+    if (per_row < 1 || rows < 1) {
+      std::fprintf(stderr,
+                   "arkin marker: --size-mm %g does not fit on an A4 sheet (at most %.0f mm for this family); "
+                   "nothing written\n",
+                   o.size_mm, std::floor(180.0 * f->cells_per_side() / (f->cells_per_side() + 2.0)));
+      return 1;
+    }
+    if (std::string problem = arkin::prepare_output_file(o.sheet, "the marker sheet"); !problem.empty()) {
+      std::fprintf(stderr, "arkin marker: %s\n", problem.c_str());
+      return 1;
     }
     if (ends_with(o.sheet, ".svg")) return write_sheet_svg(o, *f, ids);
     if (ends_with(o.sheet, ".png")) return write_sheet_png(o, *f, ids);

@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "firmware_like/command_registry.hpp"
+#include "firmware_like/commands/number_checks.hpp"
+#include "hal/camera/image_file.hpp"
 #include "vision/detector.hpp"
 #include "vision/pattern_file.hpp"
 
@@ -27,11 +29,15 @@ struct Options {
 };
 
 int make_patt(const Options& o) {
-  const cv::Mat picture = cv::imread(o.from, cv::IMREAD_GRAYSCALE);
-  if (picture.empty() || picture.cols < arkin::vision::limits::kPatternSide ||
-      picture.rows < arkin::vision::limits::kPatternSide) {
+  std::string problem;
+  const cv::Mat picture = arkin::hal::read_image(o.from, cv::IMREAD_GRAYSCALE, problem);
+  if (picture.empty()) {
+    std::fprintf(stderr, "arkin patt: --from: %s\n", problem.c_str());
+    return 1;
+  }
+  if (picture.cols < arkin::vision::limits::kPatternSide || picture.rows < arkin::vision::limits::kPatternSide) {
     std::fprintf(stderr, "arkin patt: %s: cannot read the picture or it is smaller than 16 x 16\n", o.from.c_str());
-    return 2;
+    return 1;
   }
   const arkin::ImageView<const arkin::Gray8> view(picture.ptr<arkin::Gray8>(0), picture.cols, picture.rows,
                                                   static_cast<int>(picture.step[0]));
@@ -40,7 +46,7 @@ int make_patt(const Options& o) {
   auto check = std::make_unique<arkin::vision::PatternSet>();
   if (const arkin::Status s = check->add_upright(grid, "picture"); !s.is_ok()) {
     std::fprintf(stderr, "arkin patt: %s: %s\n", o.from.c_str(), s.message());
-    return 2;
+    return 1;
   }
   std::ofstream out(o.out);
   out << arkin::vision::format_patt(grid);
@@ -67,7 +73,7 @@ int check_patterns(const Options& o) {
     std::string error;
     if (!arkin::vision::load_patt_file(path, set.get(), &error)) {
       std::fprintf(stderr, "arkin patt: %s\n", error.c_str());
-      return 2;
+      return 1;
     }
   }
   static const char kRamp[] = "@%#*+=-:. ";  // dark to light
@@ -126,6 +132,7 @@ arkin::cli::Action setup(CLI::App& app) {
   app.add_option("--from", o->from, "picture of the pattern (the inner half of the marker, no border)");
   app.add_option("--out", o->out, "the .patt file to write (with --from)");
   app.add_option("--min-confidence", o->min_confidence, "the detector's acceptance threshold, for the checks")
+      ->check(arkin::cli::between(0, 1))
       ->capture_default_str();
   app.add_option("files", o->files, ".patt files to check");
   return [o] { return run(*o); };

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "base/output_path.hpp"
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/frame_picking.hpp"
@@ -203,7 +204,20 @@ bool load_setup(const Options& o, int pen_marker, Setup* s) {
   return true;
 }
 
+// The folders the command will write frames into, proved writable before the first frame.
+bool output_folders_ready(const char* command, const Options& o) {
+  for (const auto& [folder, flag] : {std::pair{o.record, "--record"}, std::pair{o.out_frames, "--out-frames"}}) {
+    if (folder.empty()) continue;
+    if (std::string problem = arkin::prepare_output_folder(folder, std::string(flag)); !problem.empty()) {
+      std::fprintf(stderr, "arkin pen %s: %s\n", command, problem.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
 int calibrate(const Options& o) {
+  if (!output_folders_ready("calibrate", o)) return 1;
   int pen_marker = o.marker;
   if (pen_marker < 0) {
     scene::LoadResult peek = scene::load_scene(o.scene);
@@ -214,13 +228,13 @@ int calibrate(const Options& o) {
     return 2;
   }
   Setup s;
-  if (!load_setup(o, pen_marker, &s)) return 2;
+  if (!load_setup(o, pen_marker, &s)) return 1;
   auto calibration = std::make_unique<pen::PivotCalibration>();
   int frames = 0, seen = 0;
   const pen::PenWorld world = pen::pen_world();
   if (o.camera) {
     CameraPen camera;
-    if (!camera.open(s.scene, s.camera, *s.family, s.markers)) return 2;
+    if (!camera.open(s.scene, s.camera, *s.family, s.markers)) return 1;
     const int device_frames = static_cast<int>(pen::kPivotSeconds * o.fps);
     pen::PenObservation obs;
     while ((!camera.device() || frames < device_frames) && camera.next(&obs)) {
@@ -243,7 +257,7 @@ int calibrate(const Options& o) {
     std::string error;
     if (!read_poses(o.poses, &poses, &error)) {
       std::fprintf(stderr, "arkin pen calibrate: %s\n", error.c_str());
-      return 2;
+      return 1;
     }
     frames = static_cast<int>(poses.size());
     for (const auto& p : poses) seen += p && calibration->add(*p) ? 1 : 0;
@@ -336,19 +350,20 @@ void write_view(ViewOut& out, int k, arkin::ImageView<const arkin::Gray8> gray,
 }
 
 int pick_frame(const Options& o) {
+  if (!output_folders_ready("pick-frame", o)) return 1;
   scene::LoadResult peek = scene::load_scene(o.scene);
   if (!peek.scene) {
     std::fprintf(stderr, "%s", peek.errors.c_str());
-    return 2;
+    return 1;
   }
   if (!peek.scene->pen) {
     std::fprintf(stderr, "arkin pen pick-frame: %s has no [pen] table: run arkin pen calibrate first\n",
                  o.scene.c_str());
-    return 2;
+    return 1;
   }
   const scene::Pen pen_table = *peek.scene->pen;
   Setup s;
-  if (!load_setup(o, pen_table.marker_id, &s)) return 2;
+  if (!load_setup(o, pen_table.marker_id, &s)) return 1;
   pen::PickVariant variant = pen::PickVariant::kGood;
   if (o.variant == "collinear")
     variant = pen::PickVariant::kCollinear;
@@ -381,7 +396,7 @@ int pick_frame(const Options& o) {
     arkin::hal::SinkOpenResult opened = arkin::hal::open_sink(o.view, s.camera.width, s.camera.height);
     if (!opened.sink) {
       std::fprintf(stderr, "arkin pen pick-frame: --view %s: %s\n", o.view.c_str(), opened.error.c_str());
-      return 2;
+      return 1;
     }
     view.sink = std::move(opened.sink);
   }
@@ -398,7 +413,7 @@ int pick_frame(const Options& o) {
   std::unique_ptr<CameraPen> live;
   if (o.camera) {
     live = std::make_unique<CameraPen>();
-    if (!live->open(s.scene, s.camera, *s.family, s.markers)) return 2;
+    if (!live->open(s.scene, s.camera, *s.family, s.markers)) return 1;
     // A device runs until the third point is picked, at most 2 minutes of frames; a file until it ends.
     const int device_frames = static_cast<int>(120.0 * o.fps);
     for (int k = 0; !pick.done() && (!live->device() || k < device_frames) && live->next(&last); ++k) {
@@ -420,7 +435,7 @@ int pick_frame(const Options& o) {
     std::string error;
     if (!read_poses(o.poses, &poses, &error)) {
       std::fprintf(stderr, "arkin pen pick-frame: %s\n", error.c_str());
-      return 2;
+      return 1;
     }
     for (const auto& p : poses) {
       const Eigen::Vector3d tip = p ? (*p * pen_table.tip_m) : Eigen::Vector3d::Zero();

@@ -46,7 +46,7 @@ struct Options {
 int verdict(const Options& o, double position_mm, double orientation_deg) {
   if ((o.max_mm > 0.0 && position_mm > o.max_mm) || (o.max_deg > 0.0 && orientation_deg > o.max_deg)) {
     std::printf("FAIL: above the bounds (%.3f mm, %.3f deg)\n", o.max_mm, o.max_deg);
-    return 1;
+    return 3;  // a check that failed (README's exit codes)
   }
   return 0;
 }
@@ -55,12 +55,12 @@ int check_frame(const Options& o) {
   const arkin::scene::LoadResult load = arkin::scene::load_scene(o.scene);
   if (!load.scene) {
     std::fprintf(stderr, "%s", load.errors.c_str());
-    return 2;
+    return 1;
   }
   const arkin::scene::CommunicationFrame* f = load.scene->frame_named(o.frame);
   if (f == nullptr) {
     std::fprintf(stderr, "arkin registration check: %s has no frame \"%s\"\n", o.scene.c_str(), o.frame.c_str());
-    return 2;
+    return 1;
   }
   const arkin::pen::PenWorld world = arkin::pen::pen_world();
   const double mm = arkin::translation_distance(f->T_marker_frame, world.T_world_flange) * 1e3;
@@ -76,7 +76,7 @@ int check_board(const Options& o) {
   const arkin::vision::BoardLoad load = arkin::vision::load_board_file(o.board);
   if (!load.board) {
     std::fprintf(stderr, "%s", load.errors.c_str());
-    return 2;
+    return 1;
   }
   const arkin::vision::Board& board = *load.board;
   if (o.misplace >= 0 && board.find(o.misplace) == nullptr) {

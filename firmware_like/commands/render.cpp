@@ -17,6 +17,7 @@
 #include "firmware_like/commands/model_option.hpp"
 #include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/robot_meshes.hpp"
+#include "hal/camera/image_file.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "render/overlays.hpp"
 #include "render/rasterizer.hpp"
@@ -136,9 +137,10 @@ int run(const Options& o) {
   const int width = intrinsics.width, height = intrinsics.height;
   cv::Mat rgb(height, width, CV_8UC3, cv::Scalar(70, 80, 96));
   if (!o.background.empty()) {
-    const cv::Mat bgr = cv::imread(o.background, cv::IMREAD_COLOR);
+    std::string problem;
+    const cv::Mat bgr = arkin::hal::read_image(o.background, cv::IMREAD_COLOR, problem);
     if (bgr.empty()) {
-      return fail("cannot read background image " + o.background);
+      return fail("--background: " + problem);
     }
     if (bgr.cols != width || bgr.rows != height) {
       return fail("background is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + " but the camera is " +

@@ -1,6 +1,9 @@
 // `arkin run --scene S`: the realtime loop on a scene (firmware_like/loop_runner.hpp).
 // `arkin demo`: the same on scenes/demo.toml for one cycle of the scripted hand (24 s of frames).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -38,8 +41,12 @@ void add_common(CLI::App& app, RunOptions& o) {
   app.add_option("--rt-priority", o.frame_realtime.priority,
                  "SCHED_FIFO priority of the frame thread (CAN gets +10; 0: no realtime setup)")
       ->check(arkin::cli::between(0, 89));
-  app.add_option("--can-cpu", o.can_realtime.cpu, "pin the CAN cycle thread to this CPU");
-  app.add_option("--frame-cpu", o.frame_realtime.cpu, "pin the frame thread to this CPU");
+  // A CPU of this machine, or a usage error before anything starts.
+  const double last_cpu = static_cast<double>(std::max(1L, sysconf(_SC_NPROCESSORS_CONF)) - 1);
+  app.add_option("--can-cpu", o.can_realtime.cpu, "pin the CAN cycle thread to this CPU")
+      ->check(arkin::cli::between(0, last_cpu));
+  app.add_option("--frame-cpu", o.frame_realtime.cpu, "pin the frame thread to this CPU")
+      ->check(arkin::cli::between(0, last_cpu));
 }
 
 void finish(RunOptions& o) {

@@ -1,11 +1,14 @@
 // `arkin simulate --model M --script S.toml --duration T --dt DT --out traj.csv`: the pre-computed
 // simulation, written as the trajectory CSV of docs/KINEMATICS.md. A progress bar (stderr) on long runs.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
 
+#include "base/output_path.hpp"
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/model_option.hpp"
 #include "firmware_like/commands/number_checks.hpp"
@@ -23,7 +26,11 @@ struct Options {
   double dt = 1e-3;
   std::string out;
   bool quiet = false;
+  bool force = false;
 };
+
+// Samples written without --force: 2 million (a 6-joint arm: about 2 GB of CSV, 33 minutes at 1 kHz).
+constexpr double kMaxSamples = 2e6;
 
 int run(const Options& o) {
   const BuiltModel built = o.model.load();
@@ -37,22 +44,43 @@ int run(const Options& o) {
     for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
     return 1;
   }
-  std::FILE* out = std::fopen(o.out.c_str(), "w");
+  // The output's size, bounded: a mistyped --dt must not fill the disk (about 40 bytes a joint a sample).
+  const double samples = std::floor(o.duration / o.dt + 0.5) + 1.0;
+  const double megabytes = samples * (16.0 + 40.0 * 4.0 * m.dof) * 1e-6;
+  if (samples > kMaxSamples && !o.force) {
+    std::fprintf(stderr,
+                 "arkin simulate: --duration %g / --dt %g is %.3g samples (about %.0f MB of CSV), more than %.0f; "
+                 "give a larger --dt, or --force\n",
+                 o.duration, o.dt, samples, megabytes, kMaxSamples);
+    return 1;
+  }
+  if (std::string problem = arkin::prepare_output_file(o.out, "the trajectory CSV"); !problem.empty()) {
+    std::fprintf(stderr, "arkin simulate: %s\n", problem.c_str());
+    return 1;
+  }
+  // Written next to the output and renamed at the end: a run that fails leaves no partial trajectory.
+  const std::string partial = o.out + ".partial";
+  std::FILE* out = std::fopen(partial.c_str(), "w");
   if (out == nullptr) {
-    std::fprintf(stderr, "%s: cannot write\n", o.out.c_str());
+    std::fprintf(stderr, "arkin simulate: cannot write %s\n", partial.c_str());
     return 1;
   }
   const std::string header = trajectory_header(m);
   std::fputs(header.c_str(), out);
   std::string row;
   long long rows = 0;
-  const bool long_run = !o.quiet && o.duration / o.dt >= 20000.0;
+  const bool long_run = !o.quiet && samples >= 20000.0 && isatty(STDERR_FILENO) != 0;
+  double diverged_at = -1.0;
   KinData data;
   const arkin::Status st = simulate(
       m, data, *loaded.script, o.duration, o.dt,
       [&](const TrajectorySample& s) {
         row.clear();
         append_trajectory_row(m, s, row);
+        if (row.find("nan") != std::string::npos || row.find("inf") != std::string::npos) {
+          diverged_at = s.t;
+          return false;
+        }
         ++rows;
         return std::fputs(row.c_str(), out) >= 0;
       },
@@ -64,9 +92,22 @@ int run(const Options& o) {
                      "", static_cast<int>(std::lround(fraction * 100)));
         if (fraction >= 1.0) std::fprintf(stderr, "\n");
       });
-  std::fclose(out);
-  if (!st) {
-    std::fprintf(stderr, "arkin simulate: %s\n", st.message());
+  const bool closed = std::fclose(out) == 0;
+  if (!st || diverged_at >= 0.0 || !closed) {
+    std::remove(partial.c_str());
+    if (diverged_at >= 0.0) {
+      std::fprintf(stderr,
+                   "arkin simulate: the state is not finite at t = %g s (a smaller --dt, or the model's masses and "
+                   "inertias); nothing written\n",
+                   diverged_at);
+    } else {
+      std::fprintf(stderr, "arkin simulate: %s; nothing written\n", closed ? st.message() : "write failed");
+    }
+    return 1;
+  }
+  if (std::rename(partial.c_str(), o.out.c_str()) != 0) {
+    std::fprintf(stderr, "arkin simulate: cannot write %s\n", o.out.c_str());
+    std::remove(partial.c_str());
     return 1;
   }
   std::printf("wrote %lld samples (%s, dt %g s) to %s\n", rows, to_string(loaded.script->integrator), o.dt,
@@ -82,6 +123,7 @@ arkin::cli::Action setup(CLI::App& app) {
   app.add_option("--dt", o->dt, "fixed step, s")->check(arkin::cli::above(0));
   app.add_option("--out", o->out, "trajectory CSV")->required();
   app.add_flag("--quiet", o->quiet, "no progress bar");
+  app.add_flag("--force", o->force, "write more than 2 million samples");
   return [o] { return run(*o); };
 }
 

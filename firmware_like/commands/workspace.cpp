@@ -8,6 +8,8 @@
 // prints the same numbers. --pose is T_cam_base (metres, unit quaternion); without it the camera looks at
 // the envelope's centre from the front-right, far enough for the whole envelope to fit. Without --calib
 // the camera is 640x480, f = 600 px. Points are coloured by height (blue low, red high), translucent.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -18,8 +20,10 @@
 #include <string>
 #include <vector>
 
+#include "base/output_path.hpp"
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/model_option.hpp"
+#include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/reach_envelope.hpp"
@@ -38,7 +42,12 @@ struct Options {
   std::string out;
   std::vector<double> pose;
   std::string calib;
+  bool force = false;
 };
+
+// Samples without --force, and with it.
+constexpr int kMaxSamples = 10'000'000;
+constexpr int kMaxForced = 100'000'000;
 
 int fail(const std::string& message) {
   std::fprintf(stderr, "arkin workspace: %s\n", message.c_str());
@@ -127,11 +136,25 @@ int draw_envelope(const Options& o, const kinematics::RobotModel& model, const k
 
 int run(const Options& o) {
   if (o.samples < 1) return fail("--samples must be a positive count, got " + std::to_string(o.samples));
+  if (o.samples > kMaxSamples && !o.force) {
+    return fail("--samples " + std::to_string(o.samples) + " is more than " + std::to_string(kMaxSamples) +
+                " (24 bytes each, about a microsecond each); give --force for up to " + std::to_string(kMaxForced));
+  }
+  if (o.samples > kMaxForced) return fail("--samples is limited to " + std::to_string(kMaxForced) + " (2.4 GB)");
+  if (!o.out.empty()) {
+    if (std::string problem = prepare_output_file(o.out, "the envelope PNG"); !problem.empty()) return fail(problem);
+  }
   if (!(o.voxel_m > 0.0)) return fail("--voxel must be a positive length in metres");
   const kinematics::BuiltModel built = o.model.load();
   if (!built.model) return fail(built.error_text());
   const kinematics::RobotModel& model = *built.model;
-  const kinematics::ReachEnvelope envelope = kinematics::sample_reach_envelope(model, o.samples, o.voxel_m);
+  const bool progress = o.samples >= 1'000'000 && isatty(STDERR_FILENO) != 0;
+  const kinematics::ReachEnvelope envelope =
+      kinematics::sample_reach_envelope(model, o.samples, o.voxel_m, [&](double fraction) {
+        if (!progress) return;
+        std::fprintf(stderr, "\rsampling %3d%%", static_cast<int>(std::lround(fraction * 100)));
+        if (fraction >= 1.0) std::fprintf(stderr, "\n");
+      });
   std::printf("%s: %d samples of the joint-limit box (Halton), tool frame origin in the base frame\n",
               model.name.c_str(), o.samples);
   std::printf("radial_m min %.4f max %.4f\n", envelope.radial_min_m, envelope.radial_max_m);
@@ -146,7 +169,9 @@ arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<Options>();
   arkin::cli::add_model_options(app, o->model, /*check_exists=*/false);
   app.add_option("--samples", o->samples, "joint-limit box samples (Halton), default 4000");
-  app.add_option("--voxel", o->voxel_m, "voxel side for the volume estimate (m), default 0.05");
+  app.add_option("--voxel", o->voxel_m, "voxel side for the volume estimate (m), default 0.05")
+      ->check(arkin::cli::above(0, 10));
+  app.add_flag("--force", o->force, "more than 10 million samples (up to 100 million)");
   app.add_option("--out", o->out, "PNG of the envelope over the robot at its home pose");
   app.add_option("--pose", o->pose, "T_cam_base: x y z qw qx qy qz (m, unit quaternion)")->expected(7);
   app.add_option("--calib", o->calib, "camera calibration YAML (OpenCV or ROS camera_info)");

@@ -5,5 +5,5 @@ if(NOT ARKIN_WITH_OPENCV)
 endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
 arkin_module(hal_opencv
-  SOURCES opencv_camera.cpp ../sink/frame_sinks.cpp
+  SOURCES opencv_camera.cpp image_file.cpp ../sink/frame_sinks.cpp
   DEPS arkin::hal_camera_frame arkin::hal_framebuffer ${OpenCV_LIBS})

@@ -8,6 +8,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "base/clock.hpp"
+#include "hal/camera/image_file.hpp"
 
 namespace arkin::hal {
 
@@ -70,9 +71,10 @@ CameraOpenResult OpenCvCamera::open_images(std::vector<std::string> files) {
       return result;
     }
   }
-  const cv::Mat first = cv::imread(files.front(), cv::IMREAD_COLOR);
+  std::string problem;
+  const cv::Mat first = read_image(files.front(), cv::IMREAD_COLOR, problem);
   if (first.empty()) {
-    result.error = files.front() + ": not a readable image";
+    result.error = problem;
     return result;
   }
   result.width = first.cols;

@@ -17,6 +17,7 @@ namespace arkin::hal {
 RealtimeResult make_thread_realtime(const RealtimeRequest& request) {
   RealtimeResult r;
   std::string denied;
+  bool permission = false;  // a refusal for lack of privilege (EPERM), not a wrong request
 #if defined(ARKIN_SANITIZER)
   // Sanitizers reserve terabytes of shadow memory: locking it all would exhaust the machine.
   const bool lock_memory = false;
@@ -28,6 +29,7 @@ RealtimeResult make_thread_realtime(const RealtimeRequest& request) {
     if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       r.memory_locked = true;
     } else {
+      permission = permission || errno == EPERM || errno == ENOMEM;
       denied += std::string(" mlockall (") + std::strerror(errno) + ")";
     }
   }
@@ -38,10 +40,13 @@ RealtimeResult make_thread_realtime(const RealtimeRequest& request) {
     if (rc == 0) {
       r.fifo = true;
     } else {
+      permission = permission || rc == EPERM;
       denied += std::string(" SCHED_FIFO ") + std::to_string(request.priority) + " (" + std::strerror(rc) + ")";
     }
   }
-  if (request.cpu >= 0) {
+  if (request.cpu >= CPU_SETSIZE) {
+    denied += " affinity to CPU " + std::to_string(request.cpu) + " (no such CPU)";
+  } else if (request.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(request.cpu, &set);
@@ -49,15 +54,18 @@ RealtimeResult make_thread_realtime(const RealtimeRequest& request) {
     if (rc == 0) {
       r.pinned = true;
     } else {
-      denied += " affinity to CPU " + std::to_string(request.cpu) + " (" + std::strerror(rc) + ")";
+      permission = permission || rc == EPERM;
+      denied += " affinity to CPU " + std::to_string(request.cpu) +
+                (rc == EINVAL ? " (not a CPU of this machine)" : " (" + std::string(std::strerror(rc)) + ")");
     }
   }
   if (denied.empty()) {
     r.message = "realtime: granted (SCHED_FIFO " + std::to_string(request.priority) +
                 (r.memory_locked ? ", memory locked" : "") + (r.pinned ? ", pinned" : "") + ")";
   } else {
-    r.message = "realtime: not permitted here:" + denied +
-                "; running best-effort (grant CAP_SYS_NICE/CAP_IPC_LOCK or run as root for realtime)";
+    // The capabilities are the advice only where a permission was refused (as root, an unknown CPU is not one).
+    r.message = "realtime: not permitted here:" + denied + "; running best-effort" +
+                (permission ? " (grant CAP_SYS_NICE/CAP_IPC_LOCK or run as root for realtime)" : "");
   }
   return r;
 }

@@ -29,7 +29,8 @@ std::string arm_model_by_name(const std::string& name, int first_node, std::size
     }
     return {};
   }
-  return "--model: unknown arm model '" + name + "' (expected default, sluggish or a profile file ending in .toml)";
+  return "--model: unknown arm model '" + name +
+         "' (expected default, sluggish or an arm profile file ending in .toml)";
 }
 
 namespace {

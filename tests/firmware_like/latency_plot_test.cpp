@@ -35,7 +35,7 @@ TEST(LatencyPlot, DrawsOneRowPerStageWithBudgetLine) {
     EXPECT_GT(blue, 20) << "row " << row;
   }
   EXPECT_FALSE(arkin::telemetry::write_latency_plot("/proc/nope/latency.png", {&detect}, error));
-  EXPECT_EQ(error, "/proc/nope/latency.png: cannot write the latency plot");
+  EXPECT_EQ(error, "cannot create folder /proc/nope (the latency plot): No such file or directory");
 }
 
 }  // namespace

@@ -54,7 +54,7 @@ PY
     sed -e "s#\"patterns/k.patt\"#\"$src/scenes/patterns/missing.patt\"#" -e "s#\"patterns/a.patt\"#\"$src/scenes/patterns/a.patt\"#" \
       -e "s#\"../models/#\"$src/models/#" "$src/scenes/pattern_demo.toml" > missing.toml
     if "$arkin" run --scene missing.toml --frames 5 > out.txt 2>&1; then fail "a missing pattern file was accepted"; fi
-    grep -q "markers: id 1: pattern_file .*missing.patt: cannot open pattern file" out.txt || fail "$(cat out.txt)"
+    grep -q "markers: id 1: pattern_file .*missing.patt: no such file" out.txt || fail "$(cat out.txt)"
     sed -e "s#\"patterns/a.patt\"#\"$src/scenes/patterns/a.pgm\"#" -e "s#\"patterns/k.patt\"#\"$src/scenes/patterns/k.patt\"#" \
       -e "s#\"../models/#\"$src/models/#" "$src/scenes/pattern_demo.toml" > not_patt.toml
     if "$arkin" run --scene not_patt.toml --frames 5 > out.txt 2>&1; then fail "a picture was accepted as .patt"; fi

@@ -51,7 +51,8 @@ TEST(Telemetry, NumbersAreValidJson) {
 }
 
 TEST(Telemetry, WritesTheFileOrSaysWhy) {
-  const std::string path = testing::TempDir() + "telemetry_test/out/summary.json";
+  // The missing last folder is created; a deeper invented tree is refused.
+  const std::string path = testing::TempDir() + "telemetry_test/summary.json";
   std::filesystem::remove_all(testing::TempDir() + "telemetry_test");
   arkin::telemetry::Summary summary;
   summary.frames = 3;
@@ -61,8 +62,11 @@ TEST(Telemetry, WritesTheFileOrSaysWhy) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_EQ(text.str(), arkin::telemetry::to_json(summary));
-  EXPECT_FALSE(arkin::telemetry::write_summary("/proc/no/such/summary.json", summary, error));
-  EXPECT_EQ(error, "/proc/no/such/summary.json: cannot write the telemetry summary");
+  EXPECT_FALSE(arkin::telemetry::write_summary(testing::TempDir() + "telemetry_test/a/b/summary.json", summary, error));
+  EXPECT_EQ(error, "folder " + testing::TempDir() +
+                       "telemetry_test/a does not exist (the telemetry summary; only the last folder of an output path "
+                       "is created)");
+  EXPECT_FALSE(std::filesystem::exists(testing::TempDir() + "telemetry_test/a"));
 }
 
 }  // namespace

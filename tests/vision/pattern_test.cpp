@@ -170,7 +170,7 @@ TEST(PatternFileTest, MalformedFilesGiveErrorsWithFileAndLine) {
   EXPECT_FALSE(parse_patt(format_patt(flat), "flat.patt", "flat", set.get(), &error));
   EXPECT_NE(error.find("flat.patt: pattern set: a pattern view is flat"), std::string::npos) << error;
   EXPECT_FALSE(load_patt_file("/nonexistent/x.patt", set.get(), &error));
-  EXPECT_NE(error.find("/nonexistent/x.patt: cannot open"), std::string::npos) << error;
+  EXPECT_NE(error.find("/nonexistent/x.patt: no such file"), std::string::npos) << error;
   EXPECT_EQ(set->count(), 0);  // nothing half-added
 }
 
