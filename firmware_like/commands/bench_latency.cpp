@@ -299,7 +299,13 @@ arkin::cli::Action setup(CLI::App& app) {
       std::fprintf(stderr,
                    "arkin bench latency: stress-ng not found in PATH (Debian package stress-ng); "
                    "--no-load runs without it\n");
-      return 2;
+      return 1;
+    }
+    if (!o->json.empty()) {
+      if (std::string problem = arkin::prepare_output_file(o->json, "the bench report"); !problem.empty()) {
+        std::fprintf(stderr, "arkin bench latency: %s\n", problem.c_str());
+        return 1;
+      }
     }
     std::vector<Condition> conditions;
     conditions.push_back({"idle", {}, 0, {}});

@@ -262,6 +262,8 @@ int run(const Options& o) {
   // k3 stays 0 unless asked: with views that do not fill the image corners it trades off against k2 and
   // extrapolates wildly there (a wide-angle lens may need it).
   const int flags = o.estimate_k3 ? 0 : cv::CALIB_FIX_K3;
+  std::printf("solving the calibration from %d views of %ld frames ...\n", usable, frames);
+  std::fflush(stdout);
   const double rms = board.charuco ? cv::aruco::calibrateCameraCharuco(
                                          views.image_points, views.charuco_ids, board.charuco_board, image_size, K, D,
                                          rvecs, tvecs, cv::noArray(), cv::noArray(), per_view, flags)
