@@ -1,4 +1,4 @@
-arkin_module(base SOURCES status.cpp output_path.cpp DEPS Eigen3::Eigen)
+arkin_module(base SOURCES status.cpp output_path.cpp trajectory_table.cpp DEPS Eigen3::Eigen)
 
 # The heap guard is an object library: its malloc/operator new definitions must land in the executable
 # itself (a static archive member nobody references would be dropped by the linker).

@@ -86,8 +86,11 @@ void draw_joint_gauges(const PipelineModel& model, const PipelineWorkspace& ws, 
   char label[48];
   for (int i = 0; i < robot.dof; ++i, y += height + gap) {
     const kinematics::DofLimits& l = robot.dof_limits[static_cast<std::size_t>(i)];
-    if (model.replay && r.replay_tau.size() == robot.dof) {
+    if (model.replay && r.replay_tau.size() == robot.dof && !model.trajectory->tau.empty()) {
       std::snprintf(label, sizeof label, "q%d %+.2f  tau %+.1f", i + 1, r.q_shown[i], r.replay_tau[i]);
+    } else if (model.replay) {
+      // A trajectory without torque columns: no value is shown as if it were one.
+      std::snprintf(label, sizeof label, "q%d %+.2f  tau n/a", i + 1, r.q_shown[i]);
     } else {
       std::snprintf(label, sizeof label, "q%d %+.2f", i + 1, r.q_shown[i]);
     }

@@ -244,7 +244,10 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
 
   // 4. Targets: IK on the sensor (interactive) or the simulation's sample (replay).
   if (model.replay) {
-    r.replay_t_s = static_cast<double>(input.capture_ns - ws.first_frame_ns) * 1e-9;
+    // The clip loops: the time shown is the clip's own (not the seconds since the first frame).
+    const double clip_s = model.trajectory->duration();
+    const double since_first_s = static_cast<double>(input.capture_ns - ws.first_frame_ns) * 1e-9;
+    r.replay_t_s = clip_s > 0.0 ? std::fmod(since_first_s, clip_s) : 0.0;
     r.replay_qd.setZero(robot.dof);
     r.replay_tau.setZero(robot.dof);
     sample_replay(*model.trajectory, r.replay_t_s, ws.q_target, r.replay_qd, r.replay_tau);

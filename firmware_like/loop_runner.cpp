@@ -145,6 +145,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   scene::Scene scene = *loaded.scene;
   if (!options.camera.empty()) scene.camera.source = options.camera;
   if (!options.trajectory.empty()) scene.trajectory = options.trajectory;
+  if (options.clamp) scene.clamp_trajectory = true;
   if (!options.can.empty()) {
     scene.can.enabled = options.can != "off";
     if (scene.can.enabled) scene.can.interface = options.can;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "firmware_like/obstacle_geometry.hpp"
 #include "firmware_like/robot_meshes.hpp"
@@ -240,10 +241,20 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
   // Replay.
   m.replay = scene.mode == scene::Mode::kReplay;
   if (m.replay) {
-    kinematics::Trajectory t = kinematics::load_trajectory_csv(scene.trajectory, res->robot.dof);
+    std::error_code ec;
+    if (!std::filesystem::exists(scene.trajectory, ec)) {
+      result.error = scene.trajectory + ": no such file; make it with `arkin simulate --model MODEL --script " +
+                     "SCRIPT.toml --out " + scene.trajectory + "` (the scene's first lines say which)";
+      return result;
+    }
+    kinematics::Trajectory t = kinematics::load_trajectory_csv(scene.trajectory, res->robot, scene.clamp_trajectory);
     if (!t.errors.empty()) {
       result.error = t.errors.front();
       return result;
+    }
+    if (t.clamped > 0) {
+      result.warnings.push_back(scene.trajectory + ": " + std::to_string(t.clamped) +
+                                " joint positions clamped into the model's limits (--clamp)");
     }
     if (t.t.size() < 2) {
       result.error = scene.trajectory + ": replay needs at least two samples";

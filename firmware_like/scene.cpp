@@ -142,8 +142,9 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   }
 
   if (auto replay = root.optional_table("replay")) {
-    replay->reject_unknown_keys({"trajectory"});
+    replay->reject_unknown_keys({"trajectory", "clamp"});
     scene.trajectory = resolve(base_folder, replay->string("trajectory"));
+    scene.clamp_trajectory = replay->boolean_or("clamp", false);
   }
   if (scene.mode == Mode::kReplay && scene.trajectory.empty()) {
     root.error("replay", "replay mode needs [replay] trajectory = \"...csv\"");

@@ -1,8 +1,8 @@
 #include "kinematics/trajectory_csv.hpp"
 
 #include <charconv>
-#include <fstream>
-#include <sstream>
+
+#include "base/trajectory_table.hpp"
 
 namespace arkin::kinematics {
 
@@ -45,77 +45,52 @@ void append_trajectory_row(const RobotModel& model, const TrajectorySample& s, s
   out.push_back('\n');
 }
 
-Trajectory load_trajectory_csv(const std::string& path, int dof) {
+Trajectory load_trajectory_csv(const std::string& path, const RobotModel& model, bool clamp) {
   Trajectory out;
-  std::ifstream in(path);
-  if (!in) {
-    out.errors.push_back(path + ": cannot open file");
+  TrajectoryTable table;
+  if (std::string e = load_trajectory_table(path, table); !e.empty()) {
+    out.errors.push_back(e);
     return out;
   }
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> columns;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) columns.push_back(c);
-  }
+  const int dof = model.dof;
+  const auto n = static_cast<std::size_t>(dof);
   auto expect = [&](std::size_t index, const std::string& name) {
-    return index < columns.size() && columns[index] == name;
+    return index < table.columns.size() && table.columns[index] == name;
   };
-  bool ok = expect(0, "t");
-  for (int i = 1; i <= dof; ++i) ok = ok && expect(static_cast<std::size_t>(i), "q" + std::to_string(i));
+  bool ok = true;
+  for (std::size_t i = 1; i <= n; ++i) ok = ok && expect(i, "q" + std::to_string(i));
   if (!ok) {
-    out.errors.push_back(path + ":1: expected the header to start with t,q1..q" + std::to_string(dof));
+    out.errors.push_back(path + ": expected the header to start with t,q1..q" + std::to_string(dof));
     return out;
   }
-  const auto n = static_cast<std::size_t>(dof);  // column indices are size_t: one conversion here
   bool has_qd = true;
   for (std::size_t i = 1; i <= n; ++i) has_qd = has_qd && expect(n + i, "qd" + std::to_string(i));
   bool has_tau = has_qd;
   for (std::size_t i = 1; i <= n; ++i) {
     has_tau = has_tau && expect(2 * n + i, "qdd" + std::to_string(i)) && expect(3 * n + i, "tau" + std::to_string(i));
   }
-  const std::size_t needed = (has_tau ? 4 : has_qd ? 2 : 1) * n + 1;
-  int line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.empty()) continue;
-    std::vector<double> values;
-    const char* p = line.data();
-    const char* end = line.data() + line.size();
-    while (p < end && values.size() < needed) {
-      double v = 0.0;
-      const auto r = std::from_chars(p, end, v);
-      if (r.ec != std::errc()) break;
-      values.push_back(v);
-      p = r.ptr;
-      if (p < end && *p == ',') ++p;
-    }
-    if (values.size() < needed) {
-      out.errors.push_back(path + ":" + std::to_string(line_number) + ": expected " + std::to_string(needed) +
-                           " numbers");
+  // Joint positions inside the model's limits (a full-turn joint's file values are wrapped into them first).
+  for (std::size_t i = 0; i < n; ++i) {
+    const DofLimits& l = model.dof_limits[i];
+    if (std::string e = check_positions(table, 1 + i, l.lower, l.upper, clamp, out.clamped); !e.empty()) {
+      out.errors.push_back(e);
       return out;
     }
-    if (!out.t.empty() && !(values[0] > out.t.back())) {
-      out.errors.push_back(path + ":" + std::to_string(line_number) + ": expected strictly increasing t");
-      return out;
-    }
-    out.t.push_back(values[0]);
-    JointVector q(dof), qd(dof);
-    for (int i = 0; i < dof; ++i) q[i] = values[1 + static_cast<std::size_t>(i)];
+  }
+  for (std::size_t r = 0; r < table.rows(); ++r) {
+    out.t.push_back(table.at(r, 0));
+    JointVector q(dof), qd(dof), tau(dof);
+    for (std::size_t i = 0; i < n; ++i) q[static_cast<int>(i)] = table.at(r, 1 + i);
     out.q.push_back(q);
     if (has_qd) {
-      for (int i = 0; i < dof; ++i) qd[i] = values[1 + n + static_cast<std::size_t>(i)];
+      for (std::size_t i = 0; i < n; ++i) qd[static_cast<int>(i)] = table.at(r, 1 + n + i);
       out.qd.push_back(qd);
     }
     if (has_tau) {
-      JointVector tau(dof);
-      for (int i = 0; i < dof; ++i) tau[i] = values[1 + 3 * n + static_cast<std::size_t>(i)];
+      for (std::size_t i = 0; i < n; ++i) tau[static_cast<int>(i)] = table.at(r, 1 + 3 * n + i);
       out.tau.push_back(tau);
     }
   }
-  if (out.t.empty()) out.errors.push_back(path + ": no samples");
   return out;
 }
 

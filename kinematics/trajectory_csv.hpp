@@ -17,14 +17,17 @@ std::string trajectory_header(const RobotModel& model);
 // Appends one row (with '\n') to `out`.
 void append_trajectory_row(const RobotModel& model, const TrajectorySample& sample, std::string& out);
 
-// Start-up reader for replay: checks the header starts with t,q1..qn(,qd1..qdn) for the model's DOF count.
+// Start-up reader for replay, through the one trajectory reader (base/trajectory_table.hpp: finite numbers, t
+// increasing, file:line: column named): the header starts with t,q1..qn(,qd1..qdn) for the model's DOF count, and
+// every q within the model's limits (an error, or clamped and counted with `clamp`).
 struct Trajectory {
   std::vector<double> t;            // s, strictly increasing
   std::vector<JointVector> q;       // rad | m
   std::vector<JointVector> qd;      // empty when the file has no qd columns
   std::vector<JointVector> tau;     // empty when the file has no qdd + tau columns (as `arkin simulate` writes)
+  std::size_t clamped = 0;          // positions clamped into the limits (with `clamp`)
   std::vector<std::string> errors;  // "file:line: problem"
 };
-Trajectory load_trajectory_csv(const std::string& path, int dof);
+Trajectory load_trajectory_csv(const std::string& path, const RobotModel& model, bool clamp = false);
 
 }  // namespace arkin::kinematics

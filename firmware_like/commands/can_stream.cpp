@@ -38,6 +38,7 @@ struct Options {
   std::string nodes = "1-6";
   std::string trajectory;
   bool hold = false;
+  bool clamp = false;
   long long cycles = 1000;
   long long settle = 100;
   int period_us = 4000;
@@ -111,17 +112,33 @@ int run(const Options& o) {
   std::vector<int> ids;
   for (std::size_t j = 0; j < config.nodes; ++j) ids.push_back(config.drives[j].node_id);
   // The report is written at the end; a path that cannot be written fails now, before any drive moves.
+  TargetTrajectory trajectory;
+  if (!o.trajectory.empty()) {
+    // The one trajectory reader, and the joints' limits (the drives' or the robot's, as the gate has them): a row
+    // outside them is refused, naming line and column, unless --clamp.
+    arkin::TrajectoryTable table;
+    std::size_t clamped = 0;
+    std::string e = arkin::load_trajectory_table(o.trajectory, table);
+    for (std::size_t j = 0; e.empty() && j < ids.size(); ++j) {
+      if (table.columns.size() > j + 1 && table.columns[j + 1] == "q" + std::to_string(j + 1)) {
+        e = arkin::check_positions(table, j + 1, config.gate.limits[j].q_min, config.gate.limits[j].q_max, o.clamp,
+                                   clamped);
+      }
+    }
+    if (e.empty()) e = from_table(table, ids.size(), trajectory);
+    if (!e.empty()) {
+      std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
+      return 1;
+    }
+    if (clamped > 0) {
+      std::fprintf(stderr, "arkin can-stream: %s: %zu joint positions clamped into the limits (--clamp)\n",
+                   o.trajectory.c_str(), clamped);
+    }
+  }
   std::FILE* report = nullptr;
   if (!o.report.empty() && (report = std::fopen(o.report.c_str(), "w")) == nullptr) {
     std::fprintf(stderr, "arkin can-stream: cannot write --report %s\n", o.report.c_str());
     return 1;
-  }
-  TargetTrajectory trajectory;
-  if (!o.trajectory.empty()) {
-    if (std::string e = load_target_csv(o.trajectory, ids.size(), trajectory); !e.empty()) {
-      std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
-      return 1;
-    }
   }
 
   std::unique_ptr<LoopbackBus> loopback;
@@ -230,6 +247,7 @@ arkin::cli::Action setup(CLI::App& app) {
   app.add_option("--nodes", o->nodes, "drive node ids of the demo arm's drives, e.g. 1-6 or 1,3,5 (one per joint)")
       ->each([o](const std::string&) { o->nodes_given = true; });
   app.add_option("--trajectory", o->trajectory, "CSV with header t,q1..qn (rad), e.g. from arkin simulate");
+  app.add_flag("--clamp", o->clamp, "clamp trajectory positions outside the joints' limits (else refused)");
   app.add_flag("--hold", o->hold, "hold the present position for --cycles SYNC periods");
   app.add_option("--cycles", o->cycles, "cycles to hold with --hold")->check(arkin::cli::above(0));
   app.add_option("--settle", o->settle, "cycles to hold the trajectory's last target")->check(arkin::cli::at_least(0));

@@ -27,6 +27,7 @@ void add_common(CLI::App& app, RunOptions& o) {
                "reaches the sinks (in realtime a slow sink skips frames to keep the deadline)");
   app.add_option("--camera", o.camera, "camera source: synthetic, /dev/videoN, a video file or an image pattern");
   app.add_option("--trajectory", o.trajectory, "replay mode: the trajectory CSV of `arkin simulate`");
+  app.add_flag("--clamp", o.clamp, "replay: clamp joint positions outside the model's limits (else refused)");
   app.add_option("--can", o.can, "CAN interface: loopback (in-process arm), vcan0, can0, or off");
   app.add_option("--sink", o.sinks, "frame sink(s): none, mp4:PATH[:FPS], png:PATTERN[:EVERY], window, fb:/dev/fbN")
       ->expected(1, 8);

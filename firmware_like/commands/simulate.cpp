@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -22,7 +23,7 @@ using namespace arkin::kinematics;
 struct Options {
   arkin::cli::ModelOption model;
   std::string script;
-  double duration = 1.0;
+  double duration = 0.0;  // 0: the motor script's last key time (1 s for a script without keys)
   double dt = 1e-3;
   std::string out;
   bool quiet = false;
@@ -32,7 +33,8 @@ struct Options {
 // Samples written without --force: 2 million (a 6-joint arm: about 2 GB of CSV, 33 minutes at 1 kHz).
 constexpr double kMaxSamples = 2e6;
 
-int run(const Options& o) {
+int run(const Options& given) {
+  Options o = given;
   const BuiltModel built = o.model.load();
   if (!built.model) {
     std::fprintf(stderr, "%s", built.error_text().c_str());
@@ -43,6 +45,13 @@ int run(const Options& o) {
   if (!loaded.script) {
     for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
     return 1;
+  }
+  if (!(o.duration > 0.0)) {
+    double last = 0.0;
+    for (const auto* keys : {&loaded.script->setpoints, &loaded.script->torques}) {
+      if (!keys->empty()) last = std::max(last, keys->back().t);
+    }
+    o.duration = last > 0.0 ? last : 1.0;
   }
   // The output's size, bounded: a mistyped --dt must not fill the disk (about 40 bytes a joint a sample).
   const double samples = std::floor(o.duration / o.dt + 0.5) + 1.0;
@@ -110,8 +119,8 @@ int run(const Options& o) {
     std::remove(partial.c_str());
     return 1;
   }
-  std::printf("wrote %lld samples (%s, dt %g s) to %s\n", rows, to_string(loaded.script->integrator), o.dt,
-              o.out.c_str());
+  std::printf("wrote %lld samples (%g s, %s, dt %g s) to %s\n", rows, o.duration, to_string(loaded.script->integrator),
+              o.dt, o.out.c_str());
   return 0;
 }
 
@@ -119,8 +128,9 @@ arkin::cli::Action setup(CLI::App& app) {
   auto o = std::make_shared<Options>();
   arkin::cli::add_model_options(app, o->model);
   app.add_option("--script", o->script, "simulation script (.toml)")->required()->check(CLI::ExistingFile);
-  app.add_option("--duration", o->duration, "simulated time, s")->check(arkin::cli::above(0));
-  app.add_option("--dt", o->dt, "fixed step, s")->check(arkin::cli::above(0));
+  app.add_option("--duration", o->duration, "simulated time, s (default: the motor script's last key time)")
+      ->check(arkin::cli::above(0));
+  app.add_option("--dt", o->dt, "fixed step, s")->check(arkin::cli::above(0))->capture_default_str();
   app.add_option("--out", o->out, "trajectory CSV")->required();
   app.add_flag("--quiet", o->quiet, "no progress bar");
   app.add_flag("--force", o->force, "write more than 2 million samples");

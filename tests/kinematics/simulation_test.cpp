@@ -89,7 +89,7 @@ TEST(Simulation, TrajectoryCsvHasTheDocumentedColumnsAndRoundTrips) {
     std::ofstream out(path);
     out << text;
   }
-  const Trajectory t = load_trajectory_csv(path, 6);
+  const Trajectory t = load_trajectory_csv(path, m);
   ASSERT_TRUE(t.errors.empty()) << t.errors[0];
   ASSERT_EQ(t.q.size(), written.size());
   EXPECT_EQ(t.q.back(), written.back());  // 17 significant digits: exact
@@ -100,7 +100,7 @@ TEST(Simulation, TrajectoryCsvHasTheDocumentedColumnsAndRoundTrips) {
   EXPECT_EQ(t.tau[t.tau.size() / 2], written_tau[written_tau.size() / 2]);
   EXPECT_DOUBLE_EQ(t.t[1], 0.01);
   std::remove(path.c_str());
-  const Trajectory bad = load_trajectory_csv(path, 6);
+  const Trajectory bad = load_trajectory_csv(path, m);
   EXPECT_FALSE(bad.errors.empty());
 }
 

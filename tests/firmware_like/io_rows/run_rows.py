@@ -50,6 +50,9 @@ def setup(work):
           "[[markers]]\nid = 2\npose = { translation = [0.001, 0.0, 0.0] }\n")
     write(work, "binary.patt", b"12 34\0\x01\x02garbage\n", "wb")
     write(work, "huge.png", huge_png(), "wb")
+    header = "t,q1,q2,q3,q4,q5,q6\n"
+    write(work, "traj_nan.csv", header + "0,0,0,0,0,0,0\n0.5,nan,0,0,0,0,0\n1,0,0,0,0,0,0\n")
+    write(work, "traj_far.csv", header + "0,0,0,0,0,0,0\n0.5,10,0,0,0,0,0\n1,0,0,0,0,0,0\n")
 
 
 def huge_png():
@@ -88,6 +91,22 @@ ROWS = [
      [r"a_file is not a folder \(the video\)"], [], []),
     ("frames-jsonl-is-folder", ["demo", "--frames", "3", "--frames-jsonl", "a_folder"], 1,
      [r"a_folder is a folder"], [], []),
+    # One trajectory reader for replay and can-stream: finite, increasing, inside the limits (or --clamp)
+    ("replay-trajectory-nan", ["run", "--scene", f"{SCENES}/replay.toml", "--trajectory", "traj_nan.csv", "--frames",
+                               "2", "--lockstep"], 1,
+     [r"traj_nan.csv:3: column 2 \(q1\): expected a finite number, got 'nan'"], [], []),
+    ("replay-trajectory-outside-limits", ["run", "--scene", f"{SCENES}/replay.toml", "--trajectory", "traj_far.csv",
+                                          "--frames", "2", "--lockstep"], 1,
+     [r"traj_far.csv:3: column 2 \(q1\): 10 is outside the joint's limits \[.*\] \(--clamp to clamp\)"], [], []),
+    ("replay-trajectory-clamped", ["run", "--scene", f"{SCENES}/replay.toml", "--trajectory", "traj_far.csv",
+                                   "--frames", "2", "--lockstep", "--clamp", "--sink", "none", "--summary",
+                                   "replay.json"], 0, [r"1 joint positions clamped into the model's limits"], [], []),
+    ("replay-trajectory-missing", ["run", "--scene", f"{SCENES}/replay.toml", "--trajectory", "none.csv", "--frames",
+                                   "2"], 1, [r"none.csv: no such file; make it with `arkin simulate"], [], []),
+    ("can-stream-trajectory-nan", ["can-stream", "--can", "loopback", "--trajectory", "traj_nan.csv"], 1,
+     [r"traj_nan.csv:3: column 2 \(q1\): expected a finite number, got 'nan'"], [], []),
+    ("can-stream-trajectory-outside-limits", ["can-stream", "--can", "loopback", "--trajectory", "traj_far.csv"], 1,
+     [r"traj_far.csv:3: column 2 \(q1\): 10 is outside the joint's limits"], [], []),
     # Outputs of the tools
     ("can-stream-report-unwritable", ["can-stream", "--can", "loopback", "--hold", "--cycles", "3", "--report",
                                       "a_file/report.json"], 1, [r"a_file"], [], []),
