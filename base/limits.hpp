@@ -20,6 +20,10 @@ inline constexpr std::size_t kMaxMarkers = 64;        // decoded markers reporte
 inline constexpr std::size_t kMaxJoints = 8;  // actuated degrees of freedom in one chain
 inline constexpr std::size_t kMaxBodies = 16;
 inline constexpr std::size_t kMaxIkBranches = 8;  // closed-form solutions enumerated
+// Numerical IK restarts: tool poses of the first restart points, computed at model load (48 KB per model), and how
+// many of those nearest the target a solve tries first.
+inline constexpr std::size_t kIkSeedTable = 1024;
+inline constexpr std::size_t kIkSeedCandidates = 32;
 
 // Rendering.
 inline constexpr std::size_t kMaxMeshVertices = 131072;

@@ -145,6 +145,85 @@ JointVector restart_point(const RobotModel& model, int k) noexcept {
   return q;
 }
 
+std::shared_ptr<const IkSeedTable> build_ik_seed_table(const RobotModel& model) {
+  auto table = std::make_shared<IkSeedTable>();
+  KinData kin;
+  for (std::size_t k = 0; k < table->entries.size(); ++k) {
+    (void)forward_kinematics(model, kin, restart_point(model, static_cast<int>(k) + 1));
+    IkSeedTable::Entry& entry = table->entries[k];
+    for (int i = 0; i < 3; ++i) entry.t[static_cast<std::size_t>(i)] = static_cast<float>(kin.T_world_tool.t[i]);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c)
+        entry.R[static_cast<std::size_t>(3 * r + c)] = static_cast<float>(kin.T_world_tool.R(r, c));
+    }
+  }
+  table->count = static_cast<int>(table->entries.size());
+  return table;
+}
+
+namespace {
+
+// The restart schedule of one solve: the table's candidates nearest the target (ranked at the first restart, one
+// pass over the table), then the Halton points after the table. Without a table: the Halton points in order.
+class RestartSchedule {
+ public:
+  RestartSchedule(const RobotModel& model, const Pose3& target, double w) noexcept
+      : model_(model), target_(target), w_(w) {}
+
+  // Restart point r (r >= 1) of this solve.
+  JointVector point(int r) noexcept {
+    const IkSeedTable* table = model_.ik_seeds.get();
+    if (table == nullptr || table->count <= 0) return restart_point(model_, r);
+    if (!ranked_) rank(*table);
+    if (r <= candidates_) return restart_point(model_, index_[static_cast<std::size_t>(r - 1)] + 1);
+    return restart_point(model_, table->count + r - candidates_);
+  }
+
+ private:
+  // Keeps the kIkSeedCandidates entries of least w^2 |dt|^2 + |dR|_F^2 (|dR|_F^2 = 8 sin^2(angle / 2)), sorted by
+  // insertion: at most count x kIkSeedCandidates moves.
+  void rank(const IkSeedTable& table) noexcept {
+    ranked_ = true;
+    const double w2 = w_ * w_;
+    std::array<double, limits::kIkSeedCandidates> distance{};
+    const int capacity = static_cast<int>(limits::kIkSeedCandidates);
+    const int count = std::min(table.count, static_cast<int>(table.entries.size()));
+    for (int k = 0; k < count; ++k) {
+      const IkSeedTable::Entry& entry = table.entries[static_cast<std::size_t>(k)];
+      double d = 0.0;
+      for (int i = 0; i < 3; ++i) {
+        const double dt = static_cast<double>(entry.t[static_cast<std::size_t>(i)]) - target_.t[i];
+        d += w2 * dt * dt;
+      }
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+          const double dr = static_cast<double>(entry.R[static_cast<std::size_t>(3 * r + c)]) - target_.R(r, c);
+          d += dr * dr;
+        }
+      }
+      if (candidates_ == capacity && !(d < distance[static_cast<std::size_t>(capacity - 1)])) continue;
+      int pos = std::min(candidates_, capacity - 1);
+      while (pos > 0 && distance[static_cast<std::size_t>(pos - 1)] > d) {
+        distance[static_cast<std::size_t>(pos)] = distance[static_cast<std::size_t>(pos - 1)];
+        index_[static_cast<std::size_t>(pos)] = index_[static_cast<std::size_t>(pos - 1)];
+        --pos;
+      }
+      distance[static_cast<std::size_t>(pos)] = d;
+      index_[static_cast<std::size_t>(pos)] = k;
+      candidates_ = std::min(candidates_ + 1, capacity);
+    }
+  }
+
+  const RobotModel& model_;
+  const Pose3& target_;
+  double w_;
+  bool ranked_ = false;
+  int candidates_ = 0;
+  std::array<int, limits::kIkSeedCandidates> index_{};
+};
+
+}  // namespace
+
 IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& T_world_tool, const JointVector& seed,
                          const NumericalIkOptions& options) noexcept {
   IkResult result;
@@ -189,6 +268,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
   // An attempt that stalls with joints held at a limit (pushing outwards) hands its steps to one from the same iterate
   // with those joints at their other limit: a solution just across a limit's gap is reached the long way round, which
   // no step from the stalled side takes. One such attempt per regular one; the Halton restarts keep their order.
+  RestartSchedule schedule(model, target, w);
   JointVector other_side = best;
   bool other_side_next = false;
   int restarts = 0;
@@ -196,7 +276,7 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
     ++result.attempts;
     const bool from_other_side = other_side_next;
     other_side_next = false;
-    JointVector q = attempt == 0 ? best : (from_other_side ? other_side : restart_point(model, ++restarts));
+    JointVector q = attempt == 0 ? best : (from_other_side ? other_side : schedule.point(++restarts));
     std::array<bool, kMaxDof> held{};  // at the last step: at a limit with an outward gradient
     (void)forward_kinematics(model, kin, q);
     Vector6d e = pose_error(kin.T_world_tool, target, w);

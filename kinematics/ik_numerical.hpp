@@ -2,9 +2,13 @@
 // 6D pose error (position m, rotation rad, world frame) with Nielsen's adaptive damping, joint limits
 // kept by construction (projection onto the limit box plus an active set: a DOF pressed against its limit
 // leaves the step, so the others still move and the limit never stalls the solve), a fixed iteration cap
-// per attempt and a fixed restart schedule (Halton points of the limit box) inside a fixed total budget.
+// per attempt and a fixed restart schedule inside a fixed total budget: the Halton points of the limit box, the
+// kIkSeedCandidates of the first kIkSeedTable whose tool poses (computed at model load) lie nearest the target first.
 // No randomness: the same call gives bit-identical results. No allocation.
 #pragma once
+
+#include <array>
+#include <memory>
 
 #include "kinematics/ik_result.hpp"
 #include "kinematics/ik_workspace.hpp"
@@ -42,5 +46,21 @@ IkResult solve_numerical(const RobotModel& model, IkWorkspace& ws, const Pose3& 
 
 // Restart point k (k >= 1) of the fixed schedule: the k-th Halton point scaled into the limit box.
 JointVector restart_point(const RobotModel& model, int k) noexcept;
+
+// The tool poses of restart points 1 .. count (float: only to rank the points by their distance to a target).
+// A solve whose seed attempt fails restarts first from the limits::kIkSeedCandidates points nearest the target
+// (weighted position and rotation distance, the solver's own weight), then from the Halton points after the table.
+struct IkSeedTable {
+  struct Entry {
+    std::array<float, 3> t;  // tool position, m
+    std::array<float, 9> R;  // tool rotation, row-major
+  };
+  int count = 0;
+  std::array<Entry, limits::kIkSeedTable> entries{};
+};
+
+// Computed once at model load (build_model): limits::kIkSeedTable forward kinematics, one allocation. Later changes
+// of the model's limits keep the table (then only the ranking is off; the restart points follow the new limits).
+std::shared_ptr<const IkSeedTable> build_ik_seed_table(const RobotModel& model);
 
 }  // namespace arkin::kinematics

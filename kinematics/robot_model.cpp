@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "kinematics/ik_closed_form.hpp"
+#include "kinematics/ik_numerical.hpp"
 
 namespace arkin::kinematics {
 
@@ -473,6 +474,7 @@ BuiltModel build_model(const ModelDescription& d) {
   }
 
   detect_closed_form(m);
+  m.ik_seeds = build_ik_seed_table(m);
   out.model = std::move(m);
   return out;
 }

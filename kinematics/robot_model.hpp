@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -214,6 +215,8 @@ struct UrGeometry {
   Pose3 T_tool_flange;                                             // DH frame 6 (on axis 6) in the tool frame
 };
 
+struct IkSeedTable;  // kinematics/ik_numerical.hpp
+
 struct RobotModel {
   std::string name;
   std::string source;
@@ -235,6 +238,8 @@ struct RobotModel {
   ClosedFormKind closed_form = ClosedFormKind::kNone;
   SphericalWristGeometry wrist;
   UrGeometry ur;
+  // Tool poses of the numerical IK's restart points, built by build_model (shared by copies; null: Halton order).
+  std::shared_ptr<const IkSeedTable> ik_seeds;
 
   [[nodiscard]] JointVector lower() const;
   [[nodiscard]] JointVector upper() const;

@@ -62,8 +62,10 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
 // to +-170 deg. A solution just across the 20 deg gap of a limit is reached only the long way round, and attempts
 // that ran into the limit stalled there (86 % solved); an attempt that stalls with joints held at a limit now hands
 // its steps to one from the same iterate with those joints at their other limit, the first steps from far off are
-// damped more, and the position weight follows the arm's size. Measured on 20 such arms x 500 targets: 86.3 % ->
-// 97.0 % (bench/kinematics/kinematics_bench); on these 5 x 200: 85.1 % -> 96.1 %.
+// damped more, and the position weight follows the arm's size (97.0 %). The restarts then began from the 32 of the
+// first 1,024 restart points whose tool poses (computed at load) lie nearest the target, instead of in Halton order.
+// Measured on 20 such arms x 500 targets: 86.3 % -> 97.0 % -> 99.20 % (bench/kinematics/kinematics_bench); on these
+// 5 x 200: 85.1 % -> 96.1 % -> 98.5 %.
 TEST(NumericalIk, SolvesGeneralSixRArmsWithLimitedJoints) {
   Random arms(77);
   int solved = 0, total = 0;
@@ -79,12 +81,64 @@ TEST(NumericalIk, SolvesGeneralSixRArmsWithLimitedJoints) {
       const IkResult r = solve_numerical(m, ws, target, m.mid_limits());
       ASSERT_TRUE(within(m, r.q));
       ASSERT_LE(r.iterations, NumericalIkOptions{}.max_iterations);
+      ASSERT_LE(r.attempts, NumericalIkOptions{}.max_attempts);
       solved += r.ok() ? 1 : 0;
       ++total;
     }
   }
   std::printf("[ measured ] general 6R arms, joints +-170 deg: %d of %d solved\n", solved, total);
-  EXPECT_GE(solved, total * 92 / 100);
+  EXPECT_GE(solved, total * 975 / 1000);  // measured 985
+}
+
+// The seed table holds the tool pose of each of the first restart points (float), built when the model loads.
+TEST(NumericalIk, SeedTableHoldsTheToolPosesOfTheFirstRestartPoints) {
+  for (const char* name : {"panda", "ur5", "seed_arm"}) {
+    const RobotModel m = shipped(name);
+    ASSERT_NE(m.ik_seeds, nullptr) << name;
+    ASSERT_EQ(m.ik_seeds->count, static_cast<int>(limits::kIkSeedTable));
+    KinData check;
+    for (int k : {0, 1, 17, static_cast<int>(limits::kIkSeedTable) - 1}) {
+      const Pose3 T = tool_pose(m, check, restart_point(m, k + 1));
+      const IkSeedTable::Entry& entry = m.ik_seeds->entries[static_cast<std::size_t>(k)];
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(entry.t[static_cast<std::size_t>(i)], T.t[i], 1e-6) << name;
+      for (int i = 0; i < 9; ++i) EXPECT_NEAR(entry.R[static_cast<std::size_t>(i)], T.R(i / 3, i % 3), 1e-6) << name;
+    }
+  }
+}
+
+// The worst case of the general arms: a target out of reach spends the whole budget over bounded attempts, with the
+// table's candidates and then the Halton points; without a table (a model built by hand) the restarts keep the Halton
+// order and still solve reachable targets.
+TEST(NumericalIk, GeneralArmWorstCaseIsBoundedWithAndWithoutSeedTable) {
+  Random arms(77);
+  RobotModel m = arkin::kinematics::testing::from_toml(
+      arkin::kinematics::testing::general_6r_toml(arms, "general_6r", 170.0 * kDegree), "general_6r.toml");
+  ASSERT_NE(m.ik_seeds, nullptr);
+  IkWorkspace ws;
+  const NumericalIkOptions options;
+  for (int with_table = 1; with_table >= 0; --with_table) {
+    if (with_table == 0) m.ik_seeds.reset();
+    const IkResult far =
+        solve_numerical(m, ws, Pose3::translation(Eigen::Vector3d(5.0, 0.0, 0.5)), m.mid_limits(), options);
+    EXPECT_EQ(far.status, IkStatus::kNotConverged);
+    EXPECT_EQ(far.iterations, options.max_iterations);
+    EXPECT_GE(far.attempts, 20);
+    EXPECT_LE(far.attempts, options.max_attempts);
+    EXPECT_TRUE(within(m, far.q));
+    KinData check;
+    Random random(100);
+    int solved = 0;
+    for (int t = 0; t < 100; ++t) {
+      const Pose3 target = tool_pose(m, check, random.within_limits(m));
+      const IkResult r = solve_numerical(m, ws, target, m.mid_limits(), options);
+      EXPECT_LE(r.iterations, options.max_iterations);
+      EXPECT_TRUE(within(m, r.q));
+      solved += r.ok() ? 1 : 0;
+    }
+    std::printf("[ measured ] general 6R arm %s the seed table: %d of 100 solved\n", with_table ? "with" : "without",
+                solved);
+    EXPECT_GE(solved, 88);  // measured 98 with the table, 92 without
+  }
 }
 
 // UR5 joints span two full turns: a step across a limit is the same pose a turn back inside, so the
@@ -191,6 +245,8 @@ TEST(NumericalIk, SolveDoesNotAllocate) {
   {
     heap_guard::Scope guard;
     for (int i = 0; i < 5; ++i) iterations += solve_numerical(m, ws, target, m.mid_limits()).iterations;
+    // Out of reach: every restart, the seed table ranked.
+    iterations += solve_numerical(m, ws, Pose3::translation(Eigen::Vector3d(2.0, 0.0, 0.5)), m.mid_limits()).iterations;
     EXPECT_EQ(guard.allocations(), 0u);
   }
   EXPECT_GT(iterations, 0);
