@@ -188,18 +188,22 @@ class RestartSchedule {
     std::array<double, limits::kIkSeedCandidates> distance{};
     const int capacity = static_cast<int>(limits::kIkSeedCandidates);
     const int count = std::min(table.count, static_cast<int>(table.entries.size()));
+    double t[3];
+    double R[9];
+    for (int i = 0; i < 3; ++i) t[i] = target_.t[i];
+    for (int i = 0; i < 9; ++i) R[i] = target_.R(i / 3, i % 3);
     for (int k = 0; k < count; ++k) {
       const IkSeedTable::Entry& entry = table.entries[static_cast<std::size_t>(k)];
       double d = 0.0;
       for (int i = 0; i < 3; ++i) {
-        const double dt = static_cast<double>(entry.t[static_cast<std::size_t>(i)]) - target_.t[i];
+        const double dt = static_cast<double>(entry.t[static_cast<std::size_t>(i)]) - t[i];
         d += w2 * dt * dt;
       }
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) {
-          const double dr = static_cast<double>(entry.R[static_cast<std::size_t>(3 * r + c)]) - target_.R(r, c);
-          d += dr * dr;
-        }
+      // The rotation term only adds: an entry already as far as the last candidate is out (most of the table).
+      if (candidates_ == capacity && !(d < distance[static_cast<std::size_t>(capacity - 1)])) continue;
+      for (int i = 0; i < 9; ++i) {
+        const double dr = static_cast<double>(entry.R[static_cast<std::size_t>(i)]) - R[i];
+        d += dr * dr;
       }
       if (candidates_ == capacity && !(d < distance[static_cast<std::size_t>(capacity - 1)])) continue;
       int pos = std::min(candidates_, capacity - 1);
