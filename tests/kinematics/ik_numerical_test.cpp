@@ -63,9 +63,9 @@ TEST(NumericalIk, SolvesReachableTargetsFromMidLimitsWithinBudgetAndLimits) {
 // that ran into the limit stalled there (86 % solved); an attempt that stalls with joints held at a limit now hands
 // its steps to one from the same iterate with those joints at their other limit, the first steps from far off are
 // damped more, and the position weight follows the arm's size (97.0 %). The restarts then began from the 32 of the
-// first 1,024 restart points whose tool poses (computed at load) lie nearest the target, instead of in Halton order.
-// Measured on 20 such arms x 500 targets: 86.3 % -> 97.0 % -> 99.20 % (bench/kinematics/kinematics_bench); on these
-// 5 x 200: 85.1 % -> 96.1 % -> 98.5 %.
+// first 1,024 restart points whose tool poses (computed at load) lie nearest the target, instead of in Halton order,
+// and a stalled attempt stopped after 2-3 steps instead of 4-5. Measured on 20 such arms x 500 targets: 86.3 % ->
+// 97.0 % -> 99.36 % (bench/kinematics/kinematics_bench); on these 5 x 200: 85.1 % -> 96.1 % -> 98.8 %.
 TEST(NumericalIk, SolvesGeneralSixRArmsWithLimitedJoints) {
   Random arms(77);
   int solved = 0, total = 0;
@@ -87,7 +87,7 @@ TEST(NumericalIk, SolvesGeneralSixRArmsWithLimitedJoints) {
     }
   }
   std::printf("[ measured ] general 6R arms, joints +-170 deg: %d of %d solved\n", solved, total);
-  EXPECT_GE(solved, total * 975 / 1000);  // measured 985
+  EXPECT_GE(solved, total * 980 / 1000);  // measured 988
 }
 
 // The seed table holds the tool pose of each of the first restart points (float), built when the model loads.
@@ -137,7 +137,7 @@ TEST(NumericalIk, GeneralArmWorstCaseIsBoundedWithAndWithoutSeedTable) {
     }
     std::printf("[ measured ] general 6R arm %s the seed table: %d of 100 solved\n", with_table ? "with" : "without",
                 solved);
-    EXPECT_GE(solved, 88);  // measured 98 with the table, 92 without
+    EXPECT_GE(solved, 88);  // measured 98 with the table, 97 without
   }
 }
 
