@@ -6,6 +6,11 @@ target_link_libraries(interference_bench PRIVATE arkin::kinematics benchmark::be
 target_include_directories(interference_bench PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(interference_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# Solve rates and step counts of the numerical IK (no reference library; docs/BENCHMARKS.md).
+add_executable(ik_rates ik_rates.cpp)
+target_link_libraries(ik_rates PRIVATE arkin::kinematics arkin_project_options)
+target_include_directories(ik_rates PRIVATE ${PROJECT_SOURCE_DIR})
+
 find_package(orocos_kdl QUIET)
 find_library(ARKIN_MUJOCO_LIBRARY mujoco)
 find_path(ARKIN_MUJOCO_INCLUDE mujoco/mujoco.h)
