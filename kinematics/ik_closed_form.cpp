@@ -454,15 +454,18 @@ bool wrap_into_limits_by_turns(double& q, double lower, double upper, double nea
 
 namespace {
 
-// At a proper-Euler spherical wrist's singularity (sin q5 = 0) only q4 + k q6 is fixed (k = sign(cos q5) times the
-// axis-6 sign). When the previous q4, kept, leaves q6 outside its limits: the split nearest the previous q4 and q6
-// (cost w4 dq4^2 + w6 dq6^2) with both inside their limits. For each turn t, q4 = sum_t - k q6 with q6 inside its
-// limits is an interval, and the cost along it a parabola whose minimum is clamped into the interval. False when the
-// branch is not at the singularity or no split fits both limits.
+// At a spherical wrist's singularity only q4 + k q6 is fixed: proper Euler (sin q5 = 0), k = sign(cos q5) times the
+// axis-6 sign; Tait-Bryan (cos q5 = 0: Rz(q4) Ry(+-pi/2) Rx(s q6) = Rz(q4 -+ s q6) Ry(+-pi/2)), k = -sign(sin q5)
+// times the axis-6 sign. When the previous q4, kept, leaves q6 outside its limits: the split nearest the previous q4
+// and q6 (cost w4 dq4^2 + w6 dq6^2) with both inside their limits. For each turn t, q4 = sum_t - k q6 with q6 inside
+// its limits is an interval, and the cost along it a parabola whose minimum is clamped into the interval. False when
+// the branch is not at the singularity or no split fits both limits.
 bool split_wrist_into_limits(const RobotModel& m, JointVector& q, const JointVector& q_prev, double w4,
                              double w6) noexcept {
-  if (!(std::abs(std::sin(q[4])) < kSingularEps) || !(w4 + w6 > 0.0)) return false;
-  const double k = (std::cos(q[4]) >= 0.0 ? 1.0 : -1.0) * m.wrist.axis6_sign;
+  const bool tait_bryan = m.wrist.wrist_axes == WristAxes::kTaitBryan;
+  if (!(std::abs(tait_bryan ? std::cos(q[4]) : std::sin(q[4])) < kSingularEps) || !(w4 + w6 > 0.0)) return false;
+  const double k = tait_bryan ? (std::sin(q[4]) >= 0.0 ? -1.0 : 1.0) * m.wrist.axis6_sign
+                              : (std::cos(q[4]) >= 0.0 ? 1.0 : -1.0) * m.wrist.axis6_sign;
   const double sum = q[3] + k * q[5];
   const DofLimits& l4 = m.dof_limits[3];
   const DofLimits& l6 = m.dof_limits[5];
@@ -523,9 +526,10 @@ IkResult solve_closed_form(const RobotModel& model, IkWorkspace& ws, const Pose3
 
   double best_cost = 0.0;
   int best = -1;
-  const bool wrist_split_free = (result.singularity & kSingularWrist) != 0 &&
-                                model.closed_form == ClosedFormKind::kSphericalWrist &&
-                                model.wrist.wrist_axes == WristAxes::kProperEuler;
+  const bool wrist_split_free =
+      (result.singularity & kSingularWrist) != 0 && model.closed_form == ClosedFormKind::kSphericalWrist &&
+      (model.wrist.wrist_axes == WristAxes::kProperEuler || model.wrist.wrist_axes == WristAxes::kTaitBryan);
+  const bool tait_bryan_singular = wrist_split_free && model.wrist.wrist_axes == WristAxes::kTaitBryan;
   for (std::size_t b = 0; b < ws.branches.size(); ++b) {
     IkBranch& branch = ws.branches[b];
     // When the target is reachable only exact branches compete; otherwise the clamped ones do.
@@ -539,7 +543,8 @@ IkResult solve_closed_form(const RobotModel& model, IkWorkspace& ws, const Pose3
       cost += (use_weights ? weights[i] : 1.0) * dq * dq;
     }
     // The previous q4 left q6 outside its limits at the wrist singularity: another split of the same wrist turn.
-    if (!branch.within_limits && candidate && wrist_split_free &&
+    // A Tait-Bryan wrist's branches do not keep the previous q4 there: its split is always the nearest one.
+    if ((!branch.within_limits || tait_bryan_singular) && candidate && wrist_split_free &&
         split_wrist_into_limits(model, branch.q, q_prev, use_weights ? weights[3] : 1.0,
                                 use_weights ? weights[5] : 1.0)) {
       branch.within_limits = true;

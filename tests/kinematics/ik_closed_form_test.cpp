@@ -469,3 +469,40 @@ TEST(ClosedForm, SolveDoesNotAllocate) {
 }
 
 }  // namespace
+
+// The same for a Tait-Bryan wrist (Rz Ry Rx, singular at q5 = +-pi/2, where only q4 -+ q6 is fixed): from seeds whose
+// q4 is moved off the target's, the split returned lies inside the limits, is no farther from the seed than the
+// target's own q, and reaches the target.
+TEST(ClosedForm, TaitBryanWristSingularTargetsAreSolvedInsideTheLimitsNearTheSeed) {
+  const RobotModel m = closed_form_arm("seed_arm_zyx");
+  ASSERT_EQ(m.wrist.wrist_axes, WristAxes::kTaitBryan);
+  IkWorkspace ws;
+  KinData check;
+  Random random(29);
+  int tried = 0, solved = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    JointVector q = random.within_limits(m);
+    q[4] = (trial % 2 == 0 ? 1.0 : -1.0) * kPi / 2 + random.uniform(-1e-10, 1e-10);
+    if (q[4] < m.dof_limits[4].lower || q[4] > m.dof_limits[4].upper) continue;
+    JointVector seed = q;
+    seed[3] = q[3] + random.uniform(-1.5, 1.5);
+    const DofLimits& l4 = m.dof_limits[3];
+    if (seed[3] < l4.lower || seed[3] > l4.upper) continue;
+    ++tried;
+    const Pose3 target = tool_pose(m, check, q);
+    const IkResult r = solve_closed_form(m, ws, target, seed);
+    if (!r.ok()) continue;
+    EXPECT_TRUE(within_limits(m, r.q));
+    EXPECT_LE((r.q - seed).squaredNorm(), (q - seed).squaredNorm() + 1e-9) << "trial " << trial;
+    EXPECT_TRUE(r.singularity & kSingularWrist);
+    ++solved;
+    const Pose3 reached = tool_pose(m, check, r.q);
+    worst = std::max({worst, translation_distance(reached, target), rotation_error_rad(reached.R, target.R)});
+  }
+  std::printf("[ measured ] seed_arm_zyx, |q5| = pi/2 +- 1e-10, seed q4 moved: %d of %d solved, worst residual %.1e\n",
+              solved, tried, worst);
+  EXPECT_GT(tried, 300);
+  EXPECT_EQ(solved, tried);
+  EXPECT_LT(worst, 1e-9);
+}
