@@ -55,3 +55,8 @@ endif()
 if(ARKIN_BUILD_BENCH AND ARKIN_WITH_OPENCV AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+
+# Install rules and Debian packages of the host program (toolchain/cmake/ArkinPackaging.cmake).
+if(TARGET arkin AND TARGET arkin-arm)
+  include(ArkinPackaging)
+endif()

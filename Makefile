@@ -3,6 +3,7 @@
 #   make test        everything CI runs: unit + integration (release), sanitizers, vcan sandbox, aarch64 under qemu
 #   make bench       side-by-side benchmarks against the reference libraries
 #   make cross-test  the realtime core for aarch64 and armhf, unit tests under qemu-user
+#   make package     Debian packages of the host program: build/release/packages/*.deb
 #   make format      clang-format the sources in place
 #   make lint        clang-tidy + cppcheck on project code
 SHELL := /bin/bash
@@ -13,7 +14,7 @@ export CCACHE_NOHASHDIR := 1
 CTEST_JOBS ?= $(JOBS)
 SOURCES = $(shell git ls-files '*.cpp' '*.hpp' 2>/dev/null)
 
-.PHONY: all bootstrap build demo test test-release test-asan test-fuzz test-tsan cross-test test-aarch64 test-armhf bench format lint clean
+.PHONY: all bootstrap build demo package test test-release test-asan test-fuzz test-tsan cross-test test-aarch64 test-armhf bench format lint clean
 
 all: build
 
@@ -29,6 +30,9 @@ build: bootstrap build/release/build.ninja
 # The synthetic camera, the seed arm following marker 1, the in-process virtual arm on the loopback bus.
 demo: build
 	build/release/bin/arkin demo
+
+package: build
+	cd build/release && cpack -G DEB -B packages
 
 test: bootstrap
 	@$(MAKE) --no-print-directory test-release

@@ -30,10 +30,11 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware_lik
 
 # Subcommands are compiled into the executable itself so their static registrations are kept.
 file(GLOB ARKIN_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
-add_executable(arkin main.cpp command_registry.cpp ${ARKIN_COMMAND_SOURCES})
+add_executable(arkin main.cpp command_registry.cpp data_paths.cpp ${ARKIN_COMMAND_SOURCES})
 target_include_directories(arkin PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-# `arkin demo` finds scenes/demo.toml in the source tree when it is not run from the repository root.
-target_compile_definitions(arkin PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Shipped data (firmware_like/data_paths.hpp): PREFIX/share/arkin when installed, the source tree when the program
+# runs inside this build tree.
+target_compile_definitions(arkin PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARKIN_BUILD_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 # The heap guard lets the realtime loop prove, at run time, that nothing allocates after freeze.
 target_link_libraries(arkin PRIVATE arkin::firmware arkin::firmware_host arkin::heap_guard CLI11::CLI11 ${OpenCV_LIBS} arkin_project_options)
 # Libraries the subcommands use: each module adds itself to this list when it is present.

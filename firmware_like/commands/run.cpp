@@ -77,6 +77,10 @@ arkin::cli::Action setup_demo(CLI::App& app) {
   return [o] {
     finish(*o);
     if (o->frames == 0 && o->seconds == 0.0) o->frames = static_cast<std::int64_t>(arkin::demo::kCycleSeconds * 60);
+    // The demo writes where it is run (./out/), not next to the shipped scene (read-only when installed).
+    if (o->sinks.empty()) o->sinks = {"mp4:out/demo.mp4"};
+    if (o->summary.empty()) o->summary = "out/summary.json";
+    if (o->latency_png.empty()) o->latency_png = "out/latency.png";
     return arkin::loop::run_loop(*o);
   };
 }
