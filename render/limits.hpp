@@ -13,8 +13,9 @@ inline constexpr std::size_t kMaxTriangles = arkin::limits::kMaxMeshTriangles;
 inline constexpr std::size_t kMaxMeshes = 1024;  // shapes
 inline constexpr std::size_t kMaxBodies = arkin::limits::kMaxBodies;
 
-// VRML parsing (start-up): nesting of nodes and brackets, Inline recursion, polygon size.
-inline constexpr int kMaxVrmlNesting = 64;
+// VRML parsing (start-up): nesting of nodes (a `Transform { children [ ... ] }` is one level; CAD exports of
+// robot arms nest 45 Transforms, so 512 leaves room), Inline recursion, polygon size.
+inline constexpr int kMaxVrmlNesting = 512;
 inline constexpr int kMaxInlineDepth = 8;
 inline constexpr std::size_t kMaxPolygonVertices = 4096;
 

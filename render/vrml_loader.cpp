@@ -35,6 +35,39 @@ struct Token {
   SourcePos pos;
 };
 
+// Control characters other than whitespace (a NUL byte, binary junk) are shown as \0 or \xNN in messages.
+bool is_control(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  return (u < 0x20 && c != ' ' && c != '\t' && c != '\r' && c != '\n') || u == 0x7f;
+}
+
+std::string printable(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u == 0) {
+      out += "\\0";
+    } else if (u < 0x20 || u == 0x7f) {
+      static const char* const kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+// Words that strtod would read as numbers but VRML does not have.
+bool is_non_number_word(std::string_view w) {
+  std::string lower;
+  for (const char c : w.substr(0, 16)) {
+    lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return lower == "nan" || lower == "inf" || lower == "infinity" || lower == "-nan" || lower == "+nan";
+}
+
 // Absurd magnitudes are refused while lexing so later float arithmetic stays finite.
 constexpr double kMaxAbsNumber = 1e12;
 
@@ -72,6 +105,11 @@ class Lexer {
       case '"': return lex_string(token, error);
       default: break;
     }
+    if (is_control(c)) {
+      error = where(token.pos) + "unexpected control character " + printable(std::string_view(&c, 1)) +
+              " (binary data in a text file?)";
+      return false;
+    }
     const std::size_t start = at_;
     while (at_ < text_.size() && !is_separator(text_[at_])) {
       advance();
@@ -92,7 +130,11 @@ class Lexer {
     char* end = nullptr;
     const double value = std::strtod(buffer, &end);
     if (end != buffer + token.text.size()) {
-      error = where(token.pos) + "malformed number '" + std::string(token.text) + "'";
+      error = where(token.pos) + "malformed number '" + printable(token.text) + "'";
+      return false;
+    }
+    if (std::isnan(value)) {
+      error = where(token.pos) + "not a number: " + printable(token.text);
       return false;
     }
     if (!std::isfinite(value) || std::abs(value) > kMaxAbsNumber) {
@@ -109,8 +151,8 @@ class Lexer {
 
  private:
   static bool is_separator(char c) {
-    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == ',' || c == '{' || c == '}' || c == '[' ||
-           c == ']' || c == '"' || c == '#';
+    return is_control(c) || c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == ',' || c == '{' || c == '}' ||
+           c == '[' || c == ']' || c == '"' || c == '#';
   }
   void advance() {
     if (text_[at_] == '\n') {
@@ -191,10 +233,23 @@ const std::set<std::string, std::less<>>& parsed_node_types() {
   return types;
 }
 
+std::string_view without_bom(std::string_view text) {
+  return text.substr(0, 3) == "\xEF\xBB\xBF" ? text.substr(3) : text;
+}
+
+std::string nesting_error() {
+  return "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " nodes";
+}
+
 class Parser {
  public:
-  Parser(std::string_view text, std::string display_name, std::vector<std::string>& warnings)
-      : lexer_(text), text_(text), file_(std::move(display_name)), warnings_(warnings) {}
+  // `headerless_ok`: the text may lack the "#VRML V2.0 utf8" line (a part Inlined from a file that has it).
+  Parser(std::string_view text, std::string display_name, std::vector<std::string>& warnings, bool headerless_ok)
+      : lexer_(without_bom(text)),
+        text_(without_bom(text)),
+        file_(std::move(display_name)),
+        warnings_(warnings),
+        headerless_ok_(headerless_ok) {}
 
   // Parses the whole file into root nodes; false with error_ set on failure.
   bool parse(std::vector<NodePtr>& roots) {
@@ -240,16 +295,31 @@ class Parser {
   [[nodiscard]] const std::string& error() const { return error_; }
 
  private:
+  // "#VRML V2.0 utf8", leniently: a UTF-8 byte order mark and blanks around '#' are tolerated. A file without
+  // any header is accepted only when `headerless_ok` (a part Inlined from a file that has one).
   bool check_header() {
     const std::size_t eol = text_.find('\n');
     std::string_view line = text_.substr(0, eol == std::string_view::npos ? text_.size() : eol);
-    if (line.substr(0, 5) != "#VRML") {
+    std::size_t i = 0;
+    auto skip_blanks = [&] {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) {
+        ++i;
+      }
+    };
+    skip_blanks();
+    const bool hash = i < line.size() && line[i] == '#';
+    if (hash) {
+      ++i;
+      skip_blanks();
+    }
+    if (!hash || line.substr(i, 4) != "VRML") {
+      if (headerless_ok_) {
+        return true;
+      }
       return fail({1, 1}, "missing header '#VRML V2.0 utf8'");
     }
-    std::size_t i = 5;
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) {
-      ++i;
-    }
+    i += 4;
+    skip_blanks();
     const std::string_view version = line.substr(i, 4);
     if (version == "V1.0") {
       return fail({1, static_cast<int>(i) + 1}, "VRML 1.0 is not supported; export VRML97 ('#VRML V2.0 utf8')");
@@ -271,7 +341,7 @@ class Parser {
   }
 
   bool fail(SourcePos pos, const std::string& problem) {
-    error_ = file_ + ":" + Lexer::where(pos) + problem;
+    error_ = file_ + ":" + Lexer::where(pos) + printable(problem);
     return false;
   }
 
@@ -295,7 +365,7 @@ class Parser {
       if (token_.kind == TokenKind::kLBrace || token_.kind == TokenKind::kLBracket) {
         ++level;
         if (depth + level > limits::kMaxVrmlNesting) {
-          return fail(token_.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+          return fail(token_.pos, nesting_error());
         }
       } else if (token_.kind == TokenKind::kRBrace || token_.kind == TokenKind::kRBracket) {
         --level;
@@ -346,7 +416,7 @@ class Parser {
   // node := [DEF name] Type { fields } | USE name | NULL. `out` is null for NULL and skipped nodes.
   bool parse_node(NodePtr& out, int depth) {
     if (depth > limits::kMaxVrmlNesting) {
-      return fail(token_.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+      return fail(token_.pos, nesting_error());
     }
     out.reset();
     if (token_.kind == TokenKind::kEnd) {
@@ -439,7 +509,7 @@ class Parser {
       if (!advance()) {
         return false;
       }
-      if (!parse_value(value, depth + 1, type, name)) {
+      if (!parse_value(value, depth, type, name)) {
         return false;
       }
       node->fields[name] = std::move(value);
@@ -456,6 +526,11 @@ class Parser {
 
   static bool starts_node(const Token& t) { return t.kind == TokenKind::kWord; }
 
+  [[nodiscard]] bool is_nan_word() const { return token_.kind == TokenKind::kWord && is_non_number_word(token_.text); }
+  bool fail_nan(const std::string& type, const std::string& name) {
+    return fail(token_.pos, type + "." + name + ": not a number: '" + std::string(token_.text) + "'");
+  }
+
   bool parse_value(FieldValue& value, int depth, const std::string& type, const std::string& name) {
     switch (token_.kind) {
       case TokenKind::kEnd: return fail_truncated(value.pos, type + "." + name);
@@ -466,12 +541,9 @@ class Parser {
             return false;
           }
         }
-        return true;
+        return !is_nan_word() || fail_nan(type, name);
       case TokenKind::kString: value.strings.push_back(token_.value); return advance();
       case TokenKind::kLBracket: {
-        if (depth + 1 > limits::kMaxVrmlNesting) {
-          return fail(token_.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
-        }
         const SourcePos opened = token_.pos;
         if (!advance()) {
           return false;
@@ -495,6 +567,8 @@ class Parser {
             if (!advance()) {
               return false;
             }
+          } else if (is_nan_word()) {
+            return fail_nan(type, name);
           } else if (starts_node(token_)) {
             NodePtr child;
             if (!parse_node(child, depth + 1)) {
@@ -512,6 +586,9 @@ class Parser {
           value.has_boolean = true;
           value.boolean = token_.text == "TRUE";
           return advance();
+        }
+        if (is_nan_word()) {
+          return fail_nan(type, name);
         }
         {
           NodePtr child;
@@ -533,6 +610,7 @@ class Parser {
   std::string error_;
   std::map<std::string, NodePtr> defs_;
   std::set<std::string> warned_;
+  bool headerless_ok_ = false;
 };
 
 // ---------------------------------------------------------------------------------------------- geometry
@@ -552,7 +630,7 @@ struct Context {
 constexpr std::size_t kMaxExpandedNodes = 1000000;
 
 bool fail_at(Context& ctx, SourcePos pos, const std::string& problem) {
-  ctx.error = ctx.file + ":" + Lexer::where(pos) + problem;
+  ctx.error = ctx.file + ":" + Lexer::where(pos) + printable(problem);
   return false;
 }
 
@@ -943,7 +1021,7 @@ bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T);
 
 bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth) {
   if (depth > limits::kMaxVrmlNesting) {
-    return fail_at(ctx, node.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+    return fail_at(ctx, node.pos, nesting_error());
   }
   if (++*ctx.nodes_built > kMaxExpandedNodes) {
     return fail_at(ctx, node.pos,
@@ -1031,7 +1109,8 @@ std::string directory_of(const std::string& path) {
 
 bool load_text(Context& ctx, std::string_view text, const Eigen::Affine3d& T) {
   std::vector<NodePtr> roots;
-  Parser parser(text, ctx.file, *ctx.warnings);
+  // Parts Inlined from a file with a header may omit theirs (CAD exporters write parts that way).
+  Parser parser(text, ctx.file, *ctx.warnings, ctx.inline_depth > 0);
   if (!parser.parse(roots)) {
     ctx.error = parser.error();
     return false;

@@ -6,7 +6,8 @@
 // colours per vertex or per face), Box, Cylinder, Cone, Sphere and Inline (url relative to the including
 // file). Every other node (PROTO, Script, Switch, Anchor, lights, viewpoints, textures ...) is skipped with
 // one warning per node type. Geometry lands in the builder in the file's root frame (metres), all shapes
-// on body `body`. Errors name "file:line:column: problem"; VRML 1.0 and truncated files are errors.
+// on body `body`. Errors name "file:line:column: problem"; VRML 1.0 and truncated files are errors. The
+// header may follow a byte order mark and blanks; a part Inlined from a file with a header may have none.
 #pragma once
 
 #include <cstdint>

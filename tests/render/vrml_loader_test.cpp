@@ -235,31 +235,75 @@ TEST(VrmlLoader, AbsurdNumbersAndBadIndicesAreErrors) {
   EXPECT_TRUE(contains(huge.error, "vertex out of range")) << huge.error;
 }
 
-TEST(VrmlLoader, NestingDeeperThanTheCapIsAnError) {
-  std::string text = "#VRML V2.0 utf8\n";
-  const int depth = arkin::render::limits::kMaxVrmlNesting + 5;
-  for (int i = 0; i < depth; ++i) {
-    text += "Group { children [\n";
-  }
-  for (int i = 0; i < depth; ++i) {
-    text += "] }\n";
-  }
+// Nesting is counted in nodes, not brackets: CAD exports of arms nest 45 Transforms (90 brackets); 300 load.
+TEST(VrmlLoader, NestingIsCountedInNodesWithAFixedCap) {
+  auto nested = [](int depth) {
+    std::string text = "#VRML V2.0 utf8\n";
+    for (int i = 0; i < depth; ++i) {
+      text += "Transform { translation 0 0 0.001 children [\n";
+    }
+    text += "Shape { geometry Box {} }\n";
+    for (int i = 0; i < depth; ++i) {
+      text += "] }\n";
+    }
+    return text;
+  };
   MeshSetBuilder builder;
-  const LoadReport r = load_vrml_string(text, "deep.wrl", "", builder);
-  EXPECT_FALSE(r.ok);
-  EXPECT_TRUE(contains(r.error, "deep.wrl:") && contains(r.error, "nesting deeper than 64")) << r.error;
-  // Just under the cap loads.
-  std::string ok_text = "#VRML V2.0 utf8\n";
-  for (int i = 0; i < 20; ++i) {
-    ok_text += "Group { children [\n";
-  }
-  ok_text += "Shape { geometry Box {} }\n";
-  for (int i = 0; i < 20; ++i) {
-    ok_text += "] }\n";
-  }
+  const LoadReport deep = load_vrml_string(nested(300), "deep.wrl", "", builder);
+  ASSERT_TRUE(deep.ok) << deep.error;
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.meshes().size(), 1u);
+  EXPECT_NEAR(set.meshes()[0].bounds_min[2], 0.3f - 1.0f, 1e-4);  // every Transform applied
   MeshSetBuilder b2;
-  const LoadReport r2 = load_vrml_string(ok_text, "ok.wrl", "", b2);
-  EXPECT_TRUE(r2.ok) << r2.error;
+  const LoadReport too_deep =
+      load_vrml_string(nested(arkin::render::limits::kMaxVrmlNesting + 5), "too_deep.wrl", "", b2);
+  EXPECT_FALSE(too_deep.ok);
+  EXPECT_TRUE(contains(too_deep.error, "too_deep.wrl:") &&
+              contains(too_deep.error,
+                       "nesting deeper than " + std::to_string(arkin::render::limits::kMaxVrmlNesting) + " nodes"))
+      << too_deep.error;
+  // A skipped (unknown) node's brackets still count: deep junk is refused, not recursed into.
+  std::string junk = "#VRML V2.0 utf8\nWorldInfo { info [\n";
+  for (int i = 0; i < arkin::render::limits::kMaxVrmlNesting + 5; ++i) {
+    junk += "[";
+  }
+  MeshSetBuilder b3;
+  const LoadReport skipped = load_vrml_string(junk, "junk.wrl", "", b3);
+  EXPECT_FALSE(skipped.ok);
+  EXPECT_TRUE(contains(skipped.error, "nesting deeper than")) << skipped.error;
+}
+
+TEST(VrmlLoader, HeaderIsLenientAndInlinedPartsMayOmitIt) {
+  // "# VRML V2.0 utf8" after a UTF-8 byte order mark; it Inlines a part without any header.
+  const Loaded l = load("bom_space_header.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 1u);
+  EXPECT_NEAR(l.set.meshes()[0].bounds_min[0], 0.5f, 1e-6);
+  // The same part loaded on its own is refused: only Inlined parts may omit the header.
+  const Loaded part = load("headerless_part.wrl");
+  EXPECT_FALSE(part.report.ok);
+  EXPECT_TRUE(contains(part.report.error, "headerless_part.wrl:1:1: missing header")) << part.report.error;
+  MeshSetBuilder builder;
+  EXPECT_TRUE(load_vrml_string("  #  VRML V2.0 utf8\nShape { geometry Box {} }", "x.wrl", "", builder).ok);
+  EXPECT_FALSE(load_vrml_string("# VRML V1.0 ascii\n", "x.wrl", "", builder).ok);
+}
+
+TEST(VrmlLoader, NotANumberAndControlCharactersAreNamed) {
+  MeshSetBuilder builder;
+  const LoadReport nan = load_vrml_string("#VRML V2.0 utf8\nTransform { translation 0 NaN 0 }", "x.wrl", "", builder);
+  EXPECT_FALSE(nan.ok);
+  EXPECT_TRUE(contains(nan.error, "x.wrl:2:27: Transform.translation: not a number: 'NaN'")) << nan.error;
+  const LoadReport inf = load_vrml_string("#VRML V2.0 utf8\nTransform { scale [ 1 inf 1 ] }", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(inf.error, "Transform.scale: not a number: 'inf'")) << inf.error;
+  const LoadReport minus_nan = load_vrml_string("#VRML V2.0 utf8\nTransform { scale 1 -nan 1 }", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(minus_nan.error, "not a number: -nan")) << minus_nan.error;
+  const std::string with_nul = std::string("#VRML V2.0 utf8\nShape {") + '\0' + "}";
+  const LoadReport nul = load_vrml_string(with_nul, "x.wrl", "", builder);
+  EXPECT_FALSE(nul.ok);
+  EXPECT_TRUE(contains(nul.error, "x.wrl:2:8: unexpected control character \\0")) << nul.error;
+  EXPECT_EQ(nul.error.find('\0'), std::string::npos);
+  const LoadReport bell = load_vrml_string("#VRML V2.0 utf8\nShape\x07 {}", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(bell.error, "\\x07")) << bell.error;
 }
 
 TEST(VrmlLoader, DefUseExpansionAndCapacityAreBounded) {
