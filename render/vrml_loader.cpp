@@ -228,8 +228,9 @@ struct Node {
 // Nodes whose fields we read; everything else is skipped by brace matching.
 const std::set<std::string, std::less<>>& parsed_node_types() {
   static const std::set<std::string, std::less<>> types = {
-      "Transform", "Group", "Shape", "Appearance", "Material", "IndexedFaceSet", "Coordinate",
-      "Normal",    "Color", "Box",   "Cylinder",   "Cone",     "Sphere",         "Inline"};
+      "Transform", "Group",     "Shape", "Appearance", "Material", "IndexedFaceSet", "Coordinate",
+      "Normal",    "Color",     "Box",   "Cylinder",   "Cone",     "Sphere",         "Inline",
+      "Switch",    "Collision", "LOD",   "Anchor",     "Billboard"};
   return types;
 }
 
@@ -1053,9 +1054,31 @@ bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int de
     const FieldValue* children = node.field("children");
     return children == nullptr || build_nodes(ctx, children->nodes, T * local, depth + 1);
   }
-  if (node.type == "Group") {
+  // Grouping nodes drawn as their children: Collision's proxy is never drawn; Anchor's link is not followed;
+  // a Billboard is drawn as authored (not turned to the viewer: the loader has no viewer).
+  if (node.type == "Group" || node.type == "Collision" || node.type == "Anchor" || node.type == "Billboard") {
     const FieldValue* children = node.field("children");
     return children == nullptr || build_nodes(ctx, children->nodes, T, depth + 1);
+  }
+  if (node.type == "Switch") {  // only choice[whichChoice]; -1 (the default) or out of range draws nothing
+    double which = -1;
+    if (!read_numbers(ctx, node, "whichChoice", 1, &which)) {
+      return false;
+    }
+    const FieldValue* choice = node.field("choice");
+    if (choice == nullptr || which < 0 || which != std::floor(which) ||
+        which >= static_cast<double>(choice->nodes.size())) {
+      return true;
+    }
+    const NodePtr& chosen = choice->nodes[static_cast<std::size_t>(which)];
+    return chosen == nullptr || build_node(ctx, *chosen, T, depth + 1);
+  }
+  if (node.type == "LOD") {  // the nearest (most detailed) level: level[0]
+    const FieldValue* level = node.field("level");
+    if (level == nullptr || level->nodes.empty() || level->nodes.front() == nullptr) {
+      return true;
+    }
+    return build_node(ctx, *level->nodes.front(), T, depth + 1);
   }
   if (node.type == "Shape") {
     ShapeStyle style;

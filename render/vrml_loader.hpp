@@ -4,7 +4,8 @@
 // Shape + Appearance/Material (diffuseColor, emissiveColor, transparency), IndexedFaceSet (polygons of
 // any size, non-convex ones ear-clipped, ccw, solid, convex, normals per vertex or per face, creaseAngle,
 // colours per vertex or per face), Box, Cylinder, Cone, Sphere and Inline (url relative to the including
-// file). Every other node (PROTO, Script, Switch, Anchor, lights, viewpoints, textures ...) is skipped with
+// file), Switch (whichChoice), Collision (children, not the proxy), LOD (level 0), Anchor and Billboard
+// (children). Every other node (PROTO, Script, Text, lights, viewpoints, textures ...) is skipped with
 // one warning per node type. Geometry lands in the builder in the file's root frame (metres), all shapes
 // on body `body`. Errors name "file:line:column: problem"; VRML 1.0 and truncated files are errors. The
 // header may follow a byte order mark and blanks; a part Inlined from a file with a header may have none.

@@ -186,22 +186,37 @@ TEST(VrmlLoader, InlineResolvesRelativeUrlsTryingEachInTurn) {
 TEST(VrmlLoader, UnknownNodesAreSkippedWithOneWarningEach) {
   const Loaded l = load("unknown_nodes.wrl");
   ASSERT_TRUE(l.report.ok) << l.report.error;
-  ASSERT_EQ(l.set.meshes().size(), 1u);  // only the top-level Box
-  int switches = 0;
-  for (const std::string& w : l.report.warnings) {
-    switches += contains(w, "Switch");
-  }
-  EXPECT_EQ(switches, 1);  // two Switch nodes, one warning
-  for (const char* type : {"PROTO", "EXTERNPROTO", "WorldInfo", "Viewpoint", "Script", "Anchor"}) {
+  // The top-level Box, the chosen Switch child (a Box) and the Anchor's Sphere.
+  ASSERT_EQ(l.set.meshes().size(), 3u);
+  for (const char* type : {"PROTO", "EXTERNPROTO", "WorldInfo", "Viewpoint", "Script"}) {
     bool found = false;
     for (const std::string& w : l.report.warnings) {
       found = found || contains(w, std::string("node ") + type + " ");
     }
     EXPECT_TRUE(found) << type;
   }
-  EXPECT_EQ(l.report.warnings.size(), 7u);
+  EXPECT_EQ(l.report.warnings.size(), 5u);
   EXPECT_TRUE(contains(l.report.warnings.front(), "unknown_nodes.wrl:2:1: skipped unsupported node PROTO"))
       << l.report.warnings.front();
+}
+
+TEST(VrmlLoader, GroupingNodesDrawTheirChosenChildren) {
+  const Loaded l = load("grouping_nodes.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  // Switch child 1, Collision children (not the proxy), LOD level 0, Anchor and Billboard children.
+  ASSERT_EQ(l.set.meshes().size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    const auto& m = l.set.meshes()[i];
+    const float half = 0.05f * static_cast<float>(i + 1);
+    EXPECT_NEAR(m.bounds_min[0], static_cast<float>(i + 1) - half, 1e-5) << i;
+    EXPECT_NEAR(m.bounds_max[0], static_cast<float>(i + 1) + half, 1e-5) << i;
+  }
+  int text_warnings = 0;
+  for (const std::string& w : l.report.warnings) {
+    text_warnings += contains(w, "node Text ");
+  }
+  EXPECT_EQ(text_warnings, 1);  // two Text nodes, one warning
+  EXPECT_EQ(l.report.warnings.size(), 1u);
 }
 
 TEST(VrmlLoader, Vrml1IsRefusedWithPosition) {
