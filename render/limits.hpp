@@ -18,6 +18,13 @@ inline constexpr std::size_t kMaxBodies = arkin::limits::kMaxBodies;
 inline constexpr int kMaxVrmlNesting = 512;
 inline constexpr int kMaxInlineDepth = 8;
 inline constexpr std::size_t kMaxPolygonVertices = 4096;
+// PROTO expansion: instances in one file (with its Inlines' own budgets), instances nested in instances,
+// interface fields, and tokens lexed in PROTO bodies plus values copied through IS (bounds a PROTO that
+// multiplies its instances). EXTERNPROTO files nest at most kMaxInlineDepth deep.
+inline constexpr std::size_t kMaxProtoInstances = 100000;
+inline constexpr int kMaxProtoDepth = 64;
+inline constexpr std::size_t kMaxProtoFields = 256;
+inline constexpr std::size_t kMaxProtoExpansionTokens = 20000000;
 
 // Primitive tessellation (segments around the axis, sphere stacks).
 inline constexpr int kPrimitiveSegments = 24;

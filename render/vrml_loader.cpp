@@ -33,6 +33,7 @@ struct Token {
   std::string value;
   double number = 0.0;
   SourcePos pos;
+  std::size_t offset = 0;  // into the lexed text
 };
 
 // Control characters other than whitespace (a NUL byte, binary junk) are shown as \0 or \xNN in messages.
@@ -73,13 +74,15 @@ constexpr double kMaxAbsNumber = 1e12;
 
 class Lexer {
  public:
-  explicit Lexer(std::string_view text) : text_(text) {}
+  // `start`: where `text` begins in its file (a PROTO body is lexed again at each instance).
+  explicit Lexer(std::string_view text, SourcePos start = {}) : text_(text), pos_(start) {}
 
   // On a lexical error returns false and sets `error` ("line:column: problem").
   bool next(Token& token, std::string& error) {
     skip_space_and_comments();
     token = Token{};
     token.pos = pos_;
+    token.offset = at_;
     if (at_ >= text_.size()) {
       token.kind = TokenKind::kEnd;
       return true;
@@ -216,6 +219,7 @@ struct FieldValue {
 
 struct Node {
   std::string type;
+  std::string proto;  // the PROTO this node is the expansion of (empty: a built-in node)
   SourcePos pos;
   std::map<std::string, FieldValue, std::less<>> fields;
 
@@ -234,6 +238,22 @@ const std::set<std::string, std::less<>>& parsed_node_types() {
   return types;
 }
 
+bool read_whole_file(const std::string& path, std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return false;
+  }
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  text = buffer.str();
+  return true;
+}
+
+std::string directory_of(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
 std::string_view without_bom(std::string_view text) {
   return text.substr(0, 3) == "\xEF\xBB\xBF" ? text.substr(3) : text;
 }
@@ -242,21 +262,77 @@ std::string nesting_error() {
   return "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " nodes";
 }
 
+struct ProtoDef;
+using ProtoTable = std::map<std::string, std::shared_ptr<ProtoDef>, std::less<>>;
+
+struct ProtoField {
+  std::string name;
+  bool has_default = false;  // field / exposedField; eventIn / eventOut have no value
+  FieldValue default_value;
+};
+
+// A PROTO: its interface and its body's text, lexed again at each instance. An EXTERNPROTO has urls and is
+// resolved (to the PROTO of that name in the file) at its first instance.
+struct ProtoDef {
+  std::string name;
+  std::vector<ProtoField> fields;
+  std::string_view body;                      // between the braces
+  SourcePos body_pos;                         // where `body` starts in `file`
+  std::string file;                           // for messages
+  std::string base_directory;                 // for EXTERNPROTO urls inside the body
+  std::shared_ptr<const std::string> source;  // keeps an EXTERNPROTO file's text alive
+  ProtoTable scope;                           // PROTOs declared before this one (a PROTO cannot use itself)
+  bool external = false;
+  std::vector<std::string> urls;
+  SourcePos pos;
+  std::shared_ptr<ProtoDef> resolved;  // EXTERNPROTO: the definition found
+
+  [[nodiscard]] const ProtoField* field(std::string_view n) const {
+    for (const ProtoField& f : fields) {
+      if (f.name == n) {
+        return &f;
+      }
+    }
+    return nullptr;
+  }
+};
+
+// Shared by a file's parser and every PROTO body and EXTERNPROTO file parsed for it: the expansion budget.
+struct ParseBudget {
+  std::size_t instances = 0;
+  std::size_t tokens = 0;  // tokens lexed inside PROTO bodies plus values copied through IS
+  int extern_depth = 0;
+};
+
 class Parser {
  public:
   // `headerless_ok`: the text may lack the "#VRML V2.0 utf8" line (a part Inlined from a file that has it).
-  Parser(std::string_view text, std::string display_name, std::vector<std::string>& warnings, bool headerless_ok)
-      : lexer_(without_bom(text)),
+  // EXTERNPROTO urls resolve against `base_directory` (empty: refused, as Inline).
+  Parser(std::string_view text, std::string display_name, std::vector<std::string>& warnings, bool headerless_ok,
+         std::string base_directory, std::shared_ptr<ParseBudget> budget = std::make_shared<ParseBudget>(),
+         SourcePos start = {})
+      : lexer_(without_bom(text), start),
         text_(without_bom(text)),
         file_(std::move(display_name)),
         warnings_(warnings),
-        headerless_ok_(headerless_ok) {}
+        headerless_ok_(headerless_ok),
+        base_directory_(std::move(base_directory)),
+        budget_(std::move(budget)) {}
 
   // Parses the whole file into root nodes; false with error_ set on failure.
   bool parse(std::vector<NodePtr>& roots) {
     if (!check_header()) {
       return false;
     }
+    return parse_statements(roots, 0);
+  }
+
+  [[nodiscard]] const ProtoTable& protos() const { return protos_; }
+
+ private:
+  // Top-level statements (of a file or a PROTO body): nodes, PROTO / EXTERNPROTO declarations, ROUTEs.
+  // `roots` receives every node, null ones (NULL, skipped types) included: a PROTO's type is its first node.
+  bool parse_statements(std::vector<NodePtr>& roots, int depth) {
     if (!advance()) {
       return false;
     }
@@ -277,22 +353,21 @@ class Parser {
         continue;
       }
       if (token_.kind == TokenKind::kWord && (token_.text == "PROTO" || token_.text == "EXTERNPROTO")) {
-        if (!skip_proto()) {
+        if (!parse_proto(depth)) {
           return false;
         }
         continue;
       }
       NodePtr node;
-      if (!parse_node(node, 0)) {
+      if (!parse_node(node, depth)) {
         return false;
       }
-      if (node) {
-        roots.push_back(node);
-      }
+      roots.push_back(node);
     }
     return true;
   }
 
+ public:
   [[nodiscard]] const std::string& error() const { return error_; }
 
  private:
@@ -338,6 +413,10 @@ class Parser {
       error_ = file_ + ":" + message;
       return false;
     }
+    if (proto_depth_ > 0 && ++budget_->tokens > limits::kMaxProtoExpansionTokens) {
+      return fail(token_.pos, "PROTO expansion exceeds " + std::to_string(limits::kMaxProtoExpansionTokens) +
+                                  " tokens (instances multiplying?)");
+    }
     return true;
   }
 
@@ -370,6 +449,7 @@ class Parser {
         }
       } else if (token_.kind == TokenKind::kRBrace || token_.kind == TokenKind::kRBracket) {
         --level;
+        closing_offset_ = token_.offset;
       } else if (token_.kind == TokenKind::kEnd) {
         return fail_truncated(opened, "a skipped block");
       }
@@ -380,38 +460,263 @@ class Parser {
     return true;
   }
 
-  bool skip_proto() {
-    const SourcePos pos = token_.pos;
-    const bool external = token_.text == "EXTERNPROTO";
-    warn_once(external ? "EXTERNPROTO" : "PROTO", pos);
+  // PROTO Name [ interface ] { body }  |  EXTERNPROTO Name [ interface ] url(s)
+  bool parse_proto(int depth) {
+    auto def = std::make_shared<ProtoDef>();
+    def->pos = token_.pos;
+    def->external = token_.text == "EXTERNPROTO";
+    def->file = file_;
+    def->base_directory = base_directory_;
+    def->scope = protos_;
     if (!advance()) {
       return false;
     }
     if (token_.kind != TokenKind::kWord) {
       return fail(token_.pos, "expected a PROTO name");
     }
+    def->name = std::string(token_.text);
     if (!advance()) {
       return false;
     }
     if (token_.kind != TokenKind::kLBracket) {
       return fail(token_.pos, "expected '[' (PROTO interface)");
     }
-    if (!skip_balanced(0)) {
+    const SourcePos opened = token_.pos;
+    if (!advance()) {
       return false;
     }
-    if (external) {
+    while (token_.kind != TokenKind::kRBracket) {
+      if (token_.kind == TokenKind::kEnd) {
+        return fail_truncated(opened, "the interface of PROTO " + def->name);
+      }
+      const bool has_value =
+          token_.kind == TokenKind::kWord && (token_.text == "field" || token_.text == "exposedField");
+      const bool event = token_.kind == TokenKind::kWord && (token_.text == "eventIn" || token_.text == "eventOut");
+      if (!has_value && !event) {
+        return fail(token_.pos,
+                    "expected field, exposedField, eventIn or eventOut in the interface of PROTO " + def->name);
+      }
+      if (!advance() || token_.kind != TokenKind::kWord) {
+        return error_.empty() ? fail(token_.pos, "expected a field type in PROTO " + def->name) : false;
+      }
+      if (!advance() || token_.kind != TokenKind::kWord) {
+        return error_.empty() ? fail(token_.pos, "expected a field name in PROTO " + def->name) : false;
+      }
+      if (def->fields.size() >= limits::kMaxProtoFields) {
+        return fail(token_.pos,
+                    "PROTO " + def->name + " has more than " + std::to_string(limits::kMaxProtoFields) + " fields");
+      }
+      ProtoField field;
+      field.name = std::string(token_.text);
+      field.default_value.pos = token_.pos;
+      if (!advance()) {
+        return false;
+      }
+      if (has_value && !def->external) {
+        field.has_default = true;
+        if (!parse_field_value(field.default_value, field.has_default, depth, def->name, field.name)) {
+          return false;
+        }
+      }
+      def->fields.push_back(std::move(field));
+    }
+    if (!advance()) {
+      return false;
+    }
+    if (def->external) {
       if (token_.kind == TokenKind::kString) {
-        return advance();
+        def->urls.push_back(token_.value);
+        if (!advance()) {
+          return false;
+        }
+      } else if (token_.kind == TokenKind::kLBracket) {
+        FieldValue urls;
+        urls.pos = token_.pos;
+        if (!parse_value(urls, depth, "EXTERNPROTO " + def->name, "url")) {
+          return false;
+        }
+        def->urls = urls.strings;
+      } else {
+        return fail(token_.pos, "expected the EXTERNPROTO url");
       }
-      if (token_.kind == TokenKind::kLBracket) {
-        return skip_balanced(0);
+    } else {
+      if (token_.kind != TokenKind::kLBrace) {
+        return fail(token_.pos, "expected '{' (PROTO body)");
       }
-      return fail(token_.pos, "expected the EXTERNPROTO url");
+      const Token open = token_;
+      if (!skip_balanced(depth)) {
+        return false;
+      }
+      // skip_balanced stopped after the closing brace; its offset is just before the current token's.
+      const std::size_t close = closing_offset_;
+      def->body = text_.substr(open.offset + 1, close - open.offset - 1);
+      def->body_pos = {open.pos.line, open.pos.column + 1};
     }
-    if (token_.kind != TokenKind::kLBrace) {
-      return fail(token_.pos, "expected '{' (PROTO body)");
+    protos_[def->name] = def;
+    return true;
+  }
+
+  // EXTERNPROTO: the PROTO named after '#' in the first url that reads (or the file's first PROTO).
+  bool resolve(ProtoDef& def, SourcePos used_at) {
+    if (!def.external || def.resolved) {
+      return true;
     }
-    return skip_balanced(0);
+    if (def.base_directory.empty()) {
+      return fail(used_at, "EXTERNPROTO " + def.name + " is not allowed here (no base directory)");
+    }
+    if (budget_->extern_depth + 1 > limits::kMaxInlineDepth) {
+      return fail(used_at,
+                  "EXTERNPROTO files nested deeper than " + std::to_string(limits::kMaxInlineDepth) + " (a cycle?)");
+    }
+    for (const std::string& u : def.urls) {
+      if (u.find("://") != std::string::npos || u.rfind("urn:", 0) == 0) {
+        continue;  // network urls are not fetched
+      }
+      const std::size_t hash = u.find('#');
+      const std::string file_part = u.substr(0, hash);
+      const std::string wanted = hash == std::string::npos ? std::string() : u.substr(hash + 1);
+      const std::string path = file_part.empty()     ? std::string()
+                               : file_part[0] == '/' ? file_part
+                                                     : def.base_directory + "/" + file_part;
+      auto text = std::make_shared<std::string>();
+      if (path.empty() || !read_whole_file(path, *text)) {
+        continue;
+      }
+      ++budget_->extern_depth;
+      Parser external(*text, path, warnings_, true, directory_of(path), budget_);
+      std::vector<NodePtr> ignored;
+      const bool parsed = external.parse(ignored);
+      --budget_->extern_depth;
+      if (!parsed) {
+        error_ = external.error_;
+        return false;
+      }
+      std::shared_ptr<ProtoDef> found;
+      for (const auto& [name, candidate] : external.protos_) {
+        if ((wanted.empty() || name == wanted) && !candidate->external &&
+            (found == nullptr || candidate->pos.line < found->pos.line)) {
+          found = candidate;
+        }
+      }
+      if (found == nullptr) {
+        return fail(used_at, "EXTERNPROTO " + def.name + ": " + path + " has no PROTO " +
+                                 (wanted.empty() ? std::string("at all") : wanted));
+      }
+      found->source = text;
+      def.resolved = found;
+      return true;
+    }
+    return fail(used_at,
+                "EXTERNPROTO " + def.name + ": no url found" +
+                    (def.urls.empty() ? std::string()
+                                      : " ('" + def.urls.front() + "' relative to " + def.base_directory + ")"));
+  }
+
+  // `Name { field value ... }` of a PROTO: the body parsed again with the instance's values bound to IS.
+  bool instantiate(const std::shared_ptr<ProtoDef>& declared, SourcePos type_pos, int depth, NodePtr& out) {
+    if (!resolve(*declared, type_pos)) {
+      return false;
+    }
+    const ProtoDef& def = declared->external ? *declared->resolved : *declared;
+    const std::string& name = declared->name;
+    std::map<std::string, FieldValue, std::less<>> values;
+    for (const ProtoField& f : def.fields) {
+      if (f.has_default) {
+        values[f.name] = f.default_value;
+      }
+    }
+    if (!advance()) {  // '{'
+      return false;
+    }
+    while (token_.kind != TokenKind::kRBrace) {
+      if (token_.kind == TokenKind::kEnd) {
+        return fail_truncated(type_pos, name);
+      }
+      if (token_.kind != TokenKind::kWord) {
+        return fail(token_.pos, "expected a field name in " + name);
+      }
+      const std::string field(token_.text);
+      if (def.field(field) == nullptr) {
+        return fail(token_.pos, "PROTO " + name + " has no field '" + field + "'");
+      }
+      FieldValue value;
+      value.pos = token_.pos;
+      if (!advance()) {
+        return false;
+      }
+      bool has_value = true;
+      if (!parse_field_value(value, has_value, depth, name, field)) {
+        return false;
+      }
+      if (has_value) {
+        values[field] = std::move(value);
+      }
+    }
+    if (!advance()) {  // '}'
+      return false;
+    }
+    if (++budget_->instances > limits::kMaxProtoInstances) {
+      return fail(type_pos, "more than " + std::to_string(limits::kMaxProtoInstances) + " PROTO instances");
+    }
+    if (proto_depth_ + 1 > limits::kMaxProtoDepth) {
+      return fail(type_pos, "PROTO instances nested deeper than " + std::to_string(limits::kMaxProtoDepth));
+    }
+    Parser body(def.body, def.file, warnings_, true, def.base_directory, budget_, def.body_pos);
+    body.protos_ = def.scope;
+    body.proto_ = &def;
+    body.bindings_ = &values;
+    body.proto_depth_ = proto_depth_ + 1;
+    std::vector<NodePtr> roots;
+    if (!body.parse_statements(roots, depth)) {
+      error_ = body.error_;
+      if (error_.find(" (in PROTO ") == std::string::npos) {
+        error_ += " (in PROTO " + name + " used at " + file_ + ":" + std::to_string(type_pos.line) + ":" +
+                  std::to_string(type_pos.column) + ")";
+      }
+      return false;
+    }
+    if (roots.empty() || roots.front() == nullptr) {
+      return true;  // an empty body, or one whose first node is skipped: nothing to draw
+    }
+    auto node = std::make_shared<Node>(*roots.front());
+    node->proto = name;
+    out = node;
+    return true;
+  }
+
+  // A field's value, or `IS name` inside a PROTO body (`has_value` false: bound to an event or unset field).
+  bool parse_field_value(FieldValue& value, bool& has_value, int depth, const std::string& type,
+                         const std::string& name) {
+    has_value = true;
+    if (token_.kind != TokenKind::kWord || token_.text != "IS") {
+      return parse_value(value, depth, type, name);
+    }
+    if (!advance()) {
+      return false;
+    }
+    if (token_.kind != TokenKind::kWord) {
+      return fail(token_.pos, "expected a PROTO field name after IS");
+    }
+    if (proto_ == nullptr) {
+      return fail(token_.pos, "IS outside a PROTO body");
+    }
+    if (proto_->field(token_.text) == nullptr) {
+      return fail(token_.pos, "IS " + std::string(token_.text) + ": PROTO " + proto_->name + " has no such field");
+    }
+    auto it = bindings_->find(token_.text);
+    if (it == bindings_->end()) {
+      has_value = false;
+    } else {
+      const SourcePos pos = value.pos;
+      value = it->second;
+      value.pos = pos;
+      budget_->tokens += value.numbers.size() + value.strings.size() + value.nodes.size();
+      if (budget_->tokens > limits::kMaxProtoExpansionTokens) {
+        return fail(token_.pos, "PROTO expansion exceeds " + std::to_string(limits::kMaxProtoExpansionTokens) +
+                                    " tokens (instances multiplying?)");
+      }
+    }
+    return advance();
   }
 
   // node := [DEF name] Type { fields } | USE name | NULL. `out` is null for NULL and skipped nodes.
@@ -470,6 +775,17 @@ class Parser {
       }
       return fail(token_.pos, "expected '{' after node type " + type);
     }
+    if (auto proto = protos_.find(type); proto != protos_.end()) {
+      NodePtr instance;
+      if (!instantiate(proto->second, type_pos, depth, instance)) {
+        return false;
+      }
+      out = instance;
+      if (!def_name.empty()) {
+        defs_[def_name] = out;
+      }
+      return true;
+    }
     if (parsed_node_types().count(type) == 0) {
       warn_once(type, type_pos);
       if (!skip_balanced(depth)) {
@@ -510,10 +826,13 @@ class Parser {
       if (!advance()) {
         return false;
       }
-      if (!parse_value(value, depth, type, name)) {
+      bool has_value = true;
+      if (!parse_field_value(value, has_value, depth, type, name)) {
         return false;
       }
-      node->fields[name] = std::move(value);
+      if (has_value) {
+        node->fields[name] = std::move(value);
+      }
     }
     if (!advance()) {  // closing brace
       return false;
@@ -612,6 +931,13 @@ class Parser {
   std::map<std::string, NodePtr> defs_;
   std::set<std::string> warned_;
   bool headerless_ok_ = false;
+  std::string base_directory_;
+  std::shared_ptr<ParseBudget> budget_;
+  ProtoTable protos_;
+  const ProtoDef* proto_ = nullptr;  // inside a PROTO body: its definition and the instance's values
+  const std::map<std::string, FieldValue, std::less<>>* bindings_ = nullptr;
+  int proto_depth_ = 0;
+  std::size_t closing_offset_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------- geometry
@@ -1114,26 +1440,10 @@ bool build_nodes(Context& ctx, const std::vector<NodePtr>& nodes, const Eigen::A
   return true;
 }
 
-bool read_whole_file(const std::string& path, std::string& text) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    return false;
-  }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  text = buffer.str();
-  return true;
-}
-
-std::string directory_of(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-}
-
 bool load_text(Context& ctx, std::string_view text, const Eigen::Affine3d& T) {
   std::vector<NodePtr> roots;
   // Parts Inlined from a file with a header may omit theirs (CAD exporters write parts that way).
-  Parser parser(text, ctx.file, *ctx.warnings, ctx.inline_depth > 0);
+  Parser parser(text, ctx.file, *ctx.warnings, ctx.inline_depth > 0, ctx.base_directory);
   if (!parser.parse(roots)) {
     ctx.error = parser.error();
     return false;

@@ -188,15 +188,15 @@ TEST(VrmlLoader, UnknownNodesAreSkippedWithOneWarningEach) {
   ASSERT_TRUE(l.report.ok) << l.report.error;
   // The top-level Box, the chosen Switch child (a Box) and the Anchor's Sphere.
   ASSERT_EQ(l.set.meshes().size(), 3u);
-  for (const char* type : {"PROTO", "EXTERNPROTO", "WorldInfo", "Viewpoint", "Script"}) {
+  for (const char* type : {"WorldInfo", "Viewpoint", "Script"}) {
     bool found = false;
     for (const std::string& w : l.report.warnings) {
       found = found || contains(w, std::string("node ") + type + " ");
     }
     EXPECT_TRUE(found) << type;
   }
-  EXPECT_EQ(l.report.warnings.size(), 5u);
-  EXPECT_TRUE(contains(l.report.warnings.front(), "unknown_nodes.wrl:2:1: skipped unsupported node PROTO"))
+  EXPECT_EQ(l.report.warnings.size(), 3u);  // the PROTO and EXTERNPROTO are declared, never used
+  EXPECT_TRUE(contains(l.report.warnings.front(), "unknown_nodes.wrl:4:1: skipped unsupported node WorldInfo"))
       << l.report.warnings.front();
 }
 
@@ -217,6 +217,86 @@ TEST(VrmlLoader, GroupingNodesDrawTheirChosenChildren) {
   }
   EXPECT_EQ(text_warnings, 1);  // two Text nodes, one warning
   EXPECT_EQ(l.report.warnings.size(), 1u);
+}
+
+TEST(VrmlLoader, ProtoInstancesExpandWithBindingsDefaultsAndNesting) {
+  const Loaded l = load("proto_nested.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 3u);  // J1's box, the second Joint's box and USE J1 inside it
+  const auto& m = l.set.meshes();
+  EXPECT_NEAR(m[0].bounds_min[0], 0.5f, 1e-6);  // default size 1, the instance's translation
+  EXPECT_NEAR(m[0].bounds_max[0], 1.5f, 1e-6);
+  EXPECT_NEAR(m[1].bounds_min[1], 1.0f, 1e-6);  // size 2 given, at y = 2
+  EXPECT_NEAR(m[1].bounds_max[1], 3.0f, 1e-6);
+  EXPECT_NEAR(m[2].bounds_min[0], 0.5f, 1e-6);  // USE J1 under the second Joint: x 1, y 2
+  EXPECT_NEAR(m[2].bounds_min[1], 1.5f, 1e-6);
+  const auto v0 = l.set.vertices()[m[0].first_vertex];
+  const auto v1 = l.set.vertices()[m[1].first_vertex];
+  EXPECT_FLOAT_EQ(v0.color[0], 1.0f);  // default colour red
+  EXPECT_FLOAT_EQ(v0.color[1], 0.0f);
+  EXPECT_FLOAT_EQ(v1.color[0], 0.0f);  // the instance's green
+  EXPECT_FLOAT_EQ(v1.color[1], 1.0f);
+  for (const std::string& w : l.report.warnings) {
+    EXPECT_TRUE(contains(w, "node Script ")) << w;  // the Joint body's Script only
+  }
+}
+
+TEST(VrmlLoader, ExternProtoResolvesFromTheFirstUrlThatReads) {
+  const Loaded l = load("externproto.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 2u);
+  EXPECT_NEAR(l.set.meshes()[0].bounds_max[2], 1.5f, 1e-6);   // size 3 3 3
+  EXPECT_NEAR(l.set.meshes()[1].bounds_max[2], 0.05f, 1e-6);  // the library's default 1 1 0.1
+  EXPECT_NEAR(l.set.meshes()[1].bounds_min[0], 4.5f, 1e-6);
+  MeshSetBuilder builder;
+  const LoadReport missing = load_vrml_string("#VRML V2.0 utf8\nEXTERNPROTO P [ ] \"nowhere.wrl#P\"\nP { }", "x.wrl",
+                                              ARKIN_RENDER_TEST_DATA, builder);
+  EXPECT_FALSE(missing.ok);
+  EXPECT_TRUE(contains(missing.error, "x.wrl:3:1: EXTERNPROTO P: no url found ('nowhere.wrl#P'")) << missing.error;
+  const LoadReport no_such = load_vrml_string("#VRML V2.0 utf8\nEXTERNPROTO Q [ ] \"proto_library.wrl#Q\"\nQ { }",
+                                              "x.wrl", ARKIN_RENDER_TEST_DATA, builder);
+  EXPECT_TRUE(contains(no_such.error, "proto_library.wrl has no PROTO Q")) << no_such.error;
+  const LoadReport refused =
+      load_vrml_string("#VRML V2.0 utf8\nEXTERNPROTO P [ ] \"a.wrl\"\nP { }", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(refused.error, "not allowed here")) << refused.error;
+}
+
+TEST(VrmlLoader, ProtoErrorsAreClearAndExpansionIsBounded) {
+  MeshSetBuilder builder;
+  const LoadReport field = load_vrml_string(
+      "#VRML V2.0 utf8\nPROTO P [ field SFFloat r 1 ] { Shape { geometry Sphere { radius IS r } } }\nP { bogus 1 }",
+      "x.wrl", "", builder);
+  EXPECT_TRUE(contains(field.error, "x.wrl:3:5: PROTO P has no field 'bogus'")) << field.error;
+  const LoadReport is = load_vrml_string("#VRML V2.0 utf8\nPROTO P [ ] {\n  Transform { translation IS t } }\nP { }",
+                                         "x.wrl", "", builder);
+  EXPECT_TRUE(contains(is.error, "x.wrl:3:30: IS t: PROTO P has no such field (in PROTO P used at x.wrl:4:1)"))
+      << is.error;
+  const LoadReport outside = load_vrml_string("#VRML V2.0 utf8\nTransform { translation IS t }", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(outside.error, "IS outside a PROTO body")) << outside.error;
+  // Ten instances of the previous PROTO per level: 10^6 boxes if expanded; the instance cap ends it.
+  std::string bomb = "#VRML V2.0 utf8\nPROTO P0 [ ] { Shape { geometry Box { } } }\n";
+  for (int i = 1; i <= 6; ++i) {
+    bomb += "PROTO P" + std::to_string(i) + " [ ] { Group { children [";
+    for (int k = 0; k < 10; ++k) {
+      bomb += " P" + std::to_string(i - 1) + " { }";
+    }
+    bomb += " ] } }\n";
+  }
+  bomb += "P6 { }\n";
+  const LoadReport exploded = load_vrml_string(bomb, "bomb.wrl", "", builder);
+  EXPECT_FALSE(exploded.ok);
+  EXPECT_TRUE(contains(exploded.error,
+                       "more than " + std::to_string(arkin::render::limits::kMaxProtoInstances) + " PROTO instances"))
+      << exploded.error;
+  // A PROTO cannot use itself: inside its own body its name is unknown (skipped with a warning).
+  MeshSetBuilder b2;
+  const LoadReport self = load_vrml_string(
+      "#VRML V2.0 utf8\nPROTO A [ ] { Group { children [ A { } Shape { geometry Box { } } ] } }\nA { }", "x.wrl", "",
+      b2);
+  ASSERT_TRUE(self.ok) << self.error;
+  EXPECT_EQ(b2.mesh_count(), 1u);
+  ASSERT_EQ(self.warnings.size(), 1u);
+  EXPECT_TRUE(contains(self.warnings[0], "x.wrl:2:34: skipped unsupported node A")) << self.warnings[0];
 }
 
 TEST(VrmlLoader, Vrml1IsRefusedWithPosition) {
