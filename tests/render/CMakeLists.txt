@@ -15,6 +15,18 @@ if(TARGET arkin_render_assimp)
   arkin_test(render_mesh_import_test SOURCES mesh_import_test.cpp DEPS arkin::render_assimp LABELS host)
 endif()
 
+# Host only: Coin3D (Debian libcoin-dev, installed by toolchain/bootstrap) reads the CAD/robot-tool corpus
+# in data/cad_corpus as the independent reference (triangle counts, bounding boxes).
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(Coin CONFIG QUIET)
+endif()
+if(TARGET Coin::Coin)
+  arkin_test(render_coin_reference_test SOURCES coin_reference_test.cpp DEPS arkin::render Coin::Coin LABELS host)
+  target_compile_definitions(render_coin_reference_test PRIVATE ARKIN_RENDER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+elseif(NOT CMAKE_CROSSCOMPILING)
+  message(STATUS "Coin3D not found (libcoin-dev; toolchain/bootstrap installs it): render_coin_reference_test skipped")
+endif()
+
 # libFuzzer targets for the VRML and STL parsers (clang: configure with -DCMAKE_CXX_COMPILER=clang++
 # -DARKIN_FUZZ=ON). The loader sources are compiled into each target so coverage instrumentation reaches
 # them. `ctest -L fuzz` runs each for 20 s from the seed corpus (with leak detection).
