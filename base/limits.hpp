@@ -22,8 +22,10 @@ inline constexpr std::size_t kMaxBodies = 16;
 inline constexpr std::size_t kMaxIkBranches = 8;  // closed-form solutions enumerated
 
 // Rendering.
-inline constexpr std::size_t kMaxMeshVertices = 131072;
-inline constexpr std::size_t kMaxMeshTriangles = 131072;
+// The whole robot's static mesh store: a CAD robot of 10^6 triangles fits. Only start-up memory follows the
+// model's actual size (one arena, MeshVertex 36 bytes, MeshTriangle 12); nothing per frame is sized by these.
+inline constexpr std::size_t kMaxMeshVertices = 2097152;
+inline constexpr std::size_t kMaxMeshTriangles = 2097152;
 
 // CAN.
 inline constexpr std::size_t kMaxCanNodes = 8;

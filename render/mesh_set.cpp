@@ -5,6 +5,14 @@
 #include <new>
 
 namespace arkin::render {
+namespace {
+
+bool draws_alike(const Mesh& a, const Mesh& b) {
+  return a.body == b.body && a.solid == b.solid && a.transparency == b.transparency &&
+         std::memcmp(a.emissive, b.emissive, sizeof a.emissive) == 0;
+}
+
+}  // namespace
 
 bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVertex> vertices,
                               std::span<const MeshTriangle> triangles) {
@@ -23,7 +31,9 @@ bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVerte
              std::to_string(capacity_.max_vertices);
     return false;
   }
-  if (meshes_.size() + 1 > capacity_.max_meshes) {
+  const bool extend_last =
+      meshes_.size() + 1 > capacity_.max_meshes && !meshes_.empty() && draws_alike(meshes_.back(), description);
+  if (meshes_.size() + 1 > capacity_.max_meshes && !extend_last) {
     error_ = "model too large: " + std::to_string(meshes_.size() + 1) + " shapes, capacity " +
              std::to_string(capacity_.max_meshes);
     return false;
@@ -35,6 +45,24 @@ bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVerte
   }
   if (vertices.empty() || triangles.empty()) {
     return true;  // nothing to draw: not an error
+  }
+  if (extend_last) {
+    Mesh& last = meshes_.back();
+    const auto base = static_cast<std::uint32_t>(vertices_.size());
+    for (const MeshVertex& v : vertices) {
+      for (int a = 0; a < 3; ++a) {
+        last.bounds_min[a] = std::min(last.bounds_min[a], v.position[a]);
+        last.bounds_max[a] = std::max(last.bounds_max[a], v.position[a]);
+      }
+    }
+    vertices_.insert(vertices_.end(), vertices.begin(), vertices.end());
+    for (const MeshTriangle& t : triangles) {
+      triangles_.push_back({{t.v[0] + base, t.v[1] + base, t.v[2] + base}});
+    }
+    last.vertex_count += static_cast<std::uint32_t>(vertices.size());
+    last.triangle_count += static_cast<std::uint32_t>(triangles.size());
+    ++merged_meshes_;
+    return true;
   }
   Mesh mesh = description;
   mesh.first_vertex = static_cast<std::uint32_t>(vertices_.size());
@@ -84,6 +112,7 @@ MeshSet MeshSetBuilder::build() {
   set.vertex_count_ = vertices_.size();
   set.triangle_count_ = triangles_.size();
   set.mesh_count_ = meshes_.size();
+  set.arena_bytes_ = total;
   for (const Mesh& m : meshes_) {
     set.body_count_ = std::max(set.body_count_, int{m.body} + 1);
   }
@@ -91,6 +120,7 @@ MeshSet MeshSetBuilder::build() {
   triangles_.clear();
   meshes_.clear();
   error_.clear();
+  merged_meshes_ = 0;
   return set;
 }
 

@@ -59,6 +59,8 @@ class MeshSet {
   [[nodiscard]] std::span<const Mesh> meshes() const noexcept { return {meshes_, mesh_count_}; }
   // One more than the largest body index used (0 when empty).
   [[nodiscard]] int body_count() const noexcept { return body_count_; }
+  // Bytes of the one arena (vertices, triangles, mesh records): the static mesh store's memory.
+  [[nodiscard]] std::size_t memory_bytes() const noexcept { return arena_bytes_; }
 
  private:
   friend class MeshSetBuilder;
@@ -69,6 +71,7 @@ class MeshSet {
   std::size_t vertex_count_ = 0;
   std::size_t triangle_count_ = 0;
   std::size_t mesh_count_ = 0;
+  std::size_t arena_bytes_ = 0;
   int body_count_ = 0;
 };
 
@@ -79,7 +82,9 @@ class MeshSetBuilder {
 
   // Appends a mesh. `triangles` index into `vertices` (local indices). Returns false and sets error()
   // ("model too large: N triangles, capacity M") when a capacity would be exceeded; counts keep growing
-  // so the message states what the whole model needed up to that point.
+  // so the message states what the whole model needed up to that point. When the mesh records are all
+  // used, a mesh drawn like the last one (same body, solid, emissive, transparency) is appended to it
+  // instead (CAD files repeat one material over thousands of shapes); only a new look needs a new record.
   bool add_mesh(const Mesh& description, std::span<const MeshVertex> vertices, std::span<const MeshTriangle> triangles);
 
   [[nodiscard]] const std::string& error() const noexcept { return error_; }
@@ -87,6 +92,8 @@ class MeshSetBuilder {
   [[nodiscard]] std::size_t triangle_count() const noexcept { return triangles_.size(); }
   [[nodiscard]] std::size_t mesh_count() const noexcept { return meshes_.size(); }
   [[nodiscard]] const MeshCapacity& capacity() const noexcept { return capacity_; }
+  // Meshes appended to the previous record because the records were all used (see add_mesh).
+  [[nodiscard]] std::size_t merged_mesh_count() const noexcept { return merged_meshes_; }
 
   // Copies everything into one arena. The builder may be reused afterwards (it is emptied).
   MeshSet build();
@@ -97,6 +104,7 @@ class MeshSetBuilder {
   std::vector<MeshTriangle> triangles_;
   std::vector<Mesh> meshes_;
   std::string error_;
+  std::size_t merged_meshes_ = 0;
 };
 
 }  // namespace arkin::render

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "render/primitives.hpp"
@@ -15,13 +16,30 @@
 namespace arkin::render {
 namespace {
 
-bool add_triangle(TriangleSoup& soup, const Eigen::Vector3f* p, const StlOptions& options) {
+// Corners with the same position (bit for bit) and normal (to 1e-6) are one vertex: flat faces triangulated into many
+// facets share their corners, which STL itself repeats per facet.
+struct CornerKey {
+  std::uint32_t bits[6];
+  bool operator==(const CornerKey& o) const { return std::memcmp(bits, o.bits, sizeof bits) == 0; }
+};
+struct CornerKeyHash {
+  std::size_t operator()(const CornerKey& k) const {
+    std::size_t h = 1469598103934665603ull;
+    for (const std::uint32_t b : k.bits) {
+      h = (h ^ b) * 1099511628211ull;
+    }
+    return h;
+  }
+};
+using CornerIndex = std::unordered_map<CornerKey, std::uint32_t, CornerKeyHash>;
+
+bool add_triangle(TriangleSoup& soup, CornerIndex& corners, const Eigen::Vector3f* p, const StlOptions& options) {
   const Eigen::Matrix3f R = options.T_body_file.R.cast<float>();
   const Eigen::Vector3f t = options.T_body_file.t.cast<float>();
   Eigen::Vector3f n = (p[1] - p[0]).cross(p[2] - p[0]);
   const float len = n.norm();
   n = R * (len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f(0, 0, 1));
-  const std::uint32_t first = static_cast<std::uint32_t>(soup.vertices.size());
+  MeshTriangle triangle;
   for (int k = 0; k < 3; ++k) {
     MeshVertex v;
     const Eigen::Vector3f q = R * (p[k] * options.scale) + t;
@@ -33,9 +51,20 @@ bool add_triangle(TriangleSoup& soup, const Eigen::Vector3f* p, const StlOptions
       v.normal[a] = n[a];
       v.color[a] = options.color[a];
     }
-    soup.vertices.push_back(v);
+    // The normal quantised (2^-20): the two facets of a flat quad differ in its last bits depending on how
+    // the compiler contracted the cross product.
+    CornerKey key;
+    std::memcpy(key.bits, v.position, 12);
+    for (int a = 0; a < 3; ++a) {
+      key.bits[3 + a] = static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(n[a] * 1048576.0f)));
+    }
+    const auto [it, inserted] = corners.try_emplace(key, static_cast<std::uint32_t>(soup.vertices.size()));
+    if (inserted) {
+      soup.vertices.push_back(v);
+    }
+    triangle.v[k] = it->second;
   }
-  soup.triangles.push_back({{first, first + 1, first + 2}});
+  soup.triangles.push_back(triangle);
   return true;
 }
 
@@ -71,7 +100,9 @@ LoadReport load_binary(std::span<const std::uint8_t> bytes, const std::string& n
     return report;
   }
   TriangleSoup soup;
-  soup.vertices.reserve(std::size_t{count} * 3);
+  CornerIndex corners;
+  corners.reserve(count);
+  soup.vertices.reserve(count);
   soup.triangles.reserve(count);
   for (std::uint32_t t = 0; t < count; ++t) {
     const std::uint8_t* record = bytes.data() + 84 + std::size_t{t} * 50;
@@ -81,7 +112,7 @@ LoadReport load_binary(std::span<const std::uint8_t> bytes, const std::string& n
     for (int k = 0; k < 3; ++k) {
       p[k] = Eigen::Vector3f(values[3 + 3 * k], values[4 + 3 * k], values[5 + 3 * k]);
     }
-    if (!add_triangle(soup, p, options)) {
+    if (!add_triangle(soup, corners, p, options)) {
       report.error = name + ": triangle " + std::to_string(t) + ": non-finite or absurd coordinate";
       return report;
     }
@@ -148,6 +179,7 @@ LoadReport load_ascii(std::string_view text, const std::string& name, MeshSetBui
   }
   in.skip_line();  // the solid's name
   TriangleSoup soup;
+  CornerIndex corners;
   const std::size_t capacity = builder.capacity().max_triangles;
   for (;;) {
     const std::string_view w = in.word();
@@ -180,7 +212,7 @@ LoadReport load_ascii(std::string_view text, const std::string& name, MeshSetBui
       return fail("model too large: more than " + std::to_string(capacity) + " triangles, capacity " +
                   std::to_string(capacity));
     }
-    if (!add_triangle(soup, p, options)) {
+    if (!add_triangle(soup, corners, p, options)) {
       return fail("coordinate out of range after scaling");
     }
   }

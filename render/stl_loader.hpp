@@ -1,6 +1,7 @@
 // STL geometry loader (binary and ASCII; what URDF meshes use), start-up only.
 // Triangles keep the file's winding (counter-clockwise seen from outside, per the STL convention) and get
-// flat normals from that winding; stored facet normals are ignored (exporters often write zeros).
+// flat normals from that winding; stored facet normals are ignored (exporters often write zeros). Corners
+// equal in position and normal are merged into one vertex (coplanar facets share their corners).
 // `scale` converts file units to metres (URDF <mesh scale>); all triangles go to one mesh on `body`.
 #pragma once
 

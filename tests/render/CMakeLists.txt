@@ -23,6 +23,9 @@ endif()
 if(TARGET Coin::Coin)
   arkin_test(render_coin_reference_test SOURCES coin_reference_test.cpp DEPS arkin::render Coin::Coin LABELS host)
   target_compile_definitions(render_coin_reference_test PRIVATE ARKIN_RENDER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  # Under the asan preset: Coin's own process-lifetime allocations are not ours to report.
+  set_tests_properties(render_coin_reference_test PROPERTIES
+                       ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/coin_lsan.supp")
 elseif(NOT CMAKE_CROSSCOMPILING)
   message(STATUS "Coin3D not found (libcoin-dev; toolchain/bootstrap installs it): render_coin_reference_test skipped")
 endif()

@@ -12,7 +12,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -157,6 +160,54 @@ TEST(CoinReference, BigMeshAgrees) {
   }
   expect_agree(path);
   EXPECT_EQ(read_with_loader(path).triangles, 80000u);
+}
+
+// A robot of 10^6 triangles (8 links of 125,000, smooth): loads within the capacities, its store's memory
+// is the arena the counts imply. Loader only (Coin is not needed to count a grid).
+TEST(LargeModel, MillionTriangleRobotLoadsAndReportsItsMemory) {
+  const std::string path = testing::TempDir() + "/million_triangles.wrl";
+  {
+    std::ofstream out(path);
+    const int n = 250;  // 250 x 250 quads = 125,000 triangles per link
+    out << "#VRML V2.0 utf8\n";
+    for (int link = 0; link < 8; ++link) {
+      out << "Transform { translation 0 0 " << 0.3 * link << " children Shape { appearance Appearance { material "
+          << "Material { diffuseColor 0.8 0.5 " << 0.1 * link << " } } geometry IndexedFaceSet { creaseAngle 0.8 "
+          << "coord Coordinate { point [\n";
+      for (int j = 0; j <= n; ++j) {
+        for (int i = 0; i <= n; ++i) {
+          const double u = 2 * 3.14159265358979 * i / n, h = 0.25 * j / n;
+          out << 0.05 * std::cos(u) << ' ' << 0.05 * std::sin(u) << ' ' << h << ",\n";
+        }
+      }
+      out << "] } coordIndex [\n";
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < n; ++i) {
+          const int a = j * (n + 1) + i;
+          out << a << ' ' << a + 1 << ' ' << a + n + 2 << ' ' << a + n + 1 << " -1\n";
+        }
+      }
+      out << "] } } }\n";
+    }
+  }
+  MeshSetBuilder builder;
+  const std::clock_t cpu0 = std::clock();
+  const auto wall0 = std::chrono::steady_clock::now();
+  const auto report = arkin::render::load_vrml_file(path, builder);
+  ASSERT_TRUE(report.ok) << report.error;
+  const MeshSet set = builder.build();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  std::printf("1e6 triangles loaded in %.2f s wall, %.2f s CPU (printed, not asserted)\n", wall_s, cpu_s);
+  EXPECT_EQ(set.triangles().size(), 1000000u);
+  EXPECT_EQ(set.meshes().size(), 8u);
+  EXPECT_LE(set.vertices().size(), 8u * 251u * 251u * 2u);  // smooth: corners shared (seam split at most)
+  const std::size_t payload = set.vertices().size() * sizeof(arkin::render::MeshVertex) +
+                              set.triangles().size() * sizeof(arkin::render::MeshTriangle) +
+                              set.meshes().size() * sizeof(arkin::render::Mesh);
+  EXPECT_GE(set.memory_bytes(), payload);
+  EXPECT_LE(set.memory_bytes(), payload + 3 * alignof(std::max_align_t));
+  std::printf("1e6 triangles: %zu vertices, store %.1f MB\n", set.vertices().size(), set.memory_bytes() / 1e6);
 }
 
 // 300 nested Transforms (a Box at each level), beyond the 45 of FreeCAD's arm exports.

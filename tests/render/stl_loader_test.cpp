@@ -39,6 +39,7 @@ TEST(StlLoader, BinaryIsDetectedBySizeEvenWhenTheHeaderSaysSolid) {
   ASSERT_TRUE(r.ok) << r.error;
   const auto set = builder.build();
   ASSERT_EQ(set.triangles().size(), 2u);
+  EXPECT_EQ(set.vertices().size(), 4u);  // the square's two facets share the diagonal's corners
   EXPECT_EQ(set.meshes()[0].body, 3);
   EXPECT_EQ(set.body_count(), 4);
   EXPECT_FLOAT_EQ(set.meshes()[0].bounds_max[0], 0.001f);

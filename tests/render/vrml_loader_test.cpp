@@ -422,6 +422,41 @@ TEST(VrmlLoader, DefUseExpansionAndCapacityAreBounded) {
   EXPECT_TRUE(contains(t.error, "model too large: 24 triangles, capacity 20")) << t.error;
 }
 
+// When the mesh records are all used, shapes drawn alike join the last record; a new look is still an error.
+TEST(VrmlLoader, ShapesBeyondTheMeshRecordsJoinTheLastWhenDrawnAlike) {
+  arkin::render::MeshCapacity two;
+  two.max_meshes = 2;
+  std::string text = "#VRML V2.0 utf8\nDEF B Shape { geometry Box { } }\n";
+  for (int i = 1; i < 6; ++i) {
+    text += "Transform { translation " + std::to_string(3 * i) + " 0 0 children USE B }\n";
+  }
+  MeshSetBuilder builder(two);
+  const LoadReport r = load_vrml_string(text, "six.wrl", "", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(builder.merged_mesh_count(), 4u);
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.meshes().size(), 2u);
+  EXPECT_EQ(set.triangles().size(), 6u * 12u);
+  EXPECT_EQ(set.meshes()[1].triangle_count, 5u * 12u);
+  EXPECT_EQ(set.meshes()[1].first_triangle + set.meshes()[1].triangle_count, set.triangles().size());
+  EXPECT_NEAR(set.meshes()[1].bounds_max[0], 16.0f, 1e-5);  // grown to the last box
+  for (const auto& t : set.triangles()) {
+    for (const std::uint32_t v : t.v) {
+      ASSERT_LT(v, set.vertices().size());
+    }
+  }
+  EXPECT_EQ(set.memory_bytes() >= set.vertices().size() * sizeof(arkin::render::MeshVertex) +
+                                      set.triangles().size() * sizeof(arkin::render::MeshTriangle),
+            true);
+  MeshSetBuilder b2(two);
+  const LoadReport other = load_vrml_string(
+      "#VRML V2.0 utf8\nShape { geometry Box { } }\nShape { geometry Box { } }\nShape { geometry IndexedFaceSet { "
+      "solid FALSE coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] } coordIndex [ 0 1 2 ] } }",
+      "three.wrl", "", b2);
+  EXPECT_FALSE(other.ok);
+  EXPECT_TRUE(contains(other.error, "model too large: 3 shapes, capacity 2")) << other.error;
+}
+
 TEST(VrmlLoader, SyntaxErrorsAreClear) {
   MeshSetBuilder builder;
   const LoadReport missing_header = load_vrml_string("Shape {}", "x.wrl", "", builder);
