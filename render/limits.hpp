@@ -11,6 +11,9 @@ namespace arkin::render::limits {
 inline constexpr std::size_t kMaxVertices = arkin::limits::kMaxMeshVertices;
 inline constexpr std::size_t kMaxTriangles = arkin::limits::kMaxMeshTriangles;
 inline constexpr std::size_t kMaxMeshes = 1024;  // shapes
+// RasterTarget's screen vertices when the caller does not size it to its model (it should: the arkin
+// commands and the frame pipeline pass the model's vertex count). The whole-robot cap above is far larger.
+inline constexpr std::size_t kDefaultRasterVertices = 131072;
 inline constexpr std::size_t kMaxBodies = arkin::limits::kMaxBodies;
 
 // VRML parsing (start-up): nesting of nodes (a `Transform { children [ ... ] }` is one level; CAD exports of

@@ -24,7 +24,7 @@ struct ScreenVertex {
 class RasterTarget {
  public:
   // Start-up: allocates width*height depth values and `max_vertices` screen vertices.
-  RasterTarget(int max_width, int max_height, std::size_t max_vertices = limits::kMaxVertices);
+  RasterTarget(int max_width, int max_height, std::size_t max_vertices = limits::kDefaultRasterVertices);
 
   [[nodiscard]] int max_width() const noexcept { return max_width_; }
   [[nodiscard]] int max_height() const noexcept { return max_height_; }
