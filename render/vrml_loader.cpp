@@ -1490,8 +1490,12 @@ bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T) {
 }  // namespace
 
 LoadReport load_vrml_string(std::string_view text, const std::string& display_name, const std::string& base_directory,
-                            MeshSetBuilder& builder, std::uint16_t body, const Pose3& T_body_file) {
+                            MeshSetBuilder& builder, std::uint16_t body, const Pose3& T_body_file, double scale) {
   LoadReport report;
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    report.error = display_name + ": scale must be a positive finite number";
+    return report;
+  }
   Context ctx;
   ctx.file = display_name;
   ctx.base_directory = base_directory;
@@ -1501,20 +1505,21 @@ LoadReport load_vrml_string(std::string_view text, const std::string& display_na
   Eigen::Affine3d root = Eigen::Affine3d::Identity();
   root.linear() = T_body_file.R;
   root.translation() = T_body_file.t;
+  root.scale(scale);
   report.ok = load_text(ctx, text, root);
   report.error = ctx.error;
   return report;
 }
 
 LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std::uint16_t body,
-                          const Pose3& T_body_file) {
+                          const Pose3& T_body_file, double scale) {
   std::string text;
   if (!read_whole_file(path, text)) {
     LoadReport report;
     report.error = path + ": cannot open file";
     return report;
   }
-  return load_vrml_string(text, path, directory_of(path), builder, body, T_body_file);
+  return load_vrml_string(text, path, directory_of(path), builder, body, T_body_file, scale);
 }
 
 }  // namespace arkin::render

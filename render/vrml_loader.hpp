@@ -28,14 +28,15 @@ struct LoadReport {
   std::vector<std::string> warnings;  // one per skipped node type, per file
 };
 
-// `T_body_file` places the file's root frame in the body frame (e.g. a URDF/TOML visual origin).
+// `T_body_file` places the file's root frame in the body frame (e.g. a URDF/TOML visual origin); `scale`
+// (> 0, e.g. 0.001 for a file in millimetres) applies in the file's frame first.
 LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std::uint16_t body = 0,
-                          const Pose3& T_body_file = Pose3::identity());
+                          const Pose3& T_body_file = Pose3::identity(), double scale = 1.0);
 
 // `display_name` names the text in messages; Inline urls resolve against `base_directory`
 // (empty: Inline nodes are refused with an error, e.g. for fuzzing).
 LoadReport load_vrml_string(std::string_view text, const std::string& display_name, const std::string& base_directory,
                             MeshSetBuilder& builder, std::uint16_t body = 0,
-                            const Pose3& T_body_file = Pose3::identity());
+                            const Pose3& T_body_file = Pose3::identity(), double scale = 1.0);
 
 }  // namespace arkin::render

@@ -6,6 +6,7 @@
 //
 // --pose is T_cam_base (metres, unit quaternion). Without --calib the camera is 640x480, f = 600 px.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -38,8 +39,40 @@ struct Options {
   bool wireframe = false;
   double alpha = 1.0;
   bool flat = false;
+  double scale = 1.0;
   std::string out;
 };
+
+// The model's extent as seen by the camera: the corners of every mesh's bounds at its body's pose.
+struct SceneExtent {
+  double size_m = 0;         // largest side of the axis-aligned box around all corners
+  double nearest_z = 1e300;  // camera z of the nearest / farthest corner
+  double farthest_z = -1e300;
+};
+
+SceneExtent scene_extent(const MeshSet& meshes, const std::vector<Pose3>& T_cam_body) {
+  SceneExtent e;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  for (const Mesh& m : meshes.meshes()) {
+    if (m.body >= T_cam_body.size()) {
+      continue;
+    }
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner((c & 1) ? m.bounds_max[0] : m.bounds_min[0],
+                                   (c & 2) ? m.bounds_max[1] : m.bounds_min[1],
+                                   (c & 4) ? m.bounds_max[2] : m.bounds_min[2]);
+      const Eigen::Vector3d p = T_cam_body[m.body].R * corner + T_cam_body[m.body].t;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  if (lo.x() <= hi.x()) {
+    e.size_m = (hi - lo).maxCoeff();
+    e.nearest_z = lo.z();
+    e.farthest_z = hi.z();
+  }
+  return e;
+}
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -59,10 +92,6 @@ int run(const Options& o) {
     }
     intrinsics = load.camera;
   }
-  const Expected<RenderCamera> camera = make_render_camera(intrinsics, 0.02, 50.0);
-  if (!camera) {
-    return fail(camera.status().message());
-  }
   if (o.pose.size() != 7) {
     return fail("--pose needs 7 numbers: x y z qw qx qy qz");
   }
@@ -76,6 +105,10 @@ int run(const Options& o) {
   std::vector<Pose3> T_cam_body;
   std::vector<std::pair<std::string, Pose3>> frames_to_mark = {{"base", T_cam_base}};
   std::string status_line;
+  if (!o.model.path.empty() && o.scale != 1.0) {
+    return fail(
+        "--scale applies to --mesh; a model's units are its own `scale` (TOML [robot] / visual, URDF <mesh scale>)");
+  }
   if (!o.model.path.empty()) {
     const kinematics::BuiltModel built = o.model.load();
     if (!built.model) {
@@ -116,8 +149,13 @@ int run(const Options& o) {
   } else if (!o.mesh.empty()) {
     const bool vrml = ends_with(o.mesh, ".wrl") || ends_with(o.mesh, ".WRL") || ends_with(o.mesh, ".vrml");
     const bool stl = ends_with(o.mesh, ".stl") || ends_with(o.mesh, ".STL");
-    LoadReport r = stl    ? load_stl_file(o.mesh, builder)
-                   : vrml ? load_vrml_file(o.mesh, builder)
+    if (!stl && !vrml && o.scale != 1.0) {
+      return fail("--scale is available for VRML and STL files (COLLADA carries its own unit)");
+    }
+    StlOptions stl_options;
+    stl_options.scale = static_cast<float>(o.scale);
+    LoadReport r = stl    ? load_stl_file(o.mesh, builder, stl_options)
+                   : vrml ? load_vrml_file(o.mesh, builder, 0, Pose3::identity(), o.scale)
                           : arkin::robot_description::load_other_mesh(o.mesh, builder, 0);  // .dae, .obj: assimp
     for (const std::string& w : r.warnings) {
       std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -131,6 +169,27 @@ int run(const Options& o) {
     return fail("give --model M (with --q) or --mesh file.wrl|.stl|.dae|.obj");
   }
   const MeshSet meshes = builder.build();
+
+  // Units: a model over 20 m or under 1 cm is most likely in other units than metres.
+  const SceneExtent extent = scene_extent(meshes, T_cam_body);
+  if (extent.size_m > 20.0) {
+    std::fprintf(stderr,
+                 "warning: the model spans %.4g m: is it in millimetres? (--mesh: --scale 0.001; a model: its scale)\n",
+                 extent.size_m);
+  } else if (meshes.triangles().size() > 0 && extent.size_m < 0.01) {
+    std::fprintf(stderr, "warning: the model spans %.4g m: is it in metres? (--mesh: --scale; a model: its scale)\n",
+                 extent.size_m);
+  }
+  // Near and far planes from the scene's extent (they were 0.02 and 50 m whatever the model).
+  double near_m = 0.02, far_m = 50.0;
+  if (extent.farthest_z > 0) {
+    near_m = std::clamp(0.1 * extent.size_m, 0.001, 0.02);
+    far_m = std::max(1.25 * extent.farthest_z + 0.1 * extent.size_m, 10 * near_m);
+  }
+  const Expected<RenderCamera> camera = make_render_camera(intrinsics, near_m, far_m);
+  if (!camera) {
+    return fail(camera.status().message());
+  }
 
   const int width = intrinsics.width, height = intrinsics.height;
   cv::Mat rgb(height, width, CV_8UC3, cv::Scalar(70, 80, 96));
@@ -176,8 +235,20 @@ int run(const Options& o) {
   if (!cv::imwrite(o.out, bgr)) {
     return fail("cannot write " + o.out);
   }
-  std::printf("wrote %s: %dx%d, %zu triangles, %u drawn, %llu pixels\n", o.out.c_str(), width, height,
-              meshes.triangles().size(), stats.triangles_drawn, static_cast<unsigned long long>(stats.pixels_written));
+  if (stats.triangles_drawn == 0) {
+    if (meshes.triangles().empty()) {
+      std::fprintf(stderr, "warning: nothing was drawn: the model has no triangles\n");
+    } else {
+      std::fprintf(stderr,
+                   "warning: nothing was drawn: %zu triangles, all outside the view (the model spans %.4g m, camera "
+                   "z %.4g..%.4g m; check --pose and the units)\n",
+                   meshes.triangles().size(), extent.size_m, extent.nearest_z, extent.farthest_z);
+    }
+  }
+  std::printf("wrote %s: %dx%d, %zu triangles, %u drawn, %llu pixels; mesh store %.2f MB, near %.3g m, far %.4g m\n",
+              o.out.c_str(), width, height, meshes.triangles().size(), stats.triangles_drawn,
+              static_cast<unsigned long long>(stats.pixels_written), static_cast<double>(meshes.memory_bytes()) / 1e6,
+              near_m, far_m);
   std::printf("robot %d pixels, box x %d..%d y %d..%d\n", robot_pixels, box.x, box.x + box.width - 1, box.y,
               box.y + box.height - 1);
   return 0;
@@ -195,6 +266,8 @@ arkin::cli::Action setup(CLI::App& app) {
   app.add_option("--background", o->background, "camera image to draw into (size of the calibration)");
   app.add_flag("--wireframe", o->wireframe, "edges only");
   app.add_flag("--flat", o->flat, "flat shading (default Gouraud)");
+  app.add_option("--scale", o->scale, "--mesh units to metres (0.001: a file in millimetres)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--alpha", o->alpha, "opacity 0..1 (ghost robot below 1)")->check(CLI::Range(0.0, 1.0));
   app.add_option("--out", o->out, "output PNG")->required();
   return [o] { return run(*o); };

@@ -71,6 +71,24 @@ if(TARGET arkin)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/arkin_render_mesh.png)
   set_tests_properties(arkin_render_mesh PROPERTIES LABELS "unit;cli"
                        PASS_REGULAR_EXPRESSION "wrote .*, [1-9][0-9]* triangles, [1-9][0-9]* drawn, [1-9][0-9]+ pixels")
+  # Units: a part in millimetres is flagged; --scale 0.001 draws it in metres with near/far from its extent;
+  # a render that draws nothing says so.
+  add_test(NAME arkin_render_mm_part_warns
+           COMMAND arkin render --mesh ${CMAKE_CURRENT_SOURCE_DIR}/data/cad_corpus/mm_bracket.wrl --pose -0.06 -0.04 0.5 1 0 0 0
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/arkin_render_mm.png)
+  set_tests_properties(arkin_render_mm_part_warns PROPERTIES LABELS "unit;cli"
+                       PASS_REGULAR_EXPRESSION "warning: the model spans 120 m: is it in millimetres")
+  add_test(NAME arkin_render_mm_part_scaled
+           COMMAND arkin render --mesh ${CMAKE_CURRENT_SOURCE_DIR}/data/cad_corpus/mm_bracket.wrl --scale 0.001
+                   --pose -0.06 -0.04 0.5 1 0 0 0 --out ${CMAKE_CURRENT_BINARY_DIR}/arkin_render_mm_scaled.png)
+  set_tests_properties(arkin_render_mm_part_scaled PROPERTIES LABELS "unit;cli"
+                       PASS_REGULAR_EXPRESSION "24 triangles, [1-9][0-9]* drawn, [1-9][0-9]+ pixels.*far 0\\.[0-9]+ m"
+                       FAIL_REGULAR_EXPRESSION "warning")
+  add_test(NAME arkin_render_nothing_drawn_warns
+           COMMAND arkin render --mesh ${CMAKE_CURRENT_SOURCE_DIR}/data/primitives.wrl --pose 0 0 -5 1 0 0 0
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/arkin_render_nothing.png)
+  set_tests_properties(arkin_render_nothing_drawn_warns PROPERTIES LABELS "unit;cli"
+                       PASS_REGULAR_EXPRESSION "warning: nothing was drawn: 684 triangles, all outside the view")
   add_test(NAME arkin_render_truncated_file
            COMMAND arkin render --mesh ${CMAKE_CURRENT_SOURCE_DIR}/data/truncated.wrl --pose 0 0 2 1 0 0 0
                    --out ${CMAKE_CURRENT_BINARY_DIR}/never.png)

@@ -457,6 +457,23 @@ TEST(VrmlLoader, ShapesBeyondTheMeshRecordsJoinTheLastWhenDrawnAlike) {
   EXPECT_TRUE(contains(other.error, "model too large: 3 shapes, capacity 2")) << other.error;
 }
 
+TEST(VrmlLoader, ScaleConvertsFileUnitsBeforeThePlacement) {
+  MeshSetBuilder builder;
+  arkin::Pose3 T = arkin::Pose3::identity();
+  T.t = Eigen::Vector3d(1, 0, 0);
+  const LoadReport r = load_vrml_file(data("cad_corpus/mm_bracket.wrl"), builder, 0, T, 0.001);
+  ASSERT_TRUE(r.ok) << r.error;
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.meshes().size(), 2u);
+  EXPECT_NEAR(set.meshes()[0].bounds_min[0], 1.0f, 1e-6);   // 0 mm, then the placement
+  EXPECT_NEAR(set.meshes()[0].bounds_max[0], 1.12f, 1e-6);  // 120 mm
+  EXPECT_NEAR(set.meshes()[1].bounds_max[2], 0.066f, 1e-6);
+  MeshSetBuilder b2;
+  const LoadReport bad = load_vrml_string("#VRML V2.0 utf8\n", "x.wrl", "", b2, 0, arkin::Pose3::identity(), -1.0);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_TRUE(contains(bad.error, "x.wrl: scale must be a positive finite number")) << bad.error;
+}
+
 TEST(VrmlLoader, SyntaxErrorsAreClear) {
   MeshSetBuilder builder;
   const LoadReport missing_header = load_vrml_string("Shape {}", "x.wrl", "", builder);
