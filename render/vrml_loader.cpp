@@ -232,9 +232,9 @@ struct Node {
 // Nodes whose fields we read; everything else is skipped by brace matching.
 const std::set<std::string, std::less<>>& parsed_node_types() {
   static const std::set<std::string, std::less<>> types = {
-      "Transform", "Group",     "Shape", "Appearance", "Material", "IndexedFaceSet", "Coordinate",
-      "Normal",    "Color",     "Box",   "Cylinder",   "Cone",     "Sphere",         "Inline",
-      "Switch",    "Collision", "LOD",   "Anchor",     "Billboard"};
+      "Transform", "Group",     "Shape", "Appearance", "Material",  "IndexedFaceSet", "Coordinate",
+      "Normal",    "Color",     "Box",   "Cylinder",   "Cone",      "Sphere",         "Inline",
+      "Switch",    "Collision", "LOD",   "Anchor",     "Billboard", "Extrusion"};
   return types;
 }
 
@@ -1298,6 +1298,146 @@ bool build_indexed_face_set(Context& ctx, const Node& ifs, const Eigen::Affine3d
   return emit(ctx, ifs.pos, T, style, solid, soup, true);
 }
 
+// Extrusion (VRML97 6.18): the cross-section swept along the spine in each spine point's cross-section plane,
+// scaled and oriented per point, written as the IndexedFaceSet it is (sides as quads, caps as polygons) so
+// ccw, solid, convex and creaseAngle behave as there.
+bool build_extrusion(Context& ctx, const Node& ex, const Eigen::Affine3d& T, const ShapeStyle& style) {
+  bool begin_cap = true, end_cap = true;
+  if (!read_bool(ctx, ex, "beginCap", begin_cap) || !read_bool(ctx, ex, "endCap", end_cap)) {
+    return false;
+  }
+  auto read_list = [&](std::string_view name, std::size_t width, std::vector<double> fallback,
+                       std::vector<double>& out) {
+    const FieldValue* f = ex.field(name);
+    out = f == nullptr ? std::move(fallback) : f->numbers;
+    if (out.size() % width != 0 || (f != nullptr && out.empty() && name != "crossSection" && name != "spine")) {
+      return fail_at(ctx, f ? f->pos : ex.pos,
+                     "Extrusion." + std::string(name) + ": " + std::to_string(out.size()) +
+                         " numbers, expected a non-empty multiple of " + std::to_string(width));
+    }
+    return true;
+  };
+  std::vector<double> cross, spine, scale, orientation;
+  if (!read_list("crossSection", 2, {1, 1, 1, -1, -1, -1, -1, 1, 1, 1}, cross) ||
+      !read_list("spine", 3, {0, 0, 0, 0, 1, 0}, spine) || !read_list("scale", 2, {1, 1}, scale) ||
+      !read_list("orientation", 4, {0, 0, 1, 0}, orientation)) {
+    return false;
+  }
+  const std::size_t nc = cross.size() / 2, ns = spine.size() / 3;
+  if (nc < 2 || ns < 2) {
+    return true;  // nothing to sweep
+  }
+  if (nc * ns > limits::kMaxVertices) {
+    return fail_at(
+        ctx, ex.pos,
+        "Extrusion of " + std::to_string(nc * ns) + " points, capacity " + std::to_string(limits::kMaxVertices));
+  }
+  auto S = [&](std::size_t i) { return Eigen::Vector3d(spine[3 * i], spine[3 * i + 1], spine[3 * i + 2]); };
+  const bool spine_closed = (S(0) - S(ns - 1)).norm() < 1e-12;
+  const bool cross_closed =
+      std::abs(cross[0] - cross[2 * nc - 2]) < 1e-12 && std::abs(cross[1] - cross[2 * nc - 1]) < 1e-12;
+  // Y axis per spine point: the tangent by central differences (ends: one-sided, or wrapped when closed).
+  std::vector<Eigen::Vector3d> Y(ns), Z(ns);
+  for (std::size_t i = 0; i < ns; ++i) {
+    Eigen::Vector3d d;
+    if (i == 0) {
+      d = spine_closed ? S(1) - S(ns - 2) : S(1) - S(0);
+    } else if (i == ns - 1) {
+      d = spine_closed ? S(1) - S(ns - 2) : S(ns - 1) - S(ns - 2);
+    } else {
+      d = S(i + 1) - S(i - 1);
+    }
+    Y[i] = d.norm() > 0 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d(0, 1, 0);
+    Eigen::Vector3d z = Eigen::Vector3d::Zero();
+    if (i > 0 && i + 1 < ns) {
+      z = (S(i + 1) - S(i)).cross(S(i - 1) - S(i));
+    } else if (spine_closed && ns > 2) {
+      z = (S(1) - S(0)).cross(S(ns - 2) - S(0));
+    }
+    Z[i] = z;
+  }
+  // Open ends take their neighbour's Z; collinear points take the previous one; all collinear: the rotation
+  // of +Y onto the spine applied to +Z.
+  bool any = false;
+  for (std::size_t i = 0; i < ns; ++i) {
+    any = any || Z[i].norm() > 1e-12;
+  }
+  if (!any) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(0, 1, 0), Y[0]);
+    for (auto& z : Z) {
+      z = q * Eigen::Vector3d(0, 0, 1);
+    }
+  } else {
+    std::size_t first = 0;
+    while (Z[first].norm() <= 1e-12) {
+      ++first;
+    }
+    for (std::size_t i = 0; i < first; ++i) {
+      Z[i] = Z[first];
+    }
+    for (std::size_t i = first + 1; i < ns; ++i) {
+      if (Z[i].norm() <= 1e-12) {
+        Z[i] = Z[i - 1];
+      }
+    }
+    for (std::size_t i = 0; i < ns; ++i) {
+      Z[i].normalize();
+      if (i > 0 && Z[i].dot(Z[i - 1]) < 0) {
+        Z[i] = -Z[i];
+      }
+    }
+  }
+  auto node = std::make_shared<Node>();
+  node->type = "IndexedFaceSet";
+  node->pos = ex.pos;
+  for (const char* name : {"ccw", "solid", "convex", "creaseAngle"}) {
+    if (const FieldValue* f = ex.field(name)) {
+      node->fields[name] = *f;
+    }
+  }
+  auto coord = std::make_shared<Node>();
+  coord->type = "Coordinate";
+  FieldValue& points = coord->fields["point"];
+  points.numbers.reserve(nc * ns * 3);
+  for (std::size_t i = 0; i < ns; ++i) {
+    const Eigen::Vector3d X = Y[i].cross(Z[i]);
+    Eigen::Matrix3d scp;
+    scp << X, Y[i], Z[i];
+    const std::size_t oi = std::min(i, orientation.size() / 4 - 1), si = std::min(i, scale.size() / 2 - 1);
+    const Eigen::Vector3d axis(orientation[4 * oi], orientation[4 * oi + 1], orientation[4 * oi + 2]);
+    const Eigen::Matrix3d R = axis.norm() > 0
+                                  ? Eigen::AngleAxisd(orientation[4 * oi + 3], axis.normalized()).toRotationMatrix()
+                                  : Eigen::Matrix3d::Identity();
+    for (std::size_t j = 0; j < nc; ++j) {
+      const Eigen::Vector3d local(scale[2 * si] * cross[2 * j], 0, scale[2 * si + 1] * cross[2 * j + 1]);
+      const Eigen::Vector3d p = S(i) + scp * (R * local);
+      points.numbers.insert(points.numbers.end(), {p.x(), p.y(), p.z()});
+    }
+  }
+  node->fields["coord"].nodes.push_back(coord);
+  FieldValue& index = node->fields["coordIndex"];
+  auto at = [&](std::size_t i, std::size_t j) { return static_cast<double>(i * nc + j); };
+  for (std::size_t i = 0; i + 1 < ns; ++i) {
+    for (std::size_t j = 0; j + 1 < nc; ++j) {
+      index.numbers.insert(index.numbers.end(), {at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j), -1.0});
+    }
+  }
+  const std::size_t cap = cross_closed ? nc - 1 : nc;
+  if (begin_cap && cap >= 3) {
+    for (std::size_t j = cap; j-- > 0;) {
+      index.numbers.push_back(at(0, j));
+    }
+    index.numbers.push_back(-1.0);
+  }
+  if (end_cap && cap >= 3) {
+    for (std::size_t j = 0; j < cap; ++j) {
+      index.numbers.push_back(at(ns - 1, j));
+    }
+    index.numbers.push_back(-1.0);
+  }
+  return build_indexed_face_set(ctx, *node, T, style);
+}
+
 bool build_primitive(Context& ctx, const Node& g, const Eigen::Affine3d& T, const ShapeStyle& style) {
   TriangleSoup soup;
   constexpr double kMaxSize = 1e6;  // metres: beyond this a primitive is a unit mistake, not geometry
@@ -1417,6 +1557,9 @@ bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int de
     }
     if (geometry->type == "IndexedFaceSet") {
       return build_indexed_face_set(ctx, *geometry, T, style);
+    }
+    if (geometry->type == "Extrusion") {
+      return build_extrusion(ctx, *geometry, T, style);
     }
     if (geometry->type == "Box" || geometry->type == "Cylinder" || geometry->type == "Cone" ||
         geometry->type == "Sphere") {

@@ -5,8 +5,8 @@
 // any size, non-convex ones ear-clipped, ccw, solid, convex, normals per vertex or per face, creaseAngle,
 // colours per vertex or per face), Box, Cylinder, Cone, Sphere and Inline (url relative to the including
 // file), Switch (whichChoice), Collision (children, not the proxy), LOD (level 0), Anchor and Billboard
-// (children), PROTO / EXTERNPROTO instances (expanded: IS bindings, defaults, nested PROTOs; fixed caps in
-// render/limits.hpp). Every other node (Script, Text, lights, viewpoints, textures ...) is skipped with
+// (children), Extrusion (tessellated), PROTO / EXTERNPROTO instances (expanded: IS bindings, defaults, nested PROTOs;
+// fixed caps in render/limits.hpp). Every other node (Script, Text, lights, viewpoints, textures ...) is skipped with
 // one warning per node type. Geometry lands in the builder in the file's root frame (metres), all shapes
 // on body `body`. Errors name "file:line:column: problem"; VRML 1.0 and truncated files are errors. The
 // header may follow a byte order mark and blanks; a part Inlined from a file with a header may have none.

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 
@@ -472,6 +474,34 @@ TEST(VrmlLoader, ScaleConvertsFileUnitsBeforeThePlacement) {
   const LoadReport bad = load_vrml_string("#VRML V2.0 utf8\n", "x.wrl", "", b2, 0, arkin::Pose3::identity(), -1.0);
   EXPECT_FALSE(bad.ok);
   EXPECT_TRUE(contains(bad.error, "x.wrl: scale must be a positive finite number")) << bad.error;
+}
+
+TEST(VrmlLoader, ExtrusionIsSweptClosedAndOutward) {
+  MeshSetBuilder builder;
+  const LoadReport r =
+      load_vrml_string("#VRML V2.0 utf8\nShape { geometry Extrusion { } }", "extrusion.wrl", "", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.triangles().size(), 12u);  // the default: a 2 x 1 x 2 box, 4 sides and 2 caps
+  const auto& m = set.meshes()[0];
+  EXPECT_FLOAT_EQ(m.bounds_min[1], 0.0f);
+  EXPECT_FLOAT_EQ(m.bounds_max[1], 1.0f);
+  EXPECT_FLOAT_EQ(m.bounds_min[0], -1.0f);
+  EXPECT_FLOAT_EQ(m.bounds_max[2], 1.0f);
+  const Eigen::Vector3f centre(0, 0.5f, 0);
+  for (const auto& t : set.triangles()) {
+    const auto P = [&](int k) {
+      const auto& p = set.vertices()[t.v[k]].position;
+      return Eigen::Vector3f(p[0], p[1], p[2]);
+    };
+    const Eigen::Vector3f n = (P(1) - P(0)).cross(P(2) - P(0));
+    EXPECT_GT(n.dot((P(0) + P(1) + P(2)) / 3 - centre), 0.0f);  // counter-clockwise seen from outside
+  }
+  MeshSetBuilder b2;
+  const LoadReport bad =
+      load_vrml_string("#VRML V2.0 utf8\nShape { geometry Extrusion { scale [ 1 ] } }", "extrusion.wrl", "", b2);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_TRUE(contains(bad.error, "Extrusion.scale: 1 numbers, expected a non-empty multiple of 2")) << bad.error;
 }
 
 TEST(VrmlLoader, SyntaxErrorsAreClear) {

@@ -290,7 +290,31 @@ def grouping_nodes():
             "Group { children [ Transform { translation 0 -2 0 children " + box % "1 2 3" + " } ] }\n")
 
 
+def extrusions():
+    # Extrusion as exporters write swept parts: the default box, a tube bent along an arc with a varying scale
+    # and a twist, and a non-convex L profile (non-convex caps).
+    circle = [(math.cos(2 * math.pi * k / 16), math.sin(2 * math.pi * k / 16)) for k in range(16)]
+    circle.append(circle[0])  # closed exactly, as exporters write it
+    arc = [(math.sin(0.15 * i), 1 - math.cos(0.15 * i), 0.2 * i) for i in range(9)]
+    scales = [(0.2 + 0.02 * i, 0.2 + 0.01 * i) for i in range(9)]
+    twist = [(0, 1, 0, 0.1 * i) for i in range(9)]
+    l_profile = [(0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3), (0, 0)]
+    out = ["#VRML V2.0 utf8\n", "# Extrusion: default, bent tube with scale and orientation per spine point, L profile\n"]
+    out.append("Shape { " + material((0.5, 0.7, 0.3)) + " geometry Extrusion { } }\n")
+    out.append("Transform { translation 4 0 0 children Shape { geometry Extrusion {\n"
+               f"  crossSection [ {', '.join(fmt(c) for c in circle)} ]\n"
+               f"  spine [ {', '.join(fmt(p) for p in arc)} ]\n"
+               f"  scale [ {', '.join(fmt(c) for c in scales)} ]\n"
+               f"  orientation [ {', '.join(fmt(c) for c in twist)} ]\n"
+               "  creaseAngle 1.0 } } }\n")
+    out.append("Transform { translation -6 0 0 children Shape { geometry Extrusion {\n"
+               f"  crossSection [ {', '.join(fmt(c) for c in l_profile)} ]\n"
+               "  spine [ 0 0 0, 0 0.5 0, 0 2 0 ] convex FALSE solid FALSE } } }\n")
+    return "".join(out)
+
+
 FILES = {
+    "extrusions.wrl": extrusions,
     "freecad_deep_nesting_mm.wrl": freecad_deep,
     "openhrp_pa10.wrl": openhrp_pa10,
     "cad_ccw_convex_false.wrl": cad_ccw_convex_false,
