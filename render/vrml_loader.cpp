@@ -1,6 +1,7 @@
 #include "render/vrml_loader.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -220,12 +221,19 @@ struct FieldValue {
 struct Node {
   std::string type;
   std::string proto;  // the PROTO this node is the expansion of (empty: a built-in node)
+  std::string def_name;
   SourcePos pos;
   std::map<std::string, FieldValue, std::less<>> fields;
+  // A PROTO instance: its interface values (the instance's, else the defaults), e.g. OpenHRP Joint.jointAxis.
+  std::map<std::string, FieldValue, std::less<>> proto_fields;
 
   [[nodiscard]] const FieldValue* field(std::string_view name) const {
     auto it = fields.find(name);
     return it == fields.end() ? nullptr : &it->second;
+  }
+  [[nodiscard]] const FieldValue* proto_field(std::string_view name) const {
+    auto it = proto_fields.find(name);
+    return it == proto_fields.end() ? nullptr : &it->second;
   }
 };
 
@@ -613,7 +621,8 @@ class Parser {
   }
 
   // `Name { field value ... }` of a PROTO: the body parsed again with the instance's values bound to IS.
-  bool instantiate(const std::shared_ptr<ProtoDef>& declared, SourcePos type_pos, int depth, NodePtr& out) {
+  bool instantiate(const std::shared_ptr<ProtoDef>& declared, SourcePos type_pos, int depth,
+                   const std::string& def_name, NodePtr& out) {
     if (!resolve(*declared, type_pos)) {
       return false;
     }
@@ -680,6 +689,8 @@ class Parser {
     }
     auto node = std::make_shared<Node>(*roots.front());
     node->proto = name;
+    node->def_name = def_name;
+    node->proto_fields = std::move(values);
     out = node;
     return true;
   }
@@ -777,7 +788,7 @@ class Parser {
     }
     if (auto proto = protos_.find(type); proto != protos_.end()) {
       NodePtr instance;
-      if (!instantiate(proto->second, type_pos, depth, instance)) {
+      if (!instantiate(proto->second, type_pos, depth, def_name, instance)) {
         return false;
       }
       out = instance;
@@ -837,6 +848,7 @@ class Parser {
     if (!advance()) {  // closing brace
       return false;
     }
+    node->def_name = def_name;
     out = node;
     if (!def_name.empty()) {
       defs_[def_name] = out;
@@ -1486,6 +1498,32 @@ bool build_primitive(Context& ctx, const Node& g, const Eigen::Affine3d& T, cons
 bool build_nodes(Context& ctx, const std::vector<NodePtr>& nodes, const Eigen::Affine3d& T, int depth);
 bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T);
 
+// A Transform's matrix. VRML97: P' = T * C * R * SR * S * -SR * -C * P
+bool local_transform(Context& ctx, const Node& node, Eigen::Affine3d& local) {
+  double t[3] = {0, 0, 0}, r[4] = {0, 0, 1, 0}, s[3] = {1, 1, 1}, c[3] = {0, 0, 0}, so[4] = {0, 0, 1, 0};
+  if (!read_numbers(ctx, node, "translation", 3, t) || !read_numbers(ctx, node, "rotation", 4, r) ||
+      !read_numbers(ctx, node, "scale", 3, s) || !read_numbers(ctx, node, "center", 3, c) ||
+      !read_numbers(ctx, node, "scaleOrientation", 4, so)) {
+    return false;
+  }
+  auto rotation = [](const double* q) -> Eigen::Matrix3d {
+    const Eigen::Vector3d axis(q[0], q[1], q[2]);
+    if (axis.norm() == 0.0) {
+      return Eigen::Matrix3d::Identity();
+    }
+    return Eigen::AngleAxisd(q[3], axis.normalized()).toRotationMatrix();
+  };
+  const Eigen::Vector3d center(c[0], c[1], c[2]);
+  const Eigen::Matrix3d SR = rotation(so);
+  local = Eigen::Affine3d::Identity();
+  local.translate(Eigen::Vector3d(t[0], t[1], t[2]) + center);
+  local.rotate(rotation(r) * SR);
+  local.scale(Eigen::Vector3d(s[0], s[1], s[2]));
+  local.rotate(SR.transpose());
+  local.translate(-center);
+  return true;
+}
+
 bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth) {
   if (depth > limits::kMaxVrmlNesting) {
     return fail_at(ctx, node.pos, nesting_error());
@@ -1495,28 +1533,10 @@ bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int de
                    "scene expands to more than " + std::to_string(kMaxExpandedNodes) + " nodes through DEF/USE");
   }
   if (node.type == "Transform") {
-    double t[3] = {0, 0, 0}, r[4] = {0, 0, 1, 0}, s[3] = {1, 1, 1}, c[3] = {0, 0, 0}, so[4] = {0, 0, 1, 0};
-    if (!read_numbers(ctx, node, "translation", 3, t) || !read_numbers(ctx, node, "rotation", 4, r) ||
-        !read_numbers(ctx, node, "scale", 3, s) || !read_numbers(ctx, node, "center", 3, c) ||
-        !read_numbers(ctx, node, "scaleOrientation", 4, so)) {
+    Eigen::Affine3d local;
+    if (!local_transform(ctx, node, local)) {
       return false;
     }
-    auto rotation = [](const double* q) -> Eigen::Matrix3d {
-      const Eigen::Vector3d axis(q[0], q[1], q[2]);
-      if (axis.norm() == 0.0) {
-        return Eigen::Matrix3d::Identity();
-      }
-      return Eigen::AngleAxisd(q[3], axis.normalized()).toRotationMatrix();
-    };
-    // VRML97: P' = T * C * R * SR * S * -SR * -C * P
-    const Eigen::Vector3d center(c[0], c[1], c[2]);
-    const Eigen::Matrix3d SR = rotation(so);
-    Eigen::Affine3d local = Eigen::Affine3d::Identity();
-    local.translate(Eigen::Vector3d(t[0], t[1], t[2]) + center);
-    local.rotate(rotation(r) * SR);
-    local.scale(Eigen::Vector3d(s[0], s[1], s[2]));
-    local.rotate(SR.transpose());
-    local.translate(-center);
     const FieldValue* children = node.field("children");
     return children == nullptr || build_nodes(ctx, children->nodes, T * local, depth + 1);
   }
@@ -1630,6 +1650,161 @@ bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T) {
                  "Inline url '" + url->strings.front() + "' not found (relative to " + ctx.base_directory + ")");
 }
 
+// ---------------------------------------------------------------------------------------------- robots
+
+struct RobotWalk {
+  Context* ctx = nullptr;
+  std::vector<VrmlJoint>* joints = nullptr;
+  MeshSetBuilder* builder = nullptr;  // null: description only
+};
+
+Pose3 pose_of(const Eigen::Affine3d& T) {
+  Pose3 p = Pose3::identity();
+  // Joint frames are rigid; a scale in the chain is left in the geometry, not in the joint pose.
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(T.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) {
+    R = -R;
+  }
+  p.R = R;
+  p.t = T.translation();
+  return p;
+}
+
+bool add_geometry(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int joint, int depth) {
+  if (w.builder == nullptr || joint < 0) {
+    return true;
+  }
+  const std::size_t before = w.builder->triangle_count();
+  w.ctx->body = static_cast<std::uint16_t>(joint);
+  if (!build_node(*w.ctx, node, T, depth)) {
+    return false;
+  }
+  (*w.joints)[static_cast<std::size_t>(joint)].triangles += w.builder->triangle_count() - before;
+  return true;
+}
+
+bool walk_robot(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int joint, int depth);
+
+bool walk_children(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int joint, int depth) {
+  const FieldValue* children = node.field("children");
+  if (children == nullptr) {
+    return true;
+  }
+  for (const NodePtr& c : children->nodes) {
+    if (c && !walk_robot(w, *c, T, joint, depth + 1)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool walk_robot(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int joint, int depth) {
+  Context& ctx = *w.ctx;
+  if (depth > limits::kMaxVrmlNesting) {
+    return fail_at(ctx, node.pos, nesting_error());
+  }
+  if (node.proto == "Joint") {
+    if (w.joints->size() >= limits::kMaxBodies) {
+      return fail_at(ctx, node.pos, "more than " + std::to_string(limits::kMaxBodies) + " Joints (capacity)");
+    }
+    Eigen::Affine3d local;
+    if (!local_transform(ctx, node, local)) {
+      return false;
+    }
+    VrmlJoint j;
+    j.parent = joint;
+    j.T_parent_joint = pose_of(T * local);
+    j.name = node.def_name;
+    if (const FieldValue* f = node.proto_field("name"); j.name.empty() && f && !f->strings.empty()) {
+      j.name = f->strings.front();
+    }
+    if (j.name.empty()) {
+      j.name = "joint" + std::to_string(w.joints->size());
+    }
+    if (const FieldValue* f = node.proto_field("jointType"); f && !f->strings.empty()) {
+      j.type = f->strings.front();
+    }
+    if (const FieldValue* f = node.proto_field("jointId"); f && f->numbers.size() == 1) {
+      j.id = static_cast<int>(f->numbers.front());
+    }
+    if (const FieldValue* f = node.proto_field("jointAxis"); f != nullptr) {
+      if (f->numbers.size() == 3) {
+        const Eigen::Vector3d a(f->numbers[0], f->numbers[1], f->numbers[2]);
+        if (!(a.norm() > 0)) {
+          return fail_at(ctx, f->pos, "Joint " + j.name + ": jointAxis must not be zero");
+        }
+        j.axis = a.normalized();
+      } else if (f->strings.size() == 1 && (f->strings[0] == "X" || f->strings[0] == "Y" || f->strings[0] == "Z")) {
+        j.axis = Eigen::Vector3d::Unit(f->strings[0][0] - 'X');
+      } else if (!f->numbers.empty() || !f->strings.empty()) {
+        return fail_at(ctx, f->pos, "Joint " + j.name + ": jointAxis must be 3 numbers or \"X\", \"Y\", \"Z\"");
+      }
+    }
+    for (auto [name, out] : {std::pair{"ulimit", &j.ulimit}, std::pair{"llimit", &j.llimit},
+                             std::pair{"uvlimit", &j.uvlimit}, std::pair{"lvlimit", &j.lvlimit}}) {
+      if (const FieldValue* f = node.proto_field(name)) {
+        *out = f->numbers;
+      }
+    }
+    const int index = static_cast<int>(w.joints->size());
+    w.joints->push_back(std::move(j));
+    return walk_children(w, node, Eigen::Affine3d::Identity(), index, depth);
+  }
+  if (node.proto == "Segment") {
+    if (joint < 0) {
+      return fail_at(ctx, node.pos, "Segment outside any Joint");
+    }
+    VrmlJoint& j = (*w.joints)[static_cast<std::size_t>(joint)];
+    double mass = 0, com[3] = {0, 0, 0};
+    const FieldValue* m = node.proto_field("mass");
+    const FieldValue* c = node.proto_field("centerOfMass");
+    const FieldValue* I = node.proto_field("momentsOfInertia");
+    if (m && m->numbers.size() == 1) {
+      mass = m->numbers[0];
+    }
+    if (c && c->numbers.size() == 3) {
+      for (int a = 0; a < 3; ++a) {
+        com[a] = c->numbers[static_cast<std::size_t>(a)];
+      }
+    }
+    if (!(mass >= 0) || (I && I->numbers.size() != 9)) {
+      return fail_at(ctx, node.pos, "Segment: mass must be >= 0 and momentsOfInertia 9 numbers");
+    }
+    // The Segment's own frame is the joint's frame moved by any Transforms between them.
+    const Pose3 T_joint_segment = pose_of(T);
+    if (j.segments == 0) {
+      j.center_of_mass = T_joint_segment.R * Eigen::Vector3d(com[0], com[1], com[2]) + T_joint_segment.t;
+      if (I) {
+        j.moments_of_inertia = T_joint_segment.R * Eigen::Map<const Eigen::Matrix3d>(I->numbers.data()).transpose() *
+                               T_joint_segment.R.transpose();
+      }
+    }
+    j.mass += mass;
+    ++j.segments;
+    const FieldValue* children = node.field("children");
+    if (children != nullptr) {
+      for (const NodePtr& child : children->nodes) {
+        if (child && !add_geometry(w, *child, T, joint, depth + 1)) {
+          return false;
+        }
+      }
+    }
+    return true;
+  }
+  if (node.type == "Transform") {
+    Eigen::Affine3d local;
+    if (!local_transform(ctx, node, local)) {
+      return false;
+    }
+    return walk_children(w, node, T * local, joint, depth);
+  }
+  if (node.type == "Group" || node.type == "Collision" || node.type == "Anchor" || node.type == "Billboard") {
+    return walk_children(w, node, T, joint, depth);
+  }
+  return add_geometry(w, node, T, joint, depth);  // a Shape directly under a Joint, or anything else
+}
+
 }  // namespace
 
 LoadReport load_vrml_string(std::string_view text, const std::string& display_name, const std::string& base_directory,
@@ -1663,6 +1838,39 @@ LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std:
     return report;
   }
   return load_vrml_string(text, path, directory_of(path), builder, body, T_body_file, scale);
+}
+
+VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder) {
+  VrmlRobot robot;
+  std::string text;
+  if (!read_whole_file(path, text)) {
+    robot.report.error = path + ": cannot open file";
+    return robot;
+  }
+  Context ctx;
+  ctx.file = path;
+  ctx.base_directory = directory_of(path);
+  ctx.builder = builder;
+  ctx.warnings = &robot.report.warnings;
+  std::vector<NodePtr> roots;
+  Parser parser(text, ctx.file, *ctx.warnings, false, ctx.base_directory);
+  if (!parser.parse(roots)) {
+    robot.report.error = parser.error();
+    return robot;
+  }
+  RobotWalk walk{&ctx, &robot.joints, builder};
+  for (const NodePtr& n : roots) {
+    if (n && !walk_robot(walk, *n, Eigen::Affine3d::Identity(), -1, 0)) {
+      robot.report.error = ctx.error;
+      return robot;
+    }
+  }
+  if (robot.joints.empty()) {
+    robot.report.error = path + ": no Joint (an OpenHRP/choreonoid model uses the Joint and Segment PROTOs)";
+    return robot;
+  }
+  robot.report.ok = true;
+  return robot;
 }
 
 }  // namespace arkin::render

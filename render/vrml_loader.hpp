@@ -12,6 +12,7 @@
 // header may follow a byte order mark and blanks; a part Inlined from a file with a header may have none.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -38,5 +39,31 @@ LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std:
 LoadReport load_vrml_string(std::string_view text, const std::string& display_name, const std::string& base_directory,
                             MeshSetBuilder& builder, std::uint16_t body = 0,
                             const Pose3& T_body_file = Pose3::identity(), double scale = 1.0);
+
+// An OpenHRP / choreonoid model (VRML97 with the Humanoid, Joint and Segment PROTOs): the Joint tree with
+// each Joint's fields and its Segments' inertia, and, when `builder` is given, each Joint's geometry (the
+// Shapes of its Segments and any Shape directly under it) on body = the joint's index, in the joint frame.
+struct VrmlJoint {
+  std::string name;                                 // the Joint's DEF name, else its `name` field
+  std::string type;                                 // jointType: "rotate", "slide", "fixed", "free" (as written)
+  int id = -1;                                      // jointId
+  int parent = -1;                                  // index into VrmlRobot::joints; -1: attached to the file's root
+  Pose3 T_parent_joint = Pose3::identity();         // the joint frame in the parent joint's frame (q = 0)
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // jointAxis (a vector, or "X" / "Y" / "Z")
+  std::vector<double> ulimit, llimit, uvlimit, lvlimit;
+  double mass = 0.0;  // Segments: summed mass; centre of mass and inertia of the first Segment
+  Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d moments_of_inertia = Eigen::Matrix3d::Zero();
+  int segments = 0;
+  std::size_t triangles = 0;  // geometry added to the builder for this joint
+};
+
+struct VrmlRobot {
+  LoadReport report;
+  std::vector<VrmlJoint> joints;  // parents before children
+};
+
+// At most limits::kMaxBodies joints (each is a body of the mesh set).
+VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder = nullptr);
 
 }  // namespace arkin::render

@@ -504,6 +504,53 @@ TEST(VrmlLoader, ExtrusionIsSweptClosedAndOutward) {
   EXPECT_TRUE(contains(bad.error, "Extrusion.scale: 1 numbers, expected a non-empty multiple of 2")) << bad.error;
 }
 
+// The OpenHRP-style PA10-like arm of the CAD corpus: the Joint tree, fields, Segment inertia and per-joint
+// geometry on one body per joint.
+TEST(VrmlRobot, OpenHrpJointsSegmentsAndGeometryPerJoint) {
+  MeshSetBuilder builder;
+  const arkin::render::VrmlRobot robot = arkin::render::load_vrml_robot(data("cad_corpus/openhrp_pa10.wrl"), &builder);
+  ASSERT_TRUE(robot.report.ok) << robot.report.error;
+  ASSERT_EQ(robot.joints.size(), 8u);  // the fixed base and J1..J7
+  EXPECT_EQ(robot.joints[0].name, "BASE");
+  EXPECT_EQ(robot.joints[0].type, "fixed");
+  EXPECT_EQ(robot.joints[0].parent, -1);
+  EXPECT_EQ(robot.joints[0].triangles, 12u);  // the base Box
+  EXPECT_DOUBLE_EQ(robot.joints[0].mass, 10.0);
+  EXPECT_NEAR(robot.joints[0].center_of_mass.z(), 0.05, 1e-12);
+  EXPECT_NEAR(robot.joints[0].moments_of_inertia(2, 2), 0.04, 1e-12);
+  const double offsets[7] = {0.117, 0.2, 0.2, 0.25, 0.24, 0.24, 0.08};
+  for (int k = 1; k <= 7; ++k) {
+    const auto& j = robot.joints[static_cast<std::size_t>(k)];
+    SCOPED_TRACE(j.name);
+    EXPECT_EQ(j.name, "J" + std::to_string(k));
+    EXPECT_EQ(j.type, "rotate");
+    EXPECT_EQ(j.id, k - 1);
+    EXPECT_EQ(j.parent, k - 1);
+    EXPECT_NEAR(j.T_parent_joint.t.z(), offsets[k - 1], 1e-12);
+    EXPECT_NEAR(j.axis.y(), k % 2 == 0 ? 1.0 : 0.0, 1e-12);  // J2, J4, J6 pitch about y
+    ASSERT_EQ(j.ulimit.size(), 1u);
+    EXPECT_NEAR(j.ulimit[0], -j.llimit[0], 1e-12);
+    EXPECT_EQ(j.segments, 1);
+    EXPECT_NEAR(j.mass, 3.0 - 0.3 * (k - 1), 1e-9);
+    EXPECT_EQ(j.triangles, 28u);  // an octagonal prism: 2 x 6 cap triangles + 8 x 2 side triangles
+  }
+  EXPECT_NEAR(robot.joints[1].ulimit[0], 3.14, 1e-12);
+  const MeshSet set = builder.build();
+  EXPECT_EQ(set.body_count(), 8);
+  EXPECT_EQ(set.triangles().size(), 12u + 7u * 28u);
+  // Geometry is in the joint frame: J3's prism starts at its joint (z 0), not at the arm's height.
+  for (const auto& m : set.meshes()) {
+    if (m.body == 3) {
+      EXPECT_NEAR(m.bounds_min[2], 0.0f, 1e-6);
+      EXPECT_NEAR(m.bounds_max[2], 0.25f, 1e-6);
+    }
+  }
+  // A file without Joints is not a robot.
+  const arkin::render::VrmlRobot none = arkin::render::load_vrml_robot(data("primitives.wrl"));
+  EXPECT_FALSE(none.report.ok);
+  EXPECT_TRUE(contains(none.report.error, "no Joint")) << none.report.error;
+}
+
 TEST(VrmlLoader, SyntaxErrorsAreClear) {
   MeshSetBuilder builder;
   const LoadReport missing_header = load_vrml_string("Shape {}", "x.wrl", "", builder);
