@@ -13,8 +13,13 @@
 
 namespace arkin::robot_description {
 
-// A .toml or a URDF (picked by content); `package_paths` are searched for package:// before ROS_PACKAGE_PATH.
+// A .toml or a URDF (picked by content), or an OpenHRP/choreonoid VRML robot (.wrl, .vrml: Joint/Segment
+// PROTOs); `package_paths` are searched for package:// before ROS_PACKAGE_PATH.
 kinematics::BuiltModel load_model(const std::string& path, const std::vector<std::string>& package_paths = {});
+
+// An OpenHRP/choreonoid VRML robot: each Joint a joint (rotate: revolute, slide: prismatic, fixed and a free
+// root: fixed) and a body "<joint>_link" with its Segments' inertia and geometry (visual "file.wrl#<joint>").
+kinematics::BuiltModel load_vrml_model(const std::string& path);
 
 // COLLADA, OBJ and the rest of assimp's formats, in the file's frame and unit.
 render::LoadReport load_other_mesh(const std::string& path, render::MeshSetBuilder& builder, std::uint16_t body);

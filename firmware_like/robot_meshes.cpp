@@ -64,6 +64,13 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
 
 // Loads one file in its own frame into `out`, by extension.
 render::LoadReport load_file(const std::string& path, render::MeshSetBuilder& out, const LoadOptions& options) {
+  // "robot.wrl#JOINT": one joint's geometry of an OpenHRP/choreonoid VRML robot (firmware_like/robot_description.cpp).
+  if (const std::size_t hash = path.rfind('#'); hash != std::string::npos) {
+    const std::string file = path.substr(0, hash);
+    const std::string file_ext = lower_extension(file);
+    if (file_ext == "wrl" || file_ext == "vrml")
+      return render::load_vrml_robot(file, &out, path.substr(hash + 1)).report;
+  }
   const std::string ext = lower_extension(path);
   if (ext == "stl") return render::load_stl_file(path, out, render::StlOptions{});
   if (ext == "wrl" || ext == "vrml") return render::load_vrml_file(path, out, 0, Pose3::identity());

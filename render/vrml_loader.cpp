@@ -1656,6 +1656,7 @@ struct RobotWalk {
   Context* ctx = nullptr;
   std::vector<VrmlJoint>* joints = nullptr;
   MeshSetBuilder* builder = nullptr;  // null: description only
+  std::string only_joint;             // not empty: that joint's geometry only, on body 0
 };
 
 Pose3 pose_of(const Eigen::Affine3d& T) {
@@ -1672,11 +1673,12 @@ Pose3 pose_of(const Eigen::Affine3d& T) {
 }
 
 bool add_geometry(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int joint, int depth) {
-  if (w.builder == nullptr || joint < 0) {
+  if (w.builder == nullptr || joint < 0 ||
+      (!w.only_joint.empty() && (*w.joints)[static_cast<std::size_t>(joint)].name != w.only_joint)) {
     return true;
   }
   const std::size_t before = w.builder->triangle_count();
-  w.ctx->body = static_cast<std::uint16_t>(joint);
+  w.ctx->body = w.only_joint.empty() ? static_cast<std::uint16_t>(joint) : std::uint16_t{0};
   if (!build_node(*w.ctx, node, T, depth)) {
     return false;
   }
@@ -1840,7 +1842,7 @@ LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std:
   return load_vrml_string(text, path, directory_of(path), builder, body, T_body_file, scale);
 }
 
-VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder) {
+VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder, const std::string& only_joint) {
   VrmlRobot robot;
   std::string text;
   if (!read_whole_file(path, text)) {
@@ -1858,7 +1860,7 @@ VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder) {
     robot.report.error = parser.error();
     return robot;
   }
-  RobotWalk walk{&ctx, &robot.joints, builder};
+  RobotWalk walk{&ctx, &robot.joints, builder, only_joint};
   for (const NodePtr& n : roots) {
     if (n && !walk_robot(walk, *n, Eigen::Affine3d::Identity(), -1, 0)) {
       robot.report.error = ctx.error;
@@ -1868,6 +1870,16 @@ VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder) {
   if (robot.joints.empty()) {
     robot.report.error = path + ": no Joint (an OpenHRP/choreonoid model uses the Joint and Segment PROTOs)";
     return robot;
+  }
+  if (!only_joint.empty()) {
+    bool found = false;
+    for (const VrmlJoint& j : robot.joints) {
+      found = found || j.name == only_joint;
+    }
+    if (!found) {
+      robot.report.error = path + ": no Joint named '" + only_joint + "'";
+      return robot;
+    }
   }
   robot.report.ok = true;
   return robot;

@@ -63,7 +63,9 @@ struct VrmlRobot {
   std::vector<VrmlJoint> joints;  // parents before children
 };
 
-// At most limits::kMaxBodies joints (each is a body of the mesh set).
-VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder = nullptr);
+// At most limits::kMaxBodies joints (each is a body of the mesh set). `only_joint` not empty: only that
+// joint's geometry is added, on body 0 (a robot model's visual "file.wrl#JOINT").
+VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder = nullptr,
+                          const std::string& only_joint = {});
 
 }  // namespace arkin::render

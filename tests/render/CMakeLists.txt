@@ -89,6 +89,24 @@ if(TARGET arkin)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/arkin_render_nothing.png)
   set_tests_properties(arkin_render_nothing_drawn_warns PROPERTIES LABELS "unit;cli"
                        PASS_REGULAR_EXPRESSION "warning: nothing was drawn: 684 triangles, all outside the view")
+  # An OpenHRP/choreonoid VRML robot (the corpus' PA10-like arm) as a model: info, FK, IK and render.
+  if(TARGET arkin_kinematics)
+    set(vrml_robot ${CMAKE_CURRENT_SOURCE_DIR}/data/cad_corpus/openhrp_pa10.wrl)
+    add_test(NAME arkin_vrml_robot_info COMMAND arkin model info ${vrml_robot})
+    set_tests_properties(arkin_vrml_robot_info PROPERTIES LABELS "unit;cli"
+                         PASS_REGULAR_EXPRESSION "J2_link          mass 2.7 kg.*J2               revolute  J1_link -> J2_link.*dof 7")
+    add_test(NAME arkin_vrml_robot_fk COMMAND arkin fk --model ${vrml_robot} 0 0 0 0 0 0 0)
+    set_tests_properties(arkin_vrml_robot_fk PROPERTIES LABELS "unit;cli"
+                         PASS_REGULAR_EXPRESSION "tool position_m 0.000000000 0.000000000 1.327000000")  # sum of the offsets
+    add_test(NAME arkin_vrml_robot_ik
+             COMMAND arkin ik --model ${vrml_robot} 0.551878144 0 1.110309261 0.825335615 0 0.564642473 0)
+    set_tests_properties(arkin_vrml_robot_ik PROPERTIES LABELS "unit;cli" PASS_REGULAR_EXPRESSION "status ok")
+    add_test(NAME arkin_vrml_robot_render
+             COMMAND arkin render --model ${vrml_robot} --q 0 0.3 0 0.5 0 0.4 0 --pose 0 -0.7 2.2 0.7071 -0.7071 0 0
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/arkin_vrml_robot.png)
+    set_tests_properties(arkin_vrml_robot_render PROPERTIES LABELS "unit;cli"
+                         PASS_REGULAR_EXPRESSION "208 triangles, [1-9][0-9]* drawn, [1-9][0-9]+ pixels" FAIL_REGULAR_EXPRESSION "warning")
+  endif()
   add_test(NAME arkin_render_truncated_file
            COMMAND arkin render --mesh ${CMAKE_CURRENT_SOURCE_DIR}/data/truncated.wrl --pose 0 0 2 1 0 0 0
                    --out ${CMAKE_CURRENT_BINARY_DIR}/never.png)
