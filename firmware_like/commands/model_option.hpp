@@ -1,5 +1,5 @@
-// `--model M` (a .toml or a URDF) and `--package-path DIR` (repeatable) for every subcommand that opens a
-// robot model: one option text, one loader (firmware_like/robot_description.hpp).
+// `--model M` (a .toml, a URDF or an OpenHRP VRML robot) and `--package-path DIR` (repeatable) for every subcommand
+// that opens a robot model: one option text, one loader (firmware_like/robot_description.hpp).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -16,7 +16,7 @@ struct ModelOption {
   [[nodiscard]] kinematics::BuiltModel load() const { return robot_description::load_model(path, package_paths); }
 };
 
-inline constexpr const char* kModelHelp = "robot model: native .toml or URDF (docs/KINEMATICS.md)";
+inline constexpr const char* kModelHelp = "robot model: native .toml, URDF or OpenHRP VRML .wrl (docs/KINEMATICS.md)";
 inline constexpr const char* kPackagePathHelp =
     "folder searched for a URDF's package://pkg/ meshes (a folder named pkg or holding its package.xml; repeatable, "
     "before ROS_PACKAGE_PATH)";
