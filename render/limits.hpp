@@ -11,12 +11,23 @@ namespace arkin::render::limits {
 inline constexpr std::size_t kMaxVertices = arkin::limits::kMaxMeshVertices;
 inline constexpr std::size_t kMaxTriangles = arkin::limits::kMaxMeshTriangles;
 inline constexpr std::size_t kMaxMeshes = 1024;  // shapes
+// RasterTarget's screen vertices when the caller does not size it to its model (it should: the arkin
+// commands and the frame pipeline pass the model's vertex count). The whole-robot cap above is far larger.
+inline constexpr std::size_t kDefaultRasterVertices = 131072;
 inline constexpr std::size_t kMaxBodies = arkin::limits::kMaxBodies;
 
-// VRML parsing (start-up): nesting of nodes and brackets, Inline recursion, polygon size.
-inline constexpr int kMaxVrmlNesting = 64;
+// VRML parsing (start-up): nesting of nodes (a `Transform { children [ ... ] }` is one level; CAD exports of
+// robot arms nest 45 Transforms, so 512 leaves room), Inline recursion, polygon size.
+inline constexpr int kMaxVrmlNesting = 512;
 inline constexpr int kMaxInlineDepth = 8;
 inline constexpr std::size_t kMaxPolygonVertices = 4096;
+// PROTO expansion: instances in one file (with its Inlines' own budgets), instances nested in instances,
+// interface fields, and tokens lexed in PROTO bodies plus values copied through IS (bounds a PROTO that
+// multiplies its instances). EXTERNPROTO files nest at most kMaxInlineDepth deep.
+inline constexpr std::size_t kMaxProtoInstances = 100000;
+inline constexpr int kMaxProtoDepth = 64;
+inline constexpr std::size_t kMaxProtoFields = 256;
+inline constexpr std::size_t kMaxProtoExpansionTokens = 20000000;
 
 // Primitive tessellation (segments around the axis, sphere stacks).
 inline constexpr int kPrimitiveSegments = 24;

@@ -1,6 +1,7 @@
 #include "render/vrml_loader.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -33,20 +34,56 @@ struct Token {
   std::string value;
   double number = 0.0;
   SourcePos pos;
+  std::size_t offset = 0;  // into the lexed text
 };
+
+// Control characters other than whitespace (a NUL byte, binary junk) are shown as \0 or \xNN in messages.
+bool is_control(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  return (u < 0x20 && c != ' ' && c != '\t' && c != '\r' && c != '\n') || u == 0x7f;
+}
+
+std::string printable(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u == 0) {
+      out += "\\0";
+    } else if (u < 0x20 || u == 0x7f) {
+      static const char* const kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+// Words that strtod would read as numbers but VRML does not have.
+bool is_non_number_word(std::string_view w) {
+  std::string lower;
+  for (const char c : w.substr(0, 16)) {
+    lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return lower == "nan" || lower == "inf" || lower == "infinity" || lower == "-nan" || lower == "+nan";
+}
 
 // Absurd magnitudes are refused while lexing so later float arithmetic stays finite.
 constexpr double kMaxAbsNumber = 1e12;
 
 class Lexer {
  public:
-  explicit Lexer(std::string_view text) : text_(text) {}
+  // `start`: where `text` begins in its file (a PROTO body is lexed again at each instance).
+  explicit Lexer(std::string_view text, SourcePos start = {}) : text_(text), pos_(start) {}
 
   // On a lexical error returns false and sets `error` ("line:column: problem").
   bool next(Token& token, std::string& error) {
     skip_space_and_comments();
     token = Token{};
     token.pos = pos_;
+    token.offset = at_;
     if (at_ >= text_.size()) {
       token.kind = TokenKind::kEnd;
       return true;
@@ -72,6 +109,11 @@ class Lexer {
       case '"': return lex_string(token, error);
       default: break;
     }
+    if (is_control(c)) {
+      error = where(token.pos) + "unexpected control character " + printable(std::string_view(&c, 1)) +
+              " (binary data in a text file?)";
+      return false;
+    }
     const std::size_t start = at_;
     while (at_ < text_.size() && !is_separator(text_[at_])) {
       advance();
@@ -92,7 +134,11 @@ class Lexer {
     char* end = nullptr;
     const double value = std::strtod(buffer, &end);
     if (end != buffer + token.text.size()) {
-      error = where(token.pos) + "malformed number '" + std::string(token.text) + "'";
+      error = where(token.pos) + "malformed number '" + printable(token.text) + "'";
+      return false;
+    }
+    if (std::isnan(value)) {
+      error = where(token.pos) + "not a number: " + printable(token.text);
       return false;
     }
     if (!std::isfinite(value) || std::abs(value) > kMaxAbsNumber) {
@@ -109,8 +155,8 @@ class Lexer {
 
  private:
   static bool is_separator(char c) {
-    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == ',' || c == '{' || c == '}' || c == '[' ||
-           c == ']' || c == '"' || c == '#';
+    return is_control(c) || c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == ',' || c == '{' || c == '}' ||
+           c == '[' || c == ']' || c == '"' || c == '#';
   }
   void advance() {
     if (text_[at_] == '\n') {
@@ -174,33 +220,127 @@ struct FieldValue {
 
 struct Node {
   std::string type;
+  std::string proto;  // the PROTO this node is the expansion of (empty: a built-in node)
+  std::string def_name;
   SourcePos pos;
   std::map<std::string, FieldValue, std::less<>> fields;
+  // A PROTO instance: its interface values (the instance's, else the defaults), e.g. OpenHRP Joint.jointAxis.
+  std::map<std::string, FieldValue, std::less<>> proto_fields;
 
   [[nodiscard]] const FieldValue* field(std::string_view name) const {
     auto it = fields.find(name);
     return it == fields.end() ? nullptr : &it->second;
+  }
+  [[nodiscard]] const FieldValue* proto_field(std::string_view name) const {
+    auto it = proto_fields.find(name);
+    return it == proto_fields.end() ? nullptr : &it->second;
   }
 };
 
 // Nodes whose fields we read; everything else is skipped by brace matching.
 const std::set<std::string, std::less<>>& parsed_node_types() {
   static const std::set<std::string, std::less<>> types = {
-      "Transform", "Group", "Shape", "Appearance", "Material", "IndexedFaceSet", "Coordinate",
-      "Normal",    "Color", "Box",   "Cylinder",   "Cone",     "Sphere",         "Inline"};
+      "Transform", "Group",     "Shape", "Appearance", "Material",  "IndexedFaceSet", "Coordinate",
+      "Normal",    "Color",     "Box",   "Cylinder",   "Cone",      "Sphere",         "Inline",
+      "Switch",    "Collision", "LOD",   "Anchor",     "Billboard", "Extrusion"};
   return types;
 }
 
+bool read_whole_file(const std::string& path, std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return false;
+  }
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  text = buffer.str();
+  return true;
+}
+
+std::string directory_of(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+std::string_view without_bom(std::string_view text) {
+  return text.substr(0, 3) == "\xEF\xBB\xBF" ? text.substr(3) : text;
+}
+
+std::string nesting_error() {
+  return "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " nodes";
+}
+
+struct ProtoDef;
+using ProtoTable = std::map<std::string, std::shared_ptr<ProtoDef>, std::less<>>;
+
+struct ProtoField {
+  std::string name;
+  bool has_default = false;  // field / exposedField; eventIn / eventOut have no value
+  FieldValue default_value;
+};
+
+// A PROTO: its interface and its body's text, lexed again at each instance. An EXTERNPROTO has urls and is
+// resolved (to the PROTO of that name in the file) at its first instance.
+struct ProtoDef {
+  std::string name;
+  std::vector<ProtoField> fields;
+  std::string_view body;                      // between the braces
+  SourcePos body_pos;                         // where `body` starts in `file`
+  std::string file;                           // for messages
+  std::string base_directory;                 // for EXTERNPROTO urls inside the body
+  std::shared_ptr<const std::string> source;  // keeps an EXTERNPROTO file's text alive
+  ProtoTable scope;                           // PROTOs declared before this one (a PROTO cannot use itself)
+  bool external = false;
+  std::vector<std::string> urls;
+  SourcePos pos;
+  std::shared_ptr<ProtoDef> resolved;  // EXTERNPROTO: the definition found
+
+  [[nodiscard]] const ProtoField* field(std::string_view n) const {
+    for (const ProtoField& f : fields) {
+      if (f.name == n) {
+        return &f;
+      }
+    }
+    return nullptr;
+  }
+};
+
+// Shared by a file's parser and every PROTO body and EXTERNPROTO file parsed for it: the expansion budget.
+struct ParseBudget {
+  std::size_t instances = 0;
+  std::size_t tokens = 0;  // tokens lexed inside PROTO bodies plus values copied through IS
+  int extern_depth = 0;
+};
+
 class Parser {
  public:
-  Parser(std::string_view text, std::string display_name, std::vector<std::string>& warnings)
-      : lexer_(text), text_(text), file_(std::move(display_name)), warnings_(warnings) {}
+  // `headerless_ok`: the text may lack the "#VRML V2.0 utf8" line (a part Inlined from a file that has it).
+  // EXTERNPROTO urls resolve against `base_directory` (empty: refused, as Inline).
+  Parser(std::string_view text, std::string display_name, std::vector<std::string>& warnings, bool headerless_ok,
+         std::string base_directory, std::shared_ptr<ParseBudget> budget = std::make_shared<ParseBudget>(),
+         SourcePos start = {})
+      : lexer_(without_bom(text), start),
+        text_(without_bom(text)),
+        file_(std::move(display_name)),
+        warnings_(warnings),
+        headerless_ok_(headerless_ok),
+        base_directory_(std::move(base_directory)),
+        budget_(std::move(budget)) {}
 
   // Parses the whole file into root nodes; false with error_ set on failure.
   bool parse(std::vector<NodePtr>& roots) {
     if (!check_header()) {
       return false;
     }
+    return parse_statements(roots, 0);
+  }
+
+  [[nodiscard]] const ProtoTable& protos() const { return protos_; }
+
+ private:
+  // Top-level statements (of a file or a PROTO body): nodes, PROTO / EXTERNPROTO declarations, ROUTEs.
+  // `roots` receives every node, null ones (NULL, skipped types) included: a PROTO's type is its first node.
+  bool parse_statements(std::vector<NodePtr>& roots, int depth) {
     if (!advance()) {
       return false;
     }
@@ -221,35 +361,49 @@ class Parser {
         continue;
       }
       if (token_.kind == TokenKind::kWord && (token_.text == "PROTO" || token_.text == "EXTERNPROTO")) {
-        if (!skip_proto()) {
+        if (!parse_proto(depth)) {
           return false;
         }
         continue;
       }
       NodePtr node;
-      if (!parse_node(node, 0)) {
+      if (!parse_node(node, depth)) {
         return false;
       }
-      if (node) {
-        roots.push_back(node);
-      }
+      roots.push_back(node);
     }
     return true;
   }
 
+ public:
   [[nodiscard]] const std::string& error() const { return error_; }
 
  private:
+  // "#VRML V2.0 utf8", leniently: a UTF-8 byte order mark and blanks around '#' are tolerated. A file without
+  // any header is accepted only when `headerless_ok` (a part Inlined from a file that has one).
   bool check_header() {
     const std::size_t eol = text_.find('\n');
     std::string_view line = text_.substr(0, eol == std::string_view::npos ? text_.size() : eol);
-    if (line.substr(0, 5) != "#VRML") {
+    std::size_t i = 0;
+    auto skip_blanks = [&] {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) {
+        ++i;
+      }
+    };
+    skip_blanks();
+    const bool hash = i < line.size() && line[i] == '#';
+    if (hash) {
+      ++i;
+      skip_blanks();
+    }
+    if (!hash || line.substr(i, 4) != "VRML") {
+      if (headerless_ok_) {
+        return true;
+      }
       return fail({1, 1}, "missing header '#VRML V2.0 utf8'");
     }
-    std::size_t i = 5;
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) {
-      ++i;
-    }
+    i += 4;
+    skip_blanks();
     const std::string_view version = line.substr(i, 4);
     if (version == "V1.0") {
       return fail({1, static_cast<int>(i) + 1}, "VRML 1.0 is not supported; export VRML97 ('#VRML V2.0 utf8')");
@@ -267,11 +421,15 @@ class Parser {
       error_ = file_ + ":" + message;
       return false;
     }
+    if (proto_depth_ > 0 && ++budget_->tokens > limits::kMaxProtoExpansionTokens) {
+      return fail(token_.pos, "PROTO expansion exceeds " + std::to_string(limits::kMaxProtoExpansionTokens) +
+                                  " tokens (instances multiplying?)");
+    }
     return true;
   }
 
   bool fail(SourcePos pos, const std::string& problem) {
-    error_ = file_ + ":" + Lexer::where(pos) + problem;
+    error_ = file_ + ":" + Lexer::where(pos) + printable(problem);
     return false;
   }
 
@@ -295,10 +453,11 @@ class Parser {
       if (token_.kind == TokenKind::kLBrace || token_.kind == TokenKind::kLBracket) {
         ++level;
         if (depth + level > limits::kMaxVrmlNesting) {
-          return fail(token_.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+          return fail(token_.pos, nesting_error());
         }
       } else if (token_.kind == TokenKind::kRBrace || token_.kind == TokenKind::kRBracket) {
         --level;
+        closing_offset_ = token_.offset;
       } else if (token_.kind == TokenKind::kEnd) {
         return fail_truncated(opened, "a skipped block");
       }
@@ -309,44 +468,272 @@ class Parser {
     return true;
   }
 
-  bool skip_proto() {
-    const SourcePos pos = token_.pos;
-    const bool external = token_.text == "EXTERNPROTO";
-    warn_once(external ? "EXTERNPROTO" : "PROTO", pos);
+  // PROTO Name [ interface ] { body }  |  EXTERNPROTO Name [ interface ] url(s)
+  bool parse_proto(int depth) {
+    auto def = std::make_shared<ProtoDef>();
+    def->pos = token_.pos;
+    def->external = token_.text == "EXTERNPROTO";
+    def->file = file_;
+    def->base_directory = base_directory_;
+    def->scope = protos_;
     if (!advance()) {
       return false;
     }
     if (token_.kind != TokenKind::kWord) {
       return fail(token_.pos, "expected a PROTO name");
     }
+    def->name = std::string(token_.text);
     if (!advance()) {
       return false;
     }
     if (token_.kind != TokenKind::kLBracket) {
       return fail(token_.pos, "expected '[' (PROTO interface)");
     }
-    if (!skip_balanced(0)) {
+    const SourcePos opened = token_.pos;
+    if (!advance()) {
       return false;
     }
-    if (external) {
+    while (token_.kind != TokenKind::kRBracket) {
+      if (token_.kind == TokenKind::kEnd) {
+        return fail_truncated(opened, "the interface of PROTO " + def->name);
+      }
+      const bool has_value =
+          token_.kind == TokenKind::kWord && (token_.text == "field" || token_.text == "exposedField");
+      const bool event = token_.kind == TokenKind::kWord && (token_.text == "eventIn" || token_.text == "eventOut");
+      if (!has_value && !event) {
+        return fail(token_.pos,
+                    "expected field, exposedField, eventIn or eventOut in the interface of PROTO " + def->name);
+      }
+      if (!advance() || token_.kind != TokenKind::kWord) {
+        return error_.empty() ? fail(token_.pos, "expected a field type in PROTO " + def->name) : false;
+      }
+      if (!advance() || token_.kind != TokenKind::kWord) {
+        return error_.empty() ? fail(token_.pos, "expected a field name in PROTO " + def->name) : false;
+      }
+      if (def->fields.size() >= limits::kMaxProtoFields) {
+        return fail(token_.pos,
+                    "PROTO " + def->name + " has more than " + std::to_string(limits::kMaxProtoFields) + " fields");
+      }
+      ProtoField field;
+      field.name = std::string(token_.text);
+      field.default_value.pos = token_.pos;
+      if (!advance()) {
+        return false;
+      }
+      if (has_value && !def->external) {
+        field.has_default = true;
+        if (!parse_field_value(field.default_value, field.has_default, depth, def->name, field.name)) {
+          return false;
+        }
+      }
+      def->fields.push_back(std::move(field));
+    }
+    if (!advance()) {
+      return false;
+    }
+    if (def->external) {
       if (token_.kind == TokenKind::kString) {
-        return advance();
+        def->urls.push_back(token_.value);
+        if (!advance()) {
+          return false;
+        }
+      } else if (token_.kind == TokenKind::kLBracket) {
+        FieldValue urls;
+        urls.pos = token_.pos;
+        if (!parse_value(urls, depth, "EXTERNPROTO " + def->name, "url")) {
+          return false;
+        }
+        def->urls = urls.strings;
+      } else {
+        return fail(token_.pos, "expected the EXTERNPROTO url");
       }
-      if (token_.kind == TokenKind::kLBracket) {
-        return skip_balanced(0);
+    } else {
+      if (token_.kind != TokenKind::kLBrace) {
+        return fail(token_.pos, "expected '{' (PROTO body)");
       }
-      return fail(token_.pos, "expected the EXTERNPROTO url");
+      const Token open = token_;
+      if (!skip_balanced(depth)) {
+        return false;
+      }
+      // skip_balanced stopped after the closing brace; its offset is just before the current token's.
+      const std::size_t close = closing_offset_;
+      def->body = text_.substr(open.offset + 1, close - open.offset - 1);
+      def->body_pos = {open.pos.line, open.pos.column + 1};
     }
-    if (token_.kind != TokenKind::kLBrace) {
-      return fail(token_.pos, "expected '{' (PROTO body)");
+    protos_[def->name] = def;
+    return true;
+  }
+
+  // EXTERNPROTO: the PROTO named after '#' in the first url that reads (or the file's first PROTO).
+  bool resolve(ProtoDef& def, SourcePos used_at) {
+    if (!def.external || def.resolved) {
+      return true;
     }
-    return skip_balanced(0);
+    if (def.base_directory.empty()) {
+      return fail(used_at, "EXTERNPROTO " + def.name + " is not allowed here (no base directory)");
+    }
+    if (budget_->extern_depth + 1 > limits::kMaxInlineDepth) {
+      return fail(used_at,
+                  "EXTERNPROTO files nested deeper than " + std::to_string(limits::kMaxInlineDepth) + " (a cycle?)");
+    }
+    for (const std::string& u : def.urls) {
+      if (u.find("://") != std::string::npos || u.rfind("urn:", 0) == 0) {
+        continue;  // network urls are not fetched
+      }
+      const std::size_t hash = u.find('#');
+      const std::string file_part = u.substr(0, hash);
+      const std::string wanted = hash == std::string::npos ? std::string() : u.substr(hash + 1);
+      const std::string path = file_part.empty()     ? std::string()
+                               : file_part[0] == '/' ? file_part
+                                                     : def.base_directory + "/" + file_part;
+      auto text = std::make_shared<std::string>();
+      if (path.empty() || !read_whole_file(path, *text)) {
+        continue;
+      }
+      ++budget_->extern_depth;
+      Parser external(*text, path, warnings_, true, directory_of(path), budget_);
+      std::vector<NodePtr> ignored;
+      const bool parsed = external.parse(ignored);
+      --budget_->extern_depth;
+      if (!parsed) {
+        error_ = external.error_;
+        return false;
+      }
+      std::shared_ptr<ProtoDef> found;
+      for (const auto& [name, candidate] : external.protos_) {
+        if ((wanted.empty() || name == wanted) && !candidate->external &&
+            (found == nullptr || candidate->pos.line < found->pos.line)) {
+          found = candidate;
+        }
+      }
+      if (found == nullptr) {
+        return fail(used_at, "EXTERNPROTO " + def.name + ": " + path + " has no PROTO " +
+                                 (wanted.empty() ? std::string("at all") : wanted));
+      }
+      found->source = text;
+      def.resolved = found;
+      return true;
+    }
+    return fail(used_at,
+                "EXTERNPROTO " + def.name + ": no url found" +
+                    (def.urls.empty() ? std::string()
+                                      : " ('" + def.urls.front() + "' relative to " + def.base_directory + ")"));
+  }
+
+  // `Name { field value ... }` of a PROTO: the body parsed again with the instance's values bound to IS.
+  bool instantiate(const std::shared_ptr<ProtoDef>& declared, SourcePos type_pos, int depth,
+                   const std::string& def_name, NodePtr& out) {
+    if (!resolve(*declared, type_pos)) {
+      return false;
+    }
+    const ProtoDef& def = declared->external ? *declared->resolved : *declared;
+    const std::string& name = declared->name;
+    std::map<std::string, FieldValue, std::less<>> values;
+    for (const ProtoField& f : def.fields) {
+      if (f.has_default) {
+        values[f.name] = f.default_value;
+      }
+    }
+    if (!advance()) {  // '{'
+      return false;
+    }
+    while (token_.kind != TokenKind::kRBrace) {
+      if (token_.kind == TokenKind::kEnd) {
+        return fail_truncated(type_pos, name);
+      }
+      if (token_.kind != TokenKind::kWord) {
+        return fail(token_.pos, "expected a field name in " + name);
+      }
+      const std::string field(token_.text);
+      if (def.field(field) == nullptr) {
+        return fail(token_.pos, "PROTO " + name + " has no field '" + field + "'");
+      }
+      FieldValue value;
+      value.pos = token_.pos;
+      if (!advance()) {
+        return false;
+      }
+      bool has_value = true;
+      if (!parse_field_value(value, has_value, depth, name, field)) {
+        return false;
+      }
+      if (has_value) {
+        values[field] = std::move(value);
+      }
+    }
+    if (!advance()) {  // '}'
+      return false;
+    }
+    if (++budget_->instances > limits::kMaxProtoInstances) {
+      return fail(type_pos, "more than " + std::to_string(limits::kMaxProtoInstances) + " PROTO instances");
+    }
+    if (proto_depth_ + 1 > limits::kMaxProtoDepth) {
+      return fail(type_pos, "PROTO instances nested deeper than " + std::to_string(limits::kMaxProtoDepth));
+    }
+    Parser body(def.body, def.file, warnings_, true, def.base_directory, budget_, def.body_pos);
+    body.protos_ = def.scope;
+    body.proto_ = &def;
+    body.bindings_ = &values;
+    body.proto_depth_ = proto_depth_ + 1;
+    std::vector<NodePtr> roots;
+    if (!body.parse_statements(roots, depth)) {
+      error_ = body.error_;
+      if (error_.find(" (in PROTO ") == std::string::npos) {
+        error_ += " (in PROTO " + name + " used at " + file_ + ":" + std::to_string(type_pos.line) + ":" +
+                  std::to_string(type_pos.column) + ")";
+      }
+      return false;
+    }
+    if (roots.empty() || roots.front() == nullptr) {
+      return true;  // an empty body, or one whose first node is skipped: nothing to draw
+    }
+    auto node = std::make_shared<Node>(*roots.front());
+    node->proto = name;
+    node->def_name = def_name;
+    node->proto_fields = std::move(values);
+    out = node;
+    return true;
+  }
+
+  // A field's value, or `IS name` inside a PROTO body (`has_value` false: bound to an event or unset field).
+  bool parse_field_value(FieldValue& value, bool& has_value, int depth, const std::string& type,
+                         const std::string& name) {
+    has_value = true;
+    if (token_.kind != TokenKind::kWord || token_.text != "IS") {
+      return parse_value(value, depth, type, name);
+    }
+    if (!advance()) {
+      return false;
+    }
+    if (token_.kind != TokenKind::kWord) {
+      return fail(token_.pos, "expected a PROTO field name after IS");
+    }
+    if (proto_ == nullptr) {
+      return fail(token_.pos, "IS outside a PROTO body");
+    }
+    if (proto_->field(token_.text) == nullptr) {
+      return fail(token_.pos, "IS " + std::string(token_.text) + ": PROTO " + proto_->name + " has no such field");
+    }
+    auto it = bindings_->find(token_.text);
+    if (it == bindings_->end()) {
+      has_value = false;
+    } else {
+      const SourcePos pos = value.pos;
+      value = it->second;
+      value.pos = pos;
+      budget_->tokens += value.numbers.size() + value.strings.size() + value.nodes.size();
+      if (budget_->tokens > limits::kMaxProtoExpansionTokens) {
+        return fail(token_.pos, "PROTO expansion exceeds " + std::to_string(limits::kMaxProtoExpansionTokens) +
+                                    " tokens (instances multiplying?)");
+      }
+    }
+    return advance();
   }
 
   // node := [DEF name] Type { fields } | USE name | NULL. `out` is null for NULL and skipped nodes.
   bool parse_node(NodePtr& out, int depth) {
     if (depth > limits::kMaxVrmlNesting) {
-      return fail(token_.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+      return fail(token_.pos, nesting_error());
     }
     out.reset();
     if (token_.kind == TokenKind::kEnd) {
@@ -399,6 +786,17 @@ class Parser {
       }
       return fail(token_.pos, "expected '{' after node type " + type);
     }
+    if (auto proto = protos_.find(type); proto != protos_.end()) {
+      NodePtr instance;
+      if (!instantiate(proto->second, type_pos, depth, def_name, instance)) {
+        return false;
+      }
+      out = instance;
+      if (!def_name.empty()) {
+        defs_[def_name] = out;
+      }
+      return true;
+    }
     if (parsed_node_types().count(type) == 0) {
       warn_once(type, type_pos);
       if (!skip_balanced(depth)) {
@@ -439,14 +837,18 @@ class Parser {
       if (!advance()) {
         return false;
       }
-      if (!parse_value(value, depth + 1, type, name)) {
+      bool has_value = true;
+      if (!parse_field_value(value, has_value, depth, type, name)) {
         return false;
       }
-      node->fields[name] = std::move(value);
+      if (has_value) {
+        node->fields[name] = std::move(value);
+      }
     }
     if (!advance()) {  // closing brace
       return false;
     }
+    node->def_name = def_name;
     out = node;
     if (!def_name.empty()) {
       defs_[def_name] = out;
@@ -455,6 +857,11 @@ class Parser {
   }
 
   static bool starts_node(const Token& t) { return t.kind == TokenKind::kWord; }
+
+  [[nodiscard]] bool is_nan_word() const { return token_.kind == TokenKind::kWord && is_non_number_word(token_.text); }
+  bool fail_nan(const std::string& type, const std::string& name) {
+    return fail(token_.pos, type + "." + name + ": not a number: '" + std::string(token_.text) + "'");
+  }
 
   bool parse_value(FieldValue& value, int depth, const std::string& type, const std::string& name) {
     switch (token_.kind) {
@@ -466,12 +873,9 @@ class Parser {
             return false;
           }
         }
-        return true;
+        return !is_nan_word() || fail_nan(type, name);
       case TokenKind::kString: value.strings.push_back(token_.value); return advance();
       case TokenKind::kLBracket: {
-        if (depth + 1 > limits::kMaxVrmlNesting) {
-          return fail(token_.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
-        }
         const SourcePos opened = token_.pos;
         if (!advance()) {
           return false;
@@ -495,6 +899,8 @@ class Parser {
             if (!advance()) {
               return false;
             }
+          } else if (is_nan_word()) {
+            return fail_nan(type, name);
           } else if (starts_node(token_)) {
             NodePtr child;
             if (!parse_node(child, depth + 1)) {
@@ -512,6 +918,9 @@ class Parser {
           value.has_boolean = true;
           value.boolean = token_.text == "TRUE";
           return advance();
+        }
+        if (is_nan_word()) {
+          return fail_nan(type, name);
         }
         {
           NodePtr child;
@@ -533,6 +942,14 @@ class Parser {
   std::string error_;
   std::map<std::string, NodePtr> defs_;
   std::set<std::string> warned_;
+  bool headerless_ok_ = false;
+  std::string base_directory_;
+  std::shared_ptr<ParseBudget> budget_;
+  ProtoTable protos_;
+  const ProtoDef* proto_ = nullptr;  // inside a PROTO body: its definition and the instance's values
+  const std::map<std::string, FieldValue, std::less<>>* bindings_ = nullptr;
+  int proto_depth_ = 0;
+  std::size_t closing_offset_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------- geometry
@@ -552,7 +969,7 @@ struct Context {
 constexpr std::size_t kMaxExpandedNodes = 1000000;
 
 bool fail_at(Context& ctx, SourcePos pos, const std::string& problem) {
-  ctx.error = ctx.file + ":" + Lexer::where(pos) + problem;
+  ctx.error = ctx.file + ":" + Lexer::where(pos) + printable(problem);
   return false;
 }
 
@@ -893,6 +1310,146 @@ bool build_indexed_face_set(Context& ctx, const Node& ifs, const Eigen::Affine3d
   return emit(ctx, ifs.pos, T, style, solid, soup, true);
 }
 
+// Extrusion (VRML97 6.18): the cross-section swept along the spine in each spine point's cross-section plane,
+// scaled and oriented per point, written as the IndexedFaceSet it is (sides as quads, caps as polygons) so
+// ccw, solid, convex and creaseAngle behave as there.
+bool build_extrusion(Context& ctx, const Node& ex, const Eigen::Affine3d& T, const ShapeStyle& style) {
+  bool begin_cap = true, end_cap = true;
+  if (!read_bool(ctx, ex, "beginCap", begin_cap) || !read_bool(ctx, ex, "endCap", end_cap)) {
+    return false;
+  }
+  auto read_list = [&](std::string_view name, std::size_t width, std::vector<double> fallback,
+                       std::vector<double>& out) {
+    const FieldValue* f = ex.field(name);
+    out = f == nullptr ? std::move(fallback) : f->numbers;
+    if (out.size() % width != 0 || (f != nullptr && out.empty() && name != "crossSection" && name != "spine")) {
+      return fail_at(ctx, f ? f->pos : ex.pos,
+                     "Extrusion." + std::string(name) + ": " + std::to_string(out.size()) +
+                         " numbers, expected a non-empty multiple of " + std::to_string(width));
+    }
+    return true;
+  };
+  std::vector<double> cross, spine, scale, orientation;
+  if (!read_list("crossSection", 2, {1, 1, 1, -1, -1, -1, -1, 1, 1, 1}, cross) ||
+      !read_list("spine", 3, {0, 0, 0, 0, 1, 0}, spine) || !read_list("scale", 2, {1, 1}, scale) ||
+      !read_list("orientation", 4, {0, 0, 1, 0}, orientation)) {
+    return false;
+  }
+  const std::size_t nc = cross.size() / 2, ns = spine.size() / 3;
+  if (nc < 2 || ns < 2) {
+    return true;  // nothing to sweep
+  }
+  if (nc * ns > limits::kMaxVertices) {
+    return fail_at(
+        ctx, ex.pos,
+        "Extrusion of " + std::to_string(nc * ns) + " points, capacity " + std::to_string(limits::kMaxVertices));
+  }
+  auto S = [&](std::size_t i) { return Eigen::Vector3d(spine[3 * i], spine[3 * i + 1], spine[3 * i + 2]); };
+  const bool spine_closed = (S(0) - S(ns - 1)).norm() < 1e-12;
+  const bool cross_closed =
+      std::abs(cross[0] - cross[2 * nc - 2]) < 1e-12 && std::abs(cross[1] - cross[2 * nc - 1]) < 1e-12;
+  // Y axis per spine point: the tangent by central differences (ends: one-sided, or wrapped when closed).
+  std::vector<Eigen::Vector3d> Y(ns), Z(ns);
+  for (std::size_t i = 0; i < ns; ++i) {
+    Eigen::Vector3d d;
+    if (i == 0) {
+      d = spine_closed ? S(1) - S(ns - 2) : S(1) - S(0);
+    } else if (i == ns - 1) {
+      d = spine_closed ? S(1) - S(ns - 2) : S(ns - 1) - S(ns - 2);
+    } else {
+      d = S(i + 1) - S(i - 1);
+    }
+    Y[i] = d.norm() > 0 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d(0, 1, 0);
+    Eigen::Vector3d z = Eigen::Vector3d::Zero();
+    if (i > 0 && i + 1 < ns) {
+      z = (S(i + 1) - S(i)).cross(S(i - 1) - S(i));
+    } else if (spine_closed && ns > 2) {
+      z = (S(1) - S(0)).cross(S(ns - 2) - S(0));
+    }
+    Z[i] = z;
+  }
+  // Open ends take their neighbour's Z; collinear points take the previous one; all collinear: the rotation
+  // of +Y onto the spine applied to +Z.
+  bool any = false;
+  for (std::size_t i = 0; i < ns; ++i) {
+    any = any || Z[i].norm() > 1e-12;
+  }
+  if (!any) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(0, 1, 0), Y[0]);
+    for (auto& z : Z) {
+      z = q * Eigen::Vector3d(0, 0, 1);
+    }
+  } else {
+    std::size_t first = 0;
+    while (Z[first].norm() <= 1e-12) {
+      ++first;
+    }
+    for (std::size_t i = 0; i < first; ++i) {
+      Z[i] = Z[first];
+    }
+    for (std::size_t i = first + 1; i < ns; ++i) {
+      if (Z[i].norm() <= 1e-12) {
+        Z[i] = Z[i - 1];
+      }
+    }
+    for (std::size_t i = 0; i < ns; ++i) {
+      Z[i].normalize();
+      if (i > 0 && Z[i].dot(Z[i - 1]) < 0) {
+        Z[i] = -Z[i];
+      }
+    }
+  }
+  auto node = std::make_shared<Node>();
+  node->type = "IndexedFaceSet";
+  node->pos = ex.pos;
+  for (const char* name : {"ccw", "solid", "convex", "creaseAngle"}) {
+    if (const FieldValue* f = ex.field(name)) {
+      node->fields[name] = *f;
+    }
+  }
+  auto coord = std::make_shared<Node>();
+  coord->type = "Coordinate";
+  FieldValue& points = coord->fields["point"];
+  points.numbers.reserve(nc * ns * 3);
+  for (std::size_t i = 0; i < ns; ++i) {
+    const Eigen::Vector3d X = Y[i].cross(Z[i]);
+    Eigen::Matrix3d scp;
+    scp << X, Y[i], Z[i];
+    const std::size_t oi = std::min(i, orientation.size() / 4 - 1), si = std::min(i, scale.size() / 2 - 1);
+    const Eigen::Vector3d axis(orientation[4 * oi], orientation[4 * oi + 1], orientation[4 * oi + 2]);
+    const Eigen::Matrix3d R = axis.norm() > 0
+                                  ? Eigen::AngleAxisd(orientation[4 * oi + 3], axis.normalized()).toRotationMatrix()
+                                  : Eigen::Matrix3d::Identity();
+    for (std::size_t j = 0; j < nc; ++j) {
+      const Eigen::Vector3d local(scale[2 * si] * cross[2 * j], 0, scale[2 * si + 1] * cross[2 * j + 1]);
+      const Eigen::Vector3d p = S(i) + scp * (R * local);
+      points.numbers.insert(points.numbers.end(), {p.x(), p.y(), p.z()});
+    }
+  }
+  node->fields["coord"].nodes.push_back(coord);
+  FieldValue& index = node->fields["coordIndex"];
+  auto at = [&](std::size_t i, std::size_t j) { return static_cast<double>(i * nc + j); };
+  for (std::size_t i = 0; i + 1 < ns; ++i) {
+    for (std::size_t j = 0; j + 1 < nc; ++j) {
+      index.numbers.insert(index.numbers.end(), {at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j), -1.0});
+    }
+  }
+  const std::size_t cap = cross_closed ? nc - 1 : nc;
+  if (begin_cap && cap >= 3) {
+    for (std::size_t j = cap; j-- > 0;) {
+      index.numbers.push_back(at(0, j));
+    }
+    index.numbers.push_back(-1.0);
+  }
+  if (end_cap && cap >= 3) {
+    for (std::size_t j = 0; j < cap; ++j) {
+      index.numbers.push_back(at(ns - 1, j));
+    }
+    index.numbers.push_back(-1.0);
+  }
+  return build_indexed_face_set(ctx, *node, T, style);
+}
+
 bool build_primitive(Context& ctx, const Node& g, const Eigen::Affine3d& T, const ShapeStyle& style) {
   TriangleSoup soup;
   constexpr double kMaxSize = 1e6;  // metres: beyond this a primitive is a unit mistake, not geometry
@@ -941,43 +1498,73 @@ bool build_primitive(Context& ctx, const Node& g, const Eigen::Affine3d& T, cons
 bool build_nodes(Context& ctx, const std::vector<NodePtr>& nodes, const Eigen::Affine3d& T, int depth);
 bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T);
 
+// A Transform's matrix. VRML97: P' = T * C * R * SR * S * -SR * -C * P
+bool local_transform(Context& ctx, const Node& node, Eigen::Affine3d& local) {
+  double t[3] = {0, 0, 0}, r[4] = {0, 0, 1, 0}, s[3] = {1, 1, 1}, c[3] = {0, 0, 0}, so[4] = {0, 0, 1, 0};
+  if (!read_numbers(ctx, node, "translation", 3, t) || !read_numbers(ctx, node, "rotation", 4, r) ||
+      !read_numbers(ctx, node, "scale", 3, s) || !read_numbers(ctx, node, "center", 3, c) ||
+      !read_numbers(ctx, node, "scaleOrientation", 4, so)) {
+    return false;
+  }
+  auto rotation = [](const double* q) -> Eigen::Matrix3d {
+    const Eigen::Vector3d axis(q[0], q[1], q[2]);
+    if (axis.norm() == 0.0) {
+      return Eigen::Matrix3d::Identity();
+    }
+    return Eigen::AngleAxisd(q[3], axis.normalized()).toRotationMatrix();
+  };
+  const Eigen::Vector3d center(c[0], c[1], c[2]);
+  const Eigen::Matrix3d SR = rotation(so);
+  local = Eigen::Affine3d::Identity();
+  local.translate(Eigen::Vector3d(t[0], t[1], t[2]) + center);
+  local.rotate(rotation(r) * SR);
+  local.scale(Eigen::Vector3d(s[0], s[1], s[2]));
+  local.rotate(SR.transpose());
+  local.translate(-center);
+  return true;
+}
+
 bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth) {
   if (depth > limits::kMaxVrmlNesting) {
-    return fail_at(ctx, node.pos, "nesting deeper than " + std::to_string(limits::kMaxVrmlNesting) + " levels");
+    return fail_at(ctx, node.pos, nesting_error());
   }
   if (++*ctx.nodes_built > kMaxExpandedNodes) {
     return fail_at(ctx, node.pos,
                    "scene expands to more than " + std::to_string(kMaxExpandedNodes) + " nodes through DEF/USE");
   }
   if (node.type == "Transform") {
-    double t[3] = {0, 0, 0}, r[4] = {0, 0, 1, 0}, s[3] = {1, 1, 1}, c[3] = {0, 0, 0}, so[4] = {0, 0, 1, 0};
-    if (!read_numbers(ctx, node, "translation", 3, t) || !read_numbers(ctx, node, "rotation", 4, r) ||
-        !read_numbers(ctx, node, "scale", 3, s) || !read_numbers(ctx, node, "center", 3, c) ||
-        !read_numbers(ctx, node, "scaleOrientation", 4, so)) {
+    Eigen::Affine3d local;
+    if (!local_transform(ctx, node, local)) {
       return false;
     }
-    auto rotation = [](const double* q) -> Eigen::Matrix3d {
-      const Eigen::Vector3d axis(q[0], q[1], q[2]);
-      if (axis.norm() == 0.0) {
-        return Eigen::Matrix3d::Identity();
-      }
-      return Eigen::AngleAxisd(q[3], axis.normalized()).toRotationMatrix();
-    };
-    // VRML97: P' = T * C * R * SR * S * -SR * -C * P
-    const Eigen::Vector3d center(c[0], c[1], c[2]);
-    const Eigen::Matrix3d SR = rotation(so);
-    Eigen::Affine3d local = Eigen::Affine3d::Identity();
-    local.translate(Eigen::Vector3d(t[0], t[1], t[2]) + center);
-    local.rotate(rotation(r) * SR);
-    local.scale(Eigen::Vector3d(s[0], s[1], s[2]));
-    local.rotate(SR.transpose());
-    local.translate(-center);
     const FieldValue* children = node.field("children");
     return children == nullptr || build_nodes(ctx, children->nodes, T * local, depth + 1);
   }
-  if (node.type == "Group") {
+  // Grouping nodes drawn as their children: Collision's proxy is never drawn; Anchor's link is not followed;
+  // a Billboard is drawn as authored (not turned to the viewer: the loader has no viewer).
+  if (node.type == "Group" || node.type == "Collision" || node.type == "Anchor" || node.type == "Billboard") {
     const FieldValue* children = node.field("children");
     return children == nullptr || build_nodes(ctx, children->nodes, T, depth + 1);
+  }
+  if (node.type == "Switch") {  // only choice[whichChoice]; -1 (the default) or out of range draws nothing
+    double which = -1;
+    if (!read_numbers(ctx, node, "whichChoice", 1, &which)) {
+      return false;
+    }
+    const FieldValue* choice = node.field("choice");
+    if (choice == nullptr || which < 0 || which != std::floor(which) ||
+        which >= static_cast<double>(choice->nodes.size())) {
+      return true;
+    }
+    const NodePtr& chosen = choice->nodes[static_cast<std::size_t>(which)];
+    return chosen == nullptr || build_node(ctx, *chosen, T, depth + 1);
+  }
+  if (node.type == "LOD") {  // the nearest (most detailed) level: level[0]
+    const FieldValue* level = node.field("level");
+    if (level == nullptr || level->nodes.empty() || level->nodes.front() == nullptr) {
+      return true;
+    }
+    return build_node(ctx, *level->nodes.front(), T, depth + 1);
   }
   if (node.type == "Shape") {
     ShapeStyle style;
@@ -990,6 +1577,9 @@ bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int de
     }
     if (geometry->type == "IndexedFaceSet") {
       return build_indexed_face_set(ctx, *geometry, T, style);
+    }
+    if (geometry->type == "Extrusion") {
+      return build_extrusion(ctx, *geometry, T, style);
     }
     if (geometry->type == "Box" || geometry->type == "Cylinder" || geometry->type == "Cone" ||
         geometry->type == "Sphere") {
@@ -1013,25 +1603,10 @@ bool build_nodes(Context& ctx, const std::vector<NodePtr>& nodes, const Eigen::A
   return true;
 }
 
-bool read_whole_file(const std::string& path, std::string& text) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    return false;
-  }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  text = buffer.str();
-  return true;
-}
-
-std::string directory_of(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-}
-
 bool load_text(Context& ctx, std::string_view text, const Eigen::Affine3d& T) {
   std::vector<NodePtr> roots;
-  Parser parser(text, ctx.file, *ctx.warnings);
+  // Parts Inlined from a file with a header may omit theirs (CAD exporters write parts that way).
+  Parser parser(text, ctx.file, *ctx.warnings, ctx.inline_depth > 0, ctx.base_directory);
   if (!parser.parse(roots)) {
     ctx.error = parser.error();
     return false;
@@ -1075,11 +1650,172 @@ bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T) {
                  "Inline url '" + url->strings.front() + "' not found (relative to " + ctx.base_directory + ")");
 }
 
+// ---------------------------------------------------------------------------------------------- robots
+
+struct RobotWalk {
+  Context* ctx = nullptr;
+  std::vector<VrmlJoint>* joints = nullptr;
+  MeshSetBuilder* builder = nullptr;  // null: description only
+  std::string only_joint;             // not empty: that joint's geometry only, on body 0
+};
+
+Pose3 pose_of(const Eigen::Affine3d& T) {
+  Pose3 p = Pose3::identity();
+  // Joint frames are rigid; a scale in the chain is left in the geometry, not in the joint pose.
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(T.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) {
+    R = -R;
+  }
+  p.R = R;
+  p.t = T.translation();
+  return p;
+}
+
+bool add_geometry(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int joint, int depth) {
+  if (w.builder == nullptr || joint < 0 ||
+      (!w.only_joint.empty() && (*w.joints)[static_cast<std::size_t>(joint)].name != w.only_joint)) {
+    return true;
+  }
+  const std::size_t before = w.builder->triangle_count();
+  w.ctx->body = w.only_joint.empty() ? static_cast<std::uint16_t>(joint) : std::uint16_t{0};
+  if (!build_node(*w.ctx, node, T, depth)) {
+    return false;
+  }
+  (*w.joints)[static_cast<std::size_t>(joint)].triangles += w.builder->triangle_count() - before;
+  return true;
+}
+
+bool walk_robot(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int joint, int depth);
+
+bool walk_children(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int joint, int depth) {
+  const FieldValue* children = node.field("children");
+  if (children == nullptr) {
+    return true;
+  }
+  for (const NodePtr& c : children->nodes) {
+    if (c && !walk_robot(w, *c, T, joint, depth + 1)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool walk_robot(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int joint, int depth) {
+  Context& ctx = *w.ctx;
+  if (depth > limits::kMaxVrmlNesting) {
+    return fail_at(ctx, node.pos, nesting_error());
+  }
+  if (node.proto == "Joint") {
+    if (w.joints->size() >= limits::kMaxBodies) {
+      return fail_at(ctx, node.pos, "more than " + std::to_string(limits::kMaxBodies) + " Joints (capacity)");
+    }
+    Eigen::Affine3d local;
+    if (!local_transform(ctx, node, local)) {
+      return false;
+    }
+    VrmlJoint j;
+    j.parent = joint;
+    j.T_parent_joint = pose_of(T * local);
+    j.name = node.def_name;
+    if (const FieldValue* f = node.proto_field("name"); j.name.empty() && f && !f->strings.empty()) {
+      j.name = f->strings.front();
+    }
+    if (j.name.empty()) {
+      j.name = "joint" + std::to_string(w.joints->size());
+    }
+    if (const FieldValue* f = node.proto_field("jointType"); f && !f->strings.empty()) {
+      j.type = f->strings.front();
+    }
+    if (const FieldValue* f = node.proto_field("jointId"); f && f->numbers.size() == 1) {
+      j.id = static_cast<int>(f->numbers.front());
+    }
+    if (const FieldValue* f = node.proto_field("jointAxis"); f != nullptr) {
+      if (f->numbers.size() == 3) {
+        const Eigen::Vector3d a(f->numbers[0], f->numbers[1], f->numbers[2]);
+        if (!(a.norm() > 0)) {
+          return fail_at(ctx, f->pos, "Joint " + j.name + ": jointAxis must not be zero");
+        }
+        j.axis = a.normalized();
+      } else if (f->strings.size() == 1 && (f->strings[0] == "X" || f->strings[0] == "Y" || f->strings[0] == "Z")) {
+        j.axis = Eigen::Vector3d::Unit(f->strings[0][0] - 'X');
+      } else if (!f->numbers.empty() || !f->strings.empty()) {
+        return fail_at(ctx, f->pos, "Joint " + j.name + ": jointAxis must be 3 numbers or \"X\", \"Y\", \"Z\"");
+      }
+    }
+    for (auto [name, out] : {std::pair{"ulimit", &j.ulimit}, std::pair{"llimit", &j.llimit},
+                             std::pair{"uvlimit", &j.uvlimit}, std::pair{"lvlimit", &j.lvlimit}}) {
+      if (const FieldValue* f = node.proto_field(name)) {
+        *out = f->numbers;
+      }
+    }
+    const int index = static_cast<int>(w.joints->size());
+    w.joints->push_back(std::move(j));
+    return walk_children(w, node, Eigen::Affine3d::Identity(), index, depth);
+  }
+  if (node.proto == "Segment") {
+    if (joint < 0) {
+      return fail_at(ctx, node.pos, "Segment outside any Joint");
+    }
+    VrmlJoint& j = (*w.joints)[static_cast<std::size_t>(joint)];
+    double mass = 0, com[3] = {0, 0, 0};
+    const FieldValue* m = node.proto_field("mass");
+    const FieldValue* c = node.proto_field("centerOfMass");
+    const FieldValue* I = node.proto_field("momentsOfInertia");
+    if (m && m->numbers.size() == 1) {
+      mass = m->numbers[0];
+    }
+    if (c && c->numbers.size() == 3) {
+      for (int a = 0; a < 3; ++a) {
+        com[a] = c->numbers[static_cast<std::size_t>(a)];
+      }
+    }
+    if (!(mass >= 0) || (I && I->numbers.size() != 9)) {
+      return fail_at(ctx, node.pos, "Segment: mass must be >= 0 and momentsOfInertia 9 numbers");
+    }
+    // The Segment's own frame is the joint's frame moved by any Transforms between them.
+    const Pose3 T_joint_segment = pose_of(T);
+    if (j.segments == 0) {
+      j.center_of_mass = T_joint_segment.R * Eigen::Vector3d(com[0], com[1], com[2]) + T_joint_segment.t;
+      if (I) {
+        j.moments_of_inertia = T_joint_segment.R * Eigen::Map<const Eigen::Matrix3d>(I->numbers.data()).transpose() *
+                               T_joint_segment.R.transpose();
+      }
+    }
+    j.mass += mass;
+    ++j.segments;
+    const FieldValue* children = node.field("children");
+    if (children != nullptr) {
+      for (const NodePtr& child : children->nodes) {
+        if (child && !add_geometry(w, *child, T, joint, depth + 1)) {
+          return false;
+        }
+      }
+    }
+    return true;
+  }
+  if (node.type == "Transform") {
+    Eigen::Affine3d local;
+    if (!local_transform(ctx, node, local)) {
+      return false;
+    }
+    return walk_children(w, node, T * local, joint, depth);
+  }
+  if (node.type == "Group" || node.type == "Collision" || node.type == "Anchor" || node.type == "Billboard") {
+    return walk_children(w, node, T, joint, depth);
+  }
+  return add_geometry(w, node, T, joint, depth);  // a Shape directly under a Joint, or anything else
+}
+
 }  // namespace
 
 LoadReport load_vrml_string(std::string_view text, const std::string& display_name, const std::string& base_directory,
-                            MeshSetBuilder& builder, std::uint16_t body, const Pose3& T_body_file) {
+                            MeshSetBuilder& builder, std::uint16_t body, const Pose3& T_body_file, double scale) {
   LoadReport report;
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    report.error = display_name + ": scale must be a positive finite number";
+    return report;
+  }
   Context ctx;
   ctx.file = display_name;
   ctx.base_directory = base_directory;
@@ -1089,20 +1825,64 @@ LoadReport load_vrml_string(std::string_view text, const std::string& display_na
   Eigen::Affine3d root = Eigen::Affine3d::Identity();
   root.linear() = T_body_file.R;
   root.translation() = T_body_file.t;
+  root.scale(scale);
   report.ok = load_text(ctx, text, root);
   report.error = ctx.error;
   return report;
 }
 
 LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std::uint16_t body,
-                          const Pose3& T_body_file) {
+                          const Pose3& T_body_file, double scale) {
   std::string text;
   if (!read_whole_file(path, text)) {
     LoadReport report;
     report.error = path + ": cannot open file";
     return report;
   }
-  return load_vrml_string(text, path, directory_of(path), builder, body, T_body_file);
+  return load_vrml_string(text, path, directory_of(path), builder, body, T_body_file, scale);
+}
+
+VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder, const std::string& only_joint) {
+  VrmlRobot robot;
+  std::string text;
+  if (!read_whole_file(path, text)) {
+    robot.report.error = path + ": cannot open file";
+    return robot;
+  }
+  Context ctx;
+  ctx.file = path;
+  ctx.base_directory = directory_of(path);
+  ctx.builder = builder;
+  ctx.warnings = &robot.report.warnings;
+  std::vector<NodePtr> roots;
+  Parser parser(text, ctx.file, *ctx.warnings, false, ctx.base_directory);
+  if (!parser.parse(roots)) {
+    robot.report.error = parser.error();
+    return robot;
+  }
+  RobotWalk walk{&ctx, &robot.joints, builder, only_joint};
+  for (const NodePtr& n : roots) {
+    if (n && !walk_robot(walk, *n, Eigen::Affine3d::Identity(), -1, 0)) {
+      robot.report.error = ctx.error;
+      return robot;
+    }
+  }
+  if (robot.joints.empty()) {
+    robot.report.error = path + ": no Joint (an OpenHRP/choreonoid model uses the Joint and Segment PROTOs)";
+    return robot;
+  }
+  if (!only_joint.empty()) {
+    bool found = false;
+    for (const VrmlJoint& j : robot.joints) {
+      found = found || j.name == only_joint;
+    }
+    if (!found) {
+      robot.report.error = path + ": no Joint named '" + only_joint + "'";
+      return robot;
+    }
+  }
+  robot.report.ok = true;
+  return robot;
 }
 
 }  // namespace arkin::render

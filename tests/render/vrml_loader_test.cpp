@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 
@@ -186,22 +188,117 @@ TEST(VrmlLoader, InlineResolvesRelativeUrlsTryingEachInTurn) {
 TEST(VrmlLoader, UnknownNodesAreSkippedWithOneWarningEach) {
   const Loaded l = load("unknown_nodes.wrl");
   ASSERT_TRUE(l.report.ok) << l.report.error;
-  ASSERT_EQ(l.set.meshes().size(), 1u);  // only the top-level Box
-  int switches = 0;
-  for (const std::string& w : l.report.warnings) {
-    switches += contains(w, "Switch");
-  }
-  EXPECT_EQ(switches, 1);  // two Switch nodes, one warning
-  for (const char* type : {"PROTO", "EXTERNPROTO", "WorldInfo", "Viewpoint", "Script", "Anchor"}) {
+  // The top-level Box, the chosen Switch child (a Box) and the Anchor's Sphere.
+  ASSERT_EQ(l.set.meshes().size(), 3u);
+  for (const char* type : {"WorldInfo", "Viewpoint", "Script"}) {
     bool found = false;
     for (const std::string& w : l.report.warnings) {
       found = found || contains(w, std::string("node ") + type + " ");
     }
     EXPECT_TRUE(found) << type;
   }
-  EXPECT_EQ(l.report.warnings.size(), 7u);
-  EXPECT_TRUE(contains(l.report.warnings.front(), "unknown_nodes.wrl:2:1: skipped unsupported node PROTO"))
+  EXPECT_EQ(l.report.warnings.size(), 3u);  // the PROTO and EXTERNPROTO are declared, never used
+  EXPECT_TRUE(contains(l.report.warnings.front(), "unknown_nodes.wrl:4:1: skipped unsupported node WorldInfo"))
       << l.report.warnings.front();
+}
+
+TEST(VrmlLoader, GroupingNodesDrawTheirChosenChildren) {
+  const Loaded l = load("grouping_nodes.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  // Switch child 1, Collision children (not the proxy), LOD level 0, Anchor and Billboard children.
+  ASSERT_EQ(l.set.meshes().size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    const auto& m = l.set.meshes()[i];
+    const float half = 0.05f * static_cast<float>(i + 1);
+    EXPECT_NEAR(m.bounds_min[0], static_cast<float>(i + 1) - half, 1e-5) << i;
+    EXPECT_NEAR(m.bounds_max[0], static_cast<float>(i + 1) + half, 1e-5) << i;
+  }
+  int text_warnings = 0;
+  for (const std::string& w : l.report.warnings) {
+    text_warnings += contains(w, "node Text ");
+  }
+  EXPECT_EQ(text_warnings, 1);  // two Text nodes, one warning
+  EXPECT_EQ(l.report.warnings.size(), 1u);
+}
+
+TEST(VrmlLoader, ProtoInstancesExpandWithBindingsDefaultsAndNesting) {
+  const Loaded l = load("proto_nested.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 3u);  // J1's box, the second Joint's box and USE J1 inside it
+  const auto& m = l.set.meshes();
+  EXPECT_NEAR(m[0].bounds_min[0], 0.5f, 1e-6);  // default size 1, the instance's translation
+  EXPECT_NEAR(m[0].bounds_max[0], 1.5f, 1e-6);
+  EXPECT_NEAR(m[1].bounds_min[1], 1.0f, 1e-6);  // size 2 given, at y = 2
+  EXPECT_NEAR(m[1].bounds_max[1], 3.0f, 1e-6);
+  EXPECT_NEAR(m[2].bounds_min[0], 0.5f, 1e-6);  // USE J1 under the second Joint: x 1, y 2
+  EXPECT_NEAR(m[2].bounds_min[1], 1.5f, 1e-6);
+  const auto v0 = l.set.vertices()[m[0].first_vertex];
+  const auto v1 = l.set.vertices()[m[1].first_vertex];
+  EXPECT_FLOAT_EQ(v0.color[0], 1.0f);  // default colour red
+  EXPECT_FLOAT_EQ(v0.color[1], 0.0f);
+  EXPECT_FLOAT_EQ(v1.color[0], 0.0f);  // the instance's green
+  EXPECT_FLOAT_EQ(v1.color[1], 1.0f);
+  for (const std::string& w : l.report.warnings) {
+    EXPECT_TRUE(contains(w, "node Script ")) << w;  // the Joint body's Script only
+  }
+}
+
+TEST(VrmlLoader, ExternProtoResolvesFromTheFirstUrlThatReads) {
+  const Loaded l = load("externproto.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 2u);
+  EXPECT_NEAR(l.set.meshes()[0].bounds_max[2], 1.5f, 1e-6);   // size 3 3 3
+  EXPECT_NEAR(l.set.meshes()[1].bounds_max[2], 0.05f, 1e-6);  // the library's default 1 1 0.1
+  EXPECT_NEAR(l.set.meshes()[1].bounds_min[0], 4.5f, 1e-6);
+  MeshSetBuilder builder;
+  const LoadReport missing = load_vrml_string("#VRML V2.0 utf8\nEXTERNPROTO P [ ] \"nowhere.wrl#P\"\nP { }", "x.wrl",
+                                              ARKIN_RENDER_TEST_DATA, builder);
+  EXPECT_FALSE(missing.ok);
+  EXPECT_TRUE(contains(missing.error, "x.wrl:3:1: EXTERNPROTO P: no url found ('nowhere.wrl#P'")) << missing.error;
+  const LoadReport no_such = load_vrml_string("#VRML V2.0 utf8\nEXTERNPROTO Q [ ] \"proto_library.wrl#Q\"\nQ { }",
+                                              "x.wrl", ARKIN_RENDER_TEST_DATA, builder);
+  EXPECT_TRUE(contains(no_such.error, "proto_library.wrl has no PROTO Q")) << no_such.error;
+  const LoadReport refused =
+      load_vrml_string("#VRML V2.0 utf8\nEXTERNPROTO P [ ] \"a.wrl\"\nP { }", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(refused.error, "not allowed here")) << refused.error;
+}
+
+TEST(VrmlLoader, ProtoErrorsAreClearAndExpansionIsBounded) {
+  MeshSetBuilder builder;
+  const LoadReport field = load_vrml_string(
+      "#VRML V2.0 utf8\nPROTO P [ field SFFloat r 1 ] { Shape { geometry Sphere { radius IS r } } }\nP { bogus 1 }",
+      "x.wrl", "", builder);
+  EXPECT_TRUE(contains(field.error, "x.wrl:3:5: PROTO P has no field 'bogus'")) << field.error;
+  const LoadReport is = load_vrml_string("#VRML V2.0 utf8\nPROTO P [ ] {\n  Transform { translation IS t } }\nP { }",
+                                         "x.wrl", "", builder);
+  EXPECT_TRUE(contains(is.error, "x.wrl:3:30: IS t: PROTO P has no such field (in PROTO P used at x.wrl:4:1)"))
+      << is.error;
+  const LoadReport outside = load_vrml_string("#VRML V2.0 utf8\nTransform { translation IS t }", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(outside.error, "IS outside a PROTO body")) << outside.error;
+  // Ten instances of the previous PROTO per level: 10^6 boxes if expanded; the instance cap ends it.
+  std::string bomb = "#VRML V2.0 utf8\nPROTO P0 [ ] { Shape { geometry Box { } } }\n";
+  for (int i = 1; i <= 6; ++i) {
+    bomb += "PROTO P" + std::to_string(i) + " [ ] { Group { children [";
+    for (int k = 0; k < 10; ++k) {
+      bomb += " P" + std::to_string(i - 1) + " { }";
+    }
+    bomb += " ] } }\n";
+  }
+  bomb += "P6 { }\n";
+  const LoadReport exploded = load_vrml_string(bomb, "bomb.wrl", "", builder);
+  EXPECT_FALSE(exploded.ok);
+  EXPECT_TRUE(contains(exploded.error,
+                       "more than " + std::to_string(arkin::render::limits::kMaxProtoInstances) + " PROTO instances"))
+      << exploded.error;
+  // A PROTO cannot use itself: inside its own body its name is unknown (skipped with a warning).
+  MeshSetBuilder b2;
+  const LoadReport self = load_vrml_string(
+      "#VRML V2.0 utf8\nPROTO A [ ] { Group { children [ A { } Shape { geometry Box { } } ] } }\nA { }", "x.wrl", "",
+      b2);
+  ASSERT_TRUE(self.ok) << self.error;
+  EXPECT_EQ(b2.mesh_count(), 1u);
+  ASSERT_EQ(self.warnings.size(), 1u);
+  EXPECT_TRUE(contains(self.warnings[0], "x.wrl:2:34: skipped unsupported node A")) << self.warnings[0];
 }
 
 TEST(VrmlLoader, Vrml1IsRefusedWithPosition) {
@@ -235,31 +332,75 @@ TEST(VrmlLoader, AbsurdNumbersAndBadIndicesAreErrors) {
   EXPECT_TRUE(contains(huge.error, "vertex out of range")) << huge.error;
 }
 
-TEST(VrmlLoader, NestingDeeperThanTheCapIsAnError) {
-  std::string text = "#VRML V2.0 utf8\n";
-  const int depth = arkin::render::limits::kMaxVrmlNesting + 5;
-  for (int i = 0; i < depth; ++i) {
-    text += "Group { children [\n";
-  }
-  for (int i = 0; i < depth; ++i) {
-    text += "] }\n";
-  }
+// Nesting is counted in nodes, not brackets: CAD exports of arms nest 45 Transforms (90 brackets); 300 load.
+TEST(VrmlLoader, NestingIsCountedInNodesWithAFixedCap) {
+  auto nested = [](int depth) {
+    std::string text = "#VRML V2.0 utf8\n";
+    for (int i = 0; i < depth; ++i) {
+      text += "Transform { translation 0 0 0.001 children [\n";
+    }
+    text += "Shape { geometry Box {} }\n";
+    for (int i = 0; i < depth; ++i) {
+      text += "] }\n";
+    }
+    return text;
+  };
   MeshSetBuilder builder;
-  const LoadReport r = load_vrml_string(text, "deep.wrl", "", builder);
-  EXPECT_FALSE(r.ok);
-  EXPECT_TRUE(contains(r.error, "deep.wrl:") && contains(r.error, "nesting deeper than 64")) << r.error;
-  // Just under the cap loads.
-  std::string ok_text = "#VRML V2.0 utf8\n";
-  for (int i = 0; i < 20; ++i) {
-    ok_text += "Group { children [\n";
-  }
-  ok_text += "Shape { geometry Box {} }\n";
-  for (int i = 0; i < 20; ++i) {
-    ok_text += "] }\n";
-  }
+  const LoadReport deep = load_vrml_string(nested(300), "deep.wrl", "", builder);
+  ASSERT_TRUE(deep.ok) << deep.error;
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.meshes().size(), 1u);
+  EXPECT_NEAR(set.meshes()[0].bounds_min[2], 0.3f - 1.0f, 1e-4);  // every Transform applied
   MeshSetBuilder b2;
-  const LoadReport r2 = load_vrml_string(ok_text, "ok.wrl", "", b2);
-  EXPECT_TRUE(r2.ok) << r2.error;
+  const LoadReport too_deep =
+      load_vrml_string(nested(arkin::render::limits::kMaxVrmlNesting + 5), "too_deep.wrl", "", b2);
+  EXPECT_FALSE(too_deep.ok);
+  EXPECT_TRUE(contains(too_deep.error, "too_deep.wrl:") &&
+              contains(too_deep.error,
+                       "nesting deeper than " + std::to_string(arkin::render::limits::kMaxVrmlNesting) + " nodes"))
+      << too_deep.error;
+  // A skipped (unknown) node's brackets still count: deep junk is refused, not recursed into.
+  std::string junk = "#VRML V2.0 utf8\nWorldInfo { info [\n";
+  for (int i = 0; i < arkin::render::limits::kMaxVrmlNesting + 5; ++i) {
+    junk += "[";
+  }
+  MeshSetBuilder b3;
+  const LoadReport skipped = load_vrml_string(junk, "junk.wrl", "", b3);
+  EXPECT_FALSE(skipped.ok);
+  EXPECT_TRUE(contains(skipped.error, "nesting deeper than")) << skipped.error;
+}
+
+TEST(VrmlLoader, HeaderIsLenientAndInlinedPartsMayOmitIt) {
+  // "# VRML V2.0 utf8" after a UTF-8 byte order mark; it Inlines a part without any header.
+  const Loaded l = load("bom_space_header.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 1u);
+  EXPECT_NEAR(l.set.meshes()[0].bounds_min[0], 0.5f, 1e-6);
+  // The same part loaded on its own is refused: only Inlined parts may omit the header.
+  const Loaded part = load("headerless_part.wrl");
+  EXPECT_FALSE(part.report.ok);
+  EXPECT_TRUE(contains(part.report.error, "headerless_part.wrl:1:1: missing header")) << part.report.error;
+  MeshSetBuilder builder;
+  EXPECT_TRUE(load_vrml_string("  #  VRML V2.0 utf8\nShape { geometry Box {} }", "x.wrl", "", builder).ok);
+  EXPECT_FALSE(load_vrml_string("# VRML V1.0 ascii\n", "x.wrl", "", builder).ok);
+}
+
+TEST(VrmlLoader, NotANumberAndControlCharactersAreNamed) {
+  MeshSetBuilder builder;
+  const LoadReport nan = load_vrml_string("#VRML V2.0 utf8\nTransform { translation 0 NaN 0 }", "x.wrl", "", builder);
+  EXPECT_FALSE(nan.ok);
+  EXPECT_TRUE(contains(nan.error, "x.wrl:2:27: Transform.translation: not a number: 'NaN'")) << nan.error;
+  const LoadReport inf = load_vrml_string("#VRML V2.0 utf8\nTransform { scale [ 1 inf 1 ] }", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(inf.error, "Transform.scale: not a number: 'inf'")) << inf.error;
+  const LoadReport minus_nan = load_vrml_string("#VRML V2.0 utf8\nTransform { scale 1 -nan 1 }", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(minus_nan.error, "not a number: -nan")) << minus_nan.error;
+  const std::string with_nul = std::string("#VRML V2.0 utf8\nShape {") + '\0' + "}";
+  const LoadReport nul = load_vrml_string(with_nul, "x.wrl", "", builder);
+  EXPECT_FALSE(nul.ok);
+  EXPECT_TRUE(contains(nul.error, "x.wrl:2:8: unexpected control character \\0")) << nul.error;
+  EXPECT_EQ(nul.error.find('\0'), std::string::npos);
+  const LoadReport bell = load_vrml_string("#VRML V2.0 utf8\nShape\x07 {}", "x.wrl", "", builder);
+  EXPECT_TRUE(contains(bell.error, "\\x07")) << bell.error;
 }
 
 TEST(VrmlLoader, DefUseExpansionAndCapacityAreBounded) {
@@ -281,6 +422,133 @@ TEST(VrmlLoader, DefUseExpansionAndCapacityAreBounded) {
                                         "two_boxes.wrl", "", tiny);
   EXPECT_FALSE(t.ok);
   EXPECT_TRUE(contains(t.error, "model too large: 24 triangles, capacity 20")) << t.error;
+}
+
+// When the mesh records are all used, shapes drawn alike join the last record; a new look is still an error.
+TEST(VrmlLoader, ShapesBeyondTheMeshRecordsJoinTheLastWhenDrawnAlike) {
+  arkin::render::MeshCapacity two;
+  two.max_meshes = 2;
+  std::string text = "#VRML V2.0 utf8\nDEF B Shape { geometry Box { } }\n";
+  for (int i = 1; i < 6; ++i) {
+    text += "Transform { translation " + std::to_string(3 * i) + " 0 0 children USE B }\n";
+  }
+  MeshSetBuilder builder(two);
+  const LoadReport r = load_vrml_string(text, "six.wrl", "", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(builder.merged_mesh_count(), 4u);
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.meshes().size(), 2u);
+  EXPECT_EQ(set.triangles().size(), 6u * 12u);
+  EXPECT_EQ(set.meshes()[1].triangle_count, 5u * 12u);
+  EXPECT_EQ(set.meshes()[1].first_triangle + set.meshes()[1].triangle_count, set.triangles().size());
+  EXPECT_NEAR(set.meshes()[1].bounds_max[0], 16.0f, 1e-5);  // grown to the last box
+  for (const auto& t : set.triangles()) {
+    for (const std::uint32_t v : t.v) {
+      ASSERT_LT(v, set.vertices().size());
+    }
+  }
+  EXPECT_EQ(set.memory_bytes() >= set.vertices().size() * sizeof(arkin::render::MeshVertex) +
+                                      set.triangles().size() * sizeof(arkin::render::MeshTriangle),
+            true);
+  MeshSetBuilder b2(two);
+  const LoadReport other = load_vrml_string(
+      "#VRML V2.0 utf8\nShape { geometry Box { } }\nShape { geometry Box { } }\nShape { geometry IndexedFaceSet { "
+      "solid FALSE coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] } coordIndex [ 0 1 2 ] } }",
+      "three.wrl", "", b2);
+  EXPECT_FALSE(other.ok);
+  EXPECT_TRUE(contains(other.error, "model too large: 3 shapes, capacity 2")) << other.error;
+}
+
+TEST(VrmlLoader, ScaleConvertsFileUnitsBeforeThePlacement) {
+  MeshSetBuilder builder;
+  arkin::Pose3 T = arkin::Pose3::identity();
+  T.t = Eigen::Vector3d(1, 0, 0);
+  const LoadReport r = load_vrml_file(data("cad_corpus/mm_bracket.wrl"), builder, 0, T, 0.001);
+  ASSERT_TRUE(r.ok) << r.error;
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.meshes().size(), 2u);
+  EXPECT_NEAR(set.meshes()[0].bounds_min[0], 1.0f, 1e-6);   // 0 mm, then the placement
+  EXPECT_NEAR(set.meshes()[0].bounds_max[0], 1.12f, 1e-6);  // 120 mm
+  EXPECT_NEAR(set.meshes()[1].bounds_max[2], 0.066f, 1e-6);
+  MeshSetBuilder b2;
+  const LoadReport bad = load_vrml_string("#VRML V2.0 utf8\n", "x.wrl", "", b2, 0, arkin::Pose3::identity(), -1.0);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_TRUE(contains(bad.error, "x.wrl: scale must be a positive finite number")) << bad.error;
+}
+
+TEST(VrmlLoader, ExtrusionIsSweptClosedAndOutward) {
+  MeshSetBuilder builder;
+  const LoadReport r =
+      load_vrml_string("#VRML V2.0 utf8\nShape { geometry Extrusion { } }", "extrusion.wrl", "", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.triangles().size(), 12u);  // the default: a 2 x 1 x 2 box, 4 sides and 2 caps
+  const auto& m = set.meshes()[0];
+  EXPECT_FLOAT_EQ(m.bounds_min[1], 0.0f);
+  EXPECT_FLOAT_EQ(m.bounds_max[1], 1.0f);
+  EXPECT_FLOAT_EQ(m.bounds_min[0], -1.0f);
+  EXPECT_FLOAT_EQ(m.bounds_max[2], 1.0f);
+  const Eigen::Vector3f centre(0, 0.5f, 0);
+  for (const auto& t : set.triangles()) {
+    const auto P = [&](int k) {
+      const auto& p = set.vertices()[t.v[k]].position;
+      return Eigen::Vector3f(p[0], p[1], p[2]);
+    };
+    const Eigen::Vector3f n = (P(1) - P(0)).cross(P(2) - P(0));
+    EXPECT_GT(n.dot((P(0) + P(1) + P(2)) / 3 - centre), 0.0f);  // counter-clockwise seen from outside
+  }
+  MeshSetBuilder b2;
+  const LoadReport bad =
+      load_vrml_string("#VRML V2.0 utf8\nShape { geometry Extrusion { scale [ 1 ] } }", "extrusion.wrl", "", b2);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_TRUE(contains(bad.error, "Extrusion.scale: 1 numbers, expected a non-empty multiple of 2")) << bad.error;
+}
+
+// The OpenHRP-style PA10-like arm of the CAD corpus: the Joint tree, fields, Segment inertia and per-joint
+// geometry on one body per joint.
+TEST(VrmlRobot, OpenHrpJointsSegmentsAndGeometryPerJoint) {
+  MeshSetBuilder builder;
+  const arkin::render::VrmlRobot robot = arkin::render::load_vrml_robot(data("cad_corpus/openhrp_pa10.wrl"), &builder);
+  ASSERT_TRUE(robot.report.ok) << robot.report.error;
+  ASSERT_EQ(robot.joints.size(), 8u);  // the fixed base and J1..J7
+  EXPECT_EQ(robot.joints[0].name, "BASE");
+  EXPECT_EQ(robot.joints[0].type, "fixed");
+  EXPECT_EQ(robot.joints[0].parent, -1);
+  EXPECT_EQ(robot.joints[0].triangles, 12u);  // the base Box
+  EXPECT_DOUBLE_EQ(robot.joints[0].mass, 10.0);
+  EXPECT_NEAR(robot.joints[0].center_of_mass.z(), 0.05, 1e-12);
+  EXPECT_NEAR(robot.joints[0].moments_of_inertia(2, 2), 0.04, 1e-12);
+  const double offsets[7] = {0.117, 0.2, 0.2, 0.25, 0.24, 0.24, 0.08};
+  for (int k = 1; k <= 7; ++k) {
+    const auto& j = robot.joints[static_cast<std::size_t>(k)];
+    SCOPED_TRACE(j.name);
+    EXPECT_EQ(j.name, "J" + std::to_string(k));
+    EXPECT_EQ(j.type, "rotate");
+    EXPECT_EQ(j.id, k - 1);
+    EXPECT_EQ(j.parent, k - 1);
+    EXPECT_NEAR(j.T_parent_joint.t.z(), offsets[k - 1], 1e-12);
+    EXPECT_NEAR(j.axis.y(), k % 2 == 0 ? 1.0 : 0.0, 1e-12);  // J2, J4, J6 pitch about y
+    ASSERT_EQ(j.ulimit.size(), 1u);
+    EXPECT_NEAR(j.ulimit[0], -j.llimit[0], 1e-12);
+    EXPECT_EQ(j.segments, 1);
+    EXPECT_NEAR(j.mass, 3.0 - 0.3 * (k - 1), 1e-9);
+    EXPECT_EQ(j.triangles, 28u);  // an octagonal prism: 2 x 6 cap triangles + 8 x 2 side triangles
+  }
+  EXPECT_NEAR(robot.joints[1].ulimit[0], 3.14, 1e-12);
+  const MeshSet set = builder.build();
+  EXPECT_EQ(set.body_count(), 8);
+  EXPECT_EQ(set.triangles().size(), 12u + 7u * 28u);
+  // Geometry is in the joint frame: J3's prism starts at its joint (z 0), not at the arm's height.
+  for (const auto& m : set.meshes()) {
+    if (m.body == 3) {
+      EXPECT_NEAR(m.bounds_min[2], 0.0f, 1e-6);
+      EXPECT_NEAR(m.bounds_max[2], 0.25f, 1e-6);
+    }
+  }
+  // A file without Joints is not a robot.
+  const arkin::render::VrmlRobot none = arkin::render::load_vrml_robot(data("primitives.wrl"));
+  EXPECT_FALSE(none.report.ok);
+  EXPECT_TRUE(contains(none.report.error, "no Joint")) << none.report.error;
 }
 
 TEST(VrmlLoader, SyntaxErrorsAreClear) {
