@@ -52,13 +52,16 @@ class ImageView {
   int stride_ = 0;
 };
 
-// Owning fixed-capacity image storage for workspaces, sized at build time.
+// Owning fixed-capacity image storage for workspaces, sized at build time. Holds MaxWidth x MaxHeight frames in
+// either orientation (portrait MaxHeight x MaxWidth too).
 template <typename Pixel, int MaxWidth, int MaxHeight>
 class StaticImage {
  public:
   // False when the size exceeds the capacity; the view then stays empty.
   bool reshape(int width, int height) noexcept {
-    if (width <= 0 || height <= 0 || width > MaxWidth || height > MaxHeight) {
+    const bool landscape = width <= MaxWidth && height <= MaxHeight;
+    const bool portrait = width <= MaxHeight && height <= MaxWidth;
+    if (width <= 0 || height <= 0 || !(landscape || portrait)) {
       width_ = height_ = 0;
       return false;
     }

@@ -6,15 +6,25 @@
 
 namespace arkin::limits {
 
-// Camera frames (pixels). The detector workspace is sized for the largest frame.
-inline constexpr int kMaxFrameWidth = 1280;
-inline constexpr int kMaxFrameHeight = 720;
+// Camera frames of the loop (pixels): 1920 x 1080 (most USB cameras), landscape or portrait. Frame buffers hold
+// kMaxFramePixels; the detector workspace is allocated at start-up for the scene's camera (vision/detector.hpp).
+inline constexpr int kMaxFrameWidth = 1920;
+inline constexpr int kMaxFrameHeight = 1080;
+inline constexpr int kMaxFrameSide = kMaxFrameWidth;  // the longer side, in either orientation
 inline constexpr std::size_t kMaxFramePixels = std::size_t{kMaxFrameWidth} * kMaxFrameHeight;
+
+// True when a width x height frame fits a max_width x max_height capacity turned either way (a 1080 x 1920
+// portrait frame fits 1920 x 1080).
+[[nodiscard]] constexpr bool frame_fits(int width, int height, int max_width = kMaxFrameWidth,
+                                        int max_height = kMaxFrameHeight) noexcept {
+  return width > 0 && height > 0 &&
+         ((width <= max_width && height <= max_height) || (width <= max_height && height <= max_width));
+}
 
 // Vision, per frame.
 inline constexpr std::size_t kMaxComponents = 16384;  // connected components kept by segmentation
 inline constexpr std::size_t kMaxQuads = 512;         // candidate quadrilaterals
-inline constexpr std::size_t kMaxMarkers = 64;        // decoded markers reported
+inline constexpr std::size_t kMaxMarkers = 256;       // decoded markers reported (DetectorParams::max_markers <=)
 
 // Kinematics.
 inline constexpr std::size_t kMaxJoints = 8;  // actuated degrees of freedom in one chain

@@ -168,7 +168,7 @@ const char* stage_name(Stage stage) noexcept {
 }
 
 std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model) {
-  auto ws = std::make_unique<PipelineWorkspace>();
+  auto ws = std::make_unique<PipelineWorkspace>(model.camera.width, model.camera.height);
   ws->base = tracking::BaseTracker(model.base_hold_ns);
   ws->sensor = tracking::SensorTracker(model.sensor_limits);
   const std::size_t vertices = model.meshes != nullptr ? std::max<std::size_t>(model.meshes->vertices().size(), 1) : 1;

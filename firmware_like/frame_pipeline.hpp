@@ -128,6 +128,8 @@ struct PipelineStats {
 };
 
 struct PipelineWorkspace {
+  // The detector's buffers are allocated here, once, for the camera's frame size.
+  PipelineWorkspace(int frame_width, int frame_height) : detector(frame_width, frame_height) {}
   vision::DetectorWorkspace detector;
   vision::PoseHistory pose_history;
   tracking::BaseTracker base{1'000'000'000};

@@ -54,6 +54,7 @@ struct FrameLine {
   std::uint8_t base_state = 0, sensor_state = 0, ik_status = 0;
   bool ik_ran = false, targets_valid = false, deadline_missed = false;
   int markers = 0;
+  bool detect_capped = false;  // a detector cap was hit this frame (more markers or candidates than it keeps)
   int dof = 0;
   std::array<double, limits::kMaxJoints> q_target{}, q_shown{};
   double ik_position_error_m = 0.0;
@@ -102,11 +103,12 @@ struct Shared {
 
 void write_frame_line(std::FILE* f, const FrameLine& l) {
   std::fprintf(f,
-               "{\"frame\": %llu, \"capture_ns\": %lld, \"markers\": %d, \"base\": \"%s\", \"sensor\": \"%s\", "
+               "{\"frame\": %llu, \"capture_ns\": %lld, \"markers\": %d, \"detect_capped\": %s, \"base\": \"%s\", "
+               "\"sensor\": \"%s\", "
                "\"ik\": \"%s\", \"targets_valid\": %s, \"deadline_missed\": %s, \"ik_position_error_m\": %.6g, "
                "\"stages_us\": {",
                static_cast<unsigned long long>(l.sequence), static_cast<long long>(l.capture_ns), l.markers,
-               tracking::to_string(static_cast<tracking::BaseState>(l.base_state)),
+               l.detect_capped ? "true" : "false", tracking::to_string(static_cast<tracking::BaseState>(l.base_state)),
                tracking::to_string(static_cast<tracking::SensorState>(l.sensor_state)),
                l.ik_ran ? kinematics::to_string(static_cast<kinematics::IkStatus>(l.ik_status)) : "none",
                l.targets_valid ? "true" : "false", l.deadline_missed ? "true" : "false", l.ik_position_error_m);
@@ -416,6 +418,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       line.targets_valid = r.targets_valid;
       line.deadline_missed = r.deadline_missed;
       line.markers = r.markers_detected;
+      line.detect_capped = r.detect_status.code() == StatusCode::kCapacityExceeded;
       line.dof = model.robot->dof;
       line.ik_position_error_m = r.ik_ran ? r.ik.position_error_m : 0.0;
       for (int i = 0; i < model.robot->dof; ++i) {

@@ -80,10 +80,10 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
   const std::string where = scene.file + ": ";
 
   if (!camera_from_scene(scene, m.camera, result.error)) return result;
-  if (m.camera.width > limits::kMaxFrameWidth || m.camera.height > limits::kMaxFrameHeight) {
+  if (!limits::frame_fits(m.camera.width, m.camera.height)) {
     result.error = where + "camera: " + std::to_string(m.camera.width) + "x" + std::to_string(m.camera.height) +
                    " is larger than the frame capacity " + std::to_string(limits::kMaxFrameWidth) + "x" +
-                   std::to_string(limits::kMaxFrameHeight) + " (base/limits.hpp)";
+                   std::to_string(limits::kMaxFrameHeight) + " in either orientation (base/limits.hpp)";
     return result;
   }
   const Expected<render::RenderCamera> render_camera = render::make_render_camera(m.camera, 0.02, 20.0);
@@ -142,6 +142,7 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
       vision::Detector built;
       vision::DetectorParams params;
       params.decimate = scene.tracking.detect_decimate;
+      params.max_markers = scene.tracking.detect_max_markers;
       if (const Status s = vision::make_detector(*family, params, &built); !s) {
         result.error = where + "markers: " + s.message();
         return result;

@@ -8,6 +8,7 @@
 
 #include "base/config/pose_table.hpp"
 #include "base/config/reader.hpp"
+#include "base/limits.hpp"
 
 namespace arkin::scene {
 namespace {
@@ -42,8 +43,8 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
     camera->reject_unknown_keys({"source", "calibration", "width", "height", "fps", "horizontal_fov_deg"});
     scene.camera.source = camera->string_or("source", "synthetic");
     scene.camera.calibration = resolve(base_folder, camera->string_or("calibration", ""));
-    scene.camera.width = static_cast<int>(camera->integer_in_or("width", 16, 1280, 640));
-    scene.camera.height = static_cast<int>(camera->integer_in_or("height", 16, 720, 480));
+    scene.camera.width = static_cast<int>(camera->integer_in_or("width", 16, arkin::limits::kMaxFrameSide, 640));
+    scene.camera.height = static_cast<int>(camera->integer_in_or("height", 16, arkin::limits::kMaxFrameSide, 480));
     scene.camera.fps = camera->number_in_or("fps", 1.0, 240.0, 60.0);
     scene.camera.horizontal_fov_deg = camera->number_in_or("horizontal_fov_deg", 10.0, 170.0, 60.0);
     if (scene.camera.source != "synthetic" && scene.camera.source.rfind("/dev/", 0) != 0) {
@@ -163,11 +164,14 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   }
 
   if (auto tracking = root.optional_table("tracking")) {
-    tracking->reject_unknown_keys({"max_hand_speed_mps", "max_hand_rate_dps", "base_hold_s", "detect_decimate"});
+    tracking->reject_unknown_keys(
+        {"max_hand_speed_mps", "max_hand_rate_dps", "base_hold_s", "detect_decimate", "detect_max_markers"});
     scene.tracking.max_hand_speed_mps = tracking->number_in_or("max_hand_speed_mps", 0.01, 50.0, 2.0);
     scene.tracking.max_hand_rate_dps = tracking->number_in_or("max_hand_rate_dps", 1.0, 10000.0, 720.0);
     scene.tracking.base_hold_s = tracking->number_in_or("base_hold_s", 0.0, 60.0, 1.0);
     scene.tracking.detect_decimate = static_cast<int>(tracking->integer_in_or("detect_decimate", 1, 2, 1));
+    scene.tracking.detect_max_markers = static_cast<int>(tracking->integer_in_or(
+        "detect_max_markers", 1, static_cast<std::int64_t>(arkin::limits::kMaxMarkers), Tracking{}.detect_max_markers));
   }
 
   if (auto can = root.optional_table("can")) {

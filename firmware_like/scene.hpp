@@ -62,6 +62,7 @@ struct Tracking {
   double max_hand_rate_dps = 720.0;  // ... or turning faster than this
   double base_hold_s = 1.0;          // marker 0 lost: keep its last pose this long, then invalid
   int detect_decimate = 1;           // 2: quads found at half resolution (detect ~2x faster; markers under ~24 px lost)
+  int detect_max_markers = 128;      // markers one family reports per frame (more: the frame counts as capped)
 };
 
 struct Can {

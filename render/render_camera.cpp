@@ -11,8 +11,8 @@ Expected<RenderCamera> make_render_camera(const CameraIntrinsics& intrinsics, do
   if (!(intrinsics.fx > 0) || !(intrinsics.fy > 0) || !std::isfinite(intrinsics.cx) || !std::isfinite(intrinsics.cy)) {
     return Status(StatusCode::kInvalidArgument, "camera: focal lengths must be positive and centre finite");
   }
-  if (intrinsics.width <= 0 || intrinsics.height <= 0 || intrinsics.width > limits::kMaxFrameWidth ||
-      intrinsics.height > limits::kMaxFrameHeight) {
+  if (!arkin::limits::frame_fits(intrinsics.width, intrinsics.height, limits::kMaxFrameWidth,
+                                 limits::kMaxFrameHeight)) {
     return Status(StatusCode::kInvalidArgument, "camera: image size outside the frame capacity");
   }
   if (!(near_m > 0) || !(far_m > near_m) || !std::isfinite(far_m)) {

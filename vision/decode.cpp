@@ -57,7 +57,10 @@ bool decode_pattern(const Detector& detector, ImageView<const Gray8> frame, cons
     }
   }
   const PatternMatch match = match_pattern(*detector.family->patterns, samples);
-  if (match.id < 0 || match.confidence < detector.params.min_pattern_confidence) return false;
+  if (match.id < 0 || match.confidence < detector.params.min_pattern_confidence) {
+    result->reject = DecodeReject::kCode;
+    return false;
+  }
   result->id = match.id;
   result->hamming = 0;
   result->rotation = match.rotation;
@@ -127,24 +130,44 @@ bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const Q
       border[nb++] = cell_value(i, cells - 1);
     }
   }
+  // Quiet-zone cells whose centre is off the frame (a marker at the frame's edge) are not read.
+  auto quiet_cell = [&](int r, int c) noexcept {
+    const Eigen::Vector2d p = H.map((c + 0.5) / cells, (r + 0.5) / cells);
+    if (p.x() < -0.5 || p.y() < -0.5 || p.x() > frame.width() - 0.5 || p.y() > frame.height() - 0.5) return;
+    quiet[nq++] = cell_value(r, c);
+  };
   for (int i = -1; i <= cells; ++i) {
-    quiet[nq++] = cell_value(-1, i);
-    quiet[nq++] = cell_value(cells, i);
+    quiet_cell(-1, i);
+    quiet_cell(cells, i);
     if (i > -1 && i < cells) {
-      quiet[nq++] = cell_value(i, -1);
-      quiet[nq++] = cell_value(i, cells);
+      quiet_cell(i, -1);
+      quiet_cell(i, cells);
     }
+  }
+  if (nq < cells) {  // under a quarter of the ring in the frame: no white reference
+    result->reject = DecodeReject::kBorder;
+    return false;
   }
   float border_sorted[4 * 9], quiet_sorted[4 * 10];
   std::copy(border, border + nb, border_sorted);
   std::copy(quiet, quiet + nq, quiet_sorted);
   const float black = median(border_sorted, nb), white = median(quiet_sorted, nq);
   const float contrast = white - black;
-  if (contrast < static_cast<float>(detector.params.min_decode_contrast)) return false;
+  if (contrast < static_cast<float>(detector.params.min_decode_contrast)) {
+    result->reject = DecodeReject::kContrast;
+    return false;
+  }
   const float threshold = 0.5f * (black + white);
   int border_errors = 0;
   for (int i = 0; i < nb; ++i) border_errors += border[i] > threshold ? 1 : 0;
-  if (border_errors > static_cast<int>(detector.params.max_border_error_fraction * nb)) return false;
+  // The white quiet zone must read white as well: printed text and clutter next to a dark blob do not.
+  int quiet_errors = 0;
+  for (int i = 0; i < nq; ++i) quiet_errors += quiet[i] < threshold ? 1 : 0;
+  if (border_errors > static_cast<int>(detector.params.max_border_error_fraction * nb) ||
+      quiet_errors > static_cast<int>(detector.params.max_quiet_error_fraction * nq)) {
+    result->reject = DecodeReject::kBorder;
+    return false;
+  }
   result->contrast = contrast;
   if (family.patterns != nullptr) return decode_pattern(detector, frame, H, quad.side_px, result);
 
@@ -173,7 +196,18 @@ bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const Q
     margin += std::abs(payload[i] - threshold);
   }
   int id, rotation, distance;
-  if (!decode_bits(detector, bits, &id, &rotation, &distance)) return false;
+  if (!decode_bits(detector, bits, &id, &rotation, &distance)) {
+    result->reject = DecodeReject::kCode;
+    return false;
+  }
+  if (distance > 0) {
+    double shortest = 1e300;
+    for (int s = 0; s < 4; ++s) shortest = std::min(shortest, (quad.corners[(s + 1) & 3] - quad.corners[s]).norm());
+    if (shortest < detector.params.min_corrected_cell_px * cells) {
+      result->reject = DecodeReject::kCode;
+      return false;
+    }
+  }
   result->id = id;
   result->hamming = distance;
   result->rotation = rotation;

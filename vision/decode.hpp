@@ -10,7 +10,11 @@
 
 namespace arkin::vision {
 
+// Why decode_quad said no.
+enum class DecodeReject : std::uint8_t { kNone, kContrast, kBorder, kCode };
+
 struct DecodeResult {
+  DecodeReject reject = DecodeReject::kNone;  // set when decode_quad returns false
   int id = -1;
   int hamming = 0;
   int rotation = 0;              // quarter turns clockwise of the upright marker in the image

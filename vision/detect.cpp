@@ -1,6 +1,8 @@
 // The detector's driver: validates the frame, runs the stages in order, keeps the caps, de-duplicates.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <memory>
 
 #include "vision/decode.hpp"
 #include "vision/detector.hpp"
@@ -10,6 +12,74 @@
 #include "vision/threshold.hpp"
 
 namespace arkin::vision {
+
+namespace {
+
+// Hands out aligned pieces of one block: a first pass with no block measures, the second carves.
+class Carver {
+ public:
+  explicit Carver(std::byte* base) noexcept : base_(base) {}
+  template <typename T>
+  T* take(std::size_t count) noexcept {
+    offset_ = (offset_ + alignof(std::max_align_t) - 1) / alignof(std::max_align_t) * alignof(std::max_align_t);
+    T* p = base_ != nullptr ? reinterpret_cast<T*>(base_ + offset_) : nullptr;
+    offset_ += count * sizeof(T);
+    return p;
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return offset_; }
+
+ private:
+  std::byte* base_;
+  std::size_t offset_ = 0;
+};
+
+}  // namespace
+
+DetectorWorkspace::DetectorWorkspace(int max_width, int max_height)
+    : max_width_(std::clamp(max_width, limits::kMinFrameSide, limits::kMaxDetectSide)),
+      max_height_(std::clamp(max_height, limits::kMinFrameSide, limits::kMaxDetectSide)) {
+  const std::size_t side = static_cast<std::size_t>(std::max(max_width_, max_height_));
+  const std::size_t pixels = static_cast<std::size_t>(max_width_) * static_cast<std::size_t>(max_height_);
+  const std::size_t perimeter = static_cast<std::size_t>(max_width_) + static_cast<std::size_t>(max_height_);
+  // ceil(w / 4) * ceil(h / 4) <= (w + 3)(h + 3) / 16 tiles; a row of width w holds at most ceil(w / 2) runs, so
+  // h * ceil(w / 2) <= pixels / 2 + side in either orientation.
+  const std::size_t tiles = (pixels + 3 * perimeter + 9) / 16 + 1;
+  const std::size_t runs = pixels / 2 + side + 1;
+  auto carve = [&](Carver& c) {
+    decimated = c.take<std::uint8_t>(pixels / 4 + side);
+    tile_min = c.take<std::uint8_t>(tiles);
+    tile_max = c.take<std::uint8_t>(tiles);
+    tile_threshold = c.take<std::uint8_t>(tiles);
+    scratch_min = c.take<std::uint8_t>(tiles);
+    scratch_max = c.take<std::uint8_t>(tiles);
+    row_threshold = c.take<std::uint8_t>(side);
+    col_min = c.take<std::uint8_t>(side);
+    col_max = c.take<std::uint8_t>(side);
+    smooth_rows = c.take<std::uint16_t>(3 * side);
+    smoothed = c.take<std::uint8_t>(2 * static_cast<std::size_t>(limits::kMaxTileSize) * side);
+    dark = c.take<std::uint8_t>(pixels + 2 * perimeter + 4);
+    row_bits = c.take<std::uint64_t>(side / 64 + 2);
+    run_x0 = c.take<std::uint16_t>(runs);
+    run_x1 = c.take<std::uint16_t>(runs);
+    run_y = c.take<std::uint16_t>(runs);
+    parent = c.take<std::int32_t>(runs);
+    box_x0 = c.take<std::uint16_t>(runs);
+    box_x1 = c.take<std::uint16_t>(runs);
+    box_y0 = c.take<std::uint16_t>(runs);
+    box_y1 = c.take<std::uint16_t>(runs);
+    area = c.take<std::uint32_t>(runs);
+    row_first_run = c.take<std::int32_t>(side + 1);
+  };
+  Carver measure(nullptr);
+  carve(measure);
+  storage_ = std::make_unique<std::byte[]>(measure.size());
+  Carver place(storage_.get());
+  carve(place);
+}
+
+int default_correction_bits(const MarkerFamily& family) noexcept {
+  return family.bits_per_side <= 4 ? 0 : 2;
+}
 
 Status make_detector(const MarkerFamily& family, const DetectorParams& params, Detector* out) noexcept {
   const bool patterns = family.patterns != nullptr;
@@ -34,16 +104,21 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
   if (params.max_marker_side_px != 0 && params.max_marker_side_px < params.min_marker_side_px) {
     return {StatusCode::kInvalidArgument, "make_detector: params.max_marker_side_px below min_marker_side_px"};
   }
-  if (params.border_margin_px < 0 || params.max_aspect < 1.0 || params.max_correction_bits < 0 ||
-      params.min_decode_contrast < 1 || params.max_border_error_fraction < 0.0 ||
-      params.max_border_error_fraction > 0.5 || params.max_contour_points_per_frame < 0 ||
-      params.decode_sharpening < 0.0 || params.decode_sharpening > 2.0 ||
+  if (params.border_margin_px < 0 || params.max_aspect < 1.0 || params.max_correction_bits < -1 ||
+      !(params.min_corrected_cell_px >= 0.0) || params.min_decode_contrast < 1 ||
+      params.max_border_error_fraction < 0.0 || params.max_border_error_fraction > 0.5 ||
+      !(params.max_quiet_error_fraction >= 0.0) || params.max_quiet_error_fraction > 0.5 ||
+      params.max_contour_points_per_frame < 0 || params.decode_sharpening < 0.0 || params.decode_sharpening > 2.0 ||
       !(params.min_pattern_confidence >= 0.0 && params.min_pattern_confidence <= 1.0) ||
-      (params.decimate != 1 && params.decimate != 2)) {
+      (params.decimate != 1 && params.decimate != 2) || params.max_markers < 1 ||
+      static_cast<std::size_t>(params.max_markers) > limits::kMaxMarkers) {
     return {StatusCode::kInvalidArgument,
-            "make_detector: border_margin_px >= 0, max_aspect >= 1, max_correction_bits >= 0, "
-            "min_decode_contrast >= 1, max_border_error_fraction in [0, 0.5], max_contour_points_per_frame >= 0, "
-            "decode_sharpening in [0, 2], min_pattern_confidence in [0, 1], decimate 1 or 2"};
+            "make_detector: border_margin_px >= 0, max_aspect >= 1, max_correction_bits >= -1, "
+            "min_corrected_cell_px >= 0, "
+            "min_decode_contrast >= 1, max_border_error_fraction and max_quiet_error_fraction in [0, 0.5], "
+            "max_contour_points_per_frame >= 0, "
+            "decode_sharpening in [0, 2], min_pattern_confidence in [0, 1], decimate 1 or 2, "
+            "max_markers 1..256"};
   }
   out->family = &family;
   out->params = params;
@@ -51,7 +126,8 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
   out->half_resolution_params.min_marker_side_px /= 2;
   out->half_resolution_params.max_marker_side_px = (params.max_marker_side_px + 1) / 2;
   out->half_resolution_params.border_margin_px = (params.border_margin_px + 1) / 2;
-  out->correction_bits = std::min(params.max_correction_bits, family.guaranteed_correction());
+  const int requested = params.max_correction_bits >= 0 ? params.max_correction_bits : default_correction_bits(family);
+  out->correction_bits = std::min(requested, family.guaranteed_correction());
   out->rotated_codes.fill(0);
   for (int id = 0; !patterns && id < family.code_count; ++id) {
     std::uint64_t code = family.codes[id];
@@ -83,6 +159,8 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
   Detections& out = ws.result;
   out.markers.clear();
   out.work = WorkCounter{};
+  out.rejected = Rejections{};
+  out.capped = false;
   out.status = Status::ok();
   if (detector.family == nullptr) {
     out.status = Status(StatusCode::kInvalidArgument, "detect: detector not built (make_detector)");
@@ -92,8 +170,8 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
     out.status = Status(StatusCode::kInvalidArgument, "detect: frame empty or smaller than 16x16");
     return out;
   }
-  if (frame.width() > limits::kMaxFrameWidth || frame.height() > limits::kMaxFrameHeight) {
-    out.status = Status(StatusCode::kInvalidArgument, "detect: frame larger than the workspace capacity 1280x720");
+  if (!ws.fits(frame.width(), frame.height())) {
+    out.status = Status(StatusCode::kInvalidArgument, "detect: frame larger than the workspace's capacity");
     return out;
   }
   WorkCounter& work = out.work;
@@ -122,10 +200,25 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
 
   const int cells = detector.family->cells_per_side();
   for (QuadCandidate& quad : ws.quads) {
-    if (detector.params.refine_corners && !refine_quad(frame, cells, quad)) continue;
+    if (detector.params.refine_corners && !refine_quad(frame, cells, quad)) {
+      ++out.rejected.refine;
+      continue;
+    }
+    // Refined corners are good to ~0.3 px, traced ones to ~1 px.
+    const double corner_error_px = detector.params.refine_corners ? 1.0 : 2.0;
+    if (!plausible_square_projection(quad.corners, frame.width(), frame.height(), corner_error_px)) {
+      ++out.rejected.shape;
+      continue;
+    }
     ++work.decode_attempts;
     DecodeResult decoded;
-    if (!decode_quad(detector, frame, quad, &decoded)) continue;
+    if (!decode_quad(detector, frame, quad, &decoded)) {
+      std::int64_t& count = decoded.reject == DecodeReject::kContrast ? out.rejected.contrast
+                            : decoded.reject == DecodeReject::kBorder ? out.rejected.border
+                                                                      : out.rejected.code;
+      ++count;
+      continue;
+    }
     Detection detection;
     detection.id = decoded.id;
     detection.hamming = decoded.hamming;
@@ -148,14 +241,18 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
         break;
       }
     }
-    if (duplicate) continue;
-    if (out.markers.full()) {
-      if (status.is_ok()) status = Status(StatusCode::kCapacityExceeded, "detect: more markers than kMaxMarkers");
+    if (duplicate) {
+      ++out.rejected.duplicate;
+      continue;
+    }
+    if (out.markers.size() >= static_cast<std::size_t>(detector.params.max_markers)) {
+      if (status.is_ok()) status = Status(StatusCode::kCapacityExceeded, "detect: more markers than max_markers");
       break;
     }
     (void)out.markers.push_back(detection);
   }
   out.status = status;
+  out.capped = status.code() == StatusCode::kCapacityExceeded;
   return out;
 }
 

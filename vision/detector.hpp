@@ -11,9 +11,9 @@
 //   detect.cpp        drives the stages, caps, work counters, de-duplication
 //
 // Model / workspace split: `Detector` (family + parameters + rotated code table) is built once at start-up;
-// `DetectorWorkspace` holds every per-frame buffer, sized at build time for 1280x720 (base/limits.hpp). Allocate
-// the workspace once (it is ~13 MB: static storage or one make_unique at start-up). detect() never allocates,
-// never throws and returns a Status when a cap is hit (the results found so far are kept).
+// `DetectorWorkspace` holds every per-frame buffer, allocated once at start-up for the largest frame it will see
+// (default 1920 x 1080, either orientation). detect() never allocates, never throws and returns a Status when a
+// cap is hit (the results found so far are kept).
 //
 // Output convention (as OpenCV): pixel centres at integer coordinates; corners ordered TL, TR, BR, BL of the
 // upright marker.
@@ -21,7 +21,9 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <memory>
 
 #include "base/image_view.hpp"
 #include "base/static_vector.hpp"
@@ -42,17 +44,29 @@ struct DetectorParams {
   // Candidate filters.
   int min_marker_side_px = 12;  // smallest black-square side considered (bounding box), pixels
   int max_marker_side_px = 0;   // largest; 0 = the frame's smaller dimension
-  int border_margin_px = 1;     // components touching this margin of the frame are skipped
-  double max_aspect = 4.0;      // longest / shortest quad side
+  // Components touching this margin of the frame are skipped. 0: a marker touching the frame's edge is found
+  // (the side on the edge keeps its traced place, within 1 px; quiet-zone cells off the frame are not read).
+  int border_margin_px = 0;
+  double max_aspect = 4.0;  // longest / shortest quad side
   // Decoding.
-  int max_correction_bits = 2;              // bit errors corrected; clamped to the family's guaranteed correction
+  // Bit errors corrected, clamped to the family's guaranteed correction. -1: the family's default, 0 for the
+  // 4 x 4 families (16 bits with distance 4: printed text reads as a 4 x 4 code with one bit corrected), 2 for
+  // the others.
+  int max_correction_bits = -1;
+  // A read with corrected bits needs this many pixels per cell along the quad's shortest side: below, cells are
+  // aliased and a "corrected" read is mostly luck (text, printed clutter).
+  double min_corrected_cell_px = 2.0;
   double decode_sharpening = 0.25;          // Laplacian share added to each payload cell before thresholding (0 = off)
   int min_decode_contrast = 8;              // grey levels between the border (black) and quiet zone (white) samples
   double max_border_error_fraction = 0.25;  // black-border cells allowed to read white
+  double max_quiet_error_fraction = 0.25;   // quiet-zone cells (the white ring around) allowed to read black
   double min_pattern_confidence = 0.6;      // pattern markers: least correlation with a pattern view, 0..1
   // Bounded work: traced contour points per frame (0 = 4 x frame pixels). Exhausting it returns kCapacityExceeded.
   std::int64_t max_contour_points_per_frame = 0;
   bool refine_corners = true;  // sub-pixel edge refinement (off: corners from the traced contour)
+  // Markers reported per frame, 1..limits::kMaxMarkers; more in view: the first ones in raster order of their
+  // top-left pixel are kept, Detections::capped is set and the status is kCapacityExceeded.
+  int max_markers = 128;
 };
 
 // The immutable detector model. Build with make_detector (start-up).
@@ -61,7 +75,7 @@ struct Detector {
   DetectorParams params;
   // decimate 2: the parameters the quad search runs with on the half-resolution frame (sizes and margin halved).
   DetectorParams half_resolution_params;
-  int correction_bits = 0;  // effective max_correction_bits
+  int correction_bits = 0;  // effective max_correction_bits (family default resolved, clamped)
   // rotated_codes[4 * id + k]: code `id` turned k quarter turns clockwise.
   std::array<std::uint64_t, 4 * limits::kMaxFamilyCodes> rotated_codes{};
 };
@@ -69,6 +83,9 @@ struct Detector {
 // Checks the parameters (clear message naming the field) and precomputes the rotated codes. A pattern family
 // (PatternSet::family) is referenced, not copied: its set must outlive the detector.
 Status make_detector(const MarkerFamily& family, const DetectorParams& params, Detector* out) noexcept;
+
+// The bit errors DetectorParams::max_correction_bits -1 stands for: 0 for 4 x 4 families, else 2.
+int default_correction_bits(const MarkerFamily& family) noexcept;
 
 // Per-frame work, for the documented bound (see work_bound()).
 struct WorkCounter {
@@ -84,6 +101,20 @@ struct WorkCounter {
 // Upper bounds every WorkCounter field obeys for a w x h frame with these parameters.
 WorkCounter work_bound(const DetectorParams& params, int width, int height) noexcept;
 
+// Candidates dropped per stage this frame (what a user reads when a marker in view is not reported).
+struct Rejections {
+  std::int64_t size = 0;          // components outside the size / aspect limits
+  std::int64_t frame_border = 0;  // components touching the frame's border margin
+  std::int64_t sparse = 0;        // components with too little area to hold a square ring
+  std::int64_t contour = 0;       // boundaries longer than a square's (ragged or merged blobs)
+  std::int64_t shape = 0;         // contours that are no plausible quad (sides, convexity, angles)
+  std::int64_t refine = 0;        // quads whose sub-pixel edge refinement failed
+  std::int64_t contrast = 0;      // decode: border vs quiet zone below min_decode_contrast
+  std::int64_t border = 0;        // decode: black border or white quiet zone does not read as such
+  std::int64_t code = 0;          // decode: no code of the family within the correction (or a tie)
+  std::int64_t duplicate = 0;     // a marker already reported, found again
+};
+
 struct Detection {
   int id = -1;
   int hamming = 0;                           // bit errors corrected
@@ -96,8 +127,10 @@ struct Detection {
 
 struct Detections {
   StaticVector<Detection, limits::kMaxMarkers> markers;
-  Status status;  // ok, kCapacityExceeded (a cap was hit; markers so far kept) or kInvalidArgument (frame)
+  Status status;        // ok, kCapacityExceeded (a cap was hit; markers so far kept) or kInvalidArgument (frame)
+  bool capped = false;  // some cap was hit (components, contour budget, quads or markers): the frame may hold more
   WorkCounter work;
+  Rejections rejected;
 };
 
 // Stage buffers, in the workspace.
@@ -106,33 +139,52 @@ struct QuadCandidate {
   double side_px = 0.0;                      // mean side
 };
 
+// Every per-frame buffer of the detector, allocated once, in one block, for the largest frame it will see:
+// max_width x max_height in either orientation (a 1920 x 1080 workspace takes 1080 x 1920 portrait frames).
+// ~12.6 bytes per pixel: ~12 MB for 1280 x 720, ~26 MB for 1920 x 1080. Build it at start-up (the loop: from
+// the scene's camera); detect() refuses a frame that does not fit with kInvalidArgument, never regrows.
 struct DetectorWorkspace {
+  explicit DetectorWorkspace(int max_width = limits::kMaxFrameWidth, int max_height = limits::kMaxFrameHeight);
+  DetectorWorkspace(const DetectorWorkspace&) = delete;
+  DetectorWorkspace& operator=(const DetectorWorkspace&) = delete;
+
+  // The capacity (as built, clamped to 16 .. limits::kMaxDetectSide per side).
+  [[nodiscard]] int max_width() const noexcept { return max_width_; }
+  [[nodiscard]] int max_height() const noexcept { return max_height_; }
+  [[nodiscard]] bool fits(int width, int height) const noexcept {
+    return arkin::limits::frame_fits(width, height, max_width_, max_height_);
+  }
+
   // decimate 2: the half-resolution frame
-  std::uint8_t decimated[limits::kMaxFramePixels / 4];
+  std::uint8_t* decimated;
   // threshold
-  std::uint8_t tile_min[limits::kMaxTiles];
-  std::uint8_t tile_max[limits::kMaxTiles];
-  std::uint8_t tile_threshold[limits::kMaxTiles];
-  std::uint8_t scratch_min[limits::kMaxTiles];
-  std::uint8_t scratch_max[limits::kMaxTiles];
-  std::uint8_t row_threshold[limits::kMaxFrameWidth];
-  std::uint16_t smooth_rows[3 * limits::kMaxFrameWidth];  // horizontal [1 2 1] pass: a ring of three rows
+  std::uint8_t* tile_min;
+  std::uint8_t* tile_max;
+  std::uint8_t* tile_threshold;
+  std::uint8_t* scratch_min;
+  std::uint8_t* scratch_max;
+  std::uint8_t* row_threshold;  // one row
+  std::uint8_t* col_min;        // one row: per-column extremes of a tile band
+  std::uint8_t* col_max;
+  std::uint16_t* smooth_rows;  // horizontal [1 2 1] pass: a ring of three rows
   // The low-passed rows the threshold reads: a ring of two tile bands (the band being binarised and the next,
   // whose extremes its threshold needs), never the whole frame.
-  std::uint8_t smoothed[2 * limits::kMaxTileSize * limits::kMaxFrameWidth];
+  std::uint8_t* smoothed;
   // binary dark mask with a one-pixel clear frame: (w + 2) x (h + 2), row stride w + 2
-  std::uint8_t dark[(limits::kMaxFrameWidth + 2) * (limits::kMaxFrameHeight + 2)];
-  // segmentation: runs in raster order; parent[i] <= i (the root is a component's first run)
-  std::uint16_t run_x0[limits::kMaxRuns];
-  std::uint16_t run_x1[limits::kMaxRuns];  // inclusive
-  std::uint16_t run_y[limits::kMaxRuns];
-  std::int32_t parent[limits::kMaxRuns];
-  std::uint16_t box_x0[limits::kMaxRuns];
-  std::uint16_t box_x1[limits::kMaxRuns];
-  std::uint16_t box_y0[limits::kMaxRuns];
-  std::uint16_t box_y1[limits::kMaxRuns];
-  std::uint32_t area[limits::kMaxRuns];
-  std::int32_t row_first_run[limits::kMaxFrameHeight + 1];
+  std::uint8_t* dark;
+  // segmentation: one row packed into bits; runs in raster order; parent[i] <= i (the root is a component's
+  // first run)
+  std::uint64_t* row_bits;
+  std::uint16_t* run_x0;
+  std::uint16_t* run_x1;  // inclusive
+  std::uint16_t* run_y;
+  std::int32_t* parent;
+  std::uint16_t* box_x0;
+  std::uint16_t* box_x1;
+  std::uint16_t* box_y0;
+  std::uint16_t* box_y1;
+  std::uint32_t* area;
+  std::int32_t* row_first_run;  // one per row + 1
   std::int32_t run_count = 0;
   std::int32_t candidates[limits::kMaxComponents];
   std::int32_t candidate_count = 0;
@@ -142,13 +194,18 @@ struct DetectorWorkspace {
   StaticVector<QuadCandidate, limits::kMaxQuads> quads;
   // output
   Detections result;
+
+ private:
+  int max_width_ = 0, max_height_ = 0;
+  std::unique_ptr<std::byte[]> storage_;
 };
 
 // Where detect() looks for quads: as the parameters say, or at full resolution whatever DetectorParams::decimate
 // says (the loop's windows around a marker the decimated search lost).
 enum class Search : std::uint8_t { kAsConfigured, kFullResolution };
 
-// Detects markers of detector.family in `frame` (kMinFrameSide .. 1280x720). The returned reference points into
+// Detects markers of detector.family in `frame` (kMinFrameSide .. the workspace's capacity, either orientation;
+// a larger frame: kInvalidArgument, nothing detected). The returned reference points into
 // `workspace` and stays valid until the next call with it. Same frame + same detector -> bit-identical output.
 const Detections& detect(const Detector& detector, DetectorWorkspace& workspace, ImageView<const Gray8> frame,
                          Search search = Search::kAsConfigured) noexcept;

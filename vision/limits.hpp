@@ -1,5 +1,6 @@
 // Fixed capacities of the vision module, beyond the frame and per-frame caps in base/limits.hpp.
-// Changing a number here resizes DetectorWorkspace / SyntheticWorkspace; nothing grows at run time.
+// Changing a number here resizes DetectorWorkspace / SyntheticWorkspace; nothing grows at run time. The frame-sized
+// buffers of DetectorWorkspace follow the capacity it is built with.
 #pragma once
 
 #include <cstddef>
@@ -15,13 +16,13 @@ using arkin::limits::kMaxFrameWidth;
 using arkin::limits::kMaxMarkers;  // decoded markers reported per frame
 using arkin::limits::kMaxQuads;    // quads that reach refinement + decoding per frame
 
-// Black runs per frame: a row of width w holds at most ceil(w / 2) runs, so this never overflows.
-inline constexpr std::size_t kMaxRuns = std::size_t{kMaxFrameHeight} * (kMaxFrameWidth / 2 + 1);
+using arkin::limits::kMaxFrameSide;
+// Largest side a DetectorWorkspace may be built for (run and contour coordinates are 16-bit); the workspace's
+// buffers are sized from its capacity at construction (DetectorWorkspace), not from these numbers.
+inline constexpr int kMaxDetectSide = 16384;
 // Adaptive-threshold tiles (tile side 4 px, the smallest the detector accepts).
 inline constexpr int kMinTileSize = 4;
 inline constexpr int kMaxTileSize = 32;
-inline constexpr std::size_t kMaxTiles = std::size_t{(kMaxFrameWidth + kMinTileSize - 1) / kMinTileSize} *
-                                         ((kMaxFrameHeight + kMinTileSize - 1) / kMinTileSize);
 // Boundary points kept for one traced contour; a longer contour is not a marker candidate.
 inline constexpr std::size_t kMaxContourPoints = 8192;
 // Codes per family times 4 rotations (tag36h11 has the most: 587).

@@ -1,6 +1,7 @@
 #include "vision/quads.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace arkin::vision {
@@ -140,6 +141,25 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
 
 }  // namespace
 
+bool plausible_square_projection(const std::array<Eigen::Vector2d, 4>& corners, int frame_width, int frame_height,
+                                 double corner_error_px) noexcept {
+  double side[4];
+  double longest = 0.0;
+  for (int s = 0; s < 4; ++s) {
+    side[s] = (corners[(s + 1) & 3] - corners[s]).norm();
+    longest = std::max(longest, side[s]);
+  }
+  const double min_focal = 0.3 * std::max(frame_width, frame_height);
+  const double perspective = 1.2 * longest / min_focal;
+  for (int s = 0; s < 2; ++s) {
+    const double a = side[s], c = side[s + 2];
+    const double short_side = std::min(a, c), long_side = std::max(a, c);
+    if (short_side < 1.0) return false;
+    if (long_side > short_side * (1.0 + perspective) + corner_error_px) return false;
+  }
+  return true;
+}
+
 Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width, int height,
                  WorkCounter& work) noexcept {
   const int stride = width + 2;
@@ -159,9 +179,15 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
     std::int64_t steps = 0;
     const int m = trace_contour(ws.dark, stride, ws.run_x0[r], ws.run_y[r], cap, ws.contour_x, ws.contour_y, steps);
     work.contour_points += steps;
-    if (m < 0) continue;
+    if (m < 0) {
+      ++ws.result.rejected.contour;
+      continue;
+    }
     QuadCandidate quad;
-    if (!quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad)) continue;
+    if (!quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad)) {
+      ++ws.result.rejected.shape;
+      continue;
+    }
     if (ws.quads.full()) {
       return {StatusCode::kCapacityExceeded, "detect: more quads than kMaxQuads"};
     }

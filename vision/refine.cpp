@@ -130,11 +130,23 @@ bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eige
 }  // namespace
 
 bool refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad) noexcept {
+  // A side along the frame's edge (both ends within 1.5 px of it) has no white outside to find its edge against:
+  // it keeps its traced line.
+  auto on_frame_edge = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const double w = frame.width() - 1.0, h = frame.height() - 1.0, m = 1.5;
+    return (a.x() < m && b.x() < m) || (a.y() < m && b.y() < m) || (a.x() > w - m && b.x() > w - m) ||
+           (a.y() > h - m && b.y() > h - m);
+  };
   for (int pass = 0; pass < 2; ++pass) {
     const double cell_px = quad.side_px / cells;
     Line lines[4];
     for (int s = 0; s < 4; ++s) {
-      if (!fit_side(frame, quad.corners[s], quad.corners[(s + 1) & 3], cell_px, pass == 1, &lines[s])) return false;
+      const Eigen::Vector2d& a = quad.corners[s];
+      const Eigen::Vector2d& b = quad.corners[(s + 1) & 3];
+      if (fit_side(frame, a, b, cell_px, pass == 1, &lines[s])) continue;
+      if (!on_frame_edge(a, b) || (b - a).norm() < 3.0) return false;
+      lines[s].point = a;
+      lines[s].direction = (b - a).normalized();
     }
     std::array<Eigen::Vector2d, 4> refined;
     for (int s = 0; s < 4; ++s) {

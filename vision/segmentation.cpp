@@ -37,7 +37,7 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
                           WorkCounter& work) noexcept {
   const int stride = w + 2;
   std::int32_t n = 0;
-  std::uint64_t bits[limits::kMaxFrameWidth / 64 + 2];
+  std::uint64_t* bits = ws.row_bits;  // (w + 63) / 64 words and a zero one
   const int words = (w + 63) / 64;
   for (int y = 0; y < h; ++y) {
     ws.row_first_run[y] = n;
@@ -69,7 +69,7 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
       std::uint64_t inverse = ~bits[k] & (~0ULL << (x0 & 63));
       while (inverse == 0) inverse = ~bits[++k];  // bits[words] == 0 ends every run
       const int x1 = std::min(w, 64 * k + std::countr_zero(inverse));
-      // A row holds at most ceil(w / 2) runs, so n stays below kMaxRuns.
+      // A row holds at most ceil(w / 2) runs, so n stays inside the workspace's run buffers.
       ws.run_x0[n] = static_cast<std::uint16_t>(x0);
       ws.run_x1[n] = static_cast<std::uint16_t>(x1 - 1);
       ws.run_y[n] = static_cast<std::uint16_t>(y);
@@ -119,16 +119,25 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
   const int margin = params.border_margin_px;
   std::int32_t count = 0;
   Status status = Status::ok();
+  Rejections& rejected = ws.result.rejected;
   for (std::int32_t i = 0; i < n; ++i) {
     if (ws.parent[i] != i) continue;
     const int bw = ws.box_x1[i] - ws.box_x0[i] + 1, bh = ws.box_y1[i] - ws.box_y0[i] + 1;
     const int big = std::max(bw, bh), small = std::min(bw, bh);
-    if (big < min_side || big > max_side || small * params.max_aspect < big) continue;
+    if (big < min_side || big > max_side || small * params.max_aspect < big) {
+      // Specks (under a quarter of the smallest side) are not counted: they are most of every frame.
+      rejected.size += big * 4 >= min_side ? 1 : 0;
+      continue;
+    }
     if (ws.box_x0[i] < margin || ws.box_y0[i] < margin || ws.box_x1[i] >= w - margin || ws.box_y1[i] >= h - margin) {
+      ++rejected.frame_border;
       continue;
     }
     // A square ring of the black border covers at least about its perimeter in pixels.
-    if (static_cast<int>(ws.area[i]) < bw + bh) continue;
+    if (static_cast<int>(ws.area[i]) < bw + bh) {
+      ++rejected.sparse;
+      continue;
+    }
     if (count == static_cast<std::int32_t>(limits::kMaxComponents)) {
       status = Status(StatusCode::kCapacityExceeded, "detect: more candidate components than kMaxComponents");
       break;

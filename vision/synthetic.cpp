@@ -427,8 +427,8 @@ void gaussian_blur(ImageView<Gray8> frame, std::uint16_t* scratch, double sigma)
   weights[radius] += 4096 - sum;  // exact unit gain
   const int w = frame.width(), h = frame.height();
   // Horizontal: u8 -> u16 (scaled by 16 to keep 4 fractional bits). Tap-major loops vectorise.
-  std::int32_t acc[limits::kMaxFrameWidth + 32];
-  std::int32_t padded[limits::kMaxFrameWidth + 32];
+  std::int32_t acc[limits::kMaxFrameSide + 32];
+  std::int32_t padded[limits::kMaxFrameSide + 32];
   for (int y = 0; y < h; ++y) {
     const Gray8* in = frame.row(y);
     for (int x = -radius; x < w + radius; ++x) padded[x + radius] = in[std::clamp(x, 0, w - 1)];
@@ -507,8 +507,8 @@ Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspa
   if (frame.empty() || frame.width() != scene.camera.width || frame.height() != scene.camera.height) {
     return {StatusCode::kInvalidArgument, "render_synthetic: frame size differs from the scene camera"};
   }
-  if (frame.width() > limits::kMaxFrameWidth || frame.height() > limits::kMaxFrameHeight) {
-    return {StatusCode::kInvalidArgument, "render_synthetic: frame larger than the 1280x720 capacity"};
+  if (!arkin::limits::frame_fits(frame.width(), frame.height())) {
+    return {StatusCode::kInvalidArgument, "render_synthetic: frame larger than the 1920x1080 capacity (either way)"};
   }
   if (!scene.markers.empty() && scene.family == nullptr) {
     return {StatusCode::kInvalidArgument, "render_synthetic: markers without a family"};

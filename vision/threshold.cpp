@@ -79,7 +79,8 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   // around it.
   auto band_extremes = [&](int ty) {
     const int y0 = ty * t, y1 = std::min(h, y0 + t);
-    std::uint8_t col_min[limits::kMaxFrameWidth], col_max[limits::kMaxFrameWidth];
+    std::uint8_t* __restrict col_min = ws.col_min;
+    std::uint8_t* __restrict col_max = ws.col_max;
     std::memcpy(col_min, source_row(y0), static_cast<std::size_t>(w));
     std::memcpy(col_max, source_row(y0), static_cast<std::size_t>(w));
     for (int y = y0 + 1; y < y1; ++y) column_extremes(source_row(y), col_min, col_max, w);

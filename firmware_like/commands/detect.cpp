@@ -2,16 +2,25 @@
 // F is a coded family (tag36h11, ...) or ARToolKit pattern files: patt:a.patt,b.patt (ids in that order).
 // One line per image; with --json this schema:
 //   {"image":..., "width":..., "height":..., "ms":..., "markers":[{"id":..., "family":..., "hamming":...,
-//    "corners":[[x,y],...x4], "pose":{"t":[x,y,z], "q":[w,x,y,z], "reproj_err_px":..., "ambiguity":...}}]}
+//    "corners":[[x,y],...x4], "pose":{"t":[x,y,z], "q":[w,x,y,z], "reproj_err_px":..., "ambiguity":...}}],
+//    "decimated":..., "status":"ok" or the cap's message, "capped":true|false,
+//    "rejected":{"size","frame_border","sparse","contour","shape","refine","contrast","border","code","duplicate"}}
+// "capped": a cap was hit (--max-markers, quads, components, contour budget), so the image may hold more markers;
+// "rejected": candidates dropped per stage (vision/detector.hpp, Rejections).
 // Pattern markers add "pattern" (the file's name) and "confidence" (correlation 0..1) after "hamming".
 // Corners: pixel centres at integer coordinates, TL, TR, BR, BL of the marker. "pose" only with --calib and
 // --marker-size (metres, the black square's side); t in metres, q = T_cam_marker's rotation.
 // "ms" is detection + pose time for that image. Images are read with OpenCV (host edge), converted to grey.
+// Any image size: the detector's workspace is (re)built for the largest image so far, up to kMaxDetectPixels
+// (3840 x 2160, ~105 MB); a larger image is area-averaged by the smallest integer factor that fits, detected at
+// that size, and its corners are mapped back to the full image ("decimated": factor in the JSON, 1 = none).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -23,12 +32,16 @@
 
 namespace arkin_detect_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
+// Largest image detected without averaging it down first (pixels).
+constexpr long kMaxDetectPixels = 3840L * 2160L;
+
 struct Options {
   std::string family = "tag36h11";
   std::string calib;
   double marker_size_m = 0.0;
   bool json = false;
-  int max_correction_bits = 2;
+  int max_correction_bits = -1;
+  int max_markers = arkin::vision::DetectorParams{}.max_markers;
   double min_pattern_confidence = arkin::vision::DetectorParams{}.min_pattern_confidence;
   std::vector<std::string> images;
 };
@@ -74,13 +87,14 @@ int run(const Options& o) {
   }
   arkin::vision::DetectorParams params;
   params.max_correction_bits = o.max_correction_bits;
+  params.max_markers = o.max_markers;
   params.min_pattern_confidence = o.min_pattern_confidence;
   auto detector = std::make_unique<arkin::vision::Detector>();
   if (const arkin::Status s = arkin::vision::make_detector(*family, params, detector.get()); !s.is_ok()) {
     std::fprintf(stderr, "arkin detect: %s\n", s.message());
     return 2;
   }
-  auto workspace = std::make_unique<arkin::vision::DetectorWorkspace>();
+  std::unique_ptr<arkin::vision::DetectorWorkspace> workspace;
   int failures = 0;
   for (const std::string& path : o.images) {
     const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
@@ -95,10 +109,29 @@ int run(const Options& o) {
       ++failures;
       continue;
     }
-    const arkin::ImageView<const arkin::Gray8> view(image.ptr<arkin::Gray8>(0), image.cols, image.rows,
-                                                    static_cast<int>(image.step[0]));
+    // Above kMaxDetectPixels: average down by the smallest integer factor that fits.
+    int factor = 1;
+    while (static_cast<long>(image.cols / factor) * (image.rows / factor) > kMaxDetectPixels) ++factor;
+    cv::Mat small;
+    if (factor > 1) cv::resize(image, small, cv::Size(image.cols / factor, image.rows / factor), 0, 0, cv::INTER_AREA);
+    const cv::Mat& searched = factor > 1 ? small : image;
+    if (!workspace || !workspace->fits(searched.cols, searched.rows)) {
+      const int w = std::max(searched.cols, workspace ? workspace->max_width() : 0);
+      const int h = std::max(searched.rows, workspace ? workspace->max_height() : 0);
+      workspace.reset();
+      workspace = std::make_unique<arkin::vision::DetectorWorkspace>(w, h);
+    }
+    const arkin::ImageView<const arkin::Gray8> view(searched.ptr<arkin::Gray8>(0), searched.cols, searched.rows,
+                                                    static_cast<int>(searched.step[0]));
     const auto t0 = std::chrono::steady_clock::now();
-    const arkin::vision::Detections& d = arkin::vision::detect(*detector, *workspace, view);
+    arkin::vision::Detections& d = workspace->result;
+    (void)arkin::vision::detect(*detector, *workspace, view);
+    if (factor > 1) {
+      // Pixel (x, y) of the averaged image covers full-image pixels f x .. f x + f - 1: its centre is f x + (f-1)/2.
+      for (arkin::vision::Detection& m : d.markers) {
+        for (Eigen::Vector2d& c : m.corners) c = factor * c + Eigen::Vector2d::Constant(0.5 * (factor - 1));
+      }
+    }
     struct PoseOut {
       arkin::vision::SquarePoseSolutions solutions;
       bool ok = false;
@@ -169,7 +202,18 @@ int run(const Options& o) {
       }
       std::printf("}");
     }
-    if (o.json) std::printf("]}\n");
+    if (o.json) {
+      const arkin::vision::Rejections& r = d.rejected;
+      std::printf(
+          "],\"decimated\":%d,\"status\":\"%s\",\"capped\":%s,\"rejected\":{\"size\":%lld,\"frame_border\":%lld,"
+          "\"sparse\":%lld,\"contour\":%lld,\"shape\":%lld,\"refine\":%lld,\"contrast\":%lld,\"border\":%lld,"
+          "\"code\":%lld,\"duplicate\":%lld}}\n",
+          factor, d.status.is_ok() ? "ok" : json_escape(d.status.message()).c_str(), d.capped ? "true" : "false",
+          static_cast<long long>(r.size), static_cast<long long>(r.frame_border), static_cast<long long>(r.sparse),
+          static_cast<long long>(r.contour), static_cast<long long>(r.shape), static_cast<long long>(r.refine),
+          static_cast<long long>(r.contrast), static_cast<long long>(r.border), static_cast<long long>(r.code),
+          static_cast<long long>(r.duplicate));
+    }
   }
   return failures == 0 ? 0 : 1;
 }
@@ -184,7 +228,10 @@ arkin::cli::Action setup(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--calib", o->calib, "camera calibration (OpenCV FileStorage or ROS camera_info YAML)");
   app.add_option("--marker-size", o->marker_size_m, "black square side in metres (with --calib)");
-  app.add_option("--max-correction", o->max_correction_bits, "bit errors corrected (capped by the family)")
+  app.add_option("--max-correction", o->max_correction_bits,
+                 "bit errors corrected (capped by the family); -1: the family's default, 0 for 4x4 families, else 2")
+      ->capture_default_str();
+  app.add_option("--max-markers", o->max_markers, "markers reported per image, 1..256 (more: \"capped\")")
       ->capture_default_str();
   app.add_flag("--json", o->json, "one JSON object per image");
   app.add_option("images", o->images, "image files")->required();

@@ -47,10 +47,10 @@ CameraOpenResult OpenCvCamera::open(const std::string& source, int width, int he
   result.width = static_cast<int>(state_->capture.get(cv::CAP_PROP_FRAME_WIDTH));
   result.height = static_cast<int>(state_->capture.get(cv::CAP_PROP_FRAME_HEIGHT));
   result.fps = state_->capture.get(cv::CAP_PROP_FPS);
-  if (result.width > limits::kMaxFrameWidth || result.height > limits::kMaxFrameHeight) {
+  if (!limits::frame_fits(result.width, result.height)) {
     result.error = source + ": frames of " + std::to_string(result.width) + "x" + std::to_string(result.height) +
                    " exceed the capacity " + std::to_string(limits::kMaxFrameWidth) + "x" +
-                   std::to_string(limits::kMaxFrameHeight);
+                   std::to_string(limits::kMaxFrameHeight) + " (either orientation)";
     state_->capture.release();
     return result;
   }
@@ -77,10 +77,10 @@ CameraOpenResult OpenCvCamera::open_images(std::vector<std::string> files) {
   }
   result.width = first.cols;
   result.height = first.rows;
-  if (result.width > limits::kMaxFrameWidth || result.height > limits::kMaxFrameHeight) {
+  if (!limits::frame_fits(result.width, result.height)) {
     result.error = files.front() + ": " + std::to_string(result.width) + "x" + std::to_string(result.height) +
                    " exceeds the frame capacity " + std::to_string(limits::kMaxFrameWidth) + "x" +
-                   std::to_string(limits::kMaxFrameHeight);
+                   std::to_string(limits::kMaxFrameHeight) + " (either orientation)";
     return result;
   }
   state_->files = std::move(files);

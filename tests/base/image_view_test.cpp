@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "base/limits.hpp"
+
 namespace {
 
 TEST(ImageView, RowsHonourStrideAndSubViews) {
@@ -29,6 +31,21 @@ TEST(StaticImage, ReshapeWithinCapacityOnly) {
   EXPECT_TRUE(image.reshape(10, 10));
   image.view().at(9, 9) = {1, 2, 3};
   EXPECT_EQ(image.view().at(9, 9), (arkin::Rgb8{1, 2, 3}));
+}
+
+TEST(StaticImage, HoldsPortraitFramesOfTheSameCapacity) {
+  static arkin::StaticImage<arkin::Gray8, 64, 48> image;
+  EXPECT_TRUE(image.reshape(48, 64));
+  EXPECT_EQ(image.view().height(), 64);
+  image.view().at(47, 63) = 7;
+  EXPECT_EQ(image.view().at(47, 63), 7);
+  EXPECT_FALSE(image.reshape(49, 64));
+  EXPECT_FALSE(image.reshape(48, 65));
+  EXPECT_TRUE(arkin::limits::frame_fits(1080, 1920));
+  EXPECT_TRUE(arkin::limits::frame_fits(1920, 1080));
+  EXPECT_FALSE(arkin::limits::frame_fits(1921, 1080));
+  EXPECT_FALSE(arkin::limits::frame_fits(1200, 1200));
+  EXPECT_FALSE(arkin::limits::frame_fits(0, 100));
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "base/heap_guard.hpp"
 #include "firmware_like/can_link.hpp"
@@ -39,10 +41,15 @@ struct Rig {
   demo::ScriptedFrame script;
   std::int64_t t0 = 1'000'000'000;
 
-  explicit Rig(bool with_can = true) {
+  // width, height: the camera's frame size instead of the scene's (0: the scene's).
+  explicit Rig(bool with_can = true, int width = 0, int height = 0) {
     scene::LoadResult loaded = scene::load_scene(demo_scene_path());
     EXPECT_TRUE(loaded.scene) << loaded.errors;
     scene = *loaded.scene;
+    if (width > 0) {
+      scene.camera.width = width;
+      scene.camera.height = height;
+    }
     SetupResult setup = build_pipeline(scene);
     EXPECT_TRUE(setup.resources) << setup.error;
     res = std::move(setup.resources);
@@ -118,6 +125,34 @@ TEST(LoopPipeline, DemoSceneBuildsWithBothMarkersAndTheRobot) {
   // T_marker1_ee from the scene: 2 cm above the marker, z flipped.
   EXPECT_NEAR(rig.model().T_marker1_ee.t.z(), 0.02, 1e-12);
   EXPECT_NEAR(rig.model().T_marker1_ee.R(2, 2), -1.0, 1e-12);
+}
+
+TEST(LoopPipeline, FullHdCamerasLandscapeAndPortraitRunWithoutTouchingTheHeap) {
+  for (const auto& [w, h] : {std::pair{1920, 1080}, std::pair{1080, 1920}}) {
+    Rig rig(false, w, h);
+    ASSERT_TRUE(rig.res);
+    EXPECT_EQ(rig.ws->detector.max_width(), w);  // the detector's workspace is built for the camera
+    EXPECT_TRUE(rig.ws->detector.fits(w, h));
+    rig.run(0.0, 0.2);
+    arkin::heap_guard::Scope guard;
+    int tracked = 0;
+    for (std::uint64_t s = Rig::sequence_at(0.2); s < Rig::sequence_at(0.4); ++s) {
+      const FrameReport& r = rig.step(s);
+      EXPECT_TRUE(r.detect_status.is_ok()) << r.detect_status.message();
+      tracked += r.base_state == tracking::BaseState::kTracking ? 1 : 0;
+    }
+    EXPECT_EQ(guard.allocations(), 0U) << w << "x" << h;
+    EXPECT_GT(tracked, 0) << w << "x" << h;
+  }
+  // Larger than 1920 x 1080 either way: a start-up error that says so.
+  scene::LoadResult loaded = scene::load_scene(demo_scene_path());
+  ASSERT_TRUE(loaded.scene);
+  scene::Scene big = *loaded.scene;
+  big.camera.width = 1920;
+  big.camera.height = 1200;
+  const SetupResult setup = build_pipeline(big);
+  EXPECT_FALSE(setup.resources);
+  EXPECT_NE(setup.error.find("either orientation"), std::string::npos) << setup.error;
 }
 
 TEST(LoopPipeline, ArmFollowsTheSensorWithoutTouchingTheHeap) {

@@ -81,9 +81,9 @@ void expect_error(const std::string& text, const std::string& expected) {
 TEST(Scene, BadInputGivesClearErrors) {
   expect_error("[robot]\nmodel = \"a\"\n", "scene.toml: markers: expected at least one [[markers]] entry");
   expect_error(std::string(kMinimal) + "[camera]\nwidth = \"wide\"\n",
-               "scene.toml:17: camera.width: expected an integer in [16, 1280], got \"wide\"");
+               "scene.toml:17: camera.width: expected an integer in [16, 1920], got \"wide\"");
   expect_error(std::string(kMinimal) + "[camera]\nwidth = 4000\n",
-               "camera.width: expected an integer in [16, 1280], got 4000");
+               "camera.width: expected an integer in [16, 1920], got 4000");
   expect_error(std::string(kMinimal) + "[can]\nnodes = [1, 200]\n", "can.nodes: expected node ids 1..127, got 200");
   expect_error(std::string(kMinimal) + "[can]\nperiod_ms = -1\n",
                "can.period_ms: expected a number in [0.25, 100], got -1");

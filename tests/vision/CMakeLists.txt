@@ -5,6 +5,7 @@ arkin_test(vision_pose_test SOURCES pose_test.cpp DEPS arkin::vision LABELS core
 arkin_test(vision_calibration_file_test SOURCES calibration_file_test.cpp DEPS arkin::vision LABELS core)
 arkin_test(vision_board_test SOURCES board_test.cpp DEPS arkin::vision LABELS core)
 arkin_test(vision_pattern_test SOURCES pattern_test.cpp DEPS arkin::vision LABELS core)
+arkin_test(vision_photo_conditions_test SOURCES photo_conditions_test.cpp DEPS arkin::vision arkin::render LABELS core)
 
 # Host-only: regenerate the code tables from libapriltag / OpenCV and compare with the committed file.
 if(ARKIN_WITH_OPENCV AND TARGET generate_code_tables)
@@ -31,7 +32,19 @@ if(TARGET arkin)
     PASS_REGULAR_EXPRESSION "\"pose\":\\{\"t\":\\[-?0\\.000[0-9]+,-?0\\.000[0-9]+,0\\.0634[0-9]+\\],\"q\":\\[-?0\\.00[0-9]+,-?1\\.000000,")
   add_test(NAME vision_cli_detect_wrong_family COMMAND arkin detect --family tag25h9 --json ${out}/m3.png)
   set_tests_properties(vision_cli_detect_wrong_family PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vision_marker_png
-    PASS_REGULAR_EXPRESSION "\"markers\":\\[\\]\\}")
+    PASS_REGULAR_EXPRESSION "\"markers\":\\[\\],\"decimated\":1,\"status\":\"ok\",\"capped\":false,\"rejected\":\\{\"size\":[0-9]+,")
+  # Photo-sized images: a 2.4k px marker PNG is detected as it is, a 4.4k px one (19.6 Mpx, above the 3840 x 2160
+  # the command detects without averaging) at half size with its corners mapped back.
+  add_test(NAME vision_cli_marker_png_large COMMAND arkin marker --family tag36h11 --id 5 --size-mm 160 --dpi 300 --out ${out}/m5_large.png)
+  set_tests_properties(vision_cli_marker_png_large PROPERTIES LABELS "unit;cli" FIXTURES_SETUP vision_marker_png_large)
+  add_test(NAME vision_cli_detect_large_image COMMAND arkin detect --family tag36h11 --json ${out}/m5_large.png)
+  set_tests_properties(vision_cli_detect_large_image PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vision_marker_png_large
+    PASS_REGULAR_EXPRESSION "\"markers\":\\[\\{\"id\":5,.*\"decimated\":1,\"status\":\"ok\",\"capped\":false")
+  add_test(NAME vision_cli_marker_png_huge COMMAND arkin marker --family tag36h11 --id 6 --size-mm 300 --dpi 300 --out ${out}/m6_huge.png)
+  set_tests_properties(vision_cli_marker_png_huge PROPERTIES LABELS "unit;cli" FIXTURES_SETUP vision_marker_png_huge)
+  add_test(NAME vision_cli_detect_huge_image COMMAND arkin detect --family tag36h11 --json ${out}/m6_huge.png)
+  set_tests_properties(vision_cli_detect_huge_image PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vision_marker_png_huge
+    PASS_REGULAR_EXPRESSION "\"markers\":\\[\\{\"id\":6,.*\"decimated\":2,\"status\":\"ok\"")
   add_test(NAME vision_cli_detect_missing_image COMMAND arkin detect --family tag36h11 /nonexistent.png)
   set_tests_properties(vision_cli_detect_missing_image PROPERTIES LABELS "unit;cli" WILL_FAIL TRUE)
   add_test(NAME vision_cli_marker_sheet_svg COMMAND arkin marker --family aruco_4x4_50 --ids 0-7 --size-mm 40 --sheet ${out}/sheet.svg)

@@ -126,12 +126,21 @@ TEST(VisionCodes, CorrectsUpToTheGuaranteedDistanceAndNoFurther) {
   }
 }
 
-TEST(VisionCodes, DefaultCorrectionIsTwoBitsAtMost) {
+TEST(VisionCodes, DefaultCorrectionIsTwoBitsAtMostAndNoneFor4x4) {
   auto detector = std::make_unique<Detector>();
   ASSERT_TRUE(make_detector(*find_family("tag36h11"), DetectorParams{}, detector.get()).is_ok());
   EXPECT_EQ(detector->correction_bits, 2);
+  ASSERT_TRUE(make_detector(*find_family("tag25h9"), DetectorParams{}, detector.get()).is_ok());
+  EXPECT_EQ(detector->correction_bits, 2);
+  // 16 bits at distance 4: one corrected bit makes text read as a code, so none unless asked.
   ASSERT_TRUE(make_detector(*find_family("aruco_4x4_50"), DetectorParams{}, detector.get()).is_ok());
+  EXPECT_EQ(detector->correction_bits, 0);
+  DetectorParams asked;
+  asked.max_correction_bits = 2;
+  ASSERT_TRUE(make_detector(*find_family("aruco_4x4_50"), asked, detector.get()).is_ok());
   EXPECT_EQ(detector->correction_bits, 1);  // min distance 4 guarantees only 1
+  asked.max_correction_bits = -2;
+  EXPECT_EQ(make_detector(*find_family("aruco_4x4_50"), asked, detector.get()).code(), StatusCode::kInvalidArgument);
 }
 
 // A grid of upright-or-turned markers, fronto-parallel, on plain texture.

@@ -338,39 +338,77 @@ TEST_F(DetectorTest, EasyFramesDetectWithoutHeap) {
 }
 
 TEST_F(DetectorTest, FrameSizesOutsideTheCapacityAreClearErrors) {
-  std::vector<Gray8> big(1281 * 721, 128);
-  const Detections& too_wide = detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1281, 720));
+  // The default workspace holds 1920 x 1080 in either orientation.
+  std::vector<Gray8> big(1921 * 1921, 128);
+  const Detections& too_wide = detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1921, 1080));
   EXPECT_EQ(too_wide.status.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(std::strstr(too_wide.status.message(), "1280x720"), nullptr) << too_wide.status.message();
-  EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1280, 721)).status.code(),
+  EXPECT_NE(std::strstr(too_wide.status.message(), "capacity"), nullptr) << too_wide.status.message();
+  EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1920, 1081)).status.code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1200, 1200)).status.code(),
             StatusCode::kInvalidArgument);
   const Detections& tiny = detect(*detector, *ws, ImageView<const Gray8>(big.data(), 15, 15));
   EXPECT_EQ(tiny.status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(std::strstr(tiny.status.message(), "smaller"), nullptr);
   EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>()).status.code(), StatusCode::kInvalidArgument);
-  EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1280, 720)).status.is_ok());
+  EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1920, 1080)).status.is_ok());
+  EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1080, 1920)).status.is_ok());
   EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 16, 16)).status.is_ok());
+  // A workspace built for a 640 x 480 camera takes 480 x 640 too, and refuses 1280 x 720.
+  auto small = std::make_unique<DetectorWorkspace>(640, 480);
+  EXPECT_EQ(small->max_width(), 640);
+  EXPECT_TRUE(detect(*detector, *small, ImageView<const Gray8>(big.data(), 480, 640)).status.is_ok());
+  EXPECT_EQ(detect(*detector, *small, ImageView<const Gray8>(big.data(), 1280, 720)).status.code(),
+            StatusCode::kInvalidArgument);
 }
 
-TEST_F(DetectorTest, LargestFrameWithMarkersWorks) {
+// Three tilted markers across a w x h frame (landscape or portrait), detected with a workspace of that capacity
+// and without touching the heap.
+void expect_markers_in_large_frame(const MarkerFamily& family, SyntheticWorkspace& synth, int w, int h, int decimate) {
   SyntheticScene scene;
-  scene.family = family;
-  scene.camera.width = 1280;
-  scene.camera.height = 720;
-  scene.camera.cx = 639.5;
-  scene.camera.cy = 359.5;
+  scene.family = &family;
+  scene.camera.width = w;
+  scene.camera.height = h;
+  scene.camera.fx = scene.camera.fy = 0.8 * std::max(w, h);
+  scene.camera.cx = 0.5 * (w - 1);
+  scene.camera.cy = 0.5 * (h - 1);
+  scene.blur_sigma_px = 0.8;
+  scene.noise_sigma = 3.0;
+  const bool portrait = h > w;
   for (int k = 0; k < 3; ++k) {
     SyntheticMarker m;
     m.id = 500 + k;
-    m.T_cam_marker = marker_pose_for_pixel(scene.camera, 250.0 + 400.0 * k, 360.0, 150.0, 0.05, 0.3 * k, 0.3, 1.0);
+    const double u = portrait ? 0.5 * w : (0.2 + 0.3 * k) * w, v = portrait ? (0.2 + 0.3 * k) * h : 0.5 * h;
+    m.T_cam_marker = marker_pose_for_pixel(scene.camera, u, v, 90.0 + 60.0 * k, 0.05, 0.3 * k, 0.4, 1.0);
     ASSERT_TRUE(scene.markers.push_back(m));
   }
-  std::vector<Gray8> big(1280 * 720);
-  ImageView<Gray8> f(big.data(), 1280, 720);
-  ASSERT_TRUE(render_synthetic(scene, *synth, f, &truth).is_ok());
+  std::vector<Gray8> pixels(static_cast<std::size_t>(w) * h);
+  ImageView<Gray8> f(pixels.data(), w, h);
+  SyntheticTruth truth;
+  ASSERT_TRUE(render_synthetic(scene, synth, f, &truth).is_ok());
+  auto ws = std::make_unique<DetectorWorkspace>(w, h);
+  DetectorParams params;
+  params.decimate = decimate;
+  auto d = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(family, params, d.get()).is_ok());
+  heap_guard::Scope guard;
+  const Detections& found = detect(*d, *ws, f);
+  EXPECT_EQ(guard.allocations(), 0U);
+  EXPECT_TRUE(found.status.is_ok()) << found.status.message();
   Score s;
-  score(truth, detect(*detector, *ws, f), &s);
-  EXPECT_EQ(s.matched, 3);
+  score(truth, found, &s);
+  EXPECT_EQ(s.truths, 3);
+  EXPECT_EQ(s.matched, 3) << w << "x" << h << " decimate " << decimate;
+  EXPECT_EQ(s.false_positives, 0);
+  EXPECT_LT(s.rms(), 0.15);
+}
+
+TEST_F(DetectorTest, FullHdFramesLandscapeAndPortraitAreDetected) {
+  for (int decimate : {1, 2}) {
+    expect_markers_in_large_frame(*family, *synth, 1920, 1080, decimate);
+    expect_markers_in_large_frame(*family, *synth, 1080, 1920, decimate);
+    expect_markers_in_large_frame(*family, *synth, 1280, 720, decimate);
+  }
 }
 
 TEST(DetectorParamsTest, InvalidParametersAreRejectedByName) {

@@ -53,6 +53,7 @@ struct StageFixtures {
   // detect
   std::unique_ptr<vision::Detector> detector = std::make_unique<vision::Detector>();
   std::unique_ptr<vision::Detector> decimated = std::make_unique<vision::Detector>();  // decimate 2, as the demo
+  std::unique_ptr<vision::Detector> capped = std::make_unique<vision::Detector>();     // max_markers 64
   std::unique_ptr<vision::DetectorWorkspace> detect_ws = std::make_unique<vision::DetectorWorkspace>();
   GrayFrame frame_typical, frame_max_clutter, frame_noise, frame_quad_grid, frame_empty, frame_marker_cap;
   const vision::Detections* detections = nullptr;
@@ -120,12 +121,17 @@ vision::SyntheticScene demo_scene(const vision::MarkerFamily& family, int clutte
   return scene;
 }
 
+// The marker cap the detect.marker_cap case runs with (80 tags in view).
+constexpr int kMarkerCap = 64;
+
 bool build_detect_frames(StageFixtures& f, std::string* error) {
   const vision::MarkerFamily* family = vision::find_family("tag36h11");
   vision::DetectorParams half;
   half.decimate = 2;
+  vision::DetectorParams cap64;
+  cap64.max_markers = kMarkerCap;
   if (family == nullptr || !make_detector(*family, vision::DetectorParams{}, f.detector.get()) ||
-      !make_detector(*family, half, f.decimated.get())) {
+      !make_detector(*family, half, f.decimated.get()) || !make_detector(*family, cap64, f.capped.get())) {
     *error = "tag36h11 detector";
     return false;
   }
@@ -153,11 +159,11 @@ bool build_detect_frames(StageFixtures& f, std::string* error) {
       f.frame_quad_grid.pixels[static_cast<std::size_t>(y) * kW + x] = dark ? 30 : 220;
     }
   }
-  // 80 tags (> limits::kMaxMarkers = 64) in a 10 x 8 grid at the largest frame, 1280 x 720, rendered as two
-  // 640 x 720 halves because one synthetic scene holds kMaxSyntheticMarkers = 48.
-  f.frame_marker_cap.width = vision::limits::kMaxFrameWidth;
-  f.frame_marker_cap.height = vision::limits::kMaxFrameHeight;
-  f.frame_marker_cap.pixels.assign(vision::limits::kMaxFramePixels, 128);
+  // 80 tags (> DetectorParams::max_markers = 64) in a 10 x 8 grid at 1280 x 720, rendered as two 640 x 720 halves
+  // because one synthetic scene holds kMaxSyntheticMarkers = 48.
+  f.frame_marker_cap.width = 1280;
+  f.frame_marker_cap.height = 720;
+  f.frame_marker_cap.pixels.assign(std::size_t{1280} * 720, 128);
   for (int half = 0; half < 2; ++half) {
     vision::SyntheticScene scene;
     scene.family = family;
@@ -475,9 +481,9 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
                            d.work.quads == static_cast<std::int64_t>(vision::limits::kMaxQuads),
                        "expected the quad cap, got " + std::to_string(d.work.quads) + " quads, " + detections_text(d));
        }},
-      {"detect.marker_cap", "80 tags at 1280 x 720: more than limits::kMaxMarkers = 64", nullptr,
-       [f] { run_detect(*f, *f->detector, f->frame_marker_cap); },
-       [f] { return check_markers(*f, vision::limits::kMaxMarkers, StatusCode::kCapacityExceeded); }},
+      {"detect.marker_cap", "80 tags at 1280 x 720: more than DetectorParams::max_markers = 64", nullptr,
+       [f] { run_detect(*f, *f->capped, f->frame_marker_cap); },
+       [f] { return check_markers(*f, static_cast<std::size_t>(kMarkerCap), StatusCode::kCapacityExceeded); }},
       {"detect.empty", "a flat grey frame", nullptr, [f] { run_detect(*f, *f->detector, f->frame_empty); },
        [f] { return check_markers(*f, 0, StatusCode::kOk); }},
       // detect at half resolution (the demo scenes' [tracking] detect_decimate = 2), and the full-resolution

@@ -1,0 +1,165 @@
+// What real photographs do to the detector, on frames the project makes: printed text and clutter that look like
+// small squares (no marker may be read from them), tags touching the frame's edge.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/bitmap_font.hpp"
+#include "vision/detector.hpp"
+#include "vision/synthetic.hpp"
+
+namespace arkin::vision {
+namespace {
+
+struct Lcg {
+  std::uint32_t state;
+  std::uint32_t next() {
+    state = state * 1664525U + 1013904223U;
+    return state >> 8;
+  }
+  double uniform() { return static_cast<double>(next() & 0xFFFFFF) / 16777216.0; }
+};
+
+// A printed page photographed: lines of random printable characters (the built-in 5x7 font, `px_per_dot` pixels
+// per font dot, antialiased by 4 x 4 supersampling), dark ink on paper, a light blur and sensor noise.
+void draw_text_page(std::vector<Gray8>& pixels, int w, int h, double px_per_dot, std::uint32_t seed) {
+  Lcg rng{seed};
+  const int paper = 190 + static_cast<int>(rng.next() % 50), ink = 15 + static_cast<int>(rng.next() % 50);
+  std::vector<float> cover(static_cast<std::size_t>(w) * h, 0.0f);
+  const double advance = render::kGlyphAdvance * px_per_dot, line = render::kLineAdvance * px_per_dot * 1.2;
+  for (double y0 = 4.0; y0 + render::kGlyphHeight * px_per_dot < h - 4; y0 += line) {
+    for (double x0 = 4.0; x0 + advance < w - 4; x0 += advance) {
+      const std::uint32_t r = rng.next();
+      if (r % 7 == 0) continue;  // a space
+      const char c = static_cast<char>(33 + (r >> 4) % 94);
+      const render::Glyph& g = render::glyph(c);
+      const int x_end = std::min(w, static_cast<int>(x0 + advance) + 1);
+      const int y_end = std::min(h, static_cast<int>(y0 + render::kGlyphHeight * px_per_dot) + 1);
+      for (int y = static_cast<int>(y0); y < y_end; ++y) {
+        for (int x = static_cast<int>(x0); x < x_end; ++x) {
+          int hits = 0;
+          for (int sy = 0; sy < 4; ++sy) {
+            for (int sx = 0; sx < 4; ++sx) {
+              const int col = static_cast<int>(std::floor((x + (sx + 0.5) / 4.0 - 0.5 - x0) / px_per_dot));
+              const int row = static_cast<int>(std::floor((y + (sy + 0.5) / 4.0 - 0.5 - y0) / px_per_dot));
+              if (col < 0 || row < 0 || col >= render::kGlyphWidth || row >= render::kGlyphHeight) continue;
+              hits += (g[static_cast<std::size_t>(row)] >> (render::kGlyphWidth - 1 - col)) & 1U;
+            }
+          }
+          cover[static_cast<std::size_t>(y) * w + x] =
+              std::max(cover[static_cast<std::size_t>(y) * w + x], hits / 16.0f);
+        }
+      }
+    }
+  }
+  pixels.assign(static_cast<std::size_t>(w) * h, 0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      // [1 2 1]^2 / 16 blur of the coverage, then noise of sigma ~4 grey levels.
+      double sum = 0.0;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = std::clamp(x + dx, 0, w - 1), yy = std::clamp(y + dy, 0, h - 1);
+          sum += (2 - std::abs(dx)) * (2 - std::abs(dy)) * cover[static_cast<std::size_t>(yy) * w + xx];
+        }
+      }
+      const double noise = 4.0 * (rng.uniform() + rng.uniform() + rng.uniform() - 1.5) * 2.0;
+      const double v = paper + (ink - paper) * sum / 16.0 + noise;
+      pixels[static_cast<std::size_t>(y) * w + x] = static_cast<Gray8>(std::clamp(std::lround(v), 0L, 255L));
+    }
+  }
+}
+
+TEST(PhotoConditions, PrintedTextReadsAsNoMarkerOfAnyFamily) {
+  constexpr int kW = 640, kH = 480;
+  auto ws = std::make_unique<DetectorWorkspace>(kW, kH);
+  std::vector<Gray8> pixels;
+  int frames = 0;
+  for (int f = 0; f < kGeneratedFamilyCount; ++f) {
+    const MarkerFamily& family = kGeneratedFamilies[f];
+    auto detector = std::make_unique<Detector>();
+    ASSERT_TRUE(make_detector(family, DetectorParams{}, detector.get()).is_ok());
+    int false_positives = 0, quads = 0;
+    for (int page = 0; page < 24; ++page) {
+      const double px_per_dot = 1.6 + 0.2 * (page % 6);  // glyphs 8..14 px wide, 11..20 px tall
+      draw_text_page(pixels, kW, kH, px_per_dot, 1000U + static_cast<std::uint32_t>(page));
+      const Detections& d = detect(*detector, *ws, ImageView<const Gray8>(pixels.data(), kW, kH));
+      EXPECT_TRUE(d.status.is_ok()) << d.status.message();
+      false_positives += static_cast<int>(d.markers.size());
+      quads += static_cast<int>(d.work.quads);
+      ++frames;
+    }
+    EXPECT_EQ(false_positives, 0) << family.name << " on " << quads << " quads";
+    EXPECT_GT(quads, 0) << family.name << ": the pages must offer quads to reject";
+  }
+  EXPECT_EQ(frames, 24 * kGeneratedFamilyCount);
+}
+
+// Markers whose black square ends `gap` px from a border of the frame (its quiet zone cut by the frame), on
+// each of the four borders.
+struct EdgeCase {
+  int gap;
+  int border;  // 0 left, 1 top, 2 right, 3 bottom
+};
+
+TEST(PhotoConditions, MarkersTouchingTheFrameEdgeAreFound) {
+  constexpr int kW = 640, kH = 480;
+  const MarkerFamily& family = *find_family("tag36h11");
+  auto detector = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(family, DetectorParams{}, detector.get()).is_ok());
+  auto ws = std::make_unique<DetectorWorkspace>(kW, kH);
+  auto synth = std::make_unique<SyntheticWorkspace>();
+  std::vector<Gray8> pixels(kW * kH);
+  ImageView<Gray8> frame(pixels.data(), kW, kH);
+  int found = 0, cases = 0, wrong = 0;
+  for (int gap : {0, 1, 2, 4}) {
+    for (int border = 0; border < 4; ++border) {
+      for (double side : {40.0, 80.0}) {
+        SyntheticScene scene;
+        scene.family = &family;
+        scene.clutter_shapes = 10;
+        scene.blur_sigma_px = 0.7;
+        scene.noise_sigma = 2.0;
+        scene.seed = static_cast<std::uint64_t>(100 + gap * 8 + border * 2 + (side > 50 ? 1 : 0));
+        const double h = 0.5 * side + gap;
+        const double u = border == 0 ? h : border == 2 ? kW - 1 - h : 0.5 * kW;
+        const double v = border == 1 ? h : border == 3 ? kH - 1 - h : 0.5 * kH;
+        SyntheticMarker m;
+        m.id = 7 + border;
+        m.T_cam_marker = marker_pose_for_pixel(scene.camera, u, v, side, 0.05, 0.0, 0.0, 0.0);
+        ASSERT_TRUE(scene.markers.push_back(m));
+        SyntheticTruth truth;
+        ASSERT_TRUE(render_synthetic(scene, *synth, frame, &truth).is_ok());
+        const Detections& d = detect(*detector, *ws, frame);
+        ++cases;
+        bool hit = false;
+        double worst = 0.0;
+        for (const Detection& det : d.markers) {
+          if (det.id != m.id) {
+            ++wrong;
+            continue;
+          }
+          double e = 0.0;
+          for (int j = 0; j < 4; ++j) e = std::max(e, (det.corners[j] - truth[0].corners[j]).norm());
+          // A side on the frame's edge keeps its traced place (documented: within 1 px).
+          hit = hit || e < (gap == 0 ? 1.0 : 0.3);
+          worst = e;
+        }
+        found += hit ? 1 : 0;
+        EXPECT_TRUE(hit) << "gap " << gap << " border " << border << " side " << side << ": " << d.markers.size()
+                         << " markers (corner error " << worst << " px), rejected border " << d.rejected.frame_border
+                         << " refine " << d.rejected.refine << " decode border " << d.rejected.border;
+      }
+    }
+  }
+  EXPECT_EQ(found, cases);
+  EXPECT_EQ(wrong, 0);
+}
+
+}  // namespace
+}  // namespace arkin::vision
