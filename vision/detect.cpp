@@ -200,12 +200,14 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
 
   const int cells = detector.family->cells_per_side();
   for (QuadCandidate& quad : ws.quads) {
-    if (detector.params.refine_corners && !refine_quad(frame, cells, quad)) {
+    const Refinement refinement =
+        detector.params.refine_corners ? refine_quad(frame, cells, quad) : Refinement::kPartial;
+    if (refinement == Refinement::kFailed) {
       ++out.rejected.refine;
       continue;
     }
     // Refined corners are good to ~0.3 px, traced ones to ~1 px.
-    const double corner_error_px = detector.params.refine_corners ? 1.0 : 2.0;
+    const double corner_error_px = refinement == Refinement::kRefined ? 1.0 : 2.0;
     if (!plausible_square_projection(quad.corners, frame.width(), frame.height(), corner_error_px)) {
       ++out.rejected.shape;
       continue;

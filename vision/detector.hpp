@@ -47,7 +47,7 @@ struct DetectorParams {
   // Components touching this margin of the frame are skipped. 0: a marker touching the frame's edge is found
   // (the side on the edge keeps its traced place, within 1 px; quiet-zone cells off the frame are not read).
   int border_margin_px = 0;
-  double max_aspect = 4.0;  // longest / shortest quad side
+  double max_aspect = 10.0;  // longest / shortest side of the box and the quad: 10 is a square seen at ~84 deg
   // Decoding.
   // Bit errors corrected, clamped to the family's guaranteed correction. -1: the family's default, 0 for the
   // 4 x 4 families (16 bits with distance 4: printed text reads as a 4 x 4 code with one bit corrected), 2 for

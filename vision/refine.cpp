@@ -129,34 +129,41 @@ bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eige
 
 }  // namespace
 
-bool refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad) noexcept {
-  // A side along the frame's edge (both ends within 1.5 px of it) has no white outside to find its edge against:
-  // it keeps its traced line.
-  auto on_frame_edge = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    const double w = frame.width() - 1.0, h = frame.height() - 1.0, m = 1.5;
-    return (a.x() < m && b.x() < m) || (a.y() < m && b.y() < m) || (a.x() > w - m && b.x() > w - m) ||
-           (a.y() > h - m && b.y() > h - m);
-  };
+Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad) noexcept {
+  bool partial = false;
   for (int pass = 0; pass < 2; ++pass) {
-    const double cell_px = quad.side_px / cells;
+    double length[4];
+    for (int s = 0; s < 4; ++s) length[s] = (quad.corners[(s + 1) & 3] - quad.corners[s]).norm();
     Line lines[4];
+    int kept = 0;
     for (int s = 0; s < 4; ++s) {
       const Eigen::Vector2d& a = quad.corners[s];
       const Eigen::Vector2d& b = quad.corners[(s + 1) & 3];
+      // The cell size across side s: its neighbours run across it.
+      const double cell_px = 0.5 * (length[(s + 3) & 3] + length[(s + 1) & 3]) / cells;
       if (fit_side(frame, a, b, cell_px, pass == 1, &lines[s])) continue;
-      if (!on_frame_edge(a, b) || (b - a).norm() < 3.0) return false;
+      if (length[s] < 3.0) return Refinement::kFailed;
       lines[s].point = a;
-      lines[s].direction = (b - a).normalized();
+      lines[s].direction = (b - a) / length[s];
+      ++kept;
     }
+    if (kept > 2) return pass == 0 ? Refinement::kFailed : Refinement::kPartial;
+    partial = partial || kept > 0;
     std::array<Eigen::Vector2d, 4> refined;
-    for (int s = 0; s < 4; ++s) {
+    bool plausible = true;
+    for (int s = 0; s < 4 && plausible; ++s) {
       // Corner s is where side s-1 (ending at it) meets side s (starting at it).
-      if (!intersect(lines[(s + 3) & 3], lines[s], &refined[s])) return false;
-      if ((refined[s] - quad.corners[s]).norm() > std::max(2.0, 0.6 * cell_px)) return false;
+      const double cell_px = std::min(length[(s + 3) & 3], length[s]) / cells;
+      plausible = intersect(lines[(s + 3) & 3], lines[s], &refined[s]) &&
+                  (refined[s] - quad.corners[s]).norm() <= std::max(2.0, 0.6 * cell_px);
+    }
+    if (!plausible) {
+      if (pass == 0) return Refinement::kFailed;
+      return Refinement::kPartial;  // keep the first pass
     }
     quad.corners = refined;
   }
-  return true;
+  return partial ? Refinement::kPartial : Refinement::kRefined;
 }
 
 }  // namespace arkin::vision

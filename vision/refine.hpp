@@ -11,8 +11,17 @@
 
 namespace arkin::vision {
 
-// Refines quad.corners in place (two passes). `cells` = black-square cells per side (n + 2). Returns false when
-// a side yields too few edge points or the corners move implausibly far (the quad is then dropped).
-bool refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad) noexcept;
+// How far refine_quad got.
+enum class Refinement : std::uint8_t {
+  kRefined,  // every side refined, both passes
+  kPartial,  // one or two sides (defocus, a steep view, the frame's edge) kept their traced line: corners ~1-2 px
+  kFailed,   // three or more sides without edge points, or corners moved implausibly far: the quad is dropped
+};
+
+// Refines quad.corners in place (two passes). `cells` = black-square cells per side (n + 2). The search across
+// side s is scaled by the cell size across it (its neighbouring sides' length / cells: a marker seen at a steep
+// angle has thin cells one way and wide ones the other). A side that yields too few edge points keeps its
+// traced line (degrades instead of dropping the quad); a pass whose corners move implausibly far is undone.
+Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad) noexcept;
 
 }  // namespace arkin::vision

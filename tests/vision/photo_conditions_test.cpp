@@ -1,5 +1,5 @@
 // What real photographs do to the detector, on frames the project makes: printed text and clutter that look like
-// small squares (no marker may be read from them), tags touching the frame's edge.
+// small squares (no marker may be read from them), tags touching the frame's edge, tags seen at steep angles.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -159,6 +159,75 @@ TEST(PhotoConditions, MarkersTouchingTheFrameEdgeAreFound) {
   }
   EXPECT_EQ(found, cases);
   EXPECT_EQ(wrong, 0);
+}
+
+// Markers seen at 60..80 degrees from the frame's normal (a sheet on a table photographed from the side): their
+// bounding boxes reach 6:1 and more, opposite sides differ by the perspective.
+int steep_view_hits(const Detector& detector, DetectorWorkspace& ws, SyntheticWorkspace& synth, double tilt_deg,
+                    int* cases, double* worst_corner_px) {
+  constexpr int kW = 1280, kH = 720;
+  std::vector<Gray8> pixels(kW * kH);
+  ImageView<Gray8> frame(pixels.data(), kW, kH);
+  int hits = 0;
+  for (int k = 0; k < 8; ++k) {
+    SyntheticScene scene;
+    scene.family = detector.family;
+    scene.camera.width = kW;
+    scene.camera.height = kH;
+    scene.camera.fx = scene.camera.fy = 1000.0;
+    scene.camera.cx = 639.5;
+    scene.camera.cy = 359.5;
+    scene.clutter_shapes = 20;
+    scene.blur_sigma_px = 0.8;
+    scene.noise_sigma = 3.0;
+    scene.seed = static_cast<std::uint64_t>(300 + k + 10 * static_cast<int>(tilt_deg));
+    for (int j = 0; j < 3; ++j) {
+      SyntheticMarker m;
+      m.id = 20 + 3 * k + j;
+      const double axis = (k * 45.0 + j * 15.0) * 3.14159265358979 / 180.0;
+      m.T_cam_marker = marker_pose_for_pixel(scene.camera, 240.0 + 400.0 * j, 360.0, 150.0 + 30.0 * j, 0.05, 0.4 * k,
+                                             tilt_deg * 3.14159265358979 / 180.0, axis);
+      (void)scene.markers.push_back(m);
+    }
+    SyntheticTruth truth;
+    EXPECT_TRUE(render_synthetic(scene, synth, frame, &truth).is_ok());
+    const Detections& d = detect(detector, ws, frame);
+    for (const MarkerTruth& t : truth) {
+      if (!t.in_frame) continue;
+      ++*cases;
+      for (const Detection& det : d.markers) {
+        if (det.id != t.id) continue;
+        double e = 0.0;
+        for (int c = 0; c < 4; ++c) e = std::max(e, (det.corners[c] - t.corners[c]).norm());
+        if (e > 3.0) continue;
+        *worst_corner_px = std::max(*worst_corner_px, e);
+        ++hits;
+        break;
+      }
+    }
+  }
+  return hits;
+}
+
+TEST(PhotoConditions, MarkersSeenAtSixtyToEightyDegreesAreFound) {
+  const MarkerFamily& family = *find_family("tag36h11");
+  auto detector = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(family, DetectorParams{}, detector.get()).is_ok());
+  auto ws = std::make_unique<DetectorWorkspace>(1280, 720);
+  auto synth = std::make_unique<SyntheticWorkspace>();
+  // Floors as measured on these frames (hits of 24 / 22 / 19 / 18 markers in the frame): under the 4:1 box and
+  // side rule with refinement all or nothing it was 22, 18, 13 and 6.
+  struct Floor {
+    double tilt_deg, recall, worst_corner_px;
+  } floors[] = {{60.0, 0.90, 2.0}, {70.0, 0.80, 1.0}, {75.0, 0.90, 1.5}, {80.0, 0.55, 2.5}};
+  for (const Floor& f : floors) {
+    int cases = 0;
+    double worst = 0.0;
+    const int hits = steep_view_hits(*detector, *ws, *synth, f.tilt_deg, &cases, &worst);
+    ASSERT_GT(cases, 15);
+    EXPECT_GE(hits, f.recall * cases) << f.tilt_deg << " deg: " << hits << " of " << cases;
+    EXPECT_LE(worst, f.worst_corner_px) << f.tilt_deg << " deg";
+  }
 }
 
 }  // namespace
