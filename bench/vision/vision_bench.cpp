@@ -9,6 +9,9 @@
 // Times are thread CPU time per frame (see thread_cpu_ms).
 // Usage: vision_bench [--frames N] [--empty N] [--only ours] [--apriltag-shift PX (default 0.5)]
 //        [--repeat N: time = min over N runs of each frame, same for every detector]
+//        [--sizes N: only the frame-size rows: the easy set's first N scenes seen by 640x480, 1280x720 and
+//         1920x1080 cameras of the same field of view (markers scale with the frame), ours at decimate 1 and 2
+//         and AprilTag 3 at quad_decimate 1]
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
 #include <time.h>
@@ -143,6 +146,15 @@ void print_row(const char* detector, const char* set, const Stats& s) {
   std::fflush(stdout);
 }
 
+void print_sized_row(const char* detector, const char* frame, const Stats& s) {
+  const double recall = s.truths > 0 ? 100.0 * s.matched / s.truths : 0.0;
+  const double rms = s.corner_n > 0 ? std::sqrt(s.corner_sq / s.corner_n) : 0.0;
+  std::printf("| %-28s | %-9s | %7.3f | %7.3f | %7.3f | %6.1f %% (%d/%d) | %4d | %6.3f |\n", detector, frame,
+              percentile(s.ms, 0.5), percentile(s.ms, 0.99), percentile(s.ms, 1.0), recall, s.matched, s.truths,
+              s.false_positives, rms);
+  std::fflush(stdout);
+}
+
 template <typename Fn>
 Stats run(const std::vector<Frame>& frames, bool any_order, const arkin::CameraIntrinsics& cam, Fn&& detect_fn) {
   Stats s;
@@ -183,10 +195,81 @@ auto ours(const arkin::vision::Detector& detector, arkin::vision::DetectorWorksp
   };
 }
 
+// AprilTag 3 (tag36h11, one thread) at quad_decimate `decimate`, as the bench's detection callback.
+struct AprilTag {
+  apriltag_family_t* family = tag36h11_create();
+  apriltag_detector_t* detector = apriltag_detector_create();
+  explicit AprilTag(int decimate) {
+    apriltag_detector_add_family(detector, family);
+    detector->nthreads = 1;
+    detector->quad_decimate = static_cast<float>(decimate);
+  }
+  ~AprilTag() {
+    apriltag_detector_destroy(detector);
+    tag36h11_destroy(family);
+  }
+  AprilTag(const AprilTag&) = delete;
+  AprilTag& operator=(const AprilTag&) = delete;
+  void detect(const Frame& f, const arkin::CameraIntrinsics& cam, double shift, std::vector<Found>& out) const {
+    image_u8_t im{cam.width, cam.height, cam.width, const_cast<std::uint8_t*>(f.pixels.data())};
+    zarray_t* dets = apriltag_detector_detect(detector, &im);
+    for (int i = 0; i < zarray_size(dets); ++i) {
+      apriltag_detection_t* det;
+      zarray_get(dets, i, &det);
+      Found x{det->id, {}};
+      for (int j = 0; j < 4; ++j) x.corners[j] = {det->p[j][0] - shift, det->p[j][1] - shift};
+      out.push_back(x);
+    }
+    apriltag_detections_destroy(dets);
+  }
+};
+
+// The easy set's first n scenes through 640x480, 1280x720 and 1920x1080 cameras of one horizontal field of view.
+int run_sizes(int n, double apriltag_shift) {
+  const arkin::vision::MarkerFamily& family = *arkin::vision::find_family("tag36h11");
+  auto synth = std::make_unique<arkin::vision::SyntheticWorkspace>();
+  auto detector = std::make_unique<arkin::vision::Detector>();
+  auto ws = std::make_unique<arkin::vision::DetectorWorkspace>(1920, 1080);
+  std::printf("| detector | frame | median ms | p99 ms | max ms | recall | false pos | corner RMS px |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  const int sizes[3][2] = {{640, 480}, {1280, 720}, {1920, 1080}};
+  for (const auto& size : sizes) {
+    arkin::CameraIntrinsics cam;
+    const double scale = size[0] / 640.0;
+    cam.width = size[0];
+    cam.height = size[1];
+    cam.fx = cam.fy = 600.0 * scale;
+    cam.cx = 0.5 * (size[0] - 1);
+    cam.cy = 0.5 * (size[1] - 1);
+    std::vector<Frame> frames;
+    for (int i = 0; i < n; ++i) {
+      arkin::vision::SyntheticScene scene;
+      arkin::vision::make_scene(SceneSet::kEasy, family, 1000 + i, &scene);
+      scene.camera = cam;  // same poses: the markers scale with the frame
+      if (!render_frame(scene, *synth, cam, &frames)) return 1;
+    }
+    char label[32];
+    std::snprintf(label, sizeof label, "%dx%d", size[0], size[1]);
+    for (int decimate = 1; decimate <= 2; ++decimate) {
+      arkin::vision::DetectorParams params;
+      params.decimate = decimate;
+      if (!arkin::vision::make_detector(family, params, detector.get()).is_ok()) return 1;
+      const Stats s = run(frames, false, cam, ours(*detector, *ws, cam));
+      print_sized_row(decimate == 1 ? "arkin (ours)" : "arkin (ours) decimate 2", label, s);
+    }
+    const AprilTag apriltag(1);
+    const Stats s = run(frames, true, cam, [&](const Frame& f, std::vector<Found>& out) {
+      apriltag.detect(f, cam, apriltag_shift, out);
+    });
+    print_sized_row("AprilTag 3 quad_decimate 1", label, s);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  int n_frames = 250, n_empty = 1000;
+  int n_frames = 250, n_empty = 1000, n_sizes = 0;
   bool only_ours = false;
   std::string pattern_dir = "scenes/patterns";
   double apriltag_shift = 0.5;
@@ -203,7 +286,10 @@ int main(int argc, char** argv) {
       pattern_dir = argv[++i];
     else if (!std::strcmp(argv[i], "--apriltag-shift") && i + 1 < argc)
       apriltag_shift = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--sizes") && i + 1 < argc)
+      n_sizes = std::atoi(argv[++i]);
   }
+  if (n_sizes > 0) return run_sizes(n_sizes, apriltag_shift);
   const arkin::vision::MarkerFamily& family = *arkin::vision::find_family("tag36h11");
   auto synth = std::make_unique<arkin::vision::SyntheticWorkspace>();
   arkin::CameraIntrinsics cam;
