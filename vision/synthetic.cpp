@@ -476,22 +476,133 @@ void motion_blur(ImageView<Gray8> frame, std::uint8_t* copy, double length, doub
   }
 }
 
-void gain_and_noise(ImageView<Gray8> frame, double gain, double sigma, Rng& rng) noexcept {
+// Defocus: the mean over a disc of radius r (each tap weighted by the share of its pixel inside the disc, from
+// 4 x 4 sub-samples), borders clamped.
+void defocus_blur(ImageView<Gray8> frame, std::uint8_t* copy, double radius) noexcept {
+  const int w = frame.width(), h = frame.height();
+  const int r = std::min(8, static_cast<int>(std::ceil(radius)));
+  int weights[17][17] = {};
+  int total = 0;
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) {
+      int inside = 0;
+      for (int sy = 0; sy < 4; ++sy) {
+        for (int sx = 0; sx < 4; ++sx) {
+          const double px = dx - 0.5 + (sx + 0.5) / 4.0, py = dy - 0.5 + (sy + 0.5) / 4.0;
+          inside += px * px + py * py <= radius * radius ? 1 : 0;
+        }
+      }
+      weights[dy + r][dx + r] = inside;
+      total += inside;
+    }
+  }
+  for (int y = 0; y < h; ++y) std::copy(frame.row(y), frame.row(y) + w, copy + static_cast<std::ptrdiff_t>(y) * w);
+  for (int y = 0; y < h; ++y) {
+    Gray8* out = frame.row(y);
+    for (int x = 0; x < w; ++x) {
+      int sum = 0;
+      for (int dy = -r; dy <= r; ++dy) {
+        const std::uint8_t* row = copy + static_cast<std::ptrdiff_t>(std::clamp(y + dy, 0, h - 1)) * w;
+        for (int dx = -r; dx <= r; ++dx) sum += weights[dy + r][dx + r] * row[std::clamp(x + dx, 0, w - 1)];
+      }
+      out[x] = static_cast<Gray8>((sum + total / 2) / total);
+    }
+  }
+}
+
+// Vignetting (1 - v r^2 / r_max^2 about the centre) times a linear fall of the light toward `angle`.
+void uneven_light(ImageView<Gray8> frame, double vignetting, double gradient, double angle) noexcept {
+  const int w = frame.width(), h = frame.height();
+  const double cx = 0.5 * (w - 1), cy = 0.5 * (h - 1), r2max = cx * cx + cy * cy;
+  const double ux = std::cos(angle), uy = std::sin(angle);
+  const double reach = std::abs(ux) * cx + std::abs(uy) * cy;  // largest projection from the centre
+  for (int y = 0; y < h; ++y) {
+    Gray8* row = frame.row(y);
+    for (int x = 0; x < w; ++x) {
+      const double dx = x - cx, dy = y - cy;
+      const double t = reach > 0.0 ? 0.5 * (1.0 + (dx * ux + dy * uy) / reach) : 0.0;  // 0 .. 1 along the light
+      const double g = (1.0 - vignetting * (dx * dx + dy * dy) / r2max) * (1.0 - gradient * t);
+      row[x] = clamp_u8(row[x] * g);
+    }
+  }
+}
+
+// JPEG's lossy step: 8 x 8 blocks, DCT-II, quantised with the standard luminance table scaled for `quality`
+// (libjpeg's scaling), inverse DCT. Blocks over the frame's edge replicate its last pixels.
+void jpeg_blocks(ImageView<Gray8> frame, int quality) noexcept {
+  static constexpr int kLuma[64] = {16, 11, 10, 16, 24,  40,  51,  61,  12, 12, 14, 19, 26,  58,  60,  55,
+                                    14, 13, 16, 24, 40,  57,  69,  56,  14, 17, 22, 29, 51,  87,  80,  62,
+                                    18, 22, 37, 56, 68,  109, 103, 77,  24, 35, 55, 64, 81,  104, 113, 92,
+                                    49, 64, 78, 87, 103, 121, 120, 101, 72, 92, 95, 98, 112, 100, 103, 99};
+  const int q = std::clamp(quality, 1, 100);
+  const int scale = q < 50 ? 5000 / q : 200 - 2 * q;
+  double quant[64];
+  for (int i = 0; i < 64; ++i) quant[i] = std::clamp((kLuma[i] * scale + 50) / 100, 1, 255);
+  double basis[8][8];  // basis[u][x] = C(u) / 2 cos((2x + 1) u pi / 16)
+  for (int u = 0; u < 8; ++u) {
+    for (int x = 0; x < 8; ++x) {
+      basis[u][x] = (u == 0 ? std::sqrt(0.125) : 0.5) * std::cos((2 * x + 1) * u * kPi / 16.0);
+    }
+  }
+  const int w = frame.width(), h = frame.height();
+  for (int by = 0; by < h; by += 8) {
+    for (int bx = 0; bx < w; bx += 8) {
+      double block[8][8], tmp[8][8], coef[8][8];
+      for (int y = 0; y < 8; ++y) {
+        for (int x = 0; x < 8; ++x) block[y][x] = frame.at(std::min(bx + x, w - 1), std::min(by + y, h - 1)) - 128.0;
+      }
+      for (int y = 0; y < 8; ++y) {
+        for (int u = 0; u < 8; ++u) {
+          double s = 0.0;
+          for (int x = 0; x < 8; ++x) s += basis[u][x] * block[y][x];
+          tmp[y][u] = s;
+        }
+      }
+      for (int v = 0; v < 8; ++v) {
+        for (int u = 0; u < 8; ++u) {
+          double s = 0.0;
+          for (int y = 0; y < 8; ++y) s += basis[v][y] * tmp[y][u];
+          const double qv = quant[v * 8 + u];
+          coef[v][u] = std::round(s / qv) * qv;
+        }
+      }
+      for (int v = 0; v < 8; ++v) {
+        for (int x = 0; x < 8; ++x) {
+          double s = 0.0;
+          for (int u = 0; u < 8; ++u) s += basis[u][x] * coef[v][u];
+          tmp[v][x] = s;
+        }
+      }
+      for (int y = 0; y < 8 && by + y < h; ++y) {
+        for (int x = 0; x < 8 && bx + x < w; ++x) {
+          double s = 0.0;
+          for (int v = 0; v < 8; ++v) s += basis[v][y] * tmp[v][x];
+          frame.at(bx + x, by + y) = clamp_u8(s + 128.0);
+        }
+      }
+    }
+  }
+}
+
+void gain_and_noise(ImageView<Gray8> frame, double gain, double sigma, double dark_sigma, Rng& rng) noexcept {
   const NormalTable& table = normal_table();
   std::uint8_t lut[256];
   for (int v = 0; v < 256; ++v) lut[v] = clamp_u8(128.0 + gain * (v - 128.0));
-  const float s = static_cast<float>(sigma);
+  const float s = static_cast<float>(sigma), dark = static_cast<float>(dark_sigma);
   for (int y = 0; y < frame.height(); ++y) {
     Gray8* row = frame.row(y);
     int x = 0;
-    if (sigma <= 0.0) {
+    if (sigma <= 0.0 && dark_sigma <= 0.0) {
       for (; x < frame.width(); ++x) row[x] = lut[row[x]];
       continue;
     }
     while (x < frame.width()) {
       std::uint64_t bits = rng.next();
       for (int k = 0; k < 5 && x < frame.width(); ++k, ++x, bits >>= 12) {
-        const float v = static_cast<float>(lut[row[x]]) + s * table.values[bits & 4095U];
+        const float level = static_cast<float>(lut[row[x]]);
+        // Noise that grows in the dark: dark_sigma more at black, none more at white.
+        const float here = dark > 0.0f ? s + dark * (1.0f - level / 255.0f) : s;
+        const float v = level + here * table.values[bits & 4095U];
         // v >= 0 here, so truncating v + 0.5 rounds to nearest; lround is a call on the x86-64 baseline.
         row[x] = static_cast<Gray8>(
             v < 0.0f ? 0 : (v > 255.0f ? 255 : static_cast<int>(v + 0.5f)));  // NOLINT(bugprone-incorrect-roundings)
@@ -537,7 +648,13 @@ Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspa
   }
   if (scene.motion_blur_px > 0.5) motion_blur(frame, workspace.copy, scene.motion_blur_px, scene.motion_angle_rad);
   if (scene.blur_sigma_px > 0.05) gaussian_blur(frame, workspace.scratch, scene.blur_sigma_px);
-  gain_and_noise(frame, scene.contrast_gain, scene.noise_sigma, rng);
+  if (scene.defocus_radius_px > 0.25) defocus_blur(frame, workspace.copy, scene.defocus_radius_px);
+  if (scene.vignetting > 0.0 || scene.light_gradient > 0.0) {
+    uneven_light(frame, std::clamp(scene.vignetting, 0.0, 1.0), std::clamp(scene.light_gradient, 0.0, 1.0),
+                 scene.light_angle_rad);
+  }
+  gain_and_noise(frame, scene.contrast_gain, scene.noise_sigma, scene.dark_noise_sigma, rng);
+  if (scene.jpeg_quality > 0) jpeg_blocks(frame, scene.jpeg_quality);
   return Status::ok();
 }
 

@@ -8,6 +8,9 @@
 // one-cell white quiet zone around the black square. Corners are the black square's, in pixels with pixel
 // centres at integer coordinates, ordered TL, TR, BR, BL of the upright marker.
 //
+// Photograph conditions (defocus disc, vignetting and uneven light, noise that grows in the dark, JPEG blocks)
+// are applied in the order a camera would: optics (motion, Gaussian, defocus), light, gain, noise, then JPEG.
+//
 // Real-time safe: render_synthetic never allocates (the workspace holds the scratch image).
 #pragma once
 
@@ -42,7 +45,14 @@ struct SyntheticScene {
   double motion_angle_rad = 0.0;  // direction of the motion blur in the image
   double noise_sigma = 0.0;       // additive Gaussian sensor noise, grey levels
   double occlusion = 0.0;         // fraction (0..0.5) of the first marker's square hidden by an occluder bar
-  std::uint64_t seed = 1;         // clutter, noise and occluder are drawn from this seed
+  // What photographs add (all off by default; the benchmark sets above do not use them):
+  double defocus_radius_px = 0.0;  // defocus: a disc (not a Gaussian) of this radius, pixels, up to 8
+  double vignetting = 0.0;         // 0..1: the light falls by this share at the frame's corners (with r^2)
+  double light_gradient = 0.0;     // 0..1: uneven light, falling by this share across the frame ...
+  double light_angle_rad = 0.0;    // ... toward this direction in the image
+  double dark_noise_sigma = 0.0;   // extra sensor noise at black (grey levels), falling linearly to 0 at white
+  int jpeg_quality = 0;            // 0: none; 1..100: 8 x 8 DCT blocks quantised with the JPEG luminance table
+  std::uint64_t seed = 1;          // clutter, noise and occluder are drawn from this seed
 };
 
 struct MarkerTruth {

@@ -16,6 +16,8 @@ if(ARKIN_WITH_OPENCV AND TARGET generate_code_tables)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/regenerate_code_tables.cmake)
   set_tests_properties(vision_code_tables_regenerate_test PROPERTIES LABELS "unit;host")
   arkin_test(vision_oracle_test SOURCES oracle_test.cpp DEPS arkin::vision arkin_vision_references LABELS host)
+  arkin_test(vision_photo_reference_test SOURCES photo_reference_test.cpp DEPS arkin::vision arkin_vision_references
+             LABELS host)
 endif()
 
 # The user-facing subcommands, end to end: write a marker PNG, detect it back (id, JSON schema, pose).

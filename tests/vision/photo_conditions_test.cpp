@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "render/bitmap_font.hpp"
+#include "tests/vision/photo_scenes.hpp"
 #include "vision/detector.hpp"
 #include "vision/synthetic.hpp"
 
@@ -227,6 +228,68 @@ TEST(PhotoConditions, MarkersSeenAtSixtyToEightyDegreesAreFound) {
     ASSERT_GT(cases, 15);
     EXPECT_GE(hits, f.recall * cases) << f.tilt_deg << " deg: " << hits << " of " << cases;
     EXPECT_LE(worst, f.worst_corner_px) << f.tilt_deg << " deg";
+  }
+}
+
+// Recall, false positives and corner error per photograph condition (photo_scenes.hpp), 30 frames each.
+struct ConditionScore {
+  int truths = 0, matched = 0, false_positives = 0;
+  double worst_corner_px = 0.0;
+};
+
+ConditionScore score_condition(photo::Condition c, const Detector& detector, DetectorWorkspace& ws,
+                               SyntheticWorkspace& synth, int frames) {
+  ConditionScore score;
+  std::vector<Gray8> pixels(640 * 480);
+  ImageView<Gray8> frame(pixels.data(), 640, 480);
+  for (int i = 0; i < frames; ++i) {
+    SyntheticScene scene;
+    photo::make_photo_scene(c, *detector.family, i, &scene);
+    SyntheticTruth truth;
+    EXPECT_TRUE(render_synthetic(scene, synth, frame, &truth).is_ok());
+    const Detections& d = detect(detector, ws, frame);
+    for (const Detection& det : d.markers) {
+      bool matched = false;
+      for (const MarkerTruth& t : truth) {
+        if (t.id != det.id) continue;
+        double e = 0.0;
+        for (int j = 0; j < 4; ++j) e = std::max(e, (det.corners[j] - t.corners[j]).norm());
+        if (e > 0.25 * t.side_px) continue;
+        matched = true;
+        if (t.in_frame) {
+          ++score.matched;
+          score.worst_corner_px = std::max(score.worst_corner_px, e);
+        }
+      }
+      score.false_positives += matched ? 0 : 1;
+    }
+    for (const MarkerTruth& t : truth) score.truths += t.in_frame ? 1 : 0;
+  }
+  return score;
+}
+
+TEST(PhotoConditions, EachConditionKeepsItsRecallFloorWithoutFalsePositives) {
+  const MarkerFamily& family = *find_family("tag36h11");
+  auto detector = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(family, DetectorParams{}, detector.get()).is_ok());
+  auto ws = std::make_unique<DetectorWorkspace>(640, 480);
+  auto synth = std::make_unique<SyntheticWorkspace>();
+  // Floors as measured (30 frames per condition; recall of the tags whose quiet zone is in the frame) and the
+  // worst corner error of a found tag. Cut by the frame: no tag is wholly inside, nothing may be misread.
+  struct Floor {
+    photo::Condition condition;
+    int min_matched, truths;
+    double worst_corner_px;
+  } floors[] = {{photo::Condition::kDefocus, 86, 86, 0.4},   {photo::Condition::kMotion, 88, 90, 1.2},
+                {photo::Condition::kJpeg, 90, 90, 0.25},     {photo::Condition::kUnevenLight, 90, 90, 0.35},
+                {photo::Condition::kDarkNoise, 89, 89, 0.3}, {photo::Condition::kSmallTags, 170, 180, 1.1},
+                {photo::Condition::kCutByFrame, 0, 0, 0.0}};
+  for (const Floor& f : floors) {
+    const ConditionScore s = score_condition(f.condition, *detector, *ws, *synth, 30);
+    EXPECT_EQ(s.truths, f.truths) << photo::name(f.condition);
+    EXPECT_GE(s.matched, f.min_matched) << photo::name(f.condition);
+    EXPECT_EQ(s.false_positives, 0) << photo::name(f.condition);
+    EXPECT_LE(s.worst_corner_px, f.worst_corner_px) << photo::name(f.condition);
   }
 }
 

@@ -1,0 +1,128 @@
+// Ours against libapriltag 3 (quad_decimate 1, one thread) on the same photograph-like pixels, condition by
+// condition (photo_scenes.hpp): recall at least AprilTag's, no false positives, and corners that agree with
+// AprilTag's to 0.25 px (median over the tags both find). Times are the bench's job (bench/vision --photos).
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "tests/vision/photo_scenes.hpp"
+#include "vision/detector.hpp"
+#include "vision/synthetic.hpp"
+
+namespace arkin::vision {
+namespace {
+
+struct Found {
+  int id;
+  std::array<Eigen::Vector2d, 4> corners;
+};
+
+struct Score {
+  int truths = 0, matched = 0, false_positives = 0;
+};
+
+// Matches `found` to the truth (id equal, every corner within a quarter side, in any cyclic order for
+// AprilTag's corner order); returns the matched detection per truth (-1: none).
+std::vector<int> match(const SyntheticTruth& truth, const std::vector<Found>& found, Score* s) {
+  std::vector<int> of_truth(truth.size(), -1);
+  std::vector<bool> used(found.size(), false);
+  for (std::size_t t = 0; t < truth.size(); ++t) {
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      if (used[i] || found[i].id != truth[t].id) continue;
+      bool near = false;
+      for (int order = 0; order < 8 && !near; ++order) {  // 4 cyclic shifts, both directions
+        double e = 0.0;
+        for (int j = 0; j < 4; ++j) {
+          const int k = order < 4 ? (j + order) & 3 : (order - j + 8) & 3;
+          e = std::max(e, (found[i].corners[k] - truth[t].corners[j]).norm());
+        }
+        near = e < 0.25 * truth[t].side_px;
+      }
+      if (!near) continue;
+      used[i] = true;
+      of_truth[t] = static_cast<int>(i);
+      if (truth[t].in_frame) ++s->matched;
+      break;
+    }
+    if (truth[t].in_frame) ++s->truths;
+  }
+  for (bool u : used) s->false_positives += u ? 0 : 1;
+  return of_truth;
+}
+
+TEST(PhotoReference, RecallAtLeastAprilTagsWithAgreeingCornersPerCondition) {
+  const MarkerFamily& family = *find_family("tag36h11");
+  auto detector = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(family, DetectorParams{}, detector.get()).is_ok());
+  auto ws = std::make_unique<DetectorWorkspace>(640, 480);
+  auto synth = std::make_unique<SyntheticWorkspace>();
+  apriltag_family_t* tf = tag36h11_create();
+  apriltag_detector_t* td = apriltag_detector_create();
+  apriltag_detector_add_family(td, tf);
+  td->nthreads = 1;
+  td->quad_decimate = 1.0f;
+  std::vector<Gray8> pixels(640 * 480);
+  ImageView<Gray8> frame(pixels.data(), 640, 480);
+  for (int c = 0; c < static_cast<int>(photo::Condition::kCount); ++c) {
+    const auto condition = static_cast<photo::Condition>(c);
+    Score ours_score, april_score;
+    std::vector<double> agreement;  // per corner, tags both found
+    for (int i = 0; i < 30; ++i) {
+      SyntheticScene scene;
+      photo::make_photo_scene(condition, family, i, &scene);
+      SyntheticTruth truth;
+      ASSERT_TRUE(render_synthetic(scene, *synth, frame, &truth).is_ok());
+      std::vector<Found> ours, april;
+      for (const Detection& d : detect(*detector, *ws, frame).markers) ours.push_back({d.id, d.corners});
+      image_u8_t im{640, 480, 640, pixels.data()};
+      zarray_t* dets = apriltag_detector_detect(td, &im);
+      for (int k = 0; k < zarray_size(dets); ++k) {
+        apriltag_detection_t* det;
+        zarray_get(dets, k, &det);
+        Found f{det->id, {}};
+        // libapriltag's corners are 0.5 px larger than the pixel-centre convention (bench/vision).
+        for (int j = 0; j < 4; ++j) f.corners[j] = {det->p[j][0] - 0.5, det->p[j][1] - 0.5};
+        april.push_back(f);
+      }
+      apriltag_detections_destroy(dets);
+      const std::vector<int> a = match(truth, ours, &ours_score);
+      const std::vector<int> b = match(truth, april, &april_score);
+      for (std::size_t t = 0; t < truth.size(); ++t) {
+        if (a[t] < 0 || b[t] < 0 || !truth[t].in_frame) continue;
+        for (int j = 0; j < 4; ++j) {
+          double best = 1e9;  // AprilTag's corner nearest ours (its order differs)
+          for (const Eigen::Vector2d& q : april[static_cast<std::size_t>(b[t])].corners) {
+            best = std::min(best, (ours[static_cast<std::size_t>(a[t])].corners[j] - q).norm());
+          }
+          agreement.push_back(best);
+        }
+      }
+    }
+    // Small tags (2-3 px per cell) are where ours still trails AprilTag d1 (171 against 179 of 180 when this test
+    // was written; issue 24's first point): held to that gap until the small-tag second chance closes it.
+    const int allowed_gap = condition == photo::Condition::kSmallTags ? 8 : 0;
+    EXPECT_GE(ours_score.matched + allowed_gap, april_score.matched)
+        << photo::name(condition) << ": ours " << ours_score.matched << ", AprilTag d1 " << april_score.matched
+        << " of " << ours_score.truths;
+    EXPECT_EQ(ours_score.false_positives, 0) << photo::name(condition);
+    if (!agreement.empty()) {
+      std::nth_element(agreement.begin(), agreement.begin() + agreement.size() / 2, agreement.end());
+      EXPECT_LE(agreement[agreement.size() / 2], 0.25) << photo::name(condition);
+    }
+    std::printf("%-12s ours %d, AprilTag d1 %d of %d; false positives %d / %d; median corner agreement %.3f px\n",
+                photo::name(condition), ours_score.matched, april_score.matched, ours_score.truths,
+                ours_score.false_positives, april_score.false_positives,
+                agreement.empty() ? 0.0 : agreement[agreement.size() / 2]);
+  }
+  apriltag_detector_destroy(td);
+  tag36h11_destroy(tf);
+}
+
+}  // namespace
+}  // namespace arkin::vision
