@@ -12,6 +12,8 @@
 //        [--sizes N: only the frame-size rows: the easy set's first N scenes seen by 640x480, 1280x720 and
 //         1920x1080 cameras of the same field of view (markers scale with the frame), ours at decimate 1 and 2
 //         and AprilTag 3 at quad_decimate 1]
+//        [--photos N: only the photograph conditions of tests/vision/photo_scenes.hpp, N frames each, ours and
+//         AprilTag 3 at quad_decimate 1 on the same pixels]
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
 #include <time.h>
@@ -27,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/vision/photo_scenes.hpp"
 #include "vision/detector.hpp"
 #include "vision/pattern_file.hpp"
 #include "vision/pose_ippe.hpp"
@@ -149,7 +152,7 @@ void print_row(const char* detector, const char* set, const Stats& s) {
 void print_sized_row(const char* detector, const char* frame, const Stats& s) {
   const double recall = s.truths > 0 ? 100.0 * s.matched / s.truths : 0.0;
   const double rms = s.corner_n > 0 ? std::sqrt(s.corner_sq / s.corner_n) : 0.0;
-  std::printf("| %-28s | %-9s | %7.3f | %7.3f | %7.3f | %6.1f %% (%d/%d) | %4d | %6.3f |\n", detector, frame,
+  std::printf("| %-28s | %-12s | %7.3f | %7.3f | %7.3f | %6.1f %% (%d/%d) | %4d | %6.3f |\n", detector, frame,
               percentile(s.ms, 0.5), percentile(s.ms, 0.99), percentile(s.ms, 1.0), recall, s.matched, s.truths,
               s.false_positives, rms);
   std::fflush(stdout);
@@ -258,10 +261,38 @@ int run_sizes(int n, double apriltag_shift) {
       print_sized_row(decimate == 1 ? "arkin (ours)" : "arkin (ours) decimate 2", label, s);
     }
     const AprilTag apriltag(1);
-    const Stats s = run(frames, true, cam, [&](const Frame& f, std::vector<Found>& out) {
-      apriltag.detect(f, cam, apriltag_shift, out);
-    });
+    const Stats s = run(frames, true, cam,
+                        [&](const Frame& f, std::vector<Found>& out) { apriltag.detect(f, cam, apriltag_shift, out); });
     print_sized_row("AprilTag 3 quad_decimate 1", label, s);
+  }
+  return 0;
+}
+
+// Each photograph condition (tests/vision/photo_scenes.hpp), n frames, ours and AprilTag 3 d1.
+int run_photos(int n, double apriltag_shift) {
+  namespace photo = arkin::vision::photo;
+  const arkin::vision::MarkerFamily& family = *arkin::vision::find_family("tag36h11");
+  auto synth = std::make_unique<arkin::vision::SyntheticWorkspace>();
+  auto detector = std::make_unique<arkin::vision::Detector>();
+  auto ws = std::make_unique<arkin::vision::DetectorWorkspace>(640, 480);
+  if (!arkin::vision::make_detector(family, arkin::vision::DetectorParams{}, detector.get()).is_ok()) return 1;
+  const arkin::CameraIntrinsics cam;
+  const AprilTag apriltag(1);
+  std::printf("| detector | condition | median ms | p99 ms | max ms | recall | false pos | corner RMS px |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (int c = 0; c < static_cast<int>(photo::Condition::kCount); ++c) {
+    const auto condition = static_cast<photo::Condition>(c);
+    std::vector<Frame> frames;
+    for (int i = 0; i < n; ++i) {
+      arkin::vision::SyntheticScene scene;
+      photo::make_photo_scene(condition, family, i, &scene);
+      if (!render_frame(scene, *synth, cam, &frames)) return 1;
+    }
+    print_sized_row("arkin (ours)", photo::name(condition), run(frames, false, cam, ours(*detector, *ws, cam)));
+    print_sized_row("AprilTag 3 quad_decimate 1", photo::name(condition),
+                    run(frames, true, cam, [&](const Frame& f, std::vector<Found>& out) {
+                      apriltag.detect(f, cam, apriltag_shift, out);
+                    }));
   }
   return 0;
 }
@@ -269,7 +300,7 @@ int run_sizes(int n, double apriltag_shift) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int n_frames = 250, n_empty = 1000, n_sizes = 0;
+  int n_frames = 250, n_empty = 1000, n_sizes = 0, n_photos = 0;
   bool only_ours = false;
   std::string pattern_dir = "scenes/patterns";
   double apriltag_shift = 0.5;
@@ -288,7 +319,10 @@ int main(int argc, char** argv) {
       apriltag_shift = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--sizes") && i + 1 < argc)
       n_sizes = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--photos") && i + 1 < argc)
+      n_photos = std::atoi(argv[++i]);
   }
+  if (n_photos > 0) return run_photos(n_photos, apriltag_shift);
   if (n_sizes > 0) return run_sizes(n_sizes, apriltag_shift);
   const arkin::vision::MarkerFamily& family = *arkin::vision::find_family("tag36h11");
   auto synth = std::make_unique<arkin::vision::SyntheticWorkspace>();
