@@ -53,6 +53,7 @@ DetectorWorkspace::DetectorWorkspace(int max_width, int max_height)
     scratch_min = c.take<std::uint8_t>(tiles);
     scratch_max = c.take<std::uint8_t>(tiles);
     row_threshold = c.take<std::uint8_t>(side);
+    row_raw_mask = c.take<std::uint8_t>(side);
     col_min = c.take<std::uint8_t>(side);
     col_max = c.take<std::uint8_t>(side);
     smooth_rows = c.take<std::uint16_t>(3 * side);
@@ -97,6 +98,9 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
   }
   if (params.min_contrast < 1 || params.min_contrast > 255) {
     return {StatusCode::kInvalidArgument, "make_detector: params.min_contrast must be 1..255"};
+  }
+  if (params.raw_binarize_contrast < 1 || params.raw_binarize_contrast > 256) {
+    return {StatusCode::kInvalidArgument, "make_detector: params.raw_binarize_contrast must be 1..256"};
   }
   if (params.min_marker_side_px < 8) {
     return {StatusCode::kInvalidArgument, "make_detector: params.min_marker_side_px must be >= 8"};

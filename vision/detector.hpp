@@ -41,6 +41,9 @@ struct DetectorParams {
   int tile_size_px = 4;                 // tile side, 4..32
   int min_contrast = 20;                // grey levels; neighbourhoods with max - min below are not segmented
   bool smooth_before_threshold = true;  // [1 2 1]^2 / 16 low-pass first: sensor noise then makes no speckle
+  // ... except where the tile neighbourhood's contrast (max - min, grey levels) reaches this: there the pixels
+  // are binarised unsmoothed, so the 2 px white margin of a small tag does not close (256: always smoothed).
+  int raw_binarize_contrast = 128;
   // Candidate filters.
   int min_marker_side_px = 12;  // smallest black-square side considered (bounding box), pixels
   int max_marker_side_px = 0;   // largest; 0 = the frame's smaller dimension
@@ -164,6 +167,7 @@ struct DetectorWorkspace {
   std::uint8_t* scratch_min;
   std::uint8_t* scratch_max;
   std::uint8_t* row_threshold;  // one row
+  std::uint8_t* row_raw_mask;   // one row: 0xFF where the unsmoothed pixel is binarised
   std::uint8_t* col_min;        // one row: per-column extremes of a tile band
   std::uint8_t* col_max;
   std::uint16_t* smooth_rows;  // horizontal [1 2 1] pass: a ring of three rows

@@ -58,6 +58,16 @@ void binarize_row(const std::uint8_t* __restrict in, const std::uint8_t* __restr
   for (int x = 0; x < w; ++x) out[x] = static_cast<std::uint8_t>(in[x] < thr[x]);
 }
 
+// The same with the grey level taken per pixel from `raw` where raw_mask is 0xFF, from `in` where it is 0.
+void binarize_row_mixed(const std::uint8_t* __restrict in, const std::uint8_t* __restrict raw,
+                        const std::uint8_t* __restrict raw_mask, const std::uint8_t* __restrict thr,
+                        std::uint8_t* __restrict out, int w) noexcept {
+  for (int x = 0; x < w; ++x) {
+    const std::uint8_t v = static_cast<std::uint8_t>((raw[x] & raw_mask[x]) | (in[x] & ~raw_mask[x]));
+    out[x] = static_cast<std::uint8_t>(v < thr[x]);
+  }
+}
+
 }  // namespace
 
 // One pass over the frame, tile band by tile band: smooth the band's rows, take its tile extremes, then
@@ -118,6 +128,7 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   // Threshold of band ty's tiles from the dilated extremes of bands ty - 1 .. ty + 1, then its rows binarised.
   // The clear frame around the mask lets contour tracing skip bounds checks.
   const int min_contrast = params.min_contrast;
+  const int raw_contrast = params.raw_binarize_contrast;
   const int stride = w + 2;
   auto band_binarize = [&](int ty) {
     const std::uint8_t* r0 = ws.scratch_min + tile_row(ty > 0 ? ty - 1 : 0);
@@ -127,11 +138,16 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
     const std::uint8_t* q1 = ws.scratch_max + tile_row(ty);
     const std::uint8_t* q2 = ws.scratch_max + tile_row(ty < th - 1 ? ty + 1 : th - 1);
     std::uint8_t* thr = ws.tile_threshold + tile_row(ty);
+    bool any_raw = false;
     for (int tx = 0; tx < tw; ++tx) {
       const int mn = std::min(std::min(r0[tx], r1[tx]), r2[tx]);
       const int mx = std::max(std::max(q0[tx], q1[tx]), q2[tx]);
       // Threshold 0 makes nothing dark: "pixel < 0" never holds.
       thr[tx] = mx - mn < min_contrast ? 0 : static_cast<std::uint8_t>((mn + mx + 1) / 2);
+      // High-contrast neighbourhoods: the unsmoothed pixels (the low-pass would close a 2 px white margin).
+      const bool raw = smooth && mx - mn >= raw_contrast;
+      std::memset(ws.row_raw_mask + tx * t, raw ? 0xFF : 0, static_cast<std::size_t>(std::min(t, w - tx * t)));
+      any_raw = any_raw || raw;
     }
     int tx = 0;
     if (t == 4) {
@@ -150,7 +166,11 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
       std::uint8_t* out = ws.dark + static_cast<std::ptrdiff_t>(y + 1) * stride;
       out[0] = 0;
       out[w + 1] = 0;
-      binarize_row(source_row(y), ws.row_threshold, out + 1, w);
+      if (any_raw) {
+        binarize_row_mixed(source_row(y), frame.row(y), ws.row_raw_mask, ws.row_threshold, out + 1, w);
+      } else {
+        binarize_row(source_row(y), ws.row_threshold, out + 1, w);
+      }
     }
   };
 

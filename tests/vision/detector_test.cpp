@@ -423,11 +423,20 @@ TEST(DetectorParamsTest, InvalidParametersAreRejectedByName) {
   p.min_marker_side_px = 4;
   s = make_detector(f, p, d.get());
   EXPECT_NE(std::strstr(s.message(), "min_marker_side_px"), nullptr);
+  p = DetectorParams{};
+  p.raw_binarize_contrast = 0;
+  s = make_detector(f, p, d.get());
+  EXPECT_NE(std::strstr(s.message(), "raw_binarize_contrast"), nullptr);
+  p = DetectorParams{};
+  p.max_markers = 257;
+  s = make_detector(f, p, d.get());
+  EXPECT_NE(std::strstr(s.message(), "max_markers"), nullptr);
 }
 
 // The threshold stage runs band by band over a ring of smoothed rows; this is its definition written plainly
-// (whole-frame smoothing, tile extremes, 3 x 3 tile dilation, mid-level threshold), for odd frame sizes whose
-// last tile band and column are partial, every tile size class and both smoothing settings.
+// (whole-frame smoothing, tile extremes, 3 x 3 tile dilation, mid-level threshold, unsmoothed pixels where the
+// contrast reaches raw_binarize_contrast), for odd frame sizes whose last tile band and column are partial, every
+// tile size class, both smoothing settings and the raw rule never, sometimes and always.
 std::vector<std::uint8_t> reference_dark(const DetectorParams& p, const std::vector<Gray8>& img, int w, int h) {
   std::vector<int> src(img.begin(), img.end());
   if (p.smooth_before_threshold) {
@@ -464,7 +473,10 @@ std::vector<std::uint8_t> reference_dark(const DetectorParams& p, const std::vec
         }
       }
       const int threshold = mx - mn < p.min_contrast ? 0 : (mn + mx + 1) / 2;
-      dark[static_cast<std::size_t>((y + 1) * (w + 2) + x + 1)] = src[static_cast<std::size_t>(y * w + x)] < threshold;
+      // High-contrast neighbourhoods binarise the unsmoothed pixel.
+      const bool raw = p.smooth_before_threshold && mx - mn >= p.raw_binarize_contrast;
+      const int v = raw ? img[static_cast<std::size_t>(y * w + x)] : src[static_cast<std::size_t>(y * w + x)];
+      dark[static_cast<std::size_t>((y + 1) * (w + 2) + x + 1)] = v < threshold;
     }
   }
   return dark;
@@ -481,10 +493,12 @@ TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
       crop[static_cast<std::size_t>(y * w + x)] = pixels[static_cast<std::size_t>((y + 150) * 640 + x + 200)];
   }
   for (const int tile : {4, 5, 8, 32}) {
-    for (const bool smooth : {true, false}) {
+    for (const int mode : {0, 1, 2, 3}) {
+      const bool smooth = mode != 0;
       DetectorParams p;
       p.tile_size_px = tile;
       p.smooth_before_threshold = smooth;
+      p.raw_binarize_contrast = mode == 1 ? 256 : mode == 2 ? 128 : 1;
       WorkCounter work;
       adaptive_threshold(p, *ws, ImageView<const Gray8>(crop.data(), w, h), work);
       const std::vector<std::uint8_t> expected = reference_dark(p, crop, w, h);
@@ -493,7 +507,7 @@ TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
         differ += ws->dark[i] != expected[i];
         dark += expected[i];
       }
-      EXPECT_EQ(differ, 0) << "tile " << tile << (smooth ? " smoothed" : " raw");
+      EXPECT_EQ(differ, 0) << "tile " << tile << " mode " << mode;
       EXPECT_GT(dark, 500) << "tile " << tile;
     }
   }

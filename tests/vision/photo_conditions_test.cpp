@@ -282,7 +282,7 @@ TEST(PhotoConditions, EachConditionKeepsItsRecallFloorWithoutFalsePositives) {
     double worst_corner_px;
   } floors[] = {{photo::Condition::kDefocus, 86, 86, 0.4},   {photo::Condition::kMotion, 88, 90, 1.2},
                 {photo::Condition::kJpeg, 90, 90, 0.25},     {photo::Condition::kUnevenLight, 90, 90, 0.35},
-                {photo::Condition::kDarkNoise, 89, 89, 0.3}, {photo::Condition::kSmallTags, 170, 180, 1.1},
+                {photo::Condition::kDarkNoise, 89, 89, 0.3}, {photo::Condition::kSmallTags, 178, 180, 1.1},
                 {photo::Condition::kCutByFrame, 0, 0, 0.0}};
   for (const Floor& f : floors) {
     const ConditionScore s = score_condition(f.condition, *detector, *ws, *synth, 30);

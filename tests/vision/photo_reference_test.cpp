@@ -104,10 +104,7 @@ TEST(PhotoReference, RecallAtLeastAprilTagsWithAgreeingCornersPerCondition) {
         }
       }
     }
-    // Small tags (2-3 px per cell) are where ours still trails AprilTag d1 (171 against 179 of 180 when this test
-    // was written; issue 24's first point): held to that gap until the small-tag second chance closes it.
-    const int allowed_gap = condition == photo::Condition::kSmallTags ? 8 : 0;
-    EXPECT_GE(ours_score.matched + allowed_gap, april_score.matched)
+    EXPECT_GE(ours_score.matched, april_score.matched)
         << photo::name(condition) << ": ours " << ours_score.matched << ", AprilTag d1 " << april_score.matched
         << " of " << ours_score.truths;
     EXPECT_EQ(ours_score.false_positives, 0) << photo::name(condition);
