@@ -54,6 +54,7 @@ DetectorWorkspace::DetectorWorkspace(int max_width, int max_height)
     scratch_max = c.take<std::uint8_t>(tiles);
     row_threshold = c.take<std::uint8_t>(side);
     row_raw_mask = c.take<std::uint8_t>(side);
+    tile_raw = c.take<std::uint8_t>(side);
     col_min = c.take<std::uint8_t>(side);
     col_max = c.take<std::uint8_t>(side);
     smooth_rows = c.take<std::uint16_t>(3 * side);

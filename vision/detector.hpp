@@ -168,6 +168,7 @@ struct DetectorWorkspace {
   std::uint8_t* scratch_max;
   std::uint8_t* row_threshold;  // one row
   std::uint8_t* row_raw_mask;   // one row: 0xFF where the unsmoothed pixel is binarised
+  std::uint8_t* tile_raw;       // one tile band: 0xFF for tiles binarised unsmoothed
   std::uint8_t* col_min;        // one row: per-column extremes of a tile band
   std::uint8_t* col_max;
   std::uint16_t* smooth_rows;  // horizontal [1 2 1] pass: a ring of three rows

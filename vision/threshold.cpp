@@ -131,23 +131,39 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   const int raw_contrast = params.raw_binarize_contrast;
   const int stride = w + 2;
   auto band_binarize = [&](int ty) {
-    const std::uint8_t* r0 = ws.scratch_min + tile_row(ty > 0 ? ty - 1 : 0);
-    const std::uint8_t* r1 = ws.scratch_min + tile_row(ty);
-    const std::uint8_t* r2 = ws.scratch_min + tile_row(ty < th - 1 ? ty + 1 : th - 1);
-    const std::uint8_t* q0 = ws.scratch_max + tile_row(ty > 0 ? ty - 1 : 0);
-    const std::uint8_t* q1 = ws.scratch_max + tile_row(ty);
-    const std::uint8_t* q2 = ws.scratch_max + tile_row(ty < th - 1 ? ty + 1 : th - 1);
-    std::uint8_t* thr = ws.tile_threshold + tile_row(ty);
-    bool any_raw = false;
+    const std::uint8_t* __restrict r0 = ws.scratch_min + tile_row(ty > 0 ? ty - 1 : 0);
+    const std::uint8_t* __restrict r1 = ws.scratch_min + tile_row(ty);
+    const std::uint8_t* __restrict r2 = ws.scratch_min + tile_row(ty < th - 1 ? ty + 1 : th - 1);
+    const std::uint8_t* __restrict q0 = ws.scratch_max + tile_row(ty > 0 ? ty - 1 : 0);
+    const std::uint8_t* __restrict q1 = ws.scratch_max + tile_row(ty);
+    const std::uint8_t* __restrict q2 = ws.scratch_max + tile_row(ty < th - 1 ? ty + 1 : th - 1);
+    std::uint8_t* __restrict thr = ws.tile_threshold + tile_row(ty);
+    std::uint8_t* __restrict raw_flag = ws.tile_raw;
+    // High-contrast neighbourhoods: the unsmoothed pixels (the low-pass would close a 2 px white margin).
+    // raw_limit 256 (or no smoothing) never holds for a range of at most 255.
+    const int raw_limit = smooth ? raw_contrast : 256;
+    unsigned any_raw = 0;
     for (int tx = 0; tx < tw; ++tx) {
       const int mn = std::min(std::min(r0[tx], r1[tx]), r2[tx]);
       const int mx = std::max(std::max(q0[tx], q1[tx]), q2[tx]);
       // Threshold 0 makes nothing dark: "pixel < 0" never holds.
       thr[tx] = mx - mn < min_contrast ? 0 : static_cast<std::uint8_t>((mn + mx + 1) / 2);
-      // High-contrast neighbourhoods: the unsmoothed pixels (the low-pass would close a 2 px white margin).
-      const bool raw = smooth && mx - mn >= raw_contrast;
-      std::memset(ws.row_raw_mask + tx * t, raw ? 0xFF : 0, static_cast<std::size_t>(std::min(t, w - tx * t)));
-      any_raw = any_raw || raw;
+      const std::uint8_t flag = mx - mn >= raw_limit ? 0xFF : 0;
+      raw_flag[tx] = flag;
+      any_raw |= flag;
+    }
+    if (any_raw != 0) {
+      int tm = 0;
+      if (t == 4) {
+        for (; tm < w / 4; ++tm) {
+          const std::uint32_t four = ws.tile_raw[tm] * 0x01010101u;
+          std::memcpy(ws.row_raw_mask + std::ptrdiff_t{4} * tm, &four, sizeof four);
+        }
+      }
+      for (; tm < tw; ++tm) {
+        const int x0 = tm * t, x1 = std::min(w, x0 + t);
+        std::memset(ws.row_raw_mask + x0, ws.tile_raw[tm], static_cast<std::size_t>(x1 - x0));
+      }
     }
     int tx = 0;
     if (t == 4) {
