@@ -73,8 +73,10 @@ std::uint8_t clamp_u8(double v) noexcept {
 void draw_texture(ImageView<Gray8> frame, Rng& rng) noexcept {
   // Two octaves of value noise: a 64 px lattice (broad shading) and a 16 px one (texture).
   constexpr int kCoarse = 64, kFine = 16;
-  std::uint8_t coarse[(1280 / kCoarse + 2) * (720 / kCoarse + 2)];
-  std::uint8_t fine[(1280 / kFine + 2) * (720 / kFine + 2)];
+  // Lattices for the largest frame in either orientation (render_synthetic checks the frame fits).
+  constexpr int kSide = limits::kMaxFrameSide;
+  std::uint8_t coarse[(kSide / kCoarse + 2) * (kSide / kCoarse + 2)];
+  std::uint8_t fine[(kSide / kFine + 2) * (kSide / kFine + 2)];
   const int cw = frame.width() / kCoarse + 2, ch = frame.height() / kCoarse + 2;
   const int fw = frame.width() / kFine + 2, fh = frame.height() / kFine + 2;
   const int base = rng.integer(60, 200);
