@@ -411,6 +411,53 @@ TEST_F(DetectorTest, FullHdFramesLandscapeAndPortraitAreDetected) {
   }
 }
 
+// An 80-tag sheet (10 x 8 tags of 40 px at 1280 x 720, two 640 x 720 halves: a scene holds 48 markers) fits the
+// default marker cap; a cap of 64 keeps 64, says so in `capped` and the status, and counts the candidates.
+TEST_F(DetectorTest, EightyTagSheetFitsTheDefaultCapAndASmallerCapSaysCapped) {
+  std::vector<Gray8> sheet(std::size_t{1280} * 720, 128);
+  for (int half = 0; half < 2; ++half) {
+    SyntheticScene scene;
+    scene.family = family;
+    scene.camera.width = 640;
+    scene.camera.height = 720;
+    scene.camera.cx = 319.5;
+    scene.camera.cy = 359.5;
+    scene.clutter_shapes = 0;
+    scene.noise_sigma = 2.0;
+    scene.blur_sigma_px = 0.5;
+    scene.seed = 21 + static_cast<std::uint64_t>(half);
+    for (int r = 0; r < 8; ++r) {
+      for (int c = 0; c < 5; ++c) {
+        SyntheticMarker m;
+        m.id = half * 40 + r * 5 + c;
+        m.T_cam_marker =
+            marker_pose_for_pixel(scene.camera, 64.0 + 128.0 * c, 45.0 + 90.0 * r, 40.0, 0.05, 0.1 * c, 0.25, 0.7 * r);
+        ASSERT_TRUE(scene.markers.push_back(m));
+      }
+    }
+    std::vector<Gray8> part(std::size_t{640} * 720);
+    ASSERT_TRUE(render_synthetic(scene, *synth, ImageView<Gray8>(part.data(), 640, 720), nullptr).is_ok());
+    for (int y = 0; y < 720; ++y) {
+      std::copy_n(part.begin() + std::ptrdiff_t{640} * y, 640, sheet.begin() + std::ptrdiff_t{1280} * y + 640 * half);
+    }
+  }
+  const ImageView<const Gray8> frame(sheet.data(), 1280, 720);
+  const Detections& all = detect(*detector, *ws, frame);
+  EXPECT_TRUE(all.status.is_ok()) << all.status.message();
+  EXPECT_FALSE(all.capped);
+  EXPECT_EQ(all.markers.size(), 80U);
+  DetectorParams params;
+  params.max_markers = 64;
+  auto capped = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, params, capped.get()).is_ok());
+  const Detections& some = detect(*capped, *ws, frame);
+  EXPECT_EQ(some.status.code(), StatusCode::kCapacityExceeded);
+  EXPECT_NE(std::strstr(some.status.message(), "max_markers"), nullptr);
+  EXPECT_TRUE(some.capped);
+  EXPECT_EQ(some.markers.size(), 64U);
+  EXPECT_GT(some.rejected.size + some.rejected.shape + some.rejected.code, 0);  // the payload blobs, counted
+}
+
 TEST(DetectorParamsTest, InvalidParametersAreRejectedByName) {
   const MarkerFamily& f = *find_family("tag36h11");
   auto d = std::make_unique<Detector>();
