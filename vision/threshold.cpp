@@ -58,6 +58,16 @@ void binarize_row(const std::uint8_t* __restrict in, const std::uint8_t* __restr
   for (int x = 0; x < w; ++x) out[x] = static_cast<std::uint8_t>(in[x] < thr[x]);
 }
 
+// The same with the grey level taken per pixel from `raw` where raw_mask is 0xFF, from `in` where it is 0.
+void binarize_row_mixed(const std::uint8_t* __restrict in, const std::uint8_t* __restrict raw,
+                        const std::uint8_t* __restrict raw_mask, const std::uint8_t* __restrict thr,
+                        std::uint8_t* __restrict out, int w) noexcept {
+  for (int x = 0; x < w; ++x) {
+    const std::uint8_t v = static_cast<std::uint8_t>((raw[x] & raw_mask[x]) | (in[x] & ~raw_mask[x]));
+    out[x] = static_cast<std::uint8_t>(v < thr[x]);
+  }
+}
+
 }  // namespace
 
 // One pass over the frame, tile band by tile band: smooth the band's rows, take its tile extremes, then
@@ -79,7 +89,8 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   // around it.
   auto band_extremes = [&](int ty) {
     const int y0 = ty * t, y1 = std::min(h, y0 + t);
-    std::uint8_t col_min[limits::kMaxFrameWidth], col_max[limits::kMaxFrameWidth];
+    std::uint8_t* __restrict col_min = ws.col_min;
+    std::uint8_t* __restrict col_max = ws.col_max;
     std::memcpy(col_min, source_row(y0), static_cast<std::size_t>(w));
     std::memcpy(col_max, source_row(y0), static_cast<std::size_t>(w));
     for (int y = y0 + 1; y < y1; ++y) column_extremes(source_row(y), col_min, col_max, w);
@@ -117,20 +128,42 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
   // Threshold of band ty's tiles from the dilated extremes of bands ty - 1 .. ty + 1, then its rows binarised.
   // The clear frame around the mask lets contour tracing skip bounds checks.
   const int min_contrast = params.min_contrast;
+  const int raw_contrast = params.raw_binarize_contrast;
   const int stride = w + 2;
   auto band_binarize = [&](int ty) {
-    const std::uint8_t* r0 = ws.scratch_min + tile_row(ty > 0 ? ty - 1 : 0);
-    const std::uint8_t* r1 = ws.scratch_min + tile_row(ty);
-    const std::uint8_t* r2 = ws.scratch_min + tile_row(ty < th - 1 ? ty + 1 : th - 1);
-    const std::uint8_t* q0 = ws.scratch_max + tile_row(ty > 0 ? ty - 1 : 0);
-    const std::uint8_t* q1 = ws.scratch_max + tile_row(ty);
-    const std::uint8_t* q2 = ws.scratch_max + tile_row(ty < th - 1 ? ty + 1 : th - 1);
-    std::uint8_t* thr = ws.tile_threshold + tile_row(ty);
+    const std::uint8_t* __restrict r0 = ws.scratch_min + tile_row(ty > 0 ? ty - 1 : 0);
+    const std::uint8_t* __restrict r1 = ws.scratch_min + tile_row(ty);
+    const std::uint8_t* __restrict r2 = ws.scratch_min + tile_row(ty < th - 1 ? ty + 1 : th - 1);
+    const std::uint8_t* __restrict q0 = ws.scratch_max + tile_row(ty > 0 ? ty - 1 : 0);
+    const std::uint8_t* __restrict q1 = ws.scratch_max + tile_row(ty);
+    const std::uint8_t* __restrict q2 = ws.scratch_max + tile_row(ty < th - 1 ? ty + 1 : th - 1);
+    std::uint8_t* __restrict thr = ws.tile_threshold + tile_row(ty);
+    std::uint8_t* __restrict raw_flag = ws.tile_raw;
+    // High-contrast neighbourhoods: the unsmoothed pixels (the low-pass would close a 2 px white margin).
+    // raw_limit 256 (or no smoothing) never holds for a range of at most 255.
+    const int raw_limit = smooth ? raw_contrast : 256;
+    unsigned any_raw = 0;
     for (int tx = 0; tx < tw; ++tx) {
       const int mn = std::min(std::min(r0[tx], r1[tx]), r2[tx]);
       const int mx = std::max(std::max(q0[tx], q1[tx]), q2[tx]);
       // Threshold 0 makes nothing dark: "pixel < 0" never holds.
       thr[tx] = mx - mn < min_contrast ? 0 : static_cast<std::uint8_t>((mn + mx + 1) / 2);
+      const std::uint8_t flag = mx - mn >= raw_limit ? 0xFF : 0;
+      raw_flag[tx] = flag;
+      any_raw |= flag;
+    }
+    if (any_raw != 0) {
+      int tm = 0;
+      if (t == 4) {
+        for (; tm < w / 4; ++tm) {
+          const std::uint32_t four = ws.tile_raw[tm] * 0x01010101u;
+          std::memcpy(ws.row_raw_mask + std::ptrdiff_t{4} * tm, &four, sizeof four);
+        }
+      }
+      for (; tm < tw; ++tm) {
+        const int x0 = tm * t, x1 = std::min(w, x0 + t);
+        std::memset(ws.row_raw_mask + x0, ws.tile_raw[tm], static_cast<std::size_t>(x1 - x0));
+      }
     }
     int tx = 0;
     if (t == 4) {
@@ -149,7 +182,11 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
       std::uint8_t* out = ws.dark + static_cast<std::ptrdiff_t>(y + 1) * stride;
       out[0] = 0;
       out[w + 1] = 0;
-      binarize_row(source_row(y), ws.row_threshold, out + 1, w);
+      if (any_raw) {
+        binarize_row_mixed(source_row(y), frame.row(y), ws.row_raw_mask, ws.row_threshold, out + 1, w);
+      } else {
+        binarize_row(source_row(y), ws.row_threshold, out + 1, w);
+      }
     }
   };
 

@@ -338,39 +338,124 @@ TEST_F(DetectorTest, EasyFramesDetectWithoutHeap) {
 }
 
 TEST_F(DetectorTest, FrameSizesOutsideTheCapacityAreClearErrors) {
-  std::vector<Gray8> big(1281 * 721, 128);
-  const Detections& too_wide = detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1281, 720));
+  // The default workspace holds 1920 x 1080 in either orientation.
+  std::vector<Gray8> big(1921 * 1921, 128);
+  const Detections& too_wide = detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1921, 1080));
   EXPECT_EQ(too_wide.status.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(std::strstr(too_wide.status.message(), "1280x720"), nullptr) << too_wide.status.message();
-  EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1280, 721)).status.code(),
+  EXPECT_NE(std::strstr(too_wide.status.message(), "capacity"), nullptr) << too_wide.status.message();
+  EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1920, 1081)).status.code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1200, 1200)).status.code(),
             StatusCode::kInvalidArgument);
   const Detections& tiny = detect(*detector, *ws, ImageView<const Gray8>(big.data(), 15, 15));
   EXPECT_EQ(tiny.status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(std::strstr(tiny.status.message(), "smaller"), nullptr);
   EXPECT_EQ(detect(*detector, *ws, ImageView<const Gray8>()).status.code(), StatusCode::kInvalidArgument);
-  EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1280, 720)).status.is_ok());
+  EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1920, 1080)).status.is_ok());
+  EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 1080, 1920)).status.is_ok());
   EXPECT_TRUE(detect(*detector, *ws, ImageView<const Gray8>(big.data(), 16, 16)).status.is_ok());
+  // A workspace built for a 640 x 480 camera takes 480 x 640 too, and refuses 1280 x 720.
+  auto small = std::make_unique<DetectorWorkspace>(640, 480);
+  EXPECT_EQ(small->max_width(), 640);
+  EXPECT_TRUE(detect(*detector, *small, ImageView<const Gray8>(big.data(), 480, 640)).status.is_ok());
+  EXPECT_EQ(detect(*detector, *small, ImageView<const Gray8>(big.data(), 1280, 720)).status.code(),
+            StatusCode::kInvalidArgument);
 }
 
-TEST_F(DetectorTest, LargestFrameWithMarkersWorks) {
+// Three tilted markers across a w x h frame (landscape or portrait), detected with a workspace of that capacity
+// and without touching the heap.
+void expect_markers_in_large_frame(const MarkerFamily& family, SyntheticWorkspace& synth, int w, int h, int decimate) {
   SyntheticScene scene;
-  scene.family = family;
-  scene.camera.width = 1280;
-  scene.camera.height = 720;
-  scene.camera.cx = 639.5;
-  scene.camera.cy = 359.5;
+  scene.family = &family;
+  scene.camera.width = w;
+  scene.camera.height = h;
+  scene.camera.fx = scene.camera.fy = 0.8 * std::max(w, h);
+  scene.camera.cx = 0.5 * (w - 1);
+  scene.camera.cy = 0.5 * (h - 1);
+  scene.blur_sigma_px = 0.8;
+  scene.noise_sigma = 3.0;
+  const bool portrait = h > w;
   for (int k = 0; k < 3; ++k) {
     SyntheticMarker m;
     m.id = 500 + k;
-    m.T_cam_marker = marker_pose_for_pixel(scene.camera, 250.0 + 400.0 * k, 360.0, 150.0, 0.05, 0.3 * k, 0.3, 1.0);
+    const double u = portrait ? 0.5 * w : (0.2 + 0.3 * k) * w, v = portrait ? (0.2 + 0.3 * k) * h : 0.5 * h;
+    m.T_cam_marker = marker_pose_for_pixel(scene.camera, u, v, 90.0 + 60.0 * k, 0.05, 0.3 * k, 0.4, 1.0);
     ASSERT_TRUE(scene.markers.push_back(m));
   }
-  std::vector<Gray8> big(1280 * 720);
-  ImageView<Gray8> f(big.data(), 1280, 720);
-  ASSERT_TRUE(render_synthetic(scene, *synth, f, &truth).is_ok());
+  std::vector<Gray8> pixels(static_cast<std::size_t>(w) * h);
+  ImageView<Gray8> f(pixels.data(), w, h);
+  SyntheticTruth truth;
+  ASSERT_TRUE(render_synthetic(scene, synth, f, &truth).is_ok());
+  auto ws = std::make_unique<DetectorWorkspace>(w, h);
+  DetectorParams params;
+  params.decimate = decimate;
+  auto d = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(family, params, d.get()).is_ok());
+  heap_guard::Scope guard;
+  const Detections& found = detect(*d, *ws, f);
+  EXPECT_EQ(guard.allocations(), 0U);
+  EXPECT_TRUE(found.status.is_ok()) << found.status.message();
   Score s;
-  score(truth, detect(*detector, *ws, f), &s);
-  EXPECT_EQ(s.matched, 3);
+  score(truth, found, &s);
+  EXPECT_EQ(s.truths, 3);
+  EXPECT_EQ(s.matched, 3) << w << "x" << h << " decimate " << decimate;
+  EXPECT_EQ(s.false_positives, 0);
+  EXPECT_LT(s.rms(), 0.15);
+}
+
+TEST_F(DetectorTest, FullHdFramesLandscapeAndPortraitAreDetected) {
+  for (int decimate : {1, 2}) {
+    expect_markers_in_large_frame(*family, *synth, 1920, 1080, decimate);
+    expect_markers_in_large_frame(*family, *synth, 1080, 1920, decimate);
+    expect_markers_in_large_frame(*family, *synth, 1280, 720, decimate);
+  }
+}
+
+// An 80-tag sheet (10 x 8 tags of 40 px at 1280 x 720, two 640 x 720 halves: a scene holds 48 markers) fits the
+// default marker cap; a cap of 64 keeps 64, says so in `capped` and the status, and counts the candidates.
+TEST_F(DetectorTest, EightyTagSheetFitsTheDefaultCapAndASmallerCapSaysCapped) {
+  std::vector<Gray8> sheet(std::size_t{1280} * 720, 128);
+  for (int half = 0; half < 2; ++half) {
+    SyntheticScene scene;
+    scene.family = family;
+    scene.camera.width = 640;
+    scene.camera.height = 720;
+    scene.camera.cx = 319.5;
+    scene.camera.cy = 359.5;
+    scene.clutter_shapes = 0;
+    scene.noise_sigma = 2.0;
+    scene.blur_sigma_px = 0.5;
+    scene.seed = 21 + static_cast<std::uint64_t>(half);
+    for (int r = 0; r < 8; ++r) {
+      for (int c = 0; c < 5; ++c) {
+        SyntheticMarker m;
+        m.id = half * 40 + r * 5 + c;
+        m.T_cam_marker =
+            marker_pose_for_pixel(scene.camera, 64.0 + 128.0 * c, 45.0 + 90.0 * r, 40.0, 0.05, 0.1 * c, 0.25, 0.7 * r);
+        ASSERT_TRUE(scene.markers.push_back(m));
+      }
+    }
+    std::vector<Gray8> part(std::size_t{640} * 720);
+    ASSERT_TRUE(render_synthetic(scene, *synth, ImageView<Gray8>(part.data(), 640, 720), nullptr).is_ok());
+    for (int y = 0; y < 720; ++y) {
+      std::copy_n(part.begin() + std::ptrdiff_t{640} * y, 640, sheet.begin() + std::ptrdiff_t{1280} * y + 640 * half);
+    }
+  }
+  const ImageView<const Gray8> frame(sheet.data(), 1280, 720);
+  const Detections& all = detect(*detector, *ws, frame);
+  EXPECT_TRUE(all.status.is_ok()) << all.status.message();
+  EXPECT_FALSE(all.capped);
+  EXPECT_EQ(all.markers.size(), 80U);
+  DetectorParams params;
+  params.max_markers = 64;
+  auto capped = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, params, capped.get()).is_ok());
+  const Detections& some = detect(*capped, *ws, frame);
+  EXPECT_EQ(some.status.code(), StatusCode::kCapacityExceeded);
+  EXPECT_NE(std::strstr(some.status.message(), "max_markers"), nullptr);
+  EXPECT_TRUE(some.capped);
+  EXPECT_EQ(some.markers.size(), 64U);
+  EXPECT_GT(some.rejected.size + some.rejected.shape + some.rejected.code, 0);  // the payload blobs, counted
 }
 
 TEST(DetectorParamsTest, InvalidParametersAreRejectedByName) {
@@ -385,11 +470,20 @@ TEST(DetectorParamsTest, InvalidParametersAreRejectedByName) {
   p.min_marker_side_px = 4;
   s = make_detector(f, p, d.get());
   EXPECT_NE(std::strstr(s.message(), "min_marker_side_px"), nullptr);
+  p = DetectorParams{};
+  p.raw_binarize_contrast = 0;
+  s = make_detector(f, p, d.get());
+  EXPECT_NE(std::strstr(s.message(), "raw_binarize_contrast"), nullptr);
+  p = DetectorParams{};
+  p.max_markers = 257;
+  s = make_detector(f, p, d.get());
+  EXPECT_NE(std::strstr(s.message(), "max_markers"), nullptr);
 }
 
 // The threshold stage runs band by band over a ring of smoothed rows; this is its definition written plainly
-// (whole-frame smoothing, tile extremes, 3 x 3 tile dilation, mid-level threshold), for odd frame sizes whose
-// last tile band and column are partial, every tile size class and both smoothing settings.
+// (whole-frame smoothing, tile extremes, 3 x 3 tile dilation, mid-level threshold, unsmoothed pixels where the
+// contrast reaches raw_binarize_contrast), for odd frame sizes whose last tile band and column are partial, every
+// tile size class, both smoothing settings and the raw rule never, sometimes and always.
 std::vector<std::uint8_t> reference_dark(const DetectorParams& p, const std::vector<Gray8>& img, int w, int h) {
   std::vector<int> src(img.begin(), img.end());
   if (p.smooth_before_threshold) {
@@ -426,7 +520,10 @@ std::vector<std::uint8_t> reference_dark(const DetectorParams& p, const std::vec
         }
       }
       const int threshold = mx - mn < p.min_contrast ? 0 : (mn + mx + 1) / 2;
-      dark[static_cast<std::size_t>((y + 1) * (w + 2) + x + 1)] = src[static_cast<std::size_t>(y * w + x)] < threshold;
+      // High-contrast neighbourhoods binarise the unsmoothed pixel.
+      const bool raw = p.smooth_before_threshold && mx - mn >= p.raw_binarize_contrast;
+      const int v = raw ? img[static_cast<std::size_t>(y * w + x)] : src[static_cast<std::size_t>(y * w + x)];
+      dark[static_cast<std::size_t>((y + 1) * (w + 2) + x + 1)] = v < threshold;
     }
   }
   return dark;
@@ -443,10 +540,12 @@ TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
       crop[static_cast<std::size_t>(y * w + x)] = pixels[static_cast<std::size_t>((y + 150) * 640 + x + 200)];
   }
   for (const int tile : {4, 5, 8, 32}) {
-    for (const bool smooth : {true, false}) {
+    for (const int mode : {0, 1, 2, 3}) {
+      const bool smooth = mode != 0;
       DetectorParams p;
       p.tile_size_px = tile;
       p.smooth_before_threshold = smooth;
+      p.raw_binarize_contrast = mode == 1 ? 256 : mode == 2 ? 128 : 1;
       WorkCounter work;
       adaptive_threshold(p, *ws, ImageView<const Gray8>(crop.data(), w, h), work);
       const std::vector<std::uint8_t> expected = reference_dark(p, crop, w, h);
@@ -455,7 +554,7 @@ TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
         differ += ws->dark[i] != expected[i];
         dark += expected[i];
       }
-      EXPECT_EQ(differ, 0) << "tile " << tile << (smooth ? " smoothed" : " raw");
+      EXPECT_EQ(differ, 0) << "tile " << tile << " mode " << mode;
       EXPECT_GT(dark, 500) << "tile " << tile;
     }
   }
