@@ -24,6 +24,7 @@ OpenCvCamera::OpenCvCamera() : state_(std::make_unique<State>()) {}
 OpenCvCamera::~OpenCvCamera() = default;
 
 CameraOpenResult OpenCvCamera::open(const std::string& source, int width, int height) {
+  *state_ = State{};  // a failed open leaves nothing readable from an earlier one
   CameraOpenResult result;
   const bool is_device = source.rfind("/dev/video", 0) == 0;
   if (!is_device && source.find('%') == std::string::npos && !std::filesystem::exists(source)) {
@@ -60,6 +61,7 @@ CameraOpenResult OpenCvCamera::open(const std::string& source, int width, int he
 }
 
 CameraOpenResult OpenCvCamera::open_images(std::vector<std::string> files) {
+  *state_ = State{};  // a failed open leaves nothing readable from an earlier one
   CameraOpenResult result;
   if (files.empty()) {
     result.error = "no image files given";

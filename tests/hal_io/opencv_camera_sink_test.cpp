@@ -77,10 +77,13 @@ TEST(OpenCvCamera, ClearErrors) {
   EXPECT_FALSE(no_device.ok);
   EXPECT_EQ(no_device.error, "/dev/video99: cannot open the V4L2 device");
   const std::string dir = fresh_dir("camera_big");
-  ASSERT_TRUE(cv::imwrite(dir + "/big.png", cv::Mat(800, 1400, CV_8UC3, cv::Scalar(1, 2, 3))));
+  // 1080p either way fits (a portrait 1080x1920 too); wider than 1920 does not.
+  ASSERT_TRUE(cv::imwrite(dir + "/portrait.png", cv::Mat(1920, 1080, CV_8UC3, cv::Scalar(1, 2, 3))));
+  EXPECT_TRUE(camera.open_images({dir + "/portrait.png"}).ok);
+  ASSERT_TRUE(cv::imwrite(dir + "/big.png", cv::Mat(1200, 2000, CV_8UC3, cv::Scalar(1, 2, 3))));
   auto big = camera.open_images({dir + "/big.png"});
   EXPECT_FALSE(big.ok);
-  EXPECT_EQ(big.error, dir + "/big.png: 1400x800 exceeds the frame capacity 1280x720");
+  EXPECT_EQ(big.error, dir + "/big.png: 2000x1200 exceeds the frame capacity 1920x1080 (either orientation)");
   EXPECT_EQ(camera.read(*std::make_unique<arkin::hal::CameraFrame>()).code(), StatusCode::kUnavailable);
 }
 
