@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -247,6 +248,8 @@ const std::set<std::string, std::less<>>& parsed_node_types() {
 }
 
 bool read_whole_file(const std::string& path, std::string& text) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return false;  // opens, but reads as an empty "file"
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     return false;
@@ -255,6 +258,11 @@ bool read_whole_file(const std::string& path, std::string& text) {
   buffer << in.rdbuf();
   text = buffer.str();
   return true;
+}
+
+bool is_folder(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::is_directory(path, ec);
 }
 
 std::string directory_of(const std::string& path) {
@@ -1836,7 +1844,7 @@ LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std:
   std::string text;
   if (!read_whole_file(path, text)) {
     LoadReport report;
-    report.error = path + ": cannot open file";
+    report.error = path + (is_folder(path) ? ": is a folder, expected a VRML file" : ": cannot open file");
     return report;
   }
   return load_vrml_string(text, path, directory_of(path), builder, body, T_body_file, scale);
@@ -1846,7 +1854,7 @@ VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder, cons
   VrmlRobot robot;
   std::string text;
   if (!read_whole_file(path, text)) {
-    robot.report.error = path + ": cannot open file";
+    robot.report.error = path + (is_folder(path) ? ": is a folder, expected a VRML file" : ": cannot open file");
     return robot;
   }
   Context ctx;

@@ -31,6 +31,7 @@ def setup(work):
     write(work, "a_file", "not a folder\n")
     os.makedirs(os.path.join(work, "a_folder"), exist_ok=True)
     os.makedirs(os.path.join(work, "a_folder.stl"), exist_ok=True)
+    os.makedirs(os.path.join(work, "a_folder.wrl"), exist_ok=True)
     demo = open(os.path.join(SCENES, "demo.toml")).read().replace(
         'model = "../models/seed_arm.toml"', f'model = "{MODELS}/seed_arm.toml"')
     write(work, "fisheye.yaml", calibration(640, 480, model="equidistant"))
@@ -166,6 +167,8 @@ ROWS = [
     ("folder-as-patt", ["patt", "a_folder"], 1, [r"a_folder: is a folder, expected a .patt file"], [], []),
     ("folder-as-stl", ["render", "--mesh", "a_folder.stl", "--pose", "0", "0", "2", "1", "0", "0", "0", "--out",
                        "r.png"], 1, [r"a_folder.stl: is a folder, expected an STL file"], [], ["r.png"]),
+    ("folder-as-wrl", ["render", "--mesh", "a_folder.wrl", "--pose", "0", "0", "2", "1", "0", "0", "0", "--out",
+                       "r.png"], 1, [r"a_folder.wrl: is a folder, expected a VRML file"], [], ["r.png"]),
 ]
 
 
