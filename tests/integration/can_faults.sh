@@ -86,11 +86,17 @@ stdbuf -oL candump -r 8000000 -L vcan0 > limit.log & pids+=($!)
 /usr/bin/python3 -c "
 print('t,q1,q2,q3,q4,q5,q6')
 for i in range(101): print('%.2f,%.3f,-9.0,0,0,0,0' % (i * 0.01, 10.0 * i / 100))" > far.csv
-"$arkin" can-stream --heartbeat-timeout-ms "$relaxed_heartbeat_ms" --can vcan0 --nodes 1-6 --trajectory far.csv --settle 1200 --period-us 2000 --report limit.json > limit.out 2>&1
+# Read as it is, the file is refused before any drive is brought up (the trajectory reader checks the limits) ...
+"$arkin" can-stream --heartbeat-timeout-ms "$relaxed_heartbeat_ms" --can vcan0 --nodes 1-6 --trajectory far.csv --settle 1200 --period-us 2000 > refused.out 2>&1
+refused_rc=$?
+check "out-of-limit trajectory refused (exit 1, line and column named)" "[ $refused_rc -eq 1 ] && grep -q 'far.csv:[0-9]*: column 2 (q1): .* is outside the joint.s limits' refused.out"
+# ... and with --clamp it streams, clamped by the reader; on the bus nothing passes the limit (the command gate, whose
+# own clamping hal's command-gate tests cover, stands behind it).
+"$arkin" can-stream --heartbeat-timeout-ms "$relaxed_heartbeat_ms" --can vcan0 --nodes 1-6 --trajectory far.csv --clamp --settle 1200 --period-us 2000 --report limit.json > limit.out 2>&1
 rc=$?
 drain_candump limit.log
 cleanup
-check "out-of-limit trajectory -> streams, clamped (exit 0)" "[ $rc -eq 0 ] && $observer report limit.json gate_clamped '>' 0 > /dev/null"
+check "out-of-limit trajectory with --clamp -> streams, clamped (exit 0)" "[ $rc -eq 0 ] && grep -q 'far.csv: [0-9]* joint positions clamped into the limits (--clamp)' limit.out"
 check "no RPDO beyond 2.9 rad (290000 + 5000 counts), no EMCY 0x8612" "$observer check-limit limit.log 295000"
 check "joint 1 stands at its limit" "grep -q 'final positions (rad): 2.9' limit.out"
 
