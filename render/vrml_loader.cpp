@@ -14,6 +14,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "base/printable.hpp"
+#include "base/printable.hpp"
 #include "render/polygon_triangulation.hpp"
 #include "render/primitives.hpp"
 
@@ -45,21 +47,7 @@ bool is_control(char c) {
 }
 
 std::string printable(std::string_view text) {
-  std::string out;
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u == 0) {
-      out += "\\0";
-    } else if (u < 0x20 || u == 0x7f) {
-      static const char* const kHex = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[u >> 4];
-      out += kHex[u & 15];
-    } else {
-      out += c;
-    }
-  }
-  return out;
+  return arkin::printable(text, text.size());
 }
 
 // Words that strtod would read as numbers but VRML does not have.
