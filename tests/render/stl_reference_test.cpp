@@ -29,6 +29,23 @@ struct MeshSummary {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // area-weighted
 };
 
+// One triangle into the summary: bounds, area, area-weighted centroid.
+void add(MeshSummary& s, const Eigen::Vector3d (&p)[3]) {
+  for (const Eigen::Vector3d& c : p) {
+    s.lo = s.lo.cwiseMin(c);
+    s.hi = s.hi.cwiseMax(c);
+  }
+  const double a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+  s.area += a;
+  s.centroid += a * (p[0] + p[1] + p[2]) / 3.0;
+  ++s.triangles;
+}
+
+MeshSummary finished(MeshSummary s) {
+  if (s.area > 0.0) s.centroid /= s.area;
+  return s;
+}
+
 MeshSummary summarize(const MeshSet& set) {
   MeshSummary s;
   for (const Mesh& mesh : set.meshes()) {
@@ -38,17 +55,21 @@ MeshSummary summarize(const MeshSet& set) {
       for (int k = 0; k < 3; ++k) {
         const MeshVertex& v = set.vertices()[mesh.first_vertex + tri.v[k]];
         p[k] = Eigen::Vector3d(v.position[0], v.position[1], v.position[2]);
-        s.lo = s.lo.cwiseMin(p[k]);
-        s.hi = s.hi.cwiseMax(p[k]);
       }
-      const double a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
-      s.area += a;
-      s.centroid += a * (p[0] + p[1] + p[2]) / 3.0;
-      ++s.triangles;
+      add(s, p);
     }
   }
-  if (s.area > 0.0) s.centroid /= s.area;
-  return s;
+  return finished(s);
+}
+
+// The same summary straight from the facets written.
+MeshSummary summarize(const std::vector<std::array<Eigen::Vector3f, 3>>& facets) {
+  MeshSummary s;
+  for (const auto& f : facets) {
+    const Eigen::Vector3d p[3] = {f[0].cast<double>(), f[1].cast<double>(), f[2].cast<double>()};
+    add(s, p);
+  }
+  return finished(s);
 }
 
 void expect_equal(const MeshSummary& a, const MeshSummary& b, const std::string& what) {
@@ -101,24 +122,6 @@ std::vector<std::array<Eigen::Vector3f, 3>> pyramid(int sides, float radius, flo
     facets.push_back({offset, p1, p0});
   }
   return facets;
-}
-
-// The same summary straight from the facets written.
-MeshSummary summarize(const std::vector<std::array<Eigen::Vector3f, 3>>& facets) {
-  MeshSummary s;
-  for (const auto& f : facets) {
-    const Eigen::Vector3d p[3] = {f[0].cast<double>(), f[1].cast<double>(), f[2].cast<double>()};
-    for (const Eigen::Vector3d& c : p) {
-      s.lo = s.lo.cwiseMin(c);
-      s.hi = s.hi.cwiseMax(c);
-    }
-    const double a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
-    s.area += a;
-    s.centroid += a * (p[0] + p[1] + p[2]) / 3.0;
-    ++s.triangles;
-  }
-  if (s.area > 0.0) s.centroid /= s.area;
-  return s;
 }
 
 void write_binary(const std::string& path, const std::vector<std::array<Eigen::Vector3f, 3>>& facets,
