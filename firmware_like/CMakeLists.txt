@@ -1,10 +1,12 @@
 # arkin::firmware: the realtime loop — scene loading and start-up, the frame pipeline, the CAN link, the
 # synthetic camera. Core: Eigen + libc + the other core modules; builds for boards too.
 # arkin::pen: the tracked pen (pivot calibration, stillness, frame picking, its synthetic world) — vision only.
-arkin_module(pen SOURCES pivot_calibration.cpp frame_picking.cpp pen_script.cpp pen_camera.cpp DEPS arkin::vision)
+arkin_module(pen SOURCES pen/pivot_calibration.cpp pen/frame_picking.cpp pen/pen_script.cpp pen/pen_camera.cpp
+             DEPS arkin::vision)
 arkin_module(firmware
-  SOURCES scene.cpp telemetry.cpp marker_tracking.cpp demo_script.cpp robot_meshes.cpp synthetic_camera.cpp
-          can_link.cpp frame_pipeline.cpp frame_overlays.cpp loop_setup.cpp scene_edit.cpp
+  SOURCES scene/scene.cpp scene/scene_edit.cpp synthetic/demo_script.cpp synthetic/synthetic_camera.cpp
+          loop/telemetry.cpp loop/marker_tracking.cpp loop/robot_meshes.cpp loop/can_link.cpp loop/frame_pipeline.cpp
+          loop/frame_overlays.cpp loop/loop_setup.cpp
   DEPS arkin::config arkin::vision arkin::kinematics arkin::render arkin::hal arkin::virtual_arm arkin::drive_setup
        arkin::hal_camera_frame arkin::pen)
 
@@ -16,8 +18,8 @@ endif()
 find_package(CLI11 REQUIRED)
 # Subcommands read and write images and video at the edges (PNG out, image files in).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui aruco)
-# robot_description.cpp: URDF models (urdfdom) and COLLADA/OBJ meshes (assimp), host only like OpenCV.
-arkin_module(firmware_host SOURCES latency_plot.cpp loop_runner.cpp robot_description.cpp
+# loop/robot_description.cpp: URDF models (urdfdom) and COLLADA/OBJ meshes (assimp), host only like OpenCV.
+arkin_module(firmware_host SOURCES loop/latency_plot.cpp loop/loop_runner.cpp loop/robot_description.cpp
              DEPS arkin::firmware arkin::hal_opencv arkin::kinematics_urdf arkin::render_assimp ${OpenCV_LIBS})
 
 execute_process(COMMAND git describe --tags --always --dirty

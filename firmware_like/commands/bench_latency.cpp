@@ -26,7 +26,7 @@
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/demo_scene.hpp"
 #include "firmware_like/commands/number_checks.hpp"
-#include "firmware_like/loop_runner.hpp"
+#include "firmware_like/loop/loop_runner.hpp"
 
 namespace arkin_bench_latency_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 

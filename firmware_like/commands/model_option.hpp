@@ -1,12 +1,12 @@
 // `--model M` (a .toml, a URDF or an OpenHRP VRML robot) and `--package-path DIR` (repeatable) for every subcommand
-// that opens a robot model: one option text, one loader (firmware_like/robot_description.hpp).
+// that opens a robot model: one option text, one loader (firmware_like/loop/robot_description.hpp).
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
-#include "firmware_like/robot_description.hpp"
+#include "firmware_like/loop/robot_description.hpp"
 
 namespace arkin::cli {
 

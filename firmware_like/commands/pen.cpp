@@ -9,7 +9,7 @@
 // device) the calibration's 12 s of frames at --fps are in. --record DIR (with --synthetic) writes every
 // synthetic frame as DIR/frame_NNNNN.png: a recording --camera can replay, frame for frame.
 // Stillness: a 0.5 s window, 1 s of rest per point (frame_picking.hpp), counted in frames at --fps.
-// --synthetic runs the pen world of firmware_like/pen_script.hpp through the scene's camera (rendered, detected,
+// --synthetic runs the pen world of firmware_like/pen/pen_script.hpp through the scene's camera (rendered, detected,
 // IPPE); its ground truth is printed beside the result. --poses reads recorded poses, one per line:
 //   t_s, tx, ty, tz, qw, qx, qy, qz      calibrate: T_ref_pen (pivot fixed in ref); pick-frame: T_world_pen
 // ('#' lines are comments; a line "t_s, -" is a frame where the pen was not seen).
@@ -28,13 +28,13 @@
 #include "base/output_path.hpp"
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/number_checks.hpp"
-#include "firmware_like/frame_picking.hpp"
-#include "firmware_like/loop_setup.hpp"
-#include "firmware_like/pen_camera.hpp"
-#include "firmware_like/pen_script.hpp"
-#include "firmware_like/pivot_calibration.hpp"
-#include "firmware_like/scene.hpp"
-#include "firmware_like/scene_edit.hpp"
+#include "firmware_like/loop/loop_setup.hpp"
+#include "firmware_like/pen/frame_picking.hpp"
+#include "firmware_like/pen/pen_camera.hpp"
+#include "firmware_like/pen/pen_script.hpp"
+#include "firmware_like/pen/pivot_calibration.hpp"
+#include "firmware_like/scene/scene.hpp"
+#include "firmware_like/scene/scene_edit.hpp"
 #include "hal/camera/camera_frame.hpp"
 #include "hal/camera/opencv_camera.hpp"
 #include "hal/sink/frame_sink.hpp"

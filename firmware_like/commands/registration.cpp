@@ -2,7 +2,7 @@
 // (docs/REGISTRATION.md).
 //   arkin registration check --scene S.toml --frame flange [--max-mm 2 --max-deg 0.5]
 //       the scene's communication frame (picked with `arkin pen pick-frame --synthetic`) against the true frame of
-//       the synthetic pen world (firmware_like/pen_script.hpp).
+//       the synthetic pen world (firmware_like/pen/pen_script.hpp).
 //   arkin registration check --board board.toml [--frames 40] [--hide 0.5] [--misplace ID] [--max-mm 1 --max-deg 0.3]
 //       the board pose (vision/board.hpp) on synthetic frames of the board seen from varied poses, with a fraction of
 //       its markers hidden (a different set each frame) and optionally one marker glued 8 mm off its place;
@@ -19,8 +19,8 @@
 
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/number_checks.hpp"
-#include "firmware_like/pen_script.hpp"
-#include "firmware_like/scene.hpp"
+#include "firmware_like/pen/pen_script.hpp"
+#include "firmware_like/scene/scene.hpp"
 #include "vision/board.hpp"
 #include "vision/board_file.hpp"
 #include "vision/detector.hpp"

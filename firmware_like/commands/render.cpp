@@ -17,7 +17,7 @@
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/model_option.hpp"
 #include "firmware_like/commands/number_checks.hpp"
-#include "firmware_like/robot_meshes.hpp"
+#include "firmware_like/loop/robot_meshes.hpp"
 #include "hal/camera/image_file.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "render/overlays.hpp"

@@ -1,4 +1,4 @@
-// `arkin run --scene S`: the realtime loop on a scene (firmware_like/loop_runner.hpp).
+// `arkin run --scene S`: the realtime loop on a scene (firmware_like/loop/loop_runner.hpp).
 // `arkin demo`: the same on scenes/demo.toml for one cycle of the scripted hand (24 s of frames).
 #include <unistd.h>
 
@@ -12,8 +12,8 @@
 #include "firmware_like/command_registry.hpp"
 #include "firmware_like/commands/demo_scene.hpp"
 #include "firmware_like/commands/number_checks.hpp"
-#include "firmware_like/demo_script.hpp"
-#include "firmware_like/loop_runner.hpp"
+#include "firmware_like/loop/loop_runner.hpp"
+#include "firmware_like/synthetic/demo_script.hpp"
 
 namespace arkin_run_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 

@@ -1,4 +1,4 @@
-#include "firmware_like/demo_script.hpp"
+#include "firmware_like/synthetic/demo_script.hpp"
 
 #include <gtest/gtest.h>
 

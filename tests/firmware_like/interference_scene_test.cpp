@@ -4,7 +4,7 @@
 
 #include <numbers>
 
-#include "firmware_like/obstacle_geometry.hpp"
+#include "firmware_like/loop/obstacle_geometry.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/model_toml.hpp"
 

@@ -8,10 +8,10 @@
 #include <utility>
 
 #include "base/heap_guard.hpp"
-#include "firmware_like/can_link.hpp"
-#include "firmware_like/frame_pipeline.hpp"
-#include "firmware_like/loop_setup.hpp"
-#include "firmware_like/synthetic_camera.hpp"
+#include "firmware_like/loop/can_link.hpp"
+#include "firmware_like/loop/frame_pipeline.hpp"
+#include "firmware_like/loop/loop_setup.hpp"
+#include "firmware_like/synthetic/synthetic_camera.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/ik_result.hpp"
 

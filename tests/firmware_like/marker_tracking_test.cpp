@@ -1,4 +1,4 @@
-#include "firmware_like/marker_tracking.hpp"
+#include "firmware_like/loop/marker_tracking.hpp"
 
 #include <gtest/gtest.h>
 

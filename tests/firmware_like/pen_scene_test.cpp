@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include "firmware_like/scene.hpp"
-#include "firmware_like/scene_edit.hpp"
+#include "firmware_like/scene/scene.hpp"
+#include "firmware_like/scene/scene_edit.hpp"
 
 namespace arkin::pen {
 namespace {

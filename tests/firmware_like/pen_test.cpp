@@ -8,10 +8,10 @@
 #include <string>
 
 #include "base/heap_guard.hpp"
-#include "firmware_like/frame_picking.hpp"
-#include "firmware_like/pen_camera.hpp"
-#include "firmware_like/pen_script.hpp"
-#include "firmware_like/pivot_calibration.hpp"
+#include "firmware_like/pen/frame_picking.hpp"
+#include "firmware_like/pen/pen_camera.hpp"
+#include "firmware_like/pen/pen_script.hpp"
+#include "firmware_like/pen/pivot_calibration.hpp"
 
 namespace arkin::pen {
 namespace {

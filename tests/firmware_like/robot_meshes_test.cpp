@@ -2,14 +2,14 @@
 // its link capsules, which follow the arm (each rigid in the frame it is tagged with) and cover the image
 // where the links are; primitives, scale, origin and colour of VisualGeometry land where they should; a
 // missing mesh or a format the core does not read is an error naming the body and the file.
-#include "firmware_like/robot_meshes.hpp"
+#include "firmware_like/loop/robot_meshes.hpp"
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "firmware_like/loop_setup.hpp"
-#include "firmware_like/scene.hpp"
+#include "firmware_like/loop/loop_setup.hpp"
+#include "firmware_like/scene/scene.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/model_toml.hpp"
 #include "render/rasterizer.hpp"

@@ -1,4 +1,4 @@
-#include "firmware_like/scene.hpp"
+#include "firmware_like/scene/scene.hpp"
 
 #include <gtest/gtest.h>
 

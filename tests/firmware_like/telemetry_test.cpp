@@ -1,4 +1,4 @@
-#include "firmware_like/telemetry.hpp"
+#include "firmware_like/loop/telemetry.hpp"
 
 #include <gtest/gtest.h>
 

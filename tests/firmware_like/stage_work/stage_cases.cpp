@@ -8,8 +8,8 @@
 
 #include "base/camera.hpp"
 #include "base/image_view.hpp"
-#include "firmware_like/frame_pipeline.hpp"
-#include "firmware_like/robot_meshes.hpp"
+#include "firmware_like/loop/frame_pipeline.hpp"
+#include "firmware_like/loop/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/ik_closed_form.hpp"
 #include "kinematics/ik_numerical.hpp"

@@ -1,11 +1,11 @@
-#include "firmware_like/loop_setup.hpp"
+#include "firmware_like/loop/loop_setup.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 
-#include "firmware_like/obstacle_geometry.hpp"
-#include "firmware_like/robot_meshes.hpp"
+#include "firmware_like/loop/obstacle_geometry.hpp"
+#include "firmware_like/loop/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/ik_numerical.hpp"
 #include "kinematics/jacobian.hpp"

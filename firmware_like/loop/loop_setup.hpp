@@ -1,4 +1,4 @@
-// Start-up of the loop: from a validated scene (firmware_like/scene.hpp) to a frozen PipelineModel — the
+// Start-up of the loop: from a validated scene (firmware_like/scene/scene.hpp) to a frozen PipelineModel — the
 // camera model, one detector per marker family, the marker roles and communication frames, the robot model
 // and its meshes, the replay trajectory, the budgets. Everything that allocates happens here; the frame
 // loop only reads the result. Errors name the scene file and key (or the file that failed).
@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "firmware_like/frame_pipeline.hpp"
-#include "firmware_like/robot_meshes.hpp"
-#include "firmware_like/scene.hpp"
+#include "firmware_like/loop/frame_pipeline.hpp"
+#include "firmware_like/loop/robot_meshes.hpp"
+#include "firmware_like/scene/scene.hpp"
 #include "hal/master/bus_config.hpp"
 #include "vision/pattern.hpp"
 
@@ -41,7 +41,7 @@ struct SetupResult {
 bool camera_from_scene(const scene::Scene& scene, CameraIntrinsics& camera, std::string& error);
 
 // How start-up opens the robot. The core reads TOML models and VRML97/STL meshes; the host program passes the
-// URDF-capable model loader and the assimp mesh loader (firmware_like/robot_description.hpp).
+// URDF-capable model loader and the assimp mesh loader (firmware_like/loop/robot_description.hpp).
 struct RobotLoaders {
   // Null: TOML models only.
   kinematics::BuiltModel (*model)(const std::string& path, const std::vector<std::string>& package_paths) = nullptr;

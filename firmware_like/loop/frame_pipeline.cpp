@@ -1,11 +1,11 @@
-#include "firmware_like/frame_pipeline.hpp"
+#include "firmware_like/loop/frame_pipeline.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "base/clock.hpp"
-#include "firmware_like/frame_overlays.hpp"
+#include "firmware_like/loop/frame_overlays.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/ik_closed_form.hpp"
 #include "kinematics/ik_numerical.hpp"

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "firmware_like/loop_setup.hpp"
-#include "firmware_like/robot_meshes.hpp"
+#include "firmware_like/loop/loop_setup.hpp"
+#include "firmware_like/loop/robot_meshes.hpp"
 #include "kinematics/robot_model.hpp"
 
 namespace arkin::robot_description {

@@ -1,4 +1,4 @@
-#include "firmware_like/scene_edit.hpp"
+#include "firmware_like/scene/scene_edit.hpp"
 
 #include <cstdio>
 #include <filesystem>

@@ -1,4 +1,4 @@
-#include "firmware_like/frame_picking.hpp"
+#include "firmware_like/pen/frame_picking.hpp"
 
 #include <algorithm>
 #include <cmath>

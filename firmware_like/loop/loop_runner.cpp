@@ -1,4 +1,4 @@
-#include "firmware_like/loop_runner.hpp"
+#include "firmware_like/loop/loop_runner.hpp"
 
 #include <pthread.h>
 #include <unistd.h>
@@ -16,13 +16,13 @@
 #include "base/output_path.hpp"
 #include "base/spsc_ring.hpp"
 #include "base/triple_buffer.hpp"
-#include "firmware_like/can_link.hpp"
-#include "firmware_like/frame_pipeline.hpp"
-#include "firmware_like/latency_plot.hpp"
-#include "firmware_like/loop_setup.hpp"
-#include "firmware_like/robot_description.hpp"
-#include "firmware_like/synthetic_camera.hpp"
-#include "firmware_like/telemetry.hpp"
+#include "firmware_like/loop/can_link.hpp"
+#include "firmware_like/loop/frame_pipeline.hpp"
+#include "firmware_like/loop/latency_plot.hpp"
+#include "firmware_like/loop/loop_setup.hpp"
+#include "firmware_like/loop/robot_description.hpp"
+#include "firmware_like/loop/telemetry.hpp"
+#include "firmware_like/synthetic/synthetic_camera.hpp"
 #include "hal/camera/opencv_camera.hpp"
 #include "hal/sink/frame_sink.hpp"
 

@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "base/status.hpp"
-#include "firmware_like/demo_script.hpp"
+#include "firmware_like/synthetic/demo_script.hpp"
 #include "hal/camera/camera_frame.hpp"
 #include "vision/synthetic.hpp"
 

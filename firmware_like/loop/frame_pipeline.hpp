@@ -2,7 +2,7 @@
 // and tracking -> IK (interactive) or trajectory sample (replay) -> FK -> render -> overlays, producing
 // the rendered frame and the joint targets for the CAN cycle.
 //
-// Model + Workspace + free function: PipelineModel is built once at start-up (firmware_like/loop_setup.hpp)
+// Model + Workspace + free function: PipelineModel is built once at start-up (firmware_like/loop/loop_setup.hpp)
 // and read-only afterwards; PipelineWorkspace holds every per-frame buffer and the state carried from frame
 // to frame (trackers, previous solution). process_frame() never allocates, never throws, runs a bounded
 // amount of work, and reports what happened in a FrameReport (statuses, not crashes, for lost markers,
@@ -20,8 +20,8 @@
 
 #include "base/latency_histogram.hpp"
 #include "base/static_vector.hpp"
-#include "firmware_like/can_link.hpp"
-#include "firmware_like/marker_tracking.hpp"
+#include "firmware_like/loop/can_link.hpp"
+#include "firmware_like/loop/marker_tracking.hpp"
 #include "kinematics/ik_result.hpp"
 #include "kinematics/ik_workspace.hpp"
 #include "kinematics/interference.hpp"

@@ -7,7 +7,7 @@
 #include <array>
 #include <cstdint>
 
-#include "firmware_like/frame_pipeline.hpp"
+#include "firmware_like/loop/frame_pipeline.hpp"
 
 namespace arkin::loop {
 

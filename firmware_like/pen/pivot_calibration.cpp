@@ -1,4 +1,4 @@
-#include "firmware_like/pivot_calibration.hpp"
+#include "firmware_like/pen/pivot_calibration.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>

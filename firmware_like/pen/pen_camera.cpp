@@ -1,4 +1,4 @@
-#include "firmware_like/pen_camera.hpp"
+#include "firmware_like/pen/pen_camera.hpp"
 
 namespace arkin::pen {
 

@@ -1,4 +1,4 @@
-#include "firmware_like/latency_plot.hpp"
+#include "firmware_like/loop/latency_plot.hpp"
 
 #include <algorithm>
 #include <cmath>

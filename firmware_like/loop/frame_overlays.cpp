@@ -1,4 +1,4 @@
-#include "firmware_like/frame_overlays.hpp"
+#include "firmware_like/loop/frame_overlays.hpp"
 
 #include <algorithm>
 #include <cmath>

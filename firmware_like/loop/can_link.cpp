@@ -1,4 +1,4 @@
-#include "firmware_like/can_link.hpp"
+#include "firmware_like/loop/can_link.hpp"
 
 #include <algorithm>
 #include <cmath>

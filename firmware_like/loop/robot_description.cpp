@@ -1,4 +1,4 @@
-#include "firmware_like/robot_description.hpp"
+#include "firmware_like/loop/robot_description.hpp"
 
 #include <cctype>
 #include <cmath>

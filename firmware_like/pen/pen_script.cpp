@@ -1,4 +1,4 @@
-#include "firmware_like/pen_script.hpp"
+#include "firmware_like/pen/pen_script.hpp"
 
 #include <algorithm>
 #include <cmath>

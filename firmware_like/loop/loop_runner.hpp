@@ -1,7 +1,7 @@
 // The realtime loop as a program (`arkin run`, `arkin demo`): start-up from a scene, then four threads —
 //   capture  camera source -> TripleBuffer<CameraFrame>          (synthetic: paced at the camera's fps)
 //   frame    latest frame -> process_frame() -> TripleBuffer<OutputFrame>, joint targets -> CAN
-//   CAN      SYNC period (absolute deadlines): interpolate, gate, stream (firmware_like/can_link.hpp)
+//   CAN      SYNC period (absolute deadlines): interpolate, gate, stream (firmware_like/loop/can_link.hpp)
 //   sink     latest rendered frame -> MP4 / PNG / window / framebuffer; per-frame JSON lines
 // and the main thread printing a one-line live status. Frame and CAN threads are the realtime ones:
 // SCHED_FIFO + mlockall + affinity where permitted, heap guard armed after start-up.

@@ -1,4 +1,4 @@
-#include "firmware_like/robot_meshes.hpp"
+#include "firmware_like/loop/robot_meshes.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -64,7 +64,8 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
 
 // Loads one file in its own frame into `out`, by extension.
 render::LoadReport load_file(const std::string& path, render::MeshSetBuilder& out, const LoadOptions& options) {
-  // "robot.wrl#JOINT": one joint's geometry of an OpenHRP/choreonoid VRML robot (firmware_like/robot_description.cpp).
+  // "robot.wrl#JOINT": one joint's geometry of an OpenHRP/choreonoid VRML robot
+  // (firmware_like/loop/robot_description.cpp).
   if (const std::size_t hash = path.rfind('#'); hash != std::string::npos) {
     const std::string file = path.substr(0, hash);
     const std::string file_ext = lower_extension(file);

@@ -1,4 +1,4 @@
-#include "firmware_like/synthetic_camera.hpp"
+#include "firmware_like/synthetic/synthetic_camera.hpp"
 
 namespace arkin::demo {
 

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "firmware_like/scene.hpp"
+#include "firmware_like/scene/scene.hpp"
 #include "kinematics/interference.hpp"
 
 namespace arkin::scene {

@@ -11,7 +11,7 @@
 
 #include <string>
 
-#include "firmware_like/scene.hpp"
+#include "firmware_like/scene/scene.hpp"
 
 namespace arkin::scene {
 
