@@ -70,7 +70,7 @@ fps = 10.0
 assert s["can"]["safe_stop"] == "stop requested", s["can"]
 assert s["can"]["tpdo_lost"] == 0 and s["can"]["send_failures"] == 0, s["can"]
 assert s["allocations_after_freeze"] == 0, s["allocations_after_freeze"]
-t = lambda f: (f["frame"] - 1) / fps  # the script's time of a frame (firmware_like/synthetic_camera.hpp)
+t = lambda f: (f["frame"] - 1) / fps  # the script's time of a frame (firmware_like/synthetic/synthetic_camera.hpp)
 err = lambda f: max(abs(a - b) for a, b in zip(f["q_target"], f["q_shown"]))
 
 # (a) tracking: the circle in reach, 1-6 s. The guest's timing is not ours: a loaded host stalls the whole guest
