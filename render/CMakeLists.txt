@@ -13,6 +13,7 @@ arkin_module(render
     line_drawing.cpp
     bitmap_font.cpp
     overlays.cpp
+    label_layout.cpp
   DEPS arkin::base)
 # The per-frame files run their pixel loops with -O3 in optimised builds (as vision's per-frame stages do).
 set_source_files_properties(raster_target.cpp rasterizer.cpp line_drawing.cpp overlays.cpp

@@ -1,6 +1,6 @@
 # Renderer tests. Core (no OpenCV): loaders, rasterizer properties, overlays, no-heap; run on aarch64 too.
 arkin_test(render_core_test
-  SOURCES vrml_loader_test.cpp stl_loader_test.cpp rasterizer_test.cpp overlays_test.cpp
+  SOURCES vrml_loader_test.cpp stl_loader_test.cpp rasterizer_test.cpp overlays_test.cpp label_layout_test.cpp
   DEPS arkin::render LABELS core)
 target_compile_definitions(render_core_test PRIVATE ARKIN_RENDER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
