@@ -13,6 +13,7 @@
 #include "firmware_like/commands/demo_scene.hpp"
 #include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/loop/loop_runner.hpp"
+#include "firmware_like/scene/scene.hpp"
 #include "firmware_like/synthetic/demo_script.hpp"
 
 namespace arkin_run_command {  // named: `arkin` is a unity build (CMakeLists.txt)
@@ -36,6 +37,13 @@ void add_common(CLI::App& app, RunOptions& o) {
                  "folder searched for a URDF's package:// meshes (repeatable; before [robot] package_paths and "
                  "ROS_PACKAGE_PATH)")
       ->allow_extra_args(false);
+  app.add_option("--overlays", o.overlays,
+                 std::string("dynamics overlays instead of the scene's [overlays], comma-separated: ") +
+                     arkin::scene::kOverlayNames + ", or all / none")
+      ->check([](const std::string& list) {
+        arkin::scene::Overlays unused;
+        return arkin::scene::parse_overlay_list(list, unused).value_or(std::string());
+      });
   app.add_option("--latency-png", o.latency_png, "latency histogram PNG");
   app.add_option("--frames-jsonl", o.frames_jsonl, "one JSON line per frame");
   app.add_flag("--quiet", o.quiet, "no live status line");

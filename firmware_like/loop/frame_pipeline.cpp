@@ -36,6 +36,30 @@ void sample_replay(const ReplayTrajectory& trajectory, double t, kinematics::Joi
   if (!trajectory.tau.empty()) tau = trajectory.tau[i0] + a * (trajectory.tau[i1] - trajectory.tau[i0]);
 }
 
+// Replay: joint rates and accelerations at `t` from the samples around it (differences over +-5 ms kept
+// inside the clip, which loops), the trajectory's own rates where it has them.
+void replay_derivatives(const ReplayTrajectory& trajectory, double t, const kinematics::JointVector& q,
+                        kinematics::JointVector& qd, kinematics::JointVector& qdd) noexcept {
+  const double duration = trajectory.duration();
+  const double h = std::min(0.005, 0.25 * duration);
+  const double t0 = std::max(t - h, 0.0), t1 = std::min(t + h, duration * (1.0 - 1e-9));
+  qdd.setZero(q.size());
+  if (!(t1 > t0)) {
+    if (trajectory.qd.empty()) qd.setZero(q.size());
+    return;
+  }
+  kinematics::JointVector q0, q1, qd0, qd1, unused;
+  qd0 = qd1 = qd;
+  sample_replay(trajectory, t0, q0, qd0, unused);
+  sample_replay(trajectory, t1, q1, qd1, unused);
+  if (!trajectory.qd.empty()) {
+    qdd = (qd1 - qd0) / (t1 - t0);
+    return;
+  }
+  qd = (q1 - q0) / (t1 - t0);
+  if (t > t0 && t1 > t) qdd = 2.0 * ((q1 - q) / (t1 - t) - (q - q0) / (t - t0)) / (t1 - t0);
+}
+
 void count_ik(PipelineStats& stats, const kinematics::IkResult& r) noexcept {
   ++stats.ik_solves;
   switch (r.status) {
@@ -251,6 +275,7 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
     r.replay_qd.setZero(robot.dof);
     r.replay_tau.setZero(robot.dof);
     sample_replay(*model.trajectory, r.replay_t_s, ws.q_target, r.replay_qd, r.replay_tau);
+    replay_derivatives(*model.trajectory, r.replay_t_s, ws.q_target, r.replay_qd, ws.replay_qdd);
     ws.q_target_valid = true;
   } else if (base_usable && r.sensor_state == tracking::SensorState::kTracking) {
     r.ik = robot.closed_form != kinematics::ClosedFormKind::kNone
@@ -302,6 +327,15 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   ws.last_tool = r.T_base_tool;
   ws.last_tool_ns = input.capture_ns;
   ws.have_last_tool = true;
+  // The target's dynamics (torques, reactions, points' motion): the replay's rates, or the target stream's.
+  if (model.replay) {
+    const bool has_tau = !model.trajectory->tau.empty();
+    compute_frame_dynamics(robot, ws.kin_dynamics, r.q_target, r.replay_qd, ws.replay_qdd,
+                           has_tau ? &r.replay_tau : nullptr, ws.dynamics);
+  } else {
+    ws.stream.update(robot, r.q_target, input.capture_ns);
+    compute_frame_dynamics(robot, ws.kin_dynamics, r.q_target, ws.stream.qd(), ws.stream.qdd(), nullptr, ws.dynamics);
+  }
   const std::int64_t after_fk = monotonic_ns();
   r.stage_ns[kStageFk] = after_fk - after_ik;
 
@@ -346,7 +380,9 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
 
   // 7. On-frame information (the timing bar shows the previous frame's stages).
   if (model.draw_overlays) {
-    draw_frame_overlays(model, ws, input.can, previous_stage_ns, out);
+    const OverlayCounts counts = draw_frame_overlays(model, ws, input.can, previous_stage_ns, out);
+    r.labels_placed = counts.labels_placed;
+    r.labels_dropped = counts.labels_dropped;
   }
   const std::int64_t frame_end = monotonic_ns();
   r.stage_ns[kStageOverlay] = frame_end - after_render;

@@ -21,7 +21,9 @@
 #include "base/latency_histogram.hpp"
 #include "base/static_vector.hpp"
 #include "firmware_like/loop/can_link.hpp"
+#include "firmware_like/loop/frame_dynamics.hpp"
 #include "firmware_like/loop/marker_tracking.hpp"
+#include "firmware_like/scene/scene.hpp"
 #include "kinematics/ik_result.hpp"
 #include "kinematics/ik_workspace.hpp"
 #include "kinematics/interference.hpp"
@@ -81,6 +83,8 @@ struct PipelineModel {
   const kinematics::InterferenceModel* interference = nullptr;
   StaticVector<kinematics::ObstacleGeometry, kinematics::kMaxObstacles> obstacles;
   bool draw_overlays = true;
+  scene::Overlays overlays;  // which dynamics overlays (with draw_overlays)
+  VectorScales scales;       // the overlay's arrow lengths, from the robot's size (loop_setup)
 };
 
 // What one frame did (for the overlays, the per-frame JSON lines and the tests).
@@ -108,6 +112,7 @@ struct FrameReport {
   double replay_t_s = 0.0;
   kinematics::JointVector replay_qd, replay_tau;  // replay: the simulation's joint rates and torques
   Status render_status;
+  std::size_t labels_placed = 0, labels_dropped = 0;  // the overlay's labels (no room: left out, counted)
   std::array<std::int64_t, kStageCount> stage_ns{};
   bool deadline_missed = false;
 };
@@ -137,6 +142,10 @@ struct PipelineWorkspace {
   kinematics::IkWorkspace ik;
   kinematics::KinData kin_shown;
   kinematics::KinData kin_target;
+  kinematics::KinData kin_dynamics;  // frame_dynamics' scratch
+  StreamDerivatives stream;          // interactive: rates of the target stream
+  kinematics::JointVector replay_qdd;
+  FrameDynamics dynamics;  // this frame's (valid when dynamics.valid)
   std::unique_ptr<render::RasterTarget> raster;
   std::array<Pose3, limits::kMaxBodies> T_cam_body{};
   std::array<render::BodyStyle, limits::kMaxBodies> body_styles{};     // the ghost

@@ -58,6 +58,9 @@ struct FrameLine {
   int dof = 0;
   std::array<double, limits::kMaxJoints> q_target{}, q_shown{};
   double ik_position_error_m = 0.0;
+  bool dynamics = false, tau_from_trajectory = false;
+  std::array<double, limits::kMaxJoints> tau{};
+  std::size_t labels_dropped = 0;
 };
 
 struct LiveStatus {
@@ -120,7 +123,19 @@ void write_frame_line(std::FILE* f, const FrameLine& l) {
   for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.5f", i ? ", " : "", l.q_target[static_cast<std::size_t>(i)]);
   std::fprintf(f, "], \"q_shown\": [");
   for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.5f", i ? ", " : "", l.q_shown[static_cast<std::size_t>(i)]);
-  std::fprintf(f, "]}\n");
+  // Joint torques: the trajectory's, or computed (RNEA) from the joint motion; null when there are none.
+  std::fprintf(f, "], \"tau_source\": \"%s\", \"tau\": ",
+               !l.dynamics             ? "none"
+               : l.tau_from_trajectory ? "trajectory"
+                                       : "computed");
+  if (l.dynamics) {
+    std::fprintf(f, "[");
+    for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.4f", i ? ", " : "", l.tau[static_cast<std::size_t>(i)]);
+    std::fprintf(f, "]");
+  } else {
+    std::fprintf(f, "null");
+  }
+  std::fprintf(f, ", \"labels_dropped\": %zu}\n", l.labels_dropped);
 }
 
 std::string with_fps(const std::string& sink, double fps) {
@@ -148,6 +163,12 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   if (!options.camera.empty()) scene.camera.source = options.camera;
   if (!options.trajectory.empty()) scene.trajectory = options.trajectory;
   if (options.clamp) scene.clamp_trajectory = true;
+  if (!options.overlays.empty()) {
+    if (const std::optional<std::string> error = scene::parse_overlay_list(options.overlays, scene.overlays)) {
+      std::fprintf(stderr, "arkin: --overlays: %s\n", error->c_str());
+      return 2;
+    }
+  }
   if (!options.can.empty()) {
     scene.can.enabled = options.can != "off";
     if (scene.can.enabled) scene.can.interface = options.can;
@@ -439,6 +460,11 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
         line.q_target[static_cast<std::size_t>(i)] = r.q_target[i];
         line.q_shown[static_cast<std::size_t>(i)] = r.q_shown[i];
       }
+      line.dynamics = ws->dynamics.valid;
+      line.tau_from_trajectory = ws->dynamics.tau_from_trajectory;
+      for (int i = 0; line.dynamics && i < model.robot->dof; ++i)
+        line.tau[static_cast<std::size_t>(i)] = ws->dynamics.tau[i];
+      line.labels_dropped = r.labels_dropped;
       if (jsonl != nullptr && !shared.lines->try_push(line)) shared.lines_dropped.fetch_add(1);
 
       LiveStatus& live = shared.live.write_slot();

@@ -217,6 +217,8 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
   double median_manipulability = 0.0;
   survey(res->robot, res->reach_m, median_manipulability);
   m.near_singular_manipulability = 0.1 * median_manipulability;
+  m.overlays = scene.overlays;
+  m.scales = vector_scales_for(res->robot, res->reach_m);
   for (int i = 0; i < res->robot.dof; ++i) {
     const kinematics::DofLimits& l = res->robot.dof_limits[static_cast<std::size_t>(i)];
     res->joint_limits.push_back(hal::JointLimits{l.lower, l.upper, l.velocity, l.acceleration});

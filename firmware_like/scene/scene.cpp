@@ -35,7 +35,7 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   Scene scene;
   scene.file = root.file();
   root.reject_unknown_keys({"mode", "camera", "markers", "frames", "pen", "robot", "replay", "obstacles", "tracking",
-                            "can", "budgets", "outputs"});
+                            "can", "budgets", "outputs", "overlays"});
   scene.mode =
       root.one_of_or("mode", {"interactive", "replay"}, "interactive") == "replay" ? Mode::kReplay : Mode::kInteractive;
 
@@ -247,6 +247,18 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
     scene.budgets.can_cycle_ns = micros_to_ns(budgets->number_in_or("can_cycle_us", 1.0, 1e6, 50.0));
   }
 
+  if (auto overlays = root.optional_table("overlays")) {
+    overlays->reject_unknown_keys({"velocity", "acceleration", "links", "torques", "reactions", "effort", "legend"});
+    Overlays& o = scene.overlays;
+    o.velocity = overlays->boolean_or("velocity", o.velocity);
+    o.acceleration = overlays->boolean_or("acceleration", o.acceleration);
+    o.links = overlays->boolean_or("links", o.links);
+    o.torques = overlays->boolean_or("torques", o.torques);
+    o.reactions = overlays->boolean_or("reactions", o.reactions);
+    o.effort = overlays->boolean_or("effort", o.effort);
+    o.legend = overlays->boolean_or("legend", o.legend);
+  }
+
   if (auto outputs = root.optional_table("outputs")) {
     outputs->reject_unknown_keys({"sinks", "summary", "frames_jsonl", "latency_png"});
     if (outputs->has("sinks")) {
@@ -282,6 +294,38 @@ const CommunicationFrame* Scene::frame_named(const std::string& name) const {
     }
   }
   return nullptr;
+}
+
+std::optional<std::string> parse_overlay_list(std::string_view list, Overlays& overlays) {
+  Overlays chosen{false, false, false, false, false, false, false};
+  if (list == "all") {
+    overlays = Overlays{true, true, true, true, true, true, true};
+    return std::nullopt;
+  }
+  if (list == "none") {
+    overlays = chosen;
+    return std::nullopt;
+  }
+  for (;;) {
+    const std::size_t comma = list.find(',');
+    const std::string_view name = list.substr(0, comma);
+    bool* flag = name == "velocity"       ? &chosen.velocity
+                 : name == "acceleration" ? &chosen.acceleration
+                 : name == "links"        ? &chosen.links
+                 : name == "torques"      ? &chosen.torques
+                 : name == "reactions"    ? &chosen.reactions
+                 : name == "effort"       ? &chosen.effort
+                 : name == "legend"       ? &chosen.legend
+                                          : nullptr;
+    if (flag == nullptr) {
+      return "unknown overlay \"" + std::string(name) + "\" (expected " + kOverlayNames + ", all or none)";
+    }
+    *flag = true;
+    if (comma == std::string_view::npos) break;
+    list = list.substr(comma + 1);
+  }
+  overlays = chosen;
+  return std::nullopt;
 }
 
 const char* to_string(Mode mode) noexcept {

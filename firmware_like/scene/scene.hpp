@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "base/pose.hpp"
@@ -92,6 +93,21 @@ struct Outputs {
   std::string latency_png = "out/latency.png";
 };
 
+// What the frame's dynamics overlays show ([overlays]; `arkin run --overlays LIST` replaces it).
+struct Overlays {
+  bool velocity = true;       // velocity arrows at the tool (and the links' centres of mass with `links`)
+  bool acceleration = false;  // acceleration arrows at the same points
+  bool links = false;         // the arrows at every link's centre of mass too, not only at the tool
+  bool torques = true;        // an arc about each joint axis with its torque
+  bool reactions = false;     // reaction force and moment arrows at every joint and at the mount
+  bool effort = true;         // |torque| against the model's effort limit in each joint's gauge
+  bool legend = true;         // the arrows' scales and units
+};
+// The names `arkin run --overlays` takes, comma-separated, or "all" / "none".
+inline constexpr const char* kOverlayNames = "velocity, acceleration, links, torques, reactions, effort, legend";
+// Sets `overlays` to exactly the listed ones; an unknown name gives an error naming it.
+std::optional<std::string> parse_overlay_list(std::string_view list, Overlays& overlays);
+
 struct Scene {
   std::string file;
   Mode mode = Mode::kInteractive;
@@ -110,6 +126,7 @@ struct Scene {
   Can can;
   Budgets budgets;
   Outputs outputs;
+  Overlays overlays;
 
   [[nodiscard]] const Marker* marker_with_role(MarkerRole role) const;
   [[nodiscard]] const CommunicationFrame* frame_named(const std::string& name) const;

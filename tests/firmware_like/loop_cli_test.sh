@@ -117,6 +117,47 @@ for f in frames:
 # The replayed targets are the simulation's samples (the nearest row here, interpolated in the loop).
 assert worst < 0.02, worst
 print("replay targets follow the trajectory, worst", worst)
+# Torques: the trajectory's own, said so.
+header = list(csv.reader(open(sys.argv[3])))[0]
+tau_at = [header.index("tau%d" % (i + 1)) for i in range(6)]
+def interpolated(t, column):
+    for a, b in zip(rows, rows[1:]):
+        if a[0] <= t <= b[0]:
+            return a[column] + (t - a[0]) / (b[0] - a[0]) * (b[column] - a[column])
+    return rows[-1][column]
+worst_tau = 0.0
+for f in frames:
+    assert f["tau_source"] == "trajectory", f
+    t = ((f["capture_ns"] - t0) * 1e-9) % rows[-1][0]
+    worst_tau = max(worst_tau, max(abs(a - interpolated(t, c)) for a, c in zip(f["tau"], tau_at)))
+assert worst_tau < 1e-3, worst_tau
+PY
+    # The same motion without torque columns: RNEA computes the torques from the joint motion, marked as
+    # computed, and they agree with the simulation's (at the default 1 ms step; the 5 ms one above rings).
+    "$arkin" simulate --model "$src/models/seed_arm.toml" --script "$src/models/scripts/seed_arm_wave.toml" \
+      --duration 3 --out fine.csv --quiet
+    python3 -c "import csv; w = csv.writer(open('q_only.csv', 'w')); [w.writerow(r[:7]) for r in csv.reader(open('fine.csv'))]"
+    "$arkin" run --scene "$src/scenes/replay.toml" --trajectory q_only.csv --lockstep --frames 240 --sink none --quiet \
+      --summary s2.json --latency-png l2.png --frames-jsonl frames2.jsonl > out.txt
+    python3 - frames2.jsonl fine.csv <<'PY'
+import csv, json, sys
+frames = [json.loads(l) for l in open(sys.argv[1])]
+table = list(csv.reader(open(sys.argv[2])))
+header, rows = table[0], [list(map(float, r)) for r in table[1:]]
+tau_at = [header.index("tau%d" % (i + 1)) for i in range(6)]
+t0 = frames[0]["capture_ns"]
+scale = max(abs(r[c]) for r in rows for c in tau_at)
+worst = 0.0
+for f in frames:
+    assert f["tau_source"] == "computed", f
+    t = ((f["capture_ns"] - t0) * 1e-9) % rows[-1][0]
+    # The motors' setpoints bend every second: the torque steps there, and differences over +-5 ms average it.
+    if abs(t - round(t)) < 0.02:
+        continue
+    row = min(rows, key=lambda r: abs(r[0] - t))
+    worst = max(worst, max(abs(a - row[c]) for a, c in zip(f["tau"], tau_at)))
+assert worst < 0.1, (worst, scale)  # measured 0.034 N m of 7.95
+print("computed torques agree with the simulation's: worst", worst, "of", scale)
 PY
     ;;
   bad-input)

@@ -188,6 +188,40 @@ TEST(LoopPipeline, ArmFollowsTheSensorWithoutTouchingTheHeap) {
   EXPECT_EQ(rig.can->master().counters.tpdo_late, 0u);
 }
 
+TEST(LoopPipeline, EveryDynamicsOverlayDrawsWithoutTouchingTheHeapAndTorquesAreComputed) {
+  Rig with(false), without(false);
+  with.res->model.overlays = scene::Overlays{true, true, true, true, true, true, true};
+  without.res->model.overlays = scene::Overlays{false, false, false, false, false, false, false};
+  with.run(0.0, 0.5);
+  without.run(0.0, 0.5);
+  arkin::heap_guard::Scope guard;
+  std::size_t most_labels = 0;
+  for (std::uint64_t s = Rig::sequence_at(0.5); s < Rig::sequence_at(1.5); ++s) {
+    const FrameReport& r = with.step(s);
+    most_labels = std::max(most_labels, r.labels_placed);
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+  const FrameDynamics& d = with.ws->dynamics;
+  ASSERT_TRUE(d.valid);
+  // Interactive: no torques come with the targets; RNEA gives them, and gravity loads the shoulder.
+  EXPECT_FALSE(d.tau_from_trajectory);
+  EXPECT_GT(d.tau.cwiseAbs().maxCoeff(), 0.1);
+  // Marker names, target, v, a, every joint's torque and reactions, the mount: far more than the status text.
+  EXPECT_GE(most_labels, 12u);
+  // The same frame with and without the overlays differs (they are drawn, not only computed).
+  const std::uint64_t last = Rig::sequence_at(1.5);
+  for (std::uint64_t s = Rig::sequence_at(0.5); s <= last; ++s) without.step(s);
+  with.step(last);
+  int differing = 0;
+  for (int y = 0; y < with.out->view().height(); ++y) {
+    for (int x = 0; x < with.out->view().width(); ++x) {
+      const Rgb8 a = with.out->view().at(x, y), b = without.out->view().at(x, y);
+      differing += (a.r != b.r || a.g != b.g || a.b != b.b) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(differing, 2000);
+}
+
 TEST(LoopPipeline, UnreachableTargetGoesToTheNearestPoseAndSaysSo) {
   Rig rig(false);
   rig.run(9.0, 10.5);

@@ -113,6 +113,34 @@ TEST(Scene, BadInputGivesClearErrors) {
   expect_error("[[markers]]\nfamily = \"tag36h11\"\nid = 0\nsize_m = 0.05\n[robot]\nmodel = \"a\"\n",
                "interactive mode needs one marker with role \"base\" and one with role \"sensor\"");
   expect_error("[robot\n", "scene.toml:1:");
+  expect_error(std::string(kMinimal) + "[overlays]\nforces = true\n", "overlays.forces: unknown key");
+  expect_error(std::string(kMinimal) + "[overlays]\ntorques = 1\n", "overlays.torques:");
+}
+
+TEST(Scene, OverlaysFromTheTableAndFromACommandLineList) {
+  const auto loaded = load_scene_from_string(
+      std::string(kMinimal) + "[overlays]\nacceleration = true\ntorques = false\nreactions = true\n", "o.toml");
+  ASSERT_TRUE(loaded.scene) << loaded.errors;
+  const arkin::scene::Overlays& o = loaded.scene->overlays;
+  EXPECT_TRUE(o.velocity);  // unchanged default
+  EXPECT_TRUE(o.acceleration);
+  EXPECT_FALSE(o.torques);
+  EXPECT_TRUE(o.reactions);
+  EXPECT_TRUE(o.effort);
+
+  arkin::scene::Overlays list;
+  EXPECT_FALSE(arkin::scene::parse_overlay_list("torques,reactions", list));
+  EXPECT_TRUE(list.torques && list.reactions);
+  EXPECT_FALSE(list.velocity || list.acceleration || list.links || list.effort || list.legend);
+  EXPECT_FALSE(arkin::scene::parse_overlay_list("all", list));
+  EXPECT_TRUE(list.velocity && list.acceleration && list.links && list.torques && list.reactions && list.effort &&
+              list.legend);
+  EXPECT_FALSE(arkin::scene::parse_overlay_list("none", list));
+  EXPECT_FALSE(list.velocity || list.torques || list.legend);
+  const std::optional<std::string> error = arkin::scene::parse_overlay_list("velocity,forces", list);
+  ASSERT_TRUE(error);
+  EXPECT_NE(error->find("unknown overlay \"forces\""), std::string::npos) << *error;
+  EXPECT_TRUE(arkin::scene::parse_overlay_list("velocity,", list));  // an empty name is not one of them
 }
 
 TEST(Scene, MissingFile) {

@@ -72,6 +72,8 @@ def huge_png():
 ROWS = [
     ("unknown-command", ["frobnicate"], 2, [r"unknown command 'frobnicate'", r"commands: .*demo"], [], []),
     ("frames-negative", ["demo", "--frames", "-1"], 2, [r"--frames: must be >= 0, got -1"], [], []),
+    ("overlays-unknown", ["demo", "--frames", "2", "--overlays", "velocity,forces"], 2,
+     [r"--overlays: unknown overlay \"forces\" \(expected velocity, .*, all or none\)"], [], []),
     ("seconds-nan", ["demo", "--seconds", "nan"], 2, [r"--seconds: 'nan' is not a finite number"], [], []),
     ("png-every-zero", ["demo", "--frames", "3", "--sink", "png:f%04d.png:0"], 1,
      [r"EVERY must be a whole number of frames, at least 1"], [], []),
