@@ -6,7 +6,7 @@ arkin_module(pen SOURCES pen/pivot_calibration.cpp pen/frame_picking.cpp pen/pen
 arkin_module(firmware
   SOURCES scene/scene.cpp scene/scene_edit.cpp synthetic/demo_script.cpp synthetic/synthetic_camera.cpp
           loop/telemetry.cpp loop/marker_tracking.cpp loop/robot_meshes.cpp loop/can_link.cpp loop/frame_pipeline.cpp
-          loop/frame_overlays.cpp loop/frame_dynamics.cpp loop/loop_setup.cpp
+          loop/frame_overlays.cpp loop/frame_dynamics.cpp loop/dynamic_follower.cpp loop/loop_setup.cpp
   DEPS arkin::config arkin::vision arkin::kinematics arkin::render arkin::hal arkin::virtual_arm arkin::drive_setup
        arkin::hal_camera_frame arkin::pen)
 

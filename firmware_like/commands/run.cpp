@@ -44,6 +44,9 @@ void add_common(CLI::App& app, RunOptions& o) {
         arkin::scene::Overlays unused;
         return arkin::scene::parse_overlay_list(list, unused).value_or(std::string());
       });
+  app.add_flag("--follower", o.follower,
+               "draw the arm as a simulated multibody driven to the IK target (PD + gravity, effort-limited; "
+               "[follower] in the scene)");
   app.add_option("--latency-png", o.latency_png, "latency histogram PNG");
   app.add_option("--frames-jsonl", o.frames_jsonl, "one JSON line per frame");
   app.add_flag("--quiet", o.quiet, "no live status line");

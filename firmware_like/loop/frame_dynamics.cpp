@@ -41,6 +41,15 @@ void points_at(const kinematics::RobotModel& robot, kinematics::KinData& scratch
 
 }  // namespace
 
+const char* to_string(TorqueSource source) noexcept {
+  switch (source) {
+    case TorqueSource::kComputed: return "computed";
+    case TorqueSource::kTrajectory: return "trajectory";
+    case TorqueSource::kFollower: return "follower";
+  }
+  return "computed";
+}
+
 void StreamDerivatives::update(const kinematics::RobotModel& robot, const kinematics::JointVector& q,
                                std::int64_t t_ns) noexcept {
   const int n = robot.dof;
@@ -70,7 +79,7 @@ void StreamDerivatives::update(const kinematics::RobotModel& robot, const kinema
 void compute_frame_dynamics(const kinematics::RobotModel& robot, kinematics::KinData& scratch,
                             const kinematics::JointVector& q, const kinematics::JointVector& qd,
                             const kinematics::JointVector& qdd, const kinematics::JointVector* tau_given,
-                            FrameDynamics& out) noexcept {
+                            TorqueSource given_source, FrameDynamics& out) noexcept {
   out.valid = false;
   const int n = robot.dof;
   if (q.size() != n || qd.size() != n || qdd.size() != n || !q.allFinite() || !qd.allFinite() || !qdd.allFinite()) {
@@ -114,8 +123,9 @@ void compute_frame_dynamics(const kinematics::RobotModel& robot, kinematics::Kin
 
   if (!kinematics::rnea(robot, scratch, q, qd, qdd)) return;
   out.tau = scratch.tau;
-  out.tau_from_trajectory = tau_given != nullptr && tau_given->size() == n && tau_given->allFinite();
-  if (out.tau_from_trajectory) out.tau = *tau_given;
+  const bool given = tau_given != nullptr && tau_given->size() == n && tau_given->allFinite();
+  out.tau_source = given ? given_source : TorqueSource::kComputed;
+  if (given) out.tau = *tau_given;
   for (std::size_t j = 0; j < static_cast<std::size_t>(out.joints); ++j) {
     const kinematics::Wrench w = kinematics::joint_reaction(robot, scratch, static_cast<int>(j));
     out.reaction[j] = {R_joint[j] * w.force, R_joint[j] * w.torque};

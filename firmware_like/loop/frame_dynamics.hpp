@@ -20,11 +20,16 @@ struct PointMotion {
   Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // m/s^2
 };
 
+// Where the joint torques come from: computed by RNEA from the joint motion, the replay trajectory's own
+// columns, or the dynamic follower's motors (firmware_like/loop/dynamic_follower.hpp).
+enum class TorqueSource : std::uint8_t { kComputed, kTrajectory, kFollower };
+const char* to_string(TorqueSource source) noexcept;
+
 struct FrameDynamics {
   bool valid = false;
   kinematics::JointVector q, qd, qdd;  // what the values below belong to
-  kinematics::JointVector tau;         // N m | N: the trajectory's when it has torques, else RNEA's
-  bool tau_from_trajectory = false;
+  kinematics::JointVector tau;         // N m | N: see tau_source
+  TorqueSource tau_source = TorqueSource::kComputed;
   // Per joint of the model (kinematics::RobotModel::joints): the wrench the parent applies to the child
   // through the joint, in the base frame, about the joint origin; where the joint is and its first axis.
   std::array<kinematics::Wrench, kinematics::kMaxSegments> reaction{};
@@ -54,12 +59,13 @@ class StreamDerivatives {
   bool primed_ = false;
 };
 
-// The dynamics at (q, qd, qdd); `tau_given` (null: none) replaces RNEA's joint torques in out.tau, the
-// reactions stay RNEA's. `scratch` is overwritten. A non-finite input or an RNEA error leaves out.valid false.
+// The dynamics at (q, qd, qdd); `tau_given` (null: none; from `given_source`) replaces RNEA's joint torques in
+// out.tau, the reactions stay RNEA's. `scratch` is overwritten. A non-finite input or an RNEA error leaves
+// out.valid false.
 void compute_frame_dynamics(const kinematics::RobotModel& robot, kinematics::KinData& scratch,
                             const kinematics::JointVector& q, const kinematics::JointVector& qd,
                             const kinematics::JointVector& qdd, const kinematics::JointVector* tau_given,
-                            FrameDynamics& out) noexcept;
+                            TorqueSource given_source, FrameDynamics& out) noexcept;
 
 // How long the overlay's vectors are drawn: the arrows' length per unit (m per m/s, per m/s^2, per N, per
 // N m), set once per run from the robot's size and weight, so a value looks the same in every frame; and the

@@ -142,10 +142,32 @@ void draw_legend(const PipelineModel& model, const PipelineWorkspace& ws, Labels
   if (o.velocity || o.acceleration || o.reactions) panel_text(labels, out, 6, y, line, kText);
   if ((o.torques || o.effort) && ws.dynamics.valid) {
     panel_text(labels, out, 6, y + 12,
-               ws.dynamics.tau_from_trajectory ? "torques: from the trajectory; arcs: |tau| of the effort limit"
-                                               : "torques* computed (RNEA) from the joint motion; arcs: |tau| of the "
-                                                 "effort limit",
+               ws.dynamics.tau_source == TorqueSource::kTrajectory
+                   ? "torques: from the trajectory; arcs: |tau| of the effort limit"
+               : ws.dynamics.tau_source == TorqueSource::kFollower
+                   ? "torques: the follower's motors (PD + gravity, saturated); arcs: |tau| of the effort limit"
+                   : "torques* computed (RNEA) from the joint motion; arcs: |tau| of the "
+                     "effort limit",
                kText);
+  }
+  if (model.follower.enabled) {
+    // How far the simulated motors are behind, and which are at their effort limit.
+    double error = 0.0;
+    for (int i = 0; i < model.robot->dof; ++i) {
+      error = std::max(error, std::fabs(ws.report.q_target[i] - ws.report.q_shown[i]));
+    }
+    int used = std::snprintf(line, sizeof line, "follower %.1f Hz: behind the target by %.3f rad",
+                             model.follower.frequency_hz, error);
+    const std::uint32_t saturated = ws.follower.saturated_joints();
+    if (saturated != 0 && used < static_cast<int>(sizeof line)) {
+      used += std::snprintf(line + used, sizeof line - static_cast<std::size_t>(used), "  at effort limit:");
+      for (int i = 0; i < model.robot->dof && used < static_cast<int>(sizeof line); ++i) {
+        if ((saturated >> i) & 1u) {
+          used += std::snprintf(line + used, sizeof line - static_cast<std::size_t>(used), " q%d", i + 1);
+        }
+      }
+    }
+    panel_text(labels, out, 6, y + 24, line, saturated != 0 ? kBad : kText);
   }
 }
 
@@ -163,7 +185,7 @@ void draw_joint_gauges(const PipelineModel& model, const PipelineWorkspace& ws, 
     const kinematics::DofLimits& l = robot.dof_limits[static_cast<std::size_t>(i)];
     if (torques) {
       std::snprintf(label, sizeof label, "q%d %+6.2f  tau %+7.1f%s", i + 1, r.q_shown[i], d.tau[i],
-                    d.tau_from_trajectory ? " " : "*");
+                    d.tau_source != TorqueSource::kComputed ? " " : "*");
     } else {
       std::snprintf(label, sizeof label, "q%d %+6.2f", i + 1, r.q_shown[i]);
     }
@@ -288,12 +310,13 @@ void draw_frames_and_arrows(const PipelineModel& model, const PipelineWorkspace&
       if (joint.type == kinematics::JointType::kPrismatic) {
         const Eigen::Vector3d tip =
             arrow(origin, d.joint_axis[static_cast<std::size_t>(j)] * tau, s.force_per_10cm, colour);
-        label_at(labels, camera, tip, colour, "F%d %+.1f N%s", i + 1, tau, d.tau_from_trajectory ? "" : "*");
+        label_at(labels, camera, tip, colour, "F%d %+.1f N%s", i + 1, tau,
+                 d.tau_source != TorqueSource::kComputed ? "" : "*");
       } else {
         draw_torque_arc(model, T_cam_base, origin, d.joint_axis[static_cast<std::size_t>(j)], tau, l.effort, colour,
                         out);
         label_at(labels, camera, T_cam_base * origin, colour, "tau%d %+.1f Nm%s", i + 1, tau,
-                 d.tau_from_trajectory ? "" : "*");
+                 d.tau_source != TorqueSource::kComputed ? "" : "*");
       }
     }
   }

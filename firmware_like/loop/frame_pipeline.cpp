@@ -299,9 +299,18 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   const std::int64_t after_ik = monotonic_ns();
   r.stage_ns[kStageIk] = after_ik - after_pose;
 
-  // 5. FK of what is drawn: the arm as measured when streaming, else the target itself.
+  // 5. FK of what is drawn: the dynamic follower when it is on, else the arm as measured when streaming, else
+  // the target itself.
   r.q_shown = ws.q_target;
-  if (input.can != nullptr && input.can->measured_valid && input.can->nodes == static_cast<std::size_t>(robot.dof)) {
+  if (model.follower.enabled) {
+    ws.follower.advance(robot, model.follower_gains, model.follower, ws.kin_dynamics, ws.q_target, input.capture_ns);
+    r.q_shown = ws.follower.q();
+    ws.stats.follower_saturated_frames += ws.follower.saturated_joints() != 0 ? 1 : 0;
+    for (int i = 0; i < robot.dof; ++i) {
+      ws.stats.follower_max_error = std::max(ws.stats.follower_max_error, std::fabs(r.q_target[i] - r.q_shown[i]));
+    }
+  } else if (input.can != nullptr && input.can->measured_valid &&
+             input.can->nodes == static_cast<std::size_t>(robot.dof)) {
     for (int i = 0; i < robot.dof; ++i) r.q_shown[i] = input.can->measured[static_cast<std::size_t>(i)];
   }
   (void)kinematics::forward_kinematics(robot, ws.kin_shown, r.q_shown);
@@ -327,14 +336,19 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   ws.last_tool = r.T_base_tool;
   ws.last_tool_ns = input.capture_ns;
   ws.have_last_tool = true;
-  // The target's dynamics (torques, reactions, points' motion): the replay's rates, or the target stream's.
-  if (model.replay) {
+  // The dynamics drawn (torques, reactions, points' motion): the follower's own, the replay's rates, or the
+  // target stream's.
+  if (model.follower.enabled) {
+    compute_frame_dynamics(robot, ws.kin_dynamics, ws.follower.q(), ws.follower.qd(), ws.follower.qdd(),
+                           &ws.follower.tau(), TorqueSource::kFollower, ws.dynamics);
+  } else if (model.replay) {
     const bool has_tau = !model.trajectory->tau.empty();
     compute_frame_dynamics(robot, ws.kin_dynamics, r.q_target, r.replay_qd, ws.replay_qdd,
-                           has_tau ? &r.replay_tau : nullptr, ws.dynamics);
+                           has_tau ? &r.replay_tau : nullptr, TorqueSource::kTrajectory, ws.dynamics);
   } else {
     ws.stream.update(robot, r.q_target, input.capture_ns);
-    compute_frame_dynamics(robot, ws.kin_dynamics, r.q_target, ws.stream.qd(), ws.stream.qdd(), nullptr, ws.dynamics);
+    compute_frame_dynamics(robot, ws.kin_dynamics, r.q_target, ws.stream.qd(), ws.stream.qdd(), nullptr,
+                           TorqueSource::kComputed, ws.dynamics);
   }
   const std::int64_t after_fk = monotonic_ns();
   r.stage_ns[kStageFk] = after_fk - after_ik;

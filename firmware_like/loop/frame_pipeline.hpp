@@ -21,6 +21,7 @@
 #include "base/latency_histogram.hpp"
 #include "base/static_vector.hpp"
 #include "firmware_like/loop/can_link.hpp"
+#include "firmware_like/loop/dynamic_follower.hpp"
 #include "firmware_like/loop/frame_dynamics.hpp"
 #include "firmware_like/loop/marker_tracking.hpp"
 #include "firmware_like/scene/scene.hpp"
@@ -85,6 +86,9 @@ struct PipelineModel {
   bool draw_overlays = true;
   scene::Overlays overlays;  // which dynamics overlays (with draw_overlays)
   VectorScales scales;       // the overlay's arrow lengths, from the robot's size (loop_setup)
+  // The dynamic follower: when enabled it is the robot drawn (q_shown), the ghost is the target.
+  FollowerConfig follower;
+  FollowerGains follower_gains;
 };
 
 // What one frame did (for the overlays, the per-frame JSON lines and the tests).
@@ -128,6 +132,9 @@ struct PipelineStats {
   std::uint64_t ik_iterations_max = 0;
   std::uint64_t render_errors = 0;
   std::uint64_t collision_frames = 0;  // frames in which some link touched an obstacle
+  // The dynamic follower: frames with a joint at its effort limit, its worst joint error to the target (rad | m).
+  std::uint64_t follower_saturated_frames = 0;
+  double follower_max_error = 0.0;
   int max_colliding_links = 0;
   double min_clearance_m = 1e9;
 };
@@ -146,6 +153,7 @@ struct PipelineWorkspace {
   StreamDerivatives stream;          // interactive: rates of the target stream
   kinematics::JointVector replay_qdd;
   FrameDynamics dynamics;  // this frame's (valid when dynamics.valid)
+  DynamicFollower follower;
   std::unique_ptr<render::RasterTarget> raster;
   std::array<Pose3, limits::kMaxBodies> T_cam_body{};
   std::array<render::BodyStyle, limits::kMaxBodies> body_styles{};     // the ghost

@@ -58,7 +58,8 @@ struct FrameLine {
   int dof = 0;
   std::array<double, limits::kMaxJoints> q_target{}, q_shown{};
   double ik_position_error_m = 0.0;
-  bool dynamics = false, tau_from_trajectory = false;
+  bool dynamics = false;
+  TorqueSource tau_source = TorqueSource::kComputed;
   std::array<double, limits::kMaxJoints> tau{};
   std::size_t labels_dropped = 0;
 };
@@ -123,11 +124,8 @@ void write_frame_line(std::FILE* f, const FrameLine& l) {
   for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.5f", i ? ", " : "", l.q_target[static_cast<std::size_t>(i)]);
   std::fprintf(f, "], \"q_shown\": [");
   for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.5f", i ? ", " : "", l.q_shown[static_cast<std::size_t>(i)]);
-  // Joint torques: the trajectory's, or computed (RNEA) from the joint motion; null when there are none.
-  std::fprintf(f, "], \"tau_source\": \"%s\", \"tau\": ",
-               !l.dynamics             ? "none"
-               : l.tau_from_trajectory ? "trajectory"
-                                       : "computed");
+  // Joint torques: the trajectory's, the follower's or computed (RNEA) from the joint motion; null when none.
+  std::fprintf(f, "], \"tau_source\": \"%s\", \"tau\": ", l.dynamics ? to_string(l.tau_source) : "none");
   if (l.dynamics) {
     std::fprintf(f, "[");
     for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.4f", i ? ", " : "", l.tau[static_cast<std::size_t>(i)]);
@@ -163,6 +161,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   if (!options.camera.empty()) scene.camera.source = options.camera;
   if (!options.trajectory.empty()) scene.trajectory = options.trajectory;
   if (options.clamp) scene.clamp_trajectory = true;
+  if (options.follower) scene.follower.enabled = true;
   if (!options.overlays.empty()) {
     if (const std::optional<std::string> error = scene::parse_overlay_list(options.overlays, scene.overlays)) {
       std::fprintf(stderr, "arkin: --overlays: %s\n", error->c_str());
@@ -461,7 +460,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
         line.q_shown[static_cast<std::size_t>(i)] = r.q_shown[i];
       }
       line.dynamics = ws->dynamics.valid;
-      line.tau_from_trajectory = ws->dynamics.tau_from_trajectory;
+      line.tau_source = ws->dynamics.tau_source;
       for (int i = 0; line.dynamics && i < model.robot->dof; ++i)
         line.tau[static_cast<std::size_t>(i)] = ws->dynamics.tau[i];
       line.labels_dropped = r.labels_dropped;
@@ -601,6 +600,16 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     in.integer("collision_frames", static_cast<std::int64_t>(st.collision_frames));
     in.integer("max_colliding_links", st.max_colliding_links);
     in.number("min_clearance_m", st.min_clearance_m);
+  }
+  if (model.follower.enabled) {
+    telemetry::Section& f = summary.follower;
+    f.number("frequency_hz", model.follower.frequency_hz);
+    f.number("damping_ratio", model.follower.damping_ratio);
+    f.number("step_ms", static_cast<double>(model.follower.step_ns) * 1e-6);
+    f.integer("saturated_frames", static_cast<std::int64_t>(st.follower_saturated_frames));
+    f.number("max_joint_error", st.follower_max_error);
+    f.integer("steps_cut", static_cast<std::int64_t>(ws->follower.steps_cut()));
+    f.integer("restarts", static_cast<std::int64_t>(ws->follower.restarts()));
   }
   summary.can.text("interface", can ? scene.can.interface : "off");
   if (can) {

@@ -219,6 +219,12 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
   m.near_singular_manipulability = 0.1 * median_manipulability;
   m.overlays = scene.overlays;
   m.scales = vector_scales_for(res->robot, res->reach_m);
+  m.follower.enabled = scene.follower.enabled;
+  m.follower.frequency_hz = scene.follower.frequency_hz;
+  m.follower.damping_ratio = scene.follower.damping_ratio;
+  m.follower.gravity_compensation = scene.follower.gravity_compensation;
+  m.follower.step_ns = scene.can.period_ns;
+  if (m.follower.enabled) m.follower_gains = follower_gains(res->robot, m.follower);
   for (int i = 0; i < res->robot.dof; ++i) {
     const kinematics::DofLimits& l = res->robot.dof_limits[static_cast<std::size_t>(i)];
     res->joint_limits.push_back(hal::JointLimits{l.lower, l.upper, l.velocity, l.acceleration});

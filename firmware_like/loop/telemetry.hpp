@@ -47,6 +47,7 @@ struct Summary {
   Section ik;
   Section can;
   Section interference;  // written only when the scene has obstacles
+  Section follower;      // written only with the dynamic follower on
   Section config;
 };
 

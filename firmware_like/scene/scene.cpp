@@ -35,7 +35,7 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   Scene scene;
   scene.file = root.file();
   root.reject_unknown_keys({"mode", "camera", "markers", "frames", "pen", "robot", "replay", "obstacles", "tracking",
-                            "can", "budgets", "outputs", "overlays"});
+                            "can", "budgets", "outputs", "overlays", "follower"});
   scene.mode =
       root.one_of_or("mode", {"interactive", "replay"}, "interactive") == "replay" ? Mode::kReplay : Mode::kInteractive;
 
@@ -257,6 +257,15 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
     o.reactions = overlays->boolean_or("reactions", o.reactions);
     o.effort = overlays->boolean_or("effort", o.effort);
     o.legend = overlays->boolean_or("legend", o.legend);
+  }
+
+  if (auto follower = root.optional_table("follower")) {
+    follower->reject_unknown_keys({"enabled", "frequency_hz", "damping_ratio", "gravity_compensation"});
+    Follower& f = scene.follower;
+    f.enabled = follower->boolean_or("enabled", true);
+    f.frequency_hz = follower->number_in_or("frequency_hz", 0.1, 50.0, f.frequency_hz);
+    f.damping_ratio = follower->number_in_or("damping_ratio", 0.05, 5.0, f.damping_ratio);
+    f.gravity_compensation = follower->boolean_or("gravity_compensation", f.gravity_compensation);
   }
 
   if (auto outputs = root.optional_table("outputs")) {

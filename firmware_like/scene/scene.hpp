@@ -108,6 +108,14 @@ inline constexpr const char* kOverlayNames = "velocity, acceleration, links, tor
 // Sets `overlays` to exactly the listed ones; an unknown name gives an error naming it.
 std::optional<std::string> parse_overlay_list(std::string_view list, Overlays& overlays);
 
+// [follower]: the arm as a simulated multibody driven to the IK target (firmware_like/loop/dynamic_follower.hpp).
+struct Follower {
+  bool enabled = false;
+  double frequency_hz = 3.0;
+  double damping_ratio = 0.7;
+  bool gravity_compensation = true;
+};
+
 struct Scene {
   std::string file;
   Mode mode = Mode::kInteractive;
@@ -127,6 +135,7 @@ struct Scene {
   Budgets budgets;
   Outputs outputs;
   Overlays overlays;
+  Follower follower;
 
   [[nodiscard]] const Marker* marker_with_role(MarkerRole role) const;
   [[nodiscard]] const CommunicationFrame* frame_named(const std::string& name) const;

@@ -35,9 +35,9 @@ TEST(FrameDynamics, AtRestTheMountHoldsTheWeightAndTheJointsCarryGravitysTorques
   FrameDynamics d;
   kinematics::JointVector q = robot.mid_limits(), zero = kinematics::JointVector::Zero(robot.dof);
   q[1] += 0.4;  // the shoulder out of the vertical: a real gravity torque
-  compute_frame_dynamics(robot, scratch, q, zero, zero, nullptr, d);
+  compute_frame_dynamics(robot, scratch, q, zero, zero, nullptr, TorqueSource::kComputed, d);
   ASSERT_TRUE(d.valid);
-  EXPECT_FALSE(d.tau_from_trajectory);
+  EXPECT_EQ(d.tau_source, TorqueSource::kComputed);
   const Eigen::Vector3d weight = total_mass(robot) * robot.gravity;
   EXPECT_NEAR((d.mount.force + weight).norm(), 0.0, 1e-9 * weight.norm());
   ASSERT_TRUE(kinematics::rnea(robot, reference, q, zero, zero));
@@ -67,7 +67,7 @@ TEST(FrameDynamics, TheToolMovesAsTheJacobianSays) {
   FrameDynamics d;
   kinematics::JointVector q = robot.mid_limits(), qd(robot.dof), qdd = kinematics::JointVector::Zero(robot.dof);
   for (int i = 0; i < robot.dof; ++i) qd[i] = 0.3 - 0.1 * i;
-  compute_frame_dynamics(robot, scratch, q, qd, qdd, nullptr, d);
+  compute_frame_dynamics(robot, scratch, q, qd, qdd, nullptr, TorqueSource::kComputed, d);
   ASSERT_TRUE(d.valid);
   (void)kinematics::forward_kinematics(robot, data, q);
   kinematics::tool_jacobian(robot, data);
@@ -84,13 +84,13 @@ TEST(FrameDynamics, TrajectoryTorquesAreShownAsTheTrajectorysAndNonFiniteInputIs
   FrameDynamics d;
   const kinematics::JointVector q = robot.mid_limits(), zero = kinematics::JointVector::Zero(robot.dof);
   kinematics::JointVector tau = kinematics::JointVector::Constant(robot.dof, 1.25);
-  compute_frame_dynamics(robot, scratch, q, zero, zero, &tau, d);
+  compute_frame_dynamics(robot, scratch, q, zero, zero, &tau, TorqueSource::kTrajectory, d);
   ASSERT_TRUE(d.valid);
-  EXPECT_TRUE(d.tau_from_trajectory);
+  EXPECT_EQ(d.tau_source, TorqueSource::kTrajectory);
   EXPECT_EQ(d.tau, tau);
   kinematics::JointVector bad = q;
   bad[2] = NAN;
-  compute_frame_dynamics(robot, scratch, bad, zero, zero, nullptr, d);
+  compute_frame_dynamics(robot, scratch, bad, zero, zero, nullptr, TorqueSource::kComputed, d);
   EXPECT_FALSE(d.valid);
 }
 

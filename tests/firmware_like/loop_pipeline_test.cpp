@@ -204,7 +204,7 @@ TEST(LoopPipeline, EveryDynamicsOverlayDrawsWithoutTouchingTheHeapAndTorquesAreC
   const FrameDynamics& d = with.ws->dynamics;
   ASSERT_TRUE(d.valid);
   // Interactive: no torques come with the targets; RNEA gives them, and gravity loads the shoulder.
-  EXPECT_FALSE(d.tau_from_trajectory);
+  EXPECT_EQ(d.tau_source, TorqueSource::kComputed);
   EXPECT_GT(d.tau.cwiseAbs().maxCoeff(), 0.1);
   // Marker names, target, v, a, every joint's torque and reactions, the mount: far more than the status text.
   EXPECT_GE(most_labels, 12u);
@@ -220,6 +220,31 @@ TEST(LoopPipeline, EveryDynamicsOverlayDrawsWithoutTouchingTheHeapAndTorquesAreC
     }
   }
   EXPECT_GT(differing, 2000);
+}
+
+TEST(LoopPipeline, TheDynamicFollowerIsDrawnBehindTheTargetWithoutTouchingTheHeap) {
+  Rig rig(false);
+  PipelineModel& model = rig.res->model;
+  model.follower.enabled = true;
+  model.follower_gains = follower_gains(*model.robot, model.follower);
+  model.overlays = scene::Overlays{true, true, true, true, true, true, true};
+  rig.run(0.0, 0.5);
+  arkin::heap_guard::Scope guard;
+  double most_behind = 0.0;
+  for (std::uint64_t s = Rig::sequence_at(0.5); s < Rig::sequence_at(2.5); ++s) {
+    const FrameReport& r = rig.step(s);
+    for (int i = 0; i < model.robot->dof; ++i)
+      most_behind = std::max(most_behind, std::fabs(r.q_target[i] - r.q_shown[i]));
+    ASSERT_TRUE(r.q_shown.allFinite());
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_EQ(rig.ws->dynamics.tau_source, TorqueSource::kFollower);
+  EXPECT_EQ(rig.ws->dynamics.tau, rig.ws->follower.tau());
+  // The hand moves: the simulated arm lags the kinematic target, but follows it (no runaway).
+  EXPECT_GT(most_behind, 0.005);
+  EXPECT_LT(most_behind, 0.5);
+  EXPECT_EQ(rig.ws->follower.restarts(), 0u);
+  EXPECT_GE(rig.ws->stats.follower_max_error, most_behind);  // the warm-up counts too
 }
 
 TEST(LoopPipeline, UnreachableTargetGoesToTheNearestPoseAndSaysSo) {

@@ -115,6 +115,9 @@ TEST(Scene, BadInputGivesClearErrors) {
   expect_error("[robot\n", "scene.toml:1:");
   expect_error(std::string(kMinimal) + "[overlays]\nforces = true\n", "overlays.forces: unknown key");
   expect_error(std::string(kMinimal) + "[overlays]\ntorques = 1\n", "overlays.torques:");
+  expect_error(std::string(kMinimal) + "[follower]\nfrequency_hz = 0\n",
+               "follower.frequency_hz: expected a number in [0.1, 50], got 0");
+  expect_error(std::string(kMinimal) + "[follower]\nkp = 3\n", "follower.kp: unknown key");
 }
 
 TEST(Scene, OverlaysFromTheTableAndFromACommandLineList) {
@@ -127,6 +130,12 @@ TEST(Scene, OverlaysFromTheTableAndFromACommandLineList) {
   EXPECT_FALSE(o.torques);
   EXPECT_TRUE(o.reactions);
   EXPECT_TRUE(o.effort);
+  EXPECT_FALSE(loaded.scene->follower.enabled);
+  const auto follower = load_scene_from_string(std::string(kMinimal) + "[follower]\ndamping_ratio = 0.3\n", "f.toml");
+  ASSERT_TRUE(follower.scene) << follower.errors;
+  EXPECT_TRUE(follower.scene->follower.enabled);  // the table turns it on
+  EXPECT_EQ(follower.scene->follower.damping_ratio, 0.3);
+  EXPECT_EQ(follower.scene->follower.frequency_hz, 3.0);
 
   arkin::scene::Overlays list;
   EXPECT_FALSE(arkin::scene::parse_overlay_list("torques,reactions", list));
