@@ -45,7 +45,8 @@ int TrajectoryTable::find(std::string_view column) const {
   return -1;
 }
 
-std::string parse_trajectory_table(std::string_view text, const std::string& name, TrajectoryTable& out) {
+std::string parse_trajectory_table(std::string_view text, const std::string& name, TrajectoryTable& out,
+                                   std::string_view time) {
   out = TrajectoryTable{};
   out.name = name;
   std::size_t at = 0;
@@ -60,12 +61,15 @@ std::string parse_trajectory_table(std::string_view text, const std::string& nam
     const std::vector<std::string_view> cells = split(line);
     const std::string where = name + ":" + std::to_string(line_no) + ": ";
     if (out.columns.empty()) {
-      if (cells[0] != "t")
+      if (time == "t" && cells[0] != "t")
         return where + "expected a header row starting with t (t,q1,...), got '" + printable(cells[0]) + "'";
       for (const std::string_view c : cells) {
         if (c.empty()) return where + "an empty column name in the header";
         out.columns.emplace_back(c);
       }
+      const int t = out.find(time);
+      if (t < 0) return where + "no column named '" + printable(time) + "' (the time column)";
+      out.time_column = static_cast<std::size_t>(t);
       continue;
     }
     if (cells.size() != out.columns.size()) {
@@ -85,9 +89,10 @@ std::string parse_trajectory_table(std::string_view text, const std::string& nam
     }
     out.lines.push_back(line_no);
     const std::size_t row = out.rows() - 1;
-    if (row > 0 && !(out.at(row, 0) > out.at(row - 1, 0))) {
-      return where + "column 1 (t): " + number_text(out.at(row, 0)) + " s after " + number_text(out.at(row - 1, 0)) +
-             " s; t must increase from row to row";
+    const std::size_t t = out.time_column;
+    if (row > 0 && !(out.at(row, t) > out.at(row - 1, t))) {
+      return where + "column " + std::to_string(t + 1) + " (" + out.columns[t] + "): " + number_text(out.at(row, t)) +
+             " after " + number_text(out.at(row - 1, t)) + "; time must increase from row to row";
     }
   }
   if (out.columns.empty()) return name + ": empty file (expected a header row t,q1,...)";
@@ -95,14 +100,14 @@ std::string parse_trajectory_table(std::string_view text, const std::string& nam
   return {};
 }
 
-std::string load_trajectory_table(const std::string& path, TrajectoryTable& out) {
+std::string load_trajectory_table(const std::string& path, TrajectoryTable& out, std::string_view time) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return path + ": is a folder, expected a trajectory CSV";
   std::ifstream in(path, std::ios::binary);
   if (!in) return path + ": cannot open: " + std::strerror(errno);
   std::stringstream buffer;
   buffer << in.rdbuf();
-  return parse_trajectory_table(buffer.str(), path, out);
+  return parse_trajectory_table(buffer.str(), path, out, time);
 }
 
 std::string check_positions(TrajectoryTable& table, std::size_t column, double lower, double upper, bool clamp,

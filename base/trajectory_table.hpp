@@ -16,6 +16,7 @@ struct TrajectoryTable {
   std::vector<std::string> columns;  // header, columns[0] == "t"
   std::vector<double> cells;         // row-major, rows() x columns.size()
   std::vector<int> lines;            // the file's line of each row
+  std::size_t time_column = 0;       // the column that must increase
   [[nodiscard]] std::size_t rows() const { return lines.size(); }
   [[nodiscard]] double at(std::size_t row, std::size_t column) const { return cells[row * columns.size() + column]; }
   double& at(std::size_t row, std::size_t column) { return cells[row * columns.size() + column]; }
@@ -24,8 +25,11 @@ struct TrajectoryTable {
 };
 
 // "" on success, else "file:line: problem". Blank lines and lines starting with '#' are skipped; CRLF accepted.
-std::string parse_trajectory_table(std::string_view text, const std::string& name, TrajectoryTable& out);
-std::string load_trajectory_table(const std::string& path, TrajectoryTable& out);
+// `time` names the time column: "t" must come first (arkin's own files); another name (another solver's file,
+// through a mapping) may be anywhere in the header.
+std::string parse_trajectory_table(std::string_view text, const std::string& name, TrajectoryTable& out,
+                                   std::string_view time = "t");
+std::string load_trajectory_table(const std::string& path, TrajectoryTable& out, std::string_view time = "t");
 
 // Checks column `column` of every row against [lower, upper]. Outside: an error "file:line: column N (name): value
 // outside [lower, upper]", or with `clamp` the value clamped and `clamped` counted. "" when fine.

@@ -29,6 +29,9 @@ void add_common(CLI::App& app, RunOptions& o) {
   app.add_option("--camera", o.camera, "camera source: synthetic, /dev/videoN, a video file or an image pattern");
   app.add_option("--trajectory", o.trajectory, "replay mode: the trajectory CSV of `arkin simulate`");
   app.add_flag("--clamp", o.clamp, "replay: clamp joint positions outside the model's limits (else refused)");
+  app.add_option("--mapping", o.mapping,
+                 "replay: read --trajectory (another solver's CSV log) through this mapping file "
+                 "(docs/KINEMATICS.md, \"Results from other solvers\")");
   app.add_option("--can", o.can, "CAN interface: loopback (in-process arm), vcan0, can0, or off");
   app.add_option("--sink", o.sinks, "frame sink(s): none, mp4:PATH[:FPS], png:PATTERN[:EVERY], window, fb:/dev/fbN")
       ->expected(1, 8);

@@ -161,6 +161,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   if (!options.camera.empty()) scene.camera.source = options.camera;
   if (!options.trajectory.empty()) scene.trajectory = options.trajectory;
   if (options.clamp) scene.clamp_trajectory = true;
+  if (!options.mapping.empty()) scene.trajectory_mapping = options.mapping;
   if (options.follower) scene.follower.enabled = true;
   if (!options.overlays.empty()) {
     if (const std::optional<std::string> error = scene::parse_overlay_list(options.overlays, scene.overlays)) {

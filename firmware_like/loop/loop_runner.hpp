@@ -28,6 +28,7 @@ struct RunOptions {
   std::string camera;                      // overrides camera.source
   std::string trajectory;                  // overrides [replay] trajectory
   bool clamp = false;                      // replay: clamp positions outside the limits (else an error)
+  std::string mapping;                     // replay: another solver's log through this mapping (over [replay])
   std::string can;                         // overrides can.interface ("off": no CAN)
   std::vector<std::string> sinks;          // override outputs.sinks
   std::string summary;                     // override outputs.summary

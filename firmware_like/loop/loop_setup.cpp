@@ -11,6 +11,7 @@
 #include "kinematics/jacobian.hpp"
 #include "kinematics/model_toml.hpp"
 #include "kinematics/trajectory_csv.hpp"
+#include "kinematics/trajectory_mapping.hpp"
 #include "vision/calibration_file.hpp"
 #include "vision/families.hpp"
 #include "vision/pattern_file.hpp"
@@ -251,12 +252,27 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
   m.replay = scene.mode == scene::Mode::kReplay;
   if (m.replay) {
     std::error_code ec;
+    if (!std::filesystem::exists(scene.trajectory, ec) && !scene.trajectory_mapping.empty()) {
+      result.error = scene.trajectory + ": no such file (the log to read through " + scene.trajectory_mapping + ")";
+      return result;
+    }
     if (!std::filesystem::exists(scene.trajectory, ec)) {
       result.error = scene.trajectory + ": no such file; make it with `arkin simulate --model MODEL --script " +
                      "SCRIPT.toml --out " + scene.trajectory + "` (the scene's first lines say which)";
       return result;
     }
-    kinematics::Trajectory t = kinematics::load_trajectory_csv(scene.trajectory, res->robot, scene.clamp_trajectory);
+    kinematics::Trajectory t;
+    if (scene.trajectory_mapping.empty()) {
+      t = kinematics::load_trajectory_csv(scene.trajectory, res->robot, scene.clamp_trajectory);
+    } else {
+      kinematics::TrajectoryMapping mapping;
+      if (std::string e = kinematics::load_trajectory_mapping(scene.trajectory_mapping, res->robot, mapping);
+          !e.empty()) {
+        result.error = e;
+        return result;
+      }
+      t = kinematics::load_mapped_trajectory(scene.trajectory, mapping, res->robot, scene.clamp_trajectory);
+    }
     if (!t.errors.empty()) {
       result.error = t.errors.front();
       return result;

@@ -143,8 +143,9 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   }
 
   if (auto replay = root.optional_table("replay")) {
-    replay->reject_unknown_keys({"trajectory", "clamp"});
+    replay->reject_unknown_keys({"trajectory", "clamp", "mapping"});
     scene.trajectory = resolve(base_folder, replay->string("trajectory"));
+    scene.trajectory_mapping = resolve(base_folder, replay->string_or("mapping", ""));
     scene.clamp_trajectory = replay->boolean_or("clamp", false);
   }
   if (scene.mode == Mode::kReplay && scene.trajectory.empty()) {

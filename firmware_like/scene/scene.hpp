@@ -127,8 +127,9 @@ struct Scene {
   // [robot] package_paths: folders searched for a URDF's package:// meshes before ROS_PACKAGE_PATH (resolved
   // like robot_model).
   std::vector<std::string> robot_package_paths;
-  std::string trajectory;         // replay mode: CSV from `arkin simulate`
-  bool clamp_trajectory = false;  // [replay] clamp: positions outside the limits clamped (else an error)
+  std::string trajectory;          // replay mode: CSV from `arkin simulate`
+  bool clamp_trajectory = false;   // [replay] clamp: positions outside the limits clamped (else an error)
+  std::string trajectory_mapping;  // [replay] mapping: another solver's log read through this (resolved like model)
   std::vector<Obstacle> obstacles;
   Tracking tracking;
   Can can;

@@ -160,6 +160,78 @@ assert worst < 0.1, (worst, scale)  # measured 0.034 N m of 7.95
 print("computed torques agree with the simulation's: worst", worst, "of", scale)
 PY
     ;;
+  other-solvers)
+    # Results from other solvers: the same simulation written as a MuJoCo-style and a Simscape-style log (other
+    # column names and order, ms, degrees, N mm, a flipped and offset shoulder), replayed through the shipped
+    # mappings: the loop's targets and torques are the original's.
+    "$arkin" simulate --model "$src/models/seed_arm.toml" --script "$src/models/scripts/seed_arm_wave.toml" \
+      --duration 3 --out sim.csv --quiet
+    python3 - sim.csv <<'PY'
+import csv, math, sys
+table = list(csv.reader(open(sys.argv[1])))
+header, rows = table[0], [list(map(float, r)) for r in table[1:]][::5]  # a 5 ms log
+col = {name: i for i, name in enumerate(header)}
+names = ["base", "shoulder", "elbow", "wrist_1", "wrist_2", "wrist_3"]
+with open("mujoco.csv", "w") as f:
+    w = csv.writer(f)
+    # Velocities first, then time, positions, torques: columns are found by name.
+    w.writerow(["qvel_" + n for n in names] + ["time"] + ["qpos_" + n for n in names] + ["qfrc_actuator_" + n for n in names])
+    for r in rows:
+        w.writerow([r[col["qd%d" % (i + 1)]] for i in range(6)] + [r[0]] + [r[col["q%d" % (i + 1)]] for i in range(6)] +
+                   [r[col["tau%d" % (i + 1)]] for i in range(6)])
+joints = ["base1", "shoulder1", "elbow1", "wrist1", "wrist2", "wrist3"]
+with open("simscape.csv", "w") as f:
+    w = csv.writer(f)
+    w.writerow(["Time"] + [j + ".q" for j in joints] + [j + ".t" for j in joints])
+    for r in rows:
+        q = [r[col["q%d" % (i + 1)]] for i in range(6)]
+        tau = [r[col["tau%d" % (i + 1)]] for i in range(6)]
+        q[1], tau[1] = math.pi / 2 - q[1], -tau[1]  # the shoulder: sign -1, offset 90 degrees
+        w.writerow([r[0] * 1000.0] + [math.degrees(v) for v in q] + [v * 1000.0 for v in tau])
+PY
+    for tool in mujoco simscape; do
+      "$arkin" run --scene "$src/scenes/replay.toml" --trajectory $tool.csv \
+        --mapping "$src/models/mappings/${tool}_seed_arm.map.toml" --lockstep --frames 150 --sink none --quiet \
+        --summary s_$tool.json --latency-png l_$tool.png --frames-jsonl f_$tool.jsonl > out.txt 2>&1 ||
+        fail "$tool: $(cat out.txt)"
+      python3 - f_$tool.jsonl sim.csv <<'PY'
+import csv, json, sys
+frames = [json.loads(l) for l in open(sys.argv[1])]
+table = list(csv.reader(open(sys.argv[2])))
+header, rows = table[0], [list(map(float, r)) for r in table[1:]][::5]
+col = {name: i for i, name in enumerate(header)}
+def at(t, name):
+    for a, b in zip(rows, rows[1:]):
+        if a[0] <= t <= b[0]:
+            return a[col[name]] + (t - a[0]) / (b[0] - a[0]) * (b[col[name]] - a[col[name]])
+    return rows[-1][col[name]]
+t0 = frames[0]["capture_ns"]
+worst_q = worst_tau = 0.0
+for f in frames:
+    assert f["tau_source"] == "trajectory", f
+    t = ((f["capture_ns"] - t0) * 1e-9) % rows[-1][0]
+    worst_q = max(worst_q, max(abs(f["q_target"][i] - at(t, "q%d" % (i + 1))) for i in range(6)))
+    worst_tau = max(worst_tau, max(abs(f["tau"][i] - at(t, "tau%d" % (i + 1))) for i in range(6)))
+assert worst_q < 1e-4 and worst_tau < 1e-3, (sys.argv[1], worst_q, worst_tau)
+PY
+    done
+    # Mistakes are named: a column the log lacks, a joint the model lacks, a position outside the limits (in the
+    # log's degrees, with its line).
+    sed 's/qvel_elbow/qvel_elbow_x/' mujoco.csv > missing.csv
+    if "$arkin" run --scene "$src/scenes/replay.toml" --trajectory missing.csv \
+      --mapping "$src/models/mappings/mujoco_seed_arm.map.toml" --frames 2 > out.txt 2>&1; then fail "a missing column"; fi
+    grep -q 'missing.csv: no column "qvel_elbow" (the velocity of q3 in .*mujoco_seed_arm.map.toml)' out.txt || fail "$(cat out.txt)"
+    printf 'time = "time"\nposition = "qpos_{joint}"\n[joints.knee]\nsign = -1\n' > knee.map.toml
+    if "$arkin" run --scene "$src/scenes/replay.toml" --trajectory mujoco.csv --mapping knee.map.toml --frames 2 \
+      > out.txt 2>&1; then fail "an unknown joint"; fi
+    grep -q 'knee.map.toml:3.*joints.knee: the model has no moving joint named "knee"' out.txt || fail "$(cat out.txt)"
+    python3 -c "
+import csv; t = list(csv.reader(open('simscape.csv'))); t[3][3] = '500'; csv.writer(open('far.csv', 'w')).writerows(t)"
+    if "$arkin" run --scene "$src/scenes/replay.toml" --trajectory far.csv \
+      --mapping "$src/models/mappings/simscape_seed_arm.map.toml" --frames 2 > out.txt 2>&1; then fail "far"; fi
+    grep -q 'far.csv:4: column 4 (elbow1.q): 500 is outside the joint.s limits \[.*\] (--clamp to clamp)' out.txt ||
+      fail "$(cat out.txt)"
+    ;;
   bad-input)
     if "$arkin" run --scene no_such_scene.toml > out.txt 2>&1; then fail "a missing scene was accepted"; fi
     grep -q "no_such_scene.toml" out.txt || fail "$(cat out.txt)"

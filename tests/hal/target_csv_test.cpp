@@ -34,7 +34,7 @@ TEST(TargetCsv, ErrorsNameFileLineAndProblem) {
   EXPECT_EQ(parse_target_csv("t,q1\n0,1\n0.1,abc\n", "a.csv", 1, tr),
             "a.csv:3: column 2 (q1): expected a finite number, got 'abc'");
   EXPECT_EQ(parse_target_csv("t,q1\n0,1\n0,2\n", "a.csv", 1, tr),
-            "a.csv:3: column 1 (t): 0 s after 0 s; t must increase from row to row");
+            "a.csv:3: column 1 (t): 0 after 0; time must increase from row to row");
   // Every column is checked, not only the q's the reader keeps (a NaN torque is a broken file too).
   EXPECT_EQ(parse_target_csv("t,q1,tau1\n0,1,inf\n", "a.csv", 1, tr),
             "a.csv:2: column 3 (tau1): expected a finite number, got 'inf'");
