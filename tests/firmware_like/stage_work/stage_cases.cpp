@@ -8,6 +8,8 @@
 
 #include "base/camera.hpp"
 #include "base/image_view.hpp"
+#include "firmware_like/loop/dynamic_follower.hpp"
+#include "firmware_like/loop/frame_dynamics.hpp"
 #include "firmware_like/loop/frame_pipeline.hpp"
 #include "firmware_like/loop/robot_meshes.hpp"
 #include "kinematics/forward_kinematics.hpp"
@@ -72,6 +74,13 @@ struct StageFixtures {
   Status fk_status;
   JointVector q_typical, q_wrist_singular;
   IkTarget cf_typical, cf_wrist, cf_shoulder, cf_elbow, cf_out_of_reach, num_typical, num_unreachable;
+  // the frame's dynamics and the dynamic follower (seed arm)
+  loop::FrameDynamics dynamics;
+  JointVector qd_typical, qdd_typical;
+  loop::FollowerConfig follower;
+  loop::FollowerGains follower_gains;
+  loop::DynamicFollower follower_state;
+  int follower_steps = 0;
   // render
   render::MeshSet meshes;
   render::RenderCamera render_camera;
@@ -246,6 +255,12 @@ bool build_kinematics(StageFixtures& f, const std::string& dir, std::string* err
   for (int i = 0; i < p.dof; ++i) qp[i] += 0.25 * std::sin(1.0 + i);
   f.num_typical = ik_target(p, f.kin, qp, 0.02);
   f.num_unreachable = {Pose3::translation(Eigen::Vector3d(2.0, 0.0, 0.5)), p.mid_limits()};
+  // The frame's dynamics and the follower on the seed arm.
+  f.qd_typical = JointVector(6);
+  f.qd_typical << 0.4, -0.3, 0.5, 0.2, -0.6, 0.8;
+  f.qdd_typical = JointVector(6);
+  f.qdd_typical << 1.0, 2.0, -1.5, 3.0, -2.0, 0.5;
+  f.follower_gains = loop::follower_gains(f.seed_arm, f.follower);
   return true;
 }
 
@@ -565,6 +580,28 @@ std::vector<StageCase> make_stage_cases(StageFixtures& fx) {
       {"fk.wrist_singular", "seed arm, wrist axes aligned (FK work must not depend on the pose)", nullptr,
        [f] { f->fk_status = kinematics::forward_kinematics(f->seed_arm, f->kin, f->q_wrist_singular); },
        [f] { return expect(f->fk_status.is_ok(), f->fk_status.message()); }},
+      // the frame's dynamics: three FK passes and RNEA, seed arm (firmware_like/loop/frame_dynamics.hpp)
+      {"dynamics.typical", "seed arm, general pose, moving joints", nullptr,
+       [f] {
+         loop::compute_frame_dynamics(f->seed_arm, f->kin, f->q_typical, f->qd_typical, f->qdd_typical, nullptr,
+                                      loop::TorqueSource::kComputed, f->dynamics);
+       },
+       [f] { return expect(f->dynamics.valid, "the dynamics are not valid"); }},
+      // the dynamic follower: ABA steps at the CAN period towards a target with the wrist 0.5 rad away
+      {"follower.frame", "one 30 fps frame: 8 steps of 4 ms", [f] { f->follower_state.reset(f->q_typical, 0); },
+       [f] {
+         f->follower_steps = f->follower_state.advance(f->seed_arm, f->follower_gains, f->follower, f->kin,
+                                                       f->q_wrist_singular, 33'333'333);
+       },
+       [f] { return expect(f->follower_steps == 8, "steps " + std::to_string(f->follower_steps)); }},
+      {"follower.gap", "a frame after a 10 s gap: the step cap", [f] { f->follower_state.reset(f->q_typical, 0); },
+       [f] {
+         f->follower_steps = f->follower_state.advance(f->seed_arm, f->follower_gains, f->follower, f->kin,
+                                                       f->q_wrist_singular, 10'000'000'000);
+       },
+       [f] {
+         return expect(f->follower_steps == loop::kMaxFollowerSteps, "steps " + std::to_string(f->follower_steps));
+       }},
       // render: seed arm VRML meshes + overlays (axes, velocity arrow, joint bars, status text) at 640 x 480
       {"render.typical", "the robot on about a quarter of the frame", reset_frame,
        [f] { run_render(*f, f->view_typical); }, [f] { return check_coverage(*f, 0.2, 0.3, 0.02); }},
