@@ -47,6 +47,8 @@ void add_common(CLI::App& app, RunOptions& o) {
         arkin::scene::Overlays unused;
         return arkin::scene::parse_overlay_list(list, unused).value_or(std::string());
       });
+  app.add_option("--pick-frame", o.pick_frame,
+                 "pick this communication frame live with the tracked pen (the scene's [pen]); written to the scene");
   app.add_flag("--follower", o.follower,
                "draw the arm as a simulated multibody driven to the IK target (PD + gravity, effort-limited; "
                "[follower] in the scene)");

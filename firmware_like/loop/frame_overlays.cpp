@@ -171,6 +171,53 @@ void draw_legend(const PipelineModel& model, const PipelineWorkspace& ws, Labels
   }
 }
 
+// The pen's pick, step by step: which point is next, how still the tip has been, the points taken (crosses at
+// marker 0), the tip, and the last frame picked (its axes) or why it was refused.
+void draw_pen(const PipelineModel& model, const PipelineWorkspace& ws, Labels& labels, ImageView<Rgb8> out) noexcept {
+  if (model.pen_marker < 0) return;
+  static constexpr const char* kPoint[3] = {"the origin", "a point on +x", "a point in the xy-plane (+y side)"};
+  const FrameReport& r = ws.report;
+  const pen::ThreePointPick& pick = ws.pen_pick;
+  char line[160];
+  const char* name = model.pen_frame_name.c_str();
+  if (ws.pen_last_sequence != 0 && r.sequence < ws.pen_last_sequence + 90) {
+    if (ws.pen_last.ok()) {
+      std::snprintf(line, sizeof line, "pen: picked frame \"%s\" (written to the scene)", name);
+    } else {
+      std::snprintf(line, sizeof line, "pen: frame \"%s\" refused: %s", name, ws.pen_last.status.message());
+    }
+    panel_text(labels, out, 6, 114, line, ws.pen_last.ok() ? kGood : kBad);
+  } else if (!r.pen_seen) {
+    std::snprintf(line, sizeof line, "pen: pick \"%s\": show the pen and marker 0", name);
+    panel_text(labels, out, 6, 114, line, kWarn);
+  } else if (pick.still().needs_motion()) {
+    std::snprintf(line, sizeof line, "pen: pick \"%s\": %d of 3 taken; move to %s", name, pick.picked(),
+                  kPoint[pick.picked()]);
+    panel_text(labels, out, 6, 114, line, kText);
+  } else {
+    std::snprintf(line, sizeof line, "pen: pick \"%s\": point %d of 3, %s: hold still %3.0f%%", name, pick.picked() + 1,
+                  kPoint[pick.picked()], 100.0 * std::min(pick.still().progress(), 1.0));
+    panel_text(labels, out, 6, 114, line, kText);
+  }
+  if (!ws.base.usable()) return;
+  const render::RenderCamera& camera = model.render_camera;
+  const Pose3 T_cam_marker0 = ws.base.pose();
+  auto cross = [&](const Eigen::Vector3d& p_marker0, Rgb8 colour) {
+    const Eigen::Vector3d c = T_cam_marker0 * p_marker0;
+    constexpr double kArm = 0.006;
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Vector3d d = T_cam_marker0.R.col(axis) * kArm;
+      render::draw_segment_3d(out, camera, c - d, c + d, colour, 2.0f);
+    }
+  };
+  for (int i = 0; i < pick.picked(); ++i) cross(pick.points()[static_cast<std::size_t>(i)], kGood);
+  if (r.pen_seen) cross(r.pen_tip, kWarn);
+  if (ws.pen_last.ok()) {
+    render::draw_axes(out, camera, T_cam_marker0 * ws.pen_last.T_ref_frame, 0.05, 2.0f);
+    label_at(labels, camera, T_cam_marker0 * ws.pen_last.T_ref_frame.t, kGood, "%s", name);
+  }
+}
+
 void draw_joint_gauges(const PipelineModel& model, const PipelineWorkspace& ws, Labels& labels,
                        ImageView<Rgb8> out) noexcept {
   const kinematics::RobotModel& robot = *model.robot;
@@ -447,6 +494,7 @@ OverlayCounts draw_frame_overlays(const PipelineModel& model, const PipelineWork
   draw_frames_and_arrows(model, ws, labels, out);
   draw_status_panel(model, ws, labels, out);
   draw_legend(model, ws, labels, out);
+  draw_pen(model, ws, labels, out);
   draw_joint_gauges(model, ws, labels, out);
   draw_timing_bar(model, stage_ns, labels, out);
   if (can != nullptr && can->nodes > 0) draw_can_state(*can, labels, out);

@@ -195,6 +195,7 @@ std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model) {
   auto ws = std::make_unique<PipelineWorkspace>(model.camera.width, model.camera.height);
   ws->base = tracking::BaseTracker(model.base_hold_ns);
   ws->sensor = tracking::SensorTracker(model.sensor_limits);
+  ws->pen_pick = pen::ThreePointPick(model.pen_stillness);
   const std::size_t vertices = model.meshes != nullptr ? std::max<std::size_t>(model.meshes->vertices().size(), 1) : 1;
   ws->raster = std::make_unique<render::RasterTarget>(model.camera.width, model.camera.height, vertices);
   for (std::size_t s = 0; s < kStageCount; ++s) {
@@ -262,6 +263,25 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   if (!model.replay) {
     r.sensor_state = ws.sensor.update(measured_target, input.capture_ns);
     if (ws.sensor.has_pose()) r.T_base_target = ws.sensor.pose();
+  }
+  // The pen: its tip's still points in marker 0's frame; three make a frame (firmware_like/pen/frame_picking.hpp).
+  r.pen_picked = false;
+  if (model.pen_marker >= 0) {
+    const Pose3* seen_pen = pose_of(ws, model.pen_marker);
+    r.pen_seen = seen_pen != nullptr && seen_base != nullptr;
+    if (r.pen_seen) r.pen_tip = seen_base->inverse() * (*seen_pen * model.pen_tip);
+    (void)ws.pen_pick.push(r.pen_seen ? &r.pen_tip : nullptr);
+    if (ws.pen_pick.done()) {
+      pen::FrameFromPointsParams params;
+      params.expected_z = Eigen::Vector3d::UnitZ();  // marker 0's +z, out of the table
+      const std::array<Eigen::Vector3d, 3>& p = ws.pen_pick.points();
+      r.pen_frame = pen::frame_from_points(p[0], p[1], p[2], params);
+      r.pen_picked = true;
+      ws.pen_last = r.pen_frame;
+      ws.pen_last_sequence = input.sequence;
+      ++(r.pen_frame.ok() ? ws.stats.pen_picks : ws.stats.pen_refused);
+      ws.pen_pick.restart();
+    }
   }
   const std::int64_t after_pose = monotonic_ns();
   r.stage_ns[kStagePose] += after_pose - after_detect;

@@ -24,6 +24,7 @@
 #include "firmware_like/loop/dynamic_follower.hpp"
 #include "firmware_like/loop/frame_dynamics.hpp"
 #include "firmware_like/loop/marker_tracking.hpp"
+#include "firmware_like/pen/frame_picking.hpp"
 #include "firmware_like/scene/scene.hpp"
 #include "kinematics/ik_result.hpp"
 #include "kinematics/ik_workspace.hpp"
@@ -89,6 +90,12 @@ struct PipelineModel {
   // The dynamic follower: when enabled it is the robot drawn (q_shown), the ghost is the target.
   FollowerConfig follower;
   FollowerGains follower_gains;
+  // The pen picking a communication frame live ([pen] pick_frame, `arkin run --pick-frame`): its marker (index
+  // into markers; -1: no pick), the tip in its marker frame, the frame's name, the stillness in frames.
+  int pen_marker = -1;
+  Eigen::Vector3d pen_tip = Eigen::Vector3d::Zero();
+  std::string pen_frame_name;
+  pen::StillnessParams pen_stillness;
 };
 
 // What one frame did (for the overlays, the per-frame JSON lines and the tests).
@@ -113,6 +120,12 @@ struct FrameReport {
   bool near_singular = false;
   kinematics::InterferenceResult interference;                  // of q_shown against the obstacles
   Eigen::Vector3d tool_velocity_mps = Eigen::Vector3d::Zero();  // base frame
+  // The pen (with a pick): seen with marker 0 this frame, its tip in marker 0's frame, and a pick completed this
+  // frame (its frame, or why it was refused, in pen_frame).
+  bool pen_seen = false;
+  Eigen::Vector3d pen_tip = Eigen::Vector3d::Zero();
+  bool pen_picked = false;
+  pen::PickedFrame pen_frame;
   double replay_t_s = 0.0;
   kinematics::JointVector replay_qd, replay_tau;  // replay: the simulation's joint rates and torques
   Status render_status;
@@ -135,6 +148,7 @@ struct PipelineStats {
   // The dynamic follower: frames with a joint at its effort limit, its worst joint error to the target (rad | m).
   std::uint64_t follower_saturated_frames = 0;
   double follower_max_error = 0.0;
+  std::uint64_t pen_picks = 0, pen_refused = 0;  // frames picked live / refused (collinear, too close, wrong side)
   int max_colliding_links = 0;
   double min_clearance_m = 1e9;
 };
@@ -154,6 +168,9 @@ struct PipelineWorkspace {
   kinematics::JointVector replay_qdd;
   FrameDynamics dynamics;  // this frame's (valid when dynamics.valid)
   DynamicFollower follower;
+  pen::ThreePointPick pen_pick;
+  pen::PickedFrame pen_last;  // the last pick (shown until the next)
+  std::uint64_t pen_last_sequence = 0;
   std::unique_ptr<render::RasterTarget> raster;
   std::array<Pose3, limits::kMaxBodies> T_cam_body{};
   std::array<render::BodyStyle, limits::kMaxBodies> body_styles{};     // the ghost

@@ -3,6 +3,8 @@
 #include <pthread.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -22,6 +24,7 @@
 #include "firmware_like/loop/loop_setup.hpp"
 #include "firmware_like/loop/robot_description.hpp"
 #include "firmware_like/loop/telemetry.hpp"
+#include "firmware_like/scene/scene_edit.hpp"
 #include "firmware_like/synthetic/synthetic_camera.hpp"
 #include "hal/camera/opencv_camera.hpp"
 #include "hal/sink/frame_sink.hpp"
@@ -64,6 +67,12 @@ struct FrameLine {
   std::size_t labels_dropped = 0;
 };
 
+// A frame the pen picked live: the frame thread hands it to the sink thread, which writes it into the scene.
+struct PenPick {
+  std::uint64_t sequence = 0;
+  std::array<double, 12> T_marker0_frame{};  // R column by column, then t (the ring copies plain bytes)
+};
+
 struct LiveStatus {
   std::uint64_t frames = 0, deadline_misses = 0, dropped = 0;
   tracking::BaseState base = tracking::BaseState::kNeverSeen;
@@ -89,6 +98,8 @@ struct Shared {
   std::unique_ptr<TripleBuffer<hal::CameraFrame>> frames = std::make_unique<TripleBuffer<hal::CameraFrame>>();
   std::unique_ptr<TripleBuffer<OutputFrame>> outputs = std::make_unique<TripleBuffer<OutputFrame>>();
   std::unique_ptr<SpscRing<FrameLine, 1024>> lines = std::make_unique<SpscRing<FrameLine, 1024>>();
+  std::unique_ptr<SpscRing<PenPick, 16>> pen_picks = std::make_unique<SpscRing<PenPick, 16>>();
+  std::uint64_t pen_written = 0, pen_write_failures = 0;
   TripleBuffer<LiveStatus> live;
   std::atomic<bool> stop{false};          // capture + frame threads
   std::atomic<bool> source_ended{false};  // the file / sequence ran out
@@ -163,6 +174,14 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   if (options.clamp) scene.clamp_trajectory = true;
   if (!options.mapping.empty()) scene.trajectory_mapping = options.mapping;
   if (options.follower) scene.follower.enabled = true;
+  if (!options.pick_frame.empty()) {
+    if (!scene.pen) {
+      std::fprintf(stderr, "arkin: --pick-frame: %s has no [pen] table (`arkin pen calibrate` writes it)\n",
+                   scene.file.c_str());
+      return 1;
+    }
+    scene.pen->pick_frame = options.pick_frame;
+  }
   if (!options.overlays.empty()) {
     if (const std::optional<std::string> error = scene::parse_overlay_list(options.overlays, scene.overlays)) {
       std::fprintf(stderr, "arkin: --overlays: %s\n", error->c_str());
@@ -216,6 +235,11 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     }
     sc.reach_m = res.reach_m;
     sc.fps = fps;
+    if (model.pen_marker >= 0) {  // the pen's world: the table, marker 0 and the pen touching its three points
+      const MarkerSpec& pen = model.markers[static_cast<std::size_t>(model.pen_marker)];
+      sc.pen_id = pen.code;
+      sc.pen_side_m = pen.side_m;
+    }
     source.synthetic = std::make_unique<demo::SyntheticCamera>(sc);
   } else {
     source.opencv = std::make_unique<hal::OpenCvCamera>();
@@ -466,6 +490,12 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
         line.tau[static_cast<std::size_t>(i)] = ws->dynamics.tau[i];
       line.labels_dropped = r.labels_dropped;
       if (jsonl != nullptr && !shared.lines->try_push(line)) shared.lines_dropped.fetch_add(1);
+      if (r.pen_picked && r.pen_frame.ok()) {
+        PenPick pick{r.sequence, {}};
+        std::copy_n(r.pen_frame.T_ref_frame.R.data(), 9, pick.T_marker0_frame.begin());
+        std::copy_n(r.pen_frame.T_ref_frame.t.data(), 3, pick.T_marker0_frame.begin() + 9);
+        (void)shared.pen_picks->try_push(pick);
+      }
 
       LiveStatus& live = shared.live.write_slot();
       live.frames = ws->stats.frames;
@@ -487,6 +517,28 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   // ---- Sink.
   std::vector<std::uint64_t> sink_failures(sinks.size(), 0);
   std::uint64_t frames_to_sinks = 0;
+  // The pen's live picks into the scene file, as `arkin pen pick-frame` writes them (relative to marker 0).
+  auto write_pen_picks = [&] {
+    PenPick pick;
+    while (shared.pen_picks->try_pop(pick)) {
+      scene::CommunicationFrame frame;
+      frame.name = model.pen_frame_name;
+      frame.marker_id = model.markers[static_cast<std::size_t>(model.base_marker)].id;
+      std::copy_n(pick.T_marker0_frame.begin(), 9, frame.T_marker_frame.R.data());
+      std::copy_n(pick.T_marker0_frame.begin() + 9, 3, frame.T_marker_frame.t.data());
+      if (const std::string e = scene::write_frame(scene.file, frame); !e.empty()) {
+        if (shared.pen_write_failures++ == 0) std::fprintf(stderr, "arkin: pen: %s\n", e.c_str());
+        continue;
+      }
+      ++shared.pen_written;
+      const Eigen::Vector3d& t = frame.T_marker_frame.t;
+      std::fprintf(stderr,
+                   "arkin: pen: frame %llu: picked [[frames]] \"%s\" at (%.4f, %.4f, %.4f) m in marker %d, "
+                   "wrote %s\n",
+                   static_cast<unsigned long long>(pick.sequence), frame.name.c_str(), t.x(), t.y(), t.z(),
+                   frame.marker_id, scene.file.c_str());
+    }
+  };
   std::thread sink_thread([&] {
     FrameLine line;
     for (;;) {
@@ -509,7 +561,9 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
         sleep_ns(500'000);
       }
       while (jsonl != nullptr && shared.lines->try_pop(line)) write_frame_line(jsonl, line);
+      write_pen_picks();
     }
+    write_pen_picks();
     while (jsonl != nullptr && shared.lines->try_pop(line)) write_frame_line(jsonl, line);
     for (auto& sink : sinks) sink->close();
   });
@@ -601,6 +655,13 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     in.integer("collision_frames", static_cast<std::int64_t>(st.collision_frames));
     in.integer("max_colliding_links", st.max_colliding_links);
     in.number("min_clearance_m", st.min_clearance_m);
+  }
+  if (model.pen_marker >= 0) {
+    telemetry::Section& p = summary.pen;
+    p.text("frame", model.pen_frame_name);
+    p.integer("picked", static_cast<std::int64_t>(st.pen_picks));
+    p.integer("refused", static_cast<std::int64_t>(st.pen_refused));
+    p.integer("written", static_cast<std::int64_t>(shared.pen_written));
   }
   if (model.follower.enabled) {
     telemetry::Section& f = summary.follower;

@@ -36,6 +36,7 @@ struct RunOptions {
   std::string frames_jsonl;                // override outputs.frames_jsonl
   std::string overlays;                    // replaces [overlays]: scene::parse_overlay_list's form
   bool follower = false;                   // the dynamic follower on ([follower] enabled)
+  std::string pick_frame;                  // the pen picks this [[frames]] entry live ([pen] pick_frame)
   std::vector<std::string> package_paths;  // searched for package:// before the scene's [robot] package_paths
   bool quiet = false;                      // no live status line
   hal::RealtimeRequest frame_realtime{80, -1, true};

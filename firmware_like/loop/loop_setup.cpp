@@ -189,6 +189,19 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
     result.error = where + "markers: the loop needs a marker with role \"base\" (where the robot stands)";
     return result;
   }
+  // The pen picking a frame live: its marker among the declared ones, the tip from its calibration.
+  if (scene.pen && !scene.pen->pick_frame.empty()) {
+    for (std::size_t i = 0; i < m.markers.size(); ++i) {
+      if (m.markers[i].id == scene.pen->marker_id) m.pen_marker = static_cast<int>(i);
+    }
+    if (m.pen_marker < 0 || m.pen_marker == m.base_marker) {
+      result.error = where + "pen.marker: the pen needs its own marker, not marker 0 (the reference it picks in)";
+      return result;
+    }
+    m.pen_tip = scene.pen->tip_m;
+    m.pen_frame_name = scene.pen->pick_frame;
+    m.pen_stillness = pen::stillness_for_fps(scene.camera.fps);
+  }
 
   // The robot and its meshes.
   if (loaders.model == nullptr && (ends_with(scene.robot_model, ".urdf") || ends_with(scene.robot_model, ".xml"))) {

@@ -77,6 +77,7 @@ std::string to_json(const Summary& summary) {
   out += "  \"can\": " + summary.can.to_json(2) + ",\n";
   if (!summary.interference.empty()) out += "  \"interference\": " + summary.interference.to_json(2) + ",\n";
   if (!summary.follower.empty()) out += "  \"follower\": " + summary.follower.to_json(2) + ",\n";
+  if (!summary.pen.empty()) out += "  \"pen\": " + summary.pen.to_json(2) + ",\n";
   out += "  \"config\": " + summary.config.to_json(2) + "\n";
   return out + "}\n";
 }

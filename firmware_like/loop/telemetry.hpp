@@ -48,6 +48,7 @@ struct Summary {
   Section can;
   Section interference;  // written only when the scene has obstacles
   Section follower;      // written only with the dynamic follower on
+  Section pen;           // written only when the pen picks a frame
   Section config;
 };
 

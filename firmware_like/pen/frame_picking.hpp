@@ -47,6 +47,10 @@ class StillPoint {
   [[nodiscard]] int samples() const noexcept { return samples_; }
   [[nodiscard]] int rejected() const noexcept { return rejected_; }
   [[nodiscard]] bool needs_motion() const noexcept { return !armed_; }
+  // How far the current rest is towards a point, 0..1 (for on-screen guidance).
+  [[nodiscard]] double progress() const noexcept {
+    return params_.still_frames > 0 ? static_cast<double>(still_run_) / params_.still_frames : 0.0;
+  }
   void reset() noexcept;
 
  private:
@@ -71,6 +75,8 @@ class ThreePointPick {
   [[nodiscard]] bool done() const noexcept { return picked_ == 3; }
   [[nodiscard]] const std::array<Eigen::Vector3d, 3>& points() const noexcept { return points_; }
   [[nodiscard]] const StillPoint& still() const noexcept { return still_; }
+  // A new pick: no points yet; the pen must first move off the last one (the stillness keeps that).
+  void restart() noexcept { picked_ = 0; }
 
  private:
   StillPoint still_;

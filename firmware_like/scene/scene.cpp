@@ -117,7 +117,7 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   }
 
   if (auto pen = root.optional_table("pen")) {
-    pen->reject_unknown_keys({"marker", "tip", "pivot_rms_m"});
+    pen->reject_unknown_keys({"marker", "tip", "pivot_rms_m", "pick_frame"});
     Pen p;
     p.marker_id = static_cast<int>(pen->integer_in("marker", 0, 4095));
     if (!marker_ids.count(p.marker_id) && pen->has("marker")) {
@@ -130,6 +130,7 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
                  "expected the tip within 1 m of the pen marker (metres), got " + std::to_string(p.tip_m.norm()));
     }
     p.pivot_rms_m = pen->number_in_or("pivot_rms_m", 0.0, 1.0, 0.0);
+    p.pick_frame = pen->string_or("pick_frame", "");
     scene.pen = p;
   }
 

@@ -50,6 +50,7 @@ struct Pen {
   int marker_id = 0;
   Eigen::Vector3d tip_m{0.0, 0.0, 0.0};  // tip in the pen marker's frame, metres
   double pivot_rms_m = 0.0;              // the calibration's RMS residual, metres (informative)
+  std::string pick_frame;                // `arkin run` picks this [[frames]] entry live (empty: no pick)
 };
 
 struct Obstacle {

@@ -1,5 +1,7 @@
 #include "firmware_like/synthetic/synthetic_camera.hpp"
 
+#include <cmath>
+
 namespace arkin::demo {
 
 SyntheticCamera::SyntheticCamera(const SyntheticCameraConfig& config)
@@ -15,9 +17,19 @@ Status SyntheticCamera::capture(std::uint64_t sequence, hal::CameraFrame& frame,
   if (config_.family == nullptr || sequence == 0) {
     return Status(StatusCode::kInvalidArgument, "synthetic camera: no marker family or frame 0");
   }
-  const ScriptedFrame scripted = demo_script(seconds_of(sequence), config_.reach_m);
+  ScriptedFrame scripted = demo_script(seconds_of(sequence), config_.reach_m);
   scene_.markers.clear();
-  if (scripted.marker0_visible) {
+  if (config_.pen_id >= 0) {
+    const pen::PenWorld& world = pen_world_;
+    const double t = std::fmod(seconds_of(sequence), kPenCycleSeconds);
+    scripted.T_cam_marker0 = world.T_cam_world;
+    scripted.marker1_visible = false;
+    if (t < pen::kPickSeconds) {
+      (void)scene_.markers.push_back(
+          {config_.pen_id, config_.pen_side_m, world.T_cam_world * pen::pick_script(world, t).T_world_pen, 0});
+    }
+  }
+  if (scripted.marker0_visible || config_.pen_id >= 0) {
     (void)scene_.markers.push_back({config_.base_marker_id, config_.base_marker_side_m, scripted.T_cam_marker0, 0});
   }
   if (scripted.marker1_visible) {

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "base/status.hpp"
+#include "firmware_like/pen/pen_script.hpp"
 #include "firmware_like/synthetic/demo_script.hpp"
 #include "hal/camera/camera_frame.hpp"
 #include "vision/synthetic.hpp"
@@ -26,7 +27,15 @@ struct SyntheticCameraConfig {
   int clutter_shapes = 24;
   double noise_sigma = 2.0;
   double blur_sigma_px = 0.6;
+  // The pen world instead of the hand (pen_id >= 0): marker 0 where the pen script's camera sees the table, the
+  // pen's marker touching the three points of its flange frame in turn (firmware_like/pen/pen_script.hpp), the
+  // script starting again every kPenCycleSeconds; no sensor marker.
+  int pen_id = -1;
+  double pen_side_m = 0.04;
 };
+
+// The pen world's cycle in the synthetic camera: the pick script, then the pen away for a moment.
+inline constexpr double kPenCycleSeconds = 10.0;
 
 class SyntheticCamera {
  public:
@@ -43,6 +52,7 @@ class SyntheticCamera {
   SyntheticCameraConfig config_;
   std::unique_ptr<vision::SyntheticWorkspace> workspace_;
   vision::SyntheticScene scene_;
+  pen::PenWorld pen_world_ = pen::pen_world();
 };
 
 }  // namespace arkin::demo

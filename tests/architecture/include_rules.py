@@ -14,10 +14,10 @@ ALLOWED = {
     "hal": {"base"},
     "config": {"base"},
     "firmware_like/scene": {"base", "config", "hal"},
-    "firmware_like/synthetic": {"base", "vision", "hal"},
+    "firmware_like/synthetic": {"base", "vision", "hal", "firmware_like/pen"},
     "firmware_like/pen": {"base", "vision"},
     "firmware_like/loop": {"base", "config", "vision", "kinematics", "render", "hal",
-                           "firmware_like/scene", "firmware_like/synthetic"},
+                           "firmware_like/scene", "firmware_like/synthetic", "firmware_like/pen"},
     "firmware_like/commands": None,  # the program's edge: everything
     "firmware_like": None,           # main.cpp, the command registry, data paths
 }

@@ -4,14 +4,13 @@ target_compile_definitions(loop_pipeline_test PRIVATE ARKIN_SOURCE_DIR="${PROJEC
 
 # The loop as a program: lockstep over 2,000 frames, real time with threads and sinks, SIGTERM, bad input.
 if(TARGET arkin)
-  foreach(case lockstep-2000 patterns own-drives realtime sigterm replay other-solvers bad-input)
+  foreach(case lockstep-2000 patterns own-drives realtime sigterm replay other-solvers pen-pick bad-input)
     add_test(NAME arkin_loop_${case}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loop_cli_test.sh ${case} $<TARGET_FILE:arkin> ${PROJECT_SOURCE_DIR}
                      ${CMAKE_CURRENT_BINARY_DIR}/loop_${case})
   endforeach()
-  set_tests_properties(arkin_loop_realtime arkin_loop_sigterm arkin_loop_replay arkin_loop_other-solvers arkin_loop_bad-input
-                       arkin_loop_own-drives
-                       PROPERTIES LABELS "unit;cli;loop")
+  set_tests_properties(arkin_loop_realtime arkin_loop_sigterm arkin_loop_replay arkin_loop_other-solvers
+                       arkin_loop_pen-pick arkin_loop_bad-input arkin_loop_own-drives PROPERTIES LABELS "unit;cli;loop")
   # 2,000 frames are slow under the sanitizers: release only (the gtest covers the realtime path there).
   set_tests_properties(arkin_loop_lockstep-2000 arkin_loop_patterns PROPERTIES LABELS "cli;loop" TIMEOUT 600)
   set_tests_properties(arkin_loop_realtime arkin_loop_sigterm PROPERTIES RUN_SERIAL TRUE)

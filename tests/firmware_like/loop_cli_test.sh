@@ -232,6 +232,35 @@ import csv; t = list(csv.reader(open('simscape.csv'))); t[3][3] = '500'; csv.wri
     grep -q 'far.csv:4: column 4 (elbow1.q): 500 is outside the joint.s limits \[.*\] (--clamp to clamp)' out.txt ||
       fail "$(cat out.txt)"
     ;;
+  pen-pick)
+    # The pen inside the loop: the synthetic pen world (the pen touching the three points of a known frame, every
+    # 10 s), picked live twice over 21 s, written back into the scene like `arkin pen pick-frame` does.
+    sed "s#\"../models/#\"$src/models/#" "$src/scenes/pen_demo.toml" > pen.toml
+    printf '\n[pen]\nmarker = 5\ntip = [0.003, -0.120, -0.006]\n' >> pen.toml
+    "$arkin" run --scene pen.toml --pick-frame flange --lockstep --frames 630 --sink none --quiet --summary s.json \
+      --latency-png l.png > out.txt 2>&1 || fail "$(cat out.txt)"
+    grep -q 'pen: frame .*: picked \[\[frames\]\] "flange" at .* wrote pen.toml' out.txt || fail "$(cat out.txt)"
+    python3 - s.json pen.toml <<'PY'
+import json, math, sys, tomllib
+s = json.load(open(sys.argv[1]))
+assert s["pen"] == {"frame": "flange", "picked": 2, "refused": 0, "written": 2}, s["pen"]
+assert s["allocations_after_freeze"] == 0, s["allocations_after_freeze"]
+frames = {f["name"]: f for f in tomllib.load(open(sys.argv[2], "rb"))["frames"]}
+f = frames["flange"]
+assert f["marker"] == 0, f
+t, q = f["pose"]["translation"], f["pose"]["quaternion"]
+# The pen world's flange (firmware_like/pen/pen_script.cpp): 9 cm, 7 cm, 2 cm from marker 0, 25 deg about z.
+error_mm = 1e3 * math.dist(t, [0.09, 0.07, 0.02])
+half = math.radians(25) / 2
+dot = abs(q[0] * math.cos(half) + q[3] * math.sin(half))
+angle_deg = math.degrees(2 * math.acos(min(1.0, dot)))
+assert error_mm < 2.0 and angle_deg < 1.0, (error_mm, angle_deg)
+print("picked live: %.2f mm, %.2f deg from the truth" % (error_mm, angle_deg))
+PY
+    # Without a [pen] table there is nothing to pick with.
+    if "$arkin" run --scene "$src/scenes/demo.toml" --pick-frame flange --frames 2 > out.txt 2>&1; then fail "no [pen]"; fi
+    grep -q -- '--pick-frame: .*demo.toml has no \[pen\] table' out.txt || fail "$(cat out.txt)"
+    ;;
   bad-input)
     if "$arkin" run --scene no_such_scene.toml > out.txt 2>&1; then fail "a missing scene was accepted"; fi
     grep -q "no_such_scene.toml" out.txt || fail "$(cat out.txt)"
