@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@
 #include "hal/virtual_arm/bus_arm.hpp"
 #include "hal/virtual_arm/node_list.hpp"
 #include "hal/virtual_arm/virtual_arm.hpp"
+#include "kinematics/trajectory_mapping.hpp"
 
 namespace arkin_can_stream_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
@@ -37,6 +39,7 @@ struct Options {
   std::vector<std::string> robot_package_paths;  // for a URDF --robot's package:// meshes
   std::string nodes = "1-6";
   std::string trajectory;
+  std::string mapping;
   bool hold = false;
   bool clamp = false;
   long long cycles = 1000;
@@ -94,6 +97,11 @@ int run(const Options& o) {
   if (o.transition_timeout_ms > 0) config.transition_timeout_ns = std::int64_t{o.transition_timeout_ms} * 1'000'000;
   if (o.lost_tpdo_limit > 0) config.lost_tpdo_limit = static_cast<std::uint32_t>(o.lost_tpdo_limit);
   std::vector<JointLimits> model_limits;
+  std::optional<arkin::kinematics::RobotModel> robot_model;
+  if (!o.mapping.empty() && o.robot.empty()) {
+    std::fprintf(stderr, "arkin can-stream: --mapping needs --robot (the model whose joints the mapping names)\n");
+    return 2;
+  }
   if (!o.robot.empty()) {
     const arkin::kinematics::BuiltModel built = arkin::robot_description::load_model(o.robot, o.robot_package_paths);
     if (!built.model) {
@@ -104,6 +112,7 @@ int run(const Options& o) {
       const arkin::kinematics::DofLimits& l = built.model->dof_limits[static_cast<std::size_t>(i)];
       model_limits.push_back(JointLimits{l.lower, l.upper, l.velocity, l.acceleration});
     }
+    robot_model = *built.model;
   }
   if (std::string e = finish_drive_setup(setup, o.robot.empty() ? nullptr : &model_limits); !e.empty()) {
     std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
@@ -113,7 +122,47 @@ int run(const Options& o) {
   for (std::size_t j = 0; j < config.nodes; ++j) ids.push_back(config.drives[j].node_id);
   // The report is written at the end; a path that cannot be written fails now, before any drive moves.
   TargetTrajectory trajectory;
-  if (!o.trajectory.empty()) {
+  if (!o.trajectory.empty() && !o.mapping.empty()) {
+    // Another solver's log through a mapping (kinematics/trajectory_mapping.hpp): the model's limits first, then
+    // the drives' (as the gate has them), refused or --clamp'ed.
+    arkin::kinematics::TrajectoryMapping mapping;
+    std::string e = arkin::kinematics::load_trajectory_mapping(o.mapping, *robot_model, mapping);
+    arkin::kinematics::Trajectory mapped;
+    if (e.empty()) {
+      mapped = arkin::kinematics::load_mapped_trajectory(o.trajectory, mapping, *robot_model, o.clamp);
+      if (!mapped.errors.empty()) e = mapped.errors.front();
+    }
+    if (e.empty() && static_cast<std::size_t>(robot_model->dof) != ids.size()) {
+      e = o.robot + " has " + std::to_string(robot_model->dof) + " joints, the bus " + std::to_string(ids.size());
+    }
+    std::size_t clamped = mapped.clamped;
+    trajectory.joints = ids.size();
+    for (std::size_t r = 0; e.empty() && r < mapped.t.size(); ++r) {
+      JointArray q{};
+      for (std::size_t j = 0; j < ids.size(); ++j) {
+        q[j] = mapped.q[r][static_cast<int>(j)];
+        const double lo = config.gate.limits[j].q_min, hi = config.gate.limits[j].q_max;
+        if (q[j] >= lo && q[j] <= hi) continue;
+        if (!o.clamp) {
+          e = o.trajectory + ": row " + std::to_string(r + 1) + ": q" + std::to_string(j + 1) + " = " +
+              std::to_string(q[j]) + " rad is outside the drive's limits (--clamp to clamp)";
+          break;
+        }
+        q[j] = q[j] < lo ? lo : hi;
+        ++clamped;
+      }
+      trajectory.t_s.push_back(mapped.t[r]);
+      trajectory.q.push_back(q);
+    }
+    if (!e.empty()) {
+      std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
+      return 1;
+    }
+    if (clamped > 0) {
+      std::fprintf(stderr, "arkin can-stream: %s: %zu joint positions clamped into the limits (--clamp)\n",
+                   o.trajectory.c_str(), clamped);
+    }
+  } else if (!o.trajectory.empty()) {
     // The one trajectory reader, and the joints' limits (the drives' or the robot's, as the gate has them): a row
     // outside them is refused, naming line and column, unless --clamp.
     arkin::TrajectoryTable table;
@@ -248,6 +297,9 @@ arkin::cli::Action setup(CLI::App& app) {
       ->each([o](const std::string&) { o->nodes_given = true; });
   app.add_option("--trajectory", o->trajectory, "CSV with header t,q1..qn (rad), e.g. from arkin simulate");
   app.add_flag("--clamp", o->clamp, "clamp trajectory positions outside the joints' limits (else refused)");
+  app.add_option("--mapping", o->mapping,
+                 "read --trajectory (another solver's CSV log) through this mapping file, with --robot "
+                 "(docs/KINEMATICS.md, \"Results from other solvers\")");
   app.add_flag("--hold", o->hold, "hold the present position for --cycles SYNC periods");
   app.add_option("--cycles", o->cycles, "cycles to hold with --hold")->check(arkin::cli::above(0));
   app.add_option("--settle", o->settle, "cycles to hold the trajectory's last target")->check(arkin::cli::at_least(0));

@@ -215,6 +215,17 @@ for f in frames:
 assert worst_q < 1e-4 and worst_tau < 1e-3, (sys.argv[1], worst_q, worst_tau)
 PY
     done
+    # The same log streamed to the arm through the same mapping (can-stream needs the model for the joint names).
+    "$arkin" can-stream --can loopback --robot "$src/models/seed_arm.toml" --trajectory mujoco.csv \
+      --mapping "$src/models/mappings/mujoco_seed_arm.map.toml" --report stream.json > out.txt 2>&1 || fail "$(cat out.txt)"
+    python3 - stream.json sim.csv <<'PY'
+import csv, json, sys
+report = json.load(open(sys.argv[1]))
+last = list(map(float, list(csv.reader(open(sys.argv[2])))[-1]))
+assert report["shut_down_ok"] and report["tpdo_lost"] == 0, report
+worst = max(abs(a - b) for a, b in zip(report["final_targets"], last[1:7]))
+assert worst < 1e-3, (report["final_targets"], last[1:7])
+PY
     # Mistakes are named: a column the log lacks, a joint the model lacks, a position outside the limits (in the
     # log's degrees, with its line).
     sed 's/qvel_elbow/qvel_elbow_x/' mujoco.csv > missing.csv

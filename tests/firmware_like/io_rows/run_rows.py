@@ -106,6 +106,8 @@ ROWS = [
                                    "replay.json"], 0, [r"1 joint positions clamped into the model's limits"], [], []),
     ("replay-trajectory-missing", ["run", "--scene", f"{SCENES}/replay.toml", "--trajectory", "none.csv", "--frames",
                                    "2"], 1, [r"none.csv: no such file; make it with `arkin simulate"], [], []),
+    ("can-stream-mapping-without-robot", ["can-stream", "--can", "loopback", "--trajectory", "traj_nan.csv",
+                                          "--mapping", "m.toml"], 2, [r"--mapping needs --robot"], [], []),
     ("can-stream-trajectory-nan", ["can-stream", "--can", "loopback", "--trajectory", "traj_nan.csv"], 1,
      [r"traj_nan.csv:3: column 2 \(q1\): expected a finite number, got 'nan'"], [], []),
     ("can-stream-trajectory-outside-limits", ["can-stream", "--can", "loopback", "--trajectory", "traj_far.csv"], 1,
