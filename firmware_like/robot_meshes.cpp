@@ -26,38 +26,79 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
-// Copies `source`'s meshes into `builder` on `body`: each vertex p goes to T (S p), each normal n to
-// T.R (S^-1 n) normalised (the inverse transpose of the scale); a mirroring scale flips the winding so that
-// front faces stay counter-clockwise. `color` (when given) replaces the file's colours.
+// Copies `source`'s meshes and instances into `builder` on `body`: each vertex p goes to T (S p), each normal n
+// to T.R (S^-1 n) normalised (the inverse transpose of the scale); a mirroring scale flips the winding so that
+// front faces stay counter-clockwise. An instance p -> A p + a becomes T S A S^-1 T^-1 on the copied mesh.
+// `color` (when given) replaces the file's colours.
 bool append_transformed(const render::MeshSet& source, std::uint16_t body, const Pose3& T, const Eigen::Vector3d& S,
                         const float* color, render::MeshSetBuilder& builder, kinematics::BodyBounds& bounds) {
-  const bool mirrored = S.x() * S.y() * S.z() < 0.0;
   std::vector<render::MeshVertex> vertices;
   std::vector<render::MeshTriangle> triangles;
-  for (const render::Mesh& mesh : source.meshes()) {
+  std::vector<std::uint32_t> copied(source.meshes().size(), render::MeshSetBuilder::kNotInstanceable);
+  // Appends source mesh m through p -> L p + l (normals through the inverse transpose of L).
+  auto append = [&](std::size_t m, const Eigen::Matrix3d& L, const Eigen::Vector3d& l, const float* tint) {
+    const render::Mesh& mesh = source.meshes()[m];
+    const Eigen::Matrix3d N = L.inverse().transpose();
     vertices.assign(source.vertices().begin() + mesh.first_vertex,
                     source.vertices().begin() + mesh.first_vertex + mesh.vertex_count);
     for (render::MeshVertex& v : vertices) {
-      const Eigen::Vector3d p =
-          T.R * Eigen::Vector3d(v.position[0], v.position[1], v.position[2]).cwiseProduct(S) + T.t;
-      Eigen::Vector3d n = T.R * Eigen::Vector3d(v.normal[0], v.normal[1], v.normal[2]).cwiseQuotient(S);
+      const Eigen::Vector3d p = L * Eigen::Vector3d(v.position[0], v.position[1], v.position[2]) + l;
+      Eigen::Vector3d n = N * Eigen::Vector3d(v.normal[0], v.normal[1], v.normal[2]);
       n = n.norm() > 0.0 ? n.normalized() : Eigen::Vector3d::UnitZ();
       for (int a = 0; a < 3; ++a) {
         v.position[a] = static_cast<float>(p[a]);
         v.normal[a] = static_cast<float>(n[a]);
-        if (color != nullptr) v.color[a] = color[a];
+        if (tint != nullptr) v.color[a] = tint[a];
       }
       bounds.add(p);
     }
     triangles.assign(source.triangles().begin() + mesh.first_triangle,
                      source.triangles().begin() + mesh.first_triangle + mesh.triangle_count);
+    const bool flip = L.determinant() < 0.0;
     for (render::MeshTriangle& t : triangles) {
       for (std::uint32_t& i : t.v) i -= mesh.first_vertex;
-      if (mirrored) std::swap(t.v[1], t.v[2]);
+      if (flip) std::swap(t.v[1], t.v[2]);
     }
     render::Mesh description = mesh;
     description.body = body;
-    if (!builder.add_mesh(description, vertices, triangles)) return false;
+    return builder.add_mesh(description, vertices, triangles);
+  };
+  const Eigen::Matrix3d RS = T.R * S.asDiagonal();
+  for (std::size_t m = 0; m < source.meshes().size(); ++m) {
+    if (!append(m, RS, T.t, color)) return false;
+    copied[m] = builder.last_mesh();
+  }
+  for (const render::MeshInstance& inst : source.instances()) {
+    if (inst.identity) continue;  // each mesh's first instance came with its copy
+    const Eigen::Matrix3d A = Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(inst.linear).cast<double>();
+    const Eigen::Vector3d a(inst.translation[0], inst.translation[1], inst.translation[2]);
+    const float* tint = color != nullptr ? color : (inst.override_color ? inst.color : nullptr);
+    if (copied[inst.mesh] == render::MeshSetBuilder::kNotInstanceable) {
+      // The copy joined another record: this instance is copied as geometry instead.
+      if (!append(inst.mesh, RS * A, RS * a + T.t, tint)) return false;
+      continue;
+    }
+    render::MeshInstance out = inst;
+    out.mesh = copied[inst.mesh];
+    out.body = body;
+    const Eigen::Matrix3d L = RS * A * RS.inverse();
+    const Eigen::Vector3d l = RS * a + T.t - L * T.t;
+    out.rigid = (L.transpose() * L - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9;
+    out.mirrored = L.determinant() < 0.0;
+    out.override_color = tint != nullptr;
+    for (int r = 0; r < 3; ++r) {
+      if (tint != nullptr) out.color[r] = tint[r];
+      out.translation[r] = static_cast<float>(l[r]);
+      for (int c = 0; c < 3; ++c) out.linear[3 * r + c] = static_cast<float>(L(r, c));
+    }
+    const render::Mesh& mesh = source.meshes()[inst.mesh];
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d p(corner & 1 ? mesh.bounds_max[0] : mesh.bounds_min[0],
+                              corner & 2 ? mesh.bounds_max[1] : mesh.bounds_min[1],
+                              corner & 4 ? mesh.bounds_max[2] : mesh.bounds_min[2]);
+      bounds.add(RS * (A * p + a) + T.t);
+    }
+    if (!builder.add_instance(out)) return false;
   }
   return true;
 }

@@ -7,6 +7,7 @@ arkin_module(render
     primitives.cpp
     vrml_loader.cpp
     stl_loader.cpp
+    scene_extent.cpp
     render_camera.cpp
     raster_target.cpp
     rasterizer.cpp

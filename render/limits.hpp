@@ -11,6 +11,11 @@ namespace arkin::render::limits {
 inline constexpr std::size_t kMaxVertices = arkin::limits::kMaxMeshVertices;
 inline constexpr std::size_t kMaxTriangles = arkin::limits::kMaxMeshTriangles;
 inline constexpr std::size_t kMaxMeshes = 1024;  // shapes
+// Instances: a stored mesh drawn again with its own transform and colour (a VRML USE of a geometry it already
+// stored). Every mesh's first use is an instance too. The triangles drawn (every instance's mesh counted) are
+// capped apart from the stored ones: that cap bounds the work of a frame.
+inline constexpr std::size_t kMaxInstances = 16384;
+inline constexpr std::size_t kMaxDrawnTriangles = 4 * kMaxTriangles;
 // RasterTarget's screen vertices when the caller does not size it to its model (it should: the arkin
 // commands and the frame pipeline pass the model's vertex count). The whole-robot cap above is far larger.
 inline constexpr std::size_t kDefaultRasterVertices = 131072;

@@ -14,8 +14,44 @@ bool draws_alike(const Mesh& a, const Mesh& b) {
 
 }  // namespace
 
+bool MeshSetBuilder::check_drawn(std::size_t more) {
+  if (drawn_triangles_ + more > capacity_.max_drawn_triangles) {
+    error_ = "model too large: " + std::to_string(drawn_triangles_ + more) +
+             " triangles drawn (instances counted), capacity " + std::to_string(capacity_.max_drawn_triangles);
+    return false;
+  }
+  return true;
+}
+
+bool MeshSetBuilder::add_instance(const MeshInstance& instance) {
+  if (!error_.empty()) {
+    return false;
+  }
+  if (instance.mesh >= meshes_.size()) {
+    error_ = "instance of mesh " + std::to_string(instance.mesh) + ", which is not stored";
+    return false;
+  }
+  if (instance.body >= limits::kMaxBodies) {
+    error_ = "body index " + std::to_string(instance.body) + " beyond capacity " + std::to_string(limits::kMaxBodies);
+    return false;
+  }
+  if (instances_.size() + 1 > capacity_.max_instances) {
+    error_ = "model too large: " + std::to_string(instances_.size() + 1) + " instances, capacity " +
+             std::to_string(capacity_.max_instances);
+    return false;
+  }
+  if (!check_drawn(meshes_[instance.mesh].triangle_count)) {
+    return false;
+  }
+  drawn_triangles_ += meshes_[instance.mesh].triangle_count;
+  instances_.push_back(instance);
+  ++instances_of_mesh_[instance.mesh];
+  return true;
+}
+
 bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVertex> vertices,
                               std::span<const MeshTriangle> triangles) {
+  last_mesh_ = kNotInstanceable;
   if (!error_.empty()) {
     return false;
   }
@@ -31,8 +67,12 @@ bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVerte
              std::to_string(capacity_.max_vertices);
     return false;
   }
-  const bool extend_last =
-      meshes_.size() + 1 > capacity_.max_meshes && !meshes_.empty() && draws_alike(meshes_.back(), description);
+  if (!check_drawn(triangles.size())) {
+    return false;
+  }
+  // Only a record drawn once (its first, identity instance) may grow: every instance would draw the addition.
+  const bool extend_last = meshes_.size() + 1 > capacity_.max_meshes && !meshes_.empty() &&
+                           instances_of_mesh_.back() == 1 && draws_alike(meshes_.back(), description);
   if (meshes_.size() + 1 > capacity_.max_meshes && !extend_last) {
     error_ = "model too large: " + std::to_string(meshes_.size() + 1) + " shapes, capacity " +
              std::to_string(capacity_.max_meshes);
@@ -46,6 +86,12 @@ bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVerte
   if (vertices.empty() || triangles.empty()) {
     return true;  // nothing to draw: not an error
   }
+  if (!extend_last && instances_.size() + 1 > capacity_.max_instances) {
+    error_ = "model too large: " + std::to_string(instances_.size() + 1) + " instances, capacity " +
+             std::to_string(capacity_.max_instances);
+    return false;
+  }
+  drawn_triangles_ += triangles.size();
   if (extend_last) {
     Mesh& last = meshes_.back();
     const auto base = static_cast<std::uint32_t>(vertices_.size());
@@ -87,7 +133,13 @@ bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVerte
     }
     triangles_.push_back(shifted);
   }
+  last_mesh_ = static_cast<std::uint32_t>(meshes_.size());
   meshes_.push_back(mesh);
+  MeshInstance first;
+  first.mesh = last_mesh_;
+  first.body = mesh.body;
+  instances_.push_back(first);
+  instances_of_mesh_.push_back(1);
   return true;
 }
 
@@ -96,9 +148,11 @@ MeshSet MeshSetBuilder::build() {
   const std::size_t vertex_bytes = vertices_.size() * sizeof(MeshVertex);
   const std::size_t triangle_bytes = triangles_.size() * sizeof(MeshTriangle);
   const std::size_t mesh_bytes = meshes_.size() * sizeof(Mesh);
+  const std::size_t instance_bytes = instances_.size() * sizeof(MeshInstance);
   constexpr std::size_t kAlign = alignof(std::max_align_t);
   auto round_up = [](std::size_t n) { return (n + kAlign - 1) / kAlign * kAlign; };
-  const std::size_t total = round_up(vertex_bytes) + round_up(triangle_bytes) + round_up(mesh_bytes);
+  const std::size_t total =
+      round_up(vertex_bytes) + round_up(triangle_bytes) + round_up(mesh_bytes) + round_up(instance_bytes);
   set.arena_ = std::make_unique<std::byte[]>(total == 0 ? 1 : total);
   std::byte* cursor = set.arena_.get();
   set.vertices_ = ::new (cursor) MeshVertex[vertices_.size()];
@@ -109,18 +163,27 @@ MeshSet MeshSetBuilder::build() {
   cursor += round_up(triangle_bytes);
   set.meshes_ = ::new (cursor) Mesh[meshes_.size()];
   std::copy(meshes_.begin(), meshes_.end(), set.meshes_);
+  cursor += round_up(mesh_bytes);
+  set.instances_ = ::new (cursor) MeshInstance[instances_.size()];
+  std::copy(instances_.begin(), instances_.end(), set.instances_);
   set.vertex_count_ = vertices_.size();
   set.triangle_count_ = triangles_.size();
   set.mesh_count_ = meshes_.size();
+  set.instance_count_ = instances_.size();
+  set.drawn_triangles_ = drawn_triangles_;
   set.arena_bytes_ = total;
-  for (const Mesh& m : meshes_) {
-    set.body_count_ = std::max(set.body_count_, int{m.body} + 1);
+  for (const MeshInstance& i : instances_) {
+    set.body_count_ = std::max(set.body_count_, int{i.body} + 1);
   }
   vertices_.clear();
   triangles_.clear();
   meshes_.clear();
+  instances_.clear();
+  instances_of_mesh_.clear();
   error_.clear();
   merged_meshes_ = 0;
+  drawn_triangles_ = 0;
+  last_mesh_ = kNotInstanceable;
   return set;
 }
 

@@ -1,9 +1,10 @@
 // MeshSet: the immutable triangle geometry of a scene (robot links, markers, props), built at start-up.
 //
-// Every vertex, triangle and mesh record lives in one arena allocated once by MeshSetBuilder::build();
-// nothing grows afterwards. Positions are in the owning body's frame (metres), normals are unit vectors
-// in the same frame, colours are linear 0..1 RGB. A mesh belongs to one body; at draw time each body gets
-// its own pose T_cam_body.
+// Every vertex, triangle, mesh and instance record lives in one arena allocated once by MeshSetBuilder::build();
+// nothing grows afterwards. Positions are in the mesh's frame (metres), normals are unit vectors in the same
+// frame, colours are linear 0..1 RGB. What is drawn are the instances: (mesh, body, transform, colour). A mesh's
+// first instance is its body's frame as stored (identity); a VRML USE of a stored geometry adds an instance
+// instead of a copy. At draw time each body gets its own pose T_cam_body.
 #pragma once
 
 #include <cstdint>
@@ -32,7 +33,7 @@ struct Mesh {
   std::uint32_t vertex_count = 0;
   std::uint32_t first_triangle = 0;
   std::uint32_t triangle_count = 0;
-  std::uint16_t body = 0;
+  std::uint16_t body = 0;  // the body of its first instance
   // VRML `solid`: back faces may be culled. Triangles are stored counter-clockwise seen from the front.
   bool solid = true;
   float emissive[3] = {0, 0, 0};
@@ -42,10 +43,31 @@ struct Mesh {
   float bounds_max[3] = {0, 0, 0};
 };
 
+inline constexpr std::uint16_t kNoLod = 0xFFFF;
+
+// One drawn copy of a stored mesh: p_body = linear * p_mesh + translation (linear row-major, any affine map:
+// rotation, scale, mirror), drawn on `body`. `override_color` replaces the vertices' colours (a USE of a
+// geometry under another Material). `lod` / `lod_level`: drawn only while that LOD node picks that level.
+struct MeshInstance {
+  std::uint32_t mesh = 0;
+  std::uint16_t body = 0;
+  std::uint16_t lod = kNoLod;
+  std::uint16_t lod_level = 0;
+  bool identity = true;   // linear = I, translation = 0
+  bool rigid = true;      // linear is a rotation (normals keep their length)
+  bool mirrored = false;  // det(linear) < 0: the winding flips
+  bool override_color = false;
+  float color[3] = {0.8f, 0.8f, 0.8f};
+  float linear[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  float translation[3] = {0, 0, 0};
+};
+
 struct MeshCapacity {
   std::size_t max_vertices = limits::kMaxVertices;
   std::size_t max_triangles = limits::kMaxTriangles;
   std::size_t max_meshes = limits::kMaxMeshes;
+  std::size_t max_instances = limits::kMaxInstances;
+  std::size_t max_drawn_triangles = limits::kMaxDrawnTriangles;
 };
 
 class MeshSet {
@@ -57,9 +79,12 @@ class MeshSet {
   [[nodiscard]] std::span<const MeshVertex> vertices() const noexcept { return {vertices_, vertex_count_}; }
   [[nodiscard]] std::span<const MeshTriangle> triangles() const noexcept { return {triangles_, triangle_count_}; }
   [[nodiscard]] std::span<const Mesh> meshes() const noexcept { return {meshes_, mesh_count_}; }
+  [[nodiscard]] std::span<const MeshInstance> instances() const noexcept { return {instances_, instance_count_}; }
+  // Triangles drawn: every instance's mesh counted (triangles() holds each stored mesh once).
+  [[nodiscard]] std::size_t drawn_triangle_count() const noexcept { return drawn_triangles_; }
   // One more than the largest body index used (0 when empty).
   [[nodiscard]] int body_count() const noexcept { return body_count_; }
-  // Bytes of the one arena (vertices, triangles, mesh records): the static mesh store's memory.
+  // Bytes of the one arena (vertices, triangles, mesh and instance records): the static mesh store's memory.
   [[nodiscard]] std::size_t memory_bytes() const noexcept { return arena_bytes_; }
 
  private:
@@ -68,9 +93,12 @@ class MeshSet {
   MeshVertex* vertices_ = nullptr;
   MeshTriangle* triangles_ = nullptr;
   Mesh* meshes_ = nullptr;
+  MeshInstance* instances_ = nullptr;
   std::size_t vertex_count_ = 0;
   std::size_t triangle_count_ = 0;
   std::size_t mesh_count_ = 0;
+  std::size_t instance_count_ = 0;
+  std::size_t drawn_triangles_ = 0;
   std::size_t arena_bytes_ = 0;
   int body_count_ = 0;
 };
@@ -80,17 +108,27 @@ class MeshSetBuilder {
  public:
   explicit MeshSetBuilder(MeshCapacity capacity = {}) : capacity_(capacity) {}
 
-  // Appends a mesh. `triangles` index into `vertices` (local indices). Returns false and sets error()
-  // ("model too large: N triangles, capacity M") when a capacity would be exceeded; counts keep growing
-  // so the message states what the whole model needed up to that point. When the mesh records are all
-  // used, a mesh drawn like the last one (same body, solid, emissive, transparency) is appended to it
-  // instead (CAD files repeat one material over thousands of shapes); only a new look needs a new record.
+  // Appends a mesh and its first instance (identity, on description.body). `triangles` index into `vertices`
+  // (local indices). Returns false and sets error() ("model too large: N triangles, capacity M") when a
+  // capacity would be exceeded; counts keep growing so the message states what the whole model needed up to
+  // that point. When the mesh records are all used, a mesh drawn like the last one (same body, solid, emissive,
+  // transparency) is appended to it instead, if that one is drawn once (CAD files repeat one material over
+  // thousands of shapes); only a new look needs a new record.
   bool add_mesh(const Mesh& description, std::span<const MeshVertex> vertices, std::span<const MeshTriangle> triangles);
+  // The mesh record the last add_mesh created, or kNotInstanceable when it joined an earlier record or added
+  // nothing (an empty mesh): such geometry cannot be instanced, it is added again instead.
+  static constexpr std::uint32_t kNotInstanceable = 0xFFFFFFFFu;
+  [[nodiscard]] std::uint32_t last_mesh() const noexcept { return last_mesh_; }
+  // Draws stored mesh `instance.mesh` again. False with error() beyond max_instances ("model too large: N
+  // instances, capacity M") or max_drawn_triangles, or for a mesh index that is not a record.
+  bool add_instance(const MeshInstance& instance);
 
   [[nodiscard]] const std::string& error() const noexcept { return error_; }
   [[nodiscard]] std::size_t vertex_count() const noexcept { return vertices_.size(); }
   [[nodiscard]] std::size_t triangle_count() const noexcept { return triangles_.size(); }
   [[nodiscard]] std::size_t mesh_count() const noexcept { return meshes_.size(); }
+  [[nodiscard]] std::size_t instance_count() const noexcept { return instances_.size(); }
+  [[nodiscard]] std::size_t drawn_triangle_count() const noexcept { return drawn_triangles_; }
   [[nodiscard]] const MeshCapacity& capacity() const noexcept { return capacity_; }
   // Meshes appended to the previous record because the records were all used (see add_mesh).
   [[nodiscard]] std::size_t merged_mesh_count() const noexcept { return merged_meshes_; }
@@ -103,8 +141,13 @@ class MeshSetBuilder {
   std::vector<MeshVertex> vertices_;
   std::vector<MeshTriangle> triangles_;
   std::vector<Mesh> meshes_;
+  std::vector<MeshInstance> instances_;
+  std::vector<std::uint32_t> instances_of_mesh_;
   std::string error_;
   std::size_t merged_meshes_ = 0;
+  std::size_t drawn_triangles_ = 0;
+  std::uint32_t last_mesh_ = kNotInstanceable;
+  bool check_drawn(std::size_t more);
 };
 
 }  // namespace arkin::render

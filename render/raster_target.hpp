@@ -1,6 +1,7 @@
 // RasterTarget: the renderer's per-frame workspace (the "Data" of the Model + Data split), allocated once
-// at start-up: a depth buffer for the largest frame and a transformed-vertex buffer for the largest mesh
-// set. Drawing never allocates; a frame or mesh set beyond these capacities is a Status, not a regrow.
+// at start-up: a depth buffer for the largest frame, a transformed-vertex buffer for the largest mesh
+// set (its stored vertices: instances of a mesh reuse its range one after the other) and the instance plans. Drawing
+// never allocates; a frame or mesh set beyond these capacities is a Status, not a regrow.
 #pragma once
 
 #include <cstddef>
@@ -19,6 +20,15 @@ struct ScreenVertex {
   float inv_z = 0;
   float lit[3] = {0, 0, 0};
   std::uint32_t outcode = 0;  // which clip planes the vertex is outside of
+};
+
+// draw_meshes' per-instance plan of a frame. Trivially constructible on purpose: it sets the entries of the
+// instances it has and leaves the rest untouched.
+struct InstancePlan {
+  bool draw;
+  bool translucent;
+  float opacity;
+  float depth;  // camera z of the bounding box centre: the nearest-first order
 };
 
 class RasterTarget {
@@ -40,6 +50,11 @@ class RasterTarget {
     return depth_.get() + static_cast<std::ptrdiff_t>(y) * width_;
   }
   [[nodiscard]] ScreenVertex* vertices() noexcept { return vertices_.get(); }
+  // Per-frame plans of limits::kMaxInstances instances, their drawing order, and per mesh record the instance
+  // whose transform its screen vertices hold (instances of one mesh share its vertex range, in turn).
+  [[nodiscard]] InstancePlan* plans() noexcept { return plans_.get(); }
+  [[nodiscard]] std::uint32_t* order() noexcept { return order_.get(); }
+  [[nodiscard]] std::uint32_t* vertex_owner() noexcept { return vertex_owner_.get(); }
 
   // Starts a frame of `width` x `height`: clears depth where the previous frame wrote (its dirty rectangle).
   Status begin_frame(int width, int height, float far_m) noexcept;
@@ -58,6 +73,9 @@ class RasterTarget {
   std::size_t max_vertices_;
   std::unique_ptr<float[]> depth_;
   std::unique_ptr<ScreenVertex[]> vertices_;
+  std::unique_ptr<InstancePlan[]> plans_;
+  std::unique_ptr<std::uint32_t[]> order_;
+  std::unique_ptr<std::uint32_t[]> vertex_owner_;
   int width_ = 0;
   int height_ = 0;
   float clear_depth_ = 0.0f;

@@ -9,6 +9,8 @@
 #include <emmintrin.h>
 #endif
 
+#include <Eigen/LU>
+
 #include "base/lanes.hpp"
 #include "render/line_drawing.hpp"
 
@@ -464,14 +466,31 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
 
 namespace {
 
-// Trivially constructible on purpose: draw_meshes sets the entries of the meshes it has and leaves the rest of
-// its kMaxMeshes-long array untouched (16 KiB of stores a call otherwise).
-struct MeshPlan {
-  bool draw;
-  bool translucent;
-  float opacity;
-  float depth;  // camera z of the bounding box centre: the nearest-first order
+// An instance's map from its mesh's frame to the camera frame: p_cam = M p + t, normals through N (renormalised
+// unless the instance is rigid).
+struct InstanceTransform {
+  Eigen::Matrix3f M;
+  Eigen::Vector3f t;
+  Eigen::Matrix3f N;
 };
+
+InstanceTransform instance_transform(const MeshInstance& inst, const Pose3& pose) noexcept {
+  InstanceTransform x;
+  const Eigen::Matrix3f R = pose.R.cast<float>();
+  const Eigen::Vector3f t = pose.t.cast<float>();
+  if (inst.identity) {
+    x.M = R;
+    x.t = t;
+    x.N = R;
+    return x;
+  }
+  const Eigen::Matrix3f A = Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(inst.linear);
+  const Eigen::Vector3f a(inst.translation[0], inst.translation[1], inst.translation[2]);
+  x.M = R * A;
+  x.t = R * a + t;
+  x.N = inst.rigid ? x.M : Eigen::Matrix3f(R * A.inverse().transpose());
+  return x;
+}
 
 void draw_polygon_edges(const RasterVertex* poly, int n, const DrawOptions& options, float opacity,
                         ImageView<Rgb8> frame) noexcept {
@@ -499,38 +518,43 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
   if (meshes.vertices().size() > target.max_vertices()) {
     return {StatusCode::kCapacityExceeded, "render: mesh set has more vertices than the raster target holds"};
   }
-  if (meshes.meshes().size() > limits::kMaxMeshes) {
-    return {StatusCode::kCapacityExceeded, "render: more meshes than limits::kMaxMeshes"};
+  if (meshes.meshes().size() > limits::kMaxMeshes || meshes.instances().size() > limits::kMaxInstances) {
+    return {StatusCode::kCapacityExceeded, "render: more meshes or instances than limits::kMaxMeshes / kMaxInstances"};
   }
   const std::span<const MeshVertex> mesh_vertices = meshes.vertices();
   const std::span<const MeshTriangle> mesh_triangles = meshes.triangles();
+  const std::span<const Mesh> mesh_records = meshes.meshes();
+  const std::span<const MeshInstance> instances = meshes.instances();
   ScreenVertex* screen = target.vertices();
   const Eigen::Vector3f light = options.light.towards_light_cam;
-  std::array<MeshPlan, limits::kMaxMeshes> plans;  // entries [0, meshes) set below
+  InstancePlan* plans = target.plans();  // entries [0, instances) set below
+  std::uint32_t* vertex_owner = target.vertex_owner();
+  constexpr std::uint32_t kNoOwner = 0xFFFFFFFFu;
+  std::fill(vertex_owner, vertex_owner + mesh_records.size(), kNoOwner);
 
-  // Stage 1: per mesh, reject or transform, light and project its vertices.
-  for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
-    plans[m] = {false, false, 1.0f, 0.0f};
-    const Mesh& mesh = meshes.meshes()[m];
-    const BodyStyle* style = mesh.body < options.body_styles.size() ? &options.body_styles[mesh.body] : nullptr;
+  // Stage 1: per instance, its opacity and whether its bounding box can reach the clip window.
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    plans[i] = {false, false, 1.0f, 0.0f};
+    const MeshInstance& inst = instances[i];
+    const Mesh& mesh = mesh_records[inst.mesh];
+    const BodyStyle* style = inst.body < options.body_styles.size() ? &options.body_styles[inst.body] : nullptr;
     float opacity = (1.0f - mesh.transparency) * options.alpha * (style != nullptr ? style->alpha : 1.0f);
     if ((style != nullptr && !style->visible) || !(opacity > 1.0f / 512.0f)) {
       continue;
     }
     opacity = std::min(opacity, 1.0f);
-    const Pose3& pose = T_cam_body[mesh.body];
-    const Eigen::Matrix3f R = pose.R.cast<float>();
-    const Eigen::Vector3f t = pose.t.cast<float>();
-    if (!R.allFinite() || !t.allFinite()) {
+    const Pose3& pose = T_cam_body[inst.body];
+    if (!pose.R.allFinite() || !pose.t.allFinite()) {
       return {StatusCode::kInvalidArgument, "render: non-finite body pose"};
     }
+    const InstanceTransform x = instance_transform(inst, pose);
     std::uint32_t all = ~0u;
     float corner_z_sum = 0.0f;  // the box centre's depth is the mean of its corners'
     for (int corner = 0; corner < 8; ++corner) {
       const Eigen::Vector3f p(corner & 1 ? mesh.bounds_max[0] : mesh.bounds_min[0],
                               corner & 2 ? mesh.bounds_max[1] : mesh.bounds_min[1],
                               corner & 4 ? mesh.bounds_max[2] : mesh.bounds_min[2]);
-      const Eigen::Vector3f q = R * p + t;
+      const Eigen::Vector3f q = x.M * p + x.t;
       all &= outcode(camera, q.x(), q.y(), q.z());
       corner_z_sum += q.z();
     }
@@ -538,12 +562,25 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
       ++st.meshes_rejected;
       continue;
     }
-    plans[m] = {true, opacity < 0.998f, opacity, corner_z_sum / 8.0f};
+    plans[i] = {true, opacity < 0.998f, opacity, corner_z_sum / 8.0f};
+  }
+
+  // Stage 1b, per instance drawn: its mesh's vertices transformed, lit and projected into the mesh's range of
+  // the screen vertices, unless they hold this instance already (a mesh drawn once is transformed once a frame).
+  auto transform_vertices = [&](std::size_t i) noexcept {
+    const MeshInstance& inst = instances[i];
+    if (vertex_owner[inst.mesh] == i) {
+      return;
+    }
+    vertex_owner[inst.mesh] = static_cast<std::uint32_t>(i);
+    const Mesh& mesh = mesh_records[inst.mesh];
+    const BodyStyle* style = inst.body < options.body_styles.size() ? &options.body_styles[inst.body] : nullptr;
+    const InstanceTransform x = instance_transform(inst, T_cam_body[inst.body]);
     const bool two_sided = !mesh.solid;
-    for (std::uint32_t i = mesh.first_vertex; i < mesh.first_vertex + mesh.vertex_count; ++i) {
-      const MeshVertex& mv = mesh_vertices[i];
-      ScreenVertex& sv = screen[i];
-      const Eigen::Vector3f p = R * Eigen::Vector3f(mv.position[0], mv.position[1], mv.position[2]) + t;
+    for (std::uint32_t v = mesh.first_vertex; v < mesh.first_vertex + mesh.vertex_count; ++v) {
+      const MeshVertex& mv = mesh_vertices[v];
+      ScreenVertex& sv = screen[v];
+      const Eigen::Vector3f p = x.M * Eigen::Vector3f(mv.position[0], mv.position[1], mv.position[2]) + x.t;
       sv.x = p.x();
       sv.y = p.y();
       sv.z = p.z();
@@ -555,34 +592,40 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
         sv.inv_z = 1.0f / p.z();
       }
       if (options.shading == Shading::kGouraud) {
-        const Eigen::Vector3f n = R * Eigen::Vector3f(mv.normal[0], mv.normal[1], mv.normal[2]);
+        Eigen::Vector3f n = x.N * Eigen::Vector3f(mv.normal[0], mv.normal[1], mv.normal[2]);
+        if (!inst.rigid) {
+          const float len = n.norm();
+          n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f::Zero();
+        }
         const float d = n.dot(light);
         const float intensity =
             options.light.ambient + options.light.diffuse * (two_sided ? std::abs(d) : std::max(d, 0.0f));
         for (int k = 0; k < 3; ++k) {
-          const float base = style != nullptr && style->override_color ? channel_unit(style->color, k) : mv.color[k];
+          const float base = style != nullptr && style->override_color ? channel_unit(style->color, k)
+                             : inst.override_color                     ? inst.color[k]
+                                                                       : mv.color[k];
           sv.lit[k] = std::min(255.0f * (mesh.emissive[k] + base * intensity), 255.0f);
         }
       }
     }
-  }
+  };
 
   // Stage 2: triangles, in passes: opaque; translucent depth pre-pass (kFrontmostOnly); translucent blend.
   const bool prepass = options.translucent == TranslucentOrder::kFrontmostOnly && !options.wireframe;
   const RasterMode blend_mode = options.translucent == TranslucentOrder::kFrontmostOnly  ? RasterMode::kBlendEqual
                                 : options.translucent == TranslucentOrder::kNearestFirst ? RasterMode::kBlendWrite
                                                                                          : RasterMode::kBlendTest;
-  // The translucent meshes' drawing order: nearest first for kNearestFirst, else as loaded.
-  std::array<std::uint16_t, limits::kMaxMeshes> order;
+  // The translucent instances' drawing order: nearest first for kNearestFirst, else as loaded.
+  std::uint32_t* order = target.order();
   std::size_t translucent_count = 0;
-  for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
-    if (plans[m].draw && plans[m].translucent) {
-      order[translucent_count++] = static_cast<std::uint16_t>(m);
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    if (plans[i].draw && plans[i].translucent) {
+      order[translucent_count++] = static_cast<std::uint32_t>(i);
     }
   }
   if (options.translucent == TranslucentOrder::kNearestFirst) {
-    std::sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(translucent_count),
-              [&](std::uint16_t a, std::uint16_t b) { return plans[a].depth < plans[b].depth; });
+    std::sort(order, order + translucent_count,
+              [&](std::uint32_t a, std::uint32_t b) { return plans[a].depth < plans[b].depth; });
   }
   for (int pass = 0; pass < 3; ++pass) {
     if (pass > 0 && translucent_count == 0) {
@@ -591,15 +634,17 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
     if (pass == 1 && !prepass) {
       continue;
     }
-    const std::size_t pass_meshes = pass == 0 ? meshes.meshes().size() : translucent_count;
-    for (std::size_t k = 0; k < pass_meshes; ++k) {
-      const std::size_t m = pass == 0 ? k : order[k];
-      const MeshPlan& plan = plans[m];
+    const std::size_t pass_instances = pass == 0 ? instances.size() : translucent_count;
+    for (std::size_t k = 0; k < pass_instances; ++k) {
+      const std::size_t i = pass == 0 ? k : order[k];
+      const InstancePlan& plan = plans[i];
       if (!plan.draw || plan.translucent != (pass > 0)) {
         continue;
       }
-      const Mesh& mesh = meshes.meshes()[m];
-      const BodyStyle* style = mesh.body < options.body_styles.size() ? &options.body_styles[mesh.body] : nullptr;
+      transform_vertices(i);
+      const MeshInstance& inst = instances[i];
+      const Mesh& mesh = mesh_records[inst.mesh];
+      const BodyStyle* style = inst.body < options.body_styles.size() ? &options.body_styles[inst.body] : nullptr;
       const RasterMode mode = pass == 0 ? RasterMode::kOpaque : pass == 1 ? RasterMode::kDepthOnly : blend_mode;
       if (pass != 1) {
         st.triangles_in += mesh.triangle_count;
@@ -614,39 +659,43 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
         const Eigen::Vector3f p0(sv[0]->x, sv[0]->y, sv[0]->z);
         const Eigen::Vector3f face = (Eigen::Vector3f(sv[1]->x, sv[1]->y, sv[1]->z) - p0)
                                          .cross(Eigen::Vector3f(sv[2]->x, sv[2]->y, sv[2]->z) - p0);
-        const bool back = face.dot(p0) >= 0.0f;  // the camera sits at the origin
+        const bool away = face.dot(p0) >= 0.0f;   // the camera sits at the origin
+        const bool back = away != inst.mirrored;  // a mirroring instance turns the stored winding over
         if (cull && back) {
           ++st.triangles_culled;
           continue;
         }
         ClipVertex poly[limits::kMaxClippedVertices];
-        for (int k = 0; k < 3; ++k) {
-          poly[k] = {sv[k]->x, sv[k]->y, sv[k]->z, {sv[k]->lit[0], sv[k]->lit[1], sv[k]->lit[2]}};
+        for (int v = 0; v < 3; ++v) {
+          poly[v] = {sv[v]->x, sv[v]->y, sv[v]->z, {sv[v]->lit[0], sv[v]->lit[1], sv[v]->lit[2]}};
         }
         if (options.shading == Shading::kFlat) {
           const float len = face.norm();
           const float d = len > 0 ? face.dot(light) / len : 0.0f;
+          // The side seen is lit, whichever way the triangle is wound.
           const float intensity =
-              options.light.ambient + options.light.diffuse * (back ? std::max(-d, 0.0f) : std::max(d, 0.0f));
-          for (int k = 0; k < 3; ++k) {
+              options.light.ambient + options.light.diffuse * (away ? std::max(-d, 0.0f) : std::max(d, 0.0f));
+          for (int c = 0; c < 3; ++c) {
             float base;
             if (style != nullptr && style->override_color) {
-              base = channel_unit(style->color, k);
+              base = channel_unit(style->color, c);
+            } else if (inst.override_color) {
+              base = inst.color[c];
             } else {
-              base = (mesh_vertices[tri.v[0]].color[k] + mesh_vertices[tri.v[1]].color[k] +
-                      mesh_vertices[tri.v[2]].color[k]) /
+              base = (mesh_vertices[tri.v[0]].color[c] + mesh_vertices[tri.v[1]].color[c] +
+                      mesh_vertices[tri.v[2]].color[c]) /
                      3.0f;
             }
-            const float lit = std::min(255.0f * (mesh.emissive[k] + base * intensity), 255.0f);
-            poly[0].lit[k] = poly[1].lit[k] = poly[2].lit[k] = lit;
+            const float lit = std::min(255.0f * (mesh.emissive[c] + base * intensity), 255.0f);
+            poly[0].lit[c] = poly[1].lit[c] = poly[2].lit[c] = lit;
           }
         }
         int n = 3;
         const std::uint32_t crossing = (sv[0]->outcode | sv[1]->outcode | sv[2]->outcode) & ~std::uint32_t{kFar};
         RasterVertex rv[limits::kMaxClippedVertices];
         if (crossing == 0) {
-          for (int k = 0; k < 3; ++k) {
-            rv[k] = {sv[k]->px, sv[k]->py, sv[k]->inv_z, {poly[k].lit[0], poly[k].lit[1], poly[k].lit[2]}};
+          for (int v = 0; v < 3; ++v) {
+            rv[v] = {sv[v]->px, sv[v]->py, sv[v]->inv_z, {poly[v].lit[0], poly[v].lit[1], poly[v].lit[2]}};
           }
         } else {
           ++st.triangles_clipped;
@@ -662,20 +711,20 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
           if (n < 3) {
             continue;
           }
-          for (int k = 0; k < n; ++k) {
-            const ClipVertex& c = in[k];
+          for (int v = 0; v < n; ++v) {
+            const ClipVertex& c = in[v];
             const float z = std::max(c.z, camera.near_m);
             const Eigen::Vector2f px = project_vertex(camera, c.x, c.y, z);
-            rv[k] = {px.x(), px.y(), 1.0f / z, {c.lit[0], c.lit[1], c.lit[2]}};
+            rv[v] = {px.x(), px.y(), 1.0f / z, {c.lit[0], c.lit[1], c.lit[2]}};
           }
         }
         if (options.wireframe) {
           draw_polygon_edges(rv, n, options, plan.opacity, frame);
           continue;
         }
-        for (int k = 1; k + 1 < n; ++k) {
+        for (int v = 1; v + 1 < n; ++v) {
           st.triangles_drawn += mode != RasterMode::kDepthOnly ? 1 : 0;
-          st.pixels_written += rasterize_triangle(rv[0], rv[k], rv[k + 1], mode, plan.opacity, target, frame);
+          st.pixels_written += rasterize_triangle(rv[0], rv[v], rv[v + 1], mode, plan.opacity, target, frame);
         }
       }
     }

@@ -12,9 +12,9 @@
 #include <memory>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
-#include "base/printable.hpp"
 #include "base/printable.hpp"
 #include "render/polygon_triangulation.hpp"
 #include "render/primitives.hpp"
@@ -950,8 +950,19 @@ class Parser {
 
 // ---------------------------------------------------------------------------------------------- geometry
 
+// A geometry node already stored, by node and the look a mesh record keeps (emissive, transparency): a USE of
+// it is drawn as an instance of that mesh. The keys are nodes of the file being built (one map per file).
+struct SharedGeometry {
+  std::uint32_t mesh = 0;
+  Eigen::Affine3d T_root_first_inverse = Eigen::Affine3d::Identity();
+  Eigen::Vector3f diffuse{0, 0, 0};
+};
+using SharedKey = std::tuple<const void*, float, float, float, float>;
+using SharedGeometries = std::map<SharedKey, SharedGeometry>;
+
 struct Context {
   std::string file;
+  SharedGeometries* shared = nullptr;
   std::string base_directory;
   int inline_depth = 0;
   std::uint16_t body = 0;
@@ -1494,6 +1505,36 @@ bool build_primitive(Context& ctx, const Node& g, const Eigen::Affine3d& T, cons
 bool build_nodes(Context& ctx, const std::vector<NodePtr>& nodes, const Eigen::Affine3d& T, int depth);
 bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T);
 
+// A USE of a stored geometry: an instance of its mesh (stored through T_first) placed by T * T_first^-1, its
+// colour the new Material's unless the geometry carries its own Color node.
+bool add_shared_instance(Context& ctx, SourcePos pos, const Node& geometry, const SharedGeometry& shared,
+                         const Eigen::Affine3d& T, const ShapeStyle& style) {
+  const Eigen::Affine3d relative = T * shared.T_root_first_inverse;
+  const Eigen::Matrix3d A = relative.linear();
+  if (!A.allFinite() || !relative.translation().allFinite() || relative.translation().cwiseAbs().maxCoeff() > 1e9) {
+    return fail_at(ctx, pos, "vertex out of range after transforms (absurd scale or translation)");
+  }
+  MeshInstance inst;
+  inst.mesh = shared.mesh;
+  inst.body = ctx.body;
+  inst.identity = false;
+  inst.rigid = (A.transpose() * A - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9;
+  inst.mirrored = A.determinant() < 0;
+  const bool own_colors = geometry.type == "IndexedFaceSet" && child_node(geometry, "color") != nullptr;
+  inst.override_color = !own_colors && style.diffuse != shared.diffuse;
+  for (int r = 0; r < 3; ++r) {
+    inst.color[r] = style.diffuse[r];
+    inst.translation[r] = static_cast<float>(relative.translation()[r]);
+    for (int c = 0; c < 3; ++c) {
+      inst.linear[3 * r + c] = static_cast<float>(A(r, c));
+    }
+  }
+  if (!ctx.builder->add_instance(inst)) {
+    return fail_at(ctx, pos, ctx.builder->error());
+  }
+  return true;
+}
+
 // A Transform's matrix. VRML97: P' = T * C * R * SR * S * -SR * -C * P
 bool local_transform(Context& ctx, const Node& node, Eigen::Affine3d& local) {
   double t[3] = {0, 0, 0}, r[4] = {0, 0, 1, 0}, s[3] = {1, 1, 1}, c[3] = {0, 0, 0}, so[4] = {0, 0, 1, 0};
@@ -1571,17 +1612,29 @@ bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int de
     if (geometry == nullptr) {
       return true;
     }
+    const SharedKey key{geometry, style.emissive[0], style.emissive[1], style.emissive[2], style.transparency};
+    if (ctx.shared != nullptr) {
+      if (auto it = ctx.shared->find(key); it != ctx.shared->end()) {
+        return add_shared_instance(ctx, node.pos, *geometry, it->second, T, style);
+      }
+    }
+    bool built = false;
     if (geometry->type == "IndexedFaceSet") {
-      return build_indexed_face_set(ctx, *geometry, T, style);
+      built = build_indexed_face_set(ctx, *geometry, T, style);
+    } else if (geometry->type == "Extrusion") {
+      built = build_extrusion(ctx, *geometry, T, style);
+    } else if (geometry->type == "Box" || geometry->type == "Cylinder" || geometry->type == "Cone" ||
+               geometry->type == "Sphere") {
+      built = build_primitive(ctx, *geometry, T, style);
+    } else {
+      return fail_at(ctx, geometry->pos, geometry->type + " is not a geometry node");
     }
-    if (geometry->type == "Extrusion") {
-      return build_extrusion(ctx, *geometry, T, style);
+    const std::uint32_t mesh = ctx.builder->last_mesh();
+    if (built && ctx.shared != nullptr && mesh != MeshSetBuilder::kNotInstanceable &&
+        std::abs(T.linear().determinant()) > 1e-300) {
+      ctx.shared->emplace(key, SharedGeometry{mesh, T.inverse(), style.diffuse});
     }
-    if (geometry->type == "Box" || geometry->type == "Cylinder" || geometry->type == "Cone" ||
-        geometry->type == "Sphere") {
-      return build_primitive(ctx, *geometry, T, style);
-    }
-    return fail_at(ctx, geometry->pos, geometry->type + " is not a geometry node");
+    return built;
   }
   if (node.type == "Inline") {
     return load_inline(ctx, node, T);
@@ -1607,7 +1660,12 @@ bool load_text(Context& ctx, std::string_view text, const Eigen::Affine3d& T) {
     ctx.error = parser.error();
     return false;
   }
-  return build_nodes(ctx, roots, T, 0);
+  SharedGeometries shared;  // keyed by this file's nodes, which live until the return
+  SharedGeometries* outer = ctx.shared;
+  ctx.shared = &shared;
+  const bool ok = build_nodes(ctx, roots, T, 0);
+  ctx.shared = outer;
+  return ok;
 }
 
 bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T) {
@@ -1673,12 +1731,12 @@ bool add_geometry(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int 
       (!w.only_joint.empty() && (*w.joints)[static_cast<std::size_t>(joint)].name != w.only_joint)) {
     return true;
   }
-  const std::size_t before = w.builder->triangle_count();
+  const std::size_t before = w.builder->drawn_triangle_count();
   w.ctx->body = w.only_joint.empty() ? static_cast<std::uint16_t>(joint) : std::uint16_t{0};
   if (!build_node(*w.ctx, node, T, depth)) {
     return false;
   }
-  (*w.joints)[static_cast<std::size_t>(joint)].triangles += w.builder->triangle_count() - before;
+  (*w.joints)[static_cast<std::size_t>(joint)].triangles += w.builder->drawn_triangle_count() - before;
   return true;
 }
 
@@ -1856,6 +1914,8 @@ VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder, cons
     robot.report.error = parser.error();
     return robot;
   }
+  SharedGeometries shared;
+  ctx.shared = &shared;
   RobotWalk walk{&ctx, &robot.joints, builder, only_joint};
   for (const NodePtr& n : roots) {
     if (n && !walk_robot(walk, *n, Eigen::Affine3d::Identity(), -1, 0)) {

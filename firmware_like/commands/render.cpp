@@ -22,6 +22,7 @@
 #include "kinematics/forward_kinematics.hpp"
 #include "render/overlays.hpp"
 #include "render/rasterizer.hpp"
+#include "render/scene_extent.hpp"
 #include "render/stl_loader.hpp"
 #include "render/vrml_loader.hpp"
 #include "vision/calibration_file.hpp"
@@ -44,37 +45,6 @@ struct Options {
   double scale = 1.0;
   std::string out;
 };
-
-// The model's extent as seen by the camera: the corners of every mesh's bounds at its body's pose.
-struct SceneExtent {
-  double size_m = 0;         // largest side of the axis-aligned box around all corners
-  double nearest_z = 1e300;  // camera z of the nearest / farthest corner
-  double farthest_z = -1e300;
-};
-
-SceneExtent scene_extent(const MeshSet& meshes, const std::vector<Pose3>& T_cam_body) {
-  SceneExtent e;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
-  for (const Mesh& m : meshes.meshes()) {
-    if (m.body >= T_cam_body.size()) {
-      continue;
-    }
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d corner((c & 1) ? m.bounds_max[0] : m.bounds_min[0],
-                                   (c & 2) ? m.bounds_max[1] : m.bounds_min[1],
-                                   (c & 4) ? m.bounds_max[2] : m.bounds_min[2]);
-      const Eigen::Vector3d p = T_cam_body[m.body].R * corner + T_cam_body[m.body].t;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-  }
-  if (lo.x() <= hi.x()) {
-    e.size_m = (hi - lo).maxCoeff();
-    e.nearest_z = lo.z();
-    e.farthest_z = hi.z();
-  }
-  return e;
-}
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -174,20 +144,17 @@ int run(const Options& o) {
 
   // Units: a model over 20 m or under 1 cm is most likely in other units than metres.
   const SceneExtent extent = scene_extent(meshes, T_cam_body);
+  const NearFar planes = near_far_for(extent);
   if (extent.size_m > 20.0) {
     std::fprintf(stderr,
                  "warning: the model spans %.4g m: is it in millimetres? (--mesh: --scale 0.001; a model: its scale)\n",
                  extent.size_m);
-  } else if (meshes.triangles().size() > 0 && extent.size_m < 0.01) {
+  } else if (meshes.drawn_triangle_count() > 0 && extent.size_m < 0.01) {
     std::fprintf(stderr, "warning: the model spans %.4g m: is it in metres? (--mesh: --scale; a model: its scale)\n",
                  extent.size_m);
   }
   // Near and far planes from the scene's extent (they were 0.02 and 50 m whatever the model).
-  double near_m = 0.02, far_m = 50.0;
-  if (extent.farthest_z > 0) {
-    near_m = std::clamp(0.1 * extent.size_m, 0.001, 0.02);
-    far_m = std::max(1.25 * extent.farthest_z + 0.1 * extent.size_m, 10 * near_m);
-  }
+  const double near_m = planes.near_m, far_m = planes.far_m;
   const Expected<RenderCamera> camera = make_render_camera(intrinsics, near_m, far_m);
   if (!camera) {
     return fail(camera.status().message());
@@ -245,13 +212,16 @@ int run(const Options& o) {
       std::fprintf(stderr,
                    "warning: nothing was drawn: %zu triangles, all outside the view (the model spans %.4g m, camera "
                    "z %.4g..%.4g m; check --pose and the units)\n",
-                   meshes.triangles().size(), extent.size_m, extent.nearest_z, extent.farthest_z);
+                   meshes.drawn_triangle_count(), extent.size_m, extent.nearest_z, extent.farthest_z);
     }
   }
-  std::printf("wrote %s: %dx%d, %zu triangles, %u drawn, %llu pixels; mesh store %.2f MB, near %.3g m, far %.4g m\n",
-              o.out.c_str(), width, height, meshes.triangles().size(), stats.triangles_drawn,
-              static_cast<unsigned long long>(stats.pixels_written), static_cast<double>(meshes.memory_bytes()) / 1e6,
-              near_m, far_m);
+  std::printf(
+      "wrote %s: %dx%d, %zu triangles, %u drawn, %llu pixels; mesh store %.2f MB (%zu triangles stored, %zu "
+      "instances), "
+      "near %.3g m, far %.4g m\n",
+      o.out.c_str(), width, height, meshes.drawn_triangle_count(), stats.triangles_drawn,
+      static_cast<unsigned long long>(stats.pixels_written), static_cast<double>(meshes.memory_bytes()) / 1e6,
+      meshes.triangles().size(), meshes.instances().size(), near_m, far_m);
   std::printf("robot %d pixels, box x %d..%d y %d..%d\n", robot_pixels, box.x, box.x + box.width - 1, box.y,
               box.y + box.height - 1);
   return 0;

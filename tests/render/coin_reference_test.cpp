@@ -91,14 +91,25 @@ Stats read_with_loader(const std::string& path) {
     return stats;
   }
   const MeshSet set = builder.build();
-  stats.triangles = set.triangles().size();
-  for (const auto& t : set.triangles()) {
-    for (const std::uint32_t v : t.v) {
-      const auto& p = set.vertices()[v].position;
-      const double q[3] = {p[0], p[1], p[2]};
-      stats.add(q);
+  // Coin counts every instance: the triangles drawn, each instance's through its own transform.
+  for (const arkin::render::MeshInstance& inst : set.instances()) {
+    const arkin::render::Mesh& mesh = set.meshes()[inst.mesh];
+    stats.triangles += mesh.triangle_count;
+    for (std::uint32_t t = mesh.first_triangle; t < mesh.first_triangle + mesh.triangle_count; ++t) {
+      for (const std::uint32_t v : set.triangles()[t].v) {
+        const auto& p = set.vertices()[v].position;
+        double q[3];
+        for (int r = 0; r < 3; ++r) {
+          q[r] = inst.translation[r];
+          for (int c = 0; c < 3; ++c) {
+            q[r] += static_cast<double>(inst.linear[3 * r + c]) * p[c];
+          }
+        }
+        stats.add(q);
+      }
     }
   }
+  EXPECT_EQ(stats.triangles, set.drawn_triangle_count());
   stats.ok = true;
   return stats;
 }
@@ -204,9 +215,10 @@ TEST(LargeModel, MillionTriangleRobotLoadsAndReportsItsMemory) {
   EXPECT_LE(set.vertices().size(), 8u * 251u * 251u * 2u);  // smooth: corners shared (seam split at most)
   const std::size_t payload = set.vertices().size() * sizeof(arkin::render::MeshVertex) +
                               set.triangles().size() * sizeof(arkin::render::MeshTriangle) +
-                              set.meshes().size() * sizeof(arkin::render::Mesh);
+                              set.meshes().size() * sizeof(arkin::render::Mesh) +
+                              set.instances().size() * sizeof(arkin::render::MeshInstance);
   EXPECT_GE(set.memory_bytes(), payload);
-  EXPECT_LE(set.memory_bytes(), payload + 3 * alignof(std::max_align_t));
+  EXPECT_LE(set.memory_bytes(), payload + 4 * alignof(std::max_align_t));
   std::printf("1e6 triangles: %zu vertices, store %.1f MB\n", set.vertices().size(), set.memory_bytes() / 1e6);
 }
 

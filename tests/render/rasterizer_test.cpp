@@ -503,6 +503,64 @@ TEST(Rasterizer, InvalidInputsAreStatusesNotCrashes) {
   EXPECT_FALSE(make_render_camera(arkin::CameraIntrinsics{}, 0.0, 1.0).has_value());
 }
 
+// The pixels of a VRML text drawn with the camera 2 m in front of the origin, looking along +z.
+std::vector<Rgb8> draw_vrml(const std::string& text, RenderStats* stats = nullptr,
+                            Shading shading = Shading::kGouraud) {
+  MeshSetBuilder builder;
+  const LoadReport r = load_vrml_string(text, "scene.wrl", "", builder);
+  EXPECT_TRUE(r.ok) << r.error;
+  const MeshSet set = builder.build();
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480, set.vertices().size() + 1);
+  Frame frame(640, 480);
+  const Pose3 pose = Pose3::from_axis_angle({1, 0.3, 0}, 0.5, {0, 0, 4});
+  EXPECT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  DrawOptions options;
+  options.shading = shading;
+  EXPECT_TRUE(draw_meshes(set, {&pose, 1}, camera, options, target, frame.view(), stats).is_ok());
+  return frame.pixels;
+}
+
+// A USE draws the stored mesh through its own transform: the same picture as a copy written out in the file,
+// for a plain move, a rotation, a mirroring non-uniform scale and a USE under another Material.
+TEST(Rasterizer, InstancesDrawLikeCopies) {
+  const std::string head = "#VRML V2.0 utf8\n";
+  const std::string faces =
+      "IndexedFaceSet { coord Coordinate { point [ 0 0 0, 0.4 0 0, 0.4 0.3 0, 0 0.3 0, 0 0 0.2, "
+      "0.4 0 0.2, 0.4 0.3 0.2, 0 0.3 0.2 ] } coordIndex [ 0 3 2 1 -1 4 5 6 7 -1 0 1 5 4 -1 1 2 "
+      "6 5 -1 2 3 7 6 -1 3 0 4 7 -1 ] }";
+  const std::string blue = "appearance Appearance { material Material { diffuseColor 0.2 0.6 0.9 } }";
+  const std::string red = "appearance Appearance { material Material { diffuseColor 1 0 0 } }";
+  const std::string places[] = {"translation -0.8 0.3 0", "translation 0.5 -0.4 0.2 rotation 0 1 1 0.7",
+                                "translation 0.6 0.4 0 scale -1 2 0.5"};
+  std::string instanced = head + "DEF P Shape { " + blue + " geometry DEF G " + faces + " }\n";
+  std::string copied = head + "Shape { " + blue + " geometry " + faces + " }\n";
+  for (const std::string& place : places) {
+    instanced += "Transform { " + place + " children USE P }\n";
+    copied += "Transform { " + place + " children Shape { " + blue + " geometry " + faces + " } }\n";
+  }
+  instanced += "Transform { translation -0.5 -0.6 0 children Shape { " + red + " geometry USE G } }\n";
+  copied += "Transform { translation -0.5 -0.6 0 children Shape { " + red + " geometry " + faces + " } }\n";
+  for (const Shading shading : {Shading::kGouraud, Shading::kFlat}) {
+    RenderStats a, b;
+    const std::vector<Rgb8> pa = draw_vrml(instanced, &a, shading), pb = draw_vrml(copied, &b, shading);
+    EXPECT_EQ(a.triangles_in, b.triangles_in);
+    EXPECT_EQ(a.triangles_in, 5u * 12u);
+    EXPECT_GT(a.triangles_culled, 0u);
+    EXPECT_EQ(a.triangles_culled, b.triangles_culled);  // the mirrored copy culls its back faces too
+    int covered = 0, differ = 0, red = 0;
+    for (std::size_t i = 0; i < pa.size(); ++i) {
+      covered += pb[i].r + pb[i].g + pb[i].b > 0 ? 1 : 0;
+      red += pa[i].r > 60 && pa[i].g == 0 && pa[i].b == 0 ? 1 : 0;
+      const int d = std::abs(pa[i].r - pb[i].r) + std::abs(pa[i].g - pb[i].g) + std::abs(pa[i].b - pb[i].b);
+      differ += d > 6 ? 1 : 0;  // float rounding of a composed vs a baked transform moves edges by a pixel at most
+    }
+    EXPECT_GT(covered, 10000);
+    EXPECT_GT(red, 500);  // the USE under the red Material is red
+    EXPECT_LT(differ, covered / 100) << "covered " << covered;
+  }
+}
+
 TEST(Rasterizer, DrawingAndOverlaysDoNotAllocate) {
   ASSERT_TRUE(arkin::heap_guard::active());
   const MeshSet box = load_box(0.4f);
@@ -528,6 +586,29 @@ TEST(Rasterizer, DrawingAndOverlaysDoNotAllocate) {
     draw_bar(frame.view(), 10, 30, 100, 8, 0.3, -1.0, 1.0, "q1");
   }
   EXPECT_EQ(guard.allocations(), 0u);
+}
+
+TEST(Rasterizer, DrawingInstancesDoesNotAllocate) {
+  ASSERT_TRUE(arkin::heap_guard::active());
+  MeshSetBuilder builder;
+  ASSERT_TRUE(load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/cad_corpus/heavy_use.wrl", builder).ok);
+  const MeshSet set = builder.build();
+  ASSERT_GT(set.instances().size(), set.meshes().size());
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480, set.vertices().size());
+  Frame frame(640, 480);
+  const Pose3 pose = Pose3::from_axis_angle({1, 0, 0}, 0.3, {-0.2, -0.4, 1.2});
+  RenderStats stats;
+  arkin::heap_guard::Scope guard;
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+    DrawOptions ghost;
+    ghost.alpha = 0.4f;
+    ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, ghost, target, frame.view()).is_ok());
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_GT(stats.pixels_written, 0u);
 }
 
 }  // namespace

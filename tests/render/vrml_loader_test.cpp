@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace {
@@ -35,6 +36,22 @@ Loaded load(const std::string& name) {
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
+}
+
+// The box of instance i: its mesh's bounds through the instance's transform (body frame).
+Eigen::AlignedBox3f instance_box(const MeshSet& set, std::size_t i) {
+  const auto& inst = set.instances()[i];
+  const auto& mesh = set.meshes()[inst.mesh];
+  const Eigen::Matrix3f A = Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(inst.linear);
+  const Eigen::Vector3f a(inst.translation[0], inst.translation[1], inst.translation[2]);
+  Eigen::AlignedBox3f box;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3f p(c & 1 ? mesh.bounds_max[0] : mesh.bounds_min[0],
+                            c & 2 ? mesh.bounds_max[1] : mesh.bounds_min[1],
+                            c & 4 ? mesh.bounds_max[2] : mesh.bounds_min[2]);
+    box.extend(A * p + a);
+  }
+  return box;
 }
 
 TEST(VrmlLoader, EveryPrimitiveTessellatesClosedAndOutward) {
@@ -74,11 +91,18 @@ TEST(VrmlLoader, EveryPrimitiveTessellatesClosedAndOutward) {
 TEST(VrmlLoader, DefUseSharesNodesAndHeaderSpacingIsTolerated) {
   const Loaded l = load("def_use.wrl");
   ASSERT_TRUE(l.report.ok) << l.report.error;
-  // Cube, USE Cube at x=3, USE Link (the cube) at y=3, and a sphere with the reused Red material.
-  ASSERT_EQ(l.set.meshes().size(), 4u);
-  EXPECT_NEAR(l.set.meshes()[1].bounds_min[0], 2.5f, 1e-6);
-  EXPECT_NEAR(l.set.meshes()[2].bounds_min[1], 2.5f, 1e-6);
-  const auto& sphere = l.set.meshes()[3];
+  // Cube, USE Cube at x=3, USE Link (the cube) at y=3, and a sphere with the reused Red material: the cube is
+  // stored once and drawn three times (instances), the sphere once.
+  ASSERT_EQ(l.set.meshes().size(), 2u);
+  ASSERT_EQ(l.set.instances().size(), 4u);
+  EXPECT_EQ(l.set.triangles().size(), 12u + l.set.meshes()[1].triangle_count);
+  EXPECT_EQ(l.set.drawn_triangle_count(), 3 * 12u + l.set.meshes()[1].triangle_count);
+  EXPECT_EQ(l.set.instances()[1].mesh, 0u);
+  EXPECT_EQ(l.set.instances()[2].mesh, 0u);
+  EXPECT_FALSE(l.set.instances()[1].override_color);  // the same Material
+  EXPECT_NEAR(instance_box(l.set, 1).min().x(), 2.5f, 1e-6);
+  EXPECT_NEAR(instance_box(l.set, 2).min().y(), 2.5f, 1e-6);
+  const auto& sphere = l.set.meshes()[1];
   EXPECT_FLOAT_EQ(l.set.vertices()[sphere.first_vertex].color[0], 1.0f);
   EXPECT_FLOAT_EQ(l.set.vertices()[sphere.first_vertex].color[2], 0.0f);
 }
@@ -224,14 +248,17 @@ TEST(VrmlLoader, GroupingNodesDrawTheirChosenChildren) {
 TEST(VrmlLoader, ProtoInstancesExpandWithBindingsDefaultsAndNesting) {
   const Loaded l = load("proto_nested.wrl");
   ASSERT_TRUE(l.report.ok) << l.report.error;
-  ASSERT_EQ(l.set.meshes().size(), 3u);  // J1's box, the second Joint's box and USE J1 inside it
+  // J1's box, the second Joint's box, and USE J1 inside it (an instance of J1's box).
+  ASSERT_EQ(l.set.meshes().size(), 2u);
+  ASSERT_EQ(l.set.instances().size(), 3u);
   const auto& m = l.set.meshes();
   EXPECT_NEAR(m[0].bounds_min[0], 0.5f, 1e-6);  // default size 1, the instance's translation
   EXPECT_NEAR(m[0].bounds_max[0], 1.5f, 1e-6);
   EXPECT_NEAR(m[1].bounds_min[1], 1.0f, 1e-6);  // size 2 given, at y = 2
   EXPECT_NEAR(m[1].bounds_max[1], 3.0f, 1e-6);
-  EXPECT_NEAR(m[2].bounds_min[0], 0.5f, 1e-6);  // USE J1 under the second Joint: x 1, y 2
-  EXPECT_NEAR(m[2].bounds_min[1], 1.5f, 1e-6);
+  EXPECT_EQ(l.set.instances()[2].mesh, 0u);
+  EXPECT_NEAR(instance_box(l.set, 2).min().x(), 0.5f, 1e-6);  // USE J1 under the second Joint: x 1, y 2
+  EXPECT_NEAR(instance_box(l.set, 2).min().y(), 1.5f, 1e-6);
   const auto v0 = l.set.vertices()[m[0].first_vertex];
   const auto v1 = l.set.vertices()[m[1].first_vertex];
   EXPECT_FLOAT_EQ(v0.color[0], 1.0f);  // default colour red
@@ -424,13 +451,86 @@ TEST(VrmlLoader, DefUseExpansionAndCapacityAreBounded) {
   EXPECT_TRUE(contains(t.error, "model too large: 24 triangles, capacity 20")) << t.error;
 }
 
+// A USEd part is stored once: 200 uses of a 10,000-triangle part store 10,000 triangles and draw 2,000,000.
+TEST(VrmlLoader, UseSharesStoredGeometry) {
+  std::string text =
+      "#VRML V2.0 utf8\nDEF Part Transform { children Shape { geometry IndexedFaceSet { coord "
+      "Coordinate { point [\n";
+  constexpr int kN = 100;  // (kN x kN/2) quads, two triangles each: 10,000 triangles
+  for (int j = 0; j <= kN / 2; ++j) {
+    for (int i = 0; i <= kN; ++i) {
+      text += std::to_string(0.001 * i) + " " + std::to_string(0.001 * j) + " 0,\n";
+    }
+  }
+  text += "] } coordIndex [\n";
+  for (int j = 0; j < kN / 2; ++j) {
+    for (int i = 0; i < kN; ++i) {
+      const int a = j * (kN + 1) + i;
+      text += std::to_string(a) + " " + std::to_string(a + 1) + " " + std::to_string(a + kN + 2) + " " +
+              std::to_string(a + kN + 1) + " -1\n";
+    }
+  }
+  text += "] } } }\n";
+  for (int k = 1; k < 200; ++k) {
+    text += "Transform { translation " + std::to_string(0.2 * (k % 20)) + " " + std::to_string(0.1 * (k / 20)) +
+            " 0 rotation 0 0 1 " + std::to_string(0.01 * k) + " children USE Part }\n";
+  }
+  MeshSetBuilder builder;
+  const LoadReport r = load_vrml_string(text, "part_200.wrl", "", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  const MeshSet set = builder.build();
+  EXPECT_EQ(set.triangles().size(), 10000u);
+  EXPECT_EQ(set.drawn_triangle_count(), 2000000u);
+  EXPECT_EQ(set.meshes().size(), 1u);
+  EXPECT_EQ(set.instances().size(), 200u);
+  EXPECT_TRUE(set.instances()[0].identity);
+  EXPECT_FALSE(set.instances()[7].identity);
+  EXPECT_TRUE(set.instances()[7].rigid);
+  EXPECT_LT(set.memory_bytes(), 500000u);  // copies: 2e6 x 12 bytes of triangles alone
+  std::printf("200 uses of a 10k-triangle part: %zu stored, %zu drawn, store %.2f MB\n", set.triangles().size(),
+              set.drawn_triangle_count(), static_cast<double>(set.memory_bytes()) / 1e6);
+
+  // The instance records are capped with a clear message.
+  arkin::render::MeshCapacity few;
+  few.max_instances = 5;
+  MeshSetBuilder capped(few);
+  const LoadReport c = load_vrml_string(text, "part_200.wrl", "", capped);
+  EXPECT_FALSE(c.ok);
+  EXPECT_TRUE(contains(c.error, "model too large: 6 instances, capacity 5")) << c.error;
+  few.max_instances = 1000;
+  few.max_drawn_triangles = 1000000;
+  MeshSetBuilder drawn_capped(few);
+  const LoadReport d = load_vrml_string(text, "part_200.wrl", "", drawn_capped);
+  EXPECT_FALSE(d.ok);
+  EXPECT_TRUE(contains(d.error, "model too large: 1010000 triangles drawn (instances counted), capacity 1000000"))
+      << d.error;
+}
+
+// The corpus' heavy-USE assembly: nested DEF/USE, a mirrored stretched use and a use under another Material.
+TEST(VrmlLoader, HeavyUseCorpusFileIsInstanced) {
+  const Loaded l = load("cad_corpus/heavy_use.wrl");
+  ASSERT_TRUE(l.report.ok) << l.report.error;
+  ASSERT_EQ(l.set.meshes().size(), 1u);
+  EXPECT_EQ(l.set.triangles().size(), 796u);
+  EXPECT_EQ(l.set.instances().size(), 202u);
+  EXPECT_EQ(l.set.drawn_triangle_count(), 202u * 796u);
+  const auto& mirrored = l.set.instances()[200];
+  EXPECT_TRUE(mirrored.mirrored);
+  EXPECT_FALSE(mirrored.rigid);
+  const auto& red = l.set.instances()[201];
+  EXPECT_TRUE(red.override_color);
+  EXPECT_FLOAT_EQ(red.color[0], 0.9f);
+  EXPECT_NEAR(instance_box(l.set, 200).max().x(), -0.1f + 0.02f, 1e-6);  // x mirrored about -0.1
+  EXPECT_NEAR(instance_box(l.set, 200).max().y(), 0.04f, 1e-6);          // y doubled
+}
+
 // When the mesh records are all used, shapes drawn alike join the last record; a new look is still an error.
 TEST(VrmlLoader, ShapesBeyondTheMeshRecordsJoinTheLastWhenDrawnAlike) {
   arkin::render::MeshCapacity two;
   two.max_meshes = 2;
-  std::string text = "#VRML V2.0 utf8\nDEF B Shape { geometry Box { } }\n";
-  for (int i = 1; i < 6; ++i) {
-    text += "Transform { translation " + std::to_string(3 * i) + " 0 0 children USE B }\n";
+  std::string text = "#VRML V2.0 utf8\nShape { geometry Box { } }\n";
+  for (int i = 1; i < 6; ++i) {  // separate Boxes (a USE would be an instance, not a record)
+    text += "Transform { translation " + std::to_string(3 * i) + " 0 0 children Shape { geometry Box { } } }\n";
   }
   MeshSetBuilder builder(two);
   const LoadReport r = load_vrml_string(text, "six.wrl", "", builder);

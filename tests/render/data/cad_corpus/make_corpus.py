@@ -276,6 +276,25 @@ def def_use_instancing():
     return "".join(out)
 
 
+def heavy_use():
+    # A CAD assembly's fastener pattern: one 796-triangle gear DEF'd once, a row of 10 USEs DEF'd and USEd 20
+    # times (200 drawn copies), one more mirrored and stretched, and its faces once more under another Material.
+    pts, polys = prism(200, 0.02, 0.008)
+    faces = ifs(pts, polys, "", "    ").replace("geometry IndexedFaceSet", "geometry DEF GearFaces IndexedFaceSet")
+    out = ["#VRML V2.0 utf8\n", "# one gear geometry drawn 202 times through nested DEF/USE\n"]
+    out.append("DEF Row Transform { children [\n")
+    out.append("  DEF Gear Shape {\n    " + material((0.6, 0.6, 0.62)) + "\n" + faces + "  }\n")
+    for i in range(1, 10):
+        out.append(f"  Transform {{ translation {0.05 * i:.2f} 0 0 rotation 0 0 1 {0.05 * i:.2f} children USE Gear }}\n")
+    out.append("] }\n")
+    for j in range(1, 20):
+        out.append(f"Transform {{ translation 0 {0.05 * j:.2f} {0.001 * j:.3f} children USE Row }}\n")
+    out.append("Transform { translation -0.1 0 0 scale -1 2 0.5 children USE Gear }\n")
+    out.append("Transform { translation -0.2 0 0 children Shape { " + material((0.9, 0.2, 0.1)) +
+               " geometry USE GearFaces } }\n")
+    return "".join(out)
+
+
 def grouping_nodes():
     box = "Shape { geometry Box { size %s } }"
     return ("#VRML V2.0 utf8\n# Switch, Collision, Anchor, Billboard and Group as CAD viewers export them\n"
@@ -322,6 +341,7 @@ FILES = {
     "mm_bracket.wrl": mm_bracket,
     "def_use_instancing.wrl": def_use_instancing,
     "grouping_nodes.wrl": grouping_nodes,
+    "heavy_use.wrl": heavy_use,
 }
 
 if __name__ == "__main__":
