@@ -36,7 +36,8 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
   std::vector<render::MeshTriangle> triangles;
   std::vector<std::uint32_t> copied(source.meshes().size(), render::MeshSetBuilder::kNotInstanceable);
   // Appends source mesh m through p -> L p + l (normals through the inverse transpose of L).
-  auto append = [&](std::size_t m, const Eigen::Matrix3d& L, const Eigen::Vector3d& l, const float* tint) {
+  auto append = [&](std::size_t m, const Eigen::Matrix3d& L, const Eigen::Vector3d& l, const float* tint,
+                    const render::MeshInstance& lod) {
     const render::Mesh& mesh = source.meshes()[m];
     const Eigen::Matrix3d N = L.inverse().transpose();
     vertices.assign(source.vertices().begin() + mesh.first_vertex,
@@ -61,12 +62,13 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
     }
     render::Mesh description = mesh;
     description.body = body;
-    return builder.add_mesh(description, vertices, triangles);
+    return builder.add_mesh(description, vertices, triangles, lod.lod, lod.lod_level);
   };
   const Eigen::Matrix3d RS = T.R * S.asDiagonal();
-  for (std::size_t m = 0; m < source.meshes().size(); ++m) {
-    if (!append(m, RS, T.t, color)) return false;
-    copied[m] = builder.last_mesh();
+  for (const render::MeshInstance& first : source.instances()) {  // each mesh's first instance is the identity
+    if (!first.identity) continue;
+    if (!append(first.mesh, RS, T.t, color, first)) return false;
+    copied[first.mesh] = builder.last_mesh();
   }
   for (const render::MeshInstance& inst : source.instances()) {
     if (inst.identity) continue;  // each mesh's first instance came with its copy
@@ -75,12 +77,13 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
     const float* tint = color != nullptr ? color : (inst.override_color ? inst.color : nullptr);
     if (copied[inst.mesh] == render::MeshSetBuilder::kNotInstanceable) {
       // The copy joined another record: this instance is copied as geometry instead.
-      if (!append(inst.mesh, RS * A, RS * a + T.t, tint)) return false;
+      if (!append(inst.mesh, RS * A, RS * a + T.t, tint, inst)) return false;
       continue;
     }
     render::MeshInstance out = inst;
     out.mesh = copied[inst.mesh];
     out.body = body;
+    out.identity = false;
     const Eigen::Matrix3d L = RS * A * RS.inverse();
     const Eigen::Vector3d l = RS * a + T.t - L * T.t;
     out.rigid = (L.transpose() * L - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9;
@@ -99,6 +102,27 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
       bounds.add(RS * (A * p + a) + T.t);
     }
     if (!builder.add_instance(out)) return false;
+  }
+  auto place = [&](const float* p, float* out) {
+    const Eigen::Vector3d q = RS * Eigen::Vector3d(p[0], p[1], p[2]) + T.t;
+    bounds.add(q);
+    for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(q[a]);
+  };
+  for (render::MeshLine line : source.lines()) {
+    place(line.a, line.a);
+    place(line.b, line.b);
+    line.body = body;
+    if (color != nullptr) {
+      std::copy(color, color + 3, line.color_a);
+      std::copy(color, color + 3, line.color_b);
+    }
+    if (!builder.add_line(line)) return false;
+  }
+  for (render::MeshPoint point : source.points()) {
+    place(point.p, point.p);
+    point.body = body;
+    if (color != nullptr) std::copy(color, color + 3, point.color);
+    if (!builder.add_point(point)) return false;
   }
   return true;
 }

@@ -16,6 +16,9 @@ inline constexpr std::size_t kMaxMeshes = 1024;  // shapes
 // capped apart from the stored ones: that cap bounds the work of a frame.
 inline constexpr std::size_t kMaxInstances = 16384;
 inline constexpr std::size_t kMaxDrawnTriangles = 4 * kMaxTriangles;
+// VRML IndexedLineSet segments and PointSet points, drawn 1 px wide, unlit.
+inline constexpr std::size_t kMaxLineSegments = 262144;
+inline constexpr std::size_t kMaxPoints = 262144;
 // RasterTarget's screen vertices when the caller does not size it to its model (it should: the arkin
 // commands and the frame pipeline pass the model's vertex count). The whole-robot cap above is far larger.
 inline constexpr std::size_t kDefaultRasterVertices = 131072;

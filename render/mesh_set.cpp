@@ -23,6 +23,40 @@ bool MeshSetBuilder::check_drawn(std::size_t more) {
   return true;
 }
 
+bool MeshSetBuilder::check_body(std::uint16_t body) {
+  if (body >= limits::kMaxBodies) {
+    error_ = "body index " + std::to_string(body) + " beyond capacity " + std::to_string(limits::kMaxBodies);
+    return false;
+  }
+  return true;
+}
+
+bool MeshSetBuilder::add_line(const MeshLine& line) {
+  if (!error_.empty() || !check_body(line.body)) {
+    return false;
+  }
+  if (lines_.size() + 1 > capacity_.max_lines) {
+    error_ = "model too large: " + std::to_string(lines_.size() + 1) + " line segments, capacity " +
+             std::to_string(capacity_.max_lines);
+    return false;
+  }
+  lines_.push_back(line);
+  return true;
+}
+
+bool MeshSetBuilder::add_point(const MeshPoint& point) {
+  if (!error_.empty() || !check_body(point.body)) {
+    return false;
+  }
+  if (points_.size() + 1 > capacity_.max_points) {
+    error_ = "model too large: " + std::to_string(points_.size() + 1) + " points, capacity " +
+             std::to_string(capacity_.max_points);
+    return false;
+  }
+  points_.push_back(point);
+  return true;
+}
+
 bool MeshSetBuilder::add_instance(const MeshInstance& instance) {
   if (!error_.empty()) {
     return false;
@@ -31,8 +65,7 @@ bool MeshSetBuilder::add_instance(const MeshInstance& instance) {
     error_ = "instance of mesh " + std::to_string(instance.mesh) + ", which is not stored";
     return false;
   }
-  if (instance.body >= limits::kMaxBodies) {
-    error_ = "body index " + std::to_string(instance.body) + " beyond capacity " + std::to_string(limits::kMaxBodies);
+  if (!check_body(instance.body)) {
     return false;
   }
   if (instances_.size() + 1 > capacity_.max_instances) {
@@ -50,7 +83,7 @@ bool MeshSetBuilder::add_instance(const MeshInstance& instance) {
 }
 
 bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVertex> vertices,
-                              std::span<const MeshTriangle> triangles) {
+                              std::span<const MeshTriangle> triangles, std::uint16_t lod, std::uint16_t lod_level) {
   last_mesh_ = kNotInstanceable;
   if (!error_.empty()) {
     return false;
@@ -72,15 +105,15 @@ bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVerte
   }
   // Only a record drawn once (its first, identity instance) may grow: every instance would draw the addition.
   const bool extend_last = meshes_.size() + 1 > capacity_.max_meshes && !meshes_.empty() &&
-                           instances_of_mesh_.back() == 1 && draws_alike(meshes_.back(), description);
+                           instances_of_mesh_.back() == 1 && draws_alike(meshes_.back(), description) &&
+                           instances_.back().mesh == meshes_.size() - 1 && instances_.back().lod == lod &&
+                           instances_.back().lod_level == lod_level;
   if (meshes_.size() + 1 > capacity_.max_meshes && !extend_last) {
     error_ = "model too large: " + std::to_string(meshes_.size() + 1) + " shapes, capacity " +
              std::to_string(capacity_.max_meshes);
     return false;
   }
-  if (description.body >= limits::kMaxBodies) {
-    error_ =
-        "body index " + std::to_string(description.body) + " beyond capacity " + std::to_string(limits::kMaxBodies);
+  if (!check_body(description.body)) {
     return false;
   }
   if (vertices.empty() || triangles.empty()) {
@@ -138,6 +171,8 @@ bool MeshSetBuilder::add_mesh(const Mesh& description, std::span<const MeshVerte
   MeshInstance first;
   first.mesh = last_mesh_;
   first.body = mesh.body;
+  first.lod = lod;
+  first.lod_level = lod_level;
   instances_.push_back(first);
   instances_of_mesh_.push_back(1);
   return true;
@@ -149,10 +184,12 @@ MeshSet MeshSetBuilder::build() {
   const std::size_t triangle_bytes = triangles_.size() * sizeof(MeshTriangle);
   const std::size_t mesh_bytes = meshes_.size() * sizeof(Mesh);
   const std::size_t instance_bytes = instances_.size() * sizeof(MeshInstance);
+  const std::size_t line_bytes = lines_.size() * sizeof(MeshLine);
+  const std::size_t point_bytes = points_.size() * sizeof(MeshPoint);
   constexpr std::size_t kAlign = alignof(std::max_align_t);
   auto round_up = [](std::size_t n) { return (n + kAlign - 1) / kAlign * kAlign; };
-  const std::size_t total =
-      round_up(vertex_bytes) + round_up(triangle_bytes) + round_up(mesh_bytes) + round_up(instance_bytes);
+  const std::size_t total = round_up(vertex_bytes) + round_up(triangle_bytes) + round_up(mesh_bytes) +
+                            round_up(instance_bytes) + round_up(line_bytes) + round_up(point_bytes);
   set.arena_ = std::make_unique<std::byte[]>(total == 0 ? 1 : total);
   std::byte* cursor = set.arena_.get();
   set.vertices_ = ::new (cursor) MeshVertex[vertices_.size()];
@@ -166,6 +203,14 @@ MeshSet MeshSetBuilder::build() {
   cursor += round_up(mesh_bytes);
   set.instances_ = ::new (cursor) MeshInstance[instances_.size()];
   std::copy(instances_.begin(), instances_.end(), set.instances_);
+  cursor += round_up(instance_bytes);
+  set.lines_ = ::new (cursor) MeshLine[lines_.size()];
+  std::copy(lines_.begin(), lines_.end(), set.lines_);
+  cursor += round_up(line_bytes);
+  set.points_ = ::new (cursor) MeshPoint[points_.size()];
+  std::copy(points_.begin(), points_.end(), set.points_);
+  set.line_count_ = lines_.size();
+  set.point_count_ = points_.size();
   set.vertex_count_ = vertices_.size();
   set.triangle_count_ = triangles_.size();
   set.mesh_count_ = meshes_.size();
@@ -175,11 +220,19 @@ MeshSet MeshSetBuilder::build() {
   for (const MeshInstance& i : instances_) {
     set.body_count_ = std::max(set.body_count_, int{i.body} + 1);
   }
+  for (const MeshLine& l : lines_) {
+    set.body_count_ = std::max(set.body_count_, int{l.body} + 1);
+  }
+  for (const MeshPoint& p : points_) {
+    set.body_count_ = std::max(set.body_count_, int{p.body} + 1);
+  }
   vertices_.clear();
   triangles_.clear();
   meshes_.clear();
   instances_.clear();
   instances_of_mesh_.clear();
+  lines_.clear();
+  points_.clear();
   error_.clear();
   merged_meshes_ = 0;
   drawn_triangles_ = 0;

@@ -62,12 +62,33 @@ struct MeshInstance {
   float translation[3] = {0, 0, 0};
 };
 
+// A line segment (VRML IndexedLineSet) or a point (PointSet) in its body's frame: drawn 1 px wide, unlit, in
+// its colours (the Color node's, else Material.emissiveColor, else white), depth-tested against the triangles.
+struct MeshLine {
+  float a[3] = {0, 0, 0};
+  float b[3] = {0, 0, 0};
+  float color_a[3] = {1, 1, 1};
+  float color_b[3] = {1, 1, 1};
+  std::uint16_t body = 0;
+  std::uint16_t lod = kNoLod;
+  std::uint16_t lod_level = 0;
+};
+struct MeshPoint {
+  float p[3] = {0, 0, 0};
+  float color[3] = {1, 1, 1};
+  std::uint16_t body = 0;
+  std::uint16_t lod = kNoLod;
+  std::uint16_t lod_level = 0;
+};
+
 struct MeshCapacity {
   std::size_t max_vertices = limits::kMaxVertices;
   std::size_t max_triangles = limits::kMaxTriangles;
   std::size_t max_meshes = limits::kMaxMeshes;
   std::size_t max_instances = limits::kMaxInstances;
   std::size_t max_drawn_triangles = limits::kMaxDrawnTriangles;
+  std::size_t max_lines = limits::kMaxLineSegments;
+  std::size_t max_points = limits::kMaxPoints;
 };
 
 class MeshSet {
@@ -80,6 +101,8 @@ class MeshSet {
   [[nodiscard]] std::span<const MeshTriangle> triangles() const noexcept { return {triangles_, triangle_count_}; }
   [[nodiscard]] std::span<const Mesh> meshes() const noexcept { return {meshes_, mesh_count_}; }
   [[nodiscard]] std::span<const MeshInstance> instances() const noexcept { return {instances_, instance_count_}; }
+  [[nodiscard]] std::span<const MeshLine> lines() const noexcept { return {lines_, line_count_}; }
+  [[nodiscard]] std::span<const MeshPoint> points() const noexcept { return {points_, point_count_}; }
   // Triangles drawn: every instance's mesh counted (triangles() holds each stored mesh once).
   [[nodiscard]] std::size_t drawn_triangle_count() const noexcept { return drawn_triangles_; }
   // One more than the largest body index used (0 when empty).
@@ -94,6 +117,10 @@ class MeshSet {
   MeshTriangle* triangles_ = nullptr;
   Mesh* meshes_ = nullptr;
   MeshInstance* instances_ = nullptr;
+  MeshLine* lines_ = nullptr;
+  MeshPoint* points_ = nullptr;
+  std::size_t line_count_ = 0;
+  std::size_t point_count_ = 0;
   std::size_t vertex_count_ = 0;
   std::size_t triangle_count_ = 0;
   std::size_t mesh_count_ = 0;
@@ -114,7 +141,9 @@ class MeshSetBuilder {
   // that point. When the mesh records are all used, a mesh drawn like the last one (same body, solid, emissive,
   // transparency) is appended to it instead, if that one is drawn once (CAD files repeat one material over
   // thousands of shapes); only a new look needs a new record.
-  bool add_mesh(const Mesh& description, std::span<const MeshVertex> vertices, std::span<const MeshTriangle> triangles);
+  // `lod` / `lod_level`: the first instance's LOD level (see MeshInstance).
+  bool add_mesh(const Mesh& description, std::span<const MeshVertex> vertices, std::span<const MeshTriangle> triangles,
+                std::uint16_t lod = kNoLod, std::uint16_t lod_level = 0);
   // The mesh record the last add_mesh created, or kNotInstanceable when it joined an earlier record or added
   // nothing (an empty mesh): such geometry cannot be instanced, it is added again instead.
   static constexpr std::uint32_t kNotInstanceable = 0xFFFFFFFFu;
@@ -122,12 +151,18 @@ class MeshSetBuilder {
   // Draws stored mesh `instance.mesh` again. False with error() beyond max_instances ("model too large: N
   // instances, capacity M") or max_drawn_triangles, or for a mesh index that is not a record.
   bool add_instance(const MeshInstance& instance);
+  // A segment or a point; false with error() beyond max_lines / max_points ("model too large: N line segments,
+  // capacity M") or for a body beyond limits::kMaxBodies.
+  bool add_line(const MeshLine& line);
+  bool add_point(const MeshPoint& point);
 
   [[nodiscard]] const std::string& error() const noexcept { return error_; }
   [[nodiscard]] std::size_t vertex_count() const noexcept { return vertices_.size(); }
   [[nodiscard]] std::size_t triangle_count() const noexcept { return triangles_.size(); }
   [[nodiscard]] std::size_t mesh_count() const noexcept { return meshes_.size(); }
   [[nodiscard]] std::size_t instance_count() const noexcept { return instances_.size(); }
+  [[nodiscard]] std::size_t line_count() const noexcept { return lines_.size(); }
+  [[nodiscard]] std::size_t point_count() const noexcept { return points_.size(); }
   [[nodiscard]] std::size_t drawn_triangle_count() const noexcept { return drawn_triangles_; }
   [[nodiscard]] const MeshCapacity& capacity() const noexcept { return capacity_; }
   // Meshes appended to the previous record because the records were all used (see add_mesh).
@@ -143,11 +178,14 @@ class MeshSetBuilder {
   std::vector<Mesh> meshes_;
   std::vector<MeshInstance> instances_;
   std::vector<std::uint32_t> instances_of_mesh_;
+  std::vector<MeshLine> lines_;
+  std::vector<MeshPoint> points_;
   std::string error_;
   std::size_t merged_meshes_ = 0;
   std::size_t drawn_triangles_ = 0;
   std::uint32_t last_mesh_ = kNotInstanceable;
   bool check_drawn(std::size_t more);
+  bool check_body(std::uint16_t body);
 };
 
 }  // namespace arkin::render

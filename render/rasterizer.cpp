@@ -492,12 +492,155 @@ InstanceTransform instance_transform(const MeshInstance& inst, const Pose3& pose
   return x;
 }
 
+// Lines and points test depth with this much slack (1/z, relative): a line drawn on a face's edge or surface,
+// as CAD exports put outlines, is not lost to rounding against the face's own depth.
+constexpr float kLineDepthSlack = 1e-3f;
+
+inline void plot(ImageView<Rgb8> frame, const RasterTarget& target, int x, int y, float inv_z, const float* c,
+                 float opacity, std::uint64_t& written) noexcept {
+  const float stored = target.depth_row(y)[x];
+  if (!(inv_z >= stored - stored * kLineDepthSlack)) {
+    return;
+  }
+  Rgb8& p = frame.row(y)[x];
+  const float keep = 1.0f - opacity;
+  p = {level<true>(static_cast<float>(p.r) * keep + c[0] * opacity),
+       level<true>(static_cast<float>(p.g) * keep + c[1] * opacity),
+       level<true>(static_cast<float>(p.b) * keep + c[2] * opacity)};
+  ++written;
+}
+
+struct LinePoint {
+  Eigen::Vector3f p;  // camera frame
+  Eigen::Vector3f c;  // 0..255
+};
+
+// One segment, 1 px: clipped to the near plane in the camera frame, projected, clipped to the frame (Liang-Barsky),
+// then stepped one pixel along its longer axis, 1/z and colour interpolated in screen space.
+bool draw_segment(LinePoint a, LinePoint b, const RenderCamera& camera, float opacity, const RasterTarget& target,
+                  ImageView<Rgb8> frame, std::uint64_t& written) noexcept {
+  const float near = camera.near_m;
+  if (a.p.z() < near && b.p.z() < near) {
+    return false;
+  }
+  if (a.p.z() < near || b.p.z() < near) {
+    LinePoint& behind = a.p.z() < near ? a : b;
+    const LinePoint& front = a.p.z() < near ? b : a;
+    const float t = (near - front.p.z()) / (behind.p.z() - front.p.z());
+    behind.p = front.p + t * (behind.p - front.p);
+    behind.c = front.c + t * (behind.c - front.c);
+    behind.p.z() = near;
+  }
+  const Eigen::Vector2f sa = project_vertex(camera, a.p.x(), a.p.y(), a.p.z());
+  const Eigen::Vector2f sb = project_vertex(camera, b.p.x(), b.p.y(), b.p.z());
+  double x0 = sa.x(), y0 = sa.y(), x1 = sb.x(), y1 = sb.y();
+  if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1)) {
+    return false;
+  }
+  // Liang-Barsky against the pixel centres' rectangle widened by half a pixel.
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = x1 - x0, dy = y1 - y0;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {x0 + 0.5, frame.width() - 0.5 - x0, y0 + 0.5, frame.height() - 0.5 - y0};
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0.0) {
+      if (q[k] < 0.0) {
+        return false;
+      }
+      continue;
+    }
+    const double r = q[k] / p[k];
+    if (p[k] < 0.0) {
+      t0 = std::max(t0, r);
+    } else {
+      t1 = std::min(t1, r);
+    }
+  }
+  if (t0 > t1) {
+    return false;
+  }
+  const float wa = 1.0f / a.p.z(), wb = 1.0f / b.p.z();
+  const double cx0 = x0 + t0 * dx, cy0 = y0 + t0 * dy, cx1 = x0 + t1 * dx, cy1 = y0 + t1 * dy;
+  const int steps = static_cast<int>(std::ceil(std::max(std::abs(cx1 - cx0), std::abs(cy1 - cy0))));
+  for (int i = 0; i <= steps; ++i) {
+    const double u = steps == 0 ? 0.0 : static_cast<double>(i) / steps;
+    const double t = t0 + (t1 - t0) * u;  // along the whole projected segment
+    const int x = static_cast<int>(std::lround(cx0 + (cx1 - cx0) * u));
+    const int y = static_cast<int>(std::lround(cy0 + (cy1 - cy0) * u));
+    if (x < 0 || y < 0 || x >= frame.width() || y >= frame.height()) {
+      continue;
+    }
+    const auto tf = static_cast<float>(t);
+    const Eigen::Vector3f c = a.c + tf * (b.c - a.c);
+    plot(frame, target, x, y, wa + tf * (wb - wa), c.data(), opacity, written);
+  }
+  return true;
+}
+
 void draw_polygon_edges(const RasterVertex* poly, int n, const DrawOptions& options, float opacity,
                         ImageView<Rgb8> frame) noexcept {
   for (int i = 0; i < n; ++i) {
     const RasterVertex& a = poly[i];
     const RasterVertex& b = poly[(i + 1) % n];
     draw_line_aa(frame, {a.px, a.py}, {b.px, b.py}, options.wireframe_color, opacity);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// The opacity of a body's lines and points (0: not drawn) and its colour override.
+float body_opacity(const DrawOptions& options, std::uint16_t body, const BodyStyle*& style) noexcept {
+  style = body < options.body_styles.size() ? &options.body_styles[body] : nullptr;
+  const float opacity = options.alpha * (style != nullptr ? style->alpha : 1.0f);
+  return (style != nullptr && !style->visible) || !(opacity > 1.0f / 512.0f) ? 0.0f : std::min(opacity, 1.0f);
+}
+
+Eigen::Vector3f line_colour(const BodyStyle* style, const float* c) noexcept {
+  if (style != nullptr && style->override_color) {
+    return {static_cast<float>(style->color.r), static_cast<float>(style->color.g), static_cast<float>(style->color.b)};
+  }
+  return 255.0f * Eigen::Vector3f(c[0], c[1], c[2]);
+}
+
+void draw_lines_and_points(const MeshSet& meshes, std::span<const Pose3> T_cam_body, const RenderCamera& camera,
+                           const DrawOptions& options, RasterTarget& target, ImageView<Rgb8> frame,
+                           RenderStats& st) noexcept {
+  for (const MeshLine& line : meshes.lines()) {
+    const BodyStyle* style = nullptr;
+    const float opacity = body_opacity(options, line.body, style);
+    if (opacity == 0.0f) {
+      continue;
+    }
+    const Pose3& pose = T_cam_body[line.body];
+    const Eigen::Matrix3f R = pose.R.cast<float>();
+    const Eigen::Vector3f t = pose.t.cast<float>();
+    const LinePoint a{R * Eigen::Vector3f(line.a[0], line.a[1], line.a[2]) + t, line_colour(style, line.color_a)};
+    const LinePoint b{R * Eigen::Vector3f(line.b[0], line.b[1], line.b[2]) + t, line_colour(style, line.color_b)};
+    st.lines_drawn += draw_segment(a, b, camera, opacity, target, frame, st.pixels_written) ? 1 : 0;
+  }
+  for (const MeshPoint& point : meshes.points()) {
+    const BodyStyle* style = nullptr;
+    const float opacity = body_opacity(options, point.body, style);
+    if (opacity == 0.0f) {
+      continue;
+    }
+    const Pose3& pose = T_cam_body[point.body];
+    const Eigen::Vector3f p =
+        pose.R.cast<float>() * Eigen::Vector3f(point.p[0], point.p[1], point.p[2]) + pose.t.cast<float>();
+    if (!(p.z() >= camera.near_m) || p.z() > camera.far_m) {
+      continue;
+    }
+    const Eigen::Vector2f px = project_vertex(camera, p.x(), p.y(), p.z());
+    if (!(px.x() > -0.5f && px.y() > -0.5f && px.x() < static_cast<float>(frame.width()) - 0.5f &&
+          px.y() < static_cast<float>(frame.height()) - 0.5f)) {
+      continue;
+    }
+    const std::uint64_t before = st.pixels_written;
+    plot(frame, target, static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())), 1.0f / p.z(),
+         line_colour(style, point.color).data(), opacity, st.pixels_written);
+    st.points_drawn += st.pixels_written != before ? 1 : 0;
   }
 }
 
@@ -628,6 +771,9 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
               [&](std::uint32_t a, std::uint32_t b) { return plans[a].depth < plans[b].depth; });
   }
   for (int pass = 0; pass < 3; ++pass) {
+    if (pass == 1) {  // after the opaque triangles: lines and points test depth against them
+      draw_lines_and_points(meshes, T_cam_body, camera, options, target, frame, st);
+    }
     if (pass > 0 && translucent_count == 0) {
       break;
     }

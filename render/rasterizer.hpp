@@ -7,6 +7,7 @@
 // point with 8 sub-pixel bits and the top-left fill rule (watertight: every pixel centre of a closed
 // tessellation is filled exactly once), a 1/z depth buffer, flat or Gouraud colour, and alpha blending.
 //
+// Line segments and points (VRML IndexedLineSet, PointSet) follow the opaque triangles: 1 px, unlit, depth-tested.
 // Translucent meshes (Material.transparency, DrawOptions::alpha, BodyStyle::alpha) are drawn after the
 // opaque ones, in the order DrawOptions::translucent chooses (TranslucentOrder below).
 // No heap, no exceptions; work is bounded by the triangle count and the frame size.
@@ -67,9 +68,13 @@ struct RenderStats {
   std::uint32_t triangles_clipped = 0;  // crossing the near plane or the guard band
   std::uint32_t triangles_drawn = 0;    // reached the rasterizer (after clipping, per piece)
   std::uint64_t pixels_written = 0;     // colour writes (blends count once each)
+  std::uint32_t lines_drawn = 0;        // line segments (IndexedLineSet) reaching the frame
+  std::uint32_t points_drawn = 0;       // points (PointSet) written
 };
 
-// Draws every mesh of `meshes` with pose T_cam_body[mesh.body]. The caller starts the frame with
+// Draws every instance of `meshes` with pose T_cam_body[instance.body], then its line segments and points
+// (1 px, unlit, depth-tested against the triangles drawn so far, not written to the depth buffer; a line's
+// pixels are at most the frame's width + height + 1). The caller starts the frame with
 // target.begin_frame(frame.width(), frame.height(), camera.far_m) and may draw several mesh sets into it.
 // Errors: kInvalidArgument (frame size differs from the camera or the target's frame, too few poses),
 // kCapacityExceeded (more vertices than the target holds). `stats` may be null.

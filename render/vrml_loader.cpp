@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -229,9 +230,9 @@ struct Node {
 // Nodes whose fields we read; everything else is skipped by brace matching.
 const std::set<std::string, std::less<>>& parsed_node_types() {
   static const std::set<std::string, std::less<>> types = {
-      "Transform", "Group",     "Shape", "Appearance", "Material",  "IndexedFaceSet", "Coordinate",
-      "Normal",    "Color",     "Box",   "Cylinder",   "Cone",      "Sphere",         "Inline",
-      "Switch",    "Collision", "LOD",   "Anchor",     "Billboard", "Extrusion"};
+      "Transform", "Group",  "Shape",     "Appearance", "Material",       "IndexedFaceSet", "Coordinate", "Normal",
+      "Color",     "Box",    "Cylinder",  "Cone",       "Sphere",         "Inline",         "Switch",     "Collision",
+      "LOD",       "Anchor", "Billboard", "Extrusion",  "IndexedLineSet", "PointSet"};
   return types;
 }
 
@@ -963,6 +964,9 @@ using SharedGeometries = std::map<SharedKey, SharedGeometry>;
 struct Context {
   std::string file;
   SharedGeometries* shared = nullptr;
+  // The innermost LOD level being built (kNoLod: none): what its instances, lines and points are drawn under.
+  std::uint16_t lod = kNoLod;
+  std::uint16_t lod_level = 0;
   std::string base_directory;
   int inline_depth = 0;
   std::uint16_t body = 0;
@@ -1057,6 +1061,7 @@ bool read_indices(Context& ctx, const Node& node, std::string_view field, std::v
 }
 
 struct ShapeStyle {
+  bool has_material = false;
   Eigen::Vector3f diffuse{0.8f, 0.8f, 0.8f};
   Eigen::Vector3f emissive{0, 0, 0};
   float transparency = 0.0f;
@@ -1072,6 +1077,7 @@ bool read_style(Context& ctx, const Node* appearance, ShapeStyle& style) {
     style.diffuse = Eigen::Vector3f(1, 1, 1);
     return true;
   }
+  style.has_material = true;
   double d[3] = {0.8, 0.8, 0.8}, e[3] = {0, 0, 0}, t = 0;
   if (!read_numbers(ctx, *material, "diffuseColor", 3, d) || !read_numbers(ctx, *material, "emissiveColor", 3, e) ||
       !read_numbers(ctx, *material, "transparency", 1, &t)) {
@@ -1119,7 +1125,7 @@ bool emit(Context& ctx, SourcePos pos, const Eigen::Affine3d& T_root_shape, cons
   for (int a = 0; a < 3; ++a) {
     mesh.emissive[a] = style.emissive[a];
   }
-  if (!ctx.builder->add_mesh(mesh, soup.vertices, soup.triangles)) {
+  if (!ctx.builder->add_mesh(mesh, soup.vertices, soup.triangles, ctx.lod, ctx.lod_level)) {
     return fail_at(ctx, pos, ctx.builder->error());
   }
   return true;
@@ -1457,6 +1463,139 @@ bool build_extrusion(Context& ctx, const Node& ex, const Eigen::Affine3d& T, con
   return build_indexed_face_set(ctx, *node, T, style);
 }
 
+// Points placed through T, checked as emit() checks vertices.
+bool place_points(Context& ctx, SourcePos pos, const Eigen::Affine3d& T, std::vector<Eigen::Vector3d>& points) {
+  for (Eigen::Vector3d& p : points) {
+    p = T * p;
+    if (!p.allFinite() || p.cwiseAbs().maxCoeff() > 1e9) {
+      return fail_at(ctx, pos, "vertex out of range after transforms (absurd scale or translation)");
+    }
+  }
+  return true;
+}
+
+// VRML97 6.23 / 6.36: lines and points are unlit; their colours are the Color node's, else the Material's
+// emissiveColor, else white (no Material).
+Eigen::Vector3d unlit_colour(const ShapeStyle& style) {
+  return style.has_material ? style.emissive.cast<double>() : Eigen::Vector3d(1, 1, 1);
+}
+
+void set_colour(float* out, const Eigen::Vector3d& c) {
+  for (int k = 0; k < 3; ++k) {
+    out[k] = static_cast<float>(std::clamp(c[k], 0.0, 1.0));
+  }
+}
+
+// IndexedLineSet (VRML97 6.23): polylines of coordIndex (-1 separated) as segments; colours per vertex (colorIndex,
+// else coordIndex) or per polyline (colorIndex, else in order).
+bool build_line_set(Context& ctx, const Node& ils, const Eigen::Affine3d& T, const ShapeStyle& style) {
+  bool color_per_vertex = true;
+  std::vector<Eigen::Vector3d> points, colors;
+  std::vector<int> coord_index, color_index;
+  if (!read_bool(ctx, ils, "colorPerVertex", color_per_vertex) ||
+      !read_triples(ctx, child_node(ils, "coord"), "point", points) ||
+      !read_triples(ctx, child_node(ils, "color"), "color", colors) ||
+      !read_indices(ctx, ils, "coordIndex", coord_index) || !read_indices(ctx, ils, "colorIndex", color_index) ||
+      !place_points(ctx, ils.pos, T, points)) {
+    return false;
+  }
+  const FieldValue* coord_field = ils.field("coordIndex");
+  const SourcePos where = coord_field ? coord_field->pos : ils.pos;
+  // Colour `i` of the Color node (its range checked), or the unlit colour without one.
+  auto colour_at = [&](int i, Eigen::Vector3d& c) {
+    if (colors.empty()) {
+      c = unlit_colour(style);
+      return true;
+    }
+    if (i < 0 || static_cast<std::size_t>(i) >= colors.size()) {
+      return fail_at(ctx, where,
+                     "IndexedLineSet colour index " + std::to_string(i) + " out of range (" +
+                         std::to_string(colors.size()) + " colours)");
+    }
+    c = colors[static_cast<std::size_t>(i)];
+    return true;
+  };
+  // colorIndex entry `e`, or `fallback` when colorIndex is empty (or too short: that is an error).
+  auto color_entry = [&](std::size_t e, int fallback) {
+    return color_index.empty() ? fallback : (e < color_index.size() ? color_index[e] : -1);
+  };
+  std::size_t polyline = 0;
+  for (std::size_t i = 0; i < coord_index.size(); ++i) {
+    const int k = coord_index[i];
+    if (k < 0) {
+      ++polyline;
+      continue;
+    }
+    if (static_cast<std::size_t>(k) >= points.size()) {
+      return fail_at(
+          ctx, where,
+          "coordIndex " + std::to_string(k) + " out of range (" + std::to_string(points.size()) + " points)");
+    }
+    if (i + 1 >= coord_index.size() || coord_index[i + 1] < 0) {
+      continue;  // the polyline's last point
+    }
+    const int next = coord_index[i + 1];
+    if (static_cast<std::size_t>(next) >= points.size()) {
+      return fail_at(
+          ctx, where,
+          "coordIndex " + std::to_string(next) + " out of range (" + std::to_string(points.size()) + " points)");
+    }
+    Eigen::Vector3d ca, cb;
+    if (color_per_vertex) {  // colorIndex parallels coordIndex; without it the colours follow the points
+      if (!colour_at(color_entry(i, k), ca) || !colour_at(color_entry(i + 1, next), cb)) {
+        return false;
+      }
+    } else {
+      if (!colour_at(color_entry(polyline, static_cast<int>(polyline)), ca)) {
+        return false;
+      }
+      cb = ca;
+    }
+    MeshLine line;
+    line.body = ctx.body;
+    line.lod = ctx.lod;
+    line.lod_level = ctx.lod_level;
+    set_colour(line.color_a, ca);
+    set_colour(line.color_b, cb);
+    for (int a = 0; a < 3; ++a) {
+      line.a[a] = static_cast<float>(points[static_cast<std::size_t>(k)][a]);
+      line.b[a] = static_cast<float>(points[static_cast<std::size_t>(next)][a]);
+    }
+    if (!ctx.builder->add_line(line)) {
+      return fail_at(ctx, where, ctx.builder->error());
+    }
+  }
+  return true;
+}
+
+// PointSet (VRML97 6.36): each point in its colour (color[i], else the unlit colour).
+bool build_point_set(Context& ctx, const Node& ps, const Eigen::Affine3d& T, const ShapeStyle& style) {
+  std::vector<Eigen::Vector3d> points, colors;
+  if (!read_triples(ctx, child_node(ps, "coord"), "point", points) ||
+      !read_triples(ctx, child_node(ps, "color"), "color", colors) || !place_points(ctx, ps.pos, T, points)) {
+    return false;
+  }
+  if (!colors.empty() && colors.size() < points.size()) {
+    return fail_at(
+        ctx, ps.pos,
+        "PointSet: " + std::to_string(colors.size()) + " colours for " + std::to_string(points.size()) + " points");
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    MeshPoint point;
+    point.body = ctx.body;
+    point.lod = ctx.lod;
+    point.lod_level = ctx.lod_level;
+    set_colour(point.color, colors.empty() ? unlit_colour(style) : colors[i]);
+    for (int a = 0; a < 3; ++a) {
+      point.p[a] = static_cast<float>(points[i][a]);
+    }
+    if (!ctx.builder->add_point(point)) {
+      return fail_at(ctx, ps.pos, ctx.builder->error());
+    }
+  }
+  return true;
+}
+
 bool build_primitive(Context& ctx, const Node& g, const Eigen::Affine3d& T, const ShapeStyle& style) {
   TriangleSoup soup;
   constexpr double kMaxSize = 1e6;  // metres: beyond this a primitive is a unit mistake, not geometry
@@ -1517,6 +1656,8 @@ bool add_shared_instance(Context& ctx, SourcePos pos, const Node& geometry, cons
   MeshInstance inst;
   inst.mesh = shared.mesh;
   inst.body = ctx.body;
+  inst.lod = ctx.lod;
+  inst.lod_level = ctx.lod_level;
   inst.identity = false;
   inst.rigid = (A.transpose() * A - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9;
   inst.mirrored = A.determinant() < 0;
@@ -1611,6 +1752,12 @@ bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int de
     const Node* geometry = child_node(node, "geometry");
     if (geometry == nullptr) {
       return true;
+    }
+    if (geometry->type == "IndexedLineSet") {
+      return build_line_set(ctx, *geometry, T, style);
+    }
+    if (geometry->type == "PointSet") {
+      return build_point_set(ctx, *geometry, T, style);
     }
     const SharedKey key{geometry, style.emissive[0], style.emissive[1], style.emissive[2], style.transparency};
     if (ctx.shared != nullptr) {

@@ -561,6 +561,61 @@ TEST(Rasterizer, InstancesDrawLikeCopies) {
   }
 }
 
+// IndexedLineSet and PointSet are drawn 1 px wide in their VRML97 colours, behind nearer triangles.
+TEST(Rasterizer, LinesAndPointsAreDrawnDepthTested) {
+  MeshSetBuilder builder;
+  const LoadReport r = load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/lines_points.wrl", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.warnings.size(), 1u);  // Text only
+  EXPECT_NE(r.warnings[0].find("Text"), std::string::npos) << r.warnings[0];
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.lines().size(), 2u + 2u);
+  ASSERT_EQ(set.points().size(), 2u);
+  const RenderCamera camera = test::vga_camera();  // f 600, centre (319.5, 239.5)
+  RasterTarget target(640, 480, set.vertices().size());
+  Frame frame(640, 480);
+  const Pose3 pose = Pose3::translation({0, 0, 2});
+  ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  RenderStats stats;
+  ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+  EXPECT_EQ(stats.lines_drawn, 4u);
+  EXPECT_EQ(stats.points_drawn, 2u);
+  // The red line: y 0.035 m at 2 m projects to row 250, x -0.5..0.5 m to columns 169.5..469.5.
+  const Rgb8 red{255, 0, 0};
+  int red_pixels = 0;
+  for (int x = 0; x < 640; ++x) {
+    const Rgb8 p = frame.at(x, 250);
+    red_pixels += p.r == red.r && p.g == red.g && p.b == red.b ? 1 : 0;
+    if (x < 270 || x > 370) {
+      EXPECT_EQ(frame.at(x, 247).r, 0) << x;  // 1 px wide: nothing three rows away (beside the box)
+    }
+  }
+  // The box's front face, 1.4 m away, hides 2 x 0.1 m x 600 / 1.4 = 85.7 px of the line's 301.
+  EXPECT_NEAR(red_pixels, 301 - 86, 2);
+  EXPECT_EQ(frame.at(200, 250).r, 255);
+  EXPECT_EQ(frame.at(440, 250).r, 255);
+  EXPECT_NE(frame.at(320, 250).g, 0);  // the grey box in front, not the line
+  EXPECT_EQ(frame.at(150, 250).r, 0);  // beyond the line's end
+  // Points: (0.205, -0.105) -> (381, 208) green, (-0.205, -0.105) -> (258, 208) blue.
+  EXPECT_EQ(frame.at(381, 208).g, 255);
+  EXPECT_EQ(frame.at(381, 208).r, 0);
+  EXPECT_EQ(frame.at(258, 208).b, 255);
+  EXPECT_EQ(frame.at(382, 208).g, 0);
+  // colorPerVertex FALSE: one colour per polyline through colorIndex (magenta, then yellow), rows 149.5 and 119.5.
+  const Rgb8 magenta = frame.at(320, 150), yellow = frame.at(320, 120);
+  EXPECT_TRUE(magenta.r == 255 && magenta.g == 0 && magenta.b == 255) << int(magenta.r) << " " << int(magenta.g);
+  EXPECT_TRUE(yellow.r == 255 && yellow.g == 255 && yellow.b == 0) << int(yellow.r) << " " << int(yellow.b);
+
+  // A line index out of range is an error with its position.
+  MeshSetBuilder bad;
+  const LoadReport e = load_vrml_string(
+      "#VRML V2.0 utf8\nShape { geometry IndexedLineSet { coord Coordinate { point [ 0 0 0 ] } coordIndex [ 0 3 ] } }",
+      "bad_lines.wrl", "", bad);
+  EXPECT_FALSE(e.ok);
+  EXPECT_NE(e.error.find("bad_lines.wrl:2:"), std::string::npos) << e.error;
+  EXPECT_NE(e.error.find("coordIndex 3 out of range"), std::string::npos) << e.error;
+}
+
 TEST(Rasterizer, DrawingAndOverlaysDoNotAllocate) {
   ASSERT_TRUE(arkin::heap_guard::active());
   const MeshSet box = load_box(0.4f);
@@ -588,10 +643,11 @@ TEST(Rasterizer, DrawingAndOverlaysDoNotAllocate) {
   EXPECT_EQ(guard.allocations(), 0u);
 }
 
-TEST(Rasterizer, DrawingInstancesDoesNotAllocate) {
+TEST(Rasterizer, DrawingInstancesLinesAndPointsDoesNotAllocate) {
   ASSERT_TRUE(arkin::heap_guard::active());
   MeshSetBuilder builder;
   ASSERT_TRUE(load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/cad_corpus/heavy_use.wrl", builder).ok);
+  ASSERT_TRUE(load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/lines_points.wrl", builder).ok);
   const MeshSet set = builder.build();
   ASSERT_GT(set.instances().size(), set.meshes().size());
   const RenderCamera camera = test::vga_camera();
@@ -609,6 +665,7 @@ TEST(Rasterizer, DrawingInstancesDoesNotAllocate) {
   }
   EXPECT_EQ(guard.allocations(), 0u);
   EXPECT_GT(stats.pixels_written, 0u);
+  EXPECT_GT(stats.lines_drawn, 0u);
 }
 
 }  // namespace
