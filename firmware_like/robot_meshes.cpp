@@ -35,6 +35,20 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
   std::vector<render::MeshVertex> vertices;
   std::vector<render::MeshTriangle> triangles;
   std::vector<std::uint32_t> copied(source.meshes().size(), render::MeshSetBuilder::kNotInstanceable);
+  const Eigen::Matrix3d RS = T.R * S.asDiagonal();
+  // LOD records first (the copies refer to them), their indices after the builder's own.
+  const std::size_t lod_base = builder.lod_count();
+  auto lod_of = [&](std::uint16_t lod) {
+    return lod == render::kNoLod ? lod : static_cast<std::uint16_t>(lod + lod_base);
+  };
+  for (render::MeshLod lod : source.lods()) {
+    const Eigen::Vector3d c = RS * Eigen::Vector3d(lod.center[0], lod.center[1], lod.center[2]) + T.t;
+    for (int a = 0; a < 3; ++a) lod.center[a] = static_cast<float>(c[a]);
+    lod.scale *= static_cast<float>(std::cbrt(std::abs(RS.determinant())));
+    lod.body = body;
+    lod.parent = lod_of(lod.parent);
+    if (!builder.add_lod(lod)) return false;
+  }
   // Appends source mesh m through p -> L p + l (normals through the inverse transpose of L).
   auto append = [&](std::size_t m, const Eigen::Matrix3d& L, const Eigen::Vector3d& l, const float* tint,
                     const render::MeshInstance& lod) {
@@ -62,9 +76,8 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
     }
     render::Mesh description = mesh;
     description.body = body;
-    return builder.add_mesh(description, vertices, triangles, lod.lod, lod.lod_level);
+    return builder.add_mesh(description, vertices, triangles, lod_of(lod.lod), lod.lod_level);
   };
-  const Eigen::Matrix3d RS = T.R * S.asDiagonal();
   for (const render::MeshInstance& first : source.instances()) {  // each mesh's first instance is the identity
     if (!first.identity) continue;
     if (!append(first.mesh, RS, T.t, color, first)) return false;
@@ -83,6 +96,7 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
     render::MeshInstance out = inst;
     out.mesh = copied[inst.mesh];
     out.body = body;
+    out.lod = lod_of(inst.lod);
     out.identity = false;
     const Eigen::Matrix3d L = RS * A * RS.inverse();
     const Eigen::Vector3d l = RS * a + T.t - L * T.t;
@@ -112,6 +126,7 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
     place(line.a, line.a);
     place(line.b, line.b);
     line.body = body;
+    line.lod = lod_of(line.lod);
     if (color != nullptr) {
       std::copy(color, color + 3, line.color_a);
       std::copy(color, color + 3, line.color_b);
@@ -121,6 +136,7 @@ bool append_transformed(const render::MeshSet& source, std::uint16_t body, const
   for (render::MeshPoint point : source.points()) {
     place(point.p, point.p);
     point.body = body;
+    point.lod = lod_of(point.lod);
     if (color != nullptr) std::copy(color, color + 3, point.color);
     if (!builder.add_point(point)) return false;
   }

@@ -16,6 +16,10 @@ inline constexpr std::size_t kMaxMeshes = 1024;  // shapes
 // capped apart from the stored ones: that cap bounds the work of a frame.
 inline constexpr std::size_t kMaxInstances = 16384;
 inline constexpr std::size_t kMaxDrawnTriangles = 4 * kMaxTriangles;
+// VRML LOD nodes with more than one level (each is chosen per frame by the camera's distance) and the levels one
+// may have (ranges + 1).
+inline constexpr std::size_t kMaxLods = 1024;
+inline constexpr std::size_t kMaxLodLevels = 16;
 // VRML IndexedLineSet segments and PointSet points, drawn 1 px wide, unlit.
 inline constexpr std::size_t kMaxLineSegments = 262144;
 inline constexpr std::size_t kMaxPoints = 262144;

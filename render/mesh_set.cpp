@@ -57,6 +57,25 @@ bool MeshSetBuilder::add_point(const MeshPoint& point) {
   return true;
 }
 
+bool MeshSetBuilder::add_lod(const MeshLod& lod) {
+  if (!error_.empty() || !check_body(lod.body)) {
+    return false;
+  }
+  if (lods_.size() + 1 > capacity_.max_lods) {
+    error_ = "model too large: " + std::to_string(lods_.size() + 1) + " LOD nodes, capacity " +
+             std::to_string(capacity_.max_lods);
+    return false;
+  }
+  if ((lod.parent != kNoLod && lod.parent >= lods_.size()) || lod.level_count < 2 ||
+      lod.level_count > limits::kMaxLodLevels) {
+    error_ = "LOD with " + std::to_string(lod.level_count) + " levels (2.." + std::to_string(limits::kMaxLodLevels) +
+             ") or an unknown parent";
+    return false;
+  }
+  lods_.push_back(lod);
+  return true;
+}
+
 bool MeshSetBuilder::add_instance(const MeshInstance& instance) {
   if (!error_.empty()) {
     return false;
@@ -186,10 +205,12 @@ MeshSet MeshSetBuilder::build() {
   const std::size_t instance_bytes = instances_.size() * sizeof(MeshInstance);
   const std::size_t line_bytes = lines_.size() * sizeof(MeshLine);
   const std::size_t point_bytes = points_.size() * sizeof(MeshPoint);
+  const std::size_t lod_bytes = lods_.size() * sizeof(MeshLod);
   constexpr std::size_t kAlign = alignof(std::max_align_t);
   auto round_up = [](std::size_t n) { return (n + kAlign - 1) / kAlign * kAlign; };
   const std::size_t total = round_up(vertex_bytes) + round_up(triangle_bytes) + round_up(mesh_bytes) +
-                            round_up(instance_bytes) + round_up(line_bytes) + round_up(point_bytes);
+                            round_up(instance_bytes) + round_up(line_bytes) + round_up(point_bytes) +
+                            round_up(lod_bytes);
   set.arena_ = std::make_unique<std::byte[]>(total == 0 ? 1 : total);
   std::byte* cursor = set.arena_.get();
   set.vertices_ = ::new (cursor) MeshVertex[vertices_.size()];
@@ -209,6 +230,10 @@ MeshSet MeshSetBuilder::build() {
   cursor += round_up(line_bytes);
   set.points_ = ::new (cursor) MeshPoint[points_.size()];
   std::copy(points_.begin(), points_.end(), set.points_);
+  cursor += round_up(point_bytes);
+  set.lods_ = ::new (cursor) MeshLod[lods_.size()];
+  std::copy(lods_.begin(), lods_.end(), set.lods_);
+  set.lod_count_ = lods_.size();
   set.line_count_ = lines_.size();
   set.point_count_ = points_.size();
   set.vertex_count_ = vertices_.size();
@@ -226,6 +251,9 @@ MeshSet MeshSetBuilder::build() {
   for (const MeshPoint& p : points_) {
     set.body_count_ = std::max(set.body_count_, int{p.body} + 1);
   }
+  for (const MeshLod& l : lods_) {
+    set.body_count_ = std::max(set.body_count_, int{l.body} + 1);
+  }
   vertices_.clear();
   triangles_.clear();
   meshes_.clear();
@@ -233,6 +261,7 @@ MeshSet MeshSetBuilder::build() {
   instances_of_mesh_.clear();
   lines_.clear();
   points_.clear();
+  lods_.clear();
   error_.clear();
   merged_meshes_ = 0;
   drawn_triangles_ = 0;

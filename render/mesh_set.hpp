@@ -62,6 +62,19 @@ struct MeshInstance {
   float translation[3] = {0, 0, 0};
 };
 
+// A VRML LOD node of more than one level: per frame, level i is drawn when range[i-1] <= d < range[i] (d: the
+// camera's distance to `center` divided by `scale`, the LOD's units; level 0 below range[0], the last level
+// beyond), and only while its parent LOD, if any, draws `parent_level`. Lods come after their parents.
+struct MeshLod {
+  float center[3] = {0, 0, 0};  // body frame
+  float scale = 1.0f;
+  std::uint16_t body = 0;
+  std::uint16_t parent = kNoLod;
+  std::uint16_t parent_level = 0;
+  std::uint16_t level_count = 1;
+  float range[limits::kMaxLodLevels - 1] = {};  // level_count - 1 ascending entries
+};
+
 // A line segment (VRML IndexedLineSet) or a point (PointSet) in its body's frame: drawn 1 px wide, unlit, in
 // its colours (the Color node's, else Material.emissiveColor, else white), depth-tested against the triangles.
 struct MeshLine {
@@ -89,6 +102,7 @@ struct MeshCapacity {
   std::size_t max_drawn_triangles = limits::kMaxDrawnTriangles;
   std::size_t max_lines = limits::kMaxLineSegments;
   std::size_t max_points = limits::kMaxPoints;
+  std::size_t max_lods = limits::kMaxLods;
 };
 
 class MeshSet {
@@ -103,6 +117,7 @@ class MeshSet {
   [[nodiscard]] std::span<const MeshInstance> instances() const noexcept { return {instances_, instance_count_}; }
   [[nodiscard]] std::span<const MeshLine> lines() const noexcept { return {lines_, line_count_}; }
   [[nodiscard]] std::span<const MeshPoint> points() const noexcept { return {points_, point_count_}; }
+  [[nodiscard]] std::span<const MeshLod> lods() const noexcept { return {lods_, lod_count_}; }
   // Triangles drawn: every instance's mesh counted (triangles() holds each stored mesh once).
   [[nodiscard]] std::size_t drawn_triangle_count() const noexcept { return drawn_triangles_; }
   // One more than the largest body index used (0 when empty).
@@ -119,6 +134,8 @@ class MeshSet {
   MeshInstance* instances_ = nullptr;
   MeshLine* lines_ = nullptr;
   MeshPoint* points_ = nullptr;
+  MeshLod* lods_ = nullptr;
+  std::size_t lod_count_ = 0;
   std::size_t line_count_ = 0;
   std::size_t point_count_ = 0;
   std::size_t vertex_count_ = 0;
@@ -155,6 +172,9 @@ class MeshSetBuilder {
   // capacity M") or for a body beyond limits::kMaxBodies.
   bool add_line(const MeshLine& line);
   bool add_point(const MeshPoint& point);
+  // A LOD record; its index is lod_count() before the call. False with error() beyond max_lods, or for a parent
+  // that is not an earlier record or levels outside 2..kMaxLodLevels.
+  bool add_lod(const MeshLod& lod);
 
   [[nodiscard]] const std::string& error() const noexcept { return error_; }
   [[nodiscard]] std::size_t vertex_count() const noexcept { return vertices_.size(); }
@@ -163,6 +183,7 @@ class MeshSetBuilder {
   [[nodiscard]] std::size_t instance_count() const noexcept { return instances_.size(); }
   [[nodiscard]] std::size_t line_count() const noexcept { return lines_.size(); }
   [[nodiscard]] std::size_t point_count() const noexcept { return points_.size(); }
+  [[nodiscard]] std::size_t lod_count() const noexcept { return lods_.size(); }
   [[nodiscard]] std::size_t drawn_triangle_count() const noexcept { return drawn_triangles_; }
   [[nodiscard]] const MeshCapacity& capacity() const noexcept { return capacity_; }
   // Meshes appended to the previous record because the records were all used (see add_mesh).
@@ -180,6 +201,7 @@ class MeshSetBuilder {
   std::vector<std::uint32_t> instances_of_mesh_;
   std::vector<MeshLine> lines_;
   std::vector<MeshPoint> points_;
+  std::vector<MeshLod> lods_;
   std::string error_;
   std::size_t merged_meshes_ = 0;
   std::size_t drawn_triangles_ = 0;

@@ -14,7 +14,8 @@ RasterTarget::RasterTarget(int max_width, int max_height, std::size_t max_vertic
       vertices_(std::make_unique<ScreenVertex[]>(max_vertices == 0 ? 1 : max_vertices)),
       plans_(std::make_unique_for_overwrite<InstancePlan[]>(limits::kMaxInstances)),
       order_(std::make_unique_for_overwrite<std::uint32_t[]>(limits::kMaxInstances)),
-      vertex_owner_(std::make_unique_for_overwrite<std::uint32_t[]>(limits::kMaxMeshes)) {}
+      vertex_owner_(std::make_unique_for_overwrite<std::uint32_t[]>(limits::kMaxMeshes)),
+      lod_levels_(std::make_unique_for_overwrite<std::uint16_t[]>(limits::kMaxLods)) {}
 
 Status RasterTarget::begin_frame(int width, int height, float far_m) noexcept {
   if (width <= 0 || height <= 0 || width > max_width_ || height > max_height_) {

@@ -55,6 +55,10 @@ class RasterTarget {
   [[nodiscard]] InstancePlan* plans() noexcept { return plans_.get(); }
   [[nodiscard]] std::uint32_t* order() noexcept { return order_.get(); }
   [[nodiscard]] std::uint32_t* vertex_owner() noexcept { return vertex_owner_.get(); }
+  // Per LOD record (limits::kMaxLods): the level drawn this frame, kNoLevel when the LOD itself is not drawn.
+  static constexpr std::uint16_t kNoLevel = 0xFFFF;
+  [[nodiscard]] std::uint16_t* lod_levels() noexcept { return lod_levels_.get(); }
+  [[nodiscard]] const std::uint16_t* lod_levels() const noexcept { return lod_levels_.get(); }
 
   // Starts a frame of `width` x `height`: clears depth where the previous frame wrote (its dirty rectangle).
   Status begin_frame(int width, int height, float far_m) noexcept;
@@ -76,6 +80,7 @@ class RasterTarget {
   std::unique_ptr<InstancePlan[]> plans_;
   std::unique_ptr<std::uint32_t[]> order_;
   std::unique_ptr<std::uint32_t[]> vertex_owner_;
+  std::unique_ptr<std::uint16_t[]> lod_levels_;
   int width_ = 0;
   int height_ = 0;
   float clear_depth_ = 0.0f;

@@ -604,10 +604,41 @@ Eigen::Vector3f line_colour(const BodyStyle* style, const float* c) noexcept {
   return 255.0f * Eigen::Vector3f(c[0], c[1], c[2]);
 }
 
+// Stage 0 of a frame: the level each LOD record draws (parents come first), by the camera's distance to its centre.
+void choose_lod_levels(const MeshSet& meshes, std::span<const Pose3> T_cam_body, RasterTarget& target) noexcept {
+  const std::span<const MeshLod> lods = meshes.lods();
+  std::uint16_t* chosen = target.lod_levels();
+  for (std::size_t l = 0; l < lods.size(); ++l) {
+    const MeshLod& lod = lods[l];
+    if (lod.parent != kNoLod && (lod.parent >= l || chosen[lod.parent] != lod.parent_level)) {
+      chosen[l] = RasterTarget::kNoLevel;
+      continue;
+    }
+    const Pose3& pose = T_cam_body[lod.body];
+    const double d =
+        (pose.R * Eigen::Vector3d(lod.center[0], lod.center[1], lod.center[2]) + pose.t).norm() / lod.scale;
+    std::uint16_t level = 0;
+    const int last = std::min<int>(lod.level_count, static_cast<int>(limits::kMaxLodLevels)) - 1;
+    while (level < last && d >= static_cast<double>(lod.range[level])) {
+      ++level;
+    }
+    chosen[l] = level;
+  }
+}
+
+inline bool lod_drawn(const RasterTarget& target, std::size_t lod_count, std::uint16_t lod,
+                      std::uint16_t level) noexcept {
+  return lod == kNoLod || (lod < lod_count && target.lod_levels()[lod] == level);
+}
+
 void draw_lines_and_points(const MeshSet& meshes, std::span<const Pose3> T_cam_body, const RenderCamera& camera,
                            const DrawOptions& options, RasterTarget& target, ImageView<Rgb8> frame,
                            RenderStats& st) noexcept {
+  const std::size_t lod_count = meshes.lods().size();
   for (const MeshLine& line : meshes.lines()) {
+    if (!lod_drawn(target, lod_count, line.lod, line.lod_level)) {
+      continue;
+    }
     const BodyStyle* style = nullptr;
     const float opacity = body_opacity(options, line.body, style);
     if (opacity == 0.0f) {
@@ -621,6 +652,9 @@ void draw_lines_and_points(const MeshSet& meshes, std::span<const Pose3> T_cam_b
     st.lines_drawn += draw_segment(a, b, camera, opacity, target, frame, st.pixels_written) ? 1 : 0;
   }
   for (const MeshPoint& point : meshes.points()) {
+    if (!lod_drawn(target, lod_count, point.lod, point.lod_level)) {
+      continue;
+    }
     const BodyStyle* style = nullptr;
     const float opacity = body_opacity(options, point.body, style);
     if (opacity == 0.0f) {
@@ -661,9 +695,17 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
   if (meshes.vertices().size() > target.max_vertices()) {
     return {StatusCode::kCapacityExceeded, "render: mesh set has more vertices than the raster target holds"};
   }
-  if (meshes.meshes().size() > limits::kMaxMeshes || meshes.instances().size() > limits::kMaxInstances) {
-    return {StatusCode::kCapacityExceeded, "render: more meshes or instances than limits::kMaxMeshes / kMaxInstances"};
+  if (meshes.meshes().size() > limits::kMaxMeshes || meshes.instances().size() > limits::kMaxInstances ||
+      meshes.lods().size() > limits::kMaxLods) {
+    return {StatusCode::kCapacityExceeded, "render: more meshes, instances or LODs than render/limits.hpp holds"};
   }
+  for (const Pose3& pose : T_cam_body.first(static_cast<std::size_t>(meshes.body_count()))) {
+    if (!pose.R.allFinite() || !pose.t.allFinite()) {
+      return {StatusCode::kInvalidArgument, "render: non-finite body pose"};
+    }
+  }
+  choose_lod_levels(meshes, T_cam_body, target);
+  const std::size_t lod_count = meshes.lods().size();
   const std::span<const MeshVertex> mesh_vertices = meshes.vertices();
   const std::span<const MeshTriangle> mesh_triangles = meshes.triangles();
   const std::span<const Mesh> mesh_records = meshes.meshes();
@@ -679,6 +721,9 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
   for (std::size_t i = 0; i < instances.size(); ++i) {
     plans[i] = {false, false, 1.0f, 0.0f};
     const MeshInstance& inst = instances[i];
+    if (!lod_drawn(target, lod_count, inst.lod, inst.lod_level)) {
+      continue;
+    }
     const Mesh& mesh = mesh_records[inst.mesh];
     const BodyStyle* style = inst.body < options.body_styles.size() ? &options.body_styles[inst.body] : nullptr;
     float opacity = (1.0f - mesh.transparency) * options.alpha * (style != nullptr ? style->alpha : 1.0f);
@@ -687,9 +732,6 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
     }
     opacity = std::min(opacity, 1.0f);
     const Pose3& pose = T_cam_body[inst.body];
-    if (!pose.R.allFinite() || !pose.t.allFinite()) {
-      return {StatusCode::kInvalidArgument, "render: non-finite body pose"};
-    }
     const InstanceTransform x = instance_transform(inst, pose);
     std::uint32_t all = ~0u;
     float corner_z_sum = 0.0f;  // the box centre's depth is the mean of its corners'

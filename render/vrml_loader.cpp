@@ -1702,6 +1702,66 @@ bool local_transform(Context& ctx, const Node& node, Eigen::Affine3d& local) {
   return true;
 }
 
+bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth);
+
+// LOD (VRML97 6.26): every level is stored, under a LOD record the renderer picks a level of per frame by the
+// camera's distance to `center` (in the LOD's units) against `range`. Levels beyond range + 1 are ignored (as the
+// standard says); with one level, or none drawn, it is a group. An empty `range` draws level 0 (the browser's choice).
+bool build_lod(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth) {
+  const FieldValue* level = node.field("level");
+  if (level == nullptr || level->nodes.empty()) {
+    return true;
+  }
+  double center[3] = {0, 0, 0};
+  if (!read_numbers(ctx, node, "center", 3, center)) {
+    return false;
+  }
+  const FieldValue* range = node.field("range");
+  const std::size_t ranges = range == nullptr ? 0 : range->numbers.size();
+  const std::size_t levels = std::min(level->nodes.size(), ranges + 1);
+  if (levels > limits::kMaxLodLevels) {
+    return fail_at(ctx, range->pos,
+                   "LOD with " + std::to_string(levels) + " levels, capacity " + std::to_string(limits::kMaxLodLevels));
+  }
+  if (levels == 1) {
+    return level->nodes.front() == nullptr || build_node(ctx, *level->nodes.front(), T, depth + 1);
+  }
+  MeshLod lod;
+  lod.body = ctx.body;
+  lod.parent = ctx.lod;
+  lod.parent_level = ctx.lod_level;
+  lod.level_count = static_cast<std::uint16_t>(levels);
+  const Eigen::Vector3d c = T * Eigen::Vector3d(center[0], center[1], center[2]);
+  lod.scale = static_cast<float>(std::cbrt(std::abs(T.linear().determinant())));
+  if (!c.allFinite() || !(lod.scale > 0.0f) || !std::isfinite(lod.scale)) {
+    return fail_at(ctx, node.pos, "LOD center out of range after transforms");
+  }
+  for (int a = 0; a < 3; ++a) {
+    lod.center[a] = static_cast<float>(c[a]);
+  }
+  for (std::size_t i = 0; i + 1 < levels; ++i) {
+    const double r = range->numbers[i];
+    if (!(r >= 0.0) || (i > 0 && r < range->numbers[i - 1])) {
+      return fail_at(ctx, range->pos, "LOD.range: expected non-negative ascending distances");
+    }
+    lod.range[i] = static_cast<float>(r);
+  }
+  const auto index = static_cast<std::uint16_t>(ctx.builder->lod_count());
+  if (!ctx.builder->add_lod(lod)) {
+    return fail_at(ctx, node.pos, ctx.builder->error());
+  }
+  const std::uint16_t outer = ctx.lod, outer_level = ctx.lod_level;
+  bool ok = true;
+  for (std::size_t i = 0; i < levels && ok; ++i) {
+    ctx.lod = index;
+    ctx.lod_level = static_cast<std::uint16_t>(i);
+    ok = level->nodes[i] == nullptr || build_node(ctx, *level->nodes[i], T, depth + 1);
+  }
+  ctx.lod = outer;
+  ctx.lod_level = outer_level;
+  return ok;
+}
+
 bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth) {
   if (depth > limits::kMaxVrmlNesting) {
     return fail_at(ctx, node.pos, nesting_error());
@@ -1737,12 +1797,8 @@ bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int de
     const NodePtr& chosen = choice->nodes[static_cast<std::size_t>(which)];
     return chosen == nullptr || build_node(ctx, *chosen, T, depth + 1);
   }
-  if (node.type == "LOD") {  // the nearest (most detailed) level: level[0]
-    const FieldValue* level = node.field("level");
-    if (level == nullptr || level->nodes.empty() || level->nodes.front() == nullptr) {
-      return true;
-    }
-    return build_node(ctx, *level->nodes.front(), T, depth + 1);
+  if (node.type == "LOD") {
+    return build_lod(ctx, node, T, depth);
   }
   if (node.type == "Shape") {
     ShapeStyle style;

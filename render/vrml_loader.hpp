@@ -5,7 +5,7 @@
 // any size, non-convex ones ear-clipped, ccw, solid, convex, normals per vertex or per face, creaseAngle,
 // colours per vertex or per face), Box, Cylinder, Cone, Sphere and Inline (url relative to the including
 // file), IndexedLineSet and PointSet (as segments and points), Switch (whichChoice), Collision (children, not the
-// proxy), LOD (level 0), Anchor and Billboard
+// proxy), LOD (every level, chosen per frame by the renderer), Anchor and Billboard
 // (children), Extrusion (tessellated), PROTO / EXTERNPROTO instances (expanded: IS bindings, defaults, nested PROTOs;
 // fixed caps in render/limits.hpp). Every other node (Script, Text, lights, viewpoints, textures ...) is skipped with
 // one warning per node type. Geometry lands in the builder in the file's root frame (metres), all shapes

@@ -616,6 +616,48 @@ TEST(Rasterizer, LinesAndPointsAreDrawnDepthTested) {
   EXPECT_NE(e.error.find("coordIndex 3 out of range"), std::string::npos) << e.error;
 }
 
+// VRML97 LOD: every level is stored; each frame draws the one the camera's distance to the centre picks.
+TEST(Rasterizer, LodLevelIsPickedPerFrameByDistance) {
+  MeshSetBuilder builder;
+  const LoadReport r = load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/lod_levels.wrl", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.lods().size(), 1u);
+  EXPECT_EQ(set.lods()[0].level_count, 3u);  // the fourth level lies beyond range + 1
+  EXPECT_EQ(set.instances().size(), 3u);
+  EXPECT_FLOAT_EQ(set.lods()[0].center[2], 0.0f);  // the Transform applies to the centre
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480, set.vertices().size());
+  Frame frame(640, 480);
+  struct Case {
+    double distance;
+    Rgb8 centre;
+    std::uint32_t lines;
+  };
+  for (const Case& c : {Case{2.0, {255, 0, 0}, 0}, Case{2.99, {255, 0, 0}, 0}, Case{3.01, {0, 255, 0}, 0},
+                        Case{5.0, {0, 255, 0}, 0}, Case{8.0, {0, 0, 255}, 1}, Case{40.0, {0, 0, 255}, 1}}) {
+    SCOPED_TRACE(c.distance);
+    std::fill(frame.pixels.begin(), frame.pixels.end(), Rgb8{0, 0, 0});
+    const Pose3 pose = Pose3::translation({0, 0, c.distance});
+    ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    RenderStats stats;
+    ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+    EXPECT_EQ(stats.triangles_in, 12u);  // one level's box, never two
+    EXPECT_EQ(stats.lines_drawn, c.lines);
+    const Rgb8 p = frame.at(320, 240);
+    EXPECT_EQ(p.r, c.centre.r);
+    EXPECT_EQ(p.g, c.centre.g);
+    EXPECT_EQ(p.b, c.centre.b);
+  }
+  // The choice follows the body's pose: the same distance sideways picks the same level.
+  const Pose3 side = Pose3::translation({4.0, 0, 3.0});  // 5 m from the centre
+  ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  RenderStats stats;
+  ASSERT_TRUE(draw_meshes(set, {&side, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+  EXPECT_EQ(stats.lines_drawn, 0u);
+  EXPECT_EQ(stats.meshes_rejected + stats.triangles_in / 12u, 1u);
+}
+
 TEST(Rasterizer, DrawingAndOverlaysDoNotAllocate) {
   ASSERT_TRUE(arkin::heap_guard::active());
   const MeshSet box = load_box(0.4f);
@@ -648,6 +690,8 @@ TEST(Rasterizer, DrawingInstancesLinesAndPointsDoesNotAllocate) {
   MeshSetBuilder builder;
   ASSERT_TRUE(load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/cad_corpus/heavy_use.wrl", builder).ok);
   ASSERT_TRUE(load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/lines_points.wrl", builder).ok);
+  ASSERT_TRUE(load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/lod_levels.wrl", builder).ok);
+  ASSERT_EQ(builder.lod_count(), 1u);
   const MeshSet set = builder.build();
   ASSERT_GT(set.instances().size(), set.meshes().size());
   const RenderCamera camera = test::vga_camera();

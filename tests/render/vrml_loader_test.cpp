@@ -229,10 +229,17 @@ TEST(VrmlLoader, UnknownNodesAreSkippedWithOneWarningEach) {
 TEST(VrmlLoader, GroupingNodesDrawTheirChosenChildren) {
   const Loaded l = load("grouping_nodes.wrl");
   ASSERT_TRUE(l.report.ok) << l.report.error;
-  // Switch child 1, Collision children (not the proxy), LOD level 0, Anchor and Billboard children.
-  ASSERT_EQ(l.set.meshes().size(), 5u);
+  // Switch child 1, Collision children (not the proxy), LOD levels 0 and 1 (chosen per frame; level 1 is the
+  // large box), Anchor and Billboard children.
+  ASSERT_EQ(l.set.meshes().size(), 6u);
+  ASSERT_EQ(l.set.lods().size(), 1u);
+  EXPECT_EQ(l.set.instances()[2].lod, 0u);
+  EXPECT_EQ(l.set.instances()[2].lod_level, 0u);
+  EXPECT_EQ(l.set.instances()[3].lod, 0u);
+  EXPECT_EQ(l.set.instances()[3].lod_level, 1u);
+  EXPECT_EQ(l.set.instances()[4].lod, arkin::render::kNoLod);
   for (std::size_t i = 0; i < 5; ++i) {
-    const auto& m = l.set.meshes()[i];
+    const auto& m = l.set.meshes()[i < 3 ? i : i + 1];
     const float half = 0.05f * static_cast<float>(i + 1);
     EXPECT_NEAR(m.bounds_min[0], static_cast<float>(i + 1) - half, 1e-5) << i;
     EXPECT_NEAR(m.bounds_max[0], static_cast<float>(i + 1) + half, 1e-5) << i;
