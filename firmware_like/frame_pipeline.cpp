@@ -10,6 +10,7 @@
 #include "kinematics/ik_closed_form.hpp"
 #include "kinematics/ik_numerical.hpp"
 #include "kinematics/jacobian.hpp"
+#include "render/scene_extent.hpp"
 
 namespace arkin::loop {
 
@@ -212,6 +213,8 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   r.markers_detected = 0;
   r.detect_status = Status();
   r.render_status = Status();
+  r.render_stats = {};
+  r.near_m = r.far_m = 0;
   r.ik_ran = false;
   r.stage_ns = {};
   if (ws.first_frame_ns < 0) ws.first_frame_ns = input.capture_ns;
@@ -309,12 +312,31 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   const int w = input.colour.width(), h = input.colour.height();
   for (int y = 0; y < h; ++y) std::memcpy(out.row(y), input.colour.row(y), static_cast<std::size_t>(w) * sizeof(Rgb8));
   if (base_usable && model.meshes != nullptr) {
-    if (const Status s = ws.raster->begin_frame(w, h, model.render_camera.far_m); !s) {
-      r.render_status = s;
-    }
     const std::size_t bodies = std::min<std::size_t>(robot.bodies.size(), limits::kMaxBodies);
-    for (std::size_t b = 0; b < bodies; ++b) {
-      ws.T_cam_body[b] = r.T_cam_base * kinematics::body_pose(robot, ws.kin_shown, static_cast<int>(b));
+    const std::span<const Pose3> posed(ws.T_cam_body.data(), bodies);
+    auto pose_bodies = [&](const kinematics::KinData& kin) {
+      for (std::size_t b = 0; b < bodies; ++b) {
+        ws.T_cam_body[b] = r.T_cam_base * kinematics::body_pose(robot, kin, static_cast<int>(b));
+      }
+    };
+    double apart = 0.0;
+    for (int i = 0; i < robot.dof; ++i) apart = std::max(apart, std::fabs(r.q_target[i] - r.q_shown[i]));
+    const bool ghost_drawn = apart > 0.01;
+    // Near and far from the robot's extent as posed (and the ghost's), so a millimetre part or a large model is
+    // neither cut by the near plane nor beyond the far one; the scene camera's planes when nothing is in front.
+    render::SceneExtent extent;
+    if (ghost_drawn) {
+      pose_bodies(ws.kin_target);
+      extent = render::scene_extent(*model.meshes, posed);
+    }
+    pose_bodies(ws.kin_shown);
+    render::merge_extent(extent, render::scene_extent(*model.meshes, posed));
+    const render::RenderCamera camera = render::with_planes(
+        model.render_camera, render::near_far_for(extent, {model.render_camera.near_m, model.render_camera.far_m}));
+    r.near_m = camera.near_m;
+    r.far_m = camera.far_m;
+    if (const Status s = ws.raster->begin_frame(w, h, camera.far_m); !s) {
+      r.render_status = s;
     }
     render::DrawOptions solid;
     for (std::size_t b = 0; b < bodies; ++b) {
@@ -324,20 +346,14 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
     }
     solid.body_styles = std::span<const render::BodyStyle>(ws.solid_styles.data(), bodies);
     if (r.render_status) {
-      r.render_status = render::draw_meshes(*model.meshes, std::span<const Pose3>(ws.T_cam_body.data(), bodies),
-                                            model.render_camera, solid, *ws.raster, out);
+      r.render_status = render::draw_meshes(*model.meshes, posed, camera, solid, *ws.raster, out, &r.render_stats);
     }
-    double apart = 0.0;
-    for (int i = 0; i < robot.dof; ++i) apart = std::max(apart, std::fabs(r.q_target[i] - r.q_shown[i]));
-    if (apart > 0.01 && r.render_status) {
-      for (std::size_t b = 0; b < bodies; ++b) {
-        ws.T_cam_body[b] = r.T_cam_base * kinematics::body_pose(robot, ws.kin_target, static_cast<int>(b));
-      }
+    if (ghost_drawn && r.render_status) {
+      pose_bodies(ws.kin_target);
       const render::DrawOptions ghost = ghost_draw_options(
           std::span<render::BodyStyle>(ws.body_styles.data(), bodies),
           r.ik_ran && r.ik.status == kinematics::IkStatus::kOutOfReach ? Rgb8{255, 150, 40} : Rgb8{90, 230, 120});
-      r.render_status = render::draw_meshes(*model.meshes, std::span<const Pose3>(ws.T_cam_body.data(), bodies),
-                                            model.render_camera, ghost, *ws.raster, out);
+      r.render_status = render::draw_meshes(*model.meshes, posed, camera, ghost, *ws.raster, out);
     }
   }
   if (!r.render_status) ++ws.stats.render_errors;

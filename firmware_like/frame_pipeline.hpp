@@ -108,6 +108,8 @@ struct FrameReport {
   double replay_t_s = 0.0;
   kinematics::JointVector replay_qd, replay_tau;  // replay: the simulation's joint rates and torques
   Status render_status;
+  render::RenderStats render_stats;  // the robot's draw (not the ghost's)
+  float near_m = 0, far_m = 0;       // the planes the robot was drawn with (from its extent as posed)
   std::array<std::int64_t, kStageCount> stage_ns{};
   bool deadline_missed = false;
 };

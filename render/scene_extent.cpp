@@ -1,6 +1,7 @@
 #include "render/scene_extent.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace arkin::render {
 
@@ -30,6 +31,28 @@ SceneExtent scene_extent(const MeshSet& meshes, std::span<const Pose3> T_cam_bod
     e.farthest_z = hi.z();
   }
   return e;
+}
+
+void merge_extent(SceneExtent& e, const SceneExtent& more) noexcept {
+  if (more.empty()) {
+    return;
+  }
+  if (e.empty()) {
+    e = more;
+    return;
+  }
+  e.nearest_z = std::min(e.nearest_z, more.nearest_z);
+  e.farthest_z = std::max(e.farthest_z, more.farthest_z);
+  e.size_m = std::max({e.size_m, more.size_m, e.farthest_z - e.nearest_z});
+}
+
+RenderCamera with_planes(const RenderCamera& camera, NearFar p) noexcept {
+  RenderCamera c = camera;
+  if (p.near_m > 0 && p.far_m > p.near_m && std::isfinite(p.far_m)) {
+    c.near_m = static_cast<float>(p.near_m);
+    c.far_m = static_cast<float>(p.far_m);
+  }
+  return c;
 }
 
 NearFar near_far_for(const SceneExtent& e, NearFar fallback) noexcept {

@@ -14,6 +14,7 @@
 #include "firmware_like/synthetic_camera.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/ik_result.hpp"
+#include "render/scene_extent.hpp"
 
 namespace {
 
@@ -186,6 +187,60 @@ TEST(LoopPipeline, ArmFollowsTheSensorWithoutTouchingTheHeap) {
   rig.can->drain(rig.can->next_cycle_ns());
   EXPECT_EQ(hal::tpdo_lost(rig.can->bus_config(), rig.can->master()), 0u);
   EXPECT_EQ(rig.can->master().counters.tpdo_late, 0u);
+}
+
+// The robot's meshes scaled by k about each body's origin (a model in other units than its kinematics).
+render::MeshSet scaled_meshes(const render::MeshSet& in, float k) {
+  render::MeshSetBuilder builder;
+  std::vector<render::MeshVertex> vertices;
+  std::vector<render::MeshTriangle> triangles;
+  for (const render::Mesh& mesh : in.meshes()) {
+    vertices.assign(in.vertices().begin() + mesh.first_vertex,
+                    in.vertices().begin() + mesh.first_vertex + mesh.vertex_count);
+    for (render::MeshVertex& v : vertices) {
+      for (float& p : v.position) p *= k;
+    }
+    triangles.assign(in.triangles().begin() + mesh.first_triangle,
+                     in.triangles().begin() + mesh.first_triangle + mesh.triangle_count);
+    for (render::MeshTriangle& t : triangles) {
+      for (std::uint32_t& i : t.v) i -= mesh.first_vertex;
+    }
+    EXPECT_TRUE(builder.add_mesh(mesh, vertices, triangles)) << builder.error();
+  }
+  return builder.build();
+}
+
+// The loop's planes come from the robot's extent as posed: the demo arm gets a near plane under 2 cm and a far
+// plane just beyond it; a robot whose meshes are 100 times larger (its far parts beyond the scene camera's fixed
+// 20 m far plane, as a model in centimetres read as metres) is still drawn to its far end.
+TEST(LoopPipeline, NearAndFarPlanesFollowTheRobotsExtent) {
+  for (const float k : {1.0f, 100.0f}) {
+    SCOPED_TRACE(k);
+    Rig rig(false);
+    if (k != 1.0f) rig.res->meshes = scaled_meshes(rig.res->meshes, k);
+    rig.run(0.0, 0.3);
+    const FrameReport& r = rig.step(Rig::sequence_at(0.3));
+    ASSERT_EQ(r.base_state, tracking::BaseState::kTracking);
+    ASSERT_TRUE(r.render_status) << r.render_status.message();
+    const std::size_t bodies = rig.model().robot->bodies.size();
+    std::vector<Pose3> T_cam_body(bodies);
+    kinematics::KinData kin;
+    (void)kinematics::forward_kinematics(*rig.model().robot, kin, r.q_shown);
+    for (std::size_t b = 0; b < bodies; ++b) {
+      T_cam_body[b] = r.T_cam_base * kinematics::body_pose(*rig.model().robot, kin, static_cast<int>(b));
+    }
+    const render::SceneExtent extent = render::scene_extent(*rig.model().meshes, T_cam_body);
+    EXPECT_GE(r.far_m, extent.farthest_z);
+    EXPECT_LE(r.near_m, 0.02f);
+    EXPECT_GT(r.render_stats.triangles_drawn, 0u);
+    EXPECT_GT(r.render_stats.pixels_written, 0u);
+    if (k == 100.0f) {
+      EXPECT_GT(extent.farthest_z, 20.0);  // beyond the scene camera's fixed far plane
+      EXPECT_GT(r.far_m, 20.0f);
+    } else {
+      EXPECT_LT(r.far_m, 20.0f);
+    }
+  }
 }
 
 TEST(LoopPipeline, UnreachableTargetGoesToTheNearestPoseAndSaysSo) {

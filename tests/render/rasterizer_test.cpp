@@ -7,6 +7,7 @@
 
 #include "base/heap_guard.hpp"
 #include "render/overlays.hpp"
+#include "render/scene_extent.hpp"
 #include "render/vrml_loader.hpp"
 #include "tests/render/render_test_scenes.hpp"
 
@@ -656,6 +657,35 @@ TEST(Rasterizer, LodLevelIsPickedPerFrameByDistance) {
   ASSERT_TRUE(draw_meshes(set, {&side, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
   EXPECT_EQ(stats.lines_drawn, 0u);
   EXPECT_EQ(stats.meshes_rejected + stats.triangles_in / 12u, 1u);
+}
+
+// Planes from the scene's extent: a 1 cm part 1 cm in front of the camera lies wholly before the old fixed
+// near plane (2 cm), a 100 m model 100 m away wholly beyond a 20 m far plane; fitted planes draw both.
+TEST(Rasterizer, PlanesFromTheExtentDrawMillimetreAndLargeModels) {
+  struct Case {
+    float size;
+    double distance;
+  };
+  for (const Case& c : {Case{0.01f, 0.0145}, Case{100.0f, 150.0}}) {
+    SCOPED_TRACE(c.size);
+    const MeshSet box = load_box(c.size);
+    const Pose3 pose = Pose3::translation({0, 0, c.distance});
+    const RenderCamera fixed = test::vga_camera(0.02, 20.0);
+    const SceneExtent extent = scene_extent(box, {&pose, 1});
+    EXPECT_NEAR(extent.size_m, c.size, 1e-5 * c.size);
+    const RenderCamera fitted = with_planes(fixed, near_far_for(extent));
+    EXPECT_LT(fitted.near_m, extent.nearest_z);
+    EXPECT_GT(fitted.far_m, extent.farthest_z);
+    RasterTarget target(640, 480);
+    Frame frame(640, 480);
+    RenderStats before, after;
+    ASSERT_TRUE(target.begin_frame(640, 480, fixed.far_m).is_ok());
+    ASSERT_TRUE(draw_meshes(box, {&pose, 1}, fixed, DrawOptions{}, target, frame.view(), &before).is_ok());
+    ASSERT_TRUE(target.begin_frame(640, 480, fitted.far_m).is_ok());
+    ASSERT_TRUE(draw_meshes(box, {&pose, 1}, fitted, DrawOptions{}, target, frame.view(), &after).is_ok());
+    EXPECT_EQ(before.pixels_written, 0u);
+    EXPECT_GT(after.pixels_written, 10000u);  // the box's front face fills a third of the frame
+  }
 }
 
 TEST(Rasterizer, DrawingAndOverlaysDoNotAllocate) {
