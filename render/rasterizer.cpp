@@ -761,35 +761,47 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
     const Mesh& mesh = mesh_records[inst.mesh];
     const BodyStyle* style = inst.body < options.body_styles.size() ? &options.body_styles[inst.body] : nullptr;
     const InstanceTransform x = instance_transform(inst, T_cam_body[inst.body]);
+    // Everything the vertex loop reads, in locals: its float stores could alias the options' and camera's floats.
     const bool two_sided = !mesh.solid;
-    for (std::uint32_t v = mesh.first_vertex; v < mesh.first_vertex + mesh.vertex_count; ++v) {
-      const MeshVertex& mv = mesh_vertices[v];
-      ScreenVertex& sv = screen[v];
+    const bool gouraud = options.shading == Shading::kGouraud;
+    const bool renormalise = !inst.rigid;
+    const Eigen::Vector3f towards_light = light;
+    const float ambient = options.light.ambient, diffuse = options.light.diffuse;
+    const float emissive[3] = {mesh.emissive[0], mesh.emissive[1], mesh.emissive[2]};
+    const bool fixed_colour = (style != nullptr && style->override_color) || inst.override_color;
+    float colour[3] = {0, 0, 0};  // the body style's, else the instance's, when fixed_colour
+    for (int k = 0; k < 3; ++k) {
+      colour[k] = style != nullptr && style->override_color ? channel_unit(style->color, k) : inst.color[k];
+    }
+    const RenderCamera cam = camera;
+    ScreenVertex* const out = screen;
+    const MeshVertex* const in = mesh_vertices.data();
+    const std::uint32_t end = mesh.first_vertex + mesh.vertex_count;
+    for (std::uint32_t v = mesh.first_vertex; v < end; ++v) {
+      const MeshVertex& mv = in[v];
+      ScreenVertex& sv = out[v];
       const Eigen::Vector3f p = x.M * Eigen::Vector3f(mv.position[0], mv.position[1], mv.position[2]) + x.t;
       sv.x = p.x();
       sv.y = p.y();
       sv.z = p.z();
-      sv.outcode = outcode(camera, p.x(), p.y(), p.z());
+      sv.outcode = outcode(cam, p.x(), p.y(), p.z());
       if ((sv.outcode & kNear) == 0) {
-        const Eigen::Vector2f px = project_vertex(camera, p.x(), p.y(), p.z());
+        const Eigen::Vector2f px = project_vertex(cam, p.x(), p.y(), p.z());
         sv.px = px.x();
         sv.py = px.y();
         sv.inv_z = 1.0f / p.z();
       }
-      if (options.shading == Shading::kGouraud) {
+      if (gouraud) {
         Eigen::Vector3f n = x.N * Eigen::Vector3f(mv.normal[0], mv.normal[1], mv.normal[2]);
-        if (!inst.rigid) {
+        if (renormalise) {
           const float len = n.norm();
           n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f::Zero();
         }
-        const float d = n.dot(light);
-        const float intensity =
-            options.light.ambient + options.light.diffuse * (two_sided ? std::abs(d) : std::max(d, 0.0f));
+        const float d = n.dot(towards_light);
+        const float intensity = ambient + diffuse * (two_sided ? std::abs(d) : std::max(d, 0.0f));
         for (int k = 0; k < 3; ++k) {
-          const float base = style != nullptr && style->override_color ? channel_unit(style->color, k)
-                             : inst.override_color                     ? inst.color[k]
-                                                                       : mv.color[k];
-          sv.lit[k] = std::min(255.0f * (mesh.emissive[k] + base * intensity), 255.0f);
+          const float base = fixed_colour ? colour[k] : mv.color[k];
+          sv.lit[k] = std::min(255.0f * (emissive[k] + base * intensity), 255.0f);
         }
       }
     }
@@ -838,6 +850,7 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
         st.triangles_in += mesh.triangle_count;
       }
       const bool cull = mesh.solid && options.cull_back_faces;
+      const bool mirrored = inst.mirrored;
       for (std::uint32_t ti = mesh.first_triangle; ti < mesh.first_triangle + mesh.triangle_count; ++ti) {
         const MeshTriangle& tri = mesh_triangles[ti];
         const ScreenVertex* sv[3] = {&screen[tri.v[0]], &screen[tri.v[1]], &screen[tri.v[2]]};
@@ -848,7 +861,7 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
         const Eigen::Vector3f face = (Eigen::Vector3f(sv[1]->x, sv[1]->y, sv[1]->z) - p0)
                                          .cross(Eigen::Vector3f(sv[2]->x, sv[2]->y, sv[2]->z) - p0);
         const bool away = face.dot(p0) >= 0.0f;   // the camera sits at the origin
-        const bool back = away != inst.mirrored;  // a mirroring instance turns the stored winding over
+        const bool back = away != mirrored;  // a mirroring instance turns the stored winding over
         if (cull && back) {
           ++st.triangles_culled;
           continue;
