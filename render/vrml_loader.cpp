@@ -2100,15 +2100,23 @@ LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std:
 }
 
 VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder, const std::string& only_joint) {
-  VrmlRobot robot;
   std::string text;
   if (!read_whole_file(path, text)) {
+    VrmlRobot robot;
     robot.report.error = path + (is_folder(path) ? ": is a folder, expected a VRML file" : ": cannot open file");
     return robot;
   }
+  return load_vrml_robot_string(text, path, directory_of(path), builder, only_joint);
+}
+
+VrmlRobot load_vrml_robot_string(std::string_view text, const std::string& display_name,
+                                 const std::string& base_directory, MeshSetBuilder* builder,
+                                 const std::string& only_joint) {
+  VrmlRobot robot;
+  const std::string& path = display_name;
   Context ctx;
   ctx.file = path;
-  ctx.base_directory = directory_of(path);
+  ctx.base_directory = base_directory;
   ctx.builder = builder;
   ctx.warnings = &robot.report.warnings;
   std::vector<NodePtr> roots;

@@ -68,5 +68,10 @@ struct VrmlRobot {
 // joint's geometry is added, on body 0 (a robot model's visual "file.wrl#JOINT").
 VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder = nullptr,
                           const std::string& only_joint = {});
+// The same from text; `display_name` names it in messages, Inline and EXTERNPROTO urls resolve against
+// `base_directory` (empty: refused, e.g. for fuzzing).
+VrmlRobot load_vrml_robot_string(std::string_view text, const std::string& display_name,
+                                 const std::string& base_directory, MeshSetBuilder* builder = nullptr,
+                                 const std::string& only_joint = {});
 
 }  // namespace arkin::render

@@ -43,7 +43,7 @@ if(ARKIN_FUZZ)
   set(render_fuzz_sources ${PROJECT_SOURCE_DIR}/render/mesh_set.cpp ${PROJECT_SOURCE_DIR}/render/polygon_triangulation.cpp
                           ${PROJECT_SOURCE_DIR}/render/primitives.cpp ${PROJECT_SOURCE_DIR}/render/vrml_loader.cpp
                           ${PROJECT_SOURCE_DIR}/render/stl_loader.cpp)
-  foreach(target vrml stl)
+  foreach(target vrml stl vrml_robot)
     add_executable(render_${target}_fuzz fuzz/${target}_fuzz.cpp ${render_fuzz_sources})
     target_include_directories(render_${target}_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
     target_link_libraries(render_${target}_fuzz PRIVATE Eigen3::Eigen)

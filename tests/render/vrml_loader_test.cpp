@@ -652,6 +652,20 @@ TEST(VrmlRobot, OpenHrpJointsSegmentsAndGeometryPerJoint) {
       EXPECT_NEAR(m.bounds_max[2], 0.25f, 1e-6);
     }
   }
+  // The same text read from memory (what the fuzz target does) gives the same joints.
+  std::string text;
+  {
+    std::FILE* f = std::fopen(data("cad_corpus/openhrp_pa10.wrl").c_str(), "rb");
+    ASSERT_NE(f, nullptr);
+    char chunk[4096];
+    for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;) text.append(chunk, n);
+    std::fclose(f);
+  }
+  const arkin::render::VrmlRobot again = arkin::render::load_vrml_robot_string(text, "pa10.wrl", "");
+  ASSERT_TRUE(again.report.ok) << again.report.error;
+  ASSERT_EQ(again.joints.size(), robot.joints.size());
+  EXPECT_EQ(again.joints[7].name, "J7");
+  EXPECT_EQ(again.joints[3].triangles, 0u);  // no builder given: the description only
   // A file without Joints is not a robot.
   const arkin::render::VrmlRobot none = arkin::render::load_vrml_robot(data("primitives.wrl"));
   EXPECT_FALSE(none.report.ok);
