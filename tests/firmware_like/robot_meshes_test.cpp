@@ -14,6 +14,7 @@
 #include "kinematics/model_toml.hpp"
 #include "render/rasterizer.hpp"
 #include "render/render_camera.hpp"
+#include "render/vrml_loader.hpp"
 
 namespace {
 
@@ -149,6 +150,55 @@ TEST(RobotMeshes, PrimitivesScaleOriginAndColourArePlaced) {
   EXPECT_NEAR(c.bounds_max[1], 0.05f, 1e-3);
   ASSERT_FALSE(r.body_bounds[1].empty);
   EXPECT_NEAR(r.body_bounds[1].max.x(), 1.1, 1e-6);
+}
+
+// A VRML visual with DEF/USE keeps its instances through the visual's origin and scale: one stored gear, 202 drawn.
+TEST(RobotMeshes, InstancedVrmlVisualKeepsItsInstancesPlaced) {
+  km::RobotModel model = load("ur5.toml");
+  km::VisualGeometry part;
+  part.file = std::string(ARKIN_SOURCE_DIR) + "/tests/render/data/cad_corpus/heavy_use.wrl";
+  part.T_body_visual.t = Eigen::Vector3d(1.0, 0.0, 0.0);
+  part.scale = Eigen::Vector3d(0.5, 0.5, 0.5);
+  model.bodies[1].visuals = {part};
+  render::MeshSetBuilder builder;
+  const robot_meshes::LoadResult r = robot_meshes::load(model, builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  const render::MeshSet meshes = builder.build();
+  ASSERT_EQ(meshes.meshes().size(), 1u);
+  EXPECT_EQ(meshes.triangles().size(), 796u);
+  EXPECT_EQ(meshes.instances().size(), 202u);
+  EXPECT_EQ(meshes.drawn_triangle_count(), 202u * 796u);
+  // Every instance's box (its mesh's bounds through its transform), against the file's own read directly: halved
+  // and moved 1 m in x.
+  auto instance_boxes = [](const render::MeshSet& set) {
+    Eigen::AlignedBox3d box;
+    for (const render::MeshInstance& inst : set.instances()) {
+      const render::Mesh& m = set.meshes()[inst.mesh];
+      const Eigen::Matrix3d A =
+          Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(inst.linear).cast<double>();
+      const Eigen::Vector3d a(inst.translation[0], inst.translation[1], inst.translation[2]);
+      for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d p(c & 1 ? m.bounds_max[0] : m.bounds_min[0], c & 2 ? m.bounds_max[1] : m.bounds_min[1],
+                                c & 4 ? m.bounds_max[2] : m.bounds_min[2]);
+        box.extend(A * p + a);
+      }
+    }
+    return box;
+  };
+  render::MeshSetBuilder direct;
+  ASSERT_TRUE(render::load_vrml_file(part.file, direct).ok);
+  const Eigen::AlignedBox3d file_box = instance_boxes(direct.build());
+  const Eigen::AlignedBox3d box = instance_boxes(meshes);
+  for (int axis = 0; axis < 3; ++axis) {
+    const double shift = axis == 0 ? 1.0 : 0.0;
+    EXPECT_NEAR(box.min()[axis], shift + 0.5 * file_box.min()[axis], 1e-5) << axis;
+    EXPECT_NEAR(box.max()[axis], shift + 0.5 * file_box.max()[axis], 1e-5) << axis;
+  }
+  EXPECT_NEAR(box.min().x(), 1.0 + 0.5 * (-0.2 - 0.02), 1e-5);  // the red gear, unturned, at x -0.2
+  for (const render::MeshInstance& inst : meshes.instances()) EXPECT_EQ(inst.body, 1);
+  EXPECT_TRUE(meshes.instances()[200].mirrored);
+  ASSERT_FALSE(r.body_bounds[1].empty);
+  EXPECT_NEAR(r.body_bounds[1].max.y(), box.max().y(), 1e-5);
 }
 
 TEST(RobotMeshes, CollisionMeshesAreNotDrawnButBoundTheirBody) {
