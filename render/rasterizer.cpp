@@ -9,6 +9,8 @@
 #include <emmintrin.h>
 #endif
 
+#include <Eigen/LU>
+
 #include "base/lanes.hpp"
 #include "render/line_drawing.hpp"
 
@@ -464,14 +466,116 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
 
 namespace {
 
-// Trivially constructible on purpose: draw_meshes sets the entries of the meshes it has and leaves the rest of
-// its kMaxMeshes-long array untouched (16 KiB of stores a call otherwise).
-struct MeshPlan {
-  bool draw;
-  bool translucent;
-  float opacity;
-  float depth;  // camera z of the bounding box centre: the nearest-first order
+// An instance's map from its mesh's frame to the camera frame: p_cam = M p + t, normals through N (renormalised
+// unless the instance is rigid).
+struct InstanceTransform {
+  Eigen::Matrix3f M;
+  Eigen::Vector3f t;
+  Eigen::Matrix3f N;
 };
+
+InstanceTransform instance_transform(const MeshInstance& inst, const Pose3& pose) noexcept {
+  InstanceTransform x;
+  const Eigen::Matrix3f R = pose.R.cast<float>();
+  const Eigen::Vector3f t = pose.t.cast<float>();
+  if (inst.identity) {
+    x.M = R;
+    x.t = t;
+    x.N = R;
+    return x;
+  }
+  const Eigen::Matrix3f A = Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(inst.linear);
+  const Eigen::Vector3f a(inst.translation[0], inst.translation[1], inst.translation[2]);
+  x.M = R * A;
+  x.t = R * a + t;
+  x.N = inst.rigid ? x.M : Eigen::Matrix3f(R * A.inverse().transpose());
+  return x;
+}
+
+// Lines and points test depth with this much slack (1/z, relative): a line drawn on a face's edge or surface,
+// as CAD exports put outlines, is not lost to rounding against the face's own depth.
+constexpr float kLineDepthSlack = 1e-3f;
+
+inline void plot(ImageView<Rgb8> frame, const RasterTarget& target, int x, int y, float inv_z, const float* c,
+                 float opacity, std::uint64_t& written) noexcept {
+  const float stored = target.depth_row(y)[x];
+  if (!(inv_z >= stored - stored * kLineDepthSlack)) {
+    return;
+  }
+  Rgb8& p = frame.row(y)[x];
+  const float keep = 1.0f - opacity;
+  p = {level<true>(static_cast<float>(p.r) * keep + c[0] * opacity),
+       level<true>(static_cast<float>(p.g) * keep + c[1] * opacity),
+       level<true>(static_cast<float>(p.b) * keep + c[2] * opacity)};
+  ++written;
+}
+
+struct LinePoint {
+  Eigen::Vector3f p;  // camera frame
+  Eigen::Vector3f c;  // 0..255
+};
+
+// One segment, 1 px: clipped to the near plane in the camera frame, projected, clipped to the frame (Liang-Barsky),
+// then stepped one pixel along its longer axis, 1/z and colour interpolated in screen space.
+bool draw_segment(LinePoint a, LinePoint b, const RenderCamera& camera, float opacity, const RasterTarget& target,
+                  ImageView<Rgb8> frame, std::uint64_t& written) noexcept {
+  const float near = camera.near_m;
+  if (a.p.z() < near && b.p.z() < near) {
+    return false;
+  }
+  if (a.p.z() < near || b.p.z() < near) {
+    LinePoint& behind = a.p.z() < near ? a : b;
+    const LinePoint& front = a.p.z() < near ? b : a;
+    const float t = (near - front.p.z()) / (behind.p.z() - front.p.z());
+    behind.p = front.p + t * (behind.p - front.p);
+    behind.c = front.c + t * (behind.c - front.c);
+    behind.p.z() = near;
+  }
+  const Eigen::Vector2f sa = project_vertex(camera, a.p.x(), a.p.y(), a.p.z());
+  const Eigen::Vector2f sb = project_vertex(camera, b.p.x(), b.p.y(), b.p.z());
+  double x0 = sa.x(), y0 = sa.y(), x1 = sb.x(), y1 = sb.y();
+  if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1)) {
+    return false;
+  }
+  // Liang-Barsky against the pixel centres' rectangle widened by half a pixel.
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = x1 - x0, dy = y1 - y0;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {x0 + 0.5, frame.width() - 0.5 - x0, y0 + 0.5, frame.height() - 0.5 - y0};
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0.0) {
+      if (q[k] < 0.0) {
+        return false;
+      }
+      continue;
+    }
+    const double r = q[k] / p[k];
+    if (p[k] < 0.0) {
+      t0 = std::max(t0, r);
+    } else {
+      t1 = std::min(t1, r);
+    }
+  }
+  if (t0 > t1) {
+    return false;
+  }
+  const float wa = 1.0f / a.p.z(), wb = 1.0f / b.p.z();
+  const double cx0 = x0 + t0 * dx, cy0 = y0 + t0 * dy, cx1 = x0 + t1 * dx, cy1 = y0 + t1 * dy;
+  const int steps = static_cast<int>(std::ceil(std::max(std::abs(cx1 - cx0), std::abs(cy1 - cy0))));
+  for (int i = 0; i <= steps; ++i) {
+    const double u = steps == 0 ? 0.0 : static_cast<double>(i) / steps;
+    const double t = t0 + (t1 - t0) * u;  // along the whole projected segment
+    const int x = static_cast<int>(std::lround(cx0 + (cx1 - cx0) * u));
+    const int y = static_cast<int>(std::lround(cy0 + (cy1 - cy0) * u));
+    if (x < 0 || y < 0 || x >= frame.width() || y >= frame.height()) {
+      continue;
+    }
+    const auto tf = static_cast<float>(t);
+    const Eigen::Vector3f c = a.c + tf * (b.c - a.c);
+    plot(frame, target, x, y, wa + tf * (wb - wa), c.data(), opacity, written);
+  }
+  return true;
+}
 
 void draw_polygon_edges(const RasterVertex* poly, int n, const DrawOptions& options, float opacity,
                         ImageView<Rgb8> frame) noexcept {
@@ -479,6 +583,98 @@ void draw_polygon_edges(const RasterVertex* poly, int n, const DrawOptions& opti
     const RasterVertex& a = poly[i];
     const RasterVertex& b = poly[(i + 1) % n];
     draw_line_aa(frame, {a.px, a.py}, {b.px, b.py}, options.wireframe_color, opacity);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// The opacity of a body's lines and points (0: not drawn) and its colour override.
+float body_opacity(const DrawOptions& options, std::uint16_t body, const BodyStyle*& style) noexcept {
+  style = body < options.body_styles.size() ? &options.body_styles[body] : nullptr;
+  const float opacity = options.alpha * (style != nullptr ? style->alpha : 1.0f);
+  return (style != nullptr && !style->visible) || !(opacity > 1.0f / 512.0f) ? 0.0f : std::min(opacity, 1.0f);
+}
+
+Eigen::Vector3f line_colour(const BodyStyle* style, const float* c) noexcept {
+  if (style != nullptr && style->override_color) {
+    return {static_cast<float>(style->color.r), static_cast<float>(style->color.g), static_cast<float>(style->color.b)};
+  }
+  return 255.0f * Eigen::Vector3f(c[0], c[1], c[2]);
+}
+
+// Stage 0 of a frame: the level each LOD record draws (parents come first), by the camera's distance to its centre.
+void choose_lod_levels(const MeshSet& meshes, std::span<const Pose3> T_cam_body, RasterTarget& target) noexcept {
+  const std::span<const MeshLod> lods = meshes.lods();
+  std::uint16_t* chosen = target.lod_levels();
+  for (std::size_t l = 0; l < lods.size(); ++l) {
+    const MeshLod& lod = lods[l];
+    if (lod.parent != kNoLod && (lod.parent >= l || chosen[lod.parent] != lod.parent_level)) {
+      chosen[l] = RasterTarget::kNoLevel;
+      continue;
+    }
+    const Pose3& pose = T_cam_body[lod.body];
+    const double d =
+        (pose.R * Eigen::Vector3d(lod.center[0], lod.center[1], lod.center[2]) + pose.t).norm() / lod.scale;
+    std::uint16_t level = 0;
+    const int last = std::min<int>(lod.level_count, static_cast<int>(limits::kMaxLodLevels)) - 1;
+    while (level < last && d >= static_cast<double>(lod.range[level])) {
+      ++level;
+    }
+    chosen[l] = level;
+  }
+}
+
+inline bool lod_drawn(const RasterTarget& target, std::size_t lod_count, std::uint16_t lod,
+                      std::uint16_t level) noexcept {
+  return lod == kNoLod || (lod < lod_count && target.lod_levels()[lod] == level);
+}
+
+void draw_lines_and_points(const MeshSet& meshes, std::span<const Pose3> T_cam_body, const RenderCamera& camera,
+                           const DrawOptions& options, RasterTarget& target, ImageView<Rgb8> frame,
+                           RenderStats& st) noexcept {
+  const std::size_t lod_count = meshes.lods().size();
+  for (const MeshLine& line : meshes.lines()) {
+    if (!lod_drawn(target, lod_count, line.lod, line.lod_level)) {
+      continue;
+    }
+    const BodyStyle* style = nullptr;
+    const float opacity = body_opacity(options, line.body, style);
+    if (opacity == 0.0f) {
+      continue;
+    }
+    const Pose3& pose = T_cam_body[line.body];
+    const Eigen::Matrix3f R = pose.R.cast<float>();
+    const Eigen::Vector3f t = pose.t.cast<float>();
+    const LinePoint a{R * Eigen::Vector3f(line.a[0], line.a[1], line.a[2]) + t, line_colour(style, line.color_a)};
+    const LinePoint b{R * Eigen::Vector3f(line.b[0], line.b[1], line.b[2]) + t, line_colour(style, line.color_b)};
+    st.lines_drawn += draw_segment(a, b, camera, opacity, target, frame, st.pixels_written) ? 1 : 0;
+  }
+  for (const MeshPoint& point : meshes.points()) {
+    if (!lod_drawn(target, lod_count, point.lod, point.lod_level)) {
+      continue;
+    }
+    const BodyStyle* style = nullptr;
+    const float opacity = body_opacity(options, point.body, style);
+    if (opacity == 0.0f) {
+      continue;
+    }
+    const Pose3& pose = T_cam_body[point.body];
+    const Eigen::Vector3f p =
+        pose.R.cast<float>() * Eigen::Vector3f(point.p[0], point.p[1], point.p[2]) + pose.t.cast<float>();
+    if (!(p.z() >= camera.near_m) || p.z() > camera.far_m) {
+      continue;
+    }
+    const Eigen::Vector2f px = project_vertex(camera, p.x(), p.y(), p.z());
+    if (!(px.x() > -0.5f && px.y() > -0.5f && px.x() < static_cast<float>(frame.width()) - 0.5f &&
+          px.y() < static_cast<float>(frame.height()) - 0.5f)) {
+      continue;
+    }
+    const std::uint64_t before = st.pixels_written;
+    plot(frame, target, static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())), 1.0f / p.z(),
+         line_colour(style, point.color).data(), opacity, st.pixels_written);
+    st.points_drawn += st.pixels_written != before ? 1 : 0;
   }
 }
 
@@ -499,38 +695,51 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
   if (meshes.vertices().size() > target.max_vertices()) {
     return {StatusCode::kCapacityExceeded, "render: mesh set has more vertices than the raster target holds"};
   }
-  if (meshes.meshes().size() > limits::kMaxMeshes) {
-    return {StatusCode::kCapacityExceeded, "render: more meshes than limits::kMaxMeshes"};
+  if (meshes.meshes().size() > limits::kMaxMeshes || meshes.instances().size() > limits::kMaxInstances ||
+      meshes.lods().size() > limits::kMaxLods) {
+    return {StatusCode::kCapacityExceeded, "render: more meshes, instances or LODs than render/limits.hpp holds"};
   }
+  for (const Pose3& pose : T_cam_body.first(static_cast<std::size_t>(meshes.body_count()))) {
+    if (!pose.R.allFinite() || !pose.t.allFinite()) {
+      return {StatusCode::kInvalidArgument, "render: non-finite body pose"};
+    }
+  }
+  choose_lod_levels(meshes, T_cam_body, target);
+  const std::size_t lod_count = meshes.lods().size();
   const std::span<const MeshVertex> mesh_vertices = meshes.vertices();
   const std::span<const MeshTriangle> mesh_triangles = meshes.triangles();
+  const std::span<const Mesh> mesh_records = meshes.meshes();
+  const std::span<const MeshInstance> instances = meshes.instances();
   ScreenVertex* screen = target.vertices();
   const Eigen::Vector3f light = options.light.towards_light_cam;
-  std::array<MeshPlan, limits::kMaxMeshes> plans;  // entries [0, meshes) set below
+  InstancePlan* plans = target.plans();  // entries [0, instances) set below
+  std::uint32_t* vertex_owner = target.vertex_owner();
+  constexpr std::uint32_t kNoOwner = 0xFFFFFFFFu;
+  std::fill(vertex_owner, vertex_owner + mesh_records.size(), kNoOwner);
 
-  // Stage 1: per mesh, reject or transform, light and project its vertices.
-  for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
-    plans[m] = {false, false, 1.0f, 0.0f};
-    const Mesh& mesh = meshes.meshes()[m];
-    const BodyStyle* style = mesh.body < options.body_styles.size() ? &options.body_styles[mesh.body] : nullptr;
+  // Stage 1: per instance, its opacity and whether its bounding box can reach the clip window.
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    plans[i] = {false, false, 1.0f, 0.0f};
+    const MeshInstance& inst = instances[i];
+    if (!lod_drawn(target, lod_count, inst.lod, inst.lod_level)) {
+      continue;
+    }
+    const Mesh& mesh = mesh_records[inst.mesh];
+    const BodyStyle* style = inst.body < options.body_styles.size() ? &options.body_styles[inst.body] : nullptr;
     float opacity = (1.0f - mesh.transparency) * options.alpha * (style != nullptr ? style->alpha : 1.0f);
     if ((style != nullptr && !style->visible) || !(opacity > 1.0f / 512.0f)) {
       continue;
     }
     opacity = std::min(opacity, 1.0f);
-    const Pose3& pose = T_cam_body[mesh.body];
-    const Eigen::Matrix3f R = pose.R.cast<float>();
-    const Eigen::Vector3f t = pose.t.cast<float>();
-    if (!R.allFinite() || !t.allFinite()) {
-      return {StatusCode::kInvalidArgument, "render: non-finite body pose"};
-    }
+    const Pose3& pose = T_cam_body[inst.body];
+    const InstanceTransform x = instance_transform(inst, pose);
     std::uint32_t all = ~0u;
     float corner_z_sum = 0.0f;  // the box centre's depth is the mean of its corners'
     for (int corner = 0; corner < 8; ++corner) {
       const Eigen::Vector3f p(corner & 1 ? mesh.bounds_max[0] : mesh.bounds_min[0],
                               corner & 2 ? mesh.bounds_max[1] : mesh.bounds_min[1],
                               corner & 4 ? mesh.bounds_max[2] : mesh.bounds_min[2]);
-      const Eigen::Vector3f q = R * p + t;
+      const Eigen::Vector3f q = x.M * p + x.t;
       all &= outcode(camera, q.x(), q.y(), q.z());
       corner_z_sum += q.z();
     }
@@ -538,73 +747,110 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
       ++st.meshes_rejected;
       continue;
     }
-    plans[m] = {true, opacity < 0.998f, opacity, corner_z_sum / 8.0f};
+    plans[i] = {true, opacity < 0.998f, opacity, corner_z_sum / 8.0f};
+  }
+
+  // Stage 1b, per instance drawn: its mesh's vertices transformed, lit and projected into the mesh's range of
+  // the screen vertices, unless they hold this instance already (a mesh drawn once is transformed once a frame).
+  auto transform_vertices = [&](std::size_t i) noexcept {
+    const MeshInstance& inst = instances[i];
+    if (vertex_owner[inst.mesh] == i) {
+      return;
+    }
+    vertex_owner[inst.mesh] = static_cast<std::uint32_t>(i);
+    const Mesh& mesh = mesh_records[inst.mesh];
+    const BodyStyle* style = inst.body < options.body_styles.size() ? &options.body_styles[inst.body] : nullptr;
+    const InstanceTransform x = instance_transform(inst, T_cam_body[inst.body]);
+    // Everything the vertex loop reads, in locals: its float stores could alias the options' and camera's floats.
     const bool two_sided = !mesh.solid;
-    for (std::uint32_t i = mesh.first_vertex; i < mesh.first_vertex + mesh.vertex_count; ++i) {
-      const MeshVertex& mv = mesh_vertices[i];
-      ScreenVertex& sv = screen[i];
-      const Eigen::Vector3f p = R * Eigen::Vector3f(mv.position[0], mv.position[1], mv.position[2]) + t;
+    const bool gouraud = options.shading == Shading::kGouraud;
+    const bool renormalise = !inst.rigid;
+    const Eigen::Vector3f towards_light = light;
+    const float ambient = options.light.ambient, diffuse = options.light.diffuse;
+    const float emissive[3] = {mesh.emissive[0], mesh.emissive[1], mesh.emissive[2]};
+    const bool fixed_colour = (style != nullptr && style->override_color) || inst.override_color;
+    float colour[3] = {0, 0, 0};  // the body style's, else the instance's, when fixed_colour
+    for (int k = 0; k < 3; ++k) {
+      colour[k] = style != nullptr && style->override_color ? channel_unit(style->color, k) : inst.color[k];
+    }
+    const RenderCamera cam = camera;
+    ScreenVertex* const out = screen;
+    const MeshVertex* const in = mesh_vertices.data();
+    const std::uint32_t end = mesh.first_vertex + mesh.vertex_count;
+    for (std::uint32_t v = mesh.first_vertex; v < end; ++v) {
+      const MeshVertex& mv = in[v];
+      ScreenVertex& sv = out[v];
+      const Eigen::Vector3f p = x.M * Eigen::Vector3f(mv.position[0], mv.position[1], mv.position[2]) + x.t;
       sv.x = p.x();
       sv.y = p.y();
       sv.z = p.z();
-      sv.outcode = outcode(camera, p.x(), p.y(), p.z());
+      sv.outcode = outcode(cam, p.x(), p.y(), p.z());
       if ((sv.outcode & kNear) == 0) {
-        const Eigen::Vector2f px = project_vertex(camera, p.x(), p.y(), p.z());
+        const Eigen::Vector2f px = project_vertex(cam, p.x(), p.y(), p.z());
         sv.px = px.x();
         sv.py = px.y();
         sv.inv_z = 1.0f / p.z();
       }
-      if (options.shading == Shading::kGouraud) {
-        const Eigen::Vector3f n = R * Eigen::Vector3f(mv.normal[0], mv.normal[1], mv.normal[2]);
-        const float d = n.dot(light);
-        const float intensity =
-            options.light.ambient + options.light.diffuse * (two_sided ? std::abs(d) : std::max(d, 0.0f));
+      if (gouraud) {
+        Eigen::Vector3f n = x.N * Eigen::Vector3f(mv.normal[0], mv.normal[1], mv.normal[2]);
+        if (renormalise) {
+          const float len = n.norm();
+          n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f::Zero();
+        }
+        const float d = n.dot(towards_light);
+        const float intensity = ambient + diffuse * (two_sided ? std::abs(d) : std::max(d, 0.0f));
         for (int k = 0; k < 3; ++k) {
-          const float base = style != nullptr && style->override_color ? channel_unit(style->color, k) : mv.color[k];
-          sv.lit[k] = std::min(255.0f * (mesh.emissive[k] + base * intensity), 255.0f);
+          const float base = fixed_colour ? colour[k] : mv.color[k];
+          sv.lit[k] = std::min(255.0f * (emissive[k] + base * intensity), 255.0f);
         }
       }
     }
-  }
+  };
 
   // Stage 2: triangles, in passes: opaque; translucent depth pre-pass (kFrontmostOnly); translucent blend.
   const bool prepass = options.translucent == TranslucentOrder::kFrontmostOnly && !options.wireframe;
   const RasterMode blend_mode = options.translucent == TranslucentOrder::kFrontmostOnly  ? RasterMode::kBlendEqual
                                 : options.translucent == TranslucentOrder::kNearestFirst ? RasterMode::kBlendWrite
                                                                                          : RasterMode::kBlendTest;
-  // The translucent meshes' drawing order: nearest first for kNearestFirst, else as loaded.
-  std::array<std::uint16_t, limits::kMaxMeshes> order;
+  // The translucent instances' drawing order: nearest first for kNearestFirst, else as loaded.
+  std::uint32_t* order = target.order();
   std::size_t translucent_count = 0;
-  for (std::size_t m = 0; m < meshes.meshes().size(); ++m) {
-    if (plans[m].draw && plans[m].translucent) {
-      order[translucent_count++] = static_cast<std::uint16_t>(m);
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    if (plans[i].draw && plans[i].translucent) {
+      order[translucent_count++] = static_cast<std::uint32_t>(i);
     }
   }
   if (options.translucent == TranslucentOrder::kNearestFirst) {
-    std::sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(translucent_count),
-              [&](std::uint16_t a, std::uint16_t b) { return plans[a].depth < plans[b].depth; });
+    std::sort(order, order + translucent_count,
+              [&](std::uint32_t a, std::uint32_t b) { return plans[a].depth < plans[b].depth; });
   }
   for (int pass = 0; pass < 3; ++pass) {
+    if (pass == 1) {  // after the opaque triangles: lines and points test depth against them
+      draw_lines_and_points(meshes, T_cam_body, camera, options, target, frame, st);
+    }
     if (pass > 0 && translucent_count == 0) {
       break;
     }
     if (pass == 1 && !prepass) {
       continue;
     }
-    const std::size_t pass_meshes = pass == 0 ? meshes.meshes().size() : translucent_count;
-    for (std::size_t k = 0; k < pass_meshes; ++k) {
-      const std::size_t m = pass == 0 ? k : order[k];
-      const MeshPlan& plan = plans[m];
+    const std::size_t pass_instances = pass == 0 ? instances.size() : translucent_count;
+    for (std::size_t k = 0; k < pass_instances; ++k) {
+      const std::size_t i = pass == 0 ? k : order[k];
+      const InstancePlan& plan = plans[i];
       if (!plan.draw || plan.translucent != (pass > 0)) {
         continue;
       }
-      const Mesh& mesh = meshes.meshes()[m];
-      const BodyStyle* style = mesh.body < options.body_styles.size() ? &options.body_styles[mesh.body] : nullptr;
+      transform_vertices(i);
+      const MeshInstance& inst = instances[i];
+      const Mesh& mesh = mesh_records[inst.mesh];
+      const BodyStyle* style = inst.body < options.body_styles.size() ? &options.body_styles[inst.body] : nullptr;
       const RasterMode mode = pass == 0 ? RasterMode::kOpaque : pass == 1 ? RasterMode::kDepthOnly : blend_mode;
       if (pass != 1) {
         st.triangles_in += mesh.triangle_count;
       }
       const bool cull = mesh.solid && options.cull_back_faces;
+      const bool mirrored = inst.mirrored;
       for (std::uint32_t ti = mesh.first_triangle; ti < mesh.first_triangle + mesh.triangle_count; ++ti) {
         const MeshTriangle& tri = mesh_triangles[ti];
         const ScreenVertex* sv[3] = {&screen[tri.v[0]], &screen[tri.v[1]], &screen[tri.v[2]]};
@@ -614,39 +860,43 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
         const Eigen::Vector3f p0(sv[0]->x, sv[0]->y, sv[0]->z);
         const Eigen::Vector3f face = (Eigen::Vector3f(sv[1]->x, sv[1]->y, sv[1]->z) - p0)
                                          .cross(Eigen::Vector3f(sv[2]->x, sv[2]->y, sv[2]->z) - p0);
-        const bool back = face.dot(p0) >= 0.0f;  // the camera sits at the origin
+        const bool away = face.dot(p0) >= 0.0f;   // the camera sits at the origin
+        const bool back = away != mirrored;  // a mirroring instance turns the stored winding over
         if (cull && back) {
           ++st.triangles_culled;
           continue;
         }
         ClipVertex poly[limits::kMaxClippedVertices];
-        for (int k = 0; k < 3; ++k) {
-          poly[k] = {sv[k]->x, sv[k]->y, sv[k]->z, {sv[k]->lit[0], sv[k]->lit[1], sv[k]->lit[2]}};
+        for (int v = 0; v < 3; ++v) {
+          poly[v] = {sv[v]->x, sv[v]->y, sv[v]->z, {sv[v]->lit[0], sv[v]->lit[1], sv[v]->lit[2]}};
         }
         if (options.shading == Shading::kFlat) {
           const float len = face.norm();
           const float d = len > 0 ? face.dot(light) / len : 0.0f;
+          // The side seen is lit, whichever way the triangle is wound.
           const float intensity =
-              options.light.ambient + options.light.diffuse * (back ? std::max(-d, 0.0f) : std::max(d, 0.0f));
-          for (int k = 0; k < 3; ++k) {
+              options.light.ambient + options.light.diffuse * (away ? std::max(-d, 0.0f) : std::max(d, 0.0f));
+          for (int c = 0; c < 3; ++c) {
             float base;
             if (style != nullptr && style->override_color) {
-              base = channel_unit(style->color, k);
+              base = channel_unit(style->color, c);
+            } else if (inst.override_color) {
+              base = inst.color[c];
             } else {
-              base = (mesh_vertices[tri.v[0]].color[k] + mesh_vertices[tri.v[1]].color[k] +
-                      mesh_vertices[tri.v[2]].color[k]) /
+              base = (mesh_vertices[tri.v[0]].color[c] + mesh_vertices[tri.v[1]].color[c] +
+                      mesh_vertices[tri.v[2]].color[c]) /
                      3.0f;
             }
-            const float lit = std::min(255.0f * (mesh.emissive[k] + base * intensity), 255.0f);
-            poly[0].lit[k] = poly[1].lit[k] = poly[2].lit[k] = lit;
+            const float lit = std::min(255.0f * (mesh.emissive[c] + base * intensity), 255.0f);
+            poly[0].lit[c] = poly[1].lit[c] = poly[2].lit[c] = lit;
           }
         }
         int n = 3;
         const std::uint32_t crossing = (sv[0]->outcode | sv[1]->outcode | sv[2]->outcode) & ~std::uint32_t{kFar};
         RasterVertex rv[limits::kMaxClippedVertices];
         if (crossing == 0) {
-          for (int k = 0; k < 3; ++k) {
-            rv[k] = {sv[k]->px, sv[k]->py, sv[k]->inv_z, {poly[k].lit[0], poly[k].lit[1], poly[k].lit[2]}};
+          for (int v = 0; v < 3; ++v) {
+            rv[v] = {sv[v]->px, sv[v]->py, sv[v]->inv_z, {poly[v].lit[0], poly[v].lit[1], poly[v].lit[2]}};
           }
         } else {
           ++st.triangles_clipped;
@@ -662,20 +912,20 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
           if (n < 3) {
             continue;
           }
-          for (int k = 0; k < n; ++k) {
-            const ClipVertex& c = in[k];
+          for (int v = 0; v < n; ++v) {
+            const ClipVertex& c = in[v];
             const float z = std::max(c.z, camera.near_m);
             const Eigen::Vector2f px = project_vertex(camera, c.x, c.y, z);
-            rv[k] = {px.x(), px.y(), 1.0f / z, {c.lit[0], c.lit[1], c.lit[2]}};
+            rv[v] = {px.x(), px.y(), 1.0f / z, {c.lit[0], c.lit[1], c.lit[2]}};
           }
         }
         if (options.wireframe) {
           draw_polygon_edges(rv, n, options, plan.opacity, frame);
           continue;
         }
-        for (int k = 1; k + 1 < n; ++k) {
+        for (int v = 1; v + 1 < n; ++v) {
           st.triangles_drawn += mode != RasterMode::kDepthOnly ? 1 : 0;
-          st.pixels_written += rasterize_triangle(rv[0], rv[k], rv[k + 1], mode, plan.opacity, target, frame);
+          st.pixels_written += rasterize_triangle(rv[0], rv[v], rv[v + 1], mode, plan.opacity, target, frame);
         }
       }
     }

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -12,9 +13,9 @@
 #include <memory>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
-#include "base/printable.hpp"
 #include "base/printable.hpp"
 #include "render/polygon_triangulation.hpp"
 #include "render/primitives.hpp"
@@ -229,9 +230,9 @@ struct Node {
 // Nodes whose fields we read; everything else is skipped by brace matching.
 const std::set<std::string, std::less<>>& parsed_node_types() {
   static const std::set<std::string, std::less<>> types = {
-      "Transform", "Group",     "Shape", "Appearance", "Material",  "IndexedFaceSet", "Coordinate",
-      "Normal",    "Color",     "Box",   "Cylinder",   "Cone",      "Sphere",         "Inline",
-      "Switch",    "Collision", "LOD",   "Anchor",     "Billboard", "Extrusion"};
+      "Transform", "Group",  "Shape",     "Appearance", "Material",       "IndexedFaceSet", "Coordinate", "Normal",
+      "Color",     "Box",    "Cylinder",  "Cone",       "Sphere",         "Inline",         "Switch",     "Collision",
+      "LOD",       "Anchor", "Billboard", "Extrusion",  "IndexedLineSet", "PointSet"};
   return types;
 }
 
@@ -950,8 +951,22 @@ class Parser {
 
 // ---------------------------------------------------------------------------------------------- geometry
 
+// A geometry node already stored, by node and the look a mesh record keeps (emissive, transparency): a USE of
+// it is drawn as an instance of that mesh. The keys are nodes of the file being built (one map per file).
+struct SharedGeometry {
+  std::uint32_t mesh = 0;
+  Eigen::Affine3d T_root_first_inverse = Eigen::Affine3d::Identity();
+  Eigen::Vector3f diffuse{0, 0, 0};
+};
+using SharedKey = std::tuple<const void*, float, float, float, float>;
+using SharedGeometries = std::map<SharedKey, SharedGeometry>;
+
 struct Context {
   std::string file;
+  SharedGeometries* shared = nullptr;
+  // The innermost LOD level being built (kNoLod: none): what its instances, lines and points are drawn under.
+  std::uint16_t lod = kNoLod;
+  std::uint16_t lod_level = 0;
   std::string base_directory;
   int inline_depth = 0;
   std::uint16_t body = 0;
@@ -1046,6 +1061,7 @@ bool read_indices(Context& ctx, const Node& node, std::string_view field, std::v
 }
 
 struct ShapeStyle {
+  bool has_material = false;
   Eigen::Vector3f diffuse{0.8f, 0.8f, 0.8f};
   Eigen::Vector3f emissive{0, 0, 0};
   float transparency = 0.0f;
@@ -1061,6 +1077,7 @@ bool read_style(Context& ctx, const Node* appearance, ShapeStyle& style) {
     style.diffuse = Eigen::Vector3f(1, 1, 1);
     return true;
   }
+  style.has_material = true;
   double d[3] = {0.8, 0.8, 0.8}, e[3] = {0, 0, 0}, t = 0;
   if (!read_numbers(ctx, *material, "diffuseColor", 3, d) || !read_numbers(ctx, *material, "emissiveColor", 3, e) ||
       !read_numbers(ctx, *material, "transparency", 1, &t)) {
@@ -1108,7 +1125,7 @@ bool emit(Context& ctx, SourcePos pos, const Eigen::Affine3d& T_root_shape, cons
   for (int a = 0; a < 3; ++a) {
     mesh.emissive[a] = style.emissive[a];
   }
-  if (!ctx.builder->add_mesh(mesh, soup.vertices, soup.triangles)) {
+  if (!ctx.builder->add_mesh(mesh, soup.vertices, soup.triangles, ctx.lod, ctx.lod_level)) {
     return fail_at(ctx, pos, ctx.builder->error());
   }
   return true;
@@ -1446,6 +1463,139 @@ bool build_extrusion(Context& ctx, const Node& ex, const Eigen::Affine3d& T, con
   return build_indexed_face_set(ctx, *node, T, style);
 }
 
+// Points placed through T, checked as emit() checks vertices.
+bool place_points(Context& ctx, SourcePos pos, const Eigen::Affine3d& T, std::vector<Eigen::Vector3d>& points) {
+  for (Eigen::Vector3d& p : points) {
+    p = T * p;
+    if (!p.allFinite() || p.cwiseAbs().maxCoeff() > 1e9) {
+      return fail_at(ctx, pos, "vertex out of range after transforms (absurd scale or translation)");
+    }
+  }
+  return true;
+}
+
+// VRML97 6.23 / 6.36: lines and points are unlit; their colours are the Color node's, else the Material's
+// emissiveColor, else white (no Material).
+Eigen::Vector3d unlit_colour(const ShapeStyle& style) {
+  return style.has_material ? style.emissive.cast<double>() : Eigen::Vector3d(1, 1, 1);
+}
+
+void set_colour(float* out, const Eigen::Vector3d& c) {
+  for (int k = 0; k < 3; ++k) {
+    out[k] = static_cast<float>(std::clamp(c[k], 0.0, 1.0));
+  }
+}
+
+// IndexedLineSet (VRML97 6.23): polylines of coordIndex (-1 separated) as segments; colours per vertex (colorIndex,
+// else coordIndex) or per polyline (colorIndex, else in order).
+bool build_line_set(Context& ctx, const Node& ils, const Eigen::Affine3d& T, const ShapeStyle& style) {
+  bool color_per_vertex = true;
+  std::vector<Eigen::Vector3d> points, colors;
+  std::vector<int> coord_index, color_index;
+  if (!read_bool(ctx, ils, "colorPerVertex", color_per_vertex) ||
+      !read_triples(ctx, child_node(ils, "coord"), "point", points) ||
+      !read_triples(ctx, child_node(ils, "color"), "color", colors) ||
+      !read_indices(ctx, ils, "coordIndex", coord_index) || !read_indices(ctx, ils, "colorIndex", color_index) ||
+      !place_points(ctx, ils.pos, T, points)) {
+    return false;
+  }
+  const FieldValue* coord_field = ils.field("coordIndex");
+  const SourcePos where = coord_field ? coord_field->pos : ils.pos;
+  // Colour `i` of the Color node (its range checked), or the unlit colour without one.
+  auto colour_at = [&](int i, Eigen::Vector3d& c) {
+    if (colors.empty()) {
+      c = unlit_colour(style);
+      return true;
+    }
+    if (i < 0 || static_cast<std::size_t>(i) >= colors.size()) {
+      return fail_at(ctx, where,
+                     "IndexedLineSet colour index " + std::to_string(i) + " out of range (" +
+                         std::to_string(colors.size()) + " colours)");
+    }
+    c = colors[static_cast<std::size_t>(i)];
+    return true;
+  };
+  // colorIndex entry `e`, or `fallback` when colorIndex is empty (or too short: that is an error).
+  auto color_entry = [&](std::size_t e, int fallback) {
+    return color_index.empty() ? fallback : (e < color_index.size() ? color_index[e] : -1);
+  };
+  std::size_t polyline = 0;
+  for (std::size_t i = 0; i < coord_index.size(); ++i) {
+    const int k = coord_index[i];
+    if (k < 0) {
+      ++polyline;
+      continue;
+    }
+    if (static_cast<std::size_t>(k) >= points.size()) {
+      return fail_at(
+          ctx, where,
+          "coordIndex " + std::to_string(k) + " out of range (" + std::to_string(points.size()) + " points)");
+    }
+    if (i + 1 >= coord_index.size() || coord_index[i + 1] < 0) {
+      continue;  // the polyline's last point
+    }
+    const int next = coord_index[i + 1];
+    if (static_cast<std::size_t>(next) >= points.size()) {
+      return fail_at(
+          ctx, where,
+          "coordIndex " + std::to_string(next) + " out of range (" + std::to_string(points.size()) + " points)");
+    }
+    Eigen::Vector3d ca, cb;
+    if (color_per_vertex) {  // colorIndex parallels coordIndex; without it the colours follow the points
+      if (!colour_at(color_entry(i, k), ca) || !colour_at(color_entry(i + 1, next), cb)) {
+        return false;
+      }
+    } else {
+      if (!colour_at(color_entry(polyline, static_cast<int>(polyline)), ca)) {
+        return false;
+      }
+      cb = ca;
+    }
+    MeshLine line;
+    line.body = ctx.body;
+    line.lod = ctx.lod;
+    line.lod_level = ctx.lod_level;
+    set_colour(line.color_a, ca);
+    set_colour(line.color_b, cb);
+    for (int a = 0; a < 3; ++a) {
+      line.a[a] = static_cast<float>(points[static_cast<std::size_t>(k)][a]);
+      line.b[a] = static_cast<float>(points[static_cast<std::size_t>(next)][a]);
+    }
+    if (!ctx.builder->add_line(line)) {
+      return fail_at(ctx, where, ctx.builder->error());
+    }
+  }
+  return true;
+}
+
+// PointSet (VRML97 6.36): each point in its colour (color[i], else the unlit colour).
+bool build_point_set(Context& ctx, const Node& ps, const Eigen::Affine3d& T, const ShapeStyle& style) {
+  std::vector<Eigen::Vector3d> points, colors;
+  if (!read_triples(ctx, child_node(ps, "coord"), "point", points) ||
+      !read_triples(ctx, child_node(ps, "color"), "color", colors) || !place_points(ctx, ps.pos, T, points)) {
+    return false;
+  }
+  if (!colors.empty() && colors.size() < points.size()) {
+    return fail_at(
+        ctx, ps.pos,
+        "PointSet: " + std::to_string(colors.size()) + " colours for " + std::to_string(points.size()) + " points");
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    MeshPoint point;
+    point.body = ctx.body;
+    point.lod = ctx.lod;
+    point.lod_level = ctx.lod_level;
+    set_colour(point.color, colors.empty() ? unlit_colour(style) : colors[i]);
+    for (int a = 0; a < 3; ++a) {
+      point.p[a] = static_cast<float>(points[i][a]);
+    }
+    if (!ctx.builder->add_point(point)) {
+      return fail_at(ctx, ps.pos, ctx.builder->error());
+    }
+  }
+  return true;
+}
+
 bool build_primitive(Context& ctx, const Node& g, const Eigen::Affine3d& T, const ShapeStyle& style) {
   TriangleSoup soup;
   constexpr double kMaxSize = 1e6;  // metres: beyond this a primitive is a unit mistake, not geometry
@@ -1494,6 +1644,38 @@ bool build_primitive(Context& ctx, const Node& g, const Eigen::Affine3d& T, cons
 bool build_nodes(Context& ctx, const std::vector<NodePtr>& nodes, const Eigen::Affine3d& T, int depth);
 bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T);
 
+// A USE of a stored geometry: an instance of its mesh (stored through T_first) placed by T * T_first^-1, its
+// colour the new Material's unless the geometry carries its own Color node.
+bool add_shared_instance(Context& ctx, SourcePos pos, const Node& geometry, const SharedGeometry& shared,
+                         const Eigen::Affine3d& T, const ShapeStyle& style) {
+  const Eigen::Affine3d relative = T * shared.T_root_first_inverse;
+  const Eigen::Matrix3d A = relative.linear();
+  if (!A.allFinite() || !relative.translation().allFinite() || relative.translation().cwiseAbs().maxCoeff() > 1e9) {
+    return fail_at(ctx, pos, "vertex out of range after transforms (absurd scale or translation)");
+  }
+  MeshInstance inst;
+  inst.mesh = shared.mesh;
+  inst.body = ctx.body;
+  inst.lod = ctx.lod;
+  inst.lod_level = ctx.lod_level;
+  inst.identity = false;
+  inst.rigid = (A.transpose() * A - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9;
+  inst.mirrored = A.determinant() < 0;
+  const bool own_colors = geometry.type == "IndexedFaceSet" && child_node(geometry, "color") != nullptr;
+  inst.override_color = !own_colors && style.diffuse != shared.diffuse;
+  for (int r = 0; r < 3; ++r) {
+    inst.color[r] = style.diffuse[r];
+    inst.translation[r] = static_cast<float>(relative.translation()[r]);
+    for (int c = 0; c < 3; ++c) {
+      inst.linear[3 * r + c] = static_cast<float>(A(r, c));
+    }
+  }
+  if (!ctx.builder->add_instance(inst)) {
+    return fail_at(ctx, pos, ctx.builder->error());
+  }
+  return true;
+}
+
 // A Transform's matrix. VRML97: P' = T * C * R * SR * S * -SR * -C * P
 bool local_transform(Context& ctx, const Node& node, Eigen::Affine3d& local) {
   double t[3] = {0, 0, 0}, r[4] = {0, 0, 1, 0}, s[3] = {1, 1, 1}, c[3] = {0, 0, 0}, so[4] = {0, 0, 1, 0};
@@ -1518,6 +1700,66 @@ bool local_transform(Context& ctx, const Node& node, Eigen::Affine3d& local) {
   local.rotate(SR.transpose());
   local.translate(-center);
   return true;
+}
+
+bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth);
+
+// LOD (VRML97 6.26): every level is stored, under a LOD record the renderer picks a level of per frame by the
+// camera's distance to `center` (in the LOD's units) against `range`. Levels beyond range + 1 are ignored (as the
+// standard says); with one level, or none drawn, it is a group. An empty `range` draws level 0 (the browser's choice).
+bool build_lod(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth) {
+  const FieldValue* level = node.field("level");
+  if (level == nullptr || level->nodes.empty()) {
+    return true;
+  }
+  double center[3] = {0, 0, 0};
+  if (!read_numbers(ctx, node, "center", 3, center)) {
+    return false;
+  }
+  const FieldValue* range = node.field("range");
+  const std::size_t ranges = range == nullptr ? 0 : range->numbers.size();
+  const std::size_t levels = std::min(level->nodes.size(), ranges + 1);
+  if (levels > limits::kMaxLodLevels) {
+    return fail_at(ctx, range->pos,
+                   "LOD with " + std::to_string(levels) + " levels, capacity " + std::to_string(limits::kMaxLodLevels));
+  }
+  if (levels == 1) {
+    return level->nodes.front() == nullptr || build_node(ctx, *level->nodes.front(), T, depth + 1);
+  }
+  MeshLod lod;
+  lod.body = ctx.body;
+  lod.parent = ctx.lod;
+  lod.parent_level = ctx.lod_level;
+  lod.level_count = static_cast<std::uint16_t>(levels);
+  const Eigen::Vector3d c = T * Eigen::Vector3d(center[0], center[1], center[2]);
+  lod.scale = static_cast<float>(std::cbrt(std::abs(T.linear().determinant())));
+  if (!c.allFinite() || !(lod.scale > 0.0f) || !std::isfinite(lod.scale)) {
+    return fail_at(ctx, node.pos, "LOD center out of range after transforms");
+  }
+  for (int a = 0; a < 3; ++a) {
+    lod.center[a] = static_cast<float>(c[a]);
+  }
+  for (std::size_t i = 0; i + 1 < levels; ++i) {
+    const double r = range->numbers[i];
+    if (!(r >= 0.0) || (i > 0 && r < range->numbers[i - 1])) {
+      return fail_at(ctx, range->pos, "LOD.range: expected non-negative ascending distances");
+    }
+    lod.range[i] = static_cast<float>(r);
+  }
+  const auto index = static_cast<std::uint16_t>(ctx.builder->lod_count());
+  if (!ctx.builder->add_lod(lod)) {
+    return fail_at(ctx, node.pos, ctx.builder->error());
+  }
+  const std::uint16_t outer = ctx.lod, outer_level = ctx.lod_level;
+  bool ok = true;
+  for (std::size_t i = 0; i < levels && ok; ++i) {
+    ctx.lod = index;
+    ctx.lod_level = static_cast<std::uint16_t>(i);
+    ok = level->nodes[i] == nullptr || build_node(ctx, *level->nodes[i], T, depth + 1);
+  }
+  ctx.lod = outer;
+  ctx.lod_level = outer_level;
+  return ok;
 }
 
 bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int depth) {
@@ -1555,12 +1797,8 @@ bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int de
     const NodePtr& chosen = choice->nodes[static_cast<std::size_t>(which)];
     return chosen == nullptr || build_node(ctx, *chosen, T, depth + 1);
   }
-  if (node.type == "LOD") {  // the nearest (most detailed) level: level[0]
-    const FieldValue* level = node.field("level");
-    if (level == nullptr || level->nodes.empty() || level->nodes.front() == nullptr) {
-      return true;
-    }
-    return build_node(ctx, *level->nodes.front(), T, depth + 1);
+  if (node.type == "LOD") {
+    return build_lod(ctx, node, T, depth);
   }
   if (node.type == "Shape") {
     ShapeStyle style;
@@ -1571,17 +1809,35 @@ bool build_node(Context& ctx, const Node& node, const Eigen::Affine3d& T, int de
     if (geometry == nullptr) {
       return true;
     }
+    if (geometry->type == "IndexedLineSet") {
+      return build_line_set(ctx, *geometry, T, style);
+    }
+    if (geometry->type == "PointSet") {
+      return build_point_set(ctx, *geometry, T, style);
+    }
+    const SharedKey key{geometry, style.emissive[0], style.emissive[1], style.emissive[2], style.transparency};
+    if (ctx.shared != nullptr) {
+      if (auto it = ctx.shared->find(key); it != ctx.shared->end()) {
+        return add_shared_instance(ctx, node.pos, *geometry, it->second, T, style);
+      }
+    }
+    bool built = false;
     if (geometry->type == "IndexedFaceSet") {
-      return build_indexed_face_set(ctx, *geometry, T, style);
+      built = build_indexed_face_set(ctx, *geometry, T, style);
+    } else if (geometry->type == "Extrusion") {
+      built = build_extrusion(ctx, *geometry, T, style);
+    } else if (geometry->type == "Box" || geometry->type == "Cylinder" || geometry->type == "Cone" ||
+               geometry->type == "Sphere") {
+      built = build_primitive(ctx, *geometry, T, style);
+    } else {
+      return fail_at(ctx, geometry->pos, geometry->type + " is not a geometry node");
     }
-    if (geometry->type == "Extrusion") {
-      return build_extrusion(ctx, *geometry, T, style);
+    const std::uint32_t mesh = ctx.builder->last_mesh();
+    if (built && ctx.shared != nullptr && mesh != MeshSetBuilder::kNotInstanceable &&
+        std::abs(T.linear().determinant()) > 1e-300) {
+      ctx.shared->emplace(key, SharedGeometry{mesh, T.inverse(), style.diffuse});
     }
-    if (geometry->type == "Box" || geometry->type == "Cylinder" || geometry->type == "Cone" ||
-        geometry->type == "Sphere") {
-      return build_primitive(ctx, *geometry, T, style);
-    }
-    return fail_at(ctx, geometry->pos, geometry->type + " is not a geometry node");
+    return built;
   }
   if (node.type == "Inline") {
     return load_inline(ctx, node, T);
@@ -1607,7 +1863,12 @@ bool load_text(Context& ctx, std::string_view text, const Eigen::Affine3d& T) {
     ctx.error = parser.error();
     return false;
   }
-  return build_nodes(ctx, roots, T, 0);
+  SharedGeometries shared;  // keyed by this file's nodes, which live until the return
+  SharedGeometries* outer = ctx.shared;
+  ctx.shared = &shared;
+  const bool ok = build_nodes(ctx, roots, T, 0);
+  ctx.shared = outer;
+  return ok;
 }
 
 bool load_inline(Context& ctx, const Node& node, const Eigen::Affine3d& T) {
@@ -1673,12 +1934,12 @@ bool add_geometry(RobotWalk& w, const Node& node, const Eigen::Affine3d& T, int 
       (!w.only_joint.empty() && (*w.joints)[static_cast<std::size_t>(joint)].name != w.only_joint)) {
     return true;
   }
-  const std::size_t before = w.builder->triangle_count();
+  const std::size_t before = w.builder->drawn_triangle_count();
   w.ctx->body = w.only_joint.empty() ? static_cast<std::uint16_t>(joint) : std::uint16_t{0};
   if (!build_node(*w.ctx, node, T, depth)) {
     return false;
   }
-  (*w.joints)[static_cast<std::size_t>(joint)].triangles += w.builder->triangle_count() - before;
+  (*w.joints)[static_cast<std::size_t>(joint)].triangles += w.builder->drawn_triangle_count() - before;
   return true;
 }
 
@@ -1839,15 +2100,23 @@ LoadReport load_vrml_file(const std::string& path, MeshSetBuilder& builder, std:
 }
 
 VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder, const std::string& only_joint) {
-  VrmlRobot robot;
   std::string text;
   if (!read_whole_file(path, text)) {
+    VrmlRobot robot;
     robot.report.error = path + (is_folder(path) ? ": is a folder, expected a VRML file" : ": cannot open file");
     return robot;
   }
+  return load_vrml_robot_string(text, path, directory_of(path), builder, only_joint);
+}
+
+VrmlRobot load_vrml_robot_string(std::string_view text, const std::string& display_name,
+                                 const std::string& base_directory, MeshSetBuilder* builder,
+                                 const std::string& only_joint) {
+  VrmlRobot robot;
+  const std::string& path = display_name;
   Context ctx;
   ctx.file = path;
-  ctx.base_directory = directory_of(path);
+  ctx.base_directory = base_directory;
   ctx.builder = builder;
   ctx.warnings = &robot.report.warnings;
   std::vector<NodePtr> roots;
@@ -1856,6 +2125,8 @@ VrmlRobot load_vrml_robot(const std::string& path, MeshSetBuilder* builder, cons
     robot.report.error = parser.error();
     return robot;
   }
+  SharedGeometries shared;
+  ctx.shared = &shared;
   RobotWalk walk{&ctx, &robot.joints, builder, only_joint};
   for (const NodePtr& n : roots) {
     if (n && !walk_robot(walk, *n, Eigen::Affine3d::Identity(), -1, 0)) {

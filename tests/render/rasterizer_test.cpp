@@ -7,6 +7,7 @@
 
 #include "base/heap_guard.hpp"
 #include "render/overlays.hpp"
+#include "render/scene_extent.hpp"
 #include "render/vrml_loader.hpp"
 #include "tests/render/render_test_scenes.hpp"
 
@@ -503,6 +504,190 @@ TEST(Rasterizer, InvalidInputsAreStatusesNotCrashes) {
   EXPECT_FALSE(make_render_camera(arkin::CameraIntrinsics{}, 0.0, 1.0).has_value());
 }
 
+// The pixels of a VRML text drawn with the camera 2 m in front of the origin, looking along +z.
+std::vector<Rgb8> draw_vrml(const std::string& text, RenderStats* stats = nullptr,
+                            Shading shading = Shading::kGouraud) {
+  MeshSetBuilder builder;
+  const LoadReport r = load_vrml_string(text, "scene.wrl", "", builder);
+  EXPECT_TRUE(r.ok) << r.error;
+  const MeshSet set = builder.build();
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480, set.vertices().size() + 1);
+  Frame frame(640, 480);
+  const Pose3 pose = Pose3::from_axis_angle({1, 0.3, 0}, 0.5, {0, 0, 4});
+  EXPECT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  DrawOptions options;
+  options.shading = shading;
+  EXPECT_TRUE(draw_meshes(set, {&pose, 1}, camera, options, target, frame.view(), stats).is_ok());
+  return frame.pixels;
+}
+
+// A USE draws the stored mesh through its own transform: the same picture as a copy written out in the file,
+// for a plain move, a rotation, a mirroring non-uniform scale and a USE under another Material.
+TEST(Rasterizer, InstancesDrawLikeCopies) {
+  const std::string head = "#VRML V2.0 utf8\n";
+  const std::string faces =
+      "IndexedFaceSet { coord Coordinate { point [ 0 0 0, 0.4 0 0, 0.4 0.3 0, 0 0.3 0, 0 0 0.2, "
+      "0.4 0 0.2, 0.4 0.3 0.2, 0 0.3 0.2 ] } coordIndex [ 0 3 2 1 -1 4 5 6 7 -1 0 1 5 4 -1 1 2 "
+      "6 5 -1 2 3 7 6 -1 3 0 4 7 -1 ] }";
+  const std::string blue = "appearance Appearance { material Material { diffuseColor 0.2 0.6 0.9 } }";
+  const std::string red = "appearance Appearance { material Material { diffuseColor 1 0 0 } }";
+  const std::string places[] = {"translation -0.8 0.3 0", "translation 0.5 -0.4 0.2 rotation 0 1 1 0.7",
+                                "translation 0.6 0.4 0 scale -1 2 0.5"};
+  std::string instanced = head + "DEF P Shape { " + blue + " geometry DEF G " + faces + " }\n";
+  std::string copied = head + "Shape { " + blue + " geometry " + faces + " }\n";
+  for (const std::string& place : places) {
+    instanced += "Transform { " + place + " children USE P }\n";
+    copied += "Transform { " + place + " children Shape { " + blue + " geometry " + faces + " } }\n";
+  }
+  instanced += "Transform { translation -0.5 -0.6 0 children Shape { " + red + " geometry USE G } }\n";
+  copied += "Transform { translation -0.5 -0.6 0 children Shape { " + red + " geometry " + faces + " } }\n";
+  for (const Shading shading : {Shading::kGouraud, Shading::kFlat}) {
+    RenderStats a, b;
+    const std::vector<Rgb8> pa = draw_vrml(instanced, &a, shading), pb = draw_vrml(copied, &b, shading);
+    EXPECT_EQ(a.triangles_in, b.triangles_in);
+    EXPECT_EQ(a.triangles_in, 5u * 12u);
+    EXPECT_GT(a.triangles_culled, 0u);
+    EXPECT_EQ(a.triangles_culled, b.triangles_culled);  // the mirrored copy culls its back faces too
+    int covered = 0, differ = 0, red = 0;
+    for (std::size_t i = 0; i < pa.size(); ++i) {
+      covered += pb[i].r + pb[i].g + pb[i].b > 0 ? 1 : 0;
+      red += pa[i].r > 60 && pa[i].g == 0 && pa[i].b == 0 ? 1 : 0;
+      const int d = std::abs(pa[i].r - pb[i].r) + std::abs(pa[i].g - pb[i].g) + std::abs(pa[i].b - pb[i].b);
+      differ += d > 6 ? 1 : 0;  // float rounding of a composed vs a baked transform moves edges by a pixel at most
+    }
+    EXPECT_GT(covered, 10000);
+    EXPECT_GT(red, 500);  // the USE under the red Material is red
+    EXPECT_LT(differ, covered / 100) << "covered " << covered;
+  }
+}
+
+// IndexedLineSet and PointSet are drawn 1 px wide in their VRML97 colours, behind nearer triangles.
+TEST(Rasterizer, LinesAndPointsAreDrawnDepthTested) {
+  MeshSetBuilder builder;
+  const LoadReport r = load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/lines_points.wrl", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.warnings.size(), 1u);  // Text only
+  EXPECT_NE(r.warnings[0].find("Text"), std::string::npos) << r.warnings[0];
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.lines().size(), 2u + 2u);
+  ASSERT_EQ(set.points().size(), 2u);
+  const RenderCamera camera = test::vga_camera();  // f 600, centre (319.5, 239.5)
+  RasterTarget target(640, 480, set.vertices().size());
+  Frame frame(640, 480);
+  const Pose3 pose = Pose3::translation({0, 0, 2});
+  ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  RenderStats stats;
+  ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+  EXPECT_EQ(stats.lines_drawn, 4u);
+  EXPECT_EQ(stats.points_drawn, 2u);
+  // The red line: y 0.035 m at 2 m projects to row 250, x -0.5..0.5 m to columns 169.5..469.5.
+  const Rgb8 red{255, 0, 0};
+  int red_pixels = 0;
+  for (int x = 0; x < 640; ++x) {
+    const Rgb8 p = frame.at(x, 250);
+    red_pixels += p.r == red.r && p.g == red.g && p.b == red.b ? 1 : 0;
+    if (x < 270 || x > 370) {
+      EXPECT_EQ(frame.at(x, 247).r, 0) << x;  // 1 px wide: nothing three rows away (beside the box)
+    }
+  }
+  // The box's front face, 1.4 m away, hides 2 x 0.1 m x 600 / 1.4 = 85.7 px of the line's 301.
+  EXPECT_NEAR(red_pixels, 301 - 86, 2);
+  EXPECT_EQ(frame.at(200, 250).r, 255);
+  EXPECT_EQ(frame.at(440, 250).r, 255);
+  EXPECT_NE(frame.at(320, 250).g, 0);  // the grey box in front, not the line
+  EXPECT_EQ(frame.at(150, 250).r, 0);  // beyond the line's end
+  // Points: (0.205, -0.105) -> (381, 208) green, (-0.205, -0.105) -> (258, 208) blue.
+  EXPECT_EQ(frame.at(381, 208).g, 255);
+  EXPECT_EQ(frame.at(381, 208).r, 0);
+  EXPECT_EQ(frame.at(258, 208).b, 255);
+  EXPECT_EQ(frame.at(382, 208).g, 0);
+  // colorPerVertex FALSE: one colour per polyline through colorIndex (magenta, then yellow), rows 149.5 and 119.5.
+  const Rgb8 magenta = frame.at(320, 150), yellow = frame.at(320, 120);
+  EXPECT_TRUE(magenta.r == 255 && magenta.g == 0 && magenta.b == 255) << int(magenta.r) << " " << int(magenta.g);
+  EXPECT_TRUE(yellow.r == 255 && yellow.g == 255 && yellow.b == 0) << int(yellow.r) << " " << int(yellow.b);
+
+  // A line index out of range is an error with its position.
+  MeshSetBuilder bad;
+  const LoadReport e = load_vrml_string(
+      "#VRML V2.0 utf8\nShape { geometry IndexedLineSet { coord Coordinate { point [ 0 0 0 ] } coordIndex [ 0 3 ] } }",
+      "bad_lines.wrl", "", bad);
+  EXPECT_FALSE(e.ok);
+  EXPECT_NE(e.error.find("bad_lines.wrl:2:"), std::string::npos) << e.error;
+  EXPECT_NE(e.error.find("coordIndex 3 out of range"), std::string::npos) << e.error;
+}
+
+// VRML97 LOD: every level is stored; each frame draws the one the camera's distance to the centre picks.
+TEST(Rasterizer, LodLevelIsPickedPerFrameByDistance) {
+  MeshSetBuilder builder;
+  const LoadReport r = load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/lod_levels.wrl", builder);
+  ASSERT_TRUE(r.ok) << r.error;
+  const MeshSet set = builder.build();
+  ASSERT_EQ(set.lods().size(), 1u);
+  EXPECT_EQ(set.lods()[0].level_count, 3u);  // the fourth level lies beyond range + 1
+  EXPECT_EQ(set.instances().size(), 3u);
+  EXPECT_FLOAT_EQ(set.lods()[0].center[2], 0.0f);  // the Transform applies to the centre
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480, set.vertices().size());
+  Frame frame(640, 480);
+  struct Case {
+    double distance;
+    Rgb8 centre;
+    std::uint32_t lines;
+  };
+  for (const Case& c : {Case{2.0, {255, 0, 0}, 0}, Case{2.99, {255, 0, 0}, 0}, Case{3.01, {0, 255, 0}, 0},
+                        Case{5.0, {0, 255, 0}, 0}, Case{8.0, {0, 0, 255}, 1}, Case{40.0, {0, 0, 255}, 1}}) {
+    SCOPED_TRACE(c.distance);
+    std::fill(frame.pixels.begin(), frame.pixels.end(), Rgb8{0, 0, 0});
+    const Pose3 pose = Pose3::translation({0, 0, c.distance});
+    ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    RenderStats stats;
+    ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+    EXPECT_EQ(stats.triangles_in, 12u);  // one level's box, never two
+    EXPECT_EQ(stats.lines_drawn, c.lines);
+    const Rgb8 p = frame.at(320, 240);
+    EXPECT_EQ(p.r, c.centre.r);
+    EXPECT_EQ(p.g, c.centre.g);
+    EXPECT_EQ(p.b, c.centre.b);
+  }
+  // The choice follows the body's pose: the same distance sideways picks the same level.
+  const Pose3 side = Pose3::translation({4.0, 0, 3.0});  // 5 m from the centre
+  ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+  RenderStats stats;
+  ASSERT_TRUE(draw_meshes(set, {&side, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+  EXPECT_EQ(stats.lines_drawn, 0u);
+  EXPECT_EQ(stats.meshes_rejected + stats.triangles_in / 12u, 1u);
+}
+
+// Planes from the scene's extent: a 1 cm part 1 cm in front of the camera lies wholly before the old fixed
+// near plane (2 cm), a 100 m model 100 m away wholly beyond a 20 m far plane; fitted planes draw both.
+TEST(Rasterizer, PlanesFromTheExtentDrawMillimetreAndLargeModels) {
+  struct Case {
+    float size;
+    double distance;
+  };
+  for (const Case& c : {Case{0.01f, 0.0145}, Case{100.0f, 150.0}}) {
+    SCOPED_TRACE(c.size);
+    const MeshSet box = load_box(c.size);
+    const Pose3 pose = Pose3::translation({0, 0, c.distance});
+    const RenderCamera fixed = test::vga_camera(0.02, 20.0);
+    const SceneExtent extent = scene_extent(box, {&pose, 1});
+    EXPECT_NEAR(extent.size_m, c.size, 1e-5 * c.size);
+    const RenderCamera fitted = with_planes(fixed, near_far_for(extent));
+    EXPECT_LT(fitted.near_m, extent.nearest_z);
+    EXPECT_GT(fitted.far_m, extent.farthest_z);
+    RasterTarget target(640, 480);
+    Frame frame(640, 480);
+    RenderStats before, after;
+    ASSERT_TRUE(target.begin_frame(640, 480, fixed.far_m).is_ok());
+    ASSERT_TRUE(draw_meshes(box, {&pose, 1}, fixed, DrawOptions{}, target, frame.view(), &before).is_ok());
+    ASSERT_TRUE(target.begin_frame(640, 480, fitted.far_m).is_ok());
+    ASSERT_TRUE(draw_meshes(box, {&pose, 1}, fitted, DrawOptions{}, target, frame.view(), &after).is_ok());
+    EXPECT_EQ(before.pixels_written, 0u);
+    EXPECT_GT(after.pixels_written, 10000u);  // the box's front face fills a third of the frame
+  }
+}
+
 TEST(Rasterizer, DrawingAndOverlaysDoNotAllocate) {
   ASSERT_TRUE(arkin::heap_guard::active());
   const MeshSet box = load_box(0.4f);
@@ -528,6 +713,33 @@ TEST(Rasterizer, DrawingAndOverlaysDoNotAllocate) {
     draw_bar(frame.view(), 10, 30, 100, 8, 0.3, -1.0, 1.0, "q1");
   }
   EXPECT_EQ(guard.allocations(), 0u);
+}
+
+TEST(Rasterizer, DrawingInstancesLinesAndPointsDoesNotAllocate) {
+  ASSERT_TRUE(arkin::heap_guard::active());
+  MeshSetBuilder builder;
+  ASSERT_TRUE(load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/cad_corpus/heavy_use.wrl", builder).ok);
+  ASSERT_TRUE(load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/lines_points.wrl", builder).ok);
+  ASSERT_TRUE(load_vrml_file(std::string(ARKIN_RENDER_TEST_DATA) + "/lod_levels.wrl", builder).ok);
+  ASSERT_EQ(builder.lod_count(), 1u);
+  const MeshSet set = builder.build();
+  ASSERT_GT(set.instances().size(), set.meshes().size());
+  const RenderCamera camera = test::vga_camera();
+  RasterTarget target(640, 480, set.vertices().size());
+  Frame frame(640, 480);
+  const Pose3 pose = Pose3::from_axis_angle({1, 0, 0}, 0.3, {-0.2, -0.4, 1.2});
+  RenderStats stats;
+  arkin::heap_guard::Scope guard;
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_TRUE(target.begin_frame(640, 480, camera.far_m).is_ok());
+    ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, DrawOptions{}, target, frame.view(), &stats).is_ok());
+    DrawOptions ghost;
+    ghost.alpha = 0.4f;
+    ASSERT_TRUE(draw_meshes(set, {&pose, 1}, camera, ghost, target, frame.view()).is_ok());
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_GT(stats.pixels_written, 0u);
+  EXPECT_GT(stats.lines_drawn, 0u);
 }
 
 }  // namespace
