@@ -68,6 +68,63 @@ void binarize_row_mixed(const std::uint8_t* __restrict in, const std::uint8_t* _
   }
 }
 
+// Tile extremes of 4-pixel tiles: n tiles from 4 n column extremes. A plain function of its arguments (no lambda
+// captures the bounds), so GCC can vectorise it whatever it inlines.
+void tile_extremes_4(const std::uint8_t* __restrict col_min, const std::uint8_t* __restrict col_max,
+                     std::uint8_t* __restrict tmin, std::uint8_t* __restrict tmax, int n) noexcept {
+  for (int tx = 0; tx < n; ++tx) {
+    const std::uint8_t* a = col_min + std::ptrdiff_t{4} * tx;
+    const std::uint8_t* b = col_max + std::ptrdiff_t{4} * tx;
+    tmin[tx] = std::min(std::min(a[0], a[1]), std::min(a[2], a[3]));
+    tmax[tx] = std::max(std::max(b[0], b[1]), std::max(b[2], b[3]));
+  }
+}
+
+// A band's tile extremes dilated along the band by one tile (clamped at both ends).
+void dilate_band(const std::uint8_t* __restrict tmin, const std::uint8_t* __restrict tmax,
+                 std::uint8_t* __restrict smin, std::uint8_t* __restrict smax, int tw) noexcept {
+  if (tw == 1) {
+    smin[0] = tmin[0];
+    smax[0] = tmax[0];
+    return;
+  }
+  smin[0] = std::min(tmin[0], tmin[1]);
+  smax[0] = std::max(tmax[0], tmax[1]);
+  for (int tx = 1; tx < tw - 1; ++tx) {
+    smin[tx] = std::min(std::min(tmin[tx - 1], tmin[tx]), tmin[tx + 1]);
+    smax[tx] = std::max(std::max(tmax[tx - 1], tmax[tx]), tmax[tx + 1]);
+  }
+  smin[tw - 1] = std::min(tmin[tw - 2], tmin[tw - 1]);
+  smax[tw - 1] = std::max(tmax[tw - 2], tmax[tw - 1]);
+}
+
+// Tile thresholds of one band from the dilated extremes of the bands above (r0, q0), at (r1, q1) and below (r2, q2),
+// and the tiles whose range reaches raw_limit flagged 0xFF. Returns whether any tile is flagged.
+bool band_thresholds(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
+                     const std::uint8_t* __restrict r2, const std::uint8_t* __restrict q0,
+                     const std::uint8_t* __restrict q1, const std::uint8_t* __restrict q2, std::uint8_t* __restrict thr,
+                     std::uint8_t* __restrict raw_flag, int tw, int min_contrast, int raw_limit) noexcept {
+  for (int tx = 0; tx < tw; ++tx) {
+    const int mn = std::min(std::min(r0[tx], r1[tx]), r2[tx]);
+    const int mx = std::max(std::max(q0[tx], q1[tx]), q2[tx]);
+    // Threshold 0 makes nothing dark: "pixel < 0" never holds.
+    thr[tx] = mx - mn < min_contrast ? 0 : static_cast<std::uint8_t>((mn + mx + 1) / 2);
+    raw_flag[tx] = mx - mn >= raw_limit ? 0xFF : 0;
+  }
+  std::uint8_t any = 0;
+  for (int tx = 0; tx < tw; ++tx) any |= raw_flag[tx];
+  return any != 0;
+}
+
+// Every tile's value repeated over its 4 pixels: one 4-byte store per tile (a memset call per 4-pixel tile cost
+// more than the binarisation itself).
+void expand_tiles_4(const std::uint8_t* __restrict tiles, std::uint8_t* __restrict row, int n) noexcept {
+  for (int tx = 0; tx < n; ++tx) {
+    const std::uint32_t four = tiles[tx] * 0x01010101u;
+    std::memcpy(row + std::ptrdiff_t{4} * tx, &four, sizeof four);
+  }
+}
+
 }  // namespace
 
 // One pass over the frame, tile band by tile band: smooth the band's rows, take its tile extremes, then
@@ -98,13 +155,8 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
     std::uint8_t* __restrict tmax = ws.tile_max + tile_row(ty);
     int tx = 0;
     if (t == 4) {
-      // Fixed trip count: GCC unrolls this and keeps it in registers.
-      for (; tx < w / 4; ++tx) {
-        const std::uint8_t* a = col_min + std::ptrdiff_t{4} * tx;
-        const std::uint8_t* b = col_max + std::ptrdiff_t{4} * tx;
-        tmin[tx] = std::min(std::min(a[0], a[1]), std::min(a[2], a[3]));
-        tmax[tx] = std::max(std::max(b[0], b[1]), std::max(b[2], b[3]));
-      }
+      tile_extremes_4(col_min, col_max, tmin, tmax, w / 4);
+      tx = w / 4;
     }
     for (; tx < tw; ++tx) {
       const int x0 = tx * t, x1 = std::min(w, x0 + t);
@@ -116,13 +168,7 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
       tmin[tx] = mn;
       tmax[tx] = mx;
     }
-    std::uint8_t* smin = ws.scratch_min + tile_row(ty);
-    std::uint8_t* smax = ws.scratch_max + tile_row(ty);
-    for (tx = 0; tx < tw; ++tx) {
-      const int a = tx > 0 ? tx - 1 : 0, b = tx < tw - 1 ? tx + 1 : tw - 1;
-      smin[tx] = std::min(std::min(tmin[a], tmin[tx]), tmin[b]);
-      smax[tx] = std::max(std::max(tmax[a], tmax[tx]), tmax[b]);
-    }
+    dilate_band(tmin, tmax, ws.scratch_min + tile_row(ty), ws.scratch_max + tile_row(ty), tw);
   };
 
   // Threshold of band ty's tiles from the dilated extremes of bands ty - 1 .. ty + 1, then its rows binarised.
@@ -138,27 +184,15 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
     const std::uint8_t* __restrict q1 = ws.scratch_max + tile_row(ty);
     const std::uint8_t* __restrict q2 = ws.scratch_max + tile_row(ty < th - 1 ? ty + 1 : th - 1);
     std::uint8_t* __restrict thr = ws.tile_threshold + tile_row(ty);
-    std::uint8_t* __restrict raw_flag = ws.tile_raw;
     // High-contrast neighbourhoods: the unsmoothed pixels (the low-pass would close a 2 px white margin).
     // raw_limit 256 (or no smoothing) never holds for a range of at most 255.
     const int raw_limit = smooth ? raw_contrast : 256;
-    unsigned any_raw = 0;
-    for (int tx = 0; tx < tw; ++tx) {
-      const int mn = std::min(std::min(r0[tx], r1[tx]), r2[tx]);
-      const int mx = std::max(std::max(q0[tx], q1[tx]), q2[tx]);
-      // Threshold 0 makes nothing dark: "pixel < 0" never holds.
-      thr[tx] = mx - mn < min_contrast ? 0 : static_cast<std::uint8_t>((mn + mx + 1) / 2);
-      const std::uint8_t flag = mx - mn >= raw_limit ? 0xFF : 0;
-      raw_flag[tx] = flag;
-      any_raw |= flag;
-    }
-    if (any_raw != 0) {
+    const bool any_raw = band_thresholds(r0, r1, r2, q0, q1, q2, thr, ws.tile_raw, tw, min_contrast, raw_limit);
+    if (any_raw) {
       int tm = 0;
       if (t == 4) {
-        for (; tm < w / 4; ++tm) {
-          const std::uint32_t four = ws.tile_raw[tm] * 0x01010101u;
-          std::memcpy(ws.row_raw_mask + std::ptrdiff_t{4} * tm, &four, sizeof four);
-        }
+        expand_tiles_4(ws.tile_raw, ws.row_raw_mask, w / 4);
+        tm = w / 4;
       }
       for (; tm < tw; ++tm) {
         const int x0 = tm * t, x1 = std::min(w, x0 + t);
@@ -167,11 +201,8 @@ void adaptive_threshold(const DetectorParams& params, DetectorWorkspace& ws, Ima
     }
     int tx = 0;
     if (t == 4) {
-      // One 4-byte store per tile: a memset call per 4-pixel tile cost more than the binarisation itself.
-      for (; tx < w / 4; ++tx) {
-        const std::uint32_t four = thr[tx] * 0x01010101u;
-        std::memcpy(ws.row_threshold + std::ptrdiff_t{4} * tx, &four, sizeof four);
-      }
+      expand_tiles_4(thr, ws.row_threshold, w / 4);
+      tx = w / 4;
     }
     for (; tx < tw; ++tx) {
       const int x0 = tx * t, x1 = std::min(w, x0 + t);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <tuple>
 #include <vector>
 
 #include "base/heap_guard.hpp"
@@ -533,29 +534,32 @@ TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
   SyntheticScene scene;
   make_scene(SceneSet::kEasy, *family, 3, &scene);
   render(scene);
-  const int w = 203, h = 157;  // a crop: partial last tile band and column for every tile size
-  std::vector<Gray8> crop(static_cast<std::size_t>(w * h));
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x)
-      crop[static_cast<std::size_t>(y * w + x)] = pixels[static_cast<std::size_t>((y + 150) * 640 + x + 200)];
-  }
-  for (const int tile : {4, 5, 8, 32}) {
-    for (const int mode : {0, 1, 2, 3}) {
-      const bool smooth = mode != 0;
-      DetectorParams p;
-      p.tile_size_px = tile;
-      p.smooth_before_threshold = smooth;
-      p.raw_binarize_contrast = mode == 1 ? 256 : mode == 2 ? 128 : 1;
-      WorkCounter work;
-      adaptive_threshold(p, *ws, ImageView<const Gray8>(crop.data(), w, h), work);
-      const std::vector<std::uint8_t> expected = reference_dark(p, crop, w, h);
-      int differ = 0, dark = 0;
-      for (std::size_t i = 0; i < expected.size(); ++i) {
-        differ += ws->dark[i] != expected[i];
-        dark += expected[i];
+  // A crop with a partial last tile band and column for every tile size, and one narrower than a tile (a band of
+  // one tile: the dilation along the band has no neighbour).
+  for (const auto& [x0, w, h] : {std::tuple{200, 203, 157}, std::tuple{210, 3, 41}}) {
+    std::vector<Gray8> crop(static_cast<std::size_t>(w * h));
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x)
+        crop[static_cast<std::size_t>(y * w + x)] = pixels[static_cast<std::size_t>((y + 150) * 640 + x + x0)];
+    }
+    for (const int tile : {4, 5, 8, 32}) {
+      for (const int mode : {0, 1, 2, 3}) {
+        const bool smooth = mode != 0;
+        DetectorParams p;
+        p.tile_size_px = tile;
+        p.smooth_before_threshold = smooth;
+        p.raw_binarize_contrast = mode == 1 ? 256 : mode == 2 ? 128 : 1;
+        WorkCounter work;
+        adaptive_threshold(p, *ws, ImageView<const Gray8>(crop.data(), w, h), work);
+        const std::vector<std::uint8_t> expected = reference_dark(p, crop, w, h);
+        int differ = 0, dark = 0;
+        for (std::size_t i = 0; i < expected.size(); ++i) {
+          differ += ws->dark[i] != expected[i];
+          dark += expected[i];
+        }
+        EXPECT_EQ(differ, 0) << w << "x" << h << " tile " << tile << " mode " << mode;
+        EXPECT_GT(dark, w > 32 ? 500 : 0) << w << "x" << h << " tile " << tile;
       }
-      EXPECT_EQ(differ, 0) << "tile " << tile << " mode " << mode;
-      EXPECT_GT(dark, 500) << "tile " << tile;
     }
   }
 }
