@@ -12,8 +12,9 @@
 //        [--sizes N: only the frame-size rows: the easy set's first N scenes seen by 640x480, 1280x720 and
 //         1920x1080 cameras of the same field of view (markers scale with the frame), ours at decimate 1 and 2
 //         and AprilTag 3 at quad_decimate 1]
-//        [--photos N: only the photograph conditions of tests/vision/photo_scenes.hpp, N frames each, ours and
-//         AprilTag 3 at quad_decimate 1 on the same pixels]
+//        [--photos N: only the photograph conditions of tests/vision/photo_scenes.hpp, N frames each, ours,
+//         AprilTag 3 at quad_decimate 1 and OpenCV aruco CORNER_REFINE_SUBPIX on the same pixels, then one row per
+//         condition of ratios: each reference's median time over ours, ours' recall over each reference's]
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
 #include <time.h>
@@ -227,6 +228,25 @@ struct AprilTag {
   }
 };
 
+// OpenCV 4.6 cv::aruco (DICT_APRILTAG_36h11, CORNER_REFINE_SUBPIX), as the bench's detection callback. Call
+// cv::setNumThreads(1) first.
+struct Aruco {
+  cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+  cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
+  Aruco() { params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX; }
+  void detect(const Frame& f, const arkin::CameraIntrinsics& cam, std::vector<Found>& out) const {
+    const cv::Mat image(cam.height, cam.width, CV_8UC1, const_cast<std::uint8_t*>(f.pixels.data()));
+    std::vector<std::vector<cv::Point2f>> corners;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(image, dict, corners, ids, params);
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      Found x{ids[i], {}};
+      for (int j = 0; j < 4; ++j) x.corners[j] = {corners[i][j].x, corners[i][j].y};
+      out.push_back(x);
+    }
+  }
+};
+
 // The easy set's first n scenes through 640x480, 1280x720 and 1920x1080 cameras of one horizontal field of view.
 int run_sizes(int n, double apriltag_shift) {
   const arkin::vision::MarkerFamily& family = *arkin::vision::find_family("tag36h11");
@@ -268,31 +288,64 @@ int run_sizes(int n, double apriltag_shift) {
   return 0;
 }
 
-// Each photograph condition (tests/vision/photo_scenes.hpp), n frames, ours and AprilTag 3 d1.
+// Each photograph condition (tests/vision/photo_scenes.hpp), n frames: ours, AprilTag 3 d1 and OpenCV aruco on
+// the same pixels, then the ratios per condition.
 int run_photos(int n, double apriltag_shift) {
   namespace photo = arkin::vision::photo;
   const arkin::vision::MarkerFamily& family = *arkin::vision::find_family("tag36h11");
   auto synth = std::make_unique<arkin::vision::SyntheticWorkspace>();
   auto detector = std::make_unique<arkin::vision::Detector>();
-  auto ws = std::make_unique<arkin::vision::DetectorWorkspace>(640, 480);
+  auto ws = std::make_unique<arkin::vision::DetectorWorkspace>(1920, 1080);
   if (!arkin::vision::make_detector(family, arkin::vision::DetectorParams{}, detector.get()).is_ok()) return 1;
-  const arkin::CameraIntrinsics cam;
+  cv::setNumThreads(1);
   const AprilTag apriltag(1);
+  const Aruco aruco;
+  struct Ratios {
+    const char* condition;
+    Stats ours, april, aruco;
+  };
+  std::vector<Ratios> ratios;
   std::printf("| detector | condition | median ms | p99 ms | max ms | recall | false pos | corner RMS px |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (int c = 0; c < static_cast<int>(photo::Condition::kCount); ++c) {
     const auto condition = static_cast<photo::Condition>(c);
     std::vector<Frame> frames;
+    arkin::CameraIntrinsics cam;
     for (int i = 0; i < n; ++i) {
       arkin::vision::SyntheticScene scene;
       photo::make_photo_scene(condition, family, i, &scene);
+      cam = scene.camera;  // one camera per condition
       if (!render_frame(scene, *synth, cam, &frames)) return 1;
     }
-    print_sized_row("arkin (ours)", photo::name(condition), run(frames, false, cam, ours(*detector, *ws, cam)));
-    print_sized_row("AprilTag 3 quad_decimate 1", photo::name(condition),
-                    run(frames, true, cam, [&](const Frame& f, std::vector<Found>& out) {
-                      apriltag.detect(f, cam, apriltag_shift, out);
-                    }));
+    Ratios r{photo::name(condition), run(frames, false, cam, ours(*detector, *ws, cam)),
+             run(frames, true, cam,
+                 [&](const Frame& f, std::vector<Found>& out) { apriltag.detect(f, cam, apriltag_shift, out); }),
+             run(frames, true, cam, [&](const Frame& f, std::vector<Found>& out) { aruco.detect(f, cam, out); })};
+    print_sized_row("arkin (ours)", r.condition, r.ours);
+    print_sized_row("AprilTag 3 quad_decimate 1", r.condition, r.april);
+    print_sized_row("OpenCV aruco CORNER_REFINE_SUBPIX", r.condition, r.aruco);
+    ratios.push_back(std::move(r));
+  }
+  // Time ratios: the reference's median over ours (how many times slower); recall ratios: ours over the
+  // reference's (1.00 = as many tags, "-" when the reference found none).
+  auto recall_ratio = [](const Stats& a, const Stats& b, char* out, std::size_t size) {
+    if (b.matched == 0) {
+      std::snprintf(out, size, "%s", a.matched == 0 ? "-" : "inf");
+    } else {
+      std::snprintf(out, size, "%.2f", static_cast<double>(a.matched) / b.matched);
+    }
+  };
+  std::printf(
+      "\n| condition | ours ms | AprilTag d1 / ours time | ArUco / ours time | ours / AprilTag d1 recall | "
+      "ours / ArUco recall |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (const Ratios& r : ratios) {
+    const double t = percentile(r.ours.ms, 0.5);
+    char ra[16], rb[16];
+    recall_ratio(r.ours, r.april, ra, sizeof ra);
+    recall_ratio(r.ours, r.aruco, rb, sizeof rb);
+    std::printf("| %-12s | %7.3f | %6.1f | %6.1f | %s | %s |\n", r.condition, t, percentile(r.april.ms, 0.5) / t,
+                percentile(r.aruco.ms, 0.5) / t, ra, rb);
   }
   return 0;
 }
