@@ -33,6 +33,18 @@ class Carver {
   std::size_t offset_ = 0;
 };
 
+// Whether p lies inside the convex quad `corners` (either winding).
+bool inside_quad(const std::array<Eigen::Vector2d, 4>& corners, const Eigen::Vector2d& p) noexcept {
+  int positive = 0, negative = 0;
+  for (int j = 0; j < 4; ++j) {
+    const Eigen::Vector2d e = corners[(j + 1) & 3] - corners[j], v = p - corners[j];
+    const double cross = e.x() * v.y() - e.y() * v.x();
+    positive += cross > 0.0 ? 1 : 0;
+    negative += cross < 0.0 ? 1 : 0;
+  }
+  return positive == 0 || negative == 0;
+}
+
 }  // namespace
 
 DetectorWorkspace::DetectorWorkspace(int max_width, int max_height)
@@ -233,13 +245,15 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
     detection.contrast = decoded.contrast;
     detection.confidence = decoded.confidence;
     for (int j = 0; j < 4; ++j) detection.corners[j] = quad.corners[(j + decoded.rotation) & 3];
-    // The same marker found twice (e.g. through a dark payload blob): keep the better read.
+    // The same marker found twice (e.g. through a dark payload blob): keep the better read. Each centre must lie
+    // inside the other's quad (a distance of half the mean side would join neighbours of a sheet seen steeply,
+    // whose rows are closer than their tags are wide).
     const Eigen::Vector2d centre =
         0.25 * (detection.corners[0] + detection.corners[1] + detection.corners[2] + detection.corners[3]);
     bool duplicate = false;
     for (Detection& other : out.markers) {
       const Eigen::Vector2d oc = 0.25 * (other.corners[0] + other.corners[1] + other.corners[2] + other.corners[3]);
-      if ((oc - centre).norm() < 0.5 * quad.side_px) {
+      if (inside_quad(other.corners, centre) && inside_quad(detection.corners, oc)) {
         duplicate = true;
         if (detection.hamming < other.hamming ||
             (detection.hamming == other.hamming && detection.confidence > other.confidence)) {

@@ -33,8 +33,8 @@ inline constexpr int kMaxPatterns = 16;
 inline constexpr int kPatternSide = 16;
 // Smallest frame the detector accepts (pixels per side).
 inline constexpr int kMinFrameSide = 16;
-// Markers one synthetic scene can hold.
-inline constexpr std::size_t kMaxSyntheticMarkers = 48;
+// Markers one synthetic scene can hold (an 80-tag sheet: tests/vision/photo_scenes.hpp).
+inline constexpr std::size_t kMaxSyntheticMarkers = 80;
 // Clutter shapes one synthetic scene can hold.
 inline constexpr std::size_t kMaxClutterShapes = 256;
 // Markers on one multi-marker board (board.hpp); also the observations one board fit uses.

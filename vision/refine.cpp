@@ -127,6 +127,22 @@ bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eige
   return true;
 }
 
+// Whether the refined corner of traced corner c (between sides p -> c and c -> q, whose cells across them are
+// cell_pc and cell_cq px) moved plausibly: off each traced side's line by at most 0.6 of the cell across that side
+// (at least kMinMove px), as the edge search across a side reaches half a cell. Measured against the lines, not as
+// one length against the shorter side's cell: in a steep view the acute corner of a blurred tag is traced cells of
+// its long side inward, and moving a long side by a pixel slides the corner along the short side by more.
+bool plausible_corner_move(const Eigen::Vector2d& p, const Eigen::Vector2d& c, const Eigen::Vector2d& q,
+                           const Eigen::Vector2d& refined, double cell_pc, double cell_cq) noexcept {
+  constexpr double kMinMove = 2.0;
+  const Eigen::Vector2d m = refined - c;
+  auto off_line = [&m](const Eigen::Vector2d& d) {
+    const double len = d.norm();
+    return len > 1e-9 ? std::abs(d.x() * m.y() - d.y() * m.x()) / len : m.norm();
+  };
+  return off_line(c - p) <= std::max(kMinMove, 0.6 * cell_pc) && off_line(q - c) <= std::max(kMinMove, 0.6 * cell_cq);
+}
+
 }  // namespace
 
 Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad) noexcept {
@@ -135,13 +151,13 @@ Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& q
     double length[4];
     for (int s = 0; s < 4; ++s) length[s] = (quad.corners[(s + 1) & 3] - quad.corners[s]).norm();
     Line lines[4];
+    double across[4];  // the cell size across side s: its neighbours run across it
+    for (int s = 0; s < 4; ++s) across[s] = 0.5 * (length[(s + 3) & 3] + length[(s + 1) & 3]) / cells;
     int kept = 0;
     for (int s = 0; s < 4; ++s) {
       const Eigen::Vector2d& a = quad.corners[s];
       const Eigen::Vector2d& b = quad.corners[(s + 1) & 3];
-      // The cell size across side s: its neighbours run across it.
-      const double cell_px = 0.5 * (length[(s + 3) & 3] + length[(s + 1) & 3]) / cells;
-      if (fit_side(frame, a, b, cell_px, pass == 1, &lines[s])) continue;
+      if (fit_side(frame, a, b, across[s], pass == 1, &lines[s])) continue;
       if (length[s] < 3.0) return Refinement::kFailed;
       lines[s].point = a;
       lines[s].direction = (b - a) / length[s];
@@ -153,9 +169,9 @@ Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& q
     bool plausible = true;
     for (int s = 0; s < 4 && plausible; ++s) {
       // Corner s is where side s-1 (ending at it) meets side s (starting at it).
-      const double cell_px = std::min(length[(s + 3) & 3], length[s]) / cells;
       plausible = intersect(lines[(s + 3) & 3], lines[s], &refined[s]) &&
-                  (refined[s] - quad.corners[s]).norm() <= std::max(2.0, 0.6 * cell_px);
+                  plausible_corner_move(quad.corners[(s + 3) & 3], quad.corners[s], quad.corners[(s + 1) & 3],
+                                        refined[s], across[(s + 3) & 3], across[s]);
     }
     if (!plausible) {
       if (pass == 0) return Refinement::kFailed;

@@ -311,7 +311,7 @@ int run_photos(int n, double apriltag_shift) {
     const auto condition = static_cast<photo::Condition>(c);
     std::vector<Frame> frames;
     arkin::CameraIntrinsics cam;
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < photo::frame_count(condition, n); ++i) {
       arkin::vision::SyntheticScene scene;
       photo::make_photo_scene(condition, family, i, &scene);
       cam = scene.camera;  // one camera per condition

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -227,6 +228,7 @@ TEST(PhotoConditions, MarkersSeenAtSixtyToEightyDegreesAreFound) {
     double worst = 0.0;
     const int hits = steep_view_hits(*detector, *ws, *synth, f.tilt_deg, &cases, &worst);
     ASSERT_GT(cases, 15);
+    std::printf("%.0f deg: %d of %d, worst corner %.2f px\n", f.tilt_deg, hits, cases, worst);
     EXPECT_GE(hits, f.recall * cases) << f.tilt_deg << " deg: " << hits << " of " << cases;
     EXPECT_LE(worst, f.worst_corner_px) << f.tilt_deg << " deg";
   }
@@ -241,11 +243,11 @@ struct ConditionScore {
 ConditionScore score_condition(photo::Condition c, const Detector& detector, DetectorWorkspace& ws,
                                SyntheticWorkspace& synth, int frames) {
   ConditionScore score;
-  std::vector<Gray8> pixels(640 * 480);
-  ImageView<Gray8> frame(pixels.data(), 640, 480);
-  for (int i = 0; i < frames; ++i) {
+  std::vector<Gray8> pixels(limits::kMaxFramePixels);
+  for (int i = 0; i < photo::frame_count(c, frames); ++i) {
     SyntheticScene scene;
     photo::make_photo_scene(c, *detector.family, i, &scene);
+    ImageView<Gray8> frame(pixels.data(), scene.camera.width, scene.camera.height);
     SyntheticTruth truth;
     EXPECT_TRUE(render_synthetic(scene, synth, frame, &truth).is_ok());
     const Detections& d = detect(detector, ws, frame);
@@ -273,13 +275,13 @@ TEST(PhotoConditions, EachConditionKeepsItsRecallFloorWithoutFalsePositives) {
   const MarkerFamily& family = *find_family("tag36h11");
   auto detector = std::make_unique<Detector>();
   ASSERT_TRUE(make_detector(family, DetectorParams{}, detector.get()).is_ok());
-  auto ws = std::make_unique<DetectorWorkspace>(640, 480);
+  auto ws = std::make_unique<DetectorWorkspace>(1920, 1080);
   auto synth = std::make_unique<SyntheticWorkspace>();
   // Floors as measured on x86-64 (30 frames per condition; recall of the tags whose quiet zone is in the frame) and
   // the worst corner error of a found tag. Cut by the frame: no tag is wholly inside, nothing may be misread.
   // Whether a tag at the frame's edge counts as in view flips with the platform's libm (aarch64 under qemu: defocus
   // 87 tags in view instead of 86, uneven light 89 instead of 90), so the tags in view may differ by 2 and the floor
-  // is a number of misses: one more than measured.
+  // is a number of misses: one more than measured. The steep sheet: 10 frames of 80 tags, 769 of 778 found.
   struct Floor {
     photo::Condition condition;
     int max_missed, truths;
@@ -287,9 +289,11 @@ TEST(PhotoConditions, EachConditionKeepsItsRecallFloorWithoutFalsePositives) {
   } floors[] = {{photo::Condition::kDefocus, 1, 86, 0.4},   {photo::Condition::kMotion, 3, 90, 1.2},
                 {photo::Condition::kJpeg, 1, 90, 0.25},     {photo::Condition::kUnevenLight, 1, 90, 0.35},
                 {photo::Condition::kDarkNoise, 1, 89, 0.3}, {photo::Condition::kSmallTags, 3, 180, 1.1},
-                {photo::Condition::kCutByFrame, 0, 0, 0.0}};
+                {photo::Condition::kCutByFrame, 0, 0, 0.0}, {photo::Condition::kSteepSheet, 10, 778, 3.0}};
   for (const Floor& f : floors) {
     const ConditionScore s = score_condition(f.condition, *detector, *ws, *synth, 30);
+    std::printf("%-12s %d of %d, false positives %d, worst corner %.2f px\n", photo::name(f.condition), s.matched,
+                s.truths, s.false_positives, s.worst_corner_px);
     EXPECT_LE(std::abs(s.truths - f.truths), f.truths == 0 ? 0 : 2) << photo::name(f.condition);
     EXPECT_LE(s.truths - s.matched, f.max_missed)
         << photo::name(f.condition) << ": " << s.matched << " of " << s.truths;

@@ -1,5 +1,6 @@
 // Test frames that look like real photographs, one condition at a time (docs/VISION.md, "Photograph
-// conditions"): 640 x 480, fx = fy = 600, 2-4 tags per frame over clutter, each condition with its own seeds.
+// conditions"): 640 x 480, fx = fy = 600, 2-6 tags per frame over clutter, each condition with its own seeds; the
+// steep sheet is a 1920 x 1080 photograph of an 80-tag sheet (use scene->camera for the frame size).
 #pragma once
 
 #include <cstdint>
@@ -16,13 +17,21 @@ enum class Condition : std::uint8_t {
   kDarkNoise,    // dim (gain 0.3-0.45), noise 4 + 6-12 more at black, tags 30-100 px
   kSmallTags,    // tag36h11 at 16-24 px (2-3 px per cell), blur 0.7-1.0 px, dark clutter around
   kCutByFrame,   // tags 50-110 px whose centres lie near the frame's edge: many cut by it
+  kSteepSheet,   // a sheet of 10 x 8 tags (40 mm, 50 mm pitch) at 1920 x 1080, fx 1500, tilted 60-80 deg,
+                 // defocus disc 0.8-1.8 px: tags 100-120 px wide, 14-60 px tall
   kCount,
 };
 
 inline const char* name(Condition c) {
-  static const char* const names[] = {"defocus",    "motion",     "jpeg",        "uneven_light",
-                                      "dark_noise", "small_tags", "cut_by_frame"};
+  static const char* const names[] = {"defocus",    "motion",     "jpeg",         "uneven_light",
+                                      "dark_noise", "small_tags", "cut_by_frame", "steep_sheet"};
   return names[static_cast<int>(c)];
+}
+
+// Frames to use of a condition when `frames` are asked for: the steep sheet holds 80 tags in a frame of 6.75 x the
+// pixels, so a third as many.
+inline int frame_count(Condition c, int frames) {
+  return c == Condition::kSteepSheet ? (frames + 2) / 3 : frames;
 }
 
 // A small deterministic generator for the scene layout (independent of the renderer's).
@@ -83,6 +92,33 @@ inline void make_photo_scene(Condition c, const MarkerFamily& family, int index,
       side_lo = 50.0;
       side_hi = 110.0;
       break;
+    case Condition::kSteepSheet: {
+      // A DSLR photograph (downscaled to 1080p) of a printed sheet lying on a table, taken from the side: the sheet
+      // tilted 60-80 deg about a nearly horizontal axis, focus on its middle row, the same defocus everywhere.
+      scene->camera.width = 1920;
+      scene->camera.height = 1080;
+      scene->camera.fx = scene->camera.fy = 1500.0;
+      scene->camera.cx = 959.5;
+      scene->camera.cy = 539.5;
+      scene->clutter_shapes = 10;
+      scene->blur_sigma_px = 0.0;
+      scene->defocus_radius_px = rng.uniform(0.8, 1.8);
+      const double side_m = 0.04, pitch_m = 0.05;
+      const Pose3 sheet = marker_pose_for_pixel(
+          scene->camera, 959.5 + rng.uniform(-40.0, 40.0), 539.5 + rng.uniform(-40.0, 40.0), rng.uniform(100.0, 120.0),
+          side_m, rng.uniform(-0.15, 0.15), rng.uniform(60.0, 80.0) * 3.14159265358979 / 180.0, rng.uniform(-0.2, 0.2));
+      for (int row = 0; row < 8; ++row) {
+        for (int col = 0; col < 10; ++col) {
+          SyntheticMarker m;
+          m.id = (index * 11 + row * 10 + col) % family.code_count;
+          m.side_m = side_m;
+          const Eigen::Vector3d offset((col - 4.5) * pitch_m, (3.5 - row) * pitch_m, 0.0);
+          m.T_cam_marker = {sheet.R, sheet.t + sheet.R * offset};
+          (void)scene->markers.push_back(m);
+        }
+      }
+      return;
+    }
   }
   const int count = c == Condition::kSmallTags ? 6 : 3;
   for (int k = 0; k < count; ++k) {
