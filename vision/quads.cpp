@@ -123,10 +123,11 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
   double area = 0.0;
   for (int s = 0; s < 4; ++s) area += cross(c[s], c[(s + 1) & 3]);
   if (area < 0.0) std::swap(c[1], c[3]);
-  // Convex, no angle sharper than ~20 degrees (sin > 0.34).
+  // Convex, no angle sharper than ~15 degrees (sin > 0.26): a square seen at 80 degrees and turned in its plane has
+  // corners of 17-20 degrees.
   for (int s = 0; s < 4; ++s) {
     const Eigen::Vector2d e0 = c[(s + 1) & 3] - c[s], e1 = c[(s + 2) & 3] - c[(s + 1) & 3];
-    if (cross(e0, e1) <= 0.34 * e0.norm() * e1.norm()) return false;
+    if (cross(e0, e1) <= 0.26 * e0.norm() * e1.norm()) return false;
   }
   // Boundary pixel centres sit half a pixel inside the dark/clear edge: move each corner outward.
   const Eigen::Vector2d centre = 0.25 * (c[0] + c[1] + c[2] + c[3]);

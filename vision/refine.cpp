@@ -51,8 +51,11 @@ double area_edge_offset(const float* values, int count, double reach, double ste
 }
 
 // Edge points along side a -> b (outward normal on the left of a clockwise-on-screen quad), fitted to a line.
+// sin_a and sin_b are the sines of the quad's angles at a and b: near a sharp corner the neighbouring side runs
+// inside the search and level window, so the samples keep clear of it (a square seen steeply has corners of
+// 20 degrees, whose neighbour is only a third of the distance along the side away).
 bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double cell_px,
-              bool fine, Line* line) noexcept {
+              double sin_a, double sin_b, bool fine, Line* line) noexcept {
   const Eigen::Vector2d d = b - a;
   const double len = d.norm();
   if (len < 3.0) return false;
@@ -68,8 +71,13 @@ bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eige
   // Levels for the whole side: black half a cell inside, white half a cell outside.
   double black = 0.0, white = 0.0;
   const double level_offset = std::clamp(0.5 * cell_px, 0.7, 6.0);
+  // Samples from t0 to t1 along the side: at least a tenth of it from either end, and where the neighbouring side
+  // is farther than the window (reach or level offset, plus 1.5 px of blur) at most 0.35 of it.
+  const double window = 0.5 * (reach + level_offset) + 1.0;
+  const double t0 = std::clamp(window / (std::max(sin_a, 0.2) * len), 0.1, 0.35);
+  const double t1 = 1.0 - std::clamp(window / (std::max(sin_b, 0.2) * len), 0.1, 0.35);
   for (int k = 0; k < samples; ++k) {
-    const double t = 0.1 + 0.8 * (k + 0.5) / samples;
+    const double t = t0 + (t1 - t0) * (k + 0.5) / samples;
     const Eigen::Vector2d p = a + d * t;
     black += sample_bilinear(frame, p.x() - n.x() * level_offset, p.y() - n.y() * level_offset);
     white += sample_bilinear(frame, p.x() + n.x() * level_offset, p.y() + n.y() * level_offset);
@@ -83,7 +91,7 @@ bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eige
   double px[48], py[48];
   int found = 0;
   for (int k = 0; k < samples; ++k) {
-    const double t = 0.1 + 0.8 * (k + 0.5) / samples;
+    const double t = t0 + (t1 - t0) * (k + 0.5) / samples;
     const Eigen::Vector2d p = a + d * t;
     // Crossing nearest to the current edge estimate (s = 0), scanning outward from the middle both ways.
     float values[64];
@@ -153,11 +161,18 @@ Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& q
     Line lines[4];
     double across[4];  // the cell size across side s: its neighbours run across it
     for (int s = 0; s < 4; ++s) across[s] = 0.5 * (length[(s + 3) & 3] + length[(s + 1) & 3]) / cells;
+    double sine[4];  // of the quad's angle at corner s
+    for (int s = 0; s < 4; ++s) {
+      const Eigen::Vector2d e0 = quad.corners[s] - quad.corners[(s + 3) & 3];
+      const Eigen::Vector2d e1 = quad.corners[(s + 1) & 3] - quad.corners[s];
+      const double n = e0.norm() * e1.norm();
+      sine[s] = n > 0.0 ? std::abs(e0.x() * e1.y() - e0.y() * e1.x()) / n : 1.0;
+    }
     int kept = 0;
     for (int s = 0; s < 4; ++s) {
       const Eigen::Vector2d& a = quad.corners[s];
       const Eigen::Vector2d& b = quad.corners[(s + 1) & 3];
-      if (fit_side(frame, a, b, across[s], pass == 1, &lines[s])) continue;
+      if (fit_side(frame, a, b, across[s], sine[s], sine[(s + 1) & 3], pass == 1, &lines[s])) continue;
       if (length[s] < 3.0) return Refinement::kFailed;
       lines[s].point = a;
       lines[s].direction = (b - a) / length[s];

@@ -218,11 +218,12 @@ TEST(PhotoConditions, MarkersSeenAtSixtyToEightyDegreesAreFound) {
   ASSERT_TRUE(make_detector(family, DetectorParams{}, detector.get()).is_ok());
   auto ws = std::make_unique<DetectorWorkspace>(1280, 720);
   auto synth = std::make_unique<SyntheticWorkspace>();
-  // Floors as measured on these frames (hits of 24 / 22 / 19 / 18 markers in the frame): under the 4:1 box and
-  // side rule with refinement all or nothing it was 22, 18, 13 and 6.
+  // Floors as measured on these frames (hits of 24 / 22 / 19 / 18 markers in the frame: 23, 18, 18, 16): under the
+  // 4:1 box and side rule with refinement all or nothing it was 22, 18, 13 and 6; with quad angles down to 20 deg
+  // (sin 0.34) instead of 15, 80 deg was 11.
   struct Floor {
     double tilt_deg, recall, worst_corner_px;
-  } floors[] = {{60.0, 0.90, 2.0}, {70.0, 0.80, 1.0}, {75.0, 0.90, 1.5}, {80.0, 0.55, 2.5}};
+  } floors[] = {{60.0, 0.90, 2.0}, {70.0, 0.80, 1.0}, {75.0, 0.90, 1.5}, {80.0, 0.80, 2.5}};
   for (const Floor& f : floors) {
     int cases = 0;
     double worst = 0.0;
