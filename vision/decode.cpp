@@ -104,7 +104,7 @@ bool decode_bits(const Detector& detector, std::uint64_t bits, int* id, int* rot
 }
 
 bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const QuadCandidate& quad,
-                 DecodeResult* result) noexcept {
+                 DecodeResult* result, bool allow_second_read) noexcept {
   const MarkerFamily& family = *detector.family;
   const int n = family.bits_per_side, cells = n + 2;
   SquareHomography H;
@@ -181,24 +181,42 @@ bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const Q
   }
   // Blur spreads each cell into its neighbours; subtracting a share of the Laplacian (as AprilTag's
   // decode_sharpening) restores isolated bits on small, soft markers.
-  const float k = static_cast<float>(detector.params.decode_sharpening);
-  for (int r = 0; r < n; ++r) {
-    for (int c = 0; c < n; ++c) {
-      const float v = grid[r + 1][c + 1];
-      payload[r * n + c] =
-          k > 0.0f ? v + k * (4.0f * v - grid[r][c + 1] - grid[r + 2][c + 1] - grid[r + 1][c] - grid[r + 1][c + 2]) : v;
+  auto read = [&](float k, double* margin) noexcept {
+    std::uint64_t bits = 0;
+    *margin = 0.0;
+    for (int r = 0; r < n; ++r) {
+      for (int c = 0; c < n; ++c) {
+        const float v = grid[r + 1][c + 1];
+        payload[r * n + c] =
+            k > 0.0f ? v + k * (4.0f * v - grid[r][c + 1] - grid[r + 2][c + 1] - grid[r + 1][c] - grid[r + 1][c + 2])
+                     : v;
+      }
     }
-  }
-  std::uint64_t bits = 0;
+    for (int i = 0; i < n * n; ++i) {
+      bits = (bits << 1) | (payload[i] > threshold ? 1U : 0U);
+      *margin += std::abs(payload[i] - threshold);
+    }
+    return bits;
+  };
   double margin = 0.0;
-  for (int i = 0; i < n * n; ++i) {
-    bits = (bits << 1) | (payload[i] > threshold ? 1U : 0U);
-    margin += std::abs(payload[i] - threshold);
-  }
   int id, rotation, distance;
-  if (!decode_bits(detector, bits, &id, &rotation, &distance)) {
+  if (!decode_bits(detector, read(static_cast<float>(detector.params.decode_sharpening), &margin), &id, &rotation,
+                   &distance)) {
+    // Small quads: a second, sharper read of the same samples (corrected reads as below: 2 px per cell).
+    const bool small = detector.params.small_read_sharpening > 0.0 && cell_px < detector.params.small_read_cell_px &&
+                       detector.params.decode_sharpening > 0.0;
     result->reject = DecodeReject::kCode;
-    return false;
+    if (!small) return false;
+    if (!allow_second_read) {
+      result->second_read_skipped = true;
+      return false;
+    }
+    result->second_read = true;
+    if (!decode_bits(detector, read(static_cast<float>(detector.params.small_read_sharpening), &margin), &id, &rotation,
+                     &distance)) {
+      return false;
+    }
+    result->reject = DecodeReject::kNone;
   }
   if (distance > 0) {
     double shortest = 1e300;

@@ -20,12 +20,15 @@ struct DecodeResult {
   int rotation = 0;              // quarter turns clockwise of the upright marker in the image
   double decision_margin = 0.0;  // codes: mean |cell - threshold| / contrast; patterns: PatternMatch::margin
   double contrast = 0.0;
-  double confidence = 0.0;  // codes: 1 - hamming / bits; patterns: the correlation
+  double confidence = 0.0;           // codes: 1 - hamming / bits; patterns: the correlation
+  bool second_read = false;          // the small-quad second read ran (DetectorParams::small_read_sharpening)
+  bool second_read_skipped = false;  // it was due but not allowed (the frame's budget is spent)
 };
 
 // False when the quad is not a marker of the family (contrast, border or distance check failed).
+// allow_second_read: a small quad whose first read matches no code may be read again, sharper.
 bool decode_quad(const Detector& detector, ImageView<const Gray8> frame, const QuadCandidate& quad,
-                 DecodeResult* result) noexcept;
+                 DecodeResult* result, bool allow_second_read = false) noexcept;
 
 // The payload bits -> id, rotation and corrected bit errors, as decode_quad decides: false when no code lies within
 // detector.correction_bits or two ids tie.

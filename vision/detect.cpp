@@ -128,6 +128,8 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
       params.max_contour_points_per_frame < 0 || params.decode_sharpening < 0.0 || params.decode_sharpening > 2.0 ||
       !(params.min_pattern_confidence >= 0.0 && params.min_pattern_confidence <= 1.0) ||
       (params.decimate != 1 && params.decimate != 2) || params.max_markers < 1 ||
+      !(params.small_read_sharpening >= 0.0 && params.small_read_sharpening <= 4.0) ||
+      !(params.small_read_cell_px >= 0.0) || params.max_small_second_reads < 0 ||
       static_cast<std::size_t>(params.max_markers) > limits::kMaxMarkers) {
     return {StatusCode::kInvalidArgument,
             "make_detector: border_margin_px >= 0, max_aspect >= 1, max_correction_bits >= -1, "
@@ -135,7 +137,8 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
             "min_decode_contrast >= 1, max_border_error_fraction and max_quiet_error_fraction in [0, 0.5], "
             "max_contour_points_per_frame >= 0, "
             "decode_sharpening in [0, 2], min_pattern_confidence in [0, 1], decimate 1 or 2, "
-            "max_markers 1..256"};
+            "max_markers 1..256, small_read_sharpening in [0, 4], small_read_cell_px >= 0, "
+            "max_small_second_reads >= 0"};
   }
   out->family = &family;
   out->params = params;
@@ -168,6 +171,7 @@ WorkCounter work_bound(const DetectorParams& params, int width, int height) noex
                          static_cast<std::int64_t>(limits::kMaxContourPoints);
   bound.quads = static_cast<std::int64_t>(limits::kMaxQuads);
   bound.decode_attempts = static_cast<std::int64_t>(limits::kMaxQuads);
+  bound.second_reads = std::max(0, params.max_small_second_reads);
   return bound;
 }
 
@@ -231,7 +235,14 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
     }
     ++work.decode_attempts;
     DecodeResult decoded;
-    if (!decode_quad(detector, frame, quad, &decoded)) {
+    const bool ok =
+        decode_quad(detector, frame, quad, &decoded, work.second_reads < detector.params.max_small_second_reads);
+    work.second_reads += decoded.second_read ? 1 : 0;
+    if (decoded.second_read_skipped && status.is_ok()) {
+      status =
+          Status(StatusCode::kCapacityExceeded, "detect: more small quads to read again than max_small_second_reads");
+    }
+    if (!ok) {
       std::int64_t& count = decoded.reject == DecodeReject::kContrast ? out.rejected.contrast
                             : decoded.reject == DecodeReject::kBorder ? out.rejected.border
                                                                       : out.rejected.code;

@@ -59,7 +59,14 @@ struct DetectorParams {
   // A read with corrected bits needs this many pixels per cell along the quad's shortest side: below, cells are
   // aliased and a "corrected" read is mostly luck (text, printed clutter).
   double min_corrected_cell_px = 2.0;
-  double decode_sharpening = 0.25;          // Laplacian share added to each payload cell before thresholding (0 = off)
+  double decode_sharpening = 0.25;  // Laplacian share added to each payload cell before thresholding (0 = off)
+  // Small quads (under small_read_cell_px per cell along the mean side) whose read matches no code get a second read
+  // of the same samples with this sharpening (0 = off): at 1.5-2.5 px per cell the blur spreads each cell over its
+  // neighbours. Corrected reads still need min_corrected_cell_px along the shortest side. At most
+  // max_small_second_reads a frame; more: kCapacityExceeded (capped).
+  double small_read_sharpening = 1.0;
+  double small_read_cell_px = 2.5;
+  int max_small_second_reads = 64;
   int min_decode_contrast = 8;              // grey levels between the border (black) and quiet zone (white) samples
   double max_border_error_fraction = 0.25;  // black-border cells allowed to read white
   double max_quiet_error_fraction = 0.25;   // quiet-zone cells (the white ring around) allowed to read black
@@ -99,6 +106,7 @@ struct WorkCounter {
   std::int64_t contour_points = 0;   // boundary points traced (<= max_contour_points_per_frame)
   std::int64_t quads = 0;            // quads fitted (<= kMaxQuads)
   std::int64_t decode_attempts = 0;  // quads sampled and matched (<= kMaxQuads)
+  std::int64_t second_reads = 0;     // small quads read again with small_read_sharpening (<= max_small_second_reads)
 };
 
 // Upper bounds every WorkCounter field obeys for a w x h frame with these parameters.

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "base/heap_guard.hpp"
+#include "tests/vision/photo_scenes.hpp"
 #include "vision/synthetic.hpp"
 #include "vision/threshold.hpp"
 
@@ -174,6 +175,7 @@ void expect_within(const WorkCounter& w, const WorkCounter& b) {
   EXPECT_LE(w.contour_points, b.contour_points);
   EXPECT_LE(w.quads, b.quads);
   EXPECT_LE(w.decode_attempts, b.decode_attempts);
+  EXPECT_LE(w.second_reads, b.second_reads);
 }
 
 // Adversarial frames: each ends with a status inside the caps, with no heap use and bounded work.
@@ -221,6 +223,52 @@ TEST_F(DetectorTest, AdversarialFramesStayWithinCapsWithoutHeap) {
     expect_within(d.work, bound);
     EXPECT_EQ(d.work.pixels_visited, 2 * 640 * 480);
   }
+}
+
+// Tags of 12-20 px (1.5-2.5 px per cell) whose first read matches no code are read again, sharper; the second
+// reads find tags the first misses, never a wrong id, and stop at max_small_second_reads with a status.
+TEST_F(DetectorTest, SmallQuadsGetASharperSecondReadWithinABudget) {
+  DetectorParams off;
+  off.small_read_sharpening = 0.0;
+  auto first_only = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, off, first_only.get()).is_ok());
+  int found = 0, found_first_only = 0, wrong = 0, busiest = -1;
+  std::int64_t most_reads = 0;
+  for (int i = 0; i < 30; ++i) {
+    SyntheticScene scene;
+    photo::make_photo_scene(photo::Condition::kTinyTags, *family, i, &scene);
+    render(scene);
+    auto count = [&](const Detections& d, int* n) {
+      for (const Detection& m : d.markers) {
+        bool right = false;
+        for (const MarkerTruth& t : truth) right = right || t.id == m.id;
+        *n += right ? 1 : 0;
+        wrong += right ? 0 : 1;
+      }
+    };
+    heap_guard::Scope guard;
+    const Detections& d = detect(*detector, *ws, frame());
+    EXPECT_EQ(guard.allocations(), 0U);
+    EXPECT_TRUE(d.status.is_ok()) << d.status.message();
+    expect_within(d.work, work_bound(detector->params, 640, 480));
+    if (d.work.second_reads > most_reads) most_reads = d.work.second_reads, busiest = i;
+    count(d, &found);
+    count(detect(*first_only, *ws, frame()), &found_first_only);
+  }
+  EXPECT_GT(found, found_first_only);  // measured 149 against 147 of 180
+  EXPECT_EQ(wrong, 0);
+  ASSERT_GE(most_reads, 2);
+  DetectorParams one;
+  one.max_small_second_reads = 1;
+  auto budget = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, one, budget.get()).is_ok());
+  SyntheticScene scene;
+  photo::make_photo_scene(photo::Condition::kTinyTags, *family, busiest, &scene);
+  render(scene);
+  const Detections& d = detect(*budget, *ws, frame());
+  EXPECT_EQ(d.status.code(), StatusCode::kCapacityExceeded) << d.status.message();
+  EXPECT_TRUE(d.capped);
+  EXPECT_EQ(d.work.second_reads, 1);
 }
 
 TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {

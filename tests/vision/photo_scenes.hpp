@@ -19,12 +19,13 @@ enum class Condition : std::uint8_t {
   kCutByFrame,   // tags 50-110 px whose centres lie near the frame's edge: many cut by it
   kSteepSheet,   // a sheet of 10 x 8 tags (40 mm, 50 mm pitch) at 1920 x 1080, fx 1500, tilted 60-80 deg,
                  // defocus disc 0.8-1.8 px: tags 100-120 px wide, 14-60 px tall
+  kTinyTags,     // tag36h11 at 12-20 px (1.5-2.5 px per cell), blur 0.6-0.9 px, dark clutter around
   kCount,
 };
 
 inline const char* name(Condition c) {
-  static const char* const names[] = {"defocus",    "motion",     "jpeg",         "uneven_light",
-                                      "dark_noise", "small_tags", "cut_by_frame", "steep_sheet"};
+  static const char* const names[] = {"defocus",    "motion",       "jpeg",        "uneven_light", "dark_noise",
+                                      "small_tags", "cut_by_frame", "steep_sheet", "tiny_tags"};
   return names[static_cast<int>(c)];
 }
 
@@ -87,6 +88,12 @@ inline void make_photo_scene(Condition c, const MarkerFamily& family, int index,
       side_lo = 16.0;
       side_hi = 24.0;
       break;
+    case Condition::kTinyTags:
+      scene->blur_sigma_px = rng.uniform(0.6, 0.9);
+      scene->clutter_shapes = 120;
+      side_lo = 12.0;
+      side_hi = 20.0;
+      break;
     case Condition::kCutByFrame:
     case Condition::kCount:
       side_lo = 50.0;
@@ -120,7 +127,7 @@ inline void make_photo_scene(Condition c, const MarkerFamily& family, int index,
       return;
     }
   }
-  const int count = c == Condition::kSmallTags ? 6 : 3;
+  const int count = c == Condition::kSmallTags || c == Condition::kTinyTags ? 6 : 3;
   for (int k = 0; k < count; ++k) {
     SyntheticMarker m;
     m.id = (index * 13 + k * 7) % family.code_count;
