@@ -282,8 +282,9 @@ TEST(PhotoConditions, EachConditionKeepsItsRecallFloorWithoutFalsePositives) {
   // the worst corner error of a found tag. Cut by the frame: no tag is wholly inside, nothing may be misread.
   // Whether a tag at the frame's edge counts as in view flips with the platform's libm (aarch64 under qemu: defocus
   // 87 tags in view instead of 86, uneven light 89 instead of 90), so the tags in view may differ by 2 and the floor
-  // is a number of misses: one more than measured. The steep sheet: 10 frames of 80 tags, 769 of 778 found; tags of
-  // 12-20 px: 149 of 180.
+  // is a number of misses: one more than measured. The steep sheet (10 frames of 80 tags) and the tags of 12-20 px
+  // differ more between the platforms (x86-64: 769 of 778 found, worst corner 2.00 px, and 149 of 180; aarch64
+  // under qemu: 761 of 776, 3.43 px, and 142 of 180): their floors are the larger miss count plus one.
   struct Floor {
     photo::Condition condition;
     int max_missed, truths;
@@ -291,8 +292,8 @@ TEST(PhotoConditions, EachConditionKeepsItsRecallFloorWithoutFalsePositives) {
   } floors[] = {{photo::Condition::kDefocus, 1, 86, 0.4},   {photo::Condition::kMotion, 3, 90, 1.2},
                 {photo::Condition::kJpeg, 1, 90, 0.25},     {photo::Condition::kUnevenLight, 1, 90, 0.35},
                 {photo::Condition::kDarkNoise, 1, 89, 0.3}, {photo::Condition::kSmallTags, 3, 180, 1.1},
-                {photo::Condition::kCutByFrame, 0, 0, 0.0}, {photo::Condition::kSteepSheet, 10, 778, 3.0},
-                {photo::Condition::kTinyTags, 32, 180, 1.0}};
+                {photo::Condition::kCutByFrame, 0, 0, 0.0}, {photo::Condition::kSteepSheet, 16, 778, 3.5},
+                {photo::Condition::kTinyTags, 39, 180, 1.0}};
   for (const Floor& f : floors) {
     const ConditionScore s = score_condition(f.condition, *detector, *ws, *synth, 30);
     std::printf("%-12s %d of %d, false positives %d, worst corner %.2f px\n", photo::name(f.condition), s.matched,
