@@ -33,6 +33,18 @@ class Carver {
   std::size_t offset_ = 0;
 };
 
+// Whether p lies inside the convex quad `corners` (either winding).
+bool inside_quad(const std::array<Eigen::Vector2d, 4>& corners, const Eigen::Vector2d& p) noexcept {
+  int positive = 0, negative = 0;
+  for (int j = 0; j < 4; ++j) {
+    const Eigen::Vector2d e = corners[(j + 1) & 3] - corners[j], v = p - corners[j];
+    const double cross = e.x() * v.y() - e.y() * v.x();
+    positive += cross > 0.0 ? 1 : 0;
+    negative += cross < 0.0 ? 1 : 0;
+  }
+  return positive == 0 || negative == 0;
+}
+
 }  // namespace
 
 DetectorWorkspace::DetectorWorkspace(int max_width, int max_height)
@@ -116,6 +128,8 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
       params.max_contour_points_per_frame < 0 || params.decode_sharpening < 0.0 || params.decode_sharpening > 2.0 ||
       !(params.min_pattern_confidence >= 0.0 && params.min_pattern_confidence <= 1.0) ||
       (params.decimate != 1 && params.decimate != 2) || params.max_markers < 1 ||
+      !(params.small_read_sharpening >= 0.0 && params.small_read_sharpening <= 4.0) ||
+      !(params.small_read_cell_px >= 0.0) || params.max_small_second_reads < 0 ||
       static_cast<std::size_t>(params.max_markers) > limits::kMaxMarkers) {
     return {StatusCode::kInvalidArgument,
             "make_detector: border_margin_px >= 0, max_aspect >= 1, max_correction_bits >= -1, "
@@ -123,7 +137,8 @@ Status make_detector(const MarkerFamily& family, const DetectorParams& params, D
             "min_decode_contrast >= 1, max_border_error_fraction and max_quiet_error_fraction in [0, 0.5], "
             "max_contour_points_per_frame >= 0, "
             "decode_sharpening in [0, 2], min_pattern_confidence in [0, 1], decimate 1 or 2, "
-            "max_markers 1..256"};
+            "max_markers 1..256, small_read_sharpening in [0, 4], small_read_cell_px >= 0, "
+            "max_small_second_reads >= 0"};
   }
   out->family = &family;
   out->params = params;
@@ -156,6 +171,7 @@ WorkCounter work_bound(const DetectorParams& params, int width, int height) noex
                          static_cast<std::int64_t>(limits::kMaxContourPoints);
   bound.quads = static_cast<std::int64_t>(limits::kMaxQuads);
   bound.decode_attempts = static_cast<std::int64_t>(limits::kMaxQuads);
+  bound.second_reads = std::max(0, params.max_small_second_reads);
   return bound;
 }
 
@@ -219,7 +235,14 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
     }
     ++work.decode_attempts;
     DecodeResult decoded;
-    if (!decode_quad(detector, frame, quad, &decoded)) {
+    const bool ok =
+        decode_quad(detector, frame, quad, &decoded, work.second_reads < detector.params.max_small_second_reads);
+    work.second_reads += decoded.second_read ? 1 : 0;
+    if (decoded.second_read_skipped && status.is_ok()) {
+      status =
+          Status(StatusCode::kCapacityExceeded, "detect: more small quads to read again than max_small_second_reads");
+    }
+    if (!ok) {
       std::int64_t& count = decoded.reject == DecodeReject::kContrast ? out.rejected.contrast
                             : decoded.reject == DecodeReject::kBorder ? out.rejected.border
                                                                       : out.rejected.code;
@@ -233,13 +256,15 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
     detection.contrast = decoded.contrast;
     detection.confidence = decoded.confidence;
     for (int j = 0; j < 4; ++j) detection.corners[j] = quad.corners[(j + decoded.rotation) & 3];
-    // The same marker found twice (e.g. through a dark payload blob): keep the better read.
+    // The same marker found twice (e.g. through a dark payload blob): keep the better read. Each centre must lie
+    // inside the other's quad (a distance of half the mean side would join neighbours of a sheet seen steeply,
+    // whose rows are closer than their tags are wide).
     const Eigen::Vector2d centre =
         0.25 * (detection.corners[0] + detection.corners[1] + detection.corners[2] + detection.corners[3]);
     bool duplicate = false;
     for (Detection& other : out.markers) {
       const Eigen::Vector2d oc = 0.25 * (other.corners[0] + other.corners[1] + other.corners[2] + other.corners[3]);
-      if ((oc - centre).norm() < 0.5 * quad.side_px) {
+      if (inside_quad(other.corners, centre) && inside_quad(detection.corners, oc)) {
         duplicate = true;
         if (detection.hamming < other.hamming ||
             (detection.hamming == other.hamming && detection.confidence > other.confidence)) {

@@ -8,9 +8,11 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <tuple>
 #include <vector>
 
 #include "base/heap_guard.hpp"
+#include "tests/vision/photo_scenes.hpp"
 #include "vision/synthetic.hpp"
 #include "vision/threshold.hpp"
 
@@ -173,6 +175,7 @@ void expect_within(const WorkCounter& w, const WorkCounter& b) {
   EXPECT_LE(w.contour_points, b.contour_points);
   EXPECT_LE(w.quads, b.quads);
   EXPECT_LE(w.decode_attempts, b.decode_attempts);
+  EXPECT_LE(w.second_reads, b.second_reads);
 }
 
 // Adversarial frames: each ends with a status inside the caps, with no heap use and bounded work.
@@ -220,6 +223,54 @@ TEST_F(DetectorTest, AdversarialFramesStayWithinCapsWithoutHeap) {
     expect_within(d.work, bound);
     EXPECT_EQ(d.work.pixels_visited, 2 * 640 * 480);
   }
+}
+
+// Tags of 12-20 px (1.5-2.5 px per cell) whose first read matches no code are read again, sharper; the second
+// reads never lose a tag nor give a wrong id, and stop at max_small_second_reads with a status.
+TEST_F(DetectorTest, SmallQuadsGetASharperSecondReadWithinABudget) {
+  DetectorParams off;
+  off.small_read_sharpening = 0.0;
+  auto first_only = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, off, first_only.get()).is_ok());
+  int found = 0, found_first_only = 0, wrong = 0, busiest = -1;
+  std::int64_t most_reads = 0;
+  for (int i = 0; i < 30; ++i) {
+    SyntheticScene scene;
+    photo::make_photo_scene(photo::Condition::kTinyTags, *family, i, &scene);
+    render(scene);
+    auto count = [&](const Detections& d, int* n) {
+      for (const Detection& m : d.markers) {
+        bool right = false;
+        for (const MarkerTruth& t : truth) right = right || t.id == m.id;
+        *n += right ? 1 : 0;
+        wrong += right ? 0 : 1;
+      }
+    };
+    heap_guard::Scope guard;
+    const Detections& d = detect(*detector, *ws, frame());
+    EXPECT_EQ(guard.allocations(), 0U);
+    EXPECT_TRUE(d.status.is_ok()) << d.status.message();
+    expect_within(d.work, work_bound(detector->params, 640, 480));
+    if (d.work.second_reads > most_reads) most_reads = d.work.second_reads, busiest = i;
+    count(d, &found);
+    count(detect(*first_only, *ws, frame()), &found_first_only);
+  }
+  // Never fewer; measured 149 against 147 of 180 on x86-64, 142 either way on aarch64 under qemu (the frames'
+  // small tags differ with the platform's libm).
+  EXPECT_GE(found, found_first_only);
+  EXPECT_EQ(wrong, 0);
+  ASSERT_GE(most_reads, 2);
+  DetectorParams one;
+  one.max_small_second_reads = 1;
+  auto budget = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, one, budget.get()).is_ok());
+  SyntheticScene scene;
+  photo::make_photo_scene(photo::Condition::kTinyTags, *family, busiest, &scene);
+  render(scene);
+  const Detections& d = detect(*budget, *ws, frame());
+  EXPECT_EQ(d.status.code(), StatusCode::kCapacityExceeded) << d.status.message();
+  EXPECT_TRUE(d.capped);
+  EXPECT_EQ(d.work.second_reads, 1);
 }
 
 TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {
@@ -533,29 +584,32 @@ TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
   SyntheticScene scene;
   make_scene(SceneSet::kEasy, *family, 3, &scene);
   render(scene);
-  const int w = 203, h = 157;  // a crop: partial last tile band and column for every tile size
-  std::vector<Gray8> crop(static_cast<std::size_t>(w * h));
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x)
-      crop[static_cast<std::size_t>(y * w + x)] = pixels[static_cast<std::size_t>((y + 150) * 640 + x + 200)];
-  }
-  for (const int tile : {4, 5, 8, 32}) {
-    for (const int mode : {0, 1, 2, 3}) {
-      const bool smooth = mode != 0;
-      DetectorParams p;
-      p.tile_size_px = tile;
-      p.smooth_before_threshold = smooth;
-      p.raw_binarize_contrast = mode == 1 ? 256 : mode == 2 ? 128 : 1;
-      WorkCounter work;
-      adaptive_threshold(p, *ws, ImageView<const Gray8>(crop.data(), w, h), work);
-      const std::vector<std::uint8_t> expected = reference_dark(p, crop, w, h);
-      int differ = 0, dark = 0;
-      for (std::size_t i = 0; i < expected.size(); ++i) {
-        differ += ws->dark[i] != expected[i];
-        dark += expected[i];
+  // A crop with a partial last tile band and column for every tile size, and one narrower than a tile (a band of
+  // one tile: the dilation along the band has no neighbour).
+  for (const auto& [x0, w, h] : {std::tuple{200, 203, 157}, std::tuple{210, 3, 41}}) {
+    std::vector<Gray8> crop(static_cast<std::size_t>(w * h));
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x)
+        crop[static_cast<std::size_t>(y * w + x)] = pixels[static_cast<std::size_t>((y + 150) * 640 + x + x0)];
+    }
+    for (const int tile : {4, 5, 8, 32}) {
+      for (const int mode : {0, 1, 2, 3}) {
+        const bool smooth = mode != 0;
+        DetectorParams p;
+        p.tile_size_px = tile;
+        p.smooth_before_threshold = smooth;
+        p.raw_binarize_contrast = mode == 1 ? 256 : mode == 2 ? 128 : 1;
+        WorkCounter work;
+        adaptive_threshold(p, *ws, ImageView<const Gray8>(crop.data(), w, h), work);
+        const std::vector<std::uint8_t> expected = reference_dark(p, crop, w, h);
+        int differ = 0, dark = 0;
+        for (std::size_t i = 0; i < expected.size(); ++i) {
+          differ += ws->dark[i] != expected[i];
+          dark += expected[i];
+        }
+        EXPECT_EQ(differ, 0) << w << "x" << h << " tile " << tile << " mode " << mode;
+        EXPECT_GT(dark, w > 32 ? 500 : 0) << w << "x" << h << " tile " << tile;
       }
-      EXPECT_EQ(differ, 0) << "tile " << tile << " mode " << mode;
-      EXPECT_GT(dark, 500) << "tile " << tile;
     }
   }
 }

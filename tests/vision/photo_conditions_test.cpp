@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -217,16 +218,18 @@ TEST(PhotoConditions, MarkersSeenAtSixtyToEightyDegreesAreFound) {
   ASSERT_TRUE(make_detector(family, DetectorParams{}, detector.get()).is_ok());
   auto ws = std::make_unique<DetectorWorkspace>(1280, 720);
   auto synth = std::make_unique<SyntheticWorkspace>();
-  // Floors as measured on these frames (hits of 24 / 22 / 19 / 18 markers in the frame): under the 4:1 box and
-  // side rule with refinement all or nothing it was 22, 18, 13 and 6.
+  // Floors as measured on these frames (hits of 24 / 22 / 19 / 18 markers in the frame: 23, 18, 18, 16): under the
+  // 4:1 box and side rule with refinement all or nothing it was 22, 18, 13 and 6; with quad angles down to 20 deg
+  // (sin 0.34) instead of 15, 80 deg was 11.
   struct Floor {
     double tilt_deg, recall, worst_corner_px;
-  } floors[] = {{60.0, 0.90, 2.0}, {70.0, 0.80, 1.0}, {75.0, 0.90, 1.5}, {80.0, 0.55, 2.5}};
+  } floors[] = {{60.0, 0.90, 2.0}, {70.0, 0.80, 1.0}, {75.0, 0.90, 1.5}, {80.0, 0.80, 2.5}};
   for (const Floor& f : floors) {
     int cases = 0;
     double worst = 0.0;
     const int hits = steep_view_hits(*detector, *ws, *synth, f.tilt_deg, &cases, &worst);
     ASSERT_GT(cases, 15);
+    std::printf("%.0f deg: %d of %d, worst corner %.2f px\n", f.tilt_deg, hits, cases, worst);
     EXPECT_GE(hits, f.recall * cases) << f.tilt_deg << " deg: " << hits << " of " << cases;
     EXPECT_LE(worst, f.worst_corner_px) << f.tilt_deg << " deg";
   }
@@ -241,11 +244,11 @@ struct ConditionScore {
 ConditionScore score_condition(photo::Condition c, const Detector& detector, DetectorWorkspace& ws,
                                SyntheticWorkspace& synth, int frames) {
   ConditionScore score;
-  std::vector<Gray8> pixels(640 * 480);
-  ImageView<Gray8> frame(pixels.data(), 640, 480);
-  for (int i = 0; i < frames; ++i) {
+  std::vector<Gray8> pixels(limits::kMaxFramePixels);
+  for (int i = 0; i < photo::frame_count(c, frames); ++i) {
     SyntheticScene scene;
     photo::make_photo_scene(c, *detector.family, i, &scene);
+    ImageView<Gray8> frame(pixels.data(), scene.camera.width, scene.camera.height);
     SyntheticTruth truth;
     EXPECT_TRUE(render_synthetic(scene, synth, frame, &truth).is_ok());
     const Detections& d = detect(detector, ws, frame);
@@ -273,13 +276,15 @@ TEST(PhotoConditions, EachConditionKeepsItsRecallFloorWithoutFalsePositives) {
   const MarkerFamily& family = *find_family("tag36h11");
   auto detector = std::make_unique<Detector>();
   ASSERT_TRUE(make_detector(family, DetectorParams{}, detector.get()).is_ok());
-  auto ws = std::make_unique<DetectorWorkspace>(640, 480);
+  auto ws = std::make_unique<DetectorWorkspace>(1920, 1080);
   auto synth = std::make_unique<SyntheticWorkspace>();
   // Floors as measured on x86-64 (30 frames per condition; recall of the tags whose quiet zone is in the frame) and
   // the worst corner error of a found tag. Cut by the frame: no tag is wholly inside, nothing may be misread.
   // Whether a tag at the frame's edge counts as in view flips with the platform's libm (aarch64 under qemu: defocus
   // 87 tags in view instead of 86, uneven light 89 instead of 90), so the tags in view may differ by 2 and the floor
-  // is a number of misses: one more than measured.
+  // is a number of misses: one more than measured. The steep sheet (10 frames of 80 tags) and the tags of 12-20 px
+  // differ more between the platforms (x86-64: 769 of 778 found, worst corner 2.00 px, and 149 of 180; aarch64
+  // under qemu: 761 of 776, 3.43 px, and 142 of 180): their floors are the larger miss count plus one.
   struct Floor {
     photo::Condition condition;
     int max_missed, truths;
@@ -287,9 +292,12 @@ TEST(PhotoConditions, EachConditionKeepsItsRecallFloorWithoutFalsePositives) {
   } floors[] = {{photo::Condition::kDefocus, 1, 86, 0.4},   {photo::Condition::kMotion, 3, 90, 1.2},
                 {photo::Condition::kJpeg, 1, 90, 0.25},     {photo::Condition::kUnevenLight, 1, 90, 0.35},
                 {photo::Condition::kDarkNoise, 1, 89, 0.3}, {photo::Condition::kSmallTags, 3, 180, 1.1},
-                {photo::Condition::kCutByFrame, 0, 0, 0.0}};
+                {photo::Condition::kCutByFrame, 0, 0, 0.0}, {photo::Condition::kSteepSheet, 16, 778, 3.5},
+                {photo::Condition::kTinyTags, 39, 180, 1.0}};
   for (const Floor& f : floors) {
     const ConditionScore s = score_condition(f.condition, *detector, *ws, *synth, 30);
+    std::printf("%-12s %d of %d, false positives %d, worst corner %.2f px\n", photo::name(f.condition), s.matched,
+                s.truths, s.false_positives, s.worst_corner_px);
     EXPECT_LE(std::abs(s.truths - f.truths), f.truths == 0 ? 0 : 2) << photo::name(f.condition);
     EXPECT_LE(s.truths - s.matched, f.max_missed)
         << photo::name(f.condition) << ": " << s.matched << " of " << s.truths;
