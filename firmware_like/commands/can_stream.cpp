@@ -56,6 +56,55 @@ struct Options {
   bool verbose = false;
 };
 
+// The one trajectory reader, and the joints' limits (the drives' or the robot's, as the gate has them): a row
+// outside them is refused, naming line and column, unless --clamp.
+std::string read_trajectory(const Options& o, const arkin::hal::CanBusConfig& config, std::size_t joints,
+                            arkin::hal::TargetTrajectory& trajectory, std::size_t& clamped) {
+  arkin::TrajectoryTable table;
+  std::string e = arkin::load_trajectory_table(o.trajectory, table);
+  for (std::size_t j = 0; e.empty() && j < joints; ++j) {
+    if (table.columns.size() > j + 1 && table.columns[j + 1] == "q" + std::to_string(j + 1)) {
+      e = arkin::check_positions(table, j + 1, config.gate.limits[j].q_min, config.gate.limits[j].q_max, o.clamp,
+                                 clamped);
+    }
+  }
+  return e.empty() ? arkin::hal::from_table(table, joints, trajectory) : e;
+}
+
+// Another solver's log through a mapping (kinematics/trajectory_mapping.hpp): the model's limits first, then the
+// drives' (as the gate has them), refused or --clamp'ed.
+std::string read_mapped_trajectory(const Options& o, const arkin::kinematics::RobotModel& robot,
+                                   const arkin::hal::CanBusConfig& config, std::size_t joints,
+                                   arkin::hal::TargetTrajectory& trajectory, std::size_t& clamped) {
+  arkin::kinematics::TrajectoryMapping mapping;
+  if (std::string e = arkin::kinematics::load_trajectory_mapping(o.mapping, robot, mapping); !e.empty()) return e;
+  const arkin::kinematics::Trajectory mapped =
+      arkin::kinematics::load_mapped_trajectory(o.trajectory, mapping, robot, o.clamp);
+  if (!mapped.errors.empty()) return mapped.errors.front();
+  if (static_cast<std::size_t>(robot.dof) != joints) {
+    return o.robot + " has " + std::to_string(robot.dof) + " joints, the bus " + std::to_string(joints);
+  }
+  clamped = mapped.clamped;
+  trajectory.joints = joints;
+  for (std::size_t r = 0; r < mapped.t.size(); ++r) {
+    arkin::hal::JointArray q{};
+    for (std::size_t j = 0; j < joints; ++j) {
+      q[j] = mapped.q[r][static_cast<int>(j)];
+      const double lo = config.gate.limits[j].q_min, hi = config.gate.limits[j].q_max;
+      if (q[j] >= lo && q[j] <= hi) continue;
+      if (!o.clamp) {
+        return o.trajectory + ": row " + std::to_string(r + 1) + ": q" + std::to_string(j + 1) + " = " +
+               std::to_string(q[j]) + " rad is outside the drive's limits (--clamp to clamp)";
+      }
+      q[j] = q[j] < lo ? lo : hi;
+      ++clamped;
+    }
+    trajectory.t_s.push_back(mapped.t[r]);
+    trajectory.q.push_back(q);
+  }
+  return {};
+}
+
 int run(const Options& o) {
   using namespace arkin::hal;
   if (o.hold == !o.trajectory.empty()) {
@@ -122,59 +171,11 @@ int run(const Options& o) {
   for (std::size_t j = 0; j < config.nodes; ++j) ids.push_back(config.drives[j].node_id);
   // The report is written at the end; a path that cannot be written fails now, before any drive moves.
   TargetTrajectory trajectory;
-  if (!o.trajectory.empty() && !o.mapping.empty()) {
-    // Another solver's log through a mapping (kinematics/trajectory_mapping.hpp): the model's limits first, then
-    // the drives' (as the gate has them), refused or --clamp'ed.
-    arkin::kinematics::TrajectoryMapping mapping;
-    std::string e = arkin::kinematics::load_trajectory_mapping(o.mapping, *robot_model, mapping);
-    arkin::kinematics::Trajectory mapped;
-    if (e.empty()) {
-      mapped = arkin::kinematics::load_mapped_trajectory(o.trajectory, mapping, *robot_model, o.clamp);
-      if (!mapped.errors.empty()) e = mapped.errors.front();
-    }
-    if (e.empty() && static_cast<std::size_t>(robot_model->dof) != ids.size()) {
-      e = o.robot + " has " + std::to_string(robot_model->dof) + " joints, the bus " + std::to_string(ids.size());
-    }
-    std::size_t clamped = mapped.clamped;
-    trajectory.joints = ids.size();
-    for (std::size_t r = 0; e.empty() && r < mapped.t.size(); ++r) {
-      JointArray q{};
-      for (std::size_t j = 0; j < ids.size(); ++j) {
-        q[j] = mapped.q[r][static_cast<int>(j)];
-        const double lo = config.gate.limits[j].q_min, hi = config.gate.limits[j].q_max;
-        if (q[j] >= lo && q[j] <= hi) continue;
-        if (!o.clamp) {
-          e = o.trajectory + ": row " + std::to_string(r + 1) + ": q" + std::to_string(j + 1) + " = " +
-              std::to_string(q[j]) + " rad is outside the drive's limits (--clamp to clamp)";
-          break;
-        }
-        q[j] = q[j] < lo ? lo : hi;
-        ++clamped;
-      }
-      trajectory.t_s.push_back(mapped.t[r]);
-      trajectory.q.push_back(q);
-    }
-    if (!e.empty()) {
-      std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
-      return 1;
-    }
-    if (clamped > 0) {
-      std::fprintf(stderr, "arkin can-stream: %s: %zu joint positions clamped into the limits (--clamp)\n",
-                   o.trajectory.c_str(), clamped);
-    }
-  } else if (!o.trajectory.empty()) {
-    // The one trajectory reader, and the joints' limits (the drives' or the robot's, as the gate has them): a row
-    // outside them is refused, naming line and column, unless --clamp.
-    arkin::TrajectoryTable table;
+  if (!o.trajectory.empty()) {
     std::size_t clamped = 0;
-    std::string e = arkin::load_trajectory_table(o.trajectory, table);
-    for (std::size_t j = 0; e.empty() && j < ids.size(); ++j) {
-      if (table.columns.size() > j + 1 && table.columns[j + 1] == "q" + std::to_string(j + 1)) {
-        e = arkin::check_positions(table, j + 1, config.gate.limits[j].q_min, config.gate.limits[j].q_max, o.clamp,
-                                   clamped);
-      }
-    }
-    if (e.empty()) e = from_table(table, ids.size(), trajectory);
+    const std::string e = o.mapping.empty()
+                              ? read_trajectory(o, config, ids.size(), trajectory, clamped)
+                              : read_mapped_trajectory(o, *robot_model, config, ids.size(), trajectory, clamped);
     if (!e.empty()) {
       std::fprintf(stderr, "arkin can-stream: %s\n", e.c_str());
       return 1;

@@ -9,17 +9,14 @@
 #include <string>
 
 #include "kinematics/model_toml.hpp"
+#include "tests/firmware_like/seed_arm_model.hpp"
 
 namespace {
 
 using namespace arkin;
 using namespace arkin::loop;
 
-kinematics::RobotModel seed_arm() {
-  kinematics::BuiltModel built = kinematics::load_model(std::string(ARKIN_SOURCE_DIR) + "/models/seed_arm.toml");
-  EXPECT_TRUE(built.model) << built.error_text();
-  return *built.model;
-}
+using arkin::testing_models::seed_arm;
 
 struct StepResponse {
   double overshoot = 0.0;            // of the step, past the target

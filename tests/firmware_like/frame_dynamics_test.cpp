@@ -11,17 +11,14 @@
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/jacobian.hpp"
 #include "kinematics/model_toml.hpp"
+#include "tests/firmware_like/seed_arm_model.hpp"
 
 namespace {
 
 using namespace arkin;
 using namespace arkin::loop;
 
-kinematics::RobotModel seed_arm() {
-  kinematics::BuiltModel built = kinematics::load_model(std::string(ARKIN_SOURCE_DIR) + "/models/seed_arm.toml");
-  EXPECT_TRUE(built.model) << built.error_text();
-  return *built.model;
-}
+using arkin::testing_models::seed_arm;
 
 double total_mass(const kinematics::RobotModel& robot) {
   double mass = 0.0;
