@@ -49,6 +49,13 @@ foreach(module base vision kinematics render hal firmware_like)
   endif()
 endforeach()
 
+# The host program (every subcommand) or the firmware build of it (docs/DEPLOY.md): tests of subcommands that need
+# OpenCV run with the host program only.
+if(TARGET arkin AND ARKIN_WITH_OPENCV)
+  set(ARKIN_HOST_PROGRAM ON)
+else()
+  set(ARKIN_HOST_PROGRAM OFF)
+endif()
 if(ARKIN_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -12,6 +12,9 @@ inline constexpr int kMaxFrameWidth = 1920;
 inline constexpr int kMaxFrameHeight = 1080;
 inline constexpr int kMaxFrameSide = kMaxFrameWidth;  // the longer side, in either orientation
 inline constexpr std::size_t kMaxFramePixels = std::size_t{kMaxFrameWidth} * kMaxFrameHeight;
+// V4L2 capture buffers mmapped at start-up (hal/camera/v4l2_camera.hpp): the driver fills one while the capture
+// thread converts another.
+inline constexpr int kV4l2Buffers = 4;
 
 // True when a width x height frame fits a max_width x max_height capacity turned either way (a 1080 x 1920
 // portrait frame fits 1920 x 1080).

@@ -10,17 +10,45 @@ arkin_module(firmware
   DEPS arkin::config arkin::vision arkin::kinematics arkin::render arkin::hal arkin::virtual_arm arkin::drive_setup
        arkin::hal_camera_frame arkin::pen)
 
-# The arkin program: a host build with CLI11 and OpenCV image I/O. Cross builds of the core leave it out.
-if(NOT ARKIN_WITH_OPENCV)
-  return()
-endif()
+# The loop's VRML robot models are core (render's VRML reader); URDF and assimp meshes are host only.
+target_sources(arkin_firmware PRIVATE loop/robot_vrml_model.cpp)
 
-find_package(CLI11 REQUIRED)
-# Subcommands read and write images and video at the edges (PNG out, image files in).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui aruco)
-# loop/robot_description.cpp: URDF models (urdfdom) and COLLADA/OBJ meshes (assimp), host only like OpenCV.
-arkin_module(firmware_host SOURCES loop/latency_plot.cpp loop/loop_runner.cpp loop/robot_description.cpp
-             DEPS arkin::firmware arkin::hal_opencv arkin::kinematics_urdf arkin::render_assimp ${OpenCV_LIBS})
+# The arkin program, in two builds (docs/DEPLOY.md, "The firmware build"):
+#   host      ARKIN_WITH_OPENCV=ON: CLI11, OpenCV image and video I/O, urdfdom, assimp: every subcommand.
+#   firmware  ARKIN_WITH_OPENCV=OFF (the aarch64/armhf presets): the realtime core, V4L2 capture, PNG/fb/hash sinks,
+#             TOML/VRML models; the subcommands that need OpenCV or urdfdom are left out (`arkin X` says so).
+set(ARKIN_OPENCV_COMMANDS calibrate detect marker model patt pen registration render workspace)
+if(ARKIN_WITH_OPENCV)
+  find_package(CLI11 REQUIRED)
+  # Subcommands read and write images and video at the edges (PNG out, image files in).
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui aruco)
+  # loop/robot_description.cpp: URDF models (urdfdom) and COLLADA/OBJ meshes (assimp), host only like OpenCV.
+  arkin_module(firmware_host SOURCES loop/latency_plot.cpp loop/loop_runner.cpp loop/robot_description.cpp
+               DEPS arkin::firmware arkin::hal_opencv arkin::kinematics_urdf arkin::render_assimp ${OpenCV_LIBS})
+  target_compile_definitions(arkin_firmware_host PRIVATE ARKIN_FIRMWARE_BUILD=0)
+  set(ARKIN_BUILD_VARIANT host)
+  set(ARKIN_FIRMWARE_BUILD false)
+  set(ARKIN_ABSENT_COMMANDS "")
+  set(ARKIN_PROGRAM_LIBS arkin::firmware_host CLI11::CLI11 ${OpenCV_LIBS})
+else()
+  # CLI11 is header-only: cross builds use the host's copy, in a folder of its own (not all of /usr/include).
+  find_path(ARKIN_CLI11_INCLUDE CLI/CLI.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+  set(cli11_dir ${CMAKE_BINARY_DIR}/cli11-headers)
+  file(MAKE_DIRECTORY ${cli11_dir})
+  if(NOT EXISTS ${cli11_dir}/CLI)
+    file(CREATE_LINK ${ARKIN_CLI11_INCLUDE}/CLI ${cli11_dir}/CLI SYMBOLIC)
+  endif()
+  add_library(arkin_cli11 INTERFACE)
+  target_include_directories(arkin_cli11 SYSTEM INTERFACE ${cli11_dir})
+  arkin_module(firmware_loop
+               SOURCES loop/latency_plot_firmware.cpp loop/loop_runner.cpp loop/robot_description_firmware.cpp
+               DEPS arkin::firmware arkin::hal_v4l2 arkin::hal_sinks_firmware)
+  target_compile_definitions(arkin_firmware_loop PRIVATE ARKIN_FIRMWARE_BUILD=1)
+  set(ARKIN_BUILD_VARIANT firmware)
+  set(ARKIN_FIRMWARE_BUILD true)
+  list(JOIN ARKIN_OPENCV_COMMANDS " " ARKIN_ABSENT_COMMANDS)
+  set(ARKIN_PROGRAM_LIBS arkin::firmware_loop arkin_cli11)
+endif()
 
 execute_process(COMMAND git describe --tags --always --dirty
                 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -32,13 +60,18 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware_lik
 
 # Subcommands are compiled into the executable itself so their static registrations are kept.
 file(GLOB ARKIN_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+if(NOT ARKIN_WITH_OPENCV)
+  foreach(command ${ARKIN_OPENCV_COMMANDS})
+    list(REMOVE_ITEM ARKIN_COMMAND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/commands/${command}.cpp)
+  endforeach()
+endif()
 add_executable(arkin main.cpp command_registry.cpp data_paths.cpp ${ARKIN_COMMAND_SOURCES})
 target_include_directories(arkin PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # Shipped data (firmware_like/data_paths.hpp): PREFIX/share/arkin when installed, the source tree when the program
 # runs inside this build tree.
 target_compile_definitions(arkin PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARKIN_BUILD_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 # The heap guard lets the realtime loop prove, at run time, that nothing allocates after freeze.
-target_link_libraries(arkin PRIVATE arkin::firmware arkin::firmware_host arkin::heap_guard CLI11::CLI11 ${OpenCV_LIBS} arkin_project_options)
+target_link_libraries(arkin PRIVATE arkin::firmware ${ARKIN_PROGRAM_LIBS} arkin::heap_guard arkin_project_options)
 # Libraries the subcommands use: each module adds itself to this list when it is present.
 foreach(lib arkin_config arkin_vision arkin_kinematics arkin_render arkin_hal arkin_hal_opencv)
   if(TARGET ${lib})

@@ -13,6 +13,12 @@ namespace arkin_main {  // named: `arkin` is a unity build (CMakeLists.txt)
 // Exit codes, the same in every command (README): 0 ok, 1 input error, 2 usage, 3 safe stop / unsolved.
 constexpr int kUsageError = 2;
 
+// A subcommand of the full program that this build leaves out (the firmware build: those that need OpenCV).
+bool is_absent(const std::string& name) {
+  const std::string absent = std::string(" ") + arkin::kAbsentCommands + " ";
+  return !name.empty() && absent.find(" " + name + " ") != std::string::npos;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"arkin: augmented-reality multibody animation for a robot arm"};
   app.set_version_flag("--version", std::string("arkin ") + arkin::kVersion);
@@ -31,6 +37,11 @@ int run(int argc, char** argv) {
   for (const arkin::cli::Command& command : arkin::cli::registered_commands()) {
     names += (names.empty() ? "" : ", ") + command.name;
     known = known || command.name == argv[1];
+  }
+  if (!known && is_absent(argv[1])) {
+    std::fprintf(stderr, "arkin: '%s' is not in this build (%s build; commands: %s; docs/DEPLOY.md)\n", argv[1],
+                 arkin::kBuildVariant, names.c_str());
+    return kUsageError;
   }
   if (!known) {
     std::fprintf(stderr, "arkin: unknown command '%s' (commands: %s; arkin --help)\n", argv[1], names.c_str());

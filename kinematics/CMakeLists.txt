@@ -3,7 +3,7 @@
 arkin_module(kinematics
   SOURCES robot_model.cpp model_toml.cpp forward_kinematics.cpp jacobian.cpp ik_closed_form.cpp ik_numerical.cpp
           dynamics.cpp simulation.cpp trajectory_csv.cpp shape_distance.cpp link_proxies.cpp interference.cpp
-          reach_envelope.cpp model_toml_writer.cpp
+          reach_envelope.cpp model_toml_writer.cpp model_format.cpp
   DEPS arkin::base arkin::config)
 
 if(ARKIN_WITH_OPENCV)

@@ -5,16 +5,11 @@
 
 #include <string>
 
+#include "kinematics/model_format.hpp"
 #include "kinematics/robot_model.hpp"
 #include "kinematics/urdf_import.hpp"
 
 namespace arkin::kinematics {
-
-enum class ModelFormat : std::uint8_t { kToml, kUrdf };
-
-// kUrdf when the file starts (after blanks and a byte-order mark) with '<', or cannot be read and ends in
-// .urdf / .xml; kToml otherwise.
-ModelFormat model_file_format(const std::string& path);
 
 // Loads either format; `urdf` carries the package path and tool link for URDF files (ignored for TOML).
 BuiltModel load_model_file(const std::string& path, const UrdfOptions& urdf = {});

@@ -14,6 +14,7 @@
 #include "firmware_like/commands/number_checks.hpp"
 #include "firmware_like/loop/loop_runner.hpp"
 #include "firmware_like/synthetic/demo_script.hpp"
+#include "firmware_like/version.hpp"
 
 namespace arkin_run_command {  // named: `arkin` is a unity build (CMakeLists.txt)
 
@@ -29,7 +30,8 @@ void add_common(CLI::App& app, RunOptions& o) {
   app.add_option("--trajectory", o.trajectory, "replay mode: the trajectory CSV of `arkin simulate`");
   app.add_flag("--clamp", o.clamp, "replay: clamp joint positions outside the model's limits (else refused)");
   app.add_option("--can", o.can, "CAN interface: loopback (in-process arm), vcan0, can0, or off");
-  app.add_option("--sink", o.sinks, "frame sink(s): none, mp4:PATH[:FPS], png:PATTERN[:EVERY], window, fb:/dev/fbN")
+  app.add_option("--sink", o.sinks,
+                 "frame sink(s): none, mp4:PATH[:FPS], png:PATTERN[:EVERY], window, fb:/dev/fbN, hash:PATH")
       ->expected(1, 8);
   app.add_option("--summary", o.summary, "telemetry summary JSON");
   app.add_option("--package-path", o.package_paths,
@@ -78,9 +80,10 @@ arkin::cli::Action setup_demo(CLI::App& app) {
     finish(*o);
     if (o->frames == 0 && o->seconds == 0.0) o->frames = static_cast<std::int64_t>(arkin::demo::kCycleSeconds * 60);
     // The demo writes where it is run (./out/), not next to the shipped scene (read-only when installed).
-    if (o->sinks.empty()) o->sinks = {"mp4:out/demo.mp4"};
+    // The firmware build (no OpenCV) has no MP4 writer nor latency plot: a PNG every 2 s instead of the video.
+    if (o->sinks.empty()) o->sinks = {arkin::kFirmwareBuild ? "png:out/demo_%05d.png:60" : "mp4:out/demo.mp4"};
     if (o->summary.empty()) o->summary = "out/summary.json";
-    if (o->latency_png.empty()) o->latency_png = "out/latency.png";
+    if (o->latency_png.empty() && !arkin::kFirmwareBuild) o->latency_png = "out/latency.png";
     return arkin::loop::run_loop(*o);
   };
 }

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <string>
 
 #include "firmware_like/command_registry.hpp"
 
@@ -19,6 +20,8 @@ arkin::cli::Action setup(CLI::App& /*app*/) {
     std::printf("target: x86_64\n");
 #endif
     std::printf("compiler: %s\n", __VERSION__);
+    std::printf("build: %s%s%s\n", arkin::kBuildVariant, arkin::kAbsentCommands[0] != '\0' ? " (without: " : "",
+                arkin::kAbsentCommands[0] != '\0' ? (std::string(arkin::kAbsentCommands) + ")").c_str() : "");
     return 0;
   };
 }

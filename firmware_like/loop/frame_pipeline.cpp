@@ -205,7 +205,8 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
                                  ImageView<Rgb8> out, JointTargets& targets) noexcept {
   const std::int64_t frame_start = monotonic_ns();
   FrameReport& r = ws.report;
-  const std::array<std::int64_t, kStageCount> previous_stage_ns = r.stage_ns;
+  std::array<std::int64_t, kStageCount> previous_stage_ns = r.stage_ns;
+  if (!input.measured_timings) previous_stage_ns = {};
   const kinematics::RobotModel& robot = *model.robot;
   r.sequence = input.sequence;
   r.capture_ns = input.capture_ns;

@@ -167,6 +167,9 @@ struct FrameInput {
   std::int64_t capture_ns = 0;   // monotonic (or simulated) time of the exposure
   std::uint64_t sequence = 0;
   const CanSnapshot* can = nullptr;  // the bus as last seen; null when CAN is off
+  // False: the timing bar shows no measured times (lockstep runs: the picture is then the same on every machine
+  // and build, and per-frame hashes compare; `arkin run --lockstep`).
+  bool measured_timings = true;
 };
 
 // The translucent ghost of the target pose as the loop draws it: sets every entry of `styles` (one per body)

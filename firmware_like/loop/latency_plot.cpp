@@ -31,6 +31,10 @@ std::string format_us(double ns) {
 
 }  // namespace
 
+bool latency_plot_in_build() {
+  return true;
+}
+
 bool write_latency_plot(const std::string& path, const std::vector<const StageCounter*>& stages, std::string& error) {
   const int height = 40 + kRowHeight * static_cast<int>(std::max<std::size_t>(stages.size(), 1));
   cv::Mat image(height, kWidth, CV_8UC3, cv::Scalar(255, 255, 255));

@@ -10,6 +10,9 @@
 
 namespace arkin::telemetry {
 
+// False in the firmware build (no OpenCV drawing): the loop then skips the plot with a note.
+bool latency_plot_in_build();
+
 // False with `error` set when the image cannot be written.
 bool write_latency_plot(const std::string& path, const std::vector<const StageCounter*>& stages, std::string& error);
 

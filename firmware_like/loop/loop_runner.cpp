@@ -23,7 +23,11 @@
 #include "firmware_like/loop/robot_description.hpp"
 #include "firmware_like/loop/telemetry.hpp"
 #include "firmware_like/synthetic/synthetic_camera.hpp"
+#if ARKIN_FIRMWARE_BUILD
+#include "hal/camera/v4l2_camera.hpp"
+#else
 #include "hal/camera/opencv_camera.hpp"
+#endif
 #include "hal/sink/frame_sink.hpp"
 
 namespace arkin::loop {
@@ -68,11 +72,21 @@ struct LiveStatus {
   std::int64_t frame_ns = 0;
 };
 
-// Where frames come from: the synthetic scene, or a file / device through OpenCV (capture thread only).
+// Cameras other than the synthetic one: files and devices through OpenCV on the host; V4L2 devices directly in the
+// firmware build (no OpenCV).
+#if ARKIN_FIRMWARE_BUILD
+using DeviceCamera = hal::V4l2Camera;
+constexpr bool kFilesAsCameras = false;
+#else
+using DeviceCamera = hal::OpenCvCamera;
+constexpr bool kFilesAsCameras = true;
+#endif
+
+// Where frames come from: the synthetic scene, or a file / device (capture thread only).
 class FrameSource {
  public:
   std::unique_ptr<demo::SyntheticCamera> synthetic;
-  std::unique_ptr<hal::OpenCvCamera> opencv;
+  std::unique_ptr<DeviceCamera> opencv;
   bool device = false;  // a V4L2 device paces itself
 
   Status read(std::uint64_t sequence, hal::CameraFrame& frame) {
@@ -155,6 +169,11 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   if (!options.sinks.empty()) scene.outputs.sinks = options.sinks;
   if (!options.summary.empty()) scene.outputs.summary = options.summary;
   if (!options.latency_png.empty()) scene.outputs.latency_png = options.latency_png;
+  if (!scene.outputs.latency_png.empty() && !telemetry::latency_plot_in_build()) {
+    std::fprintf(stderr, "arkin: the latency plot is not in this build (firmware build); %s not written\n",
+                 scene.outputs.latency_png.c_str());
+    scene.outputs.latency_png.clear();
+  }
   if (!options.frames_jsonl.empty()) scene.outputs.frames_jsonl = options.frames_jsonl;
 
   scene.robot_package_paths.insert(scene.robot_package_paths.begin(), options.package_paths.begin(),
@@ -197,7 +216,14 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     sc.fps = fps;
     source.synthetic = std::make_unique<demo::SyntheticCamera>(sc);
   } else {
-    source.opencv = std::make_unique<hal::OpenCvCamera>();
+    if (!kFilesAsCameras && scene.camera.source.rfind("/dev/video", 0) != 0) {
+      std::fprintf(stderr,
+                   "arkin: camera source %s: video files and image sequences are not in this build (firmware build "
+                   "without OpenCV: synthetic or a V4L2 device /dev/videoN)\n",
+                   scene.camera.source.c_str());
+      return 1;
+    }
+    source.opencv = std::make_unique<DeviceCamera>();
     const hal::CameraOpenResult opened = source.opencv->open(scene.camera.source, width, height);
     if (!opened.ok) {
       std::fprintf(stderr, "arkin: %s\n", opened.error.c_str());
@@ -408,6 +434,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       input.capture_ns = frame.capture_ns;
       input.sequence = frame.sequence;
       input.can = can ? &snapshot : nullptr;
+      input.measured_timings = !options.lockstep;
       const FrameReport& r = process_frame(model, *ws, input, out.image.view(), *targets);
       if (can) can->targets().publish();
       out.sequence = frame.sequence;

@@ -1,7 +1,8 @@
-// The host program's robot loaders: one function that opens a robot model file of either format (native
-// TOML or URDF, kinematics/model_file.hpp), and the assimp mesh loader for the formats the core does not
-// read. Every subcommand that takes a model and the loop's start-up (loop::RobotLoaders) go through here.
-// Host only (target arkin::firmware_host). Start-up only.
+// The program's robot loaders: one function that opens a robot model file of any format it reads, and the mesh
+// loader for the formats the core does not read. Every subcommand that takes a model and the loop's start-up
+// (loop::RobotLoaders) go through here. Two builds: the host's (robot_description.cpp, arkin::firmware_host: URDF
+// through urdfdom, meshes through assimp) and the firmware's (robot_description_firmware.cpp, no OpenCV: TOML and
+// VRML models, VRML97 and STL meshes, a clear error for the rest). Start-up only.
 #pragma once
 
 #include <string>
@@ -12,6 +13,9 @@
 #include "kinematics/robot_model.hpp"
 
 namespace arkin::robot_description {
+
+// True for .wrl / .vrml (any case).
+bool is_vrml_path(const std::string& path);
 
 // A .toml or a URDF (picked by content), or an OpenHRP/choreonoid VRML robot (.wrl, .vrml: Joint/Segment
 // PROTOs); `package_paths` are searched for package:// before ROS_PACKAGE_PATH.

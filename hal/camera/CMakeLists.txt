@@ -1,5 +1,7 @@
 # Frame storage is part of the realtime core; OpenCV sources are host side (arkin::hal_opencv).
 arkin_module(hal_camera_frame SOURCES camera_frame.cpp DEPS arkin::base)
+# V4L2 capture without OpenCV (mmap streaming, GREY / YUYV): the firmware build's camera; libc + Linux headers.
+arkin_module(hal_v4l2 SOURCES pixel_formats.cpp v4l2_camera.cpp DEPS arkin::hal_camera_frame)
 if(NOT ARKIN_WITH_OPENCV)
   return()
 endif()

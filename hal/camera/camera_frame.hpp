@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "base/image_view.hpp"
 #include "base/limits.hpp"
@@ -14,6 +15,15 @@ struct CameraFrame {
   StaticImage<Gray8, arkin::limits::kMaxFrameWidth, arkin::limits::kMaxFrameHeight> gray;
   std::int64_t capture_ns = 0;  // monotonic clock, when the frame was taken
   std::uint64_t sequence = 0;   // 1, 2, 3 ... per source; 0 = no frame yet
+};
+
+// What opening a camera source gave (OpenCvCamera, V4l2Camera): the frame size, or why not.
+struct CameraOpenResult {
+  bool ok = false;
+  std::string error;  // why not, naming the device or file
+  int width = 0;
+  int height = 0;
+  double fps = 0.0;  // as reported by the source; 0 when unknown
 };
 
 // Fills frame.gray from frame.rgb (ITU-R BT.601 luma, integer arithmetic: no heap, bounded).

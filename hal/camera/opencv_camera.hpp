@@ -12,14 +12,6 @@
 
 namespace arkin::hal {
 
-struct CameraOpenResult {
-  bool ok = false;
-  std::string error;  // why not, naming the device or file
-  int width = 0;
-  int height = 0;
-  double fps = 0.0;  // as reported by the source; 0 when unknown
-};
-
 class OpenCvCamera {
  public:
   OpenCvCamera();

@@ -1,4 +1,5 @@
-// The OpenCV-backed sinks (video file, PNG sequence, window) and the sink factory.
+// The OpenCV-backed sinks (video file, PNG sequence, window) and the sink factory of the host build; the core
+// sinks (none, fb, hash) come from hal/sink/core_sinks.cpp.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,11 +14,6 @@
 #include "hal/sink/framebuffer_sink.hpp"
 
 namespace arkin::hal {
-
-Status NullSink::write(ImageView<const Rgb8> /*frame*/, std::uint64_t /*sequence*/) {
-  ++frames_written_;
-  return Status::ok();
-}
 
 namespace {
 
@@ -101,38 +97,16 @@ class WindowSink final : public FrameSink {
   bool closed_ = false;
 };
 
-// "kind:rest" -> {kind, rest}; rest's last ":N" is an optional number.
-bool split_number_suffix(const std::string& rest, std::string& head, double& number) {
-  const std::size_t colon = rest.rfind(':');
-  if (colon == std::string::npos) {
-    head = rest;
-    return false;
-  }
-  char* end = nullptr;
-  const std::string tail = rest.substr(colon + 1);
-  const double value = std::strtod(tail.c_str(), &end);
-  if (tail.empty() || end == nullptr || *end != '\0') {
-    head = rest;
-    return false;
-  }
-  head = rest.substr(0, colon);
-  number = value;
-  return true;
-}
-
 }  // namespace
 
 SinkOpenResult open_sink(const std::string& description, int width, int height) {
   const std::size_t colon = description.find(':');
   const std::string kind = description.substr(0, colon);
   const std::string rest = colon == std::string::npos ? "" : description.substr(colon + 1);
-  if (kind == "none") {
-    return {std::make_unique<NullSink>(), ""};
-  }
   if (kind == "mp4") {
     std::string path;
     double fps = 30.0;
-    split_number_suffix(rest, path, fps);
+    split_sink_number(rest, path, fps);
     if (path.empty() || fps <= 0.0 || fps > 1000.0) {
       return {nullptr, "sink \"" + description + "\": expected mp4:PATH[:FPS] with 0 < FPS <= 1000"};
     }
@@ -145,17 +119,9 @@ SinkOpenResult open_sink(const std::string& description, int width, int height) 
   }
   if (kind == "png") {
     std::string pattern;
-    double every = 1.0;
-    split_number_suffix(rest, pattern, every);
-    if (pattern.find('%') == std::string::npos) {
-      return {nullptr, "sink \"" + description + "\": expected png:PATTERN[:EVERY], PATTERN with a %d-style field"};
-    }
-    if (!(every >= 1.0) || every != std::floor(every) || every > 1e9) {
-      return {nullptr, "sink \"" + description + "\": EVERY must be a whole number of frames, at least 1"};
-    }
-    const std::string folder = std::filesystem::path(pattern).parent_path().string();
-    if (std::string error = prepare_output_folder(folder, "the PNG frames"); !error.empty()) return {nullptr, error};
-    return {std::make_unique<PngSequenceSink>(pattern, static_cast<std::uint64_t>(every)), ""};
+    std::uint64_t every = 1;
+    if (std::string error = parse_png_sink(description, pattern, every); !error.empty()) return {nullptr, error};
+    return {std::make_unique<PngSequenceSink>(pattern, every), ""};
   }
   if (kind == "window") {
     if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
@@ -163,11 +129,7 @@ SinkOpenResult open_sink(const std::string& description, int width, int height) 
     }
     return {std::make_unique<WindowSink>(rest.empty() ? "arkin" : rest), ""};
   }
-  if (kind == "fb") {
-    return FramebufferSink::open_device(rest.empty() ? "/dev/fb0" : rest);
-  }
-  return {nullptr,
-          "sink \"" + description + "\": unknown kind \"" + kind + "\" (expected none, mp4, png, window or fb)"};
+  return open_core_sink(description, width, height);
 }
 
 }  // namespace arkin::hal

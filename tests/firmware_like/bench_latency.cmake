@@ -1,7 +1,7 @@
 # `arkin bench latency`: a few frames with and without stress-ng, the output's fields,
 # the messages when stress-ng / cyclictest are missing. Needs stress-ng and cyclictest (rt-tests) installed.
 # Release build only (not `unit`): real-time runs under a sanitizer measure the sanitizer.
-if(TARGET arkin)
+if(ARKIN_HOST_PROGRAM)
   foreach(case no-load load missing-tools)
     add_test(NAME arkin_bench_latency_${case}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_latency_cli_test.sh ${case} $<TARGET_FILE:arkin>

@@ -1,6 +1,6 @@
 # `arkin calibrate` end to end (host only: OpenCV + contrib aruco): views of a chessboard and of a ChArUco
 # board rendered through a known pinhole camera with mild distortion, calibrated back by the subcommand.
-if(NOT TARGET arkin)
+if(NOT ARKIN_HOST_PROGRAM)
   return()
 endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs aruco)

@@ -5,7 +5,7 @@ endif()
 
 # `arkin workspace`: the printed reach of the seed arm against its geometry, the PNG, bad input (a clear
 # message and a non-zero exit: the shell prints "exit-nonzero" only when arkin failed).
-if(NOT TARGET arkin)
+if(NOT ARKIN_HOST_PROGRAM)
   return()
 endif()
 set(models ${PROJECT_SOURCE_DIR}/models)

@@ -3,7 +3,7 @@ arkin_test(loop_pipeline_test SOURCES loop_pipeline_test.cpp DEPS arkin::firmwar
 target_compile_definitions(loop_pipeline_test PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The loop as a program: lockstep over 2,000 frames, real time with threads and sinks, SIGTERM, bad input.
-if(TARGET arkin)
+if(ARKIN_HOST_PROGRAM)
   foreach(case lockstep-2000 patterns own-drives realtime sigterm replay bad-input)
     add_test(NAME arkin_loop_${case}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loop_cli_test.sh ${case} $<TARGET_FILE:arkin> ${PROJECT_SOURCE_DIR}

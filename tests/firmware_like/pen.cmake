@@ -4,7 +4,7 @@ arkin_test(firmware_pen_scene_test SOURCES pen_scene_test.cpp DEPS arkin::firmwa
 
 # End to end through the arkin program (host): pivot calibration and frame picking on the synthetic pen world,
 # written into a copy of scenes/pen_demo.toml, checked against its ground truth; refusals; boards.
-if(NOT TARGET arkin)
+if(NOT ARKIN_HOST_PROGRAM)
   return()
 endif()
 set(pen_out ${CMAKE_CURRENT_BINARY_DIR}/pen)

@@ -1,7 +1,7 @@
 # URDF models everywhere a model is taken (models/urdf/: the project's UR5 and KR6 descriptions): model info
 # and convert, fk, ik, render (non-empty, the robot where the camera sees it), workspace, simulate, and a
 # scene whose [robot] model is a URDF run through the loop. Bad input: an unknown package, a missing mesh.
-if(NOT TARGET arkin)
+if(NOT ARKIN_HOST_PROGRAM)
   return()
 endif()
 set(urdf_models ${PROJECT_SOURCE_DIR}/models/urdf)

@@ -139,7 +139,7 @@ TEST(FrameSinks, NoneAndClearErrors) {
   ASSERT_TRUE(none.sink);
   EXPECT_EQ(none.sink->describe(), "none");
   auto unknown = arkin::hal::open_sink("gif:x.gif", 8, 8);
-  EXPECT_EQ(unknown.error, "sink \"gif:x.gif\": unknown kind \"gif\" (expected none, mp4, png, window or fb)");
+  EXPECT_EQ(unknown.error, "sink \"gif:x.gif\": unknown kind \"gif\" (expected none, mp4, png, window, fb or hash)");
   auto bad_png = arkin::hal::open_sink("png:out/frame.png", 8, 8);
   EXPECT_NE(bad_png.error.find("expected png:PATTERN[:EVERY]"), std::string::npos);
   auto bad_fps = arkin::hal::open_sink("mp4:x.mp4:0", 8, 8);

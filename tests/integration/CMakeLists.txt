@@ -1,6 +1,6 @@
 # SocketCAN integration tests: arkin-arm + arkin can-stream on vcan0 inside the user-mode-linux sandbox
 # (toolchain/vcan-sandbox), observed by candump and python-can. Label `vcan`; one guest at a time.
-if(NOT ARKIN_VCAN_TESTS OR NOT TARGET arkin OR NOT TARGET arkin-arm OR CMAKE_CROSSCOMPILING)
+if(NOT ARKIN_VCAN_TESTS OR NOT ARKIN_HOST_PROGRAM OR NOT TARGET arkin-arm OR CMAKE_CROSSCOMPILING)
   return()
 endif()
 # can_faults: the arm killed and restarted, garbage and error frames, an EMCY, an out-of-limit trajectory.

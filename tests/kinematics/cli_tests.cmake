@@ -1,5 +1,5 @@
 # The kinematics subcommands of `arkin`, run as ctest tests (host only: `arkin` needs CLI11).
-if(NOT TARGET arkin)
+if(NOT ARKIN_HOST_PROGRAM)
   return()
 endif()
 set(models ${PROJECT_SOURCE_DIR}/models)

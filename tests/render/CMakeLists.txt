@@ -60,7 +60,7 @@ endif()
 
 # `arkin render` end to end: a robot frame through FK (when the kinematics module is built), a single mesh,
 # and a broken file that must fail with its position.
-if(TARGET arkin)
+if(ARKIN_HOST_PROGRAM)
   set(render_cli_pose -0.0 0.210970 0.873494 0.552955 0.740131 0.306572 -0.229041)  # looks at the arm from 0.8 m
   if(TARGET arkin_kinematics)
     add_test(NAME arkin_render_seed_arm

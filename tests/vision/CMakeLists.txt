@@ -21,7 +21,7 @@ if(ARKIN_WITH_OPENCV AND TARGET generate_code_tables)
 endif()
 
 # The user-facing subcommands, end to end: write a marker PNG, detect it back (id, JSON schema, pose).
-if(TARGET arkin)
+if(ARKIN_HOST_PROGRAM)
   set(out ${CMAKE_CURRENT_BINARY_DIR})
   add_test(NAME vision_cli_marker_png COMMAND arkin marker --family tag36h11 --id 3 --size-mm 50 --dpi 200 --out ${out}/m3.png)
   set_tests_properties(vision_cli_marker_png PROPERTIES LABELS "unit;cli" FIXTURES_SETUP vision_marker_png)

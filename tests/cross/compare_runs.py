@@ -1,0 +1,63 @@
+#!/usr/bin/env python3
+"""Compares two lockstep runs of `arkin demo/run --lockstep` (e.g. x86-64 and aarch64, or host and firmware builds).
+
+Each run is a folder holding hashes.txt (the hash: sink), summary.json and frames.jsonl. What must be equal: every
+frame's hash, every frame line without its measured times, and the summary without its measured times (stages,
+deadline misses, elapsed time, the realtime setup the OS granted, the scene path). Prints the first difference.
+Exit 0 when equal, 1 when not, 2 on missing files.
+"""
+import json
+import sys
+from pathlib import Path
+
+TIMING_SUMMARY = {"stages", "deadline_misses"}
+TIMING_CONFIG = {"elapsed_s", "frame_thread", "scene", "pace"}
+TIMING_FRAME = {"stages_us", "deadline_missed", "capture_ns"}
+
+
+def load(folder):
+    f = Path(folder)
+    hashes = (f / "hashes.txt").read_text().splitlines()
+    summary = json.loads((f / "summary.json").read_text())
+    frames = [json.loads(line) for line in (f / "frames.jsonl").read_text().splitlines() if line.strip()]
+    for k in TIMING_SUMMARY:
+        summary.pop(k, None)
+    for k in TIMING_CONFIG:
+        summary.get("config", {}).pop(k, None)
+    for fr in frames:
+        for k in TIMING_FRAME:
+            fr.pop(k, None)
+    return hashes, summary, frames
+
+
+def main():
+    if len(sys.argv) != 3:
+        print("usage: compare_runs.py RUN_A RUN_B", file=sys.stderr)
+        return 2
+    try:
+        a, b = load(sys.argv[1]), load(sys.argv[2])
+    except (OSError, ValueError) as e:
+        print(f"compare_runs: {e}", file=sys.stderr)
+        return 2
+    for name, x, y in (("frame hashes", a[0], b[0]), ("frame lines", a[2], b[2])):
+        if len(x) != len(y):
+            print(f"{name}: {len(x)} vs {len(y)}")
+            return 1
+        for i, (p, q) in enumerate(zip(x, y)):
+            if p != q:
+                print(f"{name}: first difference at frame {i + 1}:\n  {p}\n  {q}")
+                return 1
+    if a[1] != b[1]:
+        for k in sorted(set(a[1]) | set(b[1])):
+            if a[1].get(k) != b[1].get(k):
+                print(f"summary: '{k}' differs:\n  {a[1].get(k)}\n  {b[1].get(k)}")
+        return 1
+    if not a[0]:
+        print("no frames")
+        return 1
+    print(f"equal: {len(a[0])} frame hashes, {len(a[2])} frame lines, the summary's deterministic fields")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
