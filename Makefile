@@ -4,6 +4,8 @@
 #   make bench       side-by-side benchmarks against the reference libraries
 #   make cross-test  the realtime core for aarch64 and armhf, unit tests under qemu-user
 #   make package     Debian packages of the host program: build/release/packages/*.deb
+#   make package-arm the firmware build (no OpenCV) for boards: build/{aarch64,armhf}/packages/*_{arm64,armhf}.deb
+#   make firmware-compare  the firmware build under qemu-aarch64 against x86-64: frame hashes, frame lines, summary
 #   make format      clang-format the sources in place
 #   make lint        clang-tidy + cppcheck on project code
 SHELL := /bin/bash
@@ -14,7 +16,7 @@ export CCACHE_NOHASHDIR := 1
 CTEST_JOBS ?= $(JOBS)
 SOURCES = $(shell git ls-files '*.cpp' '*.hpp' 2>/dev/null)
 
-.PHONY: all bootstrap build demo package test test-release test-asan test-fuzz test-tsan cross-test test-aarch64 test-armhf bench format lint clean
+.PHONY: all bootstrap build demo package package-arm firmware-compare test test-release test-asan test-fuzz test-tsan cross-test test-aarch64 test-armhf bench format lint clean
 
 all: build
 
@@ -33,6 +35,22 @@ demo: build
 
 package: build
 	cd build/release && cpack -G DEB -B packages
+
+# The firmware build of arkin cross-compiled (the aarch64 / armhf presets), packaged for dpkg --add-architecture-free
+# installs on the board (docs/DEPLOY.md).
+package-arm: bootstrap
+	for arch in aarch64 armhf; do \
+	  cmake --preset $$arch > /dev/null && cmake --build --preset $$arch -j $(JOBS) --target arkin arkin-arm && \
+	  (cd build/$$arch && cpack -G DEB -B packages) || exit 1; \
+	done
+
+# N lockstep demo frames: the x86-64 firmware build and the aarch64 one under qemu-user give the same frame hashes,
+# frame lines and summary (tests/cross/compare_runs.sh; docs/DEPLOY.md says how far they agree today).
+FRAMES ?= 240
+firmware-compare: bootstrap
+	cmake --preset firmware > /dev/null && cmake --build --preset firmware -j $(JOBS) --target arkin
+	cmake --preset aarch64 > /dev/null && cmake --build --preset aarch64 -j $(JOBS) --target arkin
+	tests/cross/compare_runs.sh build/firmware/bin/arkin build/aarch64/bin/arkin $(FRAMES) build/compare
 
 test: bootstrap
 	@$(MAKE) --no-print-directory test-release

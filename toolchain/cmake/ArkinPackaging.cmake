@@ -1,6 +1,7 @@
 # Install layout (FHS) and Debian packages (CPack): arkin (the program, its service and /etc/arkin/scene.toml),
 # arkin-arm (the virtual CiA 402 arm) and arkin-data (models, scenes, patterns, boards in share/arkin).
-# `cmake --install build/release --prefix /usr`, or `make package` (cpack: build/release/packages/*.deb).
+# `cmake --install build/release --prefix /usr`, or `make package` (cpack: build/release/packages/*.deb); the
+# firmware build cross-compiled for a board: `make package-arm` (build/aarch64/packages, build/armhf/packages).
 include(GNUInstallDirs)
 
 install(TARGETS arkin RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT arkin)
@@ -34,10 +35,27 @@ set(CPACK_STRIP_FILES ON)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL arkin arkin-arm arkin-data)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+if(CMAKE_CROSSCOMPILING)
+  # Board packages from a cross build (the firmware build for arm64 / armhf): the architecture named for dpkg, and
+  # the dependencies written out, since dpkg-shlibdeps cannot read the cross toolchain's libraries (they are not
+  # installed as multiarch packages). The firmware build needs libc and the C++ runtime only (docs/DEPLOY.md).
+  if(CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
+    set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
+  elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm")
+    set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE armhf)
+  else()
+    message(FATAL_ERROR "packages for ${CMAKE_SYSTEM_PROCESSOR}: no Debian architecture known")
+  endif()
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS OFF)
+  set(arkin_runtime_depends "libc6 (>= 2.34), libstdc++6 (>= 12), libgcc-s1")
+  set(CPACK_DEBIAN_ARKIN-ARM_PACKAGE_DEPENDS "${arkin_runtime_depends}")
+  set(CPACK_DEBIAN_ARKIN_PACKAGE_DEPENDS "arkin-data (= ${PROJECT_VERSION}), ${arkin_runtime_depends}")
+else()
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+  set(CPACK_DEBIAN_ARKIN_PACKAGE_DEPENDS "arkin-data (= ${PROJECT_VERSION})")
+endif()
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_ARKIN_PACKAGE_NAME arkin)
-set(CPACK_DEBIAN_ARKIN_PACKAGE_DEPENDS "arkin-data (= ${PROJECT_VERSION})")
 set(CPACK_DEBIAN_ARKIN_PACKAGE_CONTROL_EXTRA ${CMAKE_BINARY_DIR}/packaging/conffiles)
 set(CPACK_DEBIAN_ARKIN-ARM_PACKAGE_NAME arkin-arm)
 set(CPACK_DEBIAN_ARKIN-DATA_PACKAGE_NAME arkin-data)
