@@ -2,7 +2,7 @@
 """Compares two lockstep runs of `arkin demo/run --lockstep` (e.g. x86-64 and aarch64, or host and firmware builds).
 
 Each run is a folder holding hashes.txt (the hash: sink), summary.json and frames.jsonl. What must be equal: every
-frame's hash, every frame line without its measured times, and the summary without its measured times (stages,
+frame's hash, every frame line without its measured times (the IK residual within 1e-12 m), and the summary without its measured times (stages,
 deadline misses, elapsed time, the realtime setup the OS granted, the scene path). Prints the first difference.
 Exit 0 when equal, 1 when not, 2 on missing files.
 """
@@ -13,6 +13,9 @@ from pathlib import Path
 TIMING_SUMMARY = {"stages", "deadline_misses"}
 TIMING_CONFIG = {"elapsed_s", "frame_thread", "scene", "pace"}
 TIMING_FRAME = {"stages_us", "deadline_missed", "capture_ns"}
+# The IK's residual is a norm at rounding level (1e-17 m): x86-64's SSE2 Eigen and the board's scalar Eigen sum it
+# in another order. Compared to this tolerance, the rest of the line exactly.
+RESIDUAL_TOLERANCE_M = 1e-12
 
 
 def load(folder):
@@ -27,6 +30,8 @@ def load(folder):
     for fr in frames:
         for k in TIMING_FRAME:
             fr.pop(k, None)
+        residual = fr.pop("ik_position_error_m", 0.0)
+        fr["ik_residual_ok"] = abs(residual) <= RESIDUAL_TOLERANCE_M
     return hashes, summary, frames
 
 
