@@ -25,11 +25,12 @@ struct CornerKey {
 };
 struct CornerKeyHash {
   std::size_t operator()(const CornerKey& k) const {
-    std::size_t h = 1469598103934665603ull;
+    // FNV-1a in 64 bits, folded to size_t (32 bits on armhf, where the 64-bit basis did not fit: -Werror=overflow).
+    std::uint64_t h = 1469598103934665603ull;
     for (const std::uint32_t b : k.bits) {
       h = (h ^ b) * 1099511628211ull;
     }
-    return h;
+    return static_cast<std::size_t>(h ^ (h >> 32));
   }
 };
 using CornerIndex = std::unordered_map<CornerKey, std::uint32_t, CornerKeyHash>;
