@@ -41,6 +41,8 @@ struct DofLimits {
   double velocity = 1e9;
   double acceleration = 1e9;
   double effort = 1e9;
+  // The defaults stand for "none given": a model without an effort limit keeps 1e9.
+  [[nodiscard]] bool has_effort_limit() const noexcept { return effort < 1e8; }
 };
 
 // Rigid-body inertia in the body frame: mass (kg), centre of mass (m), inertia tensor about the centre

@@ -5,10 +5,6 @@
 
 namespace arkin::loop {
 
-namespace {
-constexpr double kEffortUnknown = 1e8;  // kinematics::DofLimits' default is 1e9: no limit
-}
-
 FollowerGains follower_gains(const kinematics::RobotModel& robot, const FollowerConfig& config) {
   FollowerGains g;
   g.kp.setZero(robot.dof);
@@ -67,9 +63,8 @@ int DynamicFollower::advance(const kinematics::RobotModel& robot, const Follower
     for (int i = 0; i < n; ++i) {
       const kinematics::DofLimits& l = robot.dof_limits[static_cast<std::size_t>(i)];
       const double wanted = tau_[i] + gains.kp[i] * (q_target[i] - q_[i]) - gains.kd[i] * qd_[i];
-      const double limit = l.effort < kEffortUnknown ? l.effort : wanted;
-      tau_[i] = l.effort < kEffortUnknown ? std::clamp(wanted, -limit, limit) : wanted;
-      if (l.effort < kEffortUnknown && std::fabs(wanted) > l.effort) saturated_ |= 1u << i;
+      tau_[i] = std::clamp(wanted, -l.effort, l.effort);  // a model without limits has 1e9
+      if (std::fabs(wanted) > l.effort) saturated_ |= 1u << i;
     }
     if (!kinematics::forward_dynamics(robot, scratch, q_, qd_, tau_) || !scratch.qdd.allFinite()) break;
     qdd_ = scratch.qdd;

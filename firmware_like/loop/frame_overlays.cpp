@@ -14,7 +14,6 @@ namespace arkin::loop {
 namespace {
 
 constexpr double kPi = 3.141592653589793;
-constexpr double kEffortUnknown = 1e8;  // a model without effort limits has 1e9 (kinematics::DofLimits)
 
 // Labels of 3-D things are collected while the geometry is drawn and placed after the panels, so that none
 // overlaps another or a panel (render/label_layout.hpp). In order of importance: first placed, first served.
@@ -242,7 +241,7 @@ void draw_joint_gauges(const PipelineModel& model, const PipelineWorkspace& ws, 
     if (model.overlays.effort && d.valid) {
       // |tau| of the effort limit: red past it.
       const int x = right + 6;
-      if (l.effort < kEffortUnknown) {
+      if (l.has_effort_limit()) {
         const double use = std::fabs(d.tau[i]) / l.effort;
         std::snprintf(label, sizeof label, "%3.0f%%", use * 100.0);
         render::BarStyle style;
@@ -264,11 +263,11 @@ void draw_joint_gauges(const PipelineModel& model, const PipelineWorkspace& ws, 
 // A torque as an arc about its joint's axis: the share of the effort limit it uses (of 3/4 of a turn; the
 // value's size against the moment scale when the model has no limit), turning the way it acts.
 void draw_torque_arc(const PipelineModel& model, const Pose3& T_cam_base, const Eigen::Vector3d& origin,
-                     const Eigen::Vector3d& axis, double tau, double effort, Rgb8 colour,
+                     const Eigen::Vector3d& axis, double tau, const kinematics::DofLimits& limits, Rgb8 colour,
                      ImageView<Rgb8> out) noexcept {
   const render::RenderCamera& camera = model.render_camera;
-  const double share =
-      effort < kEffortUnknown ? std::fabs(tau) / effort : std::fabs(tau) / (4.0 * model.scales.moment_per_10cm);
+  const double share = limits.has_effort_limit() ? std::fabs(tau) / limits.effort
+                                                 : std::fabs(tau) / (4.0 * model.scales.moment_per_10cm);
   const double sweep = 1.5 * kPi * std::min(share, 1.0) * (tau < 0.0 ? -1.0 : 1.0);
   if (std::fabs(sweep) < 0.02 || !axis.allFinite() || axis.norm() < 0.5) return;
   const Eigen::Vector3d a = axis.normalized();
@@ -351,7 +350,7 @@ void draw_frames_and_arrows(const PipelineModel& model, const PipelineWorkspace&
       const int i = joint.first_dof;
       const kinematics::DofLimits& l = robot.dof_limits[static_cast<std::size_t>(i)];
       const double tau = d.tau[i];
-      const bool over = l.effort < kEffortUnknown && std::fabs(tau) > l.effort;
+      const bool over = l.has_effort_limit() && std::fabs(tau) > l.effort;
       const Rgb8 colour = over ? kBad : kTorque;
       const Eigen::Vector3d& origin = d.joint_origin[static_cast<std::size_t>(j)];
       if (joint.type == kinematics::JointType::kPrismatic) {
@@ -360,8 +359,7 @@ void draw_frames_and_arrows(const PipelineModel& model, const PipelineWorkspace&
         label_at(labels, camera, tip, colour, "F%d %+.1f N%s", i + 1, tau,
                  d.tau_source != TorqueSource::kComputed ? "" : "*");
       } else {
-        draw_torque_arc(model, T_cam_base, origin, d.joint_axis[static_cast<std::size_t>(j)], tau, l.effort, colour,
-                        out);
+        draw_torque_arc(model, T_cam_base, origin, d.joint_axis[static_cast<std::size_t>(j)], tau, l, colour, out);
         label_at(labels, camera, T_cam_base * origin, colour, "tau%d %+.1f Nm%s", i + 1, tau,
                  d.tau_source != TorqueSource::kComputed ? "" : "*");
       }
