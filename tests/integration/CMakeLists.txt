@@ -1,28 +1,42 @@
 # SocketCAN integration tests: arkin-arm + arkin can-stream on vcan0 inside the user-mode-linux sandbox
 # (toolchain/vcan-sandbox), observed by candump and python-can. Label `vcan`; one guest at a time.
-if(NOT ARKIN_VCAN_TESTS OR NOT ARKIN_HOST_PROGRAM OR NOT TARGET arkin-arm OR CMAKE_CROSSCOMPILING)
+if(NOT ARKIN_VCAN_TESTS OR NOT ARKIN_HOST_PROGRAM OR NOT TARGET arkin-arm OR NOT TARGET arkin-firmware
+   OR CMAKE_CROSSCOMPILING)
   return()
 endif()
 # can_faults: the arm killed and restarted, garbage and error frames, an EMCY, an out-of-limit trajectory.
 # loop_run: `arkin run --can vcan0` drives arkin-arm; the arm follows marker 1, holds while it is covered,
 # quick-stops on SIGTERM and when arkin is killed (the drives' heartbeat consumer).
+# The host program drives the bus in can_end_to_end and loop_run (which plots the latency); the other scripts run
+# the firmware build, the one a board runs, which starts in 0.3 s in the guest where the host program's 265 shared
+# libraries take 2-6 s (firmware_like/CMakeLists.txt).
 foreach(script can_end_to_end can_soak can_faults loop_run)
+  set(program $<TARGET_FILE:arkin-firmware>)
+  if(script STREQUAL "can_end_to_end" OR script STREQUAL "loop_run")
+    set(program $<TARGET_FILE:arkin>)
+  endif()
   add_test(NAME vcan_${script}
            COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vcan-sandbox ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh
-                   $<TARGET_FILE:arkin> $<TARGET_FILE:arkin-arm> ${CMAKE_CURRENT_BINARY_DIR}/${script})
+                   ${program} $<TARGET_FILE:arkin-arm> ${CMAKE_CURRENT_BINARY_DIR}/${script})
   set_tests_properties(vcan_${script} PROPERTIES LABELS "vcan;integration" TIMEOUT 200 RESOURCE_LOCK vcan_sandbox)
 endforeach()
 set_tests_properties(vcan_loop_run PROPERTIES LABELS "vcan;integration;loop" TIMEOUT 400)
-# can_faults boots five streams in one guest: 81 s on a quiet host, 161-173 s with two busy loops on it, over
-# 200 s with a build running as well.
+# can_faults boots five streams in one guest: 81 s on a quiet host with the host program, 161-173 s with two busy
+# loops on it, over 200 s with a build running as well.
 set_tests_properties(vcan_can_faults PROPERTIES TIMEOUT 400)
 # can_drives: can-stream against arkin-arm with each personality of real drives (--profile), a mapping it cannot use,
-# all of them on one bus, a drives file with the EDS, SIGTERM, 20 normal ends: one guest per case.
-foreach(case slow-transitions late-mode-display fixed-mapping no-bootup minimal-od lossy-tpdo fixed-mapping-other
+# all of them on one bus, a drives file with the EDS, SIGTERM, 20 normal ends. The six personalities share a guest.
+foreach(case slow-transitions,late-mode-display,fixed-mapping,no-bootup,minimal-od,lossy-tpdo fixed-mapping-other
              mixed minimal-od-eds sigterm repeat)
-  add_test(NAME vcan_can_drives_${case}
+  string(FIND "${case}" "," comma)
+  set(name ${case})
+  if(comma GREATER -1)
+    set(name personalities)
+  endif()
+  add_test(NAME vcan_can_drives_${name}
            COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vcan-sandbox ${CMAKE_CURRENT_SOURCE_DIR}/can_drives.sh
-                   $<TARGET_FILE:arkin> $<TARGET_FILE:arkin-arm> ${CMAKE_CURRENT_BINARY_DIR}/can_drives_${case} ${case})
-  set_tests_properties(vcan_can_drives_${case} PROPERTIES LABELS "vcan;integration" TIMEOUT 200
+                   $<TARGET_FILE:arkin-firmware> $<TARGET_FILE:arkin-arm> ${CMAKE_CURRENT_BINARY_DIR}/can_drives_${name}
+                   ${case})
+  set_tests_properties(vcan_can_drives_${name} PROPERTIES LABELS "vcan;integration" TIMEOUT 200
                        RESOURCE_LOCK vcan_sandbox)
 endforeach()

@@ -6,10 +6,10 @@
 # 20 normal ends in a row raise no EMCY 0x8130.
 # usage: can_drives.sh ARKIN ARKIN_ARM WORKDIR [CASE]
 #   CASE: one personality (slow-transitions, late-mode-display, fixed-mapping, no-bootup, minimal-od, lossy-tpdo),
-#   fixed-mapping-other, mixed, minimal-od-eds, sigterm, repeat; absent: all of them (ctest runs one case each).
+#   fixed-mapping-other, mixed, minimal-od-eds, sigterm, repeat, or several of them comma-separated; absent: all.
 set -u
 arkin=$1 arm=$2 work=$3 only=${4:-}
-wanted() { [ -z "$only" ] || [ "$only" = "$1" ]; }
+wanted() { [ -z "$only" ] || [[ ",$only," == *",$1,"* ]]; }
 here=$(cd "$(dirname "$0")" && pwd)
 . "$here/candump_drain.sh"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
