@@ -125,19 +125,29 @@ Status send_nmt(CanTransport& bus, canopen::NmtCommand command, int node) noexce
 std::string SdoClient::transfer(int node, const CanFrame& request, SdoAddress at, bool upload, std::uint32_t& value,
                                 const std::string& what) {
   last_abort_ = 0;
-  ws_.sdo_node = node;
-  ws_.sdo_reply_ready = false;
-  const Status sent = bus_.send(request);
-  if (!sent) return "node " + std::to_string(node) + ": " + what + ": send failed: " + sent.message();
-  const bool replied =
-      pump_until(config_, ws_, bus_, waiter_, config_.sdo_timeout_ns, [&] { return ws_.sdo_reply_ready; });
-  ws_.sdo_node = 0;
+  bool replied = false;
+  // A drive busy for longer than the timeout answers late: ask once more before giving up (every object the
+  // master reads or writes takes a repeated request). The late answer to the first request is then either this
+  // one's (the same object) or, arriving during a later transfer, counted stale and ignored (master_handle_frame).
+  for (int attempt = 0; attempt <= config_.sdo_retries && !replied; ++attempt) {
+    ws_.sdo_node = node;
+    ws_.sdo_at = at;
+    ws_.sdo_reply_ready = false;
+    const Status sent = bus_.send(request);
+    if (!sent) {
+      ws_.sdo_node = 0;
+      return "node " + std::to_string(node) + ": " + what + ": send failed: " + sent.message();
+    }
+    replied = pump_until(config_, ws_, bus_, waiter_, config_.sdo_timeout_ns, [&] { return ws_.sdo_reply_ready; });
+    ws_.sdo_node = 0;
+    // Tell the server the transfer is over, as CiA 301 asks of a client that gives up.
+    if (!replied) (void)bus_.send(canopen::sdo_abort(canopen::sdo_rx_id(node), at, canopen::kAbortTimeout));
+  }
   if (!replied) {
     last_abort_ = canopen::kAbortTimeout;
-    // Tell the server the transfer is over, as CiA 301 asks of a client that gives up.
-    (void)bus_.send(canopen::sdo_abort(canopen::sdo_rx_id(node), at, canopen::kAbortTimeout));
     return "node " + std::to_string(node) + ": " + what + ": no SDO reply within " +
-           std::to_string(config_.sdo_timeout_ns / 1'000'000) + " ms";
+           std::to_string(config_.sdo_timeout_ns / 1'000'000) + " ms" +
+           (config_.sdo_retries > 0 ? ", " + std::to_string(config_.sdo_retries + 1) + " times" : "");
   }
   const SdoMessage& m = ws_.sdo_reply;
   if (m.kind == SdoMessage::Kind::kAbort) {
@@ -614,7 +624,10 @@ ShutDownResult shut_down(const CanBusConfig& config, MasterWorkspace& ws, CanTra
         confirmed = state != DriveState::kOperationEnabled;
       }
     }
-    if (n.consumer_configured) {
+    if (n.consumer_configured && !confirmed) {
+      // Its heartbeat consumer is the last safety net: once the master is silent, the drive stops itself.
+      line += " heartbeat consumer left on (the drive stops when the master's heartbeat ends),";
+    } else if (n.consumer_configured) {
       const std::string e = sdo.download(n.id, {0x1016, 1}, 0, 4);
       line += e.empty() ? " heartbeat consumer off," : " " + e + ",";
       n.consumer_configured = !e.empty();

@@ -57,6 +57,7 @@ std::string validate(const CanBusConfig& c) {
   if (c.boot_timeout_ns < 1'000'000 || c.boot_timeout_ns > 60'000'000'000) return "boot_timeout: expected 1 ms .. 60 s";
   if (c.boot_grace_ns < 0 || c.boot_grace_ns > 60'000'000'000) return "boot_grace: expected 0 .. 60 s";
   if (c.sdo_timeout_ns < 1'000'000 || c.sdo_timeout_ns > 10'000'000'000) return "sdo_timeout: expected 1 ms .. 10 s";
+  if (c.sdo_retries < 0 || c.sdo_retries > 5) return "sdo_retries: expected 0..5";
   if (c.poll_interval_ns < 100'000 || c.poll_interval_ns > c.transition_timeout_ns) {
     return "poll_interval: expected 0.1 ms .. transition_timeout";
   }

@@ -46,6 +46,7 @@ struct CanBusConfig {
   std::uint16_t drive_master_timeout_ms = 500;      // written to each drive's 0x1016:01 (drive consumes master)
   std::uint8_t sync_overflow = 240;                 // SYNC counter runs 1..sync_overflow
   std::int64_t sdo_timeout_ns = 200'000'000;
+  int sdo_retries = 1;                           // a timed-out SDO request is sent again this many times
   std::int64_t boot_timeout_ns = 3'000'000'000;  // NMT reset -> every node found (boot-up message or SDO)
   std::int64_t boot_grace_ns =
       300'000'000;  // wait this long (at most boot_timeout) for boot-ups, then probe by SDO (0x1000)

@@ -125,12 +125,16 @@ void master_handle_frame(const CanBusConfig& config, MasterWorkspace& ws, const 
         ++ws.counters.malformed;
         return;
       }
-      if (ws.sdo_node == node && !ws.sdo_reply_ready) {
-        ws.sdo_reply = canopen::decode_sdo(f, false);
-        ws.sdo_reply_ready = true;
-      } else {
-        ++ws.counters.unexpected;  // a reply nobody asked for
+      // A late answer to a request that timed out (the drive was busy) comes when nothing is pending, after the
+      // answer to the repeated request, or during a later transfer, naming its own object: stale, ignored.
+      const canopen::SdoMessage reply = canopen::decode_sdo(f, false);
+      const bool about_another = reply.kind != canopen::SdoMessage::Kind::kInvalid && !(reply.at == ws.sdo_at);
+      if (ws.sdo_node != node || ws.sdo_reply_ready || about_another) {
+        ++ws.counters.sdo_stale;
+        return;
       }
+      ws.sdo_reply = reply;
+      ws.sdo_reply_ready = true;
       return;
     }
     default: ++ws.counters.unexpected; return;

@@ -61,6 +61,7 @@ struct MasterCounters {
   std::uint64_t unexpected = 0;    // an identifier the master does not use (the filter should make this 0)
   std::uint64_t tpdo_late = 0;     // a drive's TPDO had not arrived when the next cycle began (per drive, per cycle)
   std::uint64_t drain_capped = 0;  // cycles that hit limits::kDrainPerCycle
+  std::uint64_t sdo_stale = 0;     // an SDO reply about another object: a late answer to a request that timed out
 };
 
 struct MasterWorkspace {
@@ -78,6 +79,7 @@ struct MasterWorkspace {
   MasterCounters counters;
   // The start-up SDO client's one outstanding transfer.
   int sdo_node = 0;
+  canopen::SdoAddress sdo_at;  // the object asked about: a reply about another one is stale
   bool sdo_reply_ready = false;
   canopen::SdoMessage sdo_reply;
 };

@@ -46,6 +46,7 @@ void read_bus_timing(const config::Reader& t, CanBusConfig& bus) {
   ms16("drive_master_timeout_ms", 20, 60000, bus.drive_master_timeout_ms);
   if (t.has("lost_tpdo_limit"))
     bus.lost_tpdo_limit = static_cast<std::uint32_t>(t.integer_in("lost_tpdo_limit", 1, 1000));
+  if (t.has("sdo_retries")) bus.sdo_retries = static_cast<int>(t.integer_in("sdo_retries", 0, 5));
   if (t.has("master_node_id")) bus.master_node_id = static_cast<int>(t.integer_in("master_node_id", 1, 127));
   if (t.has("heartbeat_timeout_ms") && !t.has("drive_master_timeout_ms")) {
     // The drives give the master twice as long as the master gives them (as can-stream always did).
@@ -60,6 +61,7 @@ void copy_bus_timing(const CanBusConfig& from, CanBusConfig& to) {
   to.boot_timeout_ns = from.boot_timeout_ns;
   to.boot_grace_ns = from.boot_grace_ns;
   to.sdo_timeout_ns = from.sdo_timeout_ns;
+  to.sdo_retries = from.sdo_retries;
   to.drive_heartbeat_ms = from.drive_heartbeat_ms;
   to.master_heartbeat_ms = from.master_heartbeat_ms;
   to.drive_master_timeout_ms = from.drive_master_timeout_ms;
@@ -136,6 +138,7 @@ void read_drive_setup(const config::Reader& table, const std::string& base_folde
                                               "boot_timeout_ms",
                                               "boot_grace_ms",
                                               "sdo_timeout_ms",
+                                              "sdo_retries",
                                               "drive_heartbeat_ms",
                                               "master_heartbeat_ms",
                                               "lost_tpdo_limit",

@@ -133,6 +133,7 @@ StreamReport run_stream(const CanBusConfig& config, CanTransport& bus, const Tar
       report.master = ws.counters;
       report.tpdo_lost = tpdo_lost(config, ws);
       report.shut_down = shut_down(config, ws, bus, *waiter);
+      report.master.sdo_stale = ws.counters.sdo_stale;  // the safe end's late replies too
     };
     if (options.simulated_time) {
       session();
@@ -174,7 +175,8 @@ std::string format_report(const StreamReport& r) {
       buf, sizeof(buf),
       "cycles %llu  frames sent %llu received %llu  SYNC %llu  RPDO %llu\n"
       "SYNC period min/mean/max %.3f / %.3f / %.3f ms  timer overruns %llu  cycle work max %.1f us\n"
-      "lost TPDOs %llu (late %llu)  malformed %llu  unexpected %llu  ENOBUFS %llu  EAGAIN %llu  send failures %llu\n"
+      "lost TPDOs %llu (late %llu)  malformed %llu  unexpected %llu  stale SDO replies %llu  ENOBUFS %llu  EAGAIN %llu "
+      " send failures %llu\n"
       "error frames %llu  bus-off %s  error-passive %s  gate clamped %llu non-finite %llu\n"
       "bus load per cycle %u bits: %.1f%% at 1 Mbit/s, %.1f%% at 500 kbit/s\n"
       "final tracking error %.6f rad\n",
@@ -185,8 +187,8 @@ std::string format_report(const StreamReport& r) {
       static_cast<unsigned long long>(r.timer_overruns), static_cast<double>(r.cycle_work_max_ns) * 1e-3,
       static_cast<unsigned long long>(r.tpdo_lost), static_cast<unsigned long long>(r.master.tpdo_late),
       static_cast<unsigned long long>(r.master.malformed), static_cast<unsigned long long>(r.master.unexpected),
-      static_cast<unsigned long long>(r.transport.enobufs), static_cast<unsigned long long>(r.transport.eagain),
-      static_cast<unsigned long long>(r.transport.send_failures),
+      static_cast<unsigned long long>(r.master.sdo_stale), static_cast<unsigned long long>(r.transport.enobufs),
+      static_cast<unsigned long long>(r.transport.eagain), static_cast<unsigned long long>(r.transport.send_failures),
       static_cast<unsigned long long>(r.transport.error_frames), r.bus.bus_off ? "yes" : "no",
       r.bus.error_passive ? "yes" : "no", static_cast<unsigned long long>(r.gate_clamped),
       static_cast<unsigned long long>(r.gate_non_finite), r.bits_per_cycle,
@@ -215,6 +217,7 @@ std::string report_json(const StreamReport& r) {
       buf, sizeof(buf),
       "{\"brought_up\": %s, \"cycles\": %llu, \"frames_sent\": %llu, \"frames_received\": %llu, "
       "\"sync_sent\": %llu, \"tpdo_lost\": %llu, \"tpdo_late\": %llu, \"malformed\": %llu, \"unexpected\": %llu, "
+      "\"sdo_stale\": %llu, "
       "\"enobufs\": %llu, \"eagain\": %llu, \"send_failures\": %llu, \"error_frames\": %llu, "
       "\"period_min_ns\": %lld, \"period_mean_ns\": %.0f, \"period_max_ns\": %lld, "
       "\"final_tracking_error_rad\": %.9f, \"safe_stop\": \"%s\", \"safe_stop_node\": %d, "
@@ -223,8 +226,9 @@ std::string report_json(const StreamReport& r) {
       static_cast<unsigned long long>(r.master.frames_sent), static_cast<unsigned long long>(r.master.frames_received),
       static_cast<unsigned long long>(r.master.sync_sent), static_cast<unsigned long long>(r.tpdo_lost),
       static_cast<unsigned long long>(r.master.tpdo_late), static_cast<unsigned long long>(r.master.malformed),
-      static_cast<unsigned long long>(r.master.unexpected), static_cast<unsigned long long>(r.transport.enobufs),
-      static_cast<unsigned long long>(r.transport.eagain), static_cast<unsigned long long>(r.transport.send_failures),
+      static_cast<unsigned long long>(r.master.unexpected), static_cast<unsigned long long>(r.master.sdo_stale),
+      static_cast<unsigned long long>(r.transport.enobufs), static_cast<unsigned long long>(r.transport.eagain),
+      static_cast<unsigned long long>(r.transport.send_failures),
       static_cast<unsigned long long>(r.transport.error_frames), static_cast<long long>(r.period_min_ns),
       r.period_mean_ns, static_cast<long long>(r.period_max_ns), r.final_tracking_error_rad, to_string(r.safe_stop),
       r.safe_stop_node, r.safe_stop_code, static_cast<unsigned long long>(r.gate_clamped), r.bits_per_cycle);

@@ -81,8 +81,9 @@ TEST(MasterFaults, GarbageFramesAreCountedFilteredAndHarmless) {
   ASSERT_TRUE(rig.spy().send(make_frame(0x7E5, {0})).is_ok());  // LSS, unused
   for (int k = 0; k < 20; ++k) ASSERT_FALSE(rig.cycle(request).safe_stop);
   EXPECT_EQ(rig.ws.counters.malformed, 2u);
-  EXPECT_EQ(rig.ws.counters.unexpected, 1u);  // the unasked SDO reply passes the filter and is counted
-  EXPECT_EQ(rig.master().filtered(), 2u);     // the unused ids never reached the master
+  EXPECT_EQ(rig.ws.counters.unexpected, 0u);
+  EXPECT_EQ(rig.ws.counters.sdo_stale, 1u);  // the unasked SDO reply passes the filter and is counted stale
+  EXPECT_EQ(rig.master().filtered(), 2u);    // the unused ids never reached the master
   EXPECT_EQ(rig.ws.counters.tpdo_late, 0u);
   rig.drain();
   EXPECT_EQ(tpdo_lost(rig.config, rig.ws), 0u);

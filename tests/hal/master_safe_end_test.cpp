@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
+#include <string>
 
 #include "hal/canopen/cob_id.hpp"
 #include "hal/cia402/drive_state.hpp"
@@ -139,6 +141,64 @@ TEST(MasterSafeEnd, LostTpdosAreToleratedUpToTheLimitInARow) {
   for (int k = 0; k < 6; ++k) rig.cycle(hold);
   EXPECT_EQ(rig.ws.safe_stop, SafeStopReason::kTpdoLost);
   EXPECT_EQ(rig.ws.safe_stop_node, 3);
+}
+
+// A drive that answers late during the safe end (a loaded drive, or a gateway that stalls): the arm stops
+// processing for `freeze_ns` from the master's first statusword read of node `node` after streaming began.
+struct StallAtSafeEnd {
+  LoopbackRig& rig;
+  int node;
+  std::int64_t freeze_ns;
+  std::size_t syncs_before = 50;
+  std::size_t syncs = 0;
+  std::int64_t frozen_until = -1;
+  void operator()(std::int64_t t) {
+    const std::size_t before = rig.seen.size();
+    rig.observe();
+    for (std::size_t i = before; i < rig.seen.size(); ++i) {
+      const CanFrame& f = rig.seen[i];
+      if (f.id == canopen::kSync) ++syncs;
+      const bool reads_statusword =
+          f.id == canopen::sdo_rx_id(node) && f.data[0] == 0x40 && get_u16(f, 1) == cia402::kStatusword;
+      if (frozen_until < 0 && syncs >= syncs_before && reads_statusword) frozen_until = t + freeze_ns;
+    }
+    if (frozen_until >= 0 && t < frozen_until) return;
+    rig.step_arm(t);
+  }
+};
+
+TEST(MasterSafeEnd, ALateSdoReplyAtTheSafeEndIsRetriedAndAStaleOneIgnored) {
+  // 300 ms of silence, longer than the 200 ms SDO timeout: the first read times out and is retried; the drive's
+  // late answer to it then arrives during the next request and must not be taken for that request's answer.
+  LoopbackRig rig;
+  StallAtSafeEnd stall{rig, 5, 300'000'000};
+  StreamOptions options;
+  options.simulated_time = true;
+  options.hold_cycles = 100;
+  const StreamReport report = run_stream(rig.config, rig.master(), nullptr, options, std::ref(stall));
+  ASSERT_GE(stall.frozen_until, 0) << "the stall never started";
+  EXPECT_TRUE(report.shut_down.ok) << format_report(report);
+  expect_nothing_enabled(rig);
+  EXPECT_GE(report.master.sdo_stale, 1u) << "the late reply was not recognised as stale";
+}
+
+TEST(MasterSafeEnd, ADriveThatCannotBeConfirmedDisabledKeepsWatchingTheMaster) {
+  // The arm stalls for 3 s from node 5's first safe-end read: the master cannot confirm nodes 5 and 6 disabled.
+  // It must not switch their heartbeat consumers off, so that the drives stop themselves once it is silent.
+  LoopbackRig rig;
+  StallAtSafeEnd stall{rig, 5, 3'000'000'000};
+  StreamOptions options;
+  options.simulated_time = true;
+  options.hold_cycles = 100;
+  const StreamReport report = run_stream(rig.config, rig.master(), nullptr, options, std::ref(stall));
+  ASSERT_GE(stall.frozen_until, 0) << "the stall never started";
+  EXPECT_FALSE(report.shut_down.ok) << "an unconfirmed drive must be reported";
+  const std::string log = format_report(report);
+  EXPECT_NE(log.find("heartbeat consumer left on"), std::string::npos) << log;
+  // The drives come back, hear the queued requests, then no master: their heartbeat consumers trip.
+  rig.now = stall.frozen_until;
+  run_arm_alone(rig, 3'000'000'000);
+  expect_nothing_enabled(rig);
 }
 
 }  // namespace

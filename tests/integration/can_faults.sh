@@ -65,9 +65,10 @@ wait $helper
 tail -n 6 garbage.out
 check "garbage injected while streaming" "[ -e garbage.done ] && drain_candump garbage.log && streamed_after garbage.log 7E5"
 check "garbage -> stream completes (exit 0)" "[ $rc -eq 0 ]"
-# unexpected == 1: the drive's SDO reply; 123 and 7E5 would each add one had the receive filter let them through.
+# sdo_stale == 1: the drive's SDO reply to a request the master did not make; 123 and 7E5 would each count as
+# unexpected had the receive filter let them through.
 check "garbage -> 2 malformed counted, unused ids filtered" \
-  "$observer report garbage.json malformed == 2 unexpected == 1 tpdo_lost == 0"
+  "$observer report garbage.json malformed == 2 unexpected == 0 sdo_stale == 1 tpdo_lost == 0"
 check "error frame counted" "$observer report garbage.json error_frames '>=' 1"
 
 # 4. An EMCY from a drive stops the stream.
