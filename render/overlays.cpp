@@ -1,8 +1,10 @@
 #include "render/overlays.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include "render/bitmap_font.hpp"
@@ -72,6 +74,19 @@ int draw_text(ImageView<Rgb8> frame, int x, int y, std::string_view text, const 
       continue;
     }
     const Glyph& g = glyph(c);
+    if (scale == 1 && pen_x >= 0 && pen_y >= 0 && pen_x + kGlyphWidth <= frame.width() &&
+        pen_y + kGlyphHeight <= frame.height()) {
+      // The usual case, a whole glyph on screen at size 1: its set bits straight into the rows, no clipping.
+      for (int row = 0; row < kGlyphHeight; ++row) {
+        Rgb8* out = frame.row(pen_y + row) + pen_x + (kGlyphWidth - 1);
+        for (unsigned bits = g[static_cast<std::size_t>(row)] & ((1u << kGlyphWidth) - 1); bits != 0;
+             bits &= bits - 1) {
+          *(out - std::countr_zero(bits)) = style.color;
+        }
+      }
+      pen_x += kGlyphAdvance;
+      continue;
+    }
     for (int row = 0; row < kGlyphHeight; ++row) {
       // Only the set bits of the row (bit kGlyphWidth - 1 is the leftmost column).
       for (unsigned bits = g[static_cast<std::size_t>(row)] & ((1u << kGlyphWidth) - 1); bits != 0; bits &= bits - 1) {

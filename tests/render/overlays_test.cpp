@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include "render/bitmap_font.hpp"
 #include "render/line_drawing.hpp"
 #include "tests/render/render_test_scenes.hpp"
@@ -42,6 +44,53 @@ TEST(BitmapFont, EveryPrintableGlyphButSpaceHasInk) {
       EXPECT_LT(row, 32) << c;
     }
     EXPECT_GT(ink, 0) << c;
+  }
+}
+
+TEST(BitmapFont, TextCutByTheFrameEdgeMatchesTheSameTextUncut) {
+  // Drawn whole in a large frame, and across each edge of a smaller view into it: the same pixels where both are.
+  TextStyle style;
+  style.background = false;
+  style.color = {255, 255, 255};
+  for (const int scale : {1, 2}) {
+    style.scale = scale;
+    Frame whole(120, 60);
+    (void)draw_text(whole.view(), 20, 20, "Wq@8\n|x", style);
+    for (const auto& [x0, y0] : {std::pair{23, 0}, std::pair{0, 24}, std::pair{34, 22}, std::pair{0, 0}}) {
+      Frame cut(120, 60);
+      const arkin::ImageView<Rgb8> view = cut.view().sub(x0, y0, 40, 28);
+      (void)draw_text(view, 20 - x0, 20 - y0, "Wq@8\n|x", style);
+      for (int y = 0; y < 60; ++y) {
+        for (int x = 0; x < 120; ++x) {
+          const bool inside = x >= x0 && x < x0 + 40 && y >= y0 && y < y0 + 28;
+          EXPECT_EQ(cut.at(x, y), inside ? whole.at(x, y) : Rgb8{}) << scale << " " << x << "," << y;
+        }
+      }
+    }
+  }
+}
+
+TEST(Overlays, TranslucentBoxesBlendEachChannelInFixedPoint) {
+  // Every width from 1 to 70 px (the 16-pixel blocks and the rest), at any offset: (p (256 - a) + c a + 128) >> 8.
+  const Rgb8 colour{200, 17, 99};
+  for (const float opacity : {0.05f, 0.55f, 0.97f}) {
+    const int a = static_cast<int>(opacity * 256.0f + 0.5f);
+    for (int width = 1; width <= 70; ++width) {
+      Frame frame(80, 3);
+      for (int x = 0; x < 80; ++x) {
+        frame.at(x, 1) = {static_cast<std::uint8_t>(x * 3), static_cast<std::uint8_t>(255 - x), 255};
+      }
+      const Frame before = frame;
+      fill_rect(frame.view(), 80 - width - width % 7, 1, width, 1, colour, opacity);
+      for (int x = 0; x < 80; ++x) {
+        const Rgb8 p = before.pixels[80 + static_cast<std::size_t>(x)];
+        const bool in = x >= 80 - width - width % 7 && x < 80 - width % 7;
+        const auto mix = [&](int v, int c) { return static_cast<std::uint8_t>((v * (256 - a) + c * a + 128) >> 8); };
+        const Rgb8 expected = in ? Rgb8{mix(p.r, colour.r), mix(p.g, colour.g), mix(p.b, colour.b)} : p;
+        ASSERT_EQ(frame.at(x, 1), expected) << opacity << " " << width << " " << x;
+      }
+      EXPECT_EQ(frame.at(5, 0), Rgb8{}) << "outside the box's rows";
+    }
   }
 }
 
