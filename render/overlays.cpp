@@ -1,7 +1,6 @@
 #include "render/overlays.hpp"
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
