@@ -24,7 +24,7 @@ if(ARKIN_WITH_OPENCV)
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui aruco)
   # loop/robot_description.cpp: URDF models (urdfdom) and COLLADA/OBJ meshes (assimp), host only like OpenCV.
   arkin_module(firmware_host SOURCES loop/latency_plot.cpp loop/loop_runner.cpp loop/robot_description.cpp
-               DEPS arkin::firmware arkin::hal_opencv arkin::kinematics_urdf arkin::render_assimp ${OpenCV_LIBS})
+               DEPS arkin::firmware arkin::hal_opencv arkin::hal_http arkin::kinematics_urdf arkin::render_assimp ${OpenCV_LIBS})
   target_compile_definitions(arkin_firmware_host PRIVATE ARKIN_FIRMWARE_BUILD=0)
   set(ARKIN_BUILD_VARIANT host)
   set(ARKIN_FIRMWARE_BUILD false)
@@ -42,7 +42,7 @@ else()
   target_include_directories(arkin_cli11 SYSTEM INTERFACE ${cli11_dir})
   arkin_module(firmware_loop
                SOURCES loop/latency_plot_firmware.cpp loop/loop_runner.cpp loop/robot_description_firmware.cpp
-               DEPS arkin::firmware arkin::hal_v4l2 arkin::hal_sinks_firmware)
+               DEPS arkin::firmware arkin::hal_v4l2 arkin::hal_sinks_firmware arkin::hal_http)
   target_compile_definitions(arkin_firmware_loop PRIVATE ARKIN_FIRMWARE_BUILD=1)
   set(ARKIN_BUILD_VARIANT firmware)
   set(ARKIN_FIRMWARE_BUILD true)

@@ -53,7 +53,7 @@ cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL arkin_hal_link_virtual
 
 # Host-side parts (OpenCV cameras and sinks, arkin::hal_opencv) add themselves as sub-folders with their
 # own CMakeLists.txt, each guarded by ARKIN_WITH_OPENCV; nothing above depends on them.
-foreach(part camera sink opencv)
+foreach(part camera sink opencv http)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

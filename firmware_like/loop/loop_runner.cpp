@@ -7,6 +7,7 @@
 #include <array>
 #include <atomic>
 #include <csignal>
+#include <cstdarg>
 #include <cstdio>
 #include <ctime>
 #include <memory>
@@ -31,6 +32,8 @@
 #else
 #include "hal/camera/opencv_camera.hpp"
 #endif
+#include "hal/cia402/drive_state.hpp"
+#include "hal/http/live_view.hpp"
 #include "hal/sink/frame_sink.hpp"
 
 namespace arkin::loop {
@@ -76,6 +79,49 @@ struct PenPick {
   std::uint64_t sequence = 0;
   std::array<double, 12> T_marker0_frame{};  // R column by column, then t (the ring copies plain bytes)
 };
+
+// The CAN side's counters as the summary shows them, copied by the thread that owns them (the CAN thread, or the
+// frame thread in lockstep) for the live view, and from the master at the end.
+struct CanCounters {
+  hal::MasterCounters counters;
+  std::uint64_t tpdo_lost = 0, gate_clamped = 0, gate_velocity_limited = 0, gate_stale_hold = 0;
+  hal::SafeStopReason safe_stop = hal::SafeStopReason::kNone;
+  double tracking_error_rad = 0.0;
+  std::size_t nodes = 0;
+  std::array<CanNodeView, hal::limits::kMaxNodes> node{};
+  StageCounter cycle_work;
+  StageCounter wakeup;
+};
+
+// The frame thread's counters for the live view's summary, copied every few frames (only with the view on).
+struct LiveStats {
+  PipelineStats pipeline;
+  std::uint64_t frames_dropped = 0, follower_steps_cut = 0, follower_restarts = 0, frame_allocations = 0;
+};
+
+void fill_can_counters(const CanLink& can, const StageCounter& wakeup, CanCounters& out) noexcept {
+  const hal::MasterWorkspace& m = can.master();
+  const hal::CanBusConfig& bus = can.bus_config();
+  out.counters = m.counters;
+  out.tpdo_lost = hal::tpdo_lost(bus, m);
+  out.gate_clamped = m.gate.clamped;
+  out.gate_velocity_limited = m.gate.velocity_limited;
+  out.gate_stale_hold = m.gate.stale_hold;
+  out.safe_stop = m.safe_stop;
+  out.nodes = bus.nodes;
+  double tracking_error = 0.0;
+  for (std::size_t j = 0; j < bus.nodes; ++j) {
+    tracking_error = std::max(tracking_error, std::fabs(m.gated[j] - hal::measured_position(bus, m, j)));
+    const hal::NodeRuntime& n = m.nodes[j];
+    out.node[j].id = n.id;
+    out.node[j].drive_state = static_cast<std::uint8_t>(hal::cia402::decode_statusword(n.statusword));
+    out.node[j].heartbeat_lost = n.heartbeat_lost;
+    out.node[j].position_valid = n.position_valid;
+  }
+  out.tracking_error_rad = tracking_error;
+  out.cycle_work = can.cycle_work();
+  out.wakeup = wakeup;
+}
 
 struct LiveStatus {
   std::uint64_t frames = 0, deadline_misses = 0, dropped = 0;
@@ -128,38 +174,61 @@ struct Shared {
   hal::ShutDownResult can_shut_down;  // the CAN side's safe end (written by the CAN thread before it ends)
   StageCounter can_wakeup{"can_wakeup", 0, {}, 0};
   std::int64_t lockstep_start_ns = 0;
+  // The live view's copies (allocated only with the view on).
+  std::unique_ptr<TripleBuffer<LiveStats>> live_stats;
+  std::unique_ptr<TripleBuffer<CanCounters>> live_can;
 };
 
-void write_frame_line(std::FILE* f, const FrameLine& l) {
-  std::fprintf(f,
-               "{\"frame\": %llu, \"capture_ns\": %lld, \"markers\": %d, \"detect_capped\": %s, \"base\": \"%s\", "
-               "\"sensor\": \"%s\", "
-               "\"ik\": \"%s\", \"targets_valid\": %s, \"deadline_missed\": %s, \"ik_position_error_m\": %.6g, "
-               "\"stages_us\": {",
-               static_cast<unsigned long long>(l.sequence), static_cast<long long>(l.capture_ns), l.markers,
-               l.detect_capped ? "true" : "false", tracking::to_string(static_cast<tracking::BaseState>(l.base_state)),
-               tracking::to_string(static_cast<tracking::SensorState>(l.sensor_state)),
-               l.ik_ran ? kinematics::to_string(static_cast<kinematics::IkStatus>(l.ik_status)) : "none",
-               l.targets_valid ? "true" : "false", l.deadline_missed ? "true" : "false", l.ik_position_error_m);
+// printf into a fixed buffer, clipped at its end (no heap).
+struct LineBuffer {
+  char* text;
+  std::size_t capacity;
+  std::size_t size = 0;
+  __attribute__((format(printf, 2, 3))) void add(const char* format, ...) noexcept {
+    if (size + 1 >= capacity) return;
+    va_list args;
+    va_start(args, format);
+    const int n = std::vsnprintf(text + size, capacity - size, format, args);
+    va_end(args);
+    if (n > 0) size = std::min(capacity - 1, size + static_cast<std::size_t>(n));
+  }
+};
+
+// One per-frame JSON line (no newline) into `text`; returns its length.
+std::size_t format_frame_line(char* text, std::size_t capacity, const FrameLine& l) noexcept {
+  LineBuffer b{text, capacity};
+  b.add(
+      "{\"frame\": %llu, \"capture_ns\": %lld, \"markers\": %d, \"detect_capped\": %s, \"base\": \"%s\", "
+      "\"sensor\": \"%s\", "
+      "\"ik\": \"%s\", \"targets_valid\": %s, \"deadline_missed\": %s, \"ik_position_error_m\": %.6g, "
+      "\"stages_us\": {",
+      static_cast<unsigned long long>(l.sequence), static_cast<long long>(l.capture_ns), l.markers,
+      l.detect_capped ? "true" : "false", tracking::to_string(static_cast<tracking::BaseState>(l.base_state)),
+      tracking::to_string(static_cast<tracking::SensorState>(l.sensor_state)),
+      l.ik_ran ? kinematics::to_string(static_cast<kinematics::IkStatus>(l.ik_status)) : "none",
+      l.targets_valid ? "true" : "false", l.deadline_missed ? "true" : "false", l.ik_position_error_m);
   for (std::size_t s = 0; s < kStageCount; ++s) {
-    std::fprintf(f, "%s\"%s\": %.1f", s ? ", " : "", stage_name(static_cast<Stage>(s)),
-                 static_cast<double>(l.stage_ns[s]) * 1e-3);
+    b.add("%s\"%s\": %.1f", s ? ", " : "", stage_name(static_cast<Stage>(s)),
+          static_cast<double>(l.stage_ns[s]) * 1e-3);
   }
-  std::fprintf(f, "}, \"q_target\": [");
-  for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.5f", i ? ", " : "", l.q_target[static_cast<std::size_t>(i)]);
-  std::fprintf(f, "], \"q_shown\": [");
-  for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.5f", i ? ", " : "", l.q_shown[static_cast<std::size_t>(i)]);
+  b.add("}, \"q_target\": [");
+  for (int i = 0; i < l.dof; ++i) b.add("%s%.5f", i ? ", " : "", l.q_target[static_cast<std::size_t>(i)]);
+  b.add("], \"q_shown\": [");
+  for (int i = 0; i < l.dof; ++i) b.add("%s%.5f", i ? ", " : "", l.q_shown[static_cast<std::size_t>(i)]);
   // Joint torques: the trajectory's, the follower's or computed (RNEA) from the joint motion; null when none.
-  std::fprintf(f, "], \"tau_source\": \"%s\", \"tau\": ", l.dynamics ? to_string(l.tau_source) : "none");
+  b.add("], \"tau_source\": \"%s\", \"tau\": ", l.dynamics ? to_string(l.tau_source) : "none");
   if (l.dynamics) {
-    std::fprintf(f, "[");
-    for (int i = 0; i < l.dof; ++i) std::fprintf(f, "%s%.4f", i ? ", " : "", l.tau[static_cast<std::size_t>(i)]);
-    std::fprintf(f, "]");
+    b.add("[");
+    for (int i = 0; i < l.dof; ++i) b.add("%s%.4f", i ? ", " : "", l.tau[static_cast<std::size_t>(i)]);
+    b.add("]");
   } else {
-    std::fprintf(f, "null");
+    b.add("null");
   }
-  std::fprintf(f, ", \"labels_dropped\": %zu}\n", l.labels_dropped);
+  b.add(", \"labels_dropped\": %zu}", l.labels_dropped);
+  return b.size;
 }
+
+constexpr std::size_t kFrameLineBytes = 4096;
 
 std::string with_fps(const std::string& sink, double fps) {
   if (sink.rfind("mp4:", 0) != 0) return sink;
@@ -215,6 +284,8 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     scene.outputs.latency_png.clear();
   }
   if (!options.frames_jsonl.empty()) scene.outputs.frames_jsonl = options.frames_jsonl;
+  if (!options.http.empty()) scene.outputs.http = options.http == "off" ? "" : options.http;
+  if (!options.http_token.empty()) scene.outputs.http_token = options.http_token;
 
   scene.robot_package_paths.insert(scene.robot_package_paths.begin(), options.package_paths.begin(),
                                    options.package_paths.end());
@@ -316,6 +387,35 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     }
   }
 
+  // The live view: bound before the first frame (a taken port is a start-up error, not found out later).
+  std::unique_ptr<hal::LiveView> live;
+  if (!scene.outputs.http.empty()) {
+    hal::LiveViewConfig lc;
+    if (std::string error = hal::parse_http_address(scene.outputs.http, lc.host, lc.port); !error.empty()) {
+      std::fprintf(stderr, "arkin: %s\n", error.c_str());
+      return 1;
+    }
+    lc.fps = scene.outputs.http_fps;
+    lc.quality = scene.outputs.http_quality;
+    lc.max_clients = scene.outputs.http_max_clients;
+    lc.token = scene.outputs.http_token;
+    lc.control = options.http_control;
+    lc.width = width;
+    lc.height = height;
+    lc.info_json = "{\"scene\": " + telemetry::Section::quote(scene.file) +
+                   ", \"mode\": " + telemetry::Section::quote(model.replay ? "replay" : "interactive") +
+                   ", \"pace\": " + telemetry::Section::quote(options.lockstep ? "lockstep" : "realtime") + "}";
+    std::string error;
+    live = hal::LiveView::start(lc, error);
+    if (!live) {
+      std::fprintf(stderr, "arkin: %s\n", error.c_str());
+      return 1;
+    }
+    std::printf("arkin: live view at %s%s%s\n", live->url().c_str(),
+                lc.token.empty() ? "" : "?token=", lc.token.empty() ? "" : "TOKEN");
+    std::fflush(stdout);
+  }
+
   std::unique_ptr<CanLink> can;
   if (scene.can.enabled) {
     CanLinkConfig cc;
@@ -346,6 +446,12 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
 
   std::unique_ptr<PipelineWorkspace> ws = make_workspace(model);
   Shared shared;
+  if (live) {
+    shared.live_stats = std::make_unique<TripleBuffer<LiveStats>>();
+    shared.live_can = std::make_unique<TripleBuffer<CanCounters>>();
+  }
+  const bool want_lines = jsonl != nullptr || live != nullptr;
+  const std::int64_t run_started_ns = monotonic_ns();
   g_stop_signal.store(false);
   struct sigaction action {};
   action.sa_handler = on_stop_signal;
@@ -389,6 +495,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       }
       shared.can_ready.store(1);
       heap_guard::arm();
+      std::uint64_t can_cycles = 0;
       hal::PeriodicTimer timer(can->period_ns());
       timer.start(monotonic_ns() + can->period_ns());
       while (!can->stopped()) {
@@ -396,6 +503,10 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
         const std::int64_t now = timer.wait();
         shared.can_wakeup.record(now - deadline);
         can->cycle(now, shared.stop_can.load(std::memory_order_relaxed));
+        if (shared.live_can && ++can_cycles % 25 == 0) {  // the live view's copy, 10 per second at 4 ms
+          fill_can_counters(*can, shared.can_wakeup, shared.live_can->write_slot());
+          shared.live_can->publish();
+        }
       }
       shared.can_allocations = heap_guard::thread_allocations();
       heap_guard::disarm();
@@ -420,7 +531,14 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     if (count_heap) heap_guard::arm();
     hal::PeriodicTimer timer(frame_period_ns);
     timer.start(monotonic_ns() + frame_period_ns);
+    const std::atomic<bool>* paused = live ? &live->pause_flag() : nullptr;
     for (std::uint64_t sequence = 1; !shared.stop.load(std::memory_order_relaxed); ++sequence) {
+      if (paused != nullptr && paused->load(std::memory_order_relaxed)) {  // the live view's pause: no new frames
+        while (paused->load(std::memory_order_relaxed) && !shared.stop.load(std::memory_order_relaxed)) {
+          sleep_ns(20'000'000);
+        }
+        timer.start(monotonic_ns() + frame_period_ns);
+      }
       std::int64_t now = 0;
       if (options.lockstep) {
         while (shared.frames_taken.load(std::memory_order_acquire) + 1 < sequence &&
@@ -516,7 +634,20 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       for (int i = 0; line.dynamics && i < model.robot->dof; ++i)
         line.tau[static_cast<std::size_t>(i)] = ws->dynamics.tau[i];
       line.labels_dropped = r.labels_dropped;
-      if (jsonl != nullptr && !shared.lines->try_push(line)) shared.lines_dropped.fetch_add(1);
+      if (want_lines && !shared.lines->try_push(line)) shared.lines_dropped.fetch_add(1);
+      if (shared.live_stats && (processed % 15 == 0 || processed < 2)) {  // the live view's copy, every 15 frames
+        LiveStats& ls = shared.live_stats->write_slot();
+        ls.pipeline = ws->stats;
+        ls.frames_dropped = shared.frames_dropped;
+        ls.follower_steps_cut = ws->follower.steps_cut();
+        ls.follower_restarts = ws->follower.restarts();
+        ls.frame_allocations = heap_guard::thread_allocations();
+        shared.live_stats->publish();
+        if (options.lockstep && can) {  // lockstep: the CAN cycles ran on this thread
+          fill_can_counters(*can, shared.can_wakeup, shared.live_can->write_slot());
+          shared.live_can->publish();
+        }
+      }
       if (r.pen_picked && r.pen_frame.ok()) {
         PenPick pick{r.sequence, {}};
         std::copy_n(r.pen_frame.T_ref_frame.R.data(), 9, pick.T_marker0_frame.begin());
@@ -540,6 +671,109 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     heap_guard::disarm();
     shared.frames_done.store(true);
   });
+
+  // The summary (summary.json, and the live view's /api/summary while running): `st`, `extra` and `cc` are
+  // copies the sink thread owns, or the final counters at the end (`ended`).
+  auto make_summary = [&](const PipelineStats& st, const LiveStats& extra, const CanCounters* cc,
+                          std::uint64_t allocations, std::int64_t elapsed, bool ended, telemetry::Summary& summary) {
+    summary.frames = st.frames;
+    summary.deadline_misses = st.deadline_misses;
+    summary.allocations_after_freeze = allocations;
+    for (const StageCounter& s : st.stages) summary.stages.push_back(&s);
+    if (can) {
+      summary.stages.push_back(&cc->cycle_work);
+      if (!options.lockstep) summary.stages.push_back(&cc->wakeup);
+    }
+    summary.detection.integer("frames_with_base", static_cast<std::int64_t>(st.base_seen));
+    summary.detection.integer("frames_with_sensor", static_cast<std::int64_t>(st.sensor_seen));
+    summary.detection.integer("markers_detected", static_cast<std::int64_t>(st.markers_detected));
+    summary.detection.integer("frames_capped", static_cast<std::int64_t>(st.detect_capped));
+    summary.detection.integer("frames_dropped", static_cast<std::int64_t>(extra.frames_dropped));
+    summary.detection.integer("base_lost_frames", static_cast<std::int64_t>(st.base_lost_frames));
+    summary.detection.integer("sensor_held_frames", static_cast<std::int64_t>(st.sensor_held_frames));
+    summary.detection.integer("jumps_rejected", static_cast<std::int64_t>(st.jumps_rejected));
+    summary.ik.integer("solves", static_cast<std::int64_t>(st.ik_solves));
+    summary.ik.integer("ok", static_cast<std::int64_t>(st.ik_ok));
+    summary.ik.integer("out_of_reach", static_cast<std::int64_t>(st.ik_out_of_reach));
+    summary.ik.integer("all_outside_limits", static_cast<std::int64_t>(st.ik_outside_limits));
+    summary.ik.integer("invalid_target", static_cast<std::int64_t>(st.ik_invalid));
+    summary.ik.integer("not_converged", static_cast<std::int64_t>(st.ik_not_converged));
+    summary.ik.integer("singular", static_cast<std::int64_t>(st.ik_singular));
+    summary.ik.integer("near_singular", static_cast<std::int64_t>(st.ik_near_singular));
+    summary.ik.integer("iterations_max", static_cast<std::int64_t>(st.ik_iterations_max));
+    if (model.interference != nullptr) {
+      telemetry::Section& in = summary.interference;
+      in.integer("collision_frames", static_cast<std::int64_t>(st.collision_frames));
+      in.integer("max_colliding_links", st.max_colliding_links);
+      in.number("min_clearance_m", st.min_clearance_m);
+    }
+    if (model.pen_marker >= 0) {
+      telemetry::Section& p = summary.pen;
+      p.text("frame", model.pen_frame_name);
+      p.integer("picked", static_cast<std::int64_t>(st.pen_picks));
+      p.integer("refused", static_cast<std::int64_t>(st.pen_refused));
+      p.integer("written", static_cast<std::int64_t>(shared.pen_written));
+    }
+    if (model.follower.enabled) {
+      telemetry::Section& f = summary.follower;
+      f.number("frequency_hz", model.follower.frequency_hz);
+      f.number("damping_ratio", model.follower.damping_ratio);
+      f.number("step_ms", static_cast<double>(model.follower.step_ns) * 1e-6);
+      f.integer("saturated_frames", static_cast<std::int64_t>(st.follower_saturated_frames));
+      f.number("max_joint_error", st.follower_max_error);
+      f.integer("steps_cut", static_cast<std::int64_t>(extra.follower_steps_cut));
+      f.integer("restarts", static_cast<std::int64_t>(extra.follower_restarts));
+    }
+    summary.can.text("interface", can ? scene.can.interface : "off");
+    if (can) {
+      const hal::CanBusConfig& bus = can->bus_config();
+      summary.can.integer("nodes", static_cast<std::int64_t>(cc->nodes));
+      summary.can.number("period_ms", static_cast<double>(bus.gate.period_ns) * 1e-6);
+      summary.can.integer("cycles", static_cast<std::int64_t>(cc->counters.cycles));
+      summary.can.integer("sync_sent", static_cast<std::int64_t>(cc->counters.sync_sent));
+      summary.can.integer("frames_sent", static_cast<std::int64_t>(cc->counters.frames_sent));
+      summary.can.integer("frames_received", static_cast<std::int64_t>(cc->counters.frames_received));
+      summary.can.integer("tpdo_lost", static_cast<std::int64_t>(cc->tpdo_lost));
+      summary.can.integer("tpdo_late", static_cast<std::int64_t>(cc->counters.tpdo_late));
+      summary.can.integer("malformed", static_cast<std::int64_t>(cc->counters.malformed));
+      summary.can.integer("send_failures", static_cast<std::int64_t>(cc->counters.send_failures));
+      summary.can.integer("gate_clamped", static_cast<std::int64_t>(cc->gate_clamped));
+      summary.can.integer("gate_velocity_limited", static_cast<std::int64_t>(cc->gate_velocity_limited));
+      summary.can.integer("gate_stale_hold", static_cast<std::int64_t>(cc->gate_stale_hold));
+      summary.can.text("safe_stop", hal::to_string(cc->safe_stop));
+      // The safe end: 1 when every drive was confirmed out of operation enabled, consumer off, pre-operational.
+      summary.can.integer("safe_end_ok", ended && shared.can_shut_down.ok ? 1 : 0);
+      summary.can.integer("bring_up_warnings", static_cast<std::int64_t>(can->bring_up_result().warnings.size()));
+      summary.can.number("final_tracking_error_rad", cc->tracking_error_rad);
+      // Each drive's CiA 402 state and heartbeat (the live view's node table).
+      std::string nodes = "[";
+      for (std::size_t j = 0; j < cc->nodes; ++j) {
+        const CanNodeView& n = cc->node[j];
+        nodes +=
+            (j ? ", " : "") + std::string("{\"id\": ") + std::to_string(n.id) + ", \"state\": " +
+            telemetry::Section::quote(hal::cia402::to_string(static_cast<hal::cia402::DriveState>(n.drive_state))) +
+            ", \"heartbeat_lost\": " + (n.heartbeat_lost ? "true" : "false") + "}";
+      }
+      summary.can.raw("node_states", nodes + "]");
+      if (!options.lockstep) {
+        summary.can.number("wakeup_p99_us", static_cast<double>(cc->wakeup.elapsed.percentile(0.99)) * 1e-3);
+        summary.can.number("wakeup_max_us", static_cast<double>(cc->wakeup.elapsed.max()) * 1e-3);
+      }
+    }
+    summary.config.text("scene", scene.file);
+    summary.config.text("mode", model.replay ? "replay" : "interactive");
+    summary.config.text("camera", scene.camera.source);
+    summary.config.integer("width", width);
+    summary.config.integer("height", height);
+    summary.config.number("fps", fps);
+    summary.config.text("robot", res.robot.name);
+    summary.config.text("pace", options.lockstep ? "lockstep" : "realtime");
+    summary.config.number("elapsed_s", static_cast<double>(elapsed) * 1e-9);
+    summary.config.text("frame_thread", shared.frame_realtime);
+    if (!shared.can_realtime.empty()) summary.config.text("can_thread", shared.can_realtime);
+    if (wakeup_hold) summary.config.text("cpu_wakeup_latency", wakeup_hold->message());
+    summary.config.integer("frames_jsonl_dropped", static_cast<std::int64_t>(shared.lines_dropped.load()));
+  };
 
   // ---- Sink.
   std::vector<std::uint64_t> sink_failures(sinks.size(), 0);
@@ -566,8 +800,38 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
                    frame.marker_id, scene.file.c_str());
     }
   };
-  std::thread sink_thread([&] {
+  // The live view's copies of the counters, owned by the sink thread (allocated here, before the threads run).
+  auto live_copy = live ? std::make_unique<LiveStats>() : nullptr;
+  auto live_can_copy = live ? std::make_unique<CanCounters>() : nullptr;
+  std::int64_t next_live_summary = 0;
+  auto drain_lines = [&] {
     FrameLine line;
+    char text[kFrameLineBytes];
+    while (want_lines && shared.lines->try_pop(line)) {
+      const std::size_t n = format_frame_line(text, sizeof text, line);
+      if (jsonl != nullptr) {
+        std::fwrite(text, 1, n, jsonl);
+        std::fputc('\n', jsonl);
+      }
+      if (live) live->push_line(std::string_view(text, n), line.sequence);
+    }
+  };
+  // Twice a second: the summary as it stands, for /api/summary (the sink thread allocates; it is not realtime).
+  auto publish_live_summary = [&] {
+    const std::int64_t now = monotonic_ns();
+    if (!live || now < next_live_summary) return;
+    next_live_summary = now + 500'000'000;
+    bool fresh = shared.live_stats->acquire();
+    if (shared.live_can->acquire()) fresh = true;
+    if (!fresh) return;
+    *live_copy = shared.live_stats->read_slot();
+    *live_can_copy = shared.live_can->read_slot();
+    telemetry::Summary summary;
+    make_summary(live_copy->pipeline, *live_copy, live_can_copy.get(), live_copy->frame_allocations,
+                 now - run_started_ns, false, summary);
+    live->set_summary(telemetry::to_json(summary), false);
+  };
+  std::thread sink_thread([&] {
     for (;;) {
       const bool done = shared.frames_done.load();
       if (shared.outputs->acquire()) {
@@ -582,16 +846,20 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
           }
         }
         shared.outputs_taken.store(out.sequence, std::memory_order_release);
+        // The slot stays this thread's until the next acquire(): encoded after the hand-off, the lockstep frame
+        // thread does not wait for the JPEG.
+        if (live) live->offer_frame(out.image.view(), out.sequence, monotonic_ns());
       } else if (done) {
         break;
       } else {
         sleep_ns(500'000);
       }
-      while (jsonl != nullptr && shared.lines->try_pop(line)) write_frame_line(jsonl, line);
+      drain_lines();
+      publish_live_summary();
       write_pen_picks();
     }
     write_pen_picks();
-    while (jsonl != nullptr && shared.lines->try_pop(line)) write_frame_line(jsonl, line);
+    drain_lines();
     for (auto& sink : sinks) sink->close();
   });
 
@@ -651,99 +919,29 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
 
   // ---- Telemetry.
   const PipelineStats& st = ws->stats;
+  LiveStats final_extra;
+  final_extra.frames_dropped = shared.frames_dropped;
+  final_extra.follower_steps_cut = ws->follower.steps_cut();
+  final_extra.follower_restarts = ws->follower.restarts();
+  auto final_can = std::make_unique<CanCounters>();
+  if (can) fill_can_counters(*can, shared.can_wakeup, *final_can);
   telemetry::Summary summary;
-  summary.frames = st.frames;
-  summary.deadline_misses = st.deadline_misses;
-  summary.allocations_after_freeze = shared.frame_allocations + shared.can_allocations + shared.capture_allocations;
-  for (const StageCounter& s : st.stages) summary.stages.push_back(&s);
-  if (can) {
-    summary.stages.push_back(&can->cycle_work());
-    if (!options.lockstep) summary.stages.push_back(&shared.can_wakeup);
-  }
-  summary.detection.integer("frames_with_base", static_cast<std::int64_t>(st.base_seen));
-  summary.detection.integer("frames_with_sensor", static_cast<std::int64_t>(st.sensor_seen));
-  summary.detection.integer("markers_detected", static_cast<std::int64_t>(st.markers_detected));
-  summary.detection.integer("frames_capped", static_cast<std::int64_t>(st.detect_capped));
-  summary.detection.integer("frames_dropped", static_cast<std::int64_t>(shared.frames_dropped));
-  summary.detection.integer("base_lost_frames", static_cast<std::int64_t>(st.base_lost_frames));
-  summary.detection.integer("sensor_held_frames", static_cast<std::int64_t>(st.sensor_held_frames));
-  summary.detection.integer("jumps_rejected", static_cast<std::int64_t>(st.jumps_rejected));
-  summary.ik.integer("solves", static_cast<std::int64_t>(st.ik_solves));
-  summary.ik.integer("ok", static_cast<std::int64_t>(st.ik_ok));
-  summary.ik.integer("out_of_reach", static_cast<std::int64_t>(st.ik_out_of_reach));
-  summary.ik.integer("all_outside_limits", static_cast<std::int64_t>(st.ik_outside_limits));
-  summary.ik.integer("invalid_target", static_cast<std::int64_t>(st.ik_invalid));
-  summary.ik.integer("not_converged", static_cast<std::int64_t>(st.ik_not_converged));
-  summary.ik.integer("singular", static_cast<std::int64_t>(st.ik_singular));
-  summary.ik.integer("near_singular", static_cast<std::int64_t>(st.ik_near_singular));
-  summary.ik.integer("iterations_max", static_cast<std::int64_t>(st.ik_iterations_max));
-  if (model.interference != nullptr) {
-    telemetry::Section& in = summary.interference;
-    in.integer("collision_frames", static_cast<std::int64_t>(st.collision_frames));
-    in.integer("max_colliding_links", st.max_colliding_links);
-    in.number("min_clearance_m", st.min_clearance_m);
-  }
-  if (model.pen_marker >= 0) {
-    telemetry::Section& p = summary.pen;
-    p.text("frame", model.pen_frame_name);
-    p.integer("picked", static_cast<std::int64_t>(st.pen_picks));
-    p.integer("refused", static_cast<std::int64_t>(st.pen_refused));
-    p.integer("written", static_cast<std::int64_t>(shared.pen_written));
-  }
-  if (model.follower.enabled) {
-    telemetry::Section& f = summary.follower;
-    f.number("frequency_hz", model.follower.frequency_hz);
-    f.number("damping_ratio", model.follower.damping_ratio);
-    f.number("step_ms", static_cast<double>(model.follower.step_ns) * 1e-6);
-    f.integer("saturated_frames", static_cast<std::int64_t>(st.follower_saturated_frames));
-    f.number("max_joint_error", st.follower_max_error);
-    f.integer("steps_cut", static_cast<std::int64_t>(ws->follower.steps_cut()));
-    f.integer("restarts", static_cast<std::int64_t>(ws->follower.restarts()));
-  }
-  summary.can.text("interface", can ? scene.can.interface : "off");
-  if (can) {
-    const hal::MasterWorkspace& m = can->master();
-    const hal::CanBusConfig& bus = can->bus_config();
-    summary.can.integer("nodes", static_cast<std::int64_t>(bus.nodes));
-    summary.can.number("period_ms", static_cast<double>(bus.gate.period_ns) * 1e-6);
-    summary.can.integer("cycles", static_cast<std::int64_t>(m.counters.cycles));
-    summary.can.integer("sync_sent", static_cast<std::int64_t>(m.counters.sync_sent));
-    summary.can.integer("frames_sent", static_cast<std::int64_t>(m.counters.frames_sent));
-    summary.can.integer("frames_received", static_cast<std::int64_t>(m.counters.frames_received));
-    summary.can.integer("tpdo_lost", static_cast<std::int64_t>(hal::tpdo_lost(bus, m)));
-    summary.can.integer("tpdo_late", static_cast<std::int64_t>(m.counters.tpdo_late));
-    summary.can.integer("malformed", static_cast<std::int64_t>(m.counters.malformed));
-    summary.can.integer("send_failures", static_cast<std::int64_t>(m.counters.send_failures));
-    summary.can.integer("gate_clamped", static_cast<std::int64_t>(m.gate.clamped));
-    summary.can.integer("gate_velocity_limited", static_cast<std::int64_t>(m.gate.velocity_limited));
-    summary.can.integer("gate_stale_hold", static_cast<std::int64_t>(m.gate.stale_hold));
-    summary.can.text("safe_stop", hal::to_string(m.safe_stop));
-    // The safe end: 1 when every drive was confirmed out of operation enabled, consumer off, pre-operational.
-    summary.can.integer("safe_end_ok", shared.can_shut_down.ok ? 1 : 0);
-    summary.can.integer("bring_up_warnings", static_cast<std::int64_t>(can->bring_up_result().warnings.size()));
-    double tracking_error = 0.0;
-    for (std::size_t j = 0; j < bus.nodes; ++j) {
-      tracking_error = std::max(tracking_error, std::fabs(m.gated[j] - hal::measured_position(bus, m, j)));
+  make_summary(st, final_extra, final_can.get(),
+               shared.frame_allocations + shared.can_allocations + shared.capture_allocations, elapsed, true, summary);
+  if (live) {
+    live->set_summary(telemetry::to_json(summary), true);
+    if (options.http_linger_s > 0 && !g_stop_signal.load()) {
+      std::printf("arkin: the run ended; the live view stays at %s for %g s (Ctrl-C ends it)\n", live->url().c_str(),
+                  options.http_linger_s);
+      std::fflush(stdout);
+      const std::int64_t until = monotonic_ns() + static_cast<std::int64_t>(options.http_linger_s * 1e9);
+      while (monotonic_ns() < until && !g_stop_signal.load()) sleep_ns(20'000'000);
     }
-    summary.can.number("final_tracking_error_rad", tracking_error);
-    if (!options.lockstep) {
-      summary.can.number("wakeup_p99_us", static_cast<double>(shared.can_wakeup.elapsed.percentile(0.99)) * 1e-3);
-      summary.can.number("wakeup_max_us", static_cast<double>(shared.can_wakeup.elapsed.max()) * 1e-3);
-    }
+    std::printf("live view: %llu frames encoded, %llu clients refused\n",
+                static_cast<unsigned long long>(live->frames_encoded()),
+                static_cast<unsigned long long>(live->refusals()));
+    live->stop();
   }
-  summary.config.text("scene", scene.file);
-  summary.config.text("mode", model.replay ? "replay" : "interactive");
-  summary.config.text("camera", scene.camera.source);
-  summary.config.integer("width", width);
-  summary.config.integer("height", height);
-  summary.config.number("fps", fps);
-  summary.config.text("robot", res.robot.name);
-  summary.config.text("pace", options.lockstep ? "lockstep" : "realtime");
-  summary.config.number("elapsed_s", static_cast<double>(elapsed) * 1e-9);
-  summary.config.text("frame_thread", shared.frame_realtime);
-  if (!shared.can_realtime.empty()) summary.config.text("can_thread", shared.can_realtime);
-  if (wakeup_hold) summary.config.text("cpu_wakeup_latency", wakeup_hold->message());
-  summary.config.integer("frames_jsonl_dropped", static_cast<std::int64_t>(shared.lines_dropped.load()));
 
   if (numbers != nullptr) {  // for `arkin bench latency`
     for (const StageCounter* s : summary.stages) {

@@ -39,6 +39,10 @@ struct RunOptions {
   std::string pick_frame;                  // the pen picks this [[frames]] entry live ([pen] pick_frame)
   std::vector<std::string> package_paths;  // searched for package:// before the scene's [robot] package_paths
   bool quiet = false;                      // no live status line
+  std::string http;                        // the live view on HOST:PORT (over [outputs] http; "off": none)
+  std::string http_token;                  // over [outputs] http_token
+  bool http_control = false;               // pause / resume through the live view (needs a token)
+  double http_linger_s = 0.0;              // the live view stays up this long after the run (Ctrl-C ends it)
   hal::RealtimeRequest frame_realtime{80, -1, true};
   hal::RealtimeRequest can_realtime{90, -1, true};
 };

@@ -271,7 +271,8 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
   }
 
   if (auto outputs = root.optional_table("outputs")) {
-    outputs->reject_unknown_keys({"sinks", "summary", "frames_jsonl", "latency_png"});
+    outputs->reject_unknown_keys({"sinks", "summary", "frames_jsonl", "latency_png", "http", "http_fps", "http_quality",
+                                  "http_max_clients", "http_token"});
     if (outputs->has("sinks")) {
       scene.outputs.sinks.clear();
       for (const std::string& sink : outputs->strings("sinks")) {
@@ -283,6 +284,12 @@ Scene read_scene(const Reader& root, const std::string& base_folder) {
     scene.outputs.summary = resolve(base_folder, outputs->string_or("summary", "out/summary.json"));
     scene.outputs.frames_jsonl = resolve(base_folder, outputs->string_or("frames_jsonl", ""));
     scene.outputs.latency_png = resolve(base_folder, outputs->string_or("latency_png", "out/latency.png"));
+    Outputs& o = scene.outputs;
+    o.http = outputs->string_or("http", "");
+    o.http_fps = outputs->number_in_or("http_fps", 0.1, 120.0, o.http_fps);
+    o.http_quality = static_cast<int>(outputs->integer_in_or("http_quality", 1, 100, o.http_quality));
+    o.http_max_clients = static_cast<int>(outputs->integer_in_or("http_max_clients", 1, 64, o.http_max_clients));
+    o.http_token = outputs->string_or("http_token", "");
   }
   return scene;
 }

@@ -92,6 +92,13 @@ struct Outputs {
   std::string summary = "out/summary.json";
   std::string frames_jsonl;  // empty: no per-frame lines
   std::string latency_png = "out/latency.png";
+  // The live view (docs/LIVE_VIEW.md): "HOST:PORT" (empty: off), JPEG rate and quality, streaming clients of each
+  // kind at most, access token (empty: none).
+  std::string http;
+  double http_fps = 10.0;
+  int http_quality = 80;
+  int http_max_clients = 8;
+  std::string http_token;
 };
 
 // What the frame's dynamics overlays show ([overlays]; `arkin run --overlays LIST` replaces it).

@@ -25,6 +25,9 @@ ALLOWED = {
 OPENCV_OK = ("hal/camera/", "hal/sink/", "hal/opencv/", "vision/tools/", "firmware_like/commands/",
              "firmware_like/loop/loop_runner", "firmware_like/loop/latency_plot",
              "firmware_like/loop/robot_description", "firmware_like/main")
+# The live view's libraries (cpp-httplib, libjpeg-turbo) only in hal/http/.
+HTTP_OK = ("hal/http/",)
+HTTP_HEADERS = ("httplib.h", "turbojpeg.h")
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^">]+)[">]')
 
 
@@ -68,6 +71,8 @@ def main():
             header = match.group(1)
             if header.startswith("opencv2/") and not str(relative.with_suffix("")).startswith(OPENCV_OK):
                 broken.append(f"{relative}:{number}: {folder} may not include OpenCV ({header})")
+            if header in HTTP_HEADERS and not str(relative).startswith(HTTP_OK):
+                broken.append(f"{relative}:{number}: only hal/http/ may include {header}")
             target = target_folder(header)
             if allowed is None or target is None or target == folder:
                 continue

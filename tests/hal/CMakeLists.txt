@@ -80,3 +80,6 @@ endif()
 # The drives of a real arm from a file (hal/master/drive_file.hpp).
 arkin_test(hal_drive_file_test SOURCES drive_file_test.cpp DEPS arkin::drive_setup LABELS core)
 target_compile_definitions(hal_drive_file_test PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The live view's bounded parts: byte ring with drop-oldest per reader, client cap, token, address parsing.
+arkin_test(hal_live_ring_test SOURCES live_ring_test.cpp DEPS arkin::hal_http)

@@ -1,0 +1,97 @@
+#include "hal/http/live_ring.hpp"
+
+#include <chrono>
+#include <cstring>
+
+namespace arkin::hal {
+
+ByteRing::ByteRing(std::size_t slots, std::size_t slot_bytes)
+    : slots_(slots == 0 ? 1 : slots), slot_bytes_(slot_bytes) {
+  for (Slot& s : slots_) s.bytes.resize(slot_bytes_);
+}
+
+bool ByteRing::push(const void* data, std::size_t size, std::uint64_t sequence) {
+  std::lock_guard lock(mutex_);
+  if (size > slot_bytes_) {
+    ++refused_;
+    return false;
+  }
+  Slot& s = slots_[head_ % slots_.size()];
+  if (size > 0) std::memcpy(s.bytes.data(), data, size);
+  s.size = size;
+  s.sequence = sequence;
+  ++head_;
+  arrived_.notify_all();
+  return true;
+}
+
+ByteRing::Read ByteRing::next(std::uint64_t& cursor, std::vector<unsigned char>& out, int timeout_ms) {
+  std::unique_lock lock(mutex_);
+  arrived_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return closed_ || head_ > cursor; });
+  Read r;
+  if (closed_ || head_ <= cursor) return r;
+  const std::uint64_t oldest = head_ > slots_.size() ? head_ - slots_.size() : 0;
+  if (cursor < oldest) {
+    r.skipped = oldest - cursor;
+    cursor = oldest;
+  }
+  const Slot& s = slots_[cursor % slots_.size()];
+  out.resize(s.size);
+  if (s.size > 0) std::memcpy(out.data(), s.bytes.data(), s.size);
+  r.got = true;
+  r.sequence = s.sequence;
+  ++cursor;
+  return r;
+}
+
+std::uint64_t ByteRing::newest_cursor() const {
+  std::lock_guard lock(mutex_);
+  return head_ == 0 ? 0 : head_ - 1;
+}
+
+void ByteRing::close() {
+  std::lock_guard lock(mutex_);
+  closed_ = true;
+  arrived_.notify_all();
+}
+
+std::uint64_t ByteRing::pushed() const {
+  std::lock_guard lock(mutex_);
+  return head_;
+}
+
+std::uint64_t ByteRing::refused() const {
+  std::lock_guard lock(mutex_);
+  return refused_;
+}
+
+bool ClientSlots::try_acquire() noexcept {
+  int current = in_use_.load();
+  while (current < capacity_) {
+    if (in_use_.compare_exchange_weak(current, current + 1)) return true;
+  }
+  refusals_.fetch_add(1);
+  return false;
+}
+
+void ClientSlots::release() noexcept {
+  in_use_.fetch_sub(1);
+}
+
+bool token_matches(std::string_view expected, std::string_view given) noexcept {
+  if (expected.empty()) return true;
+  unsigned char diff = expected.size() == given.size() ? 0 : 1;
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const unsigned char g = i < given.size() ? static_cast<unsigned char>(given[i]) : 0;
+    diff = static_cast<unsigned char>(diff | (static_cast<unsigned char>(expected[i]) ^ g));
+  }
+  return diff == 0;
+}
+
+std::string_view request_token(std::string_view authorization_header, std::string_view token_param) noexcept {
+  constexpr std::string_view kBearer = "Bearer ";
+  if (authorization_header.substr(0, kBearer.size()) == kBearer) return authorization_header.substr(kBearer.size());
+  return token_param;
+}
+
+}  // namespace arkin::hal

@@ -1,0 +1,341 @@
+// The live view's server: cpp-httplib (header-only, Debian's libcpp-httplib-dev) and libjpeg-turbo's TurboJPEG API.
+#include "hal/http/live_view.hpp"
+
+#include <httplib.h>
+#include <turbojpeg.h>
+
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "hal/http/live_page.hpp"
+#include "hal/http/live_ring.hpp"
+
+namespace arkin::hal {
+
+namespace {
+
+constexpr std::size_t kFrameSlots = 4;    // encoded frames held (a client more than 4 behind loses the oldest)
+constexpr std::size_t kLineSlots = 256;   // per-frame lines held for the SSE clients
+constexpr std::size_t kLineBytes = 4096;  // one per-frame JSON line at most
+constexpr char kBoundary[] = "arkinframe";
+
+}  // namespace
+
+struct LiveView::Impl {
+  LiveViewConfig config;
+  httplib::Server server;
+  std::thread thread;
+  int port = 0;
+  ByteRing frames;
+  ByteRing lines;
+  ClientSlots stream_clients;
+  ClientSlots event_clients;
+  std::atomic<bool> paused{false};
+  std::atomic<bool> stopping{false};
+  std::atomic<std::uint64_t> encoded{0}, client_skips{0};
+  tjhandle encoder = nullptr;
+  std::vector<unsigned char> jpeg;  // the encoder's output buffer (tjBufSize), sink thread only
+  std::int64_t last_encode_ns = 0;
+  bool encoded_once = false;
+  mutable std::mutex summary_mutex;
+  std::string summary = "{}";
+  bool ended = false;
+
+  Impl(const LiveViewConfig& c, std::size_t jpeg_bytes)
+      : config(c),
+        frames(kFrameSlots, jpeg_bytes),
+        lines(kLineSlots, kLineBytes),
+        stream_clients(c.max_clients),
+        event_clients(c.max_clients) {}
+
+  bool authorized(const httplib::Request& req) const {
+    const std::string header = req.get_header_value("Authorization");
+    const std::string param = req.get_param_value("token");
+    return token_matches(config.token, request_token(header, param));
+  }
+
+  static void refuse(httplib::Response& res, int status, const std::string& message) {
+    res.status = status;
+    res.set_content("{\"error\": \"" + message + "\"}\n", "application/json");
+  }
+
+  // Every route checks the token first: read-only endpoints and controls alike.
+  template <typename Handler>
+  auto guarded(Handler handler) {
+    return [this, handler](const httplib::Request& req, httplib::Response& res) {
+      res.set_header("Cache-Control", "no-store");
+      if (!authorized(req)) {
+        refuse(res, 401, "a valid token is needed: ?token=T or Authorization: Bearer T");
+        return;
+      }
+      handler(req, res);
+    };
+  }
+
+  std::string status_json() const {
+    char buf[512];
+    bool is_ended = false;
+    {
+      std::lock_guard lock(summary_mutex);
+      is_ended = ended;
+    }
+    std::snprintf(buf, sizeof buf,
+                  "{\"stream_clients\": %d, \"event_clients\": %d, \"max_clients\": %d, \"refused\": %llu, "
+                  "\"frames_encoded\": %llu, \"frames_skipped_by_clients\": %llu, \"fps\": %g, \"quality\": %d, "
+                  "\"control\": %s, \"paused\": %s, \"ended\": %s, \"info\": ",
+                  stream_clients.in_use(), event_clients.in_use(), config.max_clients,
+                  static_cast<unsigned long long>(stream_clients.refusals() + event_clients.refusals()),
+                  static_cast<unsigned long long>(encoded.load()), static_cast<unsigned long long>(client_skips.load()),
+                  config.fps, config.quality, config.control ? "true" : "false", paused.load() ? "true" : "false",
+                  is_ended ? "true" : "false");
+    return std::string(buf) + config.info_json + "}\n";
+  }
+
+  void routes() {
+    server.Get("/", guarded([](const httplib::Request&, httplib::Response& res) {
+                 res.set_content(std::string(kLivePage), "text/html; charset=utf-8");
+               }));
+    server.Get("/api/summary", guarded([this](const httplib::Request&, httplib::Response& res) {
+                 std::lock_guard lock(summary_mutex);
+                 res.set_content(summary, "application/json");
+               }));
+    server.Get("/api/status", guarded([this](const httplib::Request&, httplib::Response& res) {
+                 res.set_content(status_json(), "application/json");
+               }));
+    server.Get("/api/frame", guarded([this](const httplib::Request&, httplib::Response& res) {
+                 std::uint64_t cursor = lines.newest_cursor();
+                 std::vector<unsigned char> line;
+                 if (!lines.next(cursor, line, 0).got) {
+                   refuse(res, 404, "no frame yet");
+                   return;
+                 }
+                 res.set_content(std::string(line.begin(), line.end()) + "\n", "application/json");
+               }));
+    server.Get("/frame.jpg", guarded([this](const httplib::Request&, httplib::Response& res) {
+                 std::uint64_t cursor = frames.newest_cursor();
+                 std::vector<unsigned char> jpeg_copy;
+                 if (!frames.next(cursor, jpeg_copy, 0).got) {
+                   refuse(res, 404, "no frame encoded yet");
+                   return;
+                 }
+                 res.set_content(std::string(jpeg_copy.begin(), jpeg_copy.end()), "image/jpeg");
+               }));
+    server.Get("/stream.mjpg", guarded([this](const httplib::Request&, httplib::Response& res) {
+                 if (!stream_clients.try_acquire()) {
+                   refuse(res, 503,
+                          "the live view serves " + std::to_string(config.max_clients) +
+                              " video streams at most ([outputs] http_max_clients); try again later");
+                   return;
+                 }
+                 struct Client {
+                   std::uint64_t cursor = 0;
+                   std::vector<unsigned char> jpeg;
+                 };
+                 auto client = std::make_shared<Client>();
+                 client->cursor = frames.newest_cursor();
+                 client->jpeg.reserve(frames.slot_bytes());
+                 res.set_chunked_content_provider(
+                     std::string("multipart/x-mixed-replace; boundary=") + kBoundary,
+                     [this, client](std::size_t, httplib::DataSink& sink) {
+                       if (stopping.load()) return false;
+                       const ByteRing::Read r = frames.next(client->cursor, client->jpeg, 500);
+                       if (stopping.load()) return false;
+                       if (!r.got) return sink.is_writable();
+                       client_skips.fetch_add(r.skipped);
+                       char head[160];
+                       const int n =
+                           std::snprintf(head, sizeof head,
+                                         "--%s\r\nContent-Type: image/jpeg\r\nContent-Length: %zu\r\n"
+                                         "X-Frame: %llu\r\n\r\n",
+                                         kBoundary, client->jpeg.size(), static_cast<unsigned long long>(r.sequence));
+                       return sink.write(head, static_cast<std::size_t>(n)) &&
+                              sink.write(reinterpret_cast<const char*>(client->jpeg.data()), client->jpeg.size()) &&
+                              sink.write("\r\n", 2);
+                     },
+                     [this](bool) { stream_clients.release(); });
+               }));
+    server.Get("/events", guarded([this](const httplib::Request&, httplib::Response& res) {
+                 if (!event_clients.try_acquire()) {
+                   refuse(res, 503,
+                          "the live view serves " + std::to_string(config.max_clients) +
+                              " event streams at most ([outputs] http_max_clients); try again later");
+                   return;
+                 }
+                 struct Client {
+                   std::uint64_t cursor = 0;
+                   std::vector<unsigned char> line;
+                   std::string event;
+                 };
+                 auto client = std::make_shared<Client>();
+                 client->cursor = lines.newest_cursor();
+                 client->line.reserve(kLineBytes);
+                 client->event.reserve(kLineBytes + 64);
+                 res.set_chunked_content_provider(
+                     "text/event-stream",
+                     [this, client](std::size_t, httplib::DataSink& sink) {
+                       if (stopping.load()) return false;
+                       const ByteRing::Read r = lines.next(client->cursor, client->line, 500);
+                       if (stopping.load()) return false;
+                       if (!r.got) return sink.write(": idle\n\n", 8);  // a comment: keeps proxies and the browser
+                       client->event.assign("id: ");
+                       client->event += std::to_string(r.sequence);
+                       client->event += "\ndata: ";
+                       client->event.append(client->line.begin(), client->line.end());
+                       client->event += "\n\n";
+                       return sink.write(client->event.data(), client->event.size());
+                     },
+                     [this](bool) { event_clients.release(); });
+               }));
+    auto control = [this](bool pause) {
+      return [this, pause](const httplib::Request& req, httplib::Response& res) {
+        res.set_header("Cache-Control", "no-store");
+        if (!config.control) {
+          refuse(res, 403, "controls are off (arkin run --http-control with a token turns them on)");
+          return;
+        }
+        if (!authorized(req)) {
+          refuse(res, 401, "a valid token is needed: ?token=T or Authorization: Bearer T");
+          return;
+        }
+        paused.store(pause);
+        res.set_content(status_json(), "application/json");
+      };
+    };
+    server.Post("/api/control/pause", control(true));
+    server.Post("/api/control/resume", control(false));
+  }
+};
+
+bool live_view_in_build() noexcept {
+  return true;
+}
+
+std::string parse_http_address(const std::string& text, std::string& host, int& port) {
+  const std::size_t colon = text.rfind(':');
+  const std::string port_text = colon == std::string::npos ? text : text.substr(colon + 1);
+  std::string h = colon == std::string::npos ? "" : text.substr(0, colon);
+  if (h.size() >= 2 && h.front() == '[' && h.back() == ']') h = h.substr(1, h.size() - 2);
+  if (port_text.empty() || port_text.find_first_not_of("0123456789") != std::string::npos || port_text.size() > 5 ||
+      std::stoi(port_text) > 65535) {
+    return "http address \"" + text + "\": expected HOST:PORT, :PORT or PORT with 0 <= PORT <= 65535";
+  }
+  host = h.empty() ? "127.0.0.1" : h;
+  port = std::stoi(port_text);
+  return "";
+}
+
+LiveView::LiveView(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+LiveView::~LiveView() {
+  stop();
+  if (impl_ && impl_->encoder != nullptr) tjDestroy(impl_->encoder);
+}
+
+std::unique_ptr<LiveView> LiveView::start(const LiveViewConfig& config, std::string& error) {
+  if (config.width <= 0 || config.height <= 0) {
+    error = "live view: no frame size";
+    return nullptr;
+  }
+  if (config.fps <= 0.0 || config.fps > 120.0 || config.quality < 1 || config.quality > 100 || config.max_clients < 1 ||
+      config.max_clients > 64) {
+    error = "live view: expected 0 < fps <= 120, 1 <= quality <= 100, 1 <= max_clients <= 64";
+    return nullptr;
+  }
+  if (config.control && config.token.empty()) {
+    error = "live view: controls (--http-control) need an access token (--http-token or [outputs] http_token)";
+    return nullptr;
+  }
+  const auto jpeg_bytes = static_cast<std::size_t>(tjBufSize(config.width, config.height, TJSAMP_420));
+  auto impl = std::make_unique<Impl>(config, jpeg_bytes);
+  impl->encoder = tjInitCompress();
+  if (impl->encoder == nullptr) {
+    error = std::string("live view: libjpeg-turbo: ") + tjGetErrorStr();
+    return nullptr;
+  }
+  impl->jpeg.resize(jpeg_bytes);
+  // The worker pool: one thread per streaming client of each kind, and four for the page and the JSON endpoints.
+  const auto workers = static_cast<std::size_t>(2 * config.max_clients + 4);
+  impl->server.new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
+  // A client that stops reading holds its worker for 5 s at most, then it is dropped.
+  impl->server.set_write_timeout(5, 0);
+  impl->server.set_read_timeout(5, 0);
+  impl->server.set_keep_alive_max_count(100);
+  impl->routes();
+  if (config.port == 0) {
+    impl->port = impl->server.bind_to_any_port(config.host);
+  } else {
+    impl->port = impl->server.bind_to_port(config.host, config.port) ? config.port : -1;
+  }
+  if (impl->port <= 0) {
+    error = "live view: cannot listen on " + config.host + ":" + std::to_string(config.port) +
+            " (in use, or not an address of this machine)";
+    return nullptr;
+  }
+  Impl* raw = impl.get();
+  impl->thread = std::thread([raw] { raw->server.listen_after_bind(); });
+  return std::unique_ptr<LiveView>(new LiveView(std::move(impl)));
+}
+
+void LiveView::offer_frame(ImageView<const Rgb8> frame, std::uint64_t sequence, std::int64_t now_ns) {
+  Impl& m = *impl_;
+  const auto period_ns = static_cast<std::int64_t>(1e9 / m.config.fps);
+  const bool watched = m.stream_clients.in_use() > 0;
+  const std::int64_t since = now_ns - m.last_encode_ns;
+  if (m.encoded_once && (since < period_ns || (!watched && since < 1'000'000'000))) return;
+  if (frame.width() != m.config.width || frame.height() != m.config.height) return;
+  unsigned char* out = m.jpeg.data();
+  unsigned long size = m.jpeg.size();
+  const int rc = tjCompress2(m.encoder, reinterpret_cast<const unsigned char*>(frame.data()), frame.width(),
+                             frame.stride() * 3, frame.height(), TJPF_RGB, &out, &size, TJSAMP_420, m.config.quality,
+                             TJFLAG_NOREALLOC | TJFLAG_FASTDCT);
+  if (rc != 0) return;
+  m.frames.push(out, size, sequence);
+  m.last_encode_ns = now_ns;
+  m.encoded_once = true;
+  m.encoded.fetch_add(1);
+}
+
+void LiveView::push_line(std::string_view json, std::uint64_t sequence) {
+  impl_->lines.push(json.data(), json.size(), sequence);
+}
+
+void LiveView::set_summary(std::string json, bool ended) {
+  std::lock_guard lock(impl_->summary_mutex);
+  impl_->summary = std::move(json);
+  impl_->ended = impl_->ended || ended;
+}
+
+const std::atomic<bool>& LiveView::pause_flag() const noexcept {
+  return impl_->paused;
+}
+
+int LiveView::port() const noexcept {
+  return impl_->port;
+}
+
+std::string LiveView::url() const {
+  const std::string& h = impl_->config.host;
+  const bool v6 = h.find(':') != std::string::npos;
+  return "http://" + (v6 ? "[" + h + "]" : h) + ":" + std::to_string(impl_->port) + "/";
+}
+
+std::uint64_t LiveView::frames_encoded() const noexcept {
+  return impl_->encoded.load();
+}
+
+std::uint64_t LiveView::refusals() const noexcept {
+  return impl_->stream_clients.refusals() + impl_->event_clients.refusals();
+}
+
+void LiveView::stop() {
+  if (!impl_ || impl_->stopping.exchange(true)) return;
+  impl_->frames.close();
+  impl_->lines.close();
+  impl_->server.stop();
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+}  // namespace arkin::hal
