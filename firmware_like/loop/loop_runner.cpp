@@ -411,8 +411,8 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       std::fprintf(stderr, "arkin: %s\n", error.c_str());
       return 1;
     }
-    std::printf("arkin: live view at %s%s%s\n", live->url().c_str(),
-                lc.token.empty() ? "" : "?token=", lc.token.empty() ? "" : "TOKEN");
+    std::printf("arkin: live view at %s%s\n", live->url().c_str(),
+                lc.token.empty() ? "" : " (open it with ?token=<the token>)");
     std::fflush(stdout);
   }
 

@@ -10,10 +10,10 @@ body{margin:0;font:13px/1.35 system-ui,sans-serif;background:#14171c;color:#dde3
 header{display:flex;gap:16px;align-items:baseline;padding:8px 14px;background:#1d2229;border-bottom:1px solid #2c333d}
 header h1{font-size:16px;margin:0}.badge{padding:1px 8px;border-radius:9px;background:#2f6f3e}
 .badge.ended{background:#555}.badge.paused{background:#8a6d1a}.badge.lost{background:#8a2a2a}
-main{display:grid;grid-template-columns:minmax(320px,1fr) 430px;gap:12px;padding:12px}
+main{display:grid;grid-template-columns:minmax(320px,1fr) 520px;gap:12px;padding:12px}
 #video{width:100%;background:#000;border:1px solid #2c333d}
 section{background:#1d2229;border:1px solid #2c333d;border-radius:4px;padding:8px 10px;margin-bottom:10px}
-h2{font-size:12px;text-transform:uppercase;letter-spacing:.05em;color:#8fa1b3;margin:0 0 6px}
+h2{font-size:12px;letter-spacing:.03em;color:#8fa1b3;margin:0 0 6px}
 table{border-collapse:collapse;width:100%}td,th{padding:1px 4px;text-align:right;font-variant-numeric:tabular-nums}
 td:first-child,th:first-child{text-align:left}th{color:#8fa1b3;font-weight:normal}
 .spark{width:120px;height:22px;vertical-align:middle}.bad{color:#ff7b72}.ok{color:#7ee787}
@@ -25,7 +25,7 @@ button{background:#2c333d;color:#dde3ea;border:1px solid #46505c;border-radius:3
 <main><div><img id="video" alt="live frames (MJPEG)">
 <section><h2>Frame</h2><div class="kv" id="frame"></div></section></div>
 <div>
-<section><h2>Stages (µs): last frames, percentiles of the run</h2><table id="stages"><thead><tr><th>stage</th><th>now</th>
+<section><h2>Stages in µs: the last frames, percentiles of the run</h2><table id="stages"><thead><tr><th>stage</th><th>now</th>
 <th>trend</th><th>p50</th><th>p99</th><th>p99.9</th><th>max</th><th>over</th></tr></thead><tbody></tbody></table></section>
 <section><h2>Run</h2><div class="kv" id="run"></div></section>
 <section><h2>Joints (rad | m)</h2><table id="joints"><thead><tr><th>joint</th><th>target</th><th>shown</th></tr></thead>
@@ -41,10 +41,10 @@ const q = token ? "?token=" + encodeURIComponent(token) : "";
 const $ = id => document.getElementById(id);
 const history = {};  // stage -> last values (µs)
 const kHistory = 240;
-let lastFrame = null, lastEventMs = 0;
+let lastFrame = null, lastEventMs = 0, lastStatus = null, statusError = false;
 function esc(v) { return String(v).replace(/[&<>"]/g, c => ({"&":"&amp;","<":"&lt;",">":"&gt;","\"":"&quot;"}[c])); }
 function kv(el, pairs) { el.innerHTML = pairs.map(([k, v]) => "<span>" + esc(k) + "</span><span>" + v + "</span>").join(""); }
-function fmt(v, d) { return typeof v === "number" ? v.toFixed(d === undefined ? 1 : d) : esc(v); }
+function fmt(v, d) { return typeof v === "number" ? v.toFixed(d === undefined ? (Math.abs(v) >= 100 ? 0 : 1) : d) : esc(v); }
 function spark(canvas, values, budget) {
   const w = canvas.width = canvas.clientWidth * devicePixelRatio, h = canvas.height = canvas.clientHeight * devicePixelRatio;
   const g = canvas.getContext("2d"); g.clearRect(0, 0, w, h);
@@ -97,12 +97,14 @@ function showSummary(s) {
 }
 function poll() {
   fetch("/api/summary" + q).then(r => r.json()).then(showSummary).catch(() => {});
-  fetch("/api/status" + q).then(r => r.json()).then(st => {
-    const b = $("badge");
-    b.textContent = st.ended ? "run ended" : st.paused ? "paused" : Date.now() - lastEventMs > 3000 ? "waiting" : "live";
-    b.className = "badge" + (st.ended ? " ended" : st.paused ? " paused" : "");
-    $("controls").hidden = !st.control;
-  }).catch(() => { $("badge").textContent = "disconnected"; $("badge").className = "badge lost"; });
+  fetch("/api/status" + q).then(r => r.json()).then(st => { lastStatus = st; statusError = false; $("controls").hidden = !st.control; })
+    .catch(() => { statusError = true; });
+}
+function badge() {
+  const b = $("badge"), st = lastStatus || {};
+  if (statusError) { b.textContent = "disconnected"; b.className = "badge lost"; return; }
+  b.textContent = st.ended ? "run ended" : st.paused ? "paused" : Date.now() - lastEventMs > 3000 ? "waiting" : "live";
+  b.className = "badge" + (st.ended ? " ended" : st.paused ? " paused" : "");
 }
 $("video").src = "/stream.mjpg" + q;
 $("video").onerror = () => setTimeout(() => { $("video").src = "/stream.mjpg" + q + (q ? "&" : "?") + "r=" + Date.now(); }, 2000);
@@ -111,7 +113,7 @@ events.onmessage = e => {
   const f = JSON.parse(e.data); lastFrame = f; lastEventMs = Date.now();
   for (const [n, v] of Object.entries(f.stages_us || {})) { const h = history[n] || (history[n] = []); h.push(v); if (h.length > kHistory) h.shift(); }
 };
-setInterval(() => { if (lastFrame) { showFrame(lastFrame); stageRows(); } }, 250);
+setInterval(() => { badge(); if (lastFrame) { showFrame(lastFrame); stageRows(); } }, 250);
 setInterval(poll, 1000); poll();
 for (const a of ["pause", "resume"]) $(a).onclick = () => fetch("/api/control/" + a, {method: "POST", headers: {Authorization: "Bearer " + token}}).then(poll);
 </script></body></html>

@@ -263,6 +263,12 @@ std::unique_ptr<LiveView> LiveView::start(const LiveViewConfig& config, std::str
   impl->server.set_write_timeout(5, 0);
   impl->server.set_read_timeout(5, 0);
   impl->server.set_keep_alive_max_count(100);
+  // SO_REUSEADDR only: httplib's default also sets SO_REUSEPORT, which would let a second run share the port
+  // (each answering half of the connections) instead of failing at start-up.
+  impl->server.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   impl->routes();
   if (config.port == 0) {
     impl->port = impl->server.bind_to_any_port(config.host);

@@ -15,3 +15,23 @@ if(ARKIN_HOST_PROGRAM)
   set_tests_properties(arkin_loop_lockstep-2000 arkin_loop_patterns PROPERTIES LABELS "cli;loop" TIMEOUT 600)
   set_tests_properties(arkin_loop_realtime arkin_loop_sigterm PROPERTIES RUN_SERIAL TRUE)
 endif()
+
+# The live view (docs/LIVE_VIEW.md): endpoints, MJPEG, SSE against the per-frame lines, the 9th client refused,
+# token and controls, allocations 0 with eight viewers; then the page in headless Chromium (DevTools protocol).
+if(ARKIN_HOST_PROGRAM AND ARKIN_WITH_HTTP)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME arkin_live_view
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.py $<TARGET_FILE:arkin>
+                   ${CMAKE_CURRENT_BINARY_DIR}/live_view)
+  set_tests_properties(arkin_live_view PROPERTIES LABELS "unit;cli;loop;live" TIMEOUT 120)
+  find_program(ARKIN_CHROMIUM NAMES chromium-headless-shell chromium chromium-browser)
+  if(ARKIN_CHROMIUM)
+    add_test(NAME arkin_live_view_browser
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/live_view_browser_test.py
+                     $<TARGET_FILE:arkin> ${ARKIN_CHROMIUM} ${CMAKE_CURRENT_BINARY_DIR}/live_view_browser)
+    set_tests_properties(arkin_live_view_browser PROPERTIES LABELS "unit;cli;loop;live" TIMEOUT 120)
+  else()
+    message(WARNING "arkin: no chromium-headless-shell / chromium: the live view's browser test is not registered "
+                    "(toolchain/bootstrap installs it)")
+  endif()
+endif()

@@ -1,0 +1,283 @@
+#!/usr/bin/env python3
+"""The live view end to end (docs/LIVE_VIEW.md): `arkin demo --lockstep --http 127.0.0.1:0` with a token and
+controls, eight MJPEG viewers attached for the whole run, then:
+  - the page, /api/summary, /api/frame, /api/status, /frame.jpg answer (and 401 without the token);
+  - the MJPEG stream's parts are JPEGs of the camera's size; the 9th stream is refused with 503;
+  - the SSE events' frame numbers increase and each event equals the run's per-frame JSON line;
+  - pause stops the frames, resume restarts them;
+  - after the run /api/summary equals summary.json, allocations after start-up 0 with the viewers attached.
+Then a run without --http-control refuses controls (403), --http-control without a token is a start-up error,
+and a taken port too.  Usage: live_view_test.py ARKIN OUT_DIR"""
+import json
+import os
+import pathlib
+import re
+import shutil
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import threading
+import time
+import urllib.error
+import urllib.request
+
+ARKIN, OUT = sys.argv[1], pathlib.Path(sys.argv[2])
+TOKEN = "cell-7-token"
+FRAMES = 240
+failures = []
+
+
+def expect(condition, message):
+    if not condition:
+        failures.append(message)
+        print("FAIL:", message, flush=True)
+
+
+def start(args, cwd):
+    proc = subprocess.Popen([ARKIN, "demo", "--lockstep", "--sink", "none", "--quiet"] + args, cwd=cwd,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines = []
+    deadline = time.time() + 30
+    while time.time() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        lines.append(line)
+        m = re.search(r"live view at (http://[0-9.]+:[0-9]+/)", line)
+        if m:
+            return proc, m.group(1), lines
+    return proc, None, lines
+
+
+def get(url, token=None, bearer=False, method="GET"):
+    if token and not bearer:
+        url += ("&" if "?" in url else "?") + "token=" + token
+    req = urllib.request.Request(url, method=method)
+    if token and bearer:
+        req.add_header("Authorization", "Bearer " + token)
+    try:
+        with urllib.request.urlopen(req, timeout=10) as r:
+            return r.status, r.read(), r.headers
+    except urllib.error.HTTPError as e:
+        return e.code, e.read(), e.headers
+
+
+def jpeg_size(data):
+    """(width, height) from a baseline JPEG's SOF0 marker; None when it is not a whole JPEG."""
+    if data[:2] != b"\xff\xd8" or data[-2:] != b"\xff\xd9":
+        return None
+    i = 2
+    while i + 4 < len(data):
+        if data[i] != 0xFF:
+            return None
+        marker, length = data[i + 1], struct.unpack(">H", data[i + 2:i + 4])[0]
+        if marker in (0xC0, 0xC1, 0xC2):
+            h, w = struct.unpack(">HH", data[i + 5:i + 9])
+            return w, h
+        i += 2 + length
+    return None
+
+
+class Viewer(threading.Thread):
+    """An MJPEG client reading the stream for the whole run (raw socket, HTTP/1.1 chunked)."""
+
+    def __init__(self, host, port):
+        super().__init__(daemon=True)
+        self.sock = socket.create_connection((host, port), timeout=20)
+        self.sock.sendall(f"GET /stream.mjpg?token={TOKEN} HTTP/1.1\r\nHost: x\r\n\r\n".encode())
+        self.data = bytearray()
+        self.stop = False
+        self.status = None
+
+    def run(self):
+        try:
+            while not self.stop:
+                chunk = self.sock.recv(65536)
+                if not chunk:
+                    break
+                if len(self.data) < 4_000_000:
+                    self.data += chunk
+        except OSError:
+            pass
+
+    def frames(self):
+        """The JPEG parts of the stream (chunked framing removed)."""
+        head, _, body = bytes(self.data).partition(b"\r\n\r\n")
+        self.status = head.split(b"\r\n")[0].decode(errors="replace")
+        # De-chunk.
+        raw, i = bytearray(), 0
+        while i < len(body):
+            j = body.find(b"\r\n", i)
+            if j < 0:
+                break
+            size = int(body[i:j].split(b";")[0] or b"0", 16)
+            if size == 0 or j + 2 + size > len(body):
+                break
+            raw += body[j + 2:j + 2 + size]
+            i = j + 2 + size + 2
+        parts = []
+        for m in re.finditer(rb"--arkinframe\r\nContent-Type: image/jpeg\r\nContent-Length: (\d+)\r\nX-Frame: (\d+)\r\n\r\n",
+                             raw):
+            n = int(m.group(1))
+            jpeg = bytes(raw[m.end():m.end() + n])
+            if len(jpeg) == n:
+                parts.append((int(m.group(2)), jpeg))
+        return parts
+
+
+def read_events(url, seconds):
+    """SSE events for `seconds` (id, data) through a raw socket."""
+    host, port = re.match(r"http://([0-9.]+):([0-9]+)/", url).groups()
+    s = socket.create_connection((host, int(port)), timeout=5)
+    s.sendall(f"GET /events HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer {TOKEN}\r\n\r\n".encode())
+    data = bytearray()
+    end = time.time() + seconds
+    s.settimeout(0.5)
+    while time.time() < end:
+        try:
+            chunk = s.recv(65536)
+        except socket.timeout:
+            continue
+        if not chunk:
+            break
+        data += chunk
+    s.close()
+    text = data.decode(errors="replace")
+    expect(text.startswith("HTTP/1.1 200"), "events: " + text[:80])
+    expect("text/event-stream" in text.split("\r\n\r\n")[0], "events: content type")
+    return [(int(i), json.loads(d)) for i, d in re.findall(r"id: (\d+)\ndata: (\{.*?\})\n\n", text)]
+
+
+def keys_of(value, prefix=""):
+    if isinstance(value, dict):
+        out = set()
+        for k, v in value.items():
+            out.add(prefix + k)
+            if k != "stages":  # stage names equal, checked below
+                out |= keys_of(v, prefix + k + ".")
+        return out
+    return set()
+
+
+def main():
+    if OUT.exists():
+        shutil.rmtree(OUT)
+    OUT.mkdir(parents=True)
+    proc, url, lines = start(["--frames", str(FRAMES), "--http", "127.0.0.1:0", "--http-token", TOKEN,
+                              "--http-control", "--http-linger", "60", "--summary", "summary.json",
+                              "--frames-jsonl", "frames.jsonl", "--latency-png", "latency.png"], OUT)
+    if url is None:
+        print("".join(lines))
+        proc.kill()
+        return 1
+    host, port = re.match(r"http://([0-9.]+):([0-9]+)/", url).groups()
+    port = int(port)
+    print("live view at", url, flush=True)
+
+    # Eight viewers for the whole run, then the ninth refused.
+    viewers = [Viewer(host, port) for _ in range(8)]
+    for v in viewers:
+        v.start()
+    time.sleep(0.5)
+    status, body, _ = get(url + "stream.mjpg", TOKEN)
+    expect(status == 503 and b"8 video streams at most" in body, f"9th stream: {status} {body[:120]}")
+
+    # Token: 401 without, 200 with either form.
+    expect(get(url)[0] == 401, "page without token")
+    expect(get(url + "api/summary", "wrong")[0] == 401, "summary with a wrong token")
+    status, page, headers = get(url, TOKEN)
+    expect(status == 200 and b"EventSource" in page and b"<canvas" in page and b"stream.mjpg" in page,
+           "the page")
+    expect(b"http://" not in page.replace(b"http://www.w3.org", b""), "the page loads nothing from elsewhere")
+    status, frame_json, _ = get(url + "api/frame", TOKEN, bearer=True)
+    expect(status == 200 and "frame" in json.loads(frame_json), f"/api/frame {status}")
+    status, jpeg, headers = get(url + "frame.jpg", TOKEN)
+    expect(status == 200 and jpeg_size(jpeg) == (640, 480), f"/frame.jpg {status} {jpeg_size(jpeg)}")
+
+    # Controls: pause without the token refused, with it the frames stop; resume restarts them.
+    expect(get(url + "api/control/pause", method="POST")[0] == 401, "pause without the token")
+    status, _, _ = get(url + "api/control/pause", TOKEN, bearer=True, method="POST")
+    expect(status == 200, f"pause: {status}")
+    time.sleep(0.6)
+    a = json.loads(get(url + "api/frame", TOKEN)[1])["frame"]
+    time.sleep(0.8)
+    b = json.loads(get(url + "api/frame", TOKEN)[1])["frame"]
+    expect(a == b, f"paused: frame {a} then {b}")
+    expect(json.loads(get(url + "api/status", TOKEN)[1])["paused"] is True, "status says paused")
+    get(url + "api/control/resume", TOKEN, bearer=True, method="POST")
+    live_summary = json.loads(get(url + "api/summary", TOKEN)[1])
+
+    # SSE while the run goes on.
+    events = read_events(url, 2.5)
+    expect(len(events) >= 20, f"{len(events)} SSE events in 2.5 s")
+    numbers = [e[1]["frame"] for e in events]
+    expect(all(x < y for x, y in zip(numbers, numbers[1:])), "SSE frame numbers increase")
+    expect(all(i == e["frame"] for i, e in events), "SSE ids are the frame numbers")
+
+    # The end of the run: the summary becomes the final one.
+    deadline = time.time() + 60
+    while time.time() < deadline and not json.loads(get(url + "api/status", TOKEN)[1])["ended"]:
+        time.sleep(0.2)
+    final = json.loads(get(url + "api/summary", TOKEN)[1])
+    for v in viewers:
+        v.stop = True
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    print(out[-600:], flush=True)
+    expect(proc.returncode == 0, f"exit {proc.returncode}")
+    summary = json.loads((OUT / "summary.json").read_text())
+    expect(final == summary, "/api/summary after the run equals summary.json")
+    expect(keys_of(live_summary) == keys_of(summary), f"live summary keys differ: "
+           f"{sorted(keys_of(live_summary) ^ keys_of(summary))}")
+    expect(set(live_summary["stages"]) == set(summary["stages"]), "live summary stages")
+    expect(0 < live_summary["frames"] <= summary["frames"], "live summary frames")
+    expect(summary["frames"] == FRAMES, f"frames {summary['frames']}")
+    expect(summary["allocations_after_freeze"] == 0, "allocations after start-up with eight viewers attached")
+    expect(len(summary["can"]["node_states"]) == 6, "CAN node states in the summary")
+
+    per_frame = {}
+    for line in (OUT / "frames.jsonl").read_text().splitlines():
+        record = json.loads(line)
+        per_frame[record["frame"]] = record
+    expect(all(per_frame.get(e["frame"]) == e for _, e in events), "SSE events equal the per-frame JSON lines")
+
+    # Every viewer got JPEG frames of the camera's size, in increasing order.
+    for k, v in enumerate(viewers):
+        parts = v.frames()
+        expect(v.status == "HTTP/1.1 200 OK", f"viewer {k}: {v.status}")
+        expect(len(parts) >= 3, f"viewer {k}: {len(parts)} frames")
+        expect(all(jpeg_size(j) == (640, 480) for _, j in parts), f"viewer {k}: not 640x480 JPEGs")
+        seq = [s for s, _ in parts]
+        expect(all(x < y for x, y in zip(seq, seq[1:])), f"viewer {k}: frame numbers {seq[:10]}")
+    print(f"{len(events)} SSE events, viewer 0: {len(viewers[0].frames())} JPEG frames", flush=True)
+
+    # Without --http-control: controls refused (403). Controls without a token: a start-up error.
+    proc, url2, lines = start(["--frames", "20", "--http", "127.0.0.1:0", "--http-linger", "30",
+                               "--summary", "s2.json", "--latency-png", "l2.png"], OUT)
+    expect(url2 is not None, "second run: " + "".join(lines))
+    if url2:
+        expect(get(url2 + "api/control/pause", method="POST")[0] == 403, "controls off: 403")
+        expect(get(url2)[0] == 200, "no token configured: the page opens")
+        # The port is taken: a start-up error naming it.
+        taken = subprocess.run([ARKIN, "demo", "--lockstep", "--frames", "5", "--sink", "none", "--http",
+                                url2[len("http://"):-1], "--summary", "s3.json", "--latency-png", "l3.png"],
+                               cwd=OUT, capture_output=True, text=True, timeout=60)
+        expect(taken.returncode == 1 and "cannot listen on" in taken.stderr, "taken port: " + taken.stderr)
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=30)
+    bad = subprocess.run([ARKIN, "demo", "--lockstep", "--frames", "5", "--sink", "none", "--http", "127.0.0.1:0",
+                          "--http-control", "--summary", "s4.json", "--latency-png", "l4.png"],
+                         cwd=OUT, capture_output=True, text=True, timeout=60)
+    expect(bad.returncode == 1 and "need an access token" in bad.stderr, "control without token: " + bad.stderr)
+    bad = subprocess.run([ARKIN, "demo", "--lockstep", "--frames", "5", "--sink", "none", "--http", "localhost:x"],
+                         cwd=OUT, capture_output=True, text=True, timeout=60)
+    expect(bad.returncode == 1 and "expected HOST:PORT" in bad.stderr, "bad address: " + bad.stderr)
+
+    print("live view test:", "FAILED" if failures else "ok", f"({len(failures)} failures)")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
