@@ -1,5 +1,6 @@
 # arkin: the user's entry points. Every target bootstraps the Debian packages it needs first.
 #   make demo        the realtime loop on the demo scene: out/demo.mp4, out/summary.json, out/latency.png
+#                    (ARGS="--http 127.0.0.1:8080": and the live view in a browser)
 #   make test        everything CI runs: unit + integration (release), sanitizers, vcan sandbox, aarch64 under qemu
 #   make bench       side-by-side benchmarks against the reference libraries
 #   make cross-test  the realtime core for aarch64 and armhf, unit tests under qemu-user
@@ -30,8 +31,9 @@ build: bootstrap build/release/build.ninja
 	cmake --build --preset release -j $(JOBS)
 
 # The synthetic camera, the seed arm following marker 1, the in-process virtual arm on the loopback bus.
+# ARGS passes options on: `make demo ARGS="--http 127.0.0.1:8080"` opens the live view (docs/LIVE_VIEW.md).
 demo: build
-	build/release/bin/arkin demo
+	build/release/bin/arkin demo $(ARGS)
 
 package: build
 	cd build/release && cpack -G DEB -B packages

@@ -804,6 +804,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   auto live_copy = live ? std::make_unique<LiveStats>() : nullptr;
   auto live_can_copy = live ? std::make_unique<CanCounters>() : nullptr;
   std::int64_t next_live_summary = 0;
+  bool live_can_seen = false;
   auto drain_lines = [&] {
     FrameLine line;
     char text[kFrameLineBytes];
@@ -822,8 +823,11 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     if (!live || now < next_live_summary) return;
     next_live_summary = now + 500'000'000;
     bool fresh = shared.live_stats->acquire();
-    if (shared.live_can->acquire()) fresh = true;
-    if (!fresh) return;
+    if (shared.live_can->acquire()) {
+      fresh = true;
+      live_can_seen = true;
+    }
+    if (!fresh || (can && !live_can_seen)) return;  // the CAN side's first copy not there yet
     *live_copy = shared.live_stats->read_slot();
     *live_can_copy = shared.live_can->read_slot();
     telemetry::Summary summary;
