@@ -3,7 +3,7 @@
 # through pkg-config. Without them (cross builds: no arm64/armhf copies installed) the loop says "not in this
 # build" for --http (live_view_none.cpp).
 find_package(PkgConfig QUIET)
-if(PKG_CONFIG_FOUND)
+if(PKG_CONFIG_FOUND AND NOT CMAKE_CROSSCOMPILING)  # no target-architecture copies installed
   pkg_check_modules(ARKIN_HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
   pkg_check_modules(ARKIN_TURBOJPEG QUIET IMPORTED_TARGET libturbojpeg)
 endif()

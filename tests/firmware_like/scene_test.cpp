@@ -120,6 +120,29 @@ TEST(Scene, BadInputGivesClearErrors) {
   expect_error(std::string(kMinimal) + "[follower]\nkp = 3\n", "follower.kp: unknown key");
 }
 
+TEST(Scene, LiveViewKeys) {
+  const auto off = load_scene_from_string(kMinimal, "mini.toml", "scenes");
+  ASSERT_TRUE(off.scene) << off.errors;
+  EXPECT_EQ(off.scene->outputs.http, "");  // off unless asked
+  EXPECT_DOUBLE_EQ(off.scene->outputs.http_fps, 10.0);
+  EXPECT_EQ(off.scene->outputs.http_max_clients, 8);
+  const auto on = load_scene_from_string(std::string(kMinimal) +
+                                             "[outputs]\nhttp = \"0.0.0.0:8081\"\nhttp_fps = 5\nhttp_quality = 60\n"
+                                             "http_max_clients = 3\nhttp_token = \"t0k\"\n",
+                                         "on.toml");
+  ASSERT_TRUE(on.scene) << on.errors;
+  EXPECT_EQ(on.scene->outputs.http, "0.0.0.0:8081");
+  EXPECT_DOUBLE_EQ(on.scene->outputs.http_fps, 5.0);
+  EXPECT_EQ(on.scene->outputs.http_quality, 60);
+  EXPECT_EQ(on.scene->outputs.http_max_clients, 3);
+  EXPECT_EQ(on.scene->outputs.http_token, "t0k");
+  expect_error(std::string(kMinimal) + "[outputs]\nhttp_max_clients = 0\n",
+               "outputs.http_max_clients: expected an integer in [1, 64], got 0");
+  expect_error(std::string(kMinimal) + "[outputs]\nhttp_quality = 101\n",
+               "outputs.http_quality: expected an integer in [1, 100], got 101");
+  expect_error(std::string(kMinimal) + "[outputs]\nhttp_port = 8080\n", "outputs.http_port: unknown key");
+}
+
 TEST(Scene, OverlaysFromTheTableAndFromACommandLineList) {
   const auto loaded = load_scene_from_string(
       std::string(kMinimal) + "[overlays]\nacceleration = true\ntorques = false\nreactions = true\n", "o.toml");
