@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The live view end to end (docs/LIVE_VIEW.md): `arkin demo --lockstep --http 127.0.0.1:0` with a token and
-controls, eight MJPEG viewers attached for the whole run, then:
+controls, eight MJPEG viewers attached for the whole run (one of them never reads), then:
   - the page, /api/summary, /api/frame, /api/status, /frame.jpg answer (and 401 without the token);
   - the MJPEG stream's parts are JPEGs of the camera's size; the 9th stream is refused with 503;
   - the SSE events' frame numbers increase and each event equals the run's per-frame JSON line;
@@ -176,8 +176,13 @@ def main():
     port = int(port)
     print("live view at", url, flush=True)
 
-    # Eight viewers for the whole run, then the ninth refused.
-    viewers = [Viewer(host, port) for _ in range(8)]
+    # Eight viewers for the whole run: seven reading, one that never reads (a small receive buffer, soon full);
+    # then the ninth refused.
+    stalled = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    stalled.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    stalled.connect((host, port))
+    stalled.sendall(f"GET /stream.mjpg?token={TOKEN} HTTP/1.1\r\nHost: x\r\n\r\n".encode())
+    viewers = [Viewer(host, port) for _ in range(7)]
     for v in viewers:
         v.start()
     time.sleep(0.5)
@@ -221,8 +226,10 @@ def main():
     while time.time() < deadline and not json.loads(get(url + "api/status", TOKEN)[1])["ended"]:
         time.sleep(0.2)
     final = json.loads(get(url + "api/summary", TOKEN)[1])
+    status_after = json.loads(get(url + "api/status", TOKEN)[1])
     for v in viewers:
         v.stop = True
+    stalled.close()
     proc.send_signal(signal.SIGINT)
     out, _ = proc.communicate(timeout=30)
     print(out[-600:], flush=True)
@@ -251,6 +258,9 @@ def main():
         expect(all(jpeg_size(j) == (640, 480) for _, j in parts), f"viewer {k}: not 640x480 JPEGs")
         seq = [s for s, _ in parts]
         expect(all(x < y for x, y in zip(seq, seq[1:])), f"viewer {k}: frame numbers {seq[:10]}")
+        # The stalled client did not hold the others back: they saw frames to the end of the run.
+        expect(seq and seq[-1] >= FRAMES - 40, f"viewer {k}: last frame {seq[-1] if seq else None}")
+    expect(status_after["frames_encoded"] >= 10, f"frames encoded {status_after['frames_encoded']}")
     print(f"{len(events)} SSE events, viewer 0: {len(viewers[0].frames())} JPEG frames", flush=True)
 
     # Without --http-control: controls refused (403). Controls without a token: a start-up error.
