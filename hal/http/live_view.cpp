@@ -50,6 +50,11 @@ struct LiveView::Impl {
         lines(kLineSlots, kLineBytes),
         stream_clients(c.max_clients),
         event_clients(c.max_clients) {}
+  ~Impl() {
+    if (encoder != nullptr) tjDestroy(encoder);  // also when start() fails after tjInitCompress()
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
 
   bool authorized(const httplib::Request& req) const {
     const std::string header = req.get_header_value("Authorization");
@@ -231,7 +236,6 @@ LiveView::LiveView(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 LiveView::~LiveView() {
   stop();
-  if (impl_ && impl_->encoder != nullptr) tjDestroy(impl_->encoder);
 }
 
 std::unique_ptr<LiveView> LiveView::start(const LiveViewConfig& config, std::string& error) {
@@ -298,10 +302,10 @@ void LiveView::offer_frame(ImageView<const Rgb8> frame, std::uint64_t sequence, 
                              frame.stride() * 3, frame.height(), TJPF_RGB, &out, &size, TJSAMP_420, m.config.quality,
                              TJFLAG_NOREALLOC | TJFLAG_FASTDCT);
   if (rc != 0) return;
+  m.encoded.fetch_add(1);  // counted before the readers can see it
   m.frames.push(out, size, sequence);
   m.last_encode_ns = now_ns;
   m.encoded_once = true;
-  m.encoded.fetch_add(1);
 }
 
 void LiveView::push_line(std::string_view json, std::uint64_t sequence) {

@@ -83,3 +83,7 @@ target_compile_definitions(hal_drive_file_test PRIVATE ARKIN_SOURCE_DIR="${PROJE
 
 # The live view's bounded parts: byte ring with drop-oldest per reader, client cap, token, address parsing.
 arkin_test(hal_live_ring_test SOURCES live_ring_test.cpp DEPS arkin::hal_http)
+if(ARKIN_WITH_HTTP)
+  # The server in-process: client cap, token, stream and event order (raw sockets; no OpenCV, no loop).
+  arkin_test(hal_live_view_test SOURCES live_view_test.cpp DEPS arkin::hal_http)
+endif()
