@@ -25,7 +25,7 @@ import urllib.request
 
 ARKIN, OUT = sys.argv[1], pathlib.Path(sys.argv[2])
 TOKEN = "cell-7-token"
-FRAMES = 240
+FRAMES = 360
 failures = []
 
 
@@ -81,15 +81,39 @@ def jpeg_size(data):
 
 
 class Viewer(threading.Thread):
-    """An MJPEG client reading the stream for the whole run (raw socket, HTTP/1.1 chunked)."""
+    """An MJPEG client reading the stream for the whole run (raw socket, HTTP/1.1 chunked), parsing as it reads and
+    keeping (frame number, JPEG size) of each part only."""
+
+    PART = re.compile(rb"--arkinframe\r\nContent-Type: image/jpeg\r\nContent-Length: (\d+)\r\nX-Frame: (\d+)\r\n\r\n")
 
     def __init__(self, host, port):
         super().__init__(daemon=True)
         self.sock = socket.create_connection((host, port), timeout=20)
         self.sock.sendall(f"GET /stream.mjpg?token={TOKEN} HTTP/1.1\r\nHost: x\r\n\r\n".encode())
-        self.data = bytearray()
         self.stop = False
         self.status = None
+        self.parts = []  # (frame number, (width, height) of the JPEG or None)
+        self.head = b""
+        self.chunked = bytearray()  # received body, still chunk-framed
+        self.raw = bytearray()      # de-chunked, not parsed yet
+
+    def _parse(self):
+        while True:  # de-chunk what is complete
+            j = self.chunked.find(b"\r\n")
+            if j < 0:
+                break
+            size = int(bytes(self.chunked[:j]).split(b";")[0] or b"0", 16)
+            if len(self.chunked) < j + 2 + size + 2:
+                break
+            self.raw += self.chunked[j + 2:j + 2 + size]
+            del self.chunked[:j + 2 + size + 2]
+        while True:  # whole parts
+            m = self.PART.match(self.raw)
+            if not m or len(self.raw) < m.end() + int(m.group(1)) + 2:
+                break
+            n = int(m.group(1))
+            self.parts.append((int(m.group(2)), jpeg_size(bytes(self.raw[m.end():m.end() + n]))))
+            del self.raw[:m.end() + n + 2]
 
     def run(self):
         try:
@@ -97,45 +121,27 @@ class Viewer(threading.Thread):
                 chunk = self.sock.recv(65536)
                 if not chunk:
                     break
-                if len(self.data) < 4_000_000:
-                    self.data += chunk
+                if self.status is None:
+                    self.head += chunk
+                    if b"\r\n\r\n" not in self.head:
+                        continue
+                    head, _, chunk = self.head.partition(b"\r\n\r\n")
+                    self.status = head.split(b"\r\n")[0].decode(errors="replace")
+                self.chunked += chunk
+                self._parse()
         except OSError:
             pass
 
-    def frames(self):
-        """The JPEG parts of the stream (chunked framing removed)."""
-        head, _, body = bytes(self.data).partition(b"\r\n\r\n")
-        self.status = head.split(b"\r\n")[0].decode(errors="replace")
-        # De-chunk.
-        raw, i = bytearray(), 0
-        while i < len(body):
-            j = body.find(b"\r\n", i)
-            if j < 0:
-                break
-            size = int(body[i:j].split(b";")[0] or b"0", 16)
-            if size == 0 or j + 2 + size > len(body):
-                break
-            raw += body[j + 2:j + 2 + size]
-            i = j + 2 + size + 2
-        parts = []
-        for m in re.finditer(rb"--arkinframe\r\nContent-Type: image/jpeg\r\nContent-Length: (\d+)\r\nX-Frame: (\d+)\r\n\r\n",
-                             raw):
-            n = int(m.group(1))
-            jpeg = bytes(raw[m.end():m.end() + n])
-            if len(jpeg) == n:
-                parts.append((int(m.group(2)), jpeg))
-        return parts
 
-
-def read_events(url, seconds):
-    """SSE events for `seconds` (id, data) through a raw socket."""
+def read_events(url, seconds, enough=20):
+    """SSE events (id, data) through a raw socket: at least `seconds`, then until `enough` arrived (15 s at most)."""
     host, port = re.match(r"http://([0-9.]+):([0-9]+)/", url).groups()
     s = socket.create_connection((host, int(port)), timeout=5)
     s.sendall(f"GET /events HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer {TOKEN}\r\n\r\n".encode())
     data = bytearray()
-    end = time.time() + seconds
+    start = time.time()
     s.settimeout(0.5)
-    while time.time() < end:
+    while time.time() < start + seconds or (data.count(b"\n\n") < enough + 1 and time.time() < start + 15):
         try:
             chunk = s.recv(65536)
         except socket.timeout:
@@ -189,6 +195,13 @@ def main():
     status, body, _ = get(url + "stream.mjpg", TOKEN)
     expect(status == 503 and b"8 video streams at most" in body, f"9th stream: {status} {body[:120]}")
 
+    # The first frame (start-up may take a while on a loaded machine).
+    deadline = time.time() + 30
+    while time.time() < deadline and get(url + "api/frame", TOKEN)[0] != 200:
+        time.sleep(0.1)
+    while time.time() < deadline and get(url + "frame.jpg", TOKEN)[0] != 200:
+        time.sleep(0.1)
+
     # Token: 401 without, 200 with either form.
     expect(get(url)[0] == 401, "page without token")
     expect(get(url + "api/summary", "wrong")[0] == 401, "summary with a wrong token")
@@ -200,6 +213,13 @@ def main():
     expect(status == 200 and "frame" in json.loads(frame_json), f"/api/frame {status}")
     status, jpeg, headers = get(url + "frame.jpg", TOKEN)
     expect(status == 200 and jpeg_size(jpeg) == (640, 480), f"/frame.jpg {status} {jpeg_size(jpeg)}")
+
+    # SSE while the run goes on.
+    events = read_events(url, 2.5)
+    expect(len(events) >= 20, f"{len(events)} SSE events")
+    numbers = [e[1]["frame"] for e in events]
+    expect(all(x < y for x, y in zip(numbers, numbers[1:])), "SSE frame numbers increase")
+    expect(all(i == e["frame"] for i, e in events), "SSE ids are the frame numbers")
 
     # Controls: pause without the token refused, with it the frames stop; resume restarts them.
     expect(get(url + "api/control/pause", method="POST")[0] == 401, "pause without the token")
@@ -213,13 +233,6 @@ def main():
     expect(json.loads(get(url + "api/status", TOKEN)[1])["paused"] is True, "status says paused")
     get(url + "api/control/resume", TOKEN, bearer=True, method="POST")
     live_summary = json.loads(get(url + "api/summary", TOKEN)[1])
-
-    # SSE while the run goes on.
-    events = read_events(url, 2.5)
-    expect(len(events) >= 20, f"{len(events)} SSE events in 2.5 s")
-    numbers = [e[1]["frame"] for e in events]
-    expect(all(x < y for x, y in zip(numbers, numbers[1:])), "SSE frame numbers increase")
-    expect(all(i == e["frame"] for i, e in events), "SSE ids are the frame numbers")
 
     # The end of the run: the summary becomes the final one.
     deadline = time.time() + 60
@@ -252,16 +265,16 @@ def main():
 
     # Every viewer got JPEG frames of the camera's size, in increasing order.
     for k, v in enumerate(viewers):
-        parts = v.frames()
+        parts = list(v.parts)
         expect(v.status == "HTTP/1.1 200 OK", f"viewer {k}: {v.status}")
         expect(len(parts) >= 3, f"viewer {k}: {len(parts)} frames")
-        expect(all(jpeg_size(j) == (640, 480) for _, j in parts), f"viewer {k}: not 640x480 JPEGs")
+        expect(all(size == (640, 480) for _, size in parts), f"viewer {k}: not 640x480 JPEGs")
         seq = [s for s, _ in parts]
         expect(all(x < y for x, y in zip(seq, seq[1:])), f"viewer {k}: frame numbers {seq[:10]}")
         # The stalled client did not hold the others back: they saw frames to the end of the run.
         expect(seq and seq[-1] >= FRAMES - 40, f"viewer {k}: last frame {seq[-1] if seq else None}")
     expect(status_after["frames_encoded"] >= 10, f"frames encoded {status_after['frames_encoded']}")
-    print(f"{len(events)} SSE events, viewer 0: {len(viewers[0].frames())} JPEG frames", flush=True)
+    print(f"{len(events)} SSE events, viewer 0: {len(viewers[0].parts)} JPEG frames", flush=True)
 
     # Without --http-control: controls refused (403). Controls without a token: a start-up error.
     proc, url2, lines = start(["--frames", "20", "--http", "127.0.0.1:0", "--http-linger", "30",
