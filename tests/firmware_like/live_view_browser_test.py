@@ -130,7 +130,8 @@ def main():
     browser = subprocess.Popen([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
                                 "--window-size=1280,1040", "--remote-debugging-port=0",
                                 f"--user-data-dir={profile}", "about:blank"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)  # its own process group: Debian's wrapper script forks
     try:
         debug = None
         deadline = time.time() + 30
@@ -178,11 +179,16 @@ def main():
         expect("interactive" in state["mode"] and "lockstep" in state["mode"], f"mode {state['mode']!r}")
         expect(state["frame"] > 0, "per-frame events reached the page")
     finally:
-        browser.terminate()
+        # The whole group: Debian's /usr/bin/chromium-headless-shell is a script whose child is the browser.
         try:
+            os.killpg(browser.pid, signal.SIGTERM)
             browser.wait(timeout=10)
+            time.sleep(0.5)
+            os.killpg(browser.pid, signal.SIGKILL)  # what is left of the group (renderers, zygotes)
+        except (ProcessLookupError, PermissionError):
+            pass
         except subprocess.TimeoutExpired:
-            browser.kill()
+            os.killpg(browser.pid, signal.SIGKILL)
         run.send_signal(signal.SIGINT)
         try:
             run.communicate(timeout=30)
