@@ -32,14 +32,14 @@ add_library(arkin_cli11 INTERFACE)
 target_include_directories(arkin_cli11 SYSTEM INTERFACE ${cli11_dir})
 arkin_module(firmware_loop
              SOURCES loop/latency_plot_firmware.cpp loop/loop_runner.cpp loop/robot_description_firmware.cpp
-             DEPS arkin::firmware arkin::hal_v4l2 arkin::hal_sinks_firmware)
+             DEPS arkin::firmware arkin::hal_v4l2 arkin::hal_sinks_firmware arkin::hal_http_none)
 target_compile_definitions(arkin_firmware_loop PRIVATE ARKIN_FIRMWARE_BUILD=1)
 if(ARKIN_WITH_OPENCV)
   # Subcommands read and write images and video at the edges (PNG out, image files in).
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui aruco)
   # loop/robot_description.cpp: URDF models (urdfdom) and COLLADA/OBJ meshes (assimp), host only like OpenCV.
   arkin_module(firmware_host SOURCES loop/latency_plot.cpp loop/loop_runner.cpp loop/robot_description.cpp
-               DEPS arkin::firmware arkin::hal_opencv arkin::kinematics_urdf arkin::render_assimp ${OpenCV_LIBS})
+               DEPS arkin::firmware arkin::hal_opencv arkin::hal_http arkin::kinematics_urdf arkin::render_assimp ${OpenCV_LIBS})
   target_compile_definitions(arkin_firmware_host PRIVATE ARKIN_FIRMWARE_BUILD=0)
 endif()
 
