@@ -170,6 +170,7 @@ WorkCounter work_bound(const DetectorParams& params, int width, int height) noex
   bound.contour_points = (params.max_contour_points_per_frame > 0 ? params.max_contour_points_per_frame : 4 * pixels) +
                          static_cast<std::int64_t>(limits::kMaxContourPoints);
   bound.quads = static_cast<std::int64_t>(limits::kMaxQuads);
+  bound.corner_refits = bound.candidates;
   bound.decode_attempts = static_cast<std::int64_t>(limits::kMaxQuads);
   bound.second_reads = std::max(0, params.max_small_second_reads);
   return bound;

@@ -51,6 +51,10 @@ struct DetectorParams {
   // (the side on the edge keeps its traced place, within 1 px; quiet-zone cells off the frame are not read).
   int border_margin_px = 0;
   double max_aspect = 10.0;  // longest / shortest side of the box and the quad: 10 is a square seen at ~84 deg
+  // A contour whose farthest-point corners leave boundary points off their sides gets one second fit, its corners
+  // moved to the inscribed quad's locally largest area (at most 3 passes over the contour; steep thin quads with
+  // blurred corners, ragged small ones). Counted in WorkCounter::corner_refits.
+  bool refit_quad_corners = true;
   // Decoding.
   // Bit errors corrected, clamped to the family's guaranteed correction. -1: the family's default, 0 for the
   // 4 x 4 families (16 bits with distance 4: printed text reads as a 4 x 4 code with one bit corrected), 2 for
@@ -105,6 +109,7 @@ struct WorkCounter {
   std::int64_t candidates = 0;       // components passing the size / border filter (<= kMaxComponents)
   std::int64_t contour_points = 0;   // boundary points traced (<= max_contour_points_per_frame)
   std::int64_t quads = 0;            // quads fitted (<= kMaxQuads)
+  std::int64_t corner_refits = 0;    // contours fitted a second time (refit_quad_corners; <= candidates)
   std::int64_t decode_attempts = 0;  // quads sampled and matched (<= kMaxQuads)
   std::int64_t second_reads = 0;     // small quads read again with small_read_sharpening (<= max_small_second_reads)
 };

@@ -64,9 +64,57 @@ double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) noexcept {
   return a.x() * b.y() - a.y() * b.x();
 }
 
-// Farthest-point corners of a closed contour; false when it is not a plausible quad.
+// Whether every boundary point lies near the chord of its side between the corners idx (contour order, cyclic);
+// the sides' total, shortest and longest length.
+bool sides_fit(const std::int16_t* xs, const std::int16_t* ys, int m, const int idx[4], double slack_px,
+               double* side_sum, double* side_min, double* side_max) noexcept {
+  *side_sum = 0.0;
+  *side_min = 1e9;
+  *side_max = 0.0;
+  for (int s = 0; s < 4; ++s) {
+    const int a = idx[s], b = idx[(s + 1) & 3];
+    const Eigen::Vector2d pa(xs[a], ys[a]), pb(xs[b], ys[b]);
+    const Eigen::Vector2d dir = pb - pa;
+    const double len = dir.norm();
+    if (len < 2.0) return false;
+    *side_sum += len;
+    *side_min = std::min(*side_min, len);
+    *side_max = std::max(*side_max, len);
+    const double tol = (slack_px + 0.06 * len) * len;  // distance * len, compared without a division
+    for (int i = a; i != b; i = (i + 1 == m) ? 0 : i + 1) {
+      if (std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y()))) > tol) return false;
+    }
+  }
+  return true;
+}
+
+// Moves each corner, in turn, to the contour point between its two neighbours farthest from their chord (the
+// inscribed quad's area only grows), until no corner moves or after kSpreadRounds passes over the four: at most
+// kSpreadRounds x m points. The corners keep their cyclic order.
+constexpr int kSpreadRounds = 3;
+void spread_corners(const std::int16_t* xs, const std::int16_t* ys, int m, int idx[4]) noexcept {
+  for (int round = 0; round < kSpreadRounds; ++round) {
+    bool moved = false;
+    for (int k = 0; k < 4; ++k) {
+      const int a = idx[(k + 3) & 3], b = idx[(k + 1) & 3];
+      const Eigen::Vector2d pa(xs[a], ys[a]), dir = Eigen::Vector2d(xs[b], ys[b]) - pa;
+      int best = idx[k];
+      double best_d = std::abs(cross(dir, Eigen::Vector2d(xs[best] - pa.x(), ys[best] - pa.y())));
+      for (int i = (a + 1 == m) ? 0 : a + 1; i != b; i = (i + 1 == m) ? 0 : i + 1) {
+        const double d = std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y())));
+        if (d > best_d) best_d = d, best = i;
+      }
+      moved |= best != idx[k];
+      idx[k] = best;
+    }
+    if (!moved) return;
+  }
+}
+
+// Farthest-point corners of a closed contour; false when it is not a plausible quad. `refit`: set when the
+// corners were fitted a second time (spread_corners).
 bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, const std::int16_t* ys, int m,
-                       QuadCandidate* quad) noexcept {
+                       QuadCandidate* quad, bool* refit) noexcept {
   if (m < 8) return false;
   double mx = 0.0, my = 0.0;
   for (int i = 0; i < m; ++i) {
@@ -100,21 +148,17 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
   std::sort(idx, idx + 4);
   if (idx[0] == idx[1] || idx[1] == idx[2] || idx[2] == idx[3]) return false;
 
-  // Every boundary point must lie near the chord of its side.
-  double side_sum = 0.0, side_min = 1e9, side_max = 0.0;
-  for (int s = 0; s < 4; ++s) {
-    const int a = idx[s], b = idx[(s + 1) & 3];
-    const Eigen::Vector2d pa(xs[a], ys[a]), pb(xs[b], ys[b]);
-    const Eigen::Vector2d dir = pb - pa;
-    const double len = dir.norm();
-    if (len < 2.0) return false;
-    side_sum += len;
-    side_min = std::min(side_min, len);
-    side_max = std::max(side_max, len);
-    const double tol = (2.0 + 0.06 * len) * len;  // distance * len, compared without a division
-    for (int i = a; i != b; i = (i + 1 == m) ? 0 : i + 1) {
-      if (std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y()))) > tol) return false;
-    }
+  double side_sum = 0.0, side_min = 0.0, side_max = 0.0;
+  if (!sides_fit(xs, ys, m, idx, 2.0, &side_sum, &side_min, &side_max)) {
+    // A thin quad (a steep view) with blurred corners: the farthest-point corners can land mid-side. One second
+    // fit from the corners moved to the inscribed quad's locally largest area, for thin contours only (their extent
+    // across the diagonal i0-i2 under 0.8 of its length: a rectangle longer than ~2:1; a square's is 1).
+    const double diagonal_sq = bx * bx + by * by;
+    const bool thin = (dmax - dmin) * (dmax - dmin) < 0.64 * diagonal_sq * diagonal_sq;
+    if (!params.refit_quad_corners || !thin) return false;
+    *refit = true;
+    spread_corners(xs, ys, m, idx);
+    if (!sides_fit(xs, ys, m, idx, 2.0, &side_sum, &side_min, &side_max)) return false;
   }
   if (side_max > params.max_aspect * side_min || side_sum * 0.25 < params.min_marker_side_px * 0.7) return false;
 
@@ -185,7 +229,10 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
       continue;
     }
     QuadCandidate quad;
-    if (!quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad)) {
+    bool refit = false;
+    const bool fitted = quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad, &refit);
+    work.corner_refits += refit ? 1 : 0;
+    if (!fitted) {
       ++ws.result.rejected.shape;
       continue;
     }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <tuple>
@@ -176,6 +177,7 @@ void expect_within(const WorkCounter& w, const WorkCounter& b) {
   EXPECT_LE(w.quads, b.quads);
   EXPECT_LE(w.decode_attempts, b.decode_attempts);
   EXPECT_LE(w.second_reads, b.second_reads);
+  EXPECT_LE(w.corner_refits, b.corner_refits);
 }
 
 // Adversarial frames: each ends with a status inside the caps, with no heap use and bounded work.
@@ -271,6 +273,50 @@ TEST_F(DetectorTest, SmallQuadsGetASharperSecondReadWithinABudget) {
   EXPECT_EQ(d.status.code(), StatusCode::kCapacityExceeded) << d.status.message();
   EXPECT_TRUE(d.capped);
   EXPECT_EQ(d.work.second_reads, 1);
+}
+
+// The steep 80-tag sheet (tags 100-120 px wide, 14-60 px tall, defocused): a thin quad's farthest-point corners can
+// land mid-side; the second fit (refit_quad_corners) moves them to the inscribed quad's largest area. It never loses
+// a tag, never gives a wrong id, runs without heap and within its bound.
+TEST_F(DetectorTest, ThinQuadsGetASecondCornerFitWithoutHeap) {
+  DetectorParams off;
+  off.refit_quad_corners = false;
+  auto first_fit = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, off, first_fit.get()).is_ok());
+  auto big = std::make_unique<DetectorWorkspace>(1920, 1080);
+  std::vector<Gray8> sheet(1920 * 1080);
+  ImageView<Gray8> f(sheet.data(), 1920, 1080);
+  int found = 0, found_first_fit = 0, wrong = 0;
+  std::int64_t refits = 0;
+  for (int i = 0; i < photo::frame_count(photo::Condition::kSteepSheet, 30); ++i) {
+    SyntheticScene scene;
+    photo::make_photo_scene(photo::Condition::kSteepSheet, *family, i, &scene);
+    ASSERT_TRUE(render_synthetic(scene, *synth, f, &truth).is_ok());
+    auto count = [&](const Detections& d, int* n) {
+      for (const Detection& m : d.markers) {
+        bool right = false;
+        for (const MarkerTruth& t : truth) right = right || t.id == m.id;
+        *n += right ? 1 : 0;
+        wrong += right ? 0 : 1;
+      }
+    };
+    heap_guard::Scope guard;
+    const Detections& d = detect(*detector, *big, f);
+    EXPECT_EQ(guard.allocations(), 0U);
+    EXPECT_TRUE(d.status.is_ok()) << d.status.message();
+    expect_within(d.work, work_bound(detector->params, 1920, 1080));
+    refits += d.work.corner_refits;
+    count(d, &found);
+    const Detections& without = detect(*first_fit, *big, f);
+    EXPECT_EQ(without.work.corner_refits, 0);
+    count(without, &found_first_fit);
+  }
+  // Measured on x86-64: 773 against 769 of the 800 tags (778 in view), 4 more of the sheet's thinnest rows.
+  EXPECT_GE(found, found_first_fit);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(refits, 0);
+  std::printf("steep sheet: %d with the second corner fit, %d without, %lld contours fitted twice\n", found,
+              found_first_fit, static_cast<long long>(refits));
 }
 
 TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {
