@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 namespace arkin::vision {
 namespace {
@@ -184,6 +185,68 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
   return true;
 }
 
+// Small ragged contours: the convex hull of a contour whose box is at most kHullBox px a side, in hx / hy (up to
+// 4 kHullBox + 4 points, collinear boundary points kept, in order round the hull); its point count. A small tag's
+// black ring broken by the blur (a gap to the payload) has an outer contour that dips into the ring; its hull is the
+// square again.
+constexpr int kHullBox = 32;
+constexpr int kHullCap = 4 * kHullBox + 4;
+int small_hull(const std::int16_t* xs, const std::int16_t* ys, int m, int x0, int y0, int rows, std::int16_t* hx,
+               std::int16_t* hy) noexcept {
+  std::int16_t lo[kHullBox], hi[kHullBox];
+  for (int r = 0; r < rows; ++r) lo[r] = INT16_MAX, hi[r] = INT16_MIN;
+  for (int i = 0; i < m; ++i) {
+    const int r = ys[i] - y0;
+    lo[r] = std::min(lo[r], xs[i]);
+    hi[r] = std::max(hi[r], xs[i]);
+  }
+  // Points sorted by (y, x): each row's leftmost and rightmost boundary pixel.
+  std::int16_t px[2 * kHullBox], py[2 * kHullBox];
+  int n = 0;
+  for (int r = 0; r < rows; ++r) {
+    if (lo[r] > hi[r]) continue;
+    px[n] = lo[r], py[n] = static_cast<std::int16_t>(y0 + r), ++n;
+    if (hi[r] != lo[r]) px[n] = hi[r], py[n] = static_cast<std::int16_t>(y0 + r), ++n;
+  }
+  (void)x0;
+  // Andrew's monotone chain, one chain down the points and one back up; a turn the wrong way pops, a straight
+  // continuation stays.
+  auto turn = [&](int a, int b, int c) {
+    return (hx[b] - hx[a]) * (py[c] - hy[a]) - (hy[b] - hy[a]) * (px[c] - hx[a]);
+  };
+  int h = 0;
+  for (int i = 0; i < n; ++i) {
+    while (h >= 2 && turn(h - 2, h - 1, i) < 0) --h;
+    hx[h] = px[i], hy[h] = py[i], ++h;
+  }
+  const int lower = h + 1;
+  for (int i = n - 2; i >= 0; --i) {
+    while (h >= lower && turn(h - 2, h - 1, i) < 0) --h;
+    hx[h] = px[i], hy[h] = py[i], ++h;
+  }
+  return h > 1 ? h - 1 : h;  // the last point is the first again
+}
+
+// Whether each side of `quad` runs over dark pixels of the mask (a pixel 1 px inside the side, one sample a pixel
+// along it) for at least 3/4 of its samples: a broken ring's hull quad does, a letter's or a blob's does not.
+bool sides_on_dark(const std::uint8_t* dark, int stride, int width, int height, const QuadCandidate& quad) noexcept {
+  const Eigen::Vector2d centre = 0.25 * (quad.corners[0] + quad.corners[1] + quad.corners[2] + quad.corners[3]);
+  for (int s = 0; s < 4; ++s) {
+    const Eigen::Vector2d a = quad.corners[s], b = quad.corners[(s + 1) & 3];
+    const int n = std::max(4, static_cast<int>((b - a).norm()));
+    int on = 0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d p = a + (b - a) * ((i + 0.5) / n);
+      const Eigen::Vector2d q = p + (centre - p) * (1.0 / std::max(1.0, (centre - p).norm()));
+      const int x = static_cast<int>(std::lround(q.x())), y = static_cast<int>(std::lround(q.y()));
+      if (x < 0 || y < 0 || x >= width || y >= height) continue;
+      on += dark[static_cast<std::ptrdiff_t>(y + 1) * stride + (x + 1)] != 0 ? 1 : 0;
+    }
+    if (3 * on < 2 * n) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 bool plausible_square_projection(const std::array<Eigen::Vector2d, 4>& corners, int frame_width, int frame_height,
@@ -230,7 +293,16 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
     }
     QuadCandidate quad;
     bool refit = false;
-    const bool fitted = quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad, &refit);
+    bool fitted = quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad, &refit);
+    if (!fitted && params.refit_quad_corners && bw <= kHullBox && bh <= kHullBox) {
+      // A small ragged contour: the quad of its convex hull.
+      std::int16_t hx[kHullCap], hy[kHullCap];
+      const int hm = small_hull(ws.contour_x, ws.contour_y, m, ws.box_x0[r], ws.box_y0[r], bh, hx, hy);
+      bool unused = false;
+      refit = true;
+      fitted =
+          quad_from_contour(params, hx, hy, hm, &quad, &unused) && sides_on_dark(ws.dark, stride, width, height, quad);
+    }
     work.corner_refits += refit ? 1 : 0;
     if (!fitted) {
       ++ws.result.rejected.shape;

@@ -137,14 +137,12 @@ TEST(PhotoReference, RecallAtLeastAprilTagsAndArucosWithAgreeingCornersPerCondit
       add_agreement(truth, a, ours, b, april, &agree_april);
       add_agreement(truth, a, ours, r, aruco, &agree_aruco);
     }
-    // Two conditions where AprilTag d1 finds more, the floor is the measured gap plus one: the steep sheet (80 tags
+    // One condition where AprilTag d1 finds more, the floor is the measured gap plus one: the steep sheet (80 tags
     // seen at 60-80 deg), 778 of 778 against our 773 (769 without the thin quads' second corner fit; of the 5 left,
-    // 2 fail refinement, 1 reads no code, 2 trace no quad), and tags of 12-20 px, 151 of 180 against our 149 (147
-    // without the small quads' second read; they are lost as ragged contours that fit no quad and as reads that
-    // match no code, not as tags merged into clutter: bench/vision/detect_misses.cpp).
-    const int behind = condition == photo::Condition::kSteepSheet ? 6
-                       : condition == photo::Condition::kTinyTags ? 3
-                                                                  : 0;
+    // 2 fail refinement, 1 reads no code, 2 trace no quad). Tags of 12-20 px: 152 of 180 against AprilTag d1's 151
+    // (149 without the small contours' hull quads, 147 without the small quads' second read either); the misses
+    // are ragged contours and reads that match no code, 3 tags merged into clutter (bench/vision/detect_misses.cpp).
+    const int behind = condition == photo::Condition::kSteepSheet ? 6 : 0;
     EXPECT_GE(ours_score.matched + behind, april_score.matched)
         << photo::name(condition) << ": ours " << ours_score.matched << ", AprilTag d1 " << april_score.matched
         << " of " << ours_score.truths;
