@@ -1,6 +1,7 @@
 // Debug tool: for every tag of a photograph condition that AprilTag 3 d1 finds and we miss, the stage where it is
 // lost (mask, component size, candidate cap, contour length, quad shape, refinement, decode). Host only.
-//   detect_misses [condition ...]   (names as photo_scenes.hpp; default steep_sheet tiny_tags)
+//   detect_misses [--frames N] [condition ...]   (names as photo_scenes.hpp; default steep_sheet tiny_tags; N = 30)
+// Also prints, per whole pixel of the tags' mean side, the tags found of those in view.
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
 
@@ -53,7 +54,14 @@ std::int32_t root_at(const DetectorWorkspace& ws, int x, int y) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> names;
-  for (int i = 1; i < argc; ++i) names.emplace_back(argv[i]);
+  int frames = 30;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--frames") == 0 && i + 1 < argc) {
+      frames = std::atoi(argv[++i]);
+    } else {
+      names.emplace_back(argv[i]);
+    }
+  }
   if (names.empty()) names = {"steep_sheet", "tiny_tags"};
   const MarkerFamily& family = *find_family("tag36h11");
   auto detector = std::make_unique<Detector>();
@@ -74,7 +82,8 @@ int main(int argc, char** argv) {
     if (!wanted) continue;
     std::map<std::string, int> stages;
     int ours_total = 0, april_total = 0;
-    for (int i = 0; i < photo::frame_count(condition, 30); ++i) {
+    std::map<int, std::pair<int, int>> by_side;  // floor(side px) -> found, in view
+    for (int i = 0; i < photo::frame_count(condition, frames); ++i) {
       SyntheticScene scene;
       photo::make_photo_scene(condition, family, i, &scene);
       const int w = scene.camera.width, h = scene.camera.height;
@@ -98,6 +107,8 @@ int main(int argc, char** argv) {
           april |= det->id == t.id && near_truth(t, q);
         }
         ours_total += ours;
+        by_side[static_cast<int>(t.side_px)].first += ours ? 1 : 0;
+        ++by_side[static_cast<int>(t.side_px)].second;
         april_total += april;
         if (ours) continue;
         std::string stage;
@@ -186,6 +197,8 @@ int main(int argc, char** argv) {
     }
     std::printf("%s: ours %d, AprilTag d1 %d\n", photo::name(condition), ours_total, april_total);
     for (auto& [s, n] : stages) std::printf("    %-40s %d\n", s.c_str(), n);
+    std::printf("  side px: found / in view\n");
+    for (auto& [side, n] : by_side) std::printf("    %3d  %d / %d\n", side, n.first, n.second);
   }
   apriltag_detector_destroy(td);
   tag36h11_destroy(tf);
