@@ -51,11 +51,11 @@ struct DetectorParams {
   // (the side on the edge keeps its traced place, within 1 px; quiet-zone cells off the frame are not read).
   int border_margin_px = 0;
   double max_aspect = 10.0;  // longest / shortest side of the box and the quad: 10 is a square seen at ~84 deg
-  // A contour whose farthest-point corners leave boundary points off their sides gets one second fit: a thin one
-  // (a steep view, blurred corners) with its corners moved to the inscribed quad's locally largest area (at most
-  // 3 passes over the contour); one whose box is at most 32 px a side (a small tag whose ring the blur broke) as
-  // the quad of its convex hull, kept only when each side runs over dark pixels for 2/3 of its length. At most one
-  // a candidate, counted in WorkCounter::corner_refits.
+  // A contour whose farthest-point corners leave boundary points off their sides (or that runs longer than its cap)
+  // gets one second fit: a thin one (a steep view, blurred corners) with its corners moved to the inscribed quad's
+  // locally largest area (at most 3 passes over the contour); one of at most 32 rows (a small tag whose ring the
+  // blur broke, a steep one) as the quad of its component's convex hull, kept only when each side runs over dark
+  // pixels for 2/3 of its length. At most one a candidate, counted in WorkCounter::corner_refits.
   bool refit_quad_corners = true;
   // Decoding.
   // Bit errors corrected, clamped to the family's guaranteed correction. -1: the family's default, 0 for the

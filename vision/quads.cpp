@@ -185,30 +185,29 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
   return true;
 }
 
-// Small ragged contours: the convex hull of a contour whose box is at most kHullBox px a side, in hx / hy (up to
-// 4 kHullBox + 4 points, collinear boundary points kept, in order round the hull); its point count. A small tag's
-// black ring broken by the blur (a gap to the payload) has an outer contour that dips into the ring; its hull is the
-// square again.
-constexpr int kHullBox = 32;
-constexpr int kHullCap = 4 * kHullBox + 4;
-int small_hull(const std::int16_t* xs, const std::int16_t* ys, int m, int x0, int y0, int rows, std::int16_t* hx,
-               std::int16_t* hy) noexcept {
-  std::int16_t lo[kHullBox], hi[kHullBox];
-  for (int r = 0; r < rows; ++r) lo[r] = INT16_MAX, hi[r] = INT16_MIN;
-  for (int i = 0; i < m; ++i) {
-    const int r = ys[i] - y0;
-    lo[r] = std::min(lo[r], xs[i]);
-    hi[r] = std::max(hi[r], xs[i]);
-  }
-  // Points sorted by (y, x): each row's leftmost and rightmost boundary pixel.
-  std::int16_t px[2 * kHullBox], py[2 * kHullBox];
+// Ragged contours of at most kHullRows rows: the convex hull of the component whose root run is `root` (rows y0 ..
+// y0 + rows - 1), in hx / hy (up to 4 kHullRows + 4 points, collinear boundary points kept, in order round the
+// hull); its point count. A small tag's black ring broken by the blur (a gap to the payload) has an outer contour
+// that dips into the ring, or runs longer than its cap; its hull is the square again. The hull is taken from the
+// component's runs (each row's outermost dark pixels), so a contour cut short by its cap does not matter.
+constexpr int kHullRows = 32;
+constexpr int kHullCap = 4 * kHullRows + 4;
+int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int rows, std::int16_t* hx,
+                   std::int16_t* hy) noexcept {
+  // Points sorted by (y, x): each row's leftmost and rightmost pixel of the component.
+  std::int16_t px[2 * kHullRows], py[2 * kHullRows];
   int n = 0;
   for (int r = 0; r < rows; ++r) {
-    if (lo[r] > hi[r]) continue;
-    px[n] = lo[r], py[n] = static_cast<std::int16_t>(y0 + r), ++n;
-    if (hi[r] != lo[r]) px[n] = hi[r], py[n] = static_cast<std::int16_t>(y0 + r), ++n;
+    int lo = INT16_MAX, hi = INT16_MIN;
+    for (std::int32_t i = ws.row_first_run[y0 + r]; i < ws.row_first_run[y0 + r + 1]; ++i) {
+      if (ws.parent[i] != root) continue;
+      lo = std::min<int>(lo, ws.run_x0[i]);
+      hi = std::max<int>(hi, ws.run_x1[i]);
+    }
+    if (lo > hi) continue;
+    px[n] = static_cast<std::int16_t>(lo), py[n] = static_cast<std::int16_t>(y0 + r), ++n;
+    if (hi != lo) px[n] = static_cast<std::int16_t>(hi), py[n] = static_cast<std::int16_t>(y0 + r), ++n;
   }
-  (void)x0;
   // Andrew's monotone chain, one chain down the points and one back up; a turn the wrong way pops, a straight
   // continuation stays.
   auto turn = [&](int a, int b, int c) {
@@ -287,17 +286,13 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
     std::int64_t steps = 0;
     const int m = trace_contour(ws.dark, stride, ws.run_x0[r], ws.run_y[r], cap, ws.contour_x, ws.contour_y, steps);
     work.contour_points += steps;
-    if (m < 0) {
-      ++ws.result.rejected.contour;
-      continue;
-    }
     QuadCandidate quad;
     bool refit = false;
-    bool fitted = quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad, &refit);
-    if (!fitted && params.refit_quad_corners && bw <= kHullBox && bh <= kHullBox) {
-      // A small ragged contour: the quad of its convex hull.
+    bool fitted = m >= 0 && quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad, &refit);
+    if (!fitted && params.refit_quad_corners && bh <= kHullRows) {
+      // A ragged contour of few rows (a small tag, a steep one): the quad of its convex hull.
       std::int16_t hx[kHullCap], hy[kHullCap];
-      const int hm = small_hull(ws.contour_x, ws.contour_y, m, ws.box_x0[r], ws.box_y0[r], bh, hx, hy);
+      const int hm = component_hull(ws, r, ws.box_y0[r], bh, hx, hy);
       bool unused = false;
       refit = true;
       fitted =
@@ -305,7 +300,7 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
     }
     work.corner_refits += refit ? 1 : 0;
     if (!fitted) {
-      ++ws.result.rejected.shape;
+      ++(m < 0 ? ws.result.rejected.contour : ws.result.rejected.shape);
       continue;
     }
     if (ws.quads.full()) {

@@ -320,7 +320,7 @@ TEST_F(DetectorTest, ThinQuadsGetASecondCornerFitWithoutHeap) {
 }
 
 // Tags of 12-20 px whose black ring the blur broke: the outer contour dips into the ring and fits no quad; the
-// quad of its convex hull (refit_quad_corners, boxes up to 32 px) finds them without losing one or giving a wrong id.
+// quad of its convex hull (refit_quad_corners, up to 32 rows) finds them without losing one or giving a wrong id.
 TEST_F(DetectorTest, SmallRaggedContoursGetTheirHullQuadWithoutHeap) {
   DetectorParams off;
   off.refit_quad_corners = false;
