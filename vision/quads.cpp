@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 namespace arkin::vision {
 namespace {
@@ -64,9 +65,57 @@ double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) noexcept {
   return a.x() * b.y() - a.y() * b.x();
 }
 
-// Farthest-point corners of a closed contour; false when it is not a plausible quad.
+// Whether every boundary point lies near the chord of its side between the corners idx (contour order, cyclic);
+// the sides' total, shortest and longest length.
+bool sides_fit(const std::int16_t* xs, const std::int16_t* ys, int m, const int idx[4], double slack_px,
+               double* side_sum, double* side_min, double* side_max) noexcept {
+  *side_sum = 0.0;
+  *side_min = 1e9;
+  *side_max = 0.0;
+  for (int s = 0; s < 4; ++s) {
+    const int a = idx[s], b = idx[(s + 1) & 3];
+    const Eigen::Vector2d pa(xs[a], ys[a]), pb(xs[b], ys[b]);
+    const Eigen::Vector2d dir = pb - pa;
+    const double len = dir.norm();
+    if (len < 2.0) return false;
+    *side_sum += len;
+    *side_min = std::min(*side_min, len);
+    *side_max = std::max(*side_max, len);
+    const double tol = (slack_px + 0.06 * len) * len;  // distance * len, compared without a division
+    for (int i = a; i != b; i = (i + 1 == m) ? 0 : i + 1) {
+      if (std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y()))) > tol) return false;
+    }
+  }
+  return true;
+}
+
+// Moves each corner, in turn, to the contour point between its two neighbours farthest from their chord (the
+// inscribed quad's area only grows), until no corner moves or after kSpreadRounds passes over the four: at most
+// kSpreadRounds x m points. The corners keep their cyclic order.
+constexpr int kSpreadRounds = 3;
+void spread_corners(const std::int16_t* xs, const std::int16_t* ys, int m, int idx[4]) noexcept {
+  for (int round = 0; round < kSpreadRounds; ++round) {
+    bool moved = false;
+    for (int k = 0; k < 4; ++k) {
+      const int a = idx[(k + 3) & 3], b = idx[(k + 1) & 3];
+      const Eigen::Vector2d pa(xs[a], ys[a]), dir = Eigen::Vector2d(xs[b], ys[b]) - pa;
+      int best = idx[k];
+      double best_d = std::abs(cross(dir, Eigen::Vector2d(xs[best] - pa.x(), ys[best] - pa.y())));
+      for (int i = (a + 1 == m) ? 0 : a + 1; i != b; i = (i + 1 == m) ? 0 : i + 1) {
+        const double d = std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y())));
+        if (d > best_d) best_d = d, best = i;
+      }
+      moved |= best != idx[k];
+      idx[k] = best;
+    }
+    if (!moved) return;
+  }
+}
+
+// Farthest-point corners of a closed contour; false when it is not a plausible quad. `refit`: set when the
+// corners were fitted a second time (spread_corners).
 bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, const std::int16_t* ys, int m,
-                       QuadCandidate* quad) noexcept {
+                       QuadCandidate* quad, bool* refit) noexcept {
   if (m < 8) return false;
   double mx = 0.0, my = 0.0;
   for (int i = 0; i < m; ++i) {
@@ -100,21 +149,17 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
   std::sort(idx, idx + 4);
   if (idx[0] == idx[1] || idx[1] == idx[2] || idx[2] == idx[3]) return false;
 
-  // Every boundary point must lie near the chord of its side.
-  double side_sum = 0.0, side_min = 1e9, side_max = 0.0;
-  for (int s = 0; s < 4; ++s) {
-    const int a = idx[s], b = idx[(s + 1) & 3];
-    const Eigen::Vector2d pa(xs[a], ys[a]), pb(xs[b], ys[b]);
-    const Eigen::Vector2d dir = pb - pa;
-    const double len = dir.norm();
-    if (len < 2.0) return false;
-    side_sum += len;
-    side_min = std::min(side_min, len);
-    side_max = std::max(side_max, len);
-    const double tol = (2.0 + 0.06 * len) * len;  // distance * len, compared without a division
-    for (int i = a; i != b; i = (i + 1 == m) ? 0 : i + 1) {
-      if (std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y()))) > tol) return false;
-    }
+  double side_sum = 0.0, side_min = 0.0, side_max = 0.0;
+  if (!sides_fit(xs, ys, m, idx, 2.0, &side_sum, &side_min, &side_max)) {
+    // A thin quad (a steep view) with blurred corners: the farthest-point corners can land mid-side. One second
+    // fit from the corners moved to the inscribed quad's locally largest area, for thin contours only (their extent
+    // across the diagonal i0-i2 under 0.8 of its length: a rectangle longer than ~2:1; a square's is 1).
+    const double diagonal_sq = bx * bx + by * by;
+    const bool thin = (dmax - dmin) * (dmax - dmin) < 0.64 * diagonal_sq * diagonal_sq;
+    if (!params.refit_quad_corners || !thin) return false;
+    *refit = true;
+    spread_corners(xs, ys, m, idx);
+    if (!sides_fit(xs, ys, m, idx, 2.0, &side_sum, &side_min, &side_max)) return false;
   }
   if (side_max > params.max_aspect * side_min || side_sum * 0.25 < params.min_marker_side_px * 0.7) return false;
 
@@ -137,6 +182,67 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
   }
   for (int s = 0; s < 4; ++s) quad->corners[s] = c[s];
   quad->side_px = side_sum * 0.25;
+  return true;
+}
+
+// Ragged contours of at most kHullRows rows: the convex hull of the component whose root run is `root` (rows y0 ..
+// y0 + rows - 1), in hx / hy (up to 4 kHullRows + 4 points, collinear boundary points kept, in order round the
+// hull); its point count. A small tag's black ring broken by the blur (a gap to the payload) has an outer contour
+// that dips into the ring, or runs longer than its cap; its hull is the square again. The hull is taken from the
+// component's runs (each row's outermost dark pixels), so a contour cut short by its cap does not matter.
+constexpr int kHullRows = 32;
+constexpr int kHullCap = 4 * kHullRows + 4;
+int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int rows, std::int16_t* hx,
+                   std::int16_t* hy) noexcept {
+  // Points sorted by (y, x): each row's leftmost and rightmost pixel of the component.
+  std::int16_t px[2 * kHullRows], py[2 * kHullRows];
+  int n = 0;
+  for (int r = 0; r < rows; ++r) {
+    int lo = INT16_MAX, hi = INT16_MIN;
+    for (std::int32_t i = ws.row_first_run[y0 + r]; i < ws.row_first_run[y0 + r + 1]; ++i) {
+      if (ws.parent[i] != root) continue;
+      lo = std::min<int>(lo, ws.run_x0[i]);
+      hi = std::max<int>(hi, ws.run_x1[i]);
+    }
+    if (lo > hi) continue;
+    px[n] = static_cast<std::int16_t>(lo), py[n] = static_cast<std::int16_t>(y0 + r), ++n;
+    if (hi != lo) px[n] = static_cast<std::int16_t>(hi), py[n] = static_cast<std::int16_t>(y0 + r), ++n;
+  }
+  // Andrew's monotone chain, one chain down the points and one back up; a turn the wrong way pops, a straight
+  // continuation stays.
+  auto turn = [&](int a, int b, int c) {
+    return (hx[b] - hx[a]) * (py[c] - hy[a]) - (hy[b] - hy[a]) * (px[c] - hx[a]);
+  };
+  int h = 0;
+  for (int i = 0; i < n; ++i) {
+    while (h >= 2 && turn(h - 2, h - 1, i) < 0) --h;
+    hx[h] = px[i], hy[h] = py[i], ++h;
+  }
+  const int lower = h + 1;
+  for (int i = n - 2; i >= 0; --i) {
+    while (h >= lower && turn(h - 2, h - 1, i) < 0) --h;
+    hx[h] = px[i], hy[h] = py[i], ++h;
+  }
+  return h > 1 ? h - 1 : h;  // the last point is the first again
+}
+
+// Whether each side of `quad` runs over dark pixels of the mask (a pixel 1 px inside the side, one sample a pixel
+// along it) for at least 3/4 of its samples: a broken ring's hull quad does, a letter's or a blob's does not.
+bool sides_on_dark(const std::uint8_t* dark, int stride, int width, int height, const QuadCandidate& quad) noexcept {
+  const Eigen::Vector2d centre = 0.25 * (quad.corners[0] + quad.corners[1] + quad.corners[2] + quad.corners[3]);
+  for (int s = 0; s < 4; ++s) {
+    const Eigen::Vector2d a = quad.corners[s], b = quad.corners[(s + 1) & 3];
+    const int n = std::max(4, static_cast<int>((b - a).norm()));
+    int on = 0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d p = a + (b - a) * ((i + 0.5) / n);
+      const Eigen::Vector2d q = p + (centre - p) * (1.0 / std::max(1.0, (centre - p).norm()));
+      const int x = static_cast<int>(std::lround(q.x())), y = static_cast<int>(std::lround(q.y()));
+      if (x < 0 || y < 0 || x >= width || y >= height) continue;
+      on += dark[static_cast<std::ptrdiff_t>(y + 1) * stride + (x + 1)] != 0 ? 1 : 0;
+    }
+    if (3 * on < 2 * n) return false;
+  }
   return true;
 }
 
@@ -180,13 +286,21 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
     std::int64_t steps = 0;
     const int m = trace_contour(ws.dark, stride, ws.run_x0[r], ws.run_y[r], cap, ws.contour_x, ws.contour_y, steps);
     work.contour_points += steps;
-    if (m < 0) {
-      ++ws.result.rejected.contour;
-      continue;
-    }
     QuadCandidate quad;
-    if (!quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad)) {
-      ++ws.result.rejected.shape;
+    bool refit = false;
+    bool fitted = m >= 0 && quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad, &refit);
+    if (!fitted && params.refit_quad_corners && bh <= kHullRows) {
+      // A ragged contour of few rows (a small tag, a steep one): the quad of its convex hull.
+      std::int16_t hx[kHullCap], hy[kHullCap];
+      const int hm = component_hull(ws, r, ws.box_y0[r], bh, hx, hy);
+      bool unused = false;
+      refit = true;
+      fitted =
+          quad_from_contour(params, hx, hy, hm, &quad, &unused) && sides_on_dark(ws.dark, stride, width, height, quad);
+    }
+    work.corner_refits += refit ? 1 : 0;
+    if (!fitted) {
+      ++(m < 0 ? ws.result.rejected.contour : ws.result.rejected.shape);
       continue;
     }
     if (ws.quads.full()) {
