@@ -271,6 +271,10 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   // The pen: its tip's still points in marker 0's frame; three make a frame (firmware_like/pen/frame_picking.hpp).
   r.pen_picked = false;
   if (model.pen_marker >= 0) {
+    if (input.restart_pick) {
+      ws.pen_pick.restart();
+      ++ws.stats.pen_restarts;
+    }
     const Pose3* seen_pen = pose_of(ws, model.pen_marker);
     r.pen_seen = seen_pen != nullptr && seen_base != nullptr;
     if (r.pen_seen) r.pen_tip = seen_base->inverse() * (*seen_pen * model.pen_tip);

@@ -130,8 +130,8 @@ struct FrameReport {
   kinematics::JointVector replay_qd, replay_tau;  // replay: the simulation's joint rates and torques
   Status render_status;
   std::size_t labels_placed = 0, labels_dropped = 0;  // the overlay's labels (no room: left out, counted)
-  render::RenderStats render_stats;  // the robot's draw (not the ghost's)
-  float near_m = 0, far_m = 0;       // the planes the robot was drawn with (from its extent as posed)
+  render::RenderStats render_stats;                   // the robot's draw (not the ghost's)
+  float near_m = 0, far_m = 0;                        // the planes the robot was drawn with (from its extent as posed)
   std::array<std::int64_t, kStageCount> stage_ns{};
   bool deadline_missed = false;
 };
@@ -150,7 +150,8 @@ struct PipelineStats {
   // The dynamic follower: frames with a joint at its effort limit, its worst joint error to the target (rad | m).
   std::uint64_t follower_saturated_frames = 0;
   double follower_max_error = 0.0;
-  std::uint64_t pen_picks = 0, pen_refused = 0;  // frames picked live / refused (collinear, too close, wrong side)
+  std::uint64_t pen_picks = 0, pen_refused = 0,
+                pen_restarts = 0;  // frames picked live / refused (collinear, too close, wrong side)
   int max_colliding_links = 0;
   double min_clearance_m = 1e9;
 };
@@ -206,6 +207,9 @@ struct FrameInput {
   // False: the timing bar shows no measured times (lockstep runs: the picture is then the same on every machine
   // and build, and per-frame hashes compare; `arkin run --lockstep`).
   bool measured_timings = true;
+  // The operator asked for the pen's pick to start again (the live view's re-pick control): the points taken so
+  // far are dropped.
+  bool restart_pick = false;
 };
 
 // The translucent ghost of the target pose as the loop draws it: sets every entry of `styles` (one per body)

@@ -576,6 +576,8 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     std::uint64_t last_sequence = 0, processed = 0;
     JointTargets no_can_targets;
     CanSnapshot snapshot;
+    const std::atomic<std::uint64_t>* repick_requests = live ? &live->repick_requests() : nullptr;
+    std::uint64_t repicks_taken = 0;
     while (!shared.stop.load(std::memory_order_relaxed)) {
       if (!shared.frames->acquire()) {
         if (shared.source_ended.load()) break;
@@ -598,6 +600,11 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       input.sequence = frame.sequence;
       input.can = can ? &snapshot : nullptr;
       input.measured_timings = !options.lockstep;
+      if (repick_requests != nullptr) {  // the live view's re-pick control (a lock-free counter)
+        const std::uint64_t asked = repick_requests->load(std::memory_order_relaxed);
+        input.restart_pick = asked != repicks_taken;
+        repicks_taken = asked;
+      }
       const FrameReport& r = process_frame(model, *ws, input, out.image.view(), *targets);
       if (can) can->targets().publish();
       out.sequence = frame.sequence;
@@ -712,6 +719,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       p.text("frame", model.pen_frame_name);
       p.integer("picked", static_cast<std::int64_t>(st.pen_picks));
       p.integer("refused", static_cast<std::int64_t>(st.pen_refused));
+      p.integer("restarted", static_cast<std::int64_t>(st.pen_restarts));
       p.integer("written", static_cast<std::int64_t>(shared.pen_written));
     }
     if (model.follower.enabled) {

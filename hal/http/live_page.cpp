@@ -21,7 +21,7 @@ td:first-child,th:first-child{text-align:left}th{color:#8fa1b3;font-weight:norma
 button{background:#2c333d;color:#dde3ea;border:1px solid #46505c;border-radius:3px;padding:3px 10px}
 </style></head><body>
 <header><h1>arkin live</h1><span id="scene">…</span><span id="mode"></span><span id="badge" class="badge">connecting</span>
-<span id="controls" hidden><button id="pause">pause</button> <button id="resume">resume</button></span></header>
+<span id="controls" hidden><button id="pause">pause</button> <button id="resume">resume</button> <button id="repick" title="the pen's frame pick starts again">re-pick frame</button></span></header>
 <main><div><img id="video" alt="live frames (MJPEG)">
 <section><h2>Frame</h2><div class="kv" id="frame"></div></section></div>
 <div>
@@ -115,7 +115,7 @@ events.onmessage = e => {
 };
 setInterval(() => { badge(); if (lastFrame) { showFrame(lastFrame); stageRows(); } }, 250);
 setInterval(poll, 1000); poll();
-for (const a of ["pause", "resume"]) $(a).onclick = () => fetch("/api/control/" + a, {method: "POST", headers: {Authorization: "Bearer " + token}}).then(poll);
+for (const a of ["pause", "resume", "repick"]) $(a).onclick = () => fetch("/api/control/" + a, {method: "POST", headers: {Authorization: "Bearer " + token}}).then(poll);
 </script></body></html>
 )arkinpage";
 

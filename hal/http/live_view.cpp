@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -34,6 +35,7 @@ struct LiveView::Impl {
   ClientSlots stream_clients;
   ClientSlots event_clients;
   std::atomic<bool> paused{false};
+  std::atomic<std::uint64_t> repicks{0};
   std::atomic<bool> stopping{false};
   std::atomic<std::uint64_t> encoded{0}, client_skips{0};
   tjhandle encoder = nullptr;
@@ -90,12 +92,12 @@ struct LiveView::Impl {
     std::snprintf(buf, sizeof buf,
                   "{\"stream_clients\": %d, \"event_clients\": %d, \"max_clients\": %d, \"refused\": %llu, "
                   "\"frames_encoded\": %llu, \"frames_skipped_by_clients\": %llu, \"fps\": %g, \"quality\": %d, "
-                  "\"control\": %s, \"paused\": %s, \"ended\": %s, \"info\": ",
+                  "\"control\": %s, \"paused\": %s, \"repick_requests\": %llu, \"ended\": %s, \"info\": ",
                   stream_clients.in_use(), event_clients.in_use(), config.max_clients,
                   static_cast<unsigned long long>(stream_clients.refusals() + event_clients.refusals()),
                   static_cast<unsigned long long>(encoded.load()), static_cast<unsigned long long>(client_skips.load()),
                   config.fps, config.quality, config.control ? "true" : "false", paused.load() ? "true" : "false",
-                  is_ended ? "true" : "false");
+                  static_cast<unsigned long long>(repicks.load()), is_ended ? "true" : "false");
     return std::string(buf) + config.info_json + "}\n";
   }
 
@@ -194,8 +196,9 @@ struct LiveView::Impl {
                      },
                      [this](bool) { event_clients.release(); });
                }));
-    auto control = [this](bool pause) {
-      return [this, pause](const httplib::Request& req, httplib::Response& res) {
+    // What a control does once it is allowed.
+    auto control = [this](const std::function<void()>& act) {
+      return [this, act](const httplib::Request& req, httplib::Response& res) {
         res.set_header("Cache-Control", "no-store");
         if (!config.control) {
           refuse(res, 403, "controls are off (arkin run --http-control with a token turns them on)");
@@ -205,12 +208,13 @@ struct LiveView::Impl {
           refuse(res, 401, "a valid token is needed: ?token=T or Authorization: Bearer T");
           return;
         }
-        paused.store(pause);
+        act();
         res.set_content(status_json(), "application/json");
       };
     };
-    server.Post("/api/control/pause", control(true));
-    server.Post("/api/control/resume", control(false));
+    server.Post("/api/control/pause", control([this] { paused.store(true); }));
+    server.Post("/api/control/resume", control([this] { paused.store(false); }));
+    server.Post("/api/control/repick", control([this] { repicks.fetch_add(1); }));
   }
 };
 
@@ -320,6 +324,9 @@ void LiveView::set_summary(std::string json, bool ended) {
 
 const std::atomic<bool>& LiveView::pause_flag() const noexcept {
   return impl_->paused;
+}
+const std::atomic<std::uint64_t>& LiveView::repick_requests() const noexcept {
+  return impl_->repicks;
 }
 
 int LiveView::port() const noexcept {

@@ -16,7 +16,8 @@
 //   GET /api/summary   the run's summary, the keys of summary.json (live while running, final after)
 //   GET /api/frame     the newest per-frame JSON line
 //   GET /api/status    the view's own state: clients, refusals, frames encoded, paused, ended
-//   POST /api/control/pause, /api/control/resume   only with control on (--http-control) and a token
+//   POST /api/control/pause, /api/control/resume, /api/control/repick (the pen's pick starts again)
+//                      only with control on (--http-control) and a token
 #pragma once
 
 #include <atomic>
@@ -64,6 +65,8 @@ class LiveView {
 
   // Set by POST /api/control/pause (and cleared by resume); read by the capture thread (lock-free atomic).
   [[nodiscard]] const std::atomic<bool>& pause_flag() const noexcept;
+  // Counts POST /api/control/repick (same rules); the frame thread restarts the pen's pick when it moves on.
+  [[nodiscard]] const std::atomic<std::uint64_t>& repick_requests() const noexcept;
   [[nodiscard]] int port() const noexcept;
   [[nodiscard]] std::string url() const;  // "http://HOST:PORT/"
   [[nodiscard]] std::uint64_t frames_encoded() const noexcept;

@@ -5,6 +5,7 @@ namespace arkin::hal {
 
 struct LiveView::Impl {
   std::atomic<bool> paused{false};
+  std::atomic<std::uint64_t> repicks{0};
 };
 
 bool live_view_in_build() noexcept {
@@ -30,6 +31,9 @@ void LiveView::push_line(std::string_view /*json*/, std::uint64_t /*sequence*/) 
 void LiveView::set_summary(std::string /*json*/, bool /*ended*/) {}
 const std::atomic<bool>& LiveView::pause_flag() const noexcept {
   return impl_->paused;
+}
+const std::atomic<std::uint64_t>& LiveView::repick_requests() const noexcept {
+  return impl_->repicks;
 }
 int LiveView::port() const noexcept {
   return 0;

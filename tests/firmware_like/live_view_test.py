@@ -4,7 +4,7 @@ controls, eight MJPEG viewers attached for the whole run (one of them never read
   - the page, /api/summary, /api/frame, /api/status, /frame.jpg answer (and 401 without the token);
   - the MJPEG stream's parts are JPEGs of the camera's size; the 9th stream is refused with 503;
   - the SSE events' frame numbers increase and each event equals the run's per-frame JSON line;
-  - pause stops the frames, resume restarts them;
+  - pause stops the frames, resume restarts them; re-pick restarts the pen's frame pick (a pen scene's run);
   - after the run /api/summary equals summary.json, allocations after start-up 0 with the viewers attached.
 Then a run without --http-control refuses controls (403), --http-control without a token is a start-up error,
 and a taken port too.  Usage: live_view_test.py ARKIN OUT_DIR"""
@@ -35,8 +35,8 @@ def expect(condition, message):
         print("FAIL:", message, flush=True)
 
 
-def start(args, cwd):
-    proc = subprocess.Popen([ARKIN, "demo", "--lockstep", "--sink", "none", "--quiet"] + args, cwd=cwd,
+def start(args, cwd, command=("demo",)):
+    proc = subprocess.Popen([ARKIN, *command, "--lockstep", "--sink", "none", "--quiet"] + args, cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines = []
     deadline = time.time() + 30
@@ -297,6 +297,27 @@ def main():
     bad = subprocess.run([ARKIN, "demo", "--lockstep", "--frames", "5", "--sink", "none", "--http", "localhost:x"],
                          cwd=OUT, capture_output=True, text=True, timeout=60)
     expect(bad.returncode == 1 and "expected HOST:PORT" in bad.stderr, "bad address: " + bad.stderr)
+
+    # Re-pick: a run picking a frame with the pen, paused at once; two re-pick requests, then resume. The frame
+    # thread restarts the pick once (the requests it had not yet seen), counted in the summary's pen section.
+    src = pathlib.Path(__file__).resolve().parents[2]
+    scene = (src / "scenes" / "pen_demo.toml").read_text().replace('"../models/', f'"{src}/models/')
+    (OUT / "pen.toml").write_text(scene + "\n[pen]\nmarker = 5\ntip = [0.003, -0.120, -0.006]\n")
+    proc, url5, lines = start(["--scene", "pen.toml", "--pick-frame", "flange", "--frames", "630", "--http",
+                               "127.0.0.1:0", "--http-token", TOKEN, "--http-control", "--summary", "s5.json",
+                               "--latency-png", "l5.png"], OUT, command=("run",))
+    expect(url5 is not None, "pen run: " + "".join(lines))
+    if url5:
+        expect(get(url5 + "api/control/pause", TOKEN, bearer=True, method="POST")[0] == 200, "pen run: pause")
+        expect(get(url5 + "api/control/repick", method="POST")[0] == 401, "re-pick without the token")
+        for _ in range(2):
+            expect(get(url5 + "api/control/repick", TOKEN, bearer=True, method="POST")[0] == 200, "re-pick")
+        st = json.loads(get(url5 + "api/status", TOKEN)[1])
+        expect(st["repick_requests"] == 2, f"status: {st.get('repick_requests')} re-pick requests")
+        get(url5 + "api/control/resume", TOKEN, bearer=True, method="POST")
+        proc.communicate(timeout=240)
+        pen = json.loads((OUT / "s5.json").read_text())["pen"]
+        expect(pen["restarted"] == 1, f"pen section after two re-picks while paused: {pen}")
 
     print("live view test:", "FAILED" if failures else "ok", f"({len(failures)} failures)")
     return 1 if failures else 0

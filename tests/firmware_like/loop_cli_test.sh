@@ -254,7 +254,7 @@ import csv; t = list(csv.reader(open('simscape.csv'))); t[3][3] = '500'; csv.wri
     python3 - s.json pen.toml <<'PY'
 import json, math, sys, tomllib
 s = json.load(open(sys.argv[1]))
-assert s["pen"] == {"frame": "flange", "picked": 2, "refused": 0, "written": 2}, s["pen"]
+assert s["pen"] == {"frame": "flange", "picked": 2, "refused": 0, "restarted": 0, "written": 2}, s["pen"]
 assert s["allocations_after_freeze"] == 0, s["allocations_after_freeze"]
 frames = {f["name"]: f for f in tomllib.load(open(sys.argv[2], "rb"))["frames"]}
 f = frames["flange"]
