@@ -80,10 +80,8 @@ function(arkin_program target variant bin_dir)
   # runs inside this build tree.
   target_compile_definitions(${target} PRIVATE ARKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARKIN_BUILD_BIN_DIR="${bin_dir}")
   # The heap guard lets the realtime loop prove, at run time, that nothing allocates after freeze.
-  target_link_libraries(${target} PRIVATE arkin::firmware ${ARGN} arkin::heap_guard arkin_project_options)
-  foreach(lib arkin_config arkin_vision arkin_kinematics arkin_render arkin_hal)
-    target_link_libraries(${target} PRIVATE ${lib})
-  endforeach()
+  target_link_libraries(${target} PRIVATE arkin::firmware ${ARGN} arkin::heap_guard arkin_project_options arkin::config
+                                           arkin::vision arkin::kinematics arkin::render arkin::hal)
   set_target_properties(${target} PROPERTIES OUTPUT_NAME arkin RUNTIME_OUTPUT_DIRECTORY ${bin_dir}
                                              UNITY_BUILD ${ARKIN_UNITY_COMMANDS} UNITY_BUILD_BATCH_SIZE 9)
 endfunction()

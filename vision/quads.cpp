@@ -192,14 +192,18 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
 // component's runs (each row's outermost dark pixels), so a contour cut short by its cap does not matter.
 constexpr int kHullRows = 32;
 constexpr int kHullCap = 4 * kHullRows + 4;
-int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int rows, std::int16_t* hx,
-                   std::int16_t* hy) noexcept {
+// `visited` counts the runs looked at (charged to the contour budget; a row's runs are in x order, and those
+// right of the component's box are not looked at).
+int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int rows, int x_last, std::int16_t* hx,
+                   std::int16_t* hy, std::int64_t& visited) noexcept {
   // Points sorted by (y, x): each row's leftmost and rightmost pixel of the component.
   std::int16_t px[2 * kHullRows], py[2 * kHullRows];
   int n = 0;
   for (int r = 0; r < rows; ++r) {
     int lo = INT16_MAX, hi = INT16_MIN;
     for (std::int32_t i = ws.row_first_run[y0 + r]; i < ws.row_first_run[y0 + r + 1]; ++i) {
+      ++visited;
+      if (ws.run_x0[i] > x_last) break;
       if (ws.parent[i] != root) continue;
       lo = std::min<int>(lo, ws.run_x0[i]);
       hi = std::max<int>(hi, ws.run_x1[i]);
@@ -227,7 +231,7 @@ int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int r
 }
 
 // Whether each side of `quad` runs over dark pixels of the mask (a pixel 1 px inside the side, one sample a pixel
-// along it) for at least 3/4 of its samples: a broken ring's hull quad does, a letter's or a blob's does not.
+// along it) for at least 2/3 of its samples: a broken ring's hull quad does, a letter's or a blob's does not.
 bool sides_on_dark(const std::uint8_t* dark, int stride, int width, int height, const QuadCandidate& quad) noexcept {
   const Eigen::Vector2d centre = 0.25 * (quad.corners[0] + quad.corners[1] + quad.corners[2] + quad.corners[3]);
   for (int s = 0; s < 4; ++s) {
@@ -292,7 +296,7 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
     if (!fitted && params.refit_quad_corners && bh <= kHullRows) {
       // A ragged contour of few rows (a small tag, a steep one): the quad of its convex hull.
       std::int16_t hx[kHullCap], hy[kHullCap];
-      const int hm = component_hull(ws, r, ws.box_y0[r], bh, hx, hy);
+      const int hm = component_hull(ws, r, ws.box_y0[r], bh, ws.box_x1[r], hx, hy, work.contour_points);
       bool unused = false;
       refit = true;
       fitted =

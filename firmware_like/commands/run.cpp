@@ -61,9 +61,9 @@ void add_common(CLI::App& app, RunOptions& o) {
                  "live view: serve the stream, telemetry and a page on HOST:PORT (e.g. 127.0.0.1:8080; :0 any free "
                  "port; off: none) over [outputs] http (docs/LIVE_VIEW.md)");
   app.add_option("--http-token", o.http_token, "live view: the access token (?token=T or Authorization: Bearer T)");
-  app.add_flag("--http-control", o.http_control, "live view: allow pause / resume (needs --http-token)");
+  app.add_flag("--http-control", o.http_control, "live view: allow pause / resume / re-pick (needs --http-token)");
   app.add_option("--http-linger", o.http_linger_s, "live view: keep serving this many seconds after the run ends")
-      ->check(arkin::cli::at_least(0));
+      ->check(arkin::cli::between(0, 86400));
   app.add_option("--rt-priority", o.frame_realtime.priority,
                  "SCHED_FIFO priority of the frame thread (CAN gets +10; 0: no realtime setup)")
       ->check(arkin::cli::between(0, 89));

@@ -2,6 +2,9 @@
 
 #include <chrono>
 #include <cstring>
+#include <string>
+
+#include "hal/http/live_view.hpp"
 
 namespace arkin::hal {
 
@@ -92,6 +95,21 @@ std::string_view request_token(std::string_view authorization_header, std::strin
   constexpr std::string_view kBearer = "Bearer ";
   if (authorization_header.substr(0, kBearer.size()) == kBearer) return authorization_header.substr(kBearer.size());
   return token_param;
+}
+
+// Also in builds without the view, so that a bad address is refused the same way everywhere.
+std::string parse_http_address(const std::string& text, std::string& host, int& port) {
+  const std::size_t colon = text.rfind(':');
+  const std::string port_text = colon == std::string::npos ? text : text.substr(colon + 1);
+  std::string h = colon == std::string::npos ? "" : text.substr(0, colon);
+  if (h.size() >= 2 && h.front() == '[' && h.back() == ']') h = h.substr(1, h.size() - 2);
+  if (port_text.empty() || port_text.find_first_not_of("0123456789") != std::string::npos || port_text.size() > 5 ||
+      std::stoi(port_text) > 65535) {
+    return "http address \"" + text + "\": expected HOST:PORT, :PORT or PORT with 0 <= PORT <= 65535";
+  }
+  host = h.empty() ? "127.0.0.1" : h;
+  port = std::stoi(port_text);
+  return "";
 }
 
 }  // namespace arkin::hal

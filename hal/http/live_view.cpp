@@ -222,20 +222,6 @@ bool live_view_in_build() noexcept {
   return true;
 }
 
-std::string parse_http_address(const std::string& text, std::string& host, int& port) {
-  const std::size_t colon = text.rfind(':');
-  const std::string port_text = colon == std::string::npos ? text : text.substr(colon + 1);
-  std::string h = colon == std::string::npos ? "" : text.substr(0, colon);
-  if (h.size() >= 2 && h.front() == '[' && h.back() == ']') h = h.substr(1, h.size() - 2);
-  if (port_text.empty() || port_text.find_first_not_of("0123456789") != std::string::npos || port_text.size() > 5 ||
-      std::stoi(port_text) > 65535) {
-    return "http address \"" + text + "\": expected HOST:PORT, :PORT or PORT with 0 <= PORT <= 65535";
-  }
-  host = h.empty() ? "127.0.0.1" : h;
-  port = std::stoi(port_text);
-  return "";
-}
-
 LiveView::LiveView(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 LiveView::~LiveView() {
@@ -270,7 +256,10 @@ std::unique_ptr<LiveView> LiveView::start(const LiveViewConfig& config, std::str
   // A client that stops reading holds its worker for 5 s at most, then it is dropped.
   impl->server.set_write_timeout(5, 0);
   impl->server.set_read_timeout(5, 0);
-  impl->server.set_keep_alive_max_count(100);
+  // One request a connection: a page's polls must not keep the four non-stream workers busy (a kept-alive
+  // connection holds its worker until it closes), and bodies are tiny (controls have none).
+  impl->server.set_keep_alive_max_count(1);
+  impl->server.set_payload_max_length(4096);
   // SO_REUSEADDR only: httplib's default also sets SO_REUSEPORT, which would let a second run share the port
   // (each answering half of the connections) instead of failing at start-up.
   impl->server.set_socket_options([](socket_t sock) {
@@ -290,6 +279,16 @@ std::unique_ptr<LiveView> LiveView::start(const LiveViewConfig& config, std::str
   }
   Impl* raw = impl.get();
   impl->thread = std::thread([raw] { raw->server.listen_after_bind(); });
+  // httplib's stop() does nothing before the listen loop runs: wait for it (5 s at most), so that a run that stops
+  // right after start-up (a CAN interface that will not open) does not hang in stop().
+  for (int i = 0; i < 500 && !impl->server.is_running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!impl->server.is_running()) {
+    impl->server.stop();
+    impl->thread.join();
+    error = "live view: the server on " + config.host + ":" + std::to_string(impl->port) + " did not start";
+    return nullptr;
+  }
   return std::unique_ptr<LiveView>(new LiveView(std::move(impl)));
 }
 

@@ -12,12 +12,6 @@ bool live_view_in_build() noexcept {
   return false;
 }
 
-std::string parse_http_address(const std::string& text, std::string& host, int& port) {
-  host = text;
-  port = 0;
-  return "";
-}
-
 LiveView::LiveView(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 LiveView::~LiveView() = default;
 

@@ -132,6 +132,7 @@ std::string SdoClient::transfer(int node, const CanFrame& request, SdoAddress at
   for (int attempt = 0; attempt <= config_.sdo_retries && !replied; ++attempt) {
     ws_.sdo_node = node;
     ws_.sdo_at = at;
+    ws_.sdo_upload = upload;
     ws_.sdo_reply_ready = false;
     const Status sent = bus_.send(request);
     if (!sent) {

@@ -126,10 +126,14 @@ void master_handle_frame(const CanBusConfig& config, MasterWorkspace& ws, const 
         return;
       }
       // A late answer to a request that timed out (the drive was busy) comes when nothing is pending, after the
-      // answer to the repeated request, or during a later transfer, naming its own object: stale, ignored.
+      // answer to the repeated request, or during a later transfer, naming its own object or answering the other
+      // kind of request: stale, ignored. (One to the same object and kind cannot be told apart: a read then
+      // returns the value of a moment earlier, which only delays what a poll waits for.)
       const canopen::SdoMessage reply = canopen::decode_sdo(f, false);
-      const bool about_another = reply.kind != canopen::SdoMessage::Kind::kInvalid && !(reply.at == ws.sdo_at);
-      if (ws.sdo_node != node || ws.sdo_reply_ready || about_another) {
+      using Kind = canopen::SdoMessage::Kind;
+      const bool about_another = reply.kind != Kind::kInvalid && !(reply.at == ws.sdo_at);
+      const bool other_kind = reply.kind == (ws.sdo_upload ? Kind::kDownloadResponse : Kind::kUploadResponse);
+      if (ws.sdo_node != node || ws.sdo_reply_ready || about_another || other_kind) {
         ++ws.counters.sdo_stale;
         return;
       }

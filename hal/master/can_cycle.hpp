@@ -80,6 +80,7 @@ struct MasterWorkspace {
   // The start-up SDO client's one outstanding transfer.
   int sdo_node = 0;
   canopen::SdoAddress sdo_at;  // the object asked about: a reply about another one is stale
+  bool sdo_upload = false;     // a read (an upload response answers it) or a write (a download response)
   bool sdo_reply_ready = false;
   canopen::SdoMessage sdo_reply;
 };

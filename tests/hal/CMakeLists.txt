@@ -86,4 +86,5 @@ arkin_test(hal_live_ring_test SOURCES live_ring_test.cpp DEPS arkin::hal_http)
 if(ARKIN_WITH_HTTP)
   # The server in-process: client cap, token, stream and event order (raw sockets; no OpenCV, no loop).
   arkin_test(hal_live_view_test SOURCES live_view_test.cpp DEPS arkin::hal_http)
+  set_tests_properties(hal_live_view_test PROPERTIES TIMEOUT 60)
 endif()

@@ -186,6 +186,20 @@ TEST_F(LiveViewTest, StreamPartsAndEventsComeInFrameOrder) {
   for (std::size_t i = 1; i < ids.size(); ++i) EXPECT_EQ(ids[i], ids[i - 1] + 1);  // a reader that keeps up: all
 }
 
+TEST(LiveViewStart, StoppingRightAfterStartingDoesNotHang) {
+  // A run whose CAN link fails to open stops the view a moment after starting it (ctest's timeout is the guard).
+  LiveViewConfig c;
+  c.port = 0;
+  c.width = kWidth;
+  c.height = kHeight;
+  for (int i = 0; i < 20; ++i) {
+    std::string error;
+    std::unique_ptr<LiveView> view = LiveView::start(c, error);
+    ASSERT_TRUE(view) << error;
+    view->stop();
+  }
+}
+
 TEST(LiveViewStart, BadConfigurationsAreRefused) {
   std::string error;
   LiveViewConfig c;

@@ -311,8 +311,9 @@ TEST_F(DetectorTest, ThinQuadsGetASecondCornerFitWithoutHeap) {
     EXPECT_EQ(without.work.corner_refits, 0);
     count(without, &found_first_fit);
   }
-  // Measured on x86-64: 773 against 769 of the 800 tags (778 in view), 4 more of the sheet's thinnest rows.
-  EXPECT_GE(found, found_first_fit);
+  // Measured on x86-64: 773 against 769 of the 800 tags (778 in view), 4 more of the sheet's thinnest rows (the
+  // cross builds compute bit for bit the same).
+  EXPECT_GT(found, found_first_fit);
   EXPECT_EQ(wrong, 0);
   EXPECT_GT(refits, 0);
   std::printf("steep sheet: %d with the second corner fit, %d without, %lld contours fitted twice\n", found,
@@ -348,7 +349,7 @@ TEST_F(DetectorTest, SmallRaggedContoursGetTheirHullQuadWithoutHeap) {
     count(detect(*first_fit, *ws, frame()), &found_first_fit);
   }
   // Measured on x86-64: 152 against 149 of 180.
-  EXPECT_GE(found, found_first_fit);
+  EXPECT_GT(found, found_first_fit);
   EXPECT_EQ(wrong, 0);
   std::printf("tiny tags: %d with the hull quads, %d without\n", found, found_first_fit);
 }
