@@ -97,6 +97,35 @@ std::string_view request_token(std::string_view authorization_header, std::strin
   return token_param;
 }
 
+namespace {
+bool is_loopback_name(std::string_view host) noexcept {
+  if (host == "localhost" || host == "::1") return true;
+  // 127.x.y.z: digits and dots only, four parts.
+  if (host.substr(0, 4) != "127." || host.size() > 15) return false;
+  int dots = 0;
+  for (char c : host) {
+    if (c == '.')
+      ++dots;
+    else if (c < '0' || c > '9')
+      return false;
+  }
+  return dots == 3;
+}
+}  // namespace
+
+bool host_header_allowed(std::string_view bound_host, std::string_view host_header) noexcept {
+  if (!is_loopback_name(bound_host)) return true;
+  std::string_view name = host_header;
+  if (!name.empty() && name.front() == '[') {  // [::1]:8080
+    const std::size_t close = name.find(']');
+    if (close == std::string_view::npos) return false;
+    name = name.substr(1, close - 1);
+  } else if (const std::size_t colon = name.rfind(':'); colon != std::string_view::npos) {
+    name = name.substr(0, colon);
+  }
+  return is_loopback_name(name);
+}
+
 // Also in builds without the view, so that a bad address is refused the same way everywhere.
 std::string parse_http_address(const std::string& text, std::string& host, int& port) {
   const std::size_t colon = text.rfind(':');

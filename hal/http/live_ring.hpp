@@ -84,4 +84,10 @@ bool token_matches(std::string_view expected, std::string_view given) noexcept;
 // The token a request carries: "Authorization: Bearer T" wins over "?token=T"; empty when neither.
 std::string_view request_token(std::string_view authorization_header, std::string_view token_param) noexcept;
 
+// Whether a request's Host header may be served by a view bound to `bound_host`. Bound to a loopback address, only
+// loopback names are (localhost, 127.x.y.z, [::1], with or without a port): a web page the browser loaded from
+// elsewhere cannot reach the view through a name of its own that resolves to 127.0.0.1 (DNS rebinding). Bound to
+// another address, any Host is (the operator chose to serve the network; the token guards it).
+bool host_header_allowed(std::string_view bound_host, std::string_view host_header) noexcept;
+
 }  // namespace arkin::hal

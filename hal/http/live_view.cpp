@@ -58,6 +58,10 @@ struct LiveView::Impl {
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
 
+  bool host_ok(const httplib::Request& req) const {
+    return host_header_allowed(config.host, req.get_header_value("Host"));
+  }
+
   bool authorized(const httplib::Request& req) const {
     const std::string header = req.get_header_value("Authorization");
     const std::string param = req.get_param_value("token");
@@ -74,6 +78,10 @@ struct LiveView::Impl {
   auto guarded(Handler handler) {
     return [this, handler](const httplib::Request& req, httplib::Response& res) {
       res.set_header("Cache-Control", "no-store");
+      if (!host_ok(req)) {
+        refuse(res, 403, "this view answers loopback names only (Host: localhost or 127.0.0.1)");
+        return;
+      }
       if (!authorized(req)) {
         refuse(res, 401, "a valid token is needed: ?token=T or Authorization: Bearer T");
         return;
@@ -202,6 +210,10 @@ struct LiveView::Impl {
         res.set_header("Cache-Control", "no-store");
         if (!config.control) {
           refuse(res, 403, "controls are off (arkin run --http-control with a token turns them on)");
+          return;
+        }
+        if (!host_ok(req)) {
+          refuse(res, 403, "this view answers loopback names only (Host: localhost or 127.0.0.1)");
           return;
         }
         if (!authorized(req)) {

@@ -89,7 +89,7 @@ class Viewer(threading.Thread):
     def __init__(self, host, port):
         super().__init__(daemon=True)
         self.sock = socket.create_connection((host, port), timeout=20)
-        self.sock.sendall(f"GET /stream.mjpg?token={TOKEN} HTTP/1.1\r\nHost: x\r\n\r\n".encode())
+        self.sock.sendall(f"GET /stream.mjpg?token={TOKEN} HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n".encode())
         self.stop = False
         self.status = None
         self.parts = []  # (frame number, (width, height) of the JPEG or None)
@@ -137,7 +137,7 @@ def read_events(url, seconds, enough=20):
     """SSE events (id, data) through a raw socket: at least `seconds`, then until `enough` arrived (15 s at most)."""
     host, port = re.match(r"http://([0-9.]+):([0-9]+)/", url).groups()
     s = socket.create_connection((host, int(port)), timeout=5)
-    s.sendall(f"GET /events HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer {TOKEN}\r\n\r\n".encode())
+    s.sendall(f"GET /events HTTP/1.1\r\nHost: 127.0.0.1\r\nAuthorization: Bearer {TOKEN}\r\n\r\n".encode())
     data = bytearray()
     start = time.time()
     s.settimeout(0.5)
@@ -187,7 +187,7 @@ def main():
     stalled = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     stalled.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
     stalled.connect((host, port))
-    stalled.sendall(f"GET /stream.mjpg?token={TOKEN} HTTP/1.1\r\nHost: x\r\n\r\n".encode())
+    stalled.sendall(f"GET /stream.mjpg?token={TOKEN} HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n".encode())
     viewers = [Viewer(host, port) for _ in range(7)]
     for v in viewers:
         v.start()

@@ -159,6 +159,19 @@ TEST(Token, BearerHeaderWinsOverTheQueryParameter) {
   EXPECT_EQ(request_token("Basic abc", "xyz"), "xyz");
 }
 
+TEST(HostHeader, ALoopbackViewAnswersOnlyLoopbackNames) {
+  EXPECT_TRUE(host_header_allowed("127.0.0.1", "127.0.0.1:8080"));
+  EXPECT_TRUE(host_header_allowed("127.0.0.1", "localhost:8080"));
+  EXPECT_TRUE(host_header_allowed("127.0.0.1", "localhost"));
+  EXPECT_TRUE(host_header_allowed("::1", "[::1]:8080"));
+  EXPECT_FALSE(host_header_allowed("127.0.0.1", "evil.example:8080"));  // a rebound name
+  EXPECT_FALSE(host_header_allowed("127.0.0.1", ""));
+  EXPECT_FALSE(host_header_allowed("127.0.0.1", "[::1"));
+  EXPECT_FALSE(host_header_allowed("localhost", "127.0.0.1.evil.example"));
+  EXPECT_TRUE(host_header_allowed("0.0.0.0", "robot-cell.local:8080"));  // served to the network on purpose
+  EXPECT_TRUE(host_header_allowed("192.168.1.20", "192.168.1.20:8080"));
+}
+
 TEST(HttpAddress, ParsesHostPortForms) {
   std::string host;
   int port = -1;

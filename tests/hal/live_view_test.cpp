@@ -75,7 +75,7 @@ std::vector<std::uint64_t> numbers_after(const std::string& text, const std::str
 
 std::string get(int port, const std::string& path, const std::string& extra_headers = "", int read_ms = 400) {
   RawClient c(port);
-  c.send_text("GET " + path + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n" + extra_headers + "\r\n");
+  c.send_text("GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" + extra_headers + "\r\n");
   return c.read_for(read_ms);
 }
 
@@ -122,9 +122,14 @@ TEST_F(LiveViewTest, TokenIsNeededEverywhere) {
   const std::string frame = get(view->port(), "/api/frame", "Authorization: Bearer tk\r\n");
   EXPECT_EQ(frame.rfind("HTTP/1.1 200", 0), 0u) << frame;
   EXPECT_NE(frame.find("{\"frame\": "), std::string::npos);
+  // A name that is not a loopback one (a rebound DNS name) is refused, token or not.
+  RawClient rebound(view->port());
+  rebound.send_text("GET /api/summary?token=tk HTTP/1.1\r\nHost: evil.example:80\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(rebound.read_for(400).rfind("HTTP/1.1 403", 0), 0u);
   // Controls are off in this view: 403 even with the token.
   RawClient c(view->port());
-  c.send_text("POST /api/control/pause?token=tk HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\nConnection: close\r\n\r\n");
+  c.send_text(
+      "POST /api/control/pause?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(c.read_for(400).rfind("HTTP/1.1 403", 0), 0u);
   EXPECT_FALSE(view->pause_flag().load());
 }
@@ -132,8 +137,8 @@ TEST_F(LiveViewTest, TokenIsNeededEverywhere) {
 TEST_F(LiveViewTest, ThirdStreamRefusedAndASlotComesBackOnDisconnect) {
   auto first = std::make_unique<RawClient>(view->port());
   RawClient second(view->port());
-  first->send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: x\r\n\r\n");
-  second.send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: x\r\n\r\n");
+  first->send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
+  second.send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
   const std::string a = first->read_for(500);
   const std::string b = second.read_for(500);
   EXPECT_EQ(a.rfind("HTTP/1.1 200", 0), 0u);
@@ -144,7 +149,7 @@ TEST_F(LiveViewTest, ThirdStreamRefusedAndASlotComesBackOnDisconnect) {
   EXPECT_NE(third.find("2 video streams at most"), std::string::npos);
   // Event streams have their own cap.
   RawClient events(view->port());
-  events.send_text("GET /events?token=tk HTTP/1.1\r\nHost: x\r\n\r\n");
+  events.send_text("GET /events?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
   const std::string e = events.read_for(400);
   EXPECT_EQ(e.rfind("HTTP/1.1 200", 0), 0u);
   // The first viewer leaves: its slot comes back once the server notices (its next write fails).
@@ -152,7 +157,7 @@ TEST_F(LiveViewTest, ThirdStreamRefusedAndASlotComesBackOnDisconnect) {
   bool accepted = false;
   for (int attempt = 0; attempt < 30 && !accepted; ++attempt) {
     RawClient again(view->port());
-    again.send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: x\r\n\r\n");
+    again.send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
     accepted = again.read_for(200).rfind("HTTP/1.1 200", 0) == 0;
   }
   EXPECT_TRUE(accepted);
@@ -161,7 +166,7 @@ TEST_F(LiveViewTest, ThirdStreamRefusedAndASlotComesBackOnDisconnect) {
 
 TEST_F(LiveViewTest, StreamPartsAndEventsComeInFrameOrder) {
   RawClient stream(view->port());
-  stream.send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: x\r\n\r\n");
+  stream.send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
   const std::string s = stream.read_for(800);
   std::vector<std::uint64_t> frames;
   for (const std::uint64_t n : numbers_after(s, "Content-Type: image/jpeg\r\nContent-Length: ", "X-Frame: ")) {
@@ -176,7 +181,7 @@ TEST_F(LiveViewTest, StreamPartsAndEventsComeInFrameOrder) {
   EXPECT_GE(view->frames_encoded(), frames.size());
 
   RawClient events(view->port());
-  events.send_text("GET /events HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer tk\r\n\r\n");
+  events.send_text("GET /events HTTP/1.1\r\nHost: 127.0.0.1\r\nAuthorization: Bearer tk\r\n\r\n");
   std::string e = events.read_for(500);
   e.resize(e.rfind("}\n\n") + 1);  // whole events only
   std::vector<std::uint64_t> ids = numbers_after(e, "id: ", "");
