@@ -6,6 +6,9 @@
 #   make package     Debian packages of the host program: build/release/packages/*.deb
 #   make package-arm the firmware build (no OpenCV) for boards: build/{aarch64,armhf}/packages/*_{arm64,armhf}.deb
 #   make firmware-compare  the firmware build under qemu-aarch64 against x86-64: frame hashes, frame lines, summary
+#   make board-test  the arm64 packages on an emulated aarch64 board (Debian kernel + debootstrap rootfs under
+#                    qemu-system-aarch64): vcan0, dpkg, the service, arkin-arm; lockstep frames equal to x86-64's
+#                    (long; not part of make test; FRAMES=.. VCAN_SECONDS=..; the rootfs is cached in build/board)
 #   make format      clang-format the sources in place
 #   make lint        clang-tidy + cppcheck on project code
 SHELL := /bin/bash
@@ -16,7 +19,7 @@ export CCACHE_NOHASHDIR := 1
 CTEST_JOBS ?= $(JOBS)
 SOURCES = $(shell git ls-files '*.cpp' '*.hpp' 2>/dev/null)
 
-.PHONY: all bootstrap build demo package package-arm firmware-compare test test-release test-asan test-fuzz test-tsan cross-test test-aarch64 test-armhf bench format lint clean
+.PHONY: all bootstrap build demo package package-arm firmware-compare board-test test test-release test-asan test-fuzz test-tsan cross-test test-aarch64 test-armhf bench format lint clean
 
 all: build
 
@@ -51,6 +54,18 @@ firmware-compare: bootstrap
 	cmake --preset firmware > /dev/null && cmake --build --preset firmware -j $(JOBS) --target arkin
 	cmake --preset aarch64 > /dev/null && cmake --build --preset aarch64 -j $(JOBS) --target arkin
 	tests/cross/compare_runs.sh build/firmware/bin/arkin build/aarch64/bin/arkin $(FRAMES) build/compare
+
+# An emulated aarch64 board (toolchain/board/, docs/DEPLOY.md "make board-test"): the first run builds and caches
+# the root file system in build/board (debootstrap's second stage runs inside the VM), later runs boot a snapshot of it.
+BOARD_FRAMES ?= 120
+VCAN_SECONDS ?= 20
+board-test: bootstrap
+	@toolchain/bootstrap board
+	cmake --preset firmware > /dev/null && cmake --build --preset firmware -j $(JOBS) --target arkin
+	cmake --preset aarch64 > /dev/null && cmake --build --preset aarch64 -j $(JOBS) --target arkin arkin-arm
+	cd build/aarch64 && cpack -G DEB -B packages > /dev/null
+	toolchain/board/run-board.sh build/aarch64/packages build/firmware/bin/arkin \
+	  $(if $(filter command line,$(origin FRAMES)),$(FRAMES),$(BOARD_FRAMES)) build/board $(VCAN_SECONDS)
 
 test: bootstrap
 	@$(MAKE) --no-print-directory test-release
