@@ -17,6 +17,8 @@ done
 if [ "$mode" = second-stage ]; then
   for d in proc sys dev; do busybox mount --bind /$d /newroot/$d; done
   echo "init: debootstrap --second-stage"
+  # No Debian initrd (this initramfs boots the board): update-initramfs under TCG is the slowest step of all.
+  export INITRD=No
   if busybox chroot /newroot /debootstrap/debootstrap --second-stage; then
     busybox chroot /newroot /usr/bin/apt-get clean
     busybox mkdir -p /newroot/var/lib/arkin-board
