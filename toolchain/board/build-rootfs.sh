@@ -103,7 +103,7 @@ rm -f "$dir/rootfs-stage1.ext4"
 mkfs.ext4 -q -F -L arkin-root -d "$rootfs" "$dir/rootfs-stage1.ext4" 3G
 echo "board: second stage inside qemu-system-aarch64 (log: $dir/second-stage.log)"
 t1=$SECONDS
-"$here/qemu.sh" "$dir" "$dir/rootfs-stage1.ext4" "" second-stage 3600 > "$dir/second-stage.log" 2>&1 || true
+"$here/qemu.sh" "$dir" "$dir/rootfs-stage1.ext4" "" second-stage 7200 > "$dir/second-stage.log" 2>&1 || true
 if ! debugfs -R "cat /var/lib/arkin-board/second-stage.ok" "$dir/rootfs-stage1.ext4" 2> /dev/null | grep -q ok; then
   echo "board: the second stage failed; the end of its log:"
   tail -n 40 "$dir/second-stage.log"
