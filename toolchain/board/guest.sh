@@ -96,5 +96,5 @@ if [ "$status" = 0 ] && [ -s "$res/vcan0/summary.json" ]; then
 else
   step vcan0-run "FAIL(status=$status)"
 fi
-step done ok
+step finished ok
 sync
