@@ -40,3 +40,9 @@ foreach(case slow-transitions,late-mode-display,fixed-mapping,no-bootup,minimal-
   set_tests_properties(vcan_can_drives_${name} PROPERTIES LABELS "vcan;integration" TIMEOUT 200
                        RESOURCE_LOCK vcan_sandbox)
 endforeach()
+# A fresh build tree has no timings for ctest to order by: start the guest-bound tests (one at a time, the longest
+# part of the suite) first, so the other tests fill the second slot around them instead of after them.
+get_property(vcan_tests DIRECTORY PROPERTY TESTS)
+foreach(t ${vcan_tests})
+  set_property(TEST ${t} PROPERTY COST 1000)
+endforeach()
