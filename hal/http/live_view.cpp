@@ -109,6 +109,37 @@ struct LiveView::Impl {
     return std::string(buf) + config.info_json + "}\n";
   }
 
+  // One streaming client of `slots` reading `ring` from its newest entry: refused with 503 past the cap; `write`
+  // sends an entry (with what the read says: its sequence, how many this client skipped), `idle` runs when none
+  // came within 500 ms; the slot comes back when the connection ends.
+  template <typename Idle, typename Write>
+  void serve_stream(httplib::Response& res, ClientSlots& slots, ByteRing& ring, const char* kind, std::size_t reserve,
+                    const std::string& content_type, Idle idle, Write write) {
+    if (!slots.try_acquire()) {
+      refuse(res, 503,
+             "the live view serves " + std::to_string(config.max_clients) + " " + kind +
+                 " streams at most ([outputs] http_max_clients); try again later");
+      return;
+    }
+    // The client's place in the ring and its copy of the entry, shared by the provider's copies.
+    struct Client {
+      std::uint64_t cursor = 0;
+      std::vector<unsigned char> entry;
+    };
+    auto client = std::make_shared<Client>();
+    client->cursor = ring.newest_cursor();
+    client->entry.reserve(reserve);
+    res.set_chunked_content_provider(
+        content_type,
+        [this, &ring, client, idle, write](std::size_t, httplib::DataSink& sink) mutable {
+          if (stopping.load()) return false;
+          const ByteRing::Read r = ring.next(client->cursor, client->entry, 500);
+          if (stopping.load()) return false;
+          return r.got ? write(sink, client->entry, r) : idle(sink);
+        },
+        [&slots](bool) { slots.release(); });
+  }
+
   void routes() {
     server.Get("/", guarded([](const httplib::Request&, httplib::Response& res) {
                  res.set_content(std::string(kLivePage), "text/html; charset=utf-8");
@@ -139,70 +170,38 @@ struct LiveView::Impl {
                  res.set_content(std::string(jpeg_copy.begin(), jpeg_copy.end()), "image/jpeg");
                }));
     server.Get("/stream.mjpg", guarded([this](const httplib::Request&, httplib::Response& res) {
-                 if (!stream_clients.try_acquire()) {
-                   refuse(res, 503,
-                          "the live view serves " + std::to_string(config.max_clients) +
-                              " video streams at most ([outputs] http_max_clients); try again later");
-                   return;
-                 }
-                 struct Client {
-                   std::uint64_t cursor = 0;
-                   std::vector<unsigned char> jpeg;
-                 };
-                 auto client = std::make_shared<Client>();
-                 client->cursor = frames.newest_cursor();
-                 client->jpeg.reserve(frames.slot_bytes());
-                 res.set_chunked_content_provider(
+                 serve_stream(
+                     res, stream_clients, frames, "video", frames.slot_bytes(),
                      std::string("multipart/x-mixed-replace; boundary=") + kBoundary,
-                     [this, client](std::size_t, httplib::DataSink& sink) {
-                       if (stopping.load()) return false;
-                       const ByteRing::Read r = frames.next(client->cursor, client->jpeg, 500);
-                       if (stopping.load()) return false;
-                       if (!r.got) return sink.is_writable();
+                     [](httplib::DataSink& sink) { return sink.is_writable(); },
+                     [this](httplib::DataSink& sink, const std::vector<unsigned char>& jpeg, const ByteRing::Read& r) {
                        client_skips.fetch_add(r.skipped);
                        char head[160];
-                       const int n =
-                           std::snprintf(head, sizeof head,
-                                         "--%s\r\nContent-Type: image/jpeg\r\nContent-Length: %zu\r\n"
-                                         "X-Frame: %llu\r\n\r\n",
-                                         kBoundary, client->jpeg.size(), static_cast<unsigned long long>(r.sequence));
+                       const int n = std::snprintf(
+                           head, sizeof head,
+                           "--%s\r\nContent-Type: image/jpeg\r\nContent-Length: %zu\r\nX-Frame: %llu\r\n\r\n",
+                           kBoundary, jpeg.size(), static_cast<unsigned long long>(r.sequence));
                        return sink.write(head, static_cast<std::size_t>(n)) &&
-                              sink.write(reinterpret_cast<const char*>(client->jpeg.data()), client->jpeg.size()) &&
+                              sink.write(reinterpret_cast<const char*>(jpeg.data()), jpeg.size()) &&
                               sink.write("\r\n", 2);
-                     },
-                     [this](bool) { stream_clients.release(); });
+                     });
                }));
     server.Get("/events", guarded([this](const httplib::Request&, httplib::Response& res) {
-                 if (!event_clients.try_acquire()) {
-                   refuse(res, 503,
-                          "the live view serves " + std::to_string(config.max_clients) +
-                              " event streams at most ([outputs] http_max_clients); try again later");
-                   return;
-                 }
-                 struct Client {
-                   std::uint64_t cursor = 0;
-                   std::vector<unsigned char> line;
-                   std::string event;
-                 };
-                 auto client = std::make_shared<Client>();
-                 client->cursor = lines.newest_cursor();
-                 client->line.reserve(kLineBytes);
-                 client->event.reserve(kLineBytes + 64);
-                 res.set_chunked_content_provider(
-                     "text/event-stream",
-                     [this, client](std::size_t, httplib::DataSink& sink) {
-                       if (stopping.load()) return false;
-                       const ByteRing::Read r = lines.next(client->cursor, client->line, 500);
-                       if (stopping.load()) return false;
-                       if (!r.got) return sink.write(": idle\n\n", 8);  // a comment: keeps proxies and the browser
-                       client->event.assign("id: ");
-                       client->event += std::to_string(r.sequence);
-                       client->event += "\ndata: ";
-                       client->event.append(client->line.begin(), client->line.end());
-                       client->event += "\n\n";
-                       return sink.write(client->event.data(), client->event.size());
-                     },
-                     [this](bool) { event_clients.release(); });
+                 std::string event;
+                 event.reserve(kLineBytes + 64);
+                 serve_stream(
+                     res, event_clients, lines, "event", kLineBytes, "text/event-stream",
+                     // A comment when idle: keeps proxies and the browser from timing the stream out.
+                     [](httplib::DataSink& sink) { return sink.write(": idle\n\n", 8); },
+                     [event](httplib::DataSink& sink, const std::vector<unsigned char>& line,
+                             const ByteRing::Read& r) mutable {
+                       event.assign("id: ");
+                       event += std::to_string(r.sequence);
+                       event += "\ndata: ";
+                       event.append(line.begin(), line.end());
+                       event += "\n\n";
+                       return sink.write(event.data(), event.size());
+                     });
                }));
     // What a control does once it is allowed.
     auto control = [this](const std::function<void()>& act) {
