@@ -227,6 +227,15 @@ TEST_F(DetectorTest, AdversarialFramesStayWithinCapsWithoutHeap) {
   }
 }
 
+// Adds `d`'s markers whose id is in view (`truth`) to *right and the others to *wrong.
+void count_ids(const Detections& d, const SyntheticTruth& truth, int* right, int* wrong) {
+  for (const Detection& m : d.markers) {
+    bool in_view = false;
+    for (const MarkerTruth& t : truth) in_view = in_view || t.id == m.id;
+    *(in_view ? right : wrong) += 1;
+  }
+}
+
 // Tags of 12-20 px (1.5-2.5 px per cell) whose first read matches no code are read again, sharper; the second
 // reads never lose a tag nor give a wrong id, and stop at max_small_second_reads with a status.
 TEST_F(DetectorTest, SmallQuadsGetASharperSecondReadWithinABudget) {
@@ -240,14 +249,7 @@ TEST_F(DetectorTest, SmallQuadsGetASharperSecondReadWithinABudget) {
     SyntheticScene scene;
     photo::make_photo_scene(photo::Condition::kTinyTags, *family, i, &scene);
     render(scene);
-    auto count = [&](const Detections& d, int* n) {
-      for (const Detection& m : d.markers) {
-        bool right = false;
-        for (const MarkerTruth& t : truth) right = right || t.id == m.id;
-        *n += right ? 1 : 0;
-        wrong += right ? 0 : 1;
-      }
-    };
+    const auto count = [&](const Detections& d, int* n) { count_ids(d, truth, n, &wrong); };
     heap_guard::Scope guard;
     const Detections& d = detect(*detector, *ws, frame());
     EXPECT_EQ(guard.allocations(), 0U);
@@ -292,14 +294,7 @@ TEST_F(DetectorTest, ThinQuadsGetASecondCornerFitWithoutHeap) {
     SyntheticScene scene;
     photo::make_photo_scene(photo::Condition::kSteepSheet, *family, i, &scene);
     ASSERT_TRUE(render_synthetic(scene, *synth, f, &truth).is_ok());
-    auto count = [&](const Detections& d, int* n) {
-      for (const Detection& m : d.markers) {
-        bool right = false;
-        for (const MarkerTruth& t : truth) right = right || t.id == m.id;
-        *n += right ? 1 : 0;
-        wrong += right ? 0 : 1;
-      }
-    };
+    const auto count = [&](const Detections& d, int* n) { count_ids(d, truth, n, &wrong); };
     heap_guard::Scope guard;
     const Detections& d = detect(*detector, *big, f);
     EXPECT_EQ(guard.allocations(), 0U);
@@ -332,14 +327,7 @@ TEST_F(DetectorTest, SmallRaggedContoursGetTheirHullQuadWithoutHeap) {
     SyntheticScene scene;
     photo::make_photo_scene(photo::Condition::kTinyTags, *family, i, &scene);
     render(scene);
-    auto count = [&](const Detections& d, int* n) {
-      for (const Detection& m : d.markers) {
-        bool right = false;
-        for (const MarkerTruth& t : truth) right = right || t.id == m.id;
-        *n += right ? 1 : 0;
-        wrong += right ? 0 : 1;
-      }
-    };
+    const auto count = [&](const Detections& d, int* n) { count_ids(d, truth, n, &wrong); };
     heap_guard::Scope guard;
     const Detections& d = detect(*detector, *ws, frame());
     EXPECT_EQ(guard.allocations(), 0U);
