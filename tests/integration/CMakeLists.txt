@@ -7,12 +7,13 @@ endif()
 # can_faults: the arm killed and restarted, garbage and error frames, an EMCY, an out-of-limit trajectory.
 # loop_run: `arkin run --can vcan0` drives arkin-arm; the arm follows marker 1, holds while it is covered,
 # quick-stops on SIGTERM and when arkin is killed (the drives' heartbeat consumer).
-# The host program drives the bus in can_end_to_end and loop_run (which plots the latency); the other scripts run
-# the firmware build, the one a board runs, which starts in 0.3 s in the guest where the host program's 265 shared
-# libraries take 2-6 s (firmware_like/CMakeLists.txt).
+# The host program drives the bus in can_end_to_end; the other scripts run the firmware build, the one a board runs,
+# which starts in 0.3 s in the guest where the host program's 265 shared libraries take 2-6 s
+# (firmware_like/CMakeLists.txt). loop_run, the most timing-sensitive, ran the host program too; once, on a loaded
+# host, its frames stalled for seconds. The firmware build maps 6 libraries instead of 265 through hostfs.
 foreach(script can_end_to_end can_soak can_faults loop_run)
   set(program $<TARGET_FILE:arkin-firmware>)
-  if(script STREQUAL "can_end_to_end" OR script STREQUAL "loop_run")
+  if(script STREQUAL "can_end_to_end")
     set(program $<TARGET_FILE:arkin>)
   endif()
   add_test(NAME vcan_${script}

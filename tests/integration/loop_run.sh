@@ -8,8 +8,8 @@
 # 10 fps (the script is timed by frame number, so 10 fps still walks through every phase), frame thread at
 # SCHED_FIFO 1 and CAN thread at 11 (--rt-priority 1): below arkin-arm (FIFO 80) so the arm is not starved,
 # above the capture thread so the CAN cycle and its heartbeat keep their period in the single-CPU guest.
-# Start-up (loading OpenCV & co. through hostfs) takes seconds in the guest on a quiet host, up to 70 s on a
-# loaded one; the waits below allow for that.
+# ARKIN is the firmware build (6 shared libraries, not the host program's 265 through hostfs): it starts in under a
+# second in the guest; the waits below still allow 150 s for a loaded host.
 # usage: loop_run.sh ARKIN ARKIN_ARM WORKDIR
 set -u
 arkin=$1 arm=$2 work=$3
@@ -45,7 +45,7 @@ wait_frame() {
 sleep 0.7
 run() {  # run NAME: arkin run in the background, writing NAME.jsonl / NAME.json / NAME.out
   "$arkin" run --scene demo_vcan.toml --can vcan0 --seconds 120 --rt-priority 1 --sink none --quiet \
-    --frames-jsonl "$1.jsonl" --summary "$1.json" --latency-png "$1.png" > "$1.out" 2>&1 &
+    --frames-jsonl "$1.jsonl" --summary "$1.json" > "$1.out" 2>&1 &
 }
 
 # ---- Run 1: tracking, the occlusion, then SIGTERM.
@@ -111,13 +111,24 @@ held = [f for f in frames if 12.0 <= t(f) < 14.0 and f["sensor"] == "lost, holdi
 assert len(held) >= 5, "only %d frames holding in 12-14 s: %r" % (len(held), sorted({f["sensor"] for f in frames}))
 targets = {tuple(f["q_target"]) for f in held}
 assert len(targets) == 1, "q_target moves while marker 1 is lost: %d distinct" % len(targets)
-settled = [f for f in held if t(f) >= t(held[0]) + 1.0]
-assert settled, "the hold is shorter than 1 s"
-hold_err = max(err(f) for f in settled)
+# Just before the cover the target swings back from the unreachable excursion: the arm starts the hold up to
+# ~1.5 rad away and travels at the drives' velocity limit, arriving 0.5-1 s into the hold on a quiet host. A loaded
+# host delays the arrival, not the outcome: the CAN link steps each target by at most the velocity limit times the
+# nominal period, so cycles the starved guest misses slow the arm down (1.9 s with two busy loops and two builds on
+# the host). So the check is on the arm's progress, not on a time: the error falls frame after frame (the arm never
+# moves away from the held target by more than the tolerance), and the arm is within the tolerance from some frame
+# of the hold to its end.
+errors = [err(f) for f in held]
+trace = " ".join("%.1f:%.4f" % (t(f), e) for f, e in zip(held, errors))
 TOL_HOLD = 0.005
-print("hold 12-14 s: %d frames, target constant; |q_shown - q_target| after 1 s <= %.5f rad (tolerance %.3f)"
-      % (len(held), hold_err, TOL_HOLD))
-assert hold_err <= TOL_HOLD, "the arm does not settle on the held target: %.5f rad" % hold_err
+rises = [(t(held[i]), errors[i] - errors[i - 1]) for i in range(1, len(held)) if errors[i] > errors[i - 1] + TOL_HOLD]
+assert not rises, "the arm moves away from the held target: (t, error) %s" % trace
+first_in = next((i for i, e in enumerate(errors) if e <= TOL_HOLD), None)
+assert first_in is not None, "the arm never settles on the held target: (t, error) %s" % trace
+hold_err = max(errors[first_in:])
+assert hold_err <= TOL_HOLD, "the arm leaves the held target after settling: (t, error) %s" % trace
+print("hold 12-14 s: %d frames, target constant; settled %.1f s into it, then |q_shown - q_target| <= %.5f rad "
+      "(tolerance %.3f)" % (len(held), t(held[first_in]) - t(held[0]), hold_err, TOL_HOLD))
 print("SIGTERM: exit 0, safe_stop '%s'" % s["can"]["safe_stop"])
 PY
 nodes_in() {  # nodes_in STATE LINE: how many drives the arm's status line shows in STATE
