@@ -54,6 +54,18 @@ struct RawClient {
     }
     return out;
   }
+  // Reads until `marker` has arrived (or read_ms): a status line, without holding the connection longer.
+  std::string read_until(const std::string& marker, int read_ms) const {
+    std::string out;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(read_ms);
+    char buf[8192];
+    while (std::chrono::steady_clock::now() < end && out.find(marker) == std::string::npos) {
+      const ssize_t n = recv(fd, buf, sizeof buf, 0);
+      if (n == 0) break;
+      if (n > 0) out.append(buf, static_cast<std::size_t>(n));
+    }
+    return out;
+  }
 };
 
 // The numbers after each `key` in `text` (after `then` following it, when `then` is not empty).
@@ -152,13 +164,16 @@ TEST_F(LiveViewTest, ThirdStreamRefusedAndASlotComesBackOnDisconnect) {
   events.send_text("GET /events?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
   const std::string e = events.read_for(400);
   EXPECT_EQ(e.rfind("HTTP/1.1 200", 0), 0u);
-  // The first viewer leaves: its slot comes back once the server notices (its next write fails).
+  // The first viewer leaves: its slot comes back once the server notices (its next write fails). Each attempt
+  // waits for the server's answer: a client that left before its answer would take the slot itself, on a loaded
+  // host again and again.
   first.reset();
   bool accepted = false;
   for (int attempt = 0; attempt < 30 && !accepted; ++attempt) {
     RawClient again(view->port());
     again.send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
-    accepted = again.read_for(200).rfind("HTTP/1.1 200", 0) == 0;
+    accepted = again.read_until("\r\n", 5000).rfind("HTTP/1.1 200", 0) == 0;
+    if (!accepted) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   EXPECT_TRUE(accepted);
   EXPECT_GE(view->refusals(), 1u);
