@@ -7,6 +7,7 @@ arkin_module(hal
     can/loopback_bus.cpp
     can/socketcan_transport.cpp
     can/candump_line.cpp
+    can/lockstep_barrier.cpp
     canopen/sdo_protocol.cpp
     canopen/eds.cpp
     cia402/drive_state.cpp

@@ -55,7 +55,8 @@ inline std::uint32_t get_u32(const CanFrame& f, int at) noexcept {
   return get_le(f, static_cast<std::size_t>(at), 4);
 }
 
-// An acceptance filter: a frame passes when (id & mask) == (filter.id & mask), as CAN_RAW_FILTER does.
+// An acceptance filter: a frame passes when (id & mask) == (filter.id & mask), as CAN_RAW_FILTER does. A filter
+// passes 11-bit frames; with bit 31 set in `id` (CAN_EFF_FLAG) it passes 29-bit frames instead.
 struct CanFilter {
   std::uint32_t id = 0;
   std::uint32_t mask = 0x7FF;

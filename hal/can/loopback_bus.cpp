@@ -34,8 +34,11 @@ Status LoopbackEndpoint::set_filters(const CanFilter* filters, std::size_t count
 
 bool LoopbackEndpoint::accepts(const CanFrame& frame) const noexcept {
   if (filters_.empty()) return true;
+  // As CAN_RAW_FILTER with the EFF flag in the mask: a filter takes 11-bit or 29-bit frames, never both.
+  const std::uint32_t id = frame.id | ((frame.flags & CanFrame::kExtended) ? 0x80000000u : 0u);
   for (const CanFilter& f : filters_) {
-    if ((frame.id & f.mask) == (f.id & f.mask)) return true;
+    const std::uint32_t mask = f.mask | 0x80000000u;
+    if ((id & mask) == (f.id & mask)) return true;
   }
   return false;
 }

@@ -52,7 +52,8 @@ std::unique_ptr<SocketCanTransport> SocketCanTransport::open(const SocketCanOpti
   can_filter filters[limits::kMaxFilters];
   for (std::size_t i = 0; i < options.filters.size(); ++i) {
     filters[i].can_id = options.filters[i].id;
-    filters[i].can_mask = options.filters[i].mask | CAN_EFF_FLAG | CAN_RTR_FLAG;  // standard data frames only
+    // Data frames only, 11-bit unless the filter's id carries CAN_EFF_FLAG (can_frame.hpp).
+    filters[i].can_mask = options.filters[i].mask | CAN_EFF_FLAG | CAN_RTR_FLAG;
   }
   if (!options.filters.empty() &&
       ::setsockopt(s, SOL_CAN_RAW, CAN_RAW_FILTER, filters,

@@ -1,5 +1,7 @@
 # HAL unit tests: transports, CANopen / CiA 402, the gate, master + virtual arm on the loopback bus.
 arkin_test(hal_can_test SOURCES can_transport_test.cpp candump_line_test.cpp DEPS arkin::hal LABELS core)
+# Lockstep across a bus: the barrier ports on the loopback bus, a stream over them equal to the in-process one.
+arkin_test(hal_lockstep_barrier_test SOURCES lockstep_barrier_test.cpp DEPS arkin::virtual_arm LABELS core)
 arkin_test(hal_canopen_test SOURCES canopen_protocol_test.cpp cia402_test.cpp DEPS arkin::hal LABELS core)
 arkin_test(hal_gate_test SOURCES command_gate_test.cpp DEPS arkin::hal LABELS core)
 arkin_test(hal_master_test SOURCES master_bring_up_test.cpp master_faults_test.cpp master_safe_end_test.cpp
