@@ -25,7 +25,8 @@ void add_common(CLI::App& app, RunOptions& o) {
   app.add_option("--frames", o.frames, "stop after N frames")->check(arkin::cli::at_least(0));
   app.add_option("--seconds", o.seconds, "stop after this many seconds")->check(arkin::cli::at_least(0));
   app.add_flag("--lockstep", o.lockstep,
-               "process every frame in order on simulated time (deterministic; loopback CAN only); every frame "
+               "process every frame in order on simulated time (deterministic; CAN loopback, or vcan with `arkin-arm "
+               "--lockstep`); every frame "
                "reaches the sinks (in realtime a slow sink skips frames to keep the deadline)");
   app.add_option("--camera", o.camera, "camera source: synthetic, /dev/videoN, a video file or an image pattern");
   app.add_option("--trajectory", o.trajectory, "replay mode: the trajectory CSV of `arkin simulate`");
@@ -54,7 +55,7 @@ void add_common(CLI::App& app, RunOptions& o) {
   app.add_flag("--follower", o.follower,
                "draw the arm as a simulated multibody driven to the IK target (PD + gravity, effort-limited; "
                "[follower] in the scene)");
-  app.add_option("--latency-png", o.latency_png, "latency histogram PNG");
+  app.add_option("--latency-png", o.latency_png, "latency histogram PNG (\"\": none)");
   app.add_option("--frames-jsonl", o.frames_jsonl, "one JSON line per frame");
   app.add_flag("--quiet", o.quiet, "no live status line");
   app.add_option("--http", o.http,
@@ -106,7 +107,7 @@ arkin::cli::Action setup_demo(CLI::App& app) {
     // The firmware build (no OpenCV) has no MP4 writer nor latency plot: a PNG every 2 s instead of the video.
     if (o->sinks.empty()) o->sinks = {arkin::kFirmwareBuild ? "png:out/demo_%05d.png:60" : "mp4:out/demo.mp4"};
     if (o->summary.empty()) o->summary = "out/summary.json";
-    if (o->latency_png.empty() && !arkin::kFirmwareBuild) o->latency_png = "out/latency.png";
+    if (!o->latency_png && !arkin::kFirmwareBuild) o->latency_png = "out/latency.png";
     return arkin::loop::run_loop(*o);
   };
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "base/clock.hpp"
+#include "hal/can/lockstep_barrier.hpp"
 #include "hal/can/loopback_bus.hpp"
 #include "hal/can/socketcan_transport.hpp"
 #include "hal/cia402/drive_state.hpp"
@@ -76,6 +77,10 @@ std::unique_ptr<CanLink> CanLink::open(const CanLinkConfig& config, std::string&
     hal::SocketCanOptions options;
     options.interface_name = config.interface;
     options.filters = filters;
+    if (config.lockstep && !options.filters.push_back({hal::kLockstepEchoId | hal::kFilterExtendedFlag, 0x1FFFFFFF})) {
+      error = "can: no room for the lockstep echo in the receive filters";
+      return nullptr;
+    }
     options.receive_buffer_bytes = 1 << 20;
     std::unique_ptr<hal::SocketCanTransport> socket = hal::SocketCanTransport::open(options, error);
     if (!socket) {
@@ -83,18 +88,37 @@ std::unique_ptr<CanLink> CanLink::open(const CanLinkConfig& config, std::string&
     }
     link->socket_ = std::move(socket);
     link->bus_ = link->socket_.get();
+    if (config.lockstep) {
+      link->lockstep_port_ = std::make_unique<hal::LockstepMasterPort>(*link->socket_);
+      link->bus_ = link->lockstep_port_.get();
+      hal::LockstepMasterPort* port = link->lockstep_port_.get();
+      link->peer_ = [port](std::int64_t t) { port->step_peer(t); };
+    }
   }
   return link;
 }
 
 bool CanLink::bring_up(std::int64_t simulated_start_ns, std::int64_t& end_ns, std::string& error) {
   if (simulated_start_ns >= 0 && !peer_) {
-    error = "lockstep (simulated time) needs the in-process arm: use can.interface = \"loopback\"";
+    error =
+        "lockstep (simulated time) needs a peer on simulated time: can.interface = \"loopback\", or a bus "
+        "opened for lockstep";
+    return false;
+  }
+  // Nothing goes to the drives before a lockstep arm has answered the probe.
+  if (lockstep_port_ && !lockstep_port_->probe()) {
+    error = "lockstep on " + config_.interface +
+            ": no lockstep echo within 2 s. Lockstep on a bus runs on simulated time and needs `arkin-arm "
+            "--lockstep` on it; real drives keep the wall clock (run without --lockstep)";
     return false;
   }
   const std::unique_ptr<hal::StartupWaiter> waiter = hal::make_startup_waiter(simulated_start_ns, peer_, *bus_);
   bring_up_result_ = hal::bring_up(bus_config_, *master_, *bus_, *waiter);
   end_ns = waiter->now_ns();
+  if (lockstep_port_ && lockstep_port_->lost()) {
+    error = "lockstep on " + config_.interface + ": the lockstep arm stopped answering during bring-up";
+    return false;
+  }
   if (!bring_up_result_.ok) {
     error = "CAN bring-up on " + config_.interface + ": " + bring_up_result_.error;
     for (const std::string& line : bring_up_result_.shut_down.log) error += "\n  safe end: " + line;
@@ -175,7 +199,7 @@ void CanLink::advance_to(std::int64_t now_ns, bool stop_requested) noexcept {
 }
 
 void CanLink::drain(std::int64_t now_ns) noexcept {
-  if (arm_) arm_->step(now_ns);
+  if (peer_) peer_(now_ns);
   hal::CanFrame frame;
   for (std::size_t k = 0; k < hal::limits::kDrainPerCycle && bus_->receive(frame); ++k) {
     hal::master_handle_frame(bus_config_, *master_, frame, now_ns);

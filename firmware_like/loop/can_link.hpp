@@ -25,6 +25,7 @@
 #include "hal/master/drive_file.hpp"
 
 namespace arkin::hal {
+class LockstepMasterPort;
 class LoopbackBus;
 class VirtualArm;
 }  // namespace arkin::hal
@@ -68,6 +69,9 @@ struct CanLinkConfig {
   std::int64_t period_ns = 4'000'000;
   std::vector<hal::JointLimits> joint_limits;  // per joint; the gate uses these within the drives' envelope
   std::int64_t frame_period_ns = 16'666'667;   // expected target rate (interpolation span)
+  // Simulated time on a SocketCAN interface: the peer is `arkin-arm --lockstep`, stepped by barrier frames
+  // (hal/can/lockstep_barrier.hpp). On loopback the in-process arm is stepped directly either way.
+  bool lockstep = false;
 };
 
 class CanLink {
@@ -79,7 +83,8 @@ class CanLink {
   CanLink(const CanLink&) = delete;
   CanLink& operator=(const CanLink&) = delete;
 
-  // Start-up: NMT + CiA 402 bring-up. `simulated_start_ns` >= 0: on simulated time (loopback only),
+  // Start-up: NMT + CiA 402 bring-up. `simulated_start_ns` >= 0: on simulated time (loopback, or a bus opened
+  // with `lockstep`),
   // returning the simulated time it ended at in `end_ns`; < 0: real time. False with `error` set.
   bool bring_up(std::int64_t simulated_start_ns, std::int64_t& end_ns, std::string& error);
 
@@ -118,9 +123,10 @@ class CanLink {
   std::unique_ptr<hal::MasterWorkspace> master_;
   std::unique_ptr<hal::LoopbackBus> loopback_;
   std::unique_ptr<hal::CanTransport> socket_;
+  std::unique_ptr<hal::LockstepMasterPort> lockstep_port_;  // over socket_ in lockstep
   std::unique_ptr<hal::VirtualArm> arm_;
   hal::CanTransport* bus_ = nullptr;
-  std::function<void(std::int64_t)> peer_;  // steps the in-process arm; empty on SocketCAN
+  std::function<void(std::int64_t)> peer_;  // steps the in-process or lockstep arm; empty on SocketCAN in real time
   hal::BringUpResult bring_up_result_;
 
   TripleBuffer<JointTargets> targets_;

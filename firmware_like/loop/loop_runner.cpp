@@ -277,7 +277,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   }
   if (!options.sinks.empty()) scene.outputs.sinks = options.sinks;
   if (!options.summary.empty()) scene.outputs.summary = options.summary;
-  if (!options.latency_png.empty()) scene.outputs.latency_png = options.latency_png;
+  if (options.latency_png) scene.outputs.latency_png = *options.latency_png;
   if (!scene.outputs.latency_png.empty() && !telemetry::latency_plot_in_build()) {
     std::fprintf(stderr, "arkin: the latency plot is not in this build (firmware build); %s not written\n",
                  scene.outputs.latency_png.c_str());
@@ -429,6 +429,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     cc.period_ns = scene.can.period_ns;
     cc.joint_limits = res.joint_limits;
     cc.frame_period_ns = frame_period_ns;
+    cc.lockstep = options.lockstep;
     std::string error;
     can = CanLink::open(cc, error);
     if (!can) {
@@ -436,10 +437,10 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       return 1;
     }
     restrict_to_bus_limits(res, can->bus_config());
-    if (options.lockstep && !can->loopback()) {
+    if (options.lockstep && !can->loopback() && hal::needs_drive_file(scene.can.interface)) {
       std::fprintf(stderr,
-                   "arkin: --lockstep runs on simulated time: it needs can.interface = \"loopback\" "
-                   "(or --can off)\n");
+                   "arkin: --lockstep runs on simulated time: it needs can.interface = \"loopback\", a vcan "
+                   "interface with `arkin-arm --lockstep` on it, or --can off\n");
       return 1;
     }
   }

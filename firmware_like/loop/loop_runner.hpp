@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,7 +33,7 @@ struct RunOptions {
   std::string can;                         // overrides can.interface ("off": no CAN)
   std::vector<std::string> sinks;          // override outputs.sinks
   std::string summary;                     // override outputs.summary
-  std::string latency_png;                 // override outputs.latency_png
+  std::optional<std::string> latency_png;  // override outputs.latency_png; "" writes none
   std::string frames_jsonl;                // override outputs.frames_jsonl
   std::string overlays;                    // replaces [overlays]: scene::parse_overlay_list's form
   bool follower = false;                   // the dynamic follower on ([follower] enabled)

@@ -1,10 +1,11 @@
 // arkin-arm --can IF --nodes 1-6 [--model default|sluggish|PROFILE.toml] [--profile [NODES=]LIST]...
-//           [--log FILE] [--master-id N] [--seconds S]
+//           [--log FILE] [--master-id N] [--seconds S] [--lockstep]
 // arkin-arm --eds FILE [--profile LIST]     (writes the drive's EDS and exits; no CAN socket)
 // A virtual CiA 402 arm on a SocketCAN interface: one drive node per id. A PROFILE.toml gives the joints'
 // limits in the robot model's shape (virtual_arm/arm_profile.hpp); --profile gives drives a real drive's
 // personality (arm_model.hpp). Prints one status line per second; --log writes every frame received and
-// sent as `candump -L` lines. Stops on SIGINT/SIGTERM (or after S s).
+// sent as `candump -L` lines. Stops on SIGINT/SIGTERM (or after S s). --lockstep: the drives run on the master's
+// simulated time, stepped by its barrier frames (hal/can/lockstep_barrier.hpp; `arkin run --lockstep --can IF`).
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "hal/can/candump_line.hpp"
+#include "hal/can/lockstep_barrier.hpp"
 #include "hal/can/socketcan_transport.hpp"
 #include "hal/canopen/cob_id.hpp"
 #include "hal/realtime/realtime_thread.hpp"
@@ -34,10 +36,11 @@ int usage(const char* why, bool ok = false) {
       ok ? stdout : stderr,
       "arkin-arm: %s\n"
       "usage: arkin-arm --can IF --nodes 1-6 [--model default|sluggish|PROFILE.toml] [--profile [NODES=]LIST]...\n"
-      "                 [--log FILE] [--master-id 127] [--seconds S]\n"
+      "                 [--log FILE] [--master-id 127] [--seconds S] [--lockstep]\n"
       "       arkin-arm --eds FILE [--nodes ...] [--profile LIST]   write the (first) drive's EDS and exit\n"
       "--profile: comma-separated personalities for every node, or for NODES only (as --nodes: 4-6=...);\n"
-      "           repeatable. Known: %s\n",
+      "           repeatable. Known: %s\n"
+      "--lockstep: run on the master's simulated time (`arkin run --lockstep --can IF`), stepped by its barriers\n",
       why, arkin::hal::known_profiles());
   return ok ? 0 : 2;
 }
@@ -49,11 +52,16 @@ int main(int argc, char** argv) {
   std::vector<std::string> profiles;
   int master_id = 0x7F;
   double seconds = 0.0;
+  bool lockstep = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     const char* v = nullptr;
     if (a == "--help" || a == "-h") return usage("a virtual CiA 402 arm on SocketCAN", true);
+    if (a == "--lockstep") {
+      lockstep = true;
+      continue;
+    }
     if (a != "--can" && a != "--nodes" && a != "--model" && a != "--log" && a != "--master-id" && a != "--seconds" &&
         a != "--profile" && a != "--eds") {
       return usage(("unknown option " + a).c_str());
@@ -119,12 +127,15 @@ int main(int argc, char** argv) {
   (void)options.filters.push_back({arkin::hal::canopen::kNmt, 0x7FF});
   (void)options.filters.push_back({arkin::hal::canopen::kSync, 0x7FF});
   (void)options.filters.push_back({arkin::hal::canopen::heartbeat_id(master_id), 0x7FF});
+  if (lockstep)
+    (void)options.filters.push_back({arkin::hal::kLockstepBarrierId | arkin::hal::kFilterExtendedFlag, 0x1FFFFFFF});
   auto bus = arkin::hal::SocketCanTransport::open(options, error);
   if (!bus) {
     std::fprintf(stderr, "arkin-arm: %s\n", error.c_str());
     return 1;
   }
-  arkin::hal::VirtualArm arm(model, *bus);
+  arkin::hal::LockstepArmPort lockstep_port(*bus);
+  arkin::hal::VirtualArm arm(model, lockstep ? static_cast<arkin::hal::CanTransport&>(lockstep_port) : *bus);
   if (log) {
     arm.set_frame_observer([&](const arkin::hal::CanFrame& f, bool sent) {
       char line[arkin::hal::kCandumpLineMax];
@@ -138,8 +149,8 @@ int main(int argc, char** argv) {
   const arkin::hal::RealtimeResult rt = arkin::hal::make_thread_realtime({80, -1, true});
   std::string personalities;
   for (const std::string& spec : profiles) personalities += " --profile " + spec;
-  std::printf("arkin-arm: %zu nodes on %s (model %s%s); %s\n", ids.size(), iface.c_str(), model_name.c_str(),
-              personalities.c_str(), rt.message.c_str());
+  std::printf("arkin-arm: %zu nodes on %s (model %s%s%s); %s\n", ids.size(), iface.c_str(), model_name.c_str(),
+              personalities.c_str(), lockstep ? ", lockstep" : "", rt.message.c_str());
   std::fflush(stdout);
 
   const std::int64_t start = arkin::hal::monotonic_now_ns();
@@ -147,7 +158,16 @@ int main(int argc, char** argv) {
   while (!g_stop) {
     bus->wait_readable(1'000'000);
     const std::int64_t now = arkin::hal::monotonic_now_ns();
-    arm.step(now);
+    if (lockstep) {
+      // The drives' time is the master's: one step per barrier, with the frames sent before it (bounded per pass).
+      std::int64_t t = 0;
+      for (int k = 0; k < 64 && lockstep_port.next_barrier(t); ++k) {
+        if (t >= 0) arm.step(t);
+        (void)lockstep_port.echo(t);
+      }
+    } else {
+      arm.step(now);
+    }
     if (now >= next_status) {
       char line[2048];
       arm.format_status(line, sizeof(line));

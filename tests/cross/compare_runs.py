@@ -4,6 +4,8 @@
 Each run is a folder holding hashes.txt (the hash: sink), summary.json and frames.jsonl. What must be equal: every
 frame's hash, every frame line without its measured times (the IK residual within 1e-12 m), and the summary without its measured times (stages,
 deadline misses, elapsed time, the realtime setup the OS granted, the scene path). Prints the first difference.
+--any-interface: the runs may name different CAN interfaces (loopback's in-process arm against `arkin-arm --lockstep`
+on vcan0); everything the bus carried must still be equal.
 Exit 0 when equal, 1 when not, 2 on missing files.
 """
 import json
@@ -18,7 +20,7 @@ TIMING_FRAME = {"stages_us", "deadline_missed", "capture_ns"}
 RESIDUAL_TOLERANCE_M = 1e-12
 
 
-def load(folder):
+def load(folder, any_interface):
     f = Path(folder)
     hashes = (f / "hashes.txt").read_text().splitlines()
     summary = json.loads((f / "summary.json").read_text())
@@ -27,6 +29,8 @@ def load(folder):
         summary.pop(k, None)
     for k in TIMING_CONFIG:
         summary.get("config", {}).pop(k, None)
+    if any_interface:
+        summary.get("can", {}).pop("interface", None)
     for fr in frames:
         for k in TIMING_FRAME:
             fr.pop(k, None)
@@ -36,11 +40,13 @@ def load(folder):
 
 
 def main():
-    if len(sys.argv) != 3:
-        print("usage: compare_runs.py RUN_A RUN_B", file=sys.stderr)
+    args = [a for a in sys.argv[1:] if a != "--any-interface"]
+    any_interface = len(args) != len(sys.argv) - 1
+    if len(args) != 2:
+        print("usage: compare_runs.py [--any-interface] RUN_A RUN_B", file=sys.stderr)
         return 2
     try:
-        a, b = load(sys.argv[1]), load(sys.argv[2])
+        a, b = load(args[0], any_interface), load(args[1], any_interface)
     except (OSError, ValueError) as e:
         print(f"compare_runs: {e}", file=sys.stderr)
         return 2

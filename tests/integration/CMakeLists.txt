@@ -11,7 +11,7 @@ endif()
 # which starts in 0.3 s in the guest where the host program's 265 shared libraries take 2-6 s
 # (firmware_like/CMakeLists.txt). loop_run, the most timing-sensitive, ran the host program too; once, on a loaded
 # host, its frames stalled for seconds. The firmware build maps 6 libraries instead of 265 through hostfs.
-foreach(script can_end_to_end can_soak can_faults loop_run)
+foreach(script can_end_to_end can_soak can_faults loop_run lockstep_bus)
   set(program $<TARGET_FILE:arkin-firmware>)
   if(script STREQUAL "can_end_to_end")
     set(program $<TARGET_FILE:arkin>)
