@@ -101,7 +101,7 @@ struct LockstepPeer {
   LockstepArmPort port;
   VirtualArm arm;
   std::atomic<bool> done{false};
-  std::uint64_t steps = 0, probes = 0;
+  std::atomic<std::uint64_t> steps{0}, probes{0};
   std::thread thread;
   explicit LockstepPeer(CanTransport& bus) : port(bus), arm(default_arm_model(1, 6), port) {
     thread = std::thread([this] {
