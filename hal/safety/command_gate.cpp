@@ -33,7 +33,11 @@ std::uint32_t limit_step(const JointLimits& lim, double dt, double target, doubl
   }
   double v_new = v + dv;
   double p_new = p + v_new * dt;
-  if ((err >= 0.0 && p_new > target) || (err <= 0.0 && p_new < target)) p_new = target;  // arrive, no overshoot
+  // Arrive without overshoot when stopping on the target stays within a_max. A target that came in closer than
+  // the joint's braking distance cannot be: the joint brakes at a_max past it and comes back (the braking cap
+  // above then turns it round), rather than stopping in one cycle.
+  const bool passes = (err >= 0.0 && p_new > target) || (err <= 0.0 && p_new < target);
+  if (passes && std::fabs(err / dt - v) <= dv_max * (1.0 + 1e-9)) p_new = target;
   p_new = std::clamp(p_new, lim.q_min, lim.q_max);
   // Final rate check against the previous target: never more than v_max * dt in one step.
   const double step_max = lim.v_max * dt;

@@ -22,7 +22,10 @@ GateModel two_joints() {
 
 constexpr std::int64_t kPeriod = 4'000'000;
 
-TEST(CommandGate, StepRequestIsVelocityAndAccelerationLimitedAndArrivesWithoutOvershoot) {
+// From rest the braking cap brings each joint onto the target. Discrete braking started off the cycle grid would need
+// a slightly harder last step (1.125 a_max here): the gate keeps a_max and overshoots by a few microradians (at most
+// a_max dt^2), then settles on the target.
+TEST(CommandGate, StepRequestIsVelocityAndAccelerationLimitedAndArrivesWithinOneBrakingStep) {
   const GateModel m = two_joints();
   GateState s;
   gate_reset(m, s, JointArray{});
@@ -31,23 +34,61 @@ TEST(CommandGate, StepRequestIsVelocityAndAccelerationLimitedAndArrivesWithoutOv
   request[0] = 0.8;
   request[1] = -1.5;
   double previous[2] = {0, 0}, previous_v[2] = {0, 0};
-  int arrival_violations = 0;
   for (int k = 0; k < 2000; ++k) {
     const std::int64_t now = k * kPeriod;
     gate_targets(m, s, request, now, now, out);
     for (int j = 0; j < 2; ++j) {
       const double v = (out[j] - previous[j]) / dt;
       EXPECT_LE(std::fabs(v), m.limits[j].v_max * (1 + 1e-9)) << "joint " << j << " cycle " << k;
-      if (std::fabs(v - previous_v[j]) > m.limits[j].a_max * dt * (1 + 1e-6)) ++arrival_violations;
-      EXPECT_LE(std::fabs(out[j]), j == 0 ? 0.8 + 1e-12 : 1.5 + 1e-12);  // never beyond the request
+      EXPECT_LE(std::fabs(v - previous_v[j]), m.limits[j].a_max * dt * (1 + 1e-9)) << "joint " << j << " cycle " << k;
+      const double overshoot = std::fabs(out[j]) - std::fabs(request[j]);
+      EXPECT_LE(overshoot, m.limits[j].a_max * dt * dt) << "joint " << j << " cycle " << k;
       previous[j] = out[j];
       previous_v[j] = v;
     }
   }
   EXPECT_DOUBLE_EQ(out[0], 0.8);
   EXPECT_DOUBLE_EQ(out[1], -1.5);
-  // Discrete braking ends exactly on the target; at most the arrival step of each joint may brake harder.
-  EXPECT_LE(arrival_violations, 2);
+}
+
+// A target that lands just ahead of a joint moving at speed cannot be reached without braking harder than a_max:
+// the gate overshoots it within the joint's braking distance and comes back, never over a_max (it used to snap
+// onto the target: 2 rad/s to rest in two 4 ms cycles, 312 rad/s^2 against an 8 rad/s^2 limit).
+TEST(CommandGate, ATargetJustAheadOfAMovingJointIsReachedWithinTheAccelerationLimit) {
+  GateModel m;
+  m.joints = 1;
+  m.limits[0] = {-3.0, 3.0, 2.5, 8.0};
+  m.period_ns = kPeriod;
+  const double dt = 0.004, v_cruise = 2.0;
+  for (const double ahead : {0.0, 0.005, 0.05, 0.2}) {
+    GateState s;
+    JointArray out{}, request{};
+    request[0] = -2.5;
+    gate_reset(m, s, request);
+    double previous = -2.5, previous_v = 0.0, worst_dv = 0.0, landing = 0.0, farthest = 0.0;
+    int k = 0;
+    for (; k < 400; ++k) {  // a target moving at 2 rad/s: the joint cruises behind it
+      request[0] = -2.5 + v_cruise * dt * k;
+      gate_targets(m, s, request, k * kPeriod, k * kPeriod, out);
+      previous_v = (out[0] - previous) / dt;
+      previous = out[0];
+      if (out[0] > 0.0) break;
+    }
+    ASSERT_NEAR(previous_v, v_cruise, 1e-6) << "cruising";
+    landing = previous + ahead;
+    request[0] = landing;  // the target stops just ahead of the moving joint
+    for (int n = 0; n < 1000; ++n, ++k) {
+      gate_targets(m, s, request, k * kPeriod, k * kPeriod, out);
+      const double v = (out[0] - previous) / dt;
+      worst_dv = std::max(worst_dv, std::fabs(v - previous_v));
+      farthest = std::max(farthest, out[0] - landing);
+      previous_v = v;
+      previous = out[0];
+    }
+    EXPECT_LE(worst_dv, m.limits[0].a_max * dt * (1 + 1e-9)) << ahead << " rad ahead";
+    EXPECT_DOUBLE_EQ(out[0], landing) << ahead << " rad ahead: it ends on the target";
+    EXPECT_LE(farthest, v_cruise * v_cruise / (2 * m.limits[0].a_max) + v_cruise * dt) << ahead << " rad ahead";
+  }
 }
 
 TEST(CommandGate, OutOfLimitAndNonFiniteRequestsNeverPass) {
