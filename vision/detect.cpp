@@ -171,6 +171,7 @@ WorkCounter work_bound(const DetectorParams& params, int width, int height) noex
                          static_cast<std::int64_t>(limits::kMaxContourPoints);
   bound.quads = static_cast<std::int64_t>(limits::kMaxQuads);
   bound.corner_refits = bound.candidates;
+  bound.retraced = static_cast<std::int64_t>(limits::kMaxQuads);
   bound.decode_attempts = static_cast<std::int64_t>(limits::kMaxQuads);
   bound.second_reads = std::max(0, params.max_small_second_reads);
   return bound;
@@ -222,8 +223,10 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
 
   const int cells = detector.family->cells_per_side();
   for (QuadCandidate& quad : ws.quads) {
+    bool retraced = false;
     const Refinement refinement =
-        detector.params.refine_corners ? refine_quad(frame, cells, quad) : Refinement::kPartial;
+        detector.params.refine_corners ? refine_quad(frame, cells, quad, &retraced) : Refinement::kPartial;
+    work.retraced += retraced ? 1 : 0;
     if (refinement == Refinement::kFailed) {
       ++out.rejected.refine;
       continue;

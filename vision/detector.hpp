@@ -113,6 +113,7 @@ struct WorkCounter {
   std::int64_t contour_points = 0;   // boundary points traced (<= max_contour_points_per_frame)
   std::int64_t quads = 0;            // quads fitted (<= kMaxQuads)
   std::int64_t corner_refits = 0;    // contours fitted a second time (refit_quad_corners; <= candidates)
+  std::int64_t retraced = 0;         // quads whose corners moved too far, checked by another pass (<= kMaxQuads)
   std::int64_t decode_attempts = 0;  // quads sampled and matched (<= kMaxQuads)
   std::int64_t second_reads = 0;     // small quads read again with small_read_sharpening (<= max_small_second_reads)
 };

@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "vision/image_sampling.hpp"
 
 namespace arkin::vision {
 namespace {
+
+// How much farther than plausible a retraced quad's corners may move (refine_quad, corner_move).
+constexpr double kRetraceMove = 2.0;
 
 struct Line {
   Eigen::Vector2d point;
@@ -135,66 +139,96 @@ bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eige
   return true;
 }
 
-// Whether the refined corner of traced corner c (between sides p -> c and c -> q, whose cells across them are
-// cell_pc and cell_cq px) moved plausibly: off each traced side's line by at most 0.6 of the cell across that side
-// (at least kMinMove px), as the edge search across a side reaches half a cell. Measured against the lines, not as
-// one length against the shorter side's cell: in a steep view the acute corner of a blurred tag is traced cells of
-// its long side inward, and moving a long side by a pixel slides the corner along the short side by more.
-bool plausible_corner_move(const Eigen::Vector2d& p, const Eigen::Vector2d& c, const Eigen::Vector2d& q,
-                           const Eigen::Vector2d& refined, double cell_pc, double cell_cq) noexcept {
+// How far the refined corner of traced corner c (between sides p -> c and c -> q, whose cells across them are
+// cell_pc and cell_cq px) moved, as a multiple of the plausible: 1 is off a traced side's line by 0.6 of the cell
+// across that side (at least 2 px), as the edge search across a side reaches half a cell. Measured against the
+// lines, not as one length against the shorter side's cell: in a steep view the acute corner of a blurred tag is
+// traced cells of its long side inward, and moving a long side by a pixel slides the corner along the short side
+// by more.
+double corner_move(const Eigen::Vector2d& p, const Eigen::Vector2d& c, const Eigen::Vector2d& q,
+                   const Eigen::Vector2d& refined, double cell_pc, double cell_cq) noexcept {
   constexpr double kMinMove = 2.0;
   const Eigen::Vector2d m = refined - c;
   auto off_line = [&m](const Eigen::Vector2d& d) {
     const double len = d.norm();
     return len > 1e-9 ? std::abs(d.x() * m.y() - d.y() * m.x()) / len : m.norm();
   };
-  return off_line(c - p) <= std::max(kMinMove, 0.6 * cell_pc) && off_line(q - c) <= std::max(kMinMove, 0.6 * cell_cq);
+  return std::max(off_line(c - p) / std::max(kMinMove, 0.6 * cell_pc),
+                  off_line(q - c) / std::max(kMinMove, 0.6 * cell_cq));
+}
+
+// One pass over the quad's four sides from `corners`: each side's line (or its traced line when it yields too few
+// edge points: `kept` counts those), adjacent lines intersected into `refined`; `move` is the largest corner move
+// as a multiple of the plausible (corner_move; infinite when two lines do not meet).
+enum class Pass : std::uint8_t { kFitted, kTooFewSides, kDegenerate };
+
+Pass refine_pass(ImageView<const Gray8> frame, int cells, const std::array<Eigen::Vector2d, 4>& corners, bool fine,
+                 std::array<Eigen::Vector2d, 4>* refined, int* kept, double* move) noexcept {
+  double length[4];
+  for (int s = 0; s < 4; ++s) length[s] = (corners[(s + 1) & 3] - corners[s]).norm();
+  Line lines[4];
+  double across[4];  // the cell size across side s: its neighbours run across it
+  for (int s = 0; s < 4; ++s) across[s] = 0.5 * (length[(s + 3) & 3] + length[(s + 1) & 3]) / cells;
+  double sine[4];  // of the quad's angle at corner s
+  for (int s = 0; s < 4; ++s) {
+    const Eigen::Vector2d e0 = corners[s] - corners[(s + 3) & 3];
+    const Eigen::Vector2d e1 = corners[(s + 1) & 3] - corners[s];
+    const double n = e0.norm() * e1.norm();
+    sine[s] = n > 0.0 ? std::abs(e0.x() * e1.y() - e0.y() * e1.x()) / n : 1.0;
+  }
+  *kept = 0;
+  for (int s = 0; s < 4; ++s) {
+    const Eigen::Vector2d& a = corners[s];
+    const Eigen::Vector2d& b = corners[(s + 1) & 3];
+    if (fit_side(frame, a, b, across[s], sine[s], sine[(s + 1) & 3], fine, &lines[s])) continue;
+    if (length[s] < 3.0) return Pass::kDegenerate;
+    lines[s].point = a;
+    lines[s].direction = (b - a) / length[s];
+    ++*kept;
+  }
+  if (*kept > 2) return Pass::kTooFewSides;
+  *move = 0.0;
+  for (int s = 0; s < 4; ++s) {
+    // Corner s is where side s-1 (ending at it) meets side s (starting at it).
+    if (!intersect(lines[(s + 3) & 3], lines[s], &(*refined)[s])) {
+      *move = std::numeric_limits<double>::infinity();
+      return Pass::kFitted;
+    }
+    *move = std::max(*move, corner_move(corners[(s + 3) & 3], corners[s], corners[(s + 1) & 3], (*refined)[s],
+                                        across[(s + 3) & 3], across[s]));
+  }
+  return Pass::kFitted;
 }
 
 }  // namespace
 
-Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad) noexcept {
-  bool partial = false;
-  for (int pass = 0; pass < 2; ++pass) {
-    double length[4];
-    for (int s = 0; s < 4; ++s) length[s] = (quad.corners[(s + 1) & 3] - quad.corners[s]).norm();
-    Line lines[4];
-    double across[4];  // the cell size across side s: its neighbours run across it
-    for (int s = 0; s < 4; ++s) across[s] = 0.5 * (length[(s + 3) & 3] + length[(s + 1) & 3]) / cells;
-    double sine[4];  // of the quad's angle at corner s
-    for (int s = 0; s < 4; ++s) {
-      const Eigen::Vector2d e0 = quad.corners[s] - quad.corners[(s + 3) & 3];
-      const Eigen::Vector2d e1 = quad.corners[(s + 1) & 3] - quad.corners[s];
-      const double n = e0.norm() * e1.norm();
-      sine[s] = n > 0.0 ? std::abs(e0.x() * e1.y() - e0.y() * e1.x()) / n : 1.0;
-    }
-    int kept = 0;
-    for (int s = 0; s < 4; ++s) {
-      const Eigen::Vector2d& a = quad.corners[s];
-      const Eigen::Vector2d& b = quad.corners[(s + 1) & 3];
-      if (fit_side(frame, a, b, across[s], sine[s], sine[(s + 1) & 3], pass == 1, &lines[s])) continue;
-      if (length[s] < 3.0) return Refinement::kFailed;
-      lines[s].point = a;
-      lines[s].direction = (b - a) / length[s];
-      ++kept;
-    }
-    if (kept > 2) return pass == 0 ? Refinement::kFailed : Refinement::kPartial;
-    partial = partial || kept > 0;
-    std::array<Eigen::Vector2d, 4> refined;
-    bool plausible = true;
-    for (int s = 0; s < 4 && plausible; ++s) {
-      // Corner s is where side s-1 (ending at it) meets side s (starting at it).
-      plausible = intersect(lines[(s + 3) & 3], lines[s], &refined[s]) &&
-                  plausible_corner_move(quad.corners[(s + 3) & 3], quad.corners[s], quad.corners[(s + 1) & 3],
-                                        refined[s], across[(s + 3) & 3], across[s]);
-    }
-    if (!plausible) {
-      if (pass == 0) return Refinement::kFailed;
-      return Refinement::kPartial;  // keep the first pass
-    }
-    quad.corners = refined;
+Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad, bool* retraced) noexcept {
+  if (retraced != nullptr) *retraced = false;
+  std::array<Eigen::Vector2d, 4> refined;
+  int kept = 0;
+  double move = 0.0;
+  if (refine_pass(frame, cells, quad.corners, false, &refined, &kept, &move) != Pass::kFitted) {
+    return Refinement::kFailed;
   }
-  return partial ? Refinement::kPartial : Refinement::kRefined;
+  if (move > 1.0) {
+    // The traced corners may lie farther off than the search reaches: in a steep view the blur thins a border one
+    // or two cells across near a corner and the contour cuts it off, and the edge points found along the rest of
+    // the side put the corner where it is. Such a move of up to kRetraceMove times the plausible is kept when a
+    // second coarse pass from there finds every side and moves no corner implausibly (one more pass, at most).
+    if (move > kRetraceMove || kept > 0) return Refinement::kFailed;
+    const std::array<Eigen::Vector2d, 4> moved = refined;
+    if (refine_pass(frame, cells, moved, false, &refined, &kept, &move) != Pass::kFitted || kept > 0 || move > 1.0) {
+      return Refinement::kFailed;
+    }
+    if (retraced != nullptr) *retraced = true;
+  }
+  const bool partial = kept > 0;
+  quad.corners = refined;
+  const Pass fine = refine_pass(frame, cells, quad.corners, true, &refined, &kept, &move);
+  if (fine == Pass::kDegenerate) return Refinement::kFailed;
+  if (fine != Pass::kFitted || move > 1.0) return Refinement::kPartial;  // keep the first pass
+  quad.corners = refined;
+  return partial || kept > 0 ? Refinement::kPartial : Refinement::kRefined;
 }
 
 }  // namespace arkin::vision

@@ -22,6 +22,8 @@ enum class Refinement : std::uint8_t {
 // side s is scaled by the cell size across it (its neighbouring sides' length / cells: a marker seen at a steep
 // angle has thin cells one way and wide ones the other). A side that yields too few edge points keeps its
 // traced line (degrades instead of dropping the quad); a pass whose corners move implausibly far is undone.
-Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad) noexcept;
+// A first pass whose corners move up to twice the plausible is checked by a second coarse pass from there instead
+// of being dropped (`retraced`, when given, says so): a steep view's traced corner one or two thin cells off.
+Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad, bool* retraced = nullptr) noexcept;
 
 }  // namespace arkin::vision

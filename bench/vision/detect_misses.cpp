@@ -1,7 +1,9 @@
 // Debug tool: for every tag of a photograph condition that AprilTag 3 d1 finds and we miss, the stage where it is
 // lost (mask, component size, candidate cap, contour length, quad shape, refinement, decode). Host only.
 //   detect_misses [--frames N] [condition ...]   (names as photo_scenes.hpp; default steep_sheet tiny_tags; N = 30)
-// Also prints, per whole pixel of the tags' mean side, the tags found of those in view.
+// Also prints, per whole pixel of the tags' mean side, the tags found of those in view. DUMP=1 also prints, for a
+// tag lost after quad fitting, its true, traced and refined corners and writes the pixels around it to
+// /tmp/miss_<frame>_<id>_<x0>_<y0>.pgm; for a contour that fits no quad, its component's mask.
 #include <apriltag/apriltag.h>
 #include <apriltag/tag36h11.h>
 
@@ -122,6 +124,29 @@ int main(int argc, char** argv) {
           const Refinement r = refine_quad(frame, cells, copy);
           DecodeResult dr;
           const bool ok = decode_quad(*detector, frame, copy, &dr, true);
+          if (std::getenv("DUMP") != nullptr) {
+            std::printf("    truth:");
+            for (const auto& c : t.corners) std::printf(" (%.2f %.2f)", c.x(), c.y());
+            std::printf("\n    traced:");
+            for (const auto& c : quad->corners) std::printf(" (%.2f %.2f)", c.x(), c.y());
+            std::printf("\n    refined:");
+            for (const auto& c : copy.corners) std::printf(" (%.2f %.2f)", c.x(), c.y());
+            std::printf(" (%d)\n", static_cast<int>(r));
+            double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+            for (const auto& c : t.corners) {
+              x0 = std::min(x0, c.x()), x1 = std::max(x1, c.x()), y0 = std::min(y0, c.y()), y1 = std::max(y1, c.y());
+            }
+            const int wx0 = std::max(0, static_cast<int>(x0) - 12), wy0 = std::max(0, static_cast<int>(y0) - 12);
+            const int wx1 = std::min(w - 1, static_cast<int>(x1) + 12),
+                      wy1 = std::min(h - 1, static_cast<int>(y1) + 12);
+            char path[128];
+            std::snprintf(path, sizeof path, "/tmp/miss_%d_%d_%d_%d.pgm", i, t.id, wx0, wy0);
+            if (FILE* f = std::fopen(path, "wb")) {
+              std::fprintf(f, "P5\n%d %d\n255\n", wx1 - wx0 + 1, wy1 - wy0 + 1);
+              for (int y = wy0; y <= wy1; ++y) std::fwrite(pixels.data() + y * w + wx0, 1, wx1 - wx0 + 1, f);
+              std::fclose(f);
+            }
+          }
           stage = r == Refinement::kFailed               ? "refine"
                   : ok                                   ? "after-decode(dup/shape?)"
                   : dr.reject == DecodeReject::kContrast ? "decode-contrast"

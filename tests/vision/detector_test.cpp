@@ -14,6 +14,7 @@
 
 #include "base/heap_guard.hpp"
 #include "tests/vision/photo_scenes.hpp"
+#include "vision/refine.hpp"
 #include "vision/synthetic.hpp"
 #include "vision/threshold.hpp"
 
@@ -175,6 +176,7 @@ void expect_within(const WorkCounter& w, const WorkCounter& b) {
   EXPECT_LE(w.candidates, b.candidates);
   EXPECT_LE(w.contour_points, b.contour_points);
   EXPECT_LE(w.quads, b.quads);
+  EXPECT_LE(w.retraced, b.retraced);
   EXPECT_LE(w.decode_attempts, b.decode_attempts);
   EXPECT_LE(w.second_reads, b.second_reads);
   EXPECT_LE(w.corner_refits, b.corner_refits);
@@ -313,6 +315,37 @@ TEST_F(DetectorTest, ThinQuadsGetASecondCornerFitWithoutHeap) {
   EXPECT_GT(refits, 0);
   std::printf("steep sheet: %d with the second corner fit, %d without, %lld contours fitted twice\n", found,
               found_first_fit, static_cast<long long>(refits));
+}
+
+// A tag seen at 75 deg, defocused, whose traced corner lies 0.8 of a thin cell inward along the short side (as the
+// contour cuts a steep tag's blurred corner: the steep sheet lost 2 tags so, as `refine`): the first pass's edge
+// points along the long side put the corner back where it is, a move beyond the plausible (1.4 times) that a second
+// pass from there confirms. The same quad traced where it is needs no second look.
+TEST_F(DetectorTest, SteepTagsTracedCornerOffItsThinCellIsRetracedNotDropped) {
+  SyntheticScene scene;
+  scene.family = family;
+  scene.clutter_shapes = 0;
+  scene.defocus_radius_px = 1.2;
+  SyntheticMarker m;
+  m.id = 11;
+  m.T_cam_marker = marker_pose_for_pixel(scene.camera, 320.0, 240.0, 110.0, 0.05, 0.03, 75.0 * M_PI / 180.0, 0.0);
+  (void)scene.markers.push_back(m);
+  render(scene);
+  const MarkerTruth& t = truth[0];
+  const int cells = family->cells_per_side();
+  const double thin_cell = 0.5 * ((t.corners[3] - t.corners[0]).norm() + (t.corners[2] - t.corners[1]).norm()) / cells;
+  ASSERT_LT(thin_cell, 4.0);  // cells a quarter as high as wide
+  for (const double cells_off : {0.0, 0.8}) {
+    QuadCandidate quad;
+    quad.corners = t.corners;
+    const Eigen::Vector2d up = (t.corners[0] - t.corners[3]).normalized();
+    quad.corners[3] += cells_off * thin_cell * up;  // BL slid up the left side
+    quad.side_px = t.side_px;
+    bool retraced = true;
+    ASSERT_EQ(refine_quad(frame(), cells, quad, &retraced), Refinement::kRefined) << cells_off;
+    EXPECT_EQ(retraced, cells_off > 0.0);
+    for (int k = 0; k < 4; ++k) EXPECT_LT((quad.corners[k] - t.corners[k]).norm(), 0.3) << k << " " << cells_off;
+  }
 }
 
 // Tags of 12-20 px whose black ring the blur broke: the outer contour dips into the ring and fits no quad; the
