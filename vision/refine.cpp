@@ -14,7 +14,8 @@ constexpr double kRetraceMove = 2.0;
 
 struct Line {
   Eigen::Vector2d point;
-  Eigen::Vector2d direction;  // unit
+  Eigen::Vector2d direction;        // unit
+  double black = 0.0, white = 0.0;  // the levels its edge points were found between (fitted sides)
 };
 
 bool intersect(const Line& a, const Line& b, Eigen::Vector2d* out) noexcept {
@@ -136,7 +137,37 @@ bool fit_side(ImageView<const Gray8> frame, const Eigen::Vector2d& a, const Eige
   if (dir.dot(u) < 0.9) return false;  // the fitted line turned away from the side
   line->point = {cx, cy};
   line->direction = dir;
+  line->black = black;
+  line->white = white;
   return true;
+}
+
+// A point of the side that leaves corner c (thin cells across it, `cell` px) found along the fitted neighbouring
+// side `along` that ends at c: in the neighbour's border column (half its cell `along_cell` inside it), which is
+// black from the corner inward, the first rise through the neighbour's mid-level going from 3 cells inside c to
+// 3 cells past it. `backward`: the neighbour starts at c instead (walk against its direction). False when the
+// column never turns white there (the frame's edge, dark clutter, no corner).
+bool side_point_along(ImageView<const Gray8> frame, const Line& along, const Eigen::Vector2d& c, bool backward,
+                      double along_cell, double cell, Eigen::Vector2d* out) noexcept {
+  const Eigen::Vector2d u = backward ? Eigen::Vector2d(-along.direction) : along.direction;  // toward c and past
+  const Eigen::Vector2d inward = backward ? Eigen::Vector2d(u.y(), -u.x()) : Eigen::Vector2d(-u.y(), u.x());
+  const Eigen::Vector2d foot = along.point + along.direction * along.direction.dot(c - along.point);
+  const Eigen::Vector2d start = foot + inward * (0.5 * along_cell) - u * (3.0 * cell);
+  const float mid = static_cast<float>(0.5 * (along.black + along.white));
+  const double step = std::max(0.25, 6.0 * cell / 95.0);
+  const int steps = static_cast<int>(6.0 * cell / step) + 1;
+  float previous = sample_bilinear(frame, start.x(), start.y());
+  if (previous >= mid) return false;  // the column is not black where the corner should be
+  for (int j = 1; j < steps; ++j) {
+    const Eigen::Vector2d p = start + u * (j * step);
+    const float v = sample_bilinear(frame, p.x(), p.y());
+    if (v >= mid) {
+      *out = p - u * (step * (v - mid) / (v - previous));
+      return true;
+    }
+    previous = v;
+  }
+  return false;
 }
 
 // How far the refined corner of traced corner c (between sides p -> c and c -> q, whose cells across them are
@@ -163,10 +194,12 @@ double corner_move(const Eigen::Vector2d& p, const Eigen::Vector2d& c, const Eig
 enum class Pass : std::uint8_t { kFitted, kTooFewSides, kDegenerate };
 
 Pass refine_pass(ImageView<const Gray8> frame, int cells, const std::array<Eigen::Vector2d, 4>& corners, bool fine,
-                 std::array<Eigen::Vector2d, 4>* refined, int* kept, double* move) noexcept {
+                 std::array<Eigen::Vector2d, 4>* refined, int* kept, double* move, Line* lines = nullptr,
+                 int* kept_side = nullptr) noexcept {
   double length[4];
   for (int s = 0; s < 4; ++s) length[s] = (corners[(s + 1) & 3] - corners[s]).norm();
-  Line lines[4];
+  Line own_lines[4];
+  if (lines == nullptr) lines = own_lines;
   double across[4];  // the cell size across side s: its neighbours run across it
   for (int s = 0; s < 4; ++s) across[s] = 0.5 * (length[(s + 3) & 3] + length[(s + 1) & 3]) / cells;
   double sine[4];  // of the quad's angle at corner s
@@ -185,6 +218,7 @@ Pass refine_pass(ImageView<const Gray8> frame, int cells, const std::array<Eigen
     lines[s].point = a;
     lines[s].direction = (b - a) / length[s];
     ++*kept;
+    if (kept_side != nullptr) *kept_side = s;
   }
   if (*kept > 2) return Pass::kTooFewSides;
   *move = 0.0;
@@ -200,14 +234,35 @@ Pass refine_pass(ImageView<const Gray8> frame, int cells, const std::array<Eigen
   return Pass::kFitted;
 }
 
+// Side `side` of the quad `c` (`lines`: the first pass's, this side's the traced one) put through the two points
+// side_point_along finds at its ends, its two corners in *located moved onto it. False when an end is not found.
+bool locate_kept_side(ImageView<const Gray8> frame, int cells, const std::array<Eigen::Vector2d, 4>& c, Line* lines,
+                      int side, std::array<Eigen::Vector2d, 4>* located) noexcept {
+  const int prev = (side + 3) & 3, next = (side + 1) & 3;
+  const double len_side = (c[next] - c[side]).norm();
+  const double cell = 0.5 * ((c[side] - c[prev]).norm() + (c[(next + 1) & 3] - c[next]).norm()) / cells;
+  const double cell_prev = 0.5 * (len_side + (c[prev] - c[(prev + 3) & 3]).norm()) / cells;  // across side prev
+  const double cell_next = 0.5 * (len_side + (c[(next + 2) & 3] - c[(next + 1) & 3]).norm()) / cells;
+  Eigen::Vector2d pa, pb;
+  if (!side_point_along(frame, lines[prev], c[side], false, cell_prev, cell, &pa) ||
+      !side_point_along(frame, lines[next], c[next], true, cell_next, cell, &pb) || (pb - pa).norm() < 3.0) {
+    return false;
+  }
+  lines[side].point = pa;
+  lines[side].direction = (pb - pa).normalized();
+  return intersect(lines[prev], lines[side], &(*located)[side]) &&
+         intersect(lines[side], lines[next], &(*located)[next]);
+}
+
 }  // namespace
 
 Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad, bool* retraced) noexcept {
   if (retraced != nullptr) *retraced = false;
   std::array<Eigen::Vector2d, 4> refined;
-  int kept = 0;
+  int kept = 0, kept_side = 0;
   double move = 0.0;
-  if (refine_pass(frame, cells, quad.corners, false, &refined, &kept, &move) != Pass::kFitted) {
+  Line lines[4];
+  if (refine_pass(frame, cells, quad.corners, false, &refined, &kept, &move, lines, &kept_side) != Pass::kFitted) {
     return Refinement::kFailed;
   }
   if (move > 1.0) {
@@ -221,6 +276,22 @@ Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& q
       return Refinement::kFailed;
     }
     if (retraced != nullptr) *retraced = true;
+  }
+  if (kept == 1) {
+    // One side without enough edge points: in a steep view, a thin border blurred away near a corner the contour
+    // cut off, its traced line a cell or two inside at that end. It is put through its ends found along its
+    // neighbours' border columns, and kept when a coarse pass from there finds every side and moves no corner
+    // implausibly; otherwise the side keeps its traced line.
+    std::array<Eigen::Vector2d, 4> located = refined, checked;
+    int kept_again = 0;
+    double move_again = 0.0;
+    if (locate_kept_side(frame, cells, quad.corners, lines, kept_side, &located) &&
+        refine_pass(frame, cells, located, false, &checked, &kept_again, &move_again) == Pass::kFitted &&
+        kept_again == 0 && move_again <= 1.0) {
+      refined = checked;
+      kept = 0;
+      if (retraced != nullptr) *retraced = true;
+    }
   }
   const bool partial = kept > 0;
   quad.corners = refined;

@@ -23,7 +23,9 @@ enum class Refinement : std::uint8_t {
 // angle has thin cells one way and wide ones the other). A side that yields too few edge points keeps its
 // traced line (degrades instead of dropping the quad); a pass whose corners move implausibly far is undone.
 // A first pass whose corners move up to twice the plausible is checked by a second coarse pass from there instead
-// of being dropped (`retraced`, when given, says so): a steep view's traced corner one or two thin cells off.
+// of being dropped, and a single side without edge points is put through its ends found along its neighbours'
+// border columns and checked the same way instead of keeping its traced line (`retraced`, when given, says that one
+// of them was kept): a steep view's traced corner one or two thin cells off.
 Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad, bool* retraced = nullptr) noexcept;
 
 }  // namespace arkin::vision

@@ -317,10 +317,12 @@ TEST_F(DetectorTest, ThinQuadsGetASecondCornerFitWithoutHeap) {
               found_first_fit, static_cast<long long>(refits));
 }
 
-// A tag seen at 75 deg, defocused, whose traced corner lies 0.8 of a thin cell inward along the short side (as the
-// contour cuts a steep tag's blurred corner: the steep sheet lost 2 tags so, as `refine`): the first pass's edge
-// points along the long side put the corner back where it is, a move beyond the plausible (1.4 times) that a second
-// pass from there confirms. The same quad traced where it is needs no second look.
+// A tag seen at 75 deg, defocused, whose traced corner lies thin cells inward along the short side (as the contour
+// cuts a steep tag's blurred corner: the steep sheet lost 3 tags so). 0.8 cells off, the first pass's edge points
+// along the long side put the corner back where it is, a move beyond the plausible (1.4 times) that a second pass
+// from there confirms (it was dropped as `refine`); 1.6 cells off, the long side finds too few edge points and its
+// ends are found along the short sides' border columns (it kept its traced line, 5 px off at that corner). The same
+// quad traced where it is needs neither.
 TEST_F(DetectorTest, SteepTagsTracedCornerOffItsThinCellIsRetracedNotDropped) {
   SyntheticScene scene;
   scene.family = family;
@@ -335,14 +337,14 @@ TEST_F(DetectorTest, SteepTagsTracedCornerOffItsThinCellIsRetracedNotDropped) {
   const int cells = family->cells_per_side();
   const double thin_cell = 0.5 * ((t.corners[3] - t.corners[0]).norm() + (t.corners[2] - t.corners[1]).norm()) / cells;
   ASSERT_LT(thin_cell, 4.0);  // cells a quarter as high as wide
-  for (const double cells_off : {0.0, 0.8}) {
+  for (const double cells_off : {0.0, 0.8, 1.6}) {
     QuadCandidate quad;
     quad.corners = t.corners;
     const Eigen::Vector2d up = (t.corners[0] - t.corners[3]).normalized();
     quad.corners[3] += cells_off * thin_cell * up;  // BL slid up the left side
     quad.side_px = t.side_px;
     bool retraced = true;
-    ASSERT_EQ(refine_quad(frame(), cells, quad, &retraced), Refinement::kRefined) << cells_off;
+    EXPECT_EQ(refine_quad(frame(), cells, quad, &retraced), Refinement::kRefined) << cells_off;
     EXPECT_EQ(retraced, cells_off > 0.0);
     for (int k = 0; k < 4; ++k) EXPECT_LT((quad.corners[k] - t.corners[k]).norm(), 0.3) << k << " " << cells_off;
   }

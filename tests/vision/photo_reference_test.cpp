@@ -138,12 +138,12 @@ TEST(PhotoReference, RecallAtLeastAprilTagsAndArucosWithAgreeingCornersPerCondit
       add_agreement(truth, a, ours, r, aruco, &agree_aruco);
     }
     // One condition where AprilTag d1 finds more, the floor is the measured gap plus one: the steep sheet (80 tags
-    // seen at 60-80 deg), 778 of 778 against our 776 (774 before refinement's retrace of corners that move too far,
-    // 769 without the second quad fit; of the 2 left, 1 reads no code, 1 fits no quad). Tags of 12-20 px: 152 of 180
-    // against AprilTag d1's 151 (149 without the small contours' hull quads, 147 without the small quads' second read
-    // either); the misses are ragged contours and reads that match no code, 3 tags merged into clutter
-    // (bench/vision/detect_misses.cpp).
-    const int behind = condition == photo::Condition::kSteepSheet ? 3 : 0;
+    // seen at 60-80 deg), 778 of 778 against our 777 (774 before refinement's retrace of corners that move too far
+    // and of sides it finds no edge along, 769 without the second quad fit; the one left fits no quad). Tags of 12-20
+    // px: 152 of 180 against AprilTag d1's 151 (149 without the small contours' hull quads, 147 without the small
+    // quads' second read either); the misses are ragged contours and reads that match no code, 3 tags merged into
+    // clutter (bench/vision/detect_misses.cpp).
+    const int behind = condition == photo::Condition::kSteepSheet ? 2 : 0;
     EXPECT_GE(ours_score.matched + behind, april_score.matched)
         << photo::name(condition) << ": ours " << ours_score.matched << ", AprilTag d1 " << april_score.matched
         << " of " << ours_score.truths;
