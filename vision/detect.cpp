@@ -224,8 +224,9 @@ const Detections& detect(const Detector& detector, DetectorWorkspace& ws, ImageV
   const int cells = detector.family->cells_per_side();
   for (QuadCandidate& quad : ws.quads) {
     bool retraced = false;
-    const Refinement refinement =
-        detector.params.refine_corners ? refine_quad(frame, cells, quad, &retraced) : Refinement::kPartial;
+    const Refinement refinement = detector.params.refine_corners
+                                      ? refine_quad(frame, cells, quad, &retraced, detector.params.retrace_corners)
+                                      : Refinement::kPartial;
     work.retraced += retraced ? 1 : 0;
     if (refinement == Refinement::kFailed) {
       ++out.rejected.refine;

@@ -58,6 +58,11 @@ struct DetectorParams {
   // pixels for 2/3 of its length. Counted once a candidate in WorkCounter::corner_refits (a thin contour of at most
   // 32 rows can get both fits); the hull's runs are charged to the contour budget.
   bool refit_quad_corners = true;
+  // Refinement: a first pass whose corners move up to twice the plausible, or that finds no edge along one side, is
+  // checked by one more coarse pass instead of being dropped or keeping that side's traced line (refine.hpp; a steep
+  // view's corner traced a thin cell or two inside, a decimated search's corners). Counted in
+  // WorkCounter::retraced.
+  bool retrace_corners = true;
   // Decoding.
   // Bit errors corrected, clamped to the family's guaranteed correction. -1: the family's default, 0 for the
   // 4 x 4 families (16 bits with distance 4: printed text reads as a 4 x 4 code with one bit corrected), 2 for

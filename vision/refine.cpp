@@ -256,7 +256,8 @@ bool locate_kept_side(ImageView<const Gray8> frame, int cells, const std::array<
 
 }  // namespace
 
-Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad, bool* retraced) noexcept {
+Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad, bool* retraced,
+                       bool retrace) noexcept {
   if (retraced != nullptr) *retraced = false;
   std::array<Eigen::Vector2d, 4> refined;
   int kept = 0, kept_side = 0;
@@ -270,14 +271,14 @@ Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& q
     // or two cells across near a corner and the contour cuts it off, and the edge points found along the rest of
     // the side put the corner where it is. Such a move of up to kRetraceMove times the plausible is kept when a
     // second coarse pass from there finds every side and moves no corner implausibly (one more pass, at most).
-    if (move > kRetraceMove || kept > 0) return Refinement::kFailed;
+    if (!retrace || move > kRetraceMove || kept > 0) return Refinement::kFailed;
     const std::array<Eigen::Vector2d, 4> moved = refined;
     if (refine_pass(frame, cells, moved, false, &refined, &kept, &move) != Pass::kFitted || kept > 0 || move > 1.0) {
       return Refinement::kFailed;
     }
     if (retraced != nullptr) *retraced = true;
   }
-  if (kept == 1) {
+  if (retrace && kept == 1) {
     // One side without enough edge points: in a steep view, a thin border blurred away near a corner the contour
     // cut off, its traced line a cell or two inside at that end. It is put through its ends found along its
     // neighbours' border columns, and kept when a coarse pass from there finds every side and moves no corner

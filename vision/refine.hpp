@@ -26,6 +26,8 @@ enum class Refinement : std::uint8_t {
 // of being dropped, and a single side without edge points is put through its ends found along its neighbours'
 // border columns and checked the same way instead of keeping its traced line (`retraced`, when given, says that one
 // of them was kept): a steep view's traced corner one or two thin cells off.
-Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad, bool* retraced = nullptr) noexcept;
+// `retrace` false: neither (such a first pass is dropped, such a side keeps its traced line).
+Refinement refine_quad(ImageView<const Gray8> frame, int cells, QuadCandidate& quad, bool* retraced = nullptr,
+                       bool retrace = true) noexcept;
 
 }  // namespace arkin::vision

@@ -344,8 +344,18 @@ TEST_F(DetectorTest, SteepTagsTracedCornerOffItsThinCellIsRetracedNotDropped) {
     quad.corners[3] += cells_off * thin_cell * up;  // BL slid up the left side
     quad.side_px = t.side_px;
     bool retraced = true;
+    QuadCandidate unretraced = quad;
+    const Refinement without = refine_quad(frame(), cells, unretraced, nullptr, false);
     EXPECT_EQ(refine_quad(frame(), cells, quad, &retraced), Refinement::kRefined) << cells_off;
     EXPECT_EQ(retraced, cells_off > 0.0);
+    // Without (retrace_corners false): dropped at 0.8 cells; at 1.6 the side kept its traced line, the corner 5 px
+    // off.
+    EXPECT_EQ(without, cells_off == 0.0  ? Refinement::kRefined
+                       : cells_off < 1.0 ? Refinement::kFailed
+                                         : Refinement::kPartial);
+    if (cells_off > 1.0) {
+      EXPECT_GT((unretraced.corners[3] - t.corners[3]).norm(), 2.0);
+    }
     for (int k = 0; k < 4; ++k) EXPECT_LT((quad.corners[k] - t.corners[k]).norm(), 0.3) << k << " " << cells_off;
   }
 }
@@ -397,6 +407,41 @@ TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {
 
 // Decimate 2: the quads are found at half resolution, the corners refined and the codes read at full resolution,
 // so the easy set keeps its recall and its corner accuracy at about half the time (bench/vision).
+// A decimated search's corners are ~1 px off at full resolution, and refinement's first pass often moves them beyond
+// the plausible: retraced (retrace_corners) instead of dropped, more of the hard set's small tags are found, none with
+// a wrong id, without heap and within the work bound.
+TEST_F(DetectorTest, RetracedCornersFindMoreOfADecimatedSearchsTagsWithoutHeap) {
+  DetectorParams params;
+  params.decimate = 2;
+  auto half = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, params, half.get()).is_ok());
+  params.retrace_corners = false;
+  auto half_off = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, params, half_off.get()).is_ok());
+  Score on, off;
+  std::int64_t retraced = 0;
+  for (int i = 0; i < 60; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kHard, *family, 8100 + i, &scene);
+    render(scene);
+    heap_guard::Scope guard;
+    const Detections& d = detect(*half, *ws, frame());
+    EXPECT_EQ(guard.allocations(), 0U);
+    expect_within(d.work, work_bound(half->params, 640, 480));
+    retraced += d.work.retraced;
+    score(truth, d, &on);
+    const Detections& without = detect(*half_off, *ws, frame());
+    EXPECT_EQ(without.work.retraced, 0);
+    score(truth, without, &off);
+  }
+  // Measured on x86-64: 114 against 110 of 154, 17 quads retraced.
+  EXPECT_GT(on.matched, off.matched);
+  EXPECT_EQ(on.false_positives, 0);
+  EXPECT_GT(retraced, 0);
+  std::printf("decimated hard set: %d of %d with the retrace, %d without, %lld quads retraced\n", on.matched, on.truths,
+              off.matched, static_cast<long long>(retraced));
+}
+
 TEST_F(DetectorTest, DecimatedSearchKeepsEasyRecallAndFullResolutionCorners) {
   DetectorParams params;
   params.decimate = 2;
