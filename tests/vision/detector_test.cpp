@@ -14,6 +14,7 @@
 
 #include "base/heap_guard.hpp"
 #include "tests/vision/photo_scenes.hpp"
+#include "vision/refine.hpp"
 #include "vision/synthetic.hpp"
 #include "vision/threshold.hpp"
 
@@ -175,6 +176,7 @@ void expect_within(const WorkCounter& w, const WorkCounter& b) {
   EXPECT_LE(w.candidates, b.candidates);
   EXPECT_LE(w.contour_points, b.contour_points);
   EXPECT_LE(w.quads, b.quads);
+  EXPECT_LE(w.retraced, b.retraced);
   EXPECT_LE(w.decode_attempts, b.decode_attempts);
   EXPECT_LE(w.second_reads, b.second_reads);
   EXPECT_LE(w.corner_refits, b.corner_refits);
@@ -315,6 +317,49 @@ TEST_F(DetectorTest, ThinQuadsGetASecondCornerFitWithoutHeap) {
               found_first_fit, static_cast<long long>(refits));
 }
 
+// A tag seen at 75 deg, defocused, whose traced corner lies thin cells inward along the short side (as the contour
+// cuts a steep tag's blurred corner: the steep sheet lost 3 tags so). 0.8 cells off, the first pass's edge points
+// along the long side put the corner back where it is, a move beyond the plausible (1.4 times) that a second pass
+// from there confirms (it was dropped as `refine`); 1.6 cells off, the long side finds too few edge points and its
+// ends are found along the short sides' border columns (it kept its traced line, 5 px off at that corner). The same
+// quad traced where it is needs neither.
+TEST_F(DetectorTest, SteepTagsTracedCornerOffItsThinCellIsRetracedNotDropped) {
+  SyntheticScene scene;
+  scene.family = family;
+  scene.clutter_shapes = 0;
+  scene.defocus_radius_px = 1.2;
+  SyntheticMarker m;
+  m.id = 11;
+  m.T_cam_marker = marker_pose_for_pixel(scene.camera, 320.0, 240.0, 110.0, 0.05, 0.03, 75.0 * M_PI / 180.0, 0.0);
+  (void)scene.markers.push_back(m);
+  render(scene);
+  const MarkerTruth& t = truth[0];
+  const int cells = family->cells_per_side();
+  const double thin_cell = 0.5 * ((t.corners[3] - t.corners[0]).norm() + (t.corners[2] - t.corners[1]).norm()) / cells;
+  ASSERT_LT(thin_cell, 4.0);  // cells a quarter as high as wide
+  for (const double cells_off : {0.0, 0.8, 1.6}) {
+    QuadCandidate quad;
+    quad.corners = t.corners;
+    const Eigen::Vector2d up = (t.corners[0] - t.corners[3]).normalized();
+    quad.corners[3] += cells_off * thin_cell * up;  // BL slid up the left side
+    quad.side_px = t.side_px;
+    bool retraced = true;
+    QuadCandidate unretraced = quad;
+    const Refinement without = refine_quad(frame(), cells, unretraced, nullptr, false);
+    EXPECT_EQ(refine_quad(frame(), cells, quad, &retraced), Refinement::kRefined) << cells_off;
+    EXPECT_EQ(retraced, cells_off > 0.0);
+    // Without (retrace_corners false): dropped at 0.8 cells; at 1.6 the side kept its traced line, the corner 5 px
+    // off.
+    EXPECT_EQ(without, cells_off == 0.0  ? Refinement::kRefined
+                       : cells_off < 1.0 ? Refinement::kFailed
+                                         : Refinement::kPartial);
+    if (cells_off > 1.0) {
+      EXPECT_GT((unretraced.corners[3] - t.corners[3]).norm(), 2.0);
+    }
+    for (int k = 0; k < 4; ++k) EXPECT_LT((quad.corners[k] - t.corners[k]).norm(), 0.3) << k << " " << cells_off;
+  }
+}
+
 // Tags of 12-20 px whose black ring the blur broke: the outer contour dips into the ring and fits no quad; the
 // quad of its convex hull (refit_quad_corners, up to 32 rows) finds them without losing one or giving a wrong id.
 TEST_F(DetectorTest, SmallRaggedContoursGetTheirHullQuadWithoutHeap) {
@@ -362,6 +407,41 @@ TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {
 
 // Decimate 2: the quads are found at half resolution, the corners refined and the codes read at full resolution,
 // so the easy set keeps its recall and its corner accuracy at about half the time (bench/vision).
+// A decimated search's corners are ~1 px off at full resolution, and refinement's first pass often moves them beyond
+// the plausible: retraced (retrace_corners) instead of dropped, more of the hard set's small tags are found, none with
+// a wrong id, without heap and within the work bound.
+TEST_F(DetectorTest, RetracedCornersFindMoreOfADecimatedSearchsTagsWithoutHeap) {
+  DetectorParams params;
+  params.decimate = 2;
+  auto half = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, params, half.get()).is_ok());
+  params.retrace_corners = false;
+  auto half_off = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, params, half_off.get()).is_ok());
+  Score on, off;
+  std::int64_t retraced = 0;
+  for (int i = 0; i < 60; ++i) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kHard, *family, 8100 + i, &scene);
+    render(scene);
+    heap_guard::Scope guard;
+    const Detections& d = detect(*half, *ws, frame());
+    EXPECT_EQ(guard.allocations(), 0U);
+    expect_within(d.work, work_bound(half->params, 640, 480));
+    retraced += d.work.retraced;
+    score(truth, d, &on);
+    const Detections& without = detect(*half_off, *ws, frame());
+    EXPECT_EQ(without.work.retraced, 0);
+    score(truth, without, &off);
+  }
+  // Measured on x86-64: 114 against 110 of 154, 17 quads retraced.
+  EXPECT_GT(on.matched, off.matched);
+  EXPECT_EQ(on.false_positives, 0);
+  EXPECT_GT(retraced, 0);
+  std::printf("decimated hard set: %d of %d with the retrace, %d without, %lld quads retraced\n", on.matched, on.truths,
+              off.matched, static_cast<long long>(retraced));
+}
+
 TEST_F(DetectorTest, DecimatedSearchKeepsEasyRecallAndFullResolutionCorners) {
   DetectorParams params;
   params.decimate = 2;
