@@ -79,14 +79,15 @@ void draw_status_panel(const PipelineModel& model, const PipelineWorkspace& ws, 
   const FrameReport& r = ws.report;
   char line[160];
   int y = 6;
-  std::snprintf(line, sizeof line, "%s  %s  frame %llu  markers %d", model.robot->name.c_str(),
-                model.replay ? "replay" : "interactive", static_cast<unsigned long long>(r.sequence),
-                r.markers_detected);
+  const bool replay = r.mode == scene::Mode::kReplay;
+  std::snprintf(line, sizeof line, "%s  %s%s  frame %llu  markers %d", model.robot->name.c_str(),
+                replay ? "replay" : "interactive", r.switching ? " (switching)" : "",
+                static_cast<unsigned long long>(r.sequence), r.markers_detected);
   panel_text(labels, out, 6, y, line, kText);
   y += 12;
   std::snprintf(line, sizeof line, "base %s", tracking::to_string(r.base_state));
   panel_text(labels, out, 6, y, line, state_colour(r.base_state));
-  if (!model.replay) {
+  if (!replay) {
     std::snprintf(line, sizeof line, "sensor %s", tracking::to_string(r.sensor_state));
     const Rgb8 c = r.sensor_state == tracking::SensorState::kTracking    ? kGood
                    : r.sensor_state == tracking::SensorState::kNeverSeen ? kBad
@@ -94,7 +95,10 @@ void draw_status_panel(const PipelineModel& model, const PipelineWorkspace& ws, 
     panel_text(labels, out, 150, y, line, c);
   }
   y += 12;
-  if (model.replay) {
+  if (replay && r.switching) {
+    std::snprintf(line, sizeof line, "replay: moving to the clip's start");
+    panel_text(labels, out, 6, y, line, kWarn);
+  } else if (replay) {
     std::snprintf(line, sizeof line, "replay t %.2f s of %.2f s", r.replay_t_s, model.trajectory->duration());
     panel_text(labels, out, 6, y, line, kText);
   } else {
@@ -306,7 +310,7 @@ void draw_frames_and_arrows(const PipelineModel& model, const PipelineWorkspace&
   }
   if (!ws.base.usable()) return;
   const Pose3& T_cam_base = r.T_cam_base;
-  if (!model.replay && ws.sensor.has_pose()) {
+  if (r.mode != scene::Mode::kReplay && ws.sensor.has_pose()) {
     const Pose3 T_cam_target = T_cam_base * r.T_base_target;
     render::draw_axes(out, camera, T_cam_target, 0.04, 1.5f);
     label_at(labels, camera, T_cam_target.t, kText, "target");

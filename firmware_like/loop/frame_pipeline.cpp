@@ -61,6 +61,39 @@ void replay_derivatives(const ReplayTrajectory& trajectory, double t, const kine
   if (t > t0 && t1 > t) qdd = 2.0 * ((q1 - q) / (t1 - t) - (q - q0) / (t - t0)) / (t1 - t0);
 }
 
+// Fastest speed from which constant deceleration `a` stops within `distance` in whole steps of dt (the discrete
+// form of sqrt(2 a d), as the CAN side's command gate brakes), so the ramp lands on its destination.
+double braking_speed(double distance, double a, double dt) noexcept {
+  const double step = a * dt * dt;
+  const double n = std::sqrt(0.25 + 2.0 * distance / step) - 0.5;
+  return n * a * dt;
+}
+
+// A mode switch starts the ramp where the targets are, at their rate (or, when no target was being sent, where
+// the arm is measured, at rest), and toward where it would come to rest braking until the new mode has a target.
+void begin_switch(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input, scene::Mode to) noexcept {
+  const int dof = model.robot->dof;
+  ModeRamp& ramp = ws.ramp;
+  const bool from_arm = !ws.report.targets_valid && input.can != nullptr && input.can->measured_valid &&
+                        input.can->nodes == static_cast<std::size_t>(dof);
+  for (int i = 0; i < dof; ++i) {
+    const double v = ramp.v_max[i], a = ramp.a_max[i];
+    ramp.q[i] = from_arm ? input.can->measured[static_cast<std::size_t>(i)] : ws.q_target[i];
+    ramp.qd[i] = from_arm ? 0.0 : std::clamp(ws.q_rate[i], -v, v);
+    ramp.hold[i] = std::clamp(ramp.q[i] + ramp.qd[i] * std::fabs(ramp.qd[i]) / (2.0 * a), ramp.lower[i], ramp.upper[i]);
+  }
+  ramp.active = true;
+  ramp.blending = false;
+  ws.mode = to;
+  ++ws.stats.mode_switches;
+  if (to == scene::Mode::kInteractive) {
+    ws.ik_since_switch = false;
+    ws.q_mode = ramp.q;  // the IK's seed: where the arm is going now
+  } else {
+    ws.replay_start_ns = -1;  // the clip starts at t = 0 when the ramp reaches its first sample
+  }
+}
+
 void count_ik(PipelineStats& stats, const kinematics::IkResult& r) noexcept {
   ++stats.ik_solves;
   switch (r.status) {
@@ -179,6 +212,63 @@ void detect_and_pose(const PipelineModel& model, PipelineWorkspace& ws, const Fr
 
 }  // namespace
 
+bool mode_available(const PipelineModel& model, scene::Mode mode) noexcept {
+  if (mode == scene::Mode::kReplay) return model.trajectory != nullptr && model.trajectory->t.size() >= 2;
+  return model.sensor_marker >= 0;
+}
+
+double mode_blend_duration(const kinematics::JointVector& p0, const kinematics::JointVector& m0,
+                           const kinematics::JointVector& v_max, const kinematics::JointVector& a_max) noexcept {
+  double duration = 0.0;
+  for (Eigen::Index i = 0; i < p0.size(); ++i) {
+    const double p = std::fabs(p0[i]), m = std::fabs(m0[i]), v = v_max[i], a = a_max[i];
+    const double by_velocity = 1.5 * p / v;
+    const double by_acceleration = (4.0 * m + std::sqrt(16.0 * m * m + 24.0 * a * p)) / (2.0 * a);
+    duration = std::max({duration, by_velocity, by_acceleration});
+  }
+  return duration;
+}
+
+bool step_mode_ramp(ModeRamp& ramp, const kinematics::JointVector* destination, double dt_s) noexcept {
+  const Eigen::Index n = ramp.q.size();
+  if (destination == nullptr) {
+    // Braking onto the rest point at the ramp's acceleration (no faster than the speed that still stops on it).
+    for (Eigen::Index i = 0; i < n && dt_s > 0.0; ++i) {
+      const double v = ramp.v_max[i], a = ramp.a_max[i];
+      const double err = ramp.hold[i] - ramp.q[i];
+      const double cap = std::min(v, braking_speed(std::fabs(err), a, dt_s));
+      const double v_des = std::clamp(err / dt_s, -cap, cap);
+      ramp.qd[i] += std::clamp(v_des - ramp.qd[i], -a * dt_s, a * dt_s);
+      const double q = std::clamp(ramp.q[i] + ramp.qd[i] * dt_s, ramp.lower[i], ramp.upper[i]);
+      ramp.qd[i] = (q - ramp.q[i]) / dt_s;
+      ramp.q[i] = q;
+    }
+    return false;
+  }
+  if (!ramp.blending) {
+    ramp.p0 = ramp.q - *destination;
+    ramp.m0 = ramp.qd;
+    ramp.duration_s = mode_blend_duration(ramp.p0, ramp.m0, ramp.v_max, ramp.a_max);
+    ramp.t_s = 0.0;
+    ramp.blending = true;
+  }
+  ramp.t_s += std::max(dt_s, 0.0);
+  const double s = ramp.duration_s > 0.0 ? std::min(ramp.t_s / ramp.duration_s, 1.0) : 1.0;
+  if (s >= 1.0) {
+    ramp.q = *destination;
+    return true;
+  }
+  const double s2 = s * s, s3 = s2 * s;
+  const double h00 = 2.0 * s3 - 3.0 * s2 + 1.0, h10 = s3 - 2.0 * s2 + s;
+  const double dh00 = (6.0 * s2 - 6.0 * s) / ramp.duration_s, dh10 = (3.0 * s2 - 4.0 * s + 1.0);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double offset = h00 * ramp.p0[i] + h10 * ramp.duration_s * ramp.m0[i];
+    ramp.q[i] = std::clamp((*destination)[i] + offset, ramp.lower[i], ramp.upper[i]);
+    ramp.qd[i] = dh00 * ramp.p0[i] + dh10 * ramp.m0[i];  // the offset's rate (the destination's own not included)
+  }
+  return false;
+}
+
 const char* stage_name(Stage stage) noexcept {
   switch (stage) {
     case kStageDetect: return "detect";
@@ -212,6 +302,28 @@ std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model) {
   }
   ws->report.q_target = ws->q_target;
   ws->report.q_shown = ws->q_target;
+  ws->q_mode = ws->q_target;
+  ws->q_rate.setZero(dof);
+  ws->mode = model.start_mode;
+  ws->stats.mode = model.start_mode;
+  ws->report.mode = model.start_mode;
+  // The switch ramp's limits: a fraction of the model's (narrowed to the bus's at start-up when CAN is on).
+  ModeRamp& ramp = ws->ramp;
+  ramp.q = ramp.qd = ramp.hold = ramp.p0 = ramp.m0 = ws->q_target;
+  ramp.v_max.setZero(dof);
+  ramp.a_max.setZero(dof);
+  ramp.lower.setZero(dof);
+  ramp.upper.setZero(dof);
+  for (int i = 0; i < dof; ++i) {
+    const kinematics::DofLimits& l = model.robot->dof_limits[static_cast<std::size_t>(i)];
+    const double v = std::isfinite(l.velocity) && l.velocity > 0.0 && l.velocity < 1e8 ? l.velocity : 1.0;
+    const double a =
+        std::isfinite(l.acceleration) && l.acceleration > 0.0 && l.acceleration < 1e8 ? l.acceleration : 5.0;
+    ramp.v_max[i] = model.switch_limit_fraction * v;
+    ramp.a_max[i] = model.switch_limit_fraction * a;
+    ramp.lower[i] = l.lower;
+    ramp.upper[i] = l.upper;
+  }
   return ws;
 }
 
@@ -243,7 +355,6 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   r.near_m = r.far_m = 0;
   r.ik_ran = false;
   r.stage_ns = {};
-  if (ws.first_frame_ns < 0) ws.first_frame_ns = input.capture_ns;
 
   // 1-2. Detection and marker poses.
   std::int64_t pose_ns = 0;
@@ -264,10 +375,9 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   if (base_usable && seen_sensor != nullptr) {
     measured_target = r.T_cam_base.inverse() * (*seen_sensor) * model.T_marker1_ee;
   }
-  if (!model.replay) {
-    r.sensor_state = ws.sensor.update(measured_target, input.capture_ns);
-    if (ws.sensor.has_pose()) r.T_base_target = ws.sensor.pose();
-  }
+  // Updated in either mode: a switch to interactive finds the hand's pose current.
+  r.sensor_state = ws.sensor.update(measured_target, input.capture_ns);
+  if (ws.sensor.has_pose()) r.T_base_target = ws.sensor.pose();
   // The pen: its tip's still points in marker 0's frame; three make a frame (firmware_like/pen/frame_picking.hpp).
   r.pen_picked = false;
   if (model.pen_marker >= 0) {
@@ -294,30 +404,73 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   const std::int64_t after_pose = monotonic_ns();
   r.stage_ns[kStagePose] += after_pose - after_detect;
 
-  // 4. Targets: IK on the sensor (interactive) or the simulation's sample (replay).
-  if (model.replay) {
-    // The clip loops: the time shown is the clip's own (not the seconds since the first frame).
+  // 4. Targets: IK on the sensor (interactive) or the simulation's sample (replay); after a mode switch, the
+  // ramp from where the targets were to the new mode's.
+  r.mode_switched = false;
+  if (input.mode && *input.mode != ws.mode && mode_available(model, *input.mode)) {
+    begin_switch(model, ws, input, *input.mode);
+    r.mode_switched = true;
+  }
+  r.mode = ws.mode;
+  const bool replay = ws.mode == scene::Mode::kReplay;
+  // The ramp's step: the time since the previous frame, at most two frame periods (after a pause or a gap the
+  // ramp goes on from where it was, it does not jump).
+  const double dt_s = ws.last_capture_ns >= 0
+                          ? static_cast<double>(std::clamp<std::int64_t>(input.capture_ns - ws.last_capture_ns, 0,
+                                                                         2 * model.frame_period_ns)) *
+                                1e-9
+                          : 0.0;
+  r.replay_t_s = 0.0;
+  if (replay) {
+    // The clip loops: the time shown is the clip's own. It starts at t = 0 on the run's first frame, or (after a
+    // switch) on the frame the ramp reaches the clip's first sample; on the ramp it waits at t = 0.
+    if (!ws.ramp.active && ws.replay_start_ns < 0) ws.replay_start_ns = input.capture_ns;
     const double clip_s = model.trajectory->duration();
-    const double since_first_s = static_cast<double>(input.capture_ns - ws.first_frame_ns) * 1e-9;
-    r.replay_t_s = clip_s > 0.0 ? std::fmod(since_first_s, clip_s) : 0.0;
+    const double since_start_s =
+        ws.ramp.active ? 0.0 : static_cast<double>(input.capture_ns - ws.replay_start_ns) * 1e-9;
+    r.replay_t_s = clip_s > 0.0 ? std::fmod(since_start_s, clip_s) : 0.0;
     r.replay_qd.setZero(robot.dof);
     r.replay_tau.setZero(robot.dof);
-    sample_replay(*model.trajectory, r.replay_t_s, ws.q_target, r.replay_qd, r.replay_tau);
-    replay_derivatives(*model.trajectory, r.replay_t_s, ws.q_target, r.replay_qd, ws.replay_qdd);
+    sample_replay(*model.trajectory, r.replay_t_s, ws.q_mode, r.replay_qd, r.replay_tau);
+    replay_derivatives(*model.trajectory, r.replay_t_s, ws.q_mode, r.replay_qd, ws.replay_qdd);
     ws.q_target_valid = true;
   } else if (base_usable && r.sensor_state == tracking::SensorState::kTracking) {
     r.ik = robot.closed_form != kinematics::ClosedFormKind::kNone
-               ? kinematics::solve_closed_form(robot, ws.ik, r.T_base_target, ws.q_target)
-               : kinematics::solve_numerical(robot, ws.ik, r.T_base_target, ws.q_target);
+               ? kinematics::solve_closed_form(robot, ws.ik, r.T_base_target, ws.q_mode)
+               : kinematics::solve_numerical(robot, ws.ik, r.T_base_target, ws.q_mode);
     r.ik_ran = true;
     count_ik(ws.stats, r.ik);
     // The nearest reachable pose is still a safe, useful command; anything else keeps the last one.
     if ((r.ik.status == kinematics::IkStatus::kOk || r.ik.status == kinematics::IkStatus::kOutOfReach) &&
         r.ik.q.allFinite()) {
-      ws.q_target = r.ik.q;
+      ws.q_mode = r.ik.q;
       ws.q_target_valid = true;
+      ws.ik_since_switch = true;
     }
   }
+  const kinematics::JointVector q_before = ws.q_target;
+  if (ws.ramp.active) {
+    const bool have_destination = replay || ws.ik_since_switch;
+    const bool arrived = step_mode_ramp(ws.ramp, have_destination ? &ws.q_mode : nullptr, dt_s);
+    ws.q_target = ws.ramp.q;
+    if (arrived) {
+      // Handed over: from this frame on the mode's own targets (replay: this frame is the clip's t = 0).
+      ws.ramp.active = false;
+      ws.q_target = ws.q_mode;
+      if (replay) ws.replay_start_ns = input.capture_ns;
+    }
+  } else {
+    ws.q_target = ws.q_mode;
+  }
+  r.switching = ws.ramp.active;
+  ws.stats.mode_ramp_frames += r.switching ? 1 : 0;
+  ws.stats.mode = ws.mode;
+  if (dt_s > 0.0) {
+    ws.q_rate = (ws.q_target - q_before) / dt_s;
+  } else {
+    ws.q_rate.setZero(robot.dof);
+  }
+  ws.last_capture_ns = input.capture_ns;
   r.targets_valid = base_usable && ws.q_target_valid;
   r.q_target = ws.q_target;
   targets.valid = r.targets_valid;
@@ -365,16 +518,17 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   ws.last_tool_ns = input.capture_ns;
   ws.have_last_tool = true;
   // The dynamics drawn (torques, reactions, points' motion): the follower's own, the replay's rates, or the
-  // target stream's.
+  // target stream's (also on a switch ramp). The stream's rates are kept in every mode, so a switch finds them
+  // current.
+  ws.stream.update(robot, r.q_target, input.capture_ns);
   if (model.follower.enabled) {
     compute_frame_dynamics(robot, ws.kin_dynamics, ws.follower.q(), ws.follower.qd(), ws.follower.qdd(),
                            &ws.follower.tau(), TorqueSource::kFollower, ws.dynamics);
-  } else if (model.replay) {
+  } else if (replay && !r.switching) {
     const bool has_tau = !model.trajectory->tau.empty();
     compute_frame_dynamics(robot, ws.kin_dynamics, r.q_target, r.replay_qd, ws.replay_qdd,
                            has_tau ? &r.replay_tau : nullptr, TorqueSource::kTrajectory, ws.dynamics);
   } else {
-    ws.stream.update(robot, r.q_target, input.capture_ns);
     compute_frame_dynamics(robot, ws.kin_dynamics, r.q_target, ws.stream.qd(), ws.stream.qdd(), nullptr,
                            TorqueSource::kComputed, ws.dynamics);
   }
@@ -445,7 +599,7 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
 
   PipelineStats& st = ws.stats;
   for (std::size_t s = 0; s < kStageCount; ++s) {
-    if (s == kStageIk && !r.ik_ran && !model.replay) continue;  // IK timing only for frames that solved
+    if (s == kStageIk && !r.ik_ran && !replay) continue;  // IK timing only for frames that solved
     st.stages[s].record(r.stage_ns[s]);
   }
   ++st.frames;
@@ -457,7 +611,7 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   st.detect_capped += r.detect_status.code() == StatusCode::kCapacityExceeded ? 1 : 0;
   st.base_lost_frames += r.base_state == tracking::BaseState::kLost ? 1 : 0;
   st.sensor_held_frames +=
-      !model.replay && r.sensor_state != tracking::SensorState::kTracking && ws.sensor.has_pose() ? 1 : 0;
+      !replay && r.sensor_state != tracking::SensorState::kTracking && ws.sensor.has_pose() ? 1 : 0;
   st.jumps_rejected = ws.sensor.jumps_rejected();
   return r;
 }

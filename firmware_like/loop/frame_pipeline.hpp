@@ -15,6 +15,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -73,8 +74,14 @@ struct PipelineModel {
   Pose3 T_marker1_ee;
   const kinematics::RobotModel* robot = nullptr;
   const render::MeshSet* meshes = nullptr;
-  bool replay = false;
-  const ReplayTrajectory* trajectory = nullptr;  // replay mode
+  // The mode the run starts in (the scene's `mode`); the mode in force is per-frame state (ws.mode), switched by
+  // FrameInput::mode. Replay needs the trajectory, interactive needs the sensor marker (mode_available()).
+  scene::Mode start_mode = scene::Mode::kInteractive;
+  const ReplayTrajectory* trajectory = nullptr;  // loaded at start-up whenever the scene names one, whatever the mode
+  // A switch moves the targets from where they are to the new mode's at this fraction of each joint's velocity and
+  // acceleration limits (a model without limits: 1 rad/s, 5 rad/s^2 before the fraction).
+  double switch_limit_fraction = 0.5;
+  std::int64_t frame_period_ns = 16'666'667;  // the camera's; caps the switch ramp's time step (a pause, a gap)
   tracking::SensorLimits sensor_limits;
   std::int64_t base_hold_ns = 1'000'000'000;
   std::array<std::int64_t, kStageCount> budget_ns{};
@@ -126,7 +133,10 @@ struct FrameReport {
   Eigen::Vector3d pen_tip = Eigen::Vector3d::Zero();
   bool pen_picked = false;
   pen::PickedFrame pen_frame;
-  double replay_t_s = 0.0;
+  scene::Mode mode = scene::Mode::kInteractive;  // the mode in force this frame
+  bool mode_switched = false;  // this frame started a switch (the request differed from the mode in force)
+  bool switching = false;      // the targets are on the switch ramp (not yet the new mode's own)
+  double replay_t_s = 0.0;     // replay: the clip's time (0 on the ramp, and on the frame the clip starts)
   kinematics::JointVector replay_qd, replay_tau;  // replay: the simulation's joint rates and torques
   Status render_status;
   std::size_t labels_placed = 0, labels_dropped = 0;  // the overlay's labels (no room: left out, counted)
@@ -154,7 +164,36 @@ struct PipelineStats {
                 pen_restarts = 0;  // frames picked live / refused (collinear, too close, wrong side)
   int max_colliding_links = 0;
   double min_clearance_m = 1e9;
+  // Mode switches taken (requests for the mode already in force are not switches), frames on the switch ramp,
+  // and the mode in force after the last frame.
+  std::uint64_t mode_switches = 0, mode_ramp_frames = 0;
+  scene::Mode mode = scene::Mode::kInteractive;
 };
+
+// The switch ramp (a mode switch). Until the new mode has a target (interactive: marker 1 not solved yet) the
+// joints brake at the ramp's acceleration to where they come to rest. Then the targets are the new mode's plus an
+// offset that starts at (where the targets were - the new mode's target) with the rate they had, and fades to zero
+// along a cubic Hermite curve over a duration chosen so that the fade adds at most the ramp's velocity (beyond the
+// rate the targets had) and acceleration in every joint: the new mode's own motion is what it always is, the switch
+// adds no step. Deterministic for the same inputs (time advances by the clamped frame steps); O(dof), no heap.
+struct ModeRamp {
+  bool active = false;
+  bool blending = false;           // false: braking to `hold` (the new mode has no target yet)
+  kinematics::JointVector q, qd;   // where the ramp is and its rate (braking)
+  kinematics::JointVector hold;    // where the joints come to rest braking from the switch
+  kinematics::JointVector p0, m0;  // blending: the offset from the new mode's target at the start, and its rate
+  double t_s = 0.0, duration_s = 0.0;
+  kinematics::JointVector v_max, a_max, lower, upper;  // per joint (make_workspace: the model's, scaled)
+};
+
+// The fade's duration for an offset p0 with rate m0 under v, a: 1.5 |p0| / T <= v, and 6 |p0| / T^2 + 4 |m0| / T <= a
+// (the largest slope and curvature of the Hermite basis), the longest over the joints.
+double mode_blend_duration(const kinematics::JointVector& p0, const kinematics::JointVector& m0,
+                           const kinematics::JointVector& v_max, const kinematics::JointVector& a_max) noexcept;
+
+// One step of the switch ramp over `dt_s` (<= 0: no motion) toward `destination` (null: the new mode has no target
+// yet, brake). True when the ramp has handed over: its q is then the destination.
+bool step_mode_ramp(ModeRamp& ramp, const kinematics::JointVector* destination, double dt_s) noexcept;
 
 struct PipelineWorkspace {
   // The detector's buffers are allocated here, once, for the camera's frame size.
@@ -184,13 +223,19 @@ struct PipelineWorkspace {
   // looking): where the full-resolution window search looks, for a few frames.
   std::array<std::array<double, 4>, kMaxSceneMarkers> marker_box{};
   std::array<int, kMaxSceneMarkers> marker_frames_since{};
-  std::size_t window_turn = 0;  // the marker the window search considers first (round robin)
-  kinematics::JointVector q_target;
+  std::size_t window_turn = 0;       // the marker the window search considers first (round robin)
+  kinematics::JointVector q_target;  // what the arm is asked to do (the mode's target, or the switch ramp's)
   bool q_target_valid = false;
+  kinematics::JointVector q_mode;     // the mode's own target: the IK solution (also its seed) or the replay sample
+  kinematics::JointVector q_rate;     // the rate of q_target over the last frame (the ramp starts with it)
+  std::int64_t last_capture_ns = -1;  // the previous frame's
+  scene::Mode mode = scene::Mode::kInteractive;  // the mode in force
+  ModeRamp ramp;
+  bool ik_since_switch = true;        // interactive: a target solved since the last switch to it
+  std::int64_t replay_start_ns = -1;  // the capture time at which the clip is at t = 0 (-1: not started)
   Pose3 last_tool;
   std::int64_t last_tool_ns = 0;
   bool have_last_tool = false;
-  std::int64_t first_frame_ns = -1;
   FrameReport report;
   PipelineStats stats;
 };
@@ -210,7 +255,13 @@ struct FrameInput {
   // The operator asked for the pen's pick to start again (the live view's re-pick control): the points taken so
   // far are dropped.
   bool restart_pick = false;
+  // The mode asked for (the live view's mode control); none: keep the mode in force. A mode the scene cannot run
+  // (mode_available() false) is ignored.
+  std::optional<scene::Mode> mode;
 };
+
+// Whether the scene can run `mode`: replay needs the trajectory, interactive the sensor marker (marker 1).
+bool mode_available(const PipelineModel& model, scene::Mode mode) noexcept;
 
 // The translucent ghost of the target pose as the loop draws it: sets every entry of `styles` (one per body)
 // to `colour` at the ghost's opacity and returns the draw options that use them (one pass, nearest first: the

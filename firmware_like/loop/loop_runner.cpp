@@ -72,6 +72,8 @@ struct FrameLine {
   TorqueSource tau_source = TorqueSource::kComputed;
   std::array<double, limits::kMaxJoints> tau{};
   std::size_t labels_dropped = 0;
+  bool replay = false, switching = false;  // the mode in force, on the switch ramp
+  double replay_t_s = 0.0;
 };
 
 // A frame the pen picked live: the frame thread hands it to the sink thread, which writes it into the scene.
@@ -224,7 +226,13 @@ std::size_t format_frame_line(char* text, std::size_t capacity, const FrameLine&
   } else {
     b.add("null");
   }
-  b.add(", \"labels_dropped\": %zu}", l.labels_dropped);
+  b.add(", \"labels_dropped\": %zu, \"mode\": \"%s\", \"switching\": %s, \"replay_t_s\": ", l.labels_dropped,
+        l.replay ? "replay" : "interactive", l.switching ? "true" : "false");
+  if (l.replay) {
+    b.add("%.6f}", l.replay_t_s);
+  } else {
+    b.add("null}");
+  }
   return b.size;
 }
 
@@ -402,8 +410,11 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     lc.control = options.http_control;
     lc.width = width;
     lc.height = height;
+    lc.start_mode = model.start_mode == scene::Mode::kReplay ? hal::kLiveModeReplay : hal::kLiveModeInteractive;
+    lc.interactive_available = mode_available(model, scene::Mode::kInteractive);
+    lc.replay_available = mode_available(model, scene::Mode::kReplay);
     lc.info_json = "{\"scene\": " + telemetry::Section::quote(scene.file) +
-                   ", \"mode\": " + telemetry::Section::quote(model.replay ? "replay" : "interactive") +
+                   ", \"mode\": " + telemetry::Section::quote(scene::to_string(model.start_mode)) +
                    ", \"pace\": " + telemetry::Section::quote(options.lockstep ? "lockstep" : "realtime") + "}";
     std::string error;
     live = hal::LiveView::start(lc, error);
@@ -466,7 +477,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, &previous_mask);
 
   std::printf("arkin: %s, %s, %s %dx%d @ %g fps, %s, CAN %s%s\n", scene.file.c_str(),
-              model.replay ? "replay" : "interactive", scene.camera.source.c_str(), width, height, fps,
+              scene::to_string(model.start_mode), scene.camera.source.c_str(), width, height, fps,
               res.robot.name.c_str(), can ? scene.can.interface.c_str() : "off", options.lockstep ? ", lockstep" : "");
   std::fflush(stdout);
 
@@ -578,6 +589,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     CanSnapshot snapshot;
     const std::atomic<std::uint64_t>* repick_requests = live ? &live->repick_requests() : nullptr;
     std::uint64_t repicks_taken = 0;
+    const std::atomic<int>* mode_request = live ? &live->mode_request() : nullptr;
     while (!shared.stop.load(std::memory_order_relaxed)) {
       if (!shared.frames->acquire()) {
         if (shared.source_ended.load()) break;
@@ -604,6 +616,10 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
         const std::uint64_t asked = repick_requests->load(std::memory_order_relaxed);
         input.restart_pick = asked != repicks_taken;
         repicks_taken = asked;
+      }
+      if (mode_request != nullptr) {  // the live view's mode control (a lock-free atomic, read once per frame)
+        input.mode = mode_request->load(std::memory_order_relaxed) == hal::kLiveModeReplay ? scene::Mode::kReplay
+                                                                                           : scene::Mode::kInteractive;
       }
       const FrameReport& r = process_frame(model, *ws, input, out.image.view(), *targets);
       if (can) can->targets().publish();
@@ -641,6 +657,9 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       for (int i = 0; line.dynamics && i < model.robot->dof; ++i)
         line.tau[static_cast<std::size_t>(i)] = ws->dynamics.tau[i];
       line.labels_dropped = r.labels_dropped;
+      line.replay = r.mode == scene::Mode::kReplay;
+      line.switching = r.switching;
+      line.replay_t_s = r.replay_t_s;
       if (want_lines && !shared.lines->try_push(line)) shared.lines_dropped.fetch_add(1);
       if (shared.live_stats && (processed % 15 == 0 || processed < 2)) {  // the live view's copy, every 15 frames
         LiveStats& ls = shared.live_stats->write_slot();
@@ -668,7 +687,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       live.dropped = shared.frames_dropped;
       live.base = r.base_state;
       live.sensor = r.sensor_state;
-      live.ik = model.replay ? "replay" : r.ik_ran ? kinematics::to_string(r.ik.status) : "holding";
+      live.ik = r.mode == scene::Mode::kReplay ? "replay" : r.ik_ran ? kinematics::to_string(r.ik.status) : "holding";
       live.frame_ns = r.stage_ns[kStageFrame];
       shared.live.publish();
       ++processed;
@@ -769,7 +788,12 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
       }
     }
     summary.config.text("scene", scene.file);
-    summary.config.text("mode", model.replay ? "replay" : "interactive");
+    // The mode the run started in; the switches taken (the live view's mode control), the frames on their ramps,
+    // and the mode in force (at the end, in summary.json).
+    summary.config.text("mode", scene::to_string(model.start_mode));
+    summary.config.integer("mode_switches", static_cast<std::int64_t>(st.mode_switches));
+    summary.config.integer("mode_ramp_frames", static_cast<std::int64_t>(st.mode_ramp_frames));
+    summary.config.text("mode_in_force", scene::to_string(st.mode));
     summary.config.text("camera", scene.camera.source);
     summary.config.integer("width", width);
     summary.config.integer("height", height);

@@ -261,9 +261,11 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
     for (const kinematics::ObstacleGeometry& o : obstacles) (void)m.obstacles.push_back(o);
   }
 
-  // Replay.
-  m.replay = scene.mode == scene::Mode::kReplay;
-  if (m.replay) {
+  // Replay: the trajectory is loaded whenever the scene names one, whatever the mode the run starts in, so that a
+  // switch to replay (the live view's mode control) reads no file and allocates nothing.
+  m.start_mode = scene.mode;
+  m.frame_period_ns = static_cast<std::int64_t>(1e9 / (scene.camera.fps > 0 ? scene.camera.fps : 30.0));
+  if (!scene.trajectory.empty()) {
     std::error_code ec;
     if (!std::filesystem::exists(scene.trajectory, ec) && !scene.trajectory_mapping.empty()) {
       result.error = scene.trajectory + ": no such file (the log to read through " + scene.trajectory_mapping + ")";

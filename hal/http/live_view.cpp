@@ -36,6 +36,7 @@ struct LiveView::Impl {
   ClientSlots event_clients;
   std::atomic<bool> paused{false};
   std::atomic<std::uint64_t> repicks{0};
+  std::atomic<int> mode{kLiveModeInteractive};
   std::atomic<bool> stopping{false};
   std::atomic<std::uint64_t> encoded{0}, client_skips{0};
   tjhandle encoder = nullptr;
@@ -51,7 +52,8 @@ struct LiveView::Impl {
         frames(kFrameSlots, jpeg_bytes),
         lines(kLineSlots, kLineBytes),
         stream_clients(c.max_clients),
-        event_clients(c.max_clients) {}
+        event_clients(c.max_clients),
+        mode(c.start_mode) {}
   ~Impl() {
     if (encoder != nullptr) tjDestroy(encoder);  // also when start() fails after tjInitCompress()
   }
@@ -106,7 +108,11 @@ struct LiveView::Impl {
                   static_cast<unsigned long long>(encoded.load()), static_cast<unsigned long long>(client_skips.load()),
                   config.fps, config.quality, config.control ? "true" : "false", paused.load() ? "true" : "false",
                   static_cast<unsigned long long>(repicks.load()), is_ended ? "true" : "false");
-    return std::string(buf) + config.info_json + "}\n";
+    std::string modes = "[";
+    if (config.interactive_available) modes += "\"interactive\"";
+    if (config.replay_available) modes += config.interactive_available ? ", \"replay\"" : "\"replay\"";
+    return std::string(buf) + config.info_json + ", \"mode_requested\": \"" + mode_name(mode.load()) +
+           "\", \"modes\": " + modes + "]}\n";
   }
 
   // One streaming client of `slots` reading `ring` from its newest entry: refused with 503 past the cap; `write`
@@ -138,6 +144,30 @@ struct LiveView::Impl {
           return r.got ? write(sink, client->entry, r) : idle(sink);
         },
         [&slots](bool) { slots.release(); });
+  }
+
+  static const char* mode_name(int m) { return m == kLiveModeReplay ? "replay" : "interactive"; }
+
+  // POST /api/control/mode: the body names the mode. 400: not a mode; 409: this scene cannot run it.
+  void set_mode(const httplib::Request& req, httplib::Response& res) {
+    std::string body = req.body;
+    const auto first = body.find_first_not_of(" \t\r\n");
+    body = first == std::string::npos ? "" : body.substr(first, body.find_last_not_of(" \t\r\n") - first + 1);
+    if (body != "interactive" && body != "replay") {
+      refuse(res, 400, "expected the body \\\"interactive\\\" or \\\"replay\\\"");
+      return;
+    }
+    const bool replay = body == "replay";
+    if (replay && !config.replay_available) {
+      refuse(res, 409, "this scene cannot replay: it names no [replay] trajectory");
+      return;
+    }
+    if (!replay && !config.interactive_available) {
+      refuse(res, 409, "this scene cannot run interactive: it has no marker with role \\\"sensor\\\" (marker 1)");
+      return;
+    }
+    mode.store(replay ? kLiveModeReplay : kLiveModeInteractive);
+    res.set_content(status_json(), "application/json");
   }
 
   void routes() {
@@ -204,7 +234,7 @@ struct LiveView::Impl {
                      });
                }));
     // What a control does once it is allowed.
-    auto control = [this](const std::function<void()>& act) {
+    auto control = [this](const std::function<void(const httplib::Request&, httplib::Response&)>& act) {
       return [this, act](const httplib::Request& req, httplib::Response& res) {
         res.set_header("Cache-Control", "no-store");
         if (!config.control) {
@@ -219,13 +249,21 @@ struct LiveView::Impl {
           refuse(res, 401, "a valid token is needed: ?token=T or Authorization: Bearer T");
           return;
         }
+        act(req, res);
+      };
+    };
+    // A control that always succeeds: act, then answer with the status.
+    auto simple = [this](const std::function<void()>& act) {
+      return [this, act](const httplib::Request&, httplib::Response& res) {
         act();
         res.set_content(status_json(), "application/json");
       };
     };
-    server.Post("/api/control/pause", control([this] { paused.store(true); }));
-    server.Post("/api/control/resume", control([this] { paused.store(false); }));
-    server.Post("/api/control/repick", control([this] { repicks.fetch_add(1); }));
+    server.Post("/api/control/pause", control(simple([this] { paused.store(true); })));
+    server.Post("/api/control/resume", control(simple([this] { paused.store(false); })));
+    server.Post("/api/control/repick", control(simple([this] { repicks.fetch_add(1); })));
+    server.Post("/api/control/mode",
+                control([this](const httplib::Request& req, httplib::Response& res) { set_mode(req, res); }));
   }
 };
 
@@ -337,6 +375,9 @@ const std::atomic<bool>& LiveView::pause_flag() const noexcept {
 }
 const std::atomic<std::uint64_t>& LiveView::repick_requests() const noexcept {
   return impl_->repicks;
+}
+const std::atomic<int>& LiveView::mode_request() const noexcept {
+  return impl_->mode;
 }
 
 int LiveView::port() const noexcept {

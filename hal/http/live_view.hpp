@@ -16,7 +16,8 @@
 //   GET /api/summary   the run's summary, the keys of summary.json (live while running, final after)
 //   GET /api/frame     the newest per-frame JSON line
 //   GET /api/status    the view's own state: clients, refusals, frames encoded, paused, ended
-//   POST /api/control/pause, /api/control/resume, /api/control/repick (the pen's pick starts again)
+//   POST /api/control/pause, /api/control/resume, /api/control/repick (the pen's pick starts again),
+//        /api/control/mode (body "interactive" or "replay": 409 when the scene cannot run it, 400 otherwise)
 //                      only with control on (--http-control) and a token
 #pragma once
 
@@ -40,7 +41,15 @@ struct LiveViewConfig {
   bool control = false;            // pause / resume (needs a token)
   int width = 0, height = 0;       // the frames' size
   std::string info_json = "{}";    // static facts for the page: scene, mode, robot (a JSON object)
+  // The modes (kLiveModeInteractive / kLiveModeReplay): the one the run starts in, and which the scene can run
+  // (replay: it names a trajectory; interactive: it has the sensor marker).
+  int start_mode = 0;
+  bool interactive_available = true;
+  bool replay_available = false;
 };
+
+inline constexpr int kLiveModeInteractive = 0;
+inline constexpr int kLiveModeReplay = 1;
 
 // "HOST:PORT", ":PORT" (localhost) or "PORT" -> host and port; an error text, or empty.
 std::string parse_http_address(const std::string& text, std::string& host, int& port);
@@ -67,6 +76,9 @@ class LiveView {
   [[nodiscard]] const std::atomic<bool>& pause_flag() const noexcept;
   // Counts POST /api/control/repick (same rules); the frame thread restarts the pen's pick when it moves on.
   [[nodiscard]] const std::atomic<std::uint64_t>& repick_requests() const noexcept;
+  // The mode asked for by POST /api/control/mode (kLiveModeInteractive / kLiveModeReplay; starts at the run's
+  // mode); the frame thread reads it once per frame and switches when it differs from the mode in force.
+  [[nodiscard]] const std::atomic<int>& mode_request() const noexcept;
   [[nodiscard]] int port() const noexcept;
   [[nodiscard]] std::string url() const;  // "http://HOST:PORT/"
   [[nodiscard]] std::uint64_t frames_encoded() const noexcept;

@@ -6,6 +6,7 @@ namespace arkin::hal {
 struct LiveView::Impl {
   std::atomic<bool> paused{false};
   std::atomic<std::uint64_t> repicks{0};
+  std::atomic<int> mode{kLiveModeInteractive};
 };
 
 bool live_view_in_build() noexcept {
@@ -28,6 +29,9 @@ const std::atomic<bool>& LiveView::pause_flag() const noexcept {
 }
 const std::atomic<std::uint64_t>& LiveView::repick_requests() const noexcept {
   return impl_->repicks;
+}
+const std::atomic<int>& LiveView::mode_request() const noexcept {
+  return impl_->mode;
 }
 int LiveView::port() const noexcept {
   return 0;

@@ -5,9 +5,13 @@ controls, eight MJPEG viewers attached for the whole run (one of them never read
   - the MJPEG stream's parts are JPEGs of the camera's size; the 9th stream is refused with 503;
   - the SSE events' frame numbers increase and each event equals the run's per-frame JSON line;
   - pause stops the frames, resume restarts them; re-pick restarts the pen's frame pick (a pen scene's run);
+  - switch mode: a scene with both markers and a trajectory switched to replay (the targets ramp within the arm's
+    limits to the clip's first sample, then follow the clip from t = 0) and back; 409 for a mode the scene cannot
+    run, 400 for a body that is not a mode, 401 without the token, 403 without --http-control;
   - after the run /api/summary equals summary.json, allocations after start-up 0 with the viewers attached.
 Then a run without --http-control refuses controls (403), --http-control without a token is a start-up error,
 and a taken port too.  Usage: live_view_test.py ARKIN OUT_DIR"""
+import csv
 import json
 import os
 import pathlib
@@ -20,6 +24,7 @@ import subprocess
 import sys
 import threading
 import time
+import tomllib
 import urllib.error
 import urllib.request
 
@@ -51,10 +56,10 @@ def start(args, cwd, command=("demo",)):
     return proc, None, lines
 
 
-def get(url, token=None, bearer=False, method="GET"):
+def get(url, token=None, bearer=False, method="GET", body=None):
     if token and not bearer:
         url += ("&" if "?" in url else "?") + "token=" + token
-    req = urllib.request.Request(url, method=method)
+    req = urllib.request.Request(url, method=method, data=body)
     if token and bearer:
         req.add_header("Authorization", "Bearer " + token)
     try:
@@ -167,6 +172,113 @@ def keys_of(value, prefix=""):
     return set()
 
 
+def joint_limits(model_path):
+    """Per DOF (velocity, acceleration) of a TOML model: a joint's limits are numbers, or lists (a spherical joint)."""
+    out = []
+    for joint in tomllib.loads(model_path.read_text())["joint"]:
+        v, a = joint["limits"]["velocity"], joint["limits"]["acceleration"]
+        out += list(zip(v, a)) if isinstance(v, list) else [(v, a)]
+    return out
+
+
+def interpolate(rows, t, column):
+    for a, b in zip(rows, rows[1:]):
+        if a[0] <= t <= b[0]:
+            return a[column] + (t - a[0]) / (b[0] - a[0]) * (b[column] - a[column])
+    return rows[-1][column]
+
+
+def mode_switch(src):
+    """A scene with markers and a trajectory, starting interactive: switched to replay while paused, then back."""
+    subprocess.run([ARKIN, "simulate", "--model", str(src / "models" / "seed_arm.toml"), "--script",
+                    str(src / "models" / "scripts" / "seed_arm_wave.toml"), "--duration", "3", "--dt", "0.005",
+                    "--out", "wave.csv", "--quiet"], cwd=OUT, check=True, timeout=120)
+    scene = (src / "scenes" / "demo.toml").read_text().replace('"../models/', f'"{src}/models/')
+    (OUT / "both.toml").write_text(scene + '\n[replay]\ntrajectory = "wave.csv"\n')
+    proc, url, lines = start(["--scene", "both.toml", "--frames", "720", "--http", "127.0.0.1:0", "--http-token",
+                              TOKEN, "--http-control", "--summary", "s6.json", "--frames-jsonl", "f6.jsonl",
+                              "--latency-png", "l6.png"], OUT, command=("run",))
+    expect(url is not None, "mode run: " + "".join(lines))
+    if not url:
+        return
+
+    def frame_now():
+        status, body, _ = get(url + "api/frame", TOKEN)
+        return json.loads(body)["frame"] if status == 200 else 0
+
+    def post_mode(body, token=TOKEN):
+        return get(url + "api/control/mode", token, bearer=True, method="POST", body=body)
+
+    def switch_at(frame, mode):
+        """Pause once the run is past `frame`, ask for `mode`, resume: the switch lands on the next frame."""
+        deadline = time.time() + 60
+        while time.time() < deadline and frame_now() < frame:
+            time.sleep(0.05)
+        get(url + "api/control/pause", TOKEN, bearer=True, method="POST")
+        time.sleep(0.3)
+        status, body, _ = post_mode(mode.encode())
+        expect(status == 200 and json.loads(body)["mode_requested"] == mode, f"switch to {mode}: {status} {body}")
+        get(url + "api/control/resume", TOKEN, bearer=True, method="POST")
+
+    st = json.loads(get(url + "api/status", TOKEN)[1])
+    expect(st["modes"] == ["interactive", "replay"] and st["mode_requested"] == "interactive", f"status: {st}")
+    expect(post_mode(b"replay", token=None)[0] == 401, "mode without the token")
+    expect(post_mode(b"sideways")[0] == 400, "a body that is not a mode: 400")
+    switch_at(60, "replay")
+    switch_at(420, "interactive")
+    proc.communicate(timeout=240)
+    expect(proc.returncode == 0, f"mode run: exit {proc.returncode}")
+
+    summary = json.loads((OUT / "s6.json").read_text())
+    frames = [json.loads(line) for line in (OUT / "f6.jsonl").read_text().splitlines()]
+    table = list(csv.reader(open(OUT / "wave.csv")))
+    rows = [list(map(float, r)) for r in table[1:]]
+    limits = joint_limits(src / "models" / "seed_arm.toml")
+    dt = 1.0 / 60.0
+    config = summary["config"]
+    expect(config["mode"] == "interactive" and config["mode_in_force"] == "interactive" and
+           config["mode_switches"] == 2, f"summary config: {config}")
+    expect(config["mode_ramp_frames"] == sum(f["switching"] for f in frames), "ramp frames counted")
+    expect(summary["allocations_after_freeze"] == 0, "allocations after start-up with two switches")
+    modes = [f["mode"] for f in frames]
+    if "replay" not in modes:
+        expect(False, "no frame in replay")
+        return
+    on = modes.index("replay")
+    back = on + modes[on:].index("interactive") if "interactive" in modes[on:] else None
+    expect(on >= 60 and all(m == "interactive" for m in modes[:on]), f"the switch to replay at frame {on + 1}")
+    expect(back is not None and all(m == "interactive" for m in modes[back:]), "the switch back")
+    if back is None:
+        return
+    # To replay: a ramp (never beyond the arm's velocity and acceleration limits), then the clip from t = 0.
+    ramp = [k for k in range(on, back) if frames[k]["switching"]]
+    expect(ramp and ramp == list(range(on, ramp[-1] + 1)), "the ramp is the first frames after the switch")
+    clip = ramp[-1] + 1 if ramp else on
+    for k in range(on - 1, clip):  # up to the frame the clip starts (its own motion after that is the clip's)
+        for j, (v, a) in enumerate(limits):
+            rate = (frames[k + 1]["q_target"][j] - frames[k]["q_target"][j]) / dt
+            expect(abs(rate) <= v + 1e-3, f"frame {k + 2} joint {j + 1}: {rate:.3f} rad/s over {v}")
+            accel = (frames[k + 1]["q_target"][j] - 2 * frames[k]["q_target"][j] + frames[k - 1]["q_target"][j])
+            expect(abs(accel / dt ** 2) <= a + 0.2, f"frame {k + 2} joint {j + 1}: {accel / dt ** 2:.2f} rad/s^2")
+    worst = 0.0
+    for n, k in enumerate(range(clip, back)):
+        f = frames[k]
+        expect(f["switching"] is False and f["replay_t_s"] is not None, f"frame {f['frame']}: {f}")
+        off = abs(f["replay_t_s"] - (n * dt) % rows[-1][0])
+        expect(min(off, rows[-1][0] - off) < 1e-4, f"frame {f['frame']}: t {f['replay_t_s']}, expected {n * dt}")
+        worst = max(worst, max(abs(q - interpolate(rows, f["replay_t_s"], 1 + j))
+                               for j, q in enumerate(f["q_target"])))
+    expect(worst < 1e-4, f"replay targets off the clip's samples by {worst}")
+    # Back to interactive: a ramp again, then the hand's IK targets; the clip's time is gone from the lines.
+    after = [f for f in frames[back:]]
+    expect(after[0]["switching"] and any(not f["switching"] for f in after), "the ramp back to interactive ends")
+    expect(all(f["replay_t_s"] is None for f in after), "interactive lines carry no clip time")
+    expect(all(abs(frames[back]["q_target"][j] - frames[back - 1]["q_target"][j]) <= v * dt + 1e-3
+               for j, (v, _) in enumerate(limits)), "no step at the switch back")
+    print(f"mode switch: replay at frame {on + 1}, ramp {len(ramp)} frames, clip from frame {clip + 1}, "
+          f"interactive at {back + 1}, ramp back {sum(f['switching'] for f in after)} frames", flush=True)
+
+
 def main():
     if OUT.exists():
         shutil.rmtree(OUT)
@@ -232,6 +344,11 @@ def main():
     expect(a == b, f"paused: frame {a} then {b}")
     expect(json.loads(get(url + "api/status", TOKEN)[1])["paused"] is True, "status says paused")
     get(url + "api/control/resume", TOKEN, bearer=True, method="POST")
+    # The demo scene names no trajectory: replay refused with 409 and the reason; the status says what it can run.
+    status, body, _ = get(url + "api/control/mode", TOKEN, bearer=True, method="POST", body=b"replay")
+    expect(status == 409 and b"no [replay] trajectory" in body, f"replay without a trajectory: {status} {body}")
+    st = json.loads(get(url + "api/status", TOKEN)[1])
+    expect(st["modes"] == ["interactive"] and st["mode_requested"] == "interactive", f"status modes: {st}")
     live_summary = json.loads(get(url + "api/summary", TOKEN)[1])
 
     # The end of the run: the summary becomes the final one.
@@ -282,6 +399,7 @@ def main():
     expect(url2 is not None, "second run: " + "".join(lines))
     if url2:
         expect(get(url2 + "api/control/pause", method="POST")[0] == 403, "controls off: 403")
+        expect(get(url2 + "api/control/mode", method="POST", body=b"interactive")[0] == 403, "mode, controls off")
         expect(get(url2)[0] == 200, "no token configured: the page opens")
         # The port is taken: a start-up error naming it.
         taken = subprocess.run([ARKIN, "demo", "--lockstep", "--frames", "5", "--sink", "none", "--http",
@@ -318,6 +436,8 @@ def main():
         proc.communicate(timeout=240)
         pen = json.loads((OUT / "s5.json").read_text())["pen"]
         expect(pen["restarted"] == 1, f"pen section after two re-picks while paused: {pen}")
+
+    mode_switch(src)
 
     print("live view test:", "FAILED" if failures else "ok", f"({len(failures)} failures)")
     return 1 if failures else 0
