@@ -253,8 +253,9 @@ bool step_mode_ramp(ModeRamp& ramp, const kinematics::JointVector* destination, 
     ramp.blending = true;
   }
   ramp.t_s += std::max(dt_s, 0.0);
+  // Landed when the time is up (to within the rounding of the summed steps).
   const double s = ramp.duration_s > 0.0 ? std::min(ramp.t_s / ramp.duration_s, 1.0) : 1.0;
-  if (s >= 1.0) {
+  if (s >= 1.0 - 1e-9) {
     ramp.q = *destination;
     return true;
   }

@@ -19,9 +19,11 @@ td:first-child,th:first-child{text-align:left}th{color:#8fa1b3;font-weight:norma
 .spark{width:120px;height:22px;vertical-align:middle}.bad{color:#ff7b72}.ok{color:#7ee787}
 .kv{display:grid;grid-template-columns:auto 1fr;gap:1px 10px}.kv span:nth-child(odd){color:#8fa1b3}
 button{background:#2c333d;color:#dde3ea;border:1px solid #46505c;border-radius:3px;padding:3px 10px}
+button.on{background:#2f6f3e;border-color:#3f8f52}button:disabled{opacity:.4}
 </style></head><body>
 <header><h1>arkin live</h1><span id="scene">…</span><span id="mode"></span><span id="badge" class="badge">connecting</span>
-<span id="controls" hidden><button id="pause">pause</button> <button id="resume">resume</button> <button id="repick" title="the pen's frame pick starts again">re-pick frame</button></span></header>
+<span id="controls" hidden><button id="pause">pause</button> <button id="resume">resume</button> <button id="repick" title="the pen's frame pick starts again">re-pick frame</button>
+<span id="modectl">mode <button id="m-interactive" data-mode="interactive" title="IK on marker 1">interactive</button> <button id="m-replay" data-mode="replay" title="the scene's trajectory from t = 0">replay</button> <span id="modemsg"></span></span></span></header>
 <main><div><img id="video" alt="live frames (MJPEG)">
 <section><h2>Frame</h2><div class="kv" id="frame"></div></section></div>
 <div>
@@ -73,18 +75,20 @@ function stageRows() {
     row.cells[7].className = s.overruns > 0 ? "bad" : "";
   }
 }
+function modeText(f) { return f && f.mode ? f.mode + (f.switching ? " (switching)" : "") : ""; }
 function showFrame(f) {
-  kv($("frame"), [["frame", f.frame], ["markers", f.markers], ["base", esc(f.base)], ["sensor", esc(f.sensor)],
+  kv($("frame"), [["frame", f.frame], ["mode", esc(modeText(f))], ["markers", f.markers], ["base", esc(f.base)], ["sensor", esc(f.sensor)],
     ["IK", "<span class='" + (f.ik === "ok" || f.ik === "none" ? "ok" : "bad") + "'>" + esc(f.ik) + "</span>"],
     ["position error", fmt(f.ik_position_error_m * 1000, 2) + " mm"], ["targets valid", f.targets_valid],
     ["deadline missed", "<span class='" + (f.deadline_missed ? "bad" : "ok") + "'>" + f.deadline_missed + "</span>"]]);
+  for (const b of document.querySelectorAll("#modectl button")) b.classList.toggle("on", b.dataset.mode === f.mode);
   const jb = $("joints").tBodies[0]; jb.innerHTML = "";
   (f.q_target || []).forEach((v, i) => { const r = jb.insertRow(); r.innerHTML = "<td>" + (i + 1) + "</td><td>" + fmt(v, 4) + "</td><td>" + fmt((f.q_shown || [])[i], 4) + "</td>"; });
 }
 function showSummary(s) {
   summary = s; const c = s.config || {}, d = s.detection || {}, ik = s.ik || {}, can = s.can || {};
   $("scene").textContent = (c.scene || "").split("/").pop();
-  $("mode").textContent = [c.mode, c.pace, c.robot, c.width + "×" + c.height + " @ " + c.fps + " fps"].join(" · ");
+  $("mode").textContent = [modeText(lastFrame) || c.mode, c.pace, c.robot, c.width + "×" + c.height + " @ " + c.fps + " fps"].join(" · ");
   kv($("run"), [["frames", s.frames], ["deadline misses", "<span class='" + (s.deadline_misses ? "bad" : "ok") + "'>" + s.deadline_misses + "</span>"],
     ["frames dropped", d.frames_dropped], ["allocations after start-up", s.allocations_after_freeze], ["elapsed", fmt(c.elapsed_s) + " s"]]);
   kv($("detect"), [["frames with base", d.frames_with_base], ["frames with sensor", d.frames_with_sensor],
@@ -97,7 +101,8 @@ function showSummary(s) {
 }
 function poll() {
   fetch("/api/summary" + q).then(r => r.json()).then(showSummary).catch(() => {});
-  fetch("/api/status" + q).then(r => r.json()).then(st => { lastStatus = st; statusError = false; $("controls").hidden = !st.control; })
+  fetch("/api/status" + q).then(r => r.json()).then(st => { lastStatus = st; statusError = false; $("controls").hidden = !st.control;
+    for (const b of document.querySelectorAll("#modectl button")) b.disabled = !(st.modes || []).includes(b.dataset.mode); })
     .catch(() => { statusError = true; });
 }
 function badge() {
@@ -116,6 +121,9 @@ events.onmessage = e => {
 setInterval(() => { badge(); if (lastFrame) { showFrame(lastFrame); stageRows(); } }, 250);
 setInterval(poll, 1000); poll();
 for (const a of ["pause", "resume", "repick"]) $(a).onclick = () => fetch("/api/control/" + a, {method: "POST", headers: {Authorization: "Bearer " + token}}).then(poll);
+for (const b of document.querySelectorAll("#modectl button")) b.onclick = () =>
+  fetch("/api/control/mode", {method: "POST", headers: {Authorization: "Bearer " + token}, body: b.dataset.mode})
+    .then(r => r.json()).then(j => { $("modemsg").textContent = j.error || ""; poll(); });
 </script></body></html>
 )arkinpage";
 

@@ -2,7 +2,9 @@
 """The live view in a real browser: headless Chromium loads the page of a lockstep run (`arkin demo --lockstep
 --http 127.0.0.1:0`), driven over the DevTools protocol (--remote-debugging-port; a small WebSocket client below,
 no packages needed). Checks the DOM: the MJPEG <img> decoded frames of the camera's size, a sparkline canvas per
-stage with pixels drawn, the percentiles filled, joints, CAN nodes, the scene's name; saves a screenshot.
+stage with pixels drawn, the percentiles filled, joints, CAN nodes, the scene's name; saves a screenshot. Then the
+mode switch: replay disabled for the demo scene (no trajectory); a run of a scene with a trajectory, where clicking
+"replay" switches the run (the page shows it from the frames' own mode).
 Usage: live_view_browser_test.py ARKIN CHROMIUM OUT_DIR [COPY_SCREENSHOT_TO]"""
 import base64
 import json
@@ -103,17 +105,17 @@ PROBE = """JSON.stringify((() => {
     scene: document.getElementById('scene').textContent,
     mode: document.getElementById('mode').textContent,
     badge: document.getElementById('badge').textContent,
+    controls: !document.getElementById('controls').hidden,
+    modeButtons: [...document.querySelectorAll('#modectl button')].map(b => ({mode: b.dataset.mode, disabled: b.disabled,
+                                                                          on: b.classList.contains('on')})),
+    frameMode: lastFrame ? lastFrame.mode : null,
   };
 })())"""
 
 
-def main():
-    shutil.rmtree(OUT, ignore_errors=True)
-    OUT.mkdir(parents=True, exist_ok=True)
-    profile = tempfile.mkdtemp(prefix="arkin-chromium-")
-    token = "browser-test"
-    run = subprocess.Popen([ARKIN, "demo", "--lockstep", "--frames", "900", "--sink", "none", "--quiet", "--http",
-                            "127.0.0.1:0", "--http-token", token, "--http-linger", "30", "--summary", "summary.json",
+def start_run(command, token):
+    run = subprocess.Popen([ARKIN, *command, "--sink", "none", "--quiet", "--http", "127.0.0.1:0", "--http-token",
+                            token, "--http-control", "--http-linger", "30", "--summary", "summary.json",
                             "--latency-png", "latency.png"], cwd=OUT, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, text=True)
     url, said = None, []
@@ -123,6 +125,19 @@ def main():
         if m or not said[-1]:
             url = m.group(1) if m else None
             break
+    return run, url, said
+
+
+def probe(ws):
+    return json.loads(ws.call("Runtime.evaluate", expression=PROBE, returnByValue=True)["result"]["value"])
+
+
+def main():
+    shutil.rmtree(OUT, ignore_errors=True)
+    OUT.mkdir(parents=True, exist_ok=True)
+    profile = tempfile.mkdtemp(prefix="arkin-chromium-")
+    token = "browser-test"
+    run, url, said = start_run(["demo", "--lockstep", "--frames", "900"], token)
     if url is None:
         run.kill()
         print("no live view URL; the run said:\n" + "".join(said))
@@ -178,6 +193,39 @@ def main():
         expect(state["scene"] == "demo.toml", f"scene {state['scene']!r}")
         expect("interactive" in state["mode"] and "lockstep" in state["mode"], f"mode {state['mode']!r}")
         expect(state["frame"] > 0, "per-frame events reached the page")
+        buttons = {b["mode"]: b for b in state["modeButtons"]}
+        expect(state["controls"] and buttons["replay"]["disabled"] and not buttons["interactive"]["disabled"] and
+               buttons["interactive"]["on"], f"mode buttons of the demo scene: {state['modeButtons']}")
+
+        # A scene with a trajectory: click "replay", the run switches (the page shows the frames' own mode).
+        run.send_signal(signal.SIGINT)
+        run.communicate(timeout=30)
+        src = pathlib.Path(__file__).resolve().parents[2]
+        subprocess.run([ARKIN, "simulate", "--model", str(src / "models" / "seed_arm.toml"), "--script",
+                        str(src / "models" / "scripts" / "seed_arm_wave.toml"), "--duration", "3", "--out",
+                        "wave.csv", "--quiet"], cwd=OUT, check=True, timeout=120)
+        scene = (src / "scenes" / "demo.toml").read_text().replace('"../models/', f'"{src}/models/')
+        (OUT / "both.toml").write_text(scene + '\n[replay]\ntrajectory = "wave.csv"\n')
+        run, url, said = start_run(["run", "--scene", "both.toml", "--lockstep", "--frames", "3000"], token)
+        expect(url is not None, "the run with a trajectory: " + "".join(said))
+        if url is None:
+            return 1
+        ws.call("Page.navigate", url=f"{url}?token={token}")
+        deadline = time.time() + 20
+        while time.time() < deadline:
+            time.sleep(0.3)
+            state = probe(ws)
+            if state["frameMode"] and not {b["mode"]: b for b in state["modeButtons"]}["replay"]["disabled"]:
+                break
+        expect(state["frameMode"] == "interactive", f"before the click: {state['frameMode']}")
+        ws.call("Runtime.evaluate", expression="document.getElementById('m-replay').click()")
+        deadline = time.time() + 20
+        while time.time() < deadline and probe(ws)["frameMode"] != "replay":
+            time.sleep(0.3)
+        state = probe(ws)
+        buttons = {b["mode"]: b for b in state["modeButtons"]}
+        expect(state["frameMode"] == "replay" and buttons["replay"]["on"] and "replay" in state["mode"],
+               f"after clicking replay: {state['frameMode']} {state['mode']!r} {state['modeButtons']}")
     finally:
         # The whole group: Debian's /usr/bin/chromium-headless-shell is a script whose child is the browser.
         try:

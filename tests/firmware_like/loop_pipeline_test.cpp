@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -42,11 +44,15 @@ struct Rig {
   demo::ScriptedFrame script;
   std::int64_t t0 = 1'000'000'000;
 
-  // width, height: the camera's frame size instead of the scene's (0: the scene's).
-  explicit Rig(bool with_can = true, int width = 0, int height = 0) {
+  std::optional<scene::Mode> mode;  // the mode asked for in every frame (the live view's control); none: keep
+
+  // width, height: the camera's frame size instead of the scene's (0: the scene's). trajectory: a [replay]
+  // trajectory for the (interactive) demo scene.
+  explicit Rig(bool with_can = true, int width = 0, int height = 0, const std::string& trajectory = "") {
     scene::LoadResult loaded = scene::load_scene(demo_scene_path());
     EXPECT_TRUE(loaded.scene) << loaded.errors;
     scene = *loaded.scene;
+    scene.trajectory = trajectory;
     if (width > 0) {
       scene.camera.width = width;
       scene.camera.height = height;
@@ -95,6 +101,7 @@ struct Rig {
     input.capture_ns = frame->capture_ns;
     input.sequence = sequence;
     input.can = can ? &snapshot : nullptr;
+    input.mode = mode;
     const FrameReport& r = process_frame(model(), *ws, input, out->view(), targets);
     if (can) {
       can->targets().publish();
@@ -468,6 +475,169 @@ TEST(LoopPipeline, LinksTouchingAnObstacleAreCountedAndDrawnRed) {
   for (std::size_t b = 0; b < rig.model().robot->bodies.size(); ++b)
     some_red = some_red || rig.ws->solid_styles[b].override_color;
   EXPECT_TRUE(some_red);
+}
+
+// A 2 s clip for the seed arm (t, q1..q6), well inside its limits, starting away from the demo's interactive pose.
+std::string write_clip() {
+  const std::string path = testing::TempDir() + "/mode_switch_clip.csv";
+  std::ofstream out(path);
+  out << "t,q1,q2,q3,q4,q5,q6\n";
+  for (int k = 0; k <= 200; ++k) {
+    const double t = 0.01 * k, w = 3.141592653589793 * t;
+    out << t << "," << -0.8 + 0.3 * std::sin(w) << "," << 0.4 << "," << 0.9 - 0.2 * std::cos(w) << ",0.3,"
+        << 0.5 + 0.1 * std::sin(w) << ",-0.4\n";
+  }
+  return path;
+}
+
+kinematics::JointVector uniform(int n, double value) {
+  kinematics::JointVector v;
+  v.setConstant(n, value);
+  return v;
+}
+
+TEST(ModeRamp, FadesOntoAStillDestinationWithinItsLimitsAndLandsOnIt) {
+  ModeRamp ramp;
+  ramp.v_max = uniform(2, 1.0);
+  ramp.a_max = uniform(2, 4.0);
+  ramp.lower = uniform(2, -3.0);
+  ramp.upper = uniform(2, 3.0);
+  ramp.q = uniform(2, 0.0);
+  ramp.q[1] = 0.5;
+  ramp.qd = uniform(2, 0.0);
+  ramp.active = true;
+  kinematics::JointVector destination(2);
+  destination << 2.0, 0.4;
+  // 1.5 |p0| / v = 3 s; (sqrt(24 a |p0|)) / (2 a) = 1.37 s: the velocity bound sets the duration.
+  EXPECT_NEAR(mode_blend_duration(ramp.q - destination, ramp.qd, ramp.v_max, ramp.a_max), 3.0, 1e-12);
+  const double dt = 1.0 / 60.0;
+  std::vector<kinematics::JointVector> q{ramp.q, ramp.q};
+  int frames = 0;
+  while (!step_mode_ramp(ramp, &destination, dt) && frames < 1000) {
+    q.push_back(ramp.q);
+    ++frames;
+  }
+  q.push_back(ramp.q);
+  EXPECT_EQ(frames, 179);  // 3 s at 60 fps: the 180th step lands
+  EXPECT_EQ(ramp.q, destination);
+  double v_worst = 0.0, a_worst = 0.0;
+  for (std::size_t k = 2; k < q.size(); ++k) {
+    for (int j = 0; j < 2; ++j) {
+      v_worst = std::max(v_worst, std::fabs(q[k][j] - q[k - 1][j]) / dt);
+      a_worst = std::max(a_worst, std::fabs(q[k][j] - 2.0 * q[k - 1][j] + q[k - 2][j]) / (dt * dt));
+    }
+  }
+  EXPECT_LE(v_worst, 1.0);
+  EXPECT_LE(a_worst, 4.0);
+  EXPECT_GT(v_worst, 0.95);  // the bound is what sets the pace, not a much slower move
+}
+
+TEST(ModeRamp, BrakesToRestWithoutADestinationThenFadesFromItsRate) {
+  ModeRamp ramp;
+  ramp.v_max = uniform(1, 1.0);
+  ramp.a_max = uniform(1, 4.0);
+  ramp.lower = uniform(1, -3.0);
+  ramp.upper = uniform(1, 3.0);
+  ramp.q = uniform(1, 0.0);
+  ramp.qd = uniform(1, 1.0);
+  ramp.hold = uniform(1, 0.125);  // 1^2 / (2 * 4): where it comes to rest
+  const double dt = 1.0 / 60.0;
+  double q_prev = 0.0, v_prev = 1.0, a_worst = 0.0;
+  for (int k = 0; k < 60; ++k) {
+    EXPECT_FALSE(step_mode_ramp(ramp, nullptr, dt));
+    const double v = (ramp.q[0] - q_prev) / dt;
+    a_worst = std::max(a_worst, std::fabs(v - v_prev) / dt);
+    q_prev = ramp.q[0];
+    v_prev = v;
+  }
+  EXPECT_NEAR(ramp.q[0], 0.125, 1e-9);  // at rest on the hold point, never past it
+  EXPECT_NEAR(ramp.qd[0], 0.0, 1e-9);
+  EXPECT_LE(a_worst, 4.0 + 1e-9);
+  // A destination arrives: the fade starts from the ramp's own state (no step on the first frame).
+  const kinematics::JointVector destination = uniform(1, -0.5);
+  EXPECT_FALSE(step_mode_ramp(ramp, &destination, dt));
+  EXPECT_LT(std::fabs(ramp.q[0] - 0.125), 4.0 * dt * dt);
+}
+
+TEST(LoopPipeline, ModeSwitchRampsToTheClipRestartsItAtZeroAndBackWithoutTouchingTheHeap) {
+  Rig rig(false, 0, 0, write_clip());
+  ASSERT_TRUE(rig.res);
+  const PipelineModel& model = rig.model();
+  ASSERT_NE(model.trajectory, nullptr);  // loaded although the scene starts interactive
+  EXPECT_EQ(model.start_mode, scene::Mode::kInteractive);
+  EXPECT_TRUE(mode_available(model, scene::Mode::kReplay));
+  EXPECT_TRUE(mode_available(model, scene::Mode::kInteractive));
+  rig.run(0.0, 1.0);
+  ASSERT_TRUE(rig.ws->report.targets_valid);
+  const int dof = model.robot->dof;
+  const double dt = 1.0 / kFps;
+  arkin::heap_guard::Scope guard;
+  rig.mode = scene::Mode::kReplay;
+  std::uint64_t s = Rig::sequence_at(1.0);
+  kinematics::JointVector before = rig.ws->report.q_target, before2 = before;
+  double a_worst = 0.0, v_worst = 0.0;
+  int ramp_frames = 0;
+  for (;; ++s) {
+    const FrameReport& r = rig.step(s);
+    ASSERT_EQ(r.mode, scene::Mode::kReplay);
+    EXPECT_EQ(r.mode_switched, ramp_frames == 0);
+    for (int j = 0; j < dof; ++j) {
+      // Within the joints' limits: the fade adds at most half of them to the rate the targets had.
+      const kinematics::DofLimits& l = model.robot->dof_limits[static_cast<std::size_t>(j)];
+      v_worst = std::max(v_worst, std::fabs(r.q_target[j] - before[j]) / dt / l.velocity);
+      if (ramp_frames > 0) {
+        a_worst =
+            std::max(a_worst, std::fabs(r.q_target[j] - 2.0 * before[j] + before2[j]) / (dt * dt) / l.acceleration);
+      }
+    }
+    before2 = before;
+    before = r.q_target;
+    if (!r.switching) break;
+    EXPECT_EQ(r.replay_t_s, 0.0);  // the clip waits at its start
+    ASSERT_LT(++ramp_frames, 600);
+  }
+  EXPECT_GT(ramp_frames, 10);
+  EXPECT_LE(v_worst, 1.0);
+  EXPECT_LE(a_worst, 1.0);
+  // The frame the ramp lands is the clip's t = 0; then its samples, frame by frame.
+  EXPECT_EQ(rig.ws->report.replay_t_s, 0.0);
+  const kinematics::JointVector& first = model.trajectory->q.front();
+  for (int j = 0; j < dof; ++j) EXPECT_NEAR(rig.ws->report.q_target[j], first[j], 1e-12);
+  for (int n = 1; n <= 30; ++n) {
+    const FrameReport& r = rig.step(++s);
+    EXPECT_FALSE(r.switching);
+    EXPECT_NEAR(r.replay_t_s, n * dt, 1e-6);
+    EXPECT_NEAR(r.q_target[0], -0.8 + 0.3 * std::sin(3.141592653589793 * r.replay_t_s), 1e-4);
+    EXPECT_FALSE(r.ik_ran);
+  }
+  // Back to interactive: a ramp again (braking, then the fade onto the hand's IK), then IK targets.
+  rig.mode = scene::Mode::kInteractive;
+  int back = 0;
+  for (; back < 900; ++back) {
+    const FrameReport& r = rig.step(++s);
+    ASSERT_EQ(r.mode, scene::Mode::kInteractive);
+    if (!r.switching) break;
+  }
+  EXPECT_GT(back, 0);
+  EXPECT_LT(back, 900);
+  const FrameReport& r = rig.step(++s);
+  EXPECT_FALSE(r.switching);
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_EQ(rig.ws->stats.mode_switches, 2u);
+  EXPECT_EQ(rig.ws->stats.mode_ramp_frames, static_cast<std::uint64_t>(ramp_frames + back));
+  EXPECT_EQ(rig.ws->stats.mode, scene::Mode::kInteractive);
+}
+
+TEST(LoopPipeline, AModeTheSceneCannotRunIsIgnored) {
+  Rig rig(false);  // the demo scene names no trajectory
+  ASSERT_TRUE(rig.res);
+  EXPECT_EQ(rig.model().trajectory, nullptr);
+  EXPECT_FALSE(mode_available(rig.model(), scene::Mode::kReplay));
+  rig.mode = scene::Mode::kReplay;
+  rig.run(0.0, 0.2);
+  EXPECT_EQ(rig.ws->report.mode, scene::Mode::kInteractive);
+  EXPECT_FALSE(rig.ws->report.switching);
+  EXPECT_EQ(rig.ws->stats.mode_switches, 0u);
 }
 
 TEST(LoopSetup, BadScenesGiveClearErrors) {
