@@ -132,6 +132,12 @@ TEST_F(LiveViewTest, TokenIsNeededEverywhere) {
       "POST /api/control/pause?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(c.read_for(400).rfind("HTTP/1.1 403", 0), 0u);
   EXPECT_FALSE(view->pause_flag().load());
+  RawClient m(view->port());
+  m.send_text(
+      "POST /api/control/mode?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 6\r\nConnection: close\r\n\r\n"
+      "replay");
+  EXPECT_EQ(m.read_for(400).rfind("HTTP/1.1 403", 0), 0u);
+  EXPECT_EQ(view->mode_request().load(), kLiveModeInteractive);
 }
 
 TEST_F(LiveViewTest, ThirdStreamRefusedAndASlotComesBackOnDisconnect) {
@@ -203,6 +209,66 @@ TEST(LiveViewStart, StoppingRightAfterStartingDoesNotHang) {
     ASSERT_TRUE(view) << error;
     view->stop();
   }
+}
+
+std::string post(int port, const std::string& path, const std::string& body, const std::string& token = "tk") {
+  RawClient c(port);
+  c.send_text("POST " + path + (token.empty() ? "" : "?token=" + token) +
+              " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: text/plain\r\nContent-Length: " +
+              std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body);
+  return c.read_for(400);
+}
+
+TEST(LiveViewMode, TheModeControlSetsTheRequestOnlyForAModeTheSceneCanRun) {
+  LiveViewConfig c;
+  c.port = 0;
+  c.token = "tk";
+  c.control = true;
+  c.width = kWidth;
+  c.height = kHeight;
+  c.start_mode = kLiveModeInteractive;
+  c.replay_available = false;  // a scene without a trajectory
+  std::string error;
+  std::unique_ptr<LiveView> view = LiveView::start(c, error);
+  ASSERT_TRUE(view) << error;
+  const int port = view->port();
+  std::string reply = post(port, "/api/control/mode", "replay");
+  EXPECT_EQ(reply.rfind("HTTP/1.1 409", 0), 0u) << reply;
+  EXPECT_NE(reply.find("no [replay] trajectory"), std::string::npos) << reply;
+  EXPECT_EQ(view->mode_request().load(), kLiveModeInteractive);
+  reply = post(port, "/api/control/mode", "fast");
+  EXPECT_EQ(reply.rfind("HTTP/1.1 400", 0), 0u) << reply;
+  reply = post(port, "/api/control/mode", "interactive", "");
+  EXPECT_EQ(reply.rfind("HTTP/1.1 401", 0), 0u) << reply;
+  reply = get(port, "/api/status?token=tk");
+  EXPECT_NE(reply.find("\"mode_requested\": \"interactive\", \"modes\": [\"interactive\"]"), std::string::npos)
+      << reply;
+  view->stop();
+
+  // Both modes: the request follows the body (whitespace around it is allowed), the status says so.
+  c.replay_available = true;
+  view = LiveView::start(c, error);
+  ASSERT_TRUE(view) << error;
+  reply = post(view->port(), "/api/control/mode", "replay\n");
+  EXPECT_EQ(reply.rfind("HTTP/1.1 200", 0), 0u) << reply;
+  EXPECT_NE(reply.find("\"mode_requested\": \"replay\", \"modes\": [\"interactive\", \"replay\"]"), std::string::npos)
+      << reply;
+  EXPECT_EQ(view->mode_request().load(), kLiveModeReplay);
+  EXPECT_EQ(post(view->port(), "/api/control/mode", " interactive ").rfind("HTTP/1.1 200", 0), 0u);
+  EXPECT_EQ(view->mode_request().load(), kLiveModeInteractive);
+  view->stop();
+
+  // A replay scene without marker 1 cannot run interactive; the request starts at the run's mode.
+  c.start_mode = kLiveModeReplay;
+  c.interactive_available = false;
+  view = LiveView::start(c, error);
+  ASSERT_TRUE(view) << error;
+  EXPECT_EQ(view->mode_request().load(), kLiveModeReplay);
+  reply = post(view->port(), "/api/control/mode", "interactive");
+  EXPECT_EQ(reply.rfind("HTTP/1.1 409", 0), 0u) << reply;
+  EXPECT_NE(reply.find("marker 1"), std::string::npos) << reply;
+  EXPECT_EQ(view->mode_request().load(), kLiveModeReplay);
+  view->stop();
 }
 
 TEST(LiveViewStart, BadConfigurationsAreRefused) {
