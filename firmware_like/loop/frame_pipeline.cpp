@@ -310,7 +310,10 @@ std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model) {
   ws->report.mode = model.start_mode;
   // The switch ramp's limits: a fraction of the model's (narrowed to the bus's at start-up when CAN is on).
   ModeRamp& ramp = ws->ramp;
-  ramp.q = ramp.qd = ramp.hold = ramp.p0 = ramp.m0 = ws->q_target;
+  ramp.q = ramp.hold = ws->q_target;
+  ramp.qd.setZero(dof);
+  ramp.p0.setZero(dof);
+  ramp.m0.setZero(dof);
   ramp.v_max.setZero(dof);
   ramp.a_max.setZero(dof);
   ramp.lower.setZero(dof);
@@ -452,7 +455,8 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
   const kinematics::JointVector q_before = ws.q_target;
   if (ws.ramp.active) {
     const bool have_destination = replay || ws.ik_since_switch;
-    const bool arrived = step_mode_ramp(ws.ramp, have_destination ? &ws.q_mode : nullptr, dt_s);
+    // Without marker 0 no targets are sent (the arm holds): the ramp waits with it.
+    const bool arrived = step_mode_ramp(ws.ramp, have_destination ? &ws.q_mode : nullptr, base_usable ? dt_s : 0.0);
     ws.q_target = ws.ramp.q;
     if (arrived) {
       // Handed over: from this frame on the mode's own targets (replay: this frame is the clip's t = 0).
