@@ -104,6 +104,11 @@ class LiveViewTest : public ::testing::Test {
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       }
     });
+    // The tests read the newest frame and line: wait until the writer gave them (two frames encoded: the first
+    // line is in; at most 2 s).
+    for (int i = 0; i < 200 && view->frames_encoded() < 2; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
   }
   void TearDown() override {
     stop = true;
@@ -165,6 +170,8 @@ TEST_F(LiveViewTest, ThirdStreamRefusedAndASlotComesBackOnDisconnect) {
     RawClient again(view->port());
     again.send_text("GET /stream.mjpg?token=tk HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
     accepted = again.read_for(200).rfind("HTTP/1.1 200", 0) == 0;
+    // A refusal comes back at once: give the server time to notice the disconnect (a loaded machine is slow).
+    if (!accepted) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   EXPECT_TRUE(accepted);
   EXPECT_GE(view->refusals(), 1u);
