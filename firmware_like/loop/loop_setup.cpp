@@ -265,16 +265,16 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
   // switch to replay (the live view's mode control) reads no file and allocates nothing.
   m.start_mode = scene.mode;
   m.frame_period_ns = static_cast<std::int64_t>(1e9 / (scene.camera.fps > 0 ? scene.camera.fps : 30.0));
-  if (!scene.trajectory.empty()) {
+  // A run that starts interactive only loses the switch to replay when the trajectory cannot be read (a warning);
+  // one that starts in replay cannot run without it (an error).
+  const auto load_trajectory = [&]() -> std::string {
     std::error_code ec;
     if (!std::filesystem::exists(scene.trajectory, ec) && !scene.trajectory_mapping.empty()) {
-      result.error = scene.trajectory + ": no such file (the log to read through " + scene.trajectory_mapping + ")";
-      return result;
+      return scene.trajectory + ": no such file (the log to read through " + scene.trajectory_mapping + ")";
     }
     if (!std::filesystem::exists(scene.trajectory, ec)) {
-      result.error = scene.trajectory + ": no such file; make it with `arkin simulate --model MODEL --script " +
-                     "SCRIPT.toml --out " + scene.trajectory + "` (the scene's first lines say which)";
-      return result;
+      return scene.trajectory + ": no such file; make it with `arkin simulate --model MODEL --script " +
+             "SCRIPT.toml --out " + scene.trajectory + "` (the scene's first lines say which)";
     }
     kinematics::Trajectory t;
     if (scene.trajectory_mapping.empty()) {
@@ -283,28 +283,31 @@ SetupResult build_pipeline(const scene::Scene& scene, const RobotLoaders& loader
       kinematics::TrajectoryMapping mapping;
       if (std::string e = kinematics::load_trajectory_mapping(scene.trajectory_mapping, res->robot, mapping);
           !e.empty()) {
-        result.error = e;
-        return result;
+        return e;
       }
       t = kinematics::load_mapped_trajectory(scene.trajectory, mapping, res->robot, scene.clamp_trajectory);
     }
-    if (!t.errors.empty()) {
-      result.error = t.errors.front();
-      return result;
-    }
+    if (!t.errors.empty()) return t.errors.front();
+    if (t.t.size() < 2) return scene.trajectory + ": replay needs at least two samples";
     if (t.clamped > 0) {
       result.warnings.push_back(scene.trajectory + ": " + std::to_string(t.clamped) +
                                 " joint positions clamped into the model's limits (--clamp)");
-    }
-    if (t.t.size() < 2) {
-      result.error = scene.trajectory + ": replay needs at least two samples";
-      return result;
     }
     res->trajectory.t = std::move(t.t);
     res->trajectory.q = std::move(t.q);
     res->trajectory.qd = std::move(t.qd);
     res->trajectory.tau = std::move(t.tau);
     m.trajectory = &res->trajectory;
+    return {};
+  };
+  if (!scene.trajectory.empty()) {
+    if (std::string e = load_trajectory(); !e.empty()) {
+      if (scene.mode == scene::Mode::kReplay) {
+        result.error = e;
+        return result;
+      }
+      result.warnings.push_back(e + " (the run starts interactive; switching to replay is off)");
+    }
   }
 
   m.sensor_limits.max_speed_mps = scene.tracking.max_hand_speed_mps;

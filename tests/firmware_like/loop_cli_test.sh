@@ -291,6 +291,12 @@ PY
       fail "a missing trajectory was accepted"
     fi
     grep -q "no_such.csv" out.txt || fail "$(cat out.txt)"
+    # An interactive scene whose trajectory (for the live view's switch to replay) is missing still runs, warned.
+    sed "s#\"../models/#\"$src/models/#" "$src/scenes/demo.toml" > missing_trajectory.toml
+    printf '\n[replay]\ntrajectory = "no_such_clip.csv"\n' >> missing_trajectory.toml
+    "$arkin" run --scene missing_trajectory.toml --lockstep --frames 3 --sink none --rt-priority 0 --quiet \
+      --summary missing_trajectory.json --latency-png "" > out.txt 2>&1 || fail "interactive without its clip: $(cat out.txt)"
+    grep -q "no_such_clip.csv: no such file.*switching to replay is off" out.txt || fail "no warning: $(cat out.txt)"
     ;;
   *) fail "unknown case $case_name" ;;
 esac
