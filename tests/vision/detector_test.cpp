@@ -342,6 +342,41 @@ TEST_F(DetectorTest, SmallRaggedContoursGetTheirHullQuadWithoutHeap) {
   std::printf("tiny tags: %d with the hull quads, %d without\n", found, found_first_fit);
 }
 
+// Zig-zag strokes 30 px long and 7 px tall (text, wires): their contours fit no quad and are thin. A component
+// narrower than 2/3 of min_marker_side_px in x or y gets no second fit (no tag the first fit missed was ever that
+// narrow); with a smaller min_marker_side_px the same strokes get it.
+TEST_F(DetectorTest, NarrowClutterGetsNoSecondFit) {
+  ImageView<Gray8> f = frame();
+  for (int y = 0; y < 480; ++y) {
+    for (int x = 0; x < 640; ++x) f.at(x, y) = 255;
+  }
+  int strokes = 0;
+  for (int oy = 40; oy + 7 < 440; oy += 40) {
+    for (int ox = 40; ox + 30 < 600; ox += 60) {
+      for (int x = 0; x < 30; ++x) {
+        const int yc = x % 8 < 4 ? x % 8 : 8 - x % 8;  // 0..4 and back
+        for (int y = yc; y < yc + 3; ++y) f.at(ox + x, oy + y) = 0;
+      }
+      ++strokes;
+    }
+  }
+  heap_guard::Scope guard;
+  const Detections& d = detect(*detector, *ws, f);
+  EXPECT_EQ(guard.allocations(), 0U);
+  ASSERT_TRUE(d.status.is_ok()) << d.status.message();
+  EXPECT_EQ(d.work.candidates, strokes);  // every stroke is traced ...
+  EXPECT_EQ(d.work.quads, 0);             // ... and fits no quad
+  EXPECT_EQ(d.work.corner_refits, 0);     // 7 px < 2/3 x 12 px: no second fit
+  DetectorParams small;
+  small.min_marker_side_px = 8;  // 7 px >= 2/3 x 8 px
+  auto wide = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, small, wide.get()).is_ok());
+  const Detections& e = detect(*wide, *ws, f);
+  EXPECT_EQ(e.work.candidates, strokes);
+  EXPECT_EQ(e.work.corner_refits, strokes);
+  EXPECT_EQ(e.markers.size(), 0U);
+}
+
 TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {
   // 8 px squares on a 10 px pitch are all quad candidates once the size filter admits them: 3072 > kMaxQuads.
   DetectorParams params;
