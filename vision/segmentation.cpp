@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace arkin::vision {
 namespace {
@@ -11,6 +14,22 @@ std::uint64_t load8(const std::uint8_t* p) noexcept {
   std::uint64_t v;
   std::memcpy(&v, p, sizeof v);
   return v;
+}
+
+// The 0/1 bytes p[0..63] as the bits of one word (bit i = p[i]). SSE2: the low bit of each byte shifted to its top
+// bit (0/1 bytes: nothing crosses into the next byte), 16 bytes a movemask; elsewhere the multiply gathers the low
+// bit of each of 8 bytes into the top byte.
+std::uint64_t pack_64(const std::uint8_t* p) noexcept {
+  std::uint64_t word = 0;
+#if defined(__SSE2__)
+  for (int q = 0; q < 4; ++q) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * q));
+    word |= static_cast<std::uint64_t>(static_cast<unsigned>(_mm_movemask_epi8(_mm_slli_epi16(v, 7)))) << (16 * q);
+  }
+#else
+  for (int part = 0; part < 8; ++part) word |= ((load8(p + 8 * part) * 0x0102040810204080ULL) >> 56) << (8 * part);
+#endif
+  return word;
 }
 
 std::int32_t find_root(std::int32_t* parent, std::int32_t i) noexcept {
@@ -42,9 +61,11 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
   for (int y = 0; y < h; ++y) {
     ws.row_first_run[y] = n;
     const std::uint8_t* row = ws.dark + static_cast<std::ptrdiff_t>(y + 1) * stride + 1;
-    // Pack the 0/1 bytes into bits (bit i of word k = pixel 64k + i): the multiply gathers the low bit of each
-    // byte into the top byte.
-    for (int k = 0; k < words; ++k) {
+    // Pack the 0/1 bytes into bits (bit i of word k = pixel 64k + i): whole words by pack_64, the row's last
+    // partial word 8 bytes at a time by the multiply, then byte by byte.
+    const int full_words = w / 64;
+    for (int k = 0; k < full_words; ++k) bits[k] = pack_64(row + 64 * k);
+    for (int k = full_words; k < words; ++k) {
       std::uint64_t word = 0;
       const int x_end = std::min(w, 64 * k + 64);
       int x = 64 * k;

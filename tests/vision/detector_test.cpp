@@ -14,6 +14,7 @@
 
 #include "base/heap_guard.hpp"
 #include "tests/vision/photo_scenes.hpp"
+#include "vision/segmentation.hpp"
 #include "vision/synthetic.hpp"
 #include "vision/threshold.hpp"
 
@@ -715,6 +716,44 @@ TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
         EXPECT_GT(dark, w > 32 ? 500 : 0) << w << "x" << h << " tile " << tile;
       }
     }
+  }
+}
+
+// The runs of the mask (packed 64 pixels a word) are the dark stretches of each row, for widths with and without a
+// partial last word, random masks and rows ending dark.
+TEST_F(DetectorTest, RunsEqualThePlainScanOfTheMask) {
+  std::uint32_t lcg = 7;
+  for (const int w : {16, 63, 64, 65, 203, 640}) {
+    const int h = 37, stride = w + 2;
+    std::memset(ws->dark, 0, static_cast<std::size_t>(stride) * (h + 2));
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        lcg = lcg * 1664525U + 1013904223U;
+        ws->dark[static_cast<std::size_t>((y + 1) * stride + x + 1)] = (lcg >> 28) < (y % 3 == 0 ? 12U : 6U);
+      }
+    }
+    WorkCounter work;
+    (void)segment_components(DetectorParams{}, *ws, w, h, work);
+    std::int32_t n = 0;
+    int mismatched = 0;
+    for (int y = 0; y < h; ++y) {
+      EXPECT_EQ(ws->row_first_run[y], n) << w;
+      const std::uint8_t* row = ws->dark + static_cast<std::ptrdiff_t>(y + 1) * stride + 1;
+      for (int x = 0; x < w;) {
+        if (row[x] == 0) {
+          ++x;
+          continue;
+        }
+        int x1 = x;
+        while (x1 + 1 < w && row[x1 + 1] != 0) ++x1;
+        mismatched += n >= ws->run_count || ws->run_x0[n] != x || ws->run_x1[n] != x1 || ws->run_y[n] != y;
+        ++n;
+        x = x1 + 1;
+      }
+    }
+    EXPECT_EQ(ws->run_count, n) << w;
+    EXPECT_EQ(mismatched, 0) << w;
+    EXPECT_GT(n, 3 * h) << w;
   }
 }
 
