@@ -65,6 +65,12 @@ double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) noexcept {
   return a.x() * b.y() - a.y() * b.x();
 }
 
+// Twice the signed area of the triangle (a, b, point i), exact: contour coordinates are below 2^14, so each
+// product is below 2^29 and the difference below 2^30.
+inline int cross_at(const std::int16_t* xs, const std::int16_t* ys, int ax, int ay, int dx, int dy, int i) noexcept {
+  return dx * (ys[i] - ay) - dy * (xs[i] - ax);
+}
+
 // Whether every boundary point lies near the chord of its side between the corners idx (contour order, cyclic);
 // the sides' total, shortest and longest length.
 bool sides_fit(const std::int16_t* xs, const std::int16_t* ys, int m, const int idx[4], double slack_px,
@@ -74,16 +80,20 @@ bool sides_fit(const std::int16_t* xs, const std::int16_t* ys, int m, const int 
   *side_max = 0.0;
   for (int s = 0; s < 4; ++s) {
     const int a = idx[s], b = idx[(s + 1) & 3];
-    const Eigen::Vector2d pa(xs[a], ys[a]), pb(xs[b], ys[b]);
-    const Eigen::Vector2d dir = pb - pa;
-    const double len = dir.norm();
+    const int ax = xs[a], ay = ys[a], dx = xs[b] - ax, dy = ys[b] - ay;
+    const double len = std::sqrt(static_cast<double>(dx * dx + dy * dy));
     if (len < 2.0) return false;
     *side_sum += len;
     *side_min = std::min(*side_min, len);
     *side_max = std::max(*side_max, len);
     const double tol = (slack_px + 0.06 * len) * len;  // distance * len, compared without a division
-    for (int i = a; i != b; i = (i + 1 == m) ? 0 : i + 1) {
-      if (std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y()))) > tol) return false;
+    // The points a .. b - 1, cyclic: a .. m - 1 and 0 .. b - 1 when the side wraps.
+    const int end = b > a ? b : m;
+    for (int i = a; i < end; ++i) {
+      if (std::abs(cross_at(xs, ys, ax, ay, dx, dy, i)) > tol) return false;
+    }
+    for (int i = 0; b <= a && i < b; ++i) {
+      if (std::abs(cross_at(xs, ys, ax, ay, dx, dy, i)) > tol) return false;
     }
   }
   return true;
@@ -91,22 +101,36 @@ bool sides_fit(const std::int16_t* xs, const std::int16_t* ys, int m, const int 
 
 // Moves each corner, in turn, to the contour point between its two neighbours farthest from their chord (the
 // inscribed quad's area only grows), until no corner moves or after kSpreadRounds passes over the four: at most
-// kSpreadRounds x m points. The corners keep their cyclic order.
+// kSpreadRounds x m points. The corners keep their cyclic order. A corner whose neighbours have not moved since it
+// was last placed is where it would be placed again (the first farthest point, ties keep it), and is skipped.
 constexpr int kSpreadRounds = 3;
 void spread_corners(const std::int16_t* xs, const std::int16_t* ys, int m, int idx[4]) noexcept {
+  bool stale[4] = {true, true, true, true};
   for (int round = 0; round < kSpreadRounds; ++round) {
     bool moved = false;
     for (int k = 0; k < 4; ++k) {
+      if (!stale[k]) continue;
+      stale[k] = false;
       const int a = idx[(k + 3) & 3], b = idx[(k + 1) & 3];
-      const Eigen::Vector2d pa(xs[a], ys[a]), dir = Eigen::Vector2d(xs[b], ys[b]) - pa;
+      const int ax = xs[a], ay = ys[a], dx = xs[b] - ax, dy = ys[b] - ay;
       int best = idx[k];
-      double best_d = std::abs(cross(dir, Eigen::Vector2d(xs[best] - pa.x(), ys[best] - pa.y())));
-      for (int i = (a + 1 == m) ? 0 : a + 1; i != b; i = (i + 1 == m) ? 0 : i + 1) {
-        const double d = std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y())));
+      int best_d = std::abs(cross_at(xs, ys, ax, ay, dx, dy, best));
+      // The points a + 1 .. b - 1, cyclic.
+      const int first = a + 1 == m ? 0 : a + 1;
+      const int end = b >= first ? b : m;
+      for (int i = first; i < end; ++i) {
+        const int d = std::abs(cross_at(xs, ys, ax, ay, dx, dy, i));
         if (d > best_d) best_d = d, best = i;
       }
-      moved |= best != idx[k];
-      idx[k] = best;
+      for (int i = 0; b < first && i < b; ++i) {
+        const int d = std::abs(cross_at(xs, ys, ax, ay, dx, dy, i));
+        if (d > best_d) best_d = d, best = i;
+      }
+      if (best != idx[k]) {
+        moved = true;
+        stale[(k + 3) & 3] = stale[(k + 1) & 3] = true;
+        idx[k] = best;
+      }
     }
     if (!moved) return;
   }
@@ -130,21 +154,23 @@ bool quad_from_contour(const DetectorParams& params, bool second_fit, const std:
     const double d = (xs[i] - mx) * (xs[i] - mx) + (ys[i] - my) * (ys[i] - my);
     if (d > best) best = d, i0 = i;
   }
-  int i2 = 0;
-  best = -1.0;
+  // Integer from here on (exact, as cross_at): the same points as in doubles, fewer instructions.
+  const int ax = xs[i0], ay = ys[i0];
+  int i2 = 0, far = -1;
   for (int i = 0; i < m; ++i) {
-    const double d = (xs[i] - xs[i0]) * (xs[i] - xs[i0]) + (ys[i] - ys[i0]) * (ys[i] - ys[i0]);
-    if (d > best) best = d, i2 = i;
+    const int d = (xs[i] - ax) * (xs[i] - ax) + (ys[i] - ay) * (ys[i] - ay);
+    if (d > far) far = d, i2 = i;
   }
-  const double ax = xs[i0], ay = ys[i0], bx = xs[i2] - ax, by = ys[i2] - ay;
+  const int bx = xs[i2] - ax, by = ys[i2] - ay;
   int i1 = -1, i3 = -1;
-  double dmax = 0.0, dmin = 0.0;
+  int smax = 0, smin = 0;
   for (int i = 0; i < m; ++i) {
-    const double s = bx * (ys[i] - ay) - by * (xs[i] - ax);
-    if (s > dmax) dmax = s, i1 = i;
-    if (s < dmin) dmin = s, i3 = i;
+    const int s = cross_at(xs, ys, ax, ay, bx, by, i);
+    if (s > smax) smax = s, i1 = i;
+    if (s < smin) smin = s, i3 = i;
   }
   if (i1 < 0 || i3 < 0) return false;
+  const double dmax = smax, dmin = smin;
   int idx[4] = {i0, i1, i2, i3};
   std::sort(idx, idx + 4);
   if (idx[0] == idx[1] || idx[1] == idx[2] || idx[2] == idx[3]) return false;
@@ -154,7 +180,7 @@ bool quad_from_contour(const DetectorParams& params, bool second_fit, const std:
     // A thin quad (a steep view) with blurred corners: the farthest-point corners can land mid-side. One second
     // fit from the corners moved to the inscribed quad's locally largest area, for thin contours only (their extent
     // across the diagonal i0-i2 under 0.8 of its length: a rectangle longer than ~2:1; a square's is 1).
-    const double diagonal_sq = bx * bx + by * by;
+    const double diagonal_sq = static_cast<double>(bx * bx + by * by);
     const bool thin = (dmax - dmin) * (dmax - dmin) < 0.64 * diagonal_sq * diagonal_sq;
     if (!second_fit || !thin) return false;
     *refit = true;
