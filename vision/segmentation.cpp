@@ -40,16 +40,6 @@ std::int32_t find_root(std::int32_t* parent, std::int32_t i) noexcept {
   return i;
 }
 
-void unite(std::int32_t* parent, std::int32_t a, std::int32_t b) noexcept {
-  a = find_root(parent, a);
-  b = find_root(parent, b);
-  if (a < b) {
-    parent[b] = a;
-  } else if (b < a) {
-    parent[a] = b;
-  }
-}
-
 }  // namespace
 
 Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, int w, int h,
@@ -104,14 +94,24 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
   work.pixels_visited += static_cast<std::int64_t>(w) * h;
   work.runs += n;
 
-  // 8-connected runs of consecutive rows belong together.
+  // 8-connected runs of consecutive rows belong together. The root of run i is tracked in ri (no other run of
+  // row y points into i's tree yet, and linking another root under ri keeps ri a root): unite without finding it.
   for (int y = 1; y < h; ++y) {
     std::int32_t j = ws.row_first_run[y - 1];
     const std::int32_t j_end = ws.row_first_run[y];
     for (std::int32_t i = ws.row_first_run[y]; i < ws.row_first_run[y + 1]; ++i) {
       const int x0 = ws.run_x0[i], x1 = ws.run_x1[i];
       while (j < j_end && ws.run_x1[j] + 1 < x0) ++j;
-      for (std::int32_t k = j; k < j_end && ws.run_x0[k] <= x1 + 1; ++k) unite(ws.parent, i, k);
+      std::int32_t ri = i;
+      for (std::int32_t k = j; k < j_end && ws.run_x0[k] <= x1 + 1; ++k) {
+        const std::int32_t rk = find_root(ws.parent, k);
+        if (rk < ri) {
+          ws.parent[ri] = rk;
+          ri = rk;
+        } else if (ri < rk) {
+          ws.parent[rk] = ri;
+        }
+      }
     }
   }
   // Per-component box and area, accumulated at the root (the root index is below every member's).

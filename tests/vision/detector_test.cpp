@@ -720,7 +720,8 @@ TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
 }
 
 // The runs of the mask (packed 64 pixels a word) are the dark stretches of each row, for widths with and without a
-// partial last word, random masks and rows ending dark.
+// partial last word, random masks and rows ending dark; each run's component root is the smallest run of its
+// 8-connected component.
 TEST_F(DetectorTest, RunsEqualThePlainScanOfTheMask) {
   std::uint32_t lcg = 7;
   for (const int w : {16, 63, 64, 65, 203, 640}) {
@@ -754,6 +755,30 @@ TEST_F(DetectorTest, RunsEqualThePlainScanOfTheMask) {
     EXPECT_EQ(ws->run_count, n) << w;
     EXPECT_EQ(mismatched, 0) << w;
     EXPECT_GT(n, 3 * h) << w;
+    // Components: every run labelled with the smallest run of its 8-connected component, by relaxation.
+    std::vector<std::int32_t> label(static_cast<std::size_t>(n));
+    for (std::int32_t i = 0; i < n; ++i) label[static_cast<std::size_t>(i)] = i;
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::int32_t i = 0; i < n; ++i) {
+        const int y = ws->run_y[i];
+        for (std::int32_t k = y > 0 ? ws->row_first_run[y - 1] : 0; y > 0 && k < ws->row_first_run[y]; ++k) {
+          if (ws->run_x0[k] > ws->run_x1[i] + 1 || ws->run_x1[k] + 1 < ws->run_x0[i]) {
+            continue;
+          }
+          std::int32_t& a = label[static_cast<std::size_t>(i)];
+          std::int32_t& b = label[static_cast<std::size_t>(k)];
+          if (a != b) a = b = std::min(a, b), changed = true;
+        }
+      }
+    }
+    int relabelled = 0, merged = 0;
+    for (std::int32_t i = 0; i < n; ++i) {
+      relabelled += ws->parent[i] != label[static_cast<std::size_t>(i)];
+      merged += label[static_cast<std::size_t>(i)] != i;
+    }
+    EXPECT_EQ(relabelled, 0) << w;
+    EXPECT_GT(merged, n / 4) << w;
   }
 }
 
