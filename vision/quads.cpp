@@ -141,17 +141,18 @@ void spread_corners(const std::int16_t* xs, const std::int16_t* ys, int m, int i
 bool quad_from_contour(const DetectorParams& params, bool second_fit, const std::int16_t* xs, const std::int16_t* ys,
                        int m, QuadCandidate* quad, bool* refit) noexcept {
   if (m < 8) return false;
-  double mx = 0.0, my = 0.0;
+  // The point farthest from the centroid, in exact integers: m times its offset from the centroid (m <= 8192
+  // points of coordinates < 2^14: below 2^27, squared below 2^54).
+  std::int64_t sx = 0, sy = 0;
   for (int i = 0; i < m; ++i) {
-    mx += xs[i];
-    my += ys[i];
+    sx += xs[i];
+    sy += ys[i];
   }
-  mx /= m;
-  my /= m;
   int i0 = 0;
-  double best = -1.0;
+  std::int64_t best = -1;
   for (int i = 0; i < m; ++i) {
-    const double d = (xs[i] - mx) * (xs[i] - mx) + (ys[i] - my) * (ys[i] - my);
+    const std::int64_t ox = static_cast<std::int64_t>(m) * xs[i] - sx, oy = static_cast<std::int64_t>(m) * ys[i] - sy;
+    const std::int64_t d = ox * ox + oy * oy;
     if (d > best) best = d, i0 = i;
   }
   // Integer from here on (exact, as cross_at): the same points as in doubles, fewer instructions.
