@@ -16,7 +16,9 @@ constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 // the boundary is longer than `cap` points.
 int trace_contour(const std::uint8_t* dark, int stride, int sx, int sy, int cap, std::int16_t* out_x,
                   std::int16_t* out_y, std::int64_t& steps) noexcept {
-  const int offsets[8] = {1, stride + 1, stride, stride - 1, -1, -stride - 1, -stride, -stride + 1};
+  // Twice round, so that a search from any direction reads 8 consecutive entries.
+  const int offsets[16] = {1, stride + 1, stride, stride - 1, -1, -stride - 1, -stride, -stride + 1,
+                           1, stride + 1, stride, stride - 1, -1, -stride - 1, -stride, -stride + 1};
   const std::uint8_t* start = dark + static_cast<std::ptrdiff_t>(sy + 1) * stride + (sx + 1);
   const std::uint8_t* p = start;
   int x = sx, y = sy;
@@ -29,10 +31,9 @@ int trace_contour(const std::uint8_t* dark, int stride, int sx, int sy, int cap,
   int first_dir = -1;
   for (;;) {
     int d = -1;
-    for (int k = 0; k < 8; ++k) {
-      const int dir = (search + k) & 7;
-      if (p[offsets[dir]] != 0) {
-        d = dir;
+    for (int k = search; k < search + 8; ++k) {
+      if (p[offsets[k]] != 0) {
+        d = k & 7;
         break;
       }
     }
