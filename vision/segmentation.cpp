@@ -114,10 +114,11 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
       }
     }
   }
-  // Per-component box and area, accumulated at the root (the root index is below every member's).
+  // Per-component box and area, accumulated at the root (the root index is below every member's). A run's parent
+  // is itself or a run before it, whose parent is already its root: one step finds the root.
   std::int64_t roots = 0;
   for (std::int32_t i = 0; i < n; ++i) {
-    const std::int32_t r = find_root(ws.parent, i);
+    const std::int32_t r = ws.parent[ws.parent[i]];
     ws.parent[i] = r;
     if (r == i) {
       ++roots;
