@@ -55,9 +55,9 @@ struct DetectorParams {
   // gets one second fit: a thin one (a steep view, blurred corners) with its corners moved to the inscribed quad's
   // locally largest area (at most 3 passes over the contour); one of at most 32 rows (a small tag whose ring the
   // blur broke, a steep one) as the quad of its component's convex hull, kept only when each side runs over dark
-  // pixels for 2/3 of its length; a thin one whose corner refit fails gets no hull. Only components at least 2/3 of
-  // min_marker_side_px across in x and y get a second fit. Counted once a candidate in WorkCounter::corner_refits;
-  // the hull's runs are charged to the contour budget.
+  // pixels for 2/3 of its length (a thin one of at most 32 rows whose corner refit fails gets both fits). Only
+  // components at least 2/3 of min_marker_side_px across in x and y get a second fit. Counted once a candidate in
+  // WorkCounter::corner_refits; the runs the hull looks at are charged to the contour budget.
   bool refit_quad_corners = true;
   // Decoding.
   // Bit errors corrected, clamped to the family's guaranteed correction. -1: the family's default, 0 for the

@@ -220,16 +220,28 @@ bool quad_from_contour(const DetectorParams& params, bool second_fit, const std:
 // component's runs (each row's outermost dark pixels), so a contour cut short by its cap does not matter.
 constexpr int kHullRows = 32;
 constexpr int kHullCap = 4 * kHullRows + 4;
-// `visited` counts the runs looked at (charged to the contour budget; a row's runs are in x order, and those
-// right of the component's box are not looked at).
-int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int rows, int x_last, std::int16_t* hx,
-                   std::int16_t* hy, std::int64_t& visited) noexcept {
+// `visited` counts the runs looked at (charged to the contour budget; a row's runs are in x order: those left of
+// the component's box are skipped by bisection, those right of it are not looked at).
+int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int rows, int x_first, int x_last,
+                   std::int16_t* hx, std::int16_t* hy, std::int64_t& visited) noexcept {
   // Points sorted by (y, x): each row's leftmost and rightmost pixel of the component.
   std::int16_t px[2 * kHullRows], py[2 * kHullRows];
   int n = 0;
   for (int r = 0; r < rows; ++r) {
     int lo = INT16_MAX, hi = INT16_MIN;
-    for (std::int32_t i = ws.row_first_run[y0 + r]; i < ws.row_first_run[y0 + r + 1]; ++i) {
+    // The row's first run ending at or right of the box's left edge, by bisection (the runs of a row are in x
+    // order, disjoint, so their ends are too): the runs left of the box are not looked at.
+    std::int32_t first = ws.row_first_run[y0 + r], last = ws.row_first_run[y0 + r + 1];
+    while (first < last) {
+      const std::int32_t mid = first + (last - first) / 2;
+      ++visited;
+      if (ws.run_x1[mid] < x_first) {
+        first = mid + 1;
+      } else {
+        last = mid;
+      }
+    }
+    for (std::int32_t i = first; i < ws.row_first_run[y0 + r + 1]; ++i) {
       ++visited;
       if (ws.run_x0[i] > x_last) break;
       if (ws.parent[i] != root) continue;
@@ -325,11 +337,12 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
     // min_marker_side_px across (text strokes, wires: most of the clutter) gets none.
     const bool second_fit = params.refit_quad_corners && 3 * std::min(bw, bh) >= 2 * params.min_marker_side_px;
     bool fitted = m >= 0 && quad_from_contour(params, second_fit, ws.contour_x, ws.contour_y, m, &quad, &refit);
-    if (!fitted && second_fit && !refit && bh <= kHullRows) {
-      // A ragged contour of few rows (a small tag, a steep one): the quad of its convex hull. Not after a failed
-      // corner refit of a thin contour: of 18,094 such hull fits on the photograph sets none gave a tag.
+    if (!fitted && second_fit && bh <= kHullRows) {
+      // A ragged contour of few rows (a small tag, a steep one): the quad of its convex hull (also after a failed
+      // corner refit of a thin contour: none of 18,094 such hull fits gave a tag on the photograph sets, but 1 of the
+      // hard set's tags at full resolution and 3 at half resolution come from one).
       std::int16_t hx[kHullCap], hy[kHullCap];
-      const int hm = component_hull(ws, r, ws.box_y0[r], bh, ws.box_x1[r], hx, hy, work.contour_points);
+      const int hm = component_hull(ws, r, ws.box_y0[r], bh, ws.box_x0[r], ws.box_x1[r], hx, hy, work.contour_points);
       bool unused = false;
       refit = true;
       fitted = quad_from_contour(params, false, hx, hy, hm, &quad, &unused) &&

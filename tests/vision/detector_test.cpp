@@ -378,6 +378,32 @@ TEST_F(DetectorTest, NarrowClutterGetsNoSecondFit) {
   EXPECT_EQ(e.markers.size(), 0U);
 }
 
+// Hard-set frames (bench/vision's seeds) whose tag is found only as the hull quad of a thin contour whose corner
+// refit failed: at half resolution id 446 in three frames, at full resolution id 240 in one. Without the second
+// fit none of them is found.
+TEST_F(DetectorTest, ThinContoursWhoseCornerRefitFailsStillGetTheirHullQuad) {
+  struct Case {
+    int seed, decimate, id;
+  };
+  for (const Case c : {Case{1041, 2, 446}, Case{1051, 2, 446}, Case{1065, 2, 446}, Case{1196, 1, 240}}) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kHard, *family, static_cast<std::uint64_t>(c.seed), &scene);
+    render(scene);
+    const auto finds = [&](bool refit) {
+      DetectorParams p;
+      p.decimate = c.decimate;
+      p.refit_quad_corners = refit;
+      auto d = std::make_unique<Detector>();
+      EXPECT_TRUE(make_detector(*family, p, d.get()).is_ok());
+      const Detections& r = detect(*d, *ws, frame());
+      EXPECT_TRUE(r.status.is_ok()) << r.status.message();
+      return std::any_of(r.markers.begin(), r.markers.end(), [&](const Detection& m) { return m.id == c.id; });
+    };
+    EXPECT_TRUE(finds(true)) << "seed " << c.seed;
+    EXPECT_FALSE(finds(false)) << "seed " << c.seed;
+  }
+}
+
 TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {
   // 8 px squares on a 10 px pitch are all quad candidates once the size filter admits them: 3072 > kMaxQuads.
   DetectorParams params;
