@@ -67,26 +67,31 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
       bits[k] = word;
     }
     bits[words] = 0;
-    // Runs from bit transitions: ctz of the word (or its complement) jumps a whole run at a time.
-    int x = 0;
-    while (x < w) {
-      int k = x >> 6;
-      std::uint64_t word = bits[k] & (~0ULL << (x & 63));
-      while (word == 0 && ++k < words) word = bits[k];
-      if (word == 0) break;
-      const int x0 = 64 * k + std::countr_zero(word);
-      if (x0 >= w) break;
-      k = x0 >> 6;
-      std::uint64_t inverse = ~bits[k] & (~0ULL << (x0 & 63));
-      while (inverse == 0) inverse = ~bits[++k];  // bits[words] == 0 ends every run
-      const int x1 = std::min(w, 64 * k + std::countr_zero(inverse));
-      // A row holds at most ceil(w / 2) runs, so n stays inside the workspace's run buffers.
-      ws.run_x0[n] = static_cast<std::uint16_t>(x0);
-      ws.run_x1[n] = static_cast<std::uint16_t>(x1 - 1);
-      ws.run_y[n] = static_cast<std::uint16_t>(y);
-      ws.parent[n] = n;
-      ++n;
-      x = x1;
+    // Runs from bit transitions: bit i of t is set where pixel i differs from pixel i - 1 (pixel -1 and the pixels
+    // from w on are clear, bits[words] == 0 ends a run reaching the row's end), so the set bits alternate between a
+    // run's first pixel and the pixel after its last; ctz visits them in order.
+    std::uint64_t carry = 0;  // the previous word's top bit
+    bool in_run = false;
+    int x0 = 0;
+    for (int k = 0; k <= words; ++k) {
+      const std::uint64_t word = bits[k];
+      std::uint64_t t = word ^ ((word << 1) | carry);
+      carry = word >> 63;
+      while (t != 0) {
+        const int b = 64 * k + std::countr_zero(t);
+        t &= t - 1;
+        if (!in_run) {
+          x0 = b;
+        } else {
+          // A row holds at most ceil(w / 2) runs, so n stays inside the workspace's run buffers.
+          ws.run_x0[n] = static_cast<std::uint16_t>(x0);
+          ws.run_x1[n] = static_cast<std::uint16_t>(b - 1);
+          ws.run_y[n] = static_cast<std::uint16_t>(y);
+          ws.parent[n] = n;
+          ++n;
+        }
+        in_run = !in_run;
+      }
     }
   }
   ws.row_first_run[h] = n;
