@@ -270,6 +270,14 @@ int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int r
   return h > 1 ? h - 1 : h;  // the last point is the first again
 }
 
+// std::lround of a frame coordinate (|v| < 2^31) without the library call: truncate (v - t is then exact), then one
+// step away from zero when the dropped part is at least a half.
+inline int round_half_away(double v) noexcept {
+  const int t = static_cast<int>(v);
+  const double f = v - t;
+  return t + (f >= 0.5 ? 1 : 0) - (f <= -0.5 ? 1 : 0);
+}
+
 // Whether each side of `quad` runs over dark pixels of the mask (a pixel 1 px inside the side, one sample a pixel
 // along it) for at least 2/3 of its samples: a broken ring's hull quad does, a letter's or a blob's does not.
 bool sides_on_dark(const std::uint8_t* dark, int stride, int width, int height, const QuadCandidate& quad) noexcept {
@@ -281,7 +289,7 @@ bool sides_on_dark(const std::uint8_t* dark, int stride, int width, int height, 
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector2d p = a + (b - a) * ((i + 0.5) / n);
       const Eigen::Vector2d q = p + (centre - p) * (1.0 / std::max(1.0, (centre - p).norm()));
-      const int x = static_cast<int>(std::lround(q.x())), y = static_cast<int>(std::lround(q.y()));
+      const int x = round_half_away(q.x()), y = round_half_away(q.y());
       if (x < 0 || y < 0 || x >= width || y >= height) continue;
       on += dark[static_cast<std::ptrdiff_t>(y + 1) * stride + (x + 1)] != 0 ? 1 : 0;
     }
