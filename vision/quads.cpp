@@ -11,6 +11,9 @@ namespace {
 // Clockwise on screen (y down): E, SE, S, SW, W, NW, N, NE.
 constexpr int kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
 constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+// After a step in direction d, the search starts just after the clear pixel it came from (the backtrack): d + 6
+// for a diagonal step, d + 7 for a straight one (mod 8).
+constexpr int kNextSearch[8] = {7, 7, 1, 1, 3, 3, 5, 5};
 
 // Traces the outer boundary from (x, y), the component's top-left pixel. Returns the point count, or -1 when
 // the boundary is longer than `cap` points.
@@ -58,7 +61,7 @@ int trace_contour(const std::uint8_t* dark, int stride, int sx, int sy, int cap,
       ++count;
     }
     // Next search starts just after the clear pixel we came from (the backtrack), clockwise.
-    search = (d & 1) ? (d + 6) & 7 : (d + 7) & 7;
+    search = kNextSearch[d];
   }
 }
 
