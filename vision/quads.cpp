@@ -331,6 +331,13 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
   for (std::int32_t k = 0; k < ws.candidate_count; ++k) {
     const std::int32_t r = ws.candidates[k];
     const int bw = ws.box_x1[r] - ws.box_x0[r] + 1, bh = ws.box_y1[r] - ws.box_y0[r] + 1;
+    // Any quad fitted to the component (traced or hull) has its corners on pixel centres inside the box, so its
+    // sides add up to at most the box's perimeter through those centres, 2 (bw + bh - 2); quad_from_contour drops a
+    // quad whose sides add up to less than 4 x 0.7 min_marker_side_px. Such a component is not traced.
+    if (10 * 2 * (bw + bh - 2) < 28 * params.min_marker_side_px) {
+      ++ws.result.rejected.shape;
+      continue;
+    }
     // A quad's boundary is about its box perimeter; ragged blobs are longer and are dropped early.
     const std::int64_t left = budget - work.contour_points;
     if (left <= 0) {
