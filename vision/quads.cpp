@@ -11,12 +11,17 @@ namespace {
 // Clockwise on screen (y down): E, SE, S, SW, W, NW, N, NE.
 constexpr int kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
 constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+// After a step in direction d, the search starts just after the clear pixel it came from (the backtrack): d + 6
+// for a diagonal step, d + 7 for a straight one (mod 8).
+constexpr int kNextSearch[8] = {7, 7, 1, 1, 3, 3, 5, 5};
 
 // Traces the outer boundary from (x, y), the component's top-left pixel. Returns the point count, or -1 when
 // the boundary is longer than `cap` points.
 int trace_contour(const std::uint8_t* dark, int stride, int sx, int sy, int cap, std::int16_t* out_x,
                   std::int16_t* out_y, std::int64_t& steps) noexcept {
-  const int offsets[8] = {1, stride + 1, stride, stride - 1, -1, -stride - 1, -stride, -stride + 1};
+  // Twice round, so that a search from any direction reads 8 consecutive entries.
+  const int offsets[16] = {1, stride + 1, stride, stride - 1, -1, -stride - 1, -stride, -stride + 1,
+                           1, stride + 1, stride, stride - 1, -1, -stride - 1, -stride, -stride + 1};
   const std::uint8_t* start = dark + static_cast<std::ptrdiff_t>(sy + 1) * stride + (sx + 1);
   const std::uint8_t* p = start;
   int x = sx, y = sy;
@@ -29,10 +34,9 @@ int trace_contour(const std::uint8_t* dark, int stride, int sx, int sy, int cap,
   int first_dir = -1;
   for (;;) {
     int d = -1;
-    for (int k = 0; k < 8; ++k) {
-      const int dir = (search + k) & 7;
-      if (p[offsets[dir]] != 0) {
-        d = dir;
+    for (int k = search; k < search + 8; ++k) {
+      if (p[offsets[k]] != 0) {
+        d = k & 7;
         break;
       }
     }
@@ -57,12 +61,18 @@ int trace_contour(const std::uint8_t* dark, int stride, int sx, int sy, int cap,
       ++count;
     }
     // Next search starts just after the clear pixel we came from (the backtrack), clockwise.
-    search = (d & 1) ? (d + 6) & 7 : (d + 7) & 7;
+    search = kNextSearch[d];
   }
 }
 
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) noexcept {
   return a.x() * b.y() - a.y() * b.x();
+}
+
+// Twice the signed area of the triangle (a, b, point i), exact: contour coordinates are below 2^14, so each
+// product is below 2^29 and the difference below 2^30.
+inline int cross_at(const std::int16_t* xs, const std::int16_t* ys, int ax, int ay, int dx, int dy, int i) noexcept {
+  return dx * (ys[i] - ay) - dy * (xs[i] - ax);
 }
 
 // Whether every boundary point lies near the chord of its side between the corners idx (contour order, cyclic);
@@ -74,16 +84,20 @@ bool sides_fit(const std::int16_t* xs, const std::int16_t* ys, int m, const int 
   *side_max = 0.0;
   for (int s = 0; s < 4; ++s) {
     const int a = idx[s], b = idx[(s + 1) & 3];
-    const Eigen::Vector2d pa(xs[a], ys[a]), pb(xs[b], ys[b]);
-    const Eigen::Vector2d dir = pb - pa;
-    const double len = dir.norm();
+    const int ax = xs[a], ay = ys[a], dx = xs[b] - ax, dy = ys[b] - ay;
+    const double len = std::sqrt(static_cast<double>(dx * dx + dy * dy));
     if (len < 2.0) return false;
     *side_sum += len;
     *side_min = std::min(*side_min, len);
     *side_max = std::max(*side_max, len);
     const double tol = (slack_px + 0.06 * len) * len;  // distance * len, compared without a division
-    for (int i = a; i != b; i = (i + 1 == m) ? 0 : i + 1) {
-      if (std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y()))) > tol) return false;
+    // The points a .. b - 1, cyclic: a .. m - 1 and 0 .. b - 1 when the side wraps.
+    const int end = b > a ? b : m;
+    for (int i = a; i < end; ++i) {
+      if (std::abs(cross_at(xs, ys, ax, ay, dx, dy, i)) > tol) return false;
+    }
+    for (int i = 0; b <= a && i < b; ++i) {
+      if (std::abs(cross_at(xs, ys, ax, ay, dx, dy, i)) > tol) return false;
     }
   }
   return true;
@@ -91,22 +105,36 @@ bool sides_fit(const std::int16_t* xs, const std::int16_t* ys, int m, const int 
 
 // Moves each corner, in turn, to the contour point between its two neighbours farthest from their chord (the
 // inscribed quad's area only grows), until no corner moves or after kSpreadRounds passes over the four: at most
-// kSpreadRounds x m points. The corners keep their cyclic order.
+// kSpreadRounds x m points. The corners keep their cyclic order. A corner whose neighbours have not moved since it
+// was last placed is where it would be placed again (the first farthest point, ties keep it), and is skipped.
 constexpr int kSpreadRounds = 3;
 void spread_corners(const std::int16_t* xs, const std::int16_t* ys, int m, int idx[4]) noexcept {
+  bool stale[4] = {true, true, true, true};
   for (int round = 0; round < kSpreadRounds; ++round) {
     bool moved = false;
     for (int k = 0; k < 4; ++k) {
+      if (!stale[k]) continue;
+      stale[k] = false;
       const int a = idx[(k + 3) & 3], b = idx[(k + 1) & 3];
-      const Eigen::Vector2d pa(xs[a], ys[a]), dir = Eigen::Vector2d(xs[b], ys[b]) - pa;
+      const int ax = xs[a], ay = ys[a], dx = xs[b] - ax, dy = ys[b] - ay;
       int best = idx[k];
-      double best_d = std::abs(cross(dir, Eigen::Vector2d(xs[best] - pa.x(), ys[best] - pa.y())));
-      for (int i = (a + 1 == m) ? 0 : a + 1; i != b; i = (i + 1 == m) ? 0 : i + 1) {
-        const double d = std::abs(cross(dir, Eigen::Vector2d(xs[i] - pa.x(), ys[i] - pa.y())));
+      int best_d = std::abs(cross_at(xs, ys, ax, ay, dx, dy, best));
+      // The points a + 1 .. b - 1, cyclic.
+      const int first = a + 1 == m ? 0 : a + 1;
+      const int end = b >= first ? b : m;
+      for (int i = first; i < end; ++i) {
+        const int d = std::abs(cross_at(xs, ys, ax, ay, dx, dy, i));
         if (d > best_d) best_d = d, best = i;
       }
-      moved |= best != idx[k];
-      idx[k] = best;
+      for (int i = 0; b < first && i < b; ++i) {
+        const int d = std::abs(cross_at(xs, ys, ax, ay, dx, dy, i));
+        if (d > best_d) best_d = d, best = i;
+      }
+      if (best != idx[k]) {
+        moved = true;
+        stale[(k + 3) & 3] = stale[(k + 1) & 3] = true;
+        idx[k] = best;
+      }
     }
     if (!moved) return;
   }
@@ -114,37 +142,40 @@ void spread_corners(const std::int16_t* xs, const std::int16_t* ys, int m, int i
 
 // Farthest-point corners of a closed contour; false when it is not a plausible quad. `refit`: set when the
 // corners were fitted a second time (spread_corners).
-bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, const std::int16_t* ys, int m,
-                       QuadCandidate* quad, bool* refit) noexcept {
+bool quad_from_contour(const DetectorParams& params, bool second_fit, const std::int16_t* xs, const std::int16_t* ys,
+                       int m, QuadCandidate* quad, bool* refit) noexcept {
   if (m < 8) return false;
-  double mx = 0.0, my = 0.0;
+  // The point farthest from the centroid, in exact integers: m times its offset from the centroid (m <= 8192
+  // points of coordinates < 2^14: below 2^27, squared below 2^54).
+  std::int64_t sx = 0, sy = 0;
   for (int i = 0; i < m; ++i) {
-    mx += xs[i];
-    my += ys[i];
+    sx += xs[i];
+    sy += ys[i];
   }
-  mx /= m;
-  my /= m;
   int i0 = 0;
-  double best = -1.0;
+  std::int64_t best = -1;
   for (int i = 0; i < m; ++i) {
-    const double d = (xs[i] - mx) * (xs[i] - mx) + (ys[i] - my) * (ys[i] - my);
+    const std::int64_t ox = static_cast<std::int64_t>(m) * xs[i] - sx, oy = static_cast<std::int64_t>(m) * ys[i] - sy;
+    const std::int64_t d = ox * ox + oy * oy;
     if (d > best) best = d, i0 = i;
   }
-  int i2 = 0;
-  best = -1.0;
+  // Integer from here on (exact, as cross_at): the same points as in doubles, fewer instructions.
+  const int ax = xs[i0], ay = ys[i0];
+  int i2 = 0, far = -1;
   for (int i = 0; i < m; ++i) {
-    const double d = (xs[i] - xs[i0]) * (xs[i] - xs[i0]) + (ys[i] - ys[i0]) * (ys[i] - ys[i0]);
-    if (d > best) best = d, i2 = i;
+    const int d = (xs[i] - ax) * (xs[i] - ax) + (ys[i] - ay) * (ys[i] - ay);
+    if (d > far) far = d, i2 = i;
   }
-  const double ax = xs[i0], ay = ys[i0], bx = xs[i2] - ax, by = ys[i2] - ay;
+  const int bx = xs[i2] - ax, by = ys[i2] - ay;
   int i1 = -1, i3 = -1;
-  double dmax = 0.0, dmin = 0.0;
+  int smax = 0, smin = 0;
   for (int i = 0; i < m; ++i) {
-    const double s = bx * (ys[i] - ay) - by * (xs[i] - ax);
-    if (s > dmax) dmax = s, i1 = i;
-    if (s < dmin) dmin = s, i3 = i;
+    const int s = cross_at(xs, ys, ax, ay, bx, by, i);
+    if (s > smax) smax = s, i1 = i;
+    if (s < smin) smin = s, i3 = i;
   }
   if (i1 < 0 || i3 < 0) return false;
+  const double dmax = smax, dmin = smin;
   int idx[4] = {i0, i1, i2, i3};
   std::sort(idx, idx + 4);
   if (idx[0] == idx[1] || idx[1] == idx[2] || idx[2] == idx[3]) return false;
@@ -154,9 +185,9 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
     // A thin quad (a steep view) with blurred corners: the farthest-point corners can land mid-side. One second
     // fit from the corners moved to the inscribed quad's locally largest area, for thin contours only (their extent
     // across the diagonal i0-i2 under 0.8 of its length: a rectangle longer than ~2:1; a square's is 1).
-    const double diagonal_sq = bx * bx + by * by;
+    const double diagonal_sq = static_cast<double>(bx * bx + by * by);
     const bool thin = (dmax - dmin) * (dmax - dmin) < 0.64 * diagonal_sq * diagonal_sq;
-    if (!params.refit_quad_corners || !thin) return false;
+    if (!second_fit || !thin) return false;
     *refit = true;
     spread_corners(xs, ys, m, idx);
     if (!sides_fit(xs, ys, m, idx, 2.0, &side_sum, &side_min, &side_max)) return false;
@@ -192,16 +223,28 @@ bool quad_from_contour(const DetectorParams& params, const std::int16_t* xs, con
 // component's runs (each row's outermost dark pixels), so a contour cut short by its cap does not matter.
 constexpr int kHullRows = 32;
 constexpr int kHullCap = 4 * kHullRows + 4;
-// `visited` counts the runs looked at (charged to the contour budget; a row's runs are in x order, and those
-// right of the component's box are not looked at).
-int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int rows, int x_last, std::int16_t* hx,
-                   std::int16_t* hy, std::int64_t& visited) noexcept {
+// `visited` counts the runs looked at (charged to the contour budget; a row's runs are in x order: those left of
+// the component's box are skipped by bisection, those right of it are not looked at).
+int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int rows, int x_first, int x_last,
+                   std::int16_t* hx, std::int16_t* hy, std::int64_t& visited) noexcept {
   // Points sorted by (y, x): each row's leftmost and rightmost pixel of the component.
   std::int16_t px[2 * kHullRows], py[2 * kHullRows];
   int n = 0;
   for (int r = 0; r < rows; ++r) {
     int lo = INT16_MAX, hi = INT16_MIN;
-    for (std::int32_t i = ws.row_first_run[y0 + r]; i < ws.row_first_run[y0 + r + 1]; ++i) {
+    // The row's first run ending at or right of the box's left edge, by bisection (the runs of a row are in x
+    // order, disjoint, so their ends are too): the runs left of the box are not looked at.
+    std::int32_t first = ws.row_first_run[y0 + r], last = ws.row_first_run[y0 + r + 1];
+    while (first < last) {
+      const std::int32_t mid = first + (last - first) / 2;
+      ++visited;
+      if (ws.run_x1[mid] < x_first) {
+        first = mid + 1;
+      } else {
+        last = mid;
+      }
+    }
+    for (std::int32_t i = first; i < ws.row_first_run[y0 + r + 1]; ++i) {
       ++visited;
       if (ws.run_x0[i] > x_last) break;
       if (ws.parent[i] != root) continue;
@@ -230,6 +273,14 @@ int component_hull(const DetectorWorkspace& ws, std::int32_t root, int y0, int r
   return h > 1 ? h - 1 : h;  // the last point is the first again
 }
 
+// std::lround of a frame coordinate (|v| < 2^31) without the library call: truncate (v - t is then exact), then one
+// step away from zero when the dropped part is at least a half.
+inline int round_half_away(double v) noexcept {
+  const int t = static_cast<int>(v);
+  const double f = v - t;
+  return t + (f >= 0.5 ? 1 : 0) - (f <= -0.5 ? 1 : 0);
+}
+
 // Whether each side of `quad` runs over dark pixels of the mask (a pixel 1 px inside the side, one sample a pixel
 // along it) for at least 2/3 of its samples: a broken ring's hull quad does, a letter's or a blob's does not.
 bool sides_on_dark(const std::uint8_t* dark, int stride, int width, int height, const QuadCandidate& quad) noexcept {
@@ -241,7 +292,7 @@ bool sides_on_dark(const std::uint8_t* dark, int stride, int width, int height, 
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector2d p = a + (b - a) * ((i + 0.5) / n);
       const Eigen::Vector2d q = p + (centre - p) * (1.0 / std::max(1.0, (centre - p).norm()));
-      const int x = static_cast<int>(std::lround(q.x())), y = static_cast<int>(std::lround(q.y()));
+      const int x = round_half_away(q.x()), y = round_half_away(q.y());
       if (x < 0 || y < 0 || x >= width || y >= height) continue;
       on += dark[static_cast<std::ptrdiff_t>(y + 1) * stride + (x + 1)] != 0 ? 1 : 0;
     }
@@ -280,6 +331,13 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
   for (std::int32_t k = 0; k < ws.candidate_count; ++k) {
     const std::int32_t r = ws.candidates[k];
     const int bw = ws.box_x1[r] - ws.box_x0[r] + 1, bh = ws.box_y1[r] - ws.box_y0[r] + 1;
+    // Any quad fitted to the component (traced or hull) has its corners on pixel centres inside the box, so its
+    // sides add up to at most the box's perimeter through those centres, 2 (bw + bh - 2); quad_from_contour drops a
+    // quad whose sides add up to less than 4 x 0.7 min_marker_side_px. Such a component is not traced.
+    if (10 * 2 * (bw + bh - 2) < 28 * params.min_marker_side_px) {
+      ++ws.result.rejected.shape;
+      continue;
+    }
     // A quad's boundary is about its box perimeter; ragged blobs are longer and are dropped early.
     const std::int64_t left = budget - work.contour_points;
     if (left <= 0) {
@@ -292,15 +350,21 @@ Status fit_quads(const DetectorParams& params, DetectorWorkspace& ws, int width,
     work.contour_points += steps;
     QuadCandidate quad;
     bool refit = false;
-    bool fitted = m >= 0 && quad_from_contour(params, ws.contour_x, ws.contour_y, m, &quad, &refit);
-    if (!fitted && params.refit_quad_corners && bh <= kHullRows) {
-      // A ragged contour of few rows (a small tag, a steep one): the quad of its convex hull.
+    // The second fits are for tags the first fit missed. Every one they rescued on the photograph sets (8 of 30,178
+    // fits: 5 steep sheet, 3 tiny tags) had a box at least 12 px across both ways; a component under 2/3 of
+    // min_marker_side_px across (text strokes, wires: most of the clutter) gets none.
+    const bool second_fit = params.refit_quad_corners && 3 * std::min(bw, bh) >= 2 * params.min_marker_side_px;
+    bool fitted = m >= 0 && quad_from_contour(params, second_fit, ws.contour_x, ws.contour_y, m, &quad, &refit);
+    if (!fitted && second_fit && bh <= kHullRows) {
+      // A ragged contour of few rows (a small tag, a steep one): the quad of its convex hull (also after a failed
+      // corner refit of a thin contour: none of 18,094 such hull fits gave a tag on the photograph sets, but 1 of the
+      // hard set's tags at full resolution and 3 at half resolution come from one).
       std::int16_t hx[kHullCap], hy[kHullCap];
-      const int hm = component_hull(ws, r, ws.box_y0[r], bh, ws.box_x1[r], hx, hy, work.contour_points);
+      const int hm = component_hull(ws, r, ws.box_y0[r], bh, ws.box_x0[r], ws.box_x1[r], hx, hy, work.contour_points);
       bool unused = false;
       refit = true;
-      fitted =
-          quad_from_contour(params, hx, hy, hm, &quad, &unused) && sides_on_dark(ws.dark, stride, width, height, quad);
+      fitted = quad_from_contour(params, false, hx, hy, hm, &quad, &unused) &&
+               sides_on_dark(ws.dark, stride, width, height, quad);
     }
     work.corner_refits += refit ? 1 : 0;
     if (!fitted) {

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace arkin::vision {
 namespace {
@@ -13,22 +16,28 @@ std::uint64_t load8(const std::uint8_t* p) noexcept {
   return v;
 }
 
+// The 0/1 bytes p[0..63] as the bits of one word (bit i = p[i]). SSE2: the low bit of each byte shifted to its top
+// bit (0/1 bytes: nothing crosses into the next byte), 16 bytes a movemask; elsewhere the multiply gathers the low
+// bit of each of 8 bytes into the top byte.
+std::uint64_t pack_64(const std::uint8_t* p) noexcept {
+  std::uint64_t word = 0;
+#if defined(__SSE2__)
+  for (int q = 0; q < 4; ++q) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * q));
+    word |= static_cast<std::uint64_t>(static_cast<unsigned>(_mm_movemask_epi8(_mm_slli_epi16(v, 7)))) << (16 * q);
+  }
+#else
+  for (int part = 0; part < 8; ++part) word |= ((load8(p + 8 * part) * 0x0102040810204080ULL) >> 56) << (8 * part);
+#endif
+  return word;
+}
+
 std::int32_t find_root(std::int32_t* parent, std::int32_t i) noexcept {
   while (parent[i] != i) {
     parent[i] = parent[parent[i]];  // path halving
     i = parent[i];
   }
   return i;
-}
-
-void unite(std::int32_t* parent, std::int32_t a, std::int32_t b) noexcept {
-  a = find_root(parent, a);
-  b = find_root(parent, b);
-  if (a < b) {
-    parent[b] = a;
-  } else if (b < a) {
-    parent[a] = b;
-  }
 }
 
 }  // namespace
@@ -42,9 +51,11 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
   for (int y = 0; y < h; ++y) {
     ws.row_first_run[y] = n;
     const std::uint8_t* row = ws.dark + static_cast<std::ptrdiff_t>(y + 1) * stride + 1;
-    // Pack the 0/1 bytes into bits (bit i of word k = pixel 64k + i): the multiply gathers the low bit of each
-    // byte into the top byte.
-    for (int k = 0; k < words; ++k) {
+    // Pack the 0/1 bytes into bits (bit i of word k = pixel 64k + i): whole words by pack_64, the row's last
+    // partial word 8 bytes at a time by the multiply, then byte by byte.
+    const int full_words = w / 64;
+    for (int k = 0; k < full_words; ++k) bits[k] = pack_64(row + 64 * k);
+    for (int k = full_words; k < words; ++k) {
       std::uint64_t word = 0;
       const int x_end = std::min(w, 64 * k + 64);
       int x = 64 * k;
@@ -56,26 +67,31 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
       bits[k] = word;
     }
     bits[words] = 0;
-    // Runs from bit transitions: ctz of the word (or its complement) jumps a whole run at a time.
-    int x = 0;
-    while (x < w) {
-      int k = x >> 6;
-      std::uint64_t word = bits[k] & (~0ULL << (x & 63));
-      while (word == 0 && ++k < words) word = bits[k];
-      if (word == 0) break;
-      const int x0 = 64 * k + std::countr_zero(word);
-      if (x0 >= w) break;
-      k = x0 >> 6;
-      std::uint64_t inverse = ~bits[k] & (~0ULL << (x0 & 63));
-      while (inverse == 0) inverse = ~bits[++k];  // bits[words] == 0 ends every run
-      const int x1 = std::min(w, 64 * k + std::countr_zero(inverse));
-      // A row holds at most ceil(w / 2) runs, so n stays inside the workspace's run buffers.
-      ws.run_x0[n] = static_cast<std::uint16_t>(x0);
-      ws.run_x1[n] = static_cast<std::uint16_t>(x1 - 1);
-      ws.run_y[n] = static_cast<std::uint16_t>(y);
-      ws.parent[n] = n;
-      ++n;
-      x = x1;
+    // Runs from bit transitions: bit i of t is set where pixel i differs from pixel i - 1 (pixel -1 and the pixels
+    // from w on are clear, bits[words] == 0 ends a run reaching the row's end), so the set bits alternate between a
+    // run's first pixel and the pixel after its last; ctz visits them in order.
+    std::uint64_t carry = 0;  // the previous word's top bit
+    bool in_run = false;
+    int x0 = 0;
+    for (int k = 0; k <= words; ++k) {
+      const std::uint64_t word = bits[k];
+      std::uint64_t t = word ^ ((word << 1) | carry);
+      carry = word >> 63;
+      while (t != 0) {
+        const int b = 64 * k + std::countr_zero(t);
+        t &= t - 1;
+        if (!in_run) {
+          x0 = b;
+        } else {
+          // A row holds at most ceil(w / 2) runs, so n stays inside the workspace's run buffers.
+          ws.run_x0[n] = static_cast<std::uint16_t>(x0);
+          ws.run_x1[n] = static_cast<std::uint16_t>(b - 1);
+          ws.run_y[n] = static_cast<std::uint16_t>(y);
+          ws.parent[n] = n;
+          ++n;
+        }
+        in_run = !in_run;
+      }
     }
   }
   ws.row_first_run[h] = n;
@@ -83,20 +99,31 @@ Status segment_components(const DetectorParams& params, DetectorWorkspace& ws, i
   work.pixels_visited += static_cast<std::int64_t>(w) * h;
   work.runs += n;
 
-  // 8-connected runs of consecutive rows belong together.
+  // 8-connected runs of consecutive rows belong together. The root of run i is tracked in ri (no other run of
+  // row y points into i's tree yet, and linking another root under ri keeps ri a root): unite without finding it.
   for (int y = 1; y < h; ++y) {
     std::int32_t j = ws.row_first_run[y - 1];
     const std::int32_t j_end = ws.row_first_run[y];
     for (std::int32_t i = ws.row_first_run[y]; i < ws.row_first_run[y + 1]; ++i) {
       const int x0 = ws.run_x0[i], x1 = ws.run_x1[i];
       while (j < j_end && ws.run_x1[j] + 1 < x0) ++j;
-      for (std::int32_t k = j; k < j_end && ws.run_x0[k] <= x1 + 1; ++k) unite(ws.parent, i, k);
+      std::int32_t ri = i;
+      for (std::int32_t k = j; k < j_end && ws.run_x0[k] <= x1 + 1; ++k) {
+        const std::int32_t rk = find_root(ws.parent, k);
+        if (rk < ri) {
+          ws.parent[ri] = rk;
+          ri = rk;
+        } else if (ri < rk) {
+          ws.parent[rk] = ri;
+        }
+      }
     }
   }
-  // Per-component box and area, accumulated at the root (the root index is below every member's).
+  // Per-component box and area, accumulated at the root (the root index is below every member's). A run's parent
+  // is itself or a run before it, whose parent is already its root: one step finds the root.
   std::int64_t roots = 0;
   for (std::int32_t i = 0; i < n; ++i) {
-    const std::int32_t r = find_root(ws.parent, i);
+    const std::int32_t r = ws.parent[ws.parent[i]];
     ws.parent[i] = r;
     if (r == i) {
       ++roots;

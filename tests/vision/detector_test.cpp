@@ -15,6 +15,7 @@
 #include "base/heap_guard.hpp"
 #include "tests/vision/photo_scenes.hpp"
 #include "vision/refine.hpp"
+#include "vision/segmentation.hpp"
 #include "vision/synthetic.hpp"
 #include "vision/threshold.hpp"
 
@@ -385,6 +386,67 @@ TEST_F(DetectorTest, SmallRaggedContoursGetTheirHullQuadWithoutHeap) {
   EXPECT_GT(found, found_first_fit);
   EXPECT_EQ(wrong, 0);
   std::printf("tiny tags: %d with the hull quads, %d without\n", found, found_first_fit);
+}
+
+// Zig-zag strokes 30 px long and 7 px tall (text, wires): their contours fit no quad and are thin. A component
+// narrower than 2/3 of min_marker_side_px in x or y gets no second fit (no tag the first fit missed was ever that
+// narrow); with a smaller min_marker_side_px the same strokes get it.
+TEST_F(DetectorTest, NarrowClutterGetsNoSecondFit) {
+  ImageView<Gray8> f = frame();
+  for (int y = 0; y < 480; ++y) {
+    for (int x = 0; x < 640; ++x) f.at(x, y) = 255;
+  }
+  int strokes = 0;
+  for (int oy = 40; oy + 7 < 440; oy += 40) {
+    for (int ox = 40; ox + 30 < 600; ox += 60) {
+      for (int x = 0; x < 30; ++x) {
+        const int yc = x % 8 < 4 ? x % 8 : 8 - x % 8;  // 0..4 and back
+        for (int y = yc; y < yc + 3; ++y) f.at(ox + x, oy + y) = 0;
+      }
+      ++strokes;
+    }
+  }
+  heap_guard::Scope guard;
+  const Detections& d = detect(*detector, *ws, f);
+  EXPECT_EQ(guard.allocations(), 0U);
+  ASSERT_TRUE(d.status.is_ok()) << d.status.message();
+  EXPECT_EQ(d.work.candidates, strokes);  // every stroke is traced ...
+  EXPECT_EQ(d.work.quads, 0);             // ... and fits no quad
+  EXPECT_EQ(d.work.corner_refits, 0);     // 7 px < 2/3 x 12 px: no second fit
+  DetectorParams small;
+  small.min_marker_side_px = 8;  // 7 px >= 2/3 x 8 px
+  auto wide = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, small, wide.get()).is_ok());
+  const Detections& e = detect(*wide, *ws, f);
+  EXPECT_EQ(e.work.candidates, strokes);
+  EXPECT_EQ(e.work.corner_refits, strokes);
+  EXPECT_EQ(e.markers.size(), 0U);
+}
+
+// Hard-set frames (bench/vision's seeds) whose tag is found only as the hull quad of a thin contour whose corner
+// refit failed: at half resolution id 446 in three frames, at full resolution id 240 in one. Without the second
+// fit none of them is found.
+TEST_F(DetectorTest, ThinContoursWhoseCornerRefitFailsStillGetTheirHullQuad) {
+  struct Case {
+    int seed, decimate, id;
+  };
+  for (const Case c : {Case{1041, 2, 446}, Case{1051, 2, 446}, Case{1065, 2, 446}, Case{1196, 1, 240}}) {
+    SyntheticScene scene;
+    make_scene(SceneSet::kHard, *family, static_cast<std::uint64_t>(c.seed), &scene);
+    render(scene);
+    const auto finds = [&](bool refit) {
+      DetectorParams p;
+      p.decimate = c.decimate;
+      p.refit_quad_corners = refit;
+      auto d = std::make_unique<Detector>();
+      EXPECT_TRUE(make_detector(*family, p, d.get()).is_ok());
+      const Detections& r = detect(*d, *ws, frame());
+      EXPECT_TRUE(r.status.is_ok()) << r.status.message();
+      return std::any_of(r.markers.begin(), r.markers.end(), [&](const Detection& m) { return m.id == c.id; });
+    };
+    EXPECT_TRUE(finds(true)) << "seed " << c.seed;
+    EXPECT_FALSE(finds(false)) << "seed " << c.seed;
+  }
 }
 
 TEST_F(DetectorTest, GridOfTinySquaresHitsTheQuadCapWithAStatus) {
@@ -760,6 +822,69 @@ TEST_F(DetectorTest, BandedThresholdEqualsItsPlainDefinition) {
         EXPECT_GT(dark, w > 32 ? 500 : 0) << w << "x" << h << " tile " << tile;
       }
     }
+  }
+}
+
+// The runs of the mask (packed 64 pixels a word) are the dark stretches of each row, for widths with and without a
+// partial last word, random masks and rows ending dark; each run's component root is the smallest run of its
+// 8-connected component.
+TEST_F(DetectorTest, RunsEqualThePlainScanOfTheMask) {
+  std::uint32_t lcg = 7;
+  for (const int w : {16, 63, 64, 65, 203, 640}) {
+    const int h = 37, stride = w + 2;
+    std::memset(ws->dark, 0, static_cast<std::size_t>(stride) * (h + 2));
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        lcg = lcg * 1664525U + 1013904223U;
+        ws->dark[static_cast<std::size_t>((y + 1) * stride + x + 1)] = (lcg >> 28) < (y % 3 == 0 ? 12U : 6U);
+      }
+    }
+    WorkCounter work;
+    (void)segment_components(DetectorParams{}, *ws, w, h, work);
+    std::int32_t n = 0;
+    int mismatched = 0;
+    for (int y = 0; y < h; ++y) {
+      EXPECT_EQ(ws->row_first_run[y], n) << w;
+      const std::uint8_t* row = ws->dark + static_cast<std::ptrdiff_t>(y + 1) * stride + 1;
+      for (int x = 0; x < w;) {
+        if (row[x] == 0) {
+          ++x;
+          continue;
+        }
+        int x1 = x;
+        while (x1 + 1 < w && row[x1 + 1] != 0) ++x1;
+        mismatched += n >= ws->run_count || ws->run_x0[n] != x || ws->run_x1[n] != x1 || ws->run_y[n] != y;
+        ++n;
+        x = x1 + 1;
+      }
+    }
+    EXPECT_EQ(ws->run_count, n) << w;
+    EXPECT_EQ(mismatched, 0) << w;
+    EXPECT_GT(n, 3 * h) << w;
+    // Components: every run labelled with the smallest run of its 8-connected component, by relaxation.
+    std::vector<std::int32_t> label(static_cast<std::size_t>(n));
+    for (std::int32_t i = 0; i < n; ++i) label[static_cast<std::size_t>(i)] = i;
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::int32_t i = 0; i < n; ++i) {
+        const int y = ws->run_y[i];
+        for (std::int32_t k = y > 0 ? ws->row_first_run[y - 1] : 0; y > 0 && k < ws->row_first_run[y]; ++k) {
+          if (ws->run_x0[k] > ws->run_x1[i] + 1 || ws->run_x1[k] + 1 < ws->run_x0[i]) {
+            continue;
+          }
+          std::int32_t& a = label[static_cast<std::size_t>(i)];
+          std::int32_t& b = label[static_cast<std::size_t>(k)];
+          if (a != b) a = b = std::min(a, b), changed = true;
+        }
+      }
+    }
+    int relabelled = 0, merged = 0;
+    for (std::int32_t i = 0; i < n; ++i) {
+      relabelled += ws->parent[i] != label[static_cast<std::size_t>(i)];
+      merged += label[static_cast<std::size_t>(i)] != i;
+    }
+    EXPECT_EQ(relabelled, 0) << w;
+    EXPECT_GT(merged, n / 4) << w;
   }
 }
 
