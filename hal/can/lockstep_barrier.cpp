@@ -1,5 +1,6 @@
 #include "hal/can/lockstep_barrier.hpp"
 
+#include <algorithm>
 #include <ctime>
 
 namespace arkin::hal {
@@ -62,16 +63,21 @@ bool LockstepMasterPort::receive(CanFrame& out) noexcept {
   return true;
 }
 
-void LockstepMasterPort::step_peer(std::int64_t t_ns) noexcept {
-  if (lost_) return;
-  ++steps_;
-  if (!inner_.send(make_lockstep_frame(kLockstepBarrierId, t_ns))) {
-    lost_ = true;
-    sync_counters();
-    return;
+bool LockstepMasterPort::send_barrier(std::int64_t t_ns, std::int64_t deadline) noexcept {
+  const CanFrame barrier = make_lockstep_frame(kLockstepBarrierId, t_ns);
+  // Bounded by the deadline: a full transmit queue drains within milliseconds.
+  for (;;) {
+    if (inner_.send(barrier)) {
+      ++barriers_sent_;
+      return true;
+    }
+    if (wall_ns() >= deadline) return false;
+    const timespec pause{0, 1'000'000};
+    nanosleep(&pause, nullptr);
   }
-  ++barriers_sent_;
-  const std::int64_t deadline = wall_ns() + echo_timeout_ns_;
+}
+
+bool LockstepMasterPort::await_echo(std::int64_t t_ns, std::int64_t deadline) noexcept {
   // Bounded by the deadline: every pass waits for the socket or finds a frame.
   for (;;) {
     CanFrame f;
@@ -79,11 +85,8 @@ void LockstepMasterPort::step_peer(std::int64_t t_ns) noexcept {
       std::int64_t echoed = 0;
       if (is_lockstep_frame(f, kLockstepEchoId, echoed)) {
         ++echoes_taken_;
-        if (echoed == t_ns) {
-          sync_counters();
-          return;
-        }
-        continue;  // the echo of a step that timed out: not this step's end
+        if (echoed == t_ns) return true;
+        continue;  // the echo of an earlier probe or of a step that timed out: not this one
       }
       if (count_ == pending_.size()) {
         ++overflows_;
@@ -94,16 +97,36 @@ void LockstepMasterPort::step_peer(std::int64_t t_ns) noexcept {
       ++count_;
     }
     const std::int64_t left = deadline - wall_ns();
-    if (left <= 0) break;
+    if (left <= 0) return false;
     inner_.wait_readable(left < 10'000'000 ? left : 10'000'000);
   }
-  lost_ = true;
+}
+
+void LockstepMasterPort::step_peer(std::int64_t t_ns) noexcept {
+  if (lost_) return;
+  ++steps_;
+  const std::int64_t deadline = wall_ns() + step_timeout_ns_;
+  lost_ = !send_barrier(t_ns, deadline) || !await_echo(t_ns, deadline);
   sync_counters();
 }
 
-bool LockstepMasterPort::probe() noexcept {
-  step_peer(-1);
-  return !lost_;
+bool LockstepMasterPort::probe(std::int64_t timeout_ns) noexcept {
+  if (lost_) return false;
+  // A time of this port's own: another master's probe on the bus is not taken for this one's.
+  const std::int64_t t = -1 - (wall_ns() & 0x3FFFFFFFFFFF);
+  const std::int64_t deadline = wall_ns() + timeout_ns;
+  // Bounded: one attempt per 100 ms until the deadline.
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const std::int64_t resend = std::min(deadline, wall_ns() + 100'000'000);
+    if (send_barrier(t, resend) && await_echo(t, resend)) {
+      sync_counters();
+      return true;
+    }
+    if (wall_ns() >= deadline) break;
+  }
+  lost_ = true;
+  sync_counters();
+  return false;
 }
 
 // ---- The arm's side.
@@ -117,6 +140,7 @@ bool LockstepArmPort::next_barrier(std::int64_t& t_ns) noexcept {
   // Frames after a barrier stay in the socket until that barrier is echoed.
   for (std::size_t budget = before_.size() + 1; budget > 0 && inner_.receive(f); --budget) {
     if (is_lockstep_frame(f, kLockstepBarrierId, barrier_t_)) {
+      if (barrier_t_ < 0) head_ = count_ = 0;  // a probe: what came before it belongs to an earlier run
       have_barrier_ = true;
       t_ns = barrier_t_;
       return true;

@@ -32,13 +32,15 @@ bool is_lockstep_frame(const CanFrame& frame, std::uint32_t id, std::int64_t& t_
 // The master's side: a transport over `inner` whose step(t) is the remote peer's step.
 class LockstepMasterPort final : public CanTransport {
  public:
-  // echo_timeout_ns: how long (wall clock) one step waits for the echo before the peer counts as lost.
-  explicit LockstepMasterPort(CanTransport& inner, std::int64_t echo_timeout_ns = 2'000'000'000) noexcept
-      : inner_(inner), echo_timeout_ns_(echo_timeout_ns) {}
+  // step_timeout_ns: how long (wall clock) one step waits for its echo before the peer counts as lost. Lockstep has
+  // no deadline: the default outlasts a loaded host's stalls (seconds in an emulated guest).
+  explicit LockstepMasterPort(CanTransport& inner, std::int64_t step_timeout_ns = 20'000'000'000) noexcept
+      : inner_(inner), step_timeout_ns_(step_timeout_ns) {}
 
-  // Before anything else is sent: is a lockstep arm there? A barrier at t < 0 is echoed without stepping the arm.
-  // False (and lost) when no echo comes within the timeout.
-  bool probe() noexcept;
+  // Before anything else is sent: is a lockstep arm there? A barrier at a negative time (this port's own) is echoed
+  // without a step and resets the arm's drives, re-sent every 100 ms (an arm that binds its socket late still
+  // answers). False (and lost) when no echo comes within timeout_ns.
+  bool probe(std::int64_t timeout_ns = 2'000'000'000) noexcept;
   // Sends the barrier for t and waits for its echo, keeping the frames before it for receive(). Once a step
   // has timed out the peer is lost: later steps return at once (the master then sees silent drives).
   void step_peer(std::int64_t t_ns) noexcept;
@@ -58,9 +60,13 @@ class LockstepMasterPort final : public CanTransport {
 
  private:
   void sync_counters() noexcept;
+  // Sends the barrier for t (re-tried on a full queue until `deadline`); false when it could not go out.
+  bool send_barrier(std::int64_t t_ns, std::int64_t deadline) noexcept;
+  // Waits for the echo of t until `deadline`, keeping the frames before it; true when it came.
+  bool await_echo(std::int64_t t_ns, std::int64_t deadline) noexcept;
 
   CanTransport& inner_;
-  std::int64_t echo_timeout_ns_;
+  std::int64_t step_timeout_ns_;
   std::array<CanFrame, limits::kRxQueue> pending_{};
   std::size_t head_ = 0, count_ = 0;
   bool lost_ = false;
@@ -75,7 +81,8 @@ class LockstepArmPort final : public CanTransport {
   explicit LockstepArmPort(CanTransport& inner) noexcept : inner_(inner) {}
 
   // Reads what is pending up to the next barrier; true (and its time) once one is there. Step the arm to t_ns,
-  // then call echo(t_ns); t_ns < 0 is the master's probe: echo it without a step.
+  // then call echo(t_ns); t_ns < 0 is a master's probe: reset the drives (a new run starts) and echo it without
+  // a step.
   bool next_barrier(std::int64_t& t_ns) noexcept;
   Status echo(std::int64_t t_ns) noexcept;
   [[nodiscard]] std::uint64_t overflows() const noexcept { return overflows_; }

@@ -7,12 +7,14 @@ namespace arkin::hal {
 
 namespace {
 
-// Fastest speed from which constant deceleration a stops within `distance` in whole steps of dt: the
-// discrete form of sqrt(2 a d), so braking ends on the target instead of overshooting it.
+// Fastest speed for the next step of dt from which braking by a*dt per step lands exactly on `distance`: speeds
+// v, v - a dt, ..., v - m a dt with the last one in [0, a dt], so the step onto the target (and the stop after it)
+// stays within a. m is the whole number of steps with m(m+1)/2 <= distance / (a dt^2) <= (m+1)(m+2)/2; for a whole
+// m this is m a dt, the discrete form of sqrt(2 a d).
 double braking_speed(double distance, double a, double dt) noexcept {
   const double step = a * dt * dt;
-  const double n = std::sqrt(0.25 + 2.0 * distance / step) - 0.5;
-  return n * a * dt;
+  const double m = std::floor(std::sqrt(0.25 + 2.0 * distance / step) - 0.5);
+  return distance / ((m + 1.0) * dt) + 0.5 * m * a * dt;
 }
 
 // Moves joint j of `state` toward `target` under its limits; returns the flags that applied.
@@ -33,9 +35,9 @@ std::uint32_t limit_step(const JointLimits& lim, double dt, double target, doubl
   }
   double v_new = v + dv;
   double p_new = p + v_new * dt;
-  // Arrive without overshoot when stopping on the target stays within a_max. A target that came in closer than
-  // the joint's braking distance cannot be: the joint brakes at a_max past it and comes back (the braking cap
-  // above then turns it round), rather than stopping in one cycle.
+  // Arrive without overshoot when stopping on the target stays within a_max (the braking cap's profile always
+  // does). A target that came in closer than the joint's braking distance cannot be: the joint brakes at a_max past
+  // it and comes back (the braking cap above then turns it round), rather than stopping in one cycle.
   const bool passes = (err >= 0.0 && p_new > target) || (err <= 0.0 && p_new < target);
   if (passes && std::fabs(err / dt - v) <= dv_max * (1.0 + 1e-9)) p_new = target;
   p_new = std::clamp(p_new, lim.q_min, lim.q_max);

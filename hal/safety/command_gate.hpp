@@ -1,7 +1,9 @@
 // The one gate every joint target passes before it reaches a drive (ARCHITECTURE.md §6):
 //   finite -> inside joint limits (clamped, counted) -> velocity and acceleration limited per joint,
 //   which also rate-limits each step against the previous target (|dq| <= v_max * period); |dv| <= a_max * period
-//   in every cycle, so a target that lands inside a moving joint's braking distance is passed and come back to ->
+//   in every cycle, so a target that lands inside a moving joint's braking distance is passed and come back to
+//   (the joint limits' clamp is the one exception, which the braking cap keeps from binding: a joint never moves
+//   faster than it can stop on its previous target, inside the limits) ->
 //   stale-target watchdog: a request older than stale_hold_ns is replaced by the last valid one (hold);
 //   older than stale_stop_ns, the joints decelerate at a_max to a stop where they are.
 // Per cycle: gate_targets() is a free function over GateModel (const) + GateState; no heap, no locks.

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -135,15 +136,21 @@ int main(int argc, char** argv) {
     return 1;
   }
   arkin::hal::LockstepArmPort lockstep_port(*bus);
-  arkin::hal::VirtualArm arm(model, lockstep ? static_cast<arkin::hal::CanTransport&>(lockstep_port) : *bus);
-  if (log) {
-    arm.set_frame_observer([&](const arkin::hal::CanFrame& f, bool sent) {
-      char line[arkin::hal::kCandumpLineMax];
-      const std::int64_t t = sent || f.timestamp_ns == 0 ? arkin::hal::realtime_now_ns() : f.timestamp_ns;
-      const std::size_t n = arkin::hal::format_candump_line(f, t, iface, line, sizeof(line));
-      std::fwrite(line, 1, n, log);
-    });
-  }
+  std::optional<arkin::hal::VirtualArm> arm_storage;
+  // A new arm: at start, and in lockstep at each master's probe (a new run on simulated time starts from power-on).
+  const auto power_on = [&] {
+    arm_storage.emplace(model, lockstep ? static_cast<arkin::hal::CanTransport&>(lockstep_port) : *bus);
+    if (log) {
+      arm_storage->set_frame_observer([&](const arkin::hal::CanFrame& f, bool sent) {
+        char line[arkin::hal::kCandumpLineMax];
+        const std::int64_t t = sent || f.timestamp_ns == 0 ? arkin::hal::realtime_now_ns() : f.timestamp_ns;
+        const std::size_t n = arkin::hal::format_candump_line(f, t, iface, line, sizeof(line));
+        std::fwrite(line, 1, n, log);
+      });
+    }
+  };
+  power_on();
+  arkin::hal::VirtualArm* arm = &*arm_storage;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const arkin::hal::RealtimeResult rt = arkin::hal::make_thread_realtime({80, -1, true});
@@ -162,15 +169,20 @@ int main(int argc, char** argv) {
       // The drives' time is the master's: one step per barrier, with the frames sent before it (bounded per pass).
       std::int64_t t = 0;
       for (int k = 0; k < 64 && lockstep_port.next_barrier(t); ++k) {
-        if (t >= 0) arm.step(t);
+        if (t >= 0) {
+          arm->step(t);
+        } else {
+          power_on();
+          arm = &*arm_storage;
+        }
         (void)lockstep_port.echo(t);
       }
     } else {
-      arm.step(now);
+      arm->step(now);
     }
     if (now >= next_status) {
       char line[2048];
-      arm.format_status(line, sizeof(line));
+      arm->format_status(line, sizeof(line));
       std::printf("%s\n", line);
       std::fflush(stdout);
       if (log) std::fflush(log);
@@ -179,7 +191,7 @@ int main(int argc, char** argv) {
     if (seconds > 0.0 && static_cast<double>(now - start) * 1e-9 >= seconds) break;
   }
   char line[2048];
-  arm.format_status(line, sizeof(line));
+  arm->format_status(line, sizeof(line));
   std::printf("%s\narkin-arm: stopped\n", line);
   if (log) std::fclose(log);
   return 0;

@@ -22,10 +22,9 @@ GateModel two_joints() {
 
 constexpr std::int64_t kPeriod = 4'000'000;
 
-// From rest the braking cap brings each joint onto the target. Discrete braking started off the cycle grid would need
-// a slightly harder last step (1.125 a_max here): the gate keeps a_max and overshoots by a few microradians (at most
-// a_max dt^2), then settles on the target.
-TEST(CommandGate, StepRequestIsVelocityAndAccelerationLimitedAndArrivesWithinOneBrakingStep) {
+// From rest the braking cap brings each joint onto the target: braking by a_max dt per cycle lands exactly on it
+// (the cap's whole-step profile; the continuous sqrt(2 a d) would need a last step of up to 1.125 a_max).
+TEST(CommandGate, StepRequestIsVelocityAndAccelerationLimitedAndArrivesWithoutOvershoot) {
   const GateModel m = two_joints();
   GateState s;
   gate_reset(m, s, JointArray{});
@@ -41,8 +40,7 @@ TEST(CommandGate, StepRequestIsVelocityAndAccelerationLimitedAndArrivesWithinOne
       const double v = (out[j] - previous[j]) / dt;
       EXPECT_LE(std::fabs(v), m.limits[j].v_max * (1 + 1e-9)) << "joint " << j << " cycle " << k;
       EXPECT_LE(std::fabs(v - previous_v[j]), m.limits[j].a_max * dt * (1 + 1e-9)) << "joint " << j << " cycle " << k;
-      const double overshoot = std::fabs(out[j]) - std::fabs(request[j]);
-      EXPECT_LE(overshoot, m.limits[j].a_max * dt * dt) << "joint " << j << " cycle " << k;
+      EXPECT_LE(std::fabs(out[j]), std::fabs(request[j]) + 1e-12) << "joint " << j << " cycle " << k;
       previous[j] = out[j];
       previous_v[j] = v;
     }

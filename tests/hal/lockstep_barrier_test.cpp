@@ -159,17 +159,19 @@ TEST(LockstepBarrier, TheMasterTakesTheAnswersBeforeTheEchoAndCountsNoBarrier) {
   EXPECT_EQ(master.counters().received, 2u);  // nor the echoes
 }
 
-TEST(LockstepBarrier, APeerThatNeverEchoesIsLostAfterOneTimeout) {
+TEST(LockstepBarrier, APeerThatNeverEchoesIsLostAfterTheProbe) {
   LoopbackBus bus(2);
   LockstepMasterPort master(bus.endpoint(0), 20'000'000);
-  EXPECT_FALSE(master.probe());
+  EXPECT_FALSE(master.probe(250'000'000));  // re-sent every 100 ms: an arm that binds its socket late still answers
   EXPECT_TRUE(master.lost());
   master.step_peer(1'000'000);  // returns at once: nothing more is sent
-  EXPECT_EQ(master.steps(), 1u);
+  EXPECT_EQ(master.steps(), 0u);
   CanFrame f;
   int barriers = 0;
-  while (bus.endpoint(1).receive(f)) ++barriers;
-  EXPECT_EQ(barriers, 1);
+  std::int64_t t = 0;
+  while (bus.endpoint(1).receive(f)) barriers += is_lockstep_frame(f, kLockstepBarrierId, t) && t < 0 ? 1 : 0;
+  EXPECT_GE(barriers, 2);
+  EXPECT_LE(barriers, 4);
 }
 
 TEST(LockstepBarrier, AStreamOverTheTwoPortsEqualsTheInProcessOne) {
@@ -203,7 +205,7 @@ TEST(LockstepBarrier, AStreamOverTheTwoPortsEqualsTheInProcessOne) {
   ASSERT_TRUE(stepped.ok()) << stepped.bring_up.error;
   EXPECT_FALSE(master->lost());
   EXPECT_EQ(probes, 1u);
-  EXPECT_EQ(arm_steps, master->steps() - 1);
+  EXPECT_EQ(arm_steps, master->steps());
   EXPECT_EQ(stepped.cycles, direct.cycles);
   EXPECT_EQ(stepped.tpdo_lost, direct.tpdo_lost);
   EXPECT_EQ(stepped.transport.sent, direct.transport.sent);

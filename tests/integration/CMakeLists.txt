@@ -22,6 +22,8 @@ foreach(script can_end_to_end can_soak can_faults loop_run lockstep_bus)
   set_tests_properties(vcan_${script} PROPERTIES LABELS "vcan;integration" TIMEOUT 200 RESOURCE_LOCK vcan_sandbox)
 endforeach()
 set_tests_properties(vcan_loop_run PROPERTIES LABELS "vcan;integration;loop" TIMEOUT 400)
+# lockstep_bus: six lockstep runs and, once, a 20 s wait for the echo of a killed arm (100 s on a busy host).
+set_tests_properties(vcan_lockstep_bus PROPERTIES TIMEOUT 400)
 # can_faults boots five streams in one guest: 81 s on a quiet host with the host program, 161-173 s with two busy
 # loops on it, over 200 s with a build running as well.
 set_tests_properties(vcan_can_faults PROPERTIES TIMEOUT 400)
