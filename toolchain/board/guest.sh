@@ -2,10 +2,11 @@
 # Runs inside the emulated aarch64 board (arkin-board-guest.service, from the arkin-io disk at /mnt/io):
 #   1. vcan: modprobe vcan, vcan0 up;
 #   2. dpkg -i the three packages (debs/);
-#   3. arkin.service in lockstep: a drop-in runs the installed /etc/arkin/scene.toml for FRAMES frames with the
-#      hash sink, the per-frame lines and the summary (the options of tests/cross/compare_runs.sh);
-#   4. arkin-arm on vcan0 (a transient unit) and arkin.service in real time on vcan0 for VCAN_SECONDS s
-#      (lockstep runs on simulated time against the in-process arm only, so this run is checked, not compared);
+#   3. arkin-arm --lockstep on vcan0 (a transient unit) and arkin.service in lockstep on vcan0: a drop-in runs the
+#      installed /etc/arkin/scene.toml for FRAMES frames with --can vcan0, the hash sink, the per-frame lines and the
+#      summary (the options of tests/cross/compare_runs.sh); the drives on the bus follow the master's simulated
+#      time (hal/can/lockstep_barrier.hpp), so the run is compared with x86-64's;
+#   4. arkin-arm on vcan0 on the wall clock and arkin.service in real time on vcan0 for VCAN_SECONDS s (checked);
 #   5. results/ on the io disk: the lockstep outputs, both summaries, the journals, the phase times.
 # Every step appends "board: <step> <status> <seconds>" to results/steps.txt; the harness reads it.
 io=/mnt/io
@@ -45,12 +46,16 @@ wait_service() {
   systemctl show -p ExecMainStatus --value "$1"
 }
 
-# ---- The lockstep run, through the packaged service.
+# ---- The lockstep run, through the packaged service, against arkin-arm --lockstep on vcan0.
 mkdir -p /etc/systemd/system/arkin.service.d /var/lib/arkin/lockstep
+systemd-run --unit arkin-arm-lockstep -p StandardOutput=file:/var/lib/arkin/lockstep-arm.log \
+  /usr/bin/arkin-arm --can vcan0 --nodes 1-6 --lockstep > /dev/null 2>&1
+sleep 2
+if systemctl is-active -q arkin-arm-lockstep; then step arkin-arm-lockstep ok; else step arkin-arm-lockstep FAIL; fi
 cat > /etc/systemd/system/arkin.service.d/board-test.conf << EOF
 [Service]
 ExecStart=
-ExecStart=/usr/bin/arkin run --scene /etc/arkin/scene.toml --lockstep --frames $FRAMES --rt-priority 0 --quiet --sink hash:/var/lib/arkin/lockstep/hashes.txt --summary /var/lib/arkin/lockstep/summary.json --frames-jsonl /var/lib/arkin/lockstep/frames.jsonl --latency-png ""
+ExecStart=/usr/bin/arkin run --scene /etc/arkin/scene.toml --lockstep --can vcan0 --frames $FRAMES --rt-priority 0 --quiet --sink hash:/var/lib/arkin/lockstep/hashes.txt --summary /var/lib/arkin/lockstep/summary.json --frames-jsonl /var/lib/arkin/lockstep/frames.jsonl --latency-png ""
 Restart=no
 CPUAffinity=
 EOF
@@ -58,9 +63,11 @@ systemctl daemon-reload
 step lockstep-start ok
 systemctl start arkin
 status=$(wait_service arkin 7200)
+systemctl stop arkin-arm-lockstep
 journalctl -u arkin --no-pager > "$res/lockstep.journal" 2>&1
 mkdir -p "$res/lockstep"
 cp /var/lib/arkin/lockstep/* "$res/lockstep/" 2> /dev/null
+cp /var/lib/arkin/lockstep-arm.log "$res/lockstep-arm.log" 2> /dev/null
 if [ "$status" = 0 ] && [ -s "$res/lockstep/hashes.txt" ]; then
   step lockstep ok
 else

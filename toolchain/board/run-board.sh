@@ -2,9 +2,11 @@
 # `make board-test`: the arm64 packages on an emulated aarch64 board (toolchain/board/build-rootfs.sh: Debian's
 # kernel, a debootstrap root file system, qemu-system-aarch64 in software emulation), against the x86-64 firmware
 # build on this host.
-#   guest (toolchain/board/guest.sh): vcan0, dpkg -i, arkin.service for FRAMES lockstep frames with the hash sink,
-#          then arkin-arm on vcan0 and arkin.service in real time on vcan0 for VCAN_SECONDS s;
-#   host:  the same lockstep run of the same packaged scene with ARKIN_X86 (build/firmware/bin/arkin), and
+#   guest (toolchain/board/guest.sh): vcan0, dpkg -i, `arkin-arm --lockstep` on vcan0 and arkin.service for FRAMES
+#          lockstep frames on vcan0 with the hash sink, then arkin-arm on vcan0 and arkin.service in real time on
+#          vcan0 for VCAN_SECONDS s;
+#   host:  the same lockstep run of the same packaged scene with ARKIN_X86 (build/firmware/bin/arkin) and its
+#          in-process arm, and
 #          tests/cross/compare_runs.py on both: frame hashes, frame lines, the summary's deterministic sections.
 # Prints each phase's time and PASS or FAIL; exit 0 only on PASS.
 # usage: toolchain/board/run-board.sh DEBS_DIR ARKIN_X86 FRAMES [BOARD_DIR] [VCAN_SECONDS]
@@ -63,9 +65,11 @@ verdict=PASS
 grep -q '^board: vcan ok' "$work/results/steps.txt" || verdict=FAIL
 grep -q '^board: dpkg ok' "$work/results/steps.txt" || verdict=FAIL
 grep -q '^board: lockstep ok' "$work/results/steps.txt" || verdict=FAIL
-echo "board-test: lockstep, aarch64 board vs x86-64 ($frames frames):"
-python3 "$src/tests/cross/compare_runs.py" "$ref/out" "$work/results/lockstep" | sed 's/^/  /'
+echo "board-test: lockstep, aarch64 board with arkin-arm --lockstep on vcan0 vs x86-64 in-process ($frames frames):"
+python3 "$src/tests/cross/compare_runs.py" --any-interface "$ref/out" "$work/results/lockstep" | sed 's/^/  /'
 [ "${PIPESTATUS[0]}" -eq 0 ] || verdict=FAIL
+python3 -c 'import json, sys; sys.exit(json.load(open(sys.argv[1]))["can"]["interface"] != "vcan0")' \
+  "$work/results/lockstep/summary.json" 2> /dev/null || { echo "  the lockstep run did not run on vcan0"; verdict=FAIL; }
 echo "board-test: arkin-arm on vcan0, the service in real time for $vcan_seconds s:"
 grep '^board: \(arkin-arm\|vcan0-run\) ' "$work/results/steps.txt" | sed 's/^/  /'
 grep -q '^board: vcan0-run ok' "$work/results/steps.txt" || verdict=FAIL
