@@ -119,6 +119,7 @@ bool LockstepMasterPort::probe(std::int64_t timeout_ns) noexcept {
   for (int attempt = 0; attempt < 1000; ++attempt) {
     const std::int64_t resend = std::min(deadline, wall_ns() + 100'000'000);
     if (send_barrier(t, resend) && await_echo(t, resend)) {
+      head_ = count_ = 0;  // what came before the echo (an earlier arm's heartbeats) is not part of this run
       sync_counters();
       return true;
     }

@@ -159,6 +159,25 @@ TEST(LockstepBarrier, TheMasterTakesTheAnswersBeforeTheEchoAndCountsNoBarrier) {
   EXPECT_EQ(master.counters().received, 2u);  // nor the echoes
 }
 
+TEST(LockstepBarrier, WhatCameBeforeTheProbesEchoIsNotPartOfTheRun) {
+  LoopbackBus bus(2);
+  const CanFilter filters[] = {kEchoFilter, {0x700, 0x780}};  // the echo and heartbeats
+  ASSERT_TRUE(bus.endpoint(0).set_filters(filters, 2));
+  LockstepMasterPort master(bus.endpoint(0));
+  std::thread peer([&] {
+    LockstepArmPort arm(bus.endpoint(1));
+    std::int64_t t = 0;
+    while (!arm.next_barrier(t)) std::this_thread::yield();
+    (void)bus.endpoint(1).send(make_frame(0x701, {0x05}));  // an earlier arm's heartbeat, still on the bus
+    (void)arm.echo(t);
+  });
+  ASSERT_TRUE(master.probe());
+  peer.join();
+  CanFrame f;
+  EXPECT_FALSE(master.receive(f));
+  EXPECT_EQ(master.counters().received, 0u);
+}
+
 TEST(LockstepBarrier, APeerThatNeverEchoesIsLostAfterTheProbe) {
   LoopbackBus bus(2);
   LockstepMasterPort master(bus.endpoint(0), 20'000'000);
