@@ -85,10 +85,17 @@ function showFrame(f) {
   const jb = $("joints").tBodies[0]; jb.innerHTML = "";
   (f.q_target || []).forEach((v, i) => { const r = jb.insertRow(); r.innerHTML = "<td>" + (i + 1) + "</td><td>" + fmt(v, 4) + "</td><td>" + fmt((f.q_shown || [])[i], 4) + "</td>"; });
 }
+// The header's mode line: the frames' own mode, then the run's (no summary yet: only what the frames say).
+function modeLine() {
+  const c = (summary && summary.config) || {};
+  const parts = [modeText(lastFrame) || c.mode, c.pace, c.robot];
+  if (c.width) parts.push(c.width + "×" + c.height + " @ " + c.fps + " fps");
+  $("mode").textContent = parts.filter(Boolean).join(" · ");
+}
 function showSummary(s) {
   summary = s; const c = s.config || {}, d = s.detection || {}, ik = s.ik || {}, can = s.can || {};
   $("scene").textContent = (c.scene || "").split("/").pop();
-  $("mode").textContent = [modeText(lastFrame) || c.mode, c.pace, c.robot, c.width + "×" + c.height + " @ " + c.fps + " fps"].join(" · ");
+  modeLine();
   kv($("run"), [["frames", s.frames], ["deadline misses", "<span class='" + (s.deadline_misses ? "bad" : "ok") + "'>" + s.deadline_misses + "</span>"],
     ["frames dropped", d.frames_dropped], ["allocations after start-up", s.allocations_after_freeze], ["elapsed", fmt(c.elapsed_s) + " s"]]);
   kv($("detect"), [["frames with base", d.frames_with_base], ["frames with sensor", d.frames_with_sensor],
@@ -118,7 +125,7 @@ events.onmessage = e => {
   const f = JSON.parse(e.data); lastFrame = f; lastEventMs = Date.now();
   for (const [n, v] of Object.entries(f.stages_us || {})) { const h = history[n] || (history[n] = []); h.push(v); if (h.length > kHistory) h.shift(); }
 };
-setInterval(() => { badge(); if (lastFrame) { showFrame(lastFrame); stageRows(); } }, 250);
+setInterval(() => { badge(); if (lastFrame) { showFrame(lastFrame); stageRows(); modeLine(); } }, 250);
 setInterval(poll, 1000); poll();
 for (const a of ["pause", "resume", "repick"]) $(a).onclick = () => fetch("/api/control/" + a, {method: "POST", headers: {Authorization: "Bearer " + token}}).then(poll);
 for (const b of document.querySelectorAll("#modectl button")) b.onclick = () =>

@@ -226,6 +226,7 @@ def main():
         buttons = {b["mode"]: b for b in state["modeButtons"]}
         expect(state["frameMode"] == "replay" and buttons["replay"]["on"] and "replay" in state["mode"],
                f"after clicking replay: {state['frameMode']} {state['mode']!r} {state['modeButtons']}")
+        expect("undefined" not in state["mode"], f"the header's mode line: {state['mode']!r}")
     finally:
         # The whole group: Debian's /usr/bin/chromium-headless-shell is a script whose child is the browser.
         try:

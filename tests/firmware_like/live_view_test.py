@@ -195,7 +195,7 @@ def mode_switch(src):
                     "--out", "wave.csv", "--quiet"], cwd=OUT, check=True, timeout=120)
     scene = (src / "scenes" / "demo.toml").read_text().replace('"../models/', f'"{src}/models/')
     (OUT / "both.toml").write_text(scene + '\n[replay]\ntrajectory = "wave.csv"\n')
-    proc, url, lines = start(["--scene", "both.toml", "--frames", "720", "--http", "127.0.0.1:0", "--http-token",
+    proc, url, lines = start(["--scene", "both.toml", "--frames", "960", "--http", "127.0.0.1:0", "--http-token",
                               TOKEN, "--http-control", "--summary", "s6.json", "--frames-jsonl", "f6.jsonl",
                               "--latency-png", "l6.png"], OUT, command=("run",))
     expect(url is not None, "mode run: " + "".join(lines))
