@@ -23,7 +23,8 @@ if(ARKIN_HOST_PROGRAM AND ARKIN_WITH_HTTP)
   add_test(NAME arkin_live_view
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.py $<TARGET_FILE:arkin>
                    ${CMAKE_CURRENT_BINARY_DIR}/live_view)
-  set_tests_properties(arkin_live_view PROPERTIES LABELS "unit;cli;loop;live" TIMEOUT 120)
+  # 20 s in release, 86-101 s under ASan (the runs are real time, the checks per frame slower): room for a loaded host.
+  set_tests_properties(arkin_live_view PROPERTIES LABELS "unit;cli;loop;live" TIMEOUT 300)
   find_program(ARKIN_CHROMIUM NAMES chromium-headless-shell chromium chromium-browser)
   if(ARKIN_CHROMIUM)
     add_test(NAME arkin_live_view_browser
