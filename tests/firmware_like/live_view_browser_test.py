@@ -219,10 +219,16 @@ def main():
                 break
         expect(state["frameMode"] == "interactive", f"before the click: {state['frameMode']}")
         ws.call("Runtime.evaluate", expression="document.getElementById('m-replay').click()")
+        # The frames' mode arrives with the events; the header and the buttons follow on the page's next refresh
+        # (every 250 ms): wait for all three.
+        def switched(st):
+            return (st["frameMode"] == "replay" and "replay" in st["mode"] and
+                    {b["mode"]: b for b in st["modeButtons"]}["replay"]["on"])
         deadline = time.time() + 20
-        while time.time() < deadline and probe(ws)["frameMode"] != "replay":
-            time.sleep(0.3)
         state = probe(ws)
+        while time.time() < deadline and not switched(state):
+            time.sleep(0.3)
+            state = probe(ws)
         buttons = {b["mode"]: b for b in state["modeButtons"]}
         expect(state["frameMode"] == "replay" and buttons["replay"]["on"] and "replay" in state["mode"],
                f"after clicking replay: {state['frameMode']} {state['mode']!r} {state['modeButtons']}")
