@@ -235,21 +235,14 @@ struct LiveView::Impl {
                }));
     // What a control does once it is allowed.
     auto control = [this](const std::function<void(const httplib::Request&, httplib::Response&)>& act) {
-      return [this, act](const httplib::Request& req, httplib::Response& res) {
-        res.set_header("Cache-Control", "no-store");
+      // Controls off first, then the checks of every route (guarded).
+      return [this, checked = guarded(act)](const httplib::Request& req, httplib::Response& res) {
         if (!config.control) {
+          res.set_header("Cache-Control", "no-store");
           refuse(res, 403, "controls are off (arkin run --http-control with a token turns them on)");
           return;
         }
-        if (!host_ok(req)) {
-          refuse(res, 403, "this view answers loopback names only (Host: localhost or 127.0.0.1)");
-          return;
-        }
-        if (!authorized(req)) {
-          refuse(res, 401, "a valid token is needed: ?token=T or Authorization: Bearer T");
-          return;
-        }
-        act(req, res);
+        checked(req, res);
       };
     };
     // A control that always succeeds: act, then answer with the status.
