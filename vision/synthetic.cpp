@@ -180,6 +180,21 @@ void draw_clutter(ImageView<Gray8> frame, int count, Rng& rng) noexcept {
 
 // ---- markers -------------------------------------------------------------------------------------------------
 
+// An inclusive pixel box; empty when x1 < x0 or y1 < y0.
+struct PixelBox {
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+  [[nodiscard]] bool empty() const noexcept { return x1 < x0 || y1 < y0; }
+  [[nodiscard]] PixelBox grown(int r, int width, int height) const noexcept {
+    return empty() ? *this
+                   : PixelBox{std::max(0, x0 - r), std::max(0, y0 - r), std::min(width - 1, x1 + r),
+                              std::min(height - 1, y1 + r)};
+  }
+  void add(const PixelBox& b) noexcept {
+    if (b.empty()) return;
+    *this = empty() ? b : PixelBox{std::min(x0, b.x0), std::min(y0, b.y0), std::max(x1, b.x1), std::max(y1, b.y1)};
+  }
+};
+
 struct MarkerRaster {
   Eigen::Matrix3d plane_from_normalized;  // homogeneous normalized image point -> (X, Y, 1) on the marker plane
   double side_m = 0.0;
@@ -272,11 +287,18 @@ int edge_pixel_value(const MarkerFamily& family, const MarkerRaster& m, double c
   return static_cast<int>(std::lround(low * ink_low + (1.0 - low) * ink_high));
 }
 
-void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, ImageView<Gray8> frame,
-                 MarkerTruth* truth) noexcept {
+// Where a marker lands: its raster and the pixel box it draws in (empty when nothing is drawn).
+struct MarkerFootprint {
+  MarkerRaster raster;
+  PixelBox box;
+};
+
+MarkerFootprint place_marker(const SyntheticScene& scene, const SyntheticMarker& marker, int width, int height,
+                             MarkerTruth* truth) noexcept {
   const CameraIntrinsics& cam = scene.camera;
+  MarkerFootprint footprint;
+  MarkerRaster& m = footprint.raster;
   const MarkerFamily& family = *scene.family;
-  MarkerRaster m;
   m.side_m = marker.side_m;
   m.cells = family.cells_per_side();
   m.squares = family.print_squares() / m.cells;
@@ -306,18 +328,20 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
     y1 = std::max(y1, pix_q.y());
   }
   for (int i = 0; i < 4; ++i) truth->side_px += 0.25 * (truth->corners[(i + 1) % 4] - truth->corners[i]).norm();
-  truth->in_frame = visible && x0 >= 0.0 && y0 >= 0.0 && x1 <= frame.width() - 1.0 && y1 <= frame.height() - 1.0;
+  truth->in_frame = visible && x0 >= 0.0 && y0 >= 0.0 && x1 <= width - 1.0 && y1 <= height - 1.0;
   // Facing away or behind the camera: nothing drawn.
   if (!visible || marker.T_cam_marker.R.col(2).dot(marker.T_cam_marker.t) >= 0.0) {
     truth->in_frame = false;
-    return;
+    return footprint;
   }
-  // Distortion bends straight edges outward; pad the box so the bent quiet zone is covered.
+  // Distortion bends straight edges outward; pad the box so the bent quiet zone is covered. A box wholly off the
+  // frame stays empty (x0 > x1 or y0 > y1).
   const double pad = cam.has_distortion() ? 0.1 * (x1 - x0 + y1 - y0) + 2.0 : 2.0;
-  const int ix0 = std::max(0, static_cast<int>(std::floor(x0 - pad)));
-  const int ix1 = std::min(frame.width() - 1, static_cast<int>(std::ceil(x1 + pad)));
-  const int iy0 = std::max(0, static_cast<int>(std::floor(y0 - pad)));
-  const int iy1 = std::min(frame.height() - 1, static_cast<int>(std::ceil(y1 + pad)));
+  const auto clamp_floor = [](double v, int hi) { return static_cast<int>(std::floor(std::clamp(v, -1.0, hi + 1.0))); };
+  const auto clamp_ceil = [](double v, int hi) { return static_cast<int>(std::ceil(std::clamp(v, -1.0, hi + 1.0))); };
+  footprint.box = {std::max(0, clamp_floor(x0 - pad, width)), std::max(0, clamp_floor(y0 - pad, height)),
+                   std::min(width - 1, clamp_ceil(x1 + pad, width)),
+                   std::min(height - 1, clamp_ceil(y1 + pad, height))};
   // Cells per pixel, worst case over the quiet-zone corners (perspective makes the far side denser).
   double cells_per_px = 0.0;
   for (int i = 0; i < 4; ++i) {
@@ -331,7 +355,14 @@ void draw_marker(const SyntheticScene& scene, const SyntheticMarker& marker, Ima
         std::max(cells_per_px, std::abs(u1 - u0) + std::abs(u2 - u0) + std::abs(v1 - v0) + std::abs(v2 - v0));
   }
   m.supersample_margin = 0.75 * cells_per_px * m.squares + 1e-6;
+  return footprint;
+}
 
+void draw_marker(const SyntheticScene& scene, const MarkerFootprint& footprint, ImageView<Gray8> frame) noexcept {
+  const CameraIntrinsics& cam = scene.camera;
+  const MarkerFamily& family = *scene.family;
+  const MarkerRaster& m = footprint.raster;
+  const int ix0 = footprint.box.x0, ix1 = footprint.box.x1, iy0 = footprint.box.y0, iy1 = footprint.box.y1;
   // Pixel -> homogeneous cell coordinates in one matrix when there is no distortion (stepped along each row).
   const double cell = m.side_m / m.cells;
   Eigen::Matrix3d to_cells;
@@ -512,16 +543,17 @@ void defocus_blur(ImageView<Gray8> frame, std::uint8_t* copy, double radius) noe
   }
 }
 
-// Vignetting (1 - v r^2 / r_max^2 about the centre) times a linear fall of the light toward `angle`.
-void uneven_light(ImageView<Gray8> frame, double vignetting, double gradient, double angle) noexcept {
-  const int w = frame.width(), h = frame.height();
-  const double cx = 0.5 * (w - 1), cy = 0.5 * (h - 1), r2max = cx * cx + cy * cy;
+// Vignetting (1 - v r^2 / r_max^2 about the centre) times a linear fall of the light toward `angle`. `area` is
+// the part of a full_width x full_height frame at (x0, y0) to light.
+void uneven_light(ImageView<Gray8> area, int x0, int y0, int full_width, int full_height, double vignetting,
+                  double gradient, double angle) noexcept {
+  const double cx = 0.5 * (full_width - 1), cy = 0.5 * (full_height - 1), r2max = cx * cx + cy * cy;
   const double ux = std::cos(angle), uy = std::sin(angle);
   const double reach = std::abs(ux) * cx + std::abs(uy) * cy;  // largest projection from the centre
-  for (int y = 0; y < h; ++y) {
-    Gray8* row = frame.row(y);
-    for (int x = 0; x < w; ++x) {
-      const double dx = x - cx, dy = y - cy;
+  for (int y = 0; y < area.height(); ++y) {
+    Gray8* row = area.row(y);
+    for (int x = 0; x < area.width(); ++x) {
+      const double dx = x0 + x - cx, dy = y0 + y - cy;
       const double t = reach > 0.0 ? 0.5 * (1.0 + (dx * ux + dy * uy) / reach) : 0.0;  // 0 .. 1 along the light
       const double g = (1.0 - vignetting * (dx * dx + dy * dy) / r2max) * (1.0 - gradient * t);
       row[x] = clamp_u8(row[x] * g);
@@ -591,11 +623,28 @@ void gain_and_noise(ImageView<Gray8> frame, double gain, double sigma, double da
   std::uint8_t lut[256];
   for (int v = 0; v < 256; ++v) lut[v] = clamp_u8(128.0 + gain * (v - 128.0));
   const float s = static_cast<float>(sigma), dark = static_cast<float>(dark_sigma);
+  float levels[256], scaled[4096];
+  if (sigma > 0.0 && dark_sigma <= 0.0) {
+    for (int v = 0; v < 256; ++v) levels[v] = static_cast<float>(lut[v]);
+    for (int i = 0; i < 4096; ++i) scaled[i] = s * table.values[i];
+  }
   for (int y = 0; y < frame.height(); ++y) {
     Gray8* row = frame.row(y);
     int x = 0;
     if (sigma <= 0.0 && dark_sigma <= 0.0) {
       for (; x < frame.width(); ++x) row[x] = lut[row[x]];
+      continue;
+    }
+    if (dark_sigma <= 0.0) {
+      // The same sums as below with the noise's products and the levels read from tables: no conversions, no
+      // branches (clamping to [0, 255] before rounding gives the same values).
+      while (x < frame.width()) {
+        std::uint64_t bits = rng.next();
+        for (int k = 0; k < 5 && x < frame.width(); ++k, ++x, bits >>= 12) {
+          const float v = levels[row[x]] + scaled[bits & 4095U];
+          row[x] = static_cast<Gray8>(static_cast<int>(std::min(std::max(v, 0.0f), 255.0f) + 0.5f));
+        }
+      }
       continue;
     }
     while (x < frame.width()) {
@@ -613,28 +662,27 @@ void gain_and_noise(ImageView<Gray8> frame, double gain, double sigma, double da
   }
 }
 
-}  // namespace
+// What changes from frame to frame: the markers and the occluder, placed before anything is drawn so that a
+// fixed background's caller knows the box they cover.
+struct Foreground {
+  StaticVector<MarkerFootprint, limits::kMaxSyntheticMarkers> markers;
+  bool occluder = false;
+  Eigen::Vector2d occluder_quad[4];
+  int occluder_grey = 0;
+  PixelBox box;  // every pixel the markers and the occluder may write
+};
 
-Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspace, ImageView<Gray8> frame,
-                        SyntheticTruth* truth) noexcept {
-  if (frame.empty() || frame.width() != scene.camera.width || frame.height() != scene.camera.height) {
-    return {StatusCode::kInvalidArgument, "render_synthetic: frame size differs from the scene camera"};
-  }
-  if (!arkin::limits::frame_fits(frame.width(), frame.height())) {
-    return {StatusCode::kInvalidArgument, "render_synthetic: frame larger than the 1920x1080 capacity (either way)"};
-  }
-  if (!scene.markers.empty() && scene.family == nullptr) {
-    return {StatusCode::kInvalidArgument, "render_synthetic: markers without a family"};
-  }
-  Rng rng{scene.seed * 0x2545F4914F6CDD1DULL + 17};
-  draw_texture(frame, rng);
-  draw_clutter(frame, std::clamp(scene.clutter_shapes, 0, static_cast<int>(limits::kMaxClutterShapes)), rng);
-  SyntheticTruth local;
-  SyntheticTruth& out = truth != nullptr ? *truth : local;
+void place_foreground(const SyntheticScene& scene, int width, int height, SyntheticTruth& out, Rng& rng,
+                      Foreground* fg) noexcept {
   out.clear();
   for (const SyntheticMarker& marker : scene.markers) {
     MarkerTruth t;
-    if (marker.id >= 0 && marker.id < scene.family->code_count) draw_marker(scene, marker, frame, &t);
+    MarkerFootprint footprint;
+    if (marker.id >= 0 && marker.id < scene.family->code_count) {
+      footprint = place_marker(scene, marker, width, height, &t);
+    }
+    fg->box.add(footprint.box);
+    (void)fg->markers.push_back(footprint);
     (void)out.push_back(t);
   }
   if (scene.occlusion > 0.0 && !out.empty() && out[0].in_frame) {
@@ -645,18 +693,173 @@ Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspa
     const Eigen::Vector2d a = t.corners[side], b = t.corners[(side + 1) % 4];
     const Eigen::Vector2d d = t.corners[(side + 3) % 4], c = t.corners[(side + 2) % 4];
     const Eigen::Vector2d q[4] = {a + (a - d) * 0.3, b + (b - c) * 0.3, b + (c - b) * f, a + (d - a) * f};
-    fill_quad(frame, q, rng.integer(60, 200), 0, 0);
+    PixelBox box{width, height, -1, -1};
+    for (int i = 0; i < 4; ++i) {
+      fg->occluder_quad[i] = q[i];
+      box.x0 = std::min(box.x0, static_cast<int>(std::floor(std::max(q[i].x(), 0.0))));
+      box.y0 = std::min(box.y0, static_cast<int>(std::floor(std::max(q[i].y(), 0.0))));
+      box.x1 = std::max(box.x1, static_cast<int>(std::ceil(std::min(q[i].x(), width - 1.0))));
+      box.y1 = std::max(box.y1, static_cast<int>(std::ceil(std::min(q[i].y(), height - 1.0))));
+    }
+    fg->occluder = true;
+    fg->occluder_grey = rng.integer(60, 200);
+    fg->box.add(box);
     t.occluded = true;
   }
-  if (scene.motion_blur_px > 0.5) motion_blur(frame, workspace.copy, scene.motion_blur_px, scene.motion_angle_rad);
-  if (scene.blur_sigma_px > 0.05) gaussian_blur(frame, workspace.scratch, scene.blur_sigma_px);
-  if (scene.defocus_radius_px > 0.25) defocus_blur(frame, workspace.copy, scene.defocus_radius_px);
-  if (scene.vignetting > 0.0 || scene.light_gradient > 0.0) {
-    uneven_light(frame, std::clamp(scene.vignetting, 0.0, 1.0), std::clamp(scene.light_gradient, 0.0, 1.0),
+}
+
+void draw_foreground(const SyntheticScene& scene, const Foreground& fg, ImageView<Gray8> frame) noexcept {
+  for (const MarkerFootprint& footprint : fg.markers) draw_marker(scene, footprint, frame);
+  if (fg.occluder) fill_quad(frame, fg.occluder_quad, fg.occluder_grey, 0, 0);
+}
+
+// How far the optics reach: a pixel's value after them depends on the pixels within this many of it.
+int optics_reach(const SyntheticScene& scene) noexcept {
+  int reach = 0;
+  if (scene.motion_blur_px > 0.5) {
+    reach += static_cast<int>(std::ceil(0.5 * std::min(scene.motion_blur_px, 4096.0))) + 1;
+  }
+  if (scene.blur_sigma_px > 0.05) reach += std::min(15, static_cast<int>(std::ceil(3.0 * scene.blur_sigma_px)));
+  if (scene.defocus_radius_px > 0.25) reach += std::min(8, static_cast<int>(std::ceil(scene.defocus_radius_px)));
+  return reach;
+}
+
+// The optics (motion, Gaussian, defocus) over `area` (borders clamped to it), then the light.
+void apply_optics_and_light(const SyntheticScene& scene, SyntheticWorkspace& workspace, ImageView<Gray8> area,
+                            const PixelBox& light_box) noexcept {
+  if (scene.motion_blur_px > 0.5) motion_blur(area, workspace.copy, scene.motion_blur_px, scene.motion_angle_rad);
+  if (scene.blur_sigma_px > 0.05) gaussian_blur(area, workspace.scratch, scene.blur_sigma_px);
+  if (scene.defocus_radius_px > 0.25) defocus_blur(area, workspace.copy, scene.defocus_radius_px);
+  if ((scene.vignetting > 0.0 || scene.light_gradient > 0.0) && !light_box.empty()) {
+    // light_box is in frame coordinates; `area` is the frame's sub-view at the box's origin.
+    uneven_light(area, light_box.x0, light_box.y0, scene.camera.width, scene.camera.height,
+                 std::clamp(scene.vignetting, 0.0, 1.0), std::clamp(scene.light_gradient, 0.0, 1.0),
                  scene.light_angle_rad);
   }
+}
+
+void apply_sensor(const SyntheticScene& scene, ImageView<Gray8> frame, Rng& rng) noexcept {
   gain_and_noise(frame, scene.contrast_gain, scene.noise_sigma, scene.dark_noise_sigma, rng);
   if (scene.jpeg_quality > 0) jpeg_blocks(frame, scene.jpeg_quality);
+}
+
+Status check_scene(const SyntheticScene& scene, int width, int height) noexcept {
+  if (width <= 0 || height <= 0 || width != scene.camera.width || height != scene.camera.height) {
+    return {StatusCode::kInvalidArgument, "render_synthetic: frame size differs from the scene camera"};
+  }
+  if (!arkin::limits::frame_fits(width, height)) {
+    return {StatusCode::kInvalidArgument, "render_synthetic: frame larger than the 1920x1080 capacity (either way)"};
+  }
+  if (!scene.markers.empty() && scene.family == nullptr) {
+    return {StatusCode::kInvalidArgument, "render_synthetic: markers without a family"};
+  }
+  return Status::ok();
+}
+
+Rng noise_rng(const SyntheticScene& scene) noexcept {
+  return Rng{scene.seed * 0x2545F4914F6CDD1DULL + 17};
+}
+Rng clutter_rng(const SyntheticScene& scene) noexcept {
+  return Rng{scene.clutter_seed * 0x2545F4914F6CDD1DULL + 17};
+}
+
+bool same_background(const SyntheticScene& scene, const SyntheticBackground& bg) noexcept {
+  const SyntheticScene& b = bg.scene;
+  return bg.ready && b.camera.width == scene.camera.width && b.camera.height == scene.camera.height &&
+         b.clutter_seed == scene.clutter_seed && b.clutter_shapes == scene.clutter_shapes &&
+         b.motion_blur_px == scene.motion_blur_px && b.motion_angle_rad == scene.motion_angle_rad &&
+         b.blur_sigma_px == scene.blur_sigma_px && b.defocus_radius_px == scene.defocus_radius_px &&
+         b.vignetting == scene.vignetting && b.light_gradient == scene.light_gradient &&
+         b.light_angle_rad == scene.light_angle_rad;
+}
+
+}  // namespace
+
+Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspace, ImageView<Gray8> frame,
+                        SyntheticTruth* truth) noexcept {
+  if (frame.empty()) return {StatusCode::kInvalidArgument, "render_synthetic: empty frame"};
+  if (const Status s = check_scene(scene, frame.width(), frame.height()); !s) return s;
+  Rng rng = noise_rng(scene);
+  Rng fixed = clutter_rng(scene);
+  Rng& background = scene.clutter_seed != 0 ? fixed : rng;  // 0: the clutter is drawn from the noise's seed
+  draw_texture(frame, background);
+  draw_clutter(frame, std::clamp(scene.clutter_shapes, 0, static_cast<int>(limits::kMaxClutterShapes)), background);
+  SyntheticTruth local;
+  SyntheticTruth& out = truth != nullptr ? *truth : local;
+  Foreground fg;
+  place_foreground(scene, frame.width(), frame.height(), out, rng, &fg);
+  draw_foreground(scene, fg, frame);
+  apply_optics_and_light(scene, workspace, frame, {0, 0, frame.width() - 1, frame.height() - 1});
+  apply_sensor(scene, frame, rng);
+  return Status::ok();
+}
+
+Status render_synthetic_background(const SyntheticScene& scene, SyntheticWorkspace& workspace,
+                                   SyntheticBackground* background) noexcept {
+  const int w = scene.camera.width, h = scene.camera.height;
+  if (const Status s = check_scene(scene, w, h); !s) return s;
+  if (scene.clutter_seed == 0) {
+    return {StatusCode::kInvalidArgument, "render_synthetic_background: the scene has no clutter_seed"};
+  }
+  background->ready = false;
+  background->scene = scene;
+  background->scene.markers.clear();
+  const ImageView<Gray8> raw(background->raw, w, h);
+  const ImageView<Gray8> processed(background->processed, w, h);
+  Rng rng = clutter_rng(scene);
+  draw_texture(raw, rng);
+  draw_clutter(raw, std::clamp(scene.clutter_shapes, 0, static_cast<int>(limits::kMaxClutterShapes)), rng);
+  std::copy(background->raw, background->raw + static_cast<std::ptrdiff_t>(w) * h, background->processed);
+  apply_optics_and_light(scene, workspace, processed, {0, 0, w - 1, h - 1});
+  background->ready = true;
+  return Status::ok();
+}
+
+Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspace,
+                        const SyntheticBackground& background, ImageView<Gray8> frame, SyntheticTruth* truth) noexcept {
+  if (frame.empty()) return {StatusCode::kInvalidArgument, "render_synthetic: empty frame"};
+  if (const Status s = check_scene(scene, frame.width(), frame.height()); !s) return s;
+  if (!same_background(scene, background)) {
+    return {StatusCode::kInvalidArgument,
+            "render_synthetic: the background was rendered for another camera, clutter or optics"};
+  }
+  const int w = frame.width(), h = frame.height();
+  Rng rng = noise_rng(scene);
+  SyntheticTruth local;
+  SyntheticTruth& out = truth != nullptr ? *truth : local;
+  Foreground fg;
+  place_foreground(scene, w, h, out, rng, &fg);
+  // Only the pixels within the optics' reach of the foreground differ from the processed background. They are
+  // computed from the raw background around them (twice the reach: the optics clamp at the area's edges, so
+  // the outer ring is wrong and only the inner box is kept), exactly as render_synthetic computes them.
+  const int reach = optics_reach(scene);
+  const PixelBox changed = fg.box.grown(reach, w, h);
+  const PixelBox area = fg.box.grown(2 * reach, w, h);
+  if (!changed.empty()) {
+    for (int y = area.y0; y <= area.y1; ++y) {
+      const std::uint8_t* src = background.raw + static_cast<std::ptrdiff_t>(y) * w;
+      std::copy(src + area.x0, src + area.x1 + 1, frame.row(y) + area.x0);
+    }
+    draw_foreground(scene, fg, frame);
+    const ImageView<Gray8> area_view = frame.sub(area.x0, area.y0, area.x1 - area.x0 + 1, area.y1 - area.y0 + 1);
+    apply_optics_and_light(scene, workspace, area_view, PixelBox{});  // the light after, over `changed` only
+    if (scene.vignetting > 0.0 || scene.light_gradient > 0.0) {
+      uneven_light(frame.sub(changed.x0, changed.y0, changed.x1 - changed.x0 + 1, changed.y1 - changed.y0 + 1),
+                   changed.x0, changed.y0, w, h, std::clamp(scene.vignetting, 0.0, 1.0),
+                   std::clamp(scene.light_gradient, 0.0, 1.0), scene.light_angle_rad);
+    }
+  }
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* src = background.processed + static_cast<std::ptrdiff_t>(y) * w;
+    Gray8* row = frame.row(y);
+    if (changed.empty() || y < changed.y0 || y > changed.y1) {
+      std::copy(src, src + w, row);
+    } else {
+      std::copy(src, src + changed.x0, row);
+      std::copy(src + changed.x1 + 1, src + w, row + changed.x1 + 1);
+    }
+  }
+  apply_sensor(scene, frame, rng);
   return Status::ok();
 }
 

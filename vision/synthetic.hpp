@@ -52,7 +52,10 @@ struct SyntheticScene {
   double light_angle_rad = 0.0;    // ... toward this direction in the image
   double dark_noise_sigma = 0.0;   // extra sensor noise at black (grey levels), falling linearly to 0 at white
   int jpeg_quality = 0;            // 0: none; 1..100: 8 x 8 DCT blocks quantised with the JPEG luminance table
-  std::uint64_t seed = 1;          // clutter, noise and occluder are drawn from this seed
+  std::uint64_t seed = 1;          // noise and occluder (and the clutter, unless clutter_seed) are drawn from this
+  // The background (texture and clutter) from its own seed, so that it stays put while `seed` changes the noise
+  // frame by frame, as a camera over a still table sees it. 0: drawn from `seed` (the benchmark and test sets).
+  std::uint64_t clutter_seed = 0;
 };
 
 struct MarkerTruth {
@@ -75,6 +78,25 @@ struct SyntheticWorkspace {
 // `truth` (optional) receives one entry per scene marker.
 Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspace, ImageView<Gray8> frame,
                         SyntheticTruth* truth) noexcept;
+
+// A background that stays put (the scene's clutter_seed != 0), rendered once for a run of frames: the texture
+// and clutter, and the same through the scene's optics and light. render_synthetic over it then draws and blurs
+// only around the markers and adds the noise, with the pixels render_synthetic(scene, ...) gives.
+struct SyntheticBackground {
+  std::uint8_t raw[limits::kMaxFramePixels];        // texture and clutter
+  std::uint8_t processed[limits::kMaxFramePixels];  // ... through the optics and the light
+  SyntheticScene scene;                             // what it was rendered for (its markers cleared)
+  bool ready = false;
+};
+
+// Renders the background of `scene` (its camera, clutter_seed, clutter_shapes, optics and light).
+Status render_synthetic_background(const SyntheticScene& scene, SyntheticWorkspace& workspace,
+                                   SyntheticBackground* background) noexcept;
+
+// render_synthetic(scene, workspace, frame, truth)'s pixels, over a background rendered for this scene's camera,
+// clutter, optics and light (else kInvalidArgument). The work is the noise and the markers' surroundings only.
+Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspace,
+                        const SyntheticBackground& background, ImageView<Gray8> frame, SyntheticTruth* truth) noexcept;
 
 // The benchmark / test sets (640 x 480, fx = fy = 600):
 //   kEasy:  1-4 markers, black-square side 50-200 px, tilt <= 40 deg, full contrast, blur sigma 0.5, noise 2.

@@ -30,6 +30,7 @@ SyntheticPenCamera::SyntheticPenCamera(const CameraIntrinsics& camera, const vis
       detector_(std::make_unique<vision::Detector>()),
       detector_workspace_(std::make_unique<vision::DetectorWorkspace>()),
       synthetic_workspace_(std::make_unique<vision::SyntheticWorkspace>()),
+      background_(std::make_unique<vision::SyntheticBackground>()),
       pixels_(static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(camera.height)) {
   (void)vision::make_detector(family, vision::DetectorParams{}, detector_.get());
   scene_.camera = camera;
@@ -37,6 +38,8 @@ SyntheticPenCamera::SyntheticPenCamera(const CameraIntrinsics& camera, const vis
   scene_.blur_sigma_px = noise.blur_sigma_px;
   scene_.noise_sigma = noise.noise_sigma;
   scene_.clutter_shapes = noise.clutter_shapes;
+  scene_.clutter_seed = 0x5EED0001u;
+  (void)vision::render_synthetic_background(scene_, *synthetic_workspace_, background_.get());
 }
 
 const vision::Detections& SyntheticPenCamera::capture(const Pose3& T_cam_world, const Pose3& T_cam_pen,
@@ -46,7 +49,7 @@ const vision::Detections& SyntheticPenCamera::capture(const Pose3& T_cam_world, 
   (void)scene_.markers.push_back({markers_.pen_id, markers_.pen_side_m, T_cam_pen, 0});
   scene_.seed = sequence;
   ImageView<Gray8> frame(pixels_.data(), camera_.width, camera_.height);
-  (void)vision::render_synthetic(scene_, *synthetic_workspace_, frame, nullptr);
+  (void)vision::render_synthetic(scene_, *synthetic_workspace_, *background_, frame, nullptr);
   return vision::detect(*detector_, *detector_workspace_, ImageView<const Gray8>(frame));
 }
 

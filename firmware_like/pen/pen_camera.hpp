@@ -59,7 +59,8 @@ class SyntheticPenCamera {
   // `family`: both markers' family. Start-up: allocates the detector and the workspaces.
   SyntheticPenCamera(const CameraIntrinsics& camera, const vision::MarkerFamily& family, const PenMarkers& markers,
                      const SyntheticNoise& noise = {});
-  // Renders the world marker at T_cam_world and the pen at T_cam_pen (frame `sequence` seeds the noise), detects.
+  // Renders the world marker at T_cam_world and the pen at T_cam_pen over a table that stays put (frame
+  // `sequence` seeds the noise), detects.
   const vision::Detections& capture(const Pose3& T_cam_world, const Pose3& T_cam_pen, std::uint64_t sequence) noexcept;
   [[nodiscard]] ImageView<const Gray8> image() const noexcept {
     return {pixels_.data(), camera_.width, camera_.height};
@@ -72,6 +73,7 @@ class SyntheticPenCamera {
   std::unique_ptr<vision::Detector> detector_;
   std::unique_ptr<vision::DetectorWorkspace> detector_workspace_;
   std::unique_ptr<vision::SyntheticWorkspace> synthetic_workspace_;
+  std::unique_ptr<vision::SyntheticBackground> background_;
   std::vector<Gray8> pixels_;
 };
 

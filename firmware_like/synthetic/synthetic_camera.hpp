@@ -1,7 +1,8 @@
 // The synthetic camera of the demo: the scripted hand (demo_script.hpp) seen through the scene's camera,
 // rendered with vision/synthetic.hpp (markers over clutter, blur, sensor noise) into a CameraFrame.
-// Deterministic: frame k shows the script at t = k / fps, with noise seeded by k. Real-time safe: capture()
-// never allocates (the SyntheticWorkspace is allocated once, with the camera).
+// Deterministic: frame k shows the script at t = k / fps over a table that stays put, with noise seeded by k.
+// Real-time safe: capture() never allocates (the workspace and the background are allocated and the background
+// rendered once, with the camera).
 #pragma once
 
 #include <cstdint>
@@ -50,7 +51,9 @@ class SyntheticCamera {
 
  private:
   SyntheticCameraConfig config_;
+  static constexpr std::uint64_t kClutterSeed = 0x5EED0000u;
   std::unique_ptr<vision::SyntheticWorkspace> workspace_;
+  std::unique_ptr<vision::SyntheticBackground> background_;
   vision::SyntheticScene scene_;
   pen::PenWorld pen_world_ = pen::pen_world();
 };

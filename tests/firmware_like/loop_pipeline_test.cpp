@@ -135,6 +135,27 @@ TEST(LoopPipeline, DemoSceneBuildsWithBothMarkersAndTheRobot) {
   EXPECT_NEAR(rig.model().T_marker1_ee.R(2, 2), -1.0, 1e-12);
 }
 
+// The demo camera looks at a still table: between two frames half a second apart only the hand's and the base's
+// markers (and their blur) change; the clutter does not.
+TEST(SyntheticCamera, TheTableStaysPutWhileTheMarkersMove) {
+  Rig rig(false);
+  ASSERT_TRUE(rig.res);
+  demo::SyntheticCameraConfig sc = rig.camera->config();
+  sc.noise_sigma = 0.0;
+  demo::SyntheticCamera camera(sc);
+  hal::CameraFrame& a = *rig.frame;
+  auto b = std::make_unique<hal::CameraFrame>();
+  ASSERT_TRUE(camera.capture(Rig::sequence_at(1.0), a));
+  ASSERT_TRUE(camera.capture(Rig::sequence_at(1.5), *b));
+  const int w = sc.camera.width, h = sc.camera.height;
+  int differing = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) differing += a.gray.view().row(y)[x] != b->gray.view().row(y)[x] ? 1 : 0;
+  }
+  EXPECT_GT(differing, 0) << "the markers did not move";
+  EXPECT_LT(differing, w * h / 10) << "more than the markers changed";
+}
+
 TEST(LoopPipeline, FullHdCamerasLandscapeAndPortraitRunWithoutTouchingTheHeap) {
   for (const auto& [w, h] : {std::pair{1920, 1080}, std::pair{1080, 1920}}) {
     Rig rig(false, w, h);

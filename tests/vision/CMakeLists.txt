@@ -5,6 +5,7 @@ arkin_test(vision_pose_test SOURCES pose_test.cpp DEPS arkin::vision LABELS core
 arkin_test(vision_calibration_file_test SOURCES calibration_file_test.cpp DEPS arkin::vision LABELS core)
 arkin_test(vision_board_test SOURCES board_test.cpp DEPS arkin::vision LABELS core)
 arkin_test(vision_pattern_test SOURCES pattern_test.cpp DEPS arkin::vision LABELS core)
+arkin_test(vision_synthetic_test SOURCES synthetic_test.cpp DEPS arkin::vision LABELS core)
 arkin_test(vision_photo_conditions_test SOURCES photo_conditions_test.cpp DEPS arkin::vision arkin::render LABELS core)
 
 # Host-only: regenerate the code tables from libapriltag / OpenCV and compare with the committed file.
