@@ -140,6 +140,61 @@ void spread_corners(const std::int16_t* xs, const std::int16_t* ys, int m, int i
   }
 }
 
+// From the side corner c (its distance sc = sign x cross_at from the diagonal a + t (bx, by), sign +1 or -1), along
+// the contour one way (step +1 or -1) while the points stay within 1/8 of sc, and not past the diagonal's ends i0,
+// i2: the last point within 1/64 of sc (c when none). At most m points.
+int near_tied_end(const std::int16_t* xs, const std::int16_t* ys, int m, int ax, int ay, int bx, int by, int sign,
+                  int c, int step, int i0, int i2) noexcept {
+  const int sc = sign * cross_at(xs, ys, ax, ay, bx, by, c);
+  const int tied = sc - sc / 64, near = sc - sc / 8;
+  int end = c;
+  for (int k = 1, i = c; k < m; ++k) {
+    i += step;
+    i = i == m ? 0 : i < 0 ? m - 1 : i;
+    if (i == i0 || i == i2) break;
+    const int s = sign * cross_at(xs, ys, ax, ay, bx, by, i);
+    if (s < near) break;
+    if (s >= tied) end = i;
+  }
+  return end;
+}
+
+// A blunted corner: the blur thins a steep tag's border near a corner, and the outline there is a short edge almost
+// parallel to the diagonal i0-i2, whose points are all about as far from it; the farthest may be the wrong end (the
+// steep sheet's last miss: 1019 against 1012, the side from there 3.9 px off the true corner). The points within
+// 1/64 of the farthest next to each side corner (near_tied_end, both ways along the contour) end at two points; an
+// end at least 2 px from the side corner i1 (i3) is tried in its place, at most 8 quads besides the one that
+// failed, and the first whose sides fit is kept in idx. Exact integers (cross_at); none tried without such an end.
+bool near_tied_corners(const std::int16_t* xs, const std::int16_t* ys, int m, int i0, int i2, int i1, int i3,
+                       int idx[4], double* side_sum, double* side_min, double* side_max) noexcept {
+  const int ax = xs[i0], ay = ys[i0], bx = xs[i2] - ax, by = ys[i2] - ay;
+  const auto apart = [&](int a, int b) {
+    const int dx = xs[a] - xs[b], dy = ys[a] - ys[b];
+    return dx * dx + dy * dy >= 4;
+  };
+  // Each side corner and the ends 2 px or more from it (and from each other).
+  int c1[3] = {i1}, c3[3] = {i3};
+  int n1 = 1, n3 = 1;
+  for (const int step : {1, -1}) {
+    const int e1 = near_tied_end(xs, ys, m, ax, ay, bx, by, 1, i1, step, i0, i2);
+    if (apart(e1, i1) && (n1 == 1 || apart(e1, c1[1]))) c1[n1++] = e1;
+    const int e3 = near_tied_end(xs, ys, m, ax, ay, bx, by, -1, i3, step, i0, i2);
+    if (apart(e3, i3) && (n3 == 1 || apart(e3, c3[1]))) c3[n3++] = e3;
+  }
+  for (int a = 0; a < n1; ++a) {
+    for (int b = a == 0 ? 1 : 0; b < n3; ++b) {
+      int t[4] = {i0, c1[a], i2, c3[b]};
+      std::sort(t, t + 4);
+      if (t[0] == t[1] || t[1] == t[2] || t[2] == t[3]) continue;
+      if (sides_fit(xs, ys, m, t, 2.0, side_sum, side_min, side_max)) {
+        for (int s = 0; s < 4; ++s) idx[s] = t[s];
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 // Farthest-point corners of a closed contour; false when it is not a plausible quad. `refit`: set when the
 // corners were fitted a second time (spread_corners).
 bool quad_from_contour(const DetectorParams& params, bool second_fit, const std::int16_t* xs, const std::int16_t* ys,
@@ -189,8 +244,13 @@ bool quad_from_contour(const DetectorParams& params, bool second_fit, const std:
     const bool thin = (dmax - dmin) * (dmax - dmin) < 0.64 * diagonal_sq * diagonal_sq;
     if (!second_fit || !thin) return false;
     *refit = true;
-    spread_corners(xs, ys, m, idx);
-    if (!sides_fit(xs, ys, m, idx, 2.0, &side_sum, &side_min, &side_max)) return false;
+    int spread[4] = {idx[0], idx[1], idx[2], idx[3]};
+    spread_corners(xs, ys, m, spread);
+    if (sides_fit(xs, ys, m, spread, 2.0, &side_sum, &side_min, &side_max)) {
+      for (int s = 0; s < 4; ++s) idx[s] = spread[s];
+    } else if (!near_tied_corners(xs, ys, m, i0, i2, i1, i3, idx, &side_sum, &side_min, &side_max)) {
+      return false;
+    }
   }
   if (side_max > params.max_aspect * side_min || side_sum * 0.25 < params.min_marker_side_px * 0.7) return false;
 

@@ -318,6 +318,51 @@ TEST_F(DetectorTest, ThinQuadsGetASecondCornerFitWithoutHeap) {
               found_first_fit, static_cast<long long>(refits));
 }
 
+// The steep sheet's last miss (frame 9, id 172: 88 x 18 px): the blur thins the border near the top-right corner,
+// and the component's outline there is blunted into a short edge (80, 3)-(85, 4) almost parallel to the diagonal
+// (0, 0)-(87, 16). Its far end (85, 4), the true corner, lies 1012 from the diagonal (twice the triangle's area), its
+// near end (80, 3) 1019: the farthest point is the wrong end, the short side from there passes 3.9 px from (85, 4)
+// (2.9 px allowed) and neither the contour's quad, its corner refit nor the hull's quad fits. Here that outline filled,
+// on white: the quad fit tries the ends of the near-tied points (within 1/64) as corners and keeps the one whose sides
+// fit.
+TEST_F(DetectorTest, BluntedCornerOfAThinQuadIsTheNearTiedPointWhoseSidesFit) {
+  DetectorParams traced;
+  traced.refine_corners = false;  // the quads as fitted
+  auto d = std::make_unique<Detector>();
+  ASSERT_TRUE(make_detector(*family, traced, d.get()).is_ok());
+  // The outline (convex, clockwise on screen), from the component's convex hull, at (120, 200).
+  const int outline[][2] = {{0, 0},   {19, 0}, {80, 3}, {85, 4}, {86, 8}, {87, 14}, {87, 16}, {86, 17}, {82, 17},
+                            {14, 14}, {6, 13}, {5, 12}, {4, 10}, {3, 8},  {2, 6},   {1, 4},   {0, 2},   {0, 1}};
+  const int n = static_cast<int>(std::size(outline));
+  const int ox = 120, oy = 200;
+  ImageView<Gray8> f = frame();
+  for (int y = 0; y < 480; ++y) {
+    for (int x = 0; x < 640; ++x) {
+      bool inside = true;
+      for (int k = 0; k < n && inside; ++k) {
+        const int* a = outline[k];
+        const int* b = outline[(k + 1) % n];
+        inside = (b[0] - a[0]) * (y - oy - a[1]) - (b[1] - a[1]) * (x - ox - a[0]) >= 0;
+      }
+      f.at(x, y) = inside ? 20 : 235;
+    }
+  }
+  heap_guard::Scope guard;
+  const Detections& r = detect(*d, *ws, f);
+  EXPECT_EQ(guard.allocations(), 0U);
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_EQ(r.work.candidates, 1);
+  EXPECT_EQ(r.work.corner_refits, 1);
+  ASSERT_EQ(ws->quads.size(), 1U);
+  // Corners on the outline's points (0, 0), (85, 4), (87, 16), (6, 13), each moved 0.7 px outward.
+  const Eigen::Vector2d want[4] = {{0, 0}, {85, 4}, {87, 16}, {6, 13}};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d c = ws->quads[0].corners[k] - Eigen::Vector2d(ox, oy);
+    EXPECT_LT((c - want[k]).norm(), 0.75) << k << ": " << c.transpose();
+  }
+  expect_within(r.work, work_bound(traced, 640, 480));
+}
+
 // A tag seen at 75 deg, defocused, whose traced corner lies thin cells inward along the short side (as the contour
 // cuts a steep tag's blurred corner: the steep sheet lost 3 tags so). 0.8 cells off, the first pass's edge points
 // along the long side put the corner back where it is, a move beyond the plausible (1.4 times) that a second pass

@@ -137,17 +137,16 @@ TEST(PhotoReference, RecallAtLeastAprilTagsAndArucosWithAgreeingCornersPerCondit
       add_agreement(truth, a, ours, b, april, &agree_april);
       add_agreement(truth, a, ours, r, aruco, &agree_aruco);
     }
-    // One condition where AprilTag d1 finds more, the floor is the measured gap plus one: the steep sheet (80 tags
-    // seen at 60-80 deg), 778 of 778 against our 777 (774 before refinement's retrace of corners that move too far
-    // and of sides it finds no edge along, 769 without the second quad fit; the one left fits no quad). Tags of 12-20
-    // px: 152 of 180 against AprilTag d1's 151 (149 without the small contours' hull quads, 147 without the small
-    // quads' second read either); the misses are ragged contours and reads that match no code, 3 tags merged into
-    // clutter (bench/vision/detect_misses.cpp).
-    const int behind = condition == photo::Condition::kSteepSheet ? 2 : 0;
-    EXPECT_GE(ours_score.matched + behind, april_score.matched)
+    // Every condition at least AprilTag d1's and ArUco's recall. The steep sheet (80 tags seen at 60-80 deg): 778 of
+    // 778 as AprilTag d1 (777 before the quad fit tried the ends of near-tied corner points, 774 before refinement's
+    // retrace of corners that move too far and of sides it finds no edge along, 769 without the second quad fit).
+    // Tags of 12-20 px: 152 of 180 against AprilTag d1's 151 (149 without the small contours' hull quads, 147
+    // without the small quads' second read either); the misses are ragged contours and reads that match no code, 3
+    // tags merged into clutter (bench/vision/detect_misses.cpp).
+    EXPECT_GE(ours_score.matched, april_score.matched)
         << photo::name(condition) << ": ours " << ours_score.matched << ", AprilTag d1 " << april_score.matched
         << " of " << ours_score.truths;
-    EXPECT_GE(ours_score.matched + behind, aruco_score.matched)
+    EXPECT_GE(ours_score.matched, aruco_score.matched)
         << photo::name(condition) << ": ours " << ours_score.matched << ", ArUco " << aruco_score.matched << " of "
         << ours_score.truths;
     EXPECT_EQ(ours_score.false_positives, 0) << photo::name(condition);
