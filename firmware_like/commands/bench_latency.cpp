@@ -54,7 +54,23 @@ struct Condition {
   LoopNumbers loop;
   int loop_status = 0;
   WakeupLatency cyclictest;
+  double steal_percent = -1.0;  // the CPUs' time the hypervisor gave to others during the loop run; < 0: unknown
 };
+
+// The machine's CPU time so far from /proc/stat's "cpu" line: all of it and the part stolen by the hypervisor
+// (a virtual machine's host running other guests), in clock ticks; false when it cannot be read.
+bool read_cpu_ticks(unsigned long long* total, unsigned long long* steal) {
+  std::FILE* f = std::fopen("/proc/stat", "r");
+  if (f == nullptr) return false;
+  unsigned long long v[8] = {};
+  const int n = std::fscanf(f, "cpu %llu %llu %llu %llu %llu %llu %llu %llu", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
+                            &v[6], &v[7]);
+  std::fclose(f);
+  if (n != 8) return false;
+  *total = v[0] + v[1] + v[2] + v[3] + v[4] + v[5] + v[6] + v[7];
+  *steal = v[7];
+  return true;
+}
 
 std::string find_in_path(const std::string& program) {
   const char* path = std::getenv("PATH");
@@ -166,7 +182,12 @@ int run_condition(const BenchOptions& o, const std::string& cyclictest, const st
   std::printf("--- %s: %lld frames of %s%s\n", c.name.c_str(), static_cast<long long>(o.frames), o.scene.c_str(),
               stress > 0 ? (" with stress-ng --cpu " + std::to_string(cpus)).c_str() : " without load");
   std::fflush(stdout);
+  unsigned long long total0 = 0, steal0 = 0, total1 = 0, steal1 = 0;
+  const bool ticks = read_cpu_ticks(&total0, &steal0);
   c.loop_status = arkin::loop::run_loop(r, &c.loop);
+  if (ticks && read_cpu_ticks(&total1, &steal1) && total1 > total0) {
+    c.steal_percent = 100.0 * static_cast<double>(steal1 - steal0) / static_cast<double>(total1 - total0);
+  }
 
   int status = c.loop_status == 0 ? 0 : 1;
   c.cyclictest.interval_us = c.loop.can_period_ns > 0 ? c.loop.can_period_ns / 1000 : 4000;
@@ -217,16 +238,16 @@ void print_table(const std::vector<Condition>& conditions) {
     std::printf("%-10s %-12s %10.1f %10.1f %10s %10.1f\n", c.name.c_str(), "cyclictest", w.p50_us, w.p99_us, "-",
                 w.max_us);
   }
-  std::printf("\n%-10s %8s %10s %8s %12s %14s %14s\n", "condition", "frames", "misses", "dropped", "allocations",
-              "wakeup/ct p99", "wakeup/ct max");
+  std::printf("\n%-10s %8s %10s %8s %12s %14s %14s %8s\n", "condition", "frames", "misses", "dropped", "allocations",
+              "wakeup/ct p99", "wakeup/ct max", "steal %");
   for (const Condition& c : conditions) {
     const LoopNumbers::Stage* w = stage(c.loop, "can_wakeup");
-    std::printf("%-10s %8llu %10llu %8llu %12llu %14.2f %14.2f\n", c.name.c_str(),
+    std::printf("%-10s %8llu %10llu %8llu %12llu %14.2f %14.2f %8.2f\n", c.name.c_str(),
                 static_cast<unsigned long long>(c.loop.frames), static_cast<unsigned long long>(c.loop.deadline_misses),
                 static_cast<unsigned long long>(c.loop.frames_dropped),
                 static_cast<unsigned long long>(c.loop.allocations_after_freeze),
                 w ? ratio(us(w->p99_ns), c.cyclictest.p99_us) : 0.0,
-                w ? ratio(us(w->max_ns), c.cyclictest.max_us) : 0.0);
+                w ? ratio(us(w->max_ns), c.cyclictest.max_us) : 0.0, c.steal_percent);
   }
 }
 
@@ -265,10 +286,10 @@ bool write_json(const std::string& path, const BenchOptions& o, const std::vecto
     std::fprintf(f,
                  "\n      },\n      \"cyclictest\": {\"interval_us\": %lld, \"loops\": %lld, \"p50_us\": %.1f, "
                  "\"p99_us\": %.1f, \"max_us\": %.1f, \"avg_us\": %.1f, \"overflows\": %lld},\n"
-                 "      \"can_wakeup_ratio\": {\"p99\": %.3f, \"max\": %.3f}\n    }",
+                 "      \"can_wakeup_ratio\": {\"p99\": %.3f, \"max\": %.3f}, \"steal_percent\": %.2f\n    }",
                  static_cast<long long>(w.interval_us), static_cast<long long>(w.loops), w.p50_us, w.p99_us, w.max_us,
                  w.avg_us, static_cast<long long>(w.overflows), wake ? ratio(us(wake->p99_ns), w.p99_us) : 0.0,
-                 wake ? ratio(us(wake->max_ns), w.max_us) : 0.0);
+                 wake ? ratio(us(wake->max_ns), w.max_us) : 0.0, c.steal_percent);
   }
   std::fprintf(f, "\n  }\n}\n");
   const bool ok = std::fclose(f) == 0;

@@ -25,6 +25,8 @@ for name, c in d["conditions"].items():
     w = c["stages"]["can_wakeup"]
     assert abs(r["p99"] - w["p99_us"] / ct["p99_us"]) < 1e-2 * max(1.0, r["p99"]), (r, w, ct)
     assert abs(r["max"] - w["max_us"] / ct["max_us"]) < 1e-2 * max(1.0, r["max"]), (r, w, ct)
+    # The hypervisor's share of the CPUs during the loop run, from /proc/stat (0 on bare metal).
+    assert 0.0 <= c["steal_percent"] <= 100.0, c["steal_percent"]
 print("bench JSON ok:", sorted(d["conditions"]))
 PY
 }
@@ -37,6 +39,7 @@ case $case_name in
     grep -q "^idle *frame " out.txt || fail "no frame row in the table: $(cat out.txt)"
     grep -q "^idle *cyclictest " out.txt || fail "no cyclictest row: $(cat out.txt)"
     grep -q "wakeup/ct p99" out.txt || fail "no ratio column: $(cat out.txt)"
+    grep -q "steal %" out.txt || fail "no steal column: $(cat out.txt)"
     test -s w/idle_summary.json || fail "no summary"
     ;;
   load)
