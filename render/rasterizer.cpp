@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -418,16 +419,24 @@ std::uint64_t rasterize_triangle(const RasterVertex& a, const RasterVertex& b, c
       // A fixed trip count and selects instead of branches: short rows of small triangles otherwise cost
       // a mispredicted branch or two each. The inside pixels of a row form one run (each edge keeps a
       // half-line of k), so its end and its length give its start.
+      // Boxes of at most half that width (most of a far cylinder's triangles) scan half as many pixels.
       hi = -1;
       std::int64_t count = 0;
       std::int64_t e0 = e_row[0], e1 = e_row[1], e2 = e_row[2];
-      for (std::int64_t k = 0; k < kNarrowSpan; ++k) {
-        const bool inside = ((e0 | e1 | e2) >= 0) & (k <= span_max);
-        count += inside ? 1 : 0;
-        hi = inside ? k : hi;
-        e0 += step_x[0];
-        e1 += step_x[1];
-        e2 += step_x[2];
+      auto scan = [&](auto pixels) {
+        for (std::int64_t k = 0; k < decltype(pixels)::value; ++k) {
+          const bool inside = ((e0 | e1 | e2) >= 0) & (k <= span_max);
+          count += inside ? 1 : 0;
+          hi = inside ? k : hi;
+          e0 += step_x[0];
+          e1 += step_x[1];
+          e2 += step_x[2];
+        }
+      };
+      if (span_max < kNarrowSpan / 2) {
+        scan(std::integral_constant<std::int64_t, kNarrowSpan / 2>{});
+      } else {
+        scan(std::integral_constant<std::int64_t, kNarrowSpan>{});
       }
       lo = hi - count + 1;
     } else {
@@ -860,8 +869,8 @@ Status draw_meshes(const MeshSet& meshes, std::span<const Pose3> T_cam_body, con
         const Eigen::Vector3f p0(sv[0]->x, sv[0]->y, sv[0]->z);
         const Eigen::Vector3f face = (Eigen::Vector3f(sv[1]->x, sv[1]->y, sv[1]->z) - p0)
                                          .cross(Eigen::Vector3f(sv[2]->x, sv[2]->y, sv[2]->z) - p0);
-        const bool away = face.dot(p0) >= 0.0f;   // the camera sits at the origin
-        const bool back = away != mirrored;  // a mirroring instance turns the stored winding over
+        const bool away = face.dot(p0) >= 0.0f;  // the camera sits at the origin
+        const bool back = away != mirrored;      // a mirroring instance turns the stored winding over
         if (cull && back) {
           ++st.triangles_culled;
           continue;
