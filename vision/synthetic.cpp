@@ -619,6 +619,9 @@ void jpeg_blocks(ImageView<Gray8> frame, int quality) noexcept {
 }
 
 void gain_and_noise(ImageView<Gray8> frame, double gain, double sigma, double dark_sigma, Rng& rng) noexcept {
+  // No noise for a sigma that is not a positive number (NaN included): every branch below then agrees.
+  sigma = std::isfinite(sigma) && sigma > 0.0 ? sigma : 0.0;
+  dark_sigma = std::isfinite(dark_sigma) && dark_sigma > 0.0 ? dark_sigma : 0.0;
   const NormalTable& table = normal_table();
   std::uint8_t lut[256];
   for (int v = 0; v < 256; ++v) lut[v] = clamp_u8(128.0 + gain * (v - 128.0));

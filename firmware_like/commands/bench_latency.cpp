@@ -185,7 +185,8 @@ int run_condition(const BenchOptions& o, const std::string& cyclictest, const st
   unsigned long long total0 = 0, steal0 = 0, total1 = 0, steal1 = 0;
   const bool ticks = read_cpu_ticks(&total0, &steal0);
   c.loop_status = arkin::loop::run_loop(r, &c.loop);
-  if (ticks && read_cpu_ticks(&total1, &steal1) && total1 > total0) {
+  // Some guest kernels have let the steal counter step back: no value then, rather than a wrapped one.
+  if (ticks && read_cpu_ticks(&total1, &steal1) && total1 > total0 && steal1 >= steal0) {
     c.steal_percent = 100.0 * static_cast<double>(steal1 - steal0) / static_cast<double>(total1 - total0);
   }
 
@@ -227,6 +228,14 @@ int run_condition(const BenchOptions& o, const std::string& cyclictest, const st
   return status;
 }
 
+// The steal percentage as printed: two decimals, or "-" when /proc/stat could not tell.
+std::string steal_text(double percent) {
+  if (percent < 0.0) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", percent);
+  return buf;
+}
+
 void print_table(const std::vector<Condition>& conditions) {
   std::printf("\n%-10s %-12s %10s %10s %10s %10s\n", "condition", "stage", "p50 us", "p99 us", "p99.9 us", "max us");
   for (const Condition& c : conditions) {
@@ -242,12 +251,12 @@ void print_table(const std::vector<Condition>& conditions) {
               "wakeup/ct p99", "wakeup/ct max", "steal %");
   for (const Condition& c : conditions) {
     const LoopNumbers::Stage* w = stage(c.loop, "can_wakeup");
-    std::printf("%-10s %8llu %10llu %8llu %12llu %14.2f %14.2f %8.2f\n", c.name.c_str(),
+    std::printf("%-10s %8llu %10llu %8llu %12llu %14.2f %14.2f %8s\n", c.name.c_str(),
                 static_cast<unsigned long long>(c.loop.frames), static_cast<unsigned long long>(c.loop.deadline_misses),
                 static_cast<unsigned long long>(c.loop.frames_dropped),
                 static_cast<unsigned long long>(c.loop.allocations_after_freeze),
                 w ? ratio(us(w->p99_ns), c.cyclictest.p99_us) : 0.0,
-                w ? ratio(us(w->max_ns), c.cyclictest.max_us) : 0.0, c.steal_percent);
+                w ? ratio(us(w->max_ns), c.cyclictest.max_us) : 0.0, steal_text(c.steal_percent).c_str());
   }
 }
 
@@ -286,10 +295,11 @@ bool write_json(const std::string& path, const BenchOptions& o, const std::vecto
     std::fprintf(f,
                  "\n      },\n      \"cyclictest\": {\"interval_us\": %lld, \"loops\": %lld, \"p50_us\": %.1f, "
                  "\"p99_us\": %.1f, \"max_us\": %.1f, \"avg_us\": %.1f, \"overflows\": %lld},\n"
-                 "      \"can_wakeup_ratio\": {\"p99\": %.3f, \"max\": %.3f}, \"steal_percent\": %.2f\n    }",
+                 "      \"can_wakeup_ratio\": {\"p99\": %.3f, \"max\": %.3f}, \"steal_percent\": %s\n    }",
                  static_cast<long long>(w.interval_us), static_cast<long long>(w.loops), w.p50_us, w.p99_us, w.max_us,
                  w.avg_us, static_cast<long long>(w.overflows), wake ? ratio(us(wake->p99_ns), w.p99_us) : 0.0,
-                 wake ? ratio(us(wake->max_ns), w.max_us) : 0.0, c.steal_percent);
+                 wake ? ratio(us(wake->max_ns), w.max_us) : 0.0,
+                 c.steal_percent < 0.0 ? "null" : steal_text(c.steal_percent).c_str());
   }
   std::fprintf(f, "\n  }\n}\n");
   const bool ok = std::fclose(f) == 0;

@@ -25,8 +25,8 @@ for name, c in d["conditions"].items():
     w = c["stages"]["can_wakeup"]
     assert abs(r["p99"] - w["p99_us"] / ct["p99_us"]) < 1e-2 * max(1.0, r["p99"]), (r, w, ct)
     assert abs(r["max"] - w["max_us"] / ct["max_us"]) < 1e-2 * max(1.0, r["max"]), (r, w, ct)
-    # The hypervisor's share of the CPUs during the loop run, from /proc/stat (0 on bare metal).
-    assert 0.0 <= c["steal_percent"] <= 100.0, c["steal_percent"]
+    # The hypervisor's share of the CPUs during the loop run, from /proc/stat (0 on bare metal; null: unknown).
+    assert c["steal_percent"] is None or 0.0 <= c["steal_percent"] <= 100.0, c["steal_percent"]
 print("bench JSON ok:", sorted(d["conditions"]))
 PY
 }

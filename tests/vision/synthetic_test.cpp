@@ -73,6 +73,27 @@ TEST(SyntheticBackground, RenderingOverItGivesRenderSyntheticsPixelsInEveryCondi
     EXPECT_NO_FATAL_FAILURE(expect_same_pixels(scene, &f, "markers at and beyond the frame edge"));
     scene.occlusion = 0.3;
     EXPECT_NO_FATAL_FAILURE(expect_same_pixels(scene, &f, "occluded"));
+    // Each optics on its own (together, one's slack could hide another's short reach), at its longest reach.
+    for (const double angle : {0.0, kPi / 2, 0.7 * static_cast<double>(seed)}) {
+      SyntheticScene motion = scene;
+      motion.blur_sigma_px = 0.0;
+      motion.motion_blur_px = 9.0 + 2.0 * static_cast<double>(seed);
+      motion.motion_angle_rad = angle;
+      EXPECT_NO_FATAL_FAILURE(expect_same_pixels(motion, &f, "motion blur only"));
+    }
+    SyntheticScene defocus = scene;
+    defocus.blur_sigma_px = 0.0;
+    defocus.defocus_radius_px = 8.0;
+    EXPECT_NO_FATAL_FAILURE(expect_same_pixels(defocus, &f, "defocus only"));
+    SyntheticScene gaussian = scene;
+    gaussian.blur_sigma_px = 5.0;  // the 15 px radius cap
+    EXPECT_NO_FATAL_FAILURE(expect_same_pixels(gaussian, &f, "a wide Gaussian only"));
+    SyntheticScene light = scene;
+    light.blur_sigma_px = 0.0;
+    light.vignetting = 0.6;
+    light.light_gradient = 0.5;
+    light.light_angle_rad = 2.0;
+    EXPECT_NO_FATAL_FAILURE(expect_same_pixels(light, &f, "uneven light only"));
     scene.motion_blur_px = 7.0 + seed;
     scene.motion_angle_rad = 0.4 * seed;
     scene.defocus_radius_px = 2.5;
@@ -109,8 +130,11 @@ TEST(SyntheticBackground, TheClutterStaysPutWhileTheNoiseChanges) {
   ASSERT_TRUE(render_synthetic(scene, *f.workspace, {b.data(), w, h}, nullptr).is_ok());
   EXPECT_EQ(differing(), 0) << "the background moved with the noise's seed";
   scene.noise_sigma = 2.0;
+  ASSERT_TRUE(render_synthetic(scene, *f.workspace, {b.data(), w, h}, nullptr).is_ok());
+  scene.seed = 1;
   ASSERT_TRUE(render_synthetic(scene, *f.workspace, {a.data(), w, h}, nullptr).is_ok());
   EXPECT_GT(differing(), w * h / 2) << "the noise did not change with the seed";
+  scene.seed = 2;
   // Without a clutter seed (the benchmark sets), each seed is another table.
   scene.clutter_seed = 0;
   scene.noise_sigma = 0.0;
