@@ -69,26 +69,45 @@ double braking_speed(double distance, double a, double dt) noexcept {
   return n * a * dt;
 }
 
-// A mode switch starts the ramp where the targets are, at their rate (or, when no target was being sent, where
-// the arm is measured, at rest), and toward where it would come to rest braking until the new mode has a target.
-void begin_switch(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input, scene::Mode to) noexcept {
+// The ramp starts where the targets are, at their rate (or, when no target was being sent, where the arm is
+// measured, at rest), and toward where it would come to rest braking until it has a destination. Their rate is
+// kept up to the joints' own limits, not the ramp's: a clip that ends moving fast, or a hand, would otherwise see
+// its rate cut in one frame; the ramp then slows it at its own acceleration.
+void start_ramp(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input) noexcept {
   const int dof = model.robot->dof;
   ModeRamp& ramp = ws.ramp;
   const bool from_arm = !ws.report.targets_valid && input.can != nullptr && input.can->measured_valid &&
                         input.can->nodes == static_cast<std::size_t>(dof);
   for (int i = 0; i < dof; ++i) {
-    const double v = ramp.v_max[i], a = ramp.a_max[i];
+    const double v = ramp.v_limit[i], a = ramp.a_max[i];
     ramp.q[i] = from_arm ? input.can->measured[static_cast<std::size_t>(i)] : ws.q_target[i];
     ramp.qd[i] = from_arm ? 0.0 : std::clamp(ws.q_rate[i], -v, v);
     ramp.hold[i] = std::clamp(ramp.q[i] + ramp.qd[i] * std::fabs(ramp.qd[i]) / (2.0 * a), ramp.lower[i], ramp.upper[i]);
   }
   ramp.active = true;
   ramp.blending = false;
+}
+
+// Whether a clip ends away from where it starts: further, on some joint, than the ramp moves in a frame. Looping
+// such a clip as it is would step the targets (the drives would take the step at their full speed).
+bool clip_ends_elsewhere(const PipelineModel& model, const ModeRamp& ramp) noexcept {
+  const ReplayTrajectory& clip = *model.trajectory;
+  if (clip.q.size() < 2) return false;
+  const double frame_s = static_cast<double>(model.frame_period_ns) * 1e-9;
+  for (Eigen::Index i = 0; i < clip.q.front().size() && i < ramp.v_max.size(); ++i) {
+    if (std::fabs(clip.q.back()[i] - clip.q.front()[i]) > ramp.v_max[i] * frame_s) return true;
+  }
+  return false;
+}
+
+// A mode switch: the ramp from where the targets are to the new mode's.
+void begin_switch(const PipelineModel& model, PipelineWorkspace& ws, const FrameInput& input, scene::Mode to) noexcept {
+  start_ramp(model, ws, input);
   ws.mode = to;
   ++ws.stats.mode_switches;
   if (to == scene::Mode::kInteractive) {
     ws.ik_since_switch = false;
-    ws.q_mode = ramp.q;  // the IK's seed: where the arm is going now
+    ws.q_mode = ws.ramp.q;  // the IK's seed: where the arm is going now
   } else {
     ws.replay_start_ns = -1;  // the clip starts at t = 0 when the ramp reaches its first sample
   }
@@ -316,6 +335,7 @@ std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model) {
   ramp.m0.setZero(dof);
   ramp.v_max.setZero(dof);
   ramp.a_max.setZero(dof);
+  ramp.v_limit.setZero(dof);
   ramp.lower.setZero(dof);
   ramp.upper.setZero(dof);
   for (int i = 0; i < dof; ++i) {
@@ -325,6 +345,7 @@ std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model) {
         std::isfinite(l.acceleration) && l.acceleration > 0.0 && l.acceleration < 1e8 ? l.acceleration : 5.0;
     ramp.v_max[i] = model.switch_limit_fraction * v;
     ramp.a_max[i] = model.switch_limit_fraction * a;
+    ramp.v_limit[i] = v;
     ramp.lower[i] = l.lower;
     ramp.upper[i] = l.upper;
   }
@@ -430,8 +451,15 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
     // switch) on the frame the ramp reaches the clip's first sample; on the ramp it waits at t = 0.
     if (!ws.ramp.active && ws.replay_start_ns < 0) ws.replay_start_ns = input.capture_ns;
     const double clip_s = model.trajectory->duration();
-    const double since_start_s =
-        ws.ramp.active ? 0.0 : static_cast<double>(input.capture_ns - ws.replay_start_ns) * 1e-9;
+    double since_start_s = ws.ramp.active ? 0.0 : static_cast<double>(input.capture_ns - ws.replay_start_ns) * 1e-9;
+    // At the end of a clip that ends elsewhere, the ramp takes the targets back to its start (as after a switch),
+    // and the clip plays again from t = 0 when they are there. A clip that ends where it starts loops as it is.
+    if (!ws.ramp.active && clip_s > 0.0 && since_start_s >= clip_s && clip_ends_elsewhere(model, ws.ramp)) {
+      start_ramp(model, ws, input);
+      ws.replay_start_ns = -1;
+      since_start_s = 0.0;
+      ++ws.stats.replay_returns;
+    }
     r.replay_t_s = clip_s > 0.0 ? std::fmod(since_start_s, clip_s) : 0.0;
     r.replay_qd.setZero(robot.dof);
     r.replay_tau.setZero(robot.dof);

@@ -164,9 +164,10 @@ struct PipelineStats {
                 pen_restarts = 0;  // frames picked live / refused (collinear, too close, wrong side)
   int max_colliding_links = 0;
   double min_clearance_m = 1e9;
-  // Mode switches taken (requests for the mode already in force are not switches), frames on the switch ramp,
-  // and the mode in force after the last frame.
-  std::uint64_t mode_switches = 0, mode_ramp_frames = 0;
+  // Mode switches taken (requests for the mode already in force are not switches), frames on the ramp (a switch's
+  // or a replay's return to the start of a clip that ends elsewhere), those returns, and the mode in force after
+  // the last frame.
+  std::uint64_t mode_switches = 0, mode_ramp_frames = 0, replay_returns = 0;
   scene::Mode mode = scene::Mode::kInteractive;
 };
 
@@ -184,6 +185,7 @@ struct ModeRamp {
   kinematics::JointVector p0, m0;  // blending: the offset from the new mode's target at the start, and its rate
   double t_s = 0.0, duration_s = 0.0;
   kinematics::JointVector v_max, a_max, lower, upper;  // per joint (make_workspace: the model's, scaled)
+  kinematics::JointVector v_limit;  // the model's own velocity limits: the fastest rate a ramp starts from
 };
 
 // The fade's duration for an offset p0 with rate m0 under v, a: 1.5 |p0| / T <= v, and 6 |p0| / T^2 + 4 |m0| / T <= a

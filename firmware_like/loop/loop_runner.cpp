@@ -794,6 +794,7 @@ int run_loop(const RunOptions& options, LoopNumbers* numbers) {
     summary.config.text("mode", scene::to_string(model.start_mode));
     summary.config.integer("mode_switches", static_cast<std::int64_t>(st.mode_switches));
     summary.config.integer("mode_ramp_frames", static_cast<std::int64_t>(st.mode_ramp_frames));
+    summary.config.integer("replay_returns", static_cast<std::int64_t>(st.replay_returns));
     summary.config.text("mode_in_force", scene::to_string(st.mode));
     summary.config.text("camera", scene.camera.source);
     summary.config.integer("width", width);

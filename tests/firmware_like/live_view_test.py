@@ -195,7 +195,7 @@ def mode_switch(src):
                     "--out", "wave.csv", "--quiet"], cwd=OUT, check=True, timeout=120)
     scene = (src / "scenes" / "demo.toml").read_text().replace('"../models/', f'"{src}/models/')
     (OUT / "both.toml").write_text(scene + '\n[replay]\ntrajectory = "wave.csv"\n')
-    proc, url, lines = start(["--scene", "both.toml", "--frames", "960", "--http", "127.0.0.1:0", "--http-token",
+    proc, url, lines = start(["--scene", "both.toml", "--frames", "1160", "--http", "127.0.0.1:0", "--http-token",
                               TOKEN, "--http-control", "--summary", "s6.json", "--frames-jsonl", "f6.jsonl",
                               "--latency-png", "l6.png"], OUT, command=("run",))
     expect(url is not None, "mode run: " + "".join(lines))
@@ -225,7 +225,7 @@ def mode_switch(src):
     expect(post_mode(b"replay", token=None)[0] == 401, "mode without the token")
     expect(post_mode(b"sideways")[0] == 400, "a body that is not a mode: 400")
     switch_at(60, "replay")
-    switch_at(420, "interactive")
+    switch_at(700, "interactive")  # after a play, a return to the clip's start and part of a second play
     proc.communicate(timeout=240)
     expect(proc.returncode == 0, f"mode run: exit {proc.returncode}")
 
@@ -251,24 +251,48 @@ def mode_switch(src):
     if back is None:
         return
     # To replay: a ramp (never beyond the arm's velocity and acceleration limits), then the clip from t = 0.
-    ramp = [k for k in range(on, back) if frames[k]["switching"]]
-    expect(ramp and ramp == list(range(on, ramp[-1] + 1)), "the ramp is the first frames after the switch")
-    clip = ramp[-1] + 1 if ramp else on
+    clip = on
+    while clip < back and frames[clip]["switching"]:  # the switch's ramp: the first frames after the switch
+        clip += 1
+    ramp = list(range(on, clip))
+    expect(ramp, "the ramp is the first frames after the switch")
     for k in range(on - 1, clip):  # up to the frame the clip starts (its own motion after that is the clip's)
         for j, (v, a) in enumerate(limits):
             rate = (frames[k + 1]["q_target"][j] - frames[k]["q_target"][j]) / dt
             expect(abs(rate) <= v + 1e-3, f"frame {k + 2} joint {j + 1}: {rate:.3f} rad/s over {v}")
             accel = (frames[k + 1]["q_target"][j] - 2 * frames[k]["q_target"][j] + frames[k - 1]["q_target"][j])
             expect(abs(accel / dt ** 2) <= a + 0.2, f"frame {k + 2} joint {j + 1}: {accel / dt ** 2:.2f} rad/s^2")
-    worst = 0.0
-    for n, k in enumerate(range(clip, back)):
-        f = frames[k]
-        expect(f["switching"] is False and f["replay_t_s"] is not None, f"frame {f['frame']}: {f}")
-        off = abs(f["replay_t_s"] - (n * dt) % rows[-1][0])
-        expect(min(off, rows[-1][0] - off) < 1e-4, f"frame {f['frame']}: t {f['replay_t_s']}, expected {n * dt}")
-        worst = max(worst, max(abs(q - interpolate(rows, f["replay_t_s"], 1 + j))
-                               for j, q in enumerate(f["q_target"])))
+    # Then plays of the clip, each from t = 0 on its samples; the wave ends away from where it starts, so between
+    # two plays the targets go back to its start on the ramp (the clip's time held at 0), within the limits.
+    worst, k, plays, returns = 0.0, clip, 0, 0
+    while k < back:
+        play_start = k
+        while k < back and not frames[k]["switching"]:
+            f, n = frames[k], k - play_start
+            expect(f["replay_t_s"] is not None, f"frame {f['frame']}: {f}")
+            off = abs(f["replay_t_s"] - (n * dt) % rows[-1][0])
+            expect(min(off, rows[-1][0] - off) < 1e-4, f"frame {f['frame']}: t {f['replay_t_s']}, expected {n * dt}")
+            worst = max(worst, max(abs(q - interpolate(rows, f["replay_t_s"], 1 + j))
+                                   for j, q in enumerate(f["q_target"])))
+            k += 1
+        plays += 1
+        began = k
+        while k < back and frames[k]["switching"]:
+            expect(frames[k]["replay_t_s"] == 0.0, f"frame {frames[k]['frame']}: the clip waits at 0 on the return")
+            k += 1
+        if k == began or k >= back:
+            continue
+        returns += 1
+        for m in range(began - 1, k):  # from the clip's end up to the frame the return lands on its start
+            for j, (v, a) in enumerate(limits):
+                rate = (frames[m + 1]["q_target"][j] - frames[m]["q_target"][j]) / dt
+                expect(abs(rate) <= v + 1e-3, f"return, frame {m + 2} joint {j + 1}: {rate:.3f} rad/s over {v}")
+                accel = (frames[m + 1]["q_target"][j] - 2 * frames[m]["q_target"][j] + frames[m - 1]["q_target"][j])
+                expect(abs(accel / dt ** 2) <= a + 0.2,
+                       f"return, frame {m + 2} joint {j + 1}: {accel / dt ** 2:.2f} rad/s^2")
     expect(worst < 1e-4, f"replay targets off the clip's samples by {worst}")
+    expect(plays >= 2 and returns >= 1, f"{plays} plays of the clip, {returns} returns to its start")
+    expect(config["replay_returns"] >= returns, f"replay_returns {config['replay_returns']}, seen {returns}")
     # Back to interactive: a ramp again, then the hand's IK targets; the clip's time is gone from the lines.
     after = [f for f in frames[back:]]
     expect(after[0]["switching"] and any(not f["switching"] for f in after), "the ramp back to interactive ends")
@@ -390,7 +414,10 @@ def main():
         expect(all(x < y for x, y in zip(seq, seq[1:])), f"viewer {k}: frame numbers {seq[:10]}")
         # The stalled client did not hold the others back: they saw frames to the end of the run.
         expect(seq and seq[-1] >= FRAMES - 40, f"viewer {k}: last frame {seq[-1] if seq else None}")
-    expect(status_after["frames_encoded"] >= 10, f"frames encoded {status_after['frames_encoded']}")
+    # Every JPEG a viewer got was encoded once (how many there are follows the run's wall time at the stream's
+    # rate: a lockstep run as fast as this one gives a few).
+    most = max(len(v.parts) for v in viewers)
+    expect(status_after["frames_encoded"] >= max(3, most), f"frames encoded {status_after['frames_encoded']}, a viewer got {most}")
     print(f"{len(events)} SSE events, viewer 0: {len(viewers[0].parts)} JPEG frames", flush=True)
 
     # Without --http-control: controls refused (403). Controls without a token: a start-up error.

@@ -106,17 +106,21 @@ assert s["config"]["mode"] == "replay", s["config"]
 assert s["ik"]["solves"] == 0, s["ik"]
 frames = [json.loads(l) for l in open(sys.argv[2])]
 rows = [list(map(float, r)) for r in list(csv.reader(open(sys.argv[3])))[1:]]
-t0 = frames[0]["capture_ns"]
+# The wave ends away from where it starts: after each play the targets go back to its start on the ramp (the
+# clip's time held at 0), then it plays again from t = 0.
+returning = [f for f in frames if f["switching"]]
+assert returning and s["config"]["replay_returns"] >= 1, s["config"]
+assert all(f["replay_t_s"] == 0.0 for f in returning), returning[0]
 worst = 0.0
 for f in frames:
-    if not f["targets_valid"]:
+    if not f["targets_valid"] or f["switching"]:
         continue
-    t = ((f["capture_ns"] - t0) * 1e-9) % rows[-1][0]
+    t = f["replay_t_s"]
     row = min(rows, key=lambda r: abs(r[0] - t))
     worst = max(worst, max(abs(a - b) for a, b in zip(f["q_target"], row[1:7])))
 # The replayed targets are the simulation's samples (the nearest row here, interpolated in the loop).
 assert worst < 0.02, worst
-print("replay targets follow the trajectory, worst", worst)
+print("replay targets follow the trajectory, worst", worst, "with", len(returning), "frames of returns")
 # Torques: the trajectory's own, said so.
 header = list(csv.reader(open(sys.argv[3])))[0]
 tau_at = [header.index("tau%d" % (i + 1)) for i in range(6)]
@@ -127,8 +131,11 @@ def interpolated(t, column):
     return rows[-1][column]
 worst_tau = 0.0
 for f in frames:
+    if f["switching"]:  # the return's motion is no sample: its torques are computed (RNEA)
+        assert f["tau_source"] == "computed", f
+        continue
     assert f["tau_source"] == "trajectory", f
-    t = ((f["capture_ns"] - t0) * 1e-9) % rows[-1][0]
+    t = f["replay_t_s"]
     worst_tau = max(worst_tau, max(abs(a - interpolated(t, c)) for a, c in zip(f["tau"], tau_at)))
 assert worst_tau < 1e-3, worst_tau
 PY
@@ -145,12 +152,13 @@ frames = [json.loads(l) for l in open(sys.argv[1])]
 table = list(csv.reader(open(sys.argv[2])))
 header, rows = table[0], [list(map(float, r)) for r in table[1:]]
 tau_at = [header.index("tau%d" % (i + 1)) for i in range(6)]
-t0 = frames[0]["capture_ns"]
 scale = max(abs(r[c]) for r in rows for c in tau_at)
 worst = 0.0
 for f in frames:
     assert f["tau_source"] == "computed", f
-    t = ((f["capture_ns"] - t0) * 1e-9) % rows[-1][0]
+    if f["switching"]:  # the return to the clip's start
+        continue
+    t = f["replay_t_s"]
     # The motors' setpoints bend every second: the torque steps there, and differences over +-5 ms average it.
     if abs(t - round(t)) < 0.02:
         continue
@@ -205,11 +213,12 @@ def at(t, name):
         if a[0] <= t <= b[0]:
             return a[col[name]] + (t - a[0]) / (b[0] - a[0]) * (b[col[name]] - a[col[name]])
     return rows[-1][col[name]]
-t0 = frames[0]["capture_ns"]
 worst_q = worst_tau = 0.0
 for f in frames:
+    if f["switching"]:  # the return to the clip's start
+        continue
     assert f["tau_source"] == "trajectory", f
-    t = ((f["capture_ns"] - t0) * 1e-9) % rows[-1][0]
+    t = f["replay_t_s"]
     worst_q = max(worst_q, max(abs(f["q_target"][i] - at(t, "q%d" % (i + 1))) for i in range(6)))
     worst_tau = max(worst_tau, max(abs(f["tau"][i] - at(t, "tau%d" % (i + 1))) for i in range(6)))
 assert worst_q < 1e-4 and worst_tau < 1e-3, (sys.argv[1], worst_q, worst_tau)

@@ -649,6 +649,80 @@ TEST(LoopPipeline, ModeSwitchRampsToTheClipRestartsItAtZeroAndBackWithoutTouchin
   EXPECT_EQ(rig.ws->stats.mode, scene::Mode::kInteractive);
 }
 
+// A clip whose last sample is 1 rad from its first (joint 1 from -0.8 to 0.2 in 2 s).
+std::string write_one_way_clip() {
+  const std::string path = testing::TempDir() + "/one_way_clip.csv";
+  std::ofstream out(path);
+  out << "t,q1,q2,q3,q4,q5,q6\n";
+  for (int k = 0; k <= 200; ++k) {
+    const double t = 0.01 * k;
+    out << t << "," << -0.8 + 0.5 * t << ",0.4,0.7,0.3,0.5,-0.4\n";
+  }
+  return path;
+}
+
+// Replay loops its clip. A clip that ends elsewhere goes back to its start on the ramp (within the joints' limits,
+// the clip's time held at 0), then plays again from t = 0; a clip that ends where it starts loops without one.
+TEST(LoopPipeline, ReplayReturnsToTheStartOfAClipThatEndsElsewhereOnTheRamp) {
+  for (const bool one_way : {true, false}) {
+    Rig rig(false, 0, 0, one_way ? write_one_way_clip() : write_clip());
+    ASSERT_TRUE(rig.res);
+    const PipelineModel& model = rig.model();
+    const int dof = model.robot->dof;
+    const double dt = 1.0 / kFps;
+    rig.run(0.0, 0.5);
+    rig.mode = scene::Mode::kReplay;
+    std::uint64_t s = Rig::sequence_at(0.5);
+    while (rig.step(s++).switching || rig.ws->report.mode_switched) {
+    }
+    rig.mode.reset();
+    arkin::heap_guard::Scope guard;
+    kinematics::JointVector before2 = rig.ws->report.q_target;
+    kinematics::JointVector before = rig.step(s++).q_target;
+    double v_worst = 0.0, a_worst = 0.0, t_before = rig.ws->report.replay_t_s;
+    bool was_returning = false;
+    int return_frames = 0, restarts = 0;
+    for (int n = 0; n < 2 * 60 * 4; ++n) {  // two plays of the 2 s clip and what lies between
+      const FrameReport& r = rig.step(s++);
+      for (int j = 0; j < dof; ++j) {
+        const kinematics::DofLimits& l = model.robot->dof_limits[static_cast<std::size_t>(j)];
+        v_worst = std::max(v_worst, std::fabs(r.q_target[j] - before[j]) / dt / l.velocity);
+        // The return's acceleration (the clip's own start, at its first sample's rate, is the clip's).
+        if (r.switching || was_returning) {
+          a_worst =
+              std::max(a_worst, std::fabs(r.q_target[j] - 2.0 * before[j] + before2[j]) / (dt * dt) / l.acceleration);
+        }
+      }
+      before2 = before;
+      before = r.q_target;
+      if (r.switching) {
+        ++return_frames;
+        EXPECT_EQ(r.replay_t_s, 0.0);
+      } else if (was_returning) {  // the frame the ramp lands is the clip's t = 0, on its first sample
+        ++restarts;
+        EXPECT_EQ(r.replay_t_s, 0.0);
+        EXPECT_NEAR(r.q_target[0], -0.8, 1e-9);
+      } else if (!one_way && r.replay_t_s < t_before) {
+        ++restarts;
+      }
+      was_returning = r.switching;
+      t_before = r.replay_t_s;
+    }
+    EXPECT_EQ(guard.allocations(), 0u);
+    EXPECT_GE(restarts, 2) << "one way " << one_way;
+    EXPECT_LE(v_worst, 1.0) << "one way " << one_way;
+    EXPECT_LE(a_worst, 1.0) << "one way " << one_way;
+    if (one_way) {
+      EXPECT_GT(return_frames, 10);
+      EXPECT_GE(rig.ws->stats.replay_returns, 2u);
+    } else {
+      EXPECT_EQ(return_frames, 0);
+      EXPECT_EQ(rig.ws->stats.replay_returns, 0u);
+    }
+    EXPECT_EQ(rig.ws->stats.mode_switches, 1u);
+  }
+}
+
 TEST(LoopPipeline, AModeTheSceneCannotRunIsIgnored) {
   Rig rig(false);  // the demo scene names no trajectory
   ASSERT_TRUE(rig.res);
