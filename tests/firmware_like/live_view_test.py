@@ -412,8 +412,10 @@ def main():
         expect(all(size == (640, 480) for _, size in parts), f"viewer {k}: not 640x480 JPEGs")
         seq = [s for s, _ in parts]
         expect(all(x < y for x, y in zip(seq, seq[1:])), f"viewer {k}: frame numbers {seq[:10]}")
-        # The stalled client did not hold the others back: they saw frames to the end of the run.
-        expect(seq and seq[-1] >= FRAMES - 40, f"viewer {k}: last frame {seq[-1] if seq else None}")
+        # The stalled client did not hold the others back: they saw frames to the end of the run, to within two of
+        # the stream's periods (in frames of this lockstep run, which goes faster than the stream's rate).
+        gap = 2 * FRAMES // max(1, status_after["frames_encoded"])
+        expect(seq and seq[-1] >= FRAMES - max(40, gap), f"viewer {k}: last frame {seq[-1] if seq else None}")
     # Every JPEG a viewer got was encoded once (how many there are follows the run's wall time at the stream's
     # rate: a lockstep run as fast as this one gives a few).
     most = max(len(v.parts) for v in viewers)
