@@ -137,7 +137,9 @@ def main():
     OUT.mkdir(parents=True, exist_ok=True)
     profile = tempfile.mkdtemp(prefix="arkin-chromium-")
     token = "browser-test"
-    run, url, said = start_run(["demo", "--lockstep", "--frames", "900"], token)
+    # Runs far longer than the test (it stops them with SIGINT): a lockstep run goes as fast as the machine, and
+    # one that ended before the page loaded would show "run ended" and drives quick-stopped.
+    run, url, said = start_run(["demo", "--lockstep", "--frames", "1000000"], token)
     if url is None:
         run.kill()
         print("no live view URL; the run said:\n" + "".join(said))
@@ -206,7 +208,7 @@ def main():
                         "wave.csv", "--quiet"], cwd=OUT, check=True, timeout=120)
         scene = (src / "scenes" / "demo.toml").read_text().replace('"../models/', f'"{src}/models/')
         (OUT / "both.toml").write_text(scene + '\n[replay]\ntrajectory = "wave.csv"\n')
-        run, url, said = start_run(["run", "--scene", "both.toml", "--lockstep", "--frames", "3000"], token)
+        run, url, said = start_run(["run", "--scene", "both.toml", "--lockstep", "--frames", "1000000"], token)
         expect(url is not None, "the run with a trajectory: " + "".join(said))
         if url is None:
             return 1

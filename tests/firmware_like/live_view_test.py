@@ -30,7 +30,9 @@ import urllib.request
 
 ARKIN, OUT = sys.argv[1], pathlib.Path(sys.argv[2])
 TOKEN = "cell-7-token"
-FRAMES = 360
+# The main run's length: long enough in wall time for the viewers, the page checks, 2.5 s of SSE and a pause while
+# it goes on, although a lockstep run goes as fast as the machine (1,500 frames took 6.8 s in release beside a build).
+FRAMES = 1500
 failures = []
 
 
