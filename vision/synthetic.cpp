@@ -727,18 +727,19 @@ int optics_reach(const SyntheticScene& scene) noexcept {
   return reach;
 }
 
-// The optics (motion, Gaussian, defocus) over `area` (borders clamped to it), then the light.
-void apply_optics_and_light(const SyntheticScene& scene, SyntheticWorkspace& workspace, ImageView<Gray8> area,
-                            const PixelBox& light_box) noexcept {
+// The optics (motion, Gaussian, defocus) over `area`, borders clamped to it.
+void apply_optics(const SyntheticScene& scene, SyntheticWorkspace& workspace, ImageView<Gray8> area) noexcept {
   if (scene.motion_blur_px > 0.5) motion_blur(area, workspace.copy, scene.motion_blur_px, scene.motion_angle_rad);
   if (scene.blur_sigma_px > 0.05) gaussian_blur(area, workspace.scratch, scene.blur_sigma_px);
   if (scene.defocus_radius_px > 0.25) defocus_blur(area, workspace.copy, scene.defocus_radius_px);
-  if ((scene.vignetting > 0.0 || scene.light_gradient > 0.0) && !light_box.empty()) {
-    // light_box is in frame coordinates; `area` is the frame's sub-view at the box's origin.
-    uneven_light(area, light_box.x0, light_box.y0, scene.camera.width, scene.camera.height,
-                 std::clamp(scene.vignetting, 0.0, 1.0), std::clamp(scene.light_gradient, 0.0, 1.0),
-                 scene.light_angle_rad);
-  }
+}
+
+// The light over the pixels of `frame` in `box` (frame coordinates; the light is pointwise).
+void apply_light(const SyntheticScene& scene, ImageView<Gray8> frame, const PixelBox& box) noexcept {
+  if (box.empty() || !(scene.vignetting > 0.0 || scene.light_gradient > 0.0)) return;
+  uneven_light(frame.sub(box.x0, box.y0, box.x1 - box.x0 + 1, box.y1 - box.y0 + 1), box.x0, box.y0, scene.camera.width,
+               scene.camera.height, std::clamp(scene.vignetting, 0.0, 1.0), std::clamp(scene.light_gradient, 0.0, 1.0),
+               scene.light_angle_rad);
 }
 
 void apply_sensor(const SyntheticScene& scene, ImageView<Gray8> frame, Rng& rng) noexcept {
@@ -792,7 +793,8 @@ Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspa
   Foreground fg;
   place_foreground(scene, frame.width(), frame.height(), out, rng, &fg);
   draw_foreground(scene, fg, frame);
-  apply_optics_and_light(scene, workspace, frame, {0, 0, frame.width() - 1, frame.height() - 1});
+  apply_optics(scene, workspace, frame);
+  apply_light(scene, frame, {0, 0, frame.width() - 1, frame.height() - 1});
   apply_sensor(scene, frame, rng);
   return Status::ok();
 }
@@ -813,7 +815,8 @@ Status render_synthetic_background(const SyntheticScene& scene, SyntheticWorkspa
   draw_texture(raw, rng);
   draw_clutter(raw, std::clamp(scene.clutter_shapes, 0, static_cast<int>(limits::kMaxClutterShapes)), rng);
   std::copy(background->raw, background->raw + static_cast<std::ptrdiff_t>(w) * h, background->processed);
-  apply_optics_and_light(scene, workspace, processed, {0, 0, w - 1, h - 1});
+  apply_optics(scene, workspace, processed);
+  apply_light(scene, processed, {0, 0, w - 1, h - 1});
   background->ready = true;
   return Status::ok();
 }
@@ -845,12 +848,8 @@ Status render_synthetic(const SyntheticScene& scene, SyntheticWorkspace& workspa
     }
     draw_foreground(scene, fg, frame);
     const ImageView<Gray8> area_view = frame.sub(area.x0, area.y0, area.x1 - area.x0 + 1, area.y1 - area.y0 + 1);
-    apply_optics_and_light(scene, workspace, area_view, PixelBox{});  // the light after, over `changed` only
-    if (scene.vignetting > 0.0 || scene.light_gradient > 0.0) {
-      uneven_light(frame.sub(changed.x0, changed.y0, changed.x1 - changed.x0 + 1, changed.y1 - changed.y0 + 1),
-                   changed.x0, changed.y0, w, h, std::clamp(scene.vignetting, 0.0, 1.0),
-                   std::clamp(scene.light_gradient, 0.0, 1.0), scene.light_angle_rad);
-    }
+    apply_optics(scene, workspace, area_view);
+    apply_light(scene, frame, changed);
   }
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* src = background.processed + static_cast<std::ptrdiff_t>(y) * w;
