@@ -349,6 +349,7 @@ std::unique_ptr<PipelineWorkspace> make_workspace(const PipelineModel& model) {
     ramp.lower[i] = l.lower;
     ramp.upper[i] = l.upper;
   }
+  ws->clip_returns = model.trajectory != nullptr && clip_ends_elsewhere(model, ramp);
   return ws;
 }
 
@@ -454,7 +455,7 @@ const FrameReport& process_frame(const PipelineModel& model, PipelineWorkspace& 
     double since_start_s = ws.ramp.active ? 0.0 : static_cast<double>(input.capture_ns - ws.replay_start_ns) * 1e-9;
     // At the end of a clip that ends elsewhere, the ramp takes the targets back to its start (as after a switch),
     // and the clip plays again from t = 0 when they are there. A clip that ends where it starts loops as it is.
-    if (!ws.ramp.active && clip_s > 0.0 && since_start_s >= clip_s && clip_ends_elsewhere(model, ws.ramp)) {
+    if (!ws.ramp.active && clip_s > 0.0 && since_start_s >= clip_s && ws.clip_returns) {
       start_ramp(model, ws, input);
       ws.replay_start_ns = -1;
       since_start_s = 0.0;

@@ -233,6 +233,7 @@ struct PipelineWorkspace {
   std::int64_t last_capture_ns = -1;  // the previous frame's
   scene::Mode mode = scene::Mode::kInteractive;  // the mode in force
   ModeRamp ramp;
+  bool clip_returns = false;          // the replay clip ends away from its start: between plays the ramp takes it back
   bool ik_since_switch = true;        // interactive: a target solved since the last switch to it
   std::int64_t replay_start_ns = -1;  // the capture time at which the clip is at t = 0 (-1: not started)
   Pose3 last_tool;
