@@ -517,16 +517,22 @@ kinematics::JointVector uniform(int n, double value) {
   return v;
 }
 
-TEST(ModeRamp, FadesOntoAStillDestinationWithinItsLimitsAndLandsOnIt) {
+// A ramp of n joints at 0 moving at `rate` (v_max 1 rad/s, a_max 4 rad/s^2, limits +-3 rad).
+ModeRamp ramp_at_zero(int n, double rate) {
   ModeRamp ramp;
-  ramp.v_max = uniform(2, 1.0);
-  ramp.a_max = uniform(2, 4.0);
-  ramp.lower = uniform(2, -3.0);
-  ramp.upper = uniform(2, 3.0);
-  ramp.q = uniform(2, 0.0);
-  ramp.q[1] = 0.5;
-  ramp.qd = uniform(2, 0.0);
+  ramp.v_max = uniform(n, 1.0);
+  ramp.a_max = uniform(n, 4.0);
+  ramp.lower = uniform(n, -3.0);
+  ramp.upper = uniform(n, 3.0);
+  ramp.q = uniform(n, 0.0);
+  ramp.qd = uniform(n, rate);
   ramp.active = true;
+  return ramp;
+}
+
+TEST(ModeRamp, FadesOntoAStillDestinationWithinItsLimitsAndLandsOnIt) {
+  ModeRamp ramp = ramp_at_zero(2, 0.0);
+  ramp.q[1] = 0.5;
   kinematics::JointVector destination(2);
   destination << 2.0, 0.4;
   // 1.5 |p0| / v = 3 s; (sqrt(24 a |p0|)) / (2 a) = 1.37 s: the velocity bound sets the duration.
@@ -554,13 +560,7 @@ TEST(ModeRamp, FadesOntoAStillDestinationWithinItsLimitsAndLandsOnIt) {
 }
 
 TEST(ModeRamp, BrakesToRestWithoutADestinationThenFadesFromItsRate) {
-  ModeRamp ramp;
-  ramp.v_max = uniform(1, 1.0);
-  ramp.a_max = uniform(1, 4.0);
-  ramp.lower = uniform(1, -3.0);
-  ramp.upper = uniform(1, 3.0);
-  ramp.q = uniform(1, 0.0);
-  ramp.qd = uniform(1, 1.0);
+  ModeRamp ramp = ramp_at_zero(1, 1.0);
   ramp.hold = uniform(1, 0.125);  // 1^2 / (2 * 4): where it comes to rest
   const double dt = 1.0 / 60.0;
   double q_prev = 0.0, v_prev = 1.0, a_worst = 0.0;
